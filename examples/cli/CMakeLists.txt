@@ -8,6 +8,10 @@ endif()
 
 # Smoke tests of the program on the example models (no external data needed).
 if(ASE_BUILD_TESTS)
+  # checks of the gust wiring: closed loop with the gust input, and the RMS
+  # against an independent frequency-domain evaluation (gust_check.cpp)
+  add_executable(ase_gust_check gust_check.cpp)
+  target_link_libraries(ase_gust_check PRIVATE ase::io)
   set(ase_models ${PROJECT_SOURCE_DIR}/examples/models)
   add_test(NAME cli/typical_section_run
            COMMAND ase_cli run ${ase_models}/typical-section-2dof.json -o ${CMAKE_CURRENT_BINARY_DIR}/ts2.json
@@ -19,6 +23,35 @@ if(ASE_BUILD_TESTS)
   set_tests_properties(cli/usage_error PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli/invalid_model COMMAND ase_cli run ${ase_models}/broken-example.json --quiet)
   set_tests_properties(cli/invalid_model PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli/gust_loop COMMAND ase_gust_check loop)
+  set(ts3 ${CMAKE_CURRENT_BINARY_DIR}/ts3-gust)
+  add_test(NAME cli/gust_typical_section_3dof
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ase_models}/typical-section-3dof-control.json
+                   -DOUT=${ts3}.json -DSS=${ts3}-ss.json -DPLOTS=${ts3}-plots -DREL_TOL=1e-5
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
+  set_tests_properties(cli/gust_typical_section_3dof PROPERTIES FIXTURES_SETUP ts3_gust)
+  # RMS (Lyapunov) against the PSD integrated in the frequency domain from the
+  # exported vehicle; 1e-6 relative (quadrature to 1e-11). Also cross-checked once
+  # (2026-12-13) with scipy 1.10 from the same export: closed loop built in numpy,
+  # Dryden filter by scipy.signal.tf2ss, scipy.linalg.solve_continuous_lyapunov:
+  # pitch 0.0193023580248 (rel. diff 2.7e-14), and for typical-section-gust-loads.json
+  # pitch_rate 0.00653905378645 (2.5e-13), plunge_accel 0.00427668327551 (1.6e-13).
+  # Those values depend on the RFA fit, so the test recomputes the reference instead.
+  add_test(NAME cli/gust_rms_independent COMMAND ase_gust_check rms ${ase_models}/typical-section-3dof-control.json
+                                                 ${ts3}-ss.json ${ts3}.json 1e-6)
+  set_tests_properties(cli/gust_rms_independent PROPERTIES FIXTURES_REQUIRED ts3_gust)
+  # the same with section loads (7.22) and an accelerometer (gust feed-through, 7.5-7.6)
+  set(tsl ${CMAKE_CURRENT_BINARY_DIR}/ts-gust-loads)
+  add_test(NAME cli/gust_loads_accelerometer
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ase_models}/typical-section-gust-loads.json
+                   -DOUT=${tsl}.json -DSS=${tsl}-ss.json -DPLOTS=${tsl}-plots -DREL_TOL=1e-5
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
+  set_tests_properties(cli/gust_loads_accelerometer PROPERTIES FIXTURES_SETUP tsl_gust)
+  add_test(NAME cli/gust_loads_rms_independent COMMAND ase_gust_check rms ${ase_models}/typical-section-gust-loads.json
+                                                       ${tsl}-ss.json ${tsl}.json 1e-6)
+  set_tests_properties(cli/gust_loads_rms_independent PROPERTIES FIXTURES_REQUIRED tsl_gust)
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model
+                       cli/gust_loop cli/gust_typical_section_3dof cli/gust_rms_independent
+                       cli/gust_loads_accelerometer cli/gust_loads_rms_independent
                        PROPERTIES LABELS "cli")
 endif()

@@ -260,6 +260,326 @@ void write_json(const std::string& path, const json& j) {
   if (!f) throw std::runtime_error("writing '" + path + "' failed");
 }
 
+#if ASE_CLI_HAVE_RFA
+// ---- gust (ch. 7) -------------------------------------------------------------------
+
+/// What one gust evaluation needs besides the structure (fixed over the design
+/// perturbations: the filter, and with it the low-pass, is not a design quantity).
+struct GustSetup {
+  ase::gust::FilterKind kind = ase::gust::FilterKind::dryden;
+  ase::gust::GustParams params;
+  ase::StateSpace<double, Eigen::Dynamic, 1, 2> filter;
+  std::vector<Eigen::Index> sensor_rows;   // selected sensors (rows of the plant)
+  std::vector<Eigen::Index> control_rows;  // selected control outputs (rows of the vehicle)
+  std::vector<std::string> names;          // sensors, control outputs, then section loads
+  bool loads = false;                      // typical section with L rows: append (7.22)
+};
+
+/// The highest natural frequency sqrt(max eig(Mhh^-1 Khh)) of the structure (0 if none).
+double highest_natural_frequency(const ase::modal::GeneralizedMatrices<double>& g) {
+  if (g.Mhh.rows() == 0) return 0.0;
+  const Eigen::MatrixXd MK = g.Mhh.partialPivLu().solve(g.Khh);
+  const Eigen::VectorXcd ev = MK.eigenvalues();
+  double m = 0.0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) m = std::max(m, ev(i).real());
+  return std::sqrt(m);
+}
+
+GustSetup gust_setup(const Built& b) {
+  const ase::io::GustSpec& gs = *b.spec.gust;
+  const ase::io::ModelSpec& s = b.spec;
+  ASE_THROW_UNLESS(b.table.ng == 1, "model.gust: the gust analysis needs exactly one gust column in the "
+                                    "aerodynamics (aero.ng = 1, or typical_section.gust = true); found ng = "
+                                        << b.table.ng);
+  GustSetup u;
+  u.kind = gs.model == "von_karman" ? ase::gust::FilterKind::von_karman_4 : ase::gust::FilterKind::dryden;
+  u.params.sigma = gs.rms;
+  u.params.scale_length = gs.scale_length;
+  u.params.velocity = gs.velocity;
+  u.params.lowpass = gs.lowpass;
+  if (!(u.params.lowpass > 0)) {
+    const double w = highest_natural_frequency(b.structure);
+    // no elastic mode: fall back on the reduced frequency k = 10 at this speed
+    u.params.lowpass = 10.0 * (w > 0 ? w : gs.velocity / b.table.semichord);
+  }
+  u.filter = ase::gust::gust_filter(u.kind, u.params);
+  auto pick = [&](const std::string& n) {
+    for (size_t r = 0; r < s.sensors.size(); ++r)
+      if (s.sensors[r].name == n) {
+        u.sensor_rows.push_back(Eigen::Index(r));
+        return;
+      }
+    Eigen::Index j = 0;
+    for (const ase::io::ControlElementSpec& e : s.control)
+      for (const std::string& o : e.outputs) {
+        if (o == n) {
+          u.control_rows.push_back(j);
+          return;
+        }
+        ++j;
+      }
+  };
+  if (gs.outputs.empty()) {
+    for (const ase::io::SensorSpec& sp : s.sensors) pick(sp.name);
+    for (const ase::io::ControlElementSpec& e : s.control)
+      for (const std::string& o : e.outputs) pick(o);
+  } else {
+    for (const std::string& n : gs.outputs) pick(n);
+  }
+  for (Eigen::Index r : u.sensor_rows) u.names.push_back(s.sensors[size_t(r)].name);
+  {
+    std::vector<std::string> cn;
+    for (const ase::io::ControlElementSpec& e : s.control)
+      for (const std::string& o : e.outputs) cn.push_back(o);
+    for (Eigen::Index j : u.control_rows) u.names.push_back(cn[size_t(j)]);
+  }
+  u.loads = s.typical_section.has_value() && b.table.nl > 0;
+  if (u.loads)
+    for (Eigen::Index l = 0; l < b.table.nl; ++l) {
+      const size_t r = size_t(b.table.nh + l);
+      u.names.push_back(r < b.table.row_names.size() ? b.table.row_names[r] : "load" + std::to_string(l));
+    }
+  return u;
+}
+
+/// Response rows [sensors; control outputs] of the system P (plant or augmented
+/// plant) and its vehicle v: sensors see the plant states (zero on control states).
+void response_rows(const GustSetup& u, const ase::StateSpace<double>& P, const ase::StateSpace<double>& v,
+                   Eigen::MatrixXd& Cz, Eigen::MatrixXd& Dz) {
+  const Eigen::Index nz = Eigen::Index(u.sensor_rows.size() + u.control_rows.size());
+  Cz.setZero(nz, v.A.rows());
+  Dz.setZero(nz, v.B.cols());
+  Eigen::Index k = 0;
+  for (Eigen::Index r : u.sensor_rows) {
+    Cz.row(k).head(P.A.rows()) = P.C.row(r);
+    Dz.row(k++) = P.D.row(r);
+  }
+  for (Eigen::Index j : u.control_rows) {
+    Cz.row(k) = v.C.row(j);
+    Dz.row(k++) = v.D.row(j);
+  }
+}
+
+/// One evaluation of the gust pipeline on a structure: plant (with actuators),
+/// vehicle, closed loop with the gust input, augmented system (7.20)-(7.22), (7.26)-(7.28).
+struct GustEval {
+  ase::AeroelasticPlant<double> plant;
+  bool augmented = false;
+  ase::StateSpace<double> P, v;  // plant or augmented plant; gain-open vehicle
+  GustPlantMatrices m;
+  GustLoop loop;
+  Eigen::Index ncu = 0;          // columns of u (inputs before the gust columns)
+  ase::gust::GustSystem<double> sys;
+  ase::gust::GustResponse<double> resp;
+  ase::FlightCondition fc;
+  ase::Status status = ase::Status::ok;
+  std::string message;
+};
+
+GustEval gust_eval(const Built& b, const Fit& f, const ase::modal::GeneralizedMatrices<double>& g,
+                   const GustSetup& u) {
+  const ase::io::ModelSpec& s = b.spec;
+  GustEval e;
+  e.fc = condition(b, s.gust->velocity);
+  e.plant = plant_at(g, f, e.fc, s);
+  e.augmented = !s.actuators.empty();
+  e.P = e.augmented ? ase::augmented_plant(e.plant, actuators_of(s)).ss : e.plant.ss;
+  e.v = vehicle(e.P, s);
+  e.ncu = e.v.B.cols() - 2;  // the last two inputs are w_G and its derivative
+  e.m.A = e.v.A;
+  e.m.B = e.v.B;
+  e.m.Cv = e.v.C;
+  e.m.Dv = e.v.D;
+  response_rows(u, e.P, e.v, e.m.Cz, e.m.Dz);
+  e.loop = gust_loop(e.m, s.gains, e.ncu);
+  if (e.loop.ill_posed) {
+    e.status = ase::Status::ill_posed;
+    e.message = "the closed loop is ill posed: I - D_v G is singular (Eq. 4.33)";
+    return e;
+  }
+  e.sys = ase::gust::augment(e.loop.A, e.loop.Bw, e.loop.C, e.loop.CG, u.filter);
+  if (u.loads) {
+    ase::gust::LoadLayout lay;
+    const Eigen::Index nh = e.plant.nh;
+    lay.xi = 0;
+    lay.xi_dot = nh;
+    lay.xa = 2 * nh;
+    lay.delta = e.augmented && e.plant.nc > 0 ? e.plant.ss.states() : -1;
+    lay.xg = e.v.A.rows();
+    const Eigen::MatrixXd L =
+        ase::gust::section_load_rows(f.result.approximation, g.MLh, g.MLc, e.fc.dynamic_pressure(), e.fc.velocity,
+                                     e.fc.semichord, lay, e.sys.A, u.filter.C);
+    Eigen::MatrixXd C(e.sys.C.rows() + L.rows(), e.sys.states());
+    C << e.sys.C, L;
+    e.sys.C = C;
+  }
+  e.sys.output_names = u.names;
+  e.resp = ase::gust::analyze(e.sys);
+  e.status = e.resp.status;
+  e.message = e.resp.message;
+  if (e.status == ase::Status::unstable)
+    e.message += " (the program does not remove rigid-body zero roots, Eqs. 7.23-7.24: a model with "
+                 "rigid-body modes, or a closed loop unstable at this speed, has no finite RMS)";
+  return e;
+}
+
+/// d[A_1] and d[C_1] of (7.20)-(7.22) for a structural design variable: d A_p^(2)
+/// (4.36) expanded into the plant rows, through the vehicle and the closed loop
+/// (gust_loop_derivative), the gust filter (constant) and the load rows.
+void gust_system_derivative(const Built& b, const Fit& f, const GustSetup& u, const GustEval& e,
+                            const ase::io::DesignVariableSpec& d, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
+  const Eigen::Index nh = e.plant.nh, nxp = e.P.A.rows(), nup = e.P.B.cols();
+  const Eigen::MatrixXd dK = d.dK.size() ? d.dK : Eigen::MatrixXd::Zero(nh, nh);
+  const Eigen::MatrixXd dM = d.dM.size() ? d.dM : Eigen::MatrixXd::Zero(nh, nh);
+  const Eigen::MatrixXd dAp2 = ase::plant_derivative(e.plant, dK, dM, Eigen::MatrixXd(), d.dB);
+  // the second row partition over [states of P, inputs of P]; the actuator commands
+  // of the augmented plant do not enter it (the delta columns are states there)
+  Eigen::MatrixXd row = Eigen::MatrixXd::Zero(nh, nxp + nup);
+  row.leftCols(nxp) = dAp2.leftCols(nxp);
+  row.rightCols(2) = dAp2.rightCols(2);
+  if (!e.augmented) row = dAp2;
+  ase::StateSpace<double> dP;
+  dP.A.setZero(nxp, nxp);
+  dP.B.setZero(nxp, nup);
+  dP.C.setZero(e.P.C.rows(), nxp);
+  dP.D.setZero(e.P.C.rows(), nup);
+  dP.A.middleRows(nh, nh) = row.leftCols(nxp);
+  dP.B.middleRows(nh, nh) = row.rightCols(nup);
+  for (Eigen::Index i = 0; i < e.P.C.rows(); ++i)
+    if (e.plant.is_acceleration(i)) {
+      dP.C.row(i) = e.plant.phi.row(i) * row.leftCols(nxp);
+      dP.D.row(i) = e.plant.phi.row(i) * row.rightCols(nup);
+    }
+  const ase::StateSpace<double> dv = vehicle(dP, b.spec, true);
+  GustPlantMatrices dm;
+  dm.A = dv.A;
+  dm.B = dv.B;
+  dm.Cv = dv.C;
+  dm.Dv = dv.D;
+  response_rows(u, dP, dv, dm.Cz, dm.Dz);
+  const GustLoop dl = gust_loop_derivative(e.m, e.loop, dm, e.ncu);
+  const Eigen::Index n = e.v.A.rows(), n1 = e.sys.states(), nz = dl.C.rows();
+  dA1.setZero(n1, n1);
+  dA1.topLeftCorner(n, n) = dl.A;
+  dA1.topRightCorner(n, n1 - n) = dl.Bw * u.filter.C;
+  dC1.setZero(e.sys.outputs(), n1);
+  dC1.topLeftCorner(nz, n) = dl.C;
+  dC1.topRightCorner(nz, n1 - n) = dl.CG * u.filter.C;
+  if (u.loads) {
+    // (7.22): the load rows depend on the design only through xi'' = A_1(xi' rows) x_1
+    const double q = e.fc.dynamic_pressure(), V = e.fc.velocity, bb = e.fc.semichord;
+    const Eigen::MatrixXd W = q * bb * bb / (V * V) * f.result.approximation.ALh(2) + b.structure.MLh;
+    dC1.bottomRows(e.sys.outputs() - nz) = -W * dA1.middleRows(nh, nh);
+  }
+}
+
+void plot_gust_psd(const GustEval& e, const GustSetup& u, const std::string& model, const std::string& path) {
+  namespace svg = ase::io::svg;
+  const double tau = u.params.tau();
+  const double wmin = 0.1 * std::min(1.0 / tau, u.params.lowpass / 10.0), wmax = 10.0 * u.params.lowpass;
+  const ase::gust::PsdCurve c = ase::gust::psd_curve(e.sys, wmin, wmax, 400);
+  svg::Plot p;
+  p.title = "Output PSDs: " + model + " gust, sigma_w = " + fmt(u.params.sigma) + ", L_g = " +
+            fmt(u.params.scale_length) + ", V = " + fmt(u.params.velocity);
+  p.x.label = "frequency omega (rad/s)";
+  p.y.label = "PSD, two-sided (Eq. 7.12)";
+  p.x.log = p.y.log = true;
+  double ymax = 0;
+  for (Eigen::Index i = 0; i < c.psd.rows() && i < 10; ++i) {
+    svg::Series se;
+    se.name = i < Eigen::Index(c.names.size()) ? c.names[size_t(i)] : "output " + std::to_string(i);
+    if (e.resp.status == ase::Status::ok) se.name += " (RMS " + fmt(e.resp.rms(i)) + ")";
+    for (Eigen::Index j = 0; j < c.omega.size(); ++j) {
+      se.x.push_back(c.omega(j));
+      se.y.push_back(c.psd(i, j));
+      ymax = std::max(ymax, c.psd(i, j));
+    }
+    p.series.push_back(se);
+  }
+  // show ten decades below the highest peak: the low-pass tail goes down much further
+  if (ymax > 0) {
+    p.y.max = 3 * ymax;
+    p.y.min = 1e-10 * ymax;
+  }
+  p.ref_lines.push_back({false, 1.0 / tau, "V / L_g"});
+  p.ref_lines.push_back({false, u.params.lowpass, "low-pass"});
+  svg::write(path, {p});
+}
+
+void run_gust(const Built& b, const Fit& f, const Options& opt, json& out, json& plots, int& worst) {
+  const ase::io::ModelSpec& s = b.spec;
+  const GustSetup u = gust_setup(b);
+  const bool closed = s.gains.size() > 0;
+  out = json::object();
+  out["status"] = "ok";  // first key; set below
+  out["velocity"] = s.gust->velocity;
+  out["model"] = s.gust->model;
+  out["filter"] = u.kind == ase::gust::FilterKind::dryden ? "dryden (Eq. 7.17, 3 states)"
+                                                          : "von_karman_4 (Eq. 7.19, 5 states)";
+  out["sigma"] = u.params.sigma;
+  out["scale_length"] = u.params.scale_length;
+  out["lowpass"] = u.params.lowpass;
+  out["lowpass_source"] = s.gust->lowpass > 0 ? "model" : "default: 10 x highest natural frequency";
+  out["loop"] = closed ? "closed" : "open";
+  const GustEval e = gust_eval(b, f, b.structure, u);
+  out["status"] = ase::to_string(e.status);
+  if (!e.message.empty()) out["message"] = e.message;
+  out["max_real_eigenvalue"] = num_or_null(e.resp.max_real_eigenvalue);
+  if (e.status != ase::Status::ok) {
+    out["lyapunov_residual"] = nullptr;
+    out["outputs"] = json::array();
+    worst = std::max(worst, int(exit_numerical));
+    return;
+  }
+  out["lyapunov_residual"] = e.resp.residual;
+  out["states"] = e.sys.states();
+  json outs = json::array();
+  for (Eigen::Index i = 0; i < e.resp.rms.size(); ++i) outs.push_back({{"name", u.names[size_t(i)]}, {"rms", e.resp.rms(i)}});
+  out["outputs"] = outs;
+  if (!s.design_variables.empty()) {
+    const Eigen::Index nv = Eigen::Index(s.design_variables.size());
+    std::vector<Eigen::MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
+    for (Eigen::Index i = 0; i < nv; ++i)
+      gust_system_derivative(b, f, u, e, s.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
+    const ase::gust::GustSensitivity sg = ase::gust::sensitivity(e.resp, e.sys, dA, dC);
+    json sens = json::array();
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      const ase::io::DesignVariableSpec& d = s.design_variables[size_t(i)];
+      json one = {{"design_variable", d.name}, {"method", "analytic (Eqs. 4.36, 7.29-7.30)"},
+                  {"status", ase::to_string(sg.status)}};
+      json an = json::array();
+      for (Eigen::Index k = 0; k < sg.d_rms.rows(); ++k) an.push_back(num_or_null(sg.d_rms(k, i)));
+      one["d_rms"] = an;
+      // independent check: central differences over the whole pipeline (plant to RMS)
+      const double h = d.step > 0 ? d.step : 1e-3 * std::max(1.0, std::abs(d.value));
+      Eigen::VectorXd dv = Eigen::VectorXd::Zero(nv);
+      dv(i) = h;
+      const GustEval ep = gust_eval(b, f, perturbed(b, dv), u), em = gust_eval(b, f, perturbed(b, -dv), u);
+      if (ep.status == ase::Status::ok && em.status == ase::Status::ok) {
+        json cd = json::array();
+        double worst_rel = 0.0;
+        for (Eigen::Index k = 0; k < e.resp.rms.size(); ++k) {
+          const double c = (ep.resp.rms(k) - em.resp.rms(k)) / (2 * h);
+          cd.push_back(c);
+          const double scale = std::max({std::abs(c), std::abs(sg.d_rms(k, i)), 1e-12 * e.resp.rms(k)});
+          worst_rel = std::max(worst_rel, std::abs(c - sg.d_rms(k, i)) / scale);
+        }
+        one["check"] = {{"method", "central difference over the pipeline"}, {"step", h},
+                        {"d_rms", cd}, {"max_relative_difference", worst_rel}};
+      }
+      if (sg.status != ase::Status::ok) worst = std::max(worst, int(exit_numerical));
+      sens.push_back(one);
+    }
+    out["sensitivities"] = sens;
+  }
+  if (!opt.plots_dir.empty()) {
+    const std::string p = opt.plots_dir + "/gust-psd.svg";
+    plot_gust_psd(e, u, s.gust->model == "von_karman" ? "von Karman" : "Dryden", p);
+    plots.push_back(p);
+  }
+}
+#endif
+
 int run(const Options& opt) {
   const ase::io::ModelSpec spec = ase::io::read_model(opt.model_path);
   const Built b = build(spec);
@@ -426,17 +746,15 @@ int run(const Options& opt) {
     results["margins"] = ms;
   }
   // ---- gust -------------------------------------------------------------------
-  if (wanted("gust") && spec.gust) {
-#if ASE_CLI_HAVE_GUST
-    results["gust"] = {{"status", "gust analysis header present but not wired in this version"}};
-#else
-    results["gust"] = {{"status", "not available in this build (ase/gust/ headers missing)"}};
-#endif
-    worst = std::max(worst, int(exit_numerical));
+  if (wanted("gust") && spec.gust && f.result.status != ase::Status::not_finite) {
+    json g;
+    run_gust(b, f, opt, g, plots, worst);
+    results["gust"] = g;
   }
   // ---- state-space export -------------------------------------------------------
   if (!opt.export_ss_path.empty()) {
     double V = opt.export_velocity;
+    if (!(V > 0) && cmd == "gust" && spec.gust) V = spec.gust->velocity;
     if (!(V > 0)) V = !spec.margins.empty() ? spec.margins[0].velocity : spec.gust ? spec.gust->velocity : spec.velocities(0);
     const ase::StateSpace<double> v = vehicle_at(b.structure, f, condition(b, V), spec);
     json ss = {{"format", "ase-state-space-1"}, {"velocity", V}, {"density", spec.density},

@@ -1,14 +1,19 @@
 #pragma once
 // The analysis pipeline behind the `ase` program: model file -> structure and
 // tabulated aerodynamics -> rational approximation -> plant -> flutter,
-// margins, gust -> results JSON and SVG plots. Each analysis is wired to the
-// library header that provides it; headers not present in this build are
-// reported in the results as "not available in this build".
+// margins, gust -> results JSON and SVG plots. The fit and margins headers are
+// optional (reported as "not available in this build" when absent); the gust
+// analysis (ch. 7) is always present.
 #include <ase/flutter/boundary.hpp>
+#include <ase/gust/response.hpp>
+#include <ase/gust/spectrum.hpp>
 #include <ase/io/model.hpp>
 #include <ase/io/svg.hpp>
 #include <ase/models/typical_section.hpp>
+#include <ase/statespace/derivatives.hpp>
 #include <ase/statespace/plant.hpp>
+
+#include "gust_loop.hpp"
 
 #if __has_include(<ase/rfa/fitter.hpp>)
 #include <ase/rfa/fitter.hpp>
@@ -21,12 +26,6 @@
 #define ASE_CLI_HAVE_MARGINS 1
 #else
 #define ASE_CLI_HAVE_MARGINS 0
-#endif
-#if __has_include(<ase/gust/rms.hpp>)
-#include <ase/gust/rms.hpp>
-#define ASE_CLI_HAVE_GUST 1
-#else
-#define ASE_CLI_HAVE_GUST 0
 #endif
 
 #include <unistd.h>
@@ -200,7 +199,11 @@ inline std::vector<ase::Actuator> actuators_of(const ase::io::ModelSpec& s) {
 /// The gain-open vehicle (4.28): plant with actuators, followed by the control
 /// elements (series connection by sensor name). Inputs [u_ac; w_G; w_G'],
 /// outputs: the control-element outputs, or the sensors when there are none.
-inline ase::StateSpace<double> vehicle(const ase::StateSpace<double>& plant, const ase::io::ModelSpec& s) {
+/// With `derivative`, `plant` holds the derivatives of the plant matrices and the
+/// result the derivatives of the vehicle's (the control elements are constant:
+/// the map is linear in the plant matrices, so only their A and C blocks drop out).
+inline ase::StateSpace<double> vehicle(const ase::StateSpace<double>& plant, const ase::io::ModelSpec& s,
+                                       bool derivative = false) {
   if (s.control.empty()) return plant;
   const Eigen::Index nx = plant.A.rows(), nu = plant.B.cols();
   Eigen::Index nxe = 0, nye = 0;
@@ -226,10 +229,10 @@ inline ase::StateSpace<double> vehicle(const ase::StateSpace<double>& plant, con
         if (s.sensors[r].name == e.inputs[size_t(q)]) S(q, Eigen::Index(r)) = 1.0;
     const Eigen::MatrixXd SC = S * plant.C, SD = S * plant.D;
     v.A.block(xo, 0, nxi, nx) = e.B * SC;
-    v.A.block(xo, xo, nxi, nxi) = e.A;
+    if (!derivative) v.A.block(xo, xo, nxi, nxi) = e.A;
     v.B.middleRows(xo, nxi) = e.B * SD;
     v.C.block(yo, 0, no, nx) = e.D * SC;
-    v.C.block(yo, xo, no, nxi) = e.C;
+    if (!derivative) v.C.block(yo, xo, no, nxi) = e.C;
     v.D.middleRows(yo, no) = e.D * SD;
     for (Eigen::Index q = 0; q < nxi; ++q) v.state_names.push_back(e.name + ".x" + std::to_string(q + 1));
     for (const std::string& o : e.outputs) v.output_names.push_back(o);

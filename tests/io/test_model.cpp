@@ -50,6 +50,19 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.required_flutter_velocity == 2.5);
 }
 
+TEST_CASE("model: the optional gust low-pass", "[model]") {
+  using ase::io::parse_model;
+  CHECK(parse_model(typical).gust->lowpass == 0.0);  // absent: the program's default (10 x highest mode)
+  const std::string lp = with(typical, "\"velocity\": 1.5, \"outputs\"", "\"velocity\": 1.5, \"lowpass\": 25, \"outputs\"");
+  CHECK(parse_model(lp).gust->lowpass == 25.0);
+  REQUIRE_THROWS_WITH(parse_model(with(lp, "\"lowpass\": 25", "\"lowpass\": -1")),
+                      ASE_CONTAINS("model.gust.lowpass: expected a positive number, found -1"));
+  REQUIRE_THROWS_WITH(parse_model(with(lp, "\"lowpass\": 25", "\"lowpass\": 0")),
+                      ASE_CONTAINS("model.gust.lowpass: expected a positive number, found 0"));
+  REQUIRE_THROWS_WITH(parse_model(with(lp, "\"lowpass\": 25", "\"low_pass\": 25")),
+                      ASE_CONTAINS("model.gust.low_pass: unknown key"));
+}
+
 TEST_CASE("model: inline matrices and complex Q; OP4 references", "[model]") {
   const std::string inl = R"({
     "structure": {"Mhh": [[1, 0], [0, 2]], "Khh": [[4, 0], [0, 9]]},

@@ -80,6 +80,10 @@ struct GustSpec {
   double scale_length = 0.0;     ///< L_g (units of length)
   double rms = 1.0;              ///< σ_w of the gust velocity
   double velocity = 0.0;         ///< flight velocity of the analysis
+  /// Low-pass break frequency a of the gust filter, Eq. (7.16), in rad/s; 0 (key
+  /// absent): the program uses 10 times the highest natural frequency of the
+  /// structure, \f$10\sqrt{\lambda_{max}(M_{hh}^{-1}K_{hh})}\f$.
+  double lowpass = 0.0;
   std::vector<std::string> outputs;  ///< sensor/output names whose RMS is wanted (empty: all)
 };
 
@@ -612,6 +616,7 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
     s.scale_length = number(g.at("scale_length"), g.sub("scale_length"), Sign::positive);
     if (g.has("rms")) s.rms = number(g.at("rms"), g.sub("rms"), Sign::positive);
     s.velocity = number(g.at("velocity"), g.sub("velocity"), Sign::positive);
+    if (g.has("lowpass")) s.lowpass = number(g.at("lowpass"), g.sub("lowpass"), Sign::positive);
     if (g.has("outputs")) {
       s.outputs = strings(g.at("outputs"), g.sub("outputs"));
       for (size_t i = 0; i < s.outputs.size(); ++i)
