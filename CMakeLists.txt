@@ -7,6 +7,7 @@ option(ASE_BUILD_EXAMPLES "Build the ase examples and the ase program" ${PROJECT
 option(ASE_BUILD_BENCHMARKS "Build the ase benchmarks (Google Benchmark)" OFF)
 option(ASE_INSTALL "Generate the ase install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_IO "Build the optional ase::io target (nlohmann/json model files)" ${PROJECT_IS_TOP_LEVEL})
+option(ASE_USE_LAPACK "LAPACK backend of the Lyapunov/Sylvester solvers (links LAPACK into ase::ase)" OFF)
 
 include(FetchContent)
 include(GNUInstallDirs)
@@ -40,6 +41,11 @@ target_link_libraries(ase INTERFACE Eigen3::Eigen)
 find_package(Threads QUIET)
 if(Threads_FOUND)
   target_link_libraries(ase INTERFACE Threads::Threads)
+endif()
+if(ASE_USE_LAPACK)
+  find_package(LAPACK REQUIRED)
+  target_link_libraries(ase INTERFACE LAPACK::LAPACK)
+  target_compile_definitions(ase INTERFACE ASE_USE_LAPACK=1)
 endif()
 
 # ---- optional I/O target (JSON model files, OP4 reader) ---------------------

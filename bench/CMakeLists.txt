@@ -24,4 +24,10 @@ foreach(src IN LISTS ase_bench_sources)
     target_link_libraries(${name} PRIVATE ${ASE_SLICOT_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
     target_compile_definitions(${name} PRIVATE ASE_HAVE_SLICOT=1)
   endif()
+  # The LAPACK backend of the Lyapunov solver is benchmarked whenever LAPACK is
+  # found, also when ase::ase itself is configured with ASE_USE_LAPACK=OFF.
+  if(name STREQUAL "bench_lyapunov" AND LAPACK_FOUND)
+    target_link_libraries(${name} PRIVATE ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
+    target_compile_definitions(${name} PRIVATE ASE_USE_LAPACK=1)
+  endif()
 endforeach()

@@ -7,6 +7,10 @@
 //    `ours/slicot` is the time ratio (< 1: ours is faster).
 //  * BM_Reuse: 20 extra right-hand sides on one Schur form versus 20 solves
 //    from scratch; counter `reuse/scratch`.
+//  * BM_Backends (when ASE_USE_LAPACK is defined): ours with the Eigen backend,
+//    ours with the LAPACK backend (dgees + dtrsyl, LyapunovOptions::backend) and
+//    SB03MD (when ASE_HAVE_SLICOT) interleaved in one loop, n in {16, 50, 100,
+//    200, 400}; counters `eigen/slicot`, `lapack/slicot`, `lapack/eigen`.
 // The residual is not computed in the timed solves (SB03MD does not compute one);
 // it is checked once per size before timing.
 #include <benchmark/benchmark.h>
@@ -48,9 +52,16 @@ ase::linalg::LyapunovOptions fast_options() {
   return o;
 }
 
+ase::linalg::LyapunovOptions fast_options(ase::linalg::LyapunovBackend b) {
+  ase::linalg::LyapunovOptions o = fast_options();
+  o.backend = b;
+  return o;
+}
+
 template <int N>
-double ours_once(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& Q) {
-  ase::linalg::Lyapunov<double, N> lyap(A, fast_options());
+double ours_once(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& Q,
+                 const ase::linalg::LyapunovOptions& opt = fast_options()) {
+  ase::linalg::Lyapunov<double, N> lyap(A, opt);
   const auto r = lyap.solve(Q);
   benchmark::DoNotOptimize(r.X.data());
   return r.X(0, 0);
@@ -148,6 +159,55 @@ static void BM_Ratio(benchmark::State& state) {
 }
 #endif
 
+#ifdef ASE_USE_LAPACK
+// Eigen backend, LAPACK backend and (if present) SB03MD on the same problem, same loop.
+static void BM_Backends(benchmark::State& state) {
+  using ase::linalg::LyapunovBackend;
+  const Eigen::Index n = state.range(0);
+  const Eigen::MatrixXd A = stable_matrix(n, 1), Q = spd_matrix(n, 2);
+  const auto oe = fast_options(LyapunovBackend::eigen), ol = fast_options(LyapunovBackend::lapack);
+  {
+    const auto re = ase::linalg::Lyapunov<>(A).solve(Q);
+    ase::linalg::LyapunovOptions chk;
+    chk.backend = LyapunovBackend::lapack;
+    const auto rl = ase::linalg::Lyapunov<>(A, chk).solve(Q);
+    state.counters["residual_eigen"] = re.residual;
+    state.counters["residual_lapack"] = rl.residual;
+    state.counters["rel_diff_lapack_vs_eigen"] = (rl.X - re.X).norm() / re.X.norm();
+  }
+#ifdef ASE_HAVE_SLICOT
+  SlicotWork w{int(n)};
+  int info = 0;
+#endif
+  double t_eigen = 0, t_lapack = 0, t_slicot = 0;
+  const int inner = n <= 16 ? 200 : (n <= 50 ? 40 : (n <= 100 ? 8 : 1));
+  for (auto _ : state) {
+    const double t0 = cpu_now();
+    for (int k = 0; k < inner; ++k) benchmark::DoNotOptimize(ours_once<Eigen::Dynamic>(A, Q, oe));
+    const double t1 = cpu_now();
+    for (int k = 0; k < inner; ++k) benchmark::DoNotOptimize(ours_once<Eigen::Dynamic>(A, Q, ol));
+    const double t2 = cpu_now();
+#ifdef ASE_HAVE_SLICOT
+    for (int k = 0; k < inner; ++k) benchmark::DoNotOptimize(slicot_once(w, A, Q, &info));
+#endif
+    const double t3 = cpu_now();
+    t_eigen += t1 - t0;
+    t_lapack += t2 - t1;
+    t_slicot += t3 - t2;
+  }
+  const double iters = double(state.iterations()) * inner;
+  state.counters["n"] = double(n);
+  state.counters["eigen_us"] = 1e6 * t_eigen / iters;
+  state.counters["lapack_us"] = 1e6 * t_lapack / iters;
+  state.counters["lapack/eigen"] = t_lapack / t_eigen;
+#ifdef ASE_HAVE_SLICOT
+  state.counters["slicot_us"] = 1e6 * t_slicot / iters;
+  state.counters["eigen/slicot"] = t_eigen / t_slicot;
+  state.counters["lapack/slicot"] = t_lapack / t_slicot;
+#endif
+}
+#endif
+
 // 20 extra right-hand sides: one Schur form reused vs 20 independent solves.
 template <int N>
 static void BM_Reuse(benchmark::State& state) {
@@ -186,6 +246,10 @@ BENCHMARK_TEMPLATE(BM_Ratio, 16);
 BENCHMARK_TEMPLATE(BM_Ratio, Eigen::Dynamic)->Arg(50)->Arg(100)->Arg(200)->Arg(400)
     ->Unit(benchmark::kMillisecond);
 #endif
+#ifdef ASE_USE_LAPACK
+BENCHMARK(BM_Backends)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)
+    ->Unit(benchmark::kMillisecond);
+#endif
 BENCHMARK_TEMPLATE(BM_Reuse, 8);
 BENCHMARK_TEMPLATE(BM_Reuse, 16);
 BENCHMARK_TEMPLATE(BM_Reuse, Eigen::Dynamic)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
@@ -194,6 +258,10 @@ int main(int argc, char** argv) {
 #ifndef ASE_HAVE_SLICOT
   std::printf("bench_lyapunov: SLICOT not available (ASE_HAVE_SLICOT undefined); "
               "the SB03MD comparison is skipped.\n");
+#endif
+#ifndef ASE_USE_LAPACK
+  std::printf("bench_lyapunov: LAPACK backend not compiled in (ASE_USE_LAPACK undefined); "
+              "BM_Backends is skipped.\n");
 #endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

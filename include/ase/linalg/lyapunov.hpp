@@ -21,6 +21,15 @@
 /// in dual arithmetic, which is exact to first order by the implicit-function
 /// theorem: \f$X = X_0 - \mathcal{L}^{-1}(A X_0 + X_0 A^T + Q)\f$ where
 /// \f$\mathcal{L}(Z) = A_0 Z + Z A_0^T\f$ is applied to value and derivative parts.
+///
+/// Backends (LyapunovOptions::backend): `eigen` (default; Eigen's RealSchur and the
+/// kernels below) or `lapack` (LAPACK dgees for the Schur form and dtrsyl for the
+/// quasi-triangular solve, see ase/linalg/lapack.hpp; needs `ASE_USE_LAPACK`). The
+/// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
+/// `Sylvester<Eigen::Dynamic, Eigen::Dynamic>`; for dual scalars and fixed sizes the
+/// request falls back to the Eigen path (`backend()` tells which one ran). The
+/// discrete (Stein) solve has no LAPACK kernel: it runs the Eigen kernel on the
+/// LAPACK Schur form.
 
 #include <algorithm>
 #include <cmath>
@@ -35,8 +44,20 @@
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/lapack.hpp"
 
 namespace ase::linalg {
+
+/// \brief Implementation of the Schur form and of the quasi-triangular solve.
+enum class LyapunovBackend {
+  eigen,  ///< Eigen's RealSchur and ase's blocked Bartels-Stewart kernels (always available)
+  lapack  ///< LAPACK dgees + dtrsyl (double, Dynamic size only; needs ASE_USE_LAPACK)
+};
+
+/// Name of a backend, for messages.
+inline const char* to_string(LyapunovBackend b) {
+  return b == LyapunovBackend::lapack ? "lapack" : "eigen";
+}
 
 /// \brief Options of the Lyapunov/Sylvester solvers.
 struct LyapunovOptions {
@@ -45,6 +66,10 @@ struct LyapunovOptions {
   double separation_tol = 1e-12;
   /// Compute the relative residual of every solution (two extra products with A).
   bool compute_residual = true;
+  /// Schur form and triangular solve by Eigen (default) or LAPACK. Requesting
+  /// `lapack` in a build without `ASE_USE_LAPACK` throws ase::invalid_input; for
+  /// dual scalars and fixed sizes it falls back to `eigen`.
+  LyapunovBackend backend = LyapunovBackend::eigen;
 };
 
 /// \brief Result of one solve.
@@ -311,6 +336,14 @@ Eigen::Matrix<S, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> to_scal
   return m.template cast<S>();
 }
 
+/// Throws ase::invalid_input when the lapack backend is requested but not compiled in.
+inline void check_backend(const char* where, const LyapunovOptions& opt) {
+  ASE_THROW_UNLESS(opt.backend != LyapunovBackend::lapack || lapack_available,
+                   where << ": option 'backend' = LyapunovBackend::lapack requested, but ase was "
+                            "built without LAPACK; configure with -DASE_USE_LAPACK=ON (or define "
+                            "ASE_USE_LAPACK=1 and link LAPACK), or use LyapunovBackend::eigen");
+}
+
 /// Number of derivative directions in a matrix of duals (max over entries).
 template <class Derived>
 Eigen::Index dual_directions(const Eigen::MatrixBase<Derived>& m) {
@@ -363,7 +396,11 @@ class Lyapunov {
     validate::finite(where, "A", A);
     if (N != Eigen::Dynamic)
       validate::size(where, "A.rows()", A.rows(), Eigen::Index(N == Eigen::Dynamic ? 0 : N));
+    detail::check_backend(where, opt);
     opt_ = opt;
+    backend_ = (lapack_capable && opt.backend == LyapunovBackend::lapack)
+                   ? LyapunovBackend::lapack
+                   : LyapunovBackend::eigen;
     A_ = A.template cast<Scalar>();
     const RealMatrix A0 = value_of(A_).template cast<double>();
     n_ = A0.rows();
@@ -378,14 +415,7 @@ class Lyapunov {
       sep_ = std::numeric_limits<double>::infinity();
       return *this;
     }
-    schur_.compute(A0, true);
-    if (schur_.info() != Eigen::Success) {
-      status_ = Status::not_converged;
-      message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
-      return *this;
-    }
-    T_ = schur_.matrixT();
-    U_ = schur_.matrixU();
+    if (!schur_form(A0)) return *this;
     ev_.resize(n_);
     detail::quasi_triangular_eigenvalues(T_, ev_);
     double scale = 1.0;
@@ -417,6 +447,9 @@ class Lyapunov {
   double separation() const { return sep_; }
   /// Order of A.
   Eigen::Index rows() const { return n_; }
+  /// Backend that computed the Schur form and runs the solves (after a fallback:
+  /// `eigen` for dual scalars and fixed sizes even when `lapack` was requested).
+  LyapunovBackend backend() const { return backend_; }
 
   /// \brief Solves \f$A X + X A^T + Q = 0\f$ (Eq. (7.26)); Q symmetric.
   template <class Derived>
@@ -437,10 +470,40 @@ class Lyapunov {
 
  private:
   enum class Kind { continuous, transposed, stein };
+  /// LAPACK's routines take column-major double arrays of run-time size.
+  static constexpr bool lapack_capable = std::is_same_v<Scalar, double> && N == Eigen::Dynamic;
 
-  // Solve in double for a double right-hand side; returns false if near-singular.
+  // T_ and U_ of A0 = U T U^T by the selected backend; false (status_, message_ set) on failure.
+  bool schur_form(const RealMatrix& A0) {
+#if defined(ASE_USE_LAPACK)
+    if constexpr (lapack_capable) {
+      if (backend_ == LyapunovBackend::lapack) {
+        T_ = A0;
+        Eigen::VectorXd wr, wi;
+        status_ = lapack::real_schur(T_, U_, wr, wi, message_);
+        if (status_ != Status::ok) {
+          message_ = "ase::linalg::Lyapunov::compute: " + message_;
+          return false;
+        }
+        return true;
+      }
+    }
+#endif
+    schur_.compute(A0, true);
+    if (schur_.info() != Eigen::Success) {
+      status_ = Status::not_converged;
+      message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
+      return false;
+    }
+    T_ = schur_.matrixT();
+    U_ = schur_.matrixU();
+    return true;
+  }
+
+  // Solve in double for a double right-hand side; returns false if near-singular
+  // (`why` then says which kernel found it, when it has more to say).
   template <Kind kind>
-  bool solve_double(const RealMatrix& Q, RealMatrix& X) const {
+  bool solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why = nullptr) const {
     // LAPACK's choice for the perturbed pivots of the small blocks (dtrsyl: eps*|T|).
     const double smin =
         std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
@@ -450,8 +513,24 @@ class Lyapunov {
     tmp.noalias() = Q * U_;
     F.noalias() = U_.transpose() * tmp;
     F = -F;
-    bool ok;
-    if constexpr (kind == Kind::continuous) {
+    bool ok = true;
+    bool done = false;
+#if defined(ASE_USE_LAPACK)
+    if constexpr (lapack_capable && kind != Kind::stein) {
+      if (backend_ == LyapunovBackend::lapack) {
+        // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (dtrsyl, isgn = +1)
+        const bool tr = kind == Kind::transposed;
+        double scale = 1.0;
+        std::string msg;
+        ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
+        if (!ok && why) *why = msg;
+        if (scale != 1.0) F /= scale;  // dtrsyl scaled the right-hand side against overflow
+        done = true;
+      }
+    }
+#endif
+    if (done) {
+    } else if constexpr (kind == Kind::continuous) {
       ok = detail::lyapunov_schur_solve(T_, F, smin);
     } else if constexpr (kind == Kind::transposed) {
       // A^T X + X A = -Q  <=>  T^T Y + Y T = -F; reversing the index order turns
@@ -518,15 +597,17 @@ class Lyapunov {
     const RealMatrix A0 = value_of(A_).template cast<double>();
     RealMatrix X0(n_, n_);
     if (n_ == 0) {
-      res.X = MatrixType(n_, n_);
+      res.X = MatrixType::Zero(n_, n_);  // Zero: no uninitialized fixed-size copy
       res.residual = 0;
       return res;
     }
-    const bool ok = solve_double<kind>(Q0, X0);
+    std::string why;
+    const bool ok = solve_double<kind>(Q0, X0, &why);
     if (!ok || !X0.allFinite()) {
       res.status = ok ? Status::not_finite : Status::no_unique_solution;
       res.message = std::string(where) +
                     (ok ? ": the solution overflowed" : ": a near-singular block was met");
+      if (!why.empty()) res.message += " (" + why + ")";
       set_empty(res.X);
       return res;
     }
@@ -575,6 +656,7 @@ class Lyapunov {
   }
 
   LyapunovOptions opt_{};
+  LyapunovBackend backend_ = LyapunovBackend::eigen;
   MatrixType A_;
   RealMatrix T_, U_;
   EigenvalueVector ev_;
@@ -628,7 +710,11 @@ class Sylvester {
     validate::square(where, "B", B);
     validate::finite(where, "A", A);
     validate::finite(where, "B", B);
+    detail::check_backend(where, opt);
     opt_ = opt;
+    backend_ = (lapack_capable && opt.backend == LyapunovBackend::lapack)
+                   ? LyapunovBackend::lapack
+                   : LyapunovBackend::eigen;
     A_ = A;
     B_ = B;
     m_ = A_.rows();
@@ -637,17 +723,7 @@ class Sylvester {
     status_ = Status::ok;
     message_.clear();
     if (m_ == 0 || n_ == 0) return *this;
-    sa_.compute(A_, true);
-    sb_.compute(B_, true);
-    if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
-      status_ = Status::not_converged;
-      message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
-      return *this;
-    }
-    S_ = sa_.matrixT();
-    UA_ = sa_.matrixU();
-    T_ = sb_.matrixT();
-    UB_ = sb_.matrixU();
+    if (!schur_forms()) return *this;
     Eigen::Matrix<std::complex<double>, M, 1> ea(m_);
     Eigen::Matrix<std::complex<double>, N, 1> eb(n_);
     detail::quasi_triangular_eigenvalues(S_, ea);
@@ -670,6 +746,8 @@ class Sylvester {
   Status status() const { return status_; }
   /// \f$\min_{i,j}|\lambda_i(A) + \mu_j(B)|\f$.
   double separation() const { return sep_; }
+  /// Backend in use (`eigen` after a fallback for fixed sizes).
+  LyapunovBackend backend() const { return backend_; }
 
   /// Solves \f$A X + X B = C\f$.
   template <class DC>
@@ -699,13 +777,31 @@ class Sylvester {
     }
     const double smin =
         std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
-    const bool ok = detail::sylvester_schur_solve(S_, T_, F, smin);
+    bool ok = true;
+    std::string why;
+#if defined(ASE_USE_LAPACK)
+    if constexpr (lapack_capable) {
+      if (backend_ == LyapunovBackend::lapack) {
+        double scale = 1.0;
+        ok = lapack::quasi_triangular_sylvester(false, false, +1, S_, T_, F, scale, why) ==
+             Status::ok;
+        if (scale != 1.0) F /= scale;
+      } else {
+        ok = detail::sylvester_schur_solve(S_, T_, F, smin);
+      }
+    } else {
+      ok = detail::sylvester_schur_solve(S_, T_, F, smin);
+    }
+#else
+    ok = detail::sylvester_schur_solve(S_, T_, F, smin);
+#endif
     Eigen::Matrix<double, M, N> tmp(m_, n_);
     tmp.noalias() = UA_ * F;
     res.X.noalias() = tmp * UB_.transpose();
     if (!ok) {
       res.status = Status::no_unique_solution;
       res.message = "ase::linalg::Sylvester::solve: a near-singular block was met";
+      if (!why.empty()) res.message += " (" + why + ")";
     }
     if (opt_.compute_residual) {
       MatrixX R = A_ * res.X;
@@ -718,7 +814,44 @@ class Sylvester {
   }
 
  private:
+  static constexpr bool lapack_capable = M == Eigen::Dynamic && N == Eigen::Dynamic;
+
+  // Schur forms of A_ and B_ by the selected backend; false (status_, message_ set) on failure.
+  bool schur_forms() {
+#if defined(ASE_USE_LAPACK)
+    if constexpr (lapack_capable) {
+      if (backend_ == LyapunovBackend::lapack) {
+        Eigen::VectorXd wr, wi;
+        S_ = A_;
+        status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
+        if (status_ == Status::ok) {
+          T_ = B_;
+          status_ = lapack::real_schur(T_, UB_, wr, wi, message_);
+        }
+        if (status_ != Status::ok) {
+          message_ = "ase::linalg::Sylvester::compute: " + message_;
+          return false;
+        }
+        return true;
+      }
+    }
+#endif
+    sa_.compute(A_, true);
+    sb_.compute(B_, true);
+    if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
+      status_ = Status::not_converged;
+      message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
+      return false;
+    }
+    S_ = sa_.matrixT();
+    UA_ = sa_.matrixU();
+    T_ = sb_.matrixT();
+    UB_ = sb_.matrixU();
+    return true;
+  }
+
   LyapunovOptions opt_{};
+  LyapunovBackend backend_ = LyapunovBackend::eigen;
   MatrixA A_, S_, UA_;
   MatrixB B_, T_, UB_;
   Eigen::RealSchur<MatrixA> sa_;

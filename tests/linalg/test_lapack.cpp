@@ -1,0 +1,342 @@
+// Tests of ase/linalg/lapack.hpp and of the LAPACK backend of ase/linalg/lyapunov.hpp
+// (LyapunovOptions::backend). Built with and without ASE_USE_LAPACK: without it the
+// header is an empty shell and requesting the backend must throw with a clear message;
+// with it the LAPACK backend (dgees + dtrsyl) must agree with the Eigen backend, reproduce
+// the SLICOT examples and report near-singular problems as a status.
+// Double only (the dual path falls back to Eigen by a compile-time test and is covered
+// by test_lyapunov.cpp).
+#include <ase/linalg/lapack.hpp>
+#include <ase/linalg/lyapunov.hpp>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "support/catch.hpp"
+
+namespace test_lapack {
+
+Eigen::MatrixXd random_matrix(Eigen::Index r, Eigen::Index c, unsigned seed) {
+  std::mt19937 g(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXd m(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) m(i, j) = u(g);
+  return m;
+}
+
+// Random matrix shifted into Re(lambda) <= -0.5 (complex pairs: 2x2 Schur blocks).
+Eigen::MatrixXd random_stable(Eigen::Index n, unsigned seed) {
+  const Eigen::MatrixXd B = random_matrix(n, n, seed);
+  const double shift = B.eigenvalues().real().maxCoeff() + 0.5;
+  return B - shift * Eigen::MatrixXd::Identity(n, n);
+}
+
+Eigen::MatrixXd random_spd(Eigen::Index n, unsigned seed) {
+  const Eigen::MatrixXd B = random_matrix(n, n, seed);
+  return B * B.transpose() + Eigen::MatrixXd::Identity(n, n);
+}
+
+ase::linalg::LyapunovOptions with_backend(ase::linalg::LyapunovBackend b) {
+  ase::linalg::LyapunovOptions o;
+  o.backend = b;
+  return o;
+}
+
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const double d = b.norm();
+  return d > 0 ? (a - b).norm() / d : (a - b).norm();
+}
+
+}  // namespace test_lapack
+
+TEST_CASE("lapack: availability flag matches ASE_USE_LAPACK", "[linalg][lapack]") {
+#if defined(ASE_USE_LAPACK)
+  CHECK(ase::linalg::lapack_available);
+#else
+  CHECK_FALSE(ase::linalg::lapack_available);
+#endif
+  CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::lapack)) == "lapack");
+  CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::eigen)) == "eigen");
+  // the default stays the Eigen backend, which is always available
+  const Eigen::MatrixXd A = test_lapack::random_stable(4, 1);
+  ase::linalg::Lyapunov<> lyap(A);
+  CHECK(lyap.backend() == ase::linalg::LyapunovBackend::eigen);
+  CHECK(lyap.solve(test_lapack::random_spd(4, 2)).residual < 1e-14);
+}
+
+#if !defined(ASE_USE_LAPACK)
+
+TEST_CASE("lapack: requesting the backend without ASE_USE_LAPACK throws", "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  const Eigen::MatrixXd A = test_lapack::random_stable(5, 3);
+  const Eigen::MatrixXd Q = test_lapack::random_spd(5, 4);
+  REQUIRE_THROWS_AS(ase::linalg::Lyapunov<>(A, opt), ase::invalid_input);
+  REQUIRE_THROWS_WITH(ase::linalg::Lyapunov<>(A, opt), ASE_CONTAINS("option 'backend'"));
+  REQUIRE_THROWS_WITH(ase::linalg::Lyapunov<>(A, opt), ASE_CONTAINS("-DASE_USE_LAPACK=ON"));
+  REQUIRE_THROWS_WITH(ase::linalg::lyapunov(A, Q, opt), ASE_CONTAINS("Lyapunov::compute"));
+  // also for the sizes that would fall back to Eigen in a LAPACK build: the request
+  // itself is what this build cannot honour
+  const Eigen::Matrix3d A3 = A.topLeftCorner(3, 3);
+  REQUIRE_THROWS_WITH((ase::linalg::Lyapunov<double, 3>(A3, opt)), ASE_CONTAINS("built without LAPACK"));
+  REQUIRE_THROWS_WITH(ase::linalg::sylvester(A, A, Q, opt), ASE_CONTAINS("Sylvester::compute"));
+  // the Eigen backend asked for explicitly works
+  const auto r = ase::linalg::lyapunov(A, Q, test_lapack::with_backend(LyapunovBackend::eigen));
+  CHECK(r.status == ase::Status::ok);
+  CHECK(r.residual < 1e-14);
+}
+
+#else  // ASE_USE_LAPACK
+
+TEST_CASE("lapack: real_schur wrapper (dgees) gives A = U T U^T", "[linalg][lapack]") {
+  for (Eigen::Index n : {0, 1, 2, 7, 40}) {
+    const Eigen::MatrixXd A = test_lapack::random_matrix(n, n, 10 + unsigned(n));
+    Eigen::MatrixXd T = A, U;
+    Eigen::VectorXd wr, wi;
+    std::string msg;
+    REQUIRE(ase::linalg::lapack::real_schur(T, U, wr, wi, msg) == ase::Status::ok);
+    CHECK(msg.empty());
+    INFO("n = " << n);
+    REQUIRE(U.rows() == n);
+    if (n == 0) continue;
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+    CHECK((U.transpose() * U - I).norm() < 1e-13);
+    CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = j + 2; i < n; ++i) CHECK(T(i, j) == 0.0);
+    // eigenvalues agree with Eigen's (as a set: compare sorted sums of |.|)
+    const Eigen::VectorXcd ev = A.eigenvalues();
+    double s1 = 0, s2 = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      s1 += std::abs(ev(i));
+      s2 += std::hypot(wr(i), wi(i));
+    }
+    CHECK(std::abs(s1 - s2) < 1e-12 * s1);
+  }
+  Eigen::MatrixXd bad = Eigen::MatrixXd::Identity(2, 2), U;
+  bad(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd wr, wi;
+  std::string msg;
+  REQUIRE_THROWS_WITH(ase::linalg::lapack::real_schur(bad, U, wr, wi, msg),
+                      ASE_CONTAINS("argument 'A' must be finite"));
+}
+
+TEST_CASE("lapack: quasi_triangular_sylvester wrapper (dtrsyl), all transpositions",
+          "[linalg][lapack]") {
+  // spectra far apart, so that both signs isgn = +-1 give well-conditioned problems
+  const Eigen::MatrixXd A = test_lapack::random_stable(6, 21);
+  const Eigen::MatrixXd B = test_lapack::random_stable(4, 22) + 10.0 * Eigen::MatrixXd::Identity(4, 4);
+  Eigen::MatrixXd S = A, T = B, UA, UB;
+  Eigen::VectorXd wr, wi;
+  std::string msg;
+  REQUIRE(ase::linalg::lapack::real_schur(S, UA, wr, wi, msg) == ase::Status::ok);
+  REQUIRE(ase::linalg::lapack::real_schur(T, UB, wr, wi, msg) == ase::Status::ok);
+  const Eigen::MatrixXd C = test_lapack::random_matrix(6, 4, 23);
+  for (int ts = 0; ts < 2; ++ts)
+    for (int tt = 0; tt < 2; ++tt)
+      for (int sg : {1, -1}) {
+        Eigen::MatrixXd Y = C;
+        double scale = 0;
+        REQUIRE(ase::linalg::lapack::quasi_triangular_sylvester(ts == 1, tt == 1, sg, S, T, Y, scale,
+                                                                msg) == ase::Status::ok);
+        const Eigen::MatrixXd opS = ts ? Eigen::MatrixXd(S.transpose()) : S;
+        const Eigen::MatrixXd opT = tt ? Eigen::MatrixXd(T.transpose()) : T;
+        INFO("trans_s " << ts << " trans_t " << tt << " isgn " << sg << " scale " << scale);
+        CHECK(scale == 1.0);
+        const double tol = 1e-14 * ((S.norm() + T.norm()) * Y.norm() + C.norm());
+        CHECK((opS * Y + double(sg) * Y * opT - scale * C).norm() < tol);
+      }
+  Eigen::MatrixXd Y = C;
+  double scale = 0;
+  REQUIRE_THROWS_WITH(
+      ase::linalg::lapack::quasi_triangular_sylvester(false, false, 2, S, T, Y, scale, msg),
+      ASE_CONTAINS("argument 'isgn'"));
+  Eigen::MatrixXd Ywrong = C.transpose();
+  REQUIRE_THROWS_WITH(
+      ase::linalg::lapack::quasi_triangular_sylvester(false, false, 1, S, T, Ywrong, scale, msg),
+      ASE_CONTAINS("argument 'C'"));
+}
+
+TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matrices",
+          "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  for (Eigen::Index n : {1, 5, 50, 200}) {
+    const Eigen::MatrixXd A = test_lapack::random_stable(n, 100 + unsigned(n));
+    const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));
+    const Eigen::MatrixXd As = A / (1.5 * A.norm());  // Schur-stable for the Stein equation
+    ase::linalg::Lyapunov<> le(A, test_lapack::with_backend(LyapunovBackend::eigen));
+    ase::linalg::Lyapunov<> ll(A, test_lapack::with_backend(LyapunovBackend::lapack));
+    REQUIRE(ll.backend() == LyapunovBackend::lapack);
+    REQUIRE(ll.status() == ase::Status::ok);
+    CHECK_THAT(ll.separation(), ase_test::WithinRel(le.separation(), 1e-6));
+    const auto re = le.solve(Q), rl = ll.solve(Q);
+    const auto te = le.solve_transposed(Q), tl = ll.solve_transposed(Q);
+    const auto se = ase::linalg::Lyapunov<>(As).solve_stein(Q);
+    const auto sl =
+        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(LyapunovBackend::lapack)).solve_stein(Q);
+    REQUIRE(rl.status == ase::Status::ok);
+    REQUIRE(tl.status == ase::Status::ok);
+    REQUIRE(sl.status == ase::Status::ok);
+    const double d = test_lapack::rel_diff(rl.X, re.X), dt = test_lapack::rel_diff(tl.X, te.X),
+                 ds = test_lapack::rel_diff(sl.X, se.X);
+    INFO("n = " << n << ": rel. difference lapack vs eigen: solve " << d << ", transposed " << dt
+                << ", stein " << ds << "; residuals lapack " << rl.residual << " / " << tl.residual
+                << " / " << sl.residual << ", eigen " << re.residual << " / " << te.residual
+                << " / " << se.residual);
+    CHECK(d < 1e-12);
+    CHECK(dt < 1e-12);
+    CHECK(ds < 1e-12);
+    CHECK(rl.residual < 1e-14);
+    CHECK(tl.residual < 1e-14);
+    CHECK(sl.residual < 1e-14);
+    CHECK((rl.X - rl.X.transpose()).norm() == 0.0);
+    // Sylvester A X + X B = C, m != n
+    const Eigen::MatrixXd B = test_lapack::random_stable(n + 2, 300 + unsigned(n));
+    const Eigen::MatrixXd C = test_lapack::random_matrix(n, n + 2, 400 + unsigned(n));
+    const auto ye = ase::linalg::sylvester(A, B, C);
+    ase::linalg::Sylvester<> syl(A, B, test_lapack::with_backend(LyapunovBackend::lapack));
+    REQUIRE(syl.backend() == LyapunovBackend::lapack);
+    const auto yl = syl.solve(C);
+    REQUIRE(yl.status == ase::Status::ok);
+    INFO("Sylvester: rel. difference " << test_lapack::rel_diff(yl.X, ye.X) << ", residual lapack "
+                                       << yl.residual << ", eigen " << ye.residual);
+    CHECK(test_lapack::rel_diff(yl.X, ye.X) < 1e-12);
+    CHECK(yl.residual < 1e-14);
+  }
+}
+
+TEST_CASE("lapack: the LAPACK Schur form is reused for many right-hand sides", "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  const Eigen::MatrixXd A = test_lapack::random_stable(30, 7);
+  ase::linalg::Lyapunov<> lyap(A, opt);
+  const Eigen::MatrixXd T = lyap.matrixT(), U = lyap.matrixU();
+  CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
+  const ase::linalg::Lyapunov<> eig(A);
+  for (unsigned k = 0; k < 4; ++k) {
+    const Eigen::MatrixXd Q = test_lapack::random_spd(30, 60 + k);
+    const auto r = lyap.solve(Q);
+    const auto fresh = ase::linalg::lyapunov(A, Q, opt);
+    CHECK((r.X - fresh.X).norm() == 0.0);
+    CHECK(r.residual < 1e-14);
+    CHECK(test_lapack::rel_diff(r.X, eig.solve(Q).X) < 1e-12);
+    // a sensitivity-type right-hand side (7.30) on the same factorization
+    const Eigen::MatrixXd dA = test_lapack::random_matrix(30, 30, 70 + k);
+    const auto dr = lyap.solve(dA * r.X + r.X * dA.transpose());
+    CHECK(dr.residual < 1e-14);
+  }
+}
+
+// The SLICOT example data of test_lyapunov.cpp, now through the LAPACK backend
+// (Dynamic size: that is where the backend applies).
+TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linalg][lapack][slicot]") {
+  using ase::linalg::LyapunovBackend;
+  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  Eigen::MatrixXd A(3, 3), C(3, 3), Xd(3, 3), Xc(3, 3);
+  A << 3, 1, 1, 1, 3, 0, 0, 0, 3;
+  C << 25, 24, 15, 24, 32, 8, 15, 8, 40;
+  Xd << 2, 1, 1, 1, 3, 0, 1, 0, 4;  // SB03MD, DICO = 'D': A^T X A - X = C
+  Xc << 3.2604, 2.7187, 1.8616, 2.7187, 4.4271, 0.5699, 1.8616, 0.5699, 6.0461;  // A^T X + X A = C
+  SECTION("SB03MD discrete (Stein kernel on the dgees Schur form)") {
+    ase::linalg::Lyapunov<> lyap(Eigen::MatrixXd(A.transpose()), opt);
+    REQUIRE(lyap.backend() == LyapunovBackend::lapack);
+    const auto r = lyap.solve_stein(-C);
+    REQUIRE(r.status == ase::Status::ok);
+    INFO("max error " << (r.X - Xd).cwiseAbs().maxCoeff() << ", residual " << r.residual);
+    CHECK((r.X - Xd).cwiseAbs().maxCoeff() < 1e-13);
+    CHECK(r.residual < 1e-15);
+  }
+  SECTION("SB03QD continuous (dtrsyl), printed to 4 decimals") {
+    ase::linalg::Lyapunov<> lyap(A, opt);
+    const auto r = lyap.solve_transposed(-C);
+    REQUIRE(r.status == ase::Status::ok);
+    INFO("residual " << r.residual);
+    CHECK((r.X - Xc).cwiseAbs().maxCoeff() < 1e-4);
+    CHECK((A.transpose() * r.X + r.X * A - C).norm() / C.norm() < 1e-14);
+    CHECK_THAT(r.X(0, 0), ase_test::WithinRel(313.0 / 96.0, 1e-14));
+    const auto r2 = ase::linalg::Lyapunov<>(Eigen::MatrixXd(A.transpose()), opt).solve(-C);
+    CHECK((r2.X - r.X).norm() < 1e-13 * r.X.norm());
+  }
+  SECTION("SB04MD Sylvester (dtrsyl)") {
+    Eigen::MatrixXd As(3, 3), B(2, 2), Cs(3, 2), Xs(3, 2);
+    As << 2, 1, 3, 0, 2, 1, 6, 1, 2;
+    B << 2, 1, 1, 6;
+    Cs << 2, 1, 1, 4, 0, 5;
+    Xs << -2.7685, 0.5498, -1.0531, 0.6865, 4.5257, -0.4389;
+    const auto r = ase::linalg::sylvester(As, B, Cs, opt);
+    REQUIRE(r.status == ase::Status::ok);
+    CHECK((r.X - Xs).cwiseAbs().maxCoeff() < 1e-4);
+    CHECK(r.residual < 1e-15);
+  }
+}
+
+TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  SECTION("zero root: caught by the separation check on the dgees Schur form") {
+    Eigen::MatrixXd A(2, 2);
+    A << 0, 1, 0, -1;
+    ase::linalg::Lyapunov<> lyap(A, opt);
+    CHECK(lyap.status() == ase::Status::no_unique_solution);
+    const auto r = lyap.solve(Eigen::MatrixXd::Identity(2, 2));
+    CHECK(r.status == ase::Status::no_unique_solution);
+    CHECK(r.X.size() == 0);
+    CHECK_THAT(r.message, ASE_CONTAINS("no unique solution"));
+  }
+  SECTION("undamped oscillator") {
+    Eigen::MatrixXd A(2, 2);
+    A << 0, 1, -4, 0;
+    CHECK(ase::linalg::Lyapunov<>(A, opt).status() == ase::Status::no_unique_solution);
+  }
+  SECTION("mirror pair with the separation check disabled: dtrsyl reports info = 1") {
+    opt.separation_tol = -1.0;  // let the singular problem reach LAPACK
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3, 3);
+    A.diagonal() << -2.0, 2.0, -5.0;
+    ase::linalg::Lyapunov<> lyap(A, opt);
+    REQUIRE(lyap.status() == ase::Status::ok);
+    const auto r = lyap.solve(Eigen::MatrixXd::Identity(3, 3));
+    CHECK(r.status == ase::Status::no_unique_solution);
+    CHECK(r.X.size() == 0);
+    CHECK_THAT(r.message, ASE_CONTAINS("dtrsyl"));
+    CHECK_THAT(r.message, ASE_CONTAINS("info = 1"));
+    const Eigen::MatrixXd S = Eigen::Vector2d(1.0, -3.0).asDiagonal();
+    const Eigen::MatrixXd T = Eigen::Vector2d(-1.0, 7.0).asDiagonal();
+    const auto y = ase::linalg::sylvester(S, T, Eigen::MatrixXd::Ones(2, 2), opt);
+    CHECK(y.status == ase::Status::no_unique_solution);
+    CHECK_THAT(y.message, ASE_CONTAINS("dtrsyl"));
+  }
+  SECTION("nearly but not quite singular still solves") {
+    Eigen::MatrixXd A(2, 2);
+    A << -1e-6, 1, 0, -1;
+    const auto r = ase::linalg::Lyapunov<>(A, opt).solve(Eigen::MatrixXd::Identity(2, 2));
+    const auto e = ase::linalg::Lyapunov<>(A).solve(Eigen::MatrixXd::Identity(2, 2));
+    REQUIRE(r.status == ase::Status::ok);
+    INFO("residual " << r.residual << ", rel. difference to eigen " << test_lapack::rel_diff(r.X, e.X));
+    CHECK(r.residual < 1e-14);
+    CHECK(test_lapack::rel_diff(r.X, e.X) < 1e-9);
+  }
+}
+
+TEST_CASE("lapack: fixed sizes fall back to the Eigen backend; empty and bad input",
+          "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  const Eigen::Matrix4d A = test_lapack::random_stable(4, 5);
+  const Eigen::Matrix4d Q = test_lapack::random_spd(4, 6);
+  ase::linalg::Lyapunov<double, 4> fixed(A, opt);
+  CHECK(fixed.backend() == LyapunovBackend::eigen);
+  CHECK((fixed.solve(Q).X - ase::linalg::Lyapunov<double, 4>(A).solve(Q).X).norm() == 0.0);
+  CHECK(ase::linalg::Sylvester<4, 4>(A, A, opt).backend() == LyapunovBackend::eigen);
+  const Eigen::MatrixXd e(0, 0);
+  const auto r0 = ase::linalg::lyapunov(e, e, opt);
+  CHECK(r0.status == ase::Status::ok);
+  CHECK(r0.X.size() == 0);
+  Eigen::MatrixXd An = -Eigen::MatrixXd::Identity(2, 2);
+  An(0, 1) = std::numeric_limits<double>::infinity();
+  REQUIRE_THROWS_WITH(ase::linalg::Lyapunov<>(An, opt), ASE_CONTAINS("argument 'A'"));
+}
+
+#endif  // ASE_USE_LAPACK
