@@ -50,8 +50,31 @@ if(ASE_BUILD_TESTS)
   add_test(NAME cli/gust_loads_rms_independent COMMAND ase_gust_check rms ${ase_models}/typical-section-gust-loads.json
                                                        ${tsl}-ss.json ${tsl}.json 1e-6)
   set_tests_properties(cli/gust_loads_rms_independent PROPERTIES FIXTURES_REQUIRED tsl_gust)
+  # variants written at configure time: open loop (no gains), and above the
+  # closed-loop flutter speed (status unstable, exit code 4, no numbers)
+  file(READ ${ase_models}/typical-section-gust-loads.json tsl_model)
+  string(REPLACE "\"gains\": [[0.0, -1.0, 0.0]]," "" tsl_open "${tsl_model}")
+  string(REPLACE "\"velocity\": 1.8}" "\"velocity\": 3.0}" tsl_unstable "${tsl_model}")
+  if(tsl_open STREQUAL tsl_model OR tsl_unstable STREQUAL tsl_model)
+    message(FATAL_ERROR "examples/models/typical-section-gust-loads.json changed: update the test variants")
+  endif()
+  file(WRITE ${tsl}-open-model.json "${tsl_open}")
+  file(WRITE ${tsl}-unstable-model.json "${tsl_unstable}")
+  add_test(NAME cli/gust_open_loop
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${tsl}-open-model.json
+                   -DOUT=${tsl}-open.json -DSS=${tsl}-open-ss.json -DPLOTS=${tsl}-open-plots -DREL_TOL=1e-5
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
+  set_tests_properties(cli/gust_open_loop PROPERTIES FIXTURES_SETUP tsl_open_gust)
+  add_test(NAME cli/gust_open_loop_rms_independent
+           COMMAND ase_gust_check rms ${tsl}-open-model.json ${tsl}-open-ss.json ${tsl}-open.json 1e-6)
+  set_tests_properties(cli/gust_open_loop_rms_independent PROPERTIES FIXTURES_REQUIRED tsl_open_gust)
+  add_test(NAME cli/gust_unstable_status
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${tsl}-unstable-model.json
+                   -DOUT=${tsl}-unstable.json -DSS=${tsl}-unstable-ss.json -DPLOTS=${tsl}-unstable-plots
+                   -DEXPECT_STATUS=unstable -DEXPECT_RC=4 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model
                        cli/gust_loop cli/gust_typical_section_3dof cli/gust_rms_independent
                        cli/gust_loads_accelerometer cli/gust_loads_rms_independent
+                       cli/gust_open_loop cli/gust_open_loop_rms_independent cli/gust_unstable_status
                        PROPERTIES LABELS "cli")
 endif()

@@ -4,18 +4,37 @@
 # pipeline that the program reports next to it.
 #   cmake -DASE=<ase> -DMODEL=<model.json> -DOUT=<results.json> -DSS=<state-space.json>
 #         -DPLOTS=<dir> [-DREL_TOL=1e-5] -P check_gust.cmake
+# With -DEXPECT_STATUS=S -DEXPECT_RC=N (e.g. unstable, 4) it checks instead that
+# the program reports that status with that exit code, an empty output list and
+# no plot.
 if(NOT DEFINED REL_TOL)
   set(REL_TOL 1e-5)
 endif()
+if(NOT DEFINED EXPECT_STATUS)
+  set(EXPECT_STATUS ok)
+endif()
+if(NOT DEFINED EXPECT_RC)
+  set(EXPECT_RC 0)
+endif()
+file(REMOVE_RECURSE ${PLOTS})
 execute_process(COMMAND ${ASE} gust ${MODEL} -o ${OUT} --export-state-space ${SS} --plots ${PLOTS} --quiet
                 RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "ase gust exited with ${rc}")
+if(NOT rc EQUAL ${EXPECT_RC})
+  message(FATAL_ERROR "ase gust exited with ${rc}, expected ${EXPECT_RC}")
 endif()
 file(READ ${OUT} results)
 string(JSON status GET "${results}" gust status)
-if(NOT status STREQUAL "ok")
-  message(FATAL_ERROR "gust.status is '${status}', expected 'ok'")
+if(NOT status STREQUAL "${EXPECT_STATUS}")
+  message(FATAL_ERROR "gust.status is '${status}', expected '${EXPECT_STATUS}'")
+endif()
+if(NOT EXPECT_STATUS STREQUAL "ok")
+  string(JSON n LENGTH "${results}" gust outputs)
+  string(JSON msg GET "${results}" gust message)
+  if(NOT n EQUAL 0 OR EXISTS ${PLOTS}/gust-psd.svg)
+    message(FATAL_ERROR "status ${status}: expected no RMS values and no PSD plot")
+  endif()
+  message(STATUS "status ${status}: ${msg}")
+  return()
 endif()
 string(JSON n LENGTH "${results}" gust outputs)
 if(n LESS 1)
