@@ -50,6 +50,14 @@ if(ASE_BUILD_TESTS)
   add_test(NAME cli/gust_loads_rms_independent COMMAND ase_gust_check rms ${ase_models}/typical-section-gust-loads.json
                                                        ${tsl}-ss.json ${tsl}.json 1e-6)
   set_tests_properties(cli/gust_loads_rms_independent PROPERTIES FIXTURES_REQUIRED tsl_gust)
+  # end to end against the exact aerodynamics (Theodorsen, Sears) in the frequency
+  # domain, section loads included: limited by the RFA fit (fit_error 0.025 here),
+  # found 0.4-5 % (pitch 2.3 %, lift 2.7 %, accelerometer 5.2 % from the fit beyond
+  # the tabulated k = 1.5); a denser low-k table halves the pitch and load differences.
+  # A gross check (signs, factors, feed-through, the closed loop), hence 6e-2.
+  add_test(NAME cli/gust_loads_exact_aerodynamics
+           COMMAND ase_gust_check exact ${ase_models}/typical-section-gust-loads.json ${tsl}.json 6e-2)
+  set_tests_properties(cli/gust_loads_exact_aerodynamics PROPERTIES FIXTURES_REQUIRED tsl_gust)
   # variants written at configure time: open loop (no gains), and above the
   # closed-loop flutter speed (status unstable, exit code 4, no numbers)
   file(READ ${ase_models}/typical-section-gust-loads.json tsl_model)
@@ -74,7 +82,7 @@ if(ASE_BUILD_TESTS)
                    -DEXPECT_STATUS=unstable -DEXPECT_RC=4 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model
                        cli/gust_loop cli/gust_typical_section_3dof cli/gust_rms_independent
-                       cli/gust_loads_accelerometer cli/gust_loads_rms_independent
+                       cli/gust_loads_accelerometer cli/gust_loads_rms_independent cli/gust_loads_exact_aerodynamics
                        cli/gust_open_loop cli/gust_open_loop_rms_independent cli/gust_unstable_status
                        PROPERTIES LABELS "cli")
 endif()

@@ -9,8 +9,16 @@
 //     evaluation from the exported gain-open vehicle: the Dryden PSD through the
 //     analytic filter (7.15)-(7.16), the feedback u = G y solved as a linear
 //     system at each frequency (no closed-loop formula), and
-//     sigma^2 = (1/pi) int_0^inf |z(i w)|^2 dw by adaptive quadrature.
+//     sigma^2 = (1/pi) int_0^inf |z(i w)|^2 dw by adaptive quadrature;
+//   ase_gust_check exact MODEL.json RESULTS.json REL_TOL
+//     for a typical-section model (actuators, sensors, gains; no control
+//     elements): every RMS, section loads included, against the frequency-domain
+//     solution with the exact (Theodorsen, Sears) aerodynamics at each frequency,
+//     no rational approximation and no state space; agreement is limited by the
+//     fit error of the approximation the program uses.
 #include <ase/gust/spectrum.hpp>
+#include <ase/io/model.hpp>
+#include <ase/models/typical_section.hpp>
 
 #include <cmath>
 #include <complex>
@@ -198,14 +206,125 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
   return failures ? 1 : 0;
 }
 
+int check_exact(const std::string& model_path, const std::string& res_path, double rel_tol) {
+  const ase::io::ModelSpec spec = ase::io::read_model(model_path);
+  const json res = read(res_path);
+  const json& g = res.at("gust");
+  if (!spec.typical_section || !spec.control.empty() || g.at("status").get<std::string>() != "ok" ||
+      g.at("model").get<std::string>() != "dryden") {
+    std::printf("FAIL: needs a typical section without control elements, Dryden, status ok\n");
+    return 1;
+  }
+  // the typical section as the program builds it (pipeline.hpp build()), not included
+  // here to keep this check cheap to compile
+  const ase::io::TypicalSectionSpec& t = *spec.typical_section;
+  ase::models::TypicalSectionParams p;
+  p.a = t.a;
+  p.x_alpha = t.x_alpha;
+  p.r_alpha2 = t.r_alpha2;
+  p.omega_ratio = t.omega_ratio;
+  p.mu = t.mu;
+  p.flap = t.flap == "control"      ? ase::models::FlapKind::control
+           : t.flap == "structural" ? ase::models::FlapKind::structural
+                                    : ase::models::FlapKind::none;
+  p.c = t.c;
+  p.x_beta = t.x_beta;
+  p.r_beta2 = t.r_beta2;
+  p.omega_beta_ratio = t.omega_beta_ratio;
+  p.gust = t.gust;
+  p.loads = t.loads;
+  p.gust_reference = t.gust_reference;
+  p.semichord = t.semichord;
+  p.omega_alpha = t.omega_alpha;
+  p.density = t.density;
+  p.structural_damping_g = t.structural_damping_g;
+  const ase::models::ModelData b = ase::models::typical_section(p, spec.k);
+  const ase::modal::GeneralizedMatrices<double>& st = b.structure;
+  const Eigen::Index nh = st.Mhh.rows(), nc = st.Mhc.cols(), nl = b.table.nl;
+  const double sigma = g.at("sigma"), V = g.at("velocity"), a = g.at("lowpass"), tau = g.at("scale_length").get<double>() / V;
+  const double rho = t.density, bs = b.table.semichord, q = 0.5 * rho * V * V;
+  const bool closed = spec.gains.size() > 0;
+  struct Sensor {
+    std::string name;
+    int order;  // 0 displacement, 1 velocity, 2 acceleration
+    Eigen::RowVectorXd phi;
+  };
+  std::vector<Sensor> sensors;
+  for (const ase::io::SensorSpec& x : spec.sensors)
+    sensors.push_back({x.name, x.kind == "velocity" ? 1 : x.kind == "acceleration" ? 2 : 0, x.phi});
+  int failures = 0;
+  // response z(i w) per unit white noise: rows [sensors; loads]
+  auto response = [&](double om) {
+    const cd s(0.0, om);
+    const Eigen::MatrixXcd Q = b.exact(om * bs / V);  // [Qhh Qhc QhG; QLh QLc QLG]
+    const cd T = sigma * std::sqrt(tau) * (1.0 + std::sqrt(3.0) * tau * s) / ((1.0 + tau * s) * (1.0 + tau * s)) *
+                 (a / (s + a));
+    const cd wV = T / V;  // the gust columns act on w_G / V (Eq. 7.2)
+    // sensors y = Phi(s) xi
+    Eigen::MatrixXcd Phi(Eigen::Index(sensors.size()), nh);
+    for (size_t i = 0; i < sensors.size(); ++i) {
+      const cd f = sensors[i].order == 0 ? cd(1.0) : sensors[i].order == 1 ? s : s * s;
+      Phi.row(Eigen::Index(i)) = f * sensors[i].phi.cast<cd>();
+    }
+    // delta = H_act(s) G Phi xi (closed loop), else 0
+    Eigen::MatrixXcd Hd = Eigen::MatrixXcd::Zero(nc, nh);
+    if (closed) {
+      Eigen::MatrixXcd Ha = Eigen::MatrixXcd::Zero(nc, nc);
+      for (Eigen::Index i = 0; i < nc; ++i) {
+        const ase::io::ActuatorSpec& ac = spec.actuators[size_t(i)];
+        Ha(i, i) = ac.a3 / (s * s * s + ac.a1 * s * s + ac.a2 * s + ac.a3);
+      }
+      Hd = Ha * spec.gains.cast<cd>() * Phi;
+    }
+    // (s^2 M + s B + K + q Qhh) xi + (s^2 Mhc + q Qhc) delta = -q QhG w/V   (P = -q Q [xi; delta; w/V])
+    const Eigen::MatrixXcd Zhh = s * s * st.Mhh.cast<cd>() + s * st.Bhh.cast<cd>() + st.Khh.cast<cd>() + q * Q.topLeftCorner(nh, nh);
+    Eigen::MatrixXcd Z = Zhh;
+    if (nc > 0) Z += (s * s * st.Mhc.cast<cd>() + q * Q.block(0, nh, nh, nc)) * Hd;
+    const Eigen::VectorXcd xi = Z.partialPivLu().solve(Eigen::VectorXcd(-q * Q.block(0, nh + nc, nh, 1) * wV));
+    const Eigen::VectorXcd delta = Hd * xi;
+    Eigen::VectorXcd z(Phi.rows() + nl);
+    z.head(Phi.rows()) = Phi * xi;
+    if (nl > 0) {
+      // P_L = -q (QLh xi + QLc delta + QLG w/V) - s^2 (MLh xi + MLc delta)   (7.22, 2.33)
+      Eigen::VectorXcd PL = -q * (Q.block(nh, 0, nl, nh) * xi + Q.block(nh, nh + nc, nl, 1) * wV) -
+                            s * s * st.MLh.cast<cd>() * xi;
+      if (nc > 0) PL += -q * Q.block(nh, nh, nl, nc) * delta - s * s * st.MLc.cast<cd>() * delta;
+      z.tail(nl) = PL;
+    }
+    return z;
+  };
+  std::vector<std::string> names;
+  for (const Sensor& x : sensors) names.push_back(x.name);
+  for (Eigen::Index l = 0; l < nl; ++l) names.push_back(b.table.row_names[size_t(nh + l)]);
+  for (const json& o : g.at("outputs")) {
+    const std::string name = o.at("name");
+    const double rms = o.at("rms");
+    Eigen::Index row = -1;
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) row = Eigen::Index(i);
+    if (row < 0) continue;
+    const ase::gust::QuadratureResult r =
+        ase::gust::integrate_half_line([&](double om) { return std::norm(response(om)(row)); }, 1.0 / tau, 1e-9, 20000);
+    const double ref = std::sqrt(r.value / 3.14159265358979323846);
+    const double rel = std::abs(rms - ref) / ref;
+    std::printf("%-12s RMS (ase: RFA + state space + Lyapunov) %.6g   exact aerodynamics, frequency domain %.6g   "
+                "relative difference %.2e\n", name.c_str(), rms, ref, rel);
+    if (!(rel <= rel_tol) || r.status != ase::Status::ok) ++failures;
+  }
+  std::printf(failures ? "FAILED\n" : "ok\n");
+  return failures ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     const std::string mode = argc > 1 ? argv[1] : "";
     if (mode == "loop") return check_loop();
+    if (mode == "exact" && argc >= 5) return check_exact(argv[2], argv[3], std::atof(argv[4]));
     if (mode == "rms" && argc >= 5) return check_rms(argv[2], argv[3], argv[4], argc > 5 ? std::atof(argv[5]) : 1e-6);
-    std::fprintf(stderr, "usage: ase_gust_check loop | rms MODEL.json STATE_SPACE.json RESULTS.json [REL_TOL]\n");
+    std::fprintf(stderr, "usage: ase_gust_check loop | rms MODEL.json STATE_SPACE.json RESULTS.json [REL_TOL]"
+                         " | exact MODEL.json RESULTS.json REL_TOL\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ase_gust_check: %s\n", e.what());
