@@ -178,6 +178,33 @@ class SisoResponse {
     }
     return true;
   }
+  /// \brief Round-off scale of T(j omega): \f$ \|c\|\,\|(j\omega I - A)^{-1} b\| + |d| \f$
+  /// (0 at a pole). A computed |T| below a small multiple of it is zero to working
+  /// precision; with rate or acceleration sensors T(0) vanishes exactly and its
+  /// computed value is round-off of this size.
+  double magnitude_scale(double omega) const {
+    if (states() == 0) return std::abs(d_);
+    detail::HessenbergLU lu;
+    lu.factor(H_, cd(0, omega));
+    if (lu.singular()) return 0;
+    const Eigen::VectorXcd x = lu.solve(bt_.cast<cd>());
+    const double s = ct_.norm() * x.norm() + std::abs(d_);
+    return std::isfinite(s) ? s : 0;
+  }
+  /// \brief Scale of the loop's gain: the largest of \f$ \|c\|\,\|A^{-1} b\| \f$ (the
+  /// round-off scale of T(0)), \f$ \|c\|\,\|b\| / \|A\| \f$ and |d|. A crossing where
+  /// |T| is below `zero_tol` times this (200 dB down for 1e-10) is not a crossing: it
+  /// is round-off (T(0) of a loop closed through rate sensors) or the asymptote of a
+  /// strictly proper loop far above its bandwidth, where arg T tends to a multiple of
+  /// 90 degrees and a pencil eigenvalue can land on the axis.
+  double gain_scale() const {
+    double s = std::abs(d_);
+    if (states() == 0) return s;
+    s = std::max(s, magnitude_scale(0.0));
+    const double hn = H_.norm();
+    if (hn > 0) s = std::max(s, ct_.norm() * bt_.norm() / hn);
+    return s;
+  }
   /// \brief T(j omega) (NaN+NaN j if j omega is a pole of the loop; check with evaluate()).
   cd operator()(double omega) const {
     cd T(std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN());

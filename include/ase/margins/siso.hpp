@@ -62,6 +62,9 @@ struct SisoOptions {
   double accept_tol = 1e-10;
   /// crossings closer than merge_tol * omega are one crossing
   double merge_tol = 1e-8;
+  /// a phase crossover (also the one at omega = 0) with |T| <= zero_tol *
+  /// SisoResponse::gain_scale() is not reported: round-off or a far asymptote
+  double zero_tol = 1e-10;
   /// \f$ |\bar d| = |1 - d^2| \f$ below this counts as \f$ \bar d = 0 \f$ (Eq. (6.15) not used)
   double dbar_tol = 1e-12;
   /// how the singular pencils (L, N) are solved: the real generalized Schur (QZ)
@@ -395,6 +398,13 @@ inline std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
 /// \tparam S scalar (double or ase::dual)
 template <class S>
 SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) {
+  const char* where = "ase::margins::siso_margins";
+  ASE_THROW_UNLESS(opt.imag_tol > 0 && opt.imag_tol < 1,
+                   where << ": argument 'opt.imag_tol' must be in (0, 1); found " << opt.imag_tol);
+  ASE_THROW_UNLESS(opt.zero_tol >= 0 && opt.zero_tol < 1,
+                   where << ": argument 'opt.zero_tol' must be in [0, 1); found " << opt.zero_tol);
+  ASE_THROW_UNLESS(opt.newton_max_iter >= 1, where << ": argument 'opt.newton_max_iter' must be >= 1; found "
+                                                   << opt.newton_max_iter);
   using std::atan2;
   using std::log;
   using std::sqrt;
@@ -436,10 +446,11 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
 
   // ---- phase crossovers (6.8)-(6.10) ----
   std::vector<PhaseCrossover<S>> pcs;
+  const double negligible = opt.zero_tol * r.gain_scale();
   {
     std::complex<double> T0;
     // T(0) is real for a real loop (a static loop, n = 0, has only the crossing at infinity)
-    if (A.rows() > 0 && r.evaluate(0.0, T0) && T0.real() != 0) {
+    if (A.rows() > 0 && r.evaluate(0.0, T0) && std::abs(T0.real()) > negligible) {
       PhaseCrossover<S> p;
       p.at_zero = true;
       S re, im;
@@ -450,6 +461,7 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     }
     const std::vector<double> cand = phase_crossover_candidates(A, b, c, opt.imag_tol, opt.pencil);
     for (const detail::Refined& x : detail::refine_all(r, true, cand, w_floor, opt, dropped)) {
+      if (!(std::abs(r(x.omega)) > negligible)) continue;
       PhaseCrossover<S> p;
       p.status = x.status;
       if constexpr (is_dual_v<S>) {
@@ -556,11 +568,6 @@ template <class S, int NX, int NU, int NY, class DG>
 SisoMargins<S> siso_margins(const StateSpace<S, NX, NU, NY>& vehicle,
                             const Eigen::MatrixBase<DG>& Gv, Index i, Index j,
                             const SisoOptions& opt = {}) {
-  const char* where = "ase::margins::siso_margins";
-  ASE_THROW_UNLESS(opt.imag_tol > 0 && opt.imag_tol < 1,
-                   where << ": argument 'opt.imag_tol' must be in (0, 1); found " << opt.imag_tol);
-  ASE_THROW_UNLESS(opt.newton_max_iter >= 1, where << ": argument 'opt.newton_max_iter' must be >= 1; found "
-                                                   << opt.newton_max_iter);
   return siso_margins(open_loop(vehicle, Gv, i, j), opt);
 }
 

@@ -25,6 +25,7 @@ namespace ase::margins {
 struct SweepOptions {
   double rel_tol = 1e-15;  ///< bracket width at which refinement stops, relative to omega
   int max_iter = 200;      ///< refinement iterations per bracket
+  double zero_tol = 1e-10; ///< phase crossovers with |T| <= zero_tol * gain_scale() are not reported
 };
 
 namespace detail {
@@ -99,7 +100,8 @@ inline SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
     fg(k) = std::log(std::abs(T));
   }
   const std::complex<double> T0 = r(0.0);
-  if (ol.A.rows() > 0 && detail::finite(T0) && T0.real() != 0) {
+  const double negligible = opt.zero_tol * r.gain_scale();
+  if (ol.A.rows() > 0 && detail::finite(T0) && std::abs(T0.real()) > negligible) {
     PhaseCrossover<double> p;
     p.at_zero = true;
     p.value = T0.real();
@@ -115,6 +117,7 @@ inline SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
   for (Index k = 0; k + 1 < N; ++k) {
     if (std::isfinite(fp(k)) && std::isfinite(fp(k + 1)) && (fp(k) > 0) != (fp(k + 1) > 0)) {
       const double w = detail::illinois(fphase, omega(k), omega(k + 1), fp(k), fp(k + 1), opt);
+      if (!(std::abs(r(w)) > negligible)) continue;
       PhaseCrossover<double> p;
       p.omega = w;
       p.value = r(w).real();
