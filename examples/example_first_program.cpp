@@ -1,5 +1,11 @@
 // The README's first program: tabulated aerodynamics -> state-space flutter speed.
-#include <ase/ase.hpp>
+// Include what you use: each module header compiles on its own, and the umbrella
+// <ase/ase.hpp> costs minutes of compile time with g++ (docs/architecture.md).
+#include <ase/flutter/boundary.hpp>
+#include <ase/models/flutter_reference.hpp>
+#include <ase/models/typical_section.hpp>
+#include <ase/rfa/fitter.hpp>
+#include <ase/statespace/plant.hpp>
 #include <iostream>
 
 int main() {

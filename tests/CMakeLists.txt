@@ -1,7 +1,8 @@
-# ase test suite: one executable per test file, one ctest test per Catch2 test case.
+# ase test suite: one executable per module, one ctest test per Catch2 test case.
 #
-# Test files are found by glob: tests/<module>/test_*.cpp mirrors
-# include/ase/<module>/*.hpp, and becomes the executable test_<module>_<name>.
+# Test files are found by glob: tests/<module>/test_<header>.cpp mirrors
+# include/ase/<module>/<header>.hpp; the files of a module form the executable
+# test_<module>, and its ctest tests are named "<module>/<test case>".
 
 # ---- Catch2: v3 if found, else v2 (Debian's catch2 2.13.10), else fetch v3 --
 find_package(Catch2 3 QUIET CONFIG)
@@ -46,29 +47,72 @@ else()
   target_link_libraries(ase_test_main PUBLIC Catch2::Catch2)
 endif()
 
+# One executable per module, test_<module>, from every tests/<module>/test_*.cpp.
+# The files of a module are compiled as one translation unit (CMake unity build):
+# they instantiate the same solvers, and with g++ the instantiation, not the
+# parsing, is what costs (a module's headers take 30-150 s each to instantiate,
+# docs/architecture.md "Compile cost"). ASE_TEST_UNITY=OFF compiles the files
+# separately for quick edit-compile cycles on one file. File-local helpers live
+# in a namespace named after the file so the files can share a translation unit.
+option(ASE_TEST_UNITY "Compile each test module as one translation unit" ON)
 file(GLOB_RECURSE ase_test_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 list(FILTER ase_test_sources EXCLUDE REGEX "/consumer/")
+set(ase_test_modules "")
 foreach(src IN LISTS ase_test_sources)
-  get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(module ${dir} NAME)
-  string(REGEX REPLACE "^test_" "" name ${name})
-  set(target test_${module}_${name})
-  add_executable(${target} ${src})
+  list(APPEND ase_test_modules ${module})
+  list(APPEND ase_test_sources_${module} ${src})
+endforeach()
+list(REMOVE_DUPLICATES ase_test_modules)
+foreach(module IN LISTS ase_test_modules)
+  set(target test_${module})
+  add_executable(${target} ${ase_test_sources_${module}})
   target_link_libraries(${target} PRIVATE ase_test_main)
+  if(ASE_TEST_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
+                                               UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   if(TARGET ase::io AND module STREQUAL "io")
     target_link_libraries(${target} PRIVATE ase::io)
   endif()
-  catch_discover_tests(${target} TEST_PREFIX "${module}/${name}: "
+  catch_discover_tests(${target} TEST_PREFIX "${module}/"
                        PROPERTIES LABELS "unit;${module}")
 endforeach()
 
-# ---- header self-containment: every public header compiles on its own -----
+# ---- header self-containment: every public header compiles on its own, as C++20
+# One ctest test per header (so a failure names it, and ctest -j runs them in
+# parallel). Include hygiene does not depend on the compiler, and clang parses
+# these headers about three times faster than g++, so clang is used when present;
+# the language mode is C++20, which also checks the library against the next
+# standard (the test suite itself compiles everything as C++17).
 file(GLOB_RECURSE ase_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/ase/*.hpp)
-set(ase_header_check_sources "")
+find_program(ASE_HEADER_CHECK_CXX NAMES clang++ clang++-16 clang++-15 clang++-14
+             DOC "compiler for the header self-containment check (default: the project's)")
+if(NOT ASE_HEADER_CHECK_CXX)
+  set(ASE_HEADER_CHECK_CXX ${CMAKE_CXX_COMPILER})
+endif()
+set(ase_check_includes -I${PROJECT_SOURCE_DIR}/include)
+foreach(dep Eigen3::Eigen nlohmann_json::nlohmann_json)
+  if(TARGET ${dep})
+    get_target_property(incs ${dep} INTERFACE_INCLUDE_DIRECTORIES)
+    if(incs)
+      string(REGEX REPLACE "\\$<BUILD_INTERFACE:([^>]*)>" "\\1" incs "${incs}")
+      string(REGEX REPLACE "\\$<INSTALL_INTERFACE:[^>]*>" "" incs "${incs}")
+      foreach(i IN LISTS incs)
+        if(i)
+          list(APPEND ase_check_includes -isystem ${i})
+        endif()
+      endforeach()
+    endif()
+  endif()
+endforeach()
 foreach(h IN LISTS ase_public_headers)
+  if(h MATCHES "^ase/io/" AND NOT TARGET ase::io)
+    continue()
+  endif()
   string(MAKE_C_IDENTIFIER "${h}" id)
   set(f ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
   set(content "#include <${h}>\n#include <${h}>  // include guard\nint ase_header_check_${id}() { return 0; }\n")
@@ -80,34 +124,10 @@ foreach(h IN LISTS ase_public_headers)
   if(NOT old STREQUAL content)
     file(WRITE ${f} "${content}")
   endif()
-  list(APPEND ase_header_check_sources ${f})
+  add_test(NAME build/header/${h}
+           COMMAND ${ASE_HEADER_CHECK_CXX} -std=c++20 -fsyntax-only -Wall -Wextra
+                   ${ase_check_includes} ${f})
+  set_tests_properties(build/header/${h} PROPERTIES LABELS "build;header" TIMEOUT 600)
 endforeach()
-add_library(ase_header_check OBJECT EXCLUDE_FROM_ALL ${ase_header_check_sources})
-target_link_libraries(ase_header_check PRIVATE ase::ase)
-# Only parsing and semantic analysis matter here: skip code generation.
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(ase_header_check PRIVATE -fsyntax-only -O0)
-endif()
-if(TARGET ase::io)
-  target_link_libraries(ase_header_check PRIVATE ase::io)
-endif()
-add_test(NAME build/header_self_containment
-         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ase_header_check --parallel 2)
-set_tests_properties(build/header_self_containment PROPERTIES LABELS "build" TIMEOUT 1800)
 
 add_subdirectory(consumer)
-
-# ---- the whole library also compiles as C++20 (umbrella header, one TU) -----
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/header_check_cxx20.cpp.in
-     "#include <ase/ase.hpp>\nint ase_header_check_cxx20() { return 0; }\n")
-configure_file(${CMAKE_CURRENT_BINARY_DIR}/header_check_cxx20.cpp.in
-               ${CMAKE_CURRENT_BINARY_DIR}/header_check_cxx20.cpp COPYONLY)
-add_library(ase_header_check_cxx20 OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_BINARY_DIR}/header_check_cxx20.cpp)
-target_link_libraries(ase_header_check_cxx20 PRIVATE ase::ase)
-set_target_properties(ase_header_check_cxx20 PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(ase_header_check_cxx20 PRIVATE -fsyntax-only -O0)
-endif()
-add_test(NAME build/compiles_as_cxx20
-         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ase_header_check_cxx20)
-set_tests_properties(build/compiles_as_cxx20 PROPERTIES LABELS "build" TIMEOUT 1800)

@@ -17,6 +17,7 @@
 #include <Eigen/Dense>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/flutter/boundary.hpp"
 #include "ase/modal/generalized.hpp"
 
 namespace ase_test {
@@ -203,6 +204,22 @@ inline ExactFlutter exact_flutter(const Section& s, double V0, double k0) {
   out.k = k;
   out.omega = k * V;
   return out;
+}
+
+/// The four-lag minimum-state fit of Theodorsen's function used across the flutter tests.
+inline LagFit four_lags() {
+  Eigen::VectorXd beta(4);
+  beta << 0.04, 0.15, 0.45, 1.3;
+  return fit_theodorsen(beta);
+}
+
+/// The typical-section sweep case of the flutter tests (U/(b w_a) 0.5..3, rho = 1).
+inline ase::flutter::SweepCase section_case(int n_dev = 10) {
+  ase::flutter::SweepCase c;
+  c.velocities = Eigen::VectorXd::LinSpaced(6, 0.5, 3.0);
+  c.n_dev = n_dev;
+  c.density = 1.0;
+  return c;
 }
 
 }  // namespace ase_test

@@ -13,19 +13,10 @@
 using cd = std::complex<double>;
 namespace fl = ase::flutter;
 
+using ase_test::four_lags;
+using ase_test::section_case;
+
 namespace {
-ase_test::LagFit four_lags() {
-  Eigen::VectorXd beta(4);
-  beta << 0.04, 0.15, 0.45, 1.3;
-  return ase_test::fit_theodorsen(beta);
-}
-fl::SweepCase section_case(int n_dev = 10) {
-  fl::SweepCase c;
-  c.velocities = Eigen::VectorXd::LinSpaced(6, 0.5, 3.0);
-  c.n_dev = n_dev;
-  c.density = 1.0;
-  return c;
-}
 // Two modes given by their roots as functions of V, hidden by a fixed similarity.
 Eigen::MatrixXd two_modes(cd la, cd lb) {
   Eigen::Matrix4d J = Eigen::Matrix4d::Zero();

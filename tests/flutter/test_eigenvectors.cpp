@@ -13,12 +13,10 @@
 
 using cd = std::complex<double>;
 
+using ase_test::four_lags;
+using ase_test::section_case;
+
 namespace {
-ase_test::LagFit four_lags() {
-  Eigen::VectorXd beta(4);
-  beta << 0.04, 0.15, 0.45, 1.3;
-  return ase_test::fit_theodorsen(beta);
-}
 // Two uncoupled oscillators x'' + 2 z w x' + w^2 x = 0 in the layout of (5.5).
 Eigen::MatrixXd two_oscillators(double w1, double w2, double z1, double z2) {
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);

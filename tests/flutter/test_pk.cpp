@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <iostream>
 
 #include <Eigen/Dense>
 
@@ -12,21 +13,8 @@
 
 using cd = std::complex<double>;
 namespace fl = ase::flutter;
-
-namespace {
-ase_test::LagFit four_lags() {
-  Eigen::VectorXd beta(4);
-  beta << 0.04, 0.15, 0.45, 1.3;
-  return ase_test::fit_theodorsen(beta);
-}
-fl::SweepCase section_case(int n_dev = 10) {
-  fl::SweepCase c;
-  c.velocities = Eigen::VectorXd::LinSpaced(6, 0.5, 3.0);
-  c.n_dev = n_dev;
-  c.density = 1.0;
-  return c;
-}
-}  // namespace
+using ase_test::four_lags;
+using ase_test::section_case;
 
 TEST_CASE("Q_hh spline: exact on linear data, accurate on Theodorsen, linear extrapolation",
           "[flutter][pk]") {
@@ -122,6 +110,7 @@ TEST_CASE("p-k rejects inconsistent input", "[flutter][pk]") {
 #if __has_include("ase/rfa/fitter.hpp") && __has_include("ase/models/typical_section.hpp") && \
     __has_include("ase/models/flutter_reference.hpp") && __has_include("ase/statespace/plant.hpp")
 #include "ase/models/flutter_reference.hpp"
+#include "ase/models/strip_wing.hpp"
 #include "ase/models/typical_section.hpp"
 #include "ase/rfa/fitter.hpp"
 #include "ase/statespace/plant.hpp"
@@ -154,5 +143,51 @@ TEST_CASE("pipeline: typical section, MS fit with 4 aero states, plant -> flutte
   CHECK(std::abs(cmp.frequency_state_space / ref.frequency - 1) < 2e-3);
   CHECK(std::abs(cmp.velocity_pk / ref.speed - 1) < 1e-5);
   CHECK(std::abs(cmp.relative_difference) < 2e-3);
+}
+TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within what the fit explains",
+          "[flutter][pk][pipeline]") {
+  // 8 normal modes (4 bending, 4 torsion), 40 strips, Theodorsen strips; a
+  // minimum-state fit with 6 lags. The state-space flutter speed must equal p-k on
+  // the table the fit itself reproduces (same model, other method), so the whole
+  // difference to p-k on the exact table is the rational approximation's error.
+  const ase::models::StripWingParams p;
+  const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(31, 0.0, 1.5);
+  const ase::models::ModelData m = ase::models::strip_wing(p, k);
+  ase::rfa::FitOptions fo;
+  fo.lag_count = 6;
+  const auto fit = ase::rfa::Fitter<double>(fo).fit(m.table);
+  REQUIRE(fit.status == ase::Status::ok);
+  ase::AeroTable fitted = m.table;
+  for (Eigen::Index i = 0; i < k.size(); ++i)
+    fitted.Q[size_t(i)] = fit.evaluate(std::complex<double>(0.0, k(i)));
+  fl::SweepCase c;
+  c.velocities = Eigen::VectorXd::LinSpaced(8, 60.0, 200.0);
+  c.n_dev = 8;
+  c.density = p.density;
+  c.semichord = m.semichord;
+  auto sys = [&](const ase::FlightCondition& fc) {
+    return Eigen::MatrixXd(ase::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);
+  };
+  const fl::FlutterSweep ss = fl::flutter_sweep(sys, c);
+  const fl::PkSweep pk_fit = fl::pk_sweep(m.structure, fitted, c);
+  const fl::PkSweep pk = fl::pk_sweep(m.structure, m.table, c);
+  const fl::FlutterComparison same = fl::compare_flutter(ss, pk_fit);
+  const fl::FlutterComparison cmp = fl::compare_flutter(ss, pk);
+  REQUIRE(same.status == ase::Status::ok);
+  REQUIRE(cmp.status == ase::Status::ok);
+  ase::models::FlutterReferenceOptions o;
+  o.k_min = 0.05;
+  o.k_max = 1.5;
+  o.n_k = 150;
+  const auto ref = ase::models::flutter_reference(m, o);  // k-method on the exact strip Q(ik)
+  REQUIRE(ref.status == ase::Status::ok);
+  std::cout << "[flutter] strip wing: state space " << cmp.velocity_state_space << " m/s, p-k on the fitted table "
+            << same.velocity_pk << ", p-k on the exact table " << cmp.velocity_pk << ", k-method " << ref.speed
+            << "; fit error " << fit.relative_error << ", state space vs exact p-k " << 100 * cmp.relative_difference
+            << " %\n";
+  CHECK(std::abs(same.relative_difference) < 1e-4);           // same model, two methods
+  CHECK(std::abs(same.frequency_relative_difference) < 1e-4);
+  CHECK(std::abs(cmp.velocity_pk / ref.speed - 1) < 1e-4);    // p-k = exact frequency domain
+  CHECK(std::abs(cmp.relative_difference) < 2e-2);            // the fit's share, reported
 }
 #endif

@@ -14,12 +14,9 @@
 
 using cd = std::complex<double>;
 
+using ase_test::four_lags;
+
 namespace {
-ase_test::LagFit four_lags() {
-  Eigen::VectorXd beta(4);
-  beta << 0.04, 0.15, 0.45, 1.3;
-  return ase_test::fit_theodorsen(beta);
-}
 // The root of A (value) nearest `target`, then one Newton step in the scalar of A.
 template <class S>
 Eigen::Matrix<S, Eigen::Dynamic, 1> root_near(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& A,
