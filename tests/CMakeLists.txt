@@ -81,6 +81,22 @@ foreach(module IN LISTS ase_test_modules)
                        PROPERTIES LABELS "unit;${module}")
 endforeach()
 
+# The LAPACK backend of the Lyapunov solver (ASE_USE_LAPACK) is exercised whenever
+# LAPACK is on the machine, without making it a dependency of ase::ase: its test
+# file is built a second time with the backend compiled in.
+if(NOT ASE_USE_LAPACK)
+  find_package(LAPACK QUIET)
+  if(LAPACK_FOUND)
+    add_executable(test_linalg_lapack linalg/test_lapack.cpp)
+    target_link_libraries(test_linalg_lapack PRIVATE ase_test_main LAPACK::LAPACK)
+    target_compile_definitions(test_linalg_lapack PRIVATE ASE_USE_LAPACK=1)
+    catch_discover_tests(test_linalg_lapack TEST_PREFIX "linalg/lapack-backend/"
+                         PROPERTIES LABELS "unit;linalg")
+  else()
+    message(STATUS "ase: LAPACK not found, the LAPACK backend's tests are not built")
+  endif()
+endif()
+
 # ---- header self-containment: every public header compiles on its own, as C++20
 # One ctest test per header (so a failure names it, and ctest -j runs them in
 # parallel). Include hygiene does not depend on the compiler, and clang parses
