@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gust_loop.hpp"
+#include "section_params.hpp"
 
 namespace {
 
@@ -215,29 +216,9 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
     std::printf("FAIL: needs a typical section without control elements, Dryden, status ok\n");
     return 1;
   }
-  // the typical section as the program builds it (pipeline.hpp build()), not included
-  // here to keep this check cheap to compile
+  // the typical section as the program builds it (pipeline.hpp build())
   const ase::io::TypicalSectionSpec& t = *spec.typical_section;
-  ase::models::TypicalSectionParams p;
-  p.a = t.a;
-  p.x_alpha = t.x_alpha;
-  p.r_alpha2 = t.r_alpha2;
-  p.omega_ratio = t.omega_ratio;
-  p.mu = t.mu;
-  p.flap = t.flap == "control"      ? ase::models::FlapKind::control
-           : t.flap == "structural" ? ase::models::FlapKind::structural
-                                    : ase::models::FlapKind::none;
-  p.c = t.c;
-  p.x_beta = t.x_beta;
-  p.r_beta2 = t.r_beta2;
-  p.omega_beta_ratio = t.omega_beta_ratio;
-  p.gust = t.gust;
-  p.loads = t.loads;
-  p.gust_reference = t.gust_reference;
-  p.semichord = t.semichord;
-  p.omega_alpha = t.omega_alpha;
-  p.density = t.density;
-  p.structural_damping_g = t.structural_damping_g;
+  const ase::models::TypicalSectionParams p = ase_cli::section_params(t);
   const ase::models::ModelData b = ase::models::typical_section(p, spec.k);
   const ase::modal::GeneralizedMatrices<double>& st = b.structure;
   const Eigen::Index nh = st.Mhh.rows(), nc = st.Mhc.cols(), nl = b.table.nl;

@@ -28,6 +28,8 @@
 #define ASE_CLI_HAVE_MARGINS 0
 #endif
 
+#include "section_params.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -131,26 +133,7 @@ inline Built build(const ase::io::ModelSpec& spec) {
   b.spec = spec;
   if (spec.typical_section) {
     const ase::io::TypicalSectionSpec& t = *spec.typical_section;
-    ase::models::TypicalSectionParams p;
-    p.a = t.a;
-    p.x_alpha = t.x_alpha;
-    p.r_alpha2 = t.r_alpha2;
-    p.omega_ratio = t.omega_ratio;
-    p.mu = t.mu;
-    p.flap = t.flap == "control"      ? ase::models::FlapKind::control
-             : t.flap == "structural" ? ase::models::FlapKind::structural
-                                      : ase::models::FlapKind::none;
-    p.c = t.c;
-    p.x_beta = t.x_beta;
-    p.r_beta2 = t.r_beta2;
-    p.omega_beta_ratio = t.omega_beta_ratio;
-    p.gust = t.gust;
-    p.loads = t.loads;
-    p.gust_reference = t.gust_reference;
-    p.semichord = t.semichord;
-    p.omega_alpha = t.omega_alpha;
-    p.density = t.density;
-    p.structural_damping_g = t.structural_damping_g;
+    const ase::models::TypicalSectionParams p = section_params(t);
     const ase::models::ModelData md = ase::models::typical_section(p, spec.k);
     b.structure = md.structure;
     b.table = md.table;

@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
 
 using ase_test::WithinAbs;
@@ -86,14 +87,6 @@ ase::gust::GustSystem<S> full_system(const Eigen::Matrix<S, Eigen::Dynamic, 1>& 
   return ase::gust::augment(a.A, a.Bg, a.C, a.Dg, ase::gust::gust_filter(fk, gust()));
 }
 const ase::gust::Reduction kReduction{{0}, true};
-Eigen::MatrixXd random_like(Eigen::Index r, Eigen::Index c, unsigned seed) {
-  std::mt19937 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixXd m(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) m(i, j) = u(g);
-  return m;
-}
 }  // namespace
 
 TEST_CASE("response: augmented system (7.20)-(7.21) has the block structure", "[gust]") {
@@ -258,12 +251,12 @@ TEST_CASE("response: section loads (7.22) by summation of forces", "[gust]") {
   ap.nc = 0;
   ap.ng = 1;
   ap.nl = nl;
-  ap.A0 = 0.3 * Eigen::MatrixXd(random_like(nh + nl, nh + 1, 1));
-  ap.A1 = 0.2 * Eigen::MatrixXd(random_like(nh + nl, nh + 1, 2));
-  ap.A2 = 0.05 * Eigen::MatrixXd(random_like(nh + nl, nh + 1, 3));
+  ap.A0 = 0.3 * Eigen::MatrixXd(ase_test::random_matrix(nh + nl, nh + 1, 1));
+  ap.A1 = 0.2 * Eigen::MatrixXd(ase_test::random_matrix(nh + nl, nh + 1, 2));
+  ap.A2 = 0.05 * Eigen::MatrixXd(ase_test::random_matrix(nh + nl, nh + 1, 3));
   ap.A2.col(nh).setZero();  // A_hG2 = A_LG2 = 0 (text after (7.1))
-  ap.D = 0.2 * Eigen::MatrixXd(random_like(nh + nl, na, 4));
-  ap.E = 0.5 * Eigen::MatrixXd(random_like(na, nh + 1, 5));
+  ap.D = 0.2 * Eigen::MatrixXd(ase_test::random_matrix(nh + nl, na, 4));
+  ap.E = 0.5 * Eigen::MatrixXd(ase_test::random_matrix(na, nh + 1, 5));
   ap.R = Eigen::Vector2d(-0.25, -0.9);
   ase::FlightCondition fc;
   fc.velocity = 60.0;

@@ -14,25 +14,13 @@
 #include <random>
 #include <string>
 
+#include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
 
 namespace test_lapack {
 
-Eigen::MatrixXd random_matrix(Eigen::Index r, Eigen::Index c, unsigned seed) {
-  std::mt19937 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixXd m(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) m(i, j) = u(g);
-  return m;
-}
-
-// Random matrix shifted into Re(lambda) <= -0.5 (complex pairs: 2x2 Schur blocks).
-Eigen::MatrixXd random_stable(Eigen::Index n, unsigned seed) {
-  const Eigen::MatrixXd B = random_matrix(n, n, seed);
-  const double shift = B.eigenvalues().real().maxCoeff() + 0.5;
-  return B - shift * Eigen::MatrixXd::Identity(n, n);
-}
+using ase_test::random_matrix;
+using ase_test::random_stable;
 
 Eigen::MatrixXd random_spd(Eigen::Index n, unsigned seed) {
   const Eigen::MatrixXd B = random_matrix(n, n, seed);

@@ -7,27 +7,15 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
 
 using ase_test::WithinAbs;
 using ase_test::WithinRel;
+using ase_test::random_matrix;
+using ase_test::random_stable;
 
 namespace {
-Eigen::MatrixXd random_matrix(Eigen::Index r, Eigen::Index c, unsigned seed) {
-  std::mt19937 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::MatrixXd m(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) m(i, j) = u(g);
-  return m;
-}
-// Random stable matrix with complex and real eigenvalues (2x2 blocks in its Schur form).
-Eigen::MatrixXd random_stable(Eigen::Index n, unsigned seed) {
-  const Eigen::MatrixXd B = random_matrix(n, n, seed);
-  if (n == 0) return B;
-  const double shift = B.eigenvalues().real().maxCoeff() + 0.5;  // spectrum in Re <= -0.5
-  return B - shift * Eigen::MatrixXd::Identity(n, n);
-}
 Eigen::MatrixXd random_spd(Eigen::Index n, unsigned seed) {
   const Eigen::MatrixXd B = random_matrix(n, n, seed);
   return B * B.transpose() + Eigen::MatrixXd::Identity(n, n);
