@@ -36,7 +36,11 @@ endif()
 target_compile_definitions(ase_test_options INTERFACE
   ASE_CATCH2_MAJOR=${ASE_CATCH2_MAJOR}
   ASE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  ASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  ASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  # Eigen's allocation guard (Eigen::internal::set_is_malloc_allowed), used by
+  # tests that prove fixed-size code never allocates; it must be defined before
+  # the first Eigen include of a unity translation unit, so it is on for all.
+  EIGEN_RUNTIME_NO_MALLOC)
 target_include_directories(ase_test_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(ase_test_main STATIC support/main.cpp)

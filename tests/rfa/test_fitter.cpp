@@ -7,6 +7,7 @@
 
 #include <Eigen/QR>
 
+#include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
 using ase_test::WithinAbs;
@@ -14,38 +15,19 @@ using ase_test::WithinRel;
 namespace rfa = ase::rfa;
 namespace models = ase::models;
 
-namespace {
-Eigen::VectorXd table_k(int n = 14, double kmax = 1.5) {
-  Eigen::VectorXd k(n);
-  for (int i = 0; i < n; ++i) k(i) = kmax * double(i * i) / double((n - 1) * (n - 1));
-  return k;
+using ase_test::max_rel_diff;
+using ase_test::perturbed;
+using ase_test::table_k;
+namespace test_fitter {
+// the synthetic model of this file: 4 lag terms
+inline ase::models::SyntheticModel make(ase::models::SyntheticForm form, Eigen::Index nh = 3, Eigen::Index nc = 1,
+                                        Eigen::Index ng = 1, Eigen::Index nl = 2, unsigned seed = 1) {
+  return ase_test::synthetic(form, nh, nc, ng, nl, seed, 4);
 }
-
-models::SyntheticModel make(models::SyntheticForm form, Eigen::Index nh = 3, Eigen::Index nc = 1,
-                            Eigen::Index ng = 1, Eigen::Index nl = 2, unsigned seed = 1) {
-  models::SyntheticOptions o;
-  o.nh = nh; o.nc = nc; o.ng = ng; o.nl = nl; o.lags = 4; o.form = form; o.seed = seed;
-  return models::synthetic_rational(o, table_k());
-}
-
-// Data that no rational model of the fitted order reproduces exactly.
-ase::AeroTable perturbed(ase::AeroTable t, double eps, unsigned seed = 7) {
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> U(-1, 1);
-  for (auto& q : t.Q)
-    for (Eigen::Index j = 0; j < q.cols(); ++j)
-      for (Eigen::Index i = 0; i < q.rows(); ++i) q(i, j) += std::complex<double>(eps * U(gen), eps * U(gen));
-  t.Q[0].imag().setZero();  // steady data are real
-  return t;
-}
-
-double max_rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
-}
-}  // namespace
+}  // namespace test_fitter
 
 TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly", "[fitter]") {
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state);
+  const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::minimum_state);
   rfa::FitOptions o;
   o.max_iterations = 200;
   SECTION("Dynamic lag count") {
@@ -80,7 +62,7 @@ TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly",
 }
 
 TEST_CASE("fitter: Roger recovers synthetic Roger data exactly and casts by (3.4)", "[fitter]") {
-  const models::SyntheticModel m = make(models::SyntheticForm::roger);
+  const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::roger);
   const rfa::FitResult<double> r = rfa::fit_roger(m.table, m.roots);
   CHECK(r.status == ase::Status::ok);
   CHECK(r.relative_error < 1e-9);
@@ -91,7 +73,7 @@ TEST_CASE("fitter: Roger recovers synthetic Roger data exactly and casts by (3.4
 }
 
 TEST_CASE("fitter: Roger equals a direct least-squares solve of (3.10)", "[fitter]") {
-  const ase::AeroTable t = perturbed(make(models::SyntheticForm::minimum_state).table, 0.05);
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.05);
   const Eigen::VectorXd g = rfa::default_roots(3, t.k.maxCoeff());
   rfa::FitOptions o;
   o.fit_loads = false;
@@ -127,7 +109,7 @@ TEST_CASE("fitter: Roger equals a direct least-squares solve of (3.10)", "[fitte
 }
 
 TEST_CASE("fitter: reduced solve (3.13)-(3.16) equals the dense normal equations", "[fitter]") {
-  const ase::AeroTable t = perturbed(make(models::SyntheticForm::minimum_state, 4, 1, 1, 1).table, 0.05);
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state, 4, 1, 1, 1).table, 0.05);
   rfa::FitOptions o;
   o.max_iterations = 6;
   o.constraints.default_set = rfa::TermConstraint{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
@@ -150,7 +132,7 @@ TEST_CASE("fitter: reduced solve (3.13)-(3.16) equals the dense normal equations
 }
 
 TEST_CASE("fitter: constraints hold exactly at their match points", "[fitter]") {
-  const ase::AeroTable t = perturbed(make(models::SyntheticForm::minimum_state).table, 0.1);
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
   const double kg = t.k(1), kf = t.k(8);
   rfa::FitOptions o;
   o.constraints.kf = kf;
@@ -189,7 +171,7 @@ TEST_CASE("fitter: constraints hold exactly at their match points", "[fitter]") 
 TEST_CASE("fitter: default roots, root validation and result accessors", "[fitter]") {
   const Eigen::VectorXd r = rfa::default_roots(4, 2.0);
   for (int n = 1; n <= 4; ++n) CHECK_THAT(r(n - 1), WithinRel(-1.7 * 2.0 * (n / 5.0) * (n / 5.0), 1e-15));
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state);
+  const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::minimum_state);
   rfa::FitOptions o;
   o.lag_count = 5;
   const rfa::FitResult<double> f = rfa::Fitter<double>(o).fit(m.table);
@@ -207,7 +189,7 @@ TEST_CASE("fitter: default roots, root validation and result accessors", "[fitte
 }
 
 TEST_CASE("fitter: bad input raises invalid_input with a precise message", "[fitter][input]") {
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state);
+  const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::minimum_state);
   const Eigen::VectorXd g = rfa::default_roots(4, 1.5);
   SECTION("k not strictly increasing / negative") {
     ase::AeroTable t = m.table;
@@ -279,7 +261,7 @@ TEST_CASE("fitter: bad input raises invalid_input with a precise message", "[fit
 }
 
 TEST_CASE("fitter: numerical trouble is a status, not an exception", "[fitter][status]") {
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state);
+  const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::minimum_state);
   rfa::FitOptions o;
   SECTION("iteration limit") {
     const ase::AeroTable t = perturbed(m.table, 0.1);

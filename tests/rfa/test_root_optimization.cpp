@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
 using ase_test::WithinAbs;
@@ -14,34 +15,19 @@ using ase_test::WithinRel;
 namespace rfa = ase::rfa;
 namespace models = ase::models;
 
-namespace {
-Eigen::VectorXd table_k(int n = 14, double kmax = 1.5) {
-  Eigen::VectorXd k(n);
-  for (int i = 0; i < n; ++i) k(i) = kmax * double(i * i) / double((n - 1) * (n - 1));
-  return k;
+using ase_test::max_rel_diff;
+using ase_test::perturbed;
+using ase_test::table_k;
+namespace test_root_optimization {
+// the synthetic model of this file: 3 lag terms
+inline ase::models::SyntheticModel make(ase::models::SyntheticForm form, Eigen::Index nh = 3, Eigen::Index nc = 1,
+                                        Eigen::Index ng = 1, Eigen::Index nl = 2, unsigned seed = 1) {
+  return ase_test::synthetic(form, nh, nc, ng, nl, seed, 3);
 }
-models::SyntheticModel make(models::SyntheticForm form, Eigen::Index nh = 3, Eigen::Index nc = 1,
-                            Eigen::Index ng = 1, Eigen::Index nl = 2, unsigned seed = 1) {
-  models::SyntheticOptions o;
-  o.nh = nh; o.nc = nc; o.ng = ng; o.nl = nl; o.lags = 3; o.form = form; o.seed = seed;
-  return models::synthetic_rational(o, table_k());
-}
-ase::AeroTable perturbed(ase::AeroTable t, double eps, unsigned seed = 7) {
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> U(-1, 1);
-  for (auto& q : t.Q)
-    for (Eigen::Index j = 0; j < q.cols(); ++j)
-      for (Eigen::Index i = 0; i < q.rows(); ++i) q(i, j) += std::complex<double>(eps * U(gen), eps * U(gen));
-  t.Q[0].imag().setZero();
-  return t;
-}
-double max_rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
-}
-}  // namespace
+}  // namespace test_root_optimization
 
 TEST_CASE("root optimization: envelope gradient equals central differences of the fitted error", "[roots]") {
-  const ase::AeroTable t = perturbed(make(models::SyntheticForm::minimum_state).table, 0.05);
+  const ase::AeroTable t = perturbed(test_root_optimization::make(models::SyntheticForm::minimum_state).table, 0.05);
   const Eigen::VectorXd g = rfa::default_roots(3, t.k.maxCoeff());
   rfa::FitOptions o;
   o.fit_loads = false;
@@ -78,7 +64,7 @@ TEST_CASE("root optimization: envelope gradient equals central differences of th
 
 TEST_CASE("root optimization: moves the roots and lowers the error", "[roots]") {
   // data from a minimum-state model with known roots; start from the default roots
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state, 3, 1, 1, 1, 4);
+  const models::SyntheticModel m = test_root_optimization::make(models::SyntheticForm::minimum_state, 3, 1, 1, 1, 4);
   const Eigen::VectorXd start = rfa::default_roots(3, m.table.k.maxCoeff());
   rfa::FitOptions o;
   o.max_iterations = 100;
@@ -100,7 +86,7 @@ TEST_CASE("root optimization: moves the roots and lowers the error", "[roots]") 
 }
 
 TEST_CASE("root optimization: bad input", "[roots][input]") {
-  const models::SyntheticModel m = make(models::SyntheticForm::minimum_state);
+  const models::SyntheticModel m = test_root_optimization::make(models::SyntheticForm::minimum_state);
   const rfa::Fitter<double, rfa::Roger> f;
   REQUIRE_THROWS_WITH(rfa::optimize_roots(f, m.table, Eigen::Vector2d(-0.1, 0.1)),
                       ASE_CONTAINS("ase::rfa::optimize_roots: argument 'roots' must be negative"));
@@ -112,7 +98,7 @@ TEST_CASE("root optimization: bad input", "[roots][input]") {
 
 TEST_CASE("fitter in dual numbers: dual roots give the derivatives of the coefficients", "[fitter][dual]") {
   using D = ase::dual<double>;
-  const ase::AeroTable t = perturbed(make(models::SyntheticForm::minimum_state, 2, 1, 0, 1).table, 0.05);
+  const ase::AeroTable t = perturbed(test_root_optimization::make(models::SyntheticForm::minimum_state, 2, 1, 0, 1).table, 0.05);
   const Eigen::VectorXd g = rfa::default_roots(3, t.k.maxCoeff());
   rfa::FitOptions o;
   o.constraints.default_set = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::free, 0.0};

@@ -1,9 +1,12 @@
 // Tests of ase/statespace/plant.hpp: the aeroelastic plant (4.1)-(4.9), gust
 // inputs (7.4)-(7.6), actuators (4.10)-(4.13) and augmentation (4.14)-(4.15).
 //
-// Eigen's allocation guard is switched on for this file so the fixed-size
-// typical-section build can prove it never touches the heap.
+// Eigen's allocation guard (on for every test target, tests/CMakeLists.txt, since a
+// module's files share one translation unit) lets the fixed-size typical-section
+// build prove it never touches the heap.
+#ifndef EIGEN_RUNTIME_NO_MALLOC
 #define EIGEN_RUNTIME_NO_MALLOC
+#endif
 #include <atomic>
 #include <cstdlib>
 #include <new>
