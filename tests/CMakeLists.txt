@@ -122,7 +122,9 @@ foreach(dep Eigen3::Eigen nlohmann_json::nlohmann_json)
       string(REGEX REPLACE "\\$<BUILD_INTERFACE:([^>]*)>" "\\1" incs "${incs}")
       string(REGEX REPLACE "\\$<INSTALL_INTERFACE:[^>]*>" "" incs "${incs}")
       foreach(i IN LISTS incs)
-        if(i)
+        # the compiler's own directories (/usr/include) must not be repeated:
+        # -isystem would reorder them and break #include_next in <cmath>
+        if(i AND NOT i IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES AND NOT i MATCHES "^/usr(/local)?/include/?$")
           list(APPEND ase_check_includes -isystem ${i})
         endif()
       endforeach()

@@ -155,6 +155,8 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   const ase::models::ModelData m = ase::models::strip_wing(p, k);
   ase::rfa::FitOptions fo;
   fo.lag_count = 6;
+  fo.tolerance = 1e-5;  // the D-E iteration creeps (relative change 2e-5 after 50 iterations)
+  fo.max_iterations = 200;
   const auto fit = ase::rfa::Fitter<double>(fo).fit(m.table);
   REQUIRE(fit.status == ase::Status::ok);
   ase::AeroTable fitted = m.table;
@@ -185,9 +187,11 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
             << same.velocity_pk << ", p-k on the exact table " << cmp.velocity_pk << ", k-method " << ref.speed
             << "; fit error " << fit.relative_error << ", state space vs exact p-k " << 100 * cmp.relative_difference
             << " %\n";
-  CHECK(std::abs(same.relative_difference) < 1e-4);           // same model, two methods
-  CHECK(std::abs(same.frequency_relative_difference) < 1e-4);
-  CHECK(std::abs(cmp.velocity_pk / ref.speed - 1) < 1e-4);    // p-k = exact frequency domain
-  CHECK(std::abs(cmp.relative_difference) < 2e-2);            // the fit's share, reported
+  // measured: 2.4e-7, 8e-8, 4e-7 and -0.88 % (fit error 3.7 %)
+  CHECK(std::abs(same.relative_difference) < 1e-5);           // same model, two methods
+  CHECK(std::abs(same.frequency_relative_difference) < 1e-5);
+  CHECK(std::abs(cmp.velocity_pk / ref.speed - 1) < 1e-5);    // p-k = exact frequency domain
+  CHECK(std::abs(cmp.relative_difference) > 1e-4);            // the fit is not exact: the check sees it
+  CHECK(std::abs(cmp.relative_difference) < 2e-2);            // the fit's share
 }
 #endif

@@ -38,7 +38,8 @@ std::vector<Eigen::MatrixXd> psi_derivative(const ase::modal::DesignModel<double
 template <int NI, int NC>
 void check_model(unsigned seed, Eigen::Index ni, Eigen::Index nd, Eigen::Index rigid = 0) {
   INFO("seed " << seed << " n_i " << ni << " n_dv " << nd << " rigid " << rigid);
-  const auto m = ase_test::random_model<NI, NC>(seed, ni, nd, 2, 3, rigid);
+  const Eigen::Index nc = NC == Eigen::Dynamic ? 2 : NC;
+  const auto m = ase_test::random_model<NI, NC>(seed, ni, nd, nc, 3, rigid);
   const Eigen::VectorXd v = ase_test::random_design(seed, m.vb);
   const auto md = ase::modal::modified_modes(m, v);
   REQUIRE(md.status == ase::Status::ok);

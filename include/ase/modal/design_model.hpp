@@ -61,6 +61,14 @@ struct DesignModel {
 
   /// \brief A model of the given sizes with every matrix zero (M_b = I) and no design variables' effect.
   static DesignModel zeros(Eigen::Index ni, Eigen::Index nc, Eigen::Index nl, Eigen::Index ndv) {
+    ASE_THROW_UNLESS(ni >= 0 && (NI == Eigen::Dynamic || ni == NI),
+                     "ase::modal::DesignModel::zeros: argument 'ni' must be "
+                         << (NI == Eigen::Dynamic ? std::string(">= 0") : std::to_string(NI)) << "; found " << ni);
+    ASE_THROW_UNLESS(nc >= 0 && (NC == Eigen::Dynamic || nc == NC),
+                     "ase::modal::DesignModel::zeros: argument 'nc' must be "
+                         << (NC == Eigen::Dynamic ? std::string(">= 0") : std::to_string(NC)) << "; found " << nc);
+    ASE_THROW_UNLESS(nl >= 0 && ndv >= 0, "ase::modal::DesignModel::zeros: arguments 'nl', 'ndv' must be >= 0; found "
+                                              << nl << ", " << ndv);
     DesignModel m;
     m.Kb = Square::Zero(ni, ni);
     m.Mb = Square::Identity(ni, ni);
