@@ -7,6 +7,7 @@ option(ASE_BUILD_EXAMPLES "Build the ase examples and the ase program" ${PROJECT
 option(ASE_BUILD_BENCHMARKS "Build the ase benchmarks (Google Benchmark)" OFF)
 option(ASE_INSTALL "Generate the ase install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_IO "Build the optional ase::io target (nlohmann/json model files)" ${PROJECT_IS_TOP_LEVEL})
+option(ASE_BUILD_COMPILED "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_USE_LAPACK "LAPACK backend of the Lyapunov/Sylvester solvers (links LAPACK into ase::ase)" OFF)
 
 include(FetchContent)
@@ -48,6 +49,21 @@ if(ASE_USE_LAPACK)
   target_compile_definitions(ase INTERFACE ASE_USE_LAPACK=1)
 endif()
 
+# ---- optional compiled mode ---------------------------------------------------
+# ase::compiled is a static library of the explicit instantiations listed at the end of
+# the heavy headers (double precision: fits, plants, sweeps, p-k, margins, gust); it
+# defines ASE_COMPILED=1 for its users, whose translation units then see `extern
+# template` declarations and skip those instantiations (docs/architecture.md, "Compile
+# cost"). Dual numbers and other scalars are instantiated where used, as header-only.
+if(ASE_BUILD_COMPILED)
+  file(GLOB ase_compiled_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+  add_library(ase_compiled STATIC ${ase_compiled_sources})
+  add_library(ase::compiled ALIAS ase_compiled)
+  set_target_properties(ase_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(ase_compiled PUBLIC ase)
+  target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED=1)
+endif()
+
 # ---- optional I/O target (JSON model files, OP4 reader) ---------------------
 if(ASE_BUILD_IO)
   include(cmake/ase_json.cmake)
@@ -57,13 +73,21 @@ endif()
 if(ASE_INSTALL)
   include(CMakePackageConfigHelpers)
   install(TARGETS ase EXPORT aseTargets)
+  if(ASE_BUILD_COMPILED)
+    install(TARGETS ase_compiled EXPORT aseTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  endif()
   install(DIRECTORY include/ase DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT aseTargets NAMESPACE ase:: DESTINATION ${CMAKE_INSTALL_DATADIR}/ase/cmake)
   configure_package_config_file(cmake/aseConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/aseConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/ase/cmake)
+  # header-only packages fit any architecture; one holding ase::compiled does not
+  set(ase_arch_independent ARCH_INDEPENDENT)
+  if(ASE_BUILD_COMPILED)
+    set(ase_arch_independent "")
+  endif()
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aseConfigVersion.cmake
-    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+    COMPATIBILITY SameMajorVersion ${ase_arch_independent})
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aseConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/aseConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_DATADIR}/ase/cmake)

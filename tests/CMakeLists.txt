@@ -43,8 +43,20 @@ target_compile_definitions(ase_test_options INTERFACE
   EIGEN_RUNTIME_NO_MALLOC)
 target_include_directories(ase_test_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# ASE_TEST_COMPILED=ON links the suite against ase::compiled (the optional compiled mode:
+# extern template declarations, double instantiations from the library) instead of the
+# header-only ase::ase; the asan-ubsan preset runs the suite that way, the check preset
+# header-only, so CI runs the whole suite in both modes.
+option(ASE_TEST_COMPILED "Link the test suite against ase::compiled" OFF)
+if(ASE_TEST_COMPILED AND NOT TARGET ase::compiled)
+  message(FATAL_ERROR "ASE_TEST_COMPILED=ON needs ASE_BUILD_COMPILED=ON")
+endif()
 add_library(ase_test_main STATIC support/main.cpp)
-target_link_libraries(ase_test_main PUBLIC ase::ase ase_test_options)
+if(ASE_TEST_COMPILED)
+  target_link_libraries(ase_test_main PUBLIC ase::compiled ase_test_options)
+else()
+  target_link_libraries(ase_test_main PUBLIC ase::ase ase_test_options)
+endif()
 if(ASE_CATCH2_MAJOR EQUAL 3)
   target_link_libraries(ase_test_main PUBLIC Catch2::Catch2WithMain)
 else()
@@ -152,4 +164,5 @@ foreach(h IN LISTS ase_public_headers)
   set_tests_properties(build/header/${h} PROPERTIES LABELS "build;header" TIMEOUT 600)
 endforeach()
 
+add_subdirectory(compiled)
 add_subdirectory(consumer)

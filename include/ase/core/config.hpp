@@ -19,6 +19,26 @@
 #define ASE_ASSERT(cond) assert(cond)
 #endif
 
+/// \def ASE_COMPILED
+/// \brief 1 in translation units that link the optional compiled library `ase::compiled`.
+///
+/// Header-only use (target `ase::ase`, the default) leaves it undefined. With `ase::compiled`
+/// the heavy headers end with lists of explicit instantiation *declarations*
+/// (`extern template ...`) of their double-precision entry points, so a user translation
+/// unit does not instantiate those again; the library's own sources (`src/<module>_<header>.cpp`)
+/// define `ASE_INSTANTIATE_<MODULE>_<HEADER>` before including the header, which turns that
+/// header's list into explicit instantiation *definitions*. docs/architecture.md ("Compile
+/// cost") says when to choose which mode. The instantiation-list macro of a header:
+///
+///     #if ASE_INSTANTIATE_RFA_FITTER
+///     #define ASE_INST_ template
+///     #elif ASE_COMPILED
+///     #define ASE_INST_ extern template
+///     #endif
+///
+/// Function templates of ase are never declared `inline`: an explicit instantiation
+/// declaration does not suppress the instantiation of inline functions ([temp.explicit]).
+
 namespace ase {
 /// \brief The library version as a string, e.g. "0.1.0".
 inline constexpr const char* version() noexcept { return ASE_VERSION_STRING; }

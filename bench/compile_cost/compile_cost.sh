@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Compile-cost benchmark of ase (issue 14; numbers in docs/architecture.md, "Compile cost").
+#
+# Times the compile (-c at -O1, one process at a time) with g++ and clang of
+#   (a) every public header alone, (b) the umbrella <ase/ase.hpp>,
+#   (c) the README's first program and (d) the demo, header-only and compiled mode,
+# and prints each as a ratio to a reference translation unit:
+#   headers and umbrella : ref_eigen_dense.cpp  (#include <Eigen/Dense>, nothing called)
+#   first program        : ref_first_program.cpp (the Eigen decompositions and products the first
+#                          program's call graph instantiates, called directly)
+#   demo                 : ref_demo.cpp          (the same for the demo)
+#
+# usage: bench/compile_cost/compile_cost.sh [--quick] [--no-clang] [--cxx g++] [--clang clang++-14]
+#   --quick     skip (a), the per-header rows
+# Compiled-mode rows compile with -DASE_COMPILED=1 (what target ase::compiled adds); the library's
+# own objects are not part of a user's edit-compile cycle and are not timed here.
+# Run it on a quiet machine: the numbers are wall-clock seconds of a single compile.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+cxx=g++
+clang=clang++-14
+quick=0
+for a in "$@"; do
+  case "$a" in
+    --quick) quick=1 ;;
+    --no-clang) clang="" ;;
+    --cxx=*) cxx="${a#--cxx=}" ;;
+    --clang=*) clang="${a#--clang=}" ;;
+    *) echo "usage: $0 [--quick] [--no-clang] [--cxx=g++] [--clang=clang++-14]" >&2; exit 2 ;;
+  esac
+done
+if [ -n "$clang" ] && ! command -v "$clang" >/dev/null 2>&1; then clang=""; fi
+eigen_inc=""
+for d in /usr/include/eigen3 /usr/local/include/eigen3; do [ -d "$d" ] && eigen_inc="$d" && break; done
+[ -n "$eigen_inc" ] || { echo "compile_cost: Eigen 3.4 headers not found (looked in /usr/include/eigen3, /usr/local/include/eigen3)" >&2; exit 2; }
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+# time_tu COMPILER FILE [EXTRA FLAGS...] -> prints "seconds peak_MB"
+time_tu() {
+  local c="$1" f="$2"; shift 2
+  local out
+  if ! out=$( { /usr/bin/time -f "%e %M" "$c" -std=c++17 -O1 -w -I "$root/include" -isystem "$eigen_inc" "$@" \
+                 -c "$f" -o "$tmp/out.o" 2>"$tmp/err" ; } 2>&1 ); then
+    echo "compile_cost: $c failed on $f:" >&2; cat "$tmp/err" >&2; exit 1
+  fi
+  local s kb
+  read -r s kb <<<"$(tail -n1 <<<"$out")"
+  echo "$s $((kb / 1024))"
+}
+header_tu() {  # header -> TU path
+  local h="$1" id
+  id="$(echo "$h" | tr '/.' '__')"
+  printf '#include <%s>\nint main() { return 0; }\n' "$h" >"$tmp/$id.cpp"
+  echo "$tmp/$id.cpp"
+}
+
+printf '%-44s %9s %7s %7s' "translation unit" "g++ s" "MB" "ratio"
+[ -n "$clang" ] && printf ' %9s %7s' "clang s" "ratio"
+printf '   reference\n'
+row() {  # name file ref_g ref_c reference-name [flags...]
+  local name="$1" f="$2" rg="$3" rc="$4" rname="$5"; shift 5
+  local g gm
+  read -r g gm <<<"$(time_tu "$cxx" "$f" "$@")"
+  printf '%-44s %9.2f %7d %7.2f' "$name" "$g" "$gm" "$(echo "$g / $rg" | bc -l)"
+  if [ -n "$clang" ]; then
+    local c cm
+    read -r c cm <<<"$(time_tu "$clang" "$f" "$@")"
+    printf ' %9.2f %7.2f' "$c" "$(echo "$c / $rc" | bc -l)"
+  fi
+  printf '   %s\n' "$rname"
+}
+ref() {  # file -> "g clang"
+  local g gm c=1 cm
+  read -r g gm <<<"$(time_tu "$cxx" "$1")"
+  if [ -n "$clang" ]; then read -r c cm <<<"$(time_tu "$clang" "$1")"; fi
+  echo "$g $c"
+}
+
+read -r eg ec <<<"$(ref "$here/ref_eigen_dense.cpp")"
+row "reference: <Eigen/Dense>" "$here/ref_eigen_dense.cpp" "$eg" "$ec" "Eigen/Dense"
+if [ "$quick" = 0 ]; then
+  while read -r h; do
+    case "$h" in ase/io/*) [ -f /usr/include/nlohmann/json.hpp ] || continue ;; esac
+    row "$h" "$(header_tu "$h")" "$eg" "$ec" "Eigen/Dense"
+  done < <(cd "$root/include" && find ase -name '*.hpp' | sort)
+fi
+row "ase/ase.hpp (umbrella)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense"
+
+read -r fg fc <<<"$(ref "$here/ref_first_program.cpp")"
+row "reference: first program's Eigen" "$here/ref_first_program.cpp" "$fg" "$fc" "itself"
+row "README first program (header-only)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen"
+row "README first program (compiled mode)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen" -DASE_COMPILED=1
+
+read -r dg dc <<<"$(ref "$here/ref_demo.cpp")"
+row "reference: demo's Eigen" "$here/ref_demo.cpp" "$dg" "$dc" "itself"
+row "demo (header-only)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen"
+row "demo (compiled mode)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen" -DASE_COMPILED=1
