@@ -95,7 +95,7 @@ TEST_CASE("model: inline matrices and complex Q; OP4 references", "[model]") {
   CHECK(n.Mhh == m.Mhh);
   CHECK(n.table.Q[1] == m.table.Q[1]);
   REQUIRE_THROWS_WITH(ase::io::parse_model(with(viaop4, "\"QHHL\"", "\"QXX\""), dir),
-                      ASE_CONTAINS("model.aero.op4: ase::io::Op4File::get"));
+                      ASE_CONTAINS("model.aero.op4.name: ase::io::Op4File::get"));
   REQUIRE_THROWS_WITH(ase::io::parse_model(with(viaop4, "\"MHH\"", "\"QHHL\""), dir),
                       ASE_CONTAINS("model.structure.Mhh: expected a real matrix"));
   std::remove(file.c_str());
@@ -131,4 +131,131 @@ TEST_CASE("model: errors name the JSON path", "[model]") {
   const std::string nanq = R"({"structure": {"Mhh": [[1]], "Khh": [[1]]}, "aero": {"k": [0], "semichord": 1, "Q": [[[null]]]}, "flight": {"velocities": [1, 2], "density": 1}})";
   REQUIRE_THROWS_WITH(parse_model(nanq), ASE_CONTAINS("model.aero.Q[0][0][0]: expected a finite number, found null"));
   REQUIRE_THROWS_WITH(ase::io::read_model("/nonexistent/model.json"), ASE_CONTAINS("cannot open"));
+}
+
+namespace test_model {
+// two modes, inline Q at three k
+const char* inl = R"({
+  "structure": {"Mhh": [[1, 0], [0, 2]], "Khh": [[4, 0], [0, 9]]},
+  "aero": {"k": [0, 0.5, 1], "semichord": 2,
+           "Q": [[[1, 0], [0, 1]], [[[1, 0.5], 0], [0, [1, -0.25]]], [[[1, 1], 0], [0, [1, -0.5]]]]},
+  "flight": {"velocities": [1, 2], "density": 0.1}
+})";
+}  // namespace test_model
+
+TEST_CASE("model: structural matrices are checked where they are read", "[model][reliability]") {
+  using ase::io::parse_model;
+  const std::string b = test_model::inl;
+  CHECK(parse_model(b).warnings.empty());
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0], [0, 2]]", "[[0, 0], [0, 0]]")),
+                      ASE_CONTAINS("model.structure.Mhh: expected a positive definite mass matrix; found all entries zero"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0], [0, 2]]", "[[1e-320, 0], [0, 1e-320]]")),
+                      ASE_CONTAINS("model.structure.Mhh: expected a positive definite mass matrix; found largest entry") &&
+                          ASE_CONTAINS("e-321 (below 1e-100)"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0], [0, 2]]", "[[1, 1], [1, 1]]")),
+                      ASE_CONTAINS("model.structure.Mhh: expected a positive definite mass matrix; found eigenvalues from"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0], [0, 2]]", "[[1, 0.5], [0, 2]]")),
+                      ASE_CONTAINS("model.structure.Mhh: expected a symmetric matrix; entry [1][0] = 0 but [0][1] = 0.5"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[4, 0], [0, 9]]", "[[4, 1], [0, 9]]")),
+                      ASE_CONTAINS("model.structure.Khh: expected a symmetric matrix"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[4, 0], [0, 9]]", "[[1e308, 0], [0, 9]]")),
+                      ASE_CONTAINS("model.structure.Khh: entry [0][0] has magnitude 1e+308; expected at most 1e100"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0.5], 0]", "[[1e308, 0.5], 0]")),
+                      ASE_CONTAINS("model.aero.Q[1]: entry [0][0] has magnitude 1e+308"));
+  // negative stiffness is allowed (a statically unstable structure) but said
+  const ase::io::ModelSpec neg = parse_model(with(b, "[[4, 0], [0, 9]]", "[[-4, 0], [0, 9]]"));
+  REQUIRE(neg.warnings.size() == 1);
+  CHECK_THAT(neg.warnings[0], ASE_CONTAINS("model.structure.Khh: negative stiffness (smallest eigenvalue -4)"));
+  CHECK_THAT(parse_model(with(b, "[[4, 0], [0, 9]]", "[[0, 0], [0, 0]]")).warnings.at(0),
+             ASE_CONTAINS("every mode is a rigid-body mode"));
+}
+
+TEST_CASE("model: nonsense is refused with a message naming the JSON path", "[model][reliability]") {
+  using ase::io::parse_model;
+  const std::string b = test_model::inl;
+  // duplicate keys would silently keep the last one
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"Khh\": [[4, 0], [0, 9]]", "\"Khh\": [[4, 0], [0, 9]], \"Khh\": [[1, 0], [0, 1]]")),
+                      ASE_CONTAINS("model.structure.Khh: duplicate key \"Khh\""));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"density\": 0.1", "\"density\": 0.1, \"density\": 0.2")),
+                      ASE_CONTAINS("model.flight.density: duplicate key"));
+  REQUIRE_THROWS_WITH(parse_model(std::string(100, '[') + std::string(100, ']')), ASE_CONTAINS("nesting deeper than 64"));
+  // neither inline Q nor an OP4 reference
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"Q\"", "\"q\"")),
+                      ASE_CONTAINS("model.aero: expected the tabulated aerodynamics: \"Q\"") && ASE_CONTAINS("or \"op4\""));
+  // lag roots
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"flight\"", "\"rfa\": {\"lag_roots\": []}, \"flight\"")),
+                      ASE_CONTAINS("model.rfa.lag_roots: expected at least one lag root; found an empty array"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"flight\"", "\"rfa\": {\"lag_roots\": [-0.2, -0.2]}, \"flight\"")),
+                      ASE_CONTAINS("model.rfa.lag_roots[1]: expected distinct lag roots"));
+  // velocities 1 ulp apart, and k printed with enough digits to differ
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[1, 2]", "[1, 1.0000000000000002]")),
+                      ASE_CONTAINS("model.flight.velocities[1]: expected velocities at least 1e-6 (relative) apart; "
+                                   "found 1.0000000000000002 after 1"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[0, 0.5, 1]", "[0, 0.1, 0.099999999999999992]")),
+                      ASE_CONTAINS("found 0.09999999999999999 after 0.1"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[1, 2]", "[1, 1e300]")),
+                      ASE_CONTAINS("model.flight.velocities[1]: expected a velocity of at most 1e100, found 1e+300"));
+  REQUIRE_THROWS_WITH(parse_model(with(with(b, "[1, 2]", "[1, 1e100]"), "\"density\": 0.1", "\"density\": 1e10")),
+                      ASE_CONTAINS("model.flight.velocities: the dynamic pressure rho V^2 / 2 reaches 5.0000000000000004e+209"));
+  // sweep size: refused before anything is computed, with the limit named
+  const std::string dense = with(b, "\"density\": 0.1", "\"density\": 0.1, \"n_dev\": 10000");
+  CHECK(parse_model(dense).n_dev == 10000);
+  ase::io::ModelLimits lim;
+  lim.max_sweep_points = 5000;
+  REQUIRE_THROWS_WITH(parse_model(dense, "", "model", lim),
+                      ASE_CONTAINS("model.flight: the sweep has 10001 points") &&
+                          ASE_CONTAINS("the limit is 5000 (ModelLimits::max_sweep_points)"));
+  // an analysis without its section
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"flight\"", "\"analyses\": [\"fit\", \"gust\"], \"flight\"")),
+                      ASE_CONTAINS("model.analyses[1]: \"gust\" needs a \"gust\" section"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"flight\"", "\"analyses\": [\"margins\"], \"flight\"")),
+                      ASE_CONTAINS("model.analyses[0]: \"margins\" needs at least one margin request"));
+  // a NUL in a file name
+  const std::string nul = R"({"structure": {"Mhh": {"op4": "a.op4\u0000b", "name": "M"}, "Khh": [[1]]}})";
+  REQUIRE_THROWS_WITH(parse_model(nul), ASE_CONTAINS("model.structure.Mhh: expected a file name; found one with a NUL"));
+}
+
+TEST_CASE("model: one Mach number of a multi-Mach OP4 list by occurrences", "[model][op4]") {
+  using C = std::complex<double>;
+  // two Mach numbers x three k of QHH (2 x 2), in file order as a SOL 145 run writes them
+  std::vector<ase::io::Op4Matrix> mats = {ase::io::Op4Matrix::from_real("MHH", Eigen::MatrixXd::Identity(2, 2)),
+                                          ase::io::Op4Matrix::from_real("KHH", Eigen::MatrixXd::Identity(2, 2) * 4)};
+  for (int mach = 0; mach < 2; ++mach)
+    for (int l = 0; l < 3; ++l) {
+      Eigen::MatrixXcd q(2, 2);
+      q << C(1 + mach, 0.1 * l), 0, 0, C(10 * (mach + 1), -0.2 * l);
+      mats.push_back(ase::io::Op4Matrix::from_complex("QHH", q));
+    }
+  const std::string file = "test_model_mach_tmp.op4";
+  ase::io::write_op4(file, mats);
+  const std::string base = R"({
+    "structure": {"Mhh": {"op4": "test_model_mach_tmp.op4", "name": "MHH"}, "Khh": {"op4": "test_model_mach_tmp.op4", "name": "KHH"}},
+    "aero": {"k": [0.001, 0.5, 1], "semichord": 2, "op4": {"file": "test_model_mach_tmp.op4", "name": "QHH", "layout": "list", "sign": "ase"SEL}},
+    "flight": {"velocities": [1, 2], "density": 0.1}
+  })";
+  using ase::io::parse_model;
+  const ase::io::ModelSpec m2 = parse_model(with(base, "SEL", ", \"occurrences\": {\"first\": 3, \"count\": 3}"), ".");
+  REQUIRE(m2.table.size() == 3);
+  for (int l = 0; l < 3; ++l) CHECK(m2.table.Q[size_t(l)] == mats[size_t(2 + 3 + l)].values);
+  const ase::io::ModelSpec m1 = parse_model(with(base, "SEL", ", \"occurrences\": [0, 1, 2]"), ".");
+  for (int l = 0; l < 3; ++l) CHECK(m1.table.Q[size_t(l)] == mats[size_t(2 + l)].values);
+  REQUIRE_THROWS_WITH(parse_model(with(base, "SEL", ""), "."),
+                      ASE_CONTAINS("model.aero.op4: expected one matrix 'QHH' per reduced frequency (3 in model.aero.k); "
+                                   "the file holds 6 (several Mach numbers?"));
+  REQUIRE_THROWS_WITH(parse_model(with(base, "SEL", ", \"occurrences\": [0, 1, 1]"), "."),
+                      ASE_CONTAINS("model.aero.op4.occurrences[2]: occurrence 1 is listed twice"));
+  REQUIRE_THROWS_WITH(parse_model(with(base, "SEL", ", \"occurrences\": {\"first\": 4, \"count\": 3}"), "."),
+                      ASE_CONTAINS("model.aero.op4.occurrences.count: expected an integer in [1, 2], found 3"));
+  REQUIRE_THROWS_WITH(parse_model(with(base, "SEL", ", \"occurrences\": [0, 1, 6]"), "."),
+                      ASE_CONTAINS("model.aero.op4.occurrences[2]: expected an integer in [0, 5], found 6"));
+  // a location is named once, not repeated by each layer
+  try {
+    (void)parse_model(with(with(base, "SEL", ""), "\"name\": \"MHH\"", "\"name\": \"QHH\""), ".");
+    FAIL("expected an error");
+  } catch (const ase::invalid_input& e) {
+    const std::string w = e.what();
+    CHECK_THAT(w, ASE_CONTAINS("model.structure.Mhh: expected a real matrix"));
+    CHECK(w.find("model.structure.Mhh", 1) == std::string::npos);
+  }
+  std::remove(file.c_str());
 }

@@ -3,6 +3,7 @@
 // split, and malformed input.
 #include <ase/io/op4.hpp>
 
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -349,4 +350,86 @@ TEST_CASE("op4: malformed input is rejected with a message, never a crash", "[op
   bad.name = "OK";
   bad.values(0, 0) = qnan;
   REQUIRE_THROWS_WITH(ase::io::write_op4_string({bad}), ASE_CONTAINS("finite"));
+}
+
+namespace test_op4 {
+const char* one = " 1.0000000000000000E+00";  // a 23-wide field of format 1P,3E23.16
+std::string header(const char* ncol, const char* nrow, const char* type, const char* name) {
+  char b[128];
+  std::snprintf(b, sizeof b, "%8s%8s       2%8s%-8s1P,3E23.16\n", ncol, nrow, type, name);
+  return b;
+}
+}  // namespace test_op4
+
+TEST_CASE("op4: a few bytes that claim huge matrices are refused before memory is committed", "[op4][limits]") {
+  using test_op4::header;
+  // eight headers of 8192 x 8192 complex (1 GiB each, within max_entries) in ~600 bytes
+  std::string bomb;
+  for (int i = 0; i < 8; ++i) bomb += header("8192", "8192", "4", "QHH") + "    8193       1       1\n" + test_op4::one + "\n";
+  REQUIRE(bomb.size() < 1000);
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(bomb, "bomb"),
+                      ASE_CONTAINS("bomb: line 1: matrix 'QHH': size 8192 x 8192") &&
+                          ASE_CONTAINS("is not backed by the file") && ASE_CONTAINS("max_unbacked_entries"));
+  // the same in binary
+  Op4WriteOptions bin;
+  bin.binary = true;
+  std::string b = ase::io::write_op4_string({Op4Matrix::from_complex("QHH", Eigen::MatrixXcd::Zero(2, 2))}, bin);
+  const std::int32_t n = 8192;
+  std::memcpy(&b[4], &n, 4);  // NCOL
+  std::memcpy(&b[8], &n, 4);  // NROW (refused at the header, before any column is read)
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(b, "bomb"), ASE_CONTAINS("is not backed by the file"));
+  // the budget is per file and cumulative
+  ase::io::Op4ReadOptions opt;
+  opt.max_unbacked_entries = 1000;
+  const std::string end31 = "      31       1       1\n" + std::string(test_op4::one) + "\n";
+  const std::string z30 = header("30", "30", "2", "Z") + end31;
+  CHECK(ase::io::parse_op4(z30, "x", opt).matrices[0].values.isZero());
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(z30 + z30, "x", opt),
+                      ASE_CONTAINS("line 4: matrix 'Z': size 30 x 30 (900 entries, with 900 already read)"));
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(header("40", "40", "2", "Z") + "      41       1       1\n" + test_op4::one + "\n",
+                                         "x", opt),
+                      ASE_CONTAINS("not backed"));
+  // a dense column claiming more values than the file holds is refused before reserving them
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(header("1", "1", "2", "A") + "       1       1 5000000\n", "x"),
+                      ASE_CONTAINS("file truncated inside matrix 'A' column 1 (5000000 values expected"));
+}
+
+TEST_CASE("op4: repeated column records and overlapping strings are errors", "[op4][malformed]") {
+  using test_op4::header;
+  const std::string o = test_op4::one;
+  const std::string col1 = "       1       1       2\n" + o + o + "\n";
+  const std::string end3 = "       3       1       1\n" + o + "\n";
+  const std::string good = header("2", "2", "2", "A") + col1 + "       2       1       2\n" + o + o + "\n" + end3;
+  CHECK(ase::io::parse_op4(good, "x").matrices[0].values.real() == Eigen::MatrixXd::Ones(2, 2));
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(header("2", "2", "2", "A") + col1 + col1 + end3, "x"),
+                      ASE_CONTAINS("x: line 4: matrix 'A': column record ICOL = 1 repeats the previous one"));
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(header("2", "2", "2", "A") + "       2       1       2\n" + o + o + "\n" + col1 + end3, "x"),
+                      ASE_CONTAINS("ICOL = 1 comes after column 2"));
+  // sparse strings at the same rows
+  const std::string overlap = header("1", "3", "2", "S") + "       1       0       6\n      196609\n" + o +
+                              "\n      196609\n" + o + "\n       2       1       1\n" + o + "\n";
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(overlap, "x"), ASE_CONTAINS("a string starts at row 1, at or before row 1"));
+  // binary: the first column record written twice
+  Op4WriteOptions bin;
+  bin.binary = true;
+  std::string b = ase::io::write_op4_string({Op4Matrix::from_real("A", Eigen::MatrixXd::Ones(2, 2))}, bin);
+  const size_t rec = 4 + 24 + 4, len = 4 + 12 + 16 + 4;  // header record; column record of 2 doubles
+  b.insert(rec + len, b.substr(rec, len));
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(b, "x"), ASE_CONTAINS("column record ICOL = 1 repeats the previous one"));
+}
+
+TEST_CASE("op4: blank lines cost nothing and messages carry one location", "[op4]") {
+  using test_op4::header;
+  const std::string o = test_op4::one;
+  const std::string m = header("1", "1", "2", "A") + "       1       1       1\n" + o + "\n       2       1       1\n" + o + "\n";
+  const std::string padded = std::string(1000, '\n') + m + std::string(5000, '\n') + m + std::string(100000, '\n');
+  const Op4File f = ase::io::parse_op4(padded, "x");
+  REQUIRE(f.matrices.size() == 2);
+  CHECK(f.matrices[1].values(0, 0) == std::complex<double>(1.0, 0.0));
+  // one location prefix, the line of the bad field
+  const std::string bad = header("1", "1", "2", "A") + "       1       1       1\n    not-a-number\n       2       1       1\n" + o + "\n";
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(bad, "x"),
+                      ASE_CONTAINS("x: line 3: matrix 'A' column 1: expected a number in columns 1-23"));
+  // the line numbers count the blank lines before
+  REQUIRE_THROWS_WITH(ase::io::parse_op4("\n\n" + bad, "x"), ASE_CONTAINS("x: line 5: matrix 'A' column 1"));
 }

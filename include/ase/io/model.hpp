@@ -19,10 +19,12 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
+#include "ase/io/file.hpp"
 #include "ase/io/op4.hpp"
 
 namespace ase::io {
@@ -120,6 +122,26 @@ struct ModelSpec {
   std::vector<MarginRequest> margins;
   std::optional<GustSpec> gust;
   std::set<std::string> analyses;  ///< subset of fit, flutter, margins, gust (empty: all that apply)
+  // ---- diagnostics ----------------------------------------------------------
+  /// Things that are allowed but probably not meant (e.g. negative stiffness:
+  /// a structure unstable without airflow), each naming its JSON path.
+  std::vector<std::string> warnings;
+};
+
+/// \brief Limits of the model reader (docs/model-format.md, "Limits"). A model
+/// beyond one is refused with a message that names the limit.
+struct ModelLimits {
+  /// Largest model file read_model() reads, in bytes (256 MiB).
+  std::uintmax_t max_file_bytes = std::uintmax_t(1) << 28;
+  /// Deepest nesting of JSON arrays and objects (a model needs 5).
+  int max_depth = 64;
+  /// Largest number of flutter sweep points, (velocities - 1) * n_dev + 1. Each
+  /// point holds every root of the system, so memory grows with points x states.
+  Eigen::Index max_sweep_points = 100000;
+  /// Most structural modes nh (the state space has 2 nh + lag states, dense).
+  Eigen::Index max_modes = 5000;
+  /// The OUTPUT4 files the model references are read with these limits.
+  Op4ReadOptions op4;
 };
 
 namespace detail::model {
@@ -134,12 +156,7 @@ using json = nlohmann::json;
 inline std::string type_name(const json& j) {
   if (j.is_null()) return "null";
   if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
-  if (j.is_number()) {
-    std::ostringstream os;
-    os.precision(10);
-    os << j.get<double>();
-    return os.str();
-  }
+  if (j.is_number()) return format_number(j.get<double>());
   if (j.is_string()) return "the string \"" + j.get<std::string>().substr(0, 40) + "\"";
   if (j.is_array()) return "an array of " + std::to_string(j.size());
   return "an object";
@@ -232,16 +249,93 @@ inline std::vector<std::string> strings(const json& j, const std::string& path) 
 /// Loads OP4 files once per model.
 struct Op4Cache {
   std::string directory;
+  Op4ReadOptions options;
   std::map<std::string, Op4File> files;
   const Op4File& get(const std::string& file, const std::string& path) {
-    const std::string full = (!file.empty() && file[0] == '/') || directory.empty() ? file : directory + "/" + file;
+    if (file.find('\0') != std::string::npos)
+      fail(path, "expected a file name; found one with a NUL character (\\u0000) after \"" +
+                     file.substr(0, file.find('\0')) + "\"");
+    if (file.empty()) fail(path, "expected a file name; found an empty string");
+    const std::string full = file[0] == '/' || directory.empty() ? file : directory + "/" + file;
     auto it = files.find(full);
     if (it != files.end()) return it->second;
     try {
-      return files.emplace(full, read_op4(full)).first->second;
+      return files.emplace(full, read_op4(full, options)).first->second;
     } catch (const invalid_input& e) {
       fail(path, e.what());
     }
+  }
+};
+
+/// One pass over the JSON text (nlohmann's SAX interface) before the document is
+/// built: duplicate keys (which the document would silently collapse to the last
+/// one) and nesting deeper than the limit are errors naming their JSON path.
+class JsonPrecheck {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  JsonPrecheck(std::string source, int max_depth) : source_(std::move(source)), max_depth_(max_depth) {}
+
+  bool null() { return value(); }
+  bool boolean(bool) { return value(); }
+  bool number_integer(number_integer_t) { return value(); }
+  bool number_unsigned(number_unsigned_t) { return value(); }
+  bool number_float(number_float_t, const string_t&) { return value(); }
+  bool string(string_t&) { return value(); }
+  bool binary(binary_t&) { return value(); }
+  bool start_object(std::size_t) { return open(true); }
+  bool key(string_t& k) {
+    Level& l = stack_.back();
+    if (!l.keys.insert(k).second) {
+      l.key = k;
+      fail(path(), "duplicate key \"" + k.substr(0, 60) + "\" (a JSON object must not repeat a key; the reader "
+                   "would silently keep only one)");
+    }
+    l.key = k;
+    return true;
+  }
+  bool end_object() { return close(); }
+  bool start_array(std::size_t) { return open(false); }
+  bool end_array() { return close(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+    fail(source_, std::string("invalid JSON: ") + e.what());
+  }
+
+ private:
+  struct Level {
+    bool object = false;
+    std::size_t index = 0;  // next array element
+    std::string key;        // current object key
+    std::set<std::string> keys;
+  };
+  std::string source_;
+  int max_depth_;
+  std::vector<Level> stack_;
+
+  std::string path() const {
+    std::string p = "model";
+    for (const Level& l : stack_)
+      p += l.object ? "." + l.key : "[" + std::to_string(l.index == 0 ? 0 : l.index - 1) + "]";
+    return p;
+  }
+  bool value() {
+    if (!stack_.empty() && !stack_.back().object) ++stack_.back().index;
+    return true;
+  }
+  bool open(bool object) {
+    value();
+    if (int(stack_.size()) >= max_depth_)
+      fail(path(), "nesting deeper than " + std::to_string(max_depth_) + " arrays/objects (ModelLimits::max_depth)");
+    stack_.push_back(Level{object, 0, {}, {}});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
   }
 };
 
@@ -254,13 +348,14 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
     const Eigen::Index occ = o.has("occurrence") ? integer(o.at("occurrence"), o.sub("occurrence"), 0, 1 << 20) : 0;
     o.finish();
     const Op4File& f = op4.get(file, path);
+    const Op4Matrix* m = nullptr;
     try {
-      const Op4Matrix& m = f.get(name, occ);
-      if (!allow_complex && m.is_complex()) fail(path, "expected a real matrix; OP4 matrix '" + name + "' is complex");
-      return m.values;
+      m = &f.get(name, occ);
     } catch (const invalid_input& e) {
       fail(path, e.what());
     }
+    if (!allow_complex && m->is_complex()) fail(path, "expected a real matrix; OP4 matrix '" + name + "' is complex");
+    return m->values;
   }
   if (!j.is_array()) fail(path, "expected a matrix (array of rows) or {\"op4\": ..., \"name\": ...}, found " + type_name(j));
   const Eigen::Index rows = Eigen::Index(j.size());
@@ -301,13 +396,86 @@ inline Eigen::MatrixXd real_matrix(const json& j, const std::string& path, Op4Ca
   return m;
 }
 
+/// Largest magnitude accepted for any entry of a matrix or Q (products of two stay finite).
+inline constexpr double max_magnitude = 1e100;
+
+/// Entries beyond max_magnitude are refused where they are read, naming the entry:
+/// later they would overflow and be blamed on another input.
+template <class Derived>
+void check_magnitude(const std::string& path, const Eigen::MatrixBase<Derived>& m, const std::string& what = "") {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double a = std::abs(m.derived().coeff(i, j));
+      if (!(a <= max_magnitude))
+        fail(path, what + "entry [" + std::to_string(i) + "][" + std::to_string(j) + "] has magnitude " +
+                       format_number(a) + "; expected at most 1e100 (check the units)");
+    }
+}
+
+/// Mhh symmetric positive definite, Khh symmetric (an indefinite Khh is a warning:
+/// negative stiffness is a structure unstable without airflow), sizes and
+/// magnitudes sane. Eigenvalues of the symmetric parts give the messages.
+template <class = void>
+void check_structure(ModelSpec& m, const std::string& P) {
+  const auto symmetric = [&](const Eigen::MatrixXd& A, const std::string& path) {
+    const double scale = A.cwiseAbs().maxCoeff();
+    Eigen::Index bi = 0, bj = 0;
+    double worst = 0.0;
+    for (Eigen::Index j = 0; j < A.cols(); ++j)
+      for (Eigen::Index i = j + 1; i < A.rows(); ++i)
+        if (std::abs(A(i, j) - A(j, i)) > worst) {
+          worst = std::abs(A(i, j) - A(j, i));
+          bi = i;
+          bj = j;
+        }
+    if (worst > 1e-6 * scale)
+      fail(path, "expected a symmetric matrix; entry [" + std::to_string(bi) + "][" + std::to_string(bj) + "] = " +
+                     format_number(A(bi, bj)) + " but [" + std::to_string(bj) + "][" + std::to_string(bi) + "] = " +
+                     format_number(A(bj, bi)) + " (tolerance 1e-6 of the largest entry, " + format_number(scale) + ")");
+  };
+  const std::string pm = P + ".Mhh", pk = P + ".Khh";
+  check_magnitude(pm, m.Mhh);
+  check_magnitude(pk, m.Khh);
+  check_magnitude(P + ".Bhh", m.Bhh);
+  check_magnitude(P + ".Mhc", m.Mhc);
+  const Eigen::Index nh = m.Mhh.rows();
+  if (nh == 0) fail(pm, "expected at least one mode; found a 0 x 0 matrix");
+  const double ms = m.Mhh.cwiseAbs().maxCoeff();
+  if (!(ms >= 1e-100))
+    fail(pm, "expected a positive definite mass matrix; found " +
+                 (ms == 0 ? std::string("all entries zero") : "largest entry " + format_number(ms) + " (below 1e-100)"));
+  symmetric(m.Mhh, pm);
+  symmetric(m.Khh, pk);
+  const Eigen::MatrixXd Ms = 0.5 * (m.Mhh + m.Mhh.transpose()), Ks = 0.5 * (m.Khh + m.Khh.transpose());
+  const Eigen::VectorXd em = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ms, Eigen::EigenvaluesOnly).eigenvalues();
+  if (!(em(0) > 1e-12 * em(nh - 1)))
+    fail(pm, "expected a positive definite mass matrix; found eigenvalues from " + format_number(em(0)) + " to " +
+                 format_number(em(nh - 1)) + (em(0) > 0 ? " (numerically singular: ratio below 1e-12)" : ""));
+  const double ks = m.Khh.cwiseAbs().maxCoeff();
+  if (ks == 0) {
+    m.warnings.push_back(pk + ": all entries are zero: every mode is a rigid-body mode (no elastic stiffness)");
+  } else {
+    const Eigen::VectorXd ek =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ks, Eigen::EigenvaluesOnly).eigenvalues();
+    if (ek(0) < -1e-9 * ks)
+      m.warnings.push_back(pk + ": negative stiffness (smallest eigenvalue " + format_number(ek(0)) +
+                           "): the structure is statically unstable without airflow, so every sweep velocity "
+                           "is unstable");
+  }
+}
+
 }  // namespace detail::model
 
 /// \brief Parses a model from JSON text. `directory` resolves relative OP4 paths.
 /// \throws ase::invalid_input with the JSON path of the offending value.
-inline ModelSpec parse_model(const std::string& text, const std::string& directory = "",
-                             const std::string& source = "model") {
+template <class = void>
+ModelSpec parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
+                      const ModelLimits& limits = {}) {
   using namespace detail::model;
+  {
+    JsonPrecheck check(source, limits.max_depth);
+    json::sax_parse(text, &check);  // throws invalid_input on bad JSON, duplicate keys, deep nesting
+  }
   json root;
   try {
     root = json::parse(text);
@@ -316,7 +484,7 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
   }
   ModelSpec m;
   m.directory = directory;
-  Op4Cache op4{directory, {}};
+  Op4Cache op4{directory, limits.op4, {}};
   const std::string P = "model";
   Obj o(root, P);
   if (o.has("format")) {
@@ -326,8 +494,10 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
   if (o.has("name")) m.name = string(o.at("name"), o.sub("name"));
   o.allow("description");
   o.allow("units");
+  std::vector<std::string> analyses;
   if (o.has("analyses")) {
     const std::vector<std::string> a = strings(o.at("analyses"), o.sub("analyses"));
+    analyses = a;
     for (size_t i = 0; i < a.size(); ++i) {
       string(json(a[i]), o.sub("analyses") + "[" + std::to_string(i) + "]", {"fit", "flutter", "margins", "gust"});
       m.analyses.insert(a[i]);
@@ -382,6 +552,10 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
       } else {
         m.Mhc.resize(nh, 0);
       }
+      if (nh > limits.max_modes)
+        fail(s.sub("Mhh"), "expected at most " + std::to_string(limits.max_modes) + " modes (ModelLimits::max_modes); found " +
+                               std::to_string(nh));
+      check_structure(m, s.path());
     }
     s.finish();
   }
@@ -394,8 +568,8 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
     for (Eigen::Index i = 1; i < m.k.size(); ++i)
       if (!(m.k(i) > m.k(i - 1)))
         fail(a.sub("k") + "[" + std::to_string(i) + "]",
-             "expected reduced frequencies in increasing order, found " + std::to_string(m.k(i)) + " after " +
-                 std::to_string(m.k(i - 1)));
+             "expected reduced frequencies in increasing order, found " + format_number(m.k(i)) + " after " +
+                 format_number(m.k(i - 1)));
     if (a.has("semichord")) m.semichord = number(a.at("semichord"), a.sub("semichord"), Sign::positive);
     if (!m.typical_section) {
       if (!(m.semichord > 0)) fail(a.path(), "missing required key \"semichord\"");
@@ -407,7 +581,11 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
       if (part.nc != nc)
         fail(a.sub("nc"), "expected " + std::to_string(nc) + " (the columns of structure.Mhc), found " +
                               std::to_string(part.nc));
-      if (a.has("Q")) {
+      const bool has_q = a.has("Q"), has_op4 = a.has("op4");
+      if (!has_q && !has_op4)
+        fail(a.path(), "expected the tabulated aerodynamics: \"Q\" (inline matrices, one per k) or \"op4\" "
+                       "(from an OUTPUT4 file); found neither");
+      if (has_q) {
         const json& q = a.at("Q");
         if (!q.is_array() || Eigen::Index(q.size()) != m.k.size())
           fail(a.sub("Q"), "expected an array of " + std::to_string(m.k.size()) + " matrices (one per k), found " +
@@ -435,21 +613,80 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
             q.has("layout") ? string(q.at("layout"), q.sub("layout"), {"auto", "side_by_side", "stacked", "list"})
                             : std::string("auto");
         if (q.has("sign")) part.nastran_sign = string(q.at("sign"), q.sub("sign"), {"nastran", "ase"}) == "nastran";
-        q.finish();
-        const Op4File& f = op4.get(file, q.path());
-        try {
-          if (layout == "list") {
-            m.table = aero_table_from_list(f.find(name), m.k, m.semichord, part);
-          } else {
-            part.layout = layout == "side_by_side" ? AeroLayout::side_by_side
-                          : layout == "stacked"    ? AeroLayout::stacked
-                                                   : AeroLayout::automatic;
-            m.table = split_aero_table(f.get(name), m.k, m.semichord, part);
+        const Op4File& f = op4.get(file, q.sub("file"));
+        const Eigen::Index count = f.count(name);
+        if (count == 0) {
+          try {
+            (void)f.get(name);  // the message lists the names present
+          } catch (const invalid_input& e) {
+            fail(q.sub("name"), e.what());
           }
-        } catch (const invalid_input& e) {
-          fail(q.path(), e.what());
+        }
+        if (layout == "list") {
+          if (q.has("occurrence")) fail(q.sub("occurrence"), "not allowed with layout \"list\" (use \"occurrences\")");
+          // which of the matrices named `name` (0-based, file order): all, a list, or a range
+          std::vector<Eigen::Index> pick;
+          if (q.has("occurrences")) {
+            const json& oc = q.at("occurrences");
+            const std::string po = q.sub("occurrences");
+            if (oc.is_array()) {
+              if (oc.empty()) fail(po, "expected at least one occurrence; found an empty array");
+              for (size_t i = 0; i < oc.size(); ++i)
+                pick.push_back(integer(oc[i], po + "[" + std::to_string(i) + "]", 0, count - 1));
+            } else if (oc.is_object()) {
+              Obj r(oc, po);
+              const Eigen::Index first = integer(r.at("first"), r.sub("first"), 0, count - 1);
+              const Eigen::Index n = integer(r.at("count"), r.sub("count"), 1, count - first);
+              r.finish();
+              for (Eigen::Index i = 0; i < n; ++i) pick.push_back(first + i);
+            } else {
+              fail(po, "expected an array of occurrence indices or {\"first\": i, \"count\": n}; found " +
+                           type_name(oc));
+            }
+            for (size_t i = 1; i < pick.size(); ++i)
+              for (size_t j = 0; j < i; ++j)
+                if (pick[i] == pick[j])
+                  fail(po + "[" + std::to_string(i) + "]", "occurrence " + std::to_string(pick[i]) + " is listed twice");
+          } else {
+            for (Eigen::Index i = 0; i < count; ++i) pick.push_back(i);
+          }
+          if (Eigen::Index(pick.size()) != m.k.size())
+            fail(q.has("occurrences") ? q.sub("occurrences") : q.path(),
+                 "expected one matrix '" + name + "' per reduced frequency (" + std::to_string(m.k.size()) +
+                     " in model.aero.k); " +
+                     (q.has("occurrences") ? "the selection holds " + std::to_string(pick.size())
+                                           : "the file holds " + std::to_string(count) +
+                                                 " (several Mach numbers? pick one with \"occurrences\": "
+                                                 "{\"first\": i, \"count\": " +
+                                                 std::to_string(m.k.size()) + "})"));
+          std::vector<const Op4Matrix*> blocks;
+          for (Eigen::Index i : pick) blocks.push_back(&f.get(name, i));
+          q.finish();
+          try {
+            m.table = aero_table_from_list(blocks, m.k, m.semichord, part);
+          } catch (const invalid_input& e) {
+            fail(q.path(), e.what());
+          }
+        } else {
+          if (q.has("occurrences")) fail(q.sub("occurrences"), "only with layout \"list\" (use \"occurrence\")");
+          const Eigen::Index occ = q.has("occurrence") ? integer(q.at("occurrence"), q.sub("occurrence"), 0, count - 1) : 0;
+          if (!q.has("occurrence") && count > 1)
+            m.warnings.push_back(q.path() + ": the file holds " + std::to_string(count) + " matrices named '" + name +
+                                 "'; the first is used (choose with \"occurrence\")");
+          q.finish();
+          part.layout = layout == "side_by_side" ? AeroLayout::side_by_side
+                        : layout == "stacked"    ? AeroLayout::stacked
+                                                 : AeroLayout::automatic;
+          try {
+            m.table = split_aero_table(f.get(name, occ), m.k, m.semichord, part);
+          } catch (const invalid_input& e) {
+            fail(q.path(), e.what());
+          }
         }
       }
+      for (Eigen::Index l = 0; l < m.table.size(); ++l)
+        check_magnitude(m.table.Q.size() && a.has("Q") ? a.sub("Q") + "[" + std::to_string(l) + "]" : a.sub("op4"),
+                        m.table.Q[size_t(l)], a.has("Q") ? "" : "Q(k = " + format_number(m.k(l)) + "): ");
     } else {
       for (const char* key : {"Q", "op4", "nc", "ng", "nl"})
         if (a.has(key)) fail(a.sub(key), "not allowed with a typical section (its aerodynamics are computed)");
@@ -470,6 +707,9 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
       if (d.has("dK")) s.dK = real_matrix(d.at("dK"), d.sub("dK"), op4, nh, nh);
       if (d.has("dM")) s.dM = real_matrix(d.at("dM"), d.sub("dM"), op4, nh, nh);
       if (d.has("dB")) s.dB = real_matrix(d.at("dB"), d.sub("dB"), op4, nh, nh);
+      check_magnitude(d.sub("dK"), s.dK);
+      check_magnitude(d.sub("dM"), s.dM);
+      check_magnitude(d.sub("dB"), s.dB);
       if (s.dK.size() + s.dM.size() + s.dB.size() == 0)
         fail(d.path(), "expected at least one coefficient matrix dK, dM or dB");
       d.finish();
@@ -483,10 +723,19 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
     if (r.has("method")) m.rfa_method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"});
     if (r.has("lag_roots")) {
       m.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
-      for (Eigen::Index i = 0; i < m.lag_roots.size(); ++i)
-        if (!(m.lag_roots(i) < 0))
-          fail(r.sub("lag_roots") + "[" + std::to_string(i) + "]",
-               "expected a negative lag root, found " + std::to_string(m.lag_roots(i)));
+      if (m.lag_roots.size() == 0)
+        fail(r.sub("lag_roots"), "expected at least one lag root; found an empty array (omit the key for the "
+                                 "default roots of lag_count)");
+      if (r.has("lag_count")) fail(r.sub("lag_count"), "not allowed together with \"lag_roots\" (their number is the count)");
+      for (Eigen::Index i = 0; i < m.lag_roots.size(); ++i) {
+        const std::string pr = r.sub("lag_roots") + "[" + std::to_string(i) + "]";
+        if (!(m.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.lag_roots(i)));
+        if (!(m.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.lag_roots(i)));
+        for (Eigen::Index j = 0; j < i; ++j)
+          if (std::abs(m.lag_roots(i) - m.lag_roots(j)) <= 1e-9 * std::abs(m.lag_roots(j)))
+            fail(pr, "expected distinct lag roots; found " + format_number(m.lag_roots(i)) + ", equal to lag_roots[" +
+                         std::to_string(j) + "] = " + format_number(m.lag_roots(j)));
+      }
     }
     if (r.has("lag_count")) m.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
     if (r.has("steady_match")) m.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
@@ -576,15 +825,38 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
   // ---- flight, flutter, margins, gust ---------------------------------------------
   {
     Obj f(o.at("flight"), o.sub("flight"));
-    m.velocities = vector(f.at("velocities"), f.sub("velocities"), Sign::positive);
-    if (m.velocities.size() < 2) fail(f.sub("velocities"), "expected at least two velocities");
+    const std::string pv = f.sub("velocities");
+    m.velocities = vector(f.at("velocities"), pv, Sign::positive);
+    if (m.velocities.size() < 2) fail(pv, "expected at least two velocities");
+    for (Eigen::Index i = 0; i < m.velocities.size(); ++i)
+      if (!(m.velocities(i) <= 1e100))
+        fail(pv + "[" + std::to_string(i) + "]", "expected a velocity of at most 1e100, found " + format_number(m.velocities(i)));
+    // the sweep tracks roots between neighbouring points: velocities a few ulp apart
+    // leave nothing to track by (and end in a 0/0), so they are refused here
     for (Eigen::Index i = 1; i < m.velocities.size(); ++i)
-      if (!(m.velocities(i) > m.velocities(i - 1)))
-        fail(f.sub("velocities") + "[" + std::to_string(i) + "]", "expected velocities in increasing order");
+      if (!(m.velocities(i) - m.velocities(i - 1) >= 1e-6 * m.velocities(i)))
+        fail(pv + "[" + std::to_string(i) + "]",
+             m.velocities(i) > m.velocities(i - 1)
+                 ? "expected velocities at least 1e-6 (relative) apart; found " + format_number(m.velocities(i)) +
+                       " after " + format_number(m.velocities(i - 1))
+                 : "expected velocities in increasing order; found " + format_number(m.velocities(i)) + " after " +
+                       format_number(m.velocities(i - 1)));
     if (f.has("density")) m.density = number(f.at("density"), f.sub("density"), Sign::positive);
     if (!(m.density > 0)) fail(f.path(), "missing required key \"density\"");
+    if (!(m.density >= 1e-100 && m.density <= 1e100))
+      fail(f.has("density") ? f.sub("density") : f.path(), "expected a density between 1e-100 and 1e100, found " + format_number(m.density));
+    const double qmax = 0.5 * m.density * m.velocities.maxCoeff() * m.velocities.maxCoeff();
+    if (!(qmax <= 1e200))
+      fail(pv, "the dynamic pressure rho V^2 / 2 reaches " + format_number(qmax) +
+                   " at the highest velocity; expected at most 1e200 (check the units)");
     if (f.has("mach")) m.mach = number(f.at("mach"), f.sub("mach"), Sign::nonnegative);
     if (f.has("n_dev")) m.n_dev = int(integer(f.at("n_dev"), f.sub("n_dev"), 1, 10000));
+    const double points = double(m.velocities.size() - 1) * m.n_dev + 1;
+    if (points > double(limits.max_sweep_points))
+      fail(f.path(), "the sweep has " + format_number(points) + " points ((velocities - 1) x n_dev + 1 = (" +
+                         std::to_string(m.velocities.size()) + " - 1) x " + std::to_string(m.n_dev) +
+                         " + 1); the limit is " + std::to_string(limits.max_sweep_points) +
+                         " (ModelLimits::max_sweep_points)");
     f.finish();
   }
   if (o.has("flutter")) {
@@ -627,18 +899,25 @@ inline ModelSpec parse_model(const std::string& text, const std::string& directo
     g.finish();
     m.gust = s;
   }
+  for (size_t i = 0; i < analyses.size(); ++i) {
+    const std::string pa = o.sub("analyses") + "[" + std::to_string(i) + "]";
+    if (analyses[i] == "gust" && !m.gust) fail(pa, "\"gust\" needs a \"gust\" section (model.gust); found none");
+    if (analyses[i] == "margins" && m.margins.empty())
+      fail(pa, "\"margins\" needs at least one margin request (model.margins); found none");
+  }
+  if (m.gains.size()) check_magnitude(o.sub("gains"), m.gains);
   o.finish();
   return m;
 }
 
 /// \brief Reads a model file; relative OP4 paths are resolved from its directory.
-inline ModelSpec read_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  ASE_THROW_UNLESS(bool(in), "ase::io::read_model: argument 'path': cannot open '" << path << "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+/// Only regular files are read (read_regular_file()), up to ModelLimits::max_file_bytes.
+template <class = void>
+ModelSpec read_model(const std::string& path, const ModelLimits& limits = {}) {
+  const std::string text =
+      read_regular_file("ase::io::read_model", path, limits.max_file_bytes, "ModelLimits::max_file_bytes");
   const size_t slash = path.find_last_of('/');
-  return parse_model(ss.str(), slash == std::string::npos ? std::string(".") : path.substr(0, slash), path);
+  return parse_model(text, slash == std::string::npos ? std::string(".") : path.substr(0, slash), path, limits);
 }
 
 }  // namespace ase::io

@@ -39,6 +39,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -46,6 +47,7 @@
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/io/file.hpp"
 
 namespace ase::io {
 
@@ -142,11 +144,26 @@ struct Op4File {
   }
 };
 
-/// \brief Reader limits.
+/// \brief Reader limits (docs/model-format.md, "Limits").
+///
+/// Memory: the reader returns dense matrices (16 bytes per entry), and a header
+/// claims its size before any value is read. A claim is accepted only when the
+/// file backs it: all matrices of a file together may hold at most
+/// (file size in bytes + `max_unbacked_entries`) entries, checked at each header
+/// before memory is committed. A few bytes that claim 8192 x 8192 matrices are
+/// refused at once, and the memory a file can cost is bounded by
+/// 16 x (its size + `max_unbacked_entries`) bytes. Time is linear in the file
+/// size (ASCII lines are streamed, not indexed).
 struct Op4ReadOptions {
-  /// Largest NROW * NCOL accepted (the reader returns dense matrices; a header
-  /// claiming more is rejected before any allocation).
+  /// Largest NROW * NCOL of one matrix (a header claiming more is rejected before
+  /// any allocation).
   Eigen::Index max_entries = Eigen::Index(1) << 26;
+  /// Entries beyond the file's size in bytes that the matrices of one file may
+  /// hold together (zero entries that sparse storage leaves out); 2^22 entries
+  /// are 64 MiB of dense storage.
+  Eigen::Index max_unbacked_entries = Eigen::Index(1) << 22;
+  /// Largest file read_op4() reads, in bytes (2 GiB).
+  std::uintmax_t max_file_bytes = std::uintmax_t(1) << 31;
   /// Accept NaN/Inf values (rejected by default).
   bool allow_non_finite = false;
 };
@@ -191,7 +208,13 @@ struct Header {
   bool bigmat = false;
 };
 
-inline void check_header(const std::string& src, Header& h, const Op4ReadOptions& opt, const std::string& at) {
+/// Dense entries committed so far in one file, against the file's size (Op4ReadOptions).
+struct Budget {
+  std::int64_t file_bytes = 0, committed = 0;
+};
+
+inline void check_header(const std::string& src, Header& h, const Op4ReadOptions& opt, const std::string& at,
+                         Budget& budget) {
   if (h.name.empty()) h.name = "(unnamed)";
   for (char c : h.name)
     if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126)
@@ -213,7 +236,18 @@ inline void check_header(const std::string& src, Header& h, const Op4ReadOptions
   if (h.nrow > std::int64_t(1) << 31 || h.ncol > std::int64_t(1) << 31 ||
       (h.nrow > 0 && h.ncol > opt.max_entries / h.nrow))
     fail(src, m + "size " + std::to_string(h.nrow) + " x " + std::to_string(h.ncol) +
-                  " exceeds the reader limit of " + std::to_string(opt.max_entries) + " entries");
+                  " exceeds the reader limit of " + std::to_string(opt.max_entries) +
+                  " entries (Op4ReadOptions::max_entries)");
+  const std::int64_t entries = h.nrow * h.ncol;
+  const std::int64_t allowed = budget.file_bytes + std::int64_t(opt.max_unbacked_entries);
+  if (entries > allowed - budget.committed)
+    fail(src, m + "size " + std::to_string(h.nrow) + " x " + std::to_string(h.ncol) + " (" +
+                  std::to_string(entries) + " entries, with " + std::to_string(budget.committed) +
+                  " already read) is not backed by the file: a file of " + std::to_string(budget.file_bytes) +
+                  " bytes may hold at most " + std::to_string(allowed) +
+                  " dense entries (its size + Op4ReadOptions::max_unbacked_entries = " +
+                  std::to_string(opt.max_unbacked_entries) + ")");
+  budget.committed += entries;
 }
 
 inline void store(const std::string& src, const Header& h, Op4Matrix& M, std::int64_t col, std::int64_t row0,
@@ -236,11 +270,22 @@ inline void store(const std::string& src, const Header& h, Op4Matrix& M, std::in
   }
 }
 
+/// Strings of a sparse column must not overlap or go back (a later one would overwrite).
+inline void check_string_order(const std::string& src, const Header& h, std::int64_t col, std::int64_t row0,
+                               std::int64_t last_row, const std::string& at) {
+  if (row0 <= last_row)
+    fail(src, at + ": matrix '" + h.name + "' column " + std::to_string(col) + ": a string starts at row " +
+                  std::to_string(row0) + ", at or before row " + std::to_string(last_row) +
+                  " of the previous string; strings must be in increasing row order without overlap");
+}
+
 // ---------------------------------------------------------------- binary ----
 class BinaryReader {
  public:
   BinaryReader(const std::string& data, const std::string& src, const Op4ReadOptions& opt)
-      : d_(reinterpret_cast<const unsigned char*>(data.data())), n_(data.size()), src_(src), opt_(opt) {}
+      : d_(reinterpret_cast<const unsigned char*>(data.data())), n_(data.size()), src_(src), opt_(opt) {
+    budget_.file_bytes = std::int64_t(data.size());
+  }
 
   void read(Op4File& out) {
     const std::uint32_t le = u32(0, false), be = u32(0, true);
@@ -262,6 +307,7 @@ class BinaryReader {
   size_t pos_ = 0;
   std::string src_;
   Op4ReadOptions opt_;
+  Budget budget_;
   bool big_ = false, key64_ = false;
 
   std::string at() const { return "byte " + std::to_string(pos_); }
@@ -322,7 +368,7 @@ class BinaryReader {
     h.form = key(hr.first + 2 * kb);
     h.type = key(hr.first + 3 * kb);
     h.name = trim(std::string(reinterpret_cast<const char*>(d_ + hr.first + 4 * kb), name_bytes));
-    check_header(src_, h, opt_, hat);
+    check_header(src_, h, opt_, hat, budget_);
     Op4Matrix M;
     M.name = h.name;
     M.form = int(h.form);
@@ -334,6 +380,7 @@ class BinaryReader {
     const std::int64_t wpr = std::int64_t(real_bytes) / std::int64_t(kb);  // words per real
     const std::string mname = "matrix '" + h.name + "'";
     std::vector<double> reals;
+    std::int64_t last_col = 0;
     for (;;) {
       const std::string cat = at();
       const std::pair<size_t, size_t> cr = record("a column record of " + mname);
@@ -342,6 +389,11 @@ class BinaryReader {
       const size_t payload = cr.second - 3 * kb;
       if (icol > h.ncol) break;  // the dummy column NCOL + 1 ends the matrix
       if (icol < 1) fail(src_, cat + ": " + mname + ": column index ICOL must be >= 1; found " + std::to_string(icol));
+      if (icol <= last_col)
+        fail(src_, cat + ": " + mname + ": column record ICOL = " + std::to_string(icol) +
+                       (icol == last_col ? " repeats the previous one" : " comes after column " + std::to_string(last_col)) +
+                       "; columns must be in increasing order (a repeated column would overwrite the first)");
+      last_col = icol;
       // (found by fuzzing: compare by division, a huge NW times the word size wraps around)
       if (nw < 0 || payload % kb != 0 || std::uint64_t(nw) != payload / kb)
         fail(src_, cat + ": " + mname + " column " + std::to_string(icol) + ": NW = " + std::to_string(nw) +
@@ -354,6 +406,7 @@ class BinaryReader {
         for (double& x : reals) { x = real(p, real_bytes); p += size_t(real_bytes); }
         store(src_, h, M, icol, irow, reals, opt_, cat);
       } else if (irow == 0) {  // sparse strings
+        std::int64_t last_row = 0;
         while (p < end) {
           std::int64_t row0 = 0, lw = 0;
           if (h.bigmat) {
@@ -374,7 +427,9 @@ class BinaryReader {
                            " words does not fit its record");
           reals.resize(size_t(lw / wpr));
           for (double& x : reals) { x = real(p, real_bytes); p += size_t(real_bytes); }
+          check_string_order(src_, h, icol, row0, last_row, cat);
           store(src_, h, M, icol, row0, reals, opt_, cat);
+          last_row = row0 + std::int64_t(reals.size()) / (h.type >= 3 ? 2 : 1) - 1;
         }
       } else {
         fail(src_, cat + ": " + mname + ": IROW must be >= 0; found " + std::to_string(irow));
@@ -387,38 +442,69 @@ class BinaryReader {
 // ----------------------------------------------------------------- ASCII ----
 class AsciiReader {
  public:
-  AsciiReader(const std::string& data, const std::string& src, const Op4ReadOptions& opt) : src_(src), opt_(opt) {
-    size_t a = 0;
-    while (a < data.size()) {
-      size_t b = data.find('\n', a);
-      if (b == std::string::npos) b = data.size();
-      std::string line = data.substr(a, b - a);
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      lines_.push_back(std::move(line));
-      a = b + 1;
-    }
-    while (!lines_.empty() && trim(lines_.back()).empty()) lines_.pop_back();
+  // Lines are streamed from the data (a cursor and a line number), never
+  // indexed: memory is the data itself, time is linear in its size.
+  AsciiReader(const std::string& data, const std::string& src, const Op4ReadOptions& opt)
+      : data_(data), src_(src), opt_(opt) {
+    budget_.file_bytes = std::int64_t(data.size());
+    // trailing blank lines and spaces are not part of the content (found once, from the end)
+    end_ = data.size();
+    while (end_ > 0 && (data[end_ - 1] == '\n' || data[end_ - 1] == '\r' || data[end_ - 1] == ' ' ||
+                        data[end_ - 1] == '\t'))
+      --end_;
+    find_line_end();
   }
 
   void read(Op4File& out) {
     out.binary = false;
-    while (next_ < lines_.size()) {
-      if (trim(lines_[next_]).empty()) { ++next_; continue; }
+    while (!eof()) {
+      if (trim_view(line()).empty()) { advance(); continue; }
       out.matrices.push_back(read_matrix());
     }
   }
 
  private:
-  std::vector<std::string> lines_;
-  size_t next_ = 0;
+  const std::string& data_;
+  size_t pos_ = 0, eol_ = 0, end_ = 0;  // current line is [pos_, eol_)
+  size_t line_no_ = 0;                  // 0-based number of the current line
   std::string src_;
   Op4ReadOptions opt_;
+  Budget budget_;
   int perline_ = 5, width_ = 16;
 
-  std::string at(size_t line) const { return "line " + std::to_string(line + 1); }
+  bool eof() const { return pos_ >= end_; }
+  void find_line_end() {
+    if (pos_ >= end_) { eol_ = pos_; return; }
+    const size_t nl = data_.find('\n', pos_);
+    eol_ = nl == std::string::npos || nl > end_ ? end_ : nl;
+  }
+  std::string_view line() const {
+    if (eof()) return {};
+    size_t e = eol_;
+    if (e > pos_ && data_[e - 1] == '\r') --e;
+    return std::string_view(data_.data() + pos_, e - pos_);
+  }
+  void advance() {
+    if (eof()) return;
+    pos_ = eol_ + 1;
+    ++line_no_;
+    find_line_end();
+  }
+  static std::string_view trim_view(std::string_view s) {
+    size_t a = 0, b = s.size();
+    while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\0' || s[a] == '\r')) ++a;
+    while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\0' || s[b - 1] == '\r')) --b;
+    return s.substr(a, b - a);
+  }
+  static std::string_view sub(std::string_view l, size_t c0, size_t w) {
+    return l.size() > c0 ? l.substr(c0, w) : std::string_view();
+  }
 
-  static bool parse_int(const std::string& s, std::int64_t& v) {
-    const std::string t = trim(s);
+  std::string at(size_t line) const { return "line " + std::to_string(line + 1); }
+  std::string here() const { return at(line_no_); }
+
+  static bool parse_int(std::string_view s, std::int64_t& v) {
+    const std::string_view t = trim_view(s);
     if (t.empty() || t.size() > 18) return false;
     size_t i = 0;
     bool neg = false;
@@ -432,32 +518,42 @@ class AsciiReader {
     v = neg ? -r : r;
     return true;
   }
-  std::int64_t field_int(size_t li, size_t col0, size_t w, const char* what) {
-    const std::string& l = lines_[li];
+  /// The integer in columns [col0, col0 + w) of the current line.
+  std::int64_t field_int(size_t col0, size_t w, const char* what) {
+    const std::string_view l = line();
     std::int64_t v = 0;
     if (l.size() <= col0 || !parse_int(l.substr(col0, w), v))
-      fail(src_, at(li) + ": expected the integer " + std::string(what) + " in columns " + std::to_string(col0 + 1) +
-                     "-" + std::to_string(col0 + w) + "; found '" + (l.size() > col0 ? l.substr(col0, w) : "") + "'");
+      fail(src_, here() + ": expected the integer " + std::string(what) + " in columns " + std::to_string(col0 + 1) +
+                     "-" + std::to_string(col0 + w) + "; found '" + std::string(sub(l, col0, w)) + "'");
     return v;
   }
-  /// Free-format integers on one line.
-  std::vector<std::int64_t> ints(size_t li, size_t expected, const std::string& what) {
-    std::istringstream is(lines_[li]);
+  /// Free-format integers on the current line.
+  std::vector<std::int64_t> ints(size_t expected, const std::string& what) {
+    const std::string_view l = line();
     std::vector<std::int64_t> r;
-    std::string tok;
-    while (is >> tok) {
+    size_t i = 0;
+    while (i < l.size()) {
+      while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
+      if (i == l.size()) break;
+      size_t j = i;
+      while (j < l.size() && l[j] != ' ' && l[j] != '\t') ++j;
+      if (r.size() == expected)
+        fail(src_, here() + ": " + what + ": expected " + std::to_string(expected) + " integers; found more");
       std::int64_t v = 0;
-      if (!parse_int(tok, v)) fail(src_, at(li) + ": " + what + ": expected integers; found '" + tok + "'");
+      if (!parse_int(l.substr(i, j - i), v))
+        fail(src_, here() + ": " + what + ": expected integers; found '" +
+                       std::string(l.substr(i, std::min<size_t>(j - i, 40))) + "'");
       r.push_back(v);
+      i = j;
     }
     if (r.size() != expected)
-      fail(src_, at(li) + ": " + what + ": expected " + std::to_string(expected) + " integers; found " +
+      fail(src_, here() + ": " + what + ": expected " + std::to_string(expected) + " integers; found " +
                      std::to_string(r.size()));
     return r;
   }
 
-  static bool parse_real(std::string f, double& x) {
-    f = trim(f);
+  static bool parse_real(std::string_view fv, double& x) {
+    std::string f(trim_view(fv));
     if (f.empty() || f.size() > 40) return false;
     for (char& c : f)
       if (c == 'D' || c == 'd') c = 'E';
@@ -472,7 +568,7 @@ class AsciiReader {
     return endp == f.c_str() + f.size();
   }
 
-  void parse_format(const std::string& fmt, size_t li) {
+  void parse_format(std::string_view fmt) {
     perline_ = 5;
     width_ = 16;
     std::string f;
@@ -491,48 +587,55 @@ class AsciiReader {
            parse_int(g.substr(e + 1, dot == std::string::npos ? std::string::npos : dot - e - 1), w);
     }
     if (!ok || r < 1 || r > 100 || w < 2 || w > 40)
-      fail(src_, at(li) + ": unrecognized number format '" + fmt + "' (expected e.g. 1P,5E16.9)");
+      fail(src_, here() + ": unrecognized number format '" + std::string(fmt.substr(0, 60)) +
+                     "' (expected e.g. 1P,5E16.9)");
     perline_ = int(r);
     width_ = int(w);
   }
 
   /// Reads `count` reals laid out `perline_` per line of fields `width_` wide.
+  /// `what` names the matrix and column (without a line: each message gives its own).
   void values(std::int64_t count, std::vector<double>& out, const std::string& what) {
     out.clear();
-    if (count < 0) fail(src_, what + ": negative value count");
+    if (count < 0) fail(src_, here() + ": " + what + ": negative value count");
+    // each value takes at least one byte of the file: a count the rest of the file
+    // cannot hold is refused before memory is reserved for it
+    if (std::uint64_t(count) > std::uint64_t(end_ - std::min(pos_, end_)))
+      fail(src_, here() + ": file truncated inside " + what + " (" + std::to_string(count) +
+                     " values expected, " + std::to_string(end_ - std::min(pos_, end_)) + " bytes left)");
     const std::int64_t nlines = (count + perline_ - 1) / perline_;
-    if (std::uint64_t(nlines) > lines_.size() - next_)
-      fail(src_, at(lines_.size() - 1) + ": file truncated inside " + what + " (" + std::to_string(count) +
-                     " values expected)");
     out.reserve(size_t(count));
     for (std::int64_t l = 0; l < nlines; ++l) {
-      const std::string& line = lines_[next_];
-      const std::int64_t here = std::min<std::int64_t>(perline_, count - l * perline_);
-      for (std::int64_t j = 0; j < here; ++j) {
+      if (eof())
+        fail(src_, here() + ": file truncated inside " + what + " (" + std::to_string(count) +
+                       " values expected, " + std::to_string(out.size()) + " found)");
+      const std::string_view ln = line();
+      const std::int64_t n_here = std::min<std::int64_t>(perline_, count - l * perline_);
+      for (std::int64_t j = 0; j < n_here; ++j) {
         const size_t c0 = size_t(j * width_);
         double x = 0;
-        if (line.size() <= c0 || !parse_real(line.substr(c0, size_t(width_)), x))
-          fail(src_, at(next_) + ": " + what + ": expected a number in columns " + std::to_string(c0 + 1) + "-" +
-                         std::to_string(c0 + size_t(width_)) + "; found '" +
-                         (line.size() > c0 ? line.substr(c0, size_t(width_)) : std::string()) + "'");
+        if (ln.size() <= c0 || !parse_real(ln.substr(c0, size_t(width_)), x))
+          fail(src_, here() + ": " + what + ": expected a number in columns " + std::to_string(c0 + 1) + "-" +
+                         std::to_string(c0 + size_t(width_)) + "; found '" + std::string(sub(ln, c0, size_t(width_))) +
+                         "'");
         out.push_back(x);
       }
-      ++next_;
+      advance();
     }
   }
 
   Op4Matrix read_matrix() {
-    const size_t hl = next_;
-    const std::string& hline = lines_[hl];
+    const size_t hl = line_no_;
+    const std::string_view hline = line();
     Header h;
-    h.ncol = field_int(hl, 0, 8, "NCOL");
-    h.nrow = field_int(hl, 8, 8, "NROW");
-    h.form = field_int(hl, 16, 8, "NF (form)");
-    h.type = field_int(hl, 24, 8, "NTYPE");
-    h.name = hline.size() > 32 ? trim(hline.substr(32, 8)) : std::string();
-    check_header(src_, h, opt_, at(hl));
-    parse_format(hline.size() > 40 ? hline.substr(40) : std::string(), hl);
-    ++next_;
+    h.ncol = field_int(0, 8, "NCOL");
+    h.nrow = field_int(8, 8, "NROW");
+    h.form = field_int(16, 8, "NF (form)");
+    h.type = field_int(24, 8, "NTYPE");
+    h.name = hline.size() > 32 ? trim(std::string(hline.substr(32, 8))) : std::string();
+    check_header(src_, h, opt_, at(hl), budget_);
+    parse_format(hline.size() > 40 ? hline.substr(40) : std::string_view());
+    advance();
     Op4Matrix M;
     M.name = h.name;
     M.form = int(h.form);
@@ -541,52 +644,59 @@ class AsciiReader {
     const std::int64_t wpr = (h.type == 1 || h.type == 3) ? 1 : 2;  // sparse word counts
     const std::string mname = "matrix '" + h.name + "'";
     std::vector<double> reals;
+    std::int64_t last_col = 0;
     for (;;) {
-      if (next_ >= lines_.size())
-        fail(src_, at(lines_.size() - 1) + ": file truncated: " + mname +
-                       " ends before its terminating column record NCOL+1");
-      const size_t cl = next_;
-      const std::int64_t icol = field_int(cl, 0, 8, "ICOL"), irow = field_int(cl, 8, 8, "IROW"),
-                         nw = field_int(cl, 16, 8, "NW");
-      ++next_;
-      const std::string what = at(cl) + ": " + mname + " column " + std::to_string(icol);
-      if (nw < 0 || nw > std::int64_t(1) << 40) fail(src_, what + ": NW must be >= 0; found " + std::to_string(nw));
+      if (eof())
+        fail(src_, here() + ": file truncated: " + mname + " ends before its terminating column record NCOL+1");
+      const size_t cl = line_no_;
+      const std::int64_t icol = field_int(0, 8, "ICOL"), irow = field_int(8, 8, "IROW"), nw = field_int(16, 8, "NW");
+      advance();
+      const std::string what = mname + " column " + std::to_string(icol);
+      if (nw < 0 || nw > std::int64_t(1) << 40)
+        fail(src_, at(cl) + ": " + what + ": NW must be >= 0; found " + std::to_string(nw));
       if (icol > h.ncol) {  // dummy column: skip its values (tolerate their absence at the end)
         const std::int64_t nlines = (nw + perline_ - 1) / perline_;
-        next_ = std::min(lines_.size(), next_ + size_t(std::min<std::int64_t>(nlines, std::int64_t(lines_.size()))));
+        for (std::int64_t l = 0; l < nlines && !eof(); ++l) advance();
         break;
       }
-      if (icol < 1) fail(src_, what + ": ICOL must be >= 1");
+      if (icol < 1) fail(src_, at(cl) + ": " + what + ": ICOL must be >= 1");
+      if (icol <= last_col)
+        fail(src_, at(cl) + ": " + mname + ": column record ICOL = " + std::to_string(icol) +
+                       (icol == last_col ? " repeats the previous one" : " comes after column " + std::to_string(last_col)) +
+                       "; columns must be in increasing order (a repeated column would overwrite the first)");
+      last_col = icol;
       if (irow > 0) {
         values(nw, reals, what);
         store(src_, h, M, icol, irow, reals, opt_, at(cl));
       } else if (irow == 0) {
-        std::int64_t left = nw;
+        std::int64_t left = nw, last_row = 0;
         while (left > 0) {
-          if (next_ >= lines_.size()) fail(src_, what + ": file truncated before a string header");
-          const size_t sl = next_;
+          if (eof()) fail(src_, here() + ": " + what + ": file truncated before a string header");
+          const size_t sl = line_no_;
           std::int64_t row0 = 0, lw = 0;
           if (h.bigmat) {
-            const std::vector<std::int64_t> v = ints(sl, 2, mname + " BIGMAT string header (L+1, IROW)");
+            const std::vector<std::int64_t> v = ints(2, mname + " BIGMAT string header (L+1, IROW)");
             lw = v[0] - 1;
             row0 = v[1];
             left -= lw + 2;
           } else {
-            const std::int64_t is = ints(sl, 1, mname + " string header IS")[0];
+            const std::int64_t is = ints(1, mname + " string header IS")[0];
             if (is < 65536) fail(src_, at(sl) + ": " + mname + ": string header IS = " + std::to_string(is) + " too small");
             lw = is / 65536 - 1;
             row0 = is - 65536 * (lw + 1);
             left -= lw + 1;
           }
-          ++next_;
+          advance();
           if (lw < 0 || lw % wpr != 0 || left < 0)
             fail(src_, at(sl) + ": " + mname + " column " + std::to_string(icol) + ": string length L = " +
                            std::to_string(lw) + " words inconsistent with NW = " + std::to_string(nw));
           values(lw / wpr, reals, what);
+          check_string_order(src_, h, icol, row0, last_row, at(sl));
           store(src_, h, M, icol, row0, reals, opt_, at(sl));
+          last_row = row0 + std::int64_t(reals.size()) / (h.type >= 3 ? 2 : 1) - 1;
         }
       } else {
-        fail(src_, what + ": IROW must be >= 0; found " + std::to_string(irow));
+        fail(src_, at(cl) + ": " + what + ": IROW must be >= 0; found " + std::to_string(irow));
       }
     }
     return M;
@@ -818,12 +928,11 @@ inline Op4File parse_op4(const std::string& bytes, const std::string& source = "
 }
 
 /// \brief Reads an OUTPUT4 file (binary or ASCII, detected from its first bytes).
+/// Only regular files are read (read_regular_file()), up to Op4ReadOptions::max_file_bytes.
 inline Op4File read_op4(const std::string& path, const Op4ReadOptions& options = {}) {
-  std::ifstream in(path, std::ios::binary);
-  ASE_THROW_UNLESS(bool(in), "ase::io::read_op4: argument 'path': cannot open '" << path << "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_op4(ss.str(), path, options);
+  const std::string bytes =
+      read_regular_file("ase::io::read_op4", path, options.max_file_bytes, "Op4ReadOptions::max_file_bytes");
+  return parse_op4(bytes, path, options);
 }
 
 /// \brief Writes matrices in OUTPUT4 form (ASCII or binary as `options` say).
@@ -842,10 +951,14 @@ inline std::string write_op4_string(const std::vector<Op4Matrix>& matrices, cons
 /// \brief write_op4 to a file.
 inline void write_op4(const std::string& path, const std::vector<Op4Matrix>& matrices,
                       const Op4WriteOptions& options = {}) {
+  check_path("ase::io::write_op4", path);
+  const std::string bytes = write_op4_string(matrices, options);  // invalid matrices throw before the file is touched
+  errno = 0;
   std::ofstream out(path, std::ios::binary);
-  ASE_THROW_UNLESS(bool(out), "ase::io::write_op4: argument 'path': cannot open '" << path << "' for writing");
-  write_op4(out, matrices, options);
-  ASE_THROW_UNLESS(bool(out), "ase::io::write_op4: writing '" << path << "' failed");
+  if (!out) throw write_error("ase::io::write_op4: cannot open '" + path + "' for writing: " + std::strerror(errno));
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+  out.close();
+  if (out.fail()) throw write_error("ase::io::write_op4: writing '" + path + "' failed: " + std::strerror(errno));
 }
 
 /// \brief How the tabulated Q blocks sit in one OUTPUT4 matrix.

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ase/core/error.hpp"
+#include "ase/io/file.hpp"
 
 namespace ase::io::svg {
 
@@ -350,11 +351,17 @@ inline std::string render_stack(const std::vector<Plot>& plots) {
 inline std::string render(const Plot& p) { return render_stack({p}); }
 
 /// \brief Writes the SVG of `plots` (stacked) to `path`.
+/// \throws ase::invalid_input for an invalid plot, ase::io::write_error (with the
+/// operating system's reason) when the file cannot be written.
 inline void write(const std::string& path, const std::vector<Plot>& plots) {
+  check_path("ase::io::svg::write", path);
+  const std::string doc = render_stack(plots);  // invalid plots throw before the file is touched
+  errno = 0;
   std::ofstream f(path);
-  ASE_THROW_UNLESS(bool(f), "ase::io::svg::write: argument 'path': cannot open '" << path << "' for writing");
-  f << render_stack(plots);
-  ASE_THROW_UNLESS(bool(f), "ase::io::svg::write: writing '" << path << "' failed");
+  if (!f) throw write_error("ase::io::svg::write: cannot open '" + path + "' for writing: " + std::strerror(errno));
+  f << doc;
+  f.close();
+  if (f.fail()) throw write_error("ase::io::svg::write: writing '" + path + "' failed: " + std::strerror(errno));
 }
 
 }  // namespace ase::io::svg
