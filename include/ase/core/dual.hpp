@@ -14,6 +14,7 @@
 /// decompositions (PartialPivLU, FullPivLU, HouseholderQR, LLT, LDLT).
 /// `std::complex<dual>` is not supported (the standard leaves it unspecified).
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <ostream>
@@ -187,6 +188,28 @@ Eigen::Matrix<dual<typename Derived::Scalar, N>, Eigen::Dynamic, 1> make_dual_va
   for (Eigen::Index i = 0; i < x.size(); ++i) out(i) = D::variable(x(i), i, x.size());
   return out;
 }
+
+namespace detail {
+/// Number of derivative directions in a matrix of duals (the most over its entries;
+/// a constant's empty Dynamic derivative vector counts 0).
+template <class Derived>
+Eigen::Index dual_directions(const Eigen::MatrixBase<Derived>& m) {
+  Eigen::Index k = 0;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      k = std::max<Eigen::Index>(k, m.derived().coeff(i, j).derivatives().size());
+  return k;
+}
+
+/// Derivative number k of every entry of a matrix of duals, into `out` (a matrix of the
+/// value type, already sized); zero where an entry carries no derivatives. Used to build
+/// the right-hand sides of dual Newton steps one direction at a time in plain arithmetic.
+template <class Derived, class Out>
+void derivative_part(const Eigen::MatrixBase<Derived>& m, Eigen::Index k, Out& out) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) out(i, j) = m.derived().coeff(i, j).derivative(k);
+}
+}  // namespace detail
 
 template <class T, int N>
 struct scalar_traits<dual<T, N>> {

@@ -41,6 +41,7 @@
 
 #include <Eigen/Dense>
 
+#include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -94,7 +95,7 @@ namespace detail {
 
 /// Block starts of an upper quasi-triangular matrix: `start[k]`, sizes 1 or 2.
 template <class TM>
-inline bool is_block_start_2(const TM& T, Eigen::Index i) {
+bool is_block_start_2(const TM& T, Eigen::Index i) {
   return i + 1 < T.rows() && T(i + 1, i) != 0.0;
 }
 
@@ -104,8 +105,8 @@ inline bool is_block_start_2(const TM& T, Eigen::Index i) {
 /// pivot below `smin` is replaced by `smin` (the solution stays finite) and the
 /// near-singularity is reported by returning false.
 template <bool discrete, class SM, class MM, class RM>
-inline bool small_sylvester(const SM& S, Eigen::Index q, const MM& M, Eigen::Index p, RM& Rb,
-                            double smin) {
+bool small_sylvester(const SM& S, Eigen::Index q, const MM& M, Eigen::Index p, RM& Rb,
+                     double smin) {
   if (q == 1 && p == 1) {
     const double k = discrete ? S(0, 0) * M(0, 0) - 1.0 : S(0, 0) + M(0, 0);
     bool ok = true;
@@ -177,8 +178,8 @@ inline bool small_sylvester(const SM& S, Eigen::Index q, const MM& M, Eigen::Ind
 /// quasi-triangular whose 2x2 blocks do not straddle row r. Column-oriented
 /// updates keep the access to S contiguous.
 template <bool discrete, class SM, class MM, class RM>
-inline bool quasi_triangular_block_solve(const SM& S, Eigen::Index r, const MM& M, Eigen::Index p,
-                                         RM& Rb, double smin) {
+bool quasi_triangular_block_solve(const SM& S, Eigen::Index r, const MM& M, Eigen::Index p,
+                                  RM& Rb, double smin) {
   bool ok = true;
   Eigen::Index ie = r;  // one past the current row block
   while (ie > 0) {
@@ -206,7 +207,7 @@ inline bool quasi_triangular_block_solve(const SM& S, Eigen::Index r, const MM& 
 /// triangle is mirrored as the block columns complete, so the updates are products
 /// of contiguous panels with the rows of T (Eigen GEMV/GEMM kernels).
 template <class TM, class CM>
-inline bool lyapunov_schur_solve(const TM& T, CM& C, double smin) {
+bool lyapunov_schur_solve(const TM& T, CM& C, double smin) {
   const Eigen::Index n = T.rows();
   bool ok = true;
   Eigen::Index je1 = n;  // one past the current block column
@@ -240,7 +241,7 @@ inline bool lyapunov_schur_solve(const TM& T, CM& C, double smin) {
 
 /// \brief Solve \f$T Y T^T - Y = C\f$ (discrete Lyapunov/Stein) in place, full Y.
 template <class TM, class CM>
-inline bool stein_schur_solve(const TM& T, CM& C, double smin) {
+bool stein_schur_solve(const TM& T, CM& C, double smin) {
   const Eigen::Index n = T.rows();
   bool ok = true;
   using Panel = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
@@ -269,7 +270,7 @@ inline bool stein_schur_solve(const TM& T, CM& C, double smin) {
 /// \brief Solve \f$S Y + Y T = C\f$ in place, S (m x m) and T (n x n) upper
 /// quasi-triangular; block columns of Y from left to right.
 template <class SM, class TM, class CM>
-inline bool sylvester_schur_solve(const SM& S, const TM& T, CM& C, double smin) {
+bool sylvester_schur_solve(const SM& S, const TM& T, CM& C, double smin) {
   const Eigen::Index m = S.rows(), n = T.rows();
   bool ok = true;
   Eigen::Index js = 0;
@@ -287,7 +288,7 @@ inline bool sylvester_schur_solve(const SM& S, const TM& T, CM& C, double smin) 
 
 /// Eigenvalues of an upper quasi-triangular matrix, read off its diagonal blocks.
 template <class TM, class EV>
-inline void quasi_triangular_eigenvalues(const TM& T, EV& ev) {
+void quasi_triangular_eigenvalues(const TM& T, EV& ev) {
   const Eigen::Index n = T.rows();
   Eigen::Index i = 0;
   while (i < n) {
@@ -314,7 +315,7 @@ inline void quasi_triangular_eigenvalues(const TM& T, EV& ev) {
 
 /// Smallest |lambda_i + mu_j| over the two spectra, and the spectral scale.
 template <class EA, class EB>
-inline double min_pair_sum(const EA& a, const EB& b, bool product_minus_one) {
+double min_pair_sum(const EA& a, const EB& b, bool product_minus_one) {
   double best = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < a.size(); ++i)
     for (Eigen::Index j = 0; j < b.size(); ++j) {
@@ -342,16 +343,6 @@ inline void check_backend(const char* where, const LyapunovOptions& opt) {
                    where << ": option 'backend' = LyapunovBackend::lapack requested, but ase was "
                             "built without LAPACK; configure with -DASE_USE_LAPACK=ON (or define "
                             "ASE_USE_LAPACK=1 and link LAPACK), or use LyapunovBackend::eigen");
-}
-
-/// Number of derivative directions in a matrix of duals (max over entries).
-template <class Derived>
-Eigen::Index dual_directions(const Eigen::MatrixBase<Derived>& m) {
-  Eigen::Index k = 0;
-  for (Eigen::Index j = 0; j < m.cols(); ++j)
-    for (Eigen::Index i = 0; i < m.rows(); ++i)
-      k = std::max<Eigen::Index>(k, m.derived().coeff(i, j).derivatives().size());
-  return k;
 }
 
 }  // namespace detail
@@ -614,29 +605,32 @@ class Lyapunov {
     if constexpr (std::is_same_v<Scalar, double>) {
       res.X = X0;
     } else {
-      // One Newton step in dual arithmetic: X = X0 - L^{-1}(L_A(X0) + Q).
-      const MatrixType Xd = X0.template cast<Scalar>();
-      MatrixType Rd(n_, n_);
-      if (kind == Kind::continuous) {
-        Rd = A_ * Xd;
-        Rd += Rd.transpose().eval();
-      } else if (kind == Kind::transposed) {
-        Rd = A_.transpose() * Xd;
-        Rd += Rd.transpose().eval();
-      } else {
-        Rd = (A_ * Xd * A_.transpose()).eval() - Xd;
-      }
-      Rd += Q;
-      const Eigen::Index nd = detail::dual_directions(Rd);
-      res.X = Xd;
-      RealMatrix Rk(n_, n_), Dk(n_, n_);
+      // One Newton step in dual arithmetic: X = X0 - L^{-1}(L_A(X0) + Q). X0 is a
+      // constant, so the residual's derivative in direction k is the double matrix
+      // R_k = L_{dA_k}(X0) + dQ_k (continuous: dA_k X0 + X0 dA_k^T; transposed:
+      // dA_k^T X0 + X0 dA_k; Stein: dA_k X0 A0^T + A0 X0 dA_k^T), built with double
+      // products one direction at a time instead of products of dual matrices.
+      const Eigen::Index nd =
+          std::max(ase::detail::dual_directions(A_), ase::detail::dual_directions(Q));
+      res.X = X0.template cast<Scalar>();
+      RealMatrix dAk(n_, n_), Rk(n_, n_), Dk(n_, n_), W(n_, n_);
       for (Eigen::Index i = 0; i < n_; ++i)
         for (Eigen::Index j = 0; j < n_; ++j) {
           res.X(i, j).derivatives().setZero(nd);
         }
       for (Eigen::Index k = 0; k < nd; ++k) {
-        for (Eigen::Index j = 0; j < n_; ++j)
-          for (Eigen::Index i = 0; i < n_; ++i) Rk(i, j) = Rd(i, j).derivative(k);
+        ase::detail::derivative_part(A_, k, dAk);
+        ase::detail::derivative_part(Q, k, Rk);
+        if (kind == Kind::continuous) {
+          W.noalias() = dAk * X0;
+        } else if (kind == Kind::transposed) {
+          W.noalias() = dAk.transpose() * X0;
+        } else {
+          Dk.noalias() = dAk * X0;
+          W.noalias() = Dk * A0.transpose();
+        }
+        Rk += W;
+        Rk += W.transpose();
         Rk = (0.5 * (Rk + Rk.transpose())).eval();
         solve_double<kind>(Rk, Dk);  // L(Dk) + Rk = 0
         for (Eigen::Index j = 0; j < n_; ++j)
