@@ -80,6 +80,88 @@ if(ASE_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${tsl}-unstable-model.json
                    -DOUT=${tsl}-unstable.json -DSS=${tsl}-unstable-ss.json -DPLOTS=${tsl}-unstable-plots
                    -DEXPECT_STATUS=unstable -DEXPECT_RC=4 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
+  # ---- reliability (issue 16): hostile and careless input, output failures ----
+  # Each runs the program once through check_run.cmake (exit code, standard error,
+  # values in the results); the hostile models are written here at configure time.
+  # List items in ARGS, EXPECT_STDERR and CHECKS are separated by '|' (ctest would
+  # split a ';' into separate arguments).
+  set(hdir ${CMAKE_CURRENT_BINARY_DIR}/hostile)
+  file(MAKE_DIRECTORY ${hdir})
+  file(READ ${ase_models}/two-mode-inline.json two_mode)
+  # negative stiffness: unstable at every velocity (open loop)
+  string(JSON neg SET "${two_mode}" structure Khh "[[-1.0, 0.0], [0.0, 4.0]]")
+  string(JSON neg REMOVE "${neg}" gains)
+  string(JSON neg REMOVE "${neg}" margins)
+  file(WRITE ${hdir}/negative-stiffness.json "${neg}")
+  # an unstable compensator in the loop: the closed loop is unstable from the first velocity
+  string(JSON comp SET "${two_mode}" control
+         "[{\"name\": \"comp\", \"inputs\": [\"q2dot\"], \"outputs\": [\"u\"], \"A\": [[0.5]], \"B\": [[1]], \"C\": [[1]], \"D\": [[0]]}]")
+  string(JSON comp SET "${comp}" gains "[[0.05]]")
+  string(JSON comp REMOVE "${comp}" margins)
+  string(JSON comp SET "${comp}" flutter "{\"required_velocity\": 2.0}")
+  file(WRITE ${hdir}/unstable-compensator.json "${comp}")
+  # an OUTPUT4 file of ~600 bytes whose eight headers claim 8192 x 8192 complex matrices
+  set(bomb "")
+  foreach(i RANGE 1 8)
+    string(APPEND bomb "    8192    8192       2       4QHH     1P,3E23.16\n    8193       1       1\n 1.0000000000000000E+00\n")
+  endforeach()
+  file(WRITE ${hdir}/bomb.op4 "${bomb}")
+  file(WRITE ${hdir}/bomb.json "{\"structure\": {\"Mhh\": [[1]], \"Khh\": [[1]]},
+    \"aero\": {\"k\": [0, 0.5], \"semichord\": 1, \"op4\": {\"file\": \"bomb.op4\", \"name\": \"QHH\"}},
+    \"flight\": {\"velocities\": [1, 2], \"density\": 1}}\n")
+  # a plot directory where the plot file name is taken by a directory
+  file(MAKE_DIRECTORY ${hdir}/plots-blocked/rfa-fit.svg)
+  file(WRITE ${hdir}/plain-file "not a directory\n")
+  set(run_check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run.cmake)
+  set(ts2 ${ase_models}/typical-section-2dof.json)
+  set(cli_reliability_tests "")
+  macro(cli_check name)
+    add_test(NAME cli/${name} COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> ${ARGN} ${run_check})
+    list(APPEND cli_reliability_tests cli/${name})
+  endmacro()
+  cli_check(unstable_from_first_velocity "-DARGS=flutter|${hdir}/negative-stiffness.json|-o|${hdir}/neg.json|--quiet"
+            -DEXPECT_RC=4 -DOUT=${hdir}/neg.json
+            "-DEXPECT_STDERR=warning: model.structure.Khh: negative stiffness|flutter.open_loop: status unstable: unstable from the first velocity 0.5 to the end of the sweep"
+            "-DCHECKS=flutter.open_loop.status=unstable|flutter.open_loop.unstable_at_first_velocity.velocity=0.5|exit_code=4")
+  cli_check(unstable_compensator_violates_requirement
+            "-DARGS=flutter|${hdir}/unstable-compensator.json|-o|${hdir}/comp.json|--quiet" -DEXPECT_RC=6
+            -DOUT=${hdir}/comp.json "-DEXPECT_STDERR=flutter.requirement: not met [(]closed loop[)]: unstable from the first velocity 0.5"
+            "-DCHECKS=flutter.closed_loop.status=unstable|flutter.requirement.met=OFF|flutter.requirement.unstable_velocity_range.0=0.5")
+  cli_check(gust_without_gust_section "-DARGS=gust|${ts2}|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=invalid input: model: 'ase gust' needs a \"gust\" section")
+  cli_check(margins_without_requests "-DARGS=margins|${ts2}|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=invalid input: model: 'ase margins' needs margin requests")
+  cli_check(device_as_model "-DARGS=run|/dev/zero|--quiet" -DEXPECT_RC=3 "-DEXPECT_STDERR='/dev/zero' is a character device")
+  cli_check(directory_as_model "-DARGS=run|${ase_models}|--quiet" -DEXPECT_RC=3 "-DEXPECT_STDERR=is a directory. expected a regular file")
+  cli_check(op4_bomb "-DARGS=fit|${hdir}/bomb.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.aero.op4.file: ase::io::read_op4: .*bomb.op4: line 1: matrix 'QHH': size 8192 x 8192 .*is not backed by the file")
+  cli_check(plot_write_fails "-DARGS=fit|${ts2}|-o|${hdir}/blocked.json|--plots|${hdir}/plots-blocked|--quiet" -DEXPECT_RC=5
+            "-DEXPECT_STDERR=ase: ase::io::svg::write: cannot open '.*rfa-fit.svg' for writing: Is a directory")
+  cli_check(plot_directory_is_a_file "-DARGS=fit|${ts2}|-o|${hdir}/pf.json|--plots|${hdir}/plain-file|--quiet" -DEXPECT_RC=5
+            "-DEXPECT_STDERR=cannot create the plot directory")
+  if(EXISTS /dev/full)
+    cli_check(stdout_full "-DARGS=fit|${ts2}|--quiet" -DSTDOUT_FILE=/dev/full -DEXPECT_RC=5
+              "-DEXPECT_STDERR=writing the results to standard output failed: No space left on device")
+    cli_check(results_file_full "-DARGS=fit|${ts2}|-o|/dev/full|--quiet" -DEXPECT_RC=5
+              "-DEXPECT_STDERR=writing '/dev/full' failed: No space left on device")
+  endif()
+  cli_check(velocity_without_export "-DARGS=fit|${ts2}|--velocity|2" -DEXPECT_RC=2 "-DEXPECT_STDERR=--export-state-space, which is missing")
+  cli_check(sweep_memory_limit "-DARGS=flutter|${ts2}|--max-sweep-memory|1e-6|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=the open-loop sweep of 41 points with 8 states would hold .* GiB.*--max-sweep-memory")
+  # progress: not on a terminal, one line per phase, begun when it starts and completed with its time
+  cli_check(progress_lines "-DARGS=flutter|${ts2}|-o|${hdir}/progress.json" -DEXPECT_RC=0
+            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: flutter open loop [.][.][.] [0-9]+ evaluations, [0-9.]+ s\n|ase: p-k open loop [.][.][.] done, [0-9.]+ s\n")
+  # p-k on the tabulated data next to the state space (flutter.pk); the exact
+  # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
+  cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json
+            "-DCHECKS=flutter.pk.status=ok|flutter.pk.loop=open|flutter.pk.first_flutter_velocity>2.18|flutter.pk.first_flutter_velocity<2.19|flutter.pk.comparison.relative_difference<0.01|flutter.pk.comparison.relative_difference>-0.01")
+  # no shell: a hostile --plots name creates that directory and runs nothing
+  add_test(NAME cli/plots_path_no_shell
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2} -DBASE=${hdir}/plots-hostile
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_plots_path.cmake)
+  list(APPEND cli_reliability_tests cli/plots_path_no_shell)
+  set_tests_properties(${cli_reliability_tests} PROPERTIES LABELS "cli")
+
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model
                        cli/gust_loop cli/gust_typical_section_3dof cli/gust_rms_independent
                        cli/gust_loads_accelerometer cli/gust_loads_rms_independent cli/gust_loads_exact_aerodynamics

@@ -6,8 +6,13 @@
 #include "pipeline.hpp"
 
 #include <ase/core/config.hpp>
+#include <ase/flutter/pk.hpp>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <new>
 #include <set>
 
 namespace ase_cli {
@@ -26,11 +31,24 @@ const char* usage_text =
     "  -o, --output FILE            results JSON (default: standard output)\n"
     "  --plots DIR                  write SVG plots into DIR\n"
     "  --export-state-space FILE    write the vehicle A, B, C, D with names (JSON)\n"
-    "  --velocity V                 velocity of the exported state space\n"
-    "  --quiet                      no progress bar on standard error\n"
+    "  --velocity V                 velocity of the exported state space (with --export-state-space)\n"
+    "  --max-sweep-memory GIB       memory a flutter sweep may hold (default 2)\n"
+    "  --max-sweep-points N         sweep points allowed, (velocities - 1) n_dev + 1 (default 100000)\n"
+    "  --max-file-mib N             largest model (default 256) and OUTPUT4 file (default 2048) read\n"
+    "  --quiet                      no progress on standard error\n"
     "  -h, --help                   this text;  --version  the library version\n"
-    "exit codes: 0 ok, 1 internal error, 2 usage, 3 invalid input, 4 numerical status not ok,\n"
-    "            5 output not writable, 6 flutter requirement violated\n";
+    "exit codes: 0 ok, 1 internal error, 2 usage, 3 invalid input (or out of memory),\n"
+    "            4 numerical status not ok, 5 output not writable, 6 flutter requirement violated\n";
+
+/// Why the exit code is 4 or 6: said on standard error as well as in the results.
+std::vector<std::string>& reasons() {
+  static std::vector<std::string> r;
+  return r;
+}
+void flag(int& worst, int code, const std::string& why) {
+  worst = std::max(worst, code);
+  reasons().push_back(why);
+}
 
 struct Fit {
   bool available = false;
@@ -39,10 +57,11 @@ struct Fit {
 #endif
 };
 
-Fit run_fit(const Built& b, json& out, int& worst) {
+Fit run_fit(const Built& b, json& out, int& worst, Progress& bar) {
   Fit f;
 #if ASE_CLI_HAVE_RFA
   ase::rfa::FitOptions o;
+  o.on_iteration = [&bar](int, double) { bar.tick(); };
   o.roots = b.spec.lag_roots;
   o.lag_count = b.spec.lag_count;
   o.max_iterations = b.spec.max_iterations;
@@ -58,6 +77,7 @@ Fit run_fit(const Built& b, json& out, int& worst) {
                    : ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting, Free>(o).fit(b.table);
   f.available = true;
   const ase::rfa::FitResult<double>& r = f.result;
+  bar.done(std::to_string(r.iterations) + " iterations, error " + ase::io::format_number(r.relative_error));
   json roots = json::array();
   for (Eigen::Index i = 0; i < r.lag_roots.size(); ++i) roots.push_back(r.lag_roots(i));
   out = {{"method", b.spec.rfa_method},
@@ -70,11 +90,12 @@ Fit run_fit(const Built& b, json& out, int& worst) {
          {"iterations", r.iterations},
          {"steady_match", b.spec.steady_match}};
   if (!r.message.empty()) out["message"] = r.message;
-  if (r.status != ase::Status::ok) worst = std::max(worst, int(exit_numerical));
+  if (r.status != ase::Status::ok)
+    flag(worst, exit_numerical, std::string("rfa: status ") + ase::to_string(r.status) + (r.message.empty() ? "" : ": " + r.message));
 #else
   (void)b;
   out = {{"status", "not available in this build (ase/rfa/fitter.hpp missing)"}};
-  worst = std::max(worst, int(exit_numerical));
+  flag(worst, exit_numerical, "rfa: not available in this build");
 #endif
   return f;
 }
@@ -109,18 +130,40 @@ struct SweepPair {
   bool has_closed = false;
 };
 
-SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatrices<double>& g, bool progress,
-                 const std::string& tag) {
-  SweepPair out;
+ase::flutter::SweepCase sweep_case(const Built& b) {
   ase::flutter::SweepCase sc;
   sc.velocities = b.spec.velocities;
   sc.n_dev = b.spec.n_dev;
   sc.density = b.spec.density;
   sc.mach = b.spec.mach;
   sc.semichord = b.table.semichord;
+  return sc;
+}
+
+/// Refuses a sweep whose roots and eigenvectors (16 n^2 bytes per point for n
+/// states) would exceed --max-sweep-memory, before it starts.
+void check_sweep_memory(long points, Eigen::Index states, const Options& opt, const char* what) {
+  const double bytes = 16.0 * double(states) * double(states) * double(points);
+  if (bytes > opt.max_sweep_gib * 1073741824.0) {
+    char b[400];
+    std::snprintf(b, sizeof b,
+                  "model.flight: the %s sweep of %ld points with %ld states would hold %.3g GiB of roots and "
+                  "eigenvectors (16 n^2 bytes per point); the limit is %g GiB (--max-sweep-memory): use fewer "
+                  "velocities or a smaller n_dev, or fewer aerodynamic states",
+                  what, points, long(states), bytes / 1073741824.0, opt.max_sweep_gib);
+    throw ase::invalid_input(b);
+  }
+}
+
+SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatrices<double>& g, const Options& opt,
+                 const std::string& tag) {
+  SweepPair out;
+  ase::flutter::SweepCase sc = sweep_case(b);
   const long points = long(ase::flutter::sweep_velocities(sc.velocities, sc.n_dev).size());
+  const ase::FlightCondition c0 = condition(b, sc.velocities(0));
+  check_sweep_memory(points, plant_at(g, f, c0, b.spec).ss.A.rows(), opt, "open-loop");
   {
-    Progress bar(progress, "flutter open loop" + tag, points);
+    Progress bar(opt.progress, "flutter open loop" + tag, points);
     sc.loop = ase::flutter::Loop::open;
     out.open = ase::flutter::flutter_sweep(
         [&](const ase::FlightCondition& fc) {
@@ -128,23 +171,68 @@ SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatr
           return Eigen::MatrixXd(plant_at(g, f, fc, b.spec).ss.A);
         },
         sc);
-    bar.done();
   }
   if (b.spec.gains.size() > 0) {
-    Progress bar(progress, "flutter closed loop" + tag, points);
-    sc.loop = ase::flutter::Loop::closed;
     const Eigen::Index nc = Eigen::Index(b.spec.actuators.size());
+    check_sweep_memory(points, vehicle_at(g, f, c0, b.spec).A.rows(), opt, "closed-loop");
+    Progress bar(opt.progress, "flutter closed loop" + tag, points);
+    sc.loop = ase::flutter::Loop::closed;
+    double ill_at = 0.0;  // first velocity where I - D G is singular (0: none)
     out.closed = ase::flutter::flutter_sweep(
         [&](const ase::FlightCondition& fc) {
           bar.tick();
           bool ill = false;
-          return closed_loop(vehicle_at(g, f, fc, b.spec), b.spec.gains, nc, ill);
+          Eigen::MatrixXd A = closed_loop(vehicle_at(g, f, fc, b.spec), b.spec.gains, nc, ill);
+          if (ill) {
+            if (ill_at == 0.0) ill_at = fc.velocity;
+            A.setConstant(std::numeric_limits<double>::quiet_NaN());  // never sweep the open loop in its place
+          }
+          return A;
         },
         sc);
-    bar.done();
+    if (ill_at > 0.0) {
+      out.closed.status = ase::Status::ill_posed;
+      out.closed.message = "the closed loop is ill posed (I - D_v G singular, Eq. 4.33) at V = " +
+                           ase::io::format_number(ill_at) + (out.closed.message.empty() ? "" : "; " + out.closed.message);
+    }
     out.has_closed = true;
   }
   return out;
+}
+
+/// A loop that is unstable at the first sweep velocity: which branches, and up to
+/// which velocity (the first re-stabilizing crossing of each; null: the whole sweep).
+struct InitialInstability {
+  bool unstable = false;
+  double velocity = 0.0;  // first sweep velocity
+  json branches = json::array();
+  double until = 0.0;     // highest velocity where one of them re-stabilizes; 0: never within the sweep
+  bool to_end = false;    // some branch stays unstable over the whole sweep
+};
+
+InitialInstability initial_instability(const ase::flutter::FlutterSweep& s) {
+  InitialInstability r;
+  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
+  const ase::flutter::SweepOptions so;  // the sweep's neutral bands
+  r.velocity = s.conditions[0].velocity;
+  const double scale = s.roots.col(0).cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
+    const std::complex<double> l = s.roots(i, 0);
+    if (l.imag() < 0) continue;  // one of each conjugate pair
+    if (!(std::abs(l) > so.zero_tol * scale) || !(l.real() > so.damping_tol * std::abs(l.imag()))) continue;
+    double stable_from = 0.0;
+    for (const ase::flutter::Crossing& c : s.crossings)
+      if (c.branch == i && !c.onset) {
+        stable_from = c.speed();
+        break;
+      }
+    r.unstable = true;
+    if (stable_from > 0) r.until = std::max(r.until, stable_from);
+    else r.to_end = true;
+    r.branches.push_back({{"branch", i}, {"real_part", l.real()}, {"frequency", std::abs(l.imag())},
+                          {"stable_from", stable_from > 0 ? json(stable_from) : json(nullptr)}});
+  }
+  return r;
 }
 
 double first_speed(const ase::flutter::FlutterSweep& s) {
@@ -253,12 +341,8 @@ std::string fmt(double x) {
   return b;
 }
 
-void write_json(const std::string& path, const json& j) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot open '" + path + "' for writing");
-  f << j.dump(2) << "\n";
-  if (!f) throw std::runtime_error("writing '" + path + "' failed");
-}
+void write_text(const std::string& path, const std::string& text);
+void write_json(const std::string& path, const json& j) { write_text(path, j.dump(2) + "\n"); }
 
 #if ASE_CLI_HAVE_RFA
 // ---- gust (ch. 7) -------------------------------------------------------------------
@@ -528,7 +612,7 @@ void run_gust(const Built& b, const Fit& f, const Options& opt, json& out, json&
   if (e.status != ase::Status::ok) {
     out["lyapunov_residual"] = nullptr;
     out["outputs"] = json::array();
-    worst = std::max(worst, int(exit_numerical));
+    flag(worst, exit_numerical, std::string("gust: status ") + ase::to_string(e.status) + (e.message.empty() ? "" : ": " + e.message));
     return;
   }
   out["lyapunov_residual"] = e.resp.residual;
@@ -567,7 +651,8 @@ void run_gust(const Built& b, const Fit& f, const Options& opt, json& out, json&
         one["check"] = {{"method", "central difference over the pipeline"}, {"step", h},
                         {"d_rms", cd}, {"max_relative_difference", worst_rel}};
       }
-      if (sg.status != ase::Status::ok) worst = std::max(worst, int(exit_numerical));
+      if (sg.status != ase::Status::ok)
+        flag(worst, exit_numerical, "gust.sensitivities[" + d.name + "]: status " + ase::to_string(sg.status));
       sens.push_back(one);
     }
     out["sensitivities"] = sens;
@@ -580,10 +665,94 @@ void run_gust(const Built& b, const Fit& f, const Options& opt, json& out, json&
 }
 #endif
 
+/// Writes `text` to `path`, checking the open, every write and the close.
+void write_text(const std::string& path, const std::string& text) {
+  errno = 0;
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw ase::io::write_error("cannot open '" + path + "' for writing: " + std::strerror(errno));
+  f << text;
+  f.close();
+  if (f.fail()) throw ase::io::write_error("writing '" + path + "' failed: " + std::strerror(errno ? errno : EIO));
+}
+
+/// The p-k crossings on the tabulated data (open loop), next to the state-space ones (flutter.pk).
+json pk_json(const Built& b, const ase::flutter::FlutterSweep& ss, int& worst, const Options& opt) {
+  ase::flutter::SweepCase sc = sweep_case(b);
+  sc.loop = ase::flutter::Loop::open;
+  Progress bar(opt.progress, "p-k open loop");
+  const ase::flutter::PkSweep pk = ase::flutter::pk_sweep(b.structure, b.table, sc);
+  json out = {{"method", "p-k on the tabulated Q_hh(ik), cubic spline in k (flutter/pk.hpp)"},
+              {"loop", "open"},
+              {"status", ase::to_string(pk.status)}};
+  if (!pk.message.empty()) out["message"] = pk.message;
+  json cr = json::array();
+  for (const ase::flutter::Crossing& c : pk.crossings)
+    cr.push_back({{"velocity", c.speed()}, {"frequency", c.omega()}, {"mode", c.branch},
+                  {"kind", ase::flutter::to_string(c.kind)}, {"onset", c.onset},
+                  {"refined", c.refine_status == ase::Status::ok}});
+  out["crossings"] = cr;
+  const Eigen::Index j = pk.first(ase::flutter::CrossingKind::flutter);
+  out["first_flutter_velocity"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].speed());
+  out["first_flutter_frequency"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].omega());
+  out["extrapolated"] = pk.extrapolated;
+  const ase::flutter::FlutterComparison c = ase::flutter::compare_flutter(ss, pk);
+  if (c.status == ase::Status::ok)
+    out["comparison"] = {{"velocity_state_space", c.velocity_state_space}, {"velocity_pk", c.velocity_pk},
+                         {"relative_difference", c.relative_difference},
+                         {"frequency_state_space", c.frequency_state_space}, {"frequency_pk", c.frequency_pk},
+                         {"frequency_relative_difference", c.frequency_relative_difference}};
+  else
+    out["comparison"] = nullptr;
+  if (pk.status != ase::Status::ok && pk.status != ase::Status::no_crossing)
+    flag(worst, exit_numerical, std::string("flutter.pk: status ") + ase::to_string(pk.status) +
+                                    (pk.message.empty() ? "" : ": " + pk.message));
+  return out;
+}
+
+/// flutter.open_loop / closed_loop: status, first flutter speed, instability from the first velocity.
+json loop_json(const ase::flutter::FlutterSweep& s, const char* name, int& worst) {
+  const InitialInstability u = initial_instability(s);
+  ase::Status st = s.status;
+  std::string msg = s.message;
+  if (u.unstable && (st == ase::Status::ok || st == ase::Status::no_crossing)) {
+    st = ase::Status::unstable;
+    const std::string range = "unstable from the first velocity " + ase::io::format_number(u.velocity) +
+                              (u.to_end ? std::string(" to the end of the sweep")
+                                        : " up to " + ase::io::format_number(u.until)) +
+                              " (" + std::to_string(u.branches.size()) + " unstable branch" +
+                              (u.branches.size() == 1 ? "" : "es") + ")";
+    msg = range + (msg.empty() ? "" : "; " + msg);
+  }
+  json j = {{"status", ase::to_string(st)}, {"first_flutter_velocity", num_or_null(first_speed(s))},
+            {"points", s.conditions.size()}};
+  if (!msg.empty()) j["message"] = msg;
+  if (u.unstable)
+    j["unstable_at_first_velocity"] = {{"velocity", u.velocity},
+                                       {"until", u.to_end ? json(nullptr) : json(u.until)},
+                                       {"branches", u.branches}};
+  if (st != ase::Status::ok && st != ase::Status::no_crossing)
+    flag(worst, exit_numerical, std::string("flutter.") + name + ": status " + ase::to_string(st) + (msg.empty() ? "" : ": " + msg));
+  return j;
+}
+
 int run(const Options& opt) {
-  const ase::io::ModelSpec spec = ase::io::read_model(opt.model_path);
-  const Built b = build(spec);
+  ase::io::ModelSpec spec;
+  {
+    Progress bar(opt.progress, "reading model");
+    spec = ase::io::read_model(opt.model_path, opt.limits);
+  }
+  for (const std::string& w : spec.warnings) std::fprintf(stderr, "ase: warning: %s\n", w.c_str());
   const std::string cmd = opt.command;
+  if (cmd == "gust" && !spec.gust)
+    throw ase::invalid_input("model: 'ase gust' needs a \"gust\" section in the model; found none");
+  if (cmd == "margins" && spec.margins.empty())
+    throw ase::invalid_input("model: 'ase margins' needs margin requests (\"margins\": [{\"gain\": [i, j], "
+                             "\"velocity\": V}]) in the model; found none");
+  Built b;
+  {
+    Progress bar(opt.progress, "building the structure and aerodynamics");
+    b = build(spec);
+  }
   auto wanted = [&](const char* a) {
     if (cmd != "run") return cmd == a;
     return spec.analyses.empty() || spec.analyses.count(a) > 0;
@@ -596,13 +765,22 @@ int run(const Options& opt) {
   results["command"] = cmd;
   results["sizes"] = {{"nh", b.table.nh}, {"nc", b.table.nc}, {"ng", b.table.ng}, {"nl", b.table.nl},
                       {"k", b.table.size()}};
+  if (!spec.warnings.empty()) results["warnings"] = spec.warnings;
   json plots = json::array();
   if (!opt.plots_dir.empty()) {
-    std::string mk = "mkdir -p '" + opt.plots_dir + "'";
-    if (std::system(mk.c_str()) != 0) throw std::runtime_error("cannot create '" + opt.plots_dir + "'");
+    // no shell: the name is passed to the operating system as it is
+    std::error_code ec;
+    std::filesystem::create_directories(opt.plots_dir, ec);
+    if (ec || !std::filesystem::is_directory(opt.plots_dir))
+      throw ase::io::write_error("cannot create the plot directory '" + opt.plots_dir + "': " +
+                                 (ec ? ec.message() : std::string("a file of that name exists")));
   }
   json rfa;
-  const Fit f = run_fit(b, rfa, worst);
+  Fit f;
+  {
+    Progress bar(opt.progress, "fitting the aerodynamics (" + spec.rfa_method + ")");
+    f = run_fit(b, rfa, worst, bar);
+  }
   results["rfa"] = rfa;
 #if ASE_CLI_HAVE_RFA
   if (!opt.plots_dir.empty()) {
@@ -612,32 +790,34 @@ int run(const Options& opt) {
   }
   // ---- flutter ----------------------------------------------------------------
   if (wanted("flutter") && f.result.status != ase::Status::not_finite) {
-    const SweepPair s = sweeps(b, f, b.structure, opt.progress, "");
+    const SweepPair s = sweeps(b, f, b.structure, opt, "");
     json fl;
     json all = crossings_json(s.open);
     if (s.has_closed)
       for (const json& c : crossings_json(s.closed)) all.push_back(c);
     fl["crossings"] = all;
-    fl["open_loop"] = {{"status", ase::to_string(s.open.status)}, {"first_flutter_velocity", num_or_null(first_speed(s.open))},
-                       {"points", s.open.conditions.size()}};
-    if (!s.open.message.empty()) fl["open_loop"]["message"] = s.open.message;
-    if (s.has_closed) {
-      fl["closed_loop"] = {{"status", ase::to_string(s.closed.status)},
-                           {"first_flutter_velocity", num_or_null(first_speed(s.closed))},
-                           {"points", s.closed.conditions.size()}};
-      if (!s.closed.message.empty()) fl["closed_loop"]["message"] = s.closed.message;
-    }
+    fl["open_loop"] = loop_json(s.open, "open_loop", worst);
+    if (s.has_closed) fl["closed_loop"] = loop_json(s.closed, "closed_loop", worst);
+    fl["pk"] = pk_json(b, s.open, worst, opt);
     if (b.reference_speed > 0) fl["reference_speed"] = b.reference_speed;
-    for (const ase::flutter::FlutterSweep* sw : {&s.open, s.has_closed ? &s.closed : nullptr})
-      if (sw && sw->status != ase::Status::ok && sw->status != ase::Status::no_crossing)
-        worst = std::max(worst, int(exit_numerical));
     if (spec.required_flutter_velocity > 0) {
-      const double vf = first_speed(s.has_closed ? s.closed : s.open);
-      const bool met = !(vf <= spec.required_flutter_velocity);
+      const ase::flutter::FlutterSweep& sw = s.has_closed ? s.closed : s.open;
+      const double vf = first_speed(sw);
+      const InitialInstability u = initial_instability(sw);
+      // unstable from the first velocity is a violated requirement, whatever the first onset
+      const bool unstable_start = u.unstable && u.velocity <= spec.required_flutter_velocity;
+      const bool met = !(vf <= spec.required_flutter_velocity) && !unstable_start;
       fl["requirement"] = {{"required_velocity", spec.required_flutter_velocity},
                            {"loop", s.has_closed ? "closed" : "open"},
                            {"met", met}};
-      if (!met) worst = std::max(worst, int(exit_requirement));
+      if (unstable_start)
+        fl["requirement"]["unstable_velocity_range"] = {u.velocity, u.to_end ? json(nullptr) : json(u.until)};
+      if (!met)
+        flag(worst, exit_requirement,
+             std::string("flutter.requirement: not met (") + (s.has_closed ? "closed" : "open") + " loop): " +
+                 (unstable_start ? "unstable from the first velocity " + ase::io::format_number(u.velocity)
+                                 : "flutter onset at " + ase::io::format_number(vf)) +
+                 ", required " + ase::io::format_number(spec.required_flutter_velocity));
     }
     // sensitivities of the first flutter speed to the design variables (central differences over the pipeline)
     if (!spec.design_variables.empty()) {
@@ -648,8 +828,8 @@ int run(const Options& opt) {
         const double h = d.step > 0 ? d.step : 1e-3 * std::max(1.0, std::abs(d.value));
         Eigen::VectorXd e = Eigen::VectorXd::Zero(nv);
         e(i) = h;
-        const SweepPair p = sweeps(b, f, perturbed(b, e), opt.progress, " +" + d.name);
-        const SweepPair m = sweeps(b, f, perturbed(b, -e), opt.progress, " -" + d.name);
+        const SweepPair p = sweeps(b, f, perturbed(b, e), opt, " +" + d.name);
+        const SweepPair m = sweeps(b, f, perturbed(b, -e), opt, " -" + d.name);
         json one = {{"design_variable", d.name}, {"value", d.value}, {"step", h}, {"method", "central difference"}};
         one["d_open_loop_flutter_velocity"] = num_or_null((first_speed(p.open) - first_speed(m.open)) / (2 * h));
         if (s.has_closed)
@@ -700,7 +880,9 @@ int run(const Options& opt) {
                   {"closed_loop_abscissa", m.closed_loop_abscissa},
                   {"crossings", cr}};
       if (!m.message.empty()) one["message"] = m.message;
-      if (m.status != ase::Status::ok) worst = std::max(worst, int(exit_numerical));
+      if (m.status != ase::Status::ok)
+        flag(worst, exit_numerical, "margins[" + std::to_string(idx) + "]: status " + ase::to_string(m.status) +
+                                        (m.message.empty() ? "" : ": " + m.message));
       ms.push_back(one);
       if (!opt.plots_dir.empty() && m.status == ase::Status::ok) {
         const ase::margins::OpenLoop<double> ol = ase::margins::open_loop(vu, spec.gains, r.i, r.j);
@@ -741,13 +923,14 @@ int run(const Options& opt) {
     bar.done();
 #else
     ms.push_back({{"status", "not available in this build (ase/margins/siso.hpp missing)"}});
-    worst = std::max(worst, int(exit_numerical));
+    flag(worst, exit_numerical, "margins: not available in this build");
 #endif
     results["margins"] = ms;
   }
   // ---- gust -------------------------------------------------------------------
   if (wanted("gust") && spec.gust && f.result.status != ase::Status::not_finite) {
     json g;
+    Progress bar(opt.progress, "gust response");
     run_gust(b, f, opt, g, plots, worst);
     results["gust"] = g;
   }
@@ -767,11 +950,20 @@ int run(const Options& opt) {
 #endif
   results["plots"] = plots;
   results["exit_code"] = worst;
+  if (!reasons().empty()) results["exit_reasons"] = reasons();
+  current_phase() = "writing the results";
   if (opt.results_path.empty()) {
+    errno = 0;
     std::cout << results.dump(2) << "\n";
+    std::cout.flush();
+    // a full or closed standard output shows only when the buffer is flushed
+    if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw ase::io::write_error(std::string("writing the results to standard output failed: ") +
+                                 std::strerror(errno ? errno : EIO));
   } else {
     write_json(opt.results_path, results);
   }
+  for (const std::string& r : reasons()) std::fprintf(stderr, "ase: %s\n", r.c_str());
   if (opt.progress && !opt.plots_dir.empty())
     std::fprintf(stderr, "plots written to %s/\n", opt.plots_dir.c_str());
   return worst;
@@ -790,13 +982,21 @@ int main(int argc, char** argv) {
   }
   const std::set<std::string> commands = {"run", "fit", "flutter", "margins", "gust"};
   size_t i = 0;
+  // standard output is checked after every use: a full disk or a closed pipe is exit 5
+  const auto flushed = [](int rc) {
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "ase: writing to standard output failed: %s\n", std::strerror(errno ? errno : EIO));
+      return int(exit_io);
+    }
+    return rc;
+  };
   if (args[0] == "-h" || args[0] == "--help") {
     std::fputs(usage_text, stdout);
-    return exit_ok;
+    return flushed(exit_ok);
   }
   if (args[0] == "--version") {
     std::printf("ase %s\n", ase::version());
-    return exit_ok;
+    return flushed(exit_ok);
   }
   if (!commands.count(args[0])) {
     std::fprintf(stderr, "ase: unknown command '%s'\n%s", args[0].c_str(), usage_text);
@@ -823,6 +1023,28 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "ase: --velocity expects a positive number, found '%s'\n", v.c_str());
         return exit_usage;
       }
+    } else if (a == "--max-sweep-memory") {
+      const std::string v = value("a size in GiB");
+      char* end = nullptr;
+      opt.max_sweep_gib = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(opt.max_sweep_gib > 0) || !(opt.max_sweep_gib < 1e6)) {
+        std::fprintf(stderr, "ase: --max-sweep-memory expects a positive number of GiB, found '%s'\n", v.c_str());
+        return exit_usage;
+      }
+    } else if (a == "--max-sweep-points" || a == "--max-file-mib") {
+      const std::string v = value("a positive integer");
+      char* end = nullptr;
+      const long long n = std::strtoll(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > (1LL << 40)) {
+        std::fprintf(stderr, "ase: %s expects a positive integer, found '%s'\n", a.c_str(), v.c_str());
+        return exit_usage;
+      }
+      if (a == "--max-sweep-points") {
+        opt.limits.max_sweep_points = Eigen::Index(n);
+      } else {
+        opt.limits.max_file_bytes = std::uintmax_t(n) << 20;
+        opt.limits.op4.max_file_bytes = std::uintmax_t(n) << 20;
+      }
     } else if (a == "--quiet") opt.progress = false;
     else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "ase: unknown option '%s'\n%s", a.c_str(), usage_text);
@@ -837,16 +1059,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ase: missing MODEL.json\n%s", usage_text);
     return exit_usage;
   }
+  if (opt.export_velocity > 0 && opt.export_ss_path.empty()) {
+    std::fprintf(stderr, "ase: --velocity sets the velocity of --export-state-space, which is missing\n");
+    return exit_usage;
+  }
+  // a progress line may be open on stderr: messages start on a line of their own
+  const char* nl = opt.progress ? "\n" : "";
   try {
     return run(opt);
   } catch (const ase::invalid_input& e) {
-    std::fprintf(stderr, "\nase: invalid input: %s\n", e.what());
+    std::fprintf(stderr, "%sase: invalid input: %s\n", nl, e.what());
     return exit_invalid_input;
-  } catch (const std::runtime_error& e) {
-    std::fprintf(stderr, "\nase: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%sase: out of memory while %s (the model is too large for this machine; "
+                 "docs/model-format.md, \"Limits\")\n", nl, current_phase().c_str());
+    return exit_invalid_input;
+  } catch (const std::runtime_error& e) {  // ase::io::write_error and other environment failures
+    std::fprintf(stderr, "%sase: %s\n", nl, e.what());
     return exit_io;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "\nase: internal error: %s\n", e.what());
+    std::fprintf(stderr, "%sase: internal error: %s\n", nl, e.what());
     return exit_internal;
   }
 }

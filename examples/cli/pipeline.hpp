@@ -54,41 +54,93 @@ enum Exit : int {
   exit_usage = 2,         ///< bad command line
   exit_invalid_input = 3, ///< the model or a file it references is invalid (message names the JSON path)
   exit_numerical = 4,     ///< an analysis returned a non-ok numerical status (results still written)
-  exit_io = 5,            ///< an output file could not be written
-  exit_requirement = 6    ///< flutter requirement violated (flutter onset below flutter.required_velocity)
+  exit_io = 5,            ///< an output file, a plot or standard output could not be written
+  exit_requirement = 6    ///< flutter requirement violated (flutter onset below flutter.required_velocity,
+                          ///< or unstable from the first velocity)
 };
 
-/// A progress bar on stderr (only when stderr is wanted).
+/// Memory a flutter sweep may hold (the roots and eigenvectors of every point,
+/// 16 n^2 bytes per point for n states); raised with --max-sweep-memory.
+inline constexpr double default_max_sweep_gib = 2.0;
+
+/// What the program is doing, for "out of memory while ..." (set by each Progress).
+inline std::string& current_phase() {
+  static std::string phase = "starting";
+  return phase;
+}
+
+/// Progress of one phase on stderr (unless --quiet).
+///
+/// On a terminal: a bar (or a counter when the total is unknown) redrawn at most
+/// ten times a second, kept with its time when the phase took a second or more,
+/// erased otherwise. Not on a terminal (a log): one line per phase, begun when the
+/// phase starts ("ase: reading model ...") and completed with its step count and
+/// time when it ends, so a log shows what is running.
 class Progress {
  public:
-  Progress(bool on, std::string label, long total)
-      : on_(on), tty_(on && isatty(2)), label_(std::move(label)), total_(total) {
-    if (tty_) draw();
+  using clock = std::chrono::steady_clock;
+  Progress(bool on, std::string label, long total = 0)
+      : on_(on), tty_(on && isatty(2)), label_(std::move(label)), total_(total), start_(clock::now()) {
+    current_phase() = label_;
+    if (!on_) return;
+    if (tty_) {
+      draw();
+    } else {
+      std::fprintf(stderr, "ase: %s ...", label_.c_str());
+      std::fflush(stderr);
+    }
   }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  ~Progress() { done(); }
   void tick() {
     ++n_;
-    if (tty_) draw();
+    if (!tty_) return;
+    const clock::time_point now = clock::now();
+    if (now - last_ >= std::chrono::milliseconds(100)) draw();
   }
-  void done() {
+  /// Ends the phase; `summary` replaces the step count in the final line.
+  void done(const std::string& summary = "") {
+    if (finished_) return;
+    finished_ = true;
     if (!on_) return;
-    draw();
-    if (tty_) std::fprintf(stderr, "\n");
+    const double s = seconds();
+    const std::string what = !summary.empty() ? summary
+                             : n_ > 0         ? std::to_string(n_) + (total_ > 0 && n_ > total_ ? " evaluations" : " steps")
+                                              : std::string("done");
+    if (tty_) {
+      if (s < 1.0) {
+        std::fprintf(stderr, "\r\033[K");  // a phase shorter than a second leaves no line
+      } else {
+        draw();
+        std::fprintf(stderr, "  %.1f s\n", s);
+      }
+    } else {
+      std::fprintf(stderr, " %s, %.1f s\n", what.c_str(), s);
+    }
+    std::fflush(stderr);
   }
 
  private:
   bool on_, tty_;
   std::string label_;
   long total_, n_ = 0;
-  void draw() const {
-    if (!on_) return;
-    const int width = 30;
-    const long shown = std::min(n_, total_);
-    const int filled = total_ > 0 ? int(width * shown / total_) : width;
-    // evaluations beyond the sweep points are the crossing refinements
-    std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
-                 std::string(size_t(width - filled), ' ').c_str(), shown, total_,
-                 n_ > total_ ? (" + " + std::to_string(n_ - total_) + " refinement").c_str() : "");
-    if (!tty_) std::fprintf(stderr, "\n");
+  clock::time_point start_, last_;
+  bool finished_ = false;
+  double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
+  void draw() {
+    last_ = clock::now();
+    if (total_ > 0) {
+      const int width = 30;
+      const long shown = std::min(n_, total_);
+      const int filled = int(width * shown / total_);
+      // evaluations beyond the sweep points are the crossing refinements
+      std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
+                   std::string(size_t(width - filled), ' ').c_str(), shown, total_,
+                   n_ > total_ ? (" + " + std::to_string(n_ - total_) + " refinement").c_str() : "");
+    } else {
+      std::fprintf(stderr, "\r%-28s %ld  %.0f s", label_.c_str(), n_, seconds());
+    }
     std::fflush(stderr);
   }
 };
@@ -101,6 +153,8 @@ struct Options {
   std::string export_ss_path;    // empty: no export
   double export_velocity = 0.0;  // 0: default
   bool progress = true;
+  double max_sweep_gib = default_max_sweep_gib;
+  ase::io::ModelLimits limits;  // --max-file-mib, --max-sweep-points
 };
 
 /// Everything built from the model file before the analyses.
