@@ -123,13 +123,17 @@ inline bool finite(std::complex<double> z) { return std::isfinite(z.real()) && s
 /// (Eq. (6.7)) on a Hessenberg form of A, reduced once at construction.
 ///
 /// All members are plain double: this is the work horse of the crossing search.
-class SisoResponse {
+/// Used by its alias `SisoResponse`; the template parameter only defers the
+/// instantiation of the Eigen kernels to the translation units that use the class.
+/// \tparam Unused always void
+template <class Unused = void>
+class BasicSisoResponse {
  public:
   using cd = std::complex<double>;
-  SisoResponse() = default;
+  BasicSisoResponse() = default;
   /// \brief Reduce A to Hessenberg form. Shapes: A n x n, b n x 1, c 1 x n.
-  SisoResponse(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
-               double d)
+  BasicSisoResponse(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
+                    double d)
       : d_(d) {
     const char* where = "ase::margins::SisoResponse";
     validate::square(where, "A", A);
@@ -219,14 +223,18 @@ class SisoResponse {
   double d_ = 0;
 };
 
+/// \brief The SISO frequency response (see BasicSisoResponse).
+using SisoResponse = BasicSisoResponse<>;
+
 /// \brief Right and left closed-loop eigenvectors at j omega of
 /// \f$ A + \kappa b c \f$ (any \f$ \kappa \f$ with \f$ \kappa (T - d) = 1 \f$):
 /// \f$ X = (j\omega I - A)^{-1} b \f$ and \f$ Y = (j\omega I - A)^{-T} c^T \f$.
 /// Dense complex LU (used once per crossing by the sensitivity formulas).
 /// Returns false when j omega is an eigenvalue of A.
-inline bool loop_eigenvectors(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                              const Eigen::RowVectorXd& c, double omega, Eigen::VectorXcd& X,
-                              Eigen::VectorXcd& Y) {
+template <class = void>
+bool loop_eigenvectors(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                       const Eigen::RowVectorXd& c, double omega, Eigen::VectorXcd& X,
+                       Eigen::VectorXcd& Y) {
   using cd = std::complex<double>;
   const Eigen::Index n = A.rows();
   Eigen::MatrixXcd M = -A.cast<cd>();
@@ -240,13 +248,16 @@ inline bool loop_eigenvectors(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
 
 /// \brief MIMO frequency response \f$ P(j\omega) = C (j\omega I - A)^{-1} B + D \f$
 /// (the gain-open vehicle of Eq. (6.36)) on a Hessenberg form of A.
-class MimoResponse {
+/// Used by its alias `MimoResponse` (the parameter defers instantiation, as for SisoResponse).
+/// \tparam Unused always void
+template <class Unused = void>
+class BasicMimoResponse {
  public:
   using cd = std::complex<double>;
-  MimoResponse() = default;
+  BasicMimoResponse() = default;
   /// \brief Reduce A once. Shapes: A n x n, B n x m, C p x n, D p x m.
-  MimoResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-               const Eigen::MatrixXd& D)
+  BasicMimoResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                    const Eigen::MatrixXd& D)
       : D_(D) {
     const char* where = "ase::margins::MimoResponse";
     validate::square(where, "A", A);
@@ -286,6 +297,9 @@ class MimoResponse {
  private:
   Eigen::MatrixXd H_, Bt_, Ct_, D_;
 };
+
+/// \brief The MIMO frequency response (see BasicMimoResponse).
+using MimoResponse = BasicMimoResponse<>;
 
 /// \brief \f$ T(j\omega) \f$ in any scalar (double or ase::dual), as real and
 /// imaginary parts: solves the real 2n x 2n system
@@ -330,7 +344,8 @@ struct NyquistData {
 
 /// \brief T(j omega) over `omega` for a Nyquist plot (Eq. (6.7)); for a plotter
 /// such as an SVG writer: one polyline (re, im), mirrored for negative omega.
-inline NyquistData nyquist(const SisoResponse& loop, const Eigen::VectorXd& omega) {
+template <class = void>
+NyquistData nyquist(const SisoResponse& loop, const Eigen::VectorXd& omega) {
   validate::finite("ase::margins::nyquist", "omega", omega);
   NyquistData out;
   out.omega = omega;

@@ -107,8 +107,9 @@ struct MimoMargins {
 namespace detail {
 
 /// Loop matrix at omega (omega = +inf: P = D).
-inline bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const Eigen::MatrixXd& G,
-                        LoopPoint pt, double w, Eigen::MatrixXcd& L) {
+template <class = void>
+bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const Eigen::MatrixXd& G,
+                 LoopPoint pt, double w, Eigen::MatrixXcd& L) {
   Eigen::MatrixXcd Pw;
   if (std::isinf(w)) {
     Pw = D.cast<std::complex<double>>();
@@ -121,8 +122,12 @@ inline bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const E
 }
 
 /// sigma_min of H (and its singular vectors) for H = I - L or I - L^{-1}.
-inline bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigma,
-                     Eigen::VectorXcd* u = nullptr, Eigen::VectorXcd* v = nullptr) {
+/// Both matrices are square, so the one-sided Jacobi SVD needs no QR preconditioner
+/// (JacobiSVD runs it only for rectangular input: same results, fewer kernels).
+template <class = void>
+bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigma,
+              Eigen::VectorXcd* u = nullptr, Eigen::VectorXcd* v = nullptr) {
+  using Svd = Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner>;
   const Index m = L.rows();
   const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(m, m);
   if (m == 0) {
@@ -131,7 +136,7 @@ inline bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigm
   }
   const unsigned opts = (u || v) ? (Eigen::ComputeFullU | Eigen::ComputeFullV) : 0u;
   if (which == ReturnMatrix::return_difference) {
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(I - L, opts);
+    Svd svd(I - L, opts);
     sigma = svd.singularValues()(m - 1);
     if (u) *u = svd.matrixU().col(m - 1);
     if (v) *v = svd.matrixV().col(m - 1);
@@ -140,7 +145,7 @@ inline bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigm
   // I - L^{-1} = -(L (I - L)^{-1})^{-1}: its smallest singular value is 1 / sigma_max(Tc)
   const Eigen::PartialPivLU<Eigen::MatrixXcd> lu((I - L).transpose());
   const Eigen::MatrixXcd Tc = lu.solve(L.transpose()).transpose();  // L (I - L)^{-1}
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(Tc, opts);
+  Svd svd(Tc, opts);
   const double smax = svd.singularValues()(0);
   if (!std::isfinite(smax)) return false;
   sigma = smax > 0 ? 1 / smax : std::numeric_limits<double>::infinity();
@@ -203,9 +208,10 @@ double brent_min(const F& f, double a, double b, double rel_tol, int max_iter, d
   return x;
 }
 
-inline SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::MatrixXd& D,
-                                   const Eigen::MatrixXd& G, LoopPoint pt, ReturnMatrix which,
-                                   const Eigen::VectorXd& grid, const MimoOptions& opt) {
+template <class = void>
+SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::MatrixXd& D,
+                            const Eigen::MatrixXd& G, LoopPoint pt, ReturnMatrix which,
+                            const Eigen::VectorXd& grid, const MimoOptions& opt) {
   const double inf = std::numeric_limits<double>::infinity();
   const auto f = [&](double w) {
     Eigen::MatrixXcd L;
@@ -254,7 +260,8 @@ inline GuaranteedMargins wider(const GuaranteedMargins& a, const GuaranteedMargi
 
 /// \brief Automatic search grid: log-spaced over the vehicle's eigenvalue magnitudes
 /// (from /100 to *100) merged with each eigenvalue's |Im|.
-inline Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index points) {
+template <class = void>
+Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index points) {
   double lo = 1e-2, hi = 1e2;
   std::vector<double> w;
   if (A.rows() > 0) {
@@ -278,8 +285,9 @@ inline Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index points)
 /// Eqs. (6.34)-(6.37).
 /// \param vehicle gain-open vehicle (4.28); \param Gv gain matrix (4.30), n_u x n_y
 /// \return status unstable when the nominal closed loop (4.33) is not Hurwitz.
-inline MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
-                                const MimoOptions& opt = {}) {
+template <class = void>
+MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+                         const MimoOptions& opt = {}) {
   const char* where = "ase::margins::mimo_margins";
   detail::validate_vehicle(where, vehicle);
   detail::validate_gain(where, vehicle, Gv);
@@ -333,9 +341,10 @@ struct SigmaSensitivity {
 };
 
 /// \brief Eq. (6.38) for the minimum `at` of the chosen matrix at the chosen loop point.
-inline SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
-                                          const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which,
-                                          const std::vector<VehicleDerivative>& derivatives = {}) {
+template <class = void>
+SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+                                   const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which,
+                                   const std::vector<VehicleDerivative>& derivatives = {}) {
   using cd = std::complex<double>;
   const char* where = "ase::margins::sigma_sensitivity";
   detail::validate_vehicle(where, vehicle);

@@ -118,8 +118,11 @@ struct ClosedLoop {
 /// \brief Closed-loop matrix \f$ \bar A_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v \f$, Eq. (4.33).
 /// \tparam S vehicle scalar; \tparam NX, NU, NY vehicle sizes; \tparam DG gain expression
 /// (its scalar may be complex, e.g. for the phase-shifted loops of Eq. (6.29)).
+/// (The return type is spelled out rather than deduced, so that a call inside an
+/// uninstantiated template does not instantiate this body to learn its type.)
 template <class S, int NX, int NU, int NY, class DG>
-auto closed_loop_matrix(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
+ClosedLoop<std::conditional_t<is_complex_v<typename DG::Scalar>, typename DG::Scalar, S>>
+closed_loop_matrix(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
   using SG = typename DG::Scalar;
   using R = std::conditional_t<is_complex_v<SG>, SG, S>;
   using M = Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic>;

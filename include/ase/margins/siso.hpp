@@ -163,8 +163,9 @@ inline std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
 
 /// Newton on f(omega) = 0 for a phase crossover (f = Im T/|T|) or gain crossover
 /// (f = log|T|). Returns the refined omega and the convergence status.
-inline bool newton_crossing(const SisoResponse& r, bool phase, double w0, const SisoOptions& opt,
-                            double& w_out, double& residual) {
+template <class = void>
+bool newton_crossing(const SisoResponse& r, bool phase, double w0, const SisoOptions& opt,
+                     double& w_out, double& residual) {
   double w = w0;
   residual = std::numeric_limits<double>::infinity();
   for (int it = 0; it < opt.newton_max_iter; ++it) {
@@ -205,9 +206,10 @@ struct Refined {
   Status status;
 };
 
-inline std::vector<Refined> refine_all(const SisoResponse& r, bool phase,
-                                       const std::vector<double>& cand, double w_floor,
-                                       const SisoOptions& opt, int& dropped) {
+template <class = void>
+std::vector<Refined> refine_all(const SisoResponse& r, bool phase,
+                                const std::vector<double>& cand, double w_floor,
+                                const SisoOptions& opt, int& dropped) {
   std::vector<Refined> out;
   for (double w0 : cand) {
     double w = 0, res = 0;
@@ -294,8 +296,9 @@ void select_margins(SisoMargins<S>& out) {
 
 namespace detail {
 /// Candidates omega > 0 of a pencil (L, N) with N = diag(I, 0).
-inline std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::MatrixXd& N,
-                                             double scale, double tol, PencilMethod method) {
+template <class = void>
+std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::MatrixXd& N,
+                                      double scale, double tol, PencilMethod method) {
   if (method == PencilMethod::shift_invert) {
     // a real shift away from the (symmetric about the imaginary axis) eigenvalues
     const Index n = L.rows();
@@ -332,11 +335,12 @@ inline std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eig
 /// generalized eigenvalues of (L, N), Eqs. (6.8)-(6.9), before refinement.
 /// L is (2n+1) x (2n+1); N = diag(I_{2n}, 0) is singular, so the pencil has
 /// infinite eigenvalues, which the QZ algorithm deflates and which are discarded here.
-inline std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
-                                                      const Eigen::VectorXd& b,
-                                                      const Eigen::RowVectorXd& c,
-                                                      double imag_tol = 1e-6,
-                                                      PencilMethod method = PencilMethod::qz) {
+template <class = void>
+std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
+                                               const Eigen::VectorXd& b,
+                                               const Eigen::RowVectorXd& c,
+                                               double imag_tol = 1e-6,
+                                               PencilMethod method = PencilMethod::qz) {
   const Index n = A.rows();
   if (n == 0) return {};
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
@@ -358,12 +362,13 @@ inline std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
 /// \f$ \left(\begin{bmatrix} A & 0 & b \\ -c^T c & -A^T & -d\,c^T \\ -d\,c & -b^T & \bar d \end{bmatrix},
 /// \mathrm{diag}(I_{2n}, 0)\right) \f$ (zeros of \f$ 1 - T(-s) T(s) \f$), which
 /// never divides by \f$ \bar d \f$.
-inline std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
-                                                     const Eigen::VectorXd& b,
-                                                     const Eigen::RowVectorXd& c, double d,
-                                                     double imag_tol = 1e-6,
-                                                     double dbar_tol = 1e-12,
-                                                     PencilMethod method = PencilMethod::qz) {
+template <class = void>
+std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
+                                              const Eigen::VectorXd& b,
+                                              const Eigen::RowVectorXd& c, double d,
+                                              double imag_tol = 1e-6,
+                                              double dbar_tol = 1e-12,
+                                              PencilMethod method = PencilMethod::qz) {
   const Index n = A.rows();
   if (n == 0) return {};
   const double dbar = 1 - d * d;

@@ -69,9 +69,10 @@ struct SisoSensitivities {
 namespace detail {
 
 /// Y^T dAbar X for one vehicle derivative at gain G (complex), Eq. (4.34) extended.
-inline std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::MatrixXcd& B,
-                                  const Eigen::MatrixXcd& C, const Eigen::MatrixXcd& M,
-                                  const Eigen::VectorXcd& X, const Eigen::VectorXcd& Y) {
+template <class = void>
+std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::MatrixXcd& B,
+                           const Eigen::MatrixXcd& C, const Eigen::MatrixXcd& M,
+                           const Eigen::VectorXcd& X, const Eigen::VectorXcd& Y) {
   using cd = std::complex<double>;
   cd s = 0;
   const Eigen::VectorXcd MCX = M * (C * X);                              // n_u
@@ -83,8 +84,9 @@ inline std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::Matr
   return s;
 }
 
-inline void validate_derivs(const char* where, const StateSpace<double>& v,
-                            const std::vector<VehicleDerivative>& dv) {
+template <class = void>
+void validate_derivs(const char* where, const StateSpace<double>& v,
+                     const std::vector<VehicleDerivative>& dv) {
   for (std::size_t k = 0; k < dv.size(); ++k) {
     const std::string p = "derivatives[" + std::to_string(k) + "].";
     if (dv[k].dA.size()) validate::shape(where, p + "dA", dv[k].dA, v.A.rows(), v.A.cols());
@@ -101,11 +103,12 @@ inline void validate_derivs(const char* where, const StateSpace<double>& v,
 /// Eigen-sensitivity of a crossing: returns false when Y^T X or the denominator vanishes.
 /// `mult` is the complex multiplier on G_v(i,j) that puts j omega on the closed loop;
 /// `Nk` is Y^T (dA/d parameter) X of the margin parameter itself.
-inline bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
-                                 Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
-                                 const Eigen::VectorXcd& Y, std::complex<double> Nk,
-                                 const std::vector<VehicleDerivative>& dv, Eigen::VectorXd& out_v,
-                                 Eigen::MatrixXd& out_G) {
+template <class = void>
+bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
+                          Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
+                          const Eigen::VectorXcd& Y, std::complex<double> Nk,
+                          const std::vector<VehicleDerivative>& dv, Eigen::VectorXd& out_v,
+                          Eigen::MatrixXd& out_G) {
   using cd = std::complex<double>;
   const Index nu = v.B.cols(), ny = v.C.rows();
   Eigen::MatrixXcd Gm = G.cast<cd>();
@@ -142,10 +145,11 @@ inline bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::Matri
 /// \param derivatives one VehicleDerivative per structural design variable (may be empty)
 /// \return per-crossing and per-margin derivatives; status copies the margins' status when
 /// that is not ok (then nothing is computed).
-inline SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
-                                                   const Eigen::MatrixXd& Gv,
-                                                   const SisoMargins<double>& margins,
-                                                   const std::vector<VehicleDerivative>& derivatives = {}) {
+template <class = void>
+SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
+                                            const Eigen::MatrixXd& Gv,
+                                            const SisoMargins<double>& margins,
+                                            const std::vector<VehicleDerivative>& derivatives = {}) {
   using cd = std::complex<double>;
   const char* where = "ase::margins::siso_margin_sensitivities";
   detail::validate_vehicle(where, vehicle);

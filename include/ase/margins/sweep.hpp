@@ -58,9 +58,10 @@ inline double illinois(const std::function<double(double)>& f, double a, double 
 /// \brief SISO margins of an open loop from a frequency sweep on `omega` (positive,
 /// strictly increasing) plus the crossings at omega = 0 and infinity; same
 /// definitions and result type as siso_margins (double only).
-inline SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
-                                              const Eigen::VectorXd& omega,
-                                              const SweepOptions& opt = {}) {
+template <class = void>
+SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
+                                       const Eigen::VectorXd& omega,
+                                       const SweepOptions& opt = {}) {
   const char* where = "ase::margins::siso_margins_sweep";
   validate::finite(where, "omega", omega);
   validate::strictly_increasing(where, "omega", omega);
