@@ -270,10 +270,11 @@ struct GustSensitivity {
 /// \param dA one n x n matrix per variable
 /// \param dC one n_y x n matrix per variable, or empty (all zero)
 /// \param dB one n-vector per variable, or empty (all zero; B_g does not depend on v)
-inline GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<double>& sys,
-                                   const std::vector<Eigen::MatrixXd>& dA,
-                                   const std::vector<Eigen::MatrixXd>& dC = {},
-                                   const std::vector<Eigen::VectorXd>& dB = {}) {
+template <class = void>
+GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<double>& sys,
+                            const std::vector<Eigen::MatrixXd>& dA,
+                            const std::vector<Eigen::MatrixXd>& dC = {},
+                            const std::vector<Eigen::VectorXd>& dB = {}) {
   static constexpr const char* where = "ase::gust::sensitivity";
   ASE_THROW_UNLESS(resp.status == Status::ok,
                    where << ": argument 'resp' must have status ok; found " << to_string(resp.status));
@@ -322,9 +323,10 @@ inline GustSensitivity sensitivity(const GustResponse<double>& resp, const GustS
 /// \param full the full system (7.20)-(7.21)
 /// \param dA1, dC1 derivatives of A_1 and C_1 (dC1 may be empty: zero)
 /// \param dA, dB, dC outputs: derivatives of A, B_w and C of (7.24)
-inline void reduce_derivative(const ReducedSystem<double>& red, const GustSystem<double>& full,
-                              const Eigen::MatrixXd& dA1, const Eigen::MatrixXd& dC1,
-                              Eigen::MatrixXd& dA, Eigen::VectorXd& dB, Eigen::MatrixXd& dC) {
+template <class = void>
+void reduce_derivative(const ReducedSystem<double>& red, const GustSystem<double>& full,
+                       const Eigen::MatrixXd& dA1, const Eigen::MatrixXd& dC1,
+                       Eigen::MatrixXd& dA, Eigen::VectorXd& dB, Eigen::MatrixXd& dC) {
   static constexpr const char* where = "ase::gust::reduce_derivative";
   const Eigen::Index n = full.states(), m = Eigen::Index(red.kept.size()), ny = full.outputs();
   validate::shape(where, "dA1", dA1, n, n);
@@ -377,10 +379,11 @@ struct LoadLayout {
 /// \param Cg the gust filter's output matrix (2 x n_g), or empty when ap.ng = 0
 /// \return n_L x n_x1 rows to append to C_1 (7.21); their gust feed-through is
 ///         contained in the x_g columns.
-inline Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
-                                         const Eigen::MatrixXd& MLh, const Eigen::MatrixXd& MLc,
-                                         double q, double V, double b, const LoadLayout& layout,
-                                         const Eigen::MatrixXd& A1, const Eigen::MatrixXd& Cg) {
+template <class = void>
+Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
+                                  const Eigen::MatrixXd& MLh, const Eigen::MatrixXd& MLc,
+                                  double q, double V, double b, const LoadLayout& layout,
+                                  const Eigen::MatrixXd& A1, const Eigen::MatrixXd& Cg) {
   static constexpr const char* where = "ase::gust::section_load_rows";
   const Eigen::Index nh = ap.nh, nc = ap.nc, nl = ap.nl, na = ap.aero_states(), n = A1.rows();
   validate::square(where, "A1", A1);
@@ -432,8 +435,9 @@ inline Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
 /// \brief Output PSDs \f$\Phi_{y_i}(\omega) = |C_i(i\omega I - A)^{-1}B_w|^2\f$ in the
 /// requested normalization, one column per frequency (rad/s); for plots and for the
 /// frequency-domain check of (7.28).
-inline Eigen::MatrixXd output_psd(const GustSystem<double>& sys, const Eigen::VectorXd& omega,
-                                  Normalization norm = Normalization::two_sided) {
+template <class = void>
+Eigen::MatrixXd output_psd(const GustSystem<double>& sys, const Eigen::VectorXd& omega,
+                           Normalization norm = Normalization::two_sided) {
   static constexpr const char* where = "ase::gust::output_psd";
   validate::finite(where, "omega", omega);
   Eigen::MatrixXd out(sys.outputs(), omega.size());
@@ -459,8 +463,9 @@ struct PsdCurve {
 
 /// \brief PSD curves of every output at `count` log-spaced frequencies in
 /// [omega_min, omega_max]; feed to ase::io's SVG writer for the docs plot.
-inline PsdCurve psd_curve(const GustSystem<double>& sys, double omega_min, double omega_max,
-                          Eigen::Index count, Normalization norm = Normalization::two_sided) {
+template <class = void>
+PsdCurve psd_curve(const GustSystem<double>& sys, double omega_min, double omega_max,
+                   Eigen::Index count, Normalization norm = Normalization::two_sided) {
   static constexpr const char* where = "ase::gust::psd_curve";
   validate::positive(where, "omega_min", omega_min);
   ASE_THROW_UNLESS(omega_max > omega_min, where << ": argument 'omega_max' must exceed omega_min = "
@@ -478,8 +483,9 @@ inline PsdCurve psd_curve(const GustSystem<double>& sys, double omega_min, doubl
 /// \brief Mean square of output i by frequency-domain integration of its PSD,
 /// \f$\sigma^2 = \frac1\pi\int_0^\infty \Phi_y\,d\omega\f$ (7.12), by adaptive
 /// Gauss-Kronrod in \f$\omega = c\tan\theta\f$: an independent check of (7.28).
-inline QuadratureResult mean_square_by_integration(const GustSystem<double>& sys, Eigen::Index i,
-                                                   double omega_scale, double rel_tol = 1e-12) {
+template <class = void>
+QuadratureResult mean_square_by_integration(const GustSystem<double>& sys, Eigen::Index i,
+                                            double omega_scale, double rel_tol = 1e-12) {
   validate::index("ase::gust::mean_square_by_integration", "i", i, sys.outputs());
   const GustSystem<double> one{sys.A, sys.Bw, sys.C.row(i), {}};
   QuadratureResult q = integrate_half_line(
@@ -495,3 +501,19 @@ inline QuadratureResult mean_square_by_integration(const GustSystem<double>& sys
 }
 
 }  // namespace ase::gust
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_GUST_RESPONSE
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::gust {
+ASE_INST_ GustResponse<double> analyze<double>(const GustSystem<double>&, linalg::LyapunovOptions, double);
+ASE_INST_ GustSensitivity sensitivity<>(const GustResponse<double>&, const GustSystem<double>&, const std::vector<Eigen::MatrixXd>&, const std::vector<Eigen::MatrixXd>&, const std::vector<Eigen::VectorXd>&);
+ASE_INST_ Eigen::MatrixXd section_load_rows<>(const rfa::Approximation<double>&, const Eigen::MatrixXd&, const Eigen::MatrixXd&, double, double, double, const LoadLayout&, const Eigen::MatrixXd&, const Eigen::MatrixXd&);
+ASE_INST_ PsdCurve psd_curve<>(const GustSystem<double>&, double, double, Eigen::Index, Normalization);
+}  // namespace ase::gust
+#undef ASE_INST_
+#endif

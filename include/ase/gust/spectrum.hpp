@@ -144,7 +144,8 @@ inline void series(Eigen::MatrixXd& A, Eigen::VectorXd& B, Eigen::RowVectorXd& C
 /// final lag of (7.18) or (7.19) (a cascade, better conditioned than a companion
 /// form), gain \f$\sigma\sqrt\tau\f$ in \f$B_g\f$; \f$\dot w_G = C_{g,1} A_g x_g\f$ since the
 /// relative degree is at least 2.
-inline StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
+template <class = void>
+StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
   g.validate("ase::gust::gust_filter");
   StateSpace<double, Eigen::Dynamic, 1, 2> f;
   const double t = g.tau(), a = g.lowpass, r3 = std::sqrt(3.0);
