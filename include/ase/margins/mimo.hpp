@@ -468,3 +468,17 @@ S sigma_at(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>
 }
 
 }  // namespace ase::margins
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_MARGINS_MIMO
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::margins {
+ASE_INST_ MimoMargins mimo_margins<>(const StateSpace<double>&, const Eigen::MatrixXd&, const MimoOptions&);
+ASE_INST_ SigmaSensitivity sigma_sensitivity<>(const StateSpace<double>&, const Eigen::MatrixXd&, const SigmaMinimum&, LoopPoint, ReturnMatrix, const std::vector<VehicleDerivative>&);
+}  // namespace ase::margins
+#undef ASE_INST_
+#endif

@@ -577,3 +577,16 @@ SisoMargins<S> siso_margins(const StateSpace<S, NX, NU, NY>& vehicle,
 }
 
 }  // namespace ase::margins
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_MARGINS_SISO
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::margins {
+ASE_INST_ SisoMargins<double> siso_margins<double>(const OpenLoop<double>&, const SisoOptions&);
+}  // namespace ase::margins
+#undef ASE_INST_
+#endif
