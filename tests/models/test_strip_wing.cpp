@@ -155,3 +155,68 @@ TEST_CASE("strip_wing: invalid parameters name themselves", "[models]") {
   const Eigen::VectorXd bad = (Eigen::VectorXd(2) << 0.5, 0.1).finished();
   REQUIRE_THROWS_WITH(ase::models::strip_wing(p, bad), ASE_CONTAINS("argument 'k'"));
 }
+
+namespace test_strip_wing {
+/// The free-free wing of the hard cases: rigid plunge and pitch with a fuselage mass
+/// ahead of the aerodynamic centre, two modes without aerodynamic coupling.
+StripWingParams free_free() {
+  StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_uncoupled = 2;
+  p.n_bending = 3;
+  p.n_torsion = 3;
+  p.n_strips = 20;
+  return p;
+}
+}  // namespace test_strip_wing
+
+TEST_CASE("strip_wing: free root adds rigid-body modes, uncoupled modes carry round-off", "[models]") {
+  StripWingParams p = test_strip_wing::free_free();
+  p.normal_modes = false;
+  const Eigen::VectorXd k = Eigen::Vector3d(0.001, 0.1, 10.0);
+  const auto ma = ase::models::strip_wing(p, k);
+  REQUIRE(ma.table.nh == 10);
+  CHECK(ma.table.column_names[6] == "rigid_plunge");
+  CHECK(ma.table.column_names[9] == "uncoupled2");
+  // assumed coordinates: rigid shapes have no stiffness; uncoupled rows/columns are exactly 0
+  CHECK(ma.structure.Khh.row(6).isZero(0.0));
+  CHECK(ma.structure.Khh.row(7).isZero(0.0));
+  for (const auto& q : ma.table.Q) {
+    CHECK(q.row(8).isZero(0.0));
+    CHECK(q.col(9).isZero(0.0));
+  }
+  // rigid-body mass: wing mass + fuselage (plunge), static moment about the EA
+  const double mw = p.mass_per_span * p.semispan, br = p.root_semichord;
+  CHECK_THAT(ma.structure.Mhh(6, 6), WithinRel((mw + p.fuselage_mass) * br * br, 1e-12));
+  CHECK_THAT(ma.structure.Mhh(6, 7), WithinRel(br * (mw * p.x_alpha * br + p.fuselage_mass * p.fuselage_x * br), 1e-12));
+  // rigid plunge has no steady aerodynamic force (Q(0) column 0); rigid pitch lifts 2π per
+  // radian: on h = b_r ξ_p the generalized force is 2π (2 b_r) L q b_r = 4π b_r² L q (taper 1)
+  const Eigen::MatrixXcd q0 = ase::models::strip_wing(p, Eigen::VectorXd::Constant(1, 0.0)).table.Q[0];
+  CHECK(std::abs(q0(6, 6)) < 1e-12);
+  CHECK_THAT(q0(6, 7).real(), WithinRel(4.0 * 3.14159265358979323846 * br * br * p.semispan, 1e-12));
+
+  // normal modes: two zero frequencies (exactly 0), the uncoupled ones at their own values,
+  // and the uncoupled rows/columns of Q at round-off of the table's scale
+  const auto mn = ase::models::strip_wing(test_strip_wing::free_free(), k);
+  const Eigen::VectorXd w2 = mn.structure.omega2;
+  CHECK(w2(0) == 0.0);
+  CHECK(w2(1) == 0.0);
+  CHECK(w2(2) > 1.0);
+  int uncoupled = 0;
+  for (Eigen::Index j = 0; j < 10; ++j) {
+    double mx = 0;
+    for (const auto& q : mn.table.Q) mx = std::max(mx, q.col(j).cwiseAbs().maxCoeff());
+    const double scale = mn.table.Q[1].cwiseAbs().maxCoeff();
+    if (mx < 1e-12 * scale) {
+      ++uncoupled;
+      // its frequency is one of the uncoupled ones
+      const double w = std::sqrt(w2(j));
+      CHECK((std::abs(w - p.uncoupled_omega) < 1e-8 * w || std::abs(w - 2 * p.uncoupled_omega) < 1e-8 * w));
+    }
+  }
+  CHECK(uncoupled == 2);
+  CHECK(mn.exact(0.1).isApprox(mn.table.Q[1], 1e-12));
+}

@@ -61,7 +61,7 @@ TEST_CASE("constraints: bad input", "[constraints][input]") {
   rfa::TermConstraint def;
   def.steady = true;
   REQUIRE_THROWS_WITH(rfa::detail::resolve_constraints("f", small_table(false), def, o),
-                      ASE_CONTAINS("f: argument 'table.k' must contain k = 0 because the steady constraint (3.17) is applied to term (0, 0); found k[0] = 0.05"));
+                      ASE_CONTAINS("f: argument 'table.k' must contain k = 0 (or a lowest k <= steady_k_max = 0.01) because the steady constraint (3.17) is applied to term (0, 0); found k[0] = 0.05"));
   def = rfa::TermConstraint{};
   def.real = rfa::RealRule::match;
   def.kf = 0.5;

@@ -222,7 +222,10 @@ TEST_CASE("fitter: bad input raises invalid_input with a precise message", "[fit
     REQUIRE_NOTHROW(rfa::fit_roger(t, g, o));
     using Fit = rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>;
     o.roots = g;
-    REQUIRE_THROWS_WITH(Fit(o).fit(t), ASE_CONTAINS("argument 'table.k' must contain k = 0 because the steady constraint"));
+    // k[0] = 0.0089 stands for k = 0 under the default steady_k_max = 0.01, not under 0.005
+    REQUIRE_NOTHROW(Fit(o).fit(t));
+    o.constraints.steady_k_max = 0.005;
+    REQUIRE_THROWS_WITH(Fit(o).fit(t), ASE_CONTAINS("argument 'table.k' must contain k = 0 (or a lowest k <= steady_k_max = 0.005) because the steady constraint"));
   }
   SECTION("match frequencies not tabulated") {
     rfa::FitOptions o;

@@ -1,6 +1,8 @@
 // Tests of ase/rfa/weighting.hpp: uniform, normalization, physical weights
 // (3.31)-(3.40) against a hand-computed 2-mode case, mode importance (3.41).
+#include <ase/models/strip_wing.hpp>
 #include <ase/rfa/fitter.hpp>
+#include <ase/rfa/root_optimization.hpp>
 #include <ase/rfa/weighting.hpp>
 
 #include "support/catch.hpp"
@@ -162,4 +164,89 @@ TEST_CASE("weighting: physical weighting bad input", "[weighting][input]") {
   pw.structure.Mhh(0, 1) = 0.5;
   REQUIRE_THROWS_WITH(pw.weights(t), ASE_CONTAINS("argument 'structure.Mhh' must be symmetric"));
   REQUIRE_THROWS_WITH(rfa::ThirdOrderActuator::from_poles(-1, 2, 0.5), ASE_CONTAINS("argument 'p' must be positive"));
+}
+
+namespace test_weighting {
+/// Free-free strip wing (rigid plunge/pitch, omega = 0, K singular) with two modes
+/// without aerodynamic coupling (their Q rows/columns are ~1e-16 round-off), Q at 15 k
+/// from 0.001 to 10 and no k = 0: the shape of a NASTRAN SOL 145 table.
+ase::models::ModelData free_free() {
+  ase::models::StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_uncoupled = 2;
+  p.n_bending = 3;
+  p.n_torsion = 3;
+  p.n_strips = 20;
+  Eigen::VectorXd k(15);
+  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
+  return ase::models::strip_wing(p, k);
+}
+}  // namespace test_weighting
+
+TEST_CASE("weighting: round-off terms are not up-weighted; fits on a free-free NASTRAN-like table", "[weighting]") {
+  const ase::models::ModelData m = test_weighting::free_free();
+  const ase::AeroTable& t = m.table;
+  Eigen::MatrixXd mx, bm;
+  rfa::detail::term_scales(t, mx, bm);
+  int null_terms = 0;
+  for (Eigen::Index j = 0; j < t.cols(); ++j)
+    for (Eigen::Index i = 0; i < t.rows(); ++i) null_terms += mx(i, j) <= 1e-9 * bm(i, j) ? 1 : 0;
+  CHECK(null_terms == 2 * 2 * 10 - 4);  // the rows and columns of the two uncoupled modes
+  // normalization: a null term gets the weight of its block's largest term, not 1 / 1e-16
+  const std::vector<Eigen::MatrixXd> wn = rfa::NormalizationWeighting{}.weights(t);
+  const double wmax = wn[0].maxCoeff(), wmin = wn[0].minCoeff();
+  CHECK(wmax / wmin < 1e9);
+  rfa::FitOptions o;
+  o.lag_count = 4;
+  o.max_iterations = 200;
+  const rfa::FitResult<double> fn = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o).fit(t);
+  INFO(fn.message);
+  CHECK((fn.status == ase::Status::ok || fn.status == ase::Status::not_converged));
+  CHECK(fn.relative_error < 0.2);
+
+  // physical weighting with rigid-body modes (omega = 0, K singular), nc = ng = 0
+  rfa::PhysicalWeighting pw;
+  pw.structure = m.structure;
+  pw.flight.velocity = 100.0;
+  pw.flight.density = m.density;
+  pw.flight.semichord = m.semichord;
+  const std::vector<Eigen::MatrixXd> wp = pw.weights(t);
+  for (const Eigen::MatrixXd& w : wp) {
+    CHECK(w.allFinite());
+    CHECK(w.minCoeff() > 0);  // every term keeps equations (C^-1 has exact zeros between uncoupled modes)
+  }
+  const rfa::FitResult<double> fp = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, pw).fit(t);
+  INFO(fp.message);
+  CHECK((fp.status == ase::Status::ok || fp.status == ase::Status::not_converged));
+  CHECK(fp.relative_error < 0.2);
+  // and the root optimization on top of it
+  const rfa::RootOptimizationResult ro = rfa::optimize_roots(
+      rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, pw), t, rfa::default_roots(4, 2.0));
+  INFO(ro.message);
+  CHECK(ro.error_after <= ro.error_before);
+  CHECK(ro.fit.relative_error < 0.2);
+}
+
+TEST_CASE("weighting: steady match at a small lowest k (NASTRAN's k = 0.001) is reported", "[weighting][constraints]") {
+  const ase::models::ModelData m = test_weighting::free_free();
+  rfa::FitOptions o;
+  o.lag_count = 4;
+  o.max_iterations = 200;
+  const rfa::FitResult<double> f =
+      rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o).fit(m.table);
+  INFO(f.message);
+  CHECK((f.status == ase::Status::ok || f.status == ase::Status::not_converged));
+  CHECK(f.steady_k == m.table.k(0));
+  CHECK_THAT(f.message, ASE_CONTAINS("steady match (3.17) at the lowest tabulated k = 0.001"));
+  // A0 is the real part of the quasi-steady entry, term by term
+  CHECK((f.approximation.A0 - m.table.Q[0].real()).cwiseAbs().maxCoeff() == 0.0);
+  // too large a lowest k is still an input error
+  rfa::FitOptions o2 = o;
+  o2.constraints.steady_k_max = 1e-4;
+  REQUIRE_THROWS_WITH(
+      (rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o2).fit(m.table)),
+      ASE_CONTAINS("must contain k = 0 (or a lowest k <= steady_k_max = 0.0001)"));
 }

@@ -41,6 +41,9 @@ struct FlutterReferenceOptions {
   double k_tol = 1e-14;  ///< relative tolerance on k of the refined crossing
   int max_iter = 200;    ///< iterations of the crossing refinement and of the damping fixed point
   double residual_tol = 1e-8;  ///< accepted relative smallest singular value of the flutter matrix
+  /// A branch is neutral while |g| <= g_tol: modes without aerodynamic coupling have
+  /// round-off g of either sign, which is not a crossing.
+  double g_tol = 1e-9;
 };
 
 /// \brief One zero crossing of the artificial damping g of a branch.
@@ -74,10 +77,11 @@ namespace detail {
 
 /// λ of every branch at k, matched to `prev` (nearest), with the damping fixed point.
 /// Returns false for a branch whose λ has Re <= 0 (no real frequency).
-inline void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
-                              const Eigen::MatrixXd& B, const Eigen::MatrixXcd& Qhh, double rho,
-                              double b, double k, const Eigen::VectorXcd* prev, int max_iter,
-                              Eigen::VectorXcd& lambda, Eigen::MatrixXcd& modes) {
+template <class = void>
+void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
+                       const Eigen::MatrixXd& B, const Eigen::MatrixXcd& Qhh, double rho,
+                       double b, double k, const Eigen::VectorXcd* prev, int max_iter,
+                       Eigen::VectorXcd& lambda, Eigen::MatrixXcd& modes) {
   using cd = std::complex<double>;
   const Eigen::Index n = M.rows();
   const Eigen::MatrixXcd A = M.cast<cd>() - (rho * b * b / (2.0 * k * k)) * Qhh;
@@ -159,11 +163,12 @@ inline void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K
 /// \param M, K, B generalized mass, stiffness, viscous damping (n x n, M and K symmetric)
 /// \param Q callable k -> Q(ik) (at least n x n; the top-left n x n block is used)
 /// \param density ρ; \param semichord b (k = ω b / V)
-inline FlutterReferenceResult flutter_reference(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
-                                                const Eigen::MatrixXd& B,
-                                                const std::function<Eigen::MatrixXcd(double)>& Q,
-                                                double density, double semichord,
-                                                const FlutterReferenceOptions& opt = {}) {
+template <class = void>
+FlutterReferenceResult flutter_reference(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
+                                         const Eigen::MatrixXd& B,
+                                         const std::function<Eigen::MatrixXcd(double)>& Q,
+                                         double density, double semichord,
+                                         const FlutterReferenceOptions& opt = {}) {
   using cd = std::complex<double>;
   const char* w = "ase::models::flutter_reference";
   const Eigen::Index n = M.rows();
@@ -235,6 +240,7 @@ inline FlutterReferenceResult flutter_reference(const Eigen::MatrixXd& M, const 
       const double g0 = res.scan_g(s, j), g1 = res.scan_g(s + 1, j);
       if (!(std::isfinite(g0) && std::isfinite(g1))) continue;
       if (!((g0 < 0 && g1 >= 0) || (g0 > 0 && g1 <= 0))) continue;
+      if (std::abs(g0) <= opt.g_tol || std::abs(g1) <= opt.g_tol) continue;  // neutral (uncoupled) branch
       // Illinois (regula falsi) on g(k) in [k1, k0], branch tracked from the nearer end.
       double ka = res.scan_k(s), kb = res.scan_k(s + 1), ga = g0, gb = g1;
       Eigen::VectorXcd ref = lam[size_t(s)];
@@ -303,8 +309,9 @@ inline FlutterReferenceResult flutter_reference(const Eigen::MatrixXd& M, const 
 }
 
 /// \brief Exact k-method flutter solution of a model (structure and ModelData::exact).
-inline FlutterReferenceResult flutter_reference(const ModelData& model,
-                                                const FlutterReferenceOptions& opt = {}) {
+template <class = void>
+FlutterReferenceResult flutter_reference(const ModelData& model,
+                                         const FlutterReferenceOptions& opt = {}) {
   ASE_THROW_UNLESS(bool(model.exact), "ase::models::flutter_reference: argument 'model.exact' must be "
                                       "set; found an empty function");
   return flutter_reference(model.structure.Mhh, model.structure.Khh, model.structure.Bhh, model.exact,
@@ -312,3 +319,17 @@ inline FlutterReferenceResult flutter_reference(const ModelData& model,
 }
 
 }  // namespace ase::models
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_MODELS_FLUTTER_REFERENCE
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::models {
+ASE_INST_ FlutterReferenceResult flutter_reference<>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&, const std::function<Eigen::MatrixXcd(double)>&, double, double, const FlutterReferenceOptions&);
+ASE_INST_ FlutterReferenceResult flutter_reference<>(const ModelData&, const FlutterReferenceOptions&);
+}  // namespace ase::models
+#undef ASE_INST_
+#endif

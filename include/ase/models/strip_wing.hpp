@@ -64,6 +64,20 @@ struct StripWingParams {
   bool loads = false;               ///< root shear, bending moment, torque rows (nl = 3)
   bool normal_modes = true;         ///< transform to mass-normalized normal modes
   double structural_damping_g = 0.0;  ///< B = g ω_j in normal modes (equivalent viscous)
+  /// Free root (a free-flying wing): two rigid-body shapes are added after the elastic
+  /// ones, plunge h = b_r ξ and pitch about the elastic axis α = ξ (a rigid rotation
+  /// for taper 1), with a fuselage point mass at the root. Zero stiffness: ω = 0.
+  bool free_root = false;
+  double fuselage_mass = 0.0;           ///< fuselage mass at the root (kg), free_root only
+  double fuselage_x = 0.0;              ///< its CG aft of the root elastic axis (root semichords)
+  double fuselage_pitch_inertia = 0.0;  ///< its pitch inertia about its CG (kg m²)
+  /// Modes without aerodynamic coupling (e.g. in-plane modes a lifting-surface method
+  /// does not load), appended last: generalized mass mass_per_span * semispan each,
+  /// frequencies uncoupled_omega * (1, 2, ...). Their rows and columns of Q are exactly
+  /// zero in assumed coordinates and round-off after the normal-mode transform (2.42),
+  /// as in a NASTRAN table.
+  int n_uncoupled = 0;
+  double uncoupled_omega = 60.0;        ///< rad/s of the first uncoupled mode
 
   /// \brief Throws ase::invalid_input naming the offending parameter.
   void validate() const {
@@ -87,6 +101,13 @@ struct StripWingParams {
     ASE_THROW_UNLESS(n_strips >= 1, w << ": argument 'n_strips' must be >= 1; found " << n_strips);
     ASE_THROW_UNLESS(n_quadrature >= 0, w << ": argument 'n_quadrature' must be >= 0; found " << n_quadrature);
     validate::nonnegative(w, "structural_damping_g", structural_damping_g);
+    ASE_THROW_UNLESS(n_uncoupled >= 0, w << ": argument 'n_uncoupled' must be >= 0; found " << n_uncoupled);
+    if (n_uncoupled > 0) validate::positive(w, "uncoupled_omega", uncoupled_omega);
+    if (free_root) {
+      validate::nonnegative(w, "fuselage_mass", fuselage_mass);
+      validate::finite_scalar(w, "fuselage_x", fuselage_x);
+      validate::nonnegative(w, "fuselage_pitch_inertia", fuselage_pitch_inertia);
+    }
     if (control) {
       ASE_THROW_UNLESS(std::isfinite(flap_start) && flap_start >= 0.0 && flap_start < 1.0,
                        w << ": argument 'flap_start' must lie in [0, 1); found " << flap_start);
@@ -98,6 +119,11 @@ struct StripWingParams {
 };
 
 namespace detail {
+
+/// Number of generalized coordinates: elastic, rigid-body, uncoupled.
+inline Eigen::Index strip_coordinates(const StripWingParams& p) {
+  return p.n_bending + p.n_torsion + (p.free_root ? 2 : 0) + p.n_uncoupled;
+}
 
 /// Gauss-Legendre nodes and weights on [0, L].
 inline void gauss_legendre(int n, double L, Eigen::VectorXd& x, Eigen::VectorXd& w) {
@@ -133,7 +159,7 @@ struct StripShapes {
 
 inline StripShapes strip_shapes(const StripWingParams& p, double y) {
   const double pi = 3.14159265358979323846, L = p.semispan;
-  const int nb = p.n_bending, nt = p.n_torsion, n = nb + nt;
+  const int nb = p.n_bending, nt = p.n_torsion, n = int(strip_coordinates(p));
   StripShapes s;
   s.T = Eigen::MatrixXd::Zero(2, n);
   s.h2 = Eigen::VectorXd::Zero(n);
@@ -148,15 +174,20 @@ inline StripShapes strip_shapes(const StripWingParams& p, double y) {
     s.T(1, nb + j) = std::sin(g * y);
     s.a1(nb + j) = g * std::cos(g * y);
   }
+  if (p.free_root) {  // rigid plunge and pitch about the elastic axis
+    s.T(0, nb + nt) = p.root_semichord;
+    s.T(1, nb + nt + 1) = 1.0;
+  }
   return s;
 }
 
 /// Assumed-coordinate merged Q(ik) (rows: nh then loads; columns: nh, flap, gust).
-inline Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
+template <class = void>
+Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
   using cd = std::complex<double>;
   ASE_THROW_UNLESS(std::isfinite(k) && k >= 0.0,
                    "ase::models::strip_wing (exact): argument 'k' must be finite and >= 0; found " << k);
-  const Eigen::Index n = p.n_bending + p.n_torsion;
+  const Eigen::Index n = strip_coordinates(p);
   const Eigen::Index nc = p.control ? 1 : 0, ng = p.gust ? 1 : 0, nl = p.loads ? 3 : 0;
   Eigen::MatrixXcd Q = Eigen::MatrixXcd::Zero(n + nl, n + nc + ng);
   const double L = p.semispan, dy = L / p.n_strips, br = p.root_semichord;
@@ -202,7 +233,8 @@ inline Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
 
 /// \brief Build the strip-theory wing model, Q tabulated at `k` (root semichord).
 /// The assumed-mode structure uses n_quadrature Gauss points (default 4 (n_b + n_t) + 24).
-inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
+template <class = void>
+ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
   p.validate();
   const char* w = "ase::models::strip_wing";
   ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
@@ -210,7 +242,7 @@ inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) 
   validate::strictly_increasing(w, "k", k);
   ASE_THROW_UNLESS(k(0) >= 0.0, w << ": argument 'k' must be >= 0; found k[0] = " << k(0));
 
-  const Eigen::Index n = p.n_bending + p.n_torsion;
+  const Eigen::Index n = detail::strip_coordinates(p);
   const Eigen::Index nc = p.control ? 1 : 0, nl = p.loads ? 3 : 0;
   const double L = p.semispan, br = p.root_semichord;
   const int nq = p.n_quadrature > 0 ? p.n_quadrature : int(4 * n + 24);
@@ -243,6 +275,20 @@ inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) 
       }
     }
   }
+  const Eigen::Index ne = p.n_bending + p.n_torsion;
+  if (p.free_root) {  // fuselage point mass at the root: h = b_r ξ_p + d α
+    const double d = p.fuselage_x * br, mf = p.fuselage_mass;
+    M(ne, ne) += mf * br * br;
+    M(ne, ne + 1) += mf * br * d;
+    M(ne + 1, ne) += mf * br * d;
+    M(ne + 1, ne + 1) += mf * d * d + p.fuselage_pitch_inertia;
+  }
+  for (int u = 0; u < p.n_uncoupled; ++u) {
+    const Eigen::Index j = n - p.n_uncoupled + u;
+    const double mu = p.mass_per_span * L, om = p.uncoupled_omega * (u + 1);
+    M(j, j) = mu;
+    K(j, j) = mu * om * om;
+  }
   M = (0.5 * (M + M.transpose())).eval();
   K = (0.5 * (K + K.transpose())).eval();
 
@@ -254,6 +300,8 @@ inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) 
   for (Eigen::Index i = 0; i < k.size(); ++i) t.Q.push_back(detail::strip_wing_q(p, k(i)));
   for (int i = 0; i < p.n_bending; ++i) t.column_names.push_back("bending" + std::to_string(i + 1));
   for (int j = 0; j < p.n_torsion; ++j) t.column_names.push_back("torsion" + std::to_string(j + 1));
+  if (p.free_root) { t.column_names.push_back("rigid_plunge"); t.column_names.push_back("rigid_pitch"); }
+  for (int u = 0; u < p.n_uncoupled; ++u) t.column_names.push_back("uncoupled" + std::to_string(u + 1));
   if (!p.normal_modes) t.row_names = t.column_names;
   if (p.normal_modes) {
     t.column_names.clear();
@@ -266,7 +314,11 @@ inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) 
 
   auto& s = out.structure;
   if (p.normal_modes) {
-    const modal::Modes<double> md = modal::modified_modes(K, M);  // (2.17)-(2.19)
+    modal::Modes<double> md = modal::modified_modes(K, M);  // (2.17)-(2.19)
+    // rigid-body modes: omega^2 is round-off of the largest; make it exactly 0
+    const double w2max = std::max(md.omega2.cwiseAbs().maxCoeff(), 1e-300);
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (std::abs(md.omega2(j)) <= 1e-10 * w2max) md.omega2(j) = 0.0;
     const Eigen::MatrixXd P = md.psi;
     s.Mhh = Eigen::MatrixXd::Identity(n, n);
     s.Khh = md.omega2.asDiagonal();
@@ -282,7 +334,7 @@ inline ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) 
     out.exact = [pc, P](double kk) {
       AeroTable one;
       one.k = Eigen::VectorXd::Constant(1, kk);
-      one.nh = pc.n_bending + pc.n_torsion; one.nc = pc.control ? 1 : 0; one.ng = pc.gust ? 1 : 0;
+      one.nh = detail::strip_coordinates(pc); one.nc = pc.control ? 1 : 0; one.ng = pc.gust ? 1 : 0;
       one.nl = pc.loads ? 3 : 0; one.semichord = pc.root_semichord;
       one.Q.push_back(detail::strip_wing_q(pc, kk));
       return Eigen::MatrixXcd(modal::transform(one, P).Q[0]);

@@ -50,7 +50,8 @@ struct SyntheticModel {
 ///
 /// Entries of A0, A1, A2, D, E are uniform in [-1, 1] (A2 scaled by 0.1 so the
 /// k^2 term does not dominate at the highest k). Deterministic for a seed.
-inline SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::VectorXd& k) {
+template <class = void>
+SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::VectorXd& k) {
   const char* where = "ase::models::synthetic_rational";
   ASE_THROW_UNLESS(o.nh >= 1, where << ": argument 'nh' must be >= 1; found " << o.nh);
   ASE_THROW_UNLESS(o.nc >= 0 && o.ng >= 0 && o.nl >= 0,

@@ -6,7 +6,8 @@
 ///
 /// A constraint removes an unknown from the least-squares problem (3.8) and
 /// changes its equations; the removed coefficient is recovered afterwards:
-/// - steady match (3.17): \f$A_{0ij} = F_{ij}(0)\f$ (needs k = 0 in the table);
+/// - steady match (3.17): \f$A_{0ij} = F_{ij}(0)\f$ (needs k = 0 in the table, or a
+///   small lowest k that stands for it, ConstraintOptions::steady_k_max);
 /// - imaginary part: free, \f$A_{1ij} = 0\f$ (3.19), or match at a tabulated
 ///   \f$k_g\f$ (3.18);
 /// - real part: free, \f$A_{2ij} = 0\f$ (3.21), or match at a tabulated
@@ -81,6 +82,12 @@ struct ConstraintOptions {
   std::map<std::pair<Eigen::Index, Eigen::Index>, TermConstraint> terms;  ///< per (row, col)
   /// Force A2 = 0 on the gust columns (Eq. (3.21)); chapter 7 needs it.
   bool gust_A2_zero = true;
+  /// The steady match (3.17) needs Q(0). NASTRAN tables never hold k = 0 exactly
+  /// (k = 0.001 is the usual quasi-steady entry): when the lowest tabulated k is
+  /// positive but <= steady_k_max, it stands for k = 0 (A0 = Re Q(ik_0); the error
+  /// this makes is O(k_0^2 / r_min^2) of the lag terms) and the fit result reports
+  /// it (FitResult::steady_k and a note in its message). Larger k_0: invalid_input.
+  double steady_k_max = 0.01;
 };
 
 /// \brief Compile-time default constraint set: the listed policies applied in order.
@@ -112,6 +119,7 @@ struct ResolvedConstraint {
 /// Constraint of every term of the merged matrix, column-major.
 struct ConstraintGrid {
   Eigen::Index rows = 0, cols = 0;
+  double steady_k = -1.0;  ///< k of the table entry used as Q(0) by a steady match; -1 if none
   std::vector<ResolvedConstraint> c;
   const ResolvedConstraint& operator()(Eigen::Index i, Eigen::Index j) const {
     return c[std::size_t(i + j * rows)];
@@ -163,11 +171,14 @@ inline ConstraintGrid resolve_constraints(const char* where, const AeroTable& t,
       r.steady = c.steady;
       r.imag = c.imag;
       r.real = c.real;
-      if (c.steady)
-        ASE_THROW_UNLESS(t.k(0) == 0.0,
-                         where << ": argument 'table.k' must contain k = 0 because the steady "
-                                  "constraint (3.17) is applied to term "
+      if (c.steady) {
+        ASE_THROW_UNLESS(t.k(0) == 0.0 || t.k(0) <= o.steady_k_max,
+                         where << ": argument 'table.k' must contain k = 0 (or a lowest k <= "
+                                  "steady_k_max = " << o.steady_k_max
+                               << ") because the steady constraint (3.17) is applied to term "
                                << term_name(i, j) << "; found k[0] = " << t.k(0));
+        g.steady_k = t.k(0);
+      }
       if (c.imag == ImagRule::match) {
         const double kg = c.kg > 0 ? c.kg : kmin_nz;
         ASE_THROW_UNLESS(kg > 0, where << ": argument 'kg' must be a nonzero tabulated reduced "

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -68,6 +69,9 @@ struct FitOptions {
   Eigen::MatrixXd initial_D;
   ConstraintOptions constraints;    ///< match frequencies and run-time overrides
   bool fit_loads = true;            ///< fit the load rows Q_L with the E of Q_h (3.3.3)
+  /// Called after each minimum-state iteration with its number and error_h (progress
+  /// reporting, e.g. the `ase` program); empty: not called.
+  std::function<void(int iteration, double error_h)> on_iteration;
 };
 
 /// \brief The fit: approximation (3.2), errors (3.7), history and status.
@@ -85,6 +89,9 @@ struct FitResult {
   Eigen::VectorXd error_per_k;     ///< sqrt(sum_ij W^2 |Q~ - Q|^2) per tabulated k
   std::vector<double> history;     ///< error_h after the first E step and after each iteration
   int iterations = 0;              ///< completed D->E->D iterations (0 for Roger)
+  /// k of the table entry that stood for Q(0) in a steady match (3.17): 0 for a table
+  /// with k = 0, the lowest k when it is small (ConstraintOptions::steady_k_max), -1 if none
+  double steady_k = -1.0;
 
   /// Number of aerodynamic states n_a.
   Eigen::Index aero_states() const noexcept { return approximation.aero_states(); }
@@ -100,7 +107,7 @@ struct FitResult {
       o.lag_roots(i) = scalar_cast<NewScalar>(lag_roots(i));
     o.status = status; o.message = message; o.error = error; o.relative_error = relative_error;
     o.error_h = error_h; o.error_per_term = error_per_term; o.error_per_k = error_per_k;
-    o.history = history; o.iterations = iterations;
+    o.history = history; o.iterations = iterations; o.steady_k = steady_k;
     return o;
   }
 };
@@ -247,6 +254,11 @@ class TermSolver {
       if (c.imag == ImagRule::match) ki -= K_(c.lg, n);  // K_g (3.23)
       uR_(n) = k2 * kr;
       uI_(n) = -k * r_(n) * ki;
+    }
+    if (c.steady && l == 0) {  // the real equation at the steady point is the constraint itself
+      cA2 = 0.0;
+      bR = 0.0;
+      for (Eigen::Index n = 0; n < n_; ++n) uR_(n) = Scalar(0);
     }
   }
 
@@ -511,7 +523,7 @@ inline void check_counts(const char* where, const AeroTable& t, const std::vecto
     for (Eigen::Index l = 0; l < t.size(); ++l) {
       if (W[std::size_t(l)](tm.i, tm.j) == 0.0) continue;
       const bool k0 = t.k(l) == 0.0;
-      if (!(c.steady && k0) && !(c.real == RealRule::match && l == c.lf)) ++eq;  // real rows
+      if (!(c.steady && l == 0) && !(c.real == RealRule::match && l == c.lf)) ++eq;  // real rows
       if (!k0 && !(c.imag == ImagRule::match && l == c.lg)) ++eq;               // imag rows
     }
   }
@@ -523,8 +535,9 @@ inline void check_counts(const char* where, const AeroTable& t, const std::vecto
 }
 
 /// Common validation of a fit request.
-inline void validate_request(const char* where, const AeroTable& t,
-                             const std::vector<Eigen::MatrixXd>& W) {
+template <class = void>
+void validate_request(const char* where, const AeroTable& t,
+                      const std::vector<Eigen::MatrixXd>& W) {
   t.validate(where);
   ASE_THROW_UNLESS(t.nh >= 1, where << ": argument 'table.nh' must be >= 1; found " << t.nh);
   validate::size(where, "weights (number of matrices)", Eigen::Index(W.size()), t.size());
@@ -773,6 +786,7 @@ struct MinimumState {
       const double e_e = err_h().first;
       res.iterations = it;
       res.history.push_back(e_e);
+      if (o.on_iteration) o.on_iteration(it, e_e);
       if (!std::isfinite(e_e)) { fail(Status::not_finite, "iteration " + std::to_string(it)); break; }
       if (e_d > e_prev * (1 + slack) + floor || e_e > e_d * (1 + slack) + floor) {
         std::ostringstream os;
@@ -874,7 +888,21 @@ class Fitter {
     validate_roots(where, roots);
     const detail::ConstraintGrid g = detail::resolve_constraints(
         where, table, ConstraintPolicy::default_set(options_.constraints), options_.constraints);
-    return Method::template run<Scalar>(where, table, W, g, roots, options_);
+    FitResult<Scalar> res = Method::template run<Scalar>(where, table, W, g, roots, options_);
+    res.steady_k = g.steady_k;
+    if (g.steady_k > 0) {
+      std::ostringstream os;
+      os << "steady match (3.17) at the lowest tabulated k = " << g.steady_k << " (no k = 0 in the table)";
+      res.message += (res.message.empty() ? "" : "; ") + os.str();
+    }
+    if (res.status == Status::ok && !(res.relative_error < 0.999)) {
+      std::ostringstream os;
+      os << "the fit reproduces none of the weighted data (relative error (3.7) " << res.relative_error
+         << "): the weights single out terms the approximation cannot follow";
+      res.status = Status::degenerate;
+      res.message += (res.message.empty() ? "" : "; ") + os.str();
+    }
+    return res;
   }
 
  private:
@@ -883,25 +911,43 @@ class Fitter {
 };
 
 /// \brief Roger fit with uniform weights and the run-time constraints of `o`.
-inline FitResult<double> fit_roger(const AeroTable& table, const Eigen::VectorXd& roots,
-                                   FitOptions o = {}) {
+template <class = void>
+FitResult<double> fit_roger(const AeroTable& table, const Eigen::VectorXd& roots,
+                            FitOptions o = {}) {
   o.roots = roots;
   return Fitter<double, Roger>(o).fit(table);
 }
 
 /// \brief Minimum-state fit with uniform weights and the run-time constraints of `o`.
-inline FitResult<double> fit_minimum_state(const AeroTable& table, const Eigen::VectorXd& roots,
-                                           FitOptions o = {}) {
+template <class = void>
+FitResult<double> fit_minimum_state(const AeroTable& table, const Eigen::VectorXd& roots,
+                                    FitOptions o = {}) {
   o.roots = roots;
   return Fitter<double, MinimumState<>>(o).fit(table);
 }
 
 /// \brief Minimum-state fit with `lag_count` default roots (default_roots).
-inline FitResult<double> fit_minimum_state(const AeroTable& table, Eigen::Index lag_count,
-                                           FitOptions o = {}) {
+template <class = void>
+FitResult<double> fit_minimum_state(const AeroTable& table, Eigen::Index lag_count,
+                                    FitOptions o = {}) {
   o.roots.resize(0);
   o.lag_count = lag_count;
   return Fitter<double, MinimumState<>>(o).fit(table);
 }
 
 }  // namespace ase::rfa
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_RFA_FITTER
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::rfa {
+ASE_INST_ FitResult<double> fit_roger<>(const AeroTable&, const Eigen::VectorXd&, FitOptions);
+ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, const Eigen::VectorXd&, FitOptions);
+ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, Eigen::Index, FitOptions);
+}  // namespace ase::rfa
+#undef ASE_INST_
+#endif

@@ -51,10 +51,11 @@ namespace detail {
 /// \brief \f$\varepsilon_h^2\f$ and its gradient with respect to the n_l distinct
 /// roots at fixed free coefficients (envelope theorem), by dual numbers.
 /// `root_of[a]` maps aerodynamic state a of R to its distinct root.
-inline double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
-                                    const ConstraintGrid& g, const Approximation<double>& a,
-                                    const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
-                                    Eigen::VectorXd& grad) {
+template <class = void>
+double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+                             const ConstraintGrid& g, const Approximation<double>& a,
+                             const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
+                             Eigen::VectorXd& grad) {
   using D = ase::dual<double>;
   const Eigen::Index nl = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
   Eigen::Matrix<D, Eigen::Dynamic, 1> R(na);

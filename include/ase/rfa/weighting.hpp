@@ -15,8 +15,7 @@
 #include <vector>
 
 #include <Eigen/Core>
-
-#include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
@@ -35,18 +34,62 @@ struct UniformWeighting {
   }
 };
 
+namespace detail {
+
+/// \brief Terms that are zero or round-off relative to the scale of their block.
+///
+/// The blocks are the row groups [h], [L] times the column groups [h], [c], [G]
+/// (their units differ). Term (i, j) is null when
+/// \f$\max_\ell |Q_{ij}(ik_\ell)| \le \text{tol} \cdot \max_{\ell, (i,j) \in \text{block}} |Q_{ij}(ik_\ell)|\f$:
+/// NASTRAN tables carry ~1e-16 round-off in the rows and columns of modes without
+/// aerodynamic coupling, and weighting such a term by the inverse of its own size
+/// (normalization, the upscale of (3.38)) fits noise with weights ~1e16 larger than
+/// the rest, which makes the least-squares problems singular.
+/// \param mx per-term maximum |Q| over k; \param block_max per-term maximum over its block
+inline void term_scales(const AeroTable& t, Eigen::MatrixXd& mx, Eigen::MatrixXd& block_max) {
+  mx = Eigen::MatrixXd::Zero(t.rows(), t.cols());
+  for (Eigen::Index l = 0; l < t.size(); ++l)
+    for (Eigen::Index j = 0; j < t.cols(); ++j)
+      for (Eigen::Index i = 0; i < t.rows(); ++i)
+        mx(i, j) = std::max(mx(i, j), std::abs(t.Q[std::size_t(l)](i, j)));
+  block_max = Eigen::MatrixXd::Zero(t.rows(), t.cols());
+  const Eigen::Index rg[3] = {0, t.nh, t.rows()};
+  const Eigen::Index cg[4] = {0, t.nh, t.nh + t.nc, t.cols()};
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double m = 0;
+      for (Eigen::Index j = cg[b]; j < cg[b + 1]; ++j)
+        for (Eigen::Index i = rg[a]; i < rg[a + 1]; ++i) m = std::max(m, mx(i, j));
+      for (Eigen::Index j = cg[b]; j < cg[b + 1]; ++j)
+        for (Eigen::Index i = rg[a]; i < rg[a + 1]; ++i) block_max(i, j) = m;
+    }
+}
+
+}  // namespace detail
+
 /// \brief Data normalization: \f$W_{ij\ell} = 1 / \max_\ell |Q_{ij}(ik_\ell)|\f$, so
 /// every term is fitted in relative terms (the limit n_wd = n_k, W_cut = 1 of
-/// Eq. (3.38)). Terms that vanish at every k get weight 1.
+/// Eq. (3.38)).
+///
+/// Terms that are zero or round-off relative to their block (null terms,
+/// detail::term_scales with `null_tolerance`) are not up-weighted: they get the
+/// weight of the block's largest term, 1 / max_block |Q|, so they are fitted in
+/// the absolute terms of their block (to about zero). A block that is zero
+/// altogether gets weight 1.
 struct NormalizationWeighting {
+  double null_tolerance = 1e-9;  ///< relative size below which a term is null (round-off)
+
   /// \brief The normalization weights, one matrix per tabulated k.
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
-    Eigen::MatrixXd mx = Eigen::MatrixXd::Zero(t.rows(), t.cols());
-    for (Eigen::Index l = 0; l < t.size(); ++l)
-      mx = mx.cwiseMax(t.Q[std::size_t(l)].cwiseAbs());
+    Eigen::MatrixXd mx, bm;
+    detail::term_scales(t, mx, bm);
     Eigen::MatrixXd w(t.rows(), t.cols());
     for (Eigen::Index j = 0; j < t.cols(); ++j)
-      for (Eigen::Index i = 0; i < t.rows(); ++i) w(i, j) = mx(i, j) > 0 ? 1.0 / mx(i, j) : 1.0;
+      for (Eigen::Index i = 0; i < t.rows(); ++i) {
+        if (!(bm(i, j) > 0)) w(i, j) = 1.0;
+        else if (mx(i, j) <= null_tolerance * bm(i, j)) w(i, j) = 1.0 / bm(i, j);
+        else w(i, j) = 1.0 / mx(i, j);
+      }
     return std::vector<Eigen::MatrixXd>(std::size_t(t.size()), w);
   }
 };
@@ -102,8 +145,16 @@ struct PhysicalWeighting {
   double gust_length = 1.0;      ///< gust characteristic length L_g (units of b)
   int n_wd = 2;                  ///< peak-widening cycles (recommended 2)
   double W_cut = 0.01;           ///< upscale parameter (recommended 0.01)
+  /// Terms whose largest |Q| is below null_tolerance times the largest of their
+  /// block are round-off (uncoupled modes of a NASTRAN table): no upscale (3.38).
+  double null_tolerance = 1e-9;
+  /// Singular values of C_hh below singular_floor * sigma_max are raised to it when
+  /// C_hh is inverted for (3.32)-(3.36): with rigid-body modes (omega = 0, K singular)
+  /// the flutter matrix is singular at k = 0 and nearly so at the smallest k.
+  double singular_floor = 1e-6;
 
   /// \brief The flutter matrix \f$C_{hh}(ik)\f$ of Eq. (3.31) at table index l.
+  template <class = void>
   Eigen::MatrixXcd flutter_matrix(const AeroTable& t, Eigen::Index l) const {
     const double V = flight.velocity, b = flight.semichord, q = flight.dynamic_pressure();
     const double k = t.k(l);
@@ -122,6 +173,7 @@ struct PhysicalWeighting {
 
   /// \brief Unmodified weights \f$\bar W\f$ of Eqs. (3.32), (3.34), (3.36) for the
   /// h rows (nh x (nh+nc+nG) per k), before widening and scaling.
+  template <class = void>
   std::vector<Eigen::MatrixXd> raw_weights(const AeroTable& t) const {
     check(t);
     const double V = flight.velocity, b = flight.semichord, q = flight.dynamic_pressure();
@@ -130,12 +182,17 @@ struct PhysicalWeighting {
     for (Eigen::Index l = 0; l < t.size(); ++l) {
       const double k = t.k(l);
       const Eigen::MatrixXcd C = flutter_matrix(t, l);
-      Eigen::FullPivLU<Eigen::MatrixXcd> lu(C);
-      ASE_THROW_UNLESS(lu.isInvertible(),
-                       "ase::rfa::PhysicalWeighting: argument 'flight' must be a condition at which "
-                       "the flutter matrix C_hh(ik) of Eq. (3.31) is regular; found it singular at k = "
-                           << k);
-      const Eigen::MatrixXcd Ci = lu.inverse();
+      // C^-1 by the SVD with the small singular values floored: finite weights where
+      // C_hh is singular (rigid-body modes at k -> 0), C^-1 exactly elsewhere
+      Eigen::JacobiSVD<Eigen::MatrixXcd> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Eigen::VectorXd sv = svd.singularValues();
+      ASE_THROW_UNLESS(sv.size() == 0 || (std::isfinite(sv(0)) && sv(0) > 0),
+                       "ase::rfa::PhysicalWeighting: argument 'flight' must give a nonzero flutter "
+                       "matrix C_hh(ik) of Eq. (3.31); found C_hh = 0 at k = " << k);
+      Eigen::VectorXd inv_sv(sv.size());
+      for (Eigen::Index n = 0; n < sv.size(); ++n) inv_sv(n) = 1.0 / std::max(sv(n), singular_floor * sv(0));
+      const Eigen::MatrixXcd Ci =
+          svd.matrixV() * inv_sv.cast<std::complex<double>>().asDiagonal() * svd.matrixU().adjoint();
       Eigen::MatrixXd W(nh, t.cols());
       W.leftCols(nh) = q * Ci.cwiseAbs().transpose();  // (3.32)
       if (nc > 0) {
@@ -176,7 +233,17 @@ struct PhysicalWeighting {
   }
 
   /// \brief Scaling (3.38)-(3.39), separately for the hh, hc and hG groups.
-  static void scale(const AeroTable& t, std::vector<Eigen::MatrixXd>& W, double W_cut) {
+  ///
+  /// Null terms (round-off relative to their block, detail::term_scales) are not
+  /// scaled up: they keep the factor 1 / max W~ of their group. With `fill_zero`, a
+  /// term whose weights vanish at every k (C_hh^-1 has exact zeros between modes
+  /// that do not couple) gets the constant weight W_cut / max_l |Q_ij| (W_cut / the
+  /// block's max |Q| if null): every term keeps equations, so its A0, A1, A2 are
+  /// determined.
+  static void scale(const AeroTable& t, std::vector<Eigen::MatrixXd>& W, double W_cut,
+                    double null_tolerance = 1e-9, bool fill_zero = true) {
+    Eigen::MatrixXd mq, bq;
+    detail::term_scales(t, mq, bq);
     const Eigen::Index groups[4] = {0, t.nh, t.nh + t.nc, t.cols()};
     for (int gi = 0; gi < 3; ++gi) {
       const Eigen::Index c0 = groups[gi], nc = groups[gi + 1] - groups[gi];
@@ -188,19 +255,33 @@ struct PhysicalWeighting {
       const double mx = Wt.maxCoeff();
       Eigen::MatrixXd f(t.nh, nc);
       for (Eigen::Index j = 0; j < nc; ++j)
-        for (Eigen::Index i = 0; i < t.nh; ++i)
-          f(i, j) = mx > 0 ? (Wt(i, j) > 0 ? std::max(1.0 / mx, W_cut / Wt(i, j)) : 1.0 / mx) : 1.0;
+        for (Eigen::Index i = 0; i < t.nh; ++i) {
+          const bool null = mq(i, c0 + j) <= null_tolerance * bq(i, c0 + j);
+          f(i, j) = mx > 0 ? (Wt(i, j) > 0 && !null ? std::max(1.0 / mx, W_cut / Wt(i, j)) : 1.0 / mx) : 1.0;
+        }
       for (Eigen::Index l = 0; l < t.size(); ++l)
         W[std::size_t(l)].middleCols(c0, nc) = W[std::size_t(l)].middleCols(c0, nc).cwiseProduct(f);  // (3.38)
+      if (!fill_zero) continue;
+      for (Eigen::Index j = 0; j < nc; ++j)
+        for (Eigen::Index i = 0; i < t.nh; ++i) {
+          double wmax = 0;
+          for (Eigen::Index l = 0; l < t.size(); ++l) wmax = std::max(wmax, W[std::size_t(l)](i, c0 + j));
+          if (wmax > 0) continue;
+          const bool null = mq(i, c0 + j) <= null_tolerance * bq(i, c0 + j);
+          const double ref = null ? bq(i, c0 + j) : mq(i, c0 + j);
+          const double w = ref > 0 ? std::max(W_cut, 1e-6) / ref : 1.0;
+          for (Eigen::Index l = 0; l < t.size(); ++l) W[std::size_t(l)](i, c0 + j) = w;
+        }
     }
   }
 
   /// \brief Final weights (3.37) for all rows: physical for Q_h, normalization for Q_L.
+  template <class = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
     std::vector<Eigen::MatrixXd> Wh = raw_weights(t);
     widen(Wh, n_wd);
-    scale(t, Wh, W_cut);
-    const std::vector<Eigen::MatrixXd> Wn = NormalizationWeighting{}.weights(t);
+    scale(t, Wh, W_cut, null_tolerance);
+    const std::vector<Eigen::MatrixXd> Wn = NormalizationWeighting{null_tolerance}.weights(t);
     std::vector<Eigen::MatrixXd> W(std::size_t(t.size()));
     for (std::size_t l = 0; l < W.size(); ++l) {
       W[l].resize(t.rows(), t.cols());
@@ -211,6 +292,7 @@ struct PhysicalWeighting {
   }
 
   /// \brief Throws ase::invalid_input unless the weighting data fit the table.
+  template <class = void>
   void check(const AeroTable& t) const {
     const char* where = "ase::rfa::PhysicalWeighting";
     t.validate(where);
@@ -227,6 +309,10 @@ struct PhysicalWeighting {
     validate::nonnegative(where, "g", g);
     ASE_THROW_UNLESS(n_wd >= 0, where << ": argument 'n_wd' must be >= 0; found " << n_wd);
     ASE_THROW_UNLESS(W_cut >= 0 && W_cut <= 1, where << ": argument 'W_cut' must be in [0, 1]; found " << W_cut);
+    ASE_THROW_UNLESS(null_tolerance >= 0 && null_tolerance < 1,
+                     where << ": argument 'null_tolerance' must be in [0, 1); found " << null_tolerance);
+    ASE_THROW_UNLESS(singular_floor > 0 && singular_floor < 1,
+                     where << ": argument 'singular_floor' must be in (0, 1); found " << singular_floor);
     if (t.nc > 0) {
       validate::shape(where, "phi_sh", phi_sh, t.nc, t.nh);
       validate::finite(where, "phi_sh", phi_sh);
@@ -252,9 +338,10 @@ struct ModeImportance {
 
 /// \brief Eq. (3.41): \f$Q^*_i = \max_{j,\ell} \bar Q_{ij}(k_\ell)\f$ per group, with
 /// the weighted magnitudes (3.40) computed with n_wd = 0 and W_cut = 0.
-inline ModeImportance mode_importance(const AeroTable& t, const PhysicalWeighting& pw) {
+template <class = void>
+ModeImportance mode_importance(const AeroTable& t, const PhysicalWeighting& pw) {
   std::vector<Eigen::MatrixXd> W = pw.raw_weights(t);
-  PhysicalWeighting::scale(t, W, 0.0);
+  PhysicalWeighting::scale(t, W, 0.0, pw.null_tolerance, false);
   Eigen::MatrixXd Qbar = Eigen::MatrixXd::Zero(t.nh, t.cols());
   for (Eigen::Index l = 0; l < t.size(); ++l)
     Qbar = Qbar.cwiseMax(W[std::size_t(l)].cwiseProduct(t.Q[std::size_t(l)].topRows(t.nh).cwiseAbs()));  // (3.40)
