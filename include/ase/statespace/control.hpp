@@ -140,6 +140,8 @@ class ControlSystem {
 
   /// \brief The element model (4.21) before connections: SISO elements first, then
   /// MIMO, then junctions (each in the order added), block diagonal.
+  /// (A member template only so that it is instantiated where it is called.)
+  template <class = void>
   StateSpaceX<double> unconnected() const {
     StateSpaceX<double> all;
     all.A.resize(0, 0);
@@ -165,6 +167,8 @@ class ControlSystem {
   /// \throws ase::invalid_input for an unknown or ambiguous port, a port in two
   ///         connections, an element output driving its own input, or an
   ///         ill-posed algebraic loop — each naming the connection.
+  /// (A member template only so that connect()'s LU is instantiated where it is called.)
+  template <class = void>
   StateSpaceX<double> assemble() const {
     constexpr const char* where = "ase::ControlSystem::assemble";
     const StateSpaceX<double> all = unconnected();
