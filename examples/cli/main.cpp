@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <set>
 
 namespace ase_cli {
@@ -50,6 +52,19 @@ void flag(int& worst, int code, const std::string& why) {
   reasons().push_back(why);
 }
 
+#if ASE_CLI_HAVE_RFA
+/// Fit-iteration progress through FitOptions::on_iteration when this build's fitter
+/// has it (a later field of the options; without it the fit is one step).
+template <class O, class = void>
+struct has_on_iteration : std::false_type {};
+template <class O>
+struct has_on_iteration<O, std::void_t<decltype(std::declval<O&>().on_iteration)>> : std::true_type {};
+template <class O>
+void report_iterations(O& o, Progress& bar) {
+  if constexpr (has_on_iteration<O>::value) o.on_iteration = [&bar](int, double) { bar.tick(); };
+}
+#endif
+
 struct Fit {
   bool available = false;
 #if ASE_CLI_HAVE_RFA
@@ -61,7 +76,7 @@ Fit run_fit(const Built& b, json& out, int& worst, Progress& bar) {
   Fit f;
 #if ASE_CLI_HAVE_RFA
   ase::rfa::FitOptions o;
-  o.on_iteration = [&bar](int, double) { bar.tick(); };
+  report_iterations(o, bar);
   o.roots = b.spec.lag_roots;
   o.lag_count = b.spec.lag_count;
   o.max_iterations = b.spec.max_iterations;
@@ -218,7 +233,8 @@ InitialInstability initial_instability(const ase::flutter::FlutterSweep& s) {
   const double scale = s.roots.col(0).cwiseAbs().maxCoeff();
   for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
     const std::complex<double> l = s.roots(i, 0);
-    if (l.imag() < 0) continue;  // one of each conjugate pair
+    // one of each conjugate pair; real roots (|Im| at round-off) all count
+    if (l.imag() < -so.real_tol * std::max(std::abs(l), 1.0)) continue;
     if (!(std::abs(l) > so.zero_tol * scale) || !(l.real() > so.damping_tol * std::abs(l.imag()))) continue;
     double stable_from = 0.0;
     for (const ase::flutter::Crossing& c : s.crossings)
