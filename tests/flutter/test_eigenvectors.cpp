@@ -138,3 +138,50 @@ TEMPLATE_TEST_CASE("Newton step on an eigenpair: double refines, dual differenti
     CHECK_THAT(fd.imag(), ase_test::WithinAbs(dl.imag(), 1e-6));
   }
 }
+
+TEST_CASE("Newton step on an eigenpair: eigenvector derivatives in two directions match central "
+          "differences",
+          "[flutter][eigenvectors][dual]") {
+  // The dual step is carried out in double, one derivative direction at a time; check
+  // the eigenvector's derivatives too (not only λ's), with constant entries (x_a) mixed in.
+  using D = ase::dual<double>;
+  const ase_test::Section s;
+  const ase_test::LagFit f = four_lags();
+  const D ra2 = D::variable(s.ra2, 0, 2), sigma = D::variable(s.sigma, 1, 2);
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> A =
+      ase_test::section_A<D>(s, f, 2.0, D(s.xa), ra2, sigma);
+  const Eigen::MatrixXd Av = ase::value_of(A);
+  const auto r = ase::flutter::roots(Av, true);
+  Eigen::Index i = 0;
+  r.values.imag().maxCoeff(&i);
+  const Eigen::VectorXcd x0 = r.vectors.col(i);
+  Eigen::Index j = 0;
+  x0.cwiseAbs().maxCoeff(&j);
+  const auto step = ase::flutter::eigenpair_newton_step(A, r.values(i), x0);
+  REQUIRE(step.status == ase::Status::ok);
+  // eigenvector at perturbed parameters, scaled so that entry j keeps x0(j) (the step's
+  // normalization)
+  auto vec = [&](double ra2v, double sigv) {
+    const auto rr =
+        ase::flutter::roots(ase_test::section_A<double>(s, f, 2.0, s.xa, ra2v, sigv), true);
+    Eigen::Index k = 0;
+    (rr.values.array() - r.values(i)).abs().minCoeff(&k);
+    const Eigen::VectorXcd x = rr.vectors.col(k);
+    return Eigen::VectorXcd(x * (x0(j) / x(j)));
+  };
+  const double h = 1e-6;
+  for (int d = 0; d < 2; ++d) {
+    const double e0 = d == 0 ? h : 0.0, e1 = d == 1 ? h : 0.0;
+    const Eigen::VectorXcd fd =
+        (vec(s.ra2 + e0, s.sigma + e1) - vec(s.ra2 - e0, s.sigma - e1)) / (2 * h);
+    INFO("direction " << d);
+    CHECK(fd.norm() > 1e-3);  // the vector does depend on the variable
+    for (Eigen::Index e = 0; e < x0.size(); ++e) {
+      INFO("entry " << e);
+      CHECK_THAT(step.x_re(e).derivative(d), ase_test::WithinAbs(fd(e).real(), 1e-6));
+      CHECK_THAT(step.x_im(e).derivative(d), ase_test::WithinAbs(fd(e).imag(), 1e-6));
+    }
+    CHECK_THAT(step.x_re(j).derivative(d), ase_test::WithinAbs(0.0, 1e-13));
+    CHECK_THAT(step.x_im(j).derivative(d), ase_test::WithinAbs(0.0, 1e-13));
+  }
+}

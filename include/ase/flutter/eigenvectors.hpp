@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -44,8 +45,9 @@ struct EigenPair {
 namespace detail {
 /// Null vectors of a singular complex matrix M from one full-pivoting LU
 /// P M Q = L U: right x = Q z with U z = 0, z_last = 1; left y = P^T L^{-T} e_last.
-inline void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::VectorXcd& x,
-                            Eigen::VectorXcd& y, double& second_pivot_ratio) {
+template <class = void>
+void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::VectorXcd& x,
+                     Eigen::VectorXcd& y, double& second_pivot_ratio) {
   const Eigen::Index m = M.rows();
   x.resize(m);
   y.resize(m);
@@ -67,6 +69,37 @@ inline void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::Vect
   v(m - 1) = 1.0;
   LU.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(v);
   y = lu.permutationP().transpose() * v;
+}
+
+/// True for ase::dual<double, N> (first derivatives of a double function).
+template <class S>
+inline constexpr bool is_first_order_dual_v = false;
+template <int N>
+inline constexpr bool is_first_order_dual_v<dual<double, N>> = true;
+
+/// The bordered Jacobian of eigenpair_newton_step in [x_re; x_im; λ_re; λ_im] at the
+/// real matrix A0, λ = lr + i li, x = xr + i xi, with the normalization x_j fixed.
+template <class = void>
+Eigen::MatrixXd eigenpair_jacobian(const Eigen::MatrixXd& A0, double lr, double li,
+                                   const Eigen::VectorXd& xr, const Eigen::VectorXd& xi,
+                                   Eigen::Index j) {
+  const Eigen::Index n = A0.rows();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * n + 2, 2 * n + 2);
+  J.topLeftCorner(n, n) = A0;
+  J.block(n, n, n, n) = A0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    J(i, i) -= lr;
+    J(n + i, n + i) -= lr;
+    J(i, n + i) = li;
+    J(n + i, i) = -li;
+    J(i, 2 * n) = -xr(i);
+    J(i, 2 * n + 1) = xi(i);
+    J(n + i, 2 * n) = -xi(i);
+    J(n + i, 2 * n + 1) = -xr(i);
+  }
+  J(2 * n, j) = 1.0;
+  J(2 * n + 1, n + j) = 1.0;
+  return J;
 }
 }  // namespace detail
 
@@ -179,49 +212,98 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
                                                               std::complex<double> lambda0,
                                                               const Eigen::VectorXcd& x0) {
   using S = typename Derived::Scalar;
-  using MatS = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
-  using VecS = Eigen::Matrix<S, Eigen::Dynamic, 1>;
   const char* where = "ase::flutter::eigenpair_newton_step";
   validate::square(where, "A", A);
   const Eigen::Index n = A.rows();
   validate::size(where, "x0", x0.size(), n);
   Eigen::Index j = 0;
   x0.cwiseAbs().maxCoeff(&j);
-  const MatS As = A.derived();
   const double lr = lambda0.real(), li = lambda0.imag();
   const Eigen::VectorXd xr = x0.real(), xi = x0.imag();
-  // Jacobian in [x_re; x_im; λ_re; λ_im] and residual F
-  MatS J = MatS::Zero(2 * n + 2, 2 * n + 2);
-  J.topLeftCorner(n, n) = As;
-  J.block(n, n, n, n) = As;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    J(i, i) -= S(lr);
-    J(n + i, n + i) -= S(lr);
-    J(i, n + i) = S(li);
-    J(n + i, i) = S(-li);
-    J(i, 2 * n) = S(-xr(i));
-    J(i, 2 * n + 1) = S(xi(i));
-    J(n + i, 2 * n) = S(-xi(i));
-    J(n + i, 2 * n + 1) = S(-xr(i));
+  if constexpr (std::is_same_v<S, double> || detail::is_first_order_dual_v<S>) {
+    // The Jacobian J depends on A only through its two diagonal blocks and F = F(A) is
+    // linear in A, so in direction k the step's derivative solves
+    // J0 d(du) = dF - dJ du0 = [dA_k (x_re - du0_re); dA_k (x_im - du0_im); 0; 0]:
+    // one double LU of J0 serves the value and every direction.
+    const Eigen::MatrixXd A0 = value_of(A.derived());
+    const Eigen::MatrixXd J = detail::eigenpair_jacobian(A0, lr, li, xr, xi, j);
+    Eigen::VectorXd F(2 * n + 2);
+    F.head(n) = A0 * xr - lr * xr + li * xi;
+    F.segment(n, n) = A0 * xi - lr * xi - li * xr;
+    F(2 * n) = 0.0;
+    F(2 * n + 1) = 0.0;
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
+    const Eigen::VectorXd du = lu.solve(F);
+    EigenpairStep<S> out;
+    out.x_re = (xr - du.head(n)).template cast<S>();
+    out.x_im = (xi - du.segment(n, n)).template cast<S>();
+    out.re = S(lr - du(2 * n));
+    out.im = S(li - du(2 * n + 1));
+    if constexpr (!std::is_same_v<S, double>) {
+      const Eigen::Index nd = ase::detail::dual_directions(A);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        out.x_re(i).derivatives().setZero(nd);
+        out.x_im(i).derivatives().setZero(nd);
+      }
+      out.re.derivatives().setZero(nd);
+      out.im.derivatives().setZero(nd);
+      const Eigen::VectorXd yr = xr - du.head(n), yi = xi - du.segment(n, n);
+      Eigen::MatrixXd dA(n, n);
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n + 2), ddu(2 * n + 2);
+      for (Eigen::Index k = 0; k < nd; ++k) {
+        ase::detail::derivative_part(A, k, dA);
+        rhs.head(n).noalias() = dA * yr;
+        rhs.segment(n, n).noalias() = dA * yi;
+        ddu = lu.solve(rhs);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          out.x_re(i).derivatives()(k) = -ddu(i);
+          out.x_im(i).derivatives()(k) = -ddu(n + i);
+        }
+        out.re.derivatives()(k) = -ddu(2 * n);
+        out.im.derivatives()(k) = -ddu(2 * n + 1);
+      }
+    }
+    using std::isfinite;
+    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) out.status = Status::singular;
+    return out;
+  } else {
+    // other scalars (nested duals): the step in the scalar's own arithmetic
+    using MatS = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+    using VecS = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+    const MatS As = A.derived();
+    // Jacobian in [x_re; x_im; λ_re; λ_im] and residual F
+    MatS J = MatS::Zero(2 * n + 2, 2 * n + 2);
+    J.topLeftCorner(n, n) = As;
+    J.block(n, n, n, n) = As;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      J(i, i) -= S(lr);
+      J(n + i, n + i) -= S(lr);
+      J(i, n + i) = S(li);
+      J(n + i, i) = S(-li);
+      J(i, 2 * n) = S(-xr(i));
+      J(i, 2 * n + 1) = S(xi(i));
+      J(n + i, 2 * n) = S(-xi(i));
+      J(n + i, 2 * n + 1) = S(-xr(i));
+    }
+    J(2 * n, j) = S(1);
+    J(2 * n + 1, n + j) = S(1);
+    VecS F(2 * n + 2);
+    const VecS xrs = xr.template cast<S>(), xis = xi.template cast<S>();
+    F.head(n) = As * xrs - S(lr) * xrs + S(li) * xis;
+    F.segment(n, n) = As * xis - S(lr) * xis - S(li) * xrs;
+    F(2 * n) = S(0);
+    F(2 * n + 1) = S(0);
+    Eigen::PartialPivLU<MatS> lu(J);
+    const VecS du = lu.solve(F);
+    EigenpairStep<S> out;
+    out.x_re = xrs - du.head(n);
+    out.x_im = xis - du.segment(n, n);
+    out.re = S(lr) - du(2 * n);
+    out.im = S(li) - du(2 * n + 1);
+    using std::isfinite;
+    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) out.status = Status::singular;
+    return out;
   }
-  J(2 * n, j) = S(1);
-  J(2 * n + 1, n + j) = S(1);
-  VecS F(2 * n + 2);
-  const VecS xrs = xr.template cast<S>(), xis = xi.template cast<S>();
-  F.head(n) = As * xrs - S(lr) * xrs + S(li) * xis;
-  F.segment(n, n) = As * xis - S(lr) * xis - S(li) * xrs;
-  F(2 * n) = S(0);
-  F(2 * n + 1) = S(0);
-  Eigen::PartialPivLU<MatS> lu(J);
-  const VecS du = lu.solve(F);
-  EigenpairStep<S> out;
-  out.x_re = xrs - du.head(n);
-  out.x_im = xis - du.segment(n, n);
-  out.re = S(lr) - du(2 * n);
-  out.im = S(li) - du(2 * n + 1);
-  using std::isfinite;
-  if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) out.status = Status::singular;
-  return out;
 }
 
 }  // namespace ase::flutter

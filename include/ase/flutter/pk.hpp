@@ -17,6 +17,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <sstream>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,10 +37,14 @@ namespace ase::flutter {
 ///
 /// Outside the tabulated range the end cubic's tangent line is used (linear
 /// extrapolation); extrapolated() tells whether the last evaluation did so.
-class QhhSpline {
+/// Used by its alias `QhhSpline`; the template parameter only defers the
+/// instantiation of the Eigen kernels to the translation units that use the class.
+/// \tparam Unused always void
+template <class Unused = void>
+class BasicQhhSpline {
  public:
   /// \brief Build from the h-rows and h-columns of a validated table.
-  explicit QhhSpline(const AeroTable& table) {
+  explicit BasicQhhSpline(const AeroTable& table) {
     table.validate("ase::flutter::QhhSpline");
     ASE_THROW_UNLESS(table.nh >= 1, "ase::flutter::QhhSpline: argument 'table' must have nh >= 1; "
                                     "found nh = "
@@ -119,6 +124,9 @@ class QhhSpline {
   mutable bool extrapolated_ = false;
 };
 
+/// \brief The cubic spline of Q_hh(ik) in k (see BasicQhhSpline).
+using QhhSpline = BasicQhhSpline<>;
+
 /// \brief Options of pk_sweep().
 struct PkOptions {
   int max_iterations = 100;   ///< p-k iterations per mode and velocity
@@ -159,11 +167,13 @@ struct PkRoot {
   double k = 0;
   bool converged = false;
   bool extrapolated = false;
+  bool duplicate = false;  ///< shares its root with another mode and no other root was found
 };
 
-inline PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
-                      const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
-                      const PkOptions& o) {
+template <class = void>
+PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+               const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
+               const PkOptions& o) {
   const Eigen::Index nh = K.rows();
   const double q = 0.5 * rho * V * V;
   PkRoot out;
@@ -171,6 +181,8 @@ inline PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, con
   double k = std::abs(s0.imag()) * b / V;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
   A.topRightCorner(nh, nh).setIdentity();
+  double k_prev = 0, g_prev = 0;
+  bool have_prev = false;
   for (int it = 0; it < o.max_iterations; ++it) {
     const Eigen::MatrixXcd Qk = Q.value(k);
     out.extrapolated = Q.extrapolated();
@@ -197,13 +209,101 @@ inline PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, con
     const bool conv = std::abs(knew - k) <= o.k_tol * std::max(k, o.k_floor);
     out.s = s;
     out.k = knew;
-    k = knew;
+    // the fixed point k <- k_new(k) can oscillate (strongly coupled low-frequency modes,
+    // e.g. a rigid-body short period): after a few steps, secant steps on k_new(k) - k
+    double k_next = knew;
+    if (it >= 8) {
+      const double g = knew - k;
+      if (have_prev && g != g_prev) {
+        const double ks = k - g * (k - k_prev) / (g - g_prev);
+        k_next = std::isfinite(ks) && ks >= 0 ? ks : 0.5 * (k + knew);
+      }
+      k_prev = k;
+      g_prev = g;
+      have_prev = true;
+    }
+    k = k_next;
     if (conv) {
       out.converged = true;
       return out;
     }
   }
   return out;
+}
+
+/// Roots (Im >= 0) of the p-k system at (V, k).
+template <class = void>
+std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
+                                              const Eigen::MatrixXd& B, const QhhSpline& Q, double V,
+                                              double rho, double b, double k) {
+  const Eigen::Index nh = K.rows();
+  const double q = 0.5 * rho * V * V;
+  const Eigen::MatrixXcd Qk = Q.value(k);
+  const Eigen::MatrixXd QI_k =
+      k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  A.topRightCorner(nh, nh).setIdentity();
+  A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
+  A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  std::vector<std::complex<double>> out;
+  if (es.info() != Eigen::Success) return out;
+  // a rigid-body zero root comes out with a round-off imaginary part of either sign
+  const double snap = 1e-10 * std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+  for (Eigen::Index j = 0; j < 2 * nh; ++j) {
+    std::complex<double> e = es.eigenvalues()(j);
+    if (std::abs(e.imag()) <= snap) e = std::complex<double>(e.real(), 0.0);
+    if (e.imag() >= 0) out.push_back(e);
+  }
+  return out;
+}
+
+/// Give every mode its own root: a mode whose converged root another (earlier) mode
+/// holds is restarted from the roots of the system at its k that no mode holds, the
+/// nearest to its previous root first. Real roots come in pairs per non-oscillating
+/// mode, so a real root is offered only while real-root pairs are left unclaimed.
+template <class = void>
+void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                 const QhhSpline& Q, double V, double rho, double b,
+                 const std::vector<std::complex<double>>& prev, std::vector<PkRoot>& rs, const PkOptions& o) {
+  const size_t n = rs.size();
+  double scale = 0;
+  for (const PkRoot& r : rs) scale = std::max(scale, std::abs(r.s));
+  const double tol = 1e-7 * std::max(scale, 1e-300);
+  auto same = [&](std::complex<double> a, std::complex<double> c) {
+    return std::abs(a - c) <= std::max(tol, 1e-6 * std::abs(a));
+  };
+  for (size_t j = 1; j < n; ++j) {
+    bool dup = false;
+    for (size_t i = 0; i < j && !dup; ++i) dup = same(rs[i].s, rs[j].s);
+    if (!dup) continue;
+    std::vector<std::complex<double>> cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
+    size_t n_real = 0, held_real = 0;
+    for (const auto& c : cand) n_real += c.imag() == 0.0 ? 1 : 0;
+    for (size_t i = 0; i < n; ++i)
+      if (i != j && rs[i].s.imag() == 0.0) ++held_real;
+    std::sort(cand.begin(), cand.end(), [&](auto a, auto c) {
+      return std::abs(a - prev[j]) < std::abs(c - prev[j]);
+    });
+    bool placed = false;
+    for (const auto& c : cand) {
+      bool held = false;
+      for (size_t i = 0; i < n && !held; ++i) held = i != j && same(rs[i].s, c);
+      if (held) continue;
+      if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
+      const PkRoot r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
+      bool clash = false;
+      for (size_t i = 0; i < n && !clash; ++i) clash = i != j && same(rs[i].s, r.s);
+      if (clash) continue;
+      rs[j] = r;
+      placed = true;
+      break;
+    }
+    if (!placed) {
+      rs[j].converged = false;
+      rs[j].duplicate = true;
+    }
+  }
 }
 
 }  // namespace detail
@@ -252,9 +352,16 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   A0.bottomLeftCorner(nh, nh) = -Minv * K;
   A0.bottomRightCorner(nh, nh) = -Minv * B;
   Eigen::EigenSolver<Eigen::MatrixXd> es0(A0, false);
-  std::vector<std::complex<double>> start;
-  for (Eigen::Index j = 0; j < 2 * nh; ++j)
-    if (es0.eigenvalues()(j).imag() >= 0) start.push_back(es0.eigenvalues()(j));
+  std::vector<std::complex<double>> start, real_roots;
+  for (Eigen::Index j = 0; j < 2 * nh; ++j) {
+    const std::complex<double> e = es0.eigenvalues()(j);
+    if (e.imag() > 0) start.push_back(e);
+    else if (e.imag() == 0) real_roots.push_back(e);
+  }
+  // a mode without oscillation (rigid body: a double zero; overdamped) has two real
+  // roots: one start per pair, the one nearer zero
+  std::sort(real_roots.begin(), real_roots.end(), [](auto a, auto c) { return std::abs(a) < std::abs(c); });
+  for (size_t j = 0; j < real_roots.size(); j += 2) start.push_back(real_roots[j]);
   std::sort(start.begin(), start.end(), [](auto a, auto c) { return a.imag() < c.imag(); });
   start.resize(size_t(nh), std::complex<double>(0.0, 0.0));
   std::vector<std::complex<double>> cur(start.begin(), start.end());
@@ -262,13 +369,23 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     const FlightCondition fc = sweep.condition(V(kpt));
     fc.validate(where);
     out.conditions.push_back(fc);
+    std::vector<detail::PkRoot> rs(static_cast<size_t>(nh));
+    for (Eigen::Index j = 0; j < nh; ++j)
+      rs[size_t(j)] = detail::pk_root(Minv, K, B, Q, fc.velocity, fc.density, b, cur[size_t(j)], options);
+    // Two modes on one root (rigid-body modes start together at s = 0): the later mode
+    // is restarted from the unclaimed roots of the system at its k, nearest first.
+    detail::pk_separate(Minv, K, B, Q, fc.velocity, fc.density, b, cur, rs, options);
     for (Eigen::Index j = 0; j < nh; ++j) {
-      const detail::PkRoot r =
-          detail::pk_root(Minv, K, B, Q, fc.velocity, fc.density, b, cur[size_t(j)], options);
+      const detail::PkRoot& r = rs[size_t(j)];
       if (!r.converged && out.status == Status::ok) {
+        std::ostringstream os;
+        os << where << ": p-k iteration of mode " << j << " (in-vacuo root " << start[size_t(j)]
+           << ") did not converge at V = " << fc.velocity << ": "
+           << (r.duplicate ? "it shares its root with another mode (no unclaimed root left)"
+                           : "the reduced frequency still changes after max_iterations")
+           << "; last root s = " << r.s << ", k = " << r.k;
         out.status = Status::not_converged;
-        out.message = std::string(where) + ": p-k iteration of mode " + std::to_string(j) +
-                      " did not converge at V = " + std::to_string(fc.velocity);
+        out.message = os.str();
       }
       out.extrapolated = out.extrapolated || r.extrapolated;
       cur[size_t(j)] = r.s;
@@ -388,3 +505,16 @@ inline FlutterComparison compare_flutter(const FlutterSweep& ss, const PkSweep& 
 }
 
 }  // namespace ase::flutter
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_FLUTTER_PK
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::flutter {
+ASE_INST_ PkSweep pk_sweep<Eigen::Dynamic, Eigen::Dynamic>(const modal::GeneralizedMatrices<double, Eigen::Dynamic, Eigen::Dynamic>&, const AeroTable&, const SweepCase&, const PkOptions&);
+}  // namespace ase::flutter
+#undef ASE_INST_
+#endif

@@ -27,8 +27,9 @@ struct EigenvalueSensitivity {
 /// \brief Eq. (5.18): \f$ \partial\lambda/\partial v_i = \bar X^T (\partial \bar A/\partial v_i) X / (\bar X^T X) \f$.
 /// \param pair eigenpair from eigenvectors()
 /// \param dA one real n x n matrix ∂Ā_v/∂v_i per design variable (e.g. Eq. (4.34))
-inline EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
-                                                    const std::vector<Eigen::MatrixXd>& dA) {
+template <class = void>
+EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
+                                             const std::vector<Eigen::MatrixXd>& dA) {
   const char* where = "ase::flutter::eigenvalue_sensitivity";
   const Eigen::Index n = pair.right.size();
   EigenvalueSensitivity out;
@@ -125,11 +126,12 @@ struct GainSensitivity {
 /// \param pair eigenpair of Ā_v (from eigenvectors())
 /// \param Bv,Cv,Dv gain-open vehicle matrices of (4.29); \param G the gains G_v
 /// \return the gradient; status not_simple or ill_posed when undefined
-inline GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
-                                                   const Eigen::MatrixXd& Bv,
-                                                   const Eigen::MatrixXd& Cv,
-                                                   const Eigen::MatrixXd& Dv,
-                                                   const Eigen::MatrixXd& G) {
+template <class = void>
+GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
+                                            const Eigen::MatrixXd& Bv,
+                                            const Eigen::MatrixXd& Cv,
+                                            const Eigen::MatrixXd& Dv,
+                                            const Eigen::MatrixXd& G) {
   const char* where = "ase::flutter::eigenvalue_gain_sensitivity";
   const Eigen::Index n = pair.right.size(), nu = Bv.cols(), ny = Cv.rows();
   validate::shape(where, "Bv", Bv, n, -1);
