@@ -155,6 +155,24 @@ if(ASE_BUILD_TESTS)
   # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
   cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json
             "-DCHECKS=flutter.pk.status=ok|flutter.pk.loop=open|flutter.pk.first_flutter_velocity>2.18|flutter.pk.first_flutter_velocity<2.19|flutter.pk.comparison.relative_difference<0.01|flutter.pk.comparison.relative_difference>-0.01")
+  # margins: a phase crossover where the loop is negative real is no gain margin (T < 0,
+  # positive feedback with the critical point +1): margin false, gain_margin_db null;
+  # the crossing at omega = 0 is flagged (the loop opened at the displacement sensor, T(0) < 0)
+  cli_check(margin_negative_real_not_a_margin "-DARGS=margins|${ase_models}/two-mode-inline.json|-o|${hdir}/mneg.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/mneg.json
+            "-DCHECKS=margins.0.crossings.2.value<0|margins.0.crossings.2.margin=OFF|margins.0.crossings.2.gain_margin_db=|margins.0.crossings.1.margin=ON|margins.0.gain_margin_db.upper_crossing=1")
+  string(JSON zero SET "${two_mode}" gains "[[0.05, 0.0]]")
+  string(JSON zero SET "${zero}" margins "[{\"gain\": [0, 0], \"velocity\": 1.0}]")
+  file(WRITE ${hdir}/margin-at-zero.json "${zero}")
+  cli_check(margin_phase_crossing_at_zero "-DARGS=margins|${hdir}/margin-at-zero.json|-o|${hdir}/mzero.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/mzero.json
+            "-DCHECKS=margins.0.crossings.0.at_zero=ON|margins.0.crossings.0.omega<1e-300|margins.0.crossings.0.omega>-1e-300|margins.0.crossings.0.value<0|margins.0.crossings.0.margin=OFF|margins.0.crossings.0.gain_margin_db=|margins.0.gain_margin_db.upper_crossing=2|margins.0.crossings.2.margin=ON")
+  # the exported state space carries the section-load rows of the gust results (their RMS
+  # from the export is checked in the frequency domain by cli/gust_loads_rms_independent)
+  cli_check(export_has_load_rows
+            "-DARGS=gust|${ase_models}/typical-section-gust-loads.json|-o|${hdir}/loads.json|--export-state-space|${hdir}/loads-ss.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/loads.json
+            "-DCHECKS=state_space.load_outputs=2|state_space.outputs=5")
   # no shell: a hostile --plots name creates that directory and runs nothing
   add_test(NAME cli/plots_path_no_shell
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2} -DBASE=${hdir}/plots-hostile

@@ -168,11 +168,16 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
   ase_cli::GustPlantMatrices m;
   m.A = matrix(ss.at("A"));
   m.B = matrix(ss.at("B"));
-  m.Cv = matrix(ss.at("C"));
-  m.Dv = matrix(ss.at("D"));
+  const Eigen::MatrixXd Call = matrix(ss.at("C")), Dall = matrix(ss.at("D"));
+  // the gains read the first feedback_outputs rows; the section-load rows (7.22) follow
+  const Eigen::Index ny = ss.value("feedback_outputs", Call.rows());
+  m.Cv = Call.topRows(ny);
+  m.Dv = Dall.topRows(ny);
   const Eigen::Index nc = m.B.cols() - 2;
   const Eigen::MatrixXd G = model.contains("gains") ? matrix(model.at("gains")) : Eigen::MatrixXd::Zero(nc, m.Cv.rows());
   const std::vector<std::string> names = ss.at("output_names");
+  const Eigen::Index load_outputs = ss.value("load_outputs", Eigen::Index(0));
+  Eigen::Index load_rows_checked = 0;
   int failures = 0;
   for (const json& o : g.at("outputs")) {
     const std::string name = o.at("name");
@@ -185,8 +190,8 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
       continue;
     }
     ase_cli::GustPlantMatrices one = m;
-    one.Cz = m.Cv.row(row);
-    one.Dz = m.Dv.row(row);
+    one.Cz = Call.row(row);
+    one.Dz = Dall.row(row);
     auto psd = [&](double om) {
       const cd s(0.0, om);
       // Dryden filter (7.15) with the low-pass (7.16): w_G / white noise
@@ -196,6 +201,7 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
       w << T, s * T;
       return std::norm(interconnection(one, G, nc, s, w)(0, 0));
     };
+    if (row >= ny) ++load_rows_checked;
     const ase::gust::QuadratureResult q = ase::gust::integrate_half_line(psd, 1.0 / tau, 1e-11, 20000);
     const double ref = std::sqrt(q.value / 3.14159265358979323846);
     const double rel = std::abs(rms - ref) / ref;
@@ -203,6 +209,9 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
                 name.c_str(), rms, ref, rel, q.intervals);
     if (!(rel <= rel_tol) || q.status != ase::Status::ok) ++failures;
   }
+  // every section-load row of the export is one of the gust outputs (7.22)
+  std::printf("section-load rows of the export checked: %ld of %ld\n", long(load_rows_checked), long(load_outputs));
+  if (load_rows_checked != load_outputs) ++failures;
   std::printf(failures ? "FAILED\n" : "ok\n");
   return failures ? 1 : 0;
 }

@@ -131,6 +131,40 @@ ase::StateSpace<double> vehicle_at(const ase::modal::GeneralizedMatrices<double>
   return vehicle(a.ss, s);
 }
 
+/// Section-load rows (7.22) of the gain-open vehicle `v` at `fc`: P_L = C_L x + D_L [u; w_G; w_G'],
+/// the rows the gust results report (gust_eval), without the gust filter: here w_G and w_G'
+/// are inputs. section_load_rows() takes the x_1 of (7.20); it is given x_1 = [x; inputs]
+/// with A_1 = [A B; 0 0] and the identity as "filter output" (w_G, w_G' are the input columns),
+/// so that xi'' = A(xi' rows) x + B(xi' rows) [u; w; w'] carries the inputs into the rows.
+/// Empty rows when the model has no section loads (a typical section with load rows).
+void vehicle_load_rows(const Built& b, const Fit& f, const ase::FlightCondition& fc, const ase::StateSpace<double>& v,
+                       Eigen::MatrixXd& CL, Eigen::MatrixXd& DL, std::vector<std::string>& names) {
+  const ase::io::ModelSpec& s = b.spec;
+  CL.resize(0, v.A.rows());
+  DL.resize(0, v.B.cols());
+  if (!s.typical_section || b.table.nl == 0) return;
+  const ase::AeroelasticPlant<double> p = plant_at(b.structure, f, fc, s);
+  const Eigen::Index n = v.A.rows(), m = v.B.cols(), nh = p.nh;
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n + m, n + m);
+  Z.topLeftCorner(n, n) = v.A;
+  Z.topRightCorner(n, m) = v.B;
+  ase::gust::LoadLayout lay;
+  lay.xi = 0;
+  lay.xi_dot = nh;
+  lay.xa = 2 * nh;
+  lay.delta = !s.actuators.empty() && p.nc > 0 ? p.ss.states() : -1;
+  lay.xg = n + m - 2 * p.ng;  // the last inputs are w_G, w_G' (ng = 1) or absent
+  const Eigen::MatrixXd Cg = p.ng > 0 ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2)) : Eigen::MatrixXd();
+  const Eigen::MatrixXd L = ase::gust::section_load_rows(f.result.approximation, b.structure.MLh, b.structure.MLc,
+                                                         fc.dynamic_pressure(), fc.velocity, fc.semichord, lay, Z, Cg);
+  CL = L.leftCols(n);
+  DL = L.rightCols(m);
+  for (Eigen::Index l = 0; l < b.table.nl; ++l) {
+    const size_t r = size_t(b.table.nh + l);
+    names.push_back(r < b.table.row_names.size() ? b.table.row_names[r] : "load" + std::to_string(l));
+  }
+}
+
 ase::FlightCondition condition(const Built& b, double V) {
   ase::FlightCondition c;
   c.velocity = V;
@@ -883,15 +917,30 @@ int run(const Options& opt) {
       vu.D = v.D.leftCols(nc);
       const ase::margins::SisoMargins<double> m = ase::margins::siso_margins(vu, spec.gains, r.i, r.j);
       json cr = json::array();
-      for (const auto& pc : m.phase_crossovers)
-        cr.push_back({{"type", "phase"}, {"omega", num_or_null(pc.omega)}, {"value", pc.value},
-                      {"gain_margin_db", num_or_null(pc.gain_margin_db)}});
-      for (const auto& gc : m.gain_crossovers)
-        cr.push_back({{"type", "gain"}, {"omega", num_or_null(gc.omega)}, {"phase_deg", num_or_null(gc.phase_deg)}});
+      // a phase crossover is a gain margin only where T > 0 (positive feedback, critical
+      // point +1, Eq. 6.10); where T < 0 no real gain factor reaches +1, so no dB value
+      for (const auto& pc : m.phase_crossovers) {
+        json one = {{"type", "phase"}, {"omega", num_or_null(pc.omega)}, {"value", pc.value},
+                    {"margin", pc.positive()},
+                    {"gain_margin_db", pc.positive() ? num_or_null(pc.gain_margin_db) : json(nullptr)}};
+        if (pc.at_zero) one["at_zero"] = true;
+        if (pc.at_infinity) one["at_infinity"] = true;
+        if (pc.status != ase::Status::ok) one["status"] = ase::to_string(pc.status);
+        cr.push_back(one);
+      }
+      for (const auto& gc : m.gain_crossovers) {
+        json one = {{"type", "gain"}, {"omega", num_or_null(gc.omega)}, {"phase_deg", num_or_null(gc.phase_deg)}};
+        if (gc.at_zero) one["at_zero"] = true;
+        if (gc.at_infinity) one["at_infinity"] = true;
+        if (gc.status != ase::Status::ok) one["status"] = ase::to_string(gc.status);
+        cr.push_back(one);
+      }
       json one = {{"gain", {r.i, r.j}},
                   {"velocity", r.velocity},
                   {"status", ase::to_string(m.status)},
-                  {"gain_margin_db", {{"upper", num_or_null(m.gm_upper_db)}, {"lower", num_or_null(m.gm_lower_db)}}},
+                  {"gain_margin_db", {{"upper", num_or_null(m.gm_upper_db)}, {"lower", num_or_null(m.gm_lower_db)},
+                                      {"upper_crossing", m.gm_upper_index < 0 ? json(nullptr) : json(m.gm_upper_index)},
+                                      {"lower_crossing", m.gm_lower_index < 0 ? json(nullptr) : json(m.gm_lower_index)}}},
                   {"phase_margin_deg", {{"upper", num_or_null(m.pm_upper_deg)}, {"lower", num_or_null(m.pm_lower_deg)}}},
                   {"closed_loop_abscissa", m.closed_loop_abscissa},
                   {"crossings", cr}};
@@ -955,13 +1004,23 @@ int run(const Options& opt) {
     double V = opt.export_velocity;
     if (!(V > 0) && cmd == "gust" && spec.gust) V = spec.gust->velocity;
     if (!(V > 0)) V = !spec.margins.empty() ? spec.margins[0].velocity : spec.gust ? spec.gust->velocity : spec.velocities(0);
-    const ase::StateSpace<double> v = vehicle_at(b.structure, f, condition(b, V), spec);
+    const ase::FlightCondition fc = condition(b, V);
+    const ase::StateSpace<double> v = vehicle_at(b.structure, f, fc, spec);
+    // outputs: the rows the gains read, then the section loads (7.22) the gust results report
+    Eigen::MatrixXd CL, DL;
+    std::vector<std::string> names = v.output_names;
+    vehicle_load_rows(b, f, fc, v, CL, DL, names);
+    Eigen::MatrixXd C(v.C.rows() + CL.rows(), v.A.rows()), D(v.C.rows() + CL.rows(), v.B.cols());
+    C << v.C, CL;
+    D << v.D, DL;
     json ss = {{"format", "ase-state-space-1"}, {"velocity", V}, {"density", spec.density},
                {"semichord", b.table.semichord}, {"A", matrix_json(v.A)}, {"B", matrix_json(v.B)},
-               {"C", matrix_json(v.C)}, {"D", matrix_json(v.D)}, {"state_names", v.state_names},
-               {"input_names", v.input_names}, {"output_names", v.output_names}};
+               {"C", matrix_json(C)}, {"D", matrix_json(D)}, {"state_names", v.state_names},
+               {"input_names", v.input_names}, {"output_names", names},
+               {"feedback_outputs", v.C.rows()}, {"load_outputs", CL.rows()}};
     write_json(opt.export_ss_path, ss);
-    results["state_space"] = {{"file", opt.export_ss_path}, {"velocity", V}, {"states", v.A.rows()}};
+    results["state_space"] = {{"file", opt.export_ss_path}, {"velocity", V}, {"states", v.A.rows()},
+                              {"outputs", C.rows()}, {"load_outputs", CL.rows()}};
   }
 #endif
   results["plots"] = plots;
