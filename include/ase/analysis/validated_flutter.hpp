@@ -1,0 +1,616 @@
+#pragma once
+/// \file validated_flutter.hpp
+/// \brief Flutter from tabulated aerodynamics with proof of accuracy: the
+/// state-space answer (rational fit (3.2) -> plant (4.5) -> boundary sweep (5.19))
+/// checked crossing by crossing against a p-k solution on the same tabulated
+/// Q(ik), and the fit adapted until the first flutter speed and frequency agree.
+///
+/// \code
+/// ase::flutter::SweepCase sweep;            // velocities, n_dev, density, semichord
+/// ase::analysis::ValidatedFlutterOptions o; // defaults: 0.1 % speed, 0.5 % frequency
+/// const auto r = ase::analysis::validated_flutter(structure, table, sweep, o);
+/// if (r.status != ase::Status::ok) std::cerr << r.message << "\n";
+/// std::cout << r.flutter_speed << " vs p-k " << r.pk_flutter_speed << " with "
+///           << r.aero_states() << " aerodynamic states\n";
+/// \endcode
+///
+/// Why it works: at a flutter point the state-space root is s = iω, and the
+/// state-space equation reduces to \f$[-\omega^2 M + i\omega B + K + q\tilde Q(ik_f)]\xi = 0\f$,
+/// the flutter determinant of (3.31) with the fitted Q~. A fit that reproduces the
+/// tabulated Q_hh exactly at the p-k flutter reduced frequency k_f (the same
+/// spline-interpolated Q_hh(ik_f) p-k uses; the point is added to the table when
+/// it is not tabulated) makes the p-k flutter point an exact state-space flutter
+/// point. The fit is constrained there by the real- and imaginary-part matches
+/// (3.18), (3.20) of section 3.4 on every Q_hh term. What remains to be checked is
+/// that the state-space model has no other, spurious, instability below it; the
+/// adaptation (lag count, weighting, root optimization) looks for the fewest
+/// aerodynamic states for which that holds and the tolerances are met.
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ase/core/aero_table.hpp"
+#include "ase/core/error.hpp"
+#include "ase/core/validate.hpp"
+#include "ase/flutter/boundary.hpp"
+#include "ase/flutter/pk.hpp"
+#include "ase/modal/generalized.hpp"
+#include "ase/rfa/fitter.hpp"
+#include "ase/rfa/root_optimization.hpp"
+#include "ase/rfa/weighting.hpp"
+#include "ase/statespace/plant.hpp"
+
+namespace ase::analysis {
+
+/// \brief Data weighting of the fits (section 3.5).
+enum class WeightingChoice {
+  automatic,      ///< uniform first, then physical (3.31)-(3.40) at the design velocity
+  uniform,        ///< W = 1
+  normalization,  ///< rfa::NormalizationWeighting (round-off terms not up-weighted)
+  physical        ///< rfa::PhysicalWeighting at the design velocity
+};
+
+/// \brief Short name of a WeightingChoice.
+inline const char* to_string(WeightingChoice w) noexcept {
+  switch (w) {
+    case WeightingChoice::automatic: return "automatic";
+    case WeightingChoice::uniform: return "uniform";
+    case WeightingChoice::normalization: return "normalization";
+    case WeightingChoice::physical: return "physical";
+  }
+  return "unknown";
+}
+
+/// \brief Options of validated_flutter().
+struct ValidatedFlutterOptions {
+  /// false: one fit with `fit` (its lag_count / roots) and `weighting`, one
+  /// state-space sweep, no p-k and no adaptation (the result is not validated).
+  bool validate = true;
+  double speed_tolerance = 1e-3;      ///< |V_ss - V_pk| / V_pk of the first flutter onset
+  double frequency_tolerance = 5e-3;  ///< |ω_ss - ω_pk| / ω_pk of the first flutter onset
+  /// Lag counts tried, fewest first: min_lags..max_lags minimum-state lags (= aerodynamic
+  /// states). max_lags is the documented limit of the adaptation.
+  int min_lags = 2;
+  int max_lags = 8;
+  /// Constrain every Q_hh term to the tabulated (spline) value at the p-k flutter k,
+  /// Eqs. (3.18) and (3.20). Off: plain least squares (for studies).
+  bool match_at_flutter = true;
+  /// Also try optimize_roots() at a lag count whose plain fits fail (costs ~20 fits).
+  bool optimize_roots = true;
+  WeightingChoice weighting = WeightingChoice::automatic;  ///< weights of the fits
+  /// Physical-weighting parameters (g, actuator, sensors, gust data, n_wd, W_cut).
+  /// Its `structure` is replaced by the structure analysed, and its `flight` by the
+  /// design condition when flight.velocity is 0: V_d = design_fraction * V_f(p-k)
+  /// (the open loop is stable there and (3.32) peaks near k_f), or the middle of the
+  /// sweep when p-k finds no flutter. Tables with control or gust columns need its
+  /// actuator and sensor data; without them physical weighting is skipped.
+  rfa::PhysicalWeighting physical;
+  double design_fraction = 0.9;  ///< V_d / V_f of the default design velocity
+  /// Base fit options: max_iterations, tolerance, constraints for the columns that
+  /// are not Q_hh, fit_loads. With validate = false also lag_count / roots.
+  rfa::FitOptions fit;
+  flutter::SweepOptions sweep;  ///< state-space sweep options
+  flutter::PkOptions pk;        ///< p-k options
+  /// A state-space crossing is the counterpart of a p-k crossing of the same kind and
+  /// direction when their speeds differ by at most match_speed relative (and, for
+  /// flutter, their frequencies by match_frequency); the rest are spurious.
+  double match_speed = 0.05;
+  double match_frequency = 0.10;
+};
+
+/// \brief One state-space crossing against its p-k counterpart.
+struct CrossingComparison {
+  flutter::Crossing state_space;  ///< the state-space crossing
+  bool matched = false;           ///< a p-k crossing corresponds to it
+  bool spurious = false;          ///< an onset without a p-k counterpart (never the first flutter speed)
+  Eigen::Index pk_index = -1;     ///< index into ValidatedFlutterResult::pk.crossings, or -1
+  double pk_speed = 0.0;          ///< V of the p-k counterpart
+  double pk_frequency = 0.0;      ///< ω of the p-k counterpart (rad/s)
+  double speed_difference = 0.0;  ///< (V_ss - V_pk) / V_pk
+  double frequency_difference = 0.0;  ///< (ω_ss - ω_pk) / ω_pk (0 for divergence)
+};
+
+/// \brief One fit tried by the adaptation.
+struct FitAttempt {
+  Eigen::Index lags = 0;                 ///< minimum-state lags (aerodynamic states)
+  WeightingChoice weighting = WeightingChoice::uniform;  ///< weights used
+  bool optimized_roots = false;          ///< roots from optimize_roots()
+  bool matched_at_flutter = false;       ///< constrained at k_f
+  Eigen::VectorXd roots;                 ///< lag roots used
+  Status fit_status = Status::ok;        ///< status of the fit
+  double fit_error = 0.0;                ///< relative error (3.7) of the fit
+  double speed_difference = std::numeric_limits<double>::quiet_NaN();      ///< first onset vs p-k
+  double frequency_difference = std::numeric_limits<double>::quiet_NaN();  ///< first onset vs p-k
+  int spurious = 0;                      ///< spurious state-space onsets
+  bool accepted = false;                 ///< met the tolerances
+  std::string note;                      ///< why it was rejected
+};
+
+/// \brief Result of validated_flutter().
+struct ValidatedFlutterResult {
+  /// ok: validated (or validation off and an onset found); not_converged: tolerance not
+  /// met within the limit (the best attempt is returned, see message); no_crossing: no
+  /// flutter onset in the sweep (p-k and state space agree on that when validated).
+  Status status = Status::ok;
+  std::string message;                 ///< what was done, what failed
+  bool validated = false;              ///< the first flutter onset agrees with p-k within the tolerances
+  rfa::FitResult<double> fit;          ///< the fit of the returned state-space model
+  AeroTable table;                     ///< the table fitted (with the k_f point added when needed)
+  flutter::FlutterSweep state_space;   ///< the state-space sweep
+  flutter::PkSweep pk;                 ///< the p-k sweep on the tabulated data (empty if validate = false)
+  std::vector<CrossingComparison> comparison;  ///< per state-space crossing, by speed
+  std::vector<Eigen::Index> pk_missed;  ///< p-k crossings with no state-space counterpart
+  std::vector<FitAttempt> attempts;     ///< every fit tried, in order
+  double flutter_speed = 0.0;           ///< first non-spurious state-space flutter onset V_f
+  double flutter_frequency = 0.0;       ///< its ω_f (rad/s)
+  Eigen::Index first = -1;              ///< its index into comparison, or -1
+  double pk_flutter_speed = 0.0;        ///< first p-k flutter onset
+  double pk_flutter_frequency = 0.0;    ///< its ω_f (rad/s)
+  double pk_flutter_k = 0.0;            ///< its reduced frequency ω_f b / V_f
+  double speed_difference = std::numeric_limits<double>::quiet_NaN();      ///< (V_f - V_pk) / V_pk
+  double frequency_difference = std::numeric_limits<double>::quiet_NaN();  ///< (ω_f - ω_pk) / ω_pk
+  double design_velocity = 0.0;         ///< V of the physical weighting (0 if not used)
+
+  /// Aerodynamic states of the returned model.
+  Eigen::Index aero_states() const noexcept { return fit.aero_states(); }
+};
+
+/// \brief Lag roots spread geometrically over the reduced frequencies [k_lo, k_hi]:
+/// \f$r_n = -k_{lo} (k_{hi}/k_{lo})^{(n-1)/(N-1)}\f$ (one root: \f$-\sqrt{k_{lo} k_{hi}}\f$).
+inline Eigen::VectorXd flutter_roots(Eigen::Index count, double k_lo, double k_hi) {
+  const char* where = "ase::analysis::flutter_roots";
+  ASE_THROW_UNLESS(count >= 1, where << ": argument 'count' must be >= 1; found " << count);
+  ASE_THROW_UNLESS(std::isfinite(k_lo) && std::isfinite(k_hi) && k_lo > 0 && k_hi > k_lo,
+                   where << ": arguments 'k_lo', 'k_hi' must satisfy 0 < k_lo < k_hi; found "
+                         << k_lo << ", " << k_hi);
+  Eigen::VectorXd r(count);
+  if (count == 1) {
+    r(0) = -std::sqrt(k_lo * k_hi);
+    return r;
+  }
+  for (Eigen::Index n = 0; n < count; ++n)
+    r(n) = -k_lo * std::pow(k_hi / k_lo, double(n) / double(count - 1));
+  return r;
+}
+
+/// \brief The flutter-relevant k range of the default roots: [k_f / 6, 5 k_f] clipped
+/// to the tabulated positive k (k_f: the p-k flutter reduced frequency). Without a
+/// flutter point: [k_1, k_max] of the table.
+inline void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, double& k_hi) {
+  double kmin = 0;
+  for (Eigen::Index l = 0; l < t.size(); ++l)
+    if (t.k(l) > 0) { kmin = t.k(l); break; }
+  const double kmax = t.k(t.size() - 1);
+  if (!(kmin > 0)) kmin = 1e-3 * std::max(kmax, 1e-3);
+  if (k_f > 0) {
+    k_lo = std::max(k_f / 6.0, kmin);
+    k_hi = std::min(5.0 * k_f, std::max(kmax, 2.0 * k_f));
+  } else {
+    k_lo = kmin;
+    k_hi = kmax;
+  }
+  if (!(k_hi > 1.5 * k_lo)) k_hi = 3.0 * k_lo;
+}
+
+/// \brief The table with the point k inserted (if not tabulated): every entry
+/// interpolated by the cubic spline of flutter::QhhSpline, so the Q_hh block is
+/// exactly what pk_sweep() evaluates at k.
+template <class = void>
+AeroTable with_point(const AeroTable& t, double k) {
+  if (rfa::detail::find_k(t, k) >= 0) return t;
+  // A square padded table makes QhhSpline interpolate every entry of the merged matrix
+  // with the same arithmetic (entrywise) as on the Q_hh block.
+  const Eigen::Index n = std::max(t.rows(), t.cols());
+  AeroTable sq;
+  sq.k = t.k;
+  sq.nh = n;
+  sq.semichord = t.semichord;
+  for (const Eigen::MatrixXcd& q : t.Q) {
+    Eigen::MatrixXcd m = Eigen::MatrixXcd::Zero(n, n);
+    m.topLeftCorner(t.rows(), t.cols()) = q;
+    sq.Q.push_back(m);
+  }
+  const flutter::QhhSpline spline(sq);
+  const Eigen::MatrixXcd qk = spline.value(k).topLeftCorner(t.rows(), t.cols());
+  AeroTable out = t;
+  out.Q.clear();
+  Eigen::VectorXd kk(t.size() + 1);
+  Eigen::Index c = 0;
+  bool done = false;
+  for (Eigen::Index l = 0; l < t.size(); ++l) {
+    if (!done && k < t.k(l)) {
+      kk(c++) = k;
+      out.Q.push_back(qk);
+      done = true;
+    }
+    kk(c++) = t.k(l);
+    out.Q.push_back(t.Q[std::size_t(l)]);
+  }
+  if (!done) {
+    kk(c++) = k;
+    out.Q.push_back(qk);
+  }
+  out.k = kk;
+  return out;
+}
+
+namespace detail {
+
+/// Match state-space crossings to p-k crossings (greedy by relative speed distance).
+inline void compare_crossings(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
+                              const ValidatedFlutterOptions& o, std::vector<CrossingComparison>& cmp,
+                              std::vector<Eigen::Index>& missed) {
+  cmp.clear();
+  missed.clear();
+  for (const flutter::Crossing& c : ss.crossings) {
+    CrossingComparison x;
+    x.state_space = c;
+    cmp.push_back(x);
+  }
+  struct Pair {
+    double d;
+    std::size_t i, j;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < ss.crossings.size(); ++i)
+    for (std::size_t j = 0; j < pk.crossings.size(); ++j) {
+      const flutter::Crossing &a = ss.crossings[i], &b = pk.crossings[j];
+      if (a.kind != b.kind || a.onset != b.onset) continue;
+      const double dv = std::abs(a.speed() - b.speed()) / b.speed();
+      if (!(dv <= o.match_speed)) continue;
+      double dw = 0;
+      if (a.kind == flutter::CrossingKind::flutter) {
+        dw = std::abs(a.omega() - b.omega()) / std::max(b.omega(), 1e-300);
+        if (!(dw <= o.match_frequency)) continue;
+      }
+      pairs.push_back({dv + dw, i, j});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+  std::vector<bool> used_ss(ss.crossings.size(), false), used_pk(pk.crossings.size(), false);
+  for (const Pair& p : pairs) {
+    if (used_ss[p.i] || used_pk[p.j]) continue;
+    used_ss[p.i] = used_pk[p.j] = true;
+    CrossingComparison& x = cmp[p.i];
+    const flutter::Crossing& b = pk.crossings[p.j];
+    x.matched = true;
+    x.pk_index = Eigen::Index(p.j);
+    x.pk_speed = b.speed();
+    x.pk_frequency = b.omega();
+    x.speed_difference = (x.state_space.speed() - b.speed()) / b.speed();
+    x.frequency_difference =
+        b.omega() > 0 ? (x.state_space.omega() - b.omega()) / b.omega() : 0.0;
+  }
+  for (CrossingComparison& x : cmp) x.spurious = !x.matched && x.state_space.onset;
+  for (std::size_t j = 0; j < pk.crossings.size(); ++j)
+    if (!used_pk[j]) missed.push_back(Eigen::Index(j));
+}
+
+}  // namespace detail
+
+/// \brief Flutter of the state-space model of a tabulated table, validated against
+/// p-k on the same data and adapted until the first flutter onset agrees.
+///
+/// Steps (validate = true):
+/// 1. pk_sweep() on the table (cubic spline in k, as NASTRAN's PK); its first flutter
+///    onset (V_pk, ω_pk, k_f = ω_pk b / V_pk) is the reference.
+/// 2. For n_l = min_lags..max_lags (fewest states first) and each weighting of the
+///    choice (automatic: uniform, then physical at V_d = design_fraction V_pk): a
+///    minimum-state fit with roots flutter_roots(n_l, k range of flutter_k_range()),
+///    constrained to Q_hh(ik_f) (match_at_flutter), the plant (4.5), flutter_sweep(),
+///    and the per-crossing comparison. With optimize_roots, a lag count whose plain
+///    fits fail is tried once more at optimized roots.
+/// 3. The first attempt whose first non-spurious onset is the counterpart of the first
+///    p-k onset within speed_tolerance and frequency_tolerance, with no spurious onset
+///    below it, is returned (status ok, validated). Otherwise the attempt with the
+///    smallest speed difference is returned with status not_converged and a message.
+///
+/// A state-space onset with no p-k counterpart is marked spurious and is never the
+/// reported flutter_speed. Sizes: the table must be in the h-set modes of `structure`
+/// (no ψ update) and share its semichord with `sweep`.
+/// \tparam NH, NC sizes of the structure (fixed or Dynamic)
+template <int NH, int NC>
+ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double, NH, NC>& structure,
+                                         const AeroTable& table, const flutter::SweepCase& sweep,
+                                         const ValidatedFlutterOptions& options = {}) {
+  const char* where = "ase::analysis::validated_flutter";
+  table.validate(where);
+  ASE_THROW_UNLESS(table.nh == structure.nh(), where << ": argument 'table' must have nh = "
+                                                     << structure.nh() << " (the structure's modes); found "
+                                                     << table.nh);
+  ASE_THROW_UNLESS(options.min_lags >= 1 && options.max_lags >= options.min_lags,
+                   where << ": options 'min_lags', 'max_lags' must satisfy 1 <= min_lags <= max_lags; found "
+                         << options.min_lags << ", " << options.max_lags);
+  validate::positive(where, "speed_tolerance", options.speed_tolerance);
+  validate::positive(where, "frequency_tolerance", options.frequency_tolerance);
+  ASE_THROW_UNLESS(options.design_fraction > 0 && options.design_fraction < 1,
+                   where << ": option 'design_fraction' must be in (0, 1); found " << options.design_fraction);
+  ASE_THROW_UNLESS(std::abs(sweep.semichord - table.semichord) <= 1e-12 * table.semichord,
+                   where << ": argument 'sweep.semichord' must equal the table's semichord "
+                         << table.semichord << "; found " << sweep.semichord);
+  using Matrix = Eigen::MatrixXd;
+  const modal::GeneralizedMatrices<double, NH, NC>& st = structure;
+  // the plant uses the table's modes as they are (the p-k solution does the same)
+  PlantOptions plant_options;
+  plant_options.names = false;
+  plant_options.apply_psi = false;
+
+  ValidatedFlutterResult res;
+  res.table = table;
+  auto sweep_of = [&](const rfa::FitResult<double>& fit) {
+    const rfa::Approximation<double>& ap = fit.approximation;
+    return flutter::flutter_sweep(
+        [&](const FlightCondition& fc) {
+          return Matrix(aeroelastic_plant(st, ap, fc, {}, plant_options).ss.A);
+        },
+        sweep, options.sweep);
+  };
+  auto first_onset = [](const std::vector<CrossingComparison>& cmp) {
+    Eigen::Index best = -1;
+    for (std::size_t i = 0; i < cmp.size(); ++i) {
+      const CrossingComparison& x = cmp[i];
+      if (x.state_space.kind != flutter::CrossingKind::flutter || !x.state_space.onset || x.spurious) continue;
+      if (best < 0 || x.state_space.speed() < cmp[std::size_t(best)].state_space.speed()) best = Eigen::Index(i);
+    }
+    return best;
+  };
+
+  if (!options.validate) {
+    rfa::FitResult<double> fit;
+    if (options.weighting == WeightingChoice::normalization)
+      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(options.fit).fit(table);
+    else if (options.weighting == WeightingChoice::physical) {
+      rfa::PhysicalWeighting pw = options.physical;
+      pw.structure = st;
+      if (!(pw.flight.velocity > 0)) {
+        const Eigen::VectorXd V = flutter::sweep_velocities(sweep.velocities, sweep.n_dev);
+        pw.flight = sweep.condition(0.5 * (V(0) + V(V.size() - 1)));
+      }
+      res.design_velocity = pw.flight.velocity;
+      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(options.fit, pw).fit(table);
+    } else {
+      fit = rfa::Fitter<double, rfa::MinimumState<>>(options.fit).fit(table);
+    }
+    res.fit = fit;
+    if (fit.status != Status::ok && fit.status != Status::not_converged) {
+      res.status = fit.status;
+      res.message = "fit: " + fit.message;
+      return res;
+    }
+    res.state_space = sweep_of(fit);
+    for (const flutter::Crossing& c : res.state_space.crossings) {
+      CrossingComparison x;
+      x.state_space = c;
+      res.comparison.push_back(x);
+    }
+    res.first = first_onset(res.comparison);
+    if (res.first >= 0) {
+      res.flutter_speed = res.comparison[std::size_t(res.first)].state_space.speed();
+      res.flutter_frequency = res.comparison[std::size_t(res.first)].state_space.omega();
+    }
+    res.status = res.state_space.status == Status::no_crossing || res.first < 0 ? Status::no_crossing
+                                                                                : res.state_space.status;
+    res.message = "validation off: state-space answer not checked against p-k";
+    return res;
+  }
+
+  // ---- 1. p-k on the tabulated data
+  res.pk = flutter::pk_sweep(st, table, sweep, options.pk);
+  const Eigen::Index jp = res.pk.first(flutter::CrossingKind::flutter);
+  double k_f = 0.0;
+  std::string pk_note;
+  if (res.pk.status == Status::not_converged) pk_note = "p-k: " + res.pk.message + "; ";
+  if (jp >= 0) {
+    const flutter::Crossing& c = res.pk.crossings[std::size_t(jp)];
+    res.pk_flutter_speed = c.speed();
+    res.pk_flutter_frequency = c.omega();
+    k_f = c.omega() * table.semichord / c.speed();
+    res.pk_flutter_k = k_f;
+  }
+  // ---- 2. the fitted table: k_f added so the fit can be matched there
+  const bool match = options.match_at_flutter && k_f > 0;
+  AeroTable tf = match ? with_point(table, k_f) : table;
+  double k_lo = 0, k_hi = 0;
+  flutter_k_range(tf, k_f, k_lo, k_hi);
+  rfa::FitOptions fo = options.fit;
+  fo.roots.resize(0);
+  if (match)
+    for (Eigen::Index j = 0; j < tf.nh; ++j) {
+      rfa::TermConstraint c = fo.constraints.default_set.value_or(rfa::TermConstraint{});
+      c.imag = rfa::ImagRule::match;
+      c.kg = k_f;
+      c.real = rfa::RealRule::match;
+      c.kf = k_f;
+      if (c.steady && !(tf.k(0) == 0.0 || tf.k(0) <= fo.constraints.steady_k_max)) c.steady = false;
+      fo.constraints.columns[j] = c;
+    }
+  // physical weighting: design condition below the p-k flutter speed
+  std::optional<rfa::PhysicalWeighting> pw;
+  const bool physical_possible =
+      (tf.nc == 0 || (options.physical.actuator.a0 > 0 && options.physical.phi_sh.rows() == tf.nc)) &&
+      (tf.ng == 0 || options.physical.phi_zh.rows() == tf.ng);
+  if ((options.weighting == WeightingChoice::automatic || options.weighting == WeightingChoice::physical) &&
+      physical_possible) {
+    rfa::PhysicalWeighting p = options.physical;
+    p.structure = st;
+    if (!(p.flight.velocity > 0)) {
+      const Eigen::VectorXd V = flutter::sweep_velocities(sweep.velocities, sweep.n_dev);
+      const double vd = jp >= 0 ? options.design_fraction * res.pk_flutter_speed : 0.5 * (V(0) + V(V.size() - 1));
+      p.flight = sweep.condition(vd);
+    }
+    pw = p;
+    res.design_velocity = p.flight.velocity;
+  }
+  std::vector<WeightingChoice> weightings;
+  switch (options.weighting) {
+    case WeightingChoice::automatic:
+      weightings.push_back(WeightingChoice::uniform);
+      if (pw) weightings.push_back(WeightingChoice::physical);
+      break;
+    case WeightingChoice::physical:
+      ASE_THROW_UNLESS(bool(pw), where << ": option 'weighting' = physical needs 'physical.actuator' and "
+                                          "'physical.phi_sh' for the control columns and 'physical.phi_zh' "
+                                          "for the gust columns; found them missing");
+      weightings.push_back(WeightingChoice::physical);
+      break;
+    default:
+      weightings.push_back(options.weighting);
+  }
+
+  // ---- 3. adaptation
+  struct Candidate {
+    rfa::FitResult<double> fit;
+    flutter::FlutterSweep ss;
+    std::vector<CrossingComparison> cmp;
+    std::vector<Eigen::Index> missed;
+    Eigen::Index first = -1;
+    double score = std::numeric_limits<double>::infinity();
+    std::size_t attempt = 0;
+  };
+  std::optional<Candidate> best;
+  auto run_fit = [&](WeightingChoice w, const Eigen::VectorXd& roots, bool optimize,
+                     FitAttempt& at) -> rfa::FitResult<double> {
+    rfa::FitOptions o = fo;
+    o.roots = roots;
+    auto go = [&](const auto& fitter) {
+      if (!optimize) return fitter.fit(tf);
+      rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
+      at.roots = ro.roots_after;
+      return ro.fit;
+    };
+    switch (w) {
+      case WeightingChoice::physical:
+        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, *pw));
+      case WeightingChoice::normalization:
+        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o));
+      default:
+        return go(rfa::Fitter<double, rfa::MinimumState<>>(o));
+    }
+  };
+  bool accepted = false;
+  for (int nl = options.min_lags; nl <= options.max_lags && !accepted; ++nl) {
+    const Eigen::VectorXd roots = flutter_roots(nl, k_lo, k_hi);
+    for (int pass = 0; pass < (options.optimize_roots ? 2 : 1) && !accepted; ++pass) {
+      for (WeightingChoice w : weightings) {
+        FitAttempt at;
+        at.lags = nl;
+        at.weighting = w;
+        at.optimized_roots = pass == 1;
+        at.matched_at_flutter = match;
+        at.roots = roots;
+        rfa::FitResult<double> fit;
+        try {
+          fit = run_fit(w, roots, pass == 1, at);
+        } catch (const invalid_input& e) {
+          at.fit_status = Status::degenerate;
+          at.note = std::string("fit not possible: ") + e.what();
+          res.attempts.push_back(at);
+          continue;
+        }
+        at.fit_status = fit.status;
+        at.fit_error = fit.relative_error;
+        if (fit.status != Status::ok && fit.status != Status::not_converged) {
+          at.note = "fit failed: " + fit.message;
+          res.attempts.push_back(at);
+          continue;
+        }
+        Candidate cand;
+        cand.fit = fit;
+        cand.ss = sweep_of(fit);
+        detail::compare_crossings(cand.ss, res.pk, options, cand.cmp, cand.missed);
+        cand.first = first_onset(cand.cmp);
+        double first_speed = std::numeric_limits<double>::infinity();
+        if (cand.first >= 0) first_speed = cand.cmp[std::size_t(cand.first)].state_space.speed();
+        for (const CrossingComparison& x : cand.cmp)
+          if (x.spurious) ++at.spurious;
+        int spurious_below = 0;
+        for (const CrossingComparison& x : cand.cmp)
+          if (x.spurious && x.state_space.speed() <= first_speed) ++spurious_below;
+        bool ok_first = false;
+        if (jp < 0) {
+          ok_first = cand.first < 0 && at.spurious == 0;
+          cand.score = at.spurious;
+          if (!ok_first) at.note = "p-k finds no flutter onset but the state space has one";
+        } else if (cand.first < 0) {
+          at.note = "no state-space counterpart of the first p-k flutter onset";
+        } else {
+          const CrossingComparison& x = cand.cmp[std::size_t(cand.first)];
+          at.speed_difference = x.speed_difference;
+          at.frequency_difference = x.frequency_difference;
+          const bool same = x.pk_index == jp;
+          ok_first = same && std::abs(x.speed_difference) <= options.speed_tolerance &&
+                     std::abs(x.frequency_difference) <= options.frequency_tolerance && spurious_below == 0;
+          cand.score = std::abs(x.speed_difference) + std::abs(x.frequency_difference) + (same ? 0.0 : 1.0) +
+                       spurious_below;
+          if (!same) at.note = "the first state-space onset is the counterpart of a later p-k onset";
+          else if (spurious_below > 0) at.note = std::to_string(spurious_below) + " spurious onset(s) below the first flutter speed";
+          else if (!ok_first) at.note = "outside the tolerances";
+        }
+        at.accepted = ok_first;
+        cand.attempt = res.attempts.size();
+        res.attempts.push_back(at);
+        if (ok_first || !best || cand.score < best->score) best = std::move(cand);
+        if (ok_first) {
+          accepted = true;
+          break;
+        }
+      }
+    }
+  }
+  if (!best) {
+    res.status = Status::not_converged;
+    res.message = pk_note + "no fit could be made (" + std::to_string(res.attempts.size()) + " attempts); last: " +
+                  (res.attempts.empty() ? std::string("none") : res.attempts.back().note);
+    return res;
+  }
+  res.table = tf;
+  res.fit = best->fit;
+  res.state_space = best->ss;
+  res.comparison = best->cmp;
+  res.pk_missed = best->missed;
+  res.first = best->first;
+  if (res.first >= 0) {
+    const CrossingComparison& x = res.comparison[std::size_t(res.first)];
+    res.flutter_speed = x.state_space.speed();
+    res.flutter_frequency = x.state_space.omega();
+    if (x.matched) {
+      res.speed_difference = (x.state_space.speed() - res.pk_flutter_speed) / res.pk_flutter_speed;
+      res.frequency_difference =
+          (x.state_space.omega() - res.pk_flutter_frequency) / res.pk_flutter_frequency;
+    }
+  }
+  res.validated = accepted;
+  std::ostringstream os;
+  os << pk_note;
+  if (accepted) {
+    if (jp < 0) {
+      res.status = Status::no_crossing;
+      os << "no flutter onset in the sweep (p-k and state space agree)";
+    } else {
+      res.status = Status::ok;
+      os << "validated against p-k: first flutter onset within " << options.speed_tolerance * 100
+         << " % speed / " << options.frequency_tolerance * 100 << " % frequency with "
+         << res.aero_states() << " aerodynamic states";
+    }
+  } else {
+    res.status = Status::not_converged;
+    os << "not validated: no fit with " << options.min_lags << ".." << options.max_lags
+       << " lags met the tolerances against p-k (" << res.attempts.size()
+       << " attempts); best attempt returned (" << res.attempts[best->attempt].lags << " lags, "
+       << to_string(res.attempts[best->attempt].weighting) << " weights"
+       << (res.attempts[best->attempt].optimized_roots ? ", optimized roots" : "")
+       << "): " << res.attempts[best->attempt].note;
+  }
+  if (res.fit.steady_k > 0) os << "; " << res.fit.message;
+  res.message = os.str();
+  return res;
+}
+
+}  // namespace ase::analysis

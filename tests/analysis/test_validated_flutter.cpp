@@ -1,0 +1,240 @@
+// Tests of ase/analysis/validated_flutter.hpp: the state-space flutter answer
+// checked against p-k on the same table and against exact references, on
+// typical sections (exact k-method), a free-free strip wing with rigid-body and
+// aerodynamically uncoupled modes (NASTRAN-like table, k = 0.001..10), and the
+// real BAH wing of the NASTRAN aeroelastic handbook (OP4, skipped when absent).
+#include <ase/analysis/validated_flutter.hpp>
+#include <ase/io/op4.hpp>
+#include <ase/models/flutter_reference.hpp>
+#include <ase/models/strip_wing.hpp>
+#include <ase/models/typical_section.hpp>
+
+#include <fstream>
+
+#include "support/catch.hpp"
+
+using ase_test::WithinAbs;
+using ase_test::WithinRel;
+namespace an = ase::analysis;
+namespace fl = ase::flutter;
+using ase::Status;
+
+namespace test_validated_flutter {
+
+ase::flutter::SweepCase sweep_of(const ase::models::ModelData& m, double v0, double v1, int n, int n_dev) {
+  ase::flutter::SweepCase s;
+  s.velocities = Eigen::VectorXd::LinSpaced(n, v0, v1);
+  s.n_dev = n_dev;
+  s.density = m.density;
+  s.semichord = m.semichord;
+  return s;
+}
+
+/// Reduced frequencies 0..k_max, quadratically spaced (dense at low k).
+Eigen::VectorXd quadratic_k(int n, double kmax) {
+  Eigen::VectorXd k(n);
+  for (int l = 0; l < n; ++l) k(l) = kmax * double(l * l) / double((n - 1) * (n - 1));
+  return k;
+}
+
+/// The free-free strip wing: rigid plunge and pitch (fuselage mass ahead of the
+/// aerodynamic centre), 3 + 3 elastic shapes, 2 modes without aerodynamic coupling;
+/// Q at 15 k from 0.001 to 10, no k = 0, as a NASTRAN SOL 145 table.
+ase::models::ModelData free_free_wing() {
+  ase::models::StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_uncoupled = 2;
+  p.n_bending = 3;
+  p.n_torsion = 3;
+  p.n_strips = 20;
+  Eigen::VectorXd k(15);
+  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
+  return ase::models::strip_wing(p, k);
+}
+
+void print_attempts(const an::ValidatedFlutterResult& r) {
+  for (const an::FitAttempt& a : r.attempts)
+    UNSCOPED_INFO("attempt: lags " << a.lags << ", " << an::to_string(a.weighting) << (a.optimized_roots ? ", optimized" : "")
+                                   << ", fit " << ase::to_string(a.fit_status) << " err " << a.fit_error << ", dV "
+                                   << a.speed_difference << ", dw " << a.frequency_difference << ", spurious "
+                                   << a.spurious << (a.accepted ? " ACCEPTED" : "") << " " << a.note);
+}
+
+}  // namespace test_validated_flutter
+
+TEST_CASE("validated_flutter: helpers (roots over the flutter k range, the k_f point added)", "[analysis]") {
+  const Eigen::VectorXd r = an::flutter_roots(4, 0.05, 0.4);
+  CHECK_THAT(r(0), WithinRel(-0.05, 1e-15));
+  CHECK_THAT(r(3), WithinRel(-0.4, 1e-14));
+  CHECK_THAT(r(1) / r(0), WithinRel(r(2) / r(1), 1e-12));
+  CHECK_THAT(an::flutter_roots(1, 0.1, 0.4)(0), WithinRel(-0.2, 1e-15));
+  REQUIRE_THROWS_WITH(an::flutter_roots(2, 0.4, 0.1), ASE_CONTAINS("argument 'k_lo', 'k_hi'") || ASE_CONTAINS("arguments 'k_lo', 'k_hi'"));
+
+  ase::models::TypicalSectionParams p;
+  p.flap = ase::models::FlapKind::control;
+  p.loads = true;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(14, 1.5));
+  const double kf = 0.2345;
+  const ase::AeroTable t = an::with_point(m.table, kf);
+  REQUIRE(t.size() == m.table.size() + 1);
+  const Eigen::Index l = ase::rfa::detail::find_k(t, kf);
+  REQUIRE(l >= 1);
+  CHECK(t.k(l - 1) < kf);
+  CHECK(t.k(l + 1) > kf);
+  // the Q_hh block is exactly what the p-k solver evaluates there (same spline)
+  const fl::QhhSpline s(m.table);
+  CHECK((t.Qhh(l) - s.value(kf)).cwiseAbs().maxCoeff() == 0.0);
+  // the other blocks are interpolated too (close to the exact Theodorsen values)
+  CHECK((t.Q[std::size_t(l)] - m.exact(kf)).cwiseAbs().maxCoeff() < 2e-3 * m.exact(kf).cwiseAbs().maxCoeff());
+  // a tabulated k is not added twice
+  CHECK(an::with_point(m.table, m.table.k(3)).size() == m.table.size());
+}
+
+TEST_CASE("validated_flutter: typical sections over a parameter family are within 0.2 % of exact", "[analysis]") {
+  using ase::models::FlapKind;
+  struct Set {
+    const char* name;
+    double a, x_alpha, r_alpha2, omega_ratio, mu;
+    FlapKind flap;
+    double omega_beta_ratio;
+  };
+  const Set sets[] = {
+      {"default", -0.2, 0.1, 0.24, 0.4, 20, FlapKind::none, 0},
+      {"light (mu 10)", -0.2, 0.1, 0.24, 0.4, 10, FlapKind::none, 0},
+      {"heavy (mu 50)", -0.2, 0.1, 0.24, 0.4, 50, FlapKind::none, 0},
+      {"low frequency ratio", -0.2, 0.1, 0.24, 0.2, 20, FlapKind::none, 0},
+      {"high frequency ratio", -0.2, 0.1, 0.24, 0.6, 20, FlapKind::none, 0},
+      {"forward EA", -0.4, 0.2, 0.25, 0.4, 20, FlapKind::none, 0},
+      {"aft EA", 0.1, 0.15, 0.3, 0.3, 30, FlapKind::none, 0},
+      {"flap DOF", -0.2, 0.1, 0.24, 0.4, 20, FlapKind::structural, 1.5},
+  };
+  for (const Set& s : sets) {
+    ase::models::TypicalSectionParams p;
+    p.a = s.a; p.x_alpha = s.x_alpha; p.r_alpha2 = s.r_alpha2; p.omega_ratio = s.omega_ratio; p.mu = s.mu;
+    p.flap = s.flap;
+    p.omega_beta_ratio = s.omega_beta_ratio;
+    const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+    ase::models::FlutterReferenceOptions ro;
+    ro.k_min = 0.02;
+    const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m, ro);
+    INFO(s.name << ": exact " << ex.speed << " " << ex.message);
+    REQUIRE(ex.status == Status::ok);
+    const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 1.6 * ex.speed, 9, 8);
+    const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+    test_validated_flutter::print_attempts(r);
+    INFO(r.message << "; state space " << r.flutter_speed << ", p-k " << r.pk_flutter_speed);
+    REQUIRE(r.status == Status::ok);
+    CHECK(r.validated);
+    CHECK(r.aero_states() <= 8);
+    CHECK(std::abs(r.speed_difference) <= 1e-3);
+    CHECK(std::abs(r.frequency_difference) <= 5e-3);
+    CHECK_THAT(r.flutter_speed, WithinRel(ex.speed, 2e-3));      // against the exact answer
+    CHECK_THAT(r.flutter_frequency, WithinRel(ex.frequency, 5e-3));
+    CHECK_THAT(r.pk_flutter_speed, WithinRel(ex.speed, 2e-3));  // p-k's interpolation error in k
+  }
+}
+
+TEST_CASE("validated_flutter: free-free wing with rigid-body and uncoupled modes, k = 0.001..10", "[analysis]") {
+  const ase::models::ModelData m = test_validated_flutter::free_free_wing();
+  ase::models::FlutterReferenceOptions ro;
+  ro.k_min = 0.02;
+  ro.k_max = 2.0;
+  const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m, ro);
+  INFO("exact k-method: " << ex.speed << " m/s, " << ex.frequency << " rad/s, " << ex.message);
+  REQUIRE(ex.status == Status::ok);
+  const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message << "; state space " << r.flutter_speed << ", p-k " << r.pk_flutter_speed << " (" << r.pk.message << ")");
+  REQUIRE(r.status == Status::ok);
+  CHECK(r.validated);
+  CHECK(r.aero_states() <= 8);
+  CHECK(std::abs(r.speed_difference) <= 1e-3);
+  CHECK(std::abs(r.frequency_difference) <= 5e-3);
+  // no spurious onset is ever the first flutter speed, and none lies below it
+  REQUIRE(r.first >= 0);
+  CHECK(!r.comparison[std::size_t(r.first)].spurious);
+  CHECK(r.comparison[std::size_t(r.first)].matched);
+  for (const an::CrossingComparison& c : r.comparison)
+    if (c.spurious) CHECK(c.state_space.speed() > r.flutter_speed);
+  // p-k on the table against the exact k-method (spline in k over a 15-point log table)
+  CHECK_THAT(r.pk_flutter_speed, WithinRel(ex.speed, 1e-2));
+  CHECK_THAT(r.flutter_speed, WithinRel(ex.speed, 1e-2));
+}
+
+TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious onsets are marked", "[analysis]") {
+  ase::models::TypicalSectionParams p;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+  const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m);
+  const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 1.6 * ex.speed, 9, 8);
+  an::ValidatedFlutterOptions o;
+  o.validate = false;
+  const an::ValidatedFlutterResult off = an::validated_flutter(m.structure, m.table, sw, o);
+  CHECK(off.status == Status::ok);
+  CHECK(!off.validated);
+  CHECK(off.pk.crossings.empty());
+  CHECK(off.attempts.empty());
+  CHECK_THAT(off.message, ASE_CONTAINS("validation off"));
+  CHECK(off.aero_states() == 4);
+  // the same fit and sweep by hand
+  const ase::rfa::FitResult<double> fit = ase::rfa::fit_minimum_state(m.table, 4);
+  CHECK((off.fit.approximation.E - fit.approximation.E).norm() == 0.0);
+  CHECK_THAT(off.flutter_speed, WithinRel(ex.speed, 2e-2));
+
+  // matching: a state-space onset far from every p-k crossing is spurious
+  const an::ValidatedFlutterResult on = an::validated_flutter(m.structure, m.table, sw);
+  REQUIRE(on.status == Status::ok);
+  fl::FlutterSweep ss = on.state_space;
+  REQUIRE(!ss.crossings.empty());
+  fl::Crossing fake = ss.crossings.front();
+  fake.velocity_refined = 0.5 * on.pk_flutter_speed;
+  fake.frequency_refined = 3.0 * on.pk_flutter_frequency;
+  ss.crossings.insert(ss.crossings.begin(), fake);
+  std::vector<an::CrossingComparison> cmp;
+  std::vector<Eigen::Index> missed;
+  an::detail::compare_crossings(ss, on.pk, an::ValidatedFlutterOptions{}, cmp, missed);
+  REQUIRE(cmp.size() == ss.crossings.size());
+  CHECK(cmp[0].spurious);
+  CHECK(!cmp[0].matched);
+  int matched = 0;
+  for (const an::CrossingComparison& c : cmp) matched += c.matched ? 1 : 0;
+  CHECK(matched == int(on.pk.crossings.size()) - int(missed.size()));
+}
+
+TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of p-k", "[analysis][data]") {
+  const std::string path = std::string(ASE_SHARED_DATA_DIR) + "/bah-wing-ha145b.op4";
+  if (!std::ifstream(path).good()) {
+    WARN("skipped: " << path << " not found");
+    return;
+  }
+  const ase::io::Op4File f = ase::io::read_op4(path);
+  ase::modal::GeneralizedMatrices<double> s;
+  s.Mhh = f.find("MHH").at(0)->real();
+  s.Khh = f.find("KHH").at(0)->real();
+  const Eigen::Index n = s.Mhh.rows();
+  s.Bhh = Eigen::MatrixXd::Zero(n, n);
+  s.Mhc = Eigen::MatrixXd::Zero(n, 0);
+  s.psi = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd k(7);
+  k << 0.000001, 0.001, 0.05, 0.1, 0.2, 0.5, 1.0;
+  const ase::AeroTable t = ase::io::split_aero_table(*f.find("QHHL").at(0), k, 65.616);
+  fl::SweepCase sw;
+  sw.velocities.resize(8);
+  sw.velocities << 2000, 6000, 10000, 14000, 18000, 22000, 26000, 30000;
+  sw.n_dev = 8;
+  sw.density = 1.1092e-7;
+  sw.semichord = 65.616;
+  const an::ValidatedFlutterResult r = an::validated_flutter(s, t, sw);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message << "; state space " << r.flutter_speed << ", p-k " << r.pk_flutter_speed);
+  REQUIRE(r.status == Status::ok);
+  CHECK(r.validated);
+  CHECK(r.aero_states() <= 8);
+  CHECK(std::abs(r.speed_difference) <= 2e-3);
+  // p-k on the QHHL (cubic spline in k, as NASTRAN's PK): 12 882.6 in/s at 19.40 rad/s (issue 13)
+  CHECK_THAT(r.pk_flutter_speed, WithinRel(12882.6, 1e-4));
+  CHECK_THAT(r.pk_flutter_frequency, WithinRel(19.40, 1e-3));
+}
