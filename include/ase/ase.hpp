@@ -11,4 +11,5 @@
 #include "ase/flutter.hpp"
 #include "ase/margins.hpp"
 #include "ase/gust.hpp"
+#include "ase/analysis.hpp"
 #include "ase/testing/derivatives.hpp"
