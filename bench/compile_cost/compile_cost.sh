@@ -14,7 +14,8 @@
 #   --quick     skip (a), the per-header rows
 # Compiled-mode rows compile with -DASE_COMPILED=1 (what target ase::compiled adds); the library's
 # own objects are not part of a user's edit-compile cycle and are not timed here.
-# Run it on a quiet machine: the numbers are wall-clock seconds of a single compile.
+# Times are CPU seconds (user + system) of one compiler process, which a loaded machine
+# disturbs far less than wall-clock time; run it on a quiet machine all the same.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -40,14 +41,13 @@ trap 'rm -rf "$tmp"' EXIT
 # time_tu COMPILER FILE [EXTRA FLAGS...] -> prints "seconds peak_MB"
 time_tu() {
   local c="$1" f="$2"; shift 2
-  local out
-  if ! out=$( { /usr/bin/time -f "%e %M" "$c" -std=c++17 -O1 -w -I "$root/include" -isystem "$eigen_inc" "$@" \
-                 -c "$f" -o "$tmp/out.o" 2>"$tmp/err" ; } 2>&1 ); then
+  if ! /usr/bin/time -o "$tmp/time" -f "%U %S %M" "$c" -std=c++17 -O1 -w -I "$root/include" -isystem "$eigen_inc" \
+         "$@" -c "$f" -o "$tmp/out.o" 2>"$tmp/err"; then
     echo "compile_cost: $c failed on $f:" >&2; cat "$tmp/err" >&2; exit 1
   fi
-  local s kb
-  read -r s kb <<<"$(tail -n1 <<<"$out")"
-  echo "$s $((kb / 1024))"
+  local u sy kb
+  read -r u sy kb <"$tmp/time"
+  echo "$(echo "$u + $sy" | bc -l) $((kb / 1024))"
 }
 header_tu() {  # header -> TU path
   local h="$1" id
@@ -56,8 +56,8 @@ header_tu() {  # header -> TU path
   echo "$tmp/$id.cpp"
 }
 
-printf '%-44s %9s %7s %7s' "translation unit" "g++ s" "MB" "ratio"
-[ -n "$clang" ] && printf ' %9s %7s' "clang s" "ratio"
+printf '%-44s %9s %7s %7s' "translation unit" "g++ cpu s" "MB" "ratio"
+[ -n "$clang" ] && printf ' %9s %7s' "clang cpu s" "ratio"
 printf '   reference\n'
 row() {  # name file ref_g ref_c reference-name [flags...]
   local name="$1" f="$2" rg="$3" rc="$4" rname="$5"; shift 5

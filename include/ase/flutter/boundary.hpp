@@ -232,16 +232,12 @@ inline bool interpolate_crossing(const double V[3], const std::complex<double> l
   return detail::quadratic_at_zero(z, V, Vf) && detail::quadratic_at_zero(z, w, wf);
 }
 
-/// \brief Flutter-boundary sweep of one Mach-density case, Section 5.3.
-///
-/// \param system callable `FlightCondition -> Eigen::MatrixXd` returning the system
-///        matrix (A_ae of (4.5) or Ā_v of (4.33)) there; it must be safe to call
-///        from several threads at once when options.threads > 1
-/// \param sweep the case: major velocities, n_dev, density/Mach (or matched functions)
-/// \param options threads, tracking and neutral tolerances, refinement
-template <class System>
-FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
-                           const SweepOptions& options = {}) {
+namespace detail {
+/// flutter_sweep() behind a type-erased system: one instantiation serves every callable
+/// (and ase::compiled holds it), the call costs one indirect call per condition.
+template <class = void>
+FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
+                                  const SweepCase& sweep, const SweepOptions& options) {
   const char* where = "ase::flutter::flutter_sweep";
   ASE_THROW_UNLESS(options.threads >= 1,
                    where << ": argument 'options.threads' must be >= 1; found " << options.threads);
@@ -426,5 +422,34 @@ FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
   if (out.crossings.empty()) out.status = Status::no_crossing;
   return out;
 }
+}  // namespace detail
+
+/// \brief Flutter-boundary sweep of one Mach-density case, Section 5.3.
+///
+/// \param system callable `FlightCondition -> Eigen::MatrixXd` returning the system
+///        matrix (A_ae of (4.5) or Ā_v of (4.33)) there; it must be safe to call
+///        from several threads at once when options.threads > 1
+/// \param sweep the case: major velocities, n_dev, density/Mach (or matched functions)
+/// \param options threads, tracking and neutral tolerances, refinement
+template <class System>
+FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
+                           const SweepOptions& options = {}) {
+  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  return detail::flutter_sweep_erased<>(erased, sweep, options);
+}
 
 }  // namespace ase::flutter
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_FLUTTER_BOUNDARY
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::flutter {
+ASE_INST_ FlutterSweep detail::flutter_sweep_erased<>(const std::function<Eigen::MatrixXd(const FlightCondition&)>&, const SweepCase&, const SweepOptions&);
+}  // namespace ase::flutter
+#undef ASE_INST_
+#endif

@@ -506,3 +506,17 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
 }
 
 }  // namespace ase
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_STATESPACE_PLANT
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase {
+ASE_INST_ AeroelasticPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> aeroelastic_plant<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, double, Eigen::Dynamic, Eigen::Dynamic, double>(const modal::GeneralizedMatrices<double, Eigen::Dynamic, Eigen::Dynamic>&, const rfa::Approximation<double>&, const FlightCondition&, const std::vector<Sensor>&, const PlantOptions&);
+ASE_INST_ AugmentedPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> augmented_plant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(const AeroelasticPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>&, const std::vector<Actuator>&, const PlantOptions&);
+}  // namespace ase
+#undef ASE_INST_
+#endif
