@@ -167,6 +167,19 @@ if(ASE_BUILD_TESTS)
   cli_check(margin_phase_crossing_at_zero "-DARGS=margins|${hdir}/margin-at-zero.json|-o|${hdir}/mzero.json|--quiet"
             -DEXPECT_RC=0 -DOUT=${hdir}/mzero.json
             "-DCHECKS=margins.0.crossings.0.at_zero=ON|margins.0.crossings.0.omega<1e-300|margins.0.crossings.0.omega>-1e-300|margins.0.crossings.0.value<0|margins.0.crossings.0.margin=OFF|margins.0.crossings.0.gain_margin_db=|margins.0.gain_margin_db.upper_crossing=2|margins.0.crossings.2.margin=ON")
+  # MIMO singular-value margins next to the SISO ones: one actuator, so the loop broken at
+  # the plant input is the SISO loop opened at gain (0, 1) (the other gain is 0); its
+  # sigma_min = min |1 - T(i omega)| is at most |1 - T| at each SISO phase crossover
+  # (1 - 0.14364 = 0.85636) and the guaranteed upper gain margin at most the SISO one (16.8545 dB)
+  string(JSON mimo SET "${two_mode}" margins "[{\"gain\": [0, 1], \"velocity\": 1.0}, {\"type\": \"mimo\", \"velocity\": 1.0}]")
+  file(WRITE ${hdir}/mimo-margins.json "${mimo}")
+  cli_check(margins_mimo "-DARGS=margins|${hdir}/mimo-margins.json|-o|${hdir}/mimo.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/mimo.json
+            "-DCHECKS=margins.0.type=siso|margins.1.type=mimo|margins.1.status=ok|margins.1.input.return_difference.sigma_min>0|margins.1.input.return_difference.sigma_min<0.85637|margins.1.input.guaranteed.gain_margin_db.upper>0|margins.1.input.guaranteed.gain_margin_db.upper<16.8545|margins.1.output.return_difference.sigma_min>0")
+  string(JSON mimo_bad SET "${two_mode}" margins "[{\"type\": \"mimo\", \"gain\": [0, 1], \"velocity\": 1.0}]")
+  file(WRITE ${hdir}/mimo-with-gain.json "${mimo_bad}")
+  cli_check(margins_mimo_with_gain "-DARGS=margins|${hdir}/mimo-with-gain.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.margins.0..gain: a .mimo. request breaks every loop at once and takes no .gain.")
   # the exported state space carries the section-load rows of the gust results (their RMS
   # from the export is checked in the frequency domain by cli/gust_loads_rms_independent)
   cli_check(export_has_load_rows

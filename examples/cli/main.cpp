@@ -915,6 +915,43 @@ int run(const Options& opt) {
       vu.B = v.B.leftCols(nc);
       vu.C = v.C;
       vu.D = v.D.leftCols(nc);
+      if (r.mimo) {
+        // singular-value margins (6.36)-(6.37): every loop perturbed at once, at the plant
+        // input (L = G_v P_v) and output (L = P_v G_v); guaranteed, hence conservative
+        const ase::margins::MimoMargins mm = ase::margins::mimo_margins(vu, spec.gains);
+        auto sigma_json = [](const ase::margins::SigmaMinimum& x) {
+          json o = {{"sigma_min", num_or_null(x.sigma)}, {"omega", num_or_null(x.omega)}};
+          if (std::isinf(x.omega)) o["at_infinity"] = true;
+          if (x.status != ase::Status::ok) o["status"] = ase::to_string(x.status);
+          return o;
+        };
+        auto guaranteed_json = [](const ase::margins::GuaranteedMargins& g) {
+          return json{{"gain_margin_db", {{"upper", num_or_null(g.gm_upper_db)}, {"lower", num_or_null(g.gm_lower_db)}}},
+                      {"phase_margin_deg", num_or_null(g.pm_deg)}};
+        };
+        auto point_json = [&](const ase::margins::MimoPointMargins& p) {
+          return json{{"return_difference", sigma_json(p.return_difference)},
+                      {"inverse_return_difference", sigma_json(p.inverse_return_difference)},
+                      {"guaranteed", guaranteed_json(p.combined)},
+                      {"guaranteed_from_return_difference", guaranteed_json(p.from_return_difference)},
+                      {"guaranteed_from_inverse_return_difference", guaranteed_json(p.from_inverse_return_difference)}};
+        };
+        json one = {{"type", "mimo"}, {"velocity", r.velocity}, {"status", ase::to_string(mm.status)},
+                    {"method", "singular values of I - L and I - L^-1 (Eqs. 6.36-6.37, margins/mimo.hpp)"},
+                    {"closed_loop_abscissa", mm.closed_loop_abscissa}};
+        if (mm.status == ase::Status::ok) {
+          one["input"] = point_json(mm.input);
+          one["output"] = point_json(mm.output);
+        }
+        if (!mm.message.empty()) one["message"] = mm.message;
+        if (mm.status != ase::Status::ok)
+          flag(worst, exit_numerical, "margins[" + std::to_string(idx) + "]: status " + ase::to_string(mm.status) +
+                                          (mm.message.empty() ? "" : ": " + mm.message));
+        ms.push_back(one);
+        ++idx;
+        bar.tick();
+        continue;
+      }
       const ase::margins::SisoMargins<double> m = ase::margins::siso_margins(vu, spec.gains, r.i, r.j);
       json cr = json::array();
       // a phase crossover is a gain margin only where T > 0 (positive feedback, critical
@@ -935,7 +972,8 @@ int run(const Options& opt) {
         if (gc.status != ase::Status::ok) one["status"] = ase::to_string(gc.status);
         cr.push_back(one);
       }
-      json one = {{"gain", {r.i, r.j}},
+      json one = {{"type", "siso"},
+                  {"gain", {r.i, r.j}},
                   {"velocity", r.velocity},
                   {"status", ase::to_string(m.status)},
                   {"gain_margin_db", {{"upper", num_or_null(m.gm_upper_db)}, {"lower", num_or_null(m.gm_lower_db)},

@@ -22,6 +22,7 @@
 #define ASE_CLI_HAVE_RFA 0
 #endif
 #if __has_include(<ase/margins/siso.hpp>)
+#include <ase/margins/mimo.hpp>
 #include <ase/margins/siso.hpp>
 #define ASE_CLI_HAVE_MARGINS 1
 #else

@@ -50,6 +50,26 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.required_flutter_velocity == 2.5);
 }
 
+TEST_CASE("model: SISO and MIMO margin requests", "[model]") {
+  using ase::io::parse_model;
+  CHECK_FALSE(parse_model(typical).margins[0].mimo);  // default type: siso
+  const std::string both = with(typical, "[{\"gain\": [0, 0], \"velocity\": 1.5}]",
+                                "[{\"type\": \"siso\", \"gain\": [0, 1], \"velocity\": 1.5}, "
+                                "{\"type\": \"mimo\", \"velocity\": 2.0}]");
+  const ase::io::ModelSpec m = parse_model(both);
+  REQUIRE(m.margins.size() == 2);
+  CHECK_FALSE(m.margins[0].mimo);
+  CHECK(m.margins[0].j == 1);
+  CHECK(m.margins[1].mimo);
+  CHECK(m.margins[1].velocity == 2.0);
+  REQUIRE_THROWS_WITH(parse_model(with(both, "\"type\": \"mimo\",", "\"type\": \"mimo\", \"gain\": [0, 0],")),
+                      ASE_CONTAINS("model.margins[1].gain: a \"mimo\" request breaks every loop at once and takes no \"gain\""));
+  REQUIRE_THROWS_WITH(parse_model(with(both, "\"type\": \"mimo\"", "\"type\": \"hinf\"")),
+                      ASE_CONTAINS("model.margins[1].type: expected one of siso, mimo"));
+  REQUIRE_THROWS_WITH(parse_model(with(both, "{\"type\": \"siso\", \"gain\": [0, 1], ", "{")),
+                      ASE_CONTAINS("model.margins[0]: missing required key \"gain\""));
+}
+
 TEST_CASE("model: the optional gust low-pass", "[model]") {
   using ase::io::parse_model;
   CHECK(parse_model(typical).gust->lowpass == 0.0);  // absent: the program's default (10 x highest mode)

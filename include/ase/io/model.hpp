@@ -72,8 +72,11 @@ struct ControlElementSpec {
 
 /// \brief A SISO margin request: the loop opened at gain (i, j) at one velocity.
 struct MarginRequest {
-  Eigen::Index i = 0, j = 0;  ///< gain row (actuator input) and column (vehicle output)
+  Eigen::Index i = 0, j = 0;  ///< gain row (actuator input) and column (vehicle output); SISO only
   double velocity = 0.0;
+  /// "type": "mimo": singular-value margins of all loops at once (6.36)-(6.37), at the
+  /// plant input and output; no "gain". Default "siso": the loop opened at gain (i, j).
+  bool mimo = false;
 };
 
 /// \brief Gust request (ch. 7).
@@ -872,10 +875,16 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     for (size_t i = 0; i < mr.size(); ++i) {
       Obj d(mr[i], o.sub("margins") + "[" + std::to_string(i) + "]");
       MarginRequest r;
-      const json& g = d.at("gain");
-      if (!g.is_array() || g.size() != 2) fail(d.sub("gain"), "expected [i, j], found " + type_name(g));
-      r.i = integer(g[0], d.sub("gain") + "[0]", 0, std::max<Eigen::Index>(0, nc - 1));
-      r.j = integer(g[1], d.sub("gain") + "[1]", 0, std::max<Eigen::Index>(0, ny - 1));
+      if (d.has("type")) r.mimo = string(d.at("type"), d.sub("type"), {"siso", "mimo"}) == "mimo";
+      if (r.mimo) {
+        if (d.has("gain"))
+          fail(d.sub("gain"), "a \"mimo\" request breaks every loop at once and takes no \"gain\"; found one");
+      } else {
+        const json& g = d.at("gain");
+        if (!g.is_array() || g.size() != 2) fail(d.sub("gain"), "expected [i, j], found " + type_name(g));
+        r.i = integer(g[0], d.sub("gain") + "[0]", 0, std::max<Eigen::Index>(0, nc - 1));
+        r.j = integer(g[1], d.sub("gain") + "[1]", 0, std::max<Eigen::Index>(0, ny - 1));
+      }
       r.velocity = number(d.at("velocity"), d.sub("velocity"), Sign::positive);
       d.finish();
       m.margins.push_back(r);
