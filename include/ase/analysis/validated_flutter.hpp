@@ -165,7 +165,8 @@ struct ValidatedFlutterResult {
 
 /// \brief Lag roots spread geometrically over the reduced frequencies [k_lo, k_hi]:
 /// \f$r_n = -k_{lo} (k_{hi}/k_{lo})^{(n-1)/(N-1)}\f$ (one root: \f$-\sqrt{k_{lo} k_{hi}}\f$).
-inline Eigen::VectorXd flutter_roots(Eigen::Index count, double k_lo, double k_hi) {
+template <class = void>
+Eigen::VectorXd flutter_roots(Eigen::Index count, double k_lo, double k_hi) {
   const char* where = "ase::analysis::flutter_roots";
   ASE_THROW_UNLESS(count >= 1, where << ": argument 'count' must be >= 1; found " << count);
   ASE_THROW_UNLESS(std::isfinite(k_lo) && std::isfinite(k_hi) && k_lo > 0 && k_hi > k_lo,
@@ -245,9 +246,10 @@ AeroTable with_point(const AeroTable& t, double k) {
 namespace detail {
 
 /// Match state-space crossings to p-k crossings (greedy by relative speed distance).
-inline void compare_crossings(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
-                              const ValidatedFlutterOptions& o, std::vector<CrossingComparison>& cmp,
-                              std::vector<Eigen::Index>& missed) {
+template <class = void>
+void compare_crossings(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
+                       const ValidatedFlutterOptions& o, std::vector<CrossingComparison>& cmp,
+                       std::vector<Eigen::Index>& missed) {
   cmp.clear();
   missed.clear();
   for (const flutter::Crossing& c : ss.crossings) {

@@ -88,7 +88,8 @@ struct TrackingOptions {
 };
 
 /// \brief Modal assurance criterion |a^H b|² / (|a|² |b|²) over the first `rows` entries.
-inline double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::Index rows = 0) {
+template <class = void>
+double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::Index rows = 0) {
   const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.size()) : a.size();
   const double na = a.head(r).squaredNorm(), nb = b.head(r).squaredNorm();
   if (na == 0 || nb == 0) return 0.0;
@@ -99,10 +100,10 @@ inline double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::I
 /// \param predicted  n predicted roots of the branches (row i)
 /// \param prev_vectors n x n eigenvectors of the branches at the previous velocity (column i)
 /// \param values,vectors roots and eigenvectors at the current velocity (column j)
-inline Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted,
-                                   const Eigen::MatrixXcd& prev_vectors,
-                                   const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
-                                   const TrackingOptions& opt = {}) {
+template <class = void>
+Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::MatrixXcd& prev_vectors,
+                            const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
+                            const TrackingOptions& opt = {}) {
   const Eigen::Index n = values.size();
   const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
   const double s0 = std::max(opt.scale_floor * rmax, 1e-300);

@@ -106,15 +106,16 @@ Eigen::Matrix<typename DP::Scalar, DP::ColsAtCompileTime, DF::ColsAtCompileTime>
 
 /// \brief Generalized prescribed forces P_h^p = φ_ghᵀ F = ψᵀ φ_giᵀ F, Eq. (2.27), from g-set loads F
 /// (n_g x n_t). The prescribed section loads (2.32) are φ_gLᵀ F and need no ψ.
-inline Eigen::MatrixXd prescribed_forces(const Eigen::MatrixXd& psi, const Eigen::MatrixXd& phi_gi,
-                                         const Eigen::MatrixXd& F) {
+template <class = void>
+Eigen::MatrixXd prescribed_forces(const Eigen::MatrixXd& psi, const Eigen::MatrixXd& phi_gi,
+                                  const Eigen::MatrixXd& F) {
   const char* w = "ase::modal::prescribed_forces";
   validate::square(w, "psi", psi);
   validate::shape(w, "phi_gi", phi_gi, -1, psi.rows());
   validate::shape(w, "F", F, phi_gi.rows(), -1);
   validate::finite(w, "F", F);
   validate::finite(w, "phi_gi", phi_gi);
-  return psi.transpose() * (phi_gi.transpose() * F);
+  return (psi.transpose() * (phi_gi.transpose() * F)).eval();
 }
 
 }  // namespace ase::modal
