@@ -121,8 +121,9 @@ inline TFunctions t_functions(double a, double c) {
 /// Full 3 x 4 merged aerodynamic matrix [Q(ik) for h/b, α, β | gust] of the section,
 /// rows = generalized forces on h/b, α, β. The β-row gust entry is not computed (0)
 /// because the hinge moment of a convected gust needs the full chordwise load.
-inline Eigen::Matrix<std::complex<double>, 3, 4> theodorsen_matrix(double k, double a, double c,
-                                                                   double b, double xg) {
+template <class = void>
+Eigen::Matrix<std::complex<double>, 3, 4> theodorsen_matrix(double k, double a, double c, double b,
+                                                            double xg) {
   using cd = std::complex<double>;
   const double pi = 3.14159265358979323846;
   const cd i(0.0, 1.0);
@@ -218,7 +219,8 @@ inline void TypicalSectionParams::validate() const {
 
 namespace detail {
 /// Merged Q of the section for the partition implied by p.
-inline Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double k) {
+template <class = void>
+Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double k) {
   ASE_THROW_UNLESS(std::isfinite(k) && k >= 0.0,
                    "ase::models::typical_section (exact): argument 'k' must be finite and >= 0; found " << k);
   const double c = p.flap == FlapKind::none ? 1.0 : p.c;
@@ -246,7 +248,8 @@ inline Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double 
 /// \brief Build the typical-section model: structure, Q tabulated at `k`, and the exact Q.
 /// \param p parameters (validated)
 /// \param k reduced frequencies (semichord), finite, >= 0, strictly increasing, at least one
-inline ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& k) {
+template <class = void>
+ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& k) {
   p.validate();
   const char* w = "ase::models::typical_section";
   ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
