@@ -28,6 +28,7 @@ namespace ase::rfa {
 /// \brief All weights 1 (section 3.5: "uniform, with all W_ijl = 1").
 struct UniformWeighting {
   /// \brief One matrix of ones per tabulated k.
+  template <class = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
     return std::vector<Eigen::MatrixXd>(std::size_t(t.size()),
                                         Eigen::MatrixXd::Ones(t.rows(), t.cols()));
@@ -46,7 +47,8 @@ namespace detail {
 /// (normalization, the upscale of (3.38)) fits noise with weights ~1e16 larger than
 /// the rest, which makes the least-squares problems singular.
 /// \param mx per-term maximum |Q| over k; \param block_max per-term maximum over its block
-inline void term_scales(const AeroTable& t, Eigen::MatrixXd& mx, Eigen::MatrixXd& block_max) {
+template <class = void>
+void term_scales(const AeroTable& t, Eigen::MatrixXd& mx, Eigen::MatrixXd& block_max) {
   mx = Eigen::MatrixXd::Zero(t.rows(), t.cols());
   for (Eigen::Index l = 0; l < t.size(); ++l)
     for (Eigen::Index j = 0; j < t.cols(); ++j)
@@ -80,6 +82,7 @@ struct NormalizationWeighting {
   double null_tolerance = 1e-9;  ///< relative size below which a term is null (round-off)
 
   /// \brief The normalization weights, one matrix per tabulated k.
+  template <class = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
     Eigen::MatrixXd mx, bm;
     detail::term_scales(t, mx, bm);
@@ -221,6 +224,7 @@ struct PhysicalWeighting {
   }
 
   /// \brief Peak widening: n cycles of W(k_l) <- max(W(k_{l-1}), W(k_l), W(k_{l+1})).
+  template <class = void>
   static void widen(std::vector<Eigen::MatrixXd>& W, int cycles) {
     const std::size_t nk = W.size();
     for (int c = 0; c < cycles; ++c) {
