@@ -194,4 +194,51 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   CHECK(std::abs(cmp.relative_difference) > 1e-4);            // the fit is not exact: the check sees it
   CHECK(std::abs(cmp.relative_difference) < 2e-2);            // the fit's share
 }
+TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter vs the k-method",
+          "[flutter][pk][pipeline]") {
+  // Rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre), 3 + 3
+  // elastic shapes, 2 uncoupled modes; Q at 15 k from 0.001 to 10 (no k = 0).
+  ase::models::StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_uncoupled = 2;
+  p.n_bending = 3;
+  p.n_torsion = 3;
+  p.n_strips = 20;
+  Eigen::VectorXd k(15);
+  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
+  const ase::models::ModelData m = ase::models::strip_wing(p, k);
+  ase::models::FlutterReferenceOptions o;
+  o.k_min = 0.02;
+  o.k_max = 2.0;
+  const auto ref = ase::models::flutter_reference(m, o);  // k-method on the exact strip Q(ik)
+  REQUIRE(ref.status == ase::Status::ok);
+  fl::SweepCase c;
+  c.velocities = Eigen::VectorXd::LinSpaced(13, 20.0, 260.0);
+  c.n_dev = 6;
+  c.density = m.density;
+  c.semichord = m.semichord;
+  const fl::PkSweep pk = fl::pk_sweep(m.structure, m.table, c);
+  INFO("p-k status " << ase::to_string(pk.status) << ": " << pk.message << "; k-method " << ref.speed << " m/s, "
+                     << ref.frequency << " rad/s");
+  const Eigen::Index j = pk.first();
+  REQUIRE(j >= 0);
+  const fl::Crossing& f = pk.crossings[std::size_t(j)];
+  // measured: 165.79 m/s, 42.56 rad/s (k-method 165.77): spline interpolation in k only
+  CHECK(std::abs(f.speed() / ref.speed - 1) < 1e-3);
+  CHECK(std::abs(f.omega() / ref.frequency - 1) < 5e-3);
+  // Known limit: the short-period root does not settle at some low velocities; the
+  // status says so, naming the mode, its start root, the velocity and the reason.
+  if (pk.status != ase::Status::ok) {
+    CHECK(pk.status == ase::Status::not_converged);
+    CHECK_THAT(pk.message, Catch::Matchers::Contains("p-k iteration of mode "));
+    CHECK_THAT(pk.message, Catch::Matchers::Contains("(in-vacuo root "));
+    CHECK_THAT(pk.message, Catch::Matchers::Contains("did not converge at V = "));
+    CHECK_THAT(pk.message, Catch::Matchers::Contains("the reduced frequency still changes after max_iterations") ||
+                               Catch::Matchers::Contains("it shares its root with another mode"));
+    CHECK_THAT(pk.message, Catch::Matchers::Contains("last root s = "));
+  }
+}
 #endif
