@@ -63,6 +63,17 @@ else()
   target_link_libraries(ase_test_main PUBLIC Catch2::Catch2)
 endif()
 
+# The minimum-state fit as a fixture (support/rfa_fit.hpp), compiled once for the
+# modules that include it rather than once per module (issue 14); tests/rfa tests
+# the fit itself. Not part of ase_test_main, so modules that do not need it do not
+# wait for it.
+add_library(ase_test_rfa_fit STATIC support/rfa_fit.cpp)
+if(ASE_TEST_COMPILED)
+  target_link_libraries(ase_test_rfa_fit PUBLIC ase::compiled ase_test_options)
+else()
+  target_link_libraries(ase_test_rfa_fit PUBLIC ase::ase ase_test_options)
+endif()
+
 # One executable per module, test_<module>, from every tests/<module>/test_*.cpp.
 # The files of a module are compiled as one translation unit (CMake unity build):
 # they instantiate the same solvers, and with g++ the instantiation, not the
@@ -82,15 +93,35 @@ foreach(src IN LISTS ase_test_sources)
   list(APPEND ase_test_sources_${module} ${src})
 endforeach()
 list(REMOVE_DUPLICATES ase_test_modules)
+# Longest compiles first: the Makefile generator starts targets in the order they
+# are defined, and with -j2 a long module started last leaves one core idle at the
+# end. Order by g++ -O1 CPU of the module's unity TU (issue 14 item 4); modules not
+# listed follow in glob order.
+set(ase_test_modules_by_cost margins statespace flutter modal rfa gust analysis models io linalg)
+set(ordered "")
+foreach(module IN LISTS ase_test_modules_by_cost)
+  if(module IN_LIST ase_test_modules)
+    list(APPEND ordered ${module})
+  endif()
+endforeach()
+list(REMOVE_ITEM ase_test_modules ${ordered})
+set(ase_test_modules ${ordered} ${ase_test_modules})
 foreach(module IN LISTS ase_test_modules)
   set(target test_${module})
   add_executable(${target} ${ase_test_sources_${module}})
   target_link_libraries(${target} PRIVATE ase_test_main)
+  foreach(src IN LISTS ase_test_sources_${module})
+    file(STRINGS ${src} uses_fit REGEX "#include \"support/rfa_fit.hpp\"")
+    if(uses_fit)
+      target_link_libraries(${target} PRIVATE ase_test_rfa_fit)
+      break()
+    endif()
+  endforeach()
   if(ASE_TEST_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
                                                UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  if(TARGET ase::io AND (module STREQUAL "io" OR module STREQUAL "analysis"))  # analysis: the BAH wing from OP4
+  if(TARGET ase::io AND module STREQUAL "io")
     target_link_libraries(${target} PRIVATE ase::io)
   endif()
   catch_discover_tests(${target} TEST_PREFIX "${module}/"

@@ -112,7 +112,7 @@ TEST_CASE("p-k rejects inconsistent input", "[flutter][pk]") {
 #include "ase/models/flutter_reference.hpp"
 #include "ase/models/strip_wing.hpp"
 #include "ase/models/typical_section.hpp"
-#include "ase/rfa/fitter.hpp"
+#include "support/rfa_fit.hpp"
 #include "ase/statespace/plant.hpp"
 
 TEST_CASE("pipeline: typical section, MS fit with 4 aero states, plant -> flutter within 0.2 % of exact",
@@ -123,7 +123,7 @@ TEST_CASE("pipeline: typical section, MS fit with 4 aero states, plant -> flutte
   REQUIRE(ref.status == ase::Status::ok);
   Eigen::VectorXd roots(4);
   roots << -0.04, -0.15, -0.45, -1.3;
-  const auto fit = ase::rfa::fit_minimum_state(model.table, roots);
+  const auto fit = ase_test::fit_minimum_state(model.table, roots);
   REQUIRE(fit.status == ase::Status::ok);
   REQUIRE(fit.aero_states() <= 4);
   auto sys = [&](const ase::FlightCondition& fc) {
@@ -154,10 +154,9 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(31, 0.0, 1.5);
   const ase::models::ModelData m = ase::models::strip_wing(p, k);
   ase::rfa::FitOptions fo;
-  fo.lag_count = 6;
   fo.tolerance = 1e-5;  // the D-E iteration creeps (relative change 2e-5 after 50 iterations)
   fo.max_iterations = 200;
-  const auto fit = ase::rfa::Fitter<double>(fo).fit(m.table);
+  const auto fit = ase_test::fit_minimum_state(m.table, 6, fo);  // = Fitter<double>(lag_count 6).fit
   REQUIRE(fit.status == ase::Status::ok);
   ase::AeroTable fitted = m.table;
   for (Eigen::Index i = 0; i < k.size(); ++i)

@@ -4,7 +4,7 @@
 #include <ase/gust/response.hpp>
 #include <ase/modal/generalized.hpp>
 #include <ase/models/typical_section.hpp>
-#include <ase/rfa/fitter.hpp>
+#include <ase/rfa/fitter.hpp>  // FitResult; the fit itself: support/rfa_fit.hpp
 #include <ase/rfa/approximation.hpp>
 #include <ase/statespace/plant.hpp>
 #include <ase/testing/derivatives.hpp>
@@ -14,6 +14,7 @@
 
 #include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
+#include "support/rfa_fit.hpp"
 
 using ase_test::WithinAbs;
 using ase_test::WithinRel;
@@ -315,9 +316,7 @@ TEST_CASE("response: typical section in Dryden turbulence", "[gust][integration]
   p.structural_damping_g = 0.02;
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(16, 0.0, 1.5);
   const auto md = ase::models::typical_section(p, k);
-  ase::rfa::FitOptions o;
-  o.lag_count = 4;
-  const auto fr = ase::rfa::Fitter<double>(o).fit(md.table);
+  const auto fr = ase_test::fit_minimum_state(md.table, 4);  // = Fitter<double>(lag_count 4).fit
   REQUIRE(fr.status == ase::Status::ok);
   ase::FlightCondition fc;
   fc.velocity = 1.2 * md.reference_speed;

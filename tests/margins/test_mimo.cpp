@@ -22,12 +22,15 @@ double sigma_dense(const StateSpace<double>& v, const Eigen::MatrixXd& G, double
   const Eigen::MatrixXcd L = pt == mg::LoopPoint::input ? Eigen::MatrixXcd(G.cast<cd>() * P)
                                                         : Eigen::MatrixXcd(P * G.cast<cd>());
   const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(L.rows(), L.rows());
+  // square matrices: JacobiSVD never runs its QR preconditioner on them, so NoQRPreconditioner
+  // gives the same singular values without instantiating the preconditioner's kernels
+  using Svd = Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner>;
   if (which == mg::ReturnMatrix::return_difference) {
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(I - L);
+    Svd svd(I - L);
     return svd.singularValues().minCoeff();
   }
   // (I - L^{-1})^{-1} = -L (I - L)^{-1}: defined also where L is singular
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(Eigen::MatrixXcd(L * (I - L).inverse()));
+  Svd svd(Eigen::MatrixXcd(L * (I - L).inverse()));
   return 1.0 / svd.singularValues().maxCoeff();
 }
 }  // namespace

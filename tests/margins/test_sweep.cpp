@@ -14,7 +14,7 @@
 #include "ase/margins/siso.hpp"
 #include "ase/margins/sweep.hpp"
 #include "ase/models/typical_section.hpp"
-#include "ase/rfa/fitter.hpp"
+#include "support/rfa_fit.hpp"
 #include "ase/statespace/plant.hpp"
 #include "support/catch.hpp"
 
@@ -44,9 +44,7 @@ struct Section3 {
     p.flap = ase::models::FlapKind::control;
     p.structural_damping_g = 0.02;
     model = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(16, 0.0, 1.5));
-    ase::rfa::FitOptions fo;
-    fo.lag_count = 4;
-    fit = ase::rfa::Fitter<double>(fo).fit(model.table);
+    fit = ase_test::fit_minimum_state(model.table, 4);  // = Fitter<double>(lag_count 4).fit
     sensors = {{ase::SensorKind::velocity, (Eigen::RowVectorXd(2) << 1.0, 0.0).finished(), "plunge rate"},
                {ase::SensorKind::velocity, (Eigen::RowVectorXd(2) << 0.0, 1.0).finished(), "pitch rate"}};
   }

@@ -15,11 +15,12 @@
 
 #include <ase/core/dual.hpp>
 #include <ase/models/typical_section.hpp>
-#include <ase/rfa/fitter.hpp>
+#include <ase/rfa/fitter.hpp>  // FitResult; the fit itself: support/rfa_fit.hpp
 #include <ase/statespace/operations.hpp>
 #include <ase/statespace/plant.hpp>
 
 #include "support/catch.hpp"
+#include "support/rfa_fit.hpp"
 #include "support_statespace.hpp"
 
 // ---- counting operator new: std containers (names, vectors) show up here ----
@@ -306,7 +307,7 @@ TEST_CASE("plant: typical section with a fitted minimum-state approximation", "[
   Eigen::VectorXd k(14);
   for (Eigen::Index i = 0; i < k.size(); ++i) k(i) = 0.1 * double(i) * double(i) / 8.0;
   const auto md = ase::models::typical_section(prm, k);
-  const auto fit = ase::rfa::fit_minimum_state(md.table, 4);
+  const auto fit = ase_test::fit_minimum_state(md.table, 4);
   REQUIRE(fit.status == ase::Status::ok);
   const auto& ap = fit.approximation;
   REQUIRE(ap.ng == 1);

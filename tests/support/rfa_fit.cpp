@@ -1,0 +1,15 @@
+#include "support/rfa_fit.hpp"
+
+namespace ase_test {
+
+ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, Eigen::Index lag_count,
+                                              ase::rfa::FitOptions o) {
+  return ase::rfa::fit_minimum_state(table, lag_count, std::move(o));
+}
+
+ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, const Eigen::VectorXd& roots,
+                                              ase::rfa::FitOptions o) {
+  return ase::rfa::fit_minimum_state(table, roots, std::move(o));
+}
+
+}  // namespace ase_test
