@@ -121,7 +121,7 @@ foreach(module IN LISTS ase_test_modules)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
                                                UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  if(TARGET ase::io AND module STREQUAL "io")
+  if(TARGET ase::io AND (module STREQUAL "io" OR module STREQUAL "analysis"))  # analysis: the BAH wing from OP4
     target_link_libraries(${target} PRIVATE ase::io)
   endif()
   catch_discover_tests(${target} TEST_PREFIX "${module}/"
