@@ -1,6 +1,7 @@
 // The README's first program: tabulated aerodynamics -> state-space flutter speed.
-// Include what you use: each module header compiles on its own, and the umbrella
-// <ase/ase.hpp> costs minutes of compile time with g++ (docs/architecture.md).
+// Each module header compiles on its own and instantiates nothing until called; the
+// cost is in the Eigen decompositions the calls need (docs/architecture.md, "Compile
+// cost"); linking ase::compiled instead of ase::ase moves them into the library.
 #include <ase/flutter/boundary.hpp>
 #include <ase/models/flutter_reference.hpp>
 #include <ase/models/typical_section.hpp>
