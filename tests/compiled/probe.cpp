@@ -89,6 +89,7 @@ int main() {
   gp.sigma = 0.01 * fc.velocity;
   gp.scale_length = 50.0 * fc.semichord;
   gp.velocity = fc.velocity;
+  gp.lowpass = 30.0 * p3.omega_alpha;  // the filter's low-pass break (gust_filter requires one)
   const auto filt = ase::gust::gust_filter(ase::gust::FilterKind::dryden, gp);
   Eigen::MatrixXd CR = Eigen::MatrixXd::Zero(2 * nh, nx);
   CR.leftCols(2 * nh).setIdentity();

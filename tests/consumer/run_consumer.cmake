@@ -7,7 +7,7 @@ if(MODE STREQUAL "find_package")
   # install ase from a fresh configure of the source tree (no tests) into a temporary prefix
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${ASE_SOURCE} -B ${WORK}/ase-build -G ${GENERATOR}
                           -DCMAKE_CXX_COMPILER=${CXX} -DASE_BUILD_TESTS=OFF -DASE_BUILD_EXAMPLES=OFF
-                          -DASE_BUILD_IO=OFF -DCMAKE_INSTALL_PREFIX=${prefix}
+                          -DASE_BUILD_IO=OFF -DASE_BUILD_COMPILED=OFF -DCMAKE_INSTALL_PREFIX=${prefix}
                   RESULT_VARIABLE rc)
   if(rc)
     message(FATAL_ERROR "configuring ase for install failed")
