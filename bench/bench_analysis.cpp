@@ -32,18 +32,7 @@ Case make_case(int which) {
     c.sweep.velocities = Eigen::VectorXd::LinSpaced(11, 0.5, 3.0) * c.model.reference_speed;
     c.sweep.n_dev = 8;
   } else {  // free-free strip wing: rigid-body modes, 2 uncoupled modes, k = 0.001..10
-    ase::models::StripWingParams p;
-    p.free_root = true;
-    p.fuselage_mass = 400;
-    p.fuselage_x = -1.0;
-    p.fuselage_pitch_inertia = 200;
-    p.n_uncoupled = 2;
-    p.n_bending = 3;
-    p.n_torsion = 3;
-    p.n_strips = 20;
-    Eigen::VectorXd k(15);
-    for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
-    c.model = ase::models::strip_wing(p, k);
+    c.model = ase::models::free_free_strip_wing();
     c.sweep.velocities = Eigen::VectorXd::LinSpaced(13, 20, 260);
     c.sweep.n_dev = 6;
   }

@@ -197,18 +197,7 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
           "[flutter][pk][pipeline]") {
   // Rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre), 3 + 3
   // elastic shapes, 2 uncoupled modes; Q at 15 k from 0.001 to 10 (no k = 0).
-  ase::models::StripWingParams p;
-  p.free_root = true;
-  p.fuselage_mass = 400;
-  p.fuselage_x = -1.0;
-  p.fuselage_pitch_inertia = 200;
-  p.n_uncoupled = 2;
-  p.n_bending = 3;
-  p.n_torsion = 3;
-  p.n_strips = 20;
-  Eigen::VectorXd k(15);
-  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
-  const ase::models::ModelData m = ase::models::strip_wing(p, k);
+  const ase::models::ModelData m = ase::models::free_free_strip_wing();
   ase::models::FlutterReferenceOptions o;
   o.k_min = 0.02;
   o.k_max = 2.0;

@@ -171,18 +171,7 @@ namespace test_weighting {
 /// without aerodynamic coupling (their Q rows/columns are ~1e-16 round-off), Q at 15 k
 /// from 0.001 to 10 and no k = 0: the shape of a NASTRAN SOL 145 table.
 ase::models::ModelData free_free() {
-  ase::models::StripWingParams p;
-  p.free_root = true;
-  p.fuselage_mass = 400;
-  p.fuselage_x = -1.0;
-  p.fuselage_pitch_inertia = 200;
-  p.n_uncoupled = 2;
-  p.n_bending = 3;
-  p.n_torsion = 3;
-  p.n_strips = 20;
-  Eigen::VectorXd k(15);
-  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
-  return ase::models::strip_wing(p, k);
+  return ase::models::free_free_strip_wing();
 }
 }  // namespace test_weighting
 

@@ -365,4 +365,24 @@ ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
   return out;
 }
 
+/// \brief The free-free strip wing used as the NASTRAN-like hard case of the tests and
+/// benchmarks: rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre),
+/// 3 + 3 elastic shapes, 2 modes without aerodynamic coupling (their Q terms are
+/// round-off), Q at 15 k log-spaced from 0.001 to 10 and no k = 0, as a SOL 145 table.
+template <class = void>
+ModelData free_free_strip_wing() {
+  StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_uncoupled = 2;
+  p.n_bending = 3;
+  p.n_torsion = 3;
+  p.n_strips = 20;
+  Eigen::VectorXd k(15);
+  for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
+  return strip_wing(p, k);
+}
+
 }  // namespace ase::models
