@@ -1,6 +1,13 @@
 # Examples. ase_demo is the README's first command (cmake --workflow --preset demo).
+# With ase::compiled built (the default at top level) the examples link it: their
+# translation units then instantiate none of the double pipeline (issue 14).
+if(TARGET ase::compiled)
+  set(ase_examples_lib ase::compiled)
+else()
+  set(ase_examples_lib ase::ase)
+endif()
 add_executable(ase_demo demo.cpp)
-target_link_libraries(ase_demo PRIVATE ase::ase)
+target_link_libraries(ase_demo PRIVATE ${ase_examples_lib})
 add_custom_target(run_demo COMMAND ase_demo WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
                   USES_TERMINAL COMMENT "Running the ase demo")
 add_dependencies(run_demo ase_demo)
@@ -10,7 +17,7 @@ file(GLOB ase_examples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/example_*.c
 foreach(src IN LISTS ase_examples)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE ase::ase)
+  target_link_libraries(${name} PRIVATE ${ase_examples_lib})
 endforeach()
 
 # The ase command-line program needs the optional I/O target.

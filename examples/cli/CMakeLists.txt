@@ -1,7 +1,7 @@
 # The `ase` command-line program (needs the optional ase::io target).
 add_executable(ase_cli main.cpp)
 set_target_properties(ase_cli PROPERTIES OUTPUT_NAME ase)
-target_link_libraries(ase_cli PRIVATE ase::io)
+target_link_libraries(ase_cli PRIVATE ase::io ${ase_examples_lib})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ase_cli PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endif()
@@ -11,7 +11,7 @@ if(ASE_BUILD_TESTS)
   # checks of the gust wiring: closed loop with the gust input, and the RMS
   # against an independent frequency-domain evaluation (gust_check.cpp)
   add_executable(ase_gust_check gust_check.cpp)
-  target_link_libraries(ase_gust_check PRIVATE ase::io)
+  target_link_libraries(ase_gust_check PRIVATE ase::io ${ase_examples_lib})
   set(ase_models ${PROJECT_SOURCE_DIR}/examples/models)
   add_test(NAME cli/typical_section_run
            COMMAND ase_cli run ${ase_models}/typical-section-2dof.json -o ${CMAKE_CURRENT_BINARY_DIR}/ts2.json
