@@ -114,6 +114,7 @@ if(ASE_BUILD_TESTS)
   file(WRITE ${hdir}/plain-file "not a directory\n")
   set(run_check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run.cmake)
   set(ts2 ${ase_models}/typical-section-2dof.json)
+  file(READ ${ts2} ts2_text)
   set(cli_reliability_tests "")
   macro(cli_check name)
     add_test(NAME cli/${name} COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> ${ARGN} ${run_check})
@@ -146,15 +147,60 @@ if(ASE_BUILD_TESTS)
               "-DEXPECT_STDERR=writing '/dev/full' failed: No space left on device")
   endif()
   cli_check(velocity_without_export "-DARGS=fit|${ts2}|--velocity|2" -DEXPECT_RC=2 "-DEXPECT_STDERR=--export-state-space, which is missing")
+  # (with flutter validation: checked for the most states it may try, 2 nh + max_lags = 12)
   cli_check(sweep_memory_limit "-DARGS=flutter|${ts2}|--max-sweep-memory|1e-6|--quiet" -DEXPECT_RC=3
-            "-DEXPECT_STDERR=the open-loop sweep of 41 points with 8 states would hold .* GiB.*--max-sweep-memory")
+            "-DEXPECT_STDERR=the open-loop sweep of 41 points with 12 states would hold .* GiB.*--max-sweep-memory")
   # progress: not on a terminal, one line per phase, begun when it starts and completed with its time
   cli_check(progress_lines "-DARGS=flutter|${ts2}|-o|${hdir}/progress.json" -DEXPECT_RC=0
-            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: flutter open loop [.][.][.] [0-9]+ evaluations, [0-9.]+ s\n|ase: p-k open loop [.][.][.] done, [0-9.]+ s\n")
+            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: flutter: p-k and validated state space [.][.][.] validated, 2 aerodynamic states, [0-9.]+ s\n")
   # p-k on the tabulated data next to the state space (flutter.pk); the exact
   # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
   cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json
-            "-DCHECKS=flutter.pk.status=ok|flutter.pk.loop=open|flutter.pk.first_flutter_velocity>2.18|flutter.pk.first_flutter_velocity<2.19|flutter.pk.comparison.relative_difference<0.01|flutter.pk.comparison.relative_difference>-0.01")
+            "-DCHECKS=flutter.pk.status=ok|flutter.pk.loop=open|flutter.pk.first_flutter_velocity>2.18|flutter.pk.first_flutter_velocity<2.19|flutter.pk.comparison.relative_difference<0.001|flutter.pk.comparison.relative_difference>-0.001")
+  # ---- flutter validation (issue 13): the default state-space answer checked against p-k ----
+  # typical section: validated with the fewest states, the state space equals p-k to round-off
+  cli_check(validation_default "-DARGS=flutter|${ts2}|-o|${hdir}/val.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/val.json
+            "-DCHECKS=flutter.validation.status=ok|flutter.validation.validated=ON|flutter.validation.fit.aero_states=2|flutter.validation.speed_difference<1e-9|flutter.validation.speed_difference>-1e-9|flutter.validation.crossings.0.spurious=OFF|flutter.validation.crossings.0.matched=ON|flutter.crossings.0.spurious=OFF|flutter.open_loop.first_flutter_velocity>2.1839|flutter.open_loop.first_flutter_velocity<2.1840")
+  # switched off: the "rfa" fit (4 lags, roots from k_max) is swept unchecked, -0.32 % off p-k here
+  string(JSON ts2_text_off SET "${ts2_text}" flutter "{\"validation\": false}")
+  file(WRITE ${hdir}/validation-off.json "${ts2_text_off}")
+  cli_check(validation_off "-DARGS=flutter|${hdir}/validation-off.json|-o|${hdir}/valoff.json|--quiet" -DEXPECT_RC=0
+            -DOUT=${hdir}/valoff.json
+            "-DCHECKS=flutter.validation.status=off|flutter.validation.validated=OFF|flutter.pk.comparison.relative_difference<-0.003|flutter.pk.comparison.relative_difference>-0.0035")
+  # tolerances that cannot be met (one lag, no match at the flutter k, 1e-9): not_converged, best attempt, exit 4
+  string(JSON ts2_text_tight SET "${ts2_text}" flutter
+         "{\"validation\": {\"min_lags\": 1, \"max_lags\": 1, \"match_at_flutter\": false, \"optimize_roots\": false, \"speed_tolerance\": 1e-9}}")
+  file(WRITE ${hdir}/validation-tight.json "${ts2_text_tight}")
+  cli_check(validation_not_met "-DARGS=flutter|${hdir}/validation-tight.json|-o|${hdir}/valtight.json|--quiet" -DEXPECT_RC=4
+            -DOUT=${hdir}/valtight.json "-DEXPECT_STDERR=flutter.validation: status not_converged: not validated: no fit with 1..1 lags met the tolerances"
+            "-DCHECKS=flutter.validation.status=not_converged|flutter.validation.validated=OFF|flutter.validation.attempts.0.accepted=OFF|exit_code=4")
+  string(JSON ts2_text_bad SET "${ts2_text}" flutter "{\"validation\": {\"min_lags\": 4, \"max_lags\": 2}}")
+  file(WRITE ${hdir}/validation-bad.json "${ts2_text_bad}")
+  cli_check(validation_bad_range "-DARGS=flutter|${hdir}/validation-bad.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.flutter.validation.max_lags: expected max_lags >= min_lags = 4, found 2")
+  # the NASTRAN-like hard case: a free-free wing (rigid plunge and pitch, two uncoupled modes
+  # with round-off Q terms, 15 k = 0.001..10, no k = 0) from a two-Mach OUTPUT4 QHH list, one
+  # Mach number picked by occurrences. Exact (k-method) flutter 165.77 m/s, p-k 165.79 m/s.
+  # Exit code 4: p-k reports the short-period root not converged at 33.3 m/s (a documented
+  # limit, docs/flutter.md) and the model's own fit needs more than 50 iterations.
+  add_executable(ase_make_free_free make_free_free.cpp)
+  target_link_libraries(ase_make_free_free PRIVATE ase::io)
+  add_test(NAME cli/free_free_data COMMAND ase_make_free_free ${hdir})
+  set_tests_properties(cli/free_free_data PROPERTIES FIXTURES_SETUP free_free_data)
+  list(APPEND cli_reliability_tests cli/free_free_data)
+  cli_check(free_free_validated "-DARGS=flutter|${hdir}/free-free-wing.json|-o|${hdir}/ff.json|--quiet" -DEXPECT_RC=4
+            -DOUT=${hdir}/ff.json "-DEXPECT_STDERR=flutter.pk: status not_converged: .*mode 1 [(]in-vacuo root [(]0,0[)][)]"
+            "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9")
+  cli_check(free_free_second_mach "-DARGS=flutter|${hdir}/free-free-wing-m05.json|-o|${hdir}/ff5.json|--quiet" -DEXPECT_RC=4
+            -DOUT=${hdir}/ff5.json
+            "-DCHECKS=sizes.k=15|flutter.validation.status=ok|flutter.open_loop.first_flutter_velocity>150|flutter.open_loop.first_flutter_velocity<165|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001")
+  set_tests_properties(cli/free_free_validated cli/free_free_second_mach PROPERTIES FIXTURES_REQUIRED free_free_data)
+  # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
+  if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/bah-wing-ha145b.op4)
+    cli_check(bah_wing_validated "-DARGS=flutter|${ase_models}/bah-wing.json|-o|${hdir}/bah.json|--quiet" -DEXPECT_RC=0
+              -DOUT=${hdir}/bah.json
+              "-DCHECKS=flutter.validation.status=ok|flutter.validation.validated=ON|flutter.pk.comparison.relative_difference<0.002|flutter.pk.comparison.relative_difference>-0.002|flutter.open_loop.first_flutter_velocity>12870|flutter.open_loop.first_flutter_velocity<12895|flutter.validation.fit.aero_states<9")
+  endif()
   # margins: a phase crossover where the loop is negative real is no gain margin (T < 0,
   # positive feedback with the critical point +1): margin false, gain_margin_db null;
   # the crossing at omega = 0 is flagged (the loop opened at the displacement sensor, T(0) < 0)

@@ -5,6 +5,7 @@
 //   ase fit | flutter | margins | gust MODEL.json ...
 #include "pipeline.hpp"
 
+#include <ase/analysis/validated_flutter.hpp>
 #include <ase/core/config.hpp>
 #include <ase/flutter/pk.hpp>
 
@@ -86,7 +87,19 @@ Fit run_fit(const Built& b, json& out, int& worst, Progress& bar) {
   if (roger)
     f.result = b.spec.steady_match ? ase::rfa::Fitter<double, ase::rfa::Roger, ase::rfa::UniformWeighting, Steady>(o).fit(b.table)
                                    : ase::rfa::Fitter<double, ase::rfa::Roger, ase::rfa::UniformWeighting, Free>(o).fit(b.table);
-  else
+  else if (b.spec.optimize_roots) {
+    // rfa.optimize_roots: the lag roots that minimize the fit error (rfa/root_optimization.hpp),
+    // starting from lag_roots or the default roots of lag_count
+    auto go = [&](const auto& fitter) {
+      const Eigen::VectorXd r0 =
+          b.spec.lag_roots.size() > 0
+              ? b.spec.lag_roots
+              : ase::rfa::default_roots(b.spec.lag_count, b.table.k.maxCoeff() > 0 ? b.table.k.maxCoeff() : 1.0);
+      return ase::rfa::optimize_roots(fitter, b.table, r0).fit;
+    };
+    f.result = b.spec.steady_match ? go(ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting, Steady>(o))
+                                   : go(ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting, Free>(o));
+  } else
     f.result = b.spec.steady_match
                    ? ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting, Steady>(o).fit(b.table)
                    : ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting, Free>(o).fit(b.table);
@@ -103,7 +116,9 @@ Fit run_fit(const Built& b, json& out, int& worst, Progress& bar) {
          {"error", r.error},
          {"error_h", r.error_h},
          {"iterations", r.iterations},
-         {"steady_match", b.spec.steady_match}};
+         {"steady_match", b.spec.steady_match},
+         {"optimized_roots", b.spec.optimize_roots}};
+  if (r.steady_k > 0) out["steady_k"] = r.steady_k;
   if (!r.message.empty()) out["message"] = r.message;
   if (r.status != ase::Status::ok)
     flag(worst, exit_numerical, std::string("rfa: status ") + ase::to_string(r.status) + (r.message.empty() ? "" : ": " + r.message));
@@ -204,14 +219,15 @@ void check_sweep_memory(long points, Eigen::Index states, const Options& opt, co
   }
 }
 
+/// The open-loop (unless `closed_only`) and, with gains, the closed-loop flutter sweeps of fit `f`.
 SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatrices<double>& g, const Options& opt,
-                 const std::string& tag) {
+                 const std::string& tag, bool closed_only = false) {
   SweepPair out;
   ase::flutter::SweepCase sc = sweep_case(b);
   const long points = long(ase::flutter::sweep_velocities(sc.velocities, sc.n_dev).size());
   const ase::FlightCondition c0 = condition(b, sc.velocities(0));
-  check_sweep_memory(points, plant_at(g, f, c0, b.spec).ss.A.rows(), opt, "open-loop");
-  {
+  if (!closed_only) {
+    check_sweep_memory(points, plant_at(g, f, c0, b.spec).ss.A.rows(), opt, "open-loop");
     Progress bar(opt.progress, "flutter open loop" + tag, points);
     sc.loop = ase::flutter::Loop::open;
     out.open = ase::flutter::flutter_sweep(
@@ -249,40 +265,17 @@ SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatr
   return out;
 }
 
-/// A loop that is unstable at the first sweep velocity: which branches, and up to
-/// which velocity (the first re-stabilizing crossing of each; null: the whole sweep).
-struct InitialInstability {
-  bool unstable = false;
-  double velocity = 0.0;  // first sweep velocity
-  json branches = json::array();
-  double until = 0.0;     // highest velocity where one of them re-stabilizes; 0: never within the sweep
-  bool to_end = false;    // some branch stays unstable over the whole sweep
-};
+/// A loop that is unstable at the first sweep velocity (ase::flutter::initial_instability).
+using ase::flutter::InitialInstability;
+using ase::flutter::initial_instability;
 
-InitialInstability initial_instability(const ase::flutter::FlutterSweep& s) {
-  InitialInstability r;
-  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
-  const ase::flutter::SweepOptions so;  // the sweep's neutral bands
-  r.velocity = s.conditions[0].velocity;
-  const double scale = s.roots.col(0).cwiseAbs().maxCoeff();
-  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
-    const std::complex<double> l = s.roots(i, 0);
-    // one of each conjugate pair; real roots (|Im| at round-off) all count
-    if (l.imag() < -so.real_tol * std::max(std::abs(l), 1.0)) continue;
-    if (!(std::abs(l) > so.zero_tol * scale) || !(l.real() > so.damping_tol * std::abs(l.imag()))) continue;
-    double stable_from = 0.0;
-    for (const ase::flutter::Crossing& c : s.crossings)
-      if (c.branch == i && !c.onset) {
-        stable_from = c.speed();
-        break;
-      }
-    r.unstable = true;
-    if (stable_from > 0) r.until = std::max(r.until, stable_from);
-    else r.to_end = true;
-    r.branches.push_back({{"branch", i}, {"real_part", l.real()}, {"frequency", std::abs(l.imag())},
-                          {"stable_from", stable_from > 0 ? json(stable_from) : json(nullptr)}});
-  }
-  return r;
+/// unstable_at_first_velocity.branches: `{branch, real_part, frequency, stable_from}`.
+json branches_json(const InitialInstability& u) {
+  json a = json::array();
+  for (size_t i = 0; i < u.branches.size(); ++i)
+    a.push_back({{"branch", u.branches[i]}, {"real_part", u.roots[i].real()}, {"frequency", std::abs(u.roots[i].imag())},
+                 {"stable_from", u.stable_from[i] > 0 ? json(u.stable_from[i]) : json(nullptr)}});
+  return a;
 }
 
 double first_speed(const ase::flutter::FlutterSweep& s) {
@@ -290,9 +283,13 @@ double first_speed(const ase::flutter::FlutterSweep& s) {
   return i < 0 ? std::numeric_limits<double>::quiet_NaN() : s.crossings[size_t(i)].speed();
 }
 
-json crossings_json(const ase::flutter::FlutterSweep& s) {
+/// The crossings of a sweep; with `cmp` (the validation's comparison, one per crossing)
+/// each is marked spurious or not.
+json crossings_json(const ase::flutter::FlutterSweep& s,
+                    const std::vector<ase::analysis::CrossingComparison>* cmp = nullptr) {
   json a = json::array();
-  for (const ase::flutter::Crossing& c : s.crossings)
+  for (size_t i = 0; i < s.crossings.size(); ++i) {
+    const ase::flutter::Crossing& c = s.crossings[i];
     a.push_back({{"velocity", c.speed()},
                  {"frequency", c.omega()},
                  {"branch", c.branch},
@@ -302,6 +299,8 @@ json crossings_json(const ase::flutter::FlutterSweep& s) {
                  {"refined", c.refine_status == ase::Status::ok},
                  {"velocity_interpolated", c.velocity},
                  {"frequency_interpolated", c.frequency}});
+    if (cmp && i < cmp->size()) a.back()["spurious"] = (*cmp)[i].spurious;
+  }
   return a;
 }
 
@@ -725,12 +724,17 @@ void write_text(const std::string& path, const std::string& text) {
   if (f.fail()) throw ase::io::write_error("writing '" + path + "' failed: " + std::strerror(errno ? errno : EIO));
 }
 
-/// The p-k crossings on the tabulated data (open loop), next to the state-space ones (flutter.pk).
-json pk_json(const Built& b, const ase::flutter::FlutterSweep& ss, int& worst, const Options& opt) {
+/// The p-k sweep on the tabulated data (open loop).
+ase::flutter::PkSweep pk_of(const Built& b, const Options& opt) {
   ase::flutter::SweepCase sc = sweep_case(b);
   sc.loop = ase::flutter::Loop::open;
   Progress bar(opt.progress, "p-k open loop");
-  const ase::flutter::PkSweep pk = ase::flutter::pk_sweep(b.structure, b.table, sc);
+  return ase::flutter::pk_sweep(b.structure, b.table, sc);
+}
+
+/// flutter.pk: the p-k crossings on the tabulated data (open loop), next to the
+/// state-space first flutter onset (vss, wss; NaN: none).
+json pk_json(const ase::flutter::PkSweep& pk, double vss, double wss, int& worst) {
   json out = {{"method", "p-k on the tabulated Q_hh(ik), cubic spline in k (flutter/pk.hpp)"},
               {"loop", "open"},
               {"status", ase::to_string(pk.status)}};
@@ -745,22 +749,145 @@ json pk_json(const Built& b, const ase::flutter::FlutterSweep& ss, int& worst, c
   out["first_flutter_velocity"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].speed());
   out["first_flutter_frequency"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].omega());
   out["extrapolated"] = pk.extrapolated;
-  const ase::flutter::FlutterComparison c = ase::flutter::compare_flutter(ss, pk);
-  if (c.status == ase::Status::ok)
-    out["comparison"] = {{"velocity_state_space", c.velocity_state_space}, {"velocity_pk", c.velocity_pk},
-                         {"relative_difference", c.relative_difference},
-                         {"frequency_state_space", c.frequency_state_space}, {"frequency_pk", c.frequency_pk},
-                         {"frequency_relative_difference", c.frequency_relative_difference}};
-  else
+  if (j >= 0 && std::isfinite(vss)) {
+    const double vp = pk.crossings[size_t(j)].speed(), wp = pk.crossings[size_t(j)].omega();
+    out["comparison"] = {{"velocity_state_space", vss}, {"velocity_pk", vp}, {"relative_difference", (vss - vp) / vp},
+                         {"frequency_state_space", wss}, {"frequency_pk", wp},
+                         {"frequency_relative_difference", wp != 0 ? (wss - wp) / wp : 0.0}};
+  } else {
     out["comparison"] = nullptr;
+  }
   if (pk.status != ase::Status::ok && pk.status != ase::Status::no_crossing)
     flag(worst, exit_numerical, std::string("flutter.pk: status ") + ase::to_string(pk.status) +
                                     (pk.message.empty() ? "" : ": " + pk.message));
   return out;
 }
 
+/// Options of the validated flutter analysis from the model (flutter.validation, rfa).
+ase::analysis::ValidatedFlutterOptions validation_options(const Built& b) {
+  const ase::io::FlutterValidationSpec& v = b.spec.validation;
+  ase::analysis::ValidatedFlutterOptions o;
+  o.speed_tolerance = v.speed_tolerance;
+  o.frequency_tolerance = v.frequency_tolerance;
+  o.min_lags = v.min_lags;
+  o.max_lags = v.max_lags;
+  o.optimize_roots = v.optimize_roots;
+  o.match_at_flutter = v.match_at_flutter;
+  o.design_fraction = v.design_fraction;
+  using W = ase::analysis::WeightingChoice;
+  o.weighting = v.weighting == "uniform"         ? W::uniform
+                : v.weighting == "normalization" ? W::normalization
+                : v.weighting == "physical"      ? W::physical
+                                                 : W::automatic;
+  o.fit.max_iterations = b.spec.max_iterations;
+  // the model's steady match (3.17) holds for every column (Q_hh ones also match at k_f)
+  if (b.spec.steady_match) {
+    ase::rfa::TermConstraint c;
+    c.steady = true;
+    o.fit.constraints.default_set = c;
+  }
+  return o;
+}
+
+/// flutter.validation: the state-space flutter onsets against p-k, the fit used, every attempt.
+json validation_json(const ase::analysis::ValidatedFlutterResult& r, const ase::io::FlutterValidationSpec& v,
+                     int& worst) {
+  const ase::rfa::FitResult<double>& fr = r.fit;
+  json roots = json::array();
+  for (Eigen::Index i = 0; i < fr.lag_roots.size(); ++i) roots.push_back(fr.lag_roots(i));
+  json j = {{"method", "state space checked against p-k on the same tabulated data, fit adapted "
+                       "(analysis/validated_flutter.hpp)"},
+            {"status", ase::to_string(r.status)},
+            {"validated", r.validated},
+            {"message", r.message},
+            {"speed_tolerance", v.speed_tolerance},
+            {"frequency_tolerance", v.frequency_tolerance},
+            {"lag_range", {v.min_lags, v.max_lags}},
+            {"first_flutter_velocity", r.first >= 0 ? json(r.flutter_speed) : json(nullptr)},
+            {"first_flutter_frequency", r.first >= 0 ? json(r.flutter_frequency) : json(nullptr)},
+            {"pk_first_flutter_velocity", r.pk_flutter_speed > 0 ? json(r.pk_flutter_speed) : json(nullptr)},
+            {"pk_first_flutter_frequency", r.pk_flutter_speed > 0 ? json(r.pk_flutter_frequency) : json(nullptr)},
+            {"pk_flutter_k", r.pk_flutter_k > 0 ? json(r.pk_flutter_k) : json(nullptr)},
+            {"speed_difference", num_or_null(r.speed_difference)},
+            {"frequency_difference", num_or_null(r.frequency_difference)}};
+  const ase::analysis::FitAttempt* used = nullptr;
+  for (const ase::analysis::FitAttempt& a : r.attempts)
+    if (a.accepted) used = &a;
+  j["fit"] = {{"method", "minimum_state"},
+              {"status", ase::to_string(fr.status)},
+              {"aero_states", fr.aero_states()},
+              {"lag_roots", roots},
+              {"fit_error", fr.relative_error},
+              {"weighting", used ? ase::analysis::to_string(used->weighting) : "best attempt"},
+              {"optimized_roots", used ? used->optimized_roots : false},
+              {"matched_at_flutter_k", v.match_at_flutter && r.pk_flutter_k > 0},
+              {"design_velocity", r.design_velocity > 0 ? json(r.design_velocity) : json(nullptr)}};
+  json cmp = json::array();
+  for (const ase::analysis::CrossingComparison& x : r.comparison) {
+    json c = {{"velocity", x.state_space.speed()},
+              {"frequency", x.state_space.omega()},
+              {"kind", ase::flutter::to_string(x.state_space.kind)},
+              {"onset", x.state_space.onset},
+              {"branch", x.state_space.branch},
+              {"matched", x.matched},
+              {"spurious", x.spurious}};
+    if (x.matched) {
+      c["pk_velocity"] = x.pk_speed;
+      c["pk_frequency"] = x.pk_frequency;
+      c["speed_difference"] = x.speed_difference;
+      c["frequency_difference"] = x.frequency_difference;
+    }
+    cmp.push_back(c);
+  }
+  j["crossings"] = cmp;
+  json missed = json::array();
+  for (Eigen::Index i : r.pk_missed) {
+    const ase::flutter::Crossing& c = r.pk.crossings[size_t(i)];
+    missed.push_back({{"velocity", c.speed()}, {"frequency", c.omega()}, {"kind", ase::flutter::to_string(c.kind)},
+                      {"onset", c.onset}});
+  }
+  j["pk_without_state_space_counterpart"] = missed;
+  json at = json::array();
+  for (const ase::analysis::FitAttempt& a : r.attempts) {
+    json x = {{"lags", a.lags},
+              {"weighting", ase::analysis::to_string(a.weighting)},
+              {"optimized_roots", a.optimized_roots},
+              {"fit_status", ase::to_string(a.fit_status)},
+              {"fit_error", a.fit_error},
+              {"speed_difference", num_or_null(a.speed_difference)},
+              {"frequency_difference", num_or_null(a.frequency_difference)},
+              {"spurious_onsets", a.spurious},
+              {"unstable_at_start", a.unstable_at_start},
+              {"accepted", a.accepted}};
+    if (!a.note.empty()) x["note"] = a.note;
+    at.push_back(x);
+  }
+  j["attempts"] = at;
+  if (r.status == ase::Status::not_converged || (r.status != ase::Status::ok && r.status != ase::Status::no_crossing))
+    flag(worst, exit_numerical, std::string("flutter.validation: status ") + ase::to_string(r.status) + ": " + r.message);
+  return j;
+}
+
+/// The flutter onset of `s` nearest to (V0, w0), relative distance in speed plus
+/// frequency: the counterpart, in a slightly perturbed model, of the validated onset.
+double nearest_onset_speed(const ase::flutter::FlutterSweep& s, double V0, double w0) {
+  double best = std::numeric_limits<double>::quiet_NaN(), d = std::numeric_limits<double>::infinity();
+  for (const ase::flutter::Crossing& c : s.crossings) {
+    if (c.kind != ase::flutter::CrossingKind::flutter || !c.onset) continue;
+    const double e = std::abs(c.speed() - V0) / V0 + (w0 > 0 ? std::abs(c.omega() - w0) / w0 : 0.0);
+    if (e < d) {
+      d = e;
+      best = c.speed();
+    }
+  }
+  return best;
+}
+
 /// flutter.open_loop / closed_loop: status, first flutter speed, instability from the first velocity.
-json loop_json(const ase::flutter::FlutterSweep& s, const char* name, int& worst) {
+/// `first`: the first flutter onset when it is not the sweep's first (a spurious one
+/// below it, flutter.validation); NaN: none.
+json loop_json(const ase::flutter::FlutterSweep& s, const char* name, int& worst,
+               std::optional<double> first = std::nullopt) {
   const InitialInstability u = initial_instability(s);
   ase::Status st = s.status;
   std::string msg = s.message;
@@ -773,13 +900,13 @@ json loop_json(const ase::flutter::FlutterSweep& s, const char* name, int& worst
                               (u.branches.size() == 1 ? "" : "es") + ")";
     msg = range + (msg.empty() ? "" : "; " + msg);
   }
-  json j = {{"status", ase::to_string(st)}, {"first_flutter_velocity", num_or_null(first_speed(s))},
+  json j = {{"status", ase::to_string(st)}, {"first_flutter_velocity", num_or_null(first ? *first : first_speed(s))},
             {"points", s.conditions.size()}};
   if (!msg.empty()) j["message"] = msg;
   if (u.unstable)
     j["unstable_at_first_velocity"] = {{"velocity", u.velocity},
                                        {"until", u.to_end ? json(nullptr) : json(u.until)},
-                                       {"branches", u.branches}};
+                                       {"branches", branches_json(u)}};
   if (st != ase::Status::ok && st != ase::Status::no_crossing)
     flag(worst, exit_numerical, std::string("flutter.") + name + ": status " + ase::to_string(st) + (msg.empty() ? "" : ": " + msg));
   return j;
@@ -839,20 +966,58 @@ int run(const Options& opt) {
     plots.push_back(p);
   }
   // ---- flutter ----------------------------------------------------------------
-  if (wanted("flutter") && f.result.status != ase::Status::not_finite) {
-    const SweepPair s = sweeps(b, f, b.structure, opt, "");
+  // Default (flutter.validation): the open-loop flutter answer is the state space of a
+  // fit validated against p-k on the same tabulated data (analysis::validated_flutter);
+  // the closed loop is swept with that fit. Validation off: both with the "rfa" fit.
+  const bool validate = spec.validation.enabled;
+  if (wanted("flutter") && (validate || f.result.status != ase::Status::not_finite)) {
+    std::optional<ase::analysis::ValidatedFlutterResult> vr;
+    Fit ff = f;  // the fit the flutter sweeps use
+    SweepPair s;
     json fl;
-    json all = crossings_json(s.open);
+    if (validate) {
+      const ase::flutter::SweepCase sc = sweep_case(b);
+      check_sweep_memory(long(ase::flutter::sweep_velocities(sc.velocities, sc.n_dev).size()),
+                         2 * b.table.nh + spec.validation.max_lags, opt, "open-loop");
+      Progress bar(opt.progress, "flutter: p-k and validated state space");
+      vr = ase::analysis::validated_flutter(b.structure, b.table, sc, validation_options(b));
+      bar.done(vr->validated ? "validated, " + std::to_string(vr->aero_states()) + " aerodynamic states"
+                             : "not validated (" + std::string(ase::to_string(vr->status)) + ")");
+      ff.available = true;
+      ff.result = vr->fit;
+      s = sweeps(b, ff, b.structure, opt, "", /*closed_only=*/true);
+      s.open = vr->state_space;
+    } else {
+      s = sweeps(b, f, b.structure, opt, "");
+    }
+    json all = crossings_json(s.open, vr ? &vr->comparison : nullptr);
     if (s.has_closed)
       for (const json& c : crossings_json(s.closed)) all.push_back(c);
     fl["crossings"] = all;
-    fl["open_loop"] = loop_json(s.open, "open_loop", worst);
+    // the first flutter onset of the open loop: never a spurious one (validation)
+    std::optional<double> vf_open;
+    double wf_open = std::numeric_limits<double>::quiet_NaN();
+    if (vr) {
+      vf_open = vr->first >= 0 ? vr->flutter_speed : std::numeric_limits<double>::quiet_NaN();
+      if (vr->first >= 0) wf_open = vr->flutter_frequency;
+    } else {
+      const Eigen::Index i = s.open.first(ase::flutter::CrossingKind::flutter);
+      if (i >= 0) wf_open = s.open.crossings[size_t(i)].omega();
+    }
+    fl["open_loop"] = loop_json(s.open, "open_loop", worst, vf_open);
     if (s.has_closed) fl["closed_loop"] = loop_json(s.closed, "closed_loop", worst);
-    fl["pk"] = pk_json(b, s.open, worst, opt);
+    if (vr) {
+      fl["validation"] = validation_json(*vr, spec.validation, worst);
+      fl["pk"] = pk_json(vr->pk, *vf_open, wf_open, worst);
+    } else {
+      fl["validation"] = {{"status", "off"}, {"validated", false},
+                          {"message", "flutter.validation is off: the state-space answer is not checked against p-k"}};
+      fl["pk"] = pk_json(pk_of(b, opt), first_speed(s.open), wf_open, worst);
+    }
     if (b.reference_speed > 0) fl["reference_speed"] = b.reference_speed;
     if (spec.required_flutter_velocity > 0) {
       const ase::flutter::FlutterSweep& sw = s.has_closed ? s.closed : s.open;
-      const double vf = first_speed(sw);
+      const double vf = s.has_closed || !vf_open ? first_speed(sw) : *vf_open;
       const InitialInstability u = initial_instability(sw);
       // unstable from the first velocity is a violated requirement, whatever the first onset
       const bool unstable_start = u.unstable && u.velocity <= spec.required_flutter_velocity;
@@ -869,22 +1034,35 @@ int run(const Options& opt) {
                                  : "flutter onset at " + ase::io::format_number(vf)) +
                  ", required " + ase::io::format_number(spec.required_flutter_velocity));
     }
-    // sensitivities of the first flutter speed to the design variables (central differences over the pipeline)
+    // sensitivities of the first flutter speed to the design variables: central
+    // differences over the sweeps with the fit held fixed (with validation: the onset of
+    // the perturbed model nearest to the validated one, so a spurious onset is never used)
     if (!spec.design_variables.empty()) {
       json sens = json::array();
       const Eigen::Index nv = Eigen::Index(spec.design_variables.size());
+      double wf_closed = std::numeric_limits<double>::quiet_NaN();
+      if (s.has_closed) {
+        const Eigen::Index i = s.closed.first(ase::flutter::CrossingKind::flutter);
+        if (i >= 0) wf_closed = s.closed.crossings[size_t(i)].omega();
+      }
+      auto onset = [&](const ase::flutter::FlutterSweep& sw, const ase::flutter::FlutterSweep& nominal, double w0) {
+        const double v0 = &nominal == &s.open && vf_open ? *vf_open : first_speed(nominal);
+        if (!std::isfinite(v0)) return std::numeric_limits<double>::quiet_NaN();
+        return vr ? nearest_onset_speed(sw, v0, w0) : first_speed(sw);
+      };
       for (Eigen::Index i = 0; i < nv; ++i) {
         const ase::io::DesignVariableSpec& d = spec.design_variables[size_t(i)];
         const double h = d.step > 0 ? d.step : 1e-3 * std::max(1.0, std::abs(d.value));
         Eigen::VectorXd e = Eigen::VectorXd::Zero(nv);
         e(i) = h;
-        const SweepPair p = sweeps(b, f, perturbed(b, e), opt, " +" + d.name);
-        const SweepPair m = sweeps(b, f, perturbed(b, -e), opt, " -" + d.name);
+        const SweepPair p = sweeps(b, ff, perturbed(b, e), opt, " +" + d.name);
+        const SweepPair m = sweeps(b, ff, perturbed(b, -e), opt, " -" + d.name);
         json one = {{"design_variable", d.name}, {"value", d.value}, {"step", h}, {"method", "central difference"}};
-        one["d_open_loop_flutter_velocity"] = num_or_null((first_speed(p.open) - first_speed(m.open)) / (2 * h));
+        one["d_open_loop_flutter_velocity"] =
+            num_or_null((onset(p.open, s.open, wf_open) - onset(m.open, s.open, wf_open)) / (2 * h));
         if (s.has_closed)
           one["d_closed_loop_flutter_velocity"] =
-              num_or_null((first_speed(p.closed) - first_speed(m.closed)) / (2 * h));
+              num_or_null((onset(p.closed, s.closed, wf_closed) - onset(m.closed, s.closed, wf_closed)) / (2 * h));
         sens.push_back(one);
       }
       fl["sensitivities"] = sens;

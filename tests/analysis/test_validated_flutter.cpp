@@ -8,6 +8,7 @@
 #include <ase/models/flutter_reference.hpp>
 #include <ase/models/strip_wing.hpp>
 #include <ase/models/typical_section.hpp>
+#include "support/models_fixture.hpp"  // strip_wing, flutter_reference compiled once
 
 #include <fstream>
 
@@ -152,6 +153,73 @@ TEST_CASE("validated_flutter: free-free wing with rigid-body and uncoupled modes
   // p-k on the table against the exact k-method (spline in k over a 15-point log table)
   CHECK_THAT(r.pk_flutter_speed, WithinRel(ex.speed, 1e-2));
   CHECK_THAT(r.flutter_speed, WithinRel(ex.speed, 1e-2));
+}
+
+TEST_CASE("validated_flutter: a branch unstable from the first velocity is spurious (free-free wing, steady match)",
+          "[analysis]") {
+  // The `ase` program's default on a NASTRAN table: the steady match (3.17) at the
+  // lowest k = 0.001. Some fits then put unstable aerodynamic roots at every sweep
+  // velocity (found: real part 286 1/s at V = 20 m/s), which no crossing reports; p-k is
+  // stable there, so such a fit must not validate.
+  const ase::models::ModelData m = test_validated_flutter::free_free_wing();
+  const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
+  an::ValidatedFlutterOptions o;
+  ase::rfa::TermConstraint steady;
+  steady.steady = true;
+  o.fit.constraints.default_set = steady;
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, o);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message);
+  REQUIRE(r.status == Status::ok);
+  CHECK(r.validated);
+  CHECK(r.fit.steady_k == 0.001);
+  CHECK(std::abs(r.speed_difference) <= 1e-3);
+  CHECK(std::abs(r.frequency_difference) <= 5e-3);
+  // p-k is stable at the first velocity, and so is the validated state space
+  CHECK(an::detail::unstable_at_start(r.pk, o.sweep) == 0);
+  const fl::InitialInstability u = fl::initial_instability(r.state_space);
+  CHECK(!u.unstable);
+  // every attempt records the branches it had unstable at the start; the accepted one none
+  bool accepted = false;
+  for (const an::FitAttempt& a : r.attempts) {
+    if (a.accepted) {
+      accepted = true;
+      CHECK(a.unstable_at_start == 0);
+    }
+    if (a.unstable_at_start > 0) CHECK(!a.accepted);
+  }
+  CHECK(accepted);
+}
+
+TEST_CASE("initial_instability: negative stiffness is unstable from the first velocity, the neutral bands hold",
+          "[analysis][flutter]") {
+  // a 1-DOF system x'' + c x' + (k + 0.1 V) x = 0: negative stiffness gives a positive real root
+  fl::SweepCase sc;
+  sc.velocities = Eigen::VectorXd::LinSpaced(3, 1.0, 3.2);
+  sc.n_dev = 2;
+  sc.density = 1.0;
+  sc.semichord = 1.0;
+  auto sys = [](double k, double c) {
+    return [k, c](const ase::FlightCondition& fc) {
+      Eigen::MatrixXd A(2, 2);
+      A << 0, 1, -k - 0.1 * fc.velocity, -c;  // the stiffness grows with V
+      return A;
+    };
+  };
+  // k = -0.25: unstable real root until the stiffness -0.25 + 0.1 V turns positive at V = 2.5
+  const fl::FlutterSweep s = fl::flutter_sweep(sys(-0.25, 0.05), sc);
+  const fl::InitialInstability u = fl::initial_instability(s);
+  REQUIRE(u.unstable);
+  CHECK(u.velocity == 1.0);
+  REQUIRE(u.branches.size() == 1);
+  // s^2 + 0.05 s - 0.15 = 0 at V = 1
+  CHECK_THAT(u.roots[0].real(), WithinRel((-0.05 + std::sqrt(0.0025 + 0.6)) / 2, 1e-12));
+  CHECK_THAT(u.stable_from[0], WithinRel(2.5, 1e-9));
+  CHECK_THAT(u.until, WithinRel(2.5, 1e-9));
+  CHECK(!u.to_end);
+  // a stable damped oscillator is not unstable; an undamped one sits in the neutral band
+  CHECK(!fl::initial_instability(fl::flutter_sweep(sys(1.0, 0.1), sc)).unstable);
+  CHECK(!fl::initial_instability(fl::flutter_sweep(sys(1.0, 0.0), sc)).unstable);
 }
 
 TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious onsets are marked", "[analysis]") {

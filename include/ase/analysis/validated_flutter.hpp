@@ -130,6 +130,9 @@ struct FitAttempt {
   double speed_difference = std::numeric_limits<double>::quiet_NaN();      ///< first onset vs p-k
   double frequency_difference = std::numeric_limits<double>::quiet_NaN();  ///< first onset vs p-k
   int spurious = 0;                      ///< spurious state-space onsets
+  /// State-space branches unstable already at the first sweep velocity beyond those
+  /// p-k has unstable there (spurious roots of the approximation no crossing reports).
+  int unstable_at_start = 0;
   bool accepted = false;                 ///< met the tolerances
   std::string note;                      ///< why it was rejected
 };
@@ -295,6 +298,19 @@ void compare_crossings(const flutter::FlutterSweep& ss, const flutter::PkSweep& 
     if (!used_pk[j]) missed.push_back(Eigen::Index(j));
 }
 
+/// Modes of a p-k sweep unstable at its first velocity (the neutral bands of `o`).
+inline int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o) {
+  if (pk.roots.cols() == 0) return 0;
+  double scale = 0;
+  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) scale = std::max(scale, std::abs(pk.roots(i, 0)));
+  int n = 0;
+  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) {
+    const std::complex<double> l = pk.roots(i, 0);
+    if (std::abs(l) > o.zero_tol * scale && l.real() > o.damping_tol * std::abs(l.imag())) ++n;
+  }
+  return n;
+}
+
 }  // namespace detail
 
 /// \brief Flutter of the state-space model of a tabulated table, validated against
@@ -311,7 +327,9 @@ void compare_crossings(const flutter::FlutterSweep& ss, const flutter::PkSweep& 
 ///    fits fail is tried once more at optimized roots.
 /// 3. The first attempt whose first non-spurious onset is the counterpart of the first
 ///    p-k onset within speed_tolerance and frequency_tolerance, with no spurious onset
-///    below it, is returned (status ok, validated). Otherwise the attempt with the
+///    below it and no branch unstable at the first velocity beyond those p-k has
+///    unstable there (a spurious unstable root of the approximation that no crossing
+///    reports), is returned (status ok, validated). Otherwise the attempt with the
 ///    smallest speed difference is returned with status not_converged and a message.
 ///
 /// A state-space onset with no p-k counterpart is marked spurious and is never the
@@ -405,6 +423,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
 
   // ---- 1. p-k on the tabulated data
   res.pk = flutter::pk_sweep(st, table, sweep, options.pk);
+  const int pk_unstable_at_start = detail::unstable_at_start(res.pk, options.sweep);
   const Eigen::Index jp = res.pk.first(flutter::CrossingKind::flutter);
   double k_f = 0.0;
   std::string pk_note;
@@ -535,11 +554,19 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         int spurious_below = 0;
         for (const CrossingComparison& x : cand.cmp)
           if (x.spurious && x.state_space.speed() <= first_speed) ++spurious_below;
+        // unstable roots at the first velocity that p-k does not have: spurious, and no
+        // crossing reports them
+        at.unstable_at_start = std::max(
+            0, int(flutter::initial_instability(cand.ss, options.sweep).branches.size()) - pk_unstable_at_start);
+        spurious_below += at.unstable_at_start;
         bool ok_first = false;
         if (jp < 0) {
-          ok_first = cand.first < 0 && at.spurious == 0;
-          cand.score = at.spurious;
-          if (!ok_first) at.note = "p-k finds no flutter onset but the state space has one";
+          ok_first = cand.first < 0 && at.spurious == 0 && at.unstable_at_start == 0;
+          cand.score = at.spurious + at.unstable_at_start;
+          if (at.unstable_at_start > 0)
+            at.note = std::to_string(at.unstable_at_start) +
+                      " state-space branch(es) unstable from the first velocity where p-k is stable";
+          else if (!ok_first) at.note = "p-k finds no flutter onset but the state space has one";
         } else if (cand.first < 0) {
           at.note = "no state-space counterpart of the first p-k flutter onset";
         } else {
@@ -552,6 +579,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
           cand.score = std::abs(x.speed_difference) + std::abs(x.frequency_difference) + (same ? 0.0 : 1.0) +
                        spurious_below;
           if (!same) at.note = "the first state-space onset is the counterpart of a later p-k onset";
+          else if (at.unstable_at_start > 0)
+            at.note = std::to_string(at.unstable_at_start) +
+                      " state-space branch(es) unstable from the first velocity where p-k is stable";
           else if (spurious_below > 0) at.note = std::to_string(spurious_below) + " spurious onset(s) below the first flutter speed";
           else if (!ok_first) at.note = "outside the tolerances";
         }
@@ -616,3 +646,18 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
 }
 
 }  // namespace ase::analysis
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_ANALYSIS_VALIDATED_FLUTTER
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::analysis {
+ASE_INST_ ValidatedFlutterResult validated_flutter<Eigen::Dynamic, Eigen::Dynamic>(
+    const modal::GeneralizedMatrices<double, Eigen::Dynamic, Eigen::Dynamic>&, const AeroTable&,
+    const flutter::SweepCase&, const ValidatedFlutterOptions&);
+}  // namespace ase::analysis
+#undef ASE_INST_
+#endif

@@ -149,6 +149,48 @@ struct FlutterSweep {
   Eigen::MatrixXd frequency() const { return roots.imag(); }
 };
 
+/// \brief Branches of a sweep that are unstable at its first velocity, where no
+/// crossing can report them (negative stiffness, an unstable compensator, or a
+/// spurious unstable root of a rational approximation).
+struct InitialInstability {
+  bool unstable = false;               ///< some branch is unstable at the first velocity
+  double velocity = 0.0;               ///< the first sweep velocity
+  std::vector<Eigen::Index> branches;  ///< the unstable branches (one of each conjugate pair)
+  std::vector<std::complex<double>> roots;  ///< their roots at the first velocity
+  std::vector<double> stable_from;     ///< per branch: velocity of its first stabilizing crossing, 0: none
+  double until = 0.0;                  ///< the highest stable_from; 0 when none re-stabilizes
+  bool to_end = false;                 ///< some branch stays unstable over the whole sweep
+};
+
+/// \brief The branches of `s` unstable at its first velocity, with the neutral bands
+/// of `o` (rigid-body zero roots and round-off damping of uncoupled modes do not count).
+inline InitialInstability initial_instability(const FlutterSweep& s, const SweepOptions& o = {}) {
+  InitialInstability r;
+  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
+  r.velocity = s.conditions[0].velocity;
+  double scale = 0;
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) scale = std::max(scale, std::abs(s.roots(i, 0)));
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
+    const std::complex<double> l = s.roots(i, 0);
+    // one of each conjugate pair; real roots (|Im| at round-off) all count
+    if (l.imag() < -o.real_tol * std::max(std::abs(l), 1.0)) continue;
+    if (!(std::abs(l) > o.zero_tol * scale) || !(l.real() > o.damping_tol * std::abs(l.imag()))) continue;
+    double from = 0.0;
+    for (const Crossing& c : s.crossings)
+      if (c.branch == i && !c.onset) {
+        from = c.speed();
+        break;
+      }
+    r.unstable = true;
+    r.branches.push_back(i);
+    r.roots.push_back(l);
+    r.stable_from.push_back(from);
+    if (from > 0) r.until = std::max(r.until, from);
+    else r.to_end = true;
+  }
+  return r;
+}
+
 namespace detail {
 
 /// Roots with vectors at every condition, in parallel over contiguous chunks.

@@ -54,6 +54,21 @@ struct SensorSpec {
   Eigen::RowVectorXd phi;  ///< 1 x nh
 };
 
+/// \brief The `flutter.validation` block: the state-space flutter answer checked
+/// against p-k on the same tabulated data and the fit adapted until they agree
+/// (analysis::validated_flutter, docs/flutter.md "Validated flutter").
+struct FlutterValidationSpec {
+  bool enabled = true;                ///< false: the flutter sweep uses the "rfa" fit unchecked
+  double speed_tolerance = 1e-3;      ///< relative, first flutter onset
+  double frequency_tolerance = 5e-3;  ///< relative, first flutter onset
+  int min_lags = 2;                   ///< fewest aerodynamic lags tried
+  int max_lags = 8;                   ///< most aerodynamic lags tried (the documented limit)
+  bool optimize_roots = true;         ///< also try optimized lag roots where plain fits fail
+  bool match_at_flutter = true;       ///< constrain Q_hh at the p-k flutter k, (3.18)/(3.20)
+  std::string weighting = "automatic";  ///< automatic, uniform, normalization or physical
+  double design_fraction = 0.9;       ///< physical weighting at V_d = design_fraction * V_f(p-k)
+};
+
 /// \brief A third-order actuator, Eq. (4.10).
 struct ActuatorSpec {
   std::string name;
@@ -112,6 +127,7 @@ struct ModelSpec {
   Eigen::Index lag_count = 4;
   bool steady_match = true;
   int max_iterations = 50;  ///< minimum-state iteration limit
+  bool optimize_roots = false;  ///< rfa.optimize_roots: lag roots by rfa::optimize_roots (minimum state)
   // ---- control --------------------------------------------------------------
   std::vector<ActuatorSpec> actuators;
   std::vector<SensorSpec> sensors;
@@ -122,6 +138,7 @@ struct ModelSpec {
   int n_dev = 4;
   double mach = 0.0;
   double required_flutter_velocity = 0.0;  ///< 0: no requirement
+  FlutterValidationSpec validation;        ///< flutter.validation (on by default)
   std::vector<MarginRequest> margins;
   std::optional<GustSpec> gust;
   std::set<std::string> analyses;  ///< subset of fit, flutter, margins, gust (empty: all that apply)
@@ -743,6 +760,11 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (r.has("lag_count")) m.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
     if (r.has("steady_match")) m.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
     if (r.has("max_iterations")) m.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
+    if (r.has("optimize_roots")) {
+      m.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
+      if (m.optimize_roots && m.rfa_method == "roger")
+        fail(r.sub("optimize_roots"), "root optimization is for the minimum-state method; found method \"roger\"");
+    }
     r.finish();
   }
 
@@ -866,6 +888,34 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     Obj f(o.at("flutter"), o.sub("flutter"));
     if (f.has("required_velocity"))
       m.required_flutter_velocity = number(f.at("required_velocity"), f.sub("required_velocity"), Sign::positive);
+    if (f.has("validation")) {
+      const json& vj = f.at("validation");
+      FlutterValidationSpec& v = m.validation;
+      if (vj.is_boolean()) {
+        v.enabled = vj.get<bool>();
+      } else {
+        Obj d(vj, f.sub("validation"));
+        if (d.has("enabled")) v.enabled = boolean(d.at("enabled"), d.sub("enabled"));
+        auto fraction = [&](const char* key, double& x, double hi) {
+          if (!d.has(key)) return;
+          x = number(d.at(key), d.sub(key), Sign::positive);
+          if (!(x < hi)) fail(d.sub(key), "expected a value below " + format_number(hi) + ", found " + format_number(x));
+        };
+        fraction("speed_tolerance", v.speed_tolerance, 0.5);
+        fraction("frequency_tolerance", v.frequency_tolerance, 0.5);
+        fraction("design_fraction", v.design_fraction, 1.0);
+        if (d.has("min_lags")) v.min_lags = int(integer(d.at("min_lags"), d.sub("min_lags"), 1, 32));
+        if (d.has("max_lags")) v.max_lags = int(integer(d.at("max_lags"), d.sub("max_lags"), 1, 32));
+        if (v.max_lags < v.min_lags)
+          fail(d.sub("max_lags"), "expected max_lags >= min_lags = " + std::to_string(v.min_lags) + ", found " +
+                                      std::to_string(v.max_lags));
+        if (d.has("optimize_roots")) v.optimize_roots = boolean(d.at("optimize_roots"), d.sub("optimize_roots"));
+        if (d.has("match_at_flutter")) v.match_at_flutter = boolean(d.at("match_at_flutter"), d.sub("match_at_flutter"));
+        if (d.has("weighting"))
+          v.weighting = string(d.at("weighting"), d.sub("weighting"), {"automatic", "uniform", "normalization", "physical"});
+        d.finish();
+      }
+    }
     f.finish();
   }
   if (o.has("margins")) {

@@ -1,0 +1,70 @@
+// Test-data writer for the `ase` program (ctest label cli): the free-free strip
+// wing of ase::models::free_free_strip_wing() (rigid plunge and pitch, two modes
+// without aerodynamic coupling whose Q terms are round-off, 15 k from 0.001 to 10,
+// no k = 0) written as a NASTRAN-like SOL 145 OUTPUT4 file with TWO Mach numbers
+// in one QHH list (30 matrices in file order), and two model files that pick one
+// Mach number each by `occurrences`.
+//
+//   ase_make_free_free DIR
+//     DIR/free-free-wing.op4       MHH, KHH, QHH x 30 (Mach 0: the strip-theory table;
+//                                  "Mach 0.5": the same x 1/sqrt(1 - 0.5^2), Prandtl-Glauert)
+//     DIR/free-free-wing.json      the first Mach number (occurrences 0..14)
+//     DIR/free-free-wing-m05.json  the second one (occurrences {first: 15, count: 15})
+//
+// The exact (k-method) flutter speed of the first is 165.77 m/s and its p-k one
+// 165.79 m/s (tests/analysis/test_validated_flutter.cpp checks both).
+#include <ase/io/op4.hpp>
+#include <ase/models/strip_wing.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: ase_make_free_free DIR\n");
+    return 2;
+  }
+  const std::string dir = argv[1];
+  const ase::models::ModelData m = ase::models::free_free_strip_wing();
+  std::vector<ase::io::Op4Matrix> mats = {ase::io::Op4Matrix::from_real("MHH", m.structure.Mhh),
+                                          ase::io::Op4Matrix::from_real("KHH", m.structure.Khh)};
+  const double pg = 1.0 / std::sqrt(1.0 - 0.25);
+  for (int mach = 0; mach < 2; ++mach)
+    for (const Eigen::MatrixXcd& q : m.table.Q) {
+      const Eigen::MatrixXcd qhh = q.topLeftCorner(m.table.nh, m.table.nh) * (mach == 0 ? 1.0 : pg);
+      mats.push_back(ase::io::Op4Matrix::from_complex("QHH", qhh));
+    }
+  ase::io::write_op4(dir + "/free-free-wing.op4", mats);
+  std::string k = "[";
+  for (Eigen::Index l = 0; l < m.table.size(); ++l) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%s%.17g", l ? ", " : "", m.table.k(l));
+    k += b;
+  }
+  k += "]";
+  auto model = [&](const std::string& name, const std::string& occ) {
+    char rho[40], bref[40];
+    std::snprintf(rho, sizeof rho, "%.17g", m.density);
+    std::snprintf(bref, sizeof bref, "%.17g", m.semichord);
+    std::ofstream f(dir + "/" + name);
+    f << "{\n  \"format\": \"ase-model-1\",\n  \"name\": \"free-free strip wing, " << name << "\",\n"
+      << "  \"structure\": {\"Mhh\": {\"op4\": \"free-free-wing.op4\", \"name\": \"MHH\"},\n"
+      << "                \"Khh\": {\"op4\": \"free-free-wing.op4\", \"name\": \"KHH\"}},\n"
+      << "  \"aero\": {\"k\": " << k << ", \"semichord\": " << bref << ",\n"
+      << "           \"op4\": {\"file\": \"free-free-wing.op4\", \"name\": \"QHH\", \"layout\": \"list\", \"sign\": \"ase\", "
+      << "\"occurrences\": " << occ << "}},\n"
+      << "  \"flight\": {\"velocities\": [20, 40, 60, 80, 100, 120, 140, 160, 180, 200, 220, 240, 260], \"density\": " << rho
+      << ", \"n_dev\": 6}\n}\n";
+    return bool(f);
+  };
+  const bool ok = model("free-free-wing.json", "{\"first\": 0, \"count\": 15}") &&
+                  model("free-free-wing-m05.json", "{\"first\": 15, \"count\": 15}");
+  if (!ok) {
+    std::fprintf(stderr, "ase_make_free_free: cannot write the model files in '%s'\n", dir.c_str());
+    return 1;
+  }
+  return 0;
+}
