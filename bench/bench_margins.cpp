@@ -4,7 +4,11 @@
 // refinement at equal accuracy: the sweep grid is the coarsest power-of-two
 // multiple of 500 points (log-spaced, 1e-3..1e4 rad/s) that finds every crossing
 // the eigenvalue method finds, with all margins equal to 1e-8.
-// The ratio sweep time / eigenvalue time is printed at the end of the run.
+// The eigenvalue method runs twice: with the default squared eigenproblems (size n in
+// z = -omega^2, CrossingEigenproblem::squared) and with the full (2n+1) pencil and
+// 2n Hamiltonian of the manual (CrossingEigenproblem::full, the earlier default).
+// Counter "eig_over_sweep" (on the sweep rows) and the table printed at the end give
+// eigenvalue time / sweep time for both, same run.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -55,7 +59,7 @@ const Setup& setup(int n) {
   return cache.emplace(n, s).first->second;
 }
 
-std::map<int, double> t_eig, t_sweep;
+std::map<int, double> t_eig, t_full, t_sweep;
 
 void BM_siso_margins_eig(benchmark::State& state) {
   const int n = int(state.range(0));
@@ -71,6 +75,24 @@ void BM_siso_margins_eig(benchmark::State& state) {
   state.counters["crossings"] = s.crossings;
 }
 
+void BM_siso_margins_eig_full(benchmark::State& state) {
+  const int n = int(state.range(0));
+  const Setup& s = setup(n);
+  mg::SisoOptions opt;
+  opt.eigenproblem = mg::CrossingEigenproblem::full;
+  const auto t0 = std::chrono::steady_clock::now();
+  long it = 0;
+  bool same_margins = true;
+  for (auto _ : state) {
+    auto m = mg::siso_margins(s.ol, opt);
+    benchmark::DoNotOptimize(m.gm_upper_db);
+    if (it == 0) same_margins = same(m, mg::siso_margins(s.ol));
+    ++it;
+  }
+  t_full[n] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(it);
+  state.counters["same_as_squared"] = same_margins ? 1 : 0;
+}
+
 void BM_siso_margins_sweep(benchmark::State& state) {
   const int n = int(state.range(0));
   const Setup& s = setup(n);
@@ -84,23 +106,29 @@ void BM_siso_margins_sweep(benchmark::State& state) {
   t_sweep[n] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(it);
   state.counters["grid_points"] = double(s.grid.size());
   state.counters["matched"] = s.matched ? 1 : 0;
+  if (t_eig.count(n)) state.counters["eig_over_sweep"] = t_eig[n] / t_sweep[n];
+  if (t_full.count(n)) state.counters["full_eig_over_sweep"] = t_full[n] / t_sweep[n];
 }
 }  // namespace
 
 BENCHMARK(BM_siso_margins_eig)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_siso_margins_eig_full)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_siso_margins_sweep)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
-  std::printf("\nSISO margins, sweep (equal accuracy) / eigenvalue method, same run:\n");
-  std::printf("%6s %10s %12s %12s %8s %8s\n", "n_v", "grid", "eig [ms]", "sweep [ms]", "ratio", "matched");
+  std::printf("\nSISO margins, eigenvalue method / sweep at equal accuracy, same run\n"
+              "(squared: default n-size eigenproblems; full: (2n+1) pencil + 2n Hamiltonian):\n");
+  std::printf("%6s %8s %12s %12s %12s %14s %12s %8s\n", "n_v", "grid", "squared[ms]", "full [ms]",
+              "sweep [ms]", "squared/sweep", "full/sweep", "matched");
   for (const auto& [n, te] : t_eig) {
     if (!t_sweep.count(n)) continue;
     const Setup& s = setup(n);
-    std::printf("%6d %10ld %12.3f %12.3f %8.2f %8s\n", n, long(s.grid.size()), te * 1e3,
-                t_sweep[n] * 1e3, t_sweep[n] / te, s.matched ? "yes" : "NO");
+    const double tf = t_full.count(n) ? t_full[n] : 0.0;
+    std::printf("%6d %8ld %12.3f %12.3f %12.3f %14.2f %12.2f %8s\n", n, long(s.grid.size()), te * 1e3,
+                tf * 1e3, t_sweep[n] * 1e3, te / t_sweep[n], tf / t_sweep[n], s.matched ? "yes" : "NO");
   }
   benchmark::Shutdown();
   return 0;

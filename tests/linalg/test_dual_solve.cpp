@@ -180,3 +180,26 @@ TEST_CASE("dual_solve: a singular value part is a status and solve throws, not N
   const ase::linalg::DualPartialPivLU<double> ok(Eigen::MatrixXd::Identity(2, 2));
   CHECK_THROWS_AS(ok.solve(Eigen::VectorXd::Ones(3)), ase::invalid_input);
 }
+
+TEST_CASE("dual_solve: lu_solve, the call sites' helper, equals the old Eigen path", "[linalg][dual]") {
+  namespace t = test_dual_solve;
+  using D = ase::dual<double>;
+  const Eigen::Index n = 14;
+  Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> A, B;
+  std::vector<Eigen::MatrixXd> Ad, Bd;
+  Eigen::MatrixXd A0, B0;
+  t::make_system<D, Eigen::Dynamic, Eigen::Dynamic>(n, 3, 2, 99u, A, B, Ad, Bd, A0, B0);
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> X = ase::linalg::lu_solve(A, B);
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> Xref =
+      Eigen::PartialPivLU<Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic>>(A).solve(B);
+  CHECK(t::max_rel_diff(X, Xref, 2) <= 1e-14);
+  // double: bit for bit the old call
+  const Eigen::MatrixXd Y = ase::linalg::lu_solve(A0, B0);
+  const Eigen::MatrixXd Yref = Eigen::PartialPivLU<Eigen::MatrixXd>(A0).solve(B0);
+  CHECK((Y - Yref).cwiseAbs().maxCoeff() == 0.0);
+  // singular value part: the same non-finite result as Eigen's dual LU, no exception
+  Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> S = A;
+  S.row(1) = S.row(0);
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> Xs = ase::linalg::lu_solve(S, B);
+  CHECK_FALSE(ase::isfinite(Xs(0, 0)));
+}

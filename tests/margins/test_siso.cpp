@@ -303,3 +303,130 @@ TEST_CASE("bad input and ill-posed loops") {
   CHECK(ol.status == Status::ill_posed);
   CHECK(mg::siso_margins(z, G, 0, 1).status == Status::ill_posed);
 }
+
+namespace test_siso_squared {
+// c projected orthogonal to b, A b, ..., A^{r-2} b: a loop of relative degree >= r (d kept)
+mg::OpenLoop<double> with_relative_degree(mg::OpenLoop<double> ol, int r) {
+  const Eigen::Index n = ol.A.rows();
+  Eigen::MatrixXd K(n, r - 1);
+  K.col(0) = ol.b;
+  for (int q = 1; q < r - 1; ++q) K.col(q) = ol.A * K.col(q - 1);
+  const Eigen::MatrixXd Qk =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(K).householderQ() * Eigen::MatrixXd::Identity(n, r - 1);
+  ol.c = (ol.c - (ol.c * Qk) * Qk.transpose()).eval();
+  return ol;
+}
+}  // namespace test_siso_squared
+
+TEST_CASE("squared eigenproblems: same crossings and margins as the full (2n+1) pencil and 2n Hamiltonian") {
+  namespace t = test_siso_squared;
+  struct Case {
+    int n;
+    unsigned seed;
+    int rel_degree;  // 1: as generated
+  };
+  mg::SisoOptions full;
+  full.eigenproblem = mg::CrossingEigenproblem::full;
+  double worst = 0;
+  int crossings = 0, loops = 0;
+  for (const Case& cs : {Case{2, 205, 1}, Case{3, 7, 1}, Case{4, 1, 1}, Case{4, 2, 2}, Case{8, 3, 1},
+                         Case{8, 4, 3}, Case{12, 5, 2}, Case{20, 6, 1}, Case{20, 7, 2}, Case{50, 8, 1},
+                         Case{50, 9, 3}, Case{200, 10, 1}}) {
+    const auto r = ase_test::random_loop(cs.n, 2, 2, cs.seed, cs.seed % 2 == 1);
+    for (int io = 0; io < 4; ++io) {
+      if (cs.n == 200 && io > 0) break;  // one loop at n_v = 200 (the full path's QZ costs seconds at -O1)
+      auto ol = mg::open_loop(r.vehicle, r.G, io / 2, io % 2);
+      REQUIRE(ol.status == Status::ok);
+      if (cs.rel_degree > 1) ol = t::with_relative_degree(ol, cs.rel_degree);
+      const auto a = mg::siso_margins(ol);  // squared (default)
+      const auto b = mg::siso_margins(ol, full);
+      INFO("n = " << cs.n << " seed " << cs.seed << " relative degree " << cs.rel_degree << " loop " << io);
+      REQUIRE(a.status == b.status);
+      if (a.status != Status::ok) continue;  // the projection can destabilize the nominal loop
+      ++loops;
+      REQUIRE(a.phase_crossovers.size() == b.phase_crossovers.size());
+      REQUIRE(a.gain_crossovers.size() == b.gain_crossovers.size());
+      for (std::size_t k = 0; k < a.phase_crossovers.size(); ++k) {
+        CHECK(a.phase_crossovers[k].status == b.phase_crossovers[k].status);
+        if (!std::isinf(b.phase_crossovers[k].omega))
+          worst = std::max(worst, rel(a.phase_crossovers[k].omega, b.phase_crossovers[k].omega));
+        worst = std::max(worst, rel(a.phase_crossovers[k].value, b.phase_crossovers[k].value));
+      }
+      for (std::size_t k = 0; k < a.gain_crossovers.size(); ++k) {
+        if (!std::isinf(b.gain_crossovers[k].omega))
+          worst = std::max(worst, rel(a.gain_crossovers[k].omega, b.gain_crossovers[k].omega));
+        worst = std::max(worst, rel(a.gain_crossovers[k].phase_deg, b.gain_crossovers[k].phase_deg));
+      }
+      for (auto pr : {std::make_pair(a.gm_upper_db, b.gm_upper_db), std::make_pair(a.gm_lower_db, b.gm_lower_db),
+                      std::make_pair(a.pm_upper_deg, b.pm_upper_deg), std::make_pair(a.pm_lower_deg, b.pm_lower_deg)})
+        worst = std::max(worst, rel(pr.first, pr.second));
+      crossings += int(a.phase_crossovers.size() + a.gain_crossovers.size());
+    }
+  }
+  std::cout << "[margins] squared vs full eigenproblems over " << loops << " loops, " << crossings
+            << " crossings: max rel diff " << worst << "\n";
+  CHECK(loops >= 30);
+  CHECK(worst <= 1e-10);
+}
+
+TEST_CASE("squared eigenproblems: closed-form crossings of K/(s+1)^3 (relative degree 3)") {
+  // T = -K/(s+1)^3 in positive feedback: phase crossover at sqrt(3), |T| = K/8 there
+  const double K = 4.0;
+  const auto m = mg::siso_margins(cubic_lag(), scalar_gain(-K), 0, 0);
+  REQUIRE(m.status == Status::ok);
+  const auto ol = mg::open_loop(cubic_lag(), scalar_gain(-K), 0, 0);
+  const std::vector<double> pc = mg::squared_phase_crossover_candidates(ol.A, ol.b, ol.c);
+  REQUIRE(pc.size() == 1);
+  CHECK_THAT(pc[0], ase_test::WithinRel(std::sqrt(3.0), 1e-10));
+  // gain crossover: K^2 = (1 + w^2)^3
+  const double wg = std::sqrt(std::cbrt(K * K) - 1);
+  REQUIRE(m.gain_crossovers.size() == 1);
+  CHECK_THAT(m.gain_crossovers[0].omega, ase_test::WithinRel(wg, 1e-12));
+}
+
+TEST_CASE("dual scalar: crossing derivatives equal central differences (one-LU dual solves)") {
+  using D = ase::dual<double>;
+  const auto r = ase_test::random_loop(8, 2, 2, 31);
+  const auto margins_at = [&](double h) {
+    StateSpace<double> v = r.vehicle;
+    v.A(0, 1) += h;
+    v.B(2, 1) += 0.5 * h;
+    return mg::siso_margins(v, r.G, 1, 0);
+  };
+  const auto m = margins_at(0);
+  REQUIRE(m.status == Status::ok);
+  StateSpace<D> vd;
+  vd.A = r.vehicle.A.cast<D>();
+  vd.B = r.vehicle.B.cast<D>();
+  vd.C = r.vehicle.C.cast<D>();
+  vd.D = r.vehicle.D.cast<D>();
+  vd.A(0, 1) = D::variable(r.vehicle.A(0, 1), 0, 1);
+  vd.B(2, 1) = D(r.vehicle.B(2, 1), Eigen::VectorXd::Constant(1, 0.5));
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> Gd = r.G.cast<D>();
+  const auto md = mg::siso_margins(vd, Gd, 1, 0);
+  const double h = 1e-6;
+  const auto mp = margins_at(h), mm = margins_at(-h);
+  REQUIRE(md.phase_crossovers.size() == m.phase_crossovers.size());
+  REQUIRE(mp.phase_crossovers.size() == m.phase_crossovers.size());
+  REQUIRE(mm.phase_crossovers.size() == m.phase_crossovers.size());
+  REQUIRE(mp.gain_crossovers.size() == m.gain_crossovers.size());
+  REQUIRE(mm.gain_crossovers.size() == m.gain_crossovers.size());
+  int checked = 0;
+  for (std::size_t k = 0; k < m.phase_crossovers.size(); ++k) {
+    if (m.phase_crossovers[k].at_zero || m.phase_crossovers[k].at_infinity) continue;
+    const double fd = (mp.phase_crossovers[k].omega - mm.phase_crossovers[k].omega) / (2 * h);
+    const double fv = (mp.phase_crossovers[k].value - mm.phase_crossovers[k].value) / (2 * h);
+    CHECK(std::abs(md.phase_crossovers[k].omega.derivative(0) - fd) <= 1e-6 * std::max(1.0, std::abs(fd)));
+    CHECK(std::abs(md.phase_crossovers[k].value.derivative(0) - fv) <= 1e-6 * std::max(1.0, std::abs(fv)));
+    ++checked;
+  }
+  for (std::size_t k = 0; k < m.gain_crossovers.size(); ++k) {
+    if (m.gain_crossovers[k].at_zero || m.gain_crossovers[k].at_infinity) continue;
+    const double fd = (mp.gain_crossovers[k].omega - mm.gain_crossovers[k].omega) / (2 * h);
+    const double fp = (mp.gain_crossovers[k].phase_deg - mm.gain_crossovers[k].phase_deg) / (2 * h);
+    CHECK(std::abs(md.gain_crossovers[k].omega.derivative(0) - fd) <= 1e-6 * std::max(1.0, std::abs(fd)));
+    CHECK(std::abs(md.gain_crossovers[k].phase_deg.derivative(0) - fp) <= 1e-6 * std::max(1.0, std::abs(fp)));
+    ++checked;
+  }
+  CHECK(checked >= 2);
+}

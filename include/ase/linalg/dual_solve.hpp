@@ -27,6 +27,7 @@
 /// Eigen's PartialPivLU in dual arithmetic.
 
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -236,6 +237,33 @@ template <class T, int N, int R, int C, int O, int MR, int MC, class DB>
 Eigen::Matrix<dual<T, N>, R, DB::ColsAtCompileTime> dual_solve(
     const Eigen::Matrix<dual<T, N>, R, C, O, MR, MC>& A, const Eigen::MatrixBase<DB>& B) {
   return DualPartialPivLU<T, N, R>(A).solve(B);
+}
+
+namespace detail {
+/// A first-order dual of a plain floating-point value (dual<double, N>, dual<float, N>).
+template <class S>
+struct is_plain_dual : std::false_type {};
+template <class T, int N>
+struct is_plain_dual<dual<T, N>> : std::is_floating_point<T> {};
+}  // namespace detail
+
+/// \brief \f$ A^{-1} B \f$ for the library's scalar-generic code: for a first-order
+/// dual scalar through DualPartialPivLU (one plain LU), for every other scalar (double,
+/// complex, nested duals) through Eigen's PartialPivLU exactly as before. A value part
+/// that DualPartialPivLU reports singular falls back to Eigen's dual LU, so callers see
+/// the same inf/NaN they saw before instead of an exception.
+/// \tparam DA, DB matrix expressions with the same scalar
+template <class DA, class DB>
+Eigen::Matrix<typename DA::Scalar, DA::RowsAtCompileTime, DB::ColsAtCompileTime> lu_solve(
+    const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
+  using S = typename DA::Scalar;
+  using Square = Eigen::Matrix<S, DA::RowsAtCompileTime, DA::RowsAtCompileTime>;
+  if constexpr (detail::is_plain_dual<S>::value) {
+    using T = typename S::value_type;
+    const DualPartialPivLU<T, S::directions, DA::RowsAtCompileTime> lu(A);
+    if (lu.status() == Status::ok) return lu.solve(B);
+  }
+  return Eigen::PartialPivLU<Square>(A).solve(B);
 }
 
 }  // namespace ase::linalg

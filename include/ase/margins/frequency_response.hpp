@@ -25,6 +25,7 @@
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/dual_solve.hpp"
 
 namespace ase::margins {
 
@@ -330,7 +331,7 @@ void evaluate_real_imag(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& 
   }
   V rhs = V::Zero(2 * n);
   rhs.head(n) = b;
-  const V x = Eigen::PartialPivLU<M>(K).solve(rhs);
+  const V x = linalg::lu_solve(K, rhs);  // dual: one double LU (linalg/dual_solve.hpp)
   re = (c * x.head(n))(0) + d;
   im = (c * x.tail(n))(0);
 }

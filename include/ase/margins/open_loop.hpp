@@ -23,6 +23,7 @@
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/dual_solve.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase::margins {
@@ -145,7 +146,7 @@ closed_loop_matrix(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::Matrix
       return out;
     }
   }
-  const M W = Eigen::PartialPivLU<M>(IDG).solve(vehicle.C.template cast<R>());
+  const M W = linalg::lu_solve(IDG, vehicle.C.template cast<R>());  // dual: one double LU
   out.A = vehicle.A.template cast<R>() + vehicle.B.template cast<R>() * G * W;
   return out;
 }
@@ -201,9 +202,8 @@ OpenLoop<S> open_loop(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::Mat
     out.message = "ase::margins::open_loop: I - D_v G_v^{(i,j)=0} is singular (Eq. (6.5))";
     return out;
   }
-  const Eigen::PartialPivLU<M> lu(Dt);
-  const M Ct = lu.solve(vehicle.C.template cast<S>());
-  const V Dti = lu.solve(vehicle.D.template cast<S>().col(i));
+  const M Ct = linalg::lu_solve(Dt, vehicle.C.template cast<S>());  // dual: one double LU
+  const V Dti = linalg::lu_solve(Dt, vehicle.D.template cast<S>().col(i));
   const M Bt = (vehicle.B.template cast<S>() * G0).eval();
   out.A = vehicle.A.template cast<S>() + Bt * Ct;
   out.b = vehicle.B.template cast<S>().col(i) + Bt * Dti;

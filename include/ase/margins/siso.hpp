@@ -50,6 +50,23 @@ namespace ase::margins {
 /// \brief Solver of the singular pencils (L, N) of Eq. (6.8).
 enum class PencilMethod { shift_invert, qz };
 
+/// \brief Which eigenproblems give the crossing candidates.
+///
+/// `squared` (default): problems of size n in \f$ z = -\omega^2 \f$ (real-axis
+/// eigenvalues \f$ z < 0 \f$ are the crossings). Phase crossovers: \f$ \mathrm{Im}\,T(j\omega)
+/// = -\omega\, c (A^2 + \omega^2 I)^{-1} b \f$, so they are the zeros of the n-state system
+/// \f$ (A^2, b, c, 0) \f$: the finite eigenvalues of the (n+1) pencil
+/// \f$ \left(\begin{bmatrix} A^2 & b \\ c & 0 \end{bmatrix}, \mathrm{diag}(I_n, 0)\right) \f$
+/// (QZ). Gain crossovers: \f$ |T| = 1 \f$ exactly where \f$ F = (1 + T)/(1 - T) \f$ is
+/// imaginary; F has the stable nominal closed loop \f$ A_{cl} = A + b c/(1 - d) \f$ as its
+/// state matrix, and \f$ \mathrm{Re}\,F(j\omega) = 0 \f$ at the eigenvalues of
+/// \f$ A_{cl}^2 - (2/\bar d)\, b\, c A_{cl} \f$ (n x n, real). Used when
+/// \f$ \bar d \ne 0 \f$; the \f$ \bar d = 0 \f$ gain problem keeps the `full` pencil.
+/// `full`: the (2n+1) pencil (L, N) of Eq. (6.8) and the 2n Hamiltonian (6.15), as
+/// written in the manual (the reference path; about 8x the flops). Both report the
+/// same candidates, which Newton's method then refines on T itself.
+enum class CrossingEigenproblem { squared, full };
+
 /// \brief Options of siso_margins (plain data).
 struct SisoOptions {
   /// an eigenvalue is a crossing candidate when |Re lambda| <= imag_tol * max(|lambda|, floor)
@@ -74,6 +91,8 @@ struct SisoOptions {
   /// cheaper than QZ, but it reported one extra crossing on a random n = 4 loop that
   /// QZ and the sweep do not show, not yet explained)
   PencilMethod pencil = PencilMethod::qz;
+  /// the eigenproblems the candidates come from (`pencil` applies to `full` only)
+  CrossingEigenproblem eigenproblem = CrossingEigenproblem::squared;
 };
 
 /// \brief A phase crossover: \f$ T(j\omega) \f$ real (Eq. (6.10)).
@@ -398,6 +417,105 @@ std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
   return detail::pencil_candidates(L, N, scale, imag_tol, method);
 }
 
+namespace detail {
+/// Candidates omega > 0 from eigenvalues z = alpha / beta in z = -omega^2: z real
+/// (|Im z| <= 2 tol |z|, the image of |Re lambda| <= tol |lambda|) and below -floor^2.
+inline std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
+                                              const Eigen::VectorXd& beta, double scale,
+                                              double tol) {
+  std::vector<double> w;
+  const double floor = 1e-8 * scale;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    const double b = beta(k);
+    const std::complex<double> a = alpha(k);
+    if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) ||
+        std::abs(b) == 0)
+      continue;  // infinite eigenvalue
+    const std::complex<double> z = a / b;
+    if (!std::isfinite(z.real()) || !std::isfinite(z.imag())) continue;
+    if (!(-z.real() > floor * floor)) continue;
+    if (std::abs(z.imag()) <= 2 * tol * std::abs(z)) w.push_back(std::sqrt(-z.real()));
+  }
+  return w;
+}
+}  // namespace detail
+
+/// \brief Phase-crossover frequencies before refinement from the zeros of the
+/// n-state system \f$ (A^2, b, c, 0) \f$ in \f$ z = -\omega^2 \f$ (see
+/// CrossingEigenproblem::squared): the same set as phase_crossover_candidates, from a
+/// standard eigenproblem of size n - r (r: relative degree of the squared system)
+/// instead of a (2n+1) pencil.
+///
+/// The infinite zeros are deflated by orthogonal steps, no QZ: with a reflector
+/// \f$ U \f$, \f$ U b = \beta e_1 \f$, the system matrix
+/// \f$ \begin{bmatrix} U M U - zI & \beta e_1 \\ c U & 0 \end{bmatrix} \f$ has the
+/// determinant of \f$ \beta \f$ times that of the system \f$ (M_{22}, m_{21}, c_2, c_1) \f$ of
+/// order n - 1 with feed-through \f$ c_1 = c b / \beta \f$; when \f$ c_1 \ne 0 \f$ its zeros are
+/// the eigenvalues of \f$ M_{22} - m_{21} c_2 / c_1 \f$, otherwise the step repeats on
+/// \f$ (M_{22}, m_{21}, c_2, 0) \f$. (Eigen's RealQZ was seen to return a wrong
+/// factorization, residual 0.3, on the 3 x 3 pencil of a random n = 2 loop.)
+template <class = void>
+std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
+                                                       const Eigen::VectorXd& b,
+                                                       const Eigen::RowVectorXd& c,
+                                                       double imag_tol = 1e-6) {
+  const Index n = A.rows();
+  if (n == 0) return {};
+  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
+  Eigen::MatrixXd M(n, n);
+  M.noalias() = A * A;
+  Eigen::VectorXd u = b;
+  Eigen::RowVectorXd v = c;
+  Eigen::VectorXd essential, work(n);
+  for (Index m = n; m > 0; --m) {
+    const double cn = v.norm();
+    if (!(u.norm() > 0) || !(cn > 0)) return {};  // Im T identically zero: no isolated crossing
+    double tau = 0, beta = 0;
+    u.makeHouseholder(essential, tau, beta);
+    M.applyHouseholderOnTheLeft(essential, tau, work.data());
+    M.applyHouseholderOnTheRight(essential, tau, work.data());
+    v.applyHouseholderOnTheRight(essential, tau, work.data());
+    const double c1 = v(0);
+    if (m == 1) return {};
+    if (std::abs(c1) > 1e-9 * cn) {
+      Eigen::MatrixXd Z = M.bottomRightCorner(m - 1, m - 1);
+      Z.noalias() -= M.col(0).tail(m - 1) * (v.tail(m - 1) / c1);
+      Eigen::EigenSolver<Eigen::MatrixXd> es(Z, false);
+      return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(m - 1), scale,
+                                        imag_tol);
+    }
+    const Eigen::MatrixXd M22 = M.bottomRightCorner(m - 1, m - 1);
+    u = M.col(0).tail(m - 1);
+    v = v.tail(m - 1).eval();
+    M = M22;
+  }
+  return {};
+}
+
+/// \brief Gain-crossover frequencies before refinement for \f$ \bar d = 1 - d^2 \ne 0 \f$
+/// from the n x n matrix \f$ A_{cl}^2 - (2/\bar d)\, b\, c A_{cl} \f$,
+/// \f$ A_{cl} = A + b c / (1 - d) \f$, in \f$ z = -\omega^2 \f$ (see
+/// CrossingEigenproblem::squared): the same set as gain_crossover_candidates from an
+/// n x n instead of a 2n x 2n eigenproblem. Requires \f$ d \ne 1 \f$ and \f$ \bar d \ne 0 \f$.
+template <class = void>
+std::vector<double> squared_gain_crossover_candidates(const Eigen::MatrixXd& A,
+                                                      const Eigen::VectorXd& b,
+                                                      const Eigen::RowVectorXd& c, double d,
+                                                      double imag_tol = 1e-6) {
+  const Index n = A.rows();
+  if (n == 0) return {};
+  const double dbar = 1 - d * d;
+  const Eigen::MatrixXd Acl = A + b * c / (1 - d);
+  const Eigen::RowVectorXd cA = c * Acl;
+  Eigen::MatrixXd M(n, n);
+  M.noalias() = Acl * Acl;
+  M.noalias() -= (2 / dbar) * b * cA;
+  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
+  Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+  return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(n),
+                                    std::max(scale, Acl.norm()), imag_tol);
+}
+
 /// \brief Margins of an already opened SISO loop (Eqs. (6.8)-(6.20)); see siso_margins.
 /// The nominal closed loop is \f$ A_{oc} + b (1 - d)^{-1} c \f$.
 /// \tparam S scalar (double or ase::dual)
@@ -464,9 +582,15 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
       p.value = re;
       pcs.push_back(p);
     }
-    const std::vector<double> cand = phase_crossover_candidates(A, b, c, opt.imag_tol, opt.pencil);
+    const std::vector<double> cand =
+        opt.eigenproblem == CrossingEigenproblem::squared
+            ? squared_phase_crossover_candidates(A, b, c, opt.imag_tol)
+            : phase_crossover_candidates(A, b, c, opt.imag_tol, opt.pencil);
     for (const detail::Refined& x : detail::refine_all(r, true, cand, w_floor, opt, dropped)) {
       if (!(std::abs(r(x.omega)) > negligible)) continue;
+      // T = d to within round-off: a far asymptote, the crossing at infinity below
+      // (e.g. from a Markov parameter c A^k b that is zero but for round-off)
+      if (d != 0 && !(std::abs(r(x.omega) - d) > negligible)) continue;
       PhaseCrossover<S> p;
       p.status = x.status;
       if constexpr (is_dual_v<S>) {
@@ -512,7 +636,9 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
       gcs.push_back(g);
     }
     const std::vector<double> cand =
-        gain_crossover_candidates(A, b, c, d, opt.imag_tol, opt.dbar_tol, opt.pencil);
+        opt.eigenproblem == CrossingEigenproblem::squared && !out.dbar_zero
+            ? squared_gain_crossover_candidates(A, b, c, d, opt.imag_tol)
+            : gain_crossover_candidates(A, b, c, d, opt.imag_tol, opt.dbar_tol, opt.pencil);
     const double rad2deg = 180.0 / constants<double>::pi();
     for (const detail::Refined& x : detail::refine_all(r, false, cand, w_floor, opt, dropped)) {
       GainCrossover<S> g;
