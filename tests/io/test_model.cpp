@@ -279,3 +279,55 @@ TEST_CASE("model: one Mach number of a multi-Mach OP4 list by occurrences", "[mo
   }
   std::remove(file.c_str());
 }
+
+TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
+  using ase::io::parse_model;
+  const std::string b = test_model::inl;
+  const std::string at = "\"flight\"";
+  // defaults: validation on, the documented tolerances and lag range
+  const ase::io::ModelSpec d = parse_model(b);
+  CHECK(d.validation.enabled);
+  CHECK(d.validation.speed_tolerance == 1e-3);
+  CHECK(d.validation.frequency_tolerance == 5e-3);
+  CHECK(d.validation.min_lags == 2);
+  CHECK(d.validation.max_lags == 8);
+  CHECK(d.validation.optimize_roots);
+  CHECK(d.validation.match_at_flutter);
+  CHECK(d.validation.weighting == "automatic");
+  CHECK(!d.optimize_roots);
+  // every key
+  const ase::io::ModelSpec v = parse_model(with(b, at,
+      "\"flutter\": {\"validation\": {\"enabled\": true, \"speed_tolerance\": 0.002, \"frequency_tolerance\": 0.01, "
+      "\"min_lags\": 3, \"max_lags\": 5, \"optimize_roots\": false, \"match_at_flutter\": false, "
+      "\"weighting\": \"physical\", \"design_fraction\": 0.8}}, \"flight\""));
+  CHECK(v.validation.speed_tolerance == 0.002);
+  CHECK(v.validation.frequency_tolerance == 0.01);
+  CHECK(v.validation.min_lags == 3);
+  CHECK(v.validation.max_lags == 5);
+  CHECK(!v.validation.optimize_roots);
+  CHECK(!v.validation.match_at_flutter);
+  CHECK(v.validation.weighting == "physical");
+  CHECK(v.validation.design_fraction == 0.8);
+  // the short form switches it off
+  CHECK(!parse_model(with(b, at, "\"flutter\": {\"validation\": false}, \"flight\"")).validation.enabled);
+  CHECK(!parse_model(with(b, at, "\"flutter\": {\"validation\": {\"enabled\": false}}, \"flight\"")).validation.enabled);
+  // bad values name the key
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"min_lags\": 4, \"max_lags\": 3}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation.max_lags: expected max_lags >= min_lags = 4, found 3"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"speed_tolerance\": 0.5}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation.speed_tolerance: expected a value below 0.5, found 0.5"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"speed_tolerance\": -1}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation.speed_tolerance"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"design_fraction\": 1}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation.design_fraction: expected a value below 1, found 1"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"weighting\": \"heavy\"}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation.weighting"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": {\"max_lag\": 3}}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation") && ASE_CONTAINS("max_lag"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": 1}, \"flight\"")),
+                      ASE_CONTAINS("model.flutter.validation: expected an object"));
+  // root optimization from the model file (minimum state only)
+  CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).optimize_roots);
+  REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"optimize_roots\": true}, \"flight\"")),
+                      ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
+}
