@@ -74,6 +74,16 @@ else()
   target_link_libraries(ase_test_rfa_fit PUBLIC ase::ase ase_test_options)
 endif()
 
+# The strip-wing model and the exact k-method reference, likewise, for the modules that
+# use them as input (support/models_fixture.hpp: extern template declarations; the one
+# definition in support/models_fixture.cpp); tests/models tests them itself.
+add_library(ase_test_models STATIC support/models_fixture.cpp)
+if(ASE_TEST_COMPILED)
+  target_link_libraries(ase_test_models PUBLIC ase::compiled ase_test_options)
+else()
+  target_link_libraries(ase_test_models PUBLIC ase::ase ase_test_options)
+endif()
+
 # One executable per module, test_<module>, from every tests/<module>/test_*.cpp.
 # The files of a module are compiled as one translation unit (CMake unity build):
 # they instantiate the same solvers, and with g++ the instantiation, not the
@@ -110,12 +120,18 @@ foreach(module IN LISTS ase_test_modules)
   set(target test_${module})
   add_executable(${target} ${ase_test_sources_${module}})
   target_link_libraries(${target} PRIVATE ase_test_main)
-  foreach(src IN LISTS ase_test_sources_${module})
-    file(STRINGS ${src} uses_fit REGEX "#include \"support/rfa_fit.hpp\"")
-    if(uses_fit)
-      target_link_libraries(${target} PRIVATE ase_test_rfa_fit)
-      break()
-    endif()
+  foreach(fixture rfa_fit models_fixture)
+    foreach(src IN LISTS ase_test_sources_${module})
+      file(STRINGS ${src} uses_fixture REGEX "#include \"support/${fixture}.hpp\"")
+      if(uses_fixture)
+        if(fixture STREQUAL "rfa_fit")
+          target_link_libraries(${target} PRIVATE ase_test_rfa_fit)
+        else()
+          target_link_libraries(${target} PRIVATE ase_test_models)
+        endif()
+        break()
+      endif()
+    endforeach()
   endforeach()
   if(ASE_TEST_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH

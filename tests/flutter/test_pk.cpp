@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter/pk.hpp"
+#include "support/models_fixture.hpp"  // strip_wing, flutter_reference compiled once
 #include "flutter/flutter_models.hpp"
 
 using cd = std::complex<double>;

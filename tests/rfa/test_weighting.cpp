@@ -4,6 +4,7 @@
 #include <ase/rfa/fitter.hpp>
 #include <ase/rfa/root_optimization.hpp>
 #include <ase/rfa/weighting.hpp>
+#include "support/models_fixture.hpp"  // strip_wing compiled once
 
 #include "support/catch.hpp"
 
