@@ -23,8 +23,10 @@
 /// \f$\mathcal{L}(Z) = A_0 Z + Z A_0^T\f$ is applied to value and derivative parts.
 ///
 /// Backends (LyapunovOptions::backend): `eigen` (default; Eigen's RealSchur and the
-/// kernels below) or `lapack` (LAPACK dgees for the Schur form and dtrsyl for the
-/// quasi-triangular solve, see ase/linalg/lapack.hpp; needs `ASE_USE_LAPACK`). The
+/// kernels below) or `lapack` (LAPACK dgees for the Schur form, the blocked dtrsyl3
+/// for the quasi-triangular solve where the LAPACK has it (3.10 and later; dtrsyl
+/// otherwise) and BLAS dgemm for the four products with U, see ase/linalg/lapack.hpp;
+/// needs `ASE_USE_LAPACK`). The
 /// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
 /// `Sylvester<Eigen::Dynamic, Eigen::Dynamic>`; for dual scalars and fixed sizes the
 /// request falls back to the Eigen path (`backend()` tells which one ran). The
@@ -46,6 +48,90 @@
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/linalg/lapack.hpp"
+
+#if defined(ASE_USE_LAPACK)
+extern "C" {
+/// BLAS DGEMM: C = alpha op(A) op(B) + beta C (the back-transformations of the LAPACK backend).
+void dgemm_(const char* transa, const char* transb, const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n,
+            const ASE_LAPACK_INT* k, const double* alpha, const double* a, const ASE_LAPACK_INT* lda,
+            const double* b, const ASE_LAPACK_INT* ldb, const double* beta, double* c,
+            const ASE_LAPACK_INT* ldc, std::size_t transa_len, std::size_t transb_len);
+/// LAPACK DTRSYL3 (LAPACK >= 3.10): blocked (level-3) DTRSYL. Declared weak where the
+/// toolchain allows it, so that an older LAPACK without it still links (address null:
+/// the solvers fall back to DTRSYL).
+void dtrsyl3_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
+              const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
+              const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,
+              const ASE_LAPACK_INT* ldc, double* scale, ASE_LAPACK_INT* iwork,
+              const ASE_LAPACK_INT* liwork, double* swork, const ASE_LAPACK_INT* ldswork,
+              ASE_LAPACK_INT* info, std::size_t trana_len, std::size_t tranb_len)
+#if defined(__GNUC__) && defined(__ELF__)
+    __attribute__((weak))
+#endif
+    ;
+}
+
+namespace ase::linalg::detail {
+
+/// Order from which the LAPACK backend solves the quasi-triangular equation by DTRSYL3
+/// rather than DTRSYL (below it the blocked solver's workspace query costs more than it saves).
+inline constexpr Eigen::Index trsyl3_min_order = 0;
+
+/// Whether DTRSYL3 is linked (always assumed where weak symbols are unavailable).
+inline bool have_dtrsyl3() {
+#if defined(__GNUC__) && defined(__ELF__)
+  return &dtrsyl3_ != nullptr;
+#else
+  return true;
+#endif
+}
+
+/// C = alpha op(A) op(B) + beta C for n x n column-major matrices (BLAS dgemm).
+template <class MA, class MB, class MC>
+void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double beta, MC& C) {
+  const ASE_LAPACK_INT n = ASE_LAPACK_INT(C.rows());
+  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(A.outerStride()), ldb = ASE_LAPACK_INT(B.outerStride());
+  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
+  dgemm_(ta ? "T" : "N", tb ? "T" : "N", &n, &n, &n, &alpha, A.data(), &lda, B.data(), &ldb, &beta,
+         C.data(), &ldc, 1, 1);
+}
+
+/// \brief op(T) Y + Y op(T)^T... : DTRSYL3 on S = T = T_ with the transpositions of the
+/// caller, C (n x n) overwritten by Y; `scale` as for DTRSYL. False and `msg` set when
+/// DTRSYL3 reports info != 0.
+template <class TM, class CM>
+bool trsyl3(bool trans_s, bool trans_t, const TM& T, CM& C, double& scale, std::string& msg) {
+  const ASE_LAPACK_INT n = ASE_LAPACK_INT(T.rows()), isgn = 1;
+  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(T.outerStride()), ldc = ASE_LAPACK_INT(C.outerStride());
+  ASE_LAPACK_INT info = 0, liwork = -1, ldswork = -1, iquery = 0;
+  double squery[2] = {0, 0};
+  scale = 1.0;
+  const char* ta = trans_s ? "T" : "N";
+  const char* tb = trans_t ? "T" : "N";
+  dtrsyl3_(ta, tb, &isgn, &n, &n, T.data(), &lda, T.data(), &lda, C.data(), &ldc, &scale, &iquery,
+           &liwork, squery, &ldswork, &info, 1, 1);
+  if (info == 0) {
+    liwork = std::max<ASE_LAPACK_INT>(1, iquery);
+    ldswork = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[0]));
+    const ASE_LAPACK_INT scols = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[1]));
+    std::vector<ASE_LAPACK_INT> iwork(static_cast<std::size_t>(liwork));
+    std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(scols));
+    dtrsyl3_(ta, tb, &isgn, &n, &n, T.data(), &lda, T.data(), &lda, C.data(), &ldc, &scale,
+             iwork.data(), &liwork, swork.data(), &ldswork, &info, 1, 1);
+  }
+  if (info != 0) {
+    std::ostringstream os;
+    os << "ase::linalg::Lyapunov: LAPACK dtrsyl3 returned info = " << info
+       << (info == 1 ? " (eigenvalues lambda_i + lambda_j ~ 0: perturbed values were used)"
+                     : " (an argument had an illegal value)");
+    msg = os.str();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace ase::linalg::detail
+#endif  // ASE_USE_LAPACK
 
 namespace ase::linalg {
 
@@ -498,30 +584,41 @@ class Lyapunov {
     // LAPACK's choice for the perturbed pivots of the small blocks (dtrsyl: eps*|T|).
     const double smin =
         std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
-    // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
     RealMatrix F(n_, n_);
     RealMatrix tmp(n_, n_);
+#if defined(ASE_USE_LAPACK)
+    if constexpr (lapack_capable && kind != Kind::stein) {
+      if (backend_ == LyapunovBackend::lapack) {
+        // The whole solve in BLAS/LAPACK: F = -U^T Q U (dgemm), then
+        // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (isgn = +1) by the
+        // blocked dtrsyl3 where linked (level 3; dtrsyl otherwise), X = U Y U^T (dgemm).
+        detail::blas_gemm(false, false, 1.0, Q, U_, 0.0, tmp);
+        detail::blas_gemm(true, false, -1.0, U_, tmp, 0.0, F);
+        const bool tr = kind == Kind::transposed;
+        double scale = 1.0;
+        std::string msg;
+        bool ok = true;
+        if (detail::have_dtrsyl3() && n_ >= detail::trsyl3_min_order) {
+          ok = detail::trsyl3(tr, !tr, T_, F, scale, msg);
+        } else {
+          ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
+        }
+        if (!ok && why) *why = msg;
+        if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
+        detail::blas_gemm(false, false, 1.0, U_, F, 0.0, tmp);
+        X.resize(n_, n_);
+        detail::blas_gemm(false, true, 1.0, tmp, U_, 0.0, X);
+        X = (0.5 * (X + X.transpose())).eval();
+        return ok;
+      }
+    }
+#endif
+    // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
     tmp.noalias() = Q * U_;
     F.noalias() = U_.transpose() * tmp;
     F = -F;
     bool ok = true;
-    bool done = false;
-#if defined(ASE_USE_LAPACK)
-    if constexpr (lapack_capable && kind != Kind::stein) {
-      if (backend_ == LyapunovBackend::lapack) {
-        // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (dtrsyl, isgn = +1)
-        const bool tr = kind == Kind::transposed;
-        double scale = 1.0;
-        std::string msg;
-        ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
-        if (!ok && why) *why = msg;
-        if (scale != 1.0) F /= scale;  // dtrsyl scaled the right-hand side against overflow
-        done = true;
-      }
-    }
-#endif
-    if (done) {
-    } else if constexpr (kind == Kind::continuous) {
+    if constexpr (kind == Kind::continuous) {
       ok = detail::lyapunov_schur_solve(T_, F, smin);
     } else if constexpr (kind == Kind::transposed) {
       // A^T X + X A = -Q  <=>  T^T Y + Y T = -F; reversing the index order turns
