@@ -615,6 +615,7 @@ class Lyapunov {
       }
     }
 #endif
+    (void)why;  // the Eigen kernels have nothing to add to the caller's message
     // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
     tmp.noalias() = Q * U_;
     F.noalias() = U_.transpose() * tmp;
