@@ -8,12 +8,21 @@
 // size and records its time; the reduced one reports `dense_over_reduced`, the
 // ratio measured in the same run. The dense case at nh = 100 costs seconds per
 // iteration and is pinned to Iterations(1).
+//
+// Solver argument: 0 = reduced with the per-term blocks cached (TermSolver::cache_terms,
+// as MinimumState::run does: the steady-state cost of an iteration), 1 = dense,
+// 2 = reduced without the cache (every solve rebuilds its blocks: the cost of the first
+// iteration of a fit, and of the reduced path before the blocks were cached).
+// `flop` is the operation count of the cached reduced iteration (per term: the scaled
+// sum of its block into the n_l x n_l system, 3 n(n+1)/2 + 2n, and the recovery of
+// its local unknowns, 7n + 8; per row / column one LDLT and solve, n^3/3 + 2n^2);
+// `GFLOPs` = flop / thread CPU time. BM_gemm_rate (`flop_rate`) gives the Eigen GEMM rate for scale.
 #include <benchmark/benchmark.h>
 
 #include <ase/models/synthetic.hpp>
 #include <ase/rfa/fitter.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <map>
 #include <random>
 
@@ -72,6 +81,13 @@ void one_iteration(rfa::detail::TermSolver<double, NL>& ts, const Problem& p, rf
   }
 }
 
+// Thread CPU time: the machine is shared, wall-clock time would measure the load.
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 std::map<std::pair<int, int>, double>& dense_seconds() {
   static std::map<std::pair<int, int>, double> m;
   return m;
@@ -80,10 +96,11 @@ std::map<std::pair<int, int>, double>& dense_seconds() {
 template <int NL>
 void BM_iteration(benchmark::State& state) {
   const Eigen::Index nh = state.range(0), nl = state.range(1);
-  const rfa::Solver solver = state.range(2) == 0 ? rfa::Solver::reduced : rfa::Solver::dense;
+  const rfa::Solver solver = state.range(2) == 1 ? rfa::Solver::dense : rfa::Solver::reduced;
   const Problem p = make_problem(nh, nl);
   const Eigen::Matrix<double, NL, 1> r = p.roots;
   rfa::detail::TermSolver<double, NL> ts(p.table, p.W, p.grid, r);
+  if (state.range(2) == 0) ts.cache_terms(nh * p.table.cols());
   Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(nh, p.table.cols()), A1 = A0, A2 = A0;
   Eigen::MatrixXd D = Eigen::MatrixXd::Ones(nh, nl), E = Eigen::MatrixXd::Ones(nl, p.table.cols());
   for (Eigen::Index i = 0; i < nh; ++i) D(i, i % nl) += 1.0;
@@ -91,9 +108,9 @@ void BM_iteration(benchmark::State& state) {
   double total = 0;
   std::int64_t n = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_now();
     one_iteration<NL>(ts, p, solver, A0, A1, A2, D, E);
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += cpu_now() - t0;
     ++n;
     benchmark::DoNotOptimize(E.data());
     benchmark::ClobberMemory();
@@ -105,8 +122,30 @@ void BM_iteration(benchmark::State& state) {
   } else if (dense_seconds().count(key)) {
     state.counters["dense_over_reduced"] = dense_seconds()[key] / per;
   }
+  if (state.range(2) == 0) {
+    const double nt = double(nh) * double(p.table.cols()), n = double(nl);
+    const double flop = 2 * nt * (1.5 * n * (n + 1) + 9 * n + 8) +
+                        double(nh + p.table.cols()) * (n * n * n / 3 + 2 * n * n);
+    state.counters["flop"] = flop;
+    state.counters["GFLOPs"] = flop / per * 1e-9;
+  }
   state.counters["nh"] = double(nh);
   state.counters["nl"] = double(nl);
+}
+
+/// Reference rate: Eigen GEMM C = A B at n x n (flop 2 n^3).
+void BM_gemm_rate(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n), B = Eigen::MatrixXd::Random(n, n);
+  Eigen::MatrixXd C(n, n);
+  for (auto _ : state) {
+    C.noalias() = A * B;
+    benchmark::DoNotOptimize(C.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["flop_rate"] = benchmark::Counter(2.0 * double(n) * double(n) * double(n),
+                                                benchmark::Counter::kIsIterationInvariantRate,
+                                                benchmark::Counter::kIs1000);
 }
 
 void BM_roger_fit(benchmark::State& state) {
@@ -143,7 +182,10 @@ BENCHMARK_TEMPLATE(BM_iteration, Eigen::Dynamic)
 BENCHMARK_TEMPLATE(BM_iteration, Eigen::Dynamic)
     ->Args({100, 4, 1})->Args({100, 8, 1})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_iteration, Eigen::Dynamic)
-    ->Args({100, 4, 0})->Args({100, 8, 0})->Unit(benchmark::kMillisecond);
+    ->Args({100, 4, 0})->Args({100, 8, 0})->Args({100, 4, 2})->Args({100, 8, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_iteration, 8)->Args({100, 8, 0})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_gemm_rate)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_roger_fit)->Args({10, 4})->Args({100, 8})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_minimum_state_fit_50)->Args({100, 8})->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -158,26 +158,33 @@ struct ErrorReport {
   Eigen::VectorXd per_k;
 };
 
-template <class Scalar>
-ErrorReport weighted_error(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
-                           const Approximation<Scalar>& a, Eigen::Index rows) {
-  const Approximation<double> v = [&] {
-    if constexpr (std::is_same_v<Scalar, double>) return a;
-    else return a.template cast<double>();
-  }();
+/// Weighted error (3.7) of double coefficients over the first `rows` rows.
+template <class = void>
+ErrorReport weighted_error_of(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+                              const Approximation<double>& v, Eigen::Index rows) {
   ErrorReport e;
-  e.per_term = Eigen::MatrixXd::Zero(rows, t.cols());
+  const Eigen::Index nc = t.cols(), na = v.R.size();
+  e.per_term = Eigen::MatrixXd::Zero(rows, nc);
   e.per_k = Eigen::VectorXd::Zero(t.size());
-  Eigen::MatrixXd re, im;
+  // Lag part of (3.5)-(3.6) at k: D diag(k^2 / (k^2 + r^2)) E and D diag(-k r / (k^2 + r^2)) E,
+  // one product D [Kr E, Ki E] (rows x 2 nc) per k
+  Eigen::MatrixXd KE(na, 2 * nc), F(rows, 2 * nc);
   for (Eigen::Index l = 0; l < t.size(); ++l) {
-    Approximation<double> vr = v;
-    (void)vr;
-    v.evaluate_ik(t.k(l), re, im);
+    const double k = t.k(l), k2 = k * k;
+    for (Eigen::Index n = 0; n < na; ++n) {
+      const double den = k2 + v.R(n) * v.R(n);
+      KE.row(n).head(nc) = (k2 / den) * v.E.row(n);
+      KE.row(n).tail(nc) = (-k * v.R(n) / den) * v.E.row(n);
+    }
+    F.noalias() = v.D.topRows(rows) * KE;
     const Eigen::MatrixXcd& Q = t.Q[std::size_t(l)];
-    for (Eigen::Index j = 0; j < t.cols(); ++j)
+    const Eigen::MatrixXd& Wl = W[std::size_t(l)];
+    for (Eigen::Index j = 0; j < nc; ++j)
       for (Eigen::Index i = 0; i < rows; ++i) {
-        const double w2 = W[std::size_t(l)](i, j) * W[std::size_t(l)](i, j);
-        const double dr = re(i, j) - Q(i, j).real(), di = im(i, j) - Q(i, j).imag();
+        const double w2 = Wl(i, j) * Wl(i, j);
+        const double re = v.A0(i, j) - k2 * v.A2(i, j) + F(i, j);
+        const double im = k * v.A1(i, j) + F(i, nc + j);
+        const double dr = re - Q(i, j).real(), di = im - Q(i, j).imag();
         const double r2 = w2 * (dr * dr + di * di);
         const double q2 = w2 * std::norm(Q(i, j));
         e.per_term(i, j) += r2;
@@ -194,6 +201,13 @@ ErrorReport weighted_error(const AeroTable& t, const std::vector<Eigen::MatrixXd
   e.data_norm = std::sqrt(e.data_norm);
   e.data_norm_h = std::sqrt(e.data_norm_h);
   return e;
+}
+
+template <class Scalar>
+ErrorReport weighted_error(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+                           const Approximation<Scalar>& a, Eigen::Index rows) {
+  if constexpr (std::is_same_v<Scalar, double>) return weighted_error_of(t, W, a, rows);
+  else return weighted_error_of(t, W, a.template cast<double>(), rows);
 }
 
 /// A term (i, j) of the merged matrix.
@@ -262,62 +276,96 @@ class TermSolver {
     }
   }
 
-  /// Per-term Gram pieces of the normal equations; local slots (A0, A2) real, A1 imag.
-  struct Gram {
-    Eigen::Matrix<Scalar, 2, 2> Lr;
-    Eigen::Matrix<Scalar, 2, NL> LSr;
-    Eigen::Matrix<Scalar, 2, 1> br;
-    Scalar Li, bi;
-    RowV LSi;
-  };
+  /// \brief Size of the partner-free block of one term (see build()).
+  Eigen::Index stride() const { return n_ * (n_ + 1) / 2 + 4 * n_ + 8; }
 
-  /// Build the Gram pieces of one term; if SS != nullptr also accumulate
-  /// S^T W^2 S into *SS (lower triangle) and S^T W^2 b into *bS.
-  void gram(Eigen::Index i, Eigen::Index j, const Scalar* d, Gram& G, M* SS, V* bS) {
+  /// \brief The reduced pieces (3.13)-(3.16) of term (i, j) without its partner vector.
+  ///
+  /// Every lag coefficient of the term's equations is its partner entry d_n times a
+  /// coefficient that does not depend on d (D_i K E_j = sum_n D_in K_n E_nj), and the
+  /// local block (A0, A2 | A1) does not involve d at all. So the Schur complement of
+  /// the local block is diag(d) Ct diag(d), its right-hand side d o bt, and the local
+  /// unknowns are Lr^-1 (br - P (d o x)), with Ct, bt, P, Lr fixed by the table, the
+  /// weights, the constraints and the roots. A solve only scales and sums these blocks;
+  /// with cache_terms() they are built once and shared by the D and E steps of every
+  /// iteration. Layout of the stride() scalars at s: Ct (lower triangle packed by
+  /// columns, n(n+1)/2), bt (n), P0 and P2 (the A0 and A2 rows of the real equations'
+  /// lag coupling, n each), Pi (imaginary, n), Lr^-1 (2x2 by columns), br (2), Li, bi.
+  /// Returns false when the local block is numerically singular.
+  bool build(Eigen::Index i, Eigen::Index j, Scalar* s) {
     const ResolvedConstraint& c = g_(i, j);
-    G.Lr.setZero();
-    G.LSr.setZero(2, n_);
-    G.br.setZero();
-    G.Li = Scalar(0);
-    G.bi = Scalar(0);
-    G.LSi.setZero(1, n_);
+    const Eigen::Index tri = n_ * (n_ + 1) / 2;
+    Scalar* Ct = s;
+    Scalar* bt = s + tri;
+    Scalar* P0 = bt + n_;
+    Scalar* P2 = P0 + n_;
+    Scalar* Pi = P2 + n_;
+    Scalar* tail = Pi + n_;
+    for (Eigen::Index q = 0; q < stride(); ++q) s[q] = Scalar(0);
+    Scalar L00(0), L01(0), L11(0), br0(0), br1(0), Li(0), bi(0);
     double cA0, cA2, bR, cA1, bI;
     for (Eigen::Index l = 0; l < t_.size(); ++l) {
       const double w = W_[std::size_t(l)](i, j);
       const double w2 = w * w;
       if (w2 == 0.0) continue;
       equation(c, i, j, l, cA0, cA2, bR, cA1, bI);
-      for (Eigen::Index n = 0; n < n_; ++n) {
-        uR_(n) *= d[n];
-        uI_(n) *= d[n];
-      }
-      G.Lr(0, 0) += w2 * cA0 * cA0;
-      G.Lr(0, 1) += w2 * cA0 * cA2;
-      G.Lr(1, 1) += w2 * cA2 * cA2;
-      G.br(0) += w2 * cA0 * bR;
-      G.br(1) += w2 * cA2 * bR;
-      G.Li += w2 * cA1 * cA1;
-      G.bi += w2 * cA1 * bI;
+      L00 += w2 * cA0 * cA0;
+      L01 += w2 * cA0 * cA2;
+      L11 += w2 * cA2 * cA2;
+      br0 += w2 * cA0 * bR;
+      br1 += w2 * cA2 * bR;
+      Li += w2 * cA1 * cA1;
+      bi += w2 * cA1 * bI;
       const double a0 = w2 * cA0, a2 = w2 * cA2, a1 = w2 * cA1;
+      Eigen::Index q = 0;
       for (Eigen::Index n = 0; n < n_; ++n) {
-        G.LSr(0, n) += a0 * uR_(n);
-        G.LSr(1, n) += a2 * uR_(n);
-        G.LSi(0, n) += a1 * uI_(n);
-      }
-      if (SS) {
-        for (Eigen::Index n = 0; n < n_; ++n) {
-          const Scalar sr = w2 * uR_(n), si = w2 * uI_(n);
-          for (Eigen::Index m = n; m < n_; ++m) (*SS)(m, n) += sr * uR_(m) + si * uI_(m);
-          (*bS)(n) += sr * bR + si * bI;
-        }
+        P0[n] += a0 * uR_(n);
+        P2[n] += a2 * uR_(n);
+        Pi[n] += a1 * uI_(n);
+        const Scalar sr = w2 * uR_(n), si = w2 * uI_(n);
+        for (Eigen::Index m = n; m < n_; ++m, ++q) Ct[q] += sr * uR_(m) + si * uI_(m);
+        bt[n] += sr * bR + si * bI;
       }
     }
-    G.Lr(1, 0) = G.Lr(0, 1);
     // Constrained slots have zero coefficients: give them a unit pivot so the
     // slot solves to 0 and the rest is untouched (elimination of the unknown).
-    if (c.steady) G.Lr(0, 0) = Scalar(1);
-    if (c.real != RealRule::free) G.Lr(1, 1) = Scalar(1);
-    if (c.imag != ImagRule::free) G.Li = Scalar(1);
+    if (c.steady) L00 = Scalar(1);
+    if (c.real != RealRule::free) L11 = Scalar(1);
+    if (c.imag != ImagRule::free) Li = Scalar(1);
+    Eigen::Matrix<Scalar, 2, 2> Lr, Lri;
+    Lr << L00, L01, L01, L11;
+    if (!inv2(Lr, Lri) || !(double(value_of(Li)) > 0)) return false;
+    // (3.14)-(3.16): C~ = C44 - C14^T C11^-1 C14 ..., here with the 2x2 (A0, A2) block
+    // (the order of the operations is that of the partner-scaled form used before the
+    // blocks were kept, so that a unit partner, as in the Roger fit, gives the same bits)
+    const Scalar tb0 = Lri(0, 0) * br0 + Lri(0, 1) * br1, tb1 = Lri(1, 0) * br0 + Lri(1, 1) * br1;
+    Eigen::Index q = 0;
+    for (Eigen::Index n = 0; n < n_; ++n) {
+      const Scalar T0 = Lri(0, 0) * P0[n] + Lri(0, 1) * P2[n];
+      const Scalar T1 = Lri(1, 0) * P0[n] + Lri(1, 1) * P2[n];
+      for (Eigen::Index m = n; m < n_; ++m, ++q)
+        Ct[q] = Ct[q] - P0[m] * T0 - P2[m] * T1 - Pi[m] * Pi[n] / Li;
+      bt[n] = bt[n] - P0[n] * tb0 - P2[n] * tb1 - Pi[n] * bi / Li;
+    }
+    tail[0] = Lri(0, 0); tail[1] = Lri(1, 0); tail[2] = Lri(0, 1); tail[3] = Lri(1, 1);
+    tail[4] = br0; tail[5] = br1; tail[6] = Li; tail[7] = bi;
+    return true;
+  }
+
+  /// \brief Keep the blocks of build() for up to `max_terms` terms between solves.
+  ///
+  /// The minimum-state iteration solves every term twice per iteration with the same
+  /// block; Roger and the load rows solve each term once and leave this off. The
+  /// cache holds max_terms * stride() scalars; above 512 MB it stays off (the blocks
+  /// are then rebuilt in every solve, the same arithmetic).
+  void cache_terms(Eigen::Index max_terms) {
+    const double bytes = double(max_terms) * double(stride()) * double(sizeof(Scalar));
+    if (max_terms <= 0 || bytes > 512e6) return;
+    slot_.assign(std::size_t(t_.rows() * t_.cols()), -1);
+    store_.clear();
+    store_.reserve(std::size_t(max_terms * stride()));
+    ok_.clear();
+    cache_limit_ = max_terms;
   }
 
   /// Invert the 2x2 local block; false when numerically singular.
@@ -361,43 +409,78 @@ class TermSolver {
   /// (2x2 and 1x1 blocks, "term by term"), solve the n x n system for x, recover.
   Status solve_reduced(const std::vector<Term>& terms, const Partners& P, V& x, Mat& A0, Mat& A1,
                        Mat& A2) {
-    M C = M::Zero(n_, n_);
-    V b = V::Zero(n_);
-    M SS(n_, n_);
-    V bS(n_);
-    Gram G;
-    std::vector<Gram> grams(terms.size());
-    Eigen::Matrix<Scalar, 2, 2> Li2;
-    std::vector<Eigen::Matrix<Scalar, 2, 2>> inv(terms.size());
-    for (std::size_t tt = 0; tt < terms.size(); ++tt) {
-      SS.setZero();
-      bS.setZero();
-      gram(terms[tt].i, terms[tt].j, P.col(Eigen::Index(tt)).data(), grams[tt], &SS, &bS);
-      const Gram& g = grams[tt];
-      if (!inv2(g.Lr, inv[tt]) || !(double(value_of(g.Li)) > 0)) return Status::singular;
-      // (3.14)-(3.16): C~ = C44 - C14^T C11^-1 C14 ..., here with the 2x2 (A0, A2) block
-      const Eigen::Matrix<Scalar, 2, NL> T = (inv[tt] * g.LSr).eval();
-      const Eigen::Matrix<Scalar, 2, 1> tb = (inv[tt] * g.br).eval();
+    const std::size_t nt = terms.size();
+    const Eigen::Index tri = n_ * (n_ + 1) / 2, st = stride();
+    // Scratch for the blocks that are not (and will not be) cached, sized before any
+    // pointer into it is taken.
+    std::size_t scratch = nt;
+    if (!slot_.empty()) {
+      scratch = 0;
+      Eigen::Index room = cache_limit_ - Eigen::Index(ok_.size());
+      for (const Term& tm : terms) {
+        if (slot_[std::size_t(tm.i * t_.cols() + tm.j)] >= 0) continue;
+        if (room > 0) --room;
+        else ++scratch;
+      }
+    }
+    if (work_.size() < scratch * std::size_t(st)) work_.resize(scratch * std::size_t(st));
+    blocks_.resize(nt);
+    C_.setZero(n_, n_);
+    b_.setZero(n_);
+    std::size_t used = 0;
+    for (std::size_t tt = 0; tt < nt; ++tt) {
+      const Eigen::Index i = terms[tt].i, j = terms[tt].j;
+      const Scalar* s = nullptr;
+      bool ok = true;
+      if (!slot_.empty()) {
+        int& sl = slot_[std::size_t(i * t_.cols() + j)];
+        if (sl < 0 && Eigen::Index(ok_.size()) < cache_limit_) {
+          sl = int(ok_.size());
+          store_.resize(store_.size() + std::size_t(st));  // within the reserved capacity
+          ok_.push_back(build(i, j, &store_[std::size_t(sl) * std::size_t(st)]) ? 1 : 0);
+        }
+        if (sl >= 0) {
+          s = &store_[std::size_t(sl) * std::size_t(st)];
+          ok = ok_[std::size_t(sl)] != 0;
+        }
+      }
+      if (!s) {
+        Scalar* w = &work_[used++ * std::size_t(st)];
+        ok = build(i, j, w);
+        s = w;
+      }
+      if (!ok) return Status::singular;
+      blocks_[tt] = s;
+      const Scalar* d = P.col(Eigen::Index(tt)).data();
+      const Scalar* Ct = s;
+      const Scalar* bt = s + tri;
+      Eigen::Index q = 0;
       for (Eigen::Index n = 0; n < n_; ++n) {
-        for (Eigen::Index m = n; m < n_; ++m)
-          C(m, n) += SS(m, n) - g.LSr(0, m) * T(0, n) - g.LSr(1, m) * T(1, n) -
-                     g.LSi(0, m) * g.LSi(0, n) / g.Li;
-        b(n) += bS(n) - g.LSr(0, n) * tb(0) - g.LSr(1, n) * tb(1) - g.LSi(0, n) * g.bi / g.Li;
+        const Scalar dn = d[n];
+        for (Eigen::Index m = n; m < n_; ++m, ++q) C_(m, n) += (dn * d[m]) * Ct[q];
+        b_(n) += dn * bt[n];
       }
     }
     for (Eigen::Index n = 0; n < n_; ++n)
-      for (Eigen::Index m = n + 1; m < n_; ++m) C(n, m) = C(m, n);
-    const Status s = solve_spd(C, b, x);
+      for (Eigen::Index m = n + 1; m < n_; ++m) C_(n, m) = C_(m, n);
+    const Status s = solve_spd(C_, b_, x);
     if (s != Status::ok) return s;
-    for (std::size_t tt = 0; tt < terms.size(); ++tt) {
-      const Gram& g = grams[tt];
-      const Eigen::Matrix<Scalar, 2, 1> a = (inv[tt] * (g.br - g.LSr * x)).eval();  // (3.14)-(3.15)
-      const Scalar a1 = (g.bi - (g.LSi * x)(0)) / g.Li;
-      finish(terms[tt].i, terms[tt].j, P.col(Eigen::Index(tt)).data(), x, a(0), a1, a(1), A0, A1,
-             A2);
+    for (std::size_t tt = 0; tt < nt; ++tt) {
+      const Scalar* d = P.col(Eigen::Index(tt)).data();
+      const Scalar* P0 = blocks_[tt] + tri + n_;
+      const Scalar* P2 = P0 + n_;
+      const Scalar* Pi = P2 + n_;
+      const Scalar* tail = Pi + n_;
+      Scalar r0 = tail[4], r2 = tail[5], ri = tail[7];
+      for (Eigen::Index n = 0; n < n_; ++n) {  // (3.14)-(3.15): br - P (d o x)
+        const Scalar y = d[n] * x(n);
+        r0 -= P0[n] * y;
+        r2 -= P2[n] * y;
+        ri -= Pi[n] * y;
+      }
+      finish(terms[tt].i, terms[tt].j, d, x, tail[0] * r0 + tail[2] * r2, ri / tail[6],
+             tail[1] * r0 + tail[3] * r2, A0, A1, A2);
     }
-    (void)Li2;
-    (void)G;
     return Status::ok;
   }
 
@@ -508,6 +591,14 @@ class TermSolver {
   Eigen::Index n_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, NL> K_;  ///< K(k_l) of (3.5), nk x n
   Eigen::Matrix<Scalar, NL, 1> uR_, uI_;
+  M C_;   ///< reduced matrix of one solve (lower triangle summed, then mirrored)
+  V b_;   ///< its right-hand side
+  std::vector<int> slot_;         ///< term i * cols + j -> cached block, -1 none; empty: no cache
+  std::vector<Scalar> store_;     ///< cached blocks (build()), reserved by cache_terms()
+  std::vector<char> ok_;          ///< per cached block: local block regular
+  Eigen::Index cache_limit_ = 0;  ///< most blocks the cache holds
+  std::vector<Scalar> work_;      ///< blocks of one solve that are not cached
+  std::vector<const Scalar*> blocks_;  ///< the block of each term of the current solve
   bool min_norm_ = false;
   int rank_deficient_ = 0;
 };
@@ -725,6 +816,7 @@ struct MinimumState {
     }
     const V rr = r;
     detail::TermSolver<Scalar, NL> ts(t, W, g, rr);
+    ts.cache_terms(nh * nc);  // every Q_h term is solved twice per iteration with the same block
     std::vector<detail::Term> colterms(static_cast<std::size_t>(nh));
     std::vector<detail::Term> rowterms(static_cast<std::size_t>(nc));
     for (Eigen::Index j = 0; j < nc; ++j) {
