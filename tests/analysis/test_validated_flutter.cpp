@@ -207,13 +207,14 @@ TEST_CASE("initial_instability: negative stiffness is unstable from the first ve
     };
   };
   // k = -0.25: unstable real root until the stiffness -0.25 + 0.1 V turns positive at V = 2.5
-  const fl::FlutterSweep s = fl::flutter_sweep(sys(-0.25, 0.05), sc);
+  // (c = 1 keeps both roots real over the sweep: the unstable one passes through zero at V = 2.5)
+  const fl::FlutterSweep s = fl::flutter_sweep(sys(-0.25, 1.0), sc);
   const fl::InitialInstability u = fl::initial_instability(s);
   REQUIRE(u.unstable);
   CHECK(u.velocity == 1.0);
   REQUIRE(u.branches.size() == 1);
-  // s^2 + 0.05 s - 0.15 = 0 at V = 1
-  CHECK_THAT(u.roots[0].real(), WithinRel((-0.05 + std::sqrt(0.0025 + 0.6)) / 2, 1e-12));
+  // s^2 + s - 0.15 = 0 at V = 1
+  CHECK_THAT(u.roots[0].real(), WithinRel((-1.0 + std::sqrt(1.0 + 0.6)) / 2, 1e-12));
   CHECK_THAT(u.stable_from[0], WithinRel(2.5, 1e-9));
   CHECK_THAT(u.until, WithinRel(2.5, 1e-9));
   CHECK(!u.to_end);

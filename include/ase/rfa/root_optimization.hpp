@@ -185,8 +185,9 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   res.roots_after = r;
   res.gradient = gr;
   res.error_after = fit.error_h;
-  // the final fit with the load rows, at the optimized roots
-  res.fit = Method::template run<double>(where, table, W, g, r, fitter.options());
+  // the final fit with the load rows, at the optimized roots, through Fitter::fit so that
+  // it reports what every fit reports (steady_k and its note, the degenerate status)
+  res.fit = fitter.fit(table, Eigen::VectorXd(r));
   return res;
 }
 
