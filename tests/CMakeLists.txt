@@ -211,5 +211,10 @@ foreach(h IN LISTS ase_public_headers)
   set_tests_properties(build/header/${h} PROPERTIES LABELS "build;header" TIMEOUT 600)
 endforeach()
 
+# no module includes a later one (tests/layering.cmake; docs/architecture.md, "Layers")
+add_test(NAME build/layering
+         COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include/ase -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+set_tests_properties(build/layering PROPERTIES LABELS "build")
+
 add_subdirectory(compiled)
 add_subdirectory(consumer)

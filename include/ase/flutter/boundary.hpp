@@ -22,7 +22,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/flutter/roots.hpp"
 #include "ase/flutter/tracking.hpp"
-#include "ase/statespace/flight_condition.hpp"
+#include "ase/core/flight_condition.hpp"
 
 namespace ase::flutter {
 

@@ -16,7 +16,7 @@
 
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
-#include "ase/statespace/flight_condition.hpp"
+#include "ase/core/flight_condition.hpp"
 
 namespace ase::flutter {
 

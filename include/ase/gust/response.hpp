@@ -28,7 +28,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/gust/spectrum.hpp"
 #include "ase/linalg/lyapunov.hpp"
-#include "ase/rfa/approximation.hpp"
+#include "ase/core/approximation.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase::gust {

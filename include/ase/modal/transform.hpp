@@ -19,7 +19,7 @@
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
-#include "ase/rfa/approximation.hpp"
+#include "ase/core/approximation.hpp"
 
 namespace ase::modal {
 

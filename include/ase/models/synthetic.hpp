@@ -13,7 +13,7 @@
 
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
-#include "ase/rfa/approximation.hpp"
+#include "ase/core/approximation.hpp"
 
 namespace ase::models {
 

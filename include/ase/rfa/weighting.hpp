@@ -21,7 +21,7 @@
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"
-#include "ase/statespace/flight_condition.hpp"
+#include "ase/core/flight_condition.hpp"
 
 namespace ase::rfa {
 

@@ -31,8 +31,8 @@
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"
-#include "ase/rfa/approximation.hpp"
-#include "ase/statespace/flight_condition.hpp"
+#include "ase/core/approximation.hpp"
+#include "ase/core/flight_condition.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase {
