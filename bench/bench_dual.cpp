@@ -6,7 +6,8 @@
 // double LU of the value part, the N derivative right-hand sides in one multi-column
 // solve). The counter "ratio_vs_double" is the time per solve divided by the double
 // solve of the same n measured in the same run; a table of both ratios side by side
-// is printed at the end.
+// is printed at the end. Times are process CPU time (std::clock, single-threaded), so the
+// ratios survive a loaded machine.
 #include <ase/core/dual.hpp>
 #include <ase/linalg/dual_solve.hpp>
 
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <map>
 #include <mutex>
 #include <string>
@@ -63,14 +65,14 @@ void BM_lu_ratio(benchmark::State& state) {
   const auto A = make_matrix<S>(n, N == 0 ? 1 : N);
   Eigen::Matrix<S, Eigen::Dynamic, 1> b(n);
   for (int i = 0; i < n; ++i) b(i) = S(1.0 + i);
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();
   for (auto _ : state) {
     Eigen::PartialPivLU<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>> lu(A);
     Eigen::Matrix<S, Eigen::Dynamic, 1> x = lu.solve(b);
     benchmark::DoNotOptimize(x.data());
     benchmark::ClobberMemory();
   }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
   const double per = secs / double(std::max<benchmark::IterationCount>(1, state.iterations()));
   std::lock_guard<std::mutex> lock(times_mutex());
   if constexpr (std::is_same_v<S, double>) {
@@ -92,14 +94,14 @@ void BM_dual_lu_ratio(benchmark::State& state) {
   const auto A = make_matrix<S>(n, N);
   Eigen::Matrix<S, Eigen::Dynamic, 1> b(n);
   for (int i = 0; i < n; ++i) b(i) = S(1.0 + i);
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();
   for (auto _ : state) {
     const ase::linalg::DualPartialPivLU<double, N> lu(A);
     Eigen::Matrix<S, Eigen::Dynamic, 1> x = lu.solve(b);
     benchmark::DoNotOptimize(x.data());
     benchmark::ClobberMemory();
   }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = double(std::clock() - t0) / CLOCKS_PER_SEC;
   const double per = secs / double(std::max<benchmark::IterationCount>(1, state.iterations()));
   std::lock_guard<std::mutex> lock(times_mutex());
   const auto it = double_times().find(n);

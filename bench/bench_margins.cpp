@@ -8,10 +8,12 @@
 // z = -omega^2, CrossingEigenproblem::squared) and with the full (2n+1) pencil and
 // 2n Hamiltonian of the manual (CrossingEigenproblem::full, the earlier default).
 // Counter "eig_over_sweep" (on the sweep rows) and the table printed at the end give
-// eigenvalue time / sweep time for both, same run.
+// eigenvalue time / sweep time for both, same run. Times are process CPU time
+// (std::clock; everything is single-threaded), so that the ratios survive a loaded machine.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <map>
 
@@ -64,14 +66,14 @@ std::map<int, double> t_eig, t_full, t_sweep;
 void BM_siso_margins_eig(benchmark::State& state) {
   const int n = int(state.range(0));
   const Setup& s = setup(n);
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();
   long it = 0;
   for (auto _ : state) {
     auto m = mg::siso_margins(s.ol);
     benchmark::DoNotOptimize(m.gm_upper_db);
     ++it;
   }
-  t_eig[n] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(it);
+  t_eig[n] = double(std::clock() - t0) / CLOCKS_PER_SEC / double(it);
   state.counters["crossings"] = s.crossings;
 }
 
@@ -80,7 +82,7 @@ void BM_siso_margins_eig_full(benchmark::State& state) {
   const Setup& s = setup(n);
   mg::SisoOptions opt;
   opt.eigenproblem = mg::CrossingEigenproblem::full;
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();
   long it = 0;
   bool same_margins = true;
   for (auto _ : state) {
@@ -89,21 +91,21 @@ void BM_siso_margins_eig_full(benchmark::State& state) {
     if (it == 0) same_margins = same(m, mg::siso_margins(s.ol));
     ++it;
   }
-  t_full[n] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(it);
+  t_full[n] = double(std::clock() - t0) / CLOCKS_PER_SEC / double(it);
   state.counters["same_as_squared"] = same_margins ? 1 : 0;
 }
 
 void BM_siso_margins_sweep(benchmark::State& state) {
   const int n = int(state.range(0));
   const Setup& s = setup(n);
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t t0 = std::clock();
   long it = 0;
   for (auto _ : state) {
     auto m = mg::siso_margins_sweep(s.ol, s.grid);
     benchmark::DoNotOptimize(m.gm_upper_db);
     ++it;
   }
-  t_sweep[n] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(it);
+  t_sweep[n] = double(std::clock() - t0) / CLOCKS_PER_SEC / double(it);
   state.counters["grid_points"] = double(s.grid.size());
   state.counters["matched"] = s.matched ? 1 : 0;
   if (t_eig.count(n)) state.counters["eig_over_sweep"] = t_eig[n] / t_sweep[n];

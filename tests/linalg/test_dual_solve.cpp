@@ -197,9 +197,20 @@ TEST_CASE("dual_solve: lu_solve, the call sites' helper, equals the old Eigen pa
   const Eigen::MatrixXd Y = ase::linalg::lu_solve(A0, B0);
   const Eigen::MatrixXd Yref = Eigen::PartialPivLU<Eigen::MatrixXd>(A0).solve(B0);
   CHECK((Y - Yref).cwiseAbs().maxCoeff() == 0.0);
-  // singular value part: the same non-finite result as Eigen's dual LU, no exception
+  // singular value part: no exception, exactly what Eigen's dual LU returns (inf/NaN or huge)
   Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> S = A;
   S.row(1) = S.row(0);
+  REQUIRE(ase::linalg::DualPartialPivLU<double>(S).status() == ase::Status::singular);
   const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> Xs = ase::linalg::lu_solve(S, B);
-  CHECK_FALSE(ase::isfinite(Xs(0, 0)));
+  const Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic> Xsref =
+      Eigen::PartialPivLU<Eigen::Matrix<D, Eigen::Dynamic, Eigen::Dynamic>>(S).solve(B);
+  const auto same_bits = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  bool identical = true;
+  for (Eigen::Index j = 0; j < Xs.cols(); ++j)
+    for (Eigen::Index i = 0; i < Xs.rows(); ++i) {
+      identical = identical && same_bits(Xs(i, j).value(), Xsref(i, j).value());
+      for (Eigen::Index d = 0; d < 2; ++d)
+        identical = identical && same_bits(Xs(i, j).derivative(d), Xsref(i, j).derivative(d));
+    }
+  CHECK(identical);
 }
