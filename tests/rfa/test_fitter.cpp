@@ -331,3 +331,118 @@ TEST_CASE("fitter: typical section (Theodorsen, flap, Sears gust, loads) fit err
   CHECK((c.evaluate({0.0, k(1)}).imag() - md.exact(k(1)).imag()).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(c.relative_error < 0.07);
 }
+
+namespace test_fitter_cache {
+// One E step (3.11) and one D step (3.12) through a TermSolver, as MinimumState::run does.
+template <int NL>
+void sweep(rfa::detail::TermSolver<double, NL>& ts, const ase::AeroTable& t, rfa::Solver s,
+           Eigen::MatrixXd& A0, Eigen::MatrixXd& A1, Eigen::MatrixXd& A2, Eigen::MatrixXd& D,
+           Eigen::MatrixXd& E) {
+  const Eigen::Index nh = t.nh, nc = t.cols();
+  std::vector<rfa::detail::Term> rows(static_cast<std::size_t>(nc)), cols(static_cast<std::size_t>(nh));
+  Eigen::Matrix<double, NL, 1> x(D.cols());
+  const Eigen::Matrix<double, NL, Eigen::Dynamic> PD = D.transpose();
+  for (Eigen::Index j = 0; j < nc; ++j) {
+    for (Eigen::Index i = 0; i < nh; ++i) cols[std::size_t(i)] = rfa::detail::Term{i, j};
+    REQUIRE(ts.solve(s, cols, PD, x, A0, A1, A2) == ase::Status::ok);
+    E.col(j) = x;
+  }
+  const Eigen::Matrix<double, NL, Eigen::Dynamic> PE = E;
+  for (Eigen::Index i = 0; i < nh; ++i) {
+    for (Eigen::Index j = 0; j < nc; ++j) rows[std::size_t(j)] = rfa::detail::Term{i, j};
+    REQUIRE(ts.solve(s, rows, PE, x, A0, A1, A2) == ase::Status::ok);
+    D.row(i) = x.transpose();
+  }
+}
+
+struct State {
+  Eigen::MatrixXd A0, A1, A2, D, E;
+};
+
+// `cache`: -1 no cache, otherwise the number of cached terms
+template <int NL>
+State run(const ase::AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+          const rfa::detail::ConstraintGrid& g, const Eigen::VectorXd& roots, rfa::Solver s,
+          Eigen::Index cache) {
+  const Eigen::Matrix<double, NL, 1> r = roots;
+  rfa::detail::TermSolver<double, NL> ts(t, W, g, r);
+  if (cache >= 0) ts.cache_terms(cache);
+  State st;
+  st.A0 = Eigen::MatrixXd::Zero(t.rows(), t.cols());
+  st.A1 = st.A0;
+  st.A2 = st.A0;
+  st.D = Eigen::MatrixXd::Zero(t.nh, roots.size());
+  for (Eigen::Index i = 0; i < t.nh; ++i)
+    for (Eigen::Index n = 0; n < roots.size(); ++n) st.D(i, n) = std::cos(0.9 * double(i + 1) * double(n + 1)) + 0.5;
+  st.E = Eigen::MatrixXd::Zero(roots.size(), t.cols());
+  for (int it = 0; it < 3; ++it) sweep<NL>(ts, t, s, st.A0, st.A1, st.A2, st.D, st.E);
+  return st;
+}
+}  // namespace test_fitter_cache
+
+TEST_CASE("fitter: cached per-term blocks of the reduced solve equal rebuilt blocks and the dense path",
+          "[fitter]") {
+  using namespace test_fitter_cache;
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state, 5, 1, 1, 0).table, 0.05);
+  // weights that differ per term and per k, one term without weight at one k
+  std::vector<Eigen::MatrixXd> W(static_cast<std::size_t>(t.size()));
+  for (Eigen::Index l = 0; l < t.size(); ++l) {
+    W[std::size_t(l)] = Eigen::MatrixXd::Constant(t.rows(), t.cols(), 1.0);
+    for (Eigen::Index j = 0; j < t.cols(); ++j)
+      for (Eigen::Index i = 0; i < t.rows(); ++i)
+        W[std::size_t(l)](i, j) = 0.5 + 0.1 * double((i + 2 * j + 3 * l) % 7);
+  }
+  W[4](1, 2) = 0.0;
+  rfa::ConstraintOptions co;
+  co.default_set = rfa::TermConstraint{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
+  co.columns[1] = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::match, t.k(9)};
+  co.terms[{2, 3}] = rfa::TermConstraint{false, rfa::ImagRule::zero, 0.0, rfa::RealRule::zero, 0.0};
+  const rfa::detail::ConstraintGrid g = rfa::detail::resolve_constraints("test", t, rfa::TermConstraint{}, co);
+  const Eigen::VectorXd roots = rfa::default_roots(4, t.k.maxCoeff());
+  const Eigen::Index nterms = t.nh * t.cols();
+  const State dense = run<Eigen::Dynamic>(t, W, g, roots, rfa::Solver::dense, -1);
+  const State none = run<Eigen::Dynamic>(t, W, g, roots, rfa::Solver::reduced, -1);
+  const State all = run<Eigen::Dynamic>(t, W, g, roots, rfa::Solver::reduced, nterms);
+  const State part = run<Eigen::Dynamic>(t, W, g, roots, rfa::Solver::reduced, nterms / 2 + 1);
+  const State fixed = run<4>(t, W, g, roots, rfa::Solver::reduced, nterms);
+  // the same arithmetic whether a block is kept or rebuilt: identical results
+  for (const State* s : {&all, &part}) {
+    CHECK(s->A0 == none.A0);
+    CHECK(s->A1 == none.A1);
+    CHECK(s->A2 == none.A2);
+    CHECK(s->D == none.D);
+    CHECK(s->E == none.E);
+  }
+  // fixed lag count and the dense normal equations (3.9): equal to round-off
+  for (const State* s : {&fixed, &dense}) {
+    CHECK(max_rel_diff(s->A0, none.A0) < 1e-10);
+    CHECK(max_rel_diff(s->A1, none.A1) < 1e-10);
+    CHECK(max_rel_diff(s->A2, none.A2) < 1e-10);
+    CHECK(max_rel_diff(s->D, none.D) < 1e-10);
+    CHECK(max_rel_diff(s->E, none.E) < 1e-10);
+  }
+  CHECK(none.E.cwiseAbs().maxCoeff() > 1e-3);  // the sweeps did something
+}
+
+TEST_CASE("fitter: the reported error (3.7) equals the weighted misfit of evaluate(p) at p = ik",
+          "[fitter]") {
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state, 4, 1, 1, 2).table, 0.05);
+  rfa::FitOptions o;
+  o.max_iterations = 5;
+  using Fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>;
+  const rfa::FitResult<double> r = Fit(o).fit(t, rfa::default_roots(3, t.k.maxCoeff()));
+  const std::vector<Eigen::MatrixXd> W = rfa::NormalizationWeighting{}.weights(t);
+  double e2 = 0, eh2 = 0;
+  for (Eigen::Index l = 0; l < t.size(); ++l) {
+    const Eigen::MatrixXcd q = r.evaluate({0.0, t.k(l)});
+    for (Eigen::Index j = 0; j < t.cols(); ++j)
+      for (Eigen::Index i = 0; i < t.rows(); ++i) {
+        const double v = std::pow(W[std::size_t(l)](i, j) * std::abs(q(i, j) - t.Q[std::size_t(l)](i, j)), 2);
+        e2 += v;
+        if (i < t.nh) eh2 += v;
+      }
+  }
+  CHECK(r.error > 1e-4);
+  CHECK_THAT(r.error, WithinRel(std::sqrt(e2), 1e-12));
+  CHECK_THAT(r.error_h, WithinRel(std::sqrt(eh2), 1e-12));
+}
