@@ -87,8 +87,10 @@ void BM_siso_margins_eig_full(benchmark::State& state) {
   bool same_margins = true;
   for (auto _ : state) {
     auto m = mg::siso_margins(s.ol, opt);
-    benchmark::DoNotOptimize(m.gm_upper_db);
+    // compared before DoNotOptimize: with g++ and this libbenchmark it was seen to
+    // clobber the double it is given (gm_upper_db read back as 0)
     if (it == 0) same_margins = same(m, mg::siso_margins(s.ol));
+    benchmark::DoNotOptimize(m.gm_upper_db);
     ++it;
   }
   t_full[n] = double(std::clock() - t0) / CLOCKS_PER_SEC / double(it);
