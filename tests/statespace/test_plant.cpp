@@ -37,6 +37,26 @@ void* operator new(std::size_t n) {
 #endif
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// The whole family is replaced, not only the plain form: Catch allocates its test
+// invokers with the nothrow form, and under ASan the runtime's own nothrow new (not
+// ours) paired with our free-based delete was an alloc-dealloc mismatch.
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  ++g_new_calls;
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n) {
+  ++g_new_calls;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  ++g_new_calls;
+  return std::malloc(n ? n : 1);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using ase_test::WithinAbs;
 using ase_test::WithinRel;
