@@ -258,6 +258,16 @@ Eigen::Matrix<typename DA::Scalar, DA::RowsAtCompileTime, DB::ColsAtCompileTime>
     const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   using S = typename DA::Scalar;
   using Square = Eigen::Matrix<S, DA::RowsAtCompileTime, DA::RowsAtCompileTime>;
+  if constexpr (DA::RowsAtCompileTime == Eigen::Dynamic || DB::ColsAtCompileTime == Eigen::Dynamic) {
+    // an empty system or right-hand side (a pure-gain loop has C with no columns):
+    // Eigen's triangular solve would bind a reference to the empty matrix's null data
+    // (undefined behaviour, found by UBSan); the answer is the empty matrix
+    if (A.rows() == 0 || B.cols() == 0) {
+      Eigen::Matrix<S, DA::RowsAtCompileTime, DB::ColsAtCompileTime> empty;
+      empty.resize(A.cols(), B.cols());
+      return empty;
+    }
+  }
   if constexpr (detail::is_plain_dual<S>::value) {
     using T = typename S::value_type;
     const DualPartialPivLU<T, S::directions, DA::RowsAtCompileTime> lu(A);
