@@ -51,6 +51,13 @@ option(ASE_TEST_COMPILED "Link the test suite against ase::compiled" OFF)
 if(ASE_TEST_COMPILED AND NOT TARGET ase::compiled)
   message(FATAL_ERROR "ASE_TEST_COMPILED=ON needs ASE_BUILD_COMPILED=ON")
 endif()
+if(ASE_TEST_COMPILED)
+  # The suite defines EIGEN_RUNTIME_NO_MALLOC (above); Eigen's allocation functions are
+  # inline and differ with it, so the library the suite links must be compiled with it
+  # too, or the two definitions break the one-definition rule and a no-heap check may
+  # run the unchecked one. It changes nothing unless a test forbids allocation.
+  target_compile_definitions(ase_compiled PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+endif()
 add_library(ase_test_main STATIC support/main.cpp)
 if(ASE_TEST_COMPILED)
   target_link_libraries(ase_test_main PUBLIC ase::compiled ase_test_options)
@@ -190,8 +197,21 @@ foreach(dep Eigen3::Eigen nlohmann_json::nlohmann_json)
     endif()
   endif()
 endforeach()
+# A module's umbrella (ase/<module>.hpp) is only a list of includes of that module's
+# headers, each checked on its own below; the umbrella ase/ase.hpp includes every such
+# list, so its check proves each path resolves. Those umbrellas are not checked again
+# (they cost as much as their whole module, about 35 s of CPU in all).
+file(STRINGS ${PROJECT_SOURCE_DIR}/include/ase/ase.hpp ase_umbrella_lines REGEX "^#include \"ase/[a-z_]+\.hpp\"")
+set(ase_module_umbrellas "")
+foreach(line IN LISTS ase_umbrella_lines)
+  string(REGEX REPLACE "^#include \"(ase/[a-z_]+\.hpp)\".*" "\\1" inc "${line}")
+  list(APPEND ase_module_umbrellas ${inc})
+endforeach()
 foreach(h IN LISTS ase_public_headers)
   if(h MATCHES "^ase/io/" AND NOT TARGET ase::io)
+    continue()
+  endif()
+  if(h IN_LIST ase_module_umbrellas)
     continue()
   endif()
   string(MAKE_C_IDENTIFIER "${h}" id)

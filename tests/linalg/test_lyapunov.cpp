@@ -101,8 +101,10 @@ TEST_CASE("Lyapunov: scalar and empty cases", "[linalg]") {
   CHECK(r0.X.size() == 0);
 }
 
+// One fixed size: the kernels have no path that depends on the size (16 instantiated the
+// same RealSchur and Bartels-Stewart code again; Dynamic sizes up to 400 are below).
 TEMPLATE_TEST_CASE_SIG("Lyapunov: small residuals on random stable matrices, fixed sizes",
-                       "[linalg]", ((int N), N), 4, 16) {
+                       "[linalg]", ((int N), N), 4) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const Eigen::Matrix<double, N, N> A = random_stable(N, seed);
     const Eigen::Matrix<double, N, N> Q = random_spd(N, 100 + seed);
