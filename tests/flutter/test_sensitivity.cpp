@@ -163,3 +163,30 @@ TEST_CASE("sensitivities report not_simple and ill_posed, and reject bad input",
   REQUIRE_THROWS_WITH(ase::flutter::closed_loop_matrix(A, B, C, D, Eigen::MatrixXd(2, 1)),
                       ASE_CONTAINS("argument 'G'"));
 }
+
+TEST_CASE("closed loop (4.33) in chapter 5: a D G = I loop is ill_posed, never the open loop, "
+          "and has no gain sensitivity",
+          "[flutter][sensitivity][closed_loop]") {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
+  A(0, 2) = A(1, 3) = 1;
+  A(2, 0) = -4;
+  A(3, 1) = -9;
+  A(2, 1) = 0.5;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Ones(4, 1), C = Eigen::MatrixXd::Ones(1, 4);
+  const Eigen::MatrixXd D = Eigen::MatrixXd::Ones(1, 1), G = Eigen::MatrixXd::Ones(1, 1);  // unit feed-through, gain 1
+  const auto cl = ase::flutter::closed_loop_matrix(A, B, C, D, G);
+  CHECK(cl.status == ase::Status::ill_posed);
+  CHECK(cl.A.size() == 0);  // not A: an ill-posed loop is never handed on as a system matrix
+  CHECK_THAT(cl.message, ASE_CONTAINS("ill posed"));
+  const auto p = ase::flutter::eigenvectors(A, ase::flutter::roots(A).values(0), 2);
+  REQUIRE(p.status == ase::Status::ok);
+  const auto gs = ase::flutter::eigenvalue_gain_sensitivity(p, B, C, D, G);
+  CHECK(gs.status == ase::Status::ill_posed);
+  CHECK(gs.dlambda.size() == 0);
+  CHECK_THAT(gs.message, ASE_CONTAINS("ill posed"));
+  // a well-posed gain: the same matrix as the chapter-4 kernel and the formula
+  const Eigen::MatrixXd G2 = Eigen::MatrixXd::Constant(1, 1, 0.25);
+  const auto ok = ase::flutter::closed_loop_matrix(A, B, C, D, G2);
+  REQUIRE(ok.status == ase::Status::ok);
+  CHECK((ok.A - (A + B * G2 * C / (1.0 - 0.25))).cwiseAbs().maxCoeff() < 1e-14);
+}

@@ -188,3 +188,16 @@ TEST_CASE("MIMO: unstable and bad input") {
   o.omega = Eigen::Vector2d(2.0, 1.0);
   REQUIRE_THROWS_WITH(mg::mimo_margins(r.vehicle, r.G, o), ASE_CONTAINS("opt.omega"));
 }
+
+TEST_CASE("MIMO: a D G = I loop is ill_posed, nothing computed", "[margins][closed_loop]") {
+  StateSpace<double> v;
+  v.A = -Eigen::MatrixXd::Identity(2, 2);
+  v.B = Eigen::MatrixXd::Identity(2, 2);
+  v.C = Eigen::MatrixXd::Identity(2, 2);
+  v.D = Eigen::MatrixXd::Identity(2, 2);  // unit feed-through
+  const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2);  // feedback gain 1: I - D G = 0
+  const auto mm = mg::mimo_margins(v, G);
+  CHECK(mm.status == Status::ill_posed);
+  CHECK_FALSE(mm.message.empty());
+  CHECK(mm.input.return_difference.u.size() == 0);  // not computed
+}

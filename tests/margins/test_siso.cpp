@@ -430,3 +430,47 @@ TEST_CASE("dual scalar: crossing derivatives equal central differences (one-LU d
   }
   CHECK(checked >= 2);
 }
+
+TEST_CASE("margins: a D G = I loop is ill_posed in the closed-loop matrix, the open-closed loop "
+          "and the SISO margins, never a matrix",
+          "[margins][closed_loop]") {
+  // two loops on a unit feed-through plant: the loop opened at (0,0) leaves gain (1,1) = 1
+  // on D(1,1) = 1 closed, so I - D G^{(0,0)=0} is singular (Eq. 6.5)
+  StateSpace<double> v;
+  v.A = -Eigen::MatrixXd::Identity(3, 3);
+  v.A(0, 1) = 0.5;
+  v.B = Eigen::MatrixXd::Ones(3, 2);
+  v.C = Eigen::MatrixXd::Ones(2, 3);
+  v.D = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2);
+  const auto cl = mg::closed_loop_matrix(v, G);
+  CHECK(cl.status == Status::ill_posed);
+  CHECK(cl.A.size() == 0);
+  CHECK_THAT(cl.message, ASE_CONTAINS("ill posed"));
+  const auto clc = mg::closed_loop_matrix(v, Eigen::MatrixXcd(G.cast<std::complex<double>>()));
+  CHECK(clc.status == Status::ill_posed);
+  CHECK(clc.A.size() == 0);
+  const auto ol = mg::open_loop(v, G, 0, 0);
+  CHECK(ol.status == Status::ill_posed);
+  CHECK(ol.A.size() == 0);
+  CHECK_THAT(ol.message, ASE_CONTAINS("Eq. (6.5)"));
+  const auto m = mg::siso_margins(v, G, 0, 0);
+  CHECK(m.status == Status::ill_posed);
+  CHECK_FALSE(m.message.empty());
+  // dual vehicle: the same status (decided on the value part)
+  using D1 = ase::dual<double, 1>;
+  StateSpace<D1> vd;
+  vd.A = v.A.cast<D1>();
+  vd.B = v.B.cast<D1>();
+  vd.C = v.C.cast<D1>();
+  vd.D = v.D.cast<D1>();
+  vd.D(1, 1).derivatives()(0) = 1.0;
+  CHECK(mg::open_loop(vd, G, 0, 0).status == Status::ill_posed);
+  CHECK(mg::closed_loop_matrix(vd, G).status == Status::ill_posed);
+  // a gain 0.5 instead: well posed, and the closed loop is the kernel's (4.33)
+  G(1, 1) = 0.5;
+  const auto ok = mg::closed_loop_matrix(v, G);
+  REQUIRE(ok.status == Status::ok);
+  const Eigen::MatrixXd ref = v.A + v.B * G * (Eigen::MatrixXd::Identity(2, 2) - v.D * G).inverse() * v.C;
+  CHECK((ok.A - ref).cwiseAbs().maxCoeff() < 1e-13);
+}

@@ -1,9 +1,15 @@
 // Tests of ase/statespace/closed_loop.hpp: gain-open vehicle (4.26)-(4.29),
-// gust terms (7.8), closed loop (4.30)-(4.33), (7.9).
+// gust terms (7.8), closed loop (4.30)-(4.33), (7.9), and the closed-loop kernel
+// (against the frequency-domain loop formula, its derivatives, ill-posed loops).
+#include <array>
+#include <random>
+
 #include <Eigen/Dense>
 
+#include <ase/core/dual.hpp>
 #include <ase/statespace/closed_loop.hpp>
 #include <ase/statespace/control.hpp>
+#include <ase/testing/derivatives.hpp>
 
 #include "support/catch.hpp"
 #include "support_statespace.hpp"
@@ -217,4 +223,241 @@ TEST_CASE("closed_loop: bad vehicle connections are rejected naming the connecti
   REQUIRE_THROWS_WITH(ase::closed_loop(v, Eigen::MatrixXd::Zero(2, 2)),
                       ASE_CONTAINS("argument 'Gv' must be 1 x 3; found 2 x 2"));
   REQUIRE_THROWS_WITH(v.input_index("nope"), ASE_CONTAINS("found 'nope'"));
+}
+
+// ---- the closed-loop kernel ase::closed_loop(A, B, C, D, G) (issue 15 item 2) ----
+
+namespace test_closed_loop {
+
+template <class S>
+using MatS = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+
+template <class S>
+MatS<S> rnd(std::mt19937& g, Eigen::Index r, Eigen::Index c, double scale = 1.0) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  MatS<S> m(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) {
+      if constexpr (ase::is_complex_v<S>) m(i, j) = scale * cd(u(g), u(g));
+      else m(i, j) = scale * u(g);
+    }
+  return m;
+}
+
+// P(s) = C (sI - A)^-1 B + D, evaluated directly (complex LU), independent of the kernel
+template <class S>
+Eigen::MatrixXcd tf(const MatS<S>& A, const MatS<S>& B, const MatS<S>& C, const MatS<S>& D, cd s) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXcd sIA = s * Eigen::MatrixXcd::Identity(n, n) - A.template cast<cd>();
+  return C.template cast<cd>() * sIA.partialPivLu().solve(B.template cast<cd>()) + D.template cast<cd>();
+}
+
+template <class S>
+double rel_diff(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// the closed loop of the kernel, from r (added at u) to y, against the loop formula
+// Y = (I - P(s) G)^-1 P(s) R at several s; returns the worst relative difference
+template <class S>
+double kernel_vs_loop_formula(std::mt19937& g) {
+  const Eigen::Index n = 6, nu = 2, ny = 3;
+  MatS<S> A = rnd<S>(g, n, n);
+  A -= MatS<S>::Identity(n, n) * S(2.5);
+  const MatS<S> B = rnd<S>(g, n, nu), C = rnd<S>(g, ny, n), D = rnd<S>(g, ny, nu, 0.5),
+                G = rnd<S>(g, nu, ny, 0.4);
+  const auto cl = ase::closed_loop(A, B, C, D, G);
+  REQUIRE(cl.status == ase::Status::ok);
+  REQUIRE(cl.message.empty());
+  double worst = 0.0;
+  for (cd s : {cd(0.3, 2.0), cd(-1.0, 15.0), cd(2.0, -40.0), cd(0.0, 0.7)}) {
+    const Eigen::MatrixXcd P = tf<S>(A, B, C, D, s);
+    const Eigen::MatrixXcd loop =
+        (Eigen::MatrixXcd::Identity(ny, ny) - P * G.template cast<cd>()).partialPivLu().solve(P);
+    const Eigen::MatrixXcd ss = tf<S>(cl.A, cl.Bt, cl.Ct, cl.Dt, s);
+    worst = std::max(worst, rel_diff<S>(ss, loop));
+  }
+  // the factors agree with their definitions
+  const MatS<S> L = MatS<S>::Identity(ny, ny) - D * G;
+  const MatS<S> Li = L.inverse();
+  CHECK((cl.K - G * Li).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((cl.BGL - B * G * Li).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((cl.A - (A + B * G * Li * C)).cwiseAbs().maxCoeff() < 1e-12);
+  return worst;
+}
+
+// plant and controller as one block-diagonal system closed by u_p = y_c, u_c = y_p:
+// the loop of (4.33) with G a permutation; from r at u_p to y_p it is
+// G_cl(s) = (I - G_p(s) G_c(s))^-1 G_p(s) (positive feedback, Eq. 4.30)
+template <class S>
+double plant_controller_vs_loop_formula(std::mt19937& g) {
+  const Eigen::Index np = 5, nk = 3, m = 2;  // plant 2 x 2, controller 2 x 2
+  MatS<S> Ap = rnd<S>(g, np, np), Ak = rnd<S>(g, nk, nk);
+  Ap -= MatS<S>::Identity(np, np) * S(2.0);
+  Ak -= MatS<S>::Identity(nk, nk) * S(3.0);
+  const MatS<S> Bp = rnd<S>(g, np, m), Cp = rnd<S>(g, m, np), Dp = rnd<S>(g, m, m, 0.4);
+  const MatS<S> Bk = rnd<S>(g, nk, m), Ck = rnd<S>(g, m, nk), Dk = rnd<S>(g, m, m, 0.4);
+  const Eigen::Index n = np + nk;
+  MatS<S> A = MatS<S>::Zero(n, n), B = MatS<S>::Zero(n, 2 * m), C = MatS<S>::Zero(2 * m, n),
+          D = MatS<S>::Zero(2 * m, 2 * m), G = MatS<S>::Zero(2 * m, 2 * m);
+  A.topLeftCorner(np, np) = Ap;
+  A.bottomRightCorner(nk, nk) = Ak;
+  B.topLeftCorner(np, m) = Bp;
+  B.bottomRightCorner(nk, m) = Bk;
+  C.topLeftCorner(m, np) = Cp;
+  C.bottomRightCorner(m, nk) = Ck;
+  D.topLeftCorner(m, m) = Dp;
+  D.bottomRightCorner(m, m) = Dk;
+  G.topRightCorner(m, m).setIdentity();    // u_p = y_c
+  G.bottomLeftCorner(m, m).setIdentity();  // u_c = y_p
+  const auto cl = ase::closed_loop(A, B, C, D, G);
+  REQUIRE(cl.status == ase::Status::ok);
+  double worst = 0.0;
+  for (cd s : {cd(0.5, 1.0), cd(-0.2, 6.0), cd(1.0, -25.0)}) {
+    const Eigen::MatrixXcd Gp = tf<S>(Ap, Bp, Cp, Dp, s), Gc = tf<S>(Ak, Bk, Ck, Dk, s);
+    const Eigen::MatrixXcd ref = (Eigen::MatrixXcd::Identity(m, m) - Gp * Gc).partialPivLu().solve(Gp);
+    const Eigen::MatrixXcd ss = tf<S>(cl.A, cl.Bt, cl.Ct, cl.Dt, s).topLeftCorner(m, m);
+    worst = std::max(worst, rel_diff<S>(ss, ref));
+  }
+  return worst;
+}
+
+}  // namespace test_closed_loop
+
+TEST_CASE("closed_loop kernel: the state-space closed loop equals (I - P(s) G)^-1 P(s), double "
+          "and complex",
+          "[closed_loop][kernel]") {
+  std::mt19937 g(2015);
+  for (int trial = 0; trial < 3; ++trial) {
+    const double wd = test_closed_loop::kernel_vs_loop_formula<double>(g);
+    const double wc = test_closed_loop::kernel_vs_loop_formula<cd>(g);
+    INFO("trial " << trial << ": worst relative difference double " << wd << ", complex " << wc);
+    CHECK(wd < 1e-10);
+    CHECK(wc < 1e-10);
+  }
+}
+
+TEST_CASE("closed_loop kernel: plant and controller closed by a permutation gain give "
+          "(I - G_p(s) G_c(s))^-1 G_p(s)",
+          "[closed_loop][kernel]") {
+  std::mt19937 g(4330);
+  for (int trial = 0; trial < 3; ++trial) {
+    const double wd = test_closed_loop::plant_controller_vs_loop_formula<double>(g);
+    const double wc = test_closed_loop::plant_controller_vs_loop_formula<cd>(g);
+    INFO("trial " << trial << ": worst relative difference double " << wd << ", complex " << wc);
+    CHECK(wd < 1e-10);
+    CHECK(wc < 1e-10);
+  }
+}
+
+TEST_CASE("closed_loop kernel: derivative in A, B, C, D and G, analytic vs dual vs central "
+          "differences",
+          "[closed_loop][kernel][derivatives]") {
+  std::mt19937 g(434);
+  using test_closed_loop::rnd;
+  const Eigen::Index n = 5, nu = 2, ny = 3;
+  const Eigen::MatrixXd A0 = rnd<double>(g, n, n) - 2.0 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd B0 = rnd<double>(g, n, nu), C0 = rnd<double>(g, ny, n),
+                        D0 = rnd<double>(g, ny, nu, 0.5), G0 = rnd<double>(g, nu, ny, 0.4);
+  // five parameters, each moving one matrix (p0 moves A and D together)
+  const Eigen::MatrixXd A1 = rnd<double>(g, n, n), B1 = rnd<double>(g, n, nu),
+                        C1 = rnd<double>(g, ny, n), D1 = rnd<double>(g, ny, nu),
+                        G1 = rnd<double>(g, nu, ny);
+  const Eigen::VectorXd p0 = (Eigen::VectorXd(5) << 0.1, -0.2, 0.3, 0.05, -0.1).finished();
+  auto mats = [&](const auto& p) {
+    using S = typename std::decay_t<decltype(p)>::Scalar;
+    using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+    return std::array<M, 5>{M(A0.cast<S>() + A1.cast<S>() * p(0)), M(B0.cast<S>() + B1.cast<S>() * p(1)),
+                            M(C0.cast<S>() + C1.cast<S>() * p(2)),
+                            M(D0.cast<S>() + D1.cast<S>() * p(0) + D1.cast<S>() * p(3)),
+                            M(G0.cast<S>() + G1.cast<S>() * p(4))};
+  };
+  const auto m0 = mats(p0);
+  const auto cl = ase::closed_loop(m0[0], m0[1], m0[2], m0[3], m0[4]);
+  REQUIRE(cl.status == ase::Status::ok);
+  const Eigen::MatrixXd Z;  // empty: zero derivative
+  const std::array<std::array<Eigen::MatrixXd, 5>, 5> dirs{{{A1, Z, Z, D1, Z},
+                                                            {Z, B1, Z, Z, Z},
+                                                            {Z, Z, C1, Z, Z},
+                                                            {Z, Z, Z, D1, Z},
+                                                            {Z, Z, Z, Z, G1}}};
+  Eigen::MatrixXd JA(n * n, 5), JK(nu * ny, 5);
+  for (int i = 0; i < 5; ++i) {
+    const auto& d = dirs[size_t(i)];
+    const Eigen::MatrixXd dA = d[0].size() ? d[0] : Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n));
+    const Eigen::MatrixXd dAbar = ase::closed_loop_matrix_derivative(cl, dA, d[1], d[2], d[3], d[4]);
+    const Eigen::MatrixXd dK = ase::closed_loop_gain_factor_derivative(cl, d[3], d[4]);
+    JA.col(i) = Eigen::Map<const Eigen::VectorXd>(dAbar.data(), dAbar.size());
+    JK.col(i) = Eigen::Map<const Eigen::VectorXd>(dK.data(), dK.size());
+  }
+  const auto fA = [&](const auto& p) {
+    const auto m = mats(p);
+    return ase::closed_loop(m[0], m[1], m[2], m[3], m[4]).A;
+  };
+  const auto fK = [&](const auto& p) {
+    const auto m = mats(p);
+    return ase::closed_loop(m[0], m[1], m[2], m[3], m[4]).K;
+  };
+  const auto ca = ase::testing::check_derivatives(fA, p0, JA);
+  INFO("closed-loop matrix:\n" << ca.report);
+  CHECK(ca.ok());
+  const auto ck = ase::testing::check_derivatives(fK, p0, JK);
+  INFO("gain factor K:\n" << ck.report);
+  CHECK(ck.ok());
+  // the gain derivative of chapter 6 is the same thing with dG = e_i e_j^T
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nu, ny);
+  E(1, 2) = 1.0;
+  CHECK((ase::closed_loop_gain_derivative(cl, 1, 2) -
+         ase::closed_loop_matrix_derivative(cl, Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n)), Z, Z, Z, E))
+            .cwiseAbs()
+            .maxCoeff() < 1e-14);
+}
+
+TEST_CASE("closed_loop kernel: D G = I (unit feed-through, gain 1) is ill_posed, never a matrix",
+          "[closed_loop][kernel]") {
+  std::mt19937 g(7);
+  using test_closed_loop::rnd;
+  const Eigen::MatrixXd A = rnd<double>(g, 3, 3) - 2.0 * Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::MatrixXd B = rnd<double>(g, 3, 1), C = rnd<double>(g, 1, 3);
+  const Eigen::MatrixXd D = Eigen::MatrixXd::Ones(1, 1), G = Eigen::MatrixXd::Ones(1, 1);
+  auto check_ill = [](const auto& cl) {
+    CHECK(cl.status == ase::Status::ill_posed);
+    CHECK_FALSE(cl.ok());
+    CHECK(cl.rcond <= ase::closed_loop_rcond_tol);
+    CHECK(cl.A.size() == 0);
+    CHECK(cl.Bt.size() == 0);
+    CHECK(cl.Ct.size() == 0);
+    CHECK(cl.Dt.size() == 0);
+    CHECK(cl.K.size() == 0);
+    CHECK(cl.BGL.size() == 0);
+    CHECK_THAT(cl.message, ASE_CONTAINS("ill posed"));
+  };
+  check_ill(ase::closed_loop(A, B, C, D, G));
+  check_ill(ase::closed_loop(A, B, C, D, Eigen::MatrixXcd(G.cast<cd>())));  // complex gain
+  using Dl = ase::dual<double, 1>;
+  Eigen::Matrix<Dl, -1, -1> Dd = D.cast<Dl>();
+  Dd(0, 0).derivatives()(0) = 3.0;  // the derivative part does not make it regular
+  check_ill(ase::closed_loop(Eigen::Matrix<Dl, -1, -1>(A.cast<Dl>()), Eigen::Matrix<Dl, -1, -1>(B.cast<Dl>()),
+                             Eigen::Matrix<Dl, -1, -1>(C.cast<Dl>()), Dd, G));
+  // two loops, D G singular but not zero: the rank-one defect is found
+  const Eigen::MatrixXd B2 = rnd<double>(g, 3, 2), C2 = rnd<double>(g, 2, 3);
+  Eigen::MatrixXd D2(2, 2), G2(2, 2);
+  D2 << 2.0, 1.0, 0.0, 0.0;
+  G2 << 0.5, 0.0, 0.0, 0.3;  // D G = [1 0.3; 0 0]: I - D G has a zero column
+  check_ill(ase::closed_loop(A, B2, C2, D2, G2));
+  // near the threshold: rcond ~ 1e-14 is ill posed, ~ 1e-6 is not
+  check_ill(ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-14)));
+  const auto ok = ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-6));
+  CHECK(ok.status == ase::Status::ok);
+  CHECK(ok.A.rows() == 3);
+  // derivatives of an ill-posed loop are refused
+  REQUIRE_THROWS_WITH(ase::closed_loop_matrix_derivative(ase::closed_loop(A, B, C, D, G), A, B, C, D, G),
+                      ASE_CONTAINS("must be well posed; found status ill_posed"));
+  // an empty loop (no gains) is the open loop, well posed
+  const auto none = ase::closed_loop(A, Eigen::MatrixXd(3, 0), Eigen::MatrixXd(0, 3), Eigen::MatrixXd(0, 0),
+                                     Eigen::MatrixXd(0, 0));
+  CHECK(none.status == ase::Status::ok);
+  CHECK((none.A - A).cwiseAbs().maxCoeff() == 0.0);
+  REQUIRE_THROWS_WITH(ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Ones(2, 1)),
+                      ASE_CONTAINS("ase::closed_loop: argument 'G' must be 1 x 1; found 2 x 1"));
 }

@@ -5,6 +5,7 @@
 /// control gains G_v of the closed loop (4.33).
 
 #include <complex>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,6 +16,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/flutter/eigenvectors.hpp"
 #include "ase/flutter/roots.hpp"
+#include "ase/statespace/closed_loop.hpp"
 
 namespace ase::flutter {
 
@@ -68,26 +70,21 @@ inline Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
   return damping_sensitivity(lambda, dlambda) / gfact;
 }
 
-/// \brief Closed-loop system matrix of Eq. (4.33) with the status of the loop.
-/// \tparam Scalar double or ase::dual
+/// \brief Old name of the closed-loop result: the library has one, ase::ClosedLoop
+/// (statespace/closed_loop.hpp). Kept one release.
 template <class Scalar>
-struct ClosedLoop {
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> A;  ///< Ā_v
-  Status status = Status::ok;  ///< ill_posed if I - D_v G_v is singular
-};
+using ClosedLoop [[deprecated("use ase::ClosedLoop (statespace/closed_loop.hpp)")]] =
+    ase::ClosedLoop<Scalar>;
 
-/// \brief Ā_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v, Eq. (4.33).
-///
-/// Provided here so chapter 5 can differentiate the loop without depending on
-/// the chapter-4 connection code; it is the same formula.
+/// \brief Ā_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v, Eq. (4.33): the library's
+/// closed-loop kernel ase::closed_loop (statespace/closed_loop.hpp) under its chapter-5 name.
+/// \return status ill_posed (every matrix empty, `message` says why) when I - D_v G_v
+/// fails the well-posedness test (ase::closed_loop_rcond_tol); never the open loop.
 template <class DA, class DB, class DC, class DD, class DG>
-ClosedLoop<typename DA::Scalar> closed_loop_matrix(const Eigen::MatrixBase<DA>& Av,
-                                                   const Eigen::MatrixBase<DB>& Bv,
-                                                   const Eigen::MatrixBase<DC>& Cv,
-                                                   const Eigen::MatrixBase<DD>& Dv,
-                                                   const Eigen::MatrixBase<DG>& G) {
-  using S = typename DA::Scalar;
-  using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+ase::ClosedLoop<ase::detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>>
+closed_loop_matrix(const Eigen::MatrixBase<DA>& Av, const Eigen::MatrixBase<DB>& Bv,
+                   const Eigen::MatrixBase<DC>& Cv, const Eigen::MatrixBase<DD>& Dv,
+                   const Eigen::MatrixBase<DG>& G) {
   const char* where = "ase::flutter::closed_loop_matrix";
   validate::square(where, "Av", Av);
   const Eigen::Index n = Av.rows(), nu = Bv.cols(), ny = Cv.rows();
@@ -95,18 +92,7 @@ ClosedLoop<typename DA::Scalar> closed_loop_matrix(const Eigen::MatrixBase<DA>& 
   validate::shape(where, "Cv", Cv, -1, n);
   validate::shape(where, "Dv", Dv, ny, nu);
   validate::shape(where, "G", G, nu, ny);
-  ClosedLoop<S> out;
-  const M Gs = G.derived().template cast<S>();
-  const M IDG = M::Identity(ny, ny) - Dv.derived().template cast<S>() * Gs;
-  Eigen::FullPivLU<Eigen::MatrixXd> chk(value_of(IDG).template cast<double>());
-  if (ny > 0 && chk.rank() < ny) {
-    out.status = Status::ill_posed;
-    out.A = Av.derived().template cast<S>();
-    return out;
-  }
-  const M W = Eigen::PartialPivLU<M>(IDG).solve(Cv.derived().template cast<S>());
-  out.A = Av.derived().template cast<S>() + Bv.derived().template cast<S>() * (Gs * W);
-  return out;
+  return ase::closed_loop(Av, Bv, Cv, Dv, G);
 }
 
 /// \brief ∂λ/∂G_ij for every gain of the loop (4.33), an nu x ny complex matrix.
@@ -120,6 +106,7 @@ ClosedLoop<typename DA::Scalar> closed_loop_matrix(const Eigen::MatrixBase<DA>& 
 struct GainSensitivity {
   Eigen::MatrixXcd dlambda;   ///< nu x ny: ∂λ/∂G_ij
   Status status = Status::ok; ///< pair status or ill_posed
+  std::string message;        ///< why, when ill_posed (the kernel's message)
 };
 
 /// \brief Eigenvalue sensitivity to the gains G_v, see GainSensitivity.
@@ -141,18 +128,16 @@ GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
   GainSensitivity out;
   out.status = pair.status;
   if (pair.status != Status::ok) return out;
-  const Eigen::MatrixXd IDG = Eigen::MatrixXd::Identity(ny, ny) - Dv * G;
-  const Eigen::MatrixXd IGD = Eigen::MatrixXd::Identity(nu, nu) - G * Dv;
-  Eigen::FullPivLU<Eigen::MatrixXd> l1(IDG), l2(Eigen::MatrixXd(IGD.transpose()));
-  if ((ny > 0 && l1.rank() < ny) || (nu > 0 && l2.rank() < nu)) {
+  // ∂Ā/∂G_ij = B̄.col(i) C̄.row(j) of the kernel (closed_loop_gain_derivative)
+  const ase::ClosedLoop<double> cl = ase::closed_loop(Eigen::MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
+  if (!cl.ok()) {
     out.status = Status::ill_posed;
+    out.message = cl.message;
     return out;
   }
   using C = std::complex<double>;
-  const Eigen::VectorXcd w = l1.solve(Eigen::MatrixXd(Cv)).template cast<C>() * pair.right;
-  const Eigen::VectorXcd bty = Bv.transpose().template cast<C>() * pair.left;
-  const Eigen::VectorXcd u =
-      l2.solve(Eigen::MatrixXd(Eigen::MatrixXd::Identity(nu, nu))).template cast<C>() * bty;
+  const Eigen::VectorXcd w = cl.Ct.template cast<C>() * pair.right;
+  const Eigen::VectorXcd u = cl.Bt.transpose().template cast<C>() * pair.left;
   out.dlambda = (u * w.transpose()) / pair.yx;
   return out;
 }

@@ -1,7 +1,8 @@
 #pragma once
 /// \file open_loop.hpp
 /// \brief The SISO "open-closed" loop of a MIMO control system, Eqs. (6.2)-(6.7),
-/// and the closed-loop matrix of Eq. (4.33) with its stability test.
+/// and the closed-loop matrix of Eq. (4.33) with its stability test. Both close
+/// their loops with the library's one kernel, ase::closed_loop (statespace/closed_loop.hpp).
 ///
 /// Convention (Eq. (4.30)): positive feedback \f$ u_v = G_v y_v \f$. Opening the
 /// loop at the gain \f$ G_v(i,j) \f$ (which feeds output j into input i) gives
@@ -24,6 +25,7 @@
 #include "ase/core/types.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/linalg/dual_solve.hpp"
+#include "ase/statespace/closed_loop.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase::margins {
@@ -76,17 +78,6 @@ Eigen::MatrixXd to_double(const Eigen::MatrixBase<Derived>& M) {
   return out;
 }
 
-/// Reciprocal condition of a square value matrix (1 for size 0).
-template <class Derived>
-double rcond_of(const Eigen::MatrixBase<Derived>& M) {
-  if (M.rows() == 0) return 1.0;
-  const Eigen::MatrixXd v = to_double(M);
-  return Eigen::PartialPivLU<Eigen::MatrixXd>(v).rcond();
-}
-
-/// Tolerance below which I - D G counts as singular (ill-posed feedback).
-inline double ill_posed_rcond() { return 1e3 * std::numeric_limits<double>::epsilon(); }
-
 template <class S, int NX, int NU, int NY>
 void validate_vehicle(const char* where, const StateSpace<S, NX, NU, NY>& v) {
   validate::square(where, "vehicle.A", v.A);
@@ -108,47 +99,27 @@ void validate_gain(const char* where, const StateSpace<S, NX, NU, NY>& v,
 
 }  // namespace detail
 
-/// \brief Result of the closed-loop matrix of Eq. (4.33).
-/// \tparam Scalar scalar of the matrix (double, dual, or complex for a complex gain)
+/// \brief Old name of the closed-loop result: the library has one, ase::ClosedLoop
+/// (statespace/closed_loop.hpp). Kept one release.
 template <class Scalar>
-struct ClosedLoop {
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> A;  ///< \f$ \bar A_v \f$
-  Status status = Status::ok;  ///< ill_posed when \f$ I - D_v G_v \f$ is singular (A then empty)
-};
+using ClosedLoop [[deprecated("use ase::ClosedLoop (statespace/closed_loop.hpp)")]] =
+    ase::ClosedLoop<Scalar>;
 
-/// \brief Closed-loop matrix \f$ \bar A_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v \f$, Eq. (4.33).
+/// \brief Closed-loop matrix \f$ \bar A_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v \f$, Eq. (4.33):
+/// the kernel ase::closed_loop on the vehicle, after checking that it is finite.
 /// \tparam S vehicle scalar; \tparam NX, NU, NY vehicle sizes; \tparam DG gain expression
 /// (its scalar may be complex, e.g. for the phase-shifted loops of Eq. (6.29)).
+/// \return status ill_posed (every matrix empty, `message` says why) when
+/// \f$ I - D_v G_v \f$ fails the well-posedness test (ase::closed_loop_rcond_tol).
 /// (The return type is spelled out rather than deduced, so that a call inside an
 /// uninstantiated template does not instantiate this body to learn its type.)
 template <class S, int NX, int NU, int NY, class DG>
-ClosedLoop<std::conditional_t<is_complex_v<typename DG::Scalar>, typename DG::Scalar, S>>
-closed_loop_matrix(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
-  using SG = typename DG::Scalar;
-  using R = std::conditional_t<is_complex_v<SG>, SG, S>;
-  using M = Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic>;
+ase::ClosedLoop<ase::detail::loop_scalar_t<S, typename DG::Scalar>> closed_loop_matrix(
+    const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
   const char* where = "ase::margins::closed_loop_matrix";
   detail::validate_vehicle(where, vehicle);
   validate::shape(where, "Gv", Gv, vehicle.B.cols(), vehicle.C.rows());
-  ClosedLoop<R> out;
-  const Index ny = vehicle.C.rows();
-  const M G = Gv.template cast<R>();
-  const M D = vehicle.D.template cast<R>();
-  const M IDG = (M::Identity(ny, ny) - D * G).eval();
-  if (ny > 0) {
-    double rc = 1;
-    if constexpr (is_complex_v<R>)
-      rc = Eigen::PartialPivLU<Eigen::MatrixXcd>(IDG.template cast<std::complex<double>>()).rcond();
-    else
-      rc = detail::rcond_of(IDG);
-    if (!(rc > detail::ill_posed_rcond())) {
-      out.status = Status::ill_posed;
-      return out;
-    }
-  }
-  const M W = linalg::lu_solve(IDG, vehicle.C.template cast<R>());  // dual: one double LU
-  out.A = vehicle.A.template cast<R>() + vehicle.B.template cast<R>() * G * W;
-  return out;
+  return ase::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, Gv);
 }
 
 /// \brief Largest real part of the eigenvalues of (the value of) A; -inf for n = 0.
@@ -183,7 +154,6 @@ template <class S, int NX, int NU, int NY, class DG>
 OpenLoop<S> open_loop(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv,
                       Index i, Index j) {
   using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
-  using V = Eigen::Matrix<S, Eigen::Dynamic, 1>;
   const char* where = "ase::margins::open_loop";
   detail::validate_vehicle(where, vehicle);
   detail::validate_gain(where, vehicle, Gv);
@@ -192,23 +162,21 @@ OpenLoop<S> open_loop(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::Mat
   OpenLoop<S> out;
   out.input = i;
   out.output = j;
-  const Index ny = vehicle.C.rows();
   M G0 = Gv.template cast<S>();
   out.gain = G0(i, j);
   G0(i, j) = S(0);
-  const M Dt = (M::Identity(ny, ny) - vehicle.D.template cast<S>() * G0).eval();  // (6.5)
-  if (!(detail::rcond_of(Dt) > detail::ill_posed_rcond())) {
+  // the loop with G_v^{(i,j)=0} closed, Eq. (6.5): A_oc = its Ā, b_oc = B̄ e_i,
+  // c_oc = Ḡ_ij e_jᵀ C̄, d_oc = Ḡ_ij e_jᵀ D̄ e_i (B̄ = B_v + B_v G D̃_v⁻¹ D_v = B_v (I - G D_v)⁻¹)
+  const ase::ClosedLoop<S> cl = ase::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, G0);
+  if (!cl.ok()) {
     out.status = Status::ill_posed;
-    out.message = "ase::margins::open_loop: I - D_v G_v^{(i,j)=0} is singular (Eq. (6.5))";
+    out.message = "ase::margins::open_loop: I - D_v G_v^{(i,j)=0} is singular (Eq. (6.5)): " + cl.message;
     return out;
   }
-  const M Ct = linalg::lu_solve(Dt, vehicle.C.template cast<S>());  // dual: one double LU
-  const V Dti = linalg::lu_solve(Dt, vehicle.D.template cast<S>().col(i));
-  const M Bt = (vehicle.B.template cast<S>() * G0).eval();
-  out.A = vehicle.A.template cast<S>() + Bt * Ct;
-  out.b = vehicle.B.template cast<S>().col(i) + Bt * Dti;
-  out.c = out.gain * Ct.row(j);
-  out.d = out.gain * Dti(j);
+  out.A = cl.A;
+  out.b = cl.Bt.col(i);
+  out.c = out.gain * cl.Ct.row(j);
+  out.d = out.gain * cl.Dt(j, i);
   return out;
 }
 

@@ -4,6 +4,12 @@
 /// (4.26)-(4.27), the gain-open vehicle (4.28)-(4.29) with its gust input
 /// matrices (7.8), and the variable-gain closed loop (4.30)-(4.33), (7.9).
 ///
+/// Home of the library's one closed-loop kernel: `closed_loop(A, B, C, D, G)` closes
+/// u = G y on any system (double, complex, dual), with one well-posedness test
+/// (closed_loop_rcond_tol) and a status; `closed_loop_matrix_derivative` and
+/// `closed_loop_gain_factor_derivative` differentiate it. margins/, flutter/ and the
+/// `ase` program call it (docs/architecture.md, "closed loop: one kernel").
+///
 /// \code
 ///   auto plant   = ase::augmented_plant(ase::aeroelastic_plant(structure, rfa, fc, sensors), actuators);
 ///   auto control = cs.assemble();                                    // (4.24)
@@ -18,7 +24,10 @@
 /// Fixed connections are in connection order, so I_pc and I_cp of (4.27) are
 /// identities. A design change rebuilds only the plant blocks: update_plant().
 
+#include <cmath>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +35,8 @@
 
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
+#include "ase/core/validate.hpp"
+#include "ase/linalg/dual_solve.hpp"
 #include "ase/statespace/operations.hpp"
 #include "ase/statespace/plant.hpp"
 #include "ase/statespace/state_space.hpp"
@@ -298,59 +309,257 @@ Vehicle<S> update_plant(const Vehicle<S>& vehicle,
   return v;
 }
 
-/// \brief The closed loop (4.32)-(4.33) for one gain matrix, with the factors
-/// its derivatives need.
+/// \brief Well-posedness threshold of the closed loop (4.33): the loop u = G y is
+/// ill posed when the relative reciprocal condition estimate of L = I - D G (below)
+/// is at or below it.
+///
+/// The test: ρ = rcond₁(L) · ‖L‖₁ / (1 + ‖D G‖₁) = 1 / (‖L⁻¹‖₁ (‖I‖₁ + ‖D G‖₁)), with
+/// rcond₁(L) = 1/(‖L‖₁‖L⁻¹‖₁) estimated from the LU (Hager/Higham). Why this test:
+/// (I - D G)⁻¹ exists exactly when the algebraic loop through the feed-through has a
+/// unique solution (well-posedness), but exact singularity or a rank decision is
+/// meaningless in floating point. L is formed by cancelling I against D G, so its
+/// rounding error is ε (1 + ‖D G‖), and the solves L⁻¹C, L⁻¹D lose a relative
+/// ε/ρ: ρ is the relative distance of L to singularity measured against the terms it
+/// is made of. Plain rcond(L) would miss a cancelled loop: for one loop (SISO) it is 1
+/// for any nonzero 1 - d g, even 1e-14. ρ is scale free, costs O(n_y²) after the LU
+/// the solve needs, and at ρ <= 1e-12 the closed loop keeps at most ~4 significant
+/// digits (ε/1e-12 ≈ 2e-4), so eigenvalues and margins from it are not trustworthy:
+/// such a loop is reported ill_posed, never returned as a matrix. D G = I (feed-through
+/// gain 1 on a unit feed-through) gives ρ = 0. Dual numbers are decided on their value
+/// part, complex loops on the complex LU.
+inline constexpr double closed_loop_rcond_tol = 1e-12;
+
+/// \brief The closed loop (4.30)-(4.33) of a system x' = A x + B u, y = C x + D u
+/// with the gain loop u = G y + r (positive feedback, Eq. 4.30), and the factors
+/// its derivatives and the exogenous inputs/outputs (7.9) need.
+///
+/// With L = I - D G and K = G L⁻¹ = (I - G D)⁻¹ G:
+/// Ā = A + B K C (4.33); from r to y: B̄ = B (I - G D)⁻¹, C̄ = L⁻¹ C, D̄ = L⁻¹ D,
+/// i.e. Y(s) = (I - P(s) G)⁻¹ P(s) R(s) with P(s) = C (sI - A)⁻¹ B + D.
+/// When status is ill_posed every result matrix is empty (0 x 0; G keeps the gain used)
+/// and `message` says why.
+/// \tparam Scalar double, std::complex<double> or ase::dual
 template <class Scalar>
 struct ClosedLoop {
   using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  Mat A;    ///< Ā_v = A_v + B_v G_v (I - D_v G_v)⁻¹ C_v, Eq. (4.33)
-  Mat Bw;   ///< B̄_vw = B_vw + B_v G_v (I - D_v G_v)⁻¹ C_Gv, Eq. (7.9)
-  Mat BGL;  ///< B_v G_v (I - D_v G_v)⁻¹, the factor of Eq. (4.34)
-  Mat Bt;   ///< B_v (I - G_v D_v)⁻¹: ∂Ā_v/∂G_ij = Bt.col(i) · Ct.row(j)
-  Mat Ct;   ///< (I - D_v G_v)⁻¹ C_v
+  Mat A;    ///< Ā = A + B G (I - D G)⁻¹ C, Eq. (4.33)
+  Mat Bt;   ///< B̄ = B (I - G D)⁻¹: input r at u; ∂Ā/∂G_ij = Bt.col(i) · Ct.row(j)
+  Mat Ct;   ///< C̄ = (I - D G)⁻¹ C
+  Mat Dt;   ///< D̄ = (I - D G)⁻¹ D
+  Mat K;    ///< G (I - D G)⁻¹ = (I - G D)⁻¹ G, so Ā = A + B K C
+  Mat BGL;  ///< B G (I - D G)⁻¹ = B K, the factor of Eq. (4.34)
+  Mat Bw;   ///< B̄_vw = B_vw + B K C_Gv, Eq. (7.9) (vehicle overload; else empty)
   Mat G;    ///< the gain matrix used
-  Status status = Status::ok;  ///< ill_posed if I - D_v G_v is singular (then A etc. are empty)
-  double rcond = 1.0;          ///< reciprocal condition estimate of I - D_v G_v
+  Status status = Status::ok;  ///< ok, or ill_posed (rcond <= closed_loop_rcond_tol): matrices empty
+  double rcond = 1.0;  ///< relative reciprocal condition estimate of I - D G (closed_loop_rcond_tol; 1 for no loop)
+  std::string message;         ///< why, when status != ok
+
+  /// Well posed (status ok).
+  bool ok() const noexcept { return status == Status::ok; }
 };
 
+namespace detail {
+
+/// Scalar of a closed loop: a complex gain makes the loop complex (Eq. 6.29); a
+/// real (double) system takes the gain's scalar (dual gains); otherwise the system's.
+template <class SA, class SG>
+using loop_scalar_t =
+    std::conditional_t<is_complex_v<SG> && !is_complex_v<SA>, SG,
+                       std::conditional_t<std::is_arithmetic_v<SA>, SG, SA>>;
+
+/// rcond of an LU in any scalar (complex pivots by modulus, duals by value); 0 for a
+/// zero or non-finite pivot.
+template <class LU>
+double loop_lu_rcond(const LU& lu) {
+  using std::abs;
+  using std::isfinite;
+  const Eigen::Index n = lu.matrixLU().rows();
+  if (n == 0) return 1.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double d = double(abs(value_of(lu.matrixLU()(i, i))));
+    if (d == 0.0 || !isfinite(d)) return 0.0;
+  }
+  const double r = double(value_of(lu.rcond()));
+  return isfinite(r) ? r : 0.0;
+}
+
+/// ‖M‖₁ (largest column sum of |entries|, duals by value) of any scalar matrix.
+template <class Mat>
+double loop_norm1(const Mat& m) {
+  using std::abs;
+  double best = 0.0;
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    double col = 0.0;
+    for (Eigen::Index i = 0; i < m.rows(); ++i) col += double(abs(value_of(m(i, j))));
+    best = col > best ? col : best;
+  }
+  return best;
+}
+
+}  // namespace detail
+
+/// \brief The closed-loop kernel of Eq. (4.33): closes u = G y on (A, B, C, D).
+///
+/// The one implementation of (4.33) in the library: the vehicle overload below,
+/// margins::closed_loop_matrix / open_loop, flutter::closed_loop_matrix and the `ase`
+/// program call it. Well-posedness: closed_loop_rcond_tol.
+/// \param A n x n, \param B n x n_u, \param C n_y x n, \param D n_y x n_u, \param G n_u x n_y
+/// (any scalars: the result scalar is detail::loop_scalar_t of A's and G's)
+/// \param rcond_tol ill_posed when rcond(I - D G) <= rcond_tol
+/// \throws ase::invalid_input for inconsistent shapes or a non-finite G
+template <class DA, class DB, class DC, class DD, class DG>
+ClosedLoop<detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>> closed_loop(
+    const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DC>& C,
+    const Eigen::MatrixBase<DD>& D, const Eigen::MatrixBase<DG>& G,
+    double rcond_tol = closed_loop_rcond_tol) {
+  using R = detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>;
+  using M = typename ClosedLoop<R>::Mat;
+  constexpr const char* where = "ase::closed_loop";
+  validate::square(where, "A", A);
+  const Eigen::Index n = A.rows(), nu = B.cols(), ny = C.rows();
+  validate::shape(where, "B", B, n, -1);
+  validate::shape(where, "C", C, -1, n);
+  validate::shape(where, "D", D, ny, nu);
+  validate::shape(where, "G", G, nu, ny);
+  validate::finite(where, "G", G);
+  ClosedLoop<R> cl;
+  cl.G = G.derived().template cast<R>();
+  const M Dr = D.derived().template cast<R>();
+  const M Cr = C.derived().template cast<R>();
+  if (nu == 0 || ny == 0) {  // no loop: L = I
+    cl.Ct = Cr;
+    cl.Dt = Dr;
+  } else {
+    const M DGr = Dr * cl.G;
+    const M L = M::Identity(ny, ny) - DGr;
+    // rcond(L) relative to the terms I and D G it is formed from (closed_loop_rcond_tol)
+    const double rel = detail::loop_norm1(L) / (1.0 + detail::loop_norm1(DGr));
+    if constexpr (linalg::detail::is_plain_dual<R>::value) {
+      // one LU of the value part decides and solves (derivatives by one more solve)
+      const linalg::DualPartialPivLU<typename R::value_type, R::directions> lu(L);
+      cl.rcond = lu.status() == Status::ok ? double(lu.rcond()) * rel : 0.0;
+      if (cl.rcond > rcond_tol) {
+        if (n > 0) cl.Ct = lu.solve(Cr);
+        else cl.Ct.resize(ny, 0);
+        cl.Dt = lu.solve(Dr);
+      }
+    } else {
+      const Eigen::PartialPivLU<M> lu(L);
+      cl.rcond = detail::loop_lu_rcond(lu) * rel;
+      if (cl.rcond > rcond_tol) {
+        if (n > 0) cl.Ct = lu.solve(Cr);
+        else cl.Ct.resize(ny, 0);
+        cl.Dt = lu.solve(Dr);
+      }
+    }
+    if (!(cl.rcond > rcond_tol)) {
+      std::ostringstream os;
+      os << where << ": the loop u = G y is ill posed: I - D G is singular to working precision "
+         << "(relative reciprocal condition estimate " << cl.rcond << " <= " << rcond_tol
+         << ", Eq. 4.33)";
+      cl.status = Status::ill_posed;
+      cl.message = os.str();
+      cl.Ct.resize(0, 0);
+      cl.Dt.resize(0, 0);
+      return cl;
+    }
+  }
+  const M Br = B.derived().template cast<R>();
+  // push-through: (I - G D)^-1 = I + G L^-1 D, L^-1 = I + L^-1 D G
+  const M GDt = cl.G * cl.Dt;                   // G L^-1 D (n_u x n_u)
+  cl.K = cl.G + GDt * cl.G;                     // G L^-1
+  cl.Bt = Br + Br * GDt;                        // B (I - G D)^-1
+  cl.BGL = cl.Bt * cl.G;                        // B G (I - D G)^-1
+  cl.A = A.derived().template cast<R>() + Br * (cl.G * cl.Ct);
+  return cl;
+}
+
+/// \brief ∂K for K = G (I - D G)⁻¹ of a closed loop: with L = I - D G,
+/// ∂K = (I - G D)⁻¹ ∂G (I - D G)⁻¹ + K ∂D K = (I + G D̄) ∂G (I + D̄ G) + K ∂D K.
+/// \param dD ∂D (n_y x n_u, or empty = 0), \param dG ∂G (n_u x n_y, or empty = 0)
+template <class S, class DD, class DG>
+typename ClosedLoop<S>::Mat closed_loop_gain_factor_derivative(const ClosedLoop<S>& cl,
+                                                               const Eigen::MatrixBase<DD>& dD,
+                                                               const Eigen::MatrixBase<DG>& dG) {
+  using M = typename ClosedLoop<S>::Mat;
+  constexpr const char* where = "ase::closed_loop_gain_factor_derivative";
+  ASE_THROW_UNLESS(cl.ok(), where << ": argument 'cl' must be well posed; found status "
+                                  << to_string(cl.status));
+  const Eigen::Index nu = cl.K.rows(), ny = cl.K.cols();
+  M dK = M::Zero(nu, ny);
+  if (dD.size() > 0) {
+    validate::shape(where, "dD", dD, ny, nu);
+    dK += cl.K * (dD.derived().template cast<S>() * cl.K);
+  }
+  if (dG.size() > 0) {
+    validate::shape(where, "dG", dG, nu, ny);
+    const M left = M::Identity(nu, nu) + cl.G * cl.Dt;   // (I - G D)^-1
+    const M right = M::Identity(ny, ny) + cl.Dt * cl.G;  // (I - D G)^-1
+    dK += left * (dG.derived().template cast<S>() * right);
+  }
+  return dK;
+}
+
+/// \brief ∂Ā of Eq. (4.33) in one direction: with K C = G C̄,
+/// ∂Ā = ∂A + ∂B (K C) + B K (∂C + ∂D K C) + B̄ ∂G C̄.
+/// Empty ∂B, ∂C, ∂D, ∂G mean zero (a structural design variable moves A_v and C_v only,
+/// Eq. 4.34: ∂Ā = ∂A + B K ∂C; a gain ∂G = e_i e_jᵀ gives B̄ e_i e_jᵀ C̄).
+template <class S, class DA, class DB, class DC, class DD, class DG>
+typename ClosedLoop<S>::Mat closed_loop_matrix_derivative(
+    const ClosedLoop<S>& cl, const Eigen::MatrixBase<DA>& dA, const Eigen::MatrixBase<DB>& dB,
+    const Eigen::MatrixBase<DC>& dC, const Eigen::MatrixBase<DD>& dD,
+    const Eigen::MatrixBase<DG>& dG) {
+  using M = typename ClosedLoop<S>::Mat;
+  constexpr const char* where = "ase::closed_loop_matrix_derivative";
+  ASE_THROW_UNLESS(cl.ok(), where << ": argument 'cl' must be well posed; found status "
+                                  << to_string(cl.status));
+  const Eigen::Index n = cl.A.rows(), nu = cl.K.rows(), ny = cl.K.cols();
+  validate::shape(where, "dA", dA, n, n);
+  M out = dA.derived().template cast<S>();
+  const bool need_kc = dB.size() > 0 || dD.size() > 0;
+  const M KC = need_kc ? M(cl.G * cl.Ct) : M();
+  if (dB.size() > 0) {
+    validate::shape(where, "dB", dB, n, nu);
+    out += dB.derived().template cast<S>() * KC;
+  }
+  if (dC.size() > 0 || dD.size() > 0) {
+    M dCe = dC.size() > 0 ? M(dC.derived().template cast<S>()) : M(M::Zero(ny, n));
+    if (dC.size() > 0) validate::shape(where, "dC", dC, ny, n);
+    if (dD.size() > 0) {
+      validate::shape(where, "dD", dD, ny, nu);
+      dCe += dD.derived().template cast<S>() * KC;
+    }
+    out += cl.BGL * dCe;
+  }
+  if (dG.size() > 0) {
+    validate::shape(where, "dG", dG, nu, ny);
+    out += cl.Bt * (dG.derived().template cast<S>() * cl.Ct);
+  }
+  return out;
+}
+
 /// \brief Closes the variable-gain loop u_v = G_v y_v (positive feedback, Eq. 4.30)
-/// and returns Ā_v of (4.33), checking the well-posedness of I - D_v G_v.
+/// of a vehicle: the kernel above on (A_v, B_v, C_v, D_v), plus the closed-loop gust
+/// input B̄_vw = B_vw + B_v G_v (I - D_v G_v)⁻¹ C_Gv of Eq. (7.9).
 /// \param Gv gain matrix, vehicle.inputs() x vehicle.outputs() (double or the vehicle's scalar)
-/// \param rcond_tol threshold on the reciprocal condition of I - D_v G_v
+/// \param rcond_tol threshold on the reciprocal condition of I - D_v G_v (closed_loop_rcond_tol)
 /// \throws ase::invalid_input if Gv has the wrong shape or non-finite entries
 template <class S, class Derived>
 ClosedLoop<S> closed_loop(const Vehicle<S>& vehicle, const Eigen::MatrixBase<Derived>& Gv,
-                          double rcond_tol = 1e-12) {
+                          double rcond_tol = closed_loop_rcond_tol) {
   constexpr const char* where = "ase::closed_loop";
-  using Mat = typename ClosedLoop<S>::Mat;
   validate::shape(where, "Gv", Gv, vehicle.inputs(), vehicle.outputs());
   validate::finite(where, "Gv", Gv);
-  ClosedLoop<S> cl;
-  cl.G = Gv.template cast<S>();
-  const Eigen::Index nu = vehicle.inputs(), ny = vehicle.outputs();
-  const Mat& B = vehicle.ss.B;
-  const Mat& C = vehicle.ss.C;
-  const Mat& D = vehicle.ss.D;
-  const Mat L = Mat::Identity(ny, ny) - D * cl.G;
-  const Eigen::PartialPivLU<Mat> lu(L);
-  cl.rcond = detail::lu_rcond(lu);
-  if (!(cl.rcond > rcond_tol)) {
-    cl.status = Status::ill_posed;
-    return cl;
-  }
-  cl.Ct = lu.solve(C);
-  // B (I - G D)^{-1} = [ (I - G D)^{-T} B^T ]^T
-  const Mat R = Mat::Identity(nu, nu) - cl.G * D;
-  const Eigen::PartialPivLU<Mat> lur(Mat(R.transpose()));
-  cl.Bt = lur.solve(Mat(B.transpose())).transpose();
-  cl.BGL = cl.Bt * cl.G;  // push-through: B G (I - D G)^{-1} = B (I - G D)^{-1} G
-  cl.A = vehicle.ss.A + B * (cl.G * cl.Ct);
-  cl.Bw = vehicle.Bw + cl.BGL * vehicle.Cw;
+  using Mat = typename ClosedLoop<S>::Mat;
+  ClosedLoop<S> cl = closed_loop(vehicle.ss.A, vehicle.ss.B, vehicle.ss.C, vehicle.ss.D,
+                                 Mat(Gv.template cast<S>()), rcond_tol);
+  if (cl.ok()) cl.Bw = vehicle.Bw + cl.BGL * vehicle.Cw;
   return cl;
 }
 
 /// \brief ∂Ā_v/∂G_ij = B_v (I - G_v D_v)⁻¹ e_i e_jᵀ (I - D_v G_v)⁻¹ C_v: the
-/// derivative of (4.33) with respect to one entry of the gain matrix (chapter 6).
+/// derivative of (4.33) with respect to one entry of the gain matrix (chapter 6);
+/// closed_loop_matrix_derivative with ∂G = e_i e_jᵀ.
 template <class S>
 typename ClosedLoop<S>::Mat closed_loop_gain_derivative(const ClosedLoop<S>& cl, Eigen::Index i,
                                                         Eigen::Index j) {

@@ -167,7 +167,8 @@ struct ClosedLoopDerivative {
 };
 
 /// \brief Eq. (4.34): the closed-loop derivative from the vehicle derivative
-/// (B_v, D_v and G_v do not depend on the structure).
+/// (B_v, D_v and G_v do not depend on the structure), through the kernel's
+/// closed_loop_matrix_derivative (statespace/closed_loop.hpp).
 template <class S>
 ClosedLoopDerivative<S> closed_loop_derivative(const ClosedLoop<S>& cl,
                                                const VehicleDerivative<S>& dv) {
@@ -175,7 +176,9 @@ ClosedLoopDerivative<S> closed_loop_derivative(const ClosedLoop<S>& cl,
                                             "well posed; found status "
                                                 << to_string(cl.status));
   ClosedLoopDerivative<S> d;
-  d.dA = dv.dA + cl.BGL * dv.dC;
+  using Mat = typename ClosedLoopDerivative<S>::Mat;
+  // the kernel's derivative of (4.33) with ∂B_v = ∂D_v = ∂G_v = 0: ∂A_v + B_v K ∂C_v
+  d.dA = closed_loop_matrix_derivative(cl, dv.dA, Mat(), dv.dC, Mat(), Mat());
   d.dBw = dv.dBw + cl.BGL * dv.dCw;
   return d;
 }
