@@ -88,8 +88,8 @@ int main() {
   const ase::models::TypicalSectionParams hp;  // the defaults are the Hodges-Pierce section
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(41, 0.0, 2.0);
   const ase::models::ModelData sec = ase::models::typical_section(hp, k);
-  const auto exact = ase::models::flutter_reference(sec);
-  ok &= check(exact.status, "flutter_reference", exact.message);
+  const auto exact = ase::flutter::k_method(sec);
+  ok &= check(exact.status, "k_method", exact.message);
 
   Eigen::VectorXd roots(4);
   roots << -0.04, -0.15, -0.45, -1.3;

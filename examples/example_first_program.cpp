@@ -3,7 +3,7 @@
 // cost is in the Eigen decompositions the calls need (docs/architecture.md, "Compile
 // cost"); linking ase::compiled instead of ase::ase moves them into the library.
 #include <ase/flutter/boundary.hpp>
-#include <ase/models/flutter_reference.hpp>
+#include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>
 #include <ase/rfa/fitter.hpp>
 #include <ase/statespace/plant.hpp>
@@ -31,7 +31,7 @@ int main() {
       },
       sweep);
 
-  const auto exact = ase::models::flutter_reference(model);  // k-method on the exact Q(ik)
+  const auto exact = ase::flutter::k_method(model);  // k-method on the exact Q(ik)
   const auto& f = ss.crossings[size_t(ss.first())];
   std::cout << "state space U/(b w_a) = " << f.speed() / model.reference_speed
             << ", exact " << exact.speed / model.reference_speed << "\n";  // 2.18278 vs 2.18391

@@ -4,6 +4,7 @@
 /// (tabulated aerodynamics, rational approximation, flight condition).
 #include "ase/core/aero_table.hpp"
 #include "ase/core/approximation.hpp"
+#include "ase/core/bracketing.hpp"
 #include "ase/core/config.hpp"
 #include "ase/core/dims.hpp"
 #include "ase/core/dual.hpp"

@@ -5,10 +5,10 @@
 // real BAH wing of the NASTRAN aeroelastic handbook (OP4, skipped when absent).
 #include <ase/analysis/validated_flutter.hpp>
 #include <ase/io/op4.hpp>
-#include <ase/models/flutter_reference.hpp>
+#include <ase/flutter/k_method.hpp>
 #include <ase/models/strip_wing.hpp>
 #include <ase/models/typical_section.hpp>
-#include "support/models_fixture.hpp"  // strip_wing, flutter_reference compiled once
+#include "support/models_fixture.hpp"  // strip_wing, k_method compiled once
 
 #include <fstream>
 
@@ -107,9 +107,9 @@ TEST_CASE("validated_flutter: typical sections over a parameter family are withi
     p.flap = s.flap;
     p.omega_beta_ratio = s.omega_beta_ratio;
     const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
-    ase::models::FlutterReferenceOptions ro;
+    ase::flutter::KMethodOptions ro;
     ro.k_min = 0.02;
-    const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m, ro);
+    const ase::flutter::KMethodResult ex = ase::flutter::k_method(m, ro);
     INFO(s.name << ": exact " << ex.speed << " " << ex.message);
     REQUIRE(ex.status == Status::ok);
     const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 1.6 * ex.speed, 9, 8);
@@ -129,10 +129,10 @@ TEST_CASE("validated_flutter: typical sections over a parameter family are withi
 
 TEST_CASE("validated_flutter: free-free wing with rigid-body and uncoupled modes, k = 0.001..10", "[analysis]") {
   const ase::models::ModelData m = test_validated_flutter::free_free_wing();
-  ase::models::FlutterReferenceOptions ro;
+  ase::flutter::KMethodOptions ro;
   ro.k_min = 0.02;
   ro.k_max = 2.0;
-  const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m, ro);
+  const ase::flutter::KMethodResult ex = ase::flutter::k_method(m, ro);
   INFO("exact k-method: " << ex.speed << " m/s, " << ex.frequency << " rad/s, " << ex.message);
   REQUIRE(ex.status == Status::ok);
   const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
@@ -226,7 +226,7 @@ TEST_CASE("initial_instability: negative stiffness is unstable from the first ve
 TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious onsets are marked", "[analysis]") {
   ase::models::TypicalSectionParams p;
   const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
-  const ase::models::FlutterReferenceResult ex = ase::models::flutter_reference(m);
+  const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
   const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 1.6 * ex.speed, 9, 8);
   an::ValidatedFlutterOptions o;
   o.validate = false;

@@ -9,7 +9,7 @@
 #include <ase/margins/mimo.hpp>
 #include <ase/margins/open_loop.hpp>
 #include <ase/margins/siso.hpp>
-#include <ase/models/flutter_reference.hpp>
+#include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>
 #include <ase/rfa/fitter.hpp>
 #include <ase/statespace/plant.hpp>
@@ -33,7 +33,7 @@ int main() {
   // 2-DOF section: exact reference, minimum-state fit, state-space sweep, p-k
   const ase::models::TypicalSectionParams p;
   const auto sec = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(21, 0.0, 2.0));
-  const auto exact = ase::models::flutter_reference(sec);
+  const auto exact = ase::flutter::k_method(sec);
   out("reference speed", exact.speed);
   out("reference frequency", exact.frequency);
   Eigen::VectorXd roots(4);

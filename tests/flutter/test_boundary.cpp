@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -258,4 +259,42 @@ TEST_CASE("sweep statuses and bad systems", "[flutter][boundary]") {
   fl::SweepCase sc = section_case(2);
   sc.density = 0;
   REQUIRE_THROWS_WITH(fl::flutter_sweep(stable, sc), ASE_CONTAINS("density"));
+}
+
+TEST_CASE("crossing refinement (core/bracketing.hpp): exact on a linear Re λ, failures are a status",
+          "[flutter][boundary]") {
+  // Re λ = V - 1.5 exactly (a rotation block plus V - 1.5): the crossing is V = 1.5, ω = 2,
+  // and regula falsi on a linear function lands on it in one step
+  const auto sys = [](const ase::FlightCondition& fc) {
+    Eigen::MatrixXd A(2, 2);
+    A << fc.velocity - 1.5, 2.0, -2.0, fc.velocity - 1.5;
+    return A;
+  };
+  fl::SweepCase c;
+  c.velocities = Eigen::VectorXd::LinSpaced(3, 1.0, 2.2);
+  c.n_dev = 4;
+  c.density = 1.0;
+  const fl::FlutterSweep s = fl::flutter_sweep(sys, c);
+  REQUIRE(s.crossings.size() == 1);
+  const fl::Crossing& x = s.crossings[0];
+  CHECK(x.onset);
+  REQUIRE(x.refine_status == ase::Status::ok);
+  CHECK_THAT(x.velocity_refined, ase_test::WithinAbs(1.5, 1e-14));
+  CHECK_THAT(x.frequency_refined, ase_test::WithinAbs(2.0, 1e-14));
+  CHECK(x.speed() == x.velocity_refined);
+  // a system that fails between the grid points: the refinement reports not_finite and
+  // the crossing keeps its interpolated speed
+  const Eigen::VectorXd grid = fl::sweep_velocities(c.velocities, c.n_dev);
+  const auto broken = [&](const ase::FlightCondition& fc) {
+    Eigen::MatrixXd A = sys(fc);
+    bool on_grid = false;
+    for (Eigen::Index k = 0; k < grid.size(); ++k) on_grid = on_grid || grid(k) == fc.velocity;
+    if (!on_grid) A.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return A;
+  };
+  const fl::FlutterSweep b = fl::flutter_sweep(broken, c);
+  REQUIRE(b.crossings.size() == 1);
+  CHECK(b.crossings[0].refine_status == ase::Status::not_finite);
+  CHECK(b.crossings[0].speed() == b.crossings[0].velocity);
+  CHECK_THAT(b.crossings[0].velocity, ase_test::WithinAbs(1.5, 1e-12));  // (5.23) exact on a line
 }

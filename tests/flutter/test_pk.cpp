@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter/pk.hpp"
-#include "support/models_fixture.hpp"  // strip_wing, flutter_reference compiled once
+#include "support/models_fixture.hpp"  // strip_wing, k_method compiled once
 #include "flutter/flutter_models.hpp"
 
 using cd = std::complex<double>;
@@ -110,7 +110,7 @@ TEST_CASE("p-k rejects inconsistent input", "[flutter][pk]") {
 // ---- the chapter 2-4 pipeline: models (ch. 2) -> minimum-state fit (ch. 3) -> plant (ch. 4)
 #if __has_include("ase/rfa/fitter.hpp") && __has_include("ase/models/typical_section.hpp") && \
     __has_include("ase/models/flutter_reference.hpp") && __has_include("ase/statespace/plant.hpp")
-#include "ase/models/flutter_reference.hpp"
+#include "ase/flutter/k_method.hpp"
 #include "ase/models/strip_wing.hpp"
 #include "ase/models/typical_section.hpp"
 #include "support/rfa_fit.hpp"
@@ -120,7 +120,7 @@ TEST_CASE("pipeline: typical section, MS fit with 4 aero states, plant -> flutte
           "[flutter][pk][pipeline]") {
   const ase::models::TypicalSectionParams p;  // Hodges-Pierce: a=-0.2 x_a=0.1 mu=20 r2=0.24 w=0.4
   const ase::models::ModelData model = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(41, 0.0, 2.0));
-  const auto ref = ase::models::flutter_reference(model);  // exact k-method, chapter 2
+  const auto ref = ase::flutter::k_method(model);  // exact k-method, chapter 2
   REQUIRE(ref.status == ase::Status::ok);
   Eigen::VectorXd roots(4);
   roots << -0.04, -0.15, -0.45, -1.3;
@@ -177,11 +177,11 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   const fl::FlutterComparison cmp = fl::compare_flutter(ss, pk);
   REQUIRE(same.status == ase::Status::ok);
   REQUIRE(cmp.status == ase::Status::ok);
-  ase::models::FlutterReferenceOptions o;
+  ase::flutter::KMethodOptions o;
   o.k_min = 0.05;
   o.k_max = 1.5;
   o.n_k = 150;
-  const auto ref = ase::models::flutter_reference(m, o);  // k-method on the exact strip Q(ik)
+  const auto ref = ase::flutter::k_method(m, o);  // k-method on the exact strip Q(ik)
   REQUIRE(ref.status == ase::Status::ok);
   std::cout << "[flutter] strip wing: state space " << cmp.velocity_state_space << " m/s, p-k on the fitted table "
             << same.velocity_pk << ", p-k on the exact table " << cmp.velocity_pk << ", k-method " << ref.speed
@@ -199,10 +199,10 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
   // Rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre), 3 + 3
   // elastic shapes, 2 uncoupled modes; Q at 15 k from 0.001 to 10 (no k = 0).
   const ase::models::ModelData m = ase::models::free_free_strip_wing();
-  ase::models::FlutterReferenceOptions o;
+  ase::flutter::KMethodOptions o;
   o.k_min = 0.02;
   o.k_max = 2.0;
-  const auto ref = ase::models::flutter_reference(m, o);  // k-method on the exact strip Q(ik)
+  const auto ref = ase::flutter::k_method(m, o);  // k-method on the exact strip Q(ik)
   REQUIRE(ref.status == ase::Status::ok);
   fl::SweepCase c;
   c.velocities = Eigen::VectorXd::LinSpaced(13, 20.0, 260.0);

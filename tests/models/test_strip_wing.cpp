@@ -1,7 +1,7 @@
 // Tests of ase/models/strip_wing.hpp: structure against exact beam frequencies,
 // steady strip aerodynamics, normal-mode transformation, partitions, flutter of
 // the Goland wing against the published value, invalid input.
-#include <ase/models/flutter_reference.hpp>
+#include <ase/flutter/k_method.hpp>
 #include <ase/models/strip_wing.hpp>
 
 #include <Eigen/Dense>
@@ -111,7 +111,7 @@ TEST_CASE("strip_wing: Goland wing flutter against the published value", "[model
   // convergence in strips and shapes below, and its parts are validated separately
   // (typical-section Q against a vortex model, exact beam frequencies above).
   StripWingParams p;  // defaults are the Goland wing
-  ase::models::FlutterReferenceOptions o;
+  ase::flutter::KMethodOptions o;
   o.k_min = 0.05;
   o.k_max = 2.0;
   o.n_k = 150;
@@ -120,7 +120,7 @@ TEST_CASE("strip_wing: Goland wing flutter against the published value", "[model
   // published natural frequencies (same source): 49.6, 97.0, 248.9 rad/s
   CHECK_THAT(w(0), WithinRel(49.6, 0.04));
   CHECK_THAT(w(1), WithinRel(97.0, 0.04));
-  const auto r = ase::models::flutter_reference(m, o);
+  const auto r = ase::flutter::k_method(m, o);
   INFO(r.message);
   REQUIRE(r.status == ase::Status::ok);
   CHECK(r.residual < 1e-10);
@@ -132,7 +132,7 @@ TEST_CASE("strip_wing: Goland wing flutter against the published value", "[model
   p2.n_strips = 120;
   p2.n_bending = 6;
   p2.n_torsion = 6;
-  const auto r2 = ase::models::flutter_reference(ase::models::strip_wing(p2, Eigen::VectorXd::Constant(1, 0.0)), o);
+  const auto r2 = ase::flutter::k_method(ase::models::strip_wing(p2, Eigen::VectorXd::Constant(1, 0.0)), o);
   REQUIRE(r2.status == ase::Status::ok);
   CHECK_THAT(r2.speed, WithinRel(r.speed, 2e-3));
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +19,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "ase/core/bracketing.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/roots.hpp"
@@ -95,7 +97,9 @@ struct Crossing {
                               ///< the quadratic left the bracketing interval)
   double velocity_refined = 0.0;   ///< V_f from the bracketed secant on the branch (if refined)
   double frequency_refined = 0.0;  ///< ω_f there
-  Status refine_status = Status::no_crossing;  ///< ok if refined; no_crossing if not requested
+  /// ok if refined; no_crossing if not requested; not_converged (refine_iterations
+  /// reached) or not_finite (an eigen-solve failed) if refinement failed
+  Status refine_status = Status::no_crossing;
   FlightCondition condition;  ///< the flight condition at the (refined if available) V_f
 
   /// The best available flutter/divergence speed (refined if refinement succeeded).
@@ -248,6 +252,13 @@ inline int root_sign(std::complex<double> l, double rmax, const SweepOptions& o,
   if (!is_real && std::abs(l.real()) <= o.damping_tol * std::abs(l.imag())) return 0;
   return l.real() > 0 ? 1 : -1;
 }
+/// The termination rules of the crossing refinement (bracket width refine_tol * V).
+inline BracketOptions refine_options(const SweepOptions& o) {
+  BracketOptions b;
+  b.rel_tol = o.refine_tol;
+  b.max_iter = o.refine_iterations;
+  return b;
+}
 /// V_f (or ω_f) of (5.23): the quadratic through (z_i, y_i), i = 0, 1, 2, at z = 0.
 /// Returns false if two z coincide.
 inline bool quadratic_at_zero(const double z[3], const double y[3], double& out) {
@@ -345,118 +356,97 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   for (Eigen::Index k = 0; k < np; ++k)
     rmax[size_t(k)] = std::max(out.roots.col(k).cwiseAbs().maxCoeff(), 1e-300);
   for (Eigen::Index i = 0; i < n; ++i) {
-    int last = 0;
-    Eigen::Index last_k = -1;
-    for (Eigen::Index k = 0; k < np; ++k) {
+    const SignScan scan = sign_changes(np, [&](Eigen::Index k) {
       bool is_real = false;
-      const int s = detail::root_sign(out.roots(i, k), rmax[size_t(k)], options, is_real);
-      if (s == 0) continue;
-      if (last != 0 && s != last) {
-        const std::complex<double> lk = out.roots(i, k), lj = out.roots(i, last_k);
-        bool real_j = false;
-        detail::root_sign(lj, rmax[size_t(last_k)], options, real_j);
-        const bool divergence = is_real && real_j;
-        // one report per conjugate pair: the branch with Im λ > 0
-        if (divergence || lk.imag() > 0) {
-          Crossing c;
-          c.kind = divergence ? CrossingKind::divergence : CrossingKind::flutter;
-          c.onset = s > 0;
-          c.loop = sweep.loop;
-          c.branch = i;
-          c.point = k;
-          // (5.20)-(5.23) on the points k-2, k-1, k of the branch
-          bool ok = false;
-          if (k >= 2) {
-            const double Vs[3] = {V(k - 2), V(k - 1), V(k)};
-            const std::complex<double> ls[3] = {out.roots(i, k - 2), out.roots(i, k - 1), lk};
-            double vf = 0, wf = 0;
-            ok = interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) && vf <= V(k);
-            if (ok) {
-              c.velocity = vf;
-              c.frequency = divergence ? 0.0 : wf;
-            }
-          }
-          if (!ok) {
-            const double t = lj.real() / (lj.real() - lk.real());
-            c.velocity = V(last_k) + t * (V(k) - V(last_k));
-            c.frequency =
-                divergence ? 0.0
-                           : std::abs(lj.imag()) + t * (std::abs(lk.imag()) - std::abs(lj.imag()));
-            c.quadratic = false;
-          }
-          c.condition = sweep.condition(c.velocity);
-          if (options.refine) {
-            // bracketed secant (Illinois) on Re λ of the branch between V(last_k) and V(k)
-            const Eigen::VectorXcd xa = R[size_t(last_k)].vectors.col(perms[size_t(last_k)][size_t(i)]);
-            double va = V(last_k), vb = V(k);
-            double fa = lj.real(), fb = lk.real();
-            std::complex<double> la = lj, lb = lk;
-            int side = 0;
-            Status st = Status::not_converged;
-            Eigen::EigenSolver<Eigen::MatrixXd> es;
-            double vbest = c.velocity;
-            std::complex<double> lbest = 0;
-            for (int it = 0; it < options.refine_iterations; ++it) {
-              double vm = (va * fb - vb * fa) / (fb - fa);
-              if (!(vm > va && vm < vb)) vm = 0.5 * (va + vb);
-              const FlightCondition cm = sweep.condition(vm);
-              es.compute(system(cm), true);
-              if (es.info() != Eigen::Success) {
-                st = Status::not_converged;
-                break;
-              }
-              // the root of the branch: nearest the root interpolated between the
-              // bracket ends and best correlated with the branch's vector there
-              const double t = (vm - va) / (vb - va);
-              const std::complex<double> pred = la + t * (lb - la);
-              const Eigen::VectorXcd ev = es.eigenvalues();
-              const Eigen::MatrixXcd evec = es.eigenvectors();
-              Eigen::Index jbest = 0;
-              double dbest = std::numeric_limits<double>::infinity();
-              const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
-              for (Eigen::Index j = 0; j < ev.size(); ++j) {
-                const double d = std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
-                                 options.tracking.vector_weight *
-                                     (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
-                if (d < dbest) {
-                  dbest = d;
-                  jbest = j;
-                }
-              }
-              const std::complex<double> lm = ev(jbest);
-              vbest = vm;
-              lbest = lm;
-              const double fm = lm.real();
-              if ((fm > 0) == (fb > 0)) {
-                vb = vm;
-                fb = fm;
-                lb = lm;
-                if (side == 1) fa *= 0.5;
-                side = 1;
-              } else {
-                va = vm;
-                fa = fm;
-                la = lm;
-                if (side == -1) fb *= 0.5;
-                side = -1;
-              }
-              if (vb - va <= options.refine_tol * vb || fm == 0.0) {
-                st = Status::ok;
-                break;
-              }
-            }
-            c.refine_status = st;
-            if (st == Status::ok) {
-              c.velocity_refined = vbest;
-              c.frequency_refined = divergence ? 0.0 : std::abs(lbest.imag());
-              c.condition = sweep.condition(vbest);
-            }
-          }
-          out.crossings.push_back(c);
+      return SampleSign(detail::root_sign(out.roots(i, k), rmax[size_t(k)], options, is_real));
+    });
+    for (const SignChange& ch : scan.changes) {
+      const Eigen::Index k = ch.hi, last_k = ch.lo;
+      const std::complex<double> lk = out.roots(i, k), lj = out.roots(i, last_k);
+      bool is_real = false, real_j = false;
+      detail::root_sign(lk, rmax[size_t(k)], options, is_real);
+      detail::root_sign(lj, rmax[size_t(last_k)], options, real_j);
+      const bool divergence = is_real && real_j;
+      // one report per conjugate pair: the branch with Im λ > 0
+      if (!(divergence || lk.imag() > 0)) continue;
+      Crossing c;
+      c.kind = divergence ? CrossingKind::divergence : CrossingKind::flutter;
+      c.onset = ch.rising;
+      c.loop = sweep.loop;
+      c.branch = i;
+      c.point = k;
+      // (5.20)-(5.23) on the points k-2, k-1, k of the branch
+      bool ok = false;
+      if (k >= 2) {
+        const double Vs[3] = {V(k - 2), V(k - 1), V(k)};
+        const std::complex<double> ls[3] = {out.roots(i, k - 2), out.roots(i, k - 1), lk};
+        double vf = 0, wf = 0;
+        ok = interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) && vf <= V(k);
+        if (ok) {
+          c.velocity = vf;
+          c.frequency = divergence ? 0.0 : wf;
         }
       }
-      last = s;
-      last_k = k;
+      if (!ok) {
+        const double t = lj.real() / (lj.real() - lk.real());
+        c.velocity = V(last_k) + t * (V(k) - V(last_k));
+        c.frequency = divergence
+                          ? 0.0
+                          : std::abs(lj.imag()) + t * (std::abs(lk.imag()) - std::abs(lj.imag()));
+        c.quadratic = false;
+      }
+      c.condition = sweep.condition(c.velocity);
+      if (options.refine) {
+        // Illinois (core/bracketing.hpp) on Re λ of the branch between V(last_k) and V(k);
+        // the branch's root at a trial velocity is the root nearest the root interpolated
+        // between the bracket ends and best correlated with the branch's vector there
+        const Eigen::VectorXcd xa = R[size_t(last_k)].vectors.col(perms[size_t(last_k)][size_t(i)]);
+        double va = V(last_k), vb = V(k);
+        std::complex<double> la = lj, lb = lk, lm = 0;
+        Eigen::EigenSolver<Eigen::MatrixXd> es;
+        double vm_last = va;
+        const auto re_branch = [&](double vm) {
+          vm_last = vm;
+          es.compute(system(sweep.condition(vm)), true);
+          if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+          const double t = (vm - va) / (vb - va);
+          const std::complex<double> pred = la + t * (lb - la);
+          const Eigen::VectorXcd ev = es.eigenvalues();
+          const Eigen::MatrixXcd evec = es.eigenvectors();
+          Eigen::Index jbest = 0;
+          double dbest = std::numeric_limits<double>::infinity();
+          const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
+          for (Eigen::Index j = 0; j < ev.size(); ++j) {
+            const double d = std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
+                             options.tracking.vector_weight *
+                                 (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
+            if (d < dbest) {
+              dbest = d;
+              jbest = j;
+            }
+          }
+          lm = ev(jbest);
+          return lm.real();
+        };
+        const BracketRoot<double> r = illinois_root(
+            re_branch, va, vb, lj.real(), lk.real(), detail::refine_options(options),
+            [&](BracketEnd e) {
+              if (e == BracketEnd::b) {
+                vb = vm_last;
+                lb = lm;
+              } else {
+                va = vm_last;
+                la = lm;
+              }
+            });
+        c.refine_status = r.status;
+        if (r.status == Status::ok) {
+          c.velocity_refined = r.x;
+          c.frequency_refined = divergence ? 0.0 : std::abs(lm.imag());
+          c.condition = sweep.condition(r.x);
+        }
+      }
+      out.crossings.push_back(c);
     }
   }
   std::stable_sort(out.crossings.begin(), out.crossings.end(),

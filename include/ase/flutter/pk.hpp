@@ -25,6 +25,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/bracketing.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"
@@ -133,7 +134,7 @@ struct PkOptions {
   double k_tol = 1e-12;       ///< convergence: |Δk| <= k_tol * max(k, k_floor)
   double k_floor = 1e-6;      ///< absolute floor of the k tolerance (real roots have k = 0)
   double damping_tol = 1e-8;  ///< neutral band of Re s, as SweepOptions::damping_tol
-  bool refine = true;         ///< refine crossings by bisection/secant in V
+  bool refine = true;         ///< refine crossings in V (Illinois regula falsi, core/bracketing.hpp)
   int refine_iterations = 80; ///< maximum refinement steps
   double refine_tol = 1e-11;  ///< relative velocity tolerance
 };
@@ -312,8 +313,8 @@ void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Ei
 ///
 /// Starts each mode at its in-vacuo root and continues it from velocity to
 /// velocity (the converged root of one velocity starts the next). Crossings of
-/// Re s through zero are found like flutter_sweep()'s and refined by bisection
-/// with secant steps on the velocity.
+/// Re s through zero are found like flutter_sweep()'s (ase::sign_changes) and refined
+/// by the Illinois variant of regula falsi on the velocity (ase::illinois_root).
 /// \param structure h-set matrices Mhh, Bhh, Khh (double)
 /// \param table tabulated Q(ik); only its hh block is used
 /// \param sweep velocities, n_dev, density/Mach; its semichord must equal the table's
@@ -394,75 +395,70 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       out.damping(j, kpt) = damping(r.s);
     }
   }
-  // crossings
+  // crossings: sign changes of Re s along each mode (core/bracketing.hpp); a root is
+  // neutral while |Re s| <= damping_tol |Im s| (a real root only at Re s = 0)
   for (Eigen::Index j = 0; j < nh; ++j) {
-    int last = 0;
-    Eigen::Index lk = -1;
-    for (Eigen::Index kpt = 0; kpt < np; ++kpt) {
+    const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
       const std::complex<double> s = out.roots(j, kpt);
       const bool is_real = s.imag() == 0.0;
-      int sg = 0;
       if (is_real ? s.real() != 0.0 : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
-        sg = s.real() > 0 ? 1 : -1;
-      if (sg == 0) continue;
-      if (last != 0 && sg != last) {
-        Crossing c;
-        const std::complex<double> sa0 = out.roots(j, lk);
-        c.kind = (is_real && sa0.imag() == 0.0) ? CrossingKind::divergence : CrossingKind::flutter;
-        c.onset = sg > 0;
-        c.loop = Loop::open;
-        c.branch = j;
-        c.point = kpt;
-        const double t = sa0.real() / (sa0.real() - s.real());
-        c.velocity = V(lk) + t * (V(kpt) - V(lk));
-        c.frequency = c.kind == CrossingKind::divergence
-                          ? 0.0
-                          : std::abs(sa0.imag()) + t * (std::abs(s.imag()) - std::abs(sa0.imag()));
-        c.quadratic = false;
-        c.condition = sweep.condition(c.velocity);
-        if (options.refine) {
-          double va = V(lk), vb = V(kpt);
-          std::complex<double> la = sa0, lb = s;
-          double fa = la.real(), fb = lb.real();
-          int side = 0;
-          Status st = Status::not_converged;
-          std::complex<double> lm = la;
-          double vm = va;
-          for (int it = 0; it < options.refine_iterations; ++it) {
-            vm = (va * fb - vb * fa) / (fb - fa);
-            if (!(vm > va && vm < vb)) vm = 0.5 * (va + vb);
-            const FlightCondition cm = sweep.condition(vm);
-            const double tt = (vm - va) / (vb - va);
-            const detail::PkRoot r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b,
-                                                     la + tt * (lb - la), options);
-            if (!r.converged) break;
-            lm = r.s;
-            const double fm = lm.real();
-            if ((fm > 0) == (fb > 0)) {
-              vb = vm; fb = fm; lb = lm;
-              if (side == 1) fa *= 0.5;
-              side = 1;
-            } else {
-              va = vm; fa = fm; la = lm;
-              if (side == -1) fb *= 0.5;
-              side = -1;
-            }
-            if (vb - va <= options.refine_tol * vb || fm == 0.0) {
-              st = Status::ok;
-              break;
-            }
-          }
-          c.refine_status = st;
-          if (st == Status::ok) {
-            c.velocity_refined = vm;
-            c.frequency_refined = c.kind == CrossingKind::divergence ? 0.0 : std::abs(lm.imag());
-            c.condition = sweep.condition(vm);
-          }
+        return s.real() > 0 ? SampleSign::positive : SampleSign::negative;
+      return SampleSign::neutral;
+    });
+    for (const SignChange& ch : scan.changes) {
+      const Eigen::Index kpt = ch.hi, lk = ch.lo;
+      const std::complex<double> s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      Crossing c;
+      c.kind = (s.imag() == 0.0 && sa0.imag() == 0.0) ? CrossingKind::divergence
+                                                       : CrossingKind::flutter;
+      c.onset = ch.rising;
+      c.loop = Loop::open;
+      c.branch = j;
+      c.point = kpt;
+      const double t = sa0.real() / (sa0.real() - s.real());
+      c.velocity = V(lk) + t * (V(kpt) - V(lk));
+      c.frequency = c.kind == CrossingKind::divergence
+                        ? 0.0
+                        : std::abs(sa0.imag()) + t * (std::abs(s.imag()) - std::abs(sa0.imag()));
+      c.quadratic = false;
+      c.condition = sweep.condition(c.velocity);
+      if (options.refine) {
+        // Illinois on Re s(V), each trial started from the root interpolated between
+        // the bracket ends; a p-k iteration that does not converge stops the refinement
+        double va = V(lk), vb = V(kpt), vm_last = va;
+        std::complex<double> la = sa0, lb = s, lm = la;
+        const auto re_root = [&](double vm) {
+          vm_last = vm;
+          const FlightCondition cm = sweep.condition(vm);
+          const double tt = (vm - va) / (vb - va);
+          const detail::PkRoot r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b,
+                                                   la + tt * (lb - la), options);
+          if (!r.converged) return std::numeric_limits<double>::quiet_NaN();
+          lm = r.s;
+          return lm.real();
+        };
+        BracketOptions bo;
+        bo.rel_tol = options.refine_tol;
+        bo.max_iter = options.refine_iterations;
+        const BracketRoot<double> r =
+            illinois_root(re_root, va, vb, sa0.real(), s.real(), bo, [&](BracketEnd e) {
+              if (e == BracketEnd::b) {
+                vb = vm_last;
+                lb = lm;
+              } else {
+                va = vm_last;
+                la = lm;
+              }
+            });
+        // a failed p-k iteration is not_converged, as the sweep's own status
+        c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
+        if (r.status == Status::ok) {
+          c.velocity_refined = r.x;
+          c.frequency_refined = c.kind == CrossingKind::divergence ? 0.0 : std::abs(lm.imag());
+          c.condition = sweep.condition(r.x);
         }
-        out.crossings.push_back(c);
       }
-      last = sg;
-      lk = kpt;
+      out.crossings.push_back(c);
     }
   }
   std::stable_sort(out.crossings.begin(), out.crossings.end(),

@@ -6,17 +6,17 @@
 ///
 /// A sign change of \f$ \mathrm{Im}\,T/|T| \f$ (phase crossover) or of \f$ \log|T| \f$
 /// (gain crossover) between neighbouring grid frequencies brackets a crossing, which
-/// the Illinois variant of regula falsi refines to the bracket width
-/// `rel_tol * omega`. It uses no eigenvalues and no derivatives, but it finds
+/// the Illinois variant of regula falsi (ase::illinois_root, core/bracketing.hpp)
+/// refines to the bracket width `rel_tol * omega`. It uses no eigenvalues and no derivatives, but it finds
 /// only the crossings the grid resolves: two crossings closer than one grid step are missed.
 
 #include <cmath>
 #include <complex>
-#include <functional>
 #include <limits>
 
 #include <Eigen/Core>
 
+#include "ase/core/bracketing.hpp"
 #include "ase/margins/siso.hpp"
 
 namespace ase::margins {
@@ -29,29 +29,14 @@ struct SweepOptions {
 };
 
 namespace detail {
-/// Illinois regula falsi for f on [a, b] with f(a) f(b) < 0.
-inline double illinois(const std::function<double(double)>& f, double a, double b, double fa,
-                       double fb, const SweepOptions& opt) {
-  int side = 0;
-  double c = a;
-  for (int it = 0; it < opt.max_iter; ++it) {
-    c = (a * fb - b * fa) / (fb - fa);
-    if (!(c > std::min(a, b) && c < std::max(a, b))) c = 0.5 * (a + b);
-    const double fc = f(c);
-    if (fc == 0 || std::abs(b - a) <= opt.rel_tol * std::abs(c)) break;
-    if ((fc > 0) == (fb > 0)) {
-      b = c;
-      fb = fc;
-      if (side == -1) fa *= 0.5;
-      side = -1;
-    } else {
-      a = c;
-      fa = fc;
-      if (side == 1) fb *= 0.5;
-      side = 1;
-    }
-  }
-  return c;
+/// The bracketed root of f on [a, b] (core/bracketing.hpp) with the sweep's tolerances;
+/// the last iterate if max_iter is reached (the reference sweep reports no status).
+template <class F>
+double sweep_root(const F& f, double a, double b, double fa, double fb, const SweepOptions& opt) {
+  BracketOptions bo;
+  bo.rel_tol = opt.rel_tol;
+  bo.max_iter = opt.max_iter;
+  return illinois_root(f, a, b, fa, fb, bo).x;
 }
 }  // namespace detail
 
@@ -115,23 +100,25 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
     out.gain_crossovers.push_back(g);
   }
   const double rad2deg = 180.0 / constants<double>::pi();
-  for (Index k = 0; k + 1 < N; ++k) {
-    if (std::isfinite(fp(k)) && std::isfinite(fp(k + 1)) && (fp(k) > 0) != (fp(k + 1) > 0)) {
-      const double w = detail::illinois(fphase, omega(k), omega(k + 1), fp(k), fp(k + 1), opt);
-      if (!(std::abs(r(w)) > negligible)) continue;
-      PhaseCrossover<double> p;
-      p.omega = w;
-      p.value = r(w).real();
-      out.phase_crossovers.push_back(p);
-    }
-    if (std::isfinite(fg(k)) && std::isfinite(fg(k + 1)) && (fg(k) > 0) != (fg(k + 1) > 0)) {
-      const double w = detail::illinois(fgain, omega(k), omega(k + 1), fg(k), fg(k + 1), opt);
-      const std::complex<double> T = r(w);
-      GainCrossover<double> g;
-      g.omega = w;
-      g.phase_deg = std::atan2(T.imag(), T.real()) * rad2deg;
-      out.gain_crossovers.push_back(g);
-    }
+  // sign changes between definite samples; an exact zero at a grid point is bridged
+  // (crossing through it: one bracket; touching zero: none); NaN/inf samples break the scan
+  for (const SignChange& ch : sign_changes(fp).changes) {
+    const double w =
+        detail::sweep_root(fphase, omega(ch.lo), omega(ch.hi), fp(ch.lo), fp(ch.hi), opt);
+    if (!(std::abs(r(w)) > negligible)) continue;
+    PhaseCrossover<double> p;
+    p.omega = w;
+    p.value = r(w).real();
+    out.phase_crossovers.push_back(p);
+  }
+  for (const SignChange& ch : sign_changes(fg).changes) {
+    const double w =
+        detail::sweep_root(fgain, omega(ch.lo), omega(ch.hi), fg(ch.lo), fg(ch.hi), opt);
+    const std::complex<double> T = r(w);
+    GainCrossover<double> g;
+    g.omega = w;
+    g.phase_deg = std::atan2(T.imag(), T.real()) * rad2deg;
+    out.gain_crossovers.push_back(g);
   }
   if (d != 0) {
     PhaseCrossover<double> p;

@@ -1,13 +1,16 @@
-// Tests of ase/models/flutter_reference.hpp: the exact k-method flutter solution
+// Tests of ase/flutter/k_method.hpp: the exact k-method flutter solution
 // against a published typical-section result, an independent Python/scipy
-// computation, and an independent p-k iteration written here.
-#include <ase/models/flutter_reference.hpp>
+// computation, and an independent p-k iteration written here; and the deprecated
+// forwards of ase/models/flutter_reference.hpp (its former home).
+#include <ase/flutter/k_method.hpp>
+#include <ase/models/typical_section.hpp>
 
 #include <complex>
 
 #include <Eigen/Dense>
 
 #include "support/catch.hpp"
+#include "support/models_fixture.hpp"  // k_method compiled once (ase_test_models)
 
 using ase_test::WithinAbs;
 using ase_test::WithinRel;
@@ -15,7 +18,7 @@ using ase::models::FlapKind;
 using ase::models::TypicalSectionParams;
 using cd = std::complex<double>;
 
-namespace {
+namespace test_k_method {
 
 // Independent p-k iteration: at speed V, the root s of det[s² M + s B + K + q Q(ik)]
 // with k = Im(s) b / V, iterated to a fixed point from the frequency guess w0.
@@ -60,10 +63,12 @@ double pk_flutter_speed(const ase::models::ModelData& m, double Vlo, double Vhi,
   return 0.5 * (Vlo + Vhi);
 }
 
-}  // namespace
+}  // namespace test_k_method
 
-TEST_CASE("flutter_reference: Hodges & Pierce typical section with exact Theodorsen aerodynamics",
-          "[models][flutter]") {
+using test_k_method::pk_flutter_speed;
+
+TEST_CASE("k_method: Hodges & Pierce typical section with exact Theodorsen aerodynamics",
+          "[flutter][k_method]") {
   // Case: Hodges & Pierce, Introduction to Structural Dynamics and Aeroelasticity
   // (Cambridge Univ. Press), Ch. 5 flutter example: a = -1/5, e = -1/10 (x_θ = e - a = 0.1),
   // μ = 20, r² = 6/25, σ = ω_h/ω_θ = 2/5. The textbook's flutter speed with Theodorsen
@@ -76,7 +81,7 @@ TEST_CASE("flutter_reference: Hodges & Pierce typical section with exact Theodor
   TypicalSectionParams p;  // defaults are exactly this case
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(2, 0.0, 1.0);
   const ase::models::ModelData m = ase::models::typical_section(p, k);
-  const ase::models::FlutterReferenceResult r = ase::models::flutter_reference(m);
+  const ase::flutter::KMethodResult r = ase::flutter::k_method(m);
   INFO(r.message);
   REQUIRE(r.status == ase::Status::ok);
   const double UF = r.speed / m.reference_speed;
@@ -97,7 +102,7 @@ TEST_CASE("flutter_reference: Hodges & Pierce typical section with exact Theodor
     TypicalSectionParams p2 = p;
     p2.semichord = 0.7; p2.density = 1.2; p2.omega_alpha = 30.0;
     const auto m2 = ase::models::typical_section(p2, k);
-    const auto r2 = ase::models::flutter_reference(m2);
+    const auto r2 = ase::flutter::k_method(m2);
     REQUIRE(r2.status == ase::Status::ok);
     CHECK_THAT(r2.speed / m2.reference_speed, WithinRel(UF, 1e-10));
     CHECK_THAT(r2.k, WithinRel(r.k, 1e-10));
@@ -107,18 +112,18 @@ TEST_CASE("flutter_reference: Hodges & Pierce typical section with exact Theodor
     CHECK(r.scan_g.cols() == 2);
     CHECK(std::isfinite(r.scan_g(0, 0)));
     bool found = false;
-    for (const auto& c : r.crossings) found = found || (c.onset && c.speed == r.speed);
+    for (const auto& c : r.crossings) found = found || (c.onset && c.speed() == r.speed);
     CHECK(found);
   }
 }
 
-TEST_CASE("flutter_reference: viscous structural damping raises the flutter speed; p-k agrees",
-          "[models][flutter]") {
+TEST_CASE("k_method: viscous structural damping raises the flutter speed; p-k agrees",
+          "[flutter][k_method]") {
   TypicalSectionParams p;
   p.structural_damping_g = 0.03;
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(2, 0.0, 1.0);
   const auto m = ase::models::typical_section(p, k);
-  const auto r = ase::models::flutter_reference(m);
+  const auto r = ase::flutter::k_method(m);
   REQUIRE(r.status == ase::Status::ok);
   CHECK(r.speed > 2.1839149592743583);
   CHECK(r.residual < 1e-10);
@@ -126,8 +131,8 @@ TEST_CASE("flutter_reference: viscous structural damping raises the flutter spee
   CHECK_THAT(Vpk, WithinRel(r.speed, 1e-9));
 }
 
-TEST_CASE("flutter_reference: 3-DOF section with a structural flap, cross-checked by p-k",
-          "[models][flutter]") {
+TEST_CASE("k_method: 3-DOF section with a structural flap, cross-checked by p-k",
+          "[flutter][k_method]") {
   TypicalSectionParams p;
   p.flap = FlapKind::structural;
   p.omega_beta_ratio = 1.5;
@@ -135,7 +140,7 @@ TEST_CASE("flutter_reference: 3-DOF section with a structural flap, cross-checke
   p.r_beta2 = 0.01;
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(2, 0.0, 1.0);
   const auto m = ase::models::typical_section(p, k);
-  const auto r = ase::models::flutter_reference(m);
+  const auto r = ase::flutter::k_method(m);
   INFO(r.message);
   REQUIRE(r.status == ase::Status::ok);
   CHECK(r.residual < 1e-10);
@@ -144,38 +149,91 @@ TEST_CASE("flutter_reference: 3-DOF section with a structural flap, cross-checke
   CHECK_THAT(Vpk, WithinRel(r.speed, 1e-8));
 }
 
-TEST_CASE("flutter_reference: statuses and invalid input", "[models][flutter]") {
+TEST_CASE("k_method: statuses and invalid input", "[flutter][k_method]") {
   TypicalSectionParams p;
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(2, 0.0, 1.0);
   const auto m = ase::models::typical_section(p, k);
   SECTION("no crossing in the scanned range") {
-    ase::models::FlutterReferenceOptions o;
+    ase::flutter::KMethodOptions o;
     o.k_min = 0.5;  // speeds below flutter only
     o.n_k = 20;
-    const auto r = ase::models::flutter_reference(m, o);
+    const auto r = ase::flutter::k_method(m, o);
     CHECK(r.status == ase::Status::no_crossing);
     CHECK(r.message.find("no flutter onset") != std::string::npos);
   }
   SECTION("bad arguments name themselves") {
-    ase::models::FlutterReferenceOptions o;
+    ase::flutter::KMethodOptions o;
     o.k_min = 0.0;
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(m, o), ASE_CONTAINS("k_min"));
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(m, o), ASE_CONTAINS("k_min"));
     o = {};
     o.n_k = 1;
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(m, o), ASE_CONTAINS("n_k"));
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(m, o), ASE_CONTAINS("n_k"));
     Eigen::MatrixXd Mbad = m.structure.Mhh;
     Mbad(0, 0) = -1.0;
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(Mbad, m.structure.Khh, m.structure.Bhh, m.exact,
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(Mbad, m.structure.Khh, m.structure.Bhh, m.exact,
                                                        1.0, 1.0),
                         ASE_CONTAINS("argument 'M'"));
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(m.structure.Mhh, m.structure.Khh.topRows(1),
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(m.structure.Mhh, m.structure.Khh.topRows(1),
                                                        m.structure.Bhh, m.exact, 1.0, 1.0),
                         ASE_CONTAINS("argument 'K'"));
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(m.structure.Mhh, m.structure.Khh, m.structure.Bhh,
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(m.structure.Mhh, m.structure.Khh, m.structure.Bhh,
                                                        m.exact, -1.0, 1.0),
                         ASE_CONTAINS("argument 'density'"));
     ase::models::ModelData empty = m;
     empty.exact = nullptr;
-    REQUIRE_THROWS_WITH(ase::models::flutter_reference(empty), ASE_CONTAINS("model.exact"));
+    REQUIRE_THROWS_WITH(ase::flutter::k_method(empty), ASE_CONTAINS("model.exact"));
   }
 }
+
+TEST_CASE("k_method: its crossings are flutter::Crossing (speed(), omega(), condition) with the k data",
+          "[flutter][k_method]") {
+  TypicalSectionParams p;
+  const auto m = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
+  const ase::flutter::KMethodResult r = ase::flutter::k_method(m);
+  REQUIRE(r.status == ase::Status::ok);
+  REQUIRE_FALSE(r.crossings.empty());
+  for (const ase::flutter::KMethodCrossing& c : r.crossings) {
+    const ase::flutter::Crossing& base = c;  // the type the state-space and p-k sweeps report
+    CHECK(base.kind == ase::flutter::CrossingKind::flutter);
+    CHECK(base.refine_status == ase::Status::ok);
+    CHECK(base.speed() == base.velocity);
+    CHECK(base.omega() == base.frequency);
+    CHECK_THAT(base.speed(), WithinRel(base.omega() * m.semichord / c.k, 1e-15));  // V = ω b / k
+    CHECK(base.condition.velocity == base.speed());
+    CHECK(base.condition.density == m.density);
+    CHECK(base.condition.semichord == m.semichord);
+    CHECK_THAT(c.dynamic_pressure, WithinRel(base.condition.dynamic_pressure(), 1e-15));
+    // point: the first scan point past the crossing (k decreasing = speed increasing)
+    REQUIRE(base.point >= 1);
+    CHECK(r.scan_k(base.point) < c.k);
+    CHECK(r.scan_k(base.point - 1) > c.k);
+  }
+  const ase::flutter::KMethodCrossing& first = r.crossings[0];
+  CHECK(first.speed() == r.speed);
+  CHECK(first.omega() == r.frequency);
+}
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+// <ase/models/flutter_reference.hpp> comes with support/models_fixture.hpp
+TEST_CASE("k_method: the deprecated models::flutter_reference names forward to it", "[flutter][k_method]") {
+  TypicalSectionParams p;
+  const auto m = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
+  ase::models::FlutterReferenceOptions o;  // = flutter::KMethodOptions
+  o.n_k = 120;
+  const ase::models::FlutterReferenceResult old = ase::models::flutter_reference(m, o);
+  const ase::flutter::KMethodResult now = ase::flutter::k_method(m, o);
+  REQUIRE(old.status == ase::Status::ok);
+  CHECK(old.speed == now.speed);  // the same code: identical bits
+  CHECK(old.k == now.k);
+  const auto old2 = ase::models::flutter_reference(m.structure.Mhh, m.structure.Khh, m.structure.Bhh, m.exact,
+                                                   m.density, m.semichord, o);
+  CHECK(old2.speed == now.speed);
+  const ase::models::FlutterCrossing& c = old.crossings.at(0);
+  CHECK(c.speed() == now.crossings.at(0).speed());
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
