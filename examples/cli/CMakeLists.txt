@@ -24,6 +24,11 @@ if(ASE_BUILD_TESTS)
   add_test(NAME cli/invalid_model COMMAND ase_cli run ${ase_models}/broken-example.json --quiet)
   set_tests_properties(cli/invalid_model PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli/gust_loop COMMAND ase_gust_check loop)
+  # the program's closed loop (flutter sweep, gust loop) on ill-posed loops: status
+  # ill_posed, never swept, never the open loop (closed_loop_check.cpp; issue 15 item 2)
+  add_executable(ase_closed_loop_check closed_loop_check.cpp)
+  target_link_libraries(ase_closed_loop_check PRIVATE ase::io ${ase_examples_lib})
+  add_test(NAME cli/closed_loop_ill_posed COMMAND ase_closed_loop_check)
   set(ts3 ${CMAKE_CURRENT_BINARY_DIR}/ts3-gust)
   add_test(NAME cli/gust_typical_section_3dof
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ase_models}/typical-section-3dof-control.json
@@ -240,7 +245,7 @@ if(ASE_BUILD_TESTS)
   set_tests_properties(${cli_reliability_tests} PROPERTIES LABELS "cli")
 
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model
-                       cli/gust_loop cli/gust_typical_section_3dof cli/gust_rms_independent
+                       cli/gust_loop cli/closed_loop_ill_posed cli/gust_typical_section_3dof cli/gust_rms_independent
                        cli/gust_loads_accelerometer cli/gust_loads_rms_independent cli/gust_loads_exact_aerodynamics
                        cli/gust_open_loop cli/gust_open_loop_rms_independent cli/gust_unstable_status
                        PROPERTIES LABELS "cli")

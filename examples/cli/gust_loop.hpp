@@ -8,6 +8,8 @@
 // Responses:          z = Cz x + Dzc u + Dzw w                              (sensors, control outputs)
 // Feedback:           u = G y   (positive, Eq. 4.30)
 //
+// The loop itself is closed by the library kernel ase::closed_loop (statespace/closed_loop.hpp):
+// its well-posedness test and status, K and Abar; the gust columns and response rows here.
 // y = Cv x + Dc G y + Dvw w  =>  y = L^-1 (Cv x + Dvw w),  L = I - Dc G,  and with K = G L^-1:
 //   Abar   = A  + Bc  K Cv        Bbar_w = Bw  + Bc  K Dvw      (4.33 with the gust input)
 //   C_R    = Cz + Dzc K Cv        C_GR   = Dzw + Dzc K Dvw
@@ -17,6 +19,8 @@
 #include <string>
 
 #include <Eigen/Dense>
+
+#include <ase/statespace/closed_loop.hpp>
 
 namespace ase_cli {
 
@@ -29,13 +33,16 @@ struct GustPlantMatrices {
 
 /// The system the gust filter drives: x' = A x + Bw [w; w'], z = C x + CG [w; w'].
 struct GustLoop {
-  Eigen::MatrixXd A, Bw, C, CG;
+  Eigen::MatrixXd A, Bw, C, CG;  ///< empty when ill_posed
   Eigen::MatrixXd K;  ///< G (I - Dc G)^-1, empty for the open loop
   bool closed = false;
-  bool ill_posed = false;  ///< I - Dc G singular
+  bool ill_posed = false;  ///< I - Dc G fails the kernel's well-posedness test
+  std::string message;     ///< why, when ill_posed
+  ase::ClosedLoop<double> loop;  ///< the kernel's closed loop of (A, Bc, Cv, Dc) (closed only)
 };
 
-/// Closes u = G y (G empty: open loop, u = 0). nc = number of u columns.
+/// Closes u = G y (G empty: open loop, u = 0) with the library kernel ase::closed_loop.
+/// nc = number of u columns.
 inline GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::Index nc) {
   GustLoop r;
   const Eigen::Index nw = m.B.cols() - nc;
@@ -45,25 +52,27 @@ inline GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd& G, 
   r.CG = m.Dz.rightCols(nw);
   if (G.size() == 0) return r;
   r.closed = true;
-  const Eigen::Index ny = m.Cv.rows();
-  const Eigen::MatrixXd L = Eigen::MatrixXd::Identity(ny, ny) - m.Dv.leftCols(nc) * G;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(L);
-  if (ny > 0 && !(lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
+  r.loop = ase::closed_loop(m.A, m.B.leftCols(nc), m.Cv, m.Dv.leftCols(nc), G);
+  if (!r.loop.ok()) {  // never hand back the open loop in its place
     r.ill_posed = true;
+    r.message = r.loop.message;
+    r.A.resize(0, 0);
+    r.Bw.resize(0, 0);
+    r.C.resize(0, 0);
+    r.CG.resize(0, 0);
     return r;
   }
-  // K = G L^-1  <=>  K^T = L^-T G^T
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lut(Eigen::MatrixXd(L.transpose()));
-  r.K = lut.solve(Eigen::MatrixXd(G.transpose())).transpose();
+  r.K = r.loop.K;
   const Eigen::MatrixXd KC = r.K * m.Cv, KD = r.K * m.Dv.rightCols(nw);
-  r.A.noalias() += m.B.leftCols(nc) * KC;
-  r.Bw.noalias() += m.B.leftCols(nc) * KD;
+  r.A = r.loop.A;
+  r.Bw.noalias() += r.loop.BGL * m.Dv.rightCols(nw);
   r.C.noalias() += m.Dz.leftCols(nc) * KC;
   r.CG.noalias() += m.Dz.leftCols(nc) * KD;
   return r;
 }
 
-/// Derivative of gust_loop() in the direction d (same shapes as m).
+/// Derivative of gust_loop() in the direction d (same shapes as m): the kernel's
+/// closed_loop_matrix_derivative for Abar and closed_loop_gain_factor_derivative for dK.
 inline GustLoop gust_loop_derivative(const GustPlantMatrices& m, const GustLoop& loop,
                                      const GustPlantMatrices& d, Eigen::Index nc) {
   GustLoop r;
@@ -74,11 +83,13 @@ inline GustLoop gust_loop_derivative(const GustPlantMatrices& m, const GustLoop&
   r.CG = d.Dz.rightCols(nw);
   if (!loop.closed) return r;
   const Eigen::MatrixXd& K = loop.K;
-  const Eigen::MatrixXd dK = K * d.Dv.leftCols(nc) * K;
+  const Eigen::MatrixXd dDc = d.Dv.leftCols(nc);
+  const Eigen::MatrixXd dK = ase::closed_loop_gain_factor_derivative(loop.loop, dDc, Eigen::MatrixXd());
   const Eigen::MatrixXd Cv = m.Cv, Dw = m.Dv.rightCols(nw), dCv = d.Cv, dDw = d.Dv.rightCols(nw);
   const Eigen::MatrixXd KC = K * Cv, KD = K * Dw;
   const Eigen::MatrixXd dKC = dK * Cv + K * dCv, dKD = dK * Dw + K * dDw;
-  r.A.noalias() += d.B.leftCols(nc) * KC + m.B.leftCols(nc) * dKC;
+  r.A = ase::closed_loop_matrix_derivative(loop.loop, d.A, Eigen::MatrixXd(d.B.leftCols(nc)), dCv, dDc,
+                                           Eigen::MatrixXd());
   r.Bw.noalias() += d.B.leftCols(nc) * KD + m.B.leftCols(nc) * dKD;
   r.C.noalias() += d.Dz.leftCols(nc) * KC + m.Dz.leftCols(nc) * dKC;
   r.CG.noalias() += d.Dz.leftCols(nc) * KD + m.Dz.leftCols(nc) * dKD;

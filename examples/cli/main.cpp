@@ -241,25 +241,10 @@ SweepPair sweeps(const Built& b, const Fit& f, const ase::modal::GeneralizedMatr
     const Eigen::Index nc = Eigen::Index(b.spec.actuators.size());
     check_sweep_memory(points, vehicle_at(g, f, c0, b.spec).A.rows(), opt, "closed-loop");
     Progress bar(opt.progress, "flutter closed loop" + tag, points);
-    sc.loop = ase::flutter::Loop::closed;
-    double ill_at = 0.0;  // first velocity where I - D G is singular (0: none)
-    out.closed = ase::flutter::flutter_sweep(
-        [&](const ase::FlightCondition& fc) {
-          bar.tick();
-          bool ill = false;
-          Eigen::MatrixXd A = closed_loop(vehicle_at(g, f, fc, b.spec), b.spec.gains, nc, ill);
-          if (ill) {
-            if (ill_at == 0.0) ill_at = fc.velocity;
-            A.setConstant(std::numeric_limits<double>::quiet_NaN());  // never sweep the open loop in its place
-          }
-          return A;
-        },
-        sc);
-    if (ill_at > 0.0) {
-      out.closed.status = ase::Status::ill_posed;
-      out.closed.message = "the closed loop is ill posed (I - D_v G singular, Eq. 4.33) at V = " +
-                           ase::io::format_number(ill_at) + (out.closed.message.empty() ? "" : "; " + out.closed.message);
-    }
+    // the kernel's status: an ill-posed closed loop is status ill_posed, never swept (pipeline.hpp)
+    out.closed = closed_loop_sweep([&](const ase::FlightCondition& fc) { return vehicle_at(g, f, fc, b.spec); },
+                                   b.spec.gains, nc, sc, [&](double V) { return condition(b, V); },
+                                   [&] { bar.tick(); });
     out.has_closed = true;
   }
   return out;
@@ -527,7 +512,7 @@ GustEval gust_eval(const Built& b, const Fit& f, const ase::modal::GeneralizedMa
   e.loop = gust_loop(e.m, s.gains, e.ncu);
   if (e.loop.ill_posed) {
     e.status = ase::Status::ill_posed;
-    e.message = "the closed loop is ill posed: I - D_v G is singular (Eq. 4.33)";
+    e.message = "the closed loop is ill posed: " + e.loop.message;
     return e;
   }
   e.sys = ase::gust::augment(e.loop.A, e.loop.Bw, e.loop.C, e.loop.CG, u.filter);
@@ -1022,12 +1007,15 @@ int run(const Options& opt) {
       // unstable from the first velocity is a violated requirement, whatever the first onset
       const bool unstable_start = u.unstable && u.velocity <= spec.required_flutter_velocity;
       const bool met = !(vf <= spec.required_flutter_velocity) && !unstable_start;
+      // an ill-posed closed loop was not swept: the requirement is undecided (null), not met
+      const bool undecided = sw.status == ase::Status::ill_posed;
       fl["requirement"] = {{"required_velocity", spec.required_flutter_velocity},
                            {"loop", s.has_closed ? "closed" : "open"},
-                           {"met", met}};
+                           {"met", undecided ? json(nullptr) : json(met)}};
+      if (undecided) fl["requirement"]["message"] = "not decided: the closed loop is ill posed";
       if (unstable_start)
         fl["requirement"]["unstable_velocity_range"] = {u.velocity, u.to_end ? json(nullptr) : json(u.until)};
-      if (!met)
+      if (!met && !undecided)
         flag(worst, exit_requirement,
              std::string("flutter.requirement: not met (") + (s.has_closed ? "closed" : "open") + " loop): " +
                  (unstable_start ? "unstable from the first velocity " + ase::io::format_number(u.velocity)
@@ -1072,7 +1060,7 @@ int run(const Options& opt) {
       std::string p = opt.plots_dir + "/vg-open-loop.svg";
       plot_vg(s.open, p, "open loop", b.reference_speed);
       plots.push_back(p);
-      if (s.has_closed) {
+      if (s.has_closed && s.closed.status != ase::Status::ill_posed) {  // not swept: nothing to plot
         p = opt.plots_dir + "/vg-closed-loop.svg";
         plot_vg(s.closed, p, "closed loop", b.reference_speed);
         plots.push_back(p);

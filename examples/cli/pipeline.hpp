@@ -280,16 +280,59 @@ inline ase::StateSpace<double> vehicle(const ase::StateSpace<double>& plant, con
   return v;
 }
 
-/// Positive-feedback closed loop (4.33): A + B G (I - D G)^-1 C on the actuator inputs.
-inline Eigen::MatrixXd closed_loop(const ase::StateSpace<double>& v, const Eigen::MatrixXd& G, Eigen::Index nc,
-                                   bool& ill_posed) {
-  const Eigen::MatrixXd B = v.B.leftCols(nc), D = v.D.leftCols(nc);
-  const Eigen::Index ny = v.C.rows();
-  const Eigen::MatrixXd IDG = Eigen::MatrixXd::Identity(ny, ny) - D * G;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(IDG);
-  ill_posed = ny > 0 && !(lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon());
-  if (ill_posed) return v.A;
-  return v.A + B * G * lu.solve(v.C);
+/// Positive-feedback closed loop (4.33) of the vehicle on its actuator inputs (the first
+/// nc columns; the gust columns stay open): the library kernel ase::closed_loop, whose
+/// status is ill_posed (and every matrix empty) when I - D G fails its well-posedness test.
+inline ase::ClosedLoop<double> vehicle_closed_loop(const ase::StateSpace<double>& v, const Eigen::MatrixXd& G,
+                                                   Eigen::Index nc) {
+  return ase::closed_loop(v.A, v.B.leftCols(nc), v.C, v.D.leftCols(nc), G);
+}
+
+/// The closed-loop flutter sweep of the program: the vehicle `vehicle_at(fc)` closed by
+/// `gains` on its first nc inputs at every sweep velocity (vehicle_closed_loop). An
+/// ill-posed closed loop is never swept, nor the open loop in its place: when the kernel
+/// reports ill_posed at the first velocity nothing is swept, and when it does at a later one
+/// that point is not eigen-solved (a non-finite matrix) and the sweep is discarded; either
+/// way the result is status ill_posed with the velocity and the kernel's message, the sweep
+/// conditions, and no roots and no crossings (the program exits 4, numerical status not ok).
+/// \param condition the flight condition of a velocity; \param tick progress, once per point
+template <class VehicleAt, class Condition, class Tick>
+ase::flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::MatrixXd& gains, Eigen::Index nc,
+                                             ase::flutter::SweepCase sc, Condition&& condition, Tick&& tick) {
+  sc.loop = ase::flutter::Loop::closed;
+  const Eigen::VectorXd V = ase::flutter::sweep_velocities(sc.velocities, sc.n_dev);
+  double ill_at = 0.0;  // first velocity where the loop is ill posed (0: none)
+  std::string why;
+  const ase::ClosedLoop<double> cl0 = vehicle_closed_loop(vehicle_at(condition(V(0))), gains, nc);
+  ase::flutter::FlutterSweep out;
+  if (!cl0.ok()) {
+    ill_at = V(0);
+    why = cl0.message;
+  } else {
+    const Eigen::Index n = cl0.A.rows();
+    out = ase::flutter::flutter_sweep(
+        [&](const ase::FlightCondition& fc) {
+          tick();
+          ase::ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(fc), gains, nc);
+          if (cl.ok()) return Eigen::MatrixXd(std::move(cl.A));
+          if (ill_at == 0.0) {
+            ill_at = fc.velocity;
+            why = cl.message;
+          }
+          // not finite: the sweep marks this point and does not eigen-solve it
+          return Eigen::MatrixXd(Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN()));
+        },
+        sc);
+  }
+  if (ill_at > 0.0) {
+    ase::flutter::FlutterSweep ill;
+    ill.loop = ase::flutter::Loop::closed;
+    for (Eigen::Index k = 0; k < V.size(); ++k) ill.conditions.push_back(condition(V(k)));
+    ill.status = ase::Status::ill_posed;
+    ill.message = "the closed loop is ill posed at V = " + ase::io::format_number(ill_at) + ", not swept: " + why;
+    return ill;
+  }
+  return out;
 }
 
 inline json matrix_json(const Eigen::MatrixXd& m) {

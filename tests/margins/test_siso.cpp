@@ -467,8 +467,8 @@ TEST_CASE("margins: a D G = I loop is ill_posed in the closed-loop matrix, the o
   vd.D(1, 1).derivatives()(0) = 1.0;
   CHECK(mg::open_loop(vd, G, 0, 0).status == Status::ill_posed);
   CHECK(mg::closed_loop_matrix(vd, G).status == Status::ill_posed);
-  // a gain 0.5 instead: well posed, and the closed loop is the kernel's (4.33)
-  G(1, 1) = 0.5;
+  // gains 0.5 instead: well posed, and the closed loop is the formula (4.33)
+  G(0, 0) = G(1, 1) = 0.5;
   const auto ok = mg::closed_loop_matrix(v, G);
   REQUIRE(ok.status == Status::ok);
   const Eigen::MatrixXd ref = v.A + v.B * G * (Eigen::MatrixXd::Identity(2, 2) - v.D * G).inverse() * v.C;
