@@ -192,6 +192,20 @@ TEST_CASE("illinois_root: on_update reports the end each step replaced", "[core]
   CHECK(b == r.b);
   CHECK(test_bracketing::wallis(a) < 0);
   CHECK(test_bracketing::wallis(b) > 0);
+  // the same bookkeeping by BracketEnds, with f at each end as the payload
+  ase::BracketEnds<double, double> ends{2.0, 3.0, -1.0, 16.0};
+  const auto r2 = ase::illinois_root(
+      [&](double x) {
+        ends.x = x;
+        ends.at_x = test_bracketing::wallis(x);
+        return ends.at_x;
+      },
+      2.0, 3.0, -1.0, 16.0, o, ends);
+  CHECK(r2.x == r.x);
+  CHECK(ends.a == a);
+  CHECK(ends.b == b);
+  CHECK(ends.at_a == test_bracketing::wallis(a));
+  CHECK(ends.at_b == test_bracketing::wallis(b));
 }
 
 TEST_CASE("sign_changes: sign changes, zero at a sample, touching zero, NaN samples", "[core][bracketing]") {

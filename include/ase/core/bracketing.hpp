@@ -159,6 +159,30 @@ struct NoBracketUpdate {
   void operator()(BracketEnd) const noexcept {}
 };
 
+/// \brief Per-end data of a bracket, kept in step with illinois_root() as its on_update
+/// callback: the abscissa and a payload (e.g. the root of a tracked branch) at each end.
+///
+/// The caller's function records its trial point in `x` and the payload found there in
+/// `at_x`; when the step replaces an end, that end takes both.
+/// \tparam Real the abscissa's scalar; \tparam Payload any copyable type
+template <class Real, class Payload>
+struct BracketEnds {
+  Real a{}, b{};           ///< the bracket ends, equal to illinois_root's
+  Payload at_a{}, at_b{};  ///< the payload at each end
+  Real x{};                ///< the last trial point (set by the caller's function)
+  Payload at_x{};          ///< the payload there (set by the caller's function)
+  /// on_update: the end that moved takes the last trial point and its payload.
+  void operator()(BracketEnd e) {
+    if (e == BracketEnd::a) {
+      a = x;
+      at_a = at_x;
+    } else {
+      b = x;
+      at_b = at_x;
+    }
+  }
+};
+
 /// \brief Root of f in the bracket [a, b] (either order) by the Illinois variant of
 /// regula falsi.
 ///
