@@ -42,6 +42,18 @@ target_compile_definitions(ase_test_options INTERFACE
   # the first Eigen include of a unity translation unit, so it is on for all.
   EIGEN_RUNTIME_NO_MALLOC)
 target_include_directories(ase_test_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# The optimization level of the test modules (not of ase::compiled, the examples and the
+# ase program, whose run time the cli tests depend on) when the compiler is clang; empty:
+# the build type's. The check preset sets -O0. Measured on the suite (clang 14, CPU s):
+# clang spends about as long optimizing at -O1 as instantiating, so a module compiles in
+# 0.4-0.45x the CPU at -O0 (test_margins 98 -> 44 s, test_statespace 96 -> 41 s; g++ 12
+# -O1 127 and 106 s), while the unit tests then run in about 190 s instead of 15. g++
+# costs the same at either level (docs/architecture.md), so it keeps the preset's -O1.
+set(ASE_TEST_CLANG_OPTIMIZATION "" CACHE STRING
+    "Optimization flag for the test modules when the compiler is clang (e.g. -O0; empty: the build type's)")
+if(ASE_TEST_CLANG_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(ase_test_options INTERFACE ${ASE_TEST_CLANG_OPTIMIZATION})
+endif()
 
 # ASE_TEST_COMPILED=ON links the suite against ase::compiled (the optional compiled mode:
 # extern template declarations, double instantiations from the library) instead of the
