@@ -8,10 +8,13 @@
 /// The roots of all velocities are computed in parallel (std::thread).
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
+#include <exception>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -197,50 +200,81 @@ inline InitialInstability initial_instability(const FlutterSweep& s, const Sweep
 
 namespace detail {
 
-/// Roots with vectors at every condition, in parallel over contiguous chunks.
-/// Each chunk owns its eigen-solver (its workspace is reused from one velocity
-/// to the next); every velocity is computed by the same code on its own matrix,
-/// so the result does not depend on the thread count.
+/// \brief fn(i, worker) for every i in [0, n) on min(threads, n) threads (the calling
+/// thread is worker 0), the indices handed out one at a time in increasing order.
+///
+/// Results that fn writes to per-index slots do not depend on the thread count. An
+/// exception thrown by fn stops handing out indices; every lower index still runs, and
+/// the exception of the lowest throwing index is rethrown (the one a serial loop throws).
+template <class Fn>
+void parallel_for(Eigen::Index n, int threads, Fn&& fn) {
+  const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, n)));
+  if (nt <= 1) {
+    for (Eigen::Index i = 0; i < n; ++i) fn(i, 0);
+    return;
+  }
+  std::atomic<Eigen::Index> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex error_mutex;
+  Eigen::Index error_index = n;
+  std::exception_ptr error;
+  const auto loop = [&](int worker) {
+    while (!stop.load()) {
+      const Eigen::Index i = next.fetch_add(1);
+      if (i >= n) return;
+      try {
+        fn(i, worker);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (i < error_index) {
+          error_index = i;
+          error = std::current_exception();
+        }
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < nt; ++t) pool.emplace_back(loop, t);
+  loop(0);
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// Roots with unit-norm vectors of one system matrix (status not_finite / not_converged).
+template <class = void>
+void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es, Roots& r) {
+  if (A.rows() != A.cols() || !A.allFinite()) {
+    r.status = Status::not_finite;
+    return;
+  }
+  es.compute(A, true);
+  if (es.info() != Eigen::Success) {
+    r.status = Status::not_converged;
+    return;
+  }
+  r.values = es.eigenvalues();
+  r.vectors = es.eigenvectors();
+  for (Eigen::Index j = 0; j < r.vectors.cols(); ++j) {
+    const double nrm = r.vectors.col(j).norm();
+    if (nrm > 0) r.vectors.col(j) /= nrm;
+  }
+  if (!r.values.allFinite()) r.status = Status::not_finite;
+}
+
+/// Roots with vectors at every condition, in parallel (detail::parallel_for). Each
+/// worker owns its eigen-solver (its workspace is reused from one velocity to the
+/// next); every velocity is computed by the same code on its own matrix, so the
+/// result does not depend on the thread count.
 template <class System>
 std::vector<Roots> roots_at(System& system, const std::vector<FlightCondition>& cond,
                             int threads) {
   const Eigen::Index np = Eigen::Index(cond.size());
   std::vector<Roots> out(cond.size());
-  auto work = [&](Eigen::Index begin, Eigen::Index end) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es;
-    for (Eigen::Index k = begin; k < end; ++k) {
-      Roots& r = out[size_t(k)];
-      const Eigen::MatrixXd A = system(cond[size_t(k)]);
-      if (A.rows() != A.cols() || !A.allFinite()) {
-        r.status = Status::not_finite;
-        continue;
-      }
-      es.compute(A, true);
-      if (es.info() != Eigen::Success) {
-        r.status = Status::not_converged;
-        continue;
-      }
-      r.values = es.eigenvalues();
-      r.vectors = es.eigenvectors();
-      for (Eigen::Index j = 0; j < r.vectors.cols(); ++j) {
-        const double nrm = r.vectors.col(j).norm();
-        if (nrm > 0) r.vectors.col(j) /= nrm;
-      }
-      if (!r.values.allFinite()) r.status = Status::not_finite;
-    }
-  };
-  const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, np)));
-  if (nt <= 1) {
-    work(0, np);
-    return out;
-  }
-  std::vector<std::thread> pool;
-  const Eigen::Index chunk = (np + nt - 1) / nt;
-  for (int t = 0; t < nt; ++t) {
-    const Eigen::Index b = t * chunk, e = std::min(np, b + chunk);
-    if (b < e) pool.emplace_back(work, b, e);
-  }
-  for (std::thread& th : pool) th.join();
+  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> es(size_t(std::max(1, threads)));
+  parallel_for(np, threads, [&](Eigen::Index k, int w) {
+    roots_of(system(cond[size_t(k)]), es[size_t(w)], out[size_t(k)]);
+  });
   return out;
 }
 
@@ -286,8 +320,72 @@ inline bool interpolate_crossing(const double V[3], const std::complex<double> l
 }
 
 namespace detail {
+/// Refines crossing `c` of the branch whose vector at V = va is xa, bracketed by the
+/// roots la at va and lb at vb (core/bracketing.hpp), with its own eigen-solver.
+template <class = void>
+void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
+                     const SweepCase& sweep, const SweepOptions& options, const Eigen::VectorXcd& xa,
+                     double va, double vb, std::complex<double> la, std::complex<double> lb,
+                     bool divergence, Crossing& c) {
+  // Illinois on Re λ of the branch between va and vb; the branch's root at a trial
+  // velocity is the root nearest the root interpolated between the bracket ends and
+  // best correlated with the branch's vector there
+  std::complex<double> lm = 0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  double vm_last = va;
+  const double fa = la.real(), fb = lb.real();
+  const auto re_branch = [&](double vm) {
+    vm_last = vm;
+    es.compute(system(sweep.condition(vm)), true);
+    if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+    const double t = (vm - va) / (vb - va);
+    const std::complex<double> pred = la + t * (lb - la);
+    const Eigen::VectorXcd ev = es.eigenvalues();
+    const Eigen::MatrixXcd evec = es.eigenvectors();
+    Eigen::Index jbest = 0;
+    double dbest = std::numeric_limits<double>::infinity();
+    const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
+    for (Eigen::Index j = 0; j < ev.size(); ++j) {
+      const double d = std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
+                       options.tracking.vector_weight *
+                           (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
+      if (d < dbest) {
+        dbest = d;
+        jbest = j;
+      }
+    }
+    lm = ev(jbest);
+    return lm.real();
+  };
+  const BracketRoot<double> r =
+      illinois_root(re_branch, va, vb, fa, fb, detail::refine_options(options), [&](BracketEnd e) {
+        if (e == BracketEnd::b) {
+          vb = vm_last;
+          lb = lm;
+        } else {
+          va = vm_last;
+          la = lm;
+        }
+      });
+  c.refine_status = r.status;
+  if (r.status == Status::ok) {
+    c.velocity_refined = r.x;
+    c.frequency_refined = divergence ? 0.0 : std::abs(lm.imag());
+    c.condition = sweep.condition(r.x);
+  }
+}
+
 /// flutter_sweep() behind a type-erased system: one instantiation serves every callable
 /// (and ase::compiled holds it), the call costs one indirect call per condition.
+///
+/// Threads: the workers take the sweep points in increasing order; a worker computes
+/// the system matrix and its eigen-decomposition, and whichever of the two workers of
+/// consecutive points k-1, k finishes last computes their eigenvector correlations
+/// (mac_matrix()). The branch order (each point uses the previous two) is then an O(n²)
+/// cost plus an assignment, advanced in point order by whichever worker finds the next
+/// point ready (the calling thread finishes it after the join). Crossing refinements
+/// run in parallel, one per crossing. Every value is computed by the same code on the
+/// same data whatever the thread count, so the result is identical bit for bit.
 template <class = void>
 FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
                                   const SweepCase& sweep, const SweepOptions& options) {
@@ -302,27 +400,29 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     out.conditions.push_back(sweep.condition(V(k)));
     out.conditions.back().validate(where);
   }
-  std::vector<Roots> R = detail::roots_at(system, out.conditions, options.threads);
-  const Eigen::Index n = R[0].values.size();
+  const bool use_vec = options.track && options.tracking.vector_weight > 0;
+  const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(options.threads, np)));
+  std::vector<Roots> R(static_cast<size_t>(np));
+  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> solvers(static_cast<size_t>(nt));
+  // ends[k]: how many of the points k-1, k are decomposed; ready[k]: point k can be ordered
+  std::vector<std::atomic<int>> ends(static_cast<size_t>(np));
+  std::vector<std::atomic<bool>> ready(static_cast<size_t>(np));
   for (Eigen::Index k = 0; k < np; ++k) {
-    if (R[size_t(k)].status != Status::ok) {
-      out.status = R[size_t(k)].status;
-      out.message = std::string(where) + ": eigenvalues failed (" + to_string(out.status) +
-                    ") at V = " + std::to_string(V(k));
-      return out;
-    }
-    ASE_THROW_UNLESS(R[size_t(k)].values.size() == n,
-                     where << ": argument 'system' must return matrices of one size; found "
-                           << R[size_t(k)].values.size() << " states at V = " << V(k)
-                           << " and " << n << " at V = " << V(0));
+    ends[size_t(k)] = 0;
+    ready[size_t(k)] = false;
   }
-  // --- branch order at every point (serial: each step uses the previous two)
-  out.roots.resize(n, np);
-  if (options.keep_vectors) out.vectors.resize(size_t(np));
-  Eigen::MatrixXcd prev_vec;
+  std::vector<Eigen::MatrixXd> corr(static_cast<size_t>(np));  // raw columns k-1 x k, freed once used
   std::vector<std::vector<Eigen::Index>> perms(static_cast<size_t>(np));
-  for (Eigen::Index k = 0; k < np; ++k) {
+  std::mutex order_mutex;
+  std::atomic<Eigen::Index> ordered{0};
+  std::atomic<bool> order_failed{false};
+  Eigen::Index n = -1;
+  // --- branch order of point k (serial: each step uses the previous two)
+  const auto order_point = [&](Eigen::Index k) {
     const Roots& r = R[size_t(k)];
+    if (k == 0) n = r.values.size();
+    if (r.status != Status::ok || r.values.size() != n) return false;
+    if (k == 0) out.roots.resize(n, np);
     std::vector<Eigen::Index> perm(static_cast<size_t>(n));
     if (k == 0 || !options.track) {
       for (Eigen::Index i = 0; i < n; ++i) perm[size_t(i)] = i;
@@ -336,16 +436,73 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
         const double t = (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2));
         pred += t * (out.roots.col(k - 1) - out.roots.col(k - 2));
       }
-      perm = assignment(branch_cost(pred, prev_vec, r.values, r.vectors, options.tracking));
+      Eigen::MatrixXd c;  // MAC of branch i (previous point) with root j
+      if (use_vec) {
+        const std::vector<Eigen::Index>& prev = perms[size_t(k - 1)];
+        c.resize(n, n);
+        for (Eigen::Index i = 0; i < n; ++i) c.row(i) = corr[size_t(k)].row(prev[size_t(i)]);
+      }
+      perm = assignment(branch_cost_mac(pred, c, r.values, options.tracking));
     }
-    Eigen::MatrixXcd vec(n, n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      out.roots(i, k) = r.values(perm[size_t(i)]);
-      vec.col(i) = r.vectors.col(perm[size_t(i)]);
+    corr[size_t(k)] = Eigen::MatrixXd();
+    for (Eigen::Index i = 0; i < n; ++i) out.roots(i, k) = r.values(perm[size_t(i)]);
+    perms[size_t(k)] = std::move(perm);
+    return true;
+  };
+  // order every ready point, in point order, unless another thread is doing so (a worker
+  // does not wait: the lock's owner, or the final pass after the join, orders the point)
+  const auto advance = [&](bool wait) {
+    std::unique_lock<std::mutex> lock(order_mutex, std::defer_lock);
+    if (wait) lock.lock();
+    else if (!lock.try_lock()) return;
+    Eigen::Index k = ordered.load();
+    while (!order_failed.load() && k < np && ready[size_t(k)].load()) {
+      if (!order_point(k)) order_failed = true;
+      else ordered = ++k;
     }
-    prev_vec = vec;
-    perms[size_t(k)] = perm;
-    if (options.keep_vectors) out.vectors[size_t(k)] = vec;
+  };
+  // pair (k-1, k) once both are decomposed: correlations, then point k is ready
+  const auto pair_done = [&](Eigen::Index k) {
+    const Roots &a = R[size_t(k - 1)], &b = R[size_t(k)];
+    if (use_vec && a.status == Status::ok && b.status == Status::ok &&
+        a.vectors.rows() == b.vectors.rows())
+      corr[size_t(k)] = mac_matrix(a.vectors, b.vectors, options.tracking.correlation_rows);
+    ready[size_t(k)] = true;
+  };
+  parallel_for(np, nt, [&](Eigen::Index k, int w) {
+    roots_of(system(out.conditions[size_t(k)]), solvers[size_t(w)], R[size_t(k)]);
+    if (k == 0 || !options.track) {
+      ready[size_t(k)] = true;
+    } else if (ends[size_t(k)].fetch_add(1) == 1) {
+      pair_done(k);
+    }
+    if (options.track && k + 1 < np && ends[size_t(k + 1)].fetch_add(1) == 1) pair_done(k + 1);
+    advance(false);
+  });
+  for (Eigen::Index k = 0; k < np; ++k) {
+    if (R[size_t(k)].status != Status::ok) {
+      out.status = R[size_t(k)].status;
+      out.message = std::string(where) + ": eigenvalues failed (" + to_string(out.status) +
+                    ") at V = " + std::to_string(V(k));
+      out.roots.resize(0, 0);
+      return out;
+    }
+    ASE_THROW_UNLESS(R[size_t(k)].values.size() == R[0].values.size(),
+                     where << ": argument 'system' must return matrices of one size; found "
+                           << R[size_t(k)].values.size() << " states at V = " << V(k)
+                           << " and " << R[0].values.size() << " at V = " << V(0));
+  }
+  advance(true);  // the points no worker got to order
+  ASE_THROW_UNLESS(!order_failed && ordered == np, where << ": internal error: " << ordered
+                                                         << " of " << np << " points ordered");
+  if (options.keep_vectors) {
+    out.vectors.resize(size_t(np));
+    parallel_for(np, nt, [&](Eigen::Index k, int) {
+      const Roots& r = R[size_t(k)];
+      Eigen::MatrixXcd& vec = out.vectors[size_t(k)];
+      vec.resize(n, n);
+      for (Eigen::Index i = 0; i < n; ++i) vec.col(i) = r.vectors.col(perms[size_t(k)][size_t(i)]);
+    });
   }
   out.damping.resize(n, np);
   for (Eigen::Index k = 0; k < np; ++k)
@@ -355,6 +512,11 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   std::vector<double> rmax(static_cast<size_t>(np));
   for (Eigen::Index k = 0; k < np; ++k)
     rmax[size_t(k)] = std::max(out.roots.col(k).cwiseAbs().maxCoeff(), 1e-300);
+  struct Pending {
+    Eigen::Index last_k;
+    bool divergence;
+  };
+  std::vector<Pending> pending;
   for (Eigen::Index i = 0; i < n; ++i) {
     const SignScan scan = sign_changes(np, [&](Eigen::Index k) {
       bool is_real = false;
@@ -396,59 +558,19 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
         c.quadratic = false;
       }
       c.condition = sweep.condition(c.velocity);
-      if (options.refine) {
-        // Illinois (core/bracketing.hpp) on Re λ of the branch between V(last_k) and V(k);
-        // the branch's root at a trial velocity is the root nearest the root interpolated
-        // between the bracket ends and best correlated with the branch's vector there
-        const Eigen::VectorXcd xa = R[size_t(last_k)].vectors.col(perms[size_t(last_k)][size_t(i)]);
-        double va = V(last_k), vb = V(k);
-        std::complex<double> la = lj, lb = lk, lm = 0;
-        Eigen::EigenSolver<Eigen::MatrixXd> es;
-        double vm_last = va;
-        const auto re_branch = [&](double vm) {
-          vm_last = vm;
-          es.compute(system(sweep.condition(vm)), true);
-          if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
-          const double t = (vm - va) / (vb - va);
-          const std::complex<double> pred = la + t * (lb - la);
-          const Eigen::VectorXcd ev = es.eigenvalues();
-          const Eigen::MatrixXcd evec = es.eigenvectors();
-          Eigen::Index jbest = 0;
-          double dbest = std::numeric_limits<double>::infinity();
-          const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
-          for (Eigen::Index j = 0; j < ev.size(); ++j) {
-            const double d = std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
-                             options.tracking.vector_weight *
-                                 (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
-            if (d < dbest) {
-              dbest = d;
-              jbest = j;
-            }
-          }
-          lm = ev(jbest);
-          return lm.real();
-        };
-        const BracketRoot<double> r = illinois_root(
-            re_branch, va, vb, lj.real(), lk.real(), detail::refine_options(options),
-            [&](BracketEnd e) {
-              if (e == BracketEnd::b) {
-                vb = vm_last;
-                lb = lm;
-              } else {
-                va = vm_last;
-                la = lm;
-              }
-            });
-        c.refine_status = r.status;
-        if (r.status == Status::ok) {
-          c.velocity_refined = r.x;
-          c.frequency_refined = divergence ? 0.0 : std::abs(lm.imag());
-          c.condition = sweep.condition(r.x);
-        }
-      }
       out.crossings.push_back(c);
+      pending.push_back({last_k, divergence});
     }
   }
+  // --- refinement: independent per crossing
+  if (options.refine)
+    parallel_for(Eigen::Index(pending.size()), nt, [&](Eigen::Index m, int) {
+      Crossing& c = out.crossings[size_t(m)];
+      const Eigen::Index i = c.branch, k = c.point, last_k = pending[size_t(m)].last_k;
+      const Eigen::VectorXcd xa = R[size_t(last_k)].vectors.col(perms[size_t(last_k)][size_t(i)]);
+      refine_crossing(system, sweep, options, xa, V(last_k), V(k), out.roots(i, last_k),
+                      out.roots(i, k), pending[size_t(m)].divergence, c);
+    });
   std::stable_sort(out.crossings.begin(), out.crossings.end(),
                    [](const Crossing& a, const Crossing& b) { return a.speed() < b.speed(); });
   if (out.crossings.empty()) out.status = Status::no_crossing;

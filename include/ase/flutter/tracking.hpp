@@ -121,4 +121,47 @@ Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::Matr
   return c;
 }
 
+/// \brief MAC of every column of `a` with every column of `b` over the first `rows`
+/// entries (0: all): m(i, j) = |a_i^H b_j|² / (|a_i|² |b_j|²), 0 where a column is zero.
+/// One product a^H b instead of a.cols() * b.cols() dot products (flutter_sweep()
+/// computes it for consecutive sweep points in its worker threads).
+template <class = void>
+Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b, Eigen::Index rows = 0) {
+  const char* where = "ase::flutter::mac_matrix";
+  ASE_THROW_UNLESS(a.rows() == b.rows(), where << ": arguments 'a' and 'b' must have the same rows; found "
+                                               << a.rows() << " and " << b.rows());
+  const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.rows()) : a.rows();
+  const Eigen::MatrixXcd g = a.topRows(r).adjoint() * b.topRows(r);
+  const Eigen::RowVectorXd na = a.topRows(r).colwise().squaredNorm(), nb = b.topRows(r).colwise().squaredNorm();
+  Eigen::MatrixXd m(a.cols(), b.cols());
+  for (Eigen::Index j = 0; j < b.cols(); ++j)
+    for (Eigen::Index i = 0; i < a.cols(); ++i)
+      m(i, j) = na(i) == 0 || nb(j) == 0 ? 0.0 : std::norm(g(i, j)) / (na(i) * nb(j));
+  return m;
+}
+
+/// \brief Branch cost matrix c_ij (see the file comment) from precomputed correlations.
+/// \param predicted  n predicted roots of the branches (row i)
+/// \param correlation n x n MAC of branch i's vector at the previous velocity with the
+///        current vector j (mac_matrix()), or empty: eigenvalue distance only
+/// \param values roots at the current velocity (column j)
+/// Equals branch_cost() up to the rounding of the MAC.
+template <class = void>
+Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::MatrixXd& correlation,
+                                const Eigen::VectorXcd& values, const TrackingOptions& opt = {}) {
+  const Eigen::Index n = values.size();
+  const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
+  const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
+  const bool use_vec = opt.vector_weight > 0 && correlation.rows() == n && correlation.cols() == n;
+  Eigen::MatrixXd c(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double d = std::abs(predicted(i) - values(j)) /
+                 (std::abs(predicted(i)) + std::abs(values(j)) + s0);
+      if (use_vec) d += opt.vector_weight * (1.0 - correlation(i, j));
+      c(i, j) = d;
+    }
+  return c;
+}
+
 }  // namespace ase::flutter
