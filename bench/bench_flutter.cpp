@@ -1,11 +1,12 @@
 // Flutter benchmarks: a 200-velocity boundary sweep of a synthetic plant with
 // n_h = 50 modes and n_l = 8 aerodynamic states (serial vs threaded), and the
 // eigenvalue sensitivities (5.18) to 20 design variables (analytic vs central
-// differences, the baseline).
+// differences, the baseline); BM_sweep_phases: the serial fraction of the sweep.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <complex>
+#include <ctime>
 #include <thread>
 #include <vector>
 
@@ -72,6 +73,73 @@ void BM_sweep(benchmark::State& st) {
   st.counters["crossings"] = double(crossings);
 }
 BENCHMARK(BM_sweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Where the time of a single-threaded BM_sweep goes (thread CPU time, each phase the
+// minimum of 3 runs, so that the load of a shared machine matters little): the
+// parallel part (system matrices and eigen-decompositions with vectors,
+// detail::roots_at; the eigenvector correlations of consecutive points, mac_matrix)
+// and the serial part (the branch ordering: the cost from the correlations and the
+// assignment, as flutter_sweep does it), measured directly; `unaccounted_ms` is the
+// whole sweep minus the three (crossing scan, copies; and the noise of a difference).
+// Amdahl: 2 threads give 1 / (f + (1 - f) / 2) with f = serial_fraction (1.8x needs
+// f <= 0.11).
+double thread_cpu() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+void BM_sweep_phases(benchmark::State& st) {
+  const SyntheticPlant plant;
+  ase::flutter::SweepOptions o;
+  o.refine = false;
+  const ase::flutter::SweepCase sc = sweep_case();
+  const Eigen::VectorXd V = ase::flutter::sweep_velocities(sc.velocities, sc.n_dev);
+  std::vector<ase::FlightCondition> cond;
+  for (Eigen::Index k = 0; k < V.size(); ++k) cond.push_back(sc.condition(V(k)));
+  const double big = 1e300;
+  double t_eig = big, t_mac = big, t_order = big, t_sweep = big;
+  for (auto _ : st) {
+    for (int rep = 0; rep < 3; ++rep) {
+      double t0 = thread_cpu();
+      const std::vector<ase::flutter::Roots> R = ase::flutter::detail::roots_at(plant, cond, 1);
+      t_eig = std::min(t_eig, thread_cpu() - t0);
+      const Eigen::Index n = R[0].values.size();
+      std::vector<Eigen::MatrixXd> M(R.size());
+      t0 = thread_cpu();
+      for (size_t k = 1; k < R.size(); ++k) M[k] = ase::flutter::mac_matrix(R[k - 1].vectors, R[k].vectors);
+      t_mac = std::min(t_mac, thread_cpu() - t0);
+      t0 = thread_cpu();
+      Eigen::MatrixXcd roots(n, V.size());
+      std::vector<Eigen::Index> perm(static_cast<size_t>(n));
+      for (Eigen::Index i = 0; i < n; ++i) perm[size_t(i)] = i;
+      roots.col(0) = R[0].values;
+      for (Eigen::Index k = 1; k < V.size(); ++k) {
+        Eigen::VectorXcd pred = roots.col(k - 1);
+        if (k >= 2) pred += (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2)) * (roots.col(k - 1) - roots.col(k - 2));
+        Eigen::MatrixXd c(n, n);
+        for (Eigen::Index i = 0; i < n; ++i) c.row(i) = M[size_t(k)].row(perm[size_t(i)]);
+        perm = ase::flutter::assignment(ase::flutter::branch_cost_mac(pred, c, R[size_t(k)].values, o.tracking));
+        for (Eigen::Index i = 0; i < n; ++i) roots(i, k) = R[size_t(k)].values(perm[size_t(i)]);
+      }
+      t_order = std::min(t_order, thread_cpu() - t0);
+      benchmark::DoNotOptimize(roots.data());
+      t0 = thread_cpu();
+      const ase::flutter::FlutterSweep sw = ase::flutter::flutter_sweep(plant, sc, o);
+      t_sweep = std::min(t_sweep, thread_cpu() - t0);
+      benchmark::DoNotOptimize(sw.roots.data());
+    }
+  }
+  const double parallel = t_eig + t_mac;
+  st.counters["eig_ms"] = 1e3 * t_eig;
+  st.counters["correlations_ms"] = 1e3 * t_mac;
+  st.counters["ordering_ms"] = 1e3 * t_order;
+  st.counters["sweep_ms"] = 1e3 * t_sweep;
+  st.counters["unaccounted_ms"] = 1e3 * (t_sweep - parallel - t_order);
+  st.counters["serial_fraction"] = t_order / (parallel + t_order);
+  st.counters["amdahl_2_threads"] = (parallel + t_order) / (t_order + 0.5 * parallel);
+}
+BENCHMARK(BM_sweep_phases)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 struct SensitivitySetup {
   SyntheticPlant plant;

@@ -1,10 +1,14 @@
 // Tests of ase/flutter/boundary.hpp: velocities (5.19), interpolation (5.20)-(5.24),
-// the sweep with branch tracking, neutral roots, matched point, threads.
+// the sweep with branch tracking, neutral roots, matched point, threads (identical
+// results for any thread count), several cases at once, the eigenvector correlations.
 #include "support/catch.hpp"
 
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -297,4 +301,164 @@ TEST_CASE("crossing refinement (core/bracketing.hpp): exact on a linear Re λ, f
   CHECK(b.crossings[0].refine_status == ase::Status::not_finite);
   CHECK(b.crossings[0].speed() == b.crossings[0].velocity);
   CHECK_THAT(b.crossings[0].velocity, ase_test::WithinAbs(1.5, 1e-12));  // (5.23) exact on a line
+}
+
+namespace test_boundary {
+// Every field of two sweeps equal bit for bit (NaN-free data: == on doubles).
+void require_identical(const fl::FlutterSweep& a, const fl::FlutterSweep& b) {
+  REQUIRE(a.status == b.status);
+  REQUIRE(a.roots.rows() == b.roots.rows());
+  REQUIRE(a.roots.cols() == b.roots.cols());
+  CHECK((a.roots.array() == b.roots.array()).all());
+  CHECK((a.damping.array() == b.damping.array()).all());
+  REQUIRE(a.vectors.size() == b.vectors.size());
+  for (size_t k = 0; k < a.vectors.size(); ++k) CHECK((a.vectors[k].array() == b.vectors[k].array()).all());
+  REQUIRE(a.crossings.size() == b.crossings.size());
+  for (size_t i = 0; i < a.crossings.size(); ++i) {
+    const fl::Crossing &x = a.crossings[i], &y = b.crossings[i];
+    CHECK(x.kind == y.kind);
+    CHECK(x.onset == y.onset);
+    CHECK(x.branch == y.branch);
+    CHECK(x.point == y.point);
+    CHECK(x.velocity == y.velocity);
+    CHECK(x.frequency == y.frequency);
+    CHECK(x.quadratic == y.quadratic);
+    CHECK(x.refine_status == y.refine_status);
+    CHECK(x.velocity_refined == y.velocity_refined);
+    CHECK(x.frequency_refined == y.frequency_refined);
+    CHECK(x.condition.velocity == y.condition.velocity);
+    CHECK(x.condition.density == y.condition.density);
+  }
+}
+}  // namespace test_boundary
+
+TEST_CASE("threads 1, 2, 3: roots, vectors and every crossing identical bit for bit",
+          "[flutter][boundary][threads]") {
+  const ase_test::Section s;
+  const ase_test::LagFit f = four_lags();
+  auto sys = [&](const ase::FlightCondition& c) { return ase_test::section_A(s, f, c.velocity, c.density); };
+  fl::SweepOptions o;
+  o.keep_vectors = true;
+  const fl::FlutterSweep ref = fl::flutter_sweep(sys, section_case(20), o);
+  // the model has refined flutter and divergence crossings (checked against the exact
+  // solution in the typical-section test above)
+  REQUIRE(ref.first(fl::CrossingKind::flutter) >= 0);
+  REQUIRE(ref.first(fl::CrossingKind::divergence) >= 0);
+  for (const fl::Crossing& c : ref.crossings) CHECK(c.refine_status == ase::Status::ok);
+  REQUIRE(ref.vectors.size() == size_t(ref.roots.cols()));
+  for (int t : {2, 3, 7}) {
+    INFO("threads = " << t);
+    o.threads = t;
+    test_boundary::require_identical(ref, fl::flutter_sweep(sys, section_case(20), o));
+  }
+  // crossing branches (tracking through a frequency coalescence) and index-based order
+  auto crossing = [](const ase::FlightCondition& c) {
+    const double V = c.velocity;
+    return two_modes(cd(0.1 * (V - 30.5), 10.0), cd(-0.5, 5.0 + 5.0 * V / 30.5));
+  };
+  fl::SweepCase sc;
+  sc.velocities.resize(2);
+  sc.velocities << 20, 40;
+  sc.n_dev = 40;
+  sc.density = 1;
+  for (bool track : {true, false}) {
+    fl::SweepOptions p;
+    p.track = track;
+    const fl::FlutterSweep r1 = fl::flutter_sweep(crossing, sc, p);
+    REQUIRE_FALSE(r1.crossings.empty());
+    if (track) CHECK_THAT(r1.crossings[0].speed(), ase_test::WithinAbs(30.5, 1e-9));
+    for (int t : {2, 3}) {
+      p.threads = t;
+      test_boundary::require_identical(r1, fl::flutter_sweep(crossing, sc, p));
+    }
+  }
+}
+
+TEST_CASE("flutter_sweeps: several cases at once equal one sweep per case", "[flutter][boundary][threads]") {
+  const ase_test::Section s;
+  const ase_test::LagFit f = four_lags();
+  auto sys = [&](const ase::FlightCondition& c) { return ase_test::section_A(s, f, c.velocity, c.density); };
+  std::vector<fl::SweepCase> cases;
+  for (double rho : {1.0, 0.8, 1.2}) {
+    cases.push_back(section_case(8));
+    cases.back().density = rho;
+  }
+  for (int t : {1, 2, 3, 4}) {
+    fl::SweepOptions o;
+    o.threads = t;
+    const std::vector<fl::FlutterSweep> all = fl::flutter_sweeps(sys, cases, o);
+    REQUIRE(all.size() == cases.size());
+    for (size_t i = 0; i < cases.size(); ++i)
+      test_boundary::require_identical(fl::flutter_sweep(sys, cases[i]), all[i]);
+  }
+  // a lower density flutters at a higher speed (q_f is fixed for a section at fixed mass ratio
+  // only approximately; the ordering holds here)
+  const auto all = fl::flutter_sweeps(sys, cases);
+  REQUIRE(all[0].first() >= 0);
+  REQUIRE(all[1].first() >= 0);
+  CHECK(all[1].crossings[size_t(all[1].first())].speed() > all[0].crossings[size_t(all[0].first())].speed());
+  CHECK(fl::flutter_sweeps(sys, std::vector<fl::SweepCase>{}).empty());
+  fl::SweepOptions bad;
+  bad.threads = 0;
+  REQUIRE_THROWS_WITH(fl::flutter_sweeps(sys, cases, bad), ASE_CONTAINS("options.threads"));
+}
+
+TEST_CASE("a system that throws: the caller gets the exception of the first failing velocity",
+          "[flutter][boundary][threads]") {
+  auto sys = [](const ase::FlightCondition& c) -> Eigen::MatrixXd {
+    ASE_THROW_UNLESS(c.velocity <= 2.0, "bad system at V = " << c.velocity);
+    return two_modes(cd(-1, 2), cd(-2, 5));
+  };
+  std::string first;
+  for (int t : {1, 2, 3}) {
+    fl::SweepOptions o;
+    o.threads = t;
+    try {
+      (void)fl::flutter_sweep(sys, section_case(4), o);
+      FAIL("no exception");
+    } catch (const ase::invalid_input& e) {
+      if (t == 1) first = e.what();
+      CHECK(std::string(e.what()) == first);
+    }
+  }
+  const Eigen::VectorXd v = fl::sweep_velocities(section_case(4).velocities, 4);
+  double v_first = 0;
+  for (Eigen::Index k = 0; k < v.size() && v_first == 0; ++k)
+    if (v(k) > 2.0) v_first = v(k);
+  std::ostringstream os;
+  os << "bad system at V = " << v_first;
+  CHECK(first.find(os.str()) != std::string::npos);
+}
+
+TEST_CASE("mac_matrix equals mac() pairwise; branch_cost_mac equals branch_cost", "[flutter][boundary]") {
+  std::srand(3u);
+  // eigenvectors of a real matrix: real columns and conjugate pairs (the real product)
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(9, 9), B = A + 0.01 * Eigen::MatrixXd::Random(9, 9);
+  Eigen::EigenSolver<Eigen::MatrixXd> ea(A), eb(B);
+  const Eigen::MatrixXcd va = ea.eigenvectors(), vb = eb.eigenvectors();
+  // general complex columns (the complex product), one of them zero
+  Eigen::MatrixXcd ga = Eigen::MatrixXcd::Random(9, 5), gb = Eigen::MatrixXcd::Random(9, 4);
+  ga.col(2).setZero();
+  for (Eigen::Index rows : {Eigen::Index(0), Eigen::Index(4)}) {
+    const Eigen::MatrixXd m = fl::mac_matrix(va, vb, rows), g = fl::mac_matrix(ga, gb, rows);
+    REQUIRE(m.rows() == 9);
+    REQUIRE(g.rows() == 5);
+    REQUIRE(g.cols() == 4);
+    double err = 0, errg = 0;
+    for (Eigen::Index i = 0; i < 9; ++i)
+      for (Eigen::Index j = 0; j < 9; ++j) err = std::max(err, std::abs(m(i, j) - fl::mac(va.col(i), vb.col(j), rows)));
+    for (Eigen::Index i = 0; i < 5; ++i)
+      for (Eigen::Index j = 0; j < 4; ++j) errg = std::max(errg, std::abs(g(i, j) - fl::mac(ga.col(i), gb.col(j), rows)));
+    CHECK(err < 1e-14);
+    CHECK(errg < 1e-14);
+    CHECK(g.row(2).isZero(0.0));
+  }
+  REQUIRE_THROWS_WITH(fl::mac_matrix(va, ga.topRows(4)), ASE_CONTAINS("same rows"));
+  const Eigen::VectorXcd la = ea.eigenvalues(), lb = eb.eigenvalues();
+  const Eigen::MatrixXd c0 = fl::branch_cost(la, va, lb, vb), c1 = fl::branch_cost_mac(la, fl::mac_matrix(va, vb), lb);
+  CHECK((c0 - c1).cwiseAbs().maxCoeff() < 1e-14);
+  CHECK(fl::assignment(c0) == fl::assignment(c1));
+  fl::TrackingOptions no_vec;
+  no_vec.vector_weight = 0;
+  CHECK((fl::branch_cost(la, va, lb, vb, no_vec) - fl::branch_cost_mac(la, Eigen::MatrixXd(), lb)).cwiseAbs().maxCoeff() < 1e-14);
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -105,6 +107,65 @@ TEST_CASE("p-k rejects inconsistent input", "[flutter][pk]") {
   REQUIRE_THROWS_WITH(fl::pk_sweep(st, t3, section_case(2)), ASE_CONTAINS("argument 'table' must have nh = 2"));
   st.Mhh.setZero();
   REQUIRE_THROWS_WITH(fl::pk_sweep(st, tab, section_case(2)), ASE_CONTAINS("structure.Mhh"));
+}
+
+namespace test_pk {
+// Every field of two p-k sweeps equal bit for bit.
+void require_identical(const fl::PkSweep& a, const fl::PkSweep& b) {
+  REQUIRE(a.status == b.status);
+  CHECK(a.message == b.message);
+  CHECK(a.extrapolated == b.extrapolated);
+  REQUIRE(a.roots.cols() == b.roots.cols());
+  REQUIRE(a.roots.rows() == b.roots.rows());
+  CHECK((a.roots.array() == b.roots.array()).all());
+  CHECK((a.k.array() == b.k.array()).all());
+  CHECK((a.damping.array() == b.damping.array()).all());
+  REQUIRE(a.crossings.size() == b.crossings.size());
+  for (size_t i = 0; i < a.crossings.size(); ++i) {
+    const fl::Crossing &x = a.crossings[i], &y = b.crossings[i];
+    CHECK(x.kind == y.kind);
+    CHECK(x.onset == y.onset);
+    CHECK(x.branch == y.branch);
+    CHECK(x.point == y.point);
+    CHECK(x.velocity == y.velocity);
+    CHECK(x.frequency == y.frequency);
+    CHECK(x.refine_status == y.refine_status);
+    CHECK(x.velocity_refined == y.velocity_refined);
+    CHECK(x.frequency_refined == y.frequency_refined);
+  }
+}
+}  // namespace test_pk
+
+TEST_CASE("p-k threads 1, 2, 3 and several cases at once: identical bit for bit", "[flutter][pk][threads]") {
+  const ase_test::Section s;
+  const ase::AeroTable tab = ase_test::section_table(s, Eigen::VectorXd::LinSpaced(51, 0.0, 2.5));
+  const auto st = ase_test::section_structure(s);
+  const fl::PkSweep ref = fl::pk_sweep(st, tab, section_case());
+  REQUIRE(ref.status == ase::Status::ok);
+  REQUIRE(ref.first() >= 0);  // flutter and divergence, refined (exact values: test above)
+  REQUIRE(ref.first(fl::CrossingKind::divergence) >= 0);
+  for (const fl::Crossing& c : ref.crossings) CHECK(c.refine_status == ase::Status::ok);
+  for (int t : {2, 3}) {
+    fl::PkOptions o;
+    o.threads = t;
+    test_pk::require_identical(ref, fl::pk_sweep(st, tab, section_case(), o));
+  }
+  std::vector<fl::SweepCase> cases;
+  for (double rho : {1.0, 0.9, 1.1}) {
+    cases.push_back(section_case(6));
+    cases.back().density = rho;
+  }
+  for (int t : {1, 2, 4}) {
+    fl::PkOptions o;
+    o.threads = t;
+    const std::vector<fl::PkSweep> all = fl::pk_sweeps(st, tab, cases, o);
+    REQUIRE(all.size() == cases.size());
+    for (size_t i = 0; i < cases.size(); ++i) test_pk::require_identical(fl::pk_sweep(st, tab, cases[i]), all[i]);
+  }
+  fl::PkOptions bad;
+  bad.threads = 0;
+  REQUIRE_THROWS_WITH(fl::pk_sweep(st, tab, section_case(2), bad), ASE_CONTAINS("options.threads"));
+  REQUIRE_THROWS_WITH(fl::pk_sweeps(st, tab, cases, bad), ASE_CONTAINS("options.threads"));
 }
 
 // ---- the chapter 2-4 pipeline: models (ch. 2) -> minimum-state fit (ch. 3) -> plant (ch. 4)
@@ -229,5 +290,9 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
                                Catch::Matchers::Contains("it shares its root with another mode"));
     CHECK_THAT(pk.message, Catch::Matchers::Contains("last root s = "));
   }
+  // threads: the modes of each velocity in parallel, the rigid-body separation serial
+  fl::PkOptions o3;
+  o3.threads = 3;
+  test_pk::require_identical(pk, fl::pk_sweep(m.structure, m.table, c, o3));
 }
 #endif

@@ -445,6 +445,9 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
       perm = assignment(branch_cost_mac(pred, c, r.values, options.tracking));
     }
     corr[size_t(k)] = Eigen::MatrixXd();
+    // both correlations of point k-1 are done: its vectors are needed only to refine
+    // crossings or to be kept (at 410 states, 200 points hold 0.5 GB of vectors)
+    if (k >= 1 && !options.keep_vectors && !options.refine) R[size_t(k - 1)].vectors = Eigen::MatrixXcd();
     for (Eigen::Index i = 0; i < n; ++i) out.roots(i, k) = r.values(perm[size_t(i)]);
     perms[size_t(k)] = std::move(perm);
     return true;
@@ -591,6 +594,30 @@ FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
   const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
       [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
   return detail::flutter_sweep_erased<>(erased, sweep, options);
+}
+
+/// \brief Flutter-boundary sweeps of several Mach-density cases at once: element i
+/// equals flutter_sweep(system, cases[i], options) bit for bit. With at least as many
+/// cases as options.threads the cases run in parallel, one thread each; otherwise one
+/// after the other, each with options.threads. `system` must be safe to call from
+/// several threads at once when options.threads > 1.
+template <class System>
+std::vector<FlutterSweep> flutter_sweeps(System&& system, const std::vector<SweepCase>& cases,
+                                         const SweepOptions& options = {}) {
+  ASE_THROW_UNLESS(options.threads >= 1, "ase::flutter::flutter_sweeps: argument 'options.threads' "
+                                         "must be >= 1; found "
+                                             << options.threads);
+  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  const Eigen::Index nc = Eigen::Index(cases.size());
+  const bool by_case = nc >= options.threads;
+  SweepOptions inner = options;
+  if (by_case) inner.threads = 1;
+  std::vector<FlutterSweep> out(cases.size());
+  detail::parallel_for(nc, by_case ? options.threads : 1, [&](Eigen::Index i, int) {
+    out[size_t(i)] = detail::flutter_sweep_erased<>(erased, cases[size_t(i)], inner);
+  });
+  return out;
 }
 
 }  // namespace ase::flutter

@@ -137,6 +137,10 @@ struct PkOptions {
   bool refine = true;         ///< refine crossings in V (Illinois regula falsi, core/bracketing.hpp)
   int refine_iterations = 80; ///< maximum refinement steps
   double refine_tol = 1e-11;  ///< relative velocity tolerance
+  /// Threads (>= 1) for the modes of each velocity (each mode's iteration is independent;
+  /// the continuation from one velocity to the next is serial) and for the crossing
+  /// refinements; the result is identical bit for bit for any thread count.
+  int threads = 1;
 };
 
 /// \brief Result of a p-k sweep.
@@ -322,6 +326,8 @@ template <int NH, int NC>
 PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
                  const AeroTable& table, const SweepCase& sweep, const PkOptions& options = {}) {
   const char* where = "ase::flutter::pk_sweep";
+  ASE_THROW_UNLESS(options.threads >= 1,
+                   where << ": argument 'options.threads' must be >= 1; found " << options.threads);
   const Eigen::Index nh = structure.nh();
   ASE_THROW_UNLESS(table.nh == nh, where << ": argument 'table' must have nh = " << nh
                                          << " (the structure's modes); found nh = " << table.nh);
@@ -333,7 +339,9 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   ASE_THROW_UNLESS(std::abs(sweep.semichord - table.semichord) <= 1e-12 * table.semichord,
                    where << ": argument 'sweep.semichord' must equal the table's semichord "
                          << table.semichord << " (k = ω b / V); found " << sweep.semichord);
-  const QhhSpline Q(table);
+  // one spline per worker: evaluation records extrapolated() in the spline
+  const int nt = std::max(1, options.threads);
+  const std::vector<QhhSpline> Qw(size_t(nt), QhhSpline{table});
   const Eigen::MatrixXd M = structure.Mhh, K = structure.Khh, B = structure.Bhh;
   Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
   ASE_THROW_UNLESS(lu.isInvertible(), where << ": argument 'structure.Mhh' must be invertible; "
@@ -371,11 +379,13 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     fc.validate(where);
     out.conditions.push_back(fc);
     std::vector<detail::PkRoot> rs(static_cast<size_t>(nh));
-    for (Eigen::Index j = 0; j < nh; ++j)
-      rs[size_t(j)] = detail::pk_root(Minv, K, B, Q, fc.velocity, fc.density, b, cur[size_t(j)], options);
+    detail::parallel_for(nh, nt, [&](Eigen::Index j, int w) {
+      rs[size_t(j)] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
+                                      cur[size_t(j)], options);
+    });
     // Two modes on one root (rigid-body modes start together at s = 0): the later mode
     // is restarted from the unclaimed roots of the system at its k, nearest first.
-    detail::pk_separate(Minv, K, B, Q, fc.velocity, fc.density, b, cur, rs, options);
+    detail::pk_separate(Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, options);
     for (Eigen::Index j = 0; j < nh; ++j) {
       const detail::PkRoot& r = rs[size_t(j)];
       if (!r.converged && out.status == Status::ok) {
@@ -397,6 +407,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   }
   // crossings: sign changes of Re s along each mode (core/bracketing.hpp); a root is
   // neutral while |Re s| <= damping_tol |Im s| (a real root only at Re s = 0)
+  std::vector<Eigen::Index> last;  // per crossing: its last point before the sign change
   for (Eigen::Index j = 0; j < nh; ++j) {
     const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
       const std::complex<double> s = out.roots(j, kpt);
@@ -422,7 +433,18 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
                         : std::abs(sa0.imag()) + t * (std::abs(s.imag()) - std::abs(sa0.imag()));
       c.quadratic = false;
       c.condition = sweep.condition(c.velocity);
-      if (options.refine) {
+      out.crossings.push_back(c);
+      last.push_back(lk);
+    }
+  }
+  // refinement: independent per crossing
+  if (options.refine)
+    detail::parallel_for(Eigen::Index(out.crossings.size()), nt, [&](Eigen::Index m, int w) {
+      Crossing& c = out.crossings[size_t(m)];
+      const QhhSpline& Q = Qw[size_t(w)];
+      const Eigen::Index j = c.branch, kpt = c.point, lk = last[size_t(m)];
+      const std::complex<double> s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      {
         // Illinois on Re s(V), each trial started from the root interpolated between
         // the bracket ends; a p-k iteration that does not converge stops the refinement
         double va = V(lk), vb = V(kpt), vm_last = va;
@@ -458,12 +480,32 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
           c.condition = sweep.condition(r.x);
         }
       }
-      out.crossings.push_back(c);
-    }
-  }
+    });
   std::stable_sort(out.crossings.begin(), out.crossings.end(),
                    [](const Crossing& a, const Crossing& c) { return a.speed() < c.speed(); });
   if (out.crossings.empty() && out.status == Status::ok) out.status = Status::no_crossing;
+  return out;
+}
+
+/// \brief p-k sweeps of several Mach-density cases at once: element i equals
+/// pk_sweep(structure, table, cases[i], options) bit for bit. With at least as many cases
+/// as options.threads the cases run in parallel, one thread each; otherwise one after
+/// the other, each with options.threads.
+template <int NH, int NC>
+std::vector<PkSweep> pk_sweeps(const modal::GeneralizedMatrices<double, NH, NC>& structure,
+                               const AeroTable& table, const std::vector<SweepCase>& cases,
+                               const PkOptions& options = {}) {
+  ASE_THROW_UNLESS(options.threads >= 1, "ase::flutter::pk_sweeps: argument 'options.threads' must be "
+                                         ">= 1; found "
+                                             << options.threads);
+  const Eigen::Index nc = Eigen::Index(cases.size());
+  const bool by_case = nc >= options.threads;
+  PkOptions inner = options;
+  if (by_case) inner.threads = 1;
+  std::vector<PkSweep> out(cases.size());
+  detail::parallel_for(nc, by_case ? options.threads : 1, [&](Eigen::Index i, int) {
+    out[size_t(i)] = pk_sweep(structure, table, cases[size_t(i)], inner);
+  });
   return out;
 }
 

@@ -14,6 +14,7 @@
 /// previous velocities and MAC the modal assurance criterion of the eigenvectors.
 
 #include <algorithm>
+#include <cmath>
 #include <complex>
 #include <limits>
 #include <vector>
@@ -121,19 +122,75 @@ Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::Matr
   return c;
 }
 
+namespace detail {
+/// Columns of `v` as real vectors when they are real or come in conjugate pairs (as the
+/// eigenvectors of a real matrix: column j+1 the exact conjugate of column j): p holds
+/// the real parts and the imaginary parts of the first of each pair, column j of v is
+/// p.col(re[j]) + i sgn[j] p.col(im[j]) (im[j] < 0: real). False for any other column.
+inline bool real_basis(const Eigen::MatrixXcd& v, Eigen::Index rows, Eigen::MatrixXd& p,
+                       std::vector<Eigen::Index>& re, std::vector<Eigen::Index>& im,
+                       std::vector<double>& sgn) {
+  const Eigen::Index n = v.cols();
+  p.resize(rows, n);
+  re.assign(size_t(n), 0);
+  im.assign(size_t(n), -1);
+  sgn.assign(size_t(n), 1.0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (v.col(j).imag().isZero(0.0)) {
+      p.col(j) = v.col(j).head(rows).real();
+      re[size_t(j)] = j;
+      continue;
+    }
+    if (j + 1 >= n || !(v.col(j + 1) == v.col(j).conjugate())) return false;
+    p.col(j) = v.col(j).head(rows).real();
+    p.col(j + 1) = v.col(j).head(rows).imag();
+    re[size_t(j)] = re[size_t(j + 1)] = j;
+    im[size_t(j)] = im[size_t(j + 1)] = j + 1;
+    sgn[size_t(j + 1)] = -1.0;
+    ++j;
+  }
+  return true;
+}
+}  // namespace detail
+
 /// \brief MAC of every column of `a` with every column of `b` over the first `rows`
 /// entries (0: all): m(i, j) = |a_i^H b_j|² / (|a_i|² |b_j|²), 0 where a column is zero.
+///
 /// One product a^H b instead of a.cols() * b.cols() dot products (flutter_sweep()
-/// computes it for consecutive sweep points in its worker threads).
+/// computes it for consecutive sweep points in its worker threads). When both hold
+/// real columns and conjugate pairs (eigenvectors of real matrices) the product is a
+/// real one of the real and imaginary parts of one column per pair: a quarter of the flops.
 template <class = void>
 Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b, Eigen::Index rows = 0) {
   const char* where = "ase::flutter::mac_matrix";
   ASE_THROW_UNLESS(a.rows() == b.rows(), where << ": arguments 'a' and 'b' must have the same rows; found "
                                                << a.rows() << " and " << b.rows());
   const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.rows()) : a.rows();
+  Eigen::MatrixXd m(a.cols(), b.cols());
+  Eigen::MatrixXd pa, pb;
+  std::vector<Eigen::Index> ra, ia, rb, ib;
+  std::vector<double> sa, sb;
+  if (detail::real_basis(a, r, pa, ra, ia, sa) && detail::real_basis(b, r, pb, rb, ib, sb)) {
+    // v = x + i s y, w = u + i t z: v^H w = x.u + s t y.z + i (t x.z - s y.u)
+    const Eigen::MatrixXd g = pa.transpose() * pb;
+    const Eigen::RowVectorXd qa = pa.colwise().squaredNorm(), qb = pb.colwise().squaredNorm();
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      const Eigen::Index u = rb[size_t(j)], z = ib[size_t(j)];
+      const double t = sb[size_t(j)], nb = qb(u) + (z >= 0 ? qb(z) : 0.0);
+      for (Eigen::Index i = 0; i < a.cols(); ++i) {
+        const Eigen::Index x = ra[size_t(i)], y = ia[size_t(i)];
+        const double s = sa[size_t(i)], na = qa(x) + (y >= 0 ? qa(y) : 0.0);
+        double re = g(x, u), im = 0.0;
+        if (y >= 0 && z >= 0) re += s * t * g(y, z);
+        if (z >= 0) im += t * g(x, z);
+        if (y >= 0) im -= s * g(y, u);
+        m(i, j) = na == 0 || nb == 0 ? 0.0 : (re * re + im * im) / (na * nb);
+      }
+    }
+    return m;
+  }
   const Eigen::MatrixXcd g = a.topRows(r).adjoint() * b.topRows(r);
   const Eigen::RowVectorXd na = a.topRows(r).colwise().squaredNorm(), nb = b.topRows(r).colwise().squaredNorm();
-  Eigen::MatrixXd m(a.cols(), b.cols());
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (Eigen::Index i = 0; i < a.cols(); ++i)
       m(i, j) = na(i) == 0 || nb(j) == 0 ? 0.0 : std::norm(g(i, j)) / (na(i) * nb(j));
@@ -153,11 +210,20 @@ Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::
   const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
   const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
   const bool use_vec = opt.vector_weight > 0 && correlation.rows() == n && correlation.cols() == n;
+  // moduli as sqrt(x² + y²), not std::abs's (and libstdc++'s std::norm's) hypot: n² of
+  // them on the serial path of flutter_sweep()
+  const auto modulus = [](std::complex<double> z) {
+    return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
+  };
+  Eigen::VectorXd ap(n), av(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    ap(i) = modulus(predicted(i));
+    av(i) = modulus(values(i));
+  }
   Eigen::MatrixXd c(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) {
-      double d = std::abs(predicted(i) - values(j)) /
-                 (std::abs(predicted(i)) + std::abs(values(j)) + s0);
+      double d = modulus(predicted(i) - values(j)) / (ap(i) + av(j) + s0);
       if (use_vec) d += opt.vector_weight * (1.0 - correlation(i, j));
       c(i, j) = d;
     }
