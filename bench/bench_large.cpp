@@ -9,6 +9,9 @@
 //        decompositions, Eigen::EigenSolver(A, false);
 //      - LAPACK dgeev with eigenvalues only and with right eigenvectors (when LAPACK
 //        is found; run with OPENBLAS_NUM_THREADS=1 for a single-threaded LAPACK).
+//      - the same sweep with SweepVectors::when_ambiguous (eigenvalues only, vectors
+//        only where the order is in doubt): `lazy_ms`, `lazy/floor`, the points that
+//        needed vectors and whether its roots are those of the full sweep;
 //    Counters: the times per velocity (ms) and the ratios `sweep/floor`,
 //    `sweep/dgeev`, `sweep/dgeev_vectors`, `floor/dgeev`; the parts of the sweep:
 //    `eig_vectors_ms` (Eigen's decomposition with vectors) and `correlations_ms`.
@@ -142,7 +145,11 @@ void BM_large_sweep(benchmark::State& st) {
   ase::flutter::SweepOptions o;
   o.threads = 1;
   o.refine = false;
-  double t_sweep = 0, t_floor = 0, t_dgeev = 0, t_dgeev_vec = 0, t_vec = 0, t_mac = 0;
+  double t_sweep = 0, t_floor = 0, t_dgeev = 0, t_dgeev_vec = 0, t_vec = 0, t_mac = 0, t_lazy = 0;
+  ase::flutter::SweepOptions lazy = o;
+  lazy.vectors = ase::flutter::SweepVectors::when_ambiguous;
+  Eigen::Index vector_points = 0;
+  bool same = false;
   int info = 0;
   std::size_t crossings = 0;
   Eigen::EigenSolver<Eigen::MatrixXd> es;
@@ -152,6 +159,12 @@ void BM_large_sweep(benchmark::State& st) {
     t_sweep += thread_cpu() - t0;
     crossings = sw.crossings.size();
     benchmark::DoNotOptimize(sw.roots.data());
+    t0 = thread_cpu();
+    const ase::flutter::FlutterSweep lz = ase::flutter::flutter_sweep(s, s.sweep, lazy);
+    t_lazy += thread_cpu() - t0;
+    vector_points = lz.vector_points;
+    same = lz.crossings.size() == sw.crossings.size() &&
+           (lz.roots - sw.roots).cwiseAbs().maxCoeff() <= 1e-12 * sw.roots.cwiseAbs().maxCoeff();
     t0 = thread_cpu();
     for (const Eigen::MatrixXd& A : s.A) {
       es.compute(A, false);
@@ -184,6 +197,10 @@ void BM_large_sweep(benchmark::State& st) {
   st.counters["sweep_ms"] = t_sweep * per;
   st.counters["floor_ms"] = t_floor * per;
   st.counters["sweep/floor"] = t_sweep / t_floor;
+  st.counters["lazy_ms"] = t_lazy * per;  // SweepVectors::when_ambiguous
+  st.counters["lazy/floor"] = t_lazy / t_floor;
+  st.counters["lazy_vector_points"] = double(vector_points);
+  st.counters["lazy_same_roots"] = same ? 1 : 0;  // branch order and crossings as every_point
   st.counters["eig_vectors_ms"] = (t_vec - t_mac) * per;  // Eigen with vectors, normalised
   st.counters["correlations_ms"] = t_mac * per;           // mac_matrix of consecutive points
   if (ase::linalg::lapack_available) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -461,4 +462,70 @@ TEST_CASE("mac_matrix equals mac() pairwise; branch_cost_mac equals branch_cost"
   fl::TrackingOptions no_vec;
   no_vec.vector_weight = 0;
   CHECK((fl::branch_cost(la, va, lb, vb, no_vec) - fl::branch_cost_mac(la, Eigen::MatrixXd(), lb)).cwiseAbs().maxCoeff() < 1e-14);
+}
+
+TEST_CASE("vectors when_ambiguous: eigenvalues only where the order is clear, the crossings of every_point",
+          "[flutter][boundary][threads]") {
+  const ase_test::Section s;
+  const ase_test::LagFit f = four_lags();
+  auto section = [&](const ase::FlightCondition& c) { return ase_test::section_A(s, f, c.velocity, c.density); };
+  auto crossing = [](const ase::FlightCondition& c) {  // frequencies coalesce at V = 30.5
+    const double V = c.velocity;
+    return two_modes(cd(0.1 * (V - 30.5), 10.0), cd(-0.5, 5.0 + 5.0 * V / 30.5));
+  };
+  fl::SweepCase sc;
+  sc.velocities.resize(2);
+  sc.velocities << 20, 40;
+  sc.n_dev = 40;
+  sc.density = 1;
+  const std::function<Eigen::MatrixXd(const ase::FlightCondition&)> systems[2] = {section, crossing};
+  const fl::SweepCase cases[2] = {section_case(20), sc};
+  for (int m = 0; m < 2; ++m) {
+    INFO("model " << m);
+    fl::SweepOptions full, lazy;
+    lazy.vectors = fl::SweepVectors::when_ambiguous;
+    const fl::FlutterSweep a = fl::flutter_sweep(systems[m], cases[m], full);
+    const fl::FlutterSweep b = fl::flutter_sweep(systems[m], cases[m], lazy);
+    CHECK(a.vector_points == a.roots.cols());
+    CHECK(b.vector_points < b.roots.cols());
+    REQUIRE(a.roots.cols() == b.roots.cols());
+    // the same branch order: the same roots (a values-only decomposition has the same
+    // Schur form), the same crossings
+    CHECK((a.roots - b.roots).cwiseAbs().maxCoeff() <= 1e-12 * a.roots.cwiseAbs().maxCoeff());
+    REQUIRE(a.crossings.size() == b.crossings.size());
+    for (size_t i = 0; i < a.crossings.size(); ++i) {
+      CHECK(a.crossings[i].kind == b.crossings[i].kind);
+      CHECK(a.crossings[i].branch == b.crossings[i].branch);
+      CHECK(a.crossings[i].point == b.crossings[i].point);
+      CHECK(b.crossings[i].refine_status == ase::Status::ok);
+      CHECK_THAT(b.crossings[i].speed(), ase_test::WithinRel(a.crossings[i].speed(), 1e-10));
+      CHECK_THAT(b.crossings[i].omega(), ase_test::WithinRel(a.crossings[i].omega(), 1e-10));
+    }
+    for (int t : {2, 3}) {
+      lazy.threads = t;
+      test_boundary::require_identical(b, fl::flutter_sweep(systems[m], cases[m], lazy));
+    }
+  }
+  // a near coalescence (equal damping, frequencies crossing on a parabola: the linear
+  // prediction misses by more than the roots' distance) needs the vectors: some points
+  // have them, and the constant-frequency branch is followed through
+  auto close = [](const ase::FlightCondition& c) {
+    const double x = c.velocity / 30.5;
+    return two_modes(cd(-0.3, 10.0), cd(-0.3 + 1e-4, 5.0 + 5.0 * x * x));
+  };
+  fl::SweepOptions lazy;
+  lazy.vectors = fl::SweepVectors::when_ambiguous;
+  lazy.refine = false;
+  const fl::FlutterSweep c = fl::flutter_sweep(close, sc, lazy);
+  CHECK(c.vector_points > 0);
+  CHECK(c.vector_points < c.roots.cols());
+  Eigen::Index br = 0;
+  for (Eigen::Index i = 0; i < c.roots.rows(); ++i)
+    if (std::abs(c.roots(i, 0) - cd(-0.3, 10.0)) < 1e-9) br = i;
+  CHECK((c.roots.row(br).array() - cd(-0.3, 10.0)).abs().maxCoeff() < 1e-9);
+  fl::SweepOptions full;
+  full.refine = false;
+  CHECK((fl::flutter_sweep(close, sc, full).roots - c.roots).cwiseAbs().maxCoeff() < 1e-12);
+  lazy.ambiguity = 1.0;
+  REQUIRE_THROWS_WITH(fl::flutter_sweep(crossing, sc, lazy), ASE_CONTAINS("options.ambiguity"));
 }

@@ -5,7 +5,11 @@
 /// every crossing of the imaginary axis (flutter: complex pair; divergence:
 /// real root) and the quadratic interpolation (5.20)-(5.24) of each crossing,
 /// optionally refined by a bracketed secant iteration on the tracked branch.
-/// The roots of all velocities are computed in parallel (std::thread).
+/// The roots of all velocities, the eigenvector correlations of consecutive points
+/// and the crossing refinements are computed in parallel (std::thread); the branch
+/// order, an O(n²) step per point, advances as points complete. The result does not
+/// depend on the thread count. SweepVectors::when_ambiguous decomposes with
+/// eigenvalues only and computes eigenvectors only where the order is in doubt.
 
 #include <algorithm>
 #include <atomic>
@@ -113,6 +117,13 @@ struct Crossing {
   }
 };
 
+/// \brief Where flutter_sweep() computes eigenvectors for the branch tracking.
+enum class SweepVectors {
+  every_point,    ///< at every point (the reference: the cost always has the MAC term)
+  when_ambiguous  ///< eigenvalues only, vectors only at the points (and their predecessors)
+                  ///< where the eigenvalue-only assignment is in doubt (see ambiguity)
+};
+
 /// \brief Options of flutter_sweep().
 struct SweepOptions {
   int threads = 1;                 ///< threads for the root computations (>= 1); results identical
@@ -130,6 +141,14 @@ struct SweepOptions {
   int refine_iterations = 60;      ///< maximum secant/bisection steps
   double refine_tol = 1e-11;       ///< relative velocity tolerance of the refinement
   bool keep_vectors = false;       ///< keep the eigenvectors of every point in the result
+  /// every_point, or when_ambiguous: a point is decomposed with eigenvectors (and the
+  /// MAC term enters its cost, as every_point's) only where some branch's eigenvalue
+  /// cost to its assigned root exceeds `ambiguity` times its cost to the next-nearest
+  /// root, or some root's cost to its branch exceeds `ambiguity` times the next-nearest
+  /// branch's. The roots are those of every_point whenever the eigenvalue-only and the
+  /// full assignments agree at the unambiguous points; keep_vectors forces every_point.
+  SweepVectors vectors = SweepVectors::every_point;
+  double ambiguity = 0.25;         ///< see vectors (0 < ambiguity < 1)
 };
 
 /// \brief Result of a flutter-boundary sweep.
@@ -142,6 +161,7 @@ struct FlutterSweep {
   std::vector<Crossing> crossings;        ///< every crossing, sorted by velocity
   Status status = Status::ok;  ///< no_crossing if none; not_converged/not_finite if an eigen-solve failed
   std::string message;         ///< what failed, where
+  Eigen::Index vector_points = 0;  ///< points decomposed with eigenvectors for the tracking
 
   /// Index into crossings of the lowest-speed onset of the given kind, or -1.
   Eigen::Index first(CrossingKind kind = CrossingKind::flutter) const {
@@ -243,17 +263,22 @@ void parallel_for(Eigen::Index n, int threads, Fn&& fn) {
 
 /// Roots with unit-norm vectors of one system matrix (status not_finite / not_converged).
 template <class = void>
-void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es, Roots& r) {
+void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es, Roots& r,
+              bool vectors = true) {
   if (A.rows() != A.cols() || !A.allFinite()) {
     r.status = Status::not_finite;
     return;
   }
-  es.compute(A, true);
+  es.compute(A, vectors);
   if (es.info() != Eigen::Success) {
     r.status = Status::not_converged;
     return;
   }
   r.values = es.eigenvalues();
+  if (!vectors) {
+    if (!r.values.allFinite()) r.status = Status::not_finite;
+    return;
+  }
   r.vectors = es.eigenvectors();
   for (Eigen::Index j = 0; j < r.vectors.cols(); ++j) {
     const double nrm = r.vectors.col(j).norm();
@@ -320,6 +345,29 @@ inline bool interpolate_crossing(const double V[3], const std::complex<double> l
 }
 
 namespace detail {
+/// The eigenvectors of A in the order of `values` (A's eigenvalues from a values-only
+/// decomposition: the same Schur form, so normally the same values in the same order;
+/// otherwise the columns are matched to the nearest values). False if the solve fails.
+template <class = void>
+bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
+                      Eigen::EigenSolver<Eigen::MatrixXd>& es, Eigen::MatrixXcd& vectors) {
+  Roots r;
+  roots_of(A, es, r, true);
+  if (r.status != Status::ok || r.values.size() != values.size()) return false;
+  if ((r.values.array() == values.array()).all()) {
+    vectors = std::move(r.vectors);
+    return true;
+  }
+  const Eigen::Index n = values.size();
+  Eigen::MatrixXd d(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) d(i, j) = std::abs(values(i) - r.values(j));
+  const std::vector<Eigen::Index> m = assignment(d);
+  vectors.resize(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) vectors.col(i) = r.vectors.col(m[size_t(i)]);
+  return true;
+}
+
 /// Refines crossing `c` of the branch whose vector at V = va is xa, bracketed by the
 /// roots la at va and lb at vb (core/bracketing.hpp), with its own eigen-solver.
 template <class = void>
@@ -400,7 +448,12 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     out.conditions.push_back(sweep.condition(V(k)));
     out.conditions.back().validate(where);
   }
+  ASE_THROW_UNLESS(options.ambiguity > 0 && options.ambiguity < 1,
+                   where << ": argument 'options.ambiguity' must be in (0, 1); found " << options.ambiguity);
   const bool use_vec = options.track && options.tracking.vector_weight > 0;
+  // values only in the workers, vectors where the eigenvalue-only order is in doubt
+  const bool lazy = use_vec && options.vectors == SweepVectors::when_ambiguous && !options.keep_vectors;
+  const bool pairs = use_vec && !lazy;  // correlations of consecutive points in the workers
   const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(options.threads, np)));
   std::vector<Roots> R(static_cast<size_t>(np));
   std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> solvers(static_cast<size_t>(nt));
@@ -417,6 +470,32 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   std::atomic<Eigen::Index> ordered{0};
   std::atomic<bool> order_failed{false};
   Eigen::Index n = -1;
+  // when_ambiguous: vectors of the points where needed, in the order of R's values
+  std::vector<Eigen::MatrixXcd> lazy_vec(lazy ? static_cast<size_t>(np) : 0);
+  Eigen::EigenSolver<Eigen::MatrixXd> order_es;
+  const auto lazy_vectors = [&](Eigen::Index k) -> const Eigen::MatrixXcd& {
+    Eigen::MatrixXcd& v = lazy_vec[size_t(k)];
+    if (v.size() == 0) {
+      ++out.vector_points;
+      if (!vectors_in_order(system(out.conditions[size_t(k)]), R[size_t(k)].values, order_es, v))
+        v.resize(0, 0);
+    }
+    return v;
+  };
+  // some branch's cost to its root, or some root's cost to its branch, is not clearly
+  // below the next-nearest
+  const auto ambiguous = [&](const Eigen::MatrixXd& c, const std::vector<Eigen::Index>& p) {
+    const double a = options.ambiguity;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Index j0 = p[size_t(i)];
+      const double d = c(i, j0);
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (j != j0 && d >= a * c(i, j)) return true;
+      for (Eigen::Index i2 = 0; i2 < n; ++i2)
+        if (i2 != i && d >= a * c(i2, j0)) return true;
+    }
+    return false;
+  };
   // --- branch order of point k (serial: each step uses the previous two)
   const auto order_point = [&](Eigen::Index k) {
     const Roots& r = R[size_t(k)];
@@ -437,12 +516,21 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
         pred += t * (out.roots.col(k - 1) - out.roots.col(k - 2));
       }
       Eigen::MatrixXd c;  // MAC of branch i (previous point) with root j
-      if (use_vec) {
+      if (lazy) {
+        const Eigen::MatrixXd c0 = branch_cost_mac(pred, c, r.values, options.tracking);
+        perm = assignment(c0);
+        if (ambiguous(c0, perm)) {
+          const Eigen::MatrixXcd &va = lazy_vectors(k - 1), &vb = lazy_vectors(k);
+          if (va.size() > 0 && vb.size() > 0) corr[size_t(k)] = mac_matrix(va, vb, options.tracking.correlation_rows);
+        }
+        if (k >= 2) lazy_vec[size_t(k - 2)] = Eigen::MatrixXcd();
+      }
+      if (corr[size_t(k)].size() > 0) {
         const std::vector<Eigen::Index>& prev = perms[size_t(k - 1)];
         c.resize(n, n);
         for (Eigen::Index i = 0; i < n; ++i) c.row(i) = corr[size_t(k)].row(prev[size_t(i)]);
       }
-      perm = assignment(branch_cost_mac(pred, c, r.values, options.tracking));
+      if (!lazy || c.size() > 0) perm = assignment(branch_cost_mac(pred, c, r.values, options.tracking));
     }
     corr[size_t(k)] = Eigen::MatrixXd();
     // both correlations of point k-1 are done: its vectors are needed only to refine
@@ -467,19 +555,19 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   // pair (k-1, k) once both are decomposed: correlations, then point k is ready
   const auto pair_done = [&](Eigen::Index k) {
     const Roots &a = R[size_t(k - 1)], &b = R[size_t(k)];
-    if (use_vec && a.status == Status::ok && b.status == Status::ok &&
+    if (a.status == Status::ok && b.status == Status::ok &&
         a.vectors.rows() == b.vectors.rows())
       corr[size_t(k)] = mac_matrix(a.vectors, b.vectors, options.tracking.correlation_rows);
     ready[size_t(k)] = true;
   };
   parallel_for(np, nt, [&](Eigen::Index k, int w) {
-    roots_of(system(out.conditions[size_t(k)]), solvers[size_t(w)], R[size_t(k)]);
-    if (k == 0 || !options.track) {
+    roots_of(system(out.conditions[size_t(k)]), solvers[size_t(w)], R[size_t(k)], !lazy);
+    if (k == 0 || !pairs) {
       ready[size_t(k)] = true;
     } else if (ends[size_t(k)].fetch_add(1) == 1) {
       pair_done(k);
     }
-    if (options.track && k + 1 < np && ends[size_t(k + 1)].fetch_add(1) == 1) pair_done(k + 1);
+    if (pairs && k + 1 < np && ends[size_t(k + 1)].fetch_add(1) == 1) pair_done(k + 1);
     advance(false);
   });
   for (Eigen::Index k = 0; k < np; ++k) {
@@ -498,6 +586,7 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   advance(true);  // the points no worker got to order
   ASE_THROW_UNLESS(!order_failed && ordered == np, where << ": internal error: " << ordered
                                                          << " of " << np << " points ordered");
+  if (!lazy && use_vec) out.vector_points = np;
   if (options.keep_vectors) {
     out.vectors.resize(size_t(np));
     parallel_for(np, nt, [&](Eigen::Index k, int) {
@@ -570,7 +659,16 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     parallel_for(Eigen::Index(pending.size()), nt, [&](Eigen::Index m, int) {
       Crossing& c = out.crossings[size_t(m)];
       const Eigen::Index i = c.branch, k = c.point, last_k = pending[size_t(m)].last_k;
-      const Eigen::VectorXcd xa = R[size_t(last_k)].vectors.col(perms[size_t(last_k)][size_t(i)]);
+      Eigen::MatrixXcd lv;  // values-only points: the vectors of last_k, computed here
+      if (R[size_t(last_k)].vectors.cols() != n) {
+        Eigen::EigenSolver<Eigen::MatrixXd> es;
+        if (!vectors_in_order(system(out.conditions[size_t(last_k)]), R[size_t(last_k)].values, es, lv)) {
+          c.refine_status = Status::not_converged;
+          return;
+        }
+      }
+      const Eigen::MatrixXcd& vl = lv.size() > 0 ? lv : R[size_t(last_k)].vectors;
+      const Eigen::VectorXcd xa = vl.col(perms[size_t(last_k)][size_t(i)]);
       refine_crossing(system, sweep, options, xa, V(last_k), V(k), out.roots(i, last_k),
                       out.roots(i, k), pending[size_t(m)].divergence, c);
     });
