@@ -74,6 +74,25 @@ void BM_sweep(benchmark::State& st) {
 }
 BENCHMARK(BM_sweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same sweep with eigenvalue-only decompositions and eigenvectors only where the
+// branch order is in doubt (SweepVectors::when_ambiguous).
+void BM_sweep_lazy(benchmark::State& st) {
+  const SyntheticPlant plant;
+  ase::flutter::SweepOptions o;
+  o.threads = int(st.range(0));
+  o.refine = false;
+  o.vectors = ase::flutter::SweepVectors::when_ambiguous;
+  Eigen::Index vector_points = 0;
+  for (auto _ : st) {
+    const ase::flutter::FlutterSweep sw = ase::flutter::flutter_sweep(plant, sweep_case(), o);
+    vector_points = sw.vector_points;
+    benchmark::DoNotOptimize(sw.roots.data());
+  }
+  st.counters["threads"] = double(o.threads);
+  st.counters["vector_points"] = double(vector_points);
+}
+BENCHMARK(BM_sweep_lazy)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Where the time of a single-threaded BM_sweep goes (thread CPU time, each phase the
 // minimum of 3 runs, so that the load of a shared machine matters little): the
 // parallel part (system matrices and eigen-decompositions with vectors,
