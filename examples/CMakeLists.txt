@@ -20,6 +20,15 @@ foreach(src IN LISTS ase_examples)
   target_link_libraries(${name} PRIVATE ${ase_examples_lib})
 endforeach()
 
+# The README's "analysis in one call": a model file analyzed through ase::analysis
+# (needs the optional I/O target for the model reader).
+if(TARGET ase::io)
+  add_executable(ase_analyze_model analyze_model.cpp)
+  target_link_libraries(ase_analyze_model PRIVATE ase::io ${ase_examples_lib})
+  target_compile_definitions(ase_analyze_model PRIVATE
+    ASE_EXAMPLE_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/models/typical-section-3dof-control.json")
+endif()
+
 # The ase command-line program needs the optional I/O target.
 if(TARGET ase::io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)

@@ -237,6 +237,11 @@ if(ASE_BUILD_TESTS)
             "-DARGS=gust|${ase_models}/typical-section-gust-loads.json|-o|${hdir}/loads.json|--export-state-space|${hdir}/loads-ss.json|--quiet"
             -DEXPECT_RC=0 -DOUT=${hdir}/loads.json
             "-DCHECKS=state_space.load_outputs=2|state_space.outputs=5")
+  # --threads: the flutter sweeps in parallel give the same results file byte for byte
+  add_test(NAME cli/threads_identical_results
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ase_models}/typical-section-3dof-control.json
+                   -DOUT=${hdir}/threads -P ${CMAKE_CURRENT_SOURCE_DIR}/check_threads.cmake)
+  list(APPEND cli_reliability_tests cli/threads_identical_results)
   # no shell: a hostile --plots name creates that directory and runs nothing
   add_test(NAME cli/plots_path_no_shell
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2} -DBASE=${hdir}/plots-hostile

@@ -1,17 +1,17 @@
 // Checks of the `ase` program's closed loop (issue 15 item 2): the closed-loop flutter
-// sweep (pipeline.hpp, closed_loop_sweep) and the gust loop (gust_loop.hpp) call the
+// sweep and the gust loop (ase/analysis/pipeline.hpp: closed_loop_sweep, gust_loop) call the
 // library kernel ase::closed_loop, and an ill-posed loop (I - D G singular: a unit
 // feed-through closed by gain 1) is reported ill_posed and never swept, nor replaced by
 // the open loop. A model file cannot produce such a loop today (the third-order
 // actuators of Eq. 4.10 give the vehicle no feed-through from its actuator commands), so
-// the program's functions are driven here with vehicles built in C++.
+// the library functions the program uses are driven here with vehicles built in C++.
 // Usage: ase_closed_loop_check   (exit 0 when every check passes)
 #include <cstdio>
 #include <string>
 
 #include <Eigen/Dense>
 
-#include "pipeline.hpp"
+#include <ase/analysis/pipeline.hpp>
 
 namespace {
 
@@ -64,7 +64,7 @@ int main() {
   // 1. ill posed at every velocity: nothing swept
   {
     long ticks = 0;
-    const ase::flutter::FlutterSweep s = ase_cli::closed_loop_sweep(
+    const ase::flutter::FlutterSweep s = ase::analysis::closed_loop_sweep(
         [](const ase::FlightCondition&) { return vehicle(1.0); }, G, 1, sweep_case(), condition, [&] { ++ticks; });
     expect(s.status == Status::ill_posed, std::string("ill posed everywhere: status ") + ase::to_string(s.status));
     expect(s.loop == ase::flutter::Loop::closed, "ill posed everywhere: loop closed");
@@ -80,7 +80,7 @@ int main() {
   }
   // 2. ill posed from V = 2.5 on: the sweep is discarded, the first ill-posed velocity named
   {
-    const ase::flutter::FlutterSweep s = ase_cli::closed_loop_sweep(
+    const ase::flutter::FlutterSweep s = ase::analysis::closed_loop_sweep(
         [](const ase::FlightCondition& fc) { return vehicle(fc.velocity >= 2.5 ? 1.0 : 0.2); }, G, 1, sweep_case(),
         condition, [] {});
     expect(s.status == Status::ill_posed, std::string("ill posed from 2.5: status ") + ase::to_string(s.status));
@@ -92,7 +92,7 @@ int main() {
   // 3. well posed: swept, roots of A + B G (1 - D G)^-1 C (computed here directly)
   {
     long ticks = 0;
-    const ase::flutter::FlutterSweep s = ase_cli::closed_loop_sweep(
+    const ase::flutter::FlutterSweep s = ase::analysis::closed_loop_sweep(
         [](const ase::FlightCondition&) { return vehicle(0.2); }, G, 1, sweep_case(), condition, [&] { ++ticks; });
     expect(s.status == Status::ok || s.status == Status::no_crossing,
            std::string("well posed: status ") + ase::to_string(s.status));
@@ -112,7 +112,7 @@ int main() {
   }
   // 4. the gust loop: ill posed is a status with empty matrices, never the open loop
   {
-    ase_cli::GustPlantMatrices m;
+    ase::analysis::GustPlantMatrices m;
     const ase::StateSpace<double> v = vehicle(1.0);
     m.A = v.A;
     m.B = v.B;
@@ -120,13 +120,13 @@ int main() {
     m.Dv = v.D;
     m.Cz = v.C;
     m.Dz = v.D;
-    const ase_cli::GustLoop ill = ase_cli::gust_loop(m, G, 1);
+    const ase::analysis::GustLoop ill = ase::analysis::gust_loop(m, G, 1);
     expect(ill.ill_posed && ill.closed, "gust loop: ill_posed");
     expect(ill.A.size() == 0 && ill.Bw.size() == 0 && ill.C.size() == 0 && ill.CG.size() == 0,
            "gust loop: no matrices when ill posed");
     expect(ill.message.find("ill posed") != std::string::npos, "gust loop: message '" + ill.message + "'");
     m.Dv(0, 0) = m.Dz(0, 0) = 0.2;
-    const ase_cli::GustLoop ok = ase_cli::gust_loop(m, G, 1);
+    const ase::analysis::GustLoop ok = ase::analysis::gust_loop(m, G, 1);
     const Eigen::MatrixXd Acl = m.A + m.B.leftCols(1) * (1.0 / (1.0 - 0.2)) * m.Cv;
     const Eigen::MatrixXd Bw = m.B.rightCols(2) + m.B.leftCols(1) * (1.0 / (1.0 - 0.2)) * m.Dv.rightCols(2);
     expect(!ok.ill_posed && (ok.A - Acl).cwiseAbs().maxCoeff() < 1e-14 && (ok.Bw - Bw).cwiseAbs().maxCoeff() < 1e-14,

@@ -1,7 +1,7 @@
 // Checks of the `ase gust` wiring (ctest label cli):
 //
 //   ase_gust_check loop
-//     the closed loop with the gust input (gust_loop.hpp) against the directly
+//     the closed loop with the gust input (ase::analysis::gust_loop) against the directly
 //     solved interconnection in the frequency domain, and its derivative against
 //     central differences, on random matrices with a non-zero feed-through D_c;
 //   ase_gust_check rms MODEL.json STATE_SPACE.json RESULTS.json [REL_TOL]
@@ -30,8 +30,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "gust_loop.hpp"
-#include "section_params.hpp"
+#include <ase/analysis/pipeline.hpp>
+#include <ase/analysis/results_json.hpp>
 
 namespace {
 
@@ -54,7 +54,7 @@ json read(const std::string& path) {
 
 /// z(s) w for the interconnection x' = A x + Bc u + Bw w, y = Cv x + Dc u + Dvw w,
 /// z = Cz x + Dzc u + Dzw w, u = G y, solved as one linear system in (x, u, y).
-Eigen::MatrixXcd interconnection(const ase_cli::GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::Index nc,
+Eigen::MatrixXcd interconnection(const ase::analysis::GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::Index nc,
                                  cd s, const Eigen::MatrixXcd& w) {
   const Eigen::Index n = m.A.rows(), ny = m.Cv.rows(), nw = m.B.cols() - nc;
   const Eigen::Index N = n + nc + ny;
@@ -82,7 +82,7 @@ int check_loop() {
     return a;
   };
   const Eigen::Index n = 7, nc = 2, nw = 2, ny = 3, nz = 4;
-  ase_cli::GustPlantMatrices m, d;
+  ase::analysis::GustPlantMatrices m, d;
   m.A = rnd(n, n, 1.0) - 3.0 * Eigen::MatrixXd::Identity(n, n);
   m.B = rnd(n, nc + nw, 1.0);
   m.Cv = rnd(ny, n, 1.0);
@@ -98,7 +98,7 @@ int check_loop() {
   const Eigen::MatrixXd G = rnd(nc, ny, 0.4);
   int failures = 0;
   // (1) closed-loop formula against the solved interconnection
-  const ase_cli::GustLoop cl = ase_cli::gust_loop(m, G, nc);
+  const ase::analysis::GustLoop cl = ase::analysis::gust_loop(m, G, nc);
   if (cl.ill_posed) {
     std::printf("FAIL: random loop reported ill posed\n");
     return 1;
@@ -116,19 +116,19 @@ int check_loop() {
   std::printf("closed loop with gust input vs. solved interconnection: max relative difference %.3g\n", worst);
   if (!(worst < 1e-12)) ++failures;
   // (2) derivative against central differences
-  const ase_cli::GustLoop dl = ase_cli::gust_loop_derivative(m, cl, d, nc);
+  const ase::analysis::GustLoop dl = ase::analysis::gust_loop_derivative(m, cl, d, nc);
   const double h = 1e-6;
   auto moved = [&](double t) {
-    ase_cli::GustPlantMatrices p = m;
+    ase::analysis::GustPlantMatrices p = m;
     p.A += t * d.A;
     p.B += t * d.B;
     p.Cv += t * d.Cv;
     p.Dv += t * d.Dv;
     p.Cz += t * d.Cz;
     p.Dz += t * d.Dz;
-    return ase_cli::gust_loop(p, G, nc);
+    return ase::analysis::gust_loop(p, G, nc);
   };
-  const ase_cli::GustLoop lp = moved(h), lm = moved(-h);
+  const ase::analysis::GustLoop lp = moved(h), lm = moved(-h);
   double werr = 0.0;
   auto cmp = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& p, const Eigen::MatrixXd& q) {
     const Eigen::MatrixXd fd = (p - q) / (2 * h);
@@ -141,7 +141,7 @@ int check_loop() {
   std::printf("closed-loop derivative vs. central differences (h = 1e-6): max relative difference %.3g\n", werr);
   if (!(werr < 1e-7)) ++failures;
   // (3) open loop: the gust columns unchanged
-  const ase_cli::GustLoop ol = ase_cli::gust_loop(m, Eigen::MatrixXd(), nc);
+  const ase::analysis::GustLoop ol = ase::analysis::gust_loop(m, Eigen::MatrixXd(), nc);
   if (ol.closed || (ol.A - m.A).norm() != 0.0 || (ol.Bw - m.B.rightCols(nw)).norm() != 0.0) ++failures;
   std::printf(failures ? "FAILED\n" : "ok\n");
   return failures ? 1 : 0;
@@ -165,7 +165,7 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
     return 1;
   }
   const double tau = Lg / V;
-  ase_cli::GustPlantMatrices m;
+  ase::analysis::GustPlantMatrices m;
   m.A = matrix(ss.at("A"));
   m.B = matrix(ss.at("B"));
   const Eigen::MatrixXd Call = matrix(ss.at("C")), Dall = matrix(ss.at("D"));
@@ -189,7 +189,7 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
       std::printf("skip %s (not a vehicle output of the exported state space)\n", name.c_str());
       continue;
     }
-    ase_cli::GustPlantMatrices one = m;
+    ase::analysis::GustPlantMatrices one = m;
     one.Cz = Call.row(row);
     one.Dz = Dall.row(row);
     auto psd = [&](double om) {
@@ -227,7 +227,7 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
   }
   // the typical section as the program builds it (pipeline.hpp build())
   const ase::io::TypicalSectionSpec& t = *spec.typical_section;
-  const ase::models::TypicalSectionParams p = ase_cli::section_params(t);
+  const ase::models::TypicalSectionParams p = ase::analysis::section_params(t);
   const ase::models::ModelData b = ase::models::typical_section(p, spec.k);
   const ase::modal::GeneralizedMatrices<double>& st = b.structure;
   const Eigen::Index nh = st.Mhh.rows(), nc = st.Mhc.cols(), nl = b.table.nl;

@@ -1,0 +1,572 @@
+#pragma once
+/// \file results_json.hpp
+/// \brief The io side of the analysis module (needs nlohmann/json, target ase::io):
+/// a model file's ase::io::ModelSpec as an analysis::Problem, and the results JSON
+/// (docs/results-format.md) written from an analysis::AnalysisResult in one place.
+///
+/// \code
+/// const ase::io::ModelSpec spec = ase::io::read_model("model.json");
+/// const ase::analysis::AnalysisResult r = ase::analysis::analyze(ase::analysis::problem_from_model(spec), {});
+/// std::cout << ase::analysis::to_json(r).dump(2) << "\n";   // "rfa", "flutter", "margins", "gust"
+/// \endcode
+///
+/// Not in the umbrella ase/analysis.hpp (which stays Eigen-only).
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "ase/analysis/pipeline.hpp"
+#include "ase/analysis/validated_flutter.hpp"
+#include "ase/core/config.hpp"
+#include "ase/io/model.hpp"
+#include "ase/models/typical_section.hpp"
+
+namespace ase::analysis {
+
+// ============================================================================
+// io::ModelSpec -> Problem
+// ============================================================================
+
+/// \brief The typical-section block of a model file as ase::models parameters.
+inline models::TypicalSectionParams section_params(const io::TypicalSectionSpec& t) {
+  models::TypicalSectionParams p;
+  p.a = t.a;
+  p.x_alpha = t.x_alpha;
+  p.r_alpha2 = t.r_alpha2;
+  p.omega_ratio = t.omega_ratio;
+  p.mu = t.mu;
+  p.flap = t.flap == "control"      ? models::FlapKind::control
+           : t.flap == "structural" ? models::FlapKind::structural
+                                    : models::FlapKind::none;
+  p.c = t.c;
+  p.x_beta = t.x_beta;
+  p.r_beta2 = t.r_beta2;
+  p.omega_beta_ratio = t.omega_beta_ratio;
+  p.gust = t.gust;
+  p.loads = t.loads;
+  p.gust_reference = t.gust_reference;
+  p.semichord = t.semichord;
+  p.omega_alpha = t.omega_alpha;
+  p.density = t.density;
+  p.structural_damping_g = t.structural_damping_g;
+  return p;
+}
+
+/// \brief The structure of a matrix model (no typical section): Mhh, Khh, Bhh, Mhc;
+/// no load rows (MLh, MLc zero), modal basis the identity.
+inline modal::GeneralizedMatrices<double> structure_of(const io::ModelSpec& s) {
+  modal::GeneralizedMatrices<double> g;
+  g.Mhh = s.Mhh;
+  g.Khh = s.Khh;
+  g.Bhh = s.Bhh;
+  g.Mhc = s.Mhc;
+  const Eigen::Index nh = s.Mhh.rows();
+  g.MLh.resize(s.table.nl, nh);
+  g.MLh.setZero();
+  g.MLc.resize(s.table.nl, s.Mhc.cols());
+  g.MLc.setZero();
+  g.psi.setIdentity(nh, nh);
+  g.omega2.resize(0);
+  return g;
+}
+
+/// \brief The library sensors of a model (kind by name).
+inline std::vector<Sensor> sensors_of(const io::ModelSpec& s) {
+  std::vector<Sensor> out;
+  for (const io::SensorSpec& sp : s.sensors) {
+    Sensor x;
+    x.name = sp.name;
+    x.phi_y = sp.phi;
+    x.kind = sp.kind == "velocity"       ? SensorKind::velocity
+             : sp.kind == "acceleration" ? SensorKind::acceleration
+                                         : SensorKind::displacement;
+    out.push_back(x);
+  }
+  return out;
+}
+
+/// \brief The library actuators (4.10) of a model.
+inline std::vector<Actuator> actuators_of(const io::ModelSpec& s) {
+  std::vector<Actuator> out;
+  for (const io::ActuatorSpec& a : s.actuators) out.push_back({a.a1, a.a2, a.a3, a.name});
+  return out;
+}
+
+/// \brief Everything analyze() needs, from a model file read by io::read_model: the
+/// typical section built by models::typical_section, or the model's matrices and table.
+template <class = void>
+Problem problem_from_model(const io::ModelSpec& spec) {
+  Problem p;
+  p.name = spec.name;
+  if (spec.typical_section) {
+    const models::ModelData md = models::typical_section(section_params(*spec.typical_section), spec.k);
+    p.structure = md.structure;
+    p.table = md.table;
+    p.reference_speed = md.reference_speed;
+    p.section_loads = p.table.nl > 0;
+  } else {
+    p.table = spec.table;
+    p.structure = structure_of(spec);
+  }
+  p.fit.method = spec.rfa_method == "roger" ? FitMethod::roger : FitMethod::minimum_state;
+  p.fit.lag_roots = spec.lag_roots;
+  p.fit.lag_count = spec.lag_count;
+  p.fit.steady_match = spec.steady_match;
+  p.fit.max_iterations = spec.max_iterations;
+  p.fit.optimize_roots = spec.optimize_roots;
+  p.sensors = sensors_of(spec);
+  p.actuators = actuators_of(spec);
+  for (const io::ControlElementSpec& e : spec.control) p.control.push_back({e.name, e.A, e.B, e.C, e.D, e.inputs, e.outputs});
+  p.gains = spec.gains;
+  p.velocities = spec.velocities;
+  p.n_dev = spec.n_dev;
+  p.density = spec.density;
+  p.mach = spec.mach;
+  p.required_flutter_velocity = spec.required_flutter_velocity;
+  const io::FlutterValidationSpec& v = spec.validation;
+  p.validation.enabled = v.enabled;
+  p.validation.speed_tolerance = v.speed_tolerance;
+  p.validation.frequency_tolerance = v.frequency_tolerance;
+  p.validation.min_lags = v.min_lags;
+  p.validation.max_lags = v.max_lags;
+  p.validation.optimize_roots = v.optimize_roots;
+  p.validation.match_at_flutter = v.match_at_flutter;
+  p.validation.design_fraction = v.design_fraction;
+  p.validation.weighting = v.weighting == "uniform"         ? WeightingChoice::uniform
+                           : v.weighting == "normalization" ? WeightingChoice::normalization
+                           : v.weighting == "physical"      ? WeightingChoice::physical
+                                                            : WeightingChoice::automatic;
+  for (const io::MarginRequest& r : spec.margins) p.margins.push_back({r.i, r.j, r.velocity, r.mimo});
+  if (spec.gust) {
+    const io::GustSpec& g = *spec.gust;
+    GustRequest q;
+    q.filter = g.model == "von_karman" ? gust::FilterKind::von_karman_4 : gust::FilterKind::dryden;
+    q.scale_length = g.scale_length;
+    q.sigma = g.rms;
+    q.velocity = g.velocity;
+    q.lowpass = g.lowpass;
+    q.outputs = g.outputs;
+    p.gust = q;
+  }
+  for (const io::DesignVariableSpec& d : spec.design_variables)
+    p.design_variables.push_back({d.name, d.value, d.step, d.dK, d.dM, d.dB});
+  return p;
+}
+
+// ============================================================================
+// AnalysisResult -> results JSON (docs/results-format.md)
+// ============================================================================
+
+namespace json_detail {
+
+using json = nlohmann::ordered_json;
+
+/// Finite-or-null (JSON has no infinities): margins that do not exist are null.
+inline json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+inline json opt_or_null(const std::optional<double>& x) { return x ? num_or_null(*x) : json(nullptr); }
+
+inline json fit_json(const FitSummary& f) {
+  const rfa::FitResult<double>& r = f.result;
+  json roots = json::array();
+  for (Eigen::Index i = 0; i < r.lag_roots.size(); ++i) roots.push_back(r.lag_roots(i));
+  json out = {{"method", to_string(f.method)},
+              {"status", ase::to_string(r.status)},
+              {"aero_states", r.aero_states()},
+              {"lag_roots", roots},
+              {"fit_error", r.relative_error},
+              {"error", r.error},
+              {"error_h", r.error_h},
+              {"iterations", r.iterations},
+              {"steady_match", f.steady_match},
+              {"optimized_roots", f.optimized_roots}};
+  if (r.steady_k > 0) out["steady_k"] = r.steady_k;
+  if (!r.message.empty()) out["message"] = r.message;
+  return out;
+}
+
+/// The crossings of a sweep; with `cmp` each is marked spurious or not.
+inline json crossings_json(const flutter::FlutterSweep& s, const std::vector<CrossingComparison>* cmp = nullptr) {
+  json a = json::array();
+  for (size_t i = 0; i < s.crossings.size(); ++i) {
+    const flutter::Crossing& c = s.crossings[i];
+    a.push_back({{"velocity", c.speed()},
+                 {"frequency", c.omega()},
+                 {"branch", c.branch},
+                 {"kind", flutter::to_string(c.kind)},
+                 {"onset", c.onset},
+                 {"loop", flutter::to_string(c.loop)},
+                 {"refined", c.refine_status == Status::ok},
+                 {"velocity_interpolated", c.velocity},
+                 {"frequency_interpolated", c.frequency}});
+    if (cmp && i < cmp->size()) a.back()["spurious"] = (*cmp)[i].spurious;
+  }
+  return a;
+}
+
+inline json loop_json(const LoopFlutter& l) {
+  const flutter::InitialInstability& u = l.initial;
+  json j = {{"status", ase::to_string(l.status)},
+            {"first_flutter_velocity", opt_or_null(l.first_flutter_velocity)},
+            {"points", l.sweep.conditions.size()}};
+  if (!l.message.empty()) j["message"] = l.message;
+  if (u.unstable) {
+    json b = json::array();
+    for (size_t i = 0; i < u.branches.size(); ++i)
+      b.push_back({{"branch", u.branches[i]},
+                   {"real_part", u.roots[i].real()},
+                   {"frequency", std::abs(u.roots[i].imag())},
+                   {"stable_from", u.stable_from[i] > 0 ? json(u.stable_from[i]) : json(nullptr)}});
+    j["unstable_at_first_velocity"] = {
+        {"velocity", u.velocity}, {"until", u.to_end ? json(nullptr) : json(u.until)}, {"branches", b}};
+  }
+  return j;
+}
+
+inline json validation_json(const ValidatedFlutterResult& r, const FlutterValidation& v) {
+  const rfa::FitResult<double>& fr = r.fit;
+  json roots = json::array();
+  for (Eigen::Index i = 0; i < fr.lag_roots.size(); ++i) roots.push_back(fr.lag_roots(i));
+  json j = {{"method", "state space checked against p-k on the same tabulated data, fit adapted "
+                       "(analysis/validated_flutter.hpp)"},
+            {"status", ase::to_string(r.status)},
+            {"validated", r.validated},
+            {"message", r.message},
+            {"speed_tolerance", v.speed_tolerance},
+            {"frequency_tolerance", v.frequency_tolerance},
+            {"lag_range", {v.min_lags, v.max_lags}},
+            {"first_flutter_velocity", r.first >= 0 ? json(r.flutter_speed) : json(nullptr)},
+            {"first_flutter_frequency", r.first >= 0 ? json(r.flutter_frequency) : json(nullptr)},
+            {"pk_first_flutter_velocity", r.pk_flutter_speed > 0 ? json(r.pk_flutter_speed) : json(nullptr)},
+            {"pk_first_flutter_frequency", r.pk_flutter_speed > 0 ? json(r.pk_flutter_frequency) : json(nullptr)},
+            {"pk_flutter_k", r.pk_flutter_k > 0 ? json(r.pk_flutter_k) : json(nullptr)},
+            {"speed_difference", num_or_null(r.speed_difference)},
+            {"frequency_difference", num_or_null(r.frequency_difference)}};
+  const FitAttempt* used = nullptr;
+  for (const FitAttempt& a : r.attempts)
+    if (a.accepted) used = &a;
+  j["fit"] = {{"method", "minimum_state"},
+              {"status", ase::to_string(fr.status)},
+              {"aero_states", fr.aero_states()},
+              {"lag_roots", roots},
+              {"fit_error", fr.relative_error},
+              {"weighting", used ? to_string(used->weighting) : "best attempt"},
+              {"optimized_roots", used ? used->optimized_roots : false},
+              {"matched_at_flutter_k", v.match_at_flutter && r.pk_flutter_k > 0},
+              {"design_velocity", r.design_velocity > 0 ? json(r.design_velocity) : json(nullptr)}};
+  json cmp = json::array();
+  for (const CrossingComparison& x : r.comparison) {
+    json c = {{"velocity", x.state_space.speed()},
+              {"frequency", x.state_space.omega()},
+              {"kind", flutter::to_string(x.state_space.kind)},
+              {"onset", x.state_space.onset},
+              {"branch", x.state_space.branch},
+              {"matched", x.matched},
+              {"spurious", x.spurious}};
+    if (x.matched) {
+      c["pk_velocity"] = x.pk_speed;
+      c["pk_frequency"] = x.pk_frequency;
+      c["speed_difference"] = x.speed_difference;
+      c["frequency_difference"] = x.frequency_difference;
+    }
+    cmp.push_back(c);
+  }
+  j["crossings"] = cmp;
+  json missed = json::array();
+  for (Eigen::Index i : r.pk_missed) {
+    const flutter::Crossing& c = r.pk.crossings[size_t(i)];
+    missed.push_back(
+        {{"velocity", c.speed()}, {"frequency", c.omega()}, {"kind", flutter::to_string(c.kind)}, {"onset", c.onset}});
+  }
+  j["pk_without_state_space_counterpart"] = missed;
+  json at = json::array();
+  for (const FitAttempt& a : r.attempts) {
+    json x = {{"lags", a.lags},
+              {"weighting", to_string(a.weighting)},
+              {"optimized_roots", a.optimized_roots},
+              {"fit_status", ase::to_string(a.fit_status)},
+              {"fit_error", a.fit_error},
+              {"speed_difference", num_or_null(a.speed_difference)},
+              {"frequency_difference", num_or_null(a.frequency_difference)},
+              {"spurious_onsets", a.spurious},
+              {"unstable_at_start", a.unstable_at_start},
+              {"accepted", a.accepted}};
+    if (!a.note.empty()) x["note"] = a.note;
+    at.push_back(x);
+  }
+  j["attempts"] = at;
+  return j;
+}
+
+inline json pk_json(const PkResult& r) {
+  const flutter::PkSweep& pk = r.sweep;
+  json out = {{"method", "p-k on the tabulated Q_hh(ik), cubic spline in k (flutter/pk.hpp)"},
+              {"loop", "open"},
+              {"status", ase::to_string(pk.status)}};
+  if (!pk.message.empty()) out["message"] = pk.message;
+  json cr = json::array();
+  for (const flutter::Crossing& c : pk.crossings)
+    cr.push_back({{"velocity", c.speed()},
+                  {"frequency", c.omega()},
+                  {"mode", c.branch},
+                  {"kind", flutter::to_string(c.kind)},
+                  {"onset", c.onset},
+                  {"refined", c.refine_status == Status::ok}});
+  out["crossings"] = cr;
+  const Eigen::Index j = pk.first(flutter::CrossingKind::flutter);
+  out["first_flutter_velocity"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].speed());
+  out["first_flutter_frequency"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].omega());
+  out["extrapolated"] = pk.extrapolated;
+  if (r.comparison) {
+    const PkComparison& c = *r.comparison;
+    out["comparison"] = {{"velocity_state_space", c.velocity_state_space},
+                         {"velocity_pk", c.velocity_pk},
+                         {"relative_difference", c.relative_difference},
+                         {"frequency_state_space", c.frequency_state_space},
+                         {"frequency_pk", c.frequency_pk},
+                         {"frequency_relative_difference", c.frequency_relative_difference}};
+  } else {
+    out["comparison"] = nullptr;
+  }
+  return out;
+}
+
+inline json flutter_json(const FlutterResult& f) {
+  json fl;
+  json all = crossings_json(f.open_loop.sweep, f.validation ? &f.validation->comparison : nullptr);
+  if (f.closed_loop)
+    for (const json& c : crossings_json(f.closed_loop->sweep)) all.push_back(c);
+  fl["crossings"] = all;
+  fl["open_loop"] = loop_json(f.open_loop);
+  if (f.closed_loop) fl["closed_loop"] = loop_json(*f.closed_loop);
+  if (f.validation) {
+    fl["validation"] = validation_json(*f.validation, f.validation_spec);
+  } else {
+    fl["validation"] = {{"status", "off"},
+                        {"validated", false},
+                        {"message", "flutter.validation is off: the state-space answer is not checked against p-k"}};
+  }
+  fl["pk"] = pk_json(f.pk);
+  if (f.reference_speed > 0) fl["reference_speed"] = f.reference_speed;
+  if (f.requirement) {
+    const RequirementResult& r = *f.requirement;
+    fl["requirement"] = {{"required_velocity", r.required_velocity},
+                         {"loop", r.closed ? "closed" : "open"},
+                         {"met", r.met ? json(*r.met) : json(nullptr)}};
+    if (!r.message.empty()) fl["requirement"]["message"] = r.message;
+    if (r.unstable_velocity_range)
+      fl["requirement"]["unstable_velocity_range"] = {
+          r.unstable_velocity_range->first,
+          r.unstable_velocity_range->second ? json(*r.unstable_velocity_range->second) : json(nullptr)};
+  }
+  if (!f.sensitivities.empty()) {
+    json sens = json::array();
+    for (const FlutterSensitivity& s : f.sensitivities) {
+      json one = {{"design_variable", s.design_variable}, {"value", s.value}, {"step", s.step}, {"method", s.method}};
+      one["d_open_loop_flutter_velocity"] = opt_or_null(s.d_open_loop);
+      if (s.has_closed_loop) one["d_closed_loop_flutter_velocity"] = opt_or_null(s.d_closed_loop);
+      json an = {{"method", "analytic: -Re(dlambda/dv) / Re(dlambda/dV) at the onset root, Eqs. 4.36, 4.34, 5.18"},
+                 {"d_open_loop_flutter_velocity", opt_or_null(s.d_open_loop_analytic)}};
+      if (s.has_closed_loop) an["d_closed_loop_flutter_velocity"] = opt_or_null(s.d_closed_loop_analytic);
+      one["analytic"] = an;
+      sens.push_back(one);
+    }
+    fl["sensitivities"] = sens;
+  }
+  return fl;
+}
+
+inline json sigma_json(const margins::SigmaMinimum& x) {
+  json o = {{"sigma_min", num_or_null(x.sigma)}, {"omega", num_or_null(x.omega)}};
+  if (std::isinf(x.omega)) o["at_infinity"] = true;
+  if (x.status != Status::ok) o["status"] = ase::to_string(x.status);
+  return o;
+}
+inline json guaranteed_json(const margins::GuaranteedMargins& g) {
+  return json{{"gain_margin_db", {{"upper", num_or_null(g.gm_upper_db)}, {"lower", num_or_null(g.gm_lower_db)}}},
+              {"phase_margin_deg", num_or_null(g.pm_deg)}};
+}
+inline json point_json(const margins::MimoPointMargins& p) {
+  return json{{"return_difference", sigma_json(p.return_difference)},
+              {"inverse_return_difference", sigma_json(p.inverse_return_difference)},
+              {"guaranteed", guaranteed_json(p.combined)},
+              {"guaranteed_from_return_difference", guaranteed_json(p.from_return_difference)},
+              {"guaranteed_from_inverse_return_difference", guaranteed_json(p.from_inverse_return_difference)}};
+}
+
+inline json margin_json(const MarginResult& mr) {
+  const MarginRequest& r = mr.request;
+  if (mr.mimo) {
+    const margins::MimoMargins& mm = *mr.mimo;
+    json one = {{"type", "mimo"},
+                {"velocity", r.velocity},
+                {"status", ase::to_string(mm.status)},
+                {"method", "singular values of I - L and I - L^-1 (Eqs. 6.36-6.37, margins/mimo.hpp)"},
+                {"closed_loop_abscissa", mm.closed_loop_abscissa}};
+    if (mm.status == Status::ok) {
+      one["input"] = point_json(mm.input);
+      one["output"] = point_json(mm.output);
+    }
+    if (!mm.message.empty()) one["message"] = mm.message;
+    return one;
+  }
+  const margins::SisoMargins<double>& m = *mr.siso;
+  json cr = json::array();
+  // a phase crossover is a gain margin only where T > 0 (positive feedback, critical
+  // point +1, Eq. 6.10); where T < 0 no real gain factor reaches +1, so no dB value
+  for (const auto& pc : m.phase_crossovers) {
+    json one = {{"type", "phase"},
+                {"omega", num_or_null(pc.omega)},
+                {"value", pc.value},
+                {"margin", pc.positive()},
+                {"gain_margin_db", pc.positive() ? num_or_null(pc.gain_margin_db) : json(nullptr)}};
+    if (pc.at_zero) one["at_zero"] = true;
+    if (pc.at_infinity) one["at_infinity"] = true;
+    if (pc.status != Status::ok) one["status"] = ase::to_string(pc.status);
+    cr.push_back(one);
+  }
+  for (const auto& gc : m.gain_crossovers) {
+    json one = {{"type", "gain"}, {"omega", num_or_null(gc.omega)}, {"phase_deg", num_or_null(gc.phase_deg)}};
+    if (gc.at_zero) one["at_zero"] = true;
+    if (gc.at_infinity) one["at_infinity"] = true;
+    if (gc.status != Status::ok) one["status"] = ase::to_string(gc.status);
+    cr.push_back(one);
+  }
+  json one = {{"type", "siso"},
+              {"gain", {r.i, r.j}},
+              {"velocity", r.velocity},
+              {"status", ase::to_string(m.status)},
+              {"gain_margin_db",
+               {{"upper", num_or_null(m.gm_upper_db)},
+                {"lower", num_or_null(m.gm_lower_db)},
+                {"upper_crossing", m.gm_upper_index < 0 ? json(nullptr) : json(m.gm_upper_index)},
+                {"lower_crossing", m.gm_lower_index < 0 ? json(nullptr) : json(m.gm_lower_index)}}},
+              {"phase_margin_deg", {{"upper", num_or_null(m.pm_upper_deg)}, {"lower", num_or_null(m.pm_lower_deg)}}},
+              {"closed_loop_abscissa", m.closed_loop_abscissa},
+              {"crossings", cr}};
+  if (!m.message.empty()) one["message"] = m.message;
+  return one;
+}
+
+inline json gust_json(const GustResult& g) {
+  const bool dryden = g.filter == gust::FilterKind::dryden;
+  json out = json::object();
+  out["status"] = ase::to_string(g.status);
+  out["velocity"] = g.velocity;
+  out["model"] = dryden ? "dryden" : "von_karman";
+  out["filter"] = dryden ? "dryden (Eq. 7.17, 3 states)" : "von_karman_4 (Eq. 7.19, 5 states)";
+  out["sigma"] = g.params.sigma;
+  out["scale_length"] = g.params.scale_length;
+  out["lowpass"] = g.params.lowpass;
+  out["lowpass_source"] = g.lowpass_from_problem ? "model" : "default: 10 x highest natural frequency";
+  out["loop"] = g.closed ? "closed" : "open";
+  if (!g.message.empty()) out["message"] = g.message;
+  out["max_real_eigenvalue"] = opt_or_null(g.max_real_eigenvalue);
+  if (g.status != Status::ok) {
+    out["lyapunov_residual"] = nullptr;
+    out["outputs"] = json::array();
+    return out;
+  }
+  out["lyapunov_residual"] = g.lyapunov_residual ? json(*g.lyapunov_residual) : json(nullptr);
+  out["states"] = g.states;
+  json outs = json::array();
+  for (Eigen::Index i = 0; i < g.rms.size(); ++i) outs.push_back({{"name", g.names[size_t(i)]}, {"rms", g.rms(i)}});
+  out["outputs"] = outs;
+  if (!g.sensitivities.empty()) {
+    json sens = json::array();
+    for (const GustSensitivityResult& s : g.sensitivities) {
+      json one = {{"design_variable", s.design_variable},
+                  {"method", "analytic (Eqs. 4.36, 7.29-7.30)"},
+                  {"status", ase::to_string(s.status)}};
+      json an = json::array();
+      for (const std::optional<double>& x : s.d_rms) an.push_back(opt_or_null(x));
+      one["d_rms"] = an;
+      if (s.checked)
+        one["check"] = {{"method", "central difference over the pipeline"},
+                        {"step", s.step},
+                        {"d_rms", s.d_rms_difference},
+                        {"max_relative_difference", s.max_relative_difference}};
+      sens.push_back(one);
+    }
+    out["sensitivities"] = sens;
+  }
+  return out;
+}
+
+}  // namespace json_detail
+
+/// \brief The analyses of a result as JSON, in the order of the results file:
+/// "rfa", then "flutter", "margins", "gust" where computed (docs/results-format.md).
+template <class = void>
+nlohmann::ordered_json to_json(const AnalysisResult& r) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  j["rfa"] = json_detail::fit_json(r.fit);
+  if (r.flutter) j["flutter"] = json_detail::flutter_json(*r.flutter);
+  if (r.has_margins) {
+    nlohmann::ordered_json ms = nlohmann::ordered_json::array();
+    for (const MarginResult& m : r.margins) ms.push_back(json_detail::margin_json(m));
+    j["margins"] = ms;
+  }
+  if (r.gust) j["gust"] = json_detail::gust_json(*r.gust);
+  return j;
+}
+
+/// \brief What the results file holds besides the analyses (the program's run).
+struct RunInfo {
+  std::string model;                  ///< model name (or file)
+  std::string command;                ///< run, fit, flutter, margins, gust
+  std::vector<std::string> warnings;  ///< from the model reader
+  nlohmann::ordered_json state_space; ///< the export summary (null: none)
+  std::vector<std::string> plots;     ///< files written
+  int exit_code = 0;
+  std::vector<std::string> exit_reasons;
+};
+
+/// \brief The whole results file (format ase-results-1, docs/results-format.md).
+template <class = void>
+nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& run) {
+  using json = nlohmann::ordered_json;
+  json results;
+  results["format"] = "ase-results-1";
+  results["ase_version"] = ase::version();
+  results["model"] = run.model;
+  results["command"] = run.command;
+  results["sizes"] = {{"nh", r.nh}, {"nc", r.nc}, {"ng", r.ng}, {"nl", r.nl}, {"k", r.k}};
+  if (!run.warnings.empty()) results["warnings"] = run.warnings;
+  const json analyses = to_json(r);  // named: a temporary would die before the loop body
+  for (const auto& item : analyses.items()) results[item.key()] = item.value();
+  if (!run.state_space.is_null()) results["state_space"] = run.state_space;
+  results["plots"] = run.plots;
+  results["exit_code"] = run.exit_code;
+  if (!run.exit_reasons.empty()) results["exit_reasons"] = run.exit_reasons;
+  return results;
+}
+
+/// \brief The exported vehicle (format ase-state-space-1) at V, with density and semichord.
+template <class = void>
+nlohmann::ordered_json state_space_json(const VehicleExport& e, double V, double density, double semichord) {
+  using json = nlohmann::ordered_json;
+  auto matrix = [](const Eigen::MatrixXd& m) {
+    json a = json::array();
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      json row = json::array();
+      for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+      a.push_back(row);
+    }
+    return a;
+  };
+  const StateSpace<double>& v = e.vehicle;
+  return json{{"format", "ase-state-space-1"}, {"velocity", V},
+              {"density", density},          {"semichord", semichord},
+              {"A", matrix(v.A)},            {"B", matrix(v.B)},
+              {"C", matrix(v.C)},            {"D", matrix(v.D)},
+              {"state_names", v.state_names}, {"input_names", v.input_names},
+              {"output_names", e.output_names}, {"feedback_outputs", e.feedback_outputs},
+              {"load_outputs", e.load_outputs}};
+}
+
+}  // namespace ase::analysis
