@@ -9,6 +9,17 @@ option(ASE_INSTALL "Generate the ase install and export rules" ${PROJECT_IS_TOP_
 option(ASE_BUILD_IO "Build the optional ase::io target (nlohmann/json model files)" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_COMPILED "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_USE_LAPACK "LAPACK backend of the Lyapunov/Sylvester solvers (links LAPACK into ase::ase)" OFF)
+set(ASE_SANITIZE "" CACHE STRING
+    "Sanitizers for every target of this build, e.g. address,undefined (clang or g++; empty: none)")
+
+# Sanitizers apply to everything this build compiles and links (library, tests, examples,
+# the ase program), set before any target. The check preset takes the value from the
+# environment variable ASE_SANITIZE, so `ASE_SANITIZE=address,undefined cmake --workflow
+# --preset test` runs the README's test command under ASan + UBSan (CI does).
+if(ASE_SANITIZE)
+  add_compile_options(-fsanitize=${ASE_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${ASE_SANITIZE})
+endif()
 
 include(FetchContent)
 include(GNUInstallDirs)
@@ -62,6 +73,11 @@ if(ASE_BUILD_COMPILED)
   set_target_properties(ase_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(ase_compiled PUBLIC ase)
   target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED=1)
+  # The Lyapunov solvers' compiled code depends on the LAPACK backend: users see its
+  # extern templates only when they agree on ASE_USE_LAPACK (linalg/lyapunov.hpp).
+  if(ASE_USE_LAPACK)
+    target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED_WITH_LAPACK=1)
+  endif()
 endif()
 
 # ---- optional I/O target (JSON model files, OP4 reader) ---------------------

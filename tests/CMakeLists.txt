@@ -57,8 +57,8 @@ endif()
 
 # ASE_TEST_COMPILED=ON links the suite against ase::compiled (the optional compiled mode:
 # extern template declarations, double instantiations from the library) instead of the
-# header-only ase::ase; the asan-ubsan preset runs the suite that way, the check preset
-# header-only, so CI runs the whole suite in both modes.
+# header-only ase::ase. The check and asan-ubsan presets run the suite that way; header-only
+# mode is checked by compiled/bit-for-bit, the consumer builds, the demo and the benchmarks.
 option(ASE_TEST_COMPILED "Link the test suite against ase::compiled" OFF)
 if(ASE_TEST_COMPILED AND NOT TARGET ase::compiled)
   message(FATAL_ERROR "ASE_TEST_COMPILED=ON needs ASE_BUILD_COMPILED=ON")
@@ -137,7 +137,18 @@ list(REMOVE_ITEM ase_test_modules ${ordered})
 set(ase_test_modules ${ordered} ${ase_test_modules})
 foreach(module IN LISTS ase_test_modules)
   set(target test_${module})
-  add_executable(${target} ${ase_test_sources_${module}})
+  if(ASE_TEST_COMPILED)
+    # The library's objects come first on the link line. An inline function or an
+    # implicit template instantiation that both the library and a test module emit is one
+    # COMDAT group, and the linker keeps the first copy it reads: with the archive after
+    # the module's objects, that was the module's copy, so with the check preset's -O0
+    # modules the -O1 library ran -O0 helpers (HessenbergLU, RealQZ, ...): "random stable
+    # loops" took 50 s, 394 s under ASan. Same source, same flags otherwise, so which copy
+    # is kept changes no result (ODR), only speed.
+    add_executable(${target} $<TARGET_OBJECTS:ase_compiled> ${ase_test_sources_${module}})
+  else()
+    add_executable(${target} ${ase_test_sources_${module}})
+  endif()
   target_link_libraries(${target} PRIVATE ase_test_main)
   foreach(fixture rfa_fit models_fixture)
     foreach(src IN LISTS ase_test_sources_${module})
@@ -220,7 +231,8 @@ foreach(line IN LISTS ase_umbrella_lines)
   list(APPEND ase_module_umbrellas ${inc})
 endforeach()
 foreach(h IN LISTS ase_public_headers)
-  if(h MATCHES "^ase/io/" AND NOT TARGET ase::io)
+  # the io headers and analysis/results_json.hpp need nlohmann/json (target ase::io)
+  if((h MATCHES "^ase/io/" OR h STREQUAL "ase/analysis/results_json.hpp") AND NOT TARGET ase::io)
     continue()
   endif()
   if(h IN_LIST ase_module_umbrellas)

@@ -9,6 +9,8 @@
 #include <ase/margins/mimo.hpp>
 #include <ase/margins/open_loop.hpp>
 #include <ase/margins/siso.hpp>
+#include <ase/margins/sweep.hpp>
+#include <ase/linalg/lyapunov.hpp>
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>
 #include <ase/rfa/fitter.hpp>
@@ -97,5 +99,13 @@ int main() {
                                        Eigen::MatrixXd::Zero(2 * nh, 2), filt);
   const auto gr = ase::gust::analyze(gsys);
   out("gust rms", Eigen::MatrixXd(gr.rms));
+  // the Lyapunov solvers directly (compiled: linalg/lyapunov.hpp's list) and the margin sweep
+  const Eigen::MatrixXd Aw = gsys.A, Qw = gsys.Bw * gsys.Bw.transpose();
+  out("lyapunov X", ase::linalg::Lyapunov<>(Aw).solve(Qw).X);
+  out("lyapunov X^T", ase::linalg::Lyapunov<>(Aw).solve_transposed(Qw).X);
+  out("sylvester X", ase::linalg::Sylvester<>(Aw, Eigen::MatrixXd(Aw.transpose())).solve(Qw).X);
+  const auto ms = mg::siso_margins_sweep(mg::open_loop(v, G, 0, 0), mg::log_grid(1e-2, 1e3, 2000));
+  out("sweep gm upper", ms.gm_upper_db);
+  out("sweep pm upper", ms.pm_upper_deg);
   return exact.status == ase::Status::ok && fit.status == ase::Status::ok ? 0 : 1;
 }

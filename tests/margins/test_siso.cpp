@@ -292,6 +292,24 @@ TEST_CASE("bad input and ill-posed loops") {
   StateSpace<double> w = v;
   w.D(0, 0) = 1.0;
   CHECK(mg::siso_margins(w, scalar_gain(1.0), 0, 0).status == Status::ill_posed);
+  // d_oc near 1: the SISO paths decide as the closed-loop kernel does (one test,
+  // rho = |1 - d| / (1 + |d|) <= closed_loop_rcond_tol), on both sides of the threshold
+  for (const double gap : {0.0, 1e-14, 1e-13, 1e-12, 3e-12, 1e-11, 1e-9, 1e-6}) {
+    for (const double sgn : {-1.0, 1.0}) {
+      StateSpace<double> wn = v;
+      wn.D(0, 0) = 1.0 + sgn * gap;
+      const bool kernel_ill = ase::closed_loop(wn.A, wn.B, wn.C, wn.D, scalar_gain(1.0)).status ==
+                              Status::ill_posed;
+      INFO("d = 1 " << (sgn < 0 ? "- " : "+ ") << gap);
+      CHECK(kernel_ill == !ase::scalar_loop_well_posed(wn.D(0, 0)));
+      CHECK(kernel_ill == (gap <= 2e-12));  // rho = gap / (2 +- gap)
+      const auto ol1 = mg::open_loop(wn, scalar_gain(1.0), 0, 0);
+      const auto m1 = mg::siso_margins(ol1);
+      const auto s1 = mg::siso_margins_sweep(ol1, mg::log_grid(1e-2, 1e2, 50));
+      CHECK((m1.status == Status::ill_posed) == kernel_ill);
+      CHECK((s1.status == Status::ill_posed) == kernel_ill);
+    }
+  }
   // I - D G^{(i,j)=0} singular in a 2x2 loop
   StateSpace<double> z;
   z.A = -Eigen::MatrixXd::Identity(2, 2);

@@ -401,16 +401,36 @@ void quasi_triangular_eigenvalues(const TM& T, EV& ev) {
   }
 }
 
-/// Smallest |lambda_i + mu_j| over the two spectra, and the spectral scale.
+/// Smallest |lambda_i + mu_j| (or |lambda_i mu_j - 1|) over the two spectra.
+/// O(n^2) in real arithmetic on squared magnitudes: std::abs of a complex number
+/// (hypot) and the complex product (with its inf/NaN recovery) made this loop about
+/// 10 ms of a 400-state solve. Squares overflow only for |.| > 1e154 (then the
+/// minimum is over the others) and underflow only below 1e-154, far under any
+/// separation tolerance, so the decisions are those of the exact magnitudes.
 template <class EA, class EB>
 double min_pair_sum(const EA& a, const EB& b, bool product_minus_one) {
   double best = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < a.size(); ++i)
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    const double ar = a(i).real(), ai = a(i).imag();
     for (Eigen::Index j = 0; j < b.size(); ++j) {
-      const double v = product_minus_one ? std::abs(a(i) * b(j) - 1.0) : std::abs(a(i) + b(j));
-      best = std::min(best, v);
+      const double br = b(j).real(), bi = b(j).imag();
+      const double x = product_minus_one ? ar * br - ai * bi - 1.0 : ar + br;
+      const double y = product_minus_one ? ar * bi + ai * br : ai + bi;
+      best = std::min(best, x * x + y * y);
     }
-  return best;
+  }
+  return std::sqrt(best);
+}
+
+/// X = (X + X^T) / 2 in place (the same bits as the expression, no temporary).
+template <class M>
+void symmetrize(M& X) {
+  for (Eigen::Index j = 0; j < X.cols(); ++j)
+    for (Eigen::Index i = 0; i < j; ++i) {
+      const double v = 0.5 * (X(i, j) + X(j, i));
+      X(i, j) = v;
+      X(j, i) = v;
+    }
 }
 
 template <class S>
@@ -553,113 +573,15 @@ class Lyapunov {
   static constexpr bool lapack_capable = std::is_same_v<Scalar, double> && N == Eigen::Dynamic;
 
   // T_ and U_ of A0 = U T U^T by the selected backend; false (status_, message_ set) on failure.
-  bool schur_form(const RealMatrix& A0) {
-#if defined(ASE_USE_LAPACK)
-    if constexpr (lapack_capable) {
-      if (backend_ == LyapunovBackend::lapack) {
-        T_ = A0;
-        Eigen::VectorXd wr, wi;
-        status_ = lapack::real_schur(T_, U_, wr, wi, message_);
-        if (status_ != Status::ok) {
-          message_ = "ase::linalg::Lyapunov::compute: " + message_;
-          return false;
-        }
-        return true;
-      }
-    }
-#endif
-    schur_.compute(A0, true);
-    if (schur_.info() != Eigen::Success) {
-      status_ = Status::not_converged;
-      message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
-      return false;
-    }
-    T_ = schur_.matrixT();
-    U_ = schur_.matrixU();
-    return true;
-  }
+  bool schur_form(const RealMatrix& A0);
 
   // Solve in double for a double right-hand side; returns false if near-singular
   // (`why` then says which kernel found it, when it has more to say).
   template <Kind kind>
-  bool solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why = nullptr) const {
-    // LAPACK's choice for the perturbed pivots of the small blocks (dtrsyl: eps*|T|).
-    const double smin =
-        std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
-    RealMatrix F(n_, n_);
-    RealMatrix tmp(n_, n_);
-#if defined(ASE_USE_LAPACK)
-    if constexpr (lapack_capable && kind != Kind::stein) {
-      if (backend_ == LyapunovBackend::lapack) {
-        // The whole solve in BLAS/LAPACK: F = -U^T Q U (dgemm), then
-        // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (isgn = +1) by the
-        // blocked dtrsyl3 where linked (level 3; dtrsyl otherwise), X = U Y U^T (dgemm).
-        detail::blas_gemm(false, false, 1.0, Q, U_, 0.0, tmp);
-        detail::blas_gemm(true, false, -1.0, U_, tmp, 0.0, F);
-        const bool tr = kind == Kind::transposed;
-        double scale = 1.0;
-        std::string msg;
-        bool ok = true;
-        if (detail::have_dtrsyl3() && n_ >= detail::trsyl3_min_order) {
-          ok = detail::trsyl3(tr, !tr, T_, F, scale, msg);
-        } else {
-          ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
-        }
-        if (!ok && why) *why = msg;
-        if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
-        detail::blas_gemm(false, false, 1.0, U_, F, 0.0, tmp);
-        X.resize(n_, n_);
-        detail::blas_gemm(false, true, 1.0, tmp, U_, 0.0, X);
-        X = (0.5 * (X + X.transpose())).eval();
-        return ok;
-      }
-    }
-#endif
-    (void)why;  // the Eigen kernels have nothing to add to the caller's message
-    // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
-    tmp.noalias() = Q * U_;
-    F.noalias() = U_.transpose() * tmp;
-    F = -F;
-    bool ok = true;
-    if constexpr (kind == Kind::continuous) {
-      ok = detail::lyapunov_schur_solve(T_, F, smin);
-    } else if constexpr (kind == Kind::transposed) {
-      // A^T X + X A = -Q  <=>  T^T Y + Y T = -F; reversing the index order turns
-      // T^T into an upper quasi-triangular matrix: P T^T P with P the flip.
-      const RealMatrix Tr = T_.transpose().reverse();
-      RealMatrix Fr = F.reverse();
-      ok = detail::lyapunov_schur_solve(Tr, Fr, smin);
-      F = Fr.reverse();
-    } else {
-      ok = detail::stein_schur_solve(T_, F, smin);
-      // Stein: T Y T^T - Y = -F  (F already negated)
-    }
-    tmp.noalias() = U_ * F;
-    X.noalias() = tmp * U_.transpose();
-    X = (0.5 * (X + X.transpose())).eval();
-    return ok;
-  }
+  bool solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why = nullptr) const;
 
   template <Kind kind>
-  double residual_of(const RealMatrix& A0, const RealMatrix& X, const RealMatrix& Q) const {
-    RealMatrix R(n_, n_);
-    if (kind == Kind::continuous) {
-      R.noalias() = A0 * X;
-      R += R.transpose().eval();
-    } else if (kind == Kind::transposed) {
-      R.noalias() = A0.transpose() * X;
-      R += R.transpose().eval();
-    } else {
-      RealMatrix AX(n_, n_);
-      AX.noalias() = A0 * X;
-      R.noalias() = AX * A0.transpose();
-      R -= X;
-    }
-    R += Q;
-    const double opn = kind == Kind::stein ? normA_ * normA_ + 1.0 : 2.0 * normA_;
-    const double den = opn * X.norm() + Q.norm();
-    return den > 0 ? R.norm() / den : R.norm();
-  }
+  double residual_of(const RealMatrix& A0, const RealMatrix& X, const RealMatrix& Q) const;
 
   template <Kind kind, class Derived>
   Result solve_impl(const Eigen::MatrixBase<Derived>& Qin, const char* where) const {
@@ -684,8 +606,14 @@ class Lyapunov {
       return res;
     }
     const MatrixType Q = Qin.template cast<Scalar>();
-    const RealMatrix Q0 = value_of(Q).template cast<double>();
-    const RealMatrix A0 = value_of(A_).template cast<double>();
+    // value parts: for double, Q and A_ themselves (no copies of n x n matrices)
+    RealMatrix Q0v, A0v;
+    if constexpr (!std::is_same_v<Scalar, double>) {
+      Q0v = value_of(Q).template cast<double>();
+      A0v = value_of(A_).template cast<double>();
+    }
+    const RealMatrix& Q0 = value_part(Q, Q0v);
+    const RealMatrix& A0 = value_part(A_, A0v);
     RealMatrix X0(n_, n_);
     if (n_ == 0) {
       res.X = MatrixType::Zero(n_, n_);  // Zero: no uninitialized fixed-size copy
@@ -731,7 +659,7 @@ class Lyapunov {
         }
         Rk += W;
         Rk += W.transpose();
-        Rk = (0.5 * (Rk + Rk.transpose())).eval();
+        detail::symmetrize(Rk);
         solve_double<kind>(Rk, Dk);  // L(Dk) + Rk = 0
         for (Eigen::Index j = 0; j < n_; ++j)
           for (Eigen::Index i = 0; i < n_; ++i) res.X(i, j).derivatives()(k) = Dk(i, j);
@@ -739,6 +667,17 @@ class Lyapunov {
     }
     if (opt_.compute_residual) res.residual = residual_of<kind>(A0, X0, Q0);
     return res;
+  }
+
+  // m itself for double (MatrixType is RealMatrix), else its value part v
+  static const RealMatrix& value_part(const MatrixType& m, const RealMatrix& v) {
+    if constexpr (std::is_same_v<Scalar, double>) {
+      (void)v;
+      return m;
+    } else {
+      (void)m;
+      return v;
+    }
   }
 
   static void set_empty(MatrixType& X) {
@@ -761,6 +700,120 @@ class Lyapunov {
   std::string message_;
   bool computed_ = false;
 };
+
+// The heavy members of Lyapunov, defined outside the class so that they are not
+// inline: ase::compiled's explicit instantiation declarations (end of this header)
+// then suppress them in user translation units at every optimization level.
+
+template <class Scalar, int N>
+bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
+#if defined(ASE_USE_LAPACK)
+  if constexpr (lapack_capable) {
+    if (backend_ == LyapunovBackend::lapack) {
+      T_ = A0;
+      Eigen::VectorXd wr, wi;
+      status_ = lapack::real_schur(T_, U_, wr, wi, message_);
+      if (status_ != Status::ok) {
+        message_ = "ase::linalg::Lyapunov::compute: " + message_;
+        return false;
+      }
+      return true;
+    }
+  }
+#endif
+  schur_.compute(A0, true);
+  if (schur_.info() != Eigen::Success) {
+    status_ = Status::not_converged;
+    message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
+    return false;
+  }
+  T_ = schur_.matrixT();
+  U_ = schur_.matrixU();
+  return true;
+}
+
+template <class Scalar, int N>
+template <typename Lyapunov<Scalar, N>::Kind kind>
+bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why) const {
+  // LAPACK's choice for the perturbed pivots of the small blocks (dtrsyl: eps*|T|).
+  const double smin =
+      std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
+  RealMatrix F(n_, n_);
+  RealMatrix tmp(n_, n_);
+#if defined(ASE_USE_LAPACK)
+  if constexpr (lapack_capable && kind != Kind::stein) {
+    if (backend_ == LyapunovBackend::lapack) {
+      // The whole solve in BLAS/LAPACK: F = -U^T Q U (dgemm), then
+      // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (isgn = +1) by the
+      // blocked dtrsyl3 where linked (level 3; dtrsyl otherwise), X = U Y U^T (dgemm).
+      detail::blas_gemm(false, false, 1.0, Q, U_, 0.0, tmp);
+      detail::blas_gemm(true, false, -1.0, U_, tmp, 0.0, F);
+      const bool tr = kind == Kind::transposed;
+      double scale = 1.0;
+      std::string msg;
+      bool ok = true;
+      if (detail::have_dtrsyl3() && n_ >= detail::trsyl3_min_order) {
+        ok = detail::trsyl3(tr, !tr, T_, F, scale, msg);
+      } else {
+        ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
+      }
+      if (!ok && why) *why = msg;
+      if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
+      detail::blas_gemm(false, false, 1.0, U_, F, 0.0, tmp);
+      X.resize(n_, n_);
+      detail::blas_gemm(false, true, 1.0, tmp, U_, 0.0, X);
+      detail::symmetrize(X);
+      return ok;
+    }
+  }
+#endif
+  (void)why;  // the Eigen kernels have nothing to add to the caller's message
+  // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
+  tmp.noalias() = Q * U_;
+  F.noalias() = U_.transpose() * tmp;
+  F = -F;
+  bool ok = true;
+  if constexpr (kind == Kind::continuous) {
+    ok = detail::lyapunov_schur_solve(T_, F, smin);
+  } else if constexpr (kind == Kind::transposed) {
+    // A^T X + X A = -Q  <=>  T^T Y + Y T = -F; reversing the index order turns
+    // T^T into an upper quasi-triangular matrix: P T^T P with P the flip.
+    const RealMatrix Tr = T_.transpose().reverse();
+    RealMatrix Fr = F.reverse();
+    ok = detail::lyapunov_schur_solve(Tr, Fr, smin);
+    F = Fr.reverse();
+  } else {
+    ok = detail::stein_schur_solve(T_, F, smin);
+    // Stein: T Y T^T - Y = -F  (F already negated)
+  }
+  tmp.noalias() = U_ * F;
+  X.noalias() = tmp * U_.transpose();
+  detail::symmetrize(X);
+  return ok;
+}
+
+template <class Scalar, int N>
+template <typename Lyapunov<Scalar, N>::Kind kind>
+double Lyapunov<Scalar, N>::residual_of(const RealMatrix& A0, const RealMatrix& X,
+                                        const RealMatrix& Q) const {
+  RealMatrix R(n_, n_);
+  if (kind == Kind::continuous) {
+    R.noalias() = A0 * X;
+    R += R.transpose().eval();
+  } else if (kind == Kind::transposed) {
+    R.noalias() = A0.transpose() * X;
+    R += R.transpose().eval();
+  } else {
+    RealMatrix AX(n_, n_);
+    AX.noalias() = A0 * X;
+    R.noalias() = AX * A0.transpose();
+    R -= X;
+  }
+  R += Q;
+  const double opn = kind == Kind::stein ? normA_ * normA_ + 1.0 : 2.0 * normA_;
+  const double den = opn * X.norm() + Q.norm();
+  return den > 0 ? R.norm() / den : R.norm();
+}
 
 /// \brief One-shot continuous Lyapunov solve \f$A X + X A^T + Q = 0\f$ (Eq. (7.26)).
 /// \tparam DA, DQ Eigen expression types (scalar double or dual)
@@ -911,38 +964,7 @@ class Sylvester {
   static constexpr bool lapack_capable = M == Eigen::Dynamic && N == Eigen::Dynamic;
 
   // Schur forms of A_ and B_ by the selected backend; false (status_, message_ set) on failure.
-  bool schur_forms() {
-#if defined(ASE_USE_LAPACK)
-    if constexpr (lapack_capable) {
-      if (backend_ == LyapunovBackend::lapack) {
-        Eigen::VectorXd wr, wi;
-        S_ = A_;
-        status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
-        if (status_ == Status::ok) {
-          T_ = B_;
-          status_ = lapack::real_schur(T_, UB_, wr, wi, message_);
-        }
-        if (status_ != Status::ok) {
-          message_ = "ase::linalg::Sylvester::compute: " + message_;
-          return false;
-        }
-        return true;
-      }
-    }
-#endif
-    sa_.compute(A_, true);
-    sb_.compute(B_, true);
-    if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
-      status_ = Status::not_converged;
-      message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
-      return false;
-    }
-    S_ = sa_.matrixT();
-    UA_ = sa_.matrixU();
-    T_ = sb_.matrixT();
-    UB_ = sb_.matrixU();
-    return true;
-  }
+  bool schur_forms();
 
   LyapunovOptions opt_{};
   LyapunovBackend backend_ = LyapunovBackend::eigen;
@@ -957,6 +979,41 @@ class Sylvester {
   bool computed_ = false;
 };
 
+// Not inline (outside the class): see Lyapunov's heavy members above.
+template <int M, int N>
+bool Sylvester<M, N>::schur_forms() {
+#if defined(ASE_USE_LAPACK)
+  if constexpr (lapack_capable) {
+    if (backend_ == LyapunovBackend::lapack) {
+      Eigen::VectorXd wr, wi;
+      S_ = A_;
+      status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
+      if (status_ == Status::ok) {
+        T_ = B_;
+        status_ = lapack::real_schur(T_, UB_, wr, wi, message_);
+      }
+      if (status_ != Status::ok) {
+        message_ = "ase::linalg::Sylvester::compute: " + message_;
+        return false;
+      }
+      return true;
+    }
+  }
+#endif
+  sa_.compute(A_, true);
+  sb_.compute(B_, true);
+  if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
+    status_ = Status::not_converged;
+    message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
+    return false;
+  }
+  S_ = sa_.matrixT();
+  UA_ = sa_.matrixU();
+  T_ = sb_.matrixT();
+  UB_ = sb_.matrixU();
+  return true;
+}
+
 /// \brief One-shot Sylvester solve \f$A X + X B = C\f$.
 template <class DA, class DB, class DC>
 auto sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
@@ -965,3 +1022,37 @@ auto sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
 }
 
 }  // namespace ase::linalg
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+// The double, Dynamic-size solvers: the Schur form (RealSchur, or dgees with
+// ASE_USE_LAPACK), the triangular solves and the residual compiled once. The
+// library and the user must agree on ASE_USE_LAPACK (the Schur-form code differs):
+// ase_compiled defines ASE_COMPILED_WITH_LAPACK when it was built with the LAPACK
+// backend, and a translation unit that defines ASE_USE_LAPACK on its own (e.g. the
+// LAPACK backend's test) instantiates these itself instead of using the library's.
+#if ASE_INSTANTIATE_LINALG_LYAPUNOV
+#define ASE_INST_ template
+#elif ASE_COMPILED && (defined(ASE_USE_LAPACK) == defined(ASE_COMPILED_WITH_LAPACK))
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::linalg {
+ASE_INST_ class Lyapunov<double, Eigen::Dynamic>;
+ASE_INST_ Lyapunov<double, Eigen::Dynamic>::Lyapunov(const Eigen::MatrixBase<Eigen::MatrixXd>&, LyapunovOptions);
+ASE_INST_ Lyapunov<double, Eigen::Dynamic>& Lyapunov<double, Eigen::Dynamic>::compute<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&, LyapunovOptions);
+ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve_transposed<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve_stein<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
+ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;
+ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;
+ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;
+ASE_INST_ class Sylvester<Eigen::Dynamic, Eigen::Dynamic>;
+ASE_INST_ Sylvester<Eigen::Dynamic, Eigen::Dynamic>::Sylvester(const Eigen::MatrixBase<Eigen::MatrixXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&, LyapunovOptions);
+ASE_INST_ Sylvester<Eigen::Dynamic, Eigen::Dynamic>& Sylvester<Eigen::Dynamic, Eigen::Dynamic>::compute<Eigen::MatrixXd, Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&, LyapunovOptions);
+ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Sylvester<Eigen::Dynamic, Eigen::Dynamic>::solve<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+}  // namespace ase::linalg
+#undef ASE_INST_
+#endif

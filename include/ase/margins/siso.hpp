@@ -543,9 +543,10 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
   const Eigen::VectorXd b = detail::to_double(ol.b);
   const Eigen::RowVectorXd c = detail::to_double(ol.c);
   const double d = double(value_of(ol.d));
-  if (!(std::abs(1 - d) > 1e3 * std::numeric_limits<double>::epsilon())) {
+  if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test (statespace/closed_loop.hpp)
     out.status = Status::ill_posed;
-    out.message = "ase::margins::siso_margins: 1 - d_oc = 0, the nominal loop is ill posed";
+    out.message = "ase::margins::siso_margins: 1 - d_oc ~ 0 (|1 - d| / (1 + |d|) <= closed_loop_rcond_tol), "
+                  "the nominal loop is ill posed";
     return out;
   }
   // nominal closed loop: multiplier k = 1

@@ -61,7 +61,7 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
     return out;
   }
   const double d = ol.d;
-  if (!(std::abs(1 - d) > 1e3 * std::numeric_limits<double>::epsilon())) {
+  if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test, as siso_margins
     out.status = Status::ill_posed;
     return out;
   }
@@ -143,3 +143,16 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
 }
 
 }  // namespace ase::margins
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_MARGINS_SWEEP
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::margins {
+ASE_INST_ SisoMargins<double> siso_margins_sweep<void>(const OpenLoop<double>&, const Eigen::VectorXd&, const SweepOptions&);
+}  // namespace ase::margins
+#undef ASE_INST_
+#endif

@@ -329,6 +329,16 @@ Vehicle<S> update_plant(const Vehicle<S>& vehicle,
 /// part, complex loops on the complex LU.
 inline constexpr double closed_loop_rcond_tol = 1e-12;
 
+/// \brief The well-posedness test of closed_loop() for one loop (SISO): the loop
+/// 1 - d g is well posed iff ρ = |1 - d g| / (1 + |d g|) > rcond_tol, which is
+/// closed_loop()'s ρ for a 1 x 1 loop (rcond of a scalar is 1). The SISO margin
+/// paths call this instead of a threshold of their own, so a loop the kernel calls
+/// ill_posed is ill_posed for the margins too. NaN is not well posed.
+inline bool scalar_loop_well_posed(double dg, double rcond_tol = closed_loop_rcond_tol) {
+  const double rho = std::abs(1.0 - dg) / (1.0 + std::abs(dg));
+  return rho > rcond_tol;
+}
+
 /// \brief The closed loop (4.30)-(4.33) of a system x' = A x + B u, y = C x + D u
 /// with the gain loop u = G y + r (positive feedback, Eq. 4.30), and the factors
 /// its derivatives and the exogenous inputs/outputs (7.9) need.

@@ -69,6 +69,14 @@ void check_system(const char* where, const char* arg, const SS& s) {
                          << s.D.rows() << "x" << s.D.cols());
 }
 
+/// m.block(r0, c0, b.rows(), b.cols()) = b, skipped for an empty b: a block of an
+/// empty matrix (null data) at a nonzero offset is undefined pointer arithmetic
+/// (UBSan: "applying non-zero offset to null pointer"), e.g. C of a system without states.
+template <class M, class B>
+void set_block(M& m, Eigen::Index r0, Eigen::Index c0, const B& b) {
+  if (b.size() > 0) m.block(r0, c0, b.rows(), b.cols()) = b;
+}
+
 }  // namespace detail
 
 /// \brief Block-diagonal union of two systems: states, inputs and outputs
@@ -86,14 +94,14 @@ StateSpace<S, dim_sum<NX1, NX2>, dim_sum<NU1, NU2>, dim_sum<NY1, NY2>> append(
   r.B.setZero(n1 + n2, m1 + m2);
   r.C.setZero(p1 + p2, n1 + n2);
   r.D.setZero(p1 + p2, m1 + m2);
-  r.A.topLeftCorner(n1, n1) = a.A;
-  r.A.bottomRightCorner(n2, n2) = b.A;
-  r.B.topLeftCorner(n1, m1) = a.B;
-  r.B.bottomRightCorner(n2, m2) = b.B;
-  r.C.topLeftCorner(p1, n1) = a.C;
-  r.C.bottomRightCorner(p2, n2) = b.C;
-  r.D.topLeftCorner(p1, m1) = a.D;
-  r.D.bottomRightCorner(p2, m2) = b.D;
+  detail::set_block(r.A, 0, 0, a.A);
+  detail::set_block(r.A, n1, n1, b.A);
+  detail::set_block(r.B, 0, 0, a.B);
+  detail::set_block(r.B, n1, m1, b.B);
+  detail::set_block(r.C, 0, 0, a.C);
+  detail::set_block(r.C, p1, n1, b.C);
+  detail::set_block(r.D, 0, 0, a.D);
+  detail::set_block(r.D, p1, m1, b.D);
   r.state_names = detail::concat_names(a.state_names, n1, b.state_names, n2);
   r.input_names = detail::concat_names(a.input_names, m1, b.input_names, m2);
   r.output_names = detail::concat_names(a.output_names, p1, b.output_names, p2);
@@ -172,10 +180,14 @@ Eigen::MatrixXcd transfer_matrix(const StateSpace<S, NX, NU, NY>& sys, std::comp
   const Eigen::Index n = sys.states();
   Eigen::MatrixXcd M = -sys.A.template cast<double>().template cast<cd>();
   M.diagonal().array() += s;
-  const Eigen::MatrixXcd X =
-      Eigen::PartialPivLU<Eigen::MatrixXcd>(M).solve(sys.B.template cast<double>().template cast<cd>());
   Eigen::MatrixXcd G = sys.D.template cast<double>().template cast<cd>();
-  if (n > 0) G.noalias() += sys.C.template cast<double>().template cast<cd>() * X;
+  // no states or no inputs: nothing to solve (Eigen's triangular solve on an empty
+  // matrix binds a reference to its null data, undefined behaviour found by UBSan)
+  if (n > 0 && sys.B.cols() > 0) {
+    const Eigen::MatrixXcd X = Eigen::PartialPivLU<Eigen::MatrixXcd>(M).solve(
+        sys.B.template cast<double>().template cast<cd>());
+    G.noalias() += sys.C.template cast<double>().template cast<cd>() * X;
+  }
   return G;
 }
 
@@ -213,7 +225,7 @@ FrequencyResponseParts<S> frequency_response_parts(const StateSpace<S, NX, NU, N
   FrequencyResponseParts<S> out;
   out.re = sys.D;
   out.im = Mat::Zero(sys.outputs(), m);
-  if (n > 0) {
+  if (n > 0 && m > 0) {  // an empty right-hand side: nothing to solve (see transfer_matrix)
     const Mat X = Eigen::PartialPivLU<Mat>(big).solve(rhs);
     out.re += sys.C * X.topRows(n);
     out.im += sys.C * X.bottomRows(n);
@@ -251,7 +263,7 @@ DcGain<S, NU, NY> dc_gain(const StateSpace<S, NX, NU, NY>& sys) {
     out.status = Status::singular;
     return out;
   }
-  out.gain -= sys.C * lu.solve(sys.B);
+  if (sys.B.cols() > 0) out.gain -= sys.C * lu.solve(sys.B);  // no inputs: nothing to solve
   return out;
 }
 
@@ -370,12 +382,19 @@ StateSpaceX<S> connect(const StateSpace<S, NX, NU, NY>& sys,
   // partitions of (4.22), u2/y2 in connection order so that I2 = I
   Mat B1(n, m1), B2(n, nk), C1(p1, n), C2(nk, n), D11(p1, m1), D12(p1, nk), D21(nk, m1),
       D22(nk, nk);
-  for (Eigen::Index j = 0; j < m1; ++j) B1.col(j) = sys.B.col(in1[std::size_t(j)]);
+  // rows/columns of B and C are copied only when the system has states: a row of an
+  // empty matrix (null data) at a nonzero index is undefined pointer arithmetic (UBSan)
+  const bool has_states = sys.states() > 0;
+  if (has_states)
+    for (Eigen::Index j = 0; j < m1; ++j) B1.col(j) = sys.B.col(in1[std::size_t(j)]);
   for (Eigen::Index k = 0; k < nk; ++k) {
-    B2.col(k) = sys.B.col(connections[std::size_t(k)].input);
-    C2.row(k) = sys.C.row(connections[std::size_t(k)].output);
+    if (has_states) {
+      B2.col(k) = sys.B.col(connections[std::size_t(k)].input);
+      C2.row(k) = sys.C.row(connections[std::size_t(k)].output);
+    }
   }
-  for (Eigen::Index i = 0; i < p1; ++i) C1.row(i) = sys.C.row(out1[std::size_t(i)]);
+  if (has_states)
+    for (Eigen::Index i = 0; i < p1; ++i) C1.row(i) = sys.C.row(out1[std::size_t(i)]);
   for (Eigen::Index i = 0; i < p1; ++i) {
     for (Eigen::Index j = 0; j < m1; ++j) D11(i, j) = sys.D(out1[std::size_t(i)], in1[std::size_t(j)]);
     for (Eigen::Index k = 0; k < nk; ++k)
@@ -402,8 +421,10 @@ StateSpaceX<S> connect(const StateSpace<S, NX, NU, NY>& sys,
                                        "is singular (reciprocal condition "
                                     << rc << "); the algebraic loop runs through" << os.str());
     }
-    const Mat Ct2 = lu.solve(C2);
-    const Mat Dt21 = lu.solve(D21);
+    // (I - D22)^-1 [C2 D21]; a side with no columns (no states, no external inputs) is
+    // not solved: Eigen's triangular solve would bind a reference to its null data
+    const Mat Ct2 = C2.cols() > 0 ? Mat(lu.solve(C2)) : Mat(nk, 0);
+    const Mat Dt21 = D21.cols() > 0 ? Mat(lu.solve(D21)) : Mat(nk, 0);
     r.A = sys.A + B2 * Ct2;
     r.B = B1 + B2 * Dt21;
     r.C = C1 + D12 * Ct2;

@@ -329,7 +329,9 @@ AeroelasticPlant<S, NH, NC, NA, NG, NS> aeroelastic_plant(
   ss.B.setZero(nx, nu);
   ss.A.block(0, nh, nh, nh).setIdentity();
   ss.A.block(nh, 0, nh, nx) = p.Ap2.block(0, 0, nh, nx);
-  ss.B.block(nh, 0, nh, nu) = p.Ap2.block(0, nx, nh, nu);
+  // no input columns: B is empty (null data), and a block of it at a nonzero offset is
+  // undefined pointer arithmetic (UBSan: "applying non-zero offset to null pointer")
+  if (nu > 0) ss.B.block(nh, 0, nh, nu) = p.Ap2.block(0, nx, nh, nu);
   {
     Eigen::Matrix<S, NA, NH> eh = ap.E.block(0, 0, na, nh).template cast<S>();
     if (psi_on) {
@@ -357,7 +359,7 @@ AeroelasticPlant<S, NH, NC, NA, NG, NS> aeroelastic_plant(
       case SensorKind::velocity: ss.C.block(i, nh, 1, nh) = p.phi.row(i); break;
       case SensorKind::acceleration:
         ss.C.row(i).noalias() = p.phi.row(i) * p.Ap2.block(0, 0, nh, nx);
-        ss.D.row(i).noalias() = p.phi.row(i) * p.Ap2.block(0, nx, nh, nu);
+        if (nu > 0) ss.D.row(i).noalias() = p.phi.row(i) * p.Ap2.block(0, nx, nh, nu);
         break;
     }
   }
