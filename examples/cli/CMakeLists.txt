@@ -199,7 +199,20 @@ if(ASE_BUILD_TESTS)
   cli_check(free_free_second_mach "-DARGS=flutter|${hdir}/free-free-wing-m05.json|-o|${hdir}/ff5.json|--quiet" -DEXPECT_RC=4
             -DOUT=${hdir}/ff5.json
             "-DCHECKS=sizes.k=15|flutter.validation.status=ok|flutter.open_loop.first_flutter_velocity>150|flutter.open_loop.first_flutter_velocity<165|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001")
-  set_tests_properties(cli/free_free_validated cli/free_free_second_mach PROPERTIES FIXTURES_REQUIRED free_free_data)
+  # the gust RMS of a free-free wing (rigid plunge = mode 4, pitch = mode 5; 12 k from 0.001,
+  # no k = 0): with gust.rigid_body the reduction (7.23)-(7.24) removes the zero roots; without
+  # it the fitted data leave a slow, nearly neutral rigid-body pair in the RMS, and a warning
+  # names gust.rigid_body.
+  # The design variable's step is 0.05: the tip acceleration's RMS is accurate to about 2e-6
+  # relative, too noisy for central differences at the default 1e-3 (test_pipeline.cpp)
+  cli_check(free_free_gust_reduced "-DARGS=gust|${hdir}/free-free-gust.json|-o|${hdir}/ffg.json|--quiet" -DEXPECT_RC=0
+            -DOUT=${hdir}/ffg.json
+            "-DCHECKS=gust.status=ok|gust.rigid_body_reduction.zero_root_eliminated=ON|gust.rigid_body_reduction.deleted_states.0=4|gust.outputs.0.name=pitch_rate|gust.outputs.0.rms>0|gust.outputs.1.rms>0|gust.sensitivities.0.status=ok|gust.sensitivities.0.check.max_relative_difference<0.03")
+  cli_check(free_free_gust_unreduced "-DARGS=gust|${hdir}/free-free-gust-unreduced.json|-o|${hdir}/ffgu.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/ffgu.json "-DEXPECT_STDERR=ase: gust: warning: the structure has 2 rigid-body mode.*gust.rigid_body"
+            "-DCHECKS=gust.status=ok|gust.rigid_body_modes=2|gust.slowest_root<0.1")
+  set_tests_properties(cli/free_free_validated cli/free_free_second_mach cli/free_free_gust_reduced
+                       cli/free_free_gust_unreduced PROPERTIES FIXTURES_REQUIRED free_free_data)
   # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
   if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/bah-wing-ha145b.op4)
     cli_check(bah_wing_validated "-DARGS=flutter|${ase_models}/bah-wing.json|-o|${hdir}/bah.json|--quiet" -DEXPECT_RC=0

@@ -404,6 +404,10 @@ int run(const Options& opt) {
   info.model = spec.name.empty() ? opt.model_path : spec.name;
   info.command = cmd;
   info.warnings = spec.warnings;
+  if (r.gust && r.gust->status == ase::Status::ok && r.gust->message.rfind("warning: ", 0) == 0) {
+    std::fprintf(stderr, "ase: gust: %s\n", r.gust->message.c_str());
+    info.warnings.push_back("gust: " + r.gust->message.substr(9));
+  }
   int worst = exit_ok;
   for (const ase::analysis::Finding& x : r.findings) {
     worst = std::max(worst, int(x.kind == ase::analysis::Finding::Kind::requirement ? exit_requirement : exit_numerical));

@@ -10,6 +10,11 @@
 //                                  "Mach 0.5": the same x 1/sqrt(1 - 0.5^2), Prandtl-Glauert)
 //     DIR/free-free-wing.json      the first Mach number (occurrences 0..14)
 //     DIR/free-free-wing-m05.json  the second one (occurrences {first: 15, count: 15})
+//     DIR/free-free-gust.op4       a smaller free-free strip wing (2 bending, 2 torsion, rigid
+//                                  plunge = mode 4 and pitch = mode 5 in assumed coordinates)
+//                                  with a gust column: MHH, KHH, QHG x 12 (k = 0.001..3)
+//     DIR/free-free-gust.json      its gust RMS with the rigid-body reduction (7.23)-(7.24)
+//     DIR/free-free-gust-unreduced.json  the same without it (zero roots: status unstable)
 //
 // The exact (k-method) flutter speed of the first is 165.77 m/s and its p-k one
 // 165.79 m/s (tests/analysis/test_validated_flutter.cpp checks both).
@@ -62,7 +67,56 @@ int main(int argc, char** argv) {
   };
   const bool ok = model("free-free-wing.json", "{\"first\": 0, \"count\": 15}") &&
                   model("free-free-wing-m05.json", "{\"first\": 15, \"count\": 15}");
-  if (!ok) {
+  // the gust case (tests/analysis/test_pipeline.cpp builds the same problem in C++)
+  ase::models::StripWingParams sp;
+  sp.free_root = true;
+  sp.fuselage_mass = 400;
+  sp.fuselage_x = -1.0;
+  sp.fuselage_pitch_inertia = 200;
+  sp.n_bending = 2;
+  sp.n_torsion = 2;
+  sp.n_strips = 12;
+  sp.gust = true;
+  sp.normal_modes = false;
+  Eigen::VectorXd kg(12);
+  for (int l = 0; l < 12; ++l) kg(l) = 0.001 * std::pow(3000.0, l / 11.0);
+  const ase::models::ModelData g = ase::models::strip_wing(sp, kg);
+  std::vector<ase::io::Op4Matrix> gm = {ase::io::Op4Matrix::from_real("MHH", g.structure.Mhh),
+                                        ase::io::Op4Matrix::from_real("KHH", g.structure.Khh)};
+  for (const Eigen::MatrixXcd& q : g.table.Q)
+    gm.push_back(ase::io::Op4Matrix::from_complex("QHG", q.topLeftCorner(g.table.nh, g.table.nh + 1)));
+  ase::io::write_op4(dir + "/free-free-gust.op4", gm);
+  auto gust_model = [&](const std::string& name, bool reduced) {
+    std::string kk = "[";
+    for (Eigen::Index l = 0; l < kg.size(); ++l) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%s%.17g", l ? ", " : "", kg(l));
+      kk += b;
+    }
+    kk += "]";
+    char rho[40], bref[40];
+    std::snprintf(rho, sizeof rho, "%.17g", g.density);
+    std::snprintf(bref, sizeof bref, "%.17g", g.semichord);
+    std::ofstream f(dir + "/" + name);
+    f << "{\n  \"format\": \"ase-model-1\",\n  \"name\": \"free-free strip wing in a gust, " << name << "\",\n"
+      << "  \"structure\": {\"Mhh\": {\"op4\": \"free-free-gust.op4\", \"name\": \"MHH\"},\n"
+      << "                \"Khh\": {\"op4\": \"free-free-gust.op4\", \"name\": \"KHH\"}},\n"
+      << "  \"aero\": {\"k\": " << kk << ", \"semichord\": " << bref << ", \"ng\": 1,\n"
+      << "           \"op4\": {\"file\": \"free-free-gust.op4\", \"name\": \"QHG\", \"layout\": \"list\", \"sign\": \"ase\"}},\n"
+      << "  \"sensors\": [{\"name\": \"pitch_rate\", \"kind\": \"velocity\", \"phi\": [0, 0, 0, 0, 0, 1]},\n"
+      << "              {\"name\": \"tip_acceleration\", \"kind\": \"acceleration\", \"phi\": [1, 0, 0, 0, 1, 0]}],\n"
+      << "  \"design_variables\": [{\"name\": \"bending_stiffness\", \"value\": 1.0, \"step\": 0.05, \"dK\": [["
+      << 0.05 * g.structure.Khh(0, 0) << ", 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], "
+      << "[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]}],\n"
+      << "  \"flight\": {\"velocities\": [40, 80, 120], \"density\": " << rho << "},\n"
+      << "  \"analyses\": [\"fit\", \"gust\"],\n"
+      << "  \"gust\": {\"scale_length\": 762, \"rms\": 2, \"velocity\": 100"
+      << (reduced ? ",\n           \"rigid_body\": {\"delete_modes\": [4], \"zero_root_mode\": 5}" : "")
+      << "}\n}\n";
+    return bool(f);
+  };
+  const bool ok_gust = gust_model("free-free-gust.json", true) && gust_model("free-free-gust-unreduced.json", false);
+  if (!ok || !ok_gust) {
     std::fprintf(stderr, "ase_make_free_free: cannot write the model files in '%s'\n", dir.c_str());
     return 1;
   }

@@ -4,9 +4,12 @@
 // from the formula (4.33) and the Lyapunov RMS), a bad Problem, an ill-posed closed
 // loop (a status, never a sweep), and results independent of the thread count.
 #include <ase/analysis/pipeline.hpp>
+#include <ase/models/strip_wing.hpp>
 #include <ase/models/typical_section.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <sstream>
 
 #include "support/catch.hpp"
 
@@ -57,6 +60,53 @@ an::Problem section_problem() {
   dv.value = 1.0;
   dv.dK = Eigen::Matrix2d::Zero();
   dv.dK(1, 1) = 0.1;
+  p.design_variables = {dv};
+  return p;
+}
+
+/// A free-flying strip wing (rigid plunge and pitch after 4 elastic modes, assumed
+/// coordinates) in a vertical gust, tabulated at 12 k from 0.001 to 3 (no k = 0): the
+/// rigid-body zero roots of (7.23)-(7.24) as real data leave them.
+an::Problem free_free_gust_problem() {
+  ase::models::StripWingParams sp;
+  sp.free_root = true;
+  sp.fuselage_mass = 400;
+  sp.fuselage_x = -1.0;
+  sp.fuselage_pitch_inertia = 200;
+  sp.n_bending = 2;
+  sp.n_torsion = 2;
+  sp.n_strips = 12;
+  sp.gust = true;
+  sp.normal_modes = false;  // modes 4 (plunge) and 5 (pitch) stay pure rigid motions
+  Eigen::VectorXd k(12);
+  for (int l = 0; l < 12; ++l) k(l) = 0.001 * std::pow(3000.0, l / 11.0);
+  const ase::models::ModelData md = ase::models::strip_wing(sp, k);
+  an::Problem p;
+  p.name = "free-free strip wing in a gust";
+  p.structure = md.structure;
+  p.table = md.table;
+  p.fit.lag_count = 4;
+  ase::Sensor rate, accel;
+  rate.name = "pitch_rate";
+  rate.kind = ase::SensorKind::velocity;
+  rate.phi_y = Eigen::RowVectorXd::Unit(6, 5);
+  accel.name = "tip_acceleration";
+  accel.kind = ase::SensorKind::acceleration;
+  accel.phi_y = Eigen::RowVectorXd::Unit(6, 0) + Eigen::RowVectorXd::Unit(6, 4);
+  p.sensors = {rate, accel};
+  p.velocities.resize(3);
+  p.velocities << 40.0, 80.0, 120.0;
+  p.density = md.density;
+  an::GustRequest g;
+  g.scale_length = 762.0;
+  g.sigma = 2.0;
+  g.velocity = 100.0;
+  p.gust = g;
+  an::DesignVariable dv;
+  dv.name = "bending_stiffness";
+  dv.value = 1.0;
+  dv.dK = Eigen::MatrixXd::Zero(6, 6);
+  dv.dK(0, 0) = 0.05 * md.structure.Khh(0, 0);
   p.design_variables = {dv};
   return p;
 }
@@ -273,4 +323,106 @@ TEST_CASE("closed_loop_sweep, gust_loop: an ill-posed closed loop is a status, n
   REQUIRE_FALSE(ok.ill_posed);
   const Eigen::MatrixXd Acl = m.A + m.B.leftCols(1) * (1.0 / (1.0 - 0.2)) * m.Cv;
   CHECK((ok.A - Acl).cwiseAbs().maxCoeff() < 1e-14);
+}
+
+TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reduction (7.23)-(7.24)", "[analysis][gust]") {
+  an::Problem p = test_pipeline::free_free_gust_problem();
+  an::AnalysisOptions o;
+  o.flutter = false;
+  o.margins = false;
+  SECTION("without the reduction: the nearly neutral rigid-body roots stay in the RMS, and a warning says so") {
+    // the fitted plunge column (no k = 0) is not exactly zero: the two rigid-body zero
+    // roots become a slow, nearly neutral pair instead of an unbounded response
+    const an::AnalysisResult r = an::analyze(p, o);
+    REQUIRE(r.gust.has_value());
+    CHECK(r.gust->rigid_body_modes == 2);
+    CHECK(r.gust->slowest_root < 0.1);
+    CHECK_THAT(r.gust->message, ASE_CONTAINS("gust.rigid_body"));
+    CHECK(!r.gust->reduced);
+  }
+  SECTION("with it: finite RMS, the library pieces by hand, analytic sensitivities vs central differences") {
+    p.gust->delete_modes = {4};
+    p.gust->zero_root_mode = 5;
+    // the fitted table (no k = 0) leaves theta = Z'/V a small real root (2.1e-6 1/s here,
+    // |lambda0| / |A| = 7e-12): within the default zero_root_tol = 1e-8
+    const an::AnalysisResult r = an::analyze(p, o);
+    REQUIRE(r.gust.has_value());
+    INFO(r.gust->message);
+    REQUIRE(r.gust->status == Status::ok);
+    CHECK(r.gust->message.empty());
+    CHECK(r.gust->rigid_body_modes == 2);
+    CHECK(r.gust->reduced);
+    CHECK(r.gust->zero_root_eliminated);
+    CHECK(r.gust->states == r.gust->full_states - 2);
+    REQUIRE(r.gust->rms.size() == 2);
+    CHECK((r.gust->rms.array() > 0).all());
+    CHECK(r.gust->rms.allFinite());
+    // the same by hand: the pipeline's system, gust::reduce, gust::analyze
+    const ase::rfa::FitResult<double> fit = an::fit_problem(p);
+    const an::detail::GustSetup u = an::detail::gust_setup(p);
+    const an::detail::GustEval e = an::detail::gust_eval(p, fit, p.structure, u);
+    ase::gust::Reduction red;
+    red.remove_states = {4};
+    red.eliminate_zero_root = true;
+    red.zero_root_state = 5;
+    const auto rs = ase::gust::reduce(e.sys, red);
+    REQUIRE(rs.status == Status::ok);
+    const auto resp = ase::gust::analyze(rs.system);
+    REQUIRE(resp.status == Status::ok);
+    for (Eigen::Index i = 0; i < 2; ++i) {
+      CHECK_THAT(r.gust->rms(i), WithinRel(resp.rms(i), 1e-12));
+      // Lyapunov vs frequency-domain integration of the reduced system's PSD
+      const auto q = ase::gust::mean_square_by_integration(rs.system, i, 1.0);
+      REQUIRE(q.status == Status::ok);
+      // 1e-5: the acceleration's mean square is accurate to about 2e-6 (see below)
+      CHECK_THAT(resp.mean_square(i), WithinRel(q.value, 1e-5));
+    }
+    CHECK(std::abs(rs.zero_root) <= 1e-8 * e.sys.A.norm());
+    CHECK(r.gust->zero_root == rs.zero_root);
+    REQUIRE(r.gust->sensitivities.size() == 1);
+    const an::GustSensitivityResult& gs = r.gust->sensitivities[0];
+    CHECK(gs.status == Status::ok);
+    REQUIRE(gs.checked);
+    REQUIRE(gs.d_rms.size() == 2);
+    REQUIRE(gs.d_rms[0].has_value());
+    REQUIRE(gs.d_rms[1].has_value());
+    // pitch rate: analytic (7.29)-(7.30) through reduce_derivative vs central differences
+    CHECK_THAT(*gs.d_rms[0], WithinRel(gs.d_rms_difference[0], 1e-4));
+    // the tip acceleration (rigid plunge included) has an RMS accurate to about 2e-6 relative
+    // (C = phi A rows of size |A| = 3e5 against slow states), too noisy for the pipeline's
+    // 1e-3 step: central differences with a 0.05 step (truncation below 1 %) instead
+    an::Problem q = p;
+    q.design_variables[0].step = 0.05;
+    const an::AnalysisResult r5 = an::analyze(q, o);
+    REQUIRE(r5.gust->sensitivities.size() == 1);
+    CHECK_THAT(*gs.d_rms[1], WithinRel(r5.gust->sensitivities[0].d_rms_difference[1], 2e-2));
+    // the theta state is the manual's choice, but any state where the zero root's
+    // eigenvector is non-zero gives the same RMS of outputs that do not see that mode
+    // (rates, accelerations: C v = 0): here the first bending mode
+    an::Problem b = p;
+    b.gust->zero_root_mode = 0;
+    b.design_variables.clear();
+    const an::AnalysisResult rb = an::analyze(b, o);
+    REQUIRE(rb.gust->status == Status::ok);
+    CHECK_THAT(rb.gust->rms(0), WithinRel(r.gust->rms(0), 1e-5));
+    CHECK_THAT(rb.gust->rms(1), WithinRel(r.gust->rms(1), 1e-4));
+  }
+  SECTION("bad reduction requests name the argument") {
+    p.gust->delete_modes = {6};
+    CHECK_THROWS_WITH(an::analyze(p, o), ASE_CONTAINS("'p.gust.delete_modes[0]'"));
+    p.gust->delete_modes = {4, 4};
+    CHECK_THROWS_WITH(an::analyze(p, o), ASE_CONTAINS("must not repeat"));
+    p.gust->delete_modes = {4};
+    p.gust->zero_root_mode = 4;
+    CHECK_THROWS_WITH(an::analyze(p, o), ASE_CONTAINS("'p.gust.zero_root_mode'"));
+  }
+  SECTION("no real zero root to eliminate is a status, not a number") {
+    // without deleting the plunge displacement, the two rigid-body roots form a slow
+    // complex pair (the fitted plunge stiffness is not exactly zero): no real zero root
+    p.gust->zero_root_mode = 5;
+    const an::AnalysisResult r = an::analyze(p, o);
+    REQUIRE(r.gust.has_value());
+    CHECK(r.gust->status == Status::degenerate);
+    CHECK_THAT(r.gust->message, ASE_CONTAINS("zero root"));
+  }
 }

@@ -35,8 +35,10 @@ struct Aircraft {
   Eigen::Matrix<S, 3, 6> C;    // outputs: plunge acceleration z'', pitch rate, q_f
   Eigen::Matrix<S, 3, 2> Dg;   // gust feed-through (acceleration row only), (7.5)
 };
+// `lift_error` adds to dz''/dtheta without the matching z' term: the theta = Z'/V root is
+// then a small nonzero real root, as fitted tabulated aerodynamics (no k = 0) leave it.
 template <class S>
-Aircraft<S> aircraft(const Eigen::Matrix<S, Eigen::Dynamic, 1>& v) {
+Aircraft<S> aircraft(const Eigen::Matrix<S, Eigen::Dynamic, 1>& v, double lift_error = 0.0) {
   const double V = 120.0, La = 4.0, Ma = -6.0, Mq = -1.2, Mw = -0.3;
   const S wf2 = S(400.0) * (1.0 + v(0));  // flexible-mode stiffness
   const S g = v(1);                        // pitch-damper gain (negative = more damping)
@@ -47,7 +49,7 @@ Aircraft<S> aircraft(const Eigen::Matrix<S, Eigen::Dynamic, 1>& v) {
   a.A(0, 2) = S(1);
   a.A(1, 3) = S(1);
   // z'' = La * alpha + 0.8 q_f'' coupling through q_f
-  a.A(2, 1) = S(La);
+  a.A(2, 1) = S(La + lift_error);
   a.A(2, 2) = S(-La / V);
   a.A(2, 4) = S(2.0);
   // theta'' = Ma alpha + (Mq + g) theta' + k q_f
@@ -83,8 +85,9 @@ ase::gust::GustParams gust() {
   return g;
 }
 template <class S>
-ase::gust::GustSystem<S> full_system(const Eigen::Matrix<S, Eigen::Dynamic, 1>& v, FilterKind fk) {
-  const Aircraft<S> a = aircraft<S>(v);
+ase::gust::GustSystem<S> full_system(const Eigen::Matrix<S, Eigen::Dynamic, 1>& v, FilterKind fk,
+                                     double lift_error = 0.0) {
+  const Aircraft<S> a = aircraft<S>(v, lift_error);
   return ase::gust::augment(a.A, a.Bg, a.C, a.Dg, ase::gust::gust_filter(fk, gust()));
 }
 const ase::gust::Reduction kReduction{{0}, true};
@@ -135,7 +138,8 @@ TEST_CASE("response: zero roots give a status; the reduction (7.23)-(7.24) remov
     for (Eigen::Index i = 0; i < er.size(); ++i) {
       double best = 1e300;
       for (Eigen::Index j = 0; j < ef.size(); ++j) best = std::min(best, std::abs(er(i) - ef(j)));
-      CHECK(best < 1e-8 * (1 + std::abs(er(i))));
+      // 1e-7: the Dryden filter's double pole 1/tau is computed to about sqrt(eps)
+      CHECK(best < 1e-7 * (1 + std::abs(er(i))));
       CHECK(er(i).real() < 0);
     }
     const auto r = ase::gust::analyze(red.system);
@@ -146,7 +150,114 @@ TEST_CASE("response: zero roots give a status; the reduction (7.23)-(7.24) remov
   SECTION("no zero root with v(0) != 0 is reported") {
     const auto red = ase::gust::reduce(full, ase::gust::Reduction{{0, 1}, true});
     CHECK(red.status == ase::Status::degenerate);
+    CHECK_THAT(red.message, ASE_CONTAINS("no zero root"));
   }
+  SECTION("the theta state need not come first: zero_root_state (a permutation, same RMS)") {
+    // move theta (state 1) behind the flexible states: x' = P x
+    const Eigen::Index n = full.states();
+    std::vector<Eigen::Index> order;  // order[i]: the old state at new position i
+    order.push_back(0);
+    for (Eigen::Index i = 2; i < 6; ++i) order.push_back(i);
+    order.push_back(1);
+    for (Eigen::Index i = 6; i < n; ++i) order.push_back(i);
+    ase::gust::GustSystem<double> perm = full;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      perm.Bw(i) = full.Bw(order[size_t(i)]);
+      perm.C.col(i) = full.C.col(order[size_t(i)]);
+      for (Eigen::Index j = 0; j < n; ++j) perm.A(i, j) = full.A(order[size_t(i)], order[size_t(j)]);
+    }
+    ase::gust::Reduction rp{{0}, true};
+    rp.zero_root_state = 5;  // theta's new position
+    const auto a = ase::gust::reduce(full, kReduction), b = ase::gust::reduce(perm, rp);
+    REQUIRE(a.status == ase::Status::ok);
+    REQUIRE(b.status == ase::Status::ok);
+    CHECK(b.kept.front() == 5);
+    const auto ra = ase::gust::analyze(a.system), rb = ase::gust::analyze(b.system);
+    REQUIRE(rb.status == ase::Status::ok);
+    for (Eigen::Index i = 0; i < ra.rms.size(); ++i) CHECK_THAT(rb.rms(i), WithinRel(ra.rms(i), 1e-12));
+    ase::gust::Reduction bad = rp;
+    bad.zero_root_state = 0;  // deleted
+    REQUIRE_THROWS_WITH(ase::gust::reduce(perm, bad), ASE_CONTAINS("red.zero_root_state"));
+    bad.zero_root_state = n;
+    REQUIRE_THROWS_WITH(ase::gust::reduce(perm, bad), ASE_CONTAINS("red.zero_root_state"));
+  }
+}
+
+TEST_CASE("response: a near-zero root (fitted data) is eliminated with its own eigenvector", "[gust]") {
+  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.5, 0.05);
+  const double eps = 2e-3;  // |lambda0| / |A| about 1e-6
+  const auto full = full_system<double>(v0, FilterKind::dryden, eps);
+  // the exact-zero default refuses it, naming the root it found
+  const auto strict = ase::gust::reduce(full, kReduction);
+  CHECK(strict.status == ase::Status::degenerate);
+  CHECK_THAT(strict.message, ASE_CONTAINS("zero_root_tol"));
+  ase::gust::Reduction loose = kReduction;
+  loose.zero_root_tol = 1e-4;
+  const auto red = ase::gust::reduce(full, loose);
+  REQUIRE(red.status == ase::Status::ok);
+  // lambda0 is the eigenvalue nearest 0 of the system after the deletion, and the reduced
+  // spectrum is the rest of it (the transformation (7.23) with the exact eigenvector)
+  ase::gust::GustSystem<double> deleted = ase::gust::reduce(full, ase::gust::Reduction{{0}, false}).system;
+  const Eigen::VectorXcd ed = deleted.A.eigenvalues(), er = red.system.A.eigenvalues();
+  Eigen::Index i0 = 0;
+  for (Eigen::Index i = 1; i < ed.size(); ++i)
+    if (std::abs(ed(i)) < std::abs(ed(i0))) i0 = i;
+  INFO("lambda0 " << red.zero_root << " eigenvalue " << ed(i0));
+  CHECK(std::abs(red.zero_root) > 0);
+  CHECK_THAT(red.zero_root, WithinRel(ed(i0).real(), 1e-8));
+  CHECK(std::abs(ed(i0).imag()) < 1e-12);
+  REQUIRE(er.size() == ed.size() - 1);
+  for (Eigen::Index i = 0; i < er.size(); ++i) {
+    double best = 1e300;
+    for (Eigen::Index j = 0; j < ed.size(); ++j)
+      if (j != i0) best = std::min(best, std::abs(er(i) - ed(j)));
+    CHECK(best < 1e-7 * (1 + std::abs(er(i))));  // the filter's double pole: about sqrt(eps)
+  }
+  CHECK(((deleted.A - red.zero_root * Eigen::MatrixXd::Identity(7 + 1, 7 + 1)) * red.v).norm() <
+        1e-12 * deleted.A.norm() * red.v.norm());
+  // the RMS tends to the exact-zero one as the lift error vanishes (continuity in eps)
+  const auto exact = ase::gust::analyze(ase::gust::reduce(full_system<double>(v0, FilterKind::dryden), kReduction).system);
+  const auto near = ase::gust::analyze(red.system);
+  REQUIRE(near.status == ase::Status::ok);
+  for (Eigen::Index i = 0; i < near.rms.size(); ++i) CHECK_THAT(near.rms(i), WithinRel(exact.rms(i), 5e-2));
+}
+
+TEST_CASE("response: sensitivities through a near-zero root elimination, three ways", "[gust][dual]") {
+  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.4, 0.05);
+  const FilterKind fk = FilterKind::dryden;
+  const double eps = 2e-3;
+  ase::gust::Reduction loose = kReduction;
+  loose.zero_root_tol = 1e-4;
+  auto f = [&](const auto& v) {
+    using S = typename std::decay_t<decltype(v)>::Scalar;
+    const auto red = ase::gust::reduce(full_system<S>(v, fk, eps), loose);
+    const auto r = ase::gust::analyze(red.system);
+    return Eigen::Matrix<S, Eigen::Dynamic, 1>(r.mean_square);
+  };
+  const auto full = full_system<double>(v0, fk, eps);
+  const auto red = ase::gust::reduce(full, loose);
+  REQUIRE(red.status == ase::Status::ok);
+  const auto resp = ase::gust::analyze(red.system);
+  REQUIRE(resp.status == ase::Status::ok);
+  std::vector<Eigen::MatrixXd> dA, dC;
+  std::vector<Eigen::VectorXd> dB;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd e = v0;
+    e(k) += 1.0;
+    const auto fe = full_system<double>(e, fk, eps);
+    Eigen::MatrixXd da, dc;
+    Eigen::VectorXd db;
+    ase::gust::reduce_derivative(red, full, fe.A - full.A, fe.C - full.C, da, db, dc);
+    dA.push_back(da);
+    dB.push_back(db);
+    dC.push_back(dc);
+  }
+  const auto sens = ase::gust::sensitivity(resp, red.system, dA, dC, dB);
+  REQUIRE(sens.status == ase::Status::ok);
+  const auto chk = ase::testing::check_derivatives(f, v0, sens.d_mean_square);
+  INFO(chk.report);
+  CHECK(chk.ok());
+  CHECK(chk.err_dual < 1e-9);
 }
 
 TEST_CASE("response: RMS^2 from Lyapunov equals the integral of the output PSD", "[gust]") {

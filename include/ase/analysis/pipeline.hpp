@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <sstream>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -115,6 +116,17 @@ struct GustRequest {
   double velocity = 0.0;      ///< flight velocity of the analysis
   double lowpass = 0.0;       ///< low-pass break frequency (7.16); 0: 10 x highest natural frequency
   std::vector<std::string> outputs;  ///< sensor / control-output names (empty: all)
+  /// Rigid-body reduction (7.23)-(7.24) of a free-free model before the Lyapunov solve:
+  /// the displacement states of these modes (rigid X, Y, Z, θ_x without aerodynamic
+  /// stiffness: zero columns of A) are deleted. Empty: no deletion.
+  std::vector<Eigen::Index> delete_modes;
+  /// The rigid pitch (θ_y) or yaw (θ_z) mode whose zero root θ = Ż/V (θ_z = -Ẏ/V) is
+  /// eliminated by the transformation (7.23); -1: none.
+  Eigen::Index zero_root_mode = -1;
+  /// Relative tolerance on |A v| / (|A| |v|) of the zero-root eigenvector (gust::Reduction).
+  double zero_root_tol = 1e-8;
+  /// True when a reduction is requested.
+  bool reduces() const noexcept { return !delete_modes.empty() || zero_root_mode >= 0; }
 };
 
 /// \brief The flutter validation (analysis::validated_flutter): the state-space answer
@@ -305,6 +317,19 @@ struct GustResult {
   Eigen::Index states = 0;
   std::vector<std::string> names;  ///< outputs: sensors, control outputs, section loads
   Eigen::VectorXd rms;             ///< ok only
+  /// The rigid-body reduction (7.23)-(7.24) applied (GustRequest::delete_modes,
+  /// zero_root_mode): false when none was requested.
+  bool reduced = false;
+  std::vector<Eigen::Index> deleted_states;  ///< states of x_1 deleted (the modes' displacements)
+  bool zero_root_eliminated = false;         ///< (7.23) applied
+  double zero_root = 0.0;                    ///< the eliminated root λ0 (0 up to round-off when exact)
+  /// Modes of the structure without stiffness (rigid-body modes). Without a reduction
+  /// their roots stay in the system: exact zeros make it `unstable`; tabulated data
+  /// without k = 0 leave a slow, nearly neutral mode whose response the RMS then holds
+  /// (status ok, `message` says so).
+  Eigen::Index rigid_body_modes = 0;
+  double slowest_root = 0.0;  ///< smallest |λ| of the analysed system (ok only)
+  Eigen::Index full_states = 0;              ///< states of (7.20) before the reduction
   std::vector<GustSensitivityResult> sensitivities;
   std::optional<gust::PsdCurve> psd;  ///< AnalysisOptions::plot_data and status ok
 };
@@ -799,6 +824,19 @@ double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
   return std::sqrt(m);
 }
 
+/// Modes without stiffness (rigid-body modes): eigenvalues of Mhh^-1 Khh at most 1e-8
+/// of the largest (all of them when the largest is 0).
+template <class = void>
+Eigen::Index rigid_body_mode_count(const modal::GeneralizedMatrices<double>& g) {
+  if (g.Mhh.rows() == 0) return 0;
+  const Eigen::VectorXcd ev = Eigen::MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
+  double top = 0.0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, std::abs(ev(i)));
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) n += std::abs(ev(i)) <= 1e-8 * top;
+  return n;
+}
+
 /// What one gust evaluation needs besides the structure.
 struct GustSetup {
   gust::FilterKind kind = gust::FilterKind::dryden;
@@ -816,6 +854,27 @@ GustSetup gust_setup(const Problem& p) {
   ASE_THROW_UNLESS(p.table.ng == 1, "model.gust: the gust analysis needs exactly one gust column in the "
                                     "aerodynamics (aero.ng = 1, or typical_section.gust = true); found ng = "
                                         << p.table.ng);
+  {
+    const char* where = "ase::analysis::analyze";
+    const Eigen::Index nh = p.table.nh;
+    std::vector<bool> seen(std::size_t(std::max<Eigen::Index>(nh, 0)), false);
+    for (std::size_t i = 0; i < gs.delete_modes.size(); ++i) {
+      const Eigen::Index m = gs.delete_modes[i];
+      ASE_THROW_UNLESS(m >= 0 && m < nh, where << ": argument 'p.gust.delete_modes[" << i
+                                               << "]' must be a mode index in [0, " << nh << "); found " << m);
+      ASE_THROW_UNLESS(!seen[std::size_t(m)], where << ": argument 'p.gust.delete_modes[" << i << "]' = " << m
+                                                    << " must not repeat an earlier entry");
+      seen[std::size_t(m)] = true;
+    }
+    ASE_THROW_UNLESS(gs.zero_root_mode >= -1 && gs.zero_root_mode < nh,
+                     where << ": argument 'p.gust.zero_root_mode' must be -1 (none) or a mode index in [0, " << nh
+                           << "); found " << gs.zero_root_mode);
+    ASE_THROW_UNLESS(gs.zero_root_mode < 0 || !seen[std::size_t(gs.zero_root_mode)],
+                     where << ": argument 'p.gust.zero_root_mode' = " << gs.zero_root_mode
+                           << " must not be one of p.gust.delete_modes (its displacement is the theta state kept)");
+    ASE_THROW_UNLESS(std::isfinite(gs.zero_root_tol) && gs.zero_root_tol > 0,
+                     where << ": argument 'p.gust.zero_root_tol' must be positive; found " << gs.zero_root_tol);
+  }
   GustSetup u;
   u.kind = gs.filter;
   u.params.sigma = gs.sigma;
@@ -885,6 +944,16 @@ void response_rows(const GustSetup& u, const StateSpace<double>& P, const StateS
   }
 }
 
+/// The reduction (7.23)-(7.24) of a request: mode i's displacement is state i of x_1.
+inline gust::Reduction rigid_body_reduction(const GustRequest& g) {
+  gust::Reduction r;
+  r.remove_states = g.delete_modes;
+  r.eliminate_zero_root = g.zero_root_mode >= 0;
+  r.zero_root_state = g.zero_root_mode;
+  r.zero_root_tol = g.zero_root_tol;
+  return r;
+}
+
 /// One evaluation of the gust pipeline on a structure (7.20)-(7.22), (7.26)-(7.28).
 struct GustEval {
   AeroelasticPlant<double> plant;
@@ -893,9 +962,13 @@ struct GustEval {
   GustPlantMatrices m;
   GustLoop loop;
   Eigen::Index ncu = 0;  // columns of u
-  gust::GustSystem<double> sys;
-  gust::GustResponse<double> resp;
+  gust::GustSystem<double> sys;      // (7.20)-(7.22)
+  gust::ReducedSystem<double> red;   // (7.24) when p.gust->reduces()
+  bool reduced = false;
+  gust::GustResponse<double> resp;   // of the analysed system (analysed())
   FlightCondition fc;
+  /// The system whose covariance is computed: (7.24) if reduced, else (7.20)-(7.22).
+  const gust::GustSystem<double>& analysed() const noexcept { return reduced ? red.system : sys; }
   Status status = Status::ok;
   std::string message;
 };
@@ -937,12 +1010,24 @@ GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const moda
     e.sys.C = C;
   }
   e.sys.output_names = u.names;
-  e.resp = gust::analyze(e.sys);
+  if (p.gust->reduces()) {
+    e.red = gust::reduce(e.sys, rigid_body_reduction(*p.gust));
+    e.reduced = true;
+    if (e.red.status != Status::ok) {
+      e.status = e.red.status;
+      e.message = "the rigid-body reduction (7.23)-(7.24): " + e.red.message;
+      return e;
+    }
+  }
+  e.resp = gust::analyze(e.analysed());
   e.status = e.resp.status;
   e.message = e.resp.message;
   if (e.status == Status::unstable)
-    e.message += " (the program does not remove rigid-body zero roots, Eqs. 7.23-7.24: a model with "
-                 "rigid-body modes, or a closed loop unstable at this speed, has no finite RMS)";
+    e.message += p.gust->reduces()
+                     ? " (after the rigid-body reduction 7.23-7.24: a closed loop unstable at this speed, or a "
+                       "rigid-body zero root not removed, has no finite RMS)"
+                     : " (no rigid-body reduction was requested, Eqs. 7.23-7.24: a model with rigid-body modes "
+                       "needs gust.rigid_body, or the closed loop is unstable at this speed; no finite RMS)";
   return e;
 }
 
@@ -1420,6 +1505,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     g.params = u.params;
     g.lowpass_from_problem = p.gust->lowpass > 0;
     g.closed = p.gains.size() > 0;
+    g.rigid_body_modes = detail::rigid_body_mode_count(p.structure);
     const detail::GustEval e = detail::gust_eval(p, fit, p.structure, u);
     g.status = e.status;
     g.message = e.message;
@@ -1429,14 +1515,45 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       findings.push_back({Finding::Kind::numerical, e.status, detail::status_text("gust", e.status, e.message)});
     } else {
       g.lyapunov_residual = e.resp.residual;
-      g.states = e.sys.states();
+      {
+        const Eigen::VectorXcd& ev = e.resp.lyapunov.eigenvalues();
+        double slow = std::numeric_limits<double>::infinity();
+        for (Eigen::Index i = 0; i < ev.size(); ++i) slow = std::min(slow, std::abs(ev(i)));
+        g.slowest_root = ev.size() ? slow : 0.0;
+      }
+      if (g.rigid_body_modes > 0 && !e.reduced) {
+        std::ostringstream os;
+        os << "warning: the structure has " << g.rigid_body_modes
+           << " rigid-body mode(s) and no rigid-body reduction was requested (gust.rigid_body, Eqs. 7.23-7.24): "
+           << "the RMS holds the response of their nearly neutral roots (slowest |lambda| = " << g.slowest_root
+           << " 1/s), which the reduction would remove";
+        g.message = os.str();
+      }
+      g.states = e.analysed().states();
+      g.full_states = e.sys.states();
+      g.reduced = e.reduced;
+      if (e.reduced) {
+        g.deleted_states = p.gust->delete_modes;
+        g.zero_root_eliminated = p.gust->zero_root_mode >= 0;
+        g.zero_root = e.red.zero_root;
+      }
       g.rms = e.resp.rms;
       if (!p.design_variables.empty()) {
         const Eigen::Index nv = Eigen::Index(p.design_variables.size());
         std::vector<Eigen::MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
+        std::vector<Eigen::VectorXd> dB;
         for (Eigen::Index i = 0; i < nv; ++i)
           detail::gust_system_derivative(p, fit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
-        const gust::GustSensitivity sg = gust::sensitivity(e.resp, e.sys, dA, dC);
+        if (e.reduced) {  // (7.24) varies with the zero-root eigenvector v (gust::reduce_derivative)
+          dB.resize(static_cast<size_t>(nv));
+          for (size_t i = 0; i < size_t(nv); ++i) {
+            Eigen::MatrixXd a, c;
+            gust::reduce_derivative(e.red, e.sys, dA[i], dC[i], a, dB[i], c);
+            dA[i] = std::move(a);
+            dC[i] = std::move(c);
+          }
+        }
+        const gust::GustSensitivity sg = gust::sensitivity(e.resp, e.analysed(), dA, dC, dB);
         for (Eigen::Index i = 0; i < nv; ++i) {
           const DesignVariable& d = p.design_variables[size_t(i)];
           GustSensitivityResult one;
@@ -1470,7 +1587,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       if (opt.plot_data) {
         const double tau = u.params.tau();
         const double wmin = 0.1 * std::min(1.0 / tau, u.params.lowpass / 10.0), wmax = 10.0 * u.params.lowpass;
-        g.psd = gust::psd_curve(e.sys, wmin, wmax, 400);
+        g.psd = gust::psd_curve(e.analysed(), wmin, wmax, 400);
       }
     }
     res.gust = std::move(g);

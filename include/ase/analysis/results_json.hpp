@@ -151,6 +151,9 @@ Problem problem_from_model(const io::ModelSpec& spec) {
     q.velocity = g.velocity;
     q.lowpass = g.lowpass;
     q.outputs = g.outputs;
+    q.delete_modes = g.delete_modes;
+    q.zero_root_mode = g.zero_root_mode;
+    q.zero_root_tol = g.zero_root_tol;
     p.gust = q;
   }
   for (const io::DesignVariableSpec& d : spec.design_variables)
@@ -473,6 +476,14 @@ inline json gust_json(const GustResult& g) {
   }
   out["lyapunov_residual"] = g.lyapunov_residual ? json(*g.lyapunov_residual) : json(nullptr);
   out["states"] = g.states;
+  out["rigid_body_modes"] = g.rigid_body_modes;
+  out["slowest_root"] = g.slowest_root;
+  if (g.reduced)
+    out["rigid_body_reduction"] = {{"equations", "7.23-7.24"},
+                                   {"deleted_states", g.deleted_states},
+                                   {"zero_root_eliminated", g.zero_root_eliminated},
+                                   {"zero_root", g.zero_root},
+                                   {"full_states", g.full_states}};
   json outs = json::array();
   for (Eigen::Index i = 0; i < g.rms.size(); ++i) outs.push_back({{"name", g.names[size_t(i)]}, {"rms", g.rms(i)}});
   out["outputs"] = outs;

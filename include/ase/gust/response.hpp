@@ -107,18 +107,28 @@ struct Reduction {
   /// aerodynamic stiffness (X, Y, Z, θ_x): their rows and columns are deleted.
   std::vector<Eigen::Index> remove_states;
   /// Eliminate the remaining zero root (θ_y = Ż/V, or θ_z = -Ẏ/V) by the
-  /// transformation (7.23); the first state after the deletion must be θ.
+  /// transformation (7.23), on the state `zero_root_state`.
   bool eliminate_zero_root = false;
-  /// Relative tolerance on ‖A v‖ / (‖A‖ ‖v‖) for the zero-root eigenvector.
+  /// The eliminated root must satisfy |λ0| <= zero_root_tol ‖A‖_F (an exact rigid-body
+  /// zero root is round-off; fitted tabulated aerodynamics leave a small real root
+  /// whose mode (the slow flight-path mode) the reduction then removes from the RMS).
   double zero_root_tol = 1e-8;
+  /// The θ state (index into x_1) whose zero root is eliminated; -1: the first state
+  /// kept by the deletion (the manual's convention, the state order of x_1). The
+  /// other states keep their order after it (a permutation: the RMS do not change).
+  Eigen::Index zero_root_state = -1;
 };
 
 /// \brief The reduced system (7.24) and the data of the transformation.
 template <class Scalar = double>
 struct ReducedSystem {
   GustSystem<Scalar> system;              ///< [A], {B_w}, [C] of (7.24)
-  std::vector<Eigen::Index> kept;         ///< indices into x_1 of the states kept by the deletion
+  std::vector<Eigen::Index> kept;         ///< indices into x_1 of the states kept by the deletion, in the order of
+                                          ///< the reduced x before truncation (zero_root_state first)
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> v;  ///< zero-root eigenvector, v(0) = 1 (empty if unused)
+  /// The eliminated root λ0 (A v = λ0 v): 0 up to round-off for an exact rigid-body
+  /// zero root; the truncated state carries the response of this mode (not in the RMS).
+  Scalar zero_root = Scalar(0);
   Status status = Status::ok;             ///< degenerate when no zero root with v(0) != 0 exists
   std::string message;                    ///< reason when status != ok
 };
@@ -142,8 +152,15 @@ ReducedSystem<S> reduce(const GustSystem<S>& full, const Reduction& red) {
     drop[std::size_t(i)] = true;
   }
   ReducedSystem<S> r;
+  if (red.eliminate_zero_root && red.zero_root_state >= 0) {
+    validate::index(where, "red.zero_root_state", red.zero_root_state, n);
+    ASE_THROW_UNLESS(!drop[std::size_t(red.zero_root_state)],
+                     where << ": argument 'red.zero_root_state' = " << red.zero_root_state
+                           << " must be a kept state; found it in red.remove_states");
+    r.kept.push_back(red.zero_root_state);  // theta first: v(0) = 1 of (7.23) is its component
+  }
   for (Eigen::Index i = 0; i < n; ++i)
-    if (!drop[std::size_t(i)]) r.kept.push_back(i);
+    if (!drop[std::size_t(i)] && !(red.eliminate_zero_root && i == red.zero_root_state)) r.kept.push_back(i);
   const Eigen::Index m = Eigen::Index(r.kept.size());
   using Mat = typename GustSystem<S>::Matrix;
   using Vec = typename GustSystem<S>::Vector;
@@ -163,20 +180,47 @@ ReducedSystem<S> reduce(const GustSystem<S>& full, const Reduction& red) {
   }
   ASE_THROW_UNLESS(m >= 2, where << ": argument 'red' leaves " << m
                                  << " states; eliminating the zero root needs at least 2");
-  // v = [1; w] with A(:, 1:) w = -A(:, 0): least squares, exact when A v = 0 is solvable.
+  // The zero root λ0 and its eigenvector v = [1; w], (A - λ0 I) v = 0. λ0 is exactly 0
+  // in the manual; tabulated aerodynamics (no k = 0, a fitted lag matrix) leave it at
+  // round-off or fit-error size, so (w, λ0) solve the m equations A v - λ0 v = 0 by
+  // Newton's method from λ0 = 0 and the least-squares w of A(:, 1:) w = -A(:, 0).
+  // Generic in S: dual numbers carry dλ0 and dv.
   const Mat Ar = A.rightCols(m - 1);
-  const Vec w = Ar.householderQr().solve(Vec(-A.col(0)));
   r.v.resize(m);
   r.v(0) = S(1);
-  r.v.tail(m - 1) = w;
+  r.v.tail(m - 1) = Ar.householderQr().solve(Vec(-A.col(0)));
+  S lambda = S(0);
   const Eigen::MatrixXd A0 = value_of(A);
+  const double scale = A0.norm();
+  bool converged = false;
+  for (int it = 0; it < 40; ++it) {
+    const Vec F = A * r.v - lambda * r.v;
+    const double f = value_of(F).norm(), vn = value_of(r.v).norm();
+    if (!(std::isfinite(f) && std::isfinite(vn))) break;
+    const bool small = f <= 8 * std::numeric_limits<double>::epsilon() * scale * vn;
+    if (small && converged) break;  // one step after convergence: the dual parts settle too
+    converged = converged || small;
+    Mat J(m, m);
+    J.leftCols(m - 1) = Ar;
+    for (Eigen::Index i = 1; i < m; ++i) J(i, i - 1) -= lambda;
+    J.col(m - 1) = -r.v;
+    const Vec d = J.householderQr().solve(Vec(-F));
+    r.v.tail(m - 1) += d.head(m - 1);
+    lambda += d(m - 1);
+  }
+  r.zero_root = lambda;
   const Eigen::VectorXd v0 = value_of(r.v);
-  const double res = (A0 * v0).norm(), scale = A0.norm() * v0.norm();
-  if (!(res <= red.zero_root_tol * scale)) {
+  const double res = (A0 * v0 - value_of(lambda) * v0).norm();
+  if (!converged || !(res <= 1e-10 * scale * v0.norm()) || !(std::abs(value_of(lambda)) <= red.zero_root_tol * scale)) {
     r.status = Status::degenerate;
     std::ostringstream os;
-    os << where << ": no zero root with an eigenvector whose first component is non-zero "
-       << "(|A v| / (|A||v|) = " << res / scale << "); is the first kept state theta?";
+    os << where << ": no zero root with an eigenvector whose first component is non-zero";
+    if (converged)
+      os << " (the root nearest 0 found is " << value_of(lambda) << ", |λ| / |A| = " << std::abs(value_of(lambda)) / scale
+         << " > red.zero_root_tol = " << red.zero_root_tol << ")";
+    else
+      os << " (Newton's method on (A - λ I) v = 0, v(0) = 1, did not converge)";
+    os << "; is the theta state (red.zero_root_state, or the first kept) right?";
     r.message = os.str();
     return r;
   }
@@ -348,8 +392,14 @@ void reduce_derivative(const ReducedSystem<double>& red, const GustSystem<double
   Eigen::VectorXd B(m);
   for (Eigen::Index j = 0; j < m; ++j) B(j) = full.Bw(red.kept[j]);
   const Eigen::VectorXd& v = red.v;
-  const Eigen::VectorXd rhs = -(dAk * v);
-  const Eigen::VectorXd dw = A.rightCols(m - 1).householderQr().solve(rhs);
+  // (A - λ0 I) ∂v - ∂λ0 v = -∂A v with ∂v(0) = 0: unknowns [∂w; ∂λ0] (λ0 = 0 and
+  // ∂λ0 = 0 for an exact rigid-body zero root)
+  Eigen::MatrixXd J(m, m);
+  J.leftCols(m - 1) = A.rightCols(m - 1);
+  for (Eigen::Index i = 1; i < m; ++i) J(i, i - 1) -= red.zero_root;
+  J.col(m - 1) = -v;
+  const Eigen::VectorXd sol = J.householderQr().solve(Eigen::VectorXd(-(dAk * v)));
+  const Eigen::VectorXd dw = sol.head(m - 1);
   const Eigen::VectorXd vr = v.tail(m - 1);
   dA = dAk.bottomRightCorner(m - 1, m - 1) - dw * A.row(0).tail(m - 1) -
        vr * dAk.row(0).tail(m - 1);

@@ -105,6 +105,15 @@ struct GustSpec {
   /// structure, \f$10\sqrt{\lambda_{max}(M_{hh}^{-1}K_{hh})}\f$.
   double lowpass = 0.0;
   std::vector<std::string> outputs;  ///< sensor/output names whose RMS is wanted (empty: all)
+  /// "rigid_body": {"delete_modes": [i, ...], "zero_root_mode": j}: the rigid-body
+  /// reduction (7.23)-(7.24) of a free-free model. delete_modes: modes whose displacement
+  /// states are deleted (rigid X, Y, Z, θ_x: no aerodynamic stiffness); zero_root_mode:
+  /// the rigid pitch (or yaw) mode whose zero root θ = Ż/V is eliminated (-1: none).
+  std::vector<Eigen::Index> delete_modes;
+  Eigen::Index zero_root_mode = -1;  ///< see delete_modes
+  /// "zero_root_tol": the eliminated root must have |λ0| <= tol |A|_F (default 1e-8: an
+  /// exact zero root; fitted data without k = 0 leave a small real root, e.g. 1e-3).
+  double zero_root_tol = 1e-8;
 };
 
 /// \brief Everything the pipeline takes, as read from a model file.
@@ -948,6 +957,38 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (g.has("rms")) s.rms = number(g.at("rms"), g.sub("rms"), Sign::positive);
     s.velocity = number(g.at("velocity"), g.sub("velocity"), Sign::positive);
     if (g.has("lowpass")) s.lowpass = number(g.at("lowpass"), g.sub("lowpass"), Sign::positive);
+    if (g.has("rigid_body")) {
+      Obj r(g.at("rigid_body"), g.sub("rigid_body"));
+      if (r.has("delete_modes")) {
+        const json& dm = r.at("delete_modes");
+        const std::string pd = r.sub("delete_modes");
+        if (!dm.is_array()) fail(pd, std::string("expected an array of mode indices, found ") + dm.type_name());
+        if (Eigen::Index(dm.size()) > nh) fail(pd, "expected at most " + std::to_string(nh) + " modes; found " + std::to_string(dm.size()));
+        for (size_t i = 0; i < dm.size(); ++i) {
+          const std::string pi = pd + "[" + std::to_string(i) + "]";
+          const Eigen::Index mode = integer(dm[i], pi, 0, nh - 1);
+          for (Eigen::Index e : s.delete_modes)
+            if (e == mode) fail(pi, "expected each mode once; found " + std::to_string(mode) + " again");
+          s.delete_modes.push_back(mode);
+        }
+      }
+      if (r.has("zero_root_mode")) {
+        const std::string pz = r.sub("zero_root_mode");
+        s.zero_root_mode = integer(r.at("zero_root_mode"), pz, 0, nh - 1);
+        for (Eigen::Index e : s.delete_modes)
+          if (e == s.zero_root_mode)
+            fail(pz, "expected a mode not in delete_modes (its displacement is the kept theta state); found " +
+                         std::to_string(e));
+      }
+      if (r.has("zero_root_tol")) {
+        s.zero_root_tol = number(r.at("zero_root_tol"), r.sub("zero_root_tol"), Sign::positive);
+        if (!(s.zero_root_tol < 1)) fail(r.sub("zero_root_tol"), "expected a relative tolerance below 1; found " + format_number(s.zero_root_tol));
+        if (s.zero_root_mode < 0) fail(r.sub("zero_root_tol"), "needs \"zero_root_mode\"");
+      }
+      r.finish();
+      if (s.delete_modes.empty() && s.zero_root_mode < 0)
+        fail(g.sub("rigid_body"), "expected \"delete_modes\" or \"zero_root_mode\"; found neither");
+    }
     if (g.has("outputs")) {
       s.outputs = strings(g.at("outputs"), g.sub("outputs"));
       for (size_t i = 0; i < s.outputs.size(); ++i)
