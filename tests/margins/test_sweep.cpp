@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "ase/margins/siso.hpp"
@@ -237,3 +238,29 @@ TEST_CASE("siso_margins_sweep: bad grids and options are rejected with the argum
   CHECK(m.gain_crossovers.empty());
   CHECK(m.pm_upper_deg == std::numeric_limits<double>::infinity());
 }
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+TEST_CASE("siso_margins_sweep: the deprecated margins::SweepOptions is MarginSweepOptions") {
+  static_assert(std::is_same<mg::SweepOptions, mg::MarginSweepOptions>::value,
+                "the old name is an alias of the new one");
+  StateSpace<double> v;
+  v.A = -Eigen::MatrixXd::Identity(1, 1);
+  v.B = Eigen::MatrixXd::Ones(1, 1);
+  v.C = Eigen::MatrixXd::Ones(1, 1);
+  v.D = Eigen::MatrixXd::Zero(1, 1);
+  const auto ol = mg::open_loop(v, Eigen::MatrixXd::Constant(1, 1, 0.5), 0, 0);
+  mg::SweepOptions old;
+  old.rel_tol = 1e-12;
+  mg::MarginSweepOptions now;
+  now.rel_tol = 1e-12;
+  const auto a = mg::siso_margins_sweep(ol, mg::log_grid(1e-3, 1e3, 100), old);
+  const auto b = mg::siso_margins_sweep(ol, mg::log_grid(1e-3, 1e3, 100), now);
+  REQUIRE(a.status == Status::ok);
+  CHECK(a.gm_upper_db == b.gm_upper_db);
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif

@@ -21,18 +21,23 @@
 
 namespace ase::margins {
 
-/// \brief Options of siso_margins_sweep.
-struct SweepOptions {
+/// \brief Options of siso_margins_sweep (the margin sweep; not ase::flutter::SweepOptions,
+/// the options of the flutter sweep).
+struct MarginSweepOptions {
   double rel_tol = 1e-15;  ///< bracket width at which refinement stops, relative to omega
   int max_iter = 200;      ///< refinement iterations per bracket
   double zero_tol = 1e-10; ///< phase crossovers with |T| <= zero_tol * gain_scale() are not reported
 };
 
+/// The old name, kept one release (issue 15 item 5: one name per concept).
+using SweepOptions [[deprecated("use ase::margins::MarginSweepOptions (margins/sweep.hpp)")]] =
+    MarginSweepOptions;
+
 namespace detail {
 /// The bracketed root of f on [a, b] (core/bracketing.hpp) with the sweep's tolerances;
 /// the last iterate if max_iter is reached (the reference sweep reports no status).
 template <class F>
-double sweep_root(const F& f, double a, double b, double fa, double fb, const SweepOptions& opt) {
+double sweep_root(const F& f, double a, double b, double fa, double fb, const MarginSweepOptions& opt) {
   BracketOptions bo;
   bo.rel_tol = opt.rel_tol;
   bo.max_iter = opt.max_iter;
@@ -46,7 +51,7 @@ double sweep_root(const F& f, double a, double b, double fa, double fb, const Sw
 template <class = void>
 SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
                                        const Eigen::VectorXd& omega,
-                                       const SweepOptions& opt = {}) {
+                                       const MarginSweepOptions& opt = {}) {
   const char* where = "ase::margins::siso_margins_sweep";
   validate::finite(where, "omega", omega);
   validate::strictly_increasing(where, "omega", omega);
@@ -152,7 +157,7 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
 #endif
 #ifdef ASE_INST_
 namespace ase::margins {
-ASE_INST_ SisoMargins<double> siso_margins_sweep<void>(const OpenLoop<double>&, const Eigen::VectorXd&, const SweepOptions&);
+ASE_INST_ SisoMargins<double> siso_margins_sweep<void>(const OpenLoop<double>&, const Eigen::VectorXd&, const MarginSweepOptions&);
 }  // namespace ase::margins
 #undef ASE_INST_
 #endif
