@@ -180,6 +180,7 @@ TEST_CASE("plant: augmented plant equals plant times third-order actuators", "[p
     for (Eigen::Index j = 0; j < nc; ++j) {
       const cd T = acts[j].a3 / (s * s * s + acts[j].a1 * s * s + acts[j].a2 * s + acts[j].a3);
       worst = std::max(worst, std::abs(Ga(j, j) - T) / std::abs(T));
+      CHECK(acts[j](s) == T);  // Actuator::operator() is (4.10) itself
       worst = std::max(worst, std::abs(Ga(2 * nc + j, j) - s * s * T) / std::abs(s * s * T));
     }
   }
@@ -189,6 +190,19 @@ TEST_CASE("plant: augmented plant equals plant times third-order actuators", "[p
   const Eigen::MatrixXd dc = -act.C * act.A.partialPivLu().solve(act.B);
   CHECK_THAT(dc(0, 0), WithinAbs(1.0, 1e-12));
   CHECK_THAT(dc(1, 1), WithinAbs(1.0, 1e-12));
+}
+
+TEST_CASE("plant: Actuator::from_poles is p w^2 / ((s + p)(s^2 + 2 zeta w s + w^2)), Eq. (4.10)", "[plant]") {
+  const double p = 20.0, w = 30.0, z = 0.7;
+  const ase::Actuator a = ase::Actuator::from_poles(p, w, z, "flap");
+  CHECK(a.name == "flap");
+  for (double om : {0.1, 3.0, 30.0, 400.0}) {
+    const cd s(0.0, om);
+    const cd T = p * w * w / ((s + p) * (s * s + 2 * z * w * s + w * w));
+    CHECK(std::abs(a(s) - T) <= 1e-14 * std::abs(T));
+  }
+  CHECK(a(cd(0.0, 0.0)) == cd(1.0, 0.0));  // unit DC gain
+  REQUIRE_THROWS_WITH(ase::Actuator::from_poles(20.0, 0.0, 0.7), ASE_CONTAINS("argument 'omega' must be positive"));
 }
 
 TEST_CASE("plant: fixed-size typical section (3 modes, 4 lags, 1 actuator) builds with no heap",

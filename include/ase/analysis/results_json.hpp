@@ -91,11 +91,7 @@ inline std::vector<Sensor> sensors_of(const io::ModelSpec& s) {
 }
 
 /// \brief The library actuators (4.10) of a model.
-inline std::vector<Actuator> actuators_of(const io::ModelSpec& s) {
-  std::vector<Actuator> out;
-  for (const io::ActuatorSpec& a : s.actuators) out.push_back({a.a1, a.a2, a.a3, a.name});
-  return out;
-}
+inline std::vector<Actuator> actuators_of(const io::ModelSpec& s) { return s.actuators; }
 
 /// \brief Everything analyze() needs, from a model file read by io::read_model: the
 /// typical section built by models::typical_section, or the model's matrices and table.

@@ -455,7 +455,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   // physical weighting: design condition below the p-k flutter speed
   std::optional<rfa::PhysicalWeighting> pw;
   const bool physical_possible =
-      (tf.nc == 0 || (options.physical.actuator.a0 > 0 && options.physical.phi_sh.rows() == tf.nc)) &&
+      (tf.nc == 0 || (options.physical.actuator.a3 > 0 && options.physical.phi_sh.rows() == tf.nc)) &&
       (tf.ng == 0 || options.physical.phi_zh.rows() == tf.ng);
   if ((options.weighting == WeightingChoice::automatic || options.weighting == WeightingChoice::physical) &&
       physical_possible) {

@@ -22,6 +22,7 @@
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
+#include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
 #include "ase/io/file.hpp"
@@ -69,11 +70,10 @@ struct FlutterValidationSpec {
   double design_fraction = 0.9;       ///< physical weighting at V_d = design_fraction * V_f(p-k)
 };
 
-/// \brief A third-order actuator, Eq. (4.10).
-struct ActuatorSpec {
-  std::string name;
-  double a1 = 0, a2 = 0, a3 = 0;
-};
+/// \brief The former io copy of the actuator type: a model file's actuators are now the
+/// library's ase::Actuator (core/actuator.hpp, Eq. (4.10), {a1, a2, a3, name}). Kept one
+/// release as an alias; note the member order of the aggregate is now a1, a2, a3, name.
+using ActuatorSpec [[deprecated("use ase::Actuator (core/actuator.hpp)")]] = ase::Actuator;
 
 /// \brief A linear control element (state space) placed between the sensors
 /// and the gains: its inputs are sensor outputs (by name), its outputs are
@@ -129,7 +129,7 @@ struct ModelSpec {
   int max_iterations = 50;  ///< minimum-state iteration limit
   bool optimize_roots = false;  ///< rfa.optimize_roots: lag roots by rfa::optimize_roots (minimum state)
   // ---- control --------------------------------------------------------------
-  std::vector<ActuatorSpec> actuators;
+  std::vector<Actuator> actuators;
   std::vector<SensorSpec> sensors;
   std::vector<ControlElementSpec> control;
   Eigen::MatrixXd gains;  ///< n_c x n_y (vehicle outputs), positive feedback u = G y (4.30)
@@ -775,7 +775,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (!ac.is_array()) fail(o.sub("actuators"), "expected an array, found " + type_name(ac));
     for (size_t i = 0; i < ac.size(); ++i) {
       Obj d(ac[i], o.sub("actuators") + "[" + std::to_string(i) + "]");
-      ActuatorSpec s;
+      Actuator s;
       s.name = d.has("name") ? string(d.at("name"), d.sub("name")) : "actuator" + std::to_string(i + 1);
       s.a1 = number(d.at("a1"), d.sub("a1"), Sign::nonnegative);
       s.a2 = number(d.at("a2"), d.sub("a2"), Sign::nonnegative);

@@ -12,11 +12,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/SVD>
 
+#include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
@@ -104,28 +106,32 @@ struct GivenWeighting {
   std::vector<Eigen::MatrixXd> weights(const AeroTable&) const { return W; }
 };
 
-/// \brief Third-order actuator \f$T(s) = a_0 / (s^3 + a_2 s^2 + a_1 s + a_0)\f$
-/// used by the physical weights of the control columns, Eq. (3.34).
-struct ThirdOrderActuator {
+/// \brief The former actuator type of the physical weights, \f$T(s) = a_0 / (s^3 + a_2 s^2
+/// + a_1 s + a_0)\f$ (coefficients in the opposite order of Eq. (4.10)); deprecated, kept one
+/// release: PhysicalWeighting::actuator is now an ase::Actuator (core/actuator.hpp,
+/// {a1 (s²), a2 (s), a3} as Eq. (4.10) and the augmented plant). A ThirdOrderActuator
+/// converts to it (a1 = a2_old, a2 = a1_old, a3 = a0), so `pw.actuator =
+/// ThirdOrderActuator::from_poles(...)` still compiles and gives the same weights;
+/// code that set `pw.actuator.a0` no longer compiles (set a3, and note the order).
+struct [[deprecated("use ase::Actuator (core/actuator.hpp): a1 is the s^2 coefficient, a3 the constant")]]
+ThirdOrderActuator {
   double a0 = 0, a1 = 0, a2 = 0;  ///< denominator coefficients (s in rad/s)
 
-  /// \brief From a real pole p and a second-order pair (omega, zeta):
-  /// \f$T(s) = p\,\omega^2 / ((s + p)(s^2 + 2\zeta\omega s + \omega^2))\f$.
+  /// \brief From a real pole p and a second-order pair (omega, zeta), as Actuator::from_poles.
   static ThirdOrderActuator from_poles(double p, double omega, double zeta) {
-    const char* where = "ase::rfa::ThirdOrderActuator::from_poles";
-    validate::positive(where, "p", p);
-    validate::positive(where, "omega", omega);
-    validate::positive(where, "zeta", zeta);
+    const Actuator n = Actuator::from_poles(p, omega, zeta);
     ThirdOrderActuator a;
-    a.a2 = p + 2 * zeta * omega;
-    a.a1 = 2 * zeta * omega * p + omega * omega;
-    a.a0 = p * omega * omega;
+    a.a2 = n.a1;
+    a.a1 = n.a2;
+    a.a0 = n.a3;
     return a;
   }
   /// \brief T(s) at a complex s.
   std::complex<double> operator()(std::complex<double> s) const {
     return a0 / (s * s * s + a2 * s * s + a1 * s + a0);
   }
+  /// \brief The same actuator in the one convention of Eq. (4.10).
+  operator Actuator() const { return Actuator{a2, a1, a0, {}}; }
 };
 
 /// \brief Physical weighting, Eqs. (3.31)-(3.40): each term of Q_h weighted by
@@ -140,7 +146,7 @@ struct PhysicalWeighting {
   modal::GeneralizedMatrices<double> structure;  ///< Khh, Mhh (unit generalized mass advised), omega2
   FlightCondition flight;        ///< design V, rho, b at which the open loop is stable
   double g = 0.02;               ///< modal damping g of (3.31)
-  ThirdOrderActuator actuator;   ///< actuator of the control columns (required if nc > 0)
+  Actuator actuator;             ///< third-order actuator (4.10) of the control columns (required if nc > 0)
   Eigen::VectorXd control_gain;  ///< gain per control column (nc; empty: 1)
   Eigen::MatrixXd phi_sh;        ///< sensor modal deflections, nc x nh, one sensor per actuator (3.33)
   Eigen::MatrixXd phi_zh;        ///< response-point modal displacements, nG x nh (3.35)
@@ -320,8 +326,8 @@ struct PhysicalWeighting {
     if (t.nc > 0) {
       validate::shape(where, "phi_sh", phi_sh, t.nc, t.nh);
       validate::finite(where, "phi_sh", phi_sh);
-      ASE_THROW_UNLESS(actuator.a0 > 0, where << ": argument 'actuator' must be set (a0 > 0) when the "
-                                                 "table has control columns; found a0 = " << actuator.a0);
+      ASE_THROW_UNLESS(actuator.a3 > 0, where << ": argument 'actuator' must be set (a3 > 0) when the "
+                                                 "table has control columns; found a3 = " << actuator.a3);
       if (control_gain.size()) validate::size(where, "control_gain", control_gain.size(), t.nc);
     }
     if (t.ng > 0) {

@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/actuator.hpp"
 #include "ase/core/dims.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
@@ -62,13 +63,8 @@ struct Sensor {
   std::string name;                            ///< output name (connect by name)
 };
 
-/// \brief Third-order actuator δ/u = a3 / (s³ + a1 s² + a2 s + a3), Eq. (4.10).
-struct Actuator {
-  double a1 = 0.0;   ///< coefficient of s²
-  double a2 = 0.0;   ///< coefficient of s
-  double a3 = 0.0;   ///< constant term (> 0: unit DC gain)
-  std::string name;  ///< input name of the augmented plant (connect by name)
-};
+// ase::Actuator, the third-order actuator of Eq. (4.10) {a1 (s²), a2 (s), a3}, is
+// defined in ase/core/actuator.hpp (shared with rfa's physical weighting).
 
 /// \brief Options of aeroelastic_plant().
 struct PlantOptions {
