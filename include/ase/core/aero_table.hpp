@@ -25,7 +25,7 @@ struct AeroTable {
   Eigen::Index nh = 0;               ///< structural modes (rows and first columns)
   Eigen::Index nc = 0;               ///< control-surface columns
   Eigen::Index ng = 0;               ///< gust columns
-  Eigen::Index nl = 0;               ///< section-load rows
+  Eigen::Index nl = 0;               ///< section-load rows n_L (not the lag count, which the code calls n_lags)
   double semichord = 1.0;            ///< reference semichord b on which k is defined
   std::vector<std::string> column_names;  ///< optional, nh+nc+nG names
   std::vector<std::string> row_names;     ///< optional, nh+nL names

@@ -30,7 +30,10 @@ struct Approximation {
   Mat D;           ///< (nh+nL) x na
   Mat E;           ///< na x (nh+nc+nG)
   Vec R;           ///< diagonal of the root matrix R (na entries, negative)
-  Eigen::Index nh = 0, nc = 0, ng = 0, nl = 0;  ///< partition, as in ase::AeroTable
+  /// Partition, as in ase::AeroTable: modes, control and gust columns, and `nl` the
+  /// section-load rows n_L. `nl` is never the lag count: that is the manual's n_l, called
+  /// `n_lags` in the code (MinimumState<NLag>, FitOptions::lag_count, lag_roots.size()).
+  Eigen::Index nh = 0, nc = 0, ng = 0, nl = 0;
 
   /// Number of aerodynamic states n_a (order of R).
   Eigen::Index aero_states() const noexcept { return R.size(); }

@@ -83,7 +83,7 @@ SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::Vector
     ASE_THROW_UNLESS(std::isfinite(roots(n)) && roots(n) < 0,
                      where << ": argument 'roots' must be negative; found roots[" << n
                            << "] = " << roots(n));
-  const Eigen::Index rows = o.nh + o.nl, cols = o.nh + o.nc + o.ng, nl = roots.size();
+  const Eigen::Index rows = o.nh + o.nl, cols = o.nh + o.nc + o.ng, n_lags = roots.size();
   SyntheticModel m;
   m.roots = roots;
   rfa::Approximation<double>& a = m.truth;
@@ -96,13 +96,13 @@ SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::Vector
   a.A2.rightCols(o.ng).setZero();  // gust columns: A_G2 = 0 (chapter 7)
   if (o.form == SyntheticForm::minimum_state) {
     a.R = roots;
-    a.D = rnd(rows, nl);
-    a.E = rnd(nl, cols);
+    a.D = rnd(rows, n_lags);
+    a.E = rnd(n_lags, cols);
   } else {
-    const Eigen::Index na = nl * o.nh;
+    const Eigen::Index na = n_lags * o.nh;
     a.R.resize(na);
     a.D = Eigen::MatrixXd::Zero(rows, na);
-    for (Eigen::Index n = 0; n < nl; ++n)
+    for (Eigen::Index n = 0; n < n_lags; ++n)
       for (Eigen::Index i = 0; i < o.nh; ++i) {
         a.R(n * o.nh + i) = roots(n);
         a.D(i, n * o.nh + i) = 1.0;

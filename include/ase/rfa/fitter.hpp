@@ -222,18 +222,18 @@ struct Term {
 /// constraints applied and solves either by the reduction (3.13)-(3.16) or by
 /// the dense normal equations (3.9).
 /// \tparam Scalar double or dual
-/// \tparam NL compile-time length of x (lag count) or Dynamic
-template <class Scalar, int NL>
+/// \tparam NLag compile-time length of x (lag count) or Dynamic
+template <class Scalar, int NLag>
 class TermSolver {
  public:
-  using V = Eigen::Matrix<Scalar, NL, 1>;
-  using RowV = Eigen::Matrix<Scalar, 1, NL>;
-  using M = Eigen::Matrix<Scalar, NL, NL>;
-  using Partners = Eigen::Matrix<Scalar, NL, Eigen::Dynamic>;
+  using V = Eigen::Matrix<Scalar, NLag, 1>;
+  using RowV = Eigen::Matrix<Scalar, 1, NLag>;
+  using M = Eigen::Matrix<Scalar, NLag, NLag>;
+  using Partners = Eigen::Matrix<Scalar, NLag, Eigen::Dynamic>;
   using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
   TermSolver(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W, const ConstraintGrid& g,
-             const Eigen::Matrix<Scalar, NL, 1>& r)
+             const Eigen::Matrix<Scalar, NLag, 1>& r)
       : t_(t), W_(W), g_(g), r_(r), n_(r.size()) {
     K_.resize(t.size(), n_);
     for (Eigen::Index l = 0; l < t.size(); ++l)
@@ -547,7 +547,7 @@ class TermSolver {
     return solve_reduced(terms, P, x, A0, A1, A2);
   }
 
-  const Eigen::Matrix<Scalar, Eigen::Dynamic, NL>& K() const { return K_; }
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, NLag>& K() const { return K_; }
 
   /// Accept rank-deficient systems with the minimum-norm solution (double only);
   /// used for the load rows, whose lag part may not determine D_L uniquely.
@@ -587,10 +587,10 @@ class TermSolver {
   const AeroTable& t_;
   const std::vector<Eigen::MatrixXd>& W_;
   const ConstraintGrid& g_;
-  Eigen::Matrix<Scalar, NL, 1> r_;
+  Eigen::Matrix<Scalar, NLag, 1> r_;
   Eigen::Index n_;
-  Eigen::Matrix<Scalar, Eigen::Dynamic, NL> K_;  ///< K(k_l) of (3.5), nk x n
-  Eigen::Matrix<Scalar, NL, 1> uR_, uI_;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, NLag> K_;  ///< K(k_l) of (3.5), nk x n
+  Eigen::Matrix<Scalar, NLag, 1> uR_, uI_;
   M C_;   ///< reduced matrix of one solve (lower triangle summed, then mirrored)
   V b_;   ///< its right-hand side
   std::vector<int> slot_;         ///< term i * cols + j -> cached block, -1 none; empty: no cache
@@ -692,7 +692,7 @@ struct Roger {
                                const FitOptions& o) {
     using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
     using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-    const Eigen::Index nh = t.nh, nc = t.cols(), nl = r.size(), na = nh * nl;
+    const Eigen::Index nh = t.nh, nc = t.cols(), n_lags = r.size(), na = nh * n_lags;
     FitResult<Scalar> res;
     res.lag_roots = r;
     Approximation<Scalar>& a = res.approximation;
@@ -701,19 +701,19 @@ struct Roger {
     a.D = Mat::Zero(t.rows(), na);
     a.E = Mat::Zero(na, nc);
     a.R = Vec(na);
-    for (Eigen::Index n = 0; n < nl; ++n)
+    for (Eigen::Index n = 0; n < n_lags; ++n)
       for (Eigen::Index i = 0; i < nh; ++i) {
         a.R(n * nh + i) = r(n);   // (3.4): R = -diag(gamma_1 I, gamma_2 I, ...)
         a.D(i, n * nh + i) = Scalar(1);  // D_h = [I I ...]
       }
     detail::TermSolver<Scalar, Eigen::Dynamic> ts(t, W, g, r);
-    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> ones = Mat::Ones(nl, 1);
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> ones = Mat::Ones(n_lags, 1);
     std::vector<detail::Term> one(1);
-    Vec x(nl);
+    Vec x(n_lags);
     for (Eigen::Index j = 0; j < nc; ++j)
       for (Eigen::Index i = 0; i < nh; ++i) {
         one[0] = detail::Term{i, j};
-        detail::check_counts(where, t, W, g, one, nl, "Roger fit of one term (3.10)");
+        detail::check_counts(where, t, W, g, one, n_lags, "Roger fit of one term (3.10)");
         const Status s = ts.solve_reduced(one, ones, x, a.A0, a.A1, a.A2);
         if (s != Status::ok) {
           res.status = s;
@@ -721,7 +721,7 @@ struct Roger {
           detail::fill_errors(res, t, W);
           return res;
         }
-        for (Eigen::Index n = 0; n < nl; ++n) a.E(n * nh + i, j) = x(n);  // (3.4): E = [A3; A4; ...]
+        for (Eigen::Index n = 0; n < n_lags; ++n) a.E(n * nh + i, j) = x(n);  // (3.4): E = [A3; A4; ...]
       }
     if (o.fit_loads && t.nl > 0) {
       const Status s = detail::fit_load_rows<Scalar, Eigen::Dynamic>(t, W, g, a, Solver::reduced, &res.message);
@@ -738,8 +738,10 @@ struct Roger {
 
 /// \brief Method policy: minimum-state approximation, D->E->D iteration of
 /// Eqs. (3.11)-(3.12) with the reduced solve (3.13)-(3.16).
-/// \tparam NL lag count known at compile time, or Dynamic
-template <int NL = Eigen::Dynamic>
+/// \tparam NLag lag count n_l of the manual (the number of lag roots, n_lags in the code)
+///         known at compile time, or Dynamic. Formerly spelled `NL`; renamed because `nl`
+///         is the number of load rows of AeroTable and Approximation (issue 15 item 5).
+template <int NLag = Eigen::Dynamic>
 struct MinimumState {
   /// \brief Start of the iteration: D(:, n) = leading left singular vector of the
   /// Roger lag matrix of root n (rows h, all columns); fallback D(i, i mod n_l) = 1.
@@ -749,10 +751,10 @@ struct MinimumState {
                                      const detail::ConstraintGrid& g,
                                      const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
                                      const FitOptions& o) {
-    const Eigen::Index nh = t.nh, nl = r.size();
-    Eigen::MatrixXd D0 = Eigen::MatrixXd::Zero(nh, nl);
-    for (Eigen::Index i = 0; i < nh; ++i) D0(i, i % nl) = 1.0;
-    for (Eigen::Index n = nh; n < nl; ++n) D0(n % nh, n) = 1.0;
+    const Eigen::Index nh = t.nh, n_lags = r.size();
+    Eigen::MatrixXd D0 = Eigen::MatrixXd::Zero(nh, n_lags);
+    for (Eigen::Index i = 0; i < nh; ++i) D0(i, i % n_lags) = 1.0;
+    for (Eigen::Index n = nh; n < n_lags; ++n) D0(n % nh, n) = 1.0;
     FitOptions ro = o;
     ro.fit_loads = false;
     const Eigen::VectorXd rv = value_of(r);
@@ -763,14 +765,14 @@ struct MinimumState {
       return D0;  // Roger has more unknowns per term than the data allow
     }
     if (rg.status != Status::ok) return D0;
-    for (Eigen::Index n = 0; n < nl; ++n) {
+    for (Eigen::Index n = 0; n < n_lags; ++n) {
       const Eigen::MatrixXd L = rg.approximation.E.middleRows(n * nh, nh);
       if (!(L.norm() > 0)) continue;
       Eigen::BDCSVD<Eigen::MatrixXd> svd(L, Eigen::ComputeThinU);
       D0.col(n) = svd.matrixU().col(0);
     }
     for (Eigen::Index i = 0; i < nh; ++i)
-      if (!(D0.row(i).cwiseAbs().maxCoeff() > 1e-12)) D0(i, i % nl) += 1.0;
+      if (!(D0.row(i).cwiseAbs().maxCoeff() > 1e-12)) D0(i, i % n_lags) += 1.0;
     return D0;
   }
 
@@ -783,11 +785,11 @@ struct MinimumState {
                                const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
                                const FitOptions& o) {
     using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-    using V = Eigen::Matrix<Scalar, NL, 1>;
-    const Eigen::Index nh = t.nh, nc = t.cols(), nl = r.size();
-    if constexpr (NL != Eigen::Dynamic)
-      ASE_THROW_UNLESS(nl == NL, where << ": argument 'roots' must have " << NL
-                                       << " entries for MinimumState<" << NL << ">; found " << nl);
+    using V = Eigen::Matrix<Scalar, NLag, 1>;
+    const Eigen::Index nh = t.nh, nc = t.cols(), n_lags = r.size();
+    if constexpr (NLag != Eigen::Dynamic)
+      ASE_THROW_UNLESS(n_lags == NLag, where << ": argument 'roots' must have " << NLag
+                                       << " entries for MinimumState<" << NLag << ">; found " << n_lags);
     ASE_THROW_UNLESS(o.max_iterations >= 1, where << ": argument 'max_iterations' must be >= 1; found "
                                                   << o.max_iterations);
     FitResult<Scalar> res;
@@ -795,13 +797,13 @@ struct MinimumState {
     Approximation<Scalar>& a = res.approximation;
     a.nh = t.nh; a.nc = t.nc; a.ng = t.ng; a.nl = t.nl;
     a.A0 = Mat::Zero(t.rows(), nc); a.A1 = a.A0; a.A2 = a.A0;
-    a.D = Mat::Zero(t.rows(), nl);
-    a.E = Mat::Zero(nl, nc);
+    a.D = Mat::Zero(t.rows(), n_lags);
+    a.E = Mat::Zero(n_lags, nc);
     a.R = r;
     if (o.initial_D.size() > 0) {
-      validate::shape(where, "initial_D", o.initial_D, nh, nl);
+      validate::shape(where, "initial_D", o.initial_D, nh, n_lags);
       validate::finite(where, "initial_D", o.initial_D);
-      for (Eigen::Index n = 0; n < nl; ++n)
+      for (Eigen::Index n = 0; n < n_lags; ++n)
         ASE_THROW_UNLESS(o.initial_D.col(n).cwiseAbs().maxCoeff() > 0,
                          where << ": argument 'initial_D' must have a nonzero term in each column; "
                                   "found column " << n << " zero");
@@ -815,21 +817,21 @@ struct MinimumState {
       a.D.topRows(nh) = D0.template cast<Scalar>();
     }
     const V rr = r;
-    detail::TermSolver<Scalar, NL> ts(t, W, g, rr);
+    detail::TermSolver<Scalar, NLag> ts(t, W, g, rr);
     ts.cache_terms(nh * nc);  // every Q_h term is solved twice per iteration with the same block
     std::vector<detail::Term> colterms(static_cast<std::size_t>(nh));
     std::vector<detail::Term> rowterms(static_cast<std::size_t>(nc));
     for (Eigen::Index j = 0; j < nc; ++j) {
       for (Eigen::Index i = 0; i < nh; ++i) colterms[std::size_t(i)] = detail::Term{i, j};
-      detail::check_counts(where, t, W, g, colterms, nl, "minimum-state E step (3.11) of a column");
+      detail::check_counts(where, t, W, g, colterms, n_lags, "minimum-state E step (3.11) of a column");
     }
     for (Eigen::Index i = 0; i < nh; ++i) {
       for (Eigen::Index j = 0; j < nc; ++j) rowterms[std::size_t(j)] = detail::Term{i, j};
-      detail::check_counts(where, t, W, g, rowterms, nl, "minimum-state D step (3.12) of a row");
+      detail::check_counts(where, t, W, g, rowterms, n_lags, "minimum-state D step (3.12) of a row");
     }
-    V x(nl);
+    V x(n_lags);
     auto e_step = [&]() -> Status {
-      const Eigen::Matrix<Scalar, NL, Eigen::Dynamic> P = a.D.topRows(nh).transpose();
+      const Eigen::Matrix<Scalar, NLag, Eigen::Dynamic> P = a.D.topRows(nh).transpose();
       for (Eigen::Index j = 0; j < nc; ++j) {
         for (Eigen::Index i = 0; i < nh; ++i) colterms[std::size_t(i)] = detail::Term{i, j};
         const Status s = ts.solve(o.solver, colterms, P, x, a.A0, a.A1, a.A2);
@@ -839,7 +841,7 @@ struct MinimumState {
       return Status::ok;
     };
     auto d_step = [&]() -> Status {
-      const Eigen::Matrix<Scalar, NL, Eigen::Dynamic> P = a.E;
+      const Eigen::Matrix<Scalar, NLag, Eigen::Dynamic> P = a.E;
       for (Eigen::Index i = 0; i < nh; ++i) {
         for (Eigen::Index j = 0; j < nc; ++j) rowterms[std::size_t(j)] = detail::Term{i, j};
         const Status s = ts.solve(o.solver, rowterms, P, x, a.A0, a.A1, a.A2);
@@ -910,7 +912,7 @@ struct MinimumState {
         (res.status == Status::ok || res.status == Status::not_converged ||
          res.status == Status::error_increased)) {
       std::string note;
-      const Status sl = detail::fit_load_rows<Scalar, NL>(t, W, g, a, o.solver, &note);
+      const Status sl = detail::fit_load_rows<Scalar, NLag>(t, W, g, a, o.solver, &note);
       if (!note.empty()) res.message += (res.message.empty() ? "" : "; ") + note;
       if (sl != Status::ok) fail(sl, "load rows (3.3.3)");
     }
@@ -934,7 +936,7 @@ struct is_constraint_policy<T, std::void_t<decltype(T::default_set(std::declval<
 
 /// \brief The fitter: method x weighting x default constraint set.
 /// \tparam Scalar double or ase::dual (coefficients; derivatives w.r.t. roots)
-/// \tparam Method Roger or MinimumState<NL>: `template <class S> static FitResult<S>
+/// \tparam Method Roger or MinimumState<NLag>: `template <class S> static FitResult<S>
 ///         run(where, table, weights, constraint grid, roots, options)`
 /// \tparam Weighting UniformWeighting, NormalizationWeighting, PhysicalWeighting,
 ///         GivenWeighting: `std::vector<Eigen::MatrixXd> weights(const AeroTable&) const`

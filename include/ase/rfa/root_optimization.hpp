@@ -57,9 +57,9 @@ double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::Matrix
                              const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
                              Eigen::VectorXd& grad) {
   using D = ase::dual<double>;
-  const Eigen::Index nl = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
+  const Eigen::Index n_lags = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
   Eigen::Matrix<D, Eigen::Dynamic, 1> R(na);
-  for (Eigen::Index s = 0; s < na; ++s) R(s) = D::variable(r(root_of[std::size_t(s)]), root_of[std::size_t(s)], nl);
+  for (Eigen::Index s = 0; s < na; ++s) R(s) = D::variable(r(root_of[std::size_t(s)]), root_of[std::size_t(s)], n_lags);
   auto Kd = [&](double k, Eigen::Index s) { return D(1.0) / (D(k * k) + R(s) * R(s)); };
   D f(0.0);
   for (Eigen::Index j = 0; j < nc; ++j)
@@ -88,7 +88,7 @@ double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::Matrix
         f += w * w * (re * re + im * im);
       }
     }
-  grad = f.derivatives().size() ? Eigen::VectorXd(f.derivatives()) : Eigen::VectorXd::Zero(nl);
+  grad = f.derivatives().size() ? Eigen::VectorXd(f.derivatives()) : Eigen::VectorXd::Zero(n_lags);
   return f.value();
 }
 
@@ -113,8 +113,8 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   const detail::ConstraintGrid g = detail::resolve_constraints(
       where, table, ConstraintPolicy::default_set(fitter.options().constraints), fitter.options().constraints);
   constexpr bool roger = std::is_same_v<Method, Roger>;
-  const Eigen::Index nl = roots.size(), nh = table.nh;
-  std::vector<Eigen::Index> root_of(std::size_t(roger ? nl * nh : nl));
+  const Eigen::Index n_lags = roots.size(), nh = table.nh;
+  std::vector<Eigen::Index> root_of(std::size_t(roger ? n_lags * nh : n_lags));
   for (std::size_t s = 0; s < root_of.size(); ++s) root_of[s] = roger ? Eigen::Index(s) / nh : Eigen::Index(s);
 
   FitOptions fo = fitter.options();
@@ -142,7 +142,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   }
   Eigen::VectorXd u = (-r.array()).log().matrix();
   Eigen::VectorXd gu = gr.cwiseProduct(r);  // dr/du = r
-  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(nl, nl);  // inverse Hessian estimate
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n_lags, n_lags);  // inverse Hessian estimate
   bool converged = false;
   for (int it = 0; it < opt.max_iterations && res.status == Status::ok; ++it) {
     Eigen::VectorXd p = -(H * gu);
@@ -169,7 +169,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
     const double sy = s.dot(y);
     if (sy > 1e-14 * s.norm() * y.norm()) {  // BFGS update of the inverse Hessian
       const double rho = 1.0 / sy;
-      const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nl, nl);
+      const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n_lags, n_lags);
       H = (I - rho * s * y.transpose()) * H * (I - rho * y * s.transpose()) + rho * s * s.transpose();
     }
     const double fold = f;
