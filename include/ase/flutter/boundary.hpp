@@ -377,17 +377,22 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
                      bool divergence, Crossing& c) {
   // Illinois on Re λ of the branch between va and vb; the branch's root at a trial
   // velocity is the root nearest the root interpolated between the bracket ends and
-  // best correlated with the branch's vector there
-  std::complex<double> lm = 0;
+  // best correlated with the branch's vector there. The ends and the branch's root at
+  // each are kept by BracketEnds (core/bracketing.hpp) in step with the root finder.
+  BracketEnds<double, std::complex<double>> ends;
+  ends.a = va;
+  ends.b = vb;
+  ends.at_a = la;
+  ends.at_b = lb;
+  ends.x = va;
   Eigen::EigenSolver<Eigen::MatrixXd> es;
-  double vm_last = va;
   const double fa = la.real(), fb = lb.real();
   const auto re_branch = [&](double vm) {
-    vm_last = vm;
+    ends.x = vm;
     es.compute(system(sweep.condition(vm)), true);
     if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
-    const double t = (vm - va) / (vb - va);
-    const std::complex<double> pred = la + t * (lb - la);
+    const double t = (vm - ends.a) / (ends.b - ends.a);
+    const std::complex<double> pred = ends.at_a + t * (ends.at_b - ends.at_a);
     const Eigen::VectorXcd ev = es.eigenvalues();
     const Eigen::MatrixXcd evec = es.eigenvectors();
     Eigen::Index jbest = 0;
@@ -402,19 +407,12 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
         jbest = j;
       }
     }
-    lm = ev(jbest);
-    return lm.real();
+    ends.at_x = ev(jbest);
+    return ends.at_x.real();
   };
   const BracketRoot<double> r =
-      illinois_root(re_branch, va, vb, fa, fb, detail::refine_options(options), [&](BracketEnd e) {
-        if (e == BracketEnd::b) {
-          vb = vm_last;
-          lb = lm;
-        } else {
-          va = vm_last;
-          la = lm;
-        }
-      });
+      illinois_root(re_branch, va, vb, fa, fb, detail::refine_options(options), ends);
+  const std::complex<double> lm = ends.at_x;
   c.refine_status = r.status;
   if (r.status == Status::ok) {
     c.velocity_refined = r.x;

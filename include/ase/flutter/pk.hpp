@@ -447,31 +447,29 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       {
         // Illinois on Re s(V), each trial started from the root interpolated between
         // the bracket ends; a p-k iteration that does not converge stops the refinement
-        double va = V(lk), vb = V(kpt), vm_last = va;
-        std::complex<double> la = sa0, lb = s, lm = la;
+        // (the ends and the root at each are kept by BracketEnds, core/bracketing.hpp)
+        BracketEnds<double, std::complex<double>> ends;
+        ends.a = V(lk);
+        ends.b = V(kpt);
+        ends.at_a = sa0;
+        ends.at_b = s;
+        ends.x = ends.a;
+        ends.at_x = sa0;
         const auto re_root = [&](double vm) {
-          vm_last = vm;
+          ends.x = vm;
           const FlightCondition cm = sweep.condition(vm);
-          const double tt = (vm - va) / (vb - va);
+          const double tt = (vm - ends.a) / (ends.b - ends.a);
           const detail::PkRoot r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b,
-                                                   la + tt * (lb - la), options);
+                                                   ends.at_a + tt * (ends.at_b - ends.at_a), options);
           if (!r.converged) return std::numeric_limits<double>::quiet_NaN();
-          lm = r.s;
-          return lm.real();
+          ends.at_x = r.s;
+          return ends.at_x.real();
         };
         BracketOptions bo;
         bo.rel_tol = options.refine_tol;
         bo.max_iter = options.refine_iterations;
-        const BracketRoot<double> r =
-            illinois_root(re_root, va, vb, sa0.real(), s.real(), bo, [&](BracketEnd e) {
-              if (e == BracketEnd::b) {
-                vb = vm_last;
-                lb = lm;
-              } else {
-                va = vm_last;
-                la = lm;
-              }
-            });
+        const BracketRoot<double> r = illinois_root(re_root, V(lk), V(kpt), sa0.real(), s.real(), bo, ends);
+        const std::complex<double> lm = ends.at_x;
         // a failed p-k iteration is not_converged, as the sweep's own status
         c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
         if (r.status == Status::ok) {
