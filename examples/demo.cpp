@@ -240,22 +240,7 @@ int main() {
     np.x.label = "Re T(iw)";
     np.y.label = "Im T(iw)";
     np.equal_aspect = true;
-    ase::io::svg::Series pos, neg, crit;
-    pos.name = "w > 0";
-    neg.name = "w < 0";
-    neg.dashed = true;
-    for (Eigen::Index i = 0; i < ny.omega.size(); ++i) {
-      pos.x.push_back(ny.re(i));
-      pos.y.push_back(ny.im(i));
-      neg.x.push_back(ny.re(i));
-      neg.y.push_back(-ny.im(i));
-    }
-    crit.name = "critical point +1 (positive feedback)";
-    crit.x = {1.0};
-    crit.y = {0.0};
-    crit.line = false;
-    crit.markers = true;
-    np.series = {pos, neg, crit};
+    np.series = ase::io::svg::nyquist_series(ny.re, ny.im, "w > 0", "w < 0");
     ase::io::svg::write("demo-output/typical-section-3dof-nyquist.svg", {np});
   }
   const auto mm = mg::mimo_margins(v, G);

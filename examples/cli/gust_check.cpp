@@ -26,6 +26,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
@@ -50,6 +51,14 @@ json read(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error("cannot open " + path);
   return json::parse(f);
+}
+
+/// The row of output `name` in `names` (the last one of that name), -1 if none.
+Eigen::Index row_of(const std::vector<std::string>& names, const std::string& name) {
+  Eigen::Index row = -1;
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) row = Eigen::Index(i);
+  return row;
 }
 
 /// z(s) w for the interconnection x' = A x + Bc u + Bw w, y = Cv x + Dc u + Dvw w,
@@ -182,9 +191,7 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
   for (const json& o : g.at("outputs")) {
     const std::string name = o.at("name");
     const double rms = o.at("rms");
-    Eigen::Index row = -1;
-    for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == name) row = Eigen::Index(i);
+    const Eigen::Index row = row_of(names, name);
     if (row < 0) {
       std::printf("skip %s (not a vehicle output of the exported state space)\n", name.c_str());
       continue;
@@ -261,8 +268,7 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
     if (closed) {
       Eigen::MatrixXcd Ha = Eigen::MatrixXcd::Zero(nc, nc);
       for (Eigen::Index i = 0; i < nc; ++i) {
-        const ase::io::ActuatorSpec& ac = spec.actuators[size_t(i)];
-        Ha(i, i) = ac.a3 / (s * s * s + ac.a1 * s * s + ac.a2 * s + ac.a3);
+        Ha(i, i) = spec.actuators[size_t(i)](s);  // (4.10)
       }
       Hd = Ha * spec.gains.cast<cd>() * Phi;
     }
@@ -289,9 +295,7 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
   for (const json& o : g.at("outputs")) {
     const std::string name = o.at("name");
     const double rms = o.at("rms");
-    Eigen::Index row = -1;
-    for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == name) row = Eigen::Index(i);
+    const Eigen::Index row = row_of(names, name);
     if (row < 0) continue;
     const ase::gust::QuadratureResult r =
         ase::gust::integrate_half_line([&](double om) { return std::norm(response(om)(row)); }, 1.0 / tau, 1e-9, 20000);

@@ -325,23 +325,7 @@ std::string plot_nyquist(const ase::margins::NyquistData& nd, const ase::analysi
   p.x.label = "Re T(i omega)";
   p.y.label = "Im T(i omega)";
   p.equal_aspect = true;
-  svg::Series pos, neg, crit;
-  pos.name = "omega > 0";
-  neg.name = "omega < 0";
-  neg.dashed = true;
-  for (Eigen::Index k = 0; k < nd.omega.size(); ++k) {
-    pos.x.push_back(nd.re(k));
-    pos.y.push_back(nd.im(k));
-    neg.x.push_back(nd.re(k));
-    neg.y.push_back(-nd.im(k));
-  }
-  crit.name = "critical point +1 (positive feedback)";
-  crit.x = {1.0};
-  crit.y = {0.0};
-  crit.line = false;
-  crit.markers = true;
-  crit.color = "#000000";
-  p.series = {pos, neg, crit};
+  p.series = svg::nyquist_series(nd.re, nd.im);
   p.ref_lines = {{true, 0.0, ""}, {false, 0.0, ""}};
   svg::write(path, {p});
   return path;

@@ -33,6 +33,33 @@ struct Series {
   bool dashed = false;         ///< dashed line
 };
 
+/// \brief The series of a Nyquist plot of a SISO loop T(iω) sampled at ω > 0: the curve
+/// (solid), its mirror image for ω < 0 (dashed) and the critical point +1 of the
+/// positive-feedback convention u = g y of chapter 6 (black marker).
+/// \param re, im Re T and Im T at the samples (vector-like: size(), operator())
+/// \param positive, negative legend entries of the curve and of its mirror
+template <class Re, class Im>
+std::vector<Series> nyquist_series(const Re& re, const Im& im, const std::string& positive = "omega > 0",
+                                   const std::string& negative = "omega < 0") {
+  Series pos, neg, crit;
+  pos.name = positive;
+  neg.name = negative;
+  neg.dashed = true;
+  for (decltype(re.size()) k = 0; k < re.size(); ++k) {
+    pos.x.push_back(double(re(k)));
+    pos.y.push_back(double(im(k)));
+    neg.x.push_back(double(re(k)));
+    neg.y.push_back(-double(im(k)));
+  }
+  crit.name = "critical point +1 (positive feedback)";
+  crit.x = {1.0};
+  crit.y = {0.0};
+  crit.line = false;
+  crit.markers = true;
+  crit.color = "#000000";
+  return {pos, neg, crit};
+}
+
 /// \brief An axis: label, scale and optional fixed limits.
 struct Axis {
   std::string label;
