@@ -11,10 +11,13 @@
 /// rfa::ThirdOrderActuator {a0, a1, a2} (the opposite order) converts to it and is
 /// deprecated (rfa/weighting.hpp).
 
+#include <cmath>
 #include <complex>
 #include <string>
 #include <utility>
 
+#include "ase/core/error.hpp"
+#include "ase/core/types.hpp"
 #include "ase/core/validate.hpp"
 
 namespace ase {
@@ -39,6 +42,16 @@ struct Actuator {
     a.a3 = p * omega * omega;
     a.name = std::move(name);
     return a;
+  }
+
+  /// \brief Throws ase::invalid_input unless a1, a2 are finite and a3 is positive and
+  /// finite (unit DC gain of Eq. (4.10)); `index` names the actuator in a list.
+  void validate(const char* where, Eigen::Index index) const {
+    validate::finite_scalar(where, "actuators.a1", a1);
+    validate::finite_scalar(where, "actuators.a2", a2);
+    ASE_THROW_UNLESS(std::isfinite(a3) && a3 > 0,
+                     where << ": argument 'actuators[" << index << "].a3' (" << name
+                           << ") must be positive (unit DC gain of Eq. 4.10); found " << a3);
   }
 
   /// \brief The transfer function (4.10) at a complex s.

@@ -88,13 +88,7 @@ struct Approximation {
   template <class NewScalar>
   Approximation<NewScalar> cast() const {
     Approximation<NewScalar> out;
-    auto cv = [](const auto& m) {
-      using M = std::decay_t<decltype(m)>;
-      Eigen::Matrix<NewScalar, M::RowsAtCompileTime, M::ColsAtCompileTime> r(m.rows(), m.cols());
-      for (Eigen::Index j = 0; j < m.cols(); ++j)
-        for (Eigen::Index i = 0; i < m.rows(); ++i) r(i, j) = scalar_cast<NewScalar>(m(i, j));
-      return r;
-    };
+    auto cv = [](const auto& m) { return matrix_cast<NewScalar>(m); };
     out.A0 = cv(A0); out.A1 = cv(A1); out.A2 = cv(A2);
     out.D = cv(D); out.E = cv(E); out.R = cv(R);
     out.nh = nh; out.nc = nc; out.ng = ng; out.nl = nl;

@@ -103,4 +103,16 @@ NewScalar scalar_cast(const Scalar& x) {
   }
 }
 
+/// \brief A matrix with every entry converted by scalar_cast<NewScalar> (same
+/// compile-time shape): the one conversion behind the cast<NewScalar>() members of
+/// Approximation, GeneralizedMatrices and DesignModel.
+template <class NewScalar, class Derived>
+Eigen::Matrix<NewScalar, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> matrix_cast(
+    const Eigen::MatrixBase<Derived>& m) {
+  Eigen::Matrix<NewScalar, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> r(m.rows(), m.cols());
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) r(i, j) = scalar_cast<NewScalar>(m(i, j));
+  return r;
+}
+
 }  // namespace ase

@@ -160,6 +160,15 @@ struct SisoMargins {
 
 namespace detail {
 
+/// The finite eigenvalue l = alpha / beta of a pencil: false for an infinite eigenvalue
+/// (|beta| <= 1e3 eps |alpha|, or beta = 0) and for a quotient that is not finite.
+inline bool finite_eigenvalue(std::complex<double> a, double b, std::complex<double>& l) {
+  if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) || std::abs(b) == 0)
+    return false;  // infinite eigenvalue
+  l = a / b;
+  return std::isfinite(l.real()) && std::isfinite(l.imag());
+}
+
 /// Imaginary-axis candidates (omega > 0) among eigenvalues alpha / beta.
 inline std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
                                                 const Eigen::VectorXd& beta, double scale,
@@ -167,13 +176,8 @@ inline std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
   std::vector<double> w;
   const double floor = 1e-8 * scale;
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-    const double b = beta(k);
-    const std::complex<double> a = alpha(k);
-    if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) ||
-        std::abs(b) == 0)
-      continue;  // infinite eigenvalue
-    const std::complex<double> l = a / b;
-    if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
+    std::complex<double> l;
+    if (!finite_eigenvalue(alpha(k), beta(k), l)) continue;
     if (l.imag() <= floor) continue;
     if (std::abs(l.real()) <= tol * std::max(std::abs(l), floor)) w.push_back(l.imag());
   }
@@ -426,13 +430,8 @@ inline std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
   std::vector<double> w;
   const double floor = 1e-8 * scale;
   for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-    const double b = beta(k);
-    const std::complex<double> a = alpha(k);
-    if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) ||
-        std::abs(b) == 0)
-      continue;  // infinite eigenvalue
-    const std::complex<double> z = a / b;
-    if (!std::isfinite(z.real()) || !std::isfinite(z.imag())) continue;
+    std::complex<double> z;
+    if (!finite_eigenvalue(alpha(k), beta(k), z)) continue;
     if (!(-z.real() > floor * floor)) continue;
     if (std::abs(z.imag()) <= 2 * tol * std::abs(z)) w.push_back(std::sqrt(-z.real()));
   }

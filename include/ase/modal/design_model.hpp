@@ -196,13 +196,7 @@ struct DesignModel {
   template <class NewScalar>
   DesignModel<NewScalar, NI, NC> cast() const {
     DesignModel<NewScalar, NI, NC> o;
-    auto cv = [](const auto& m) {
-      using M = std::decay_t<decltype(m)>;
-      Eigen::Matrix<NewScalar, M::RowsAtCompileTime, M::ColsAtCompileTime> r(m.rows(), m.cols());
-      for (Eigen::Index j = 0; j < m.cols(); ++j)
-        for (Eigen::Index i = 0; i < m.rows(); ++i) r(i, j) = scalar_cast<NewScalar>(m(i, j));
-      return r;
-    };
+    auto cv = [](const auto& m) { return matrix_cast<NewScalar>(m); };
     auto cvl = [&](const auto& list, auto& out) {
       out.clear();
       for (const auto& m : list) out.push_back(cv(m));

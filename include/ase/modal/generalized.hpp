@@ -38,13 +38,7 @@ struct GeneralizedMatrices {
   template <class NewScalar>
   GeneralizedMatrices<NewScalar, NH, NC> cast() const {
     GeneralizedMatrices<NewScalar, NH, NC> out;
-    auto cv = [](const auto& m) {
-      using M = std::decay_t<decltype(m)>;
-      Eigen::Matrix<NewScalar, M::RowsAtCompileTime, M::ColsAtCompileTime> r(m.rows(), m.cols());
-      for (Eigen::Index j = 0; j < m.cols(); ++j)
-        for (Eigen::Index i = 0; i < m.rows(); ++i) r(i, j) = scalar_cast<NewScalar>(m(i, j));
-      return r;
-    };
+    auto cv = [](const auto& m) { return matrix_cast<NewScalar>(m); };
     out.Khh = cv(Khh); out.Mhh = cv(Mhh); out.Bhh = cv(Bhh); out.Mhc = cv(Mhc);
     out.MLh = cv(MLh); out.MLc = cv(MLc); out.psi = cv(psi); out.omega2 = cv(omega2);
     return out;

@@ -425,11 +425,7 @@ StateSpace<double, dim_scale<3, NC>, NC, dim_scale<3, NC>> actuator_model(
   s.A.block(0, nc, 2 * nc, 2 * nc).setIdentity();
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Actuator& ac = actuators[std::size_t(i)];
-    validate::finite_scalar(where, "actuators.a1", ac.a1);
-    validate::finite_scalar(where, "actuators.a2", ac.a2);
-    ASE_THROW_UNLESS(std::isfinite(ac.a3) && ac.a3 > 0,
-                     where << ": argument 'actuators[" << i << "].a3' (" << ac.name
-                           << ") must be positive (unit DC gain of Eq. 4.10); found " << ac.a3);
+    ac.validate(where, i);
     s.A(2 * nc + i, i) = -ac.a3;
     s.A(2 * nc + i, nc + i) = -ac.a2;
     s.A(2 * nc + i, 2 * nc + i) = -ac.a1;
@@ -467,11 +463,7 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
   out.ss.A.block(nxa, nxa + nc, 2 * nc, 2 * nc).setIdentity();
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Actuator& ac = actuators[std::size_t(i)];
-    validate::finite_scalar(where, "actuators.a1", ac.a1);
-    validate::finite_scalar(where, "actuators.a2", ac.a2);
-    ASE_THROW_UNLESS(std::isfinite(ac.a3) && ac.a3 > 0,
-                     where << ": argument 'actuators[" << i << "].a3' (" << ac.name
-                           << ") must be positive (unit DC gain of Eq. 4.10); found " << ac.a3);
+    ac.validate(where, i);
     out.a(i, 0) = ac.a1;
     out.a(i, 1) = ac.a2;
     out.a(i, 2) = ac.a3;
