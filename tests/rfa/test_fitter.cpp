@@ -168,6 +168,38 @@ TEST_CASE("fitter: constraints hold exactly at their match points", "[fitter]") 
   }
 }
 
+TEST_CASE("fitter: the default constraint set is a compile-time policy or a run-time value, not both",
+          "[fitter][constraints]") {
+  static_assert(!rfa::Constraints<>::fixes_default_set, "no policy: the run-time set is used");
+  static_assert(rfa::Constraints<rfa::SteadyMatch>::fixes_default_set, "a policy fixes the set");
+  static_assert(rfa::detail::is_term_policy<rfa::SteadyMatch>::value, "SteadyMatch is a term policy");
+  static_assert(!rfa::detail::is_term_policy<int>::value, "int is not");
+  static_assert(rfa::detail::is_fit_method<rfa::Roger, double>::value &&
+                    rfa::detail::is_fit_method<rfa::MinimumState<4>, double>::value &&
+                    !rfa::detail::is_fit_method<rfa::UniformWeighting, double>::value,
+                "Roger and MinimumState are fit methods, a weighting is not");
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
+  const Eigen::VectorXd g = rfa::default_roots(4, t.k.maxCoeff());
+  rfa::FitOptions o;
+  o.max_iterations = 5;
+  o.roots = g;
+  const rfa::TermConstraint steady{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
+  using Steady = rfa::Constraints<rfa::SteadyMatch>;
+  // the policy alone and the run-time value alone are the same fit
+  const rfa::FitResult<double> by_policy = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o).fit(t);
+  rfa::FitOptions ov = o;
+  ov.constraints.default_set = steady;
+  const rfa::FitResult<double> by_value = rfa::Fitter<double, rfa::MinimumState<>>(ov).fit(t);
+  CHECK(by_policy.approximation.A0 == by_value.approximation.A0);
+  CHECK(by_policy.approximation.D == by_value.approximation.D);
+  CHECK(by_policy.error == by_value.error);
+  // both: an input error naming the run-time set
+  REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(ov).fit(t)),
+                      ASE_CONTAINS("argument 'constraints.default_set' must be empty when the ConstraintPolicy"));
+  REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Steady>(ov).fit(t)),
+                      ASE_CONTAINS("constraints.default_set"));
+}
+
 TEST_CASE("fitter: default roots, root validation and result accessors", "[fitter]") {
   const Eigen::VectorXd r = rfa::default_roots(4, 2.0);
   for (int n = 1; n <= 4; ++n) CHECK_THAT(r(n - 1), WithinRel(-1.7 * 2.0 * (n / 5.0) * (n / 5.0), 1e-15));

@@ -17,6 +17,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -90,11 +91,37 @@ struct ConstraintOptions {
   double steady_k_max = 0.01;
 };
 
+namespace detail {
+/// A term policy: `static void apply(TermConstraint&)`.
+template <class P, class = void>
+struct is_term_policy : std::false_type {};
+template <class P>
+struct is_term_policy<P, std::void_t<decltype(P::apply(std::declval<TermConstraint&>()))>> : std::true_type {};
+/// Whether a constraint policy fixes the default set at compile time (its
+/// `fixes_default_set`; a user policy without that member does not).
+template <class P, class = void>
+struct fixes_default_set : std::false_type {};
+template <class P>
+struct fixes_default_set<P, std::void_t<decltype(P::fixes_default_set)>>
+    : std::bool_constant<bool(P::fixes_default_set)> {};
+}  // namespace detail
+
 /// \brief Compile-time default constraint set: the listed policies applied in order.
+///
+/// The default set is either this compile-time policy or a run-time value, never both:
+/// `Constraints<>` (no policy) takes the run-time ConstraintOptions::default_set (none:
+/// unconstrained); a non-empty list fixes the set, and a run-time default_set next to it
+/// is an input error (the Fitter throws ase::invalid_input). Per-column and per-term
+/// overrides (ConstraintOptions::columns, ::terms) apply on top of either.
 /// \tparam Policies any of Unconstrained, SteadyMatch, ImagMatchAt, ImagZero,
 ///         RealMatchAt, RealZero (each with `static void apply(TermConstraint&)`)
 template <class... Policies>
 struct Constraints {
+  static_assert((detail::is_term_policy<Policies>::value && ...),
+                "ase::rfa::Constraints<Policies...>: every policy must provide "
+                "static void apply(ase::rfa::TermConstraint&), e.g. SteadyMatch, ImagMatchAt, RealZero");
+  /// A non-empty policy list fixes the default set at compile time.
+  static constexpr bool fixes_default_set = sizeof...(Policies) > 0;
   /// \brief The default set of the policy list, with match frequencies from `o`.
   static TermConstraint default_set(const ConstraintOptions& o) {
     TermConstraint c;
@@ -115,6 +142,15 @@ struct ResolvedConstraint {
   Eigen::Index lg = -1, lf = -1;  ///< table indices of k_g, k_f
   double kg = 0.0, kf = 0.0;
 };
+
+/// The rule "a compile-time policy or a run-time default set, not both" (Constraints).
+template <class ConstraintPolicy>
+void check_default_set(const char* where, const ConstraintOptions& o) {
+  ASE_THROW_UNLESS(!(fixes_default_set<ConstraintPolicy>::value && o.default_set),
+                   where << ": argument 'constraints.default_set' must be empty when the ConstraintPolicy "
+                            "fixes the default set at compile time (Constraints<...> with policies); found a "
+                            "run-time set too: use Constraints<> with the run-time set, or the policy alone");
+}
 
 /// Constraint of every term of the merged matrix, column-major.
 struct ConstraintGrid {

@@ -927,6 +927,21 @@ struct is_weighting : std::false_type {};
 template <class T>
 struct is_weighting<T, std::void_t<decltype(std::declval<const T&>().weights(std::declval<const AeroTable&>()))>>
     : std::true_type {};
+template <class M, class S, class = void>
+struct is_fit_method : std::false_type {};
+template <class M, class S>
+struct is_fit_method<M, S, std::void_t<decltype(M::template run<S>(
+                               std::declval<const char*>(), std::declval<const AeroTable&>(),
+                               std::declval<const std::vector<Eigen::MatrixXd>&>(),
+                               std::declval<const ConstraintGrid&>(),
+                               std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(),
+                               std::declval<const FitOptions&>()))>>
+    : std::is_same<decltype(M::template run<S>(std::declval<const char*>(), std::declval<const AeroTable&>(),
+                                               std::declval<const std::vector<Eigen::MatrixXd>&>(),
+                                               std::declval<const ConstraintGrid&>(),
+                                               std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(),
+                                               std::declval<const FitOptions&>())),
+                   FitResult<S>> {};
 template <class T, class = void>
 struct is_constraint_policy : std::false_type {};
 template <class T>
@@ -944,6 +959,11 @@ struct is_constraint_policy<T, std::void_t<decltype(T::default_set(std::declval<
 template <class Scalar, class Method = MinimumState<>, class Weighting = UniformWeighting,
           class ConstraintPolicy = Constraints<>>
 class Fitter {
+  static_assert(detail::is_fit_method<Method, Scalar>::value,
+                "ase::rfa::Fitter: the Method policy must provide template <class S> static "
+                "FitResult<S> run(const char*, const AeroTable&, const std::vector<Eigen::MatrixXd>&, "
+                "const detail::ConstraintGrid&, const Eigen::Matrix<S, Eigen::Dynamic, 1>&, const FitOptions&), "
+                "e.g. Roger or MinimumState<>");
   static_assert(detail::is_weighting<Weighting>::value,
                 "ase::rfa::Fitter: the Weighting policy must provide "
                 "std::vector<Eigen::MatrixXd> weights(const ase::AeroTable&) const");
@@ -980,6 +1000,7 @@ class Fitter {
     const std::vector<Eigen::MatrixXd> W = weighting_.weights(table);
     detail::validate_request(where, table, W);
     validate_roots(where, roots);
+    detail::check_default_set<ConstraintPolicy>(where, options_.constraints);
     const detail::ConstraintGrid g = detail::resolve_constraints(
         where, table, ConstraintPolicy::default_set(options_.constraints), options_.constraints);
     FitResult<Scalar> res = Method::template run<Scalar>(where, table, W, g, roots, options_);

@@ -110,6 +110,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
                    where << ": argument 'min_separation' must be in (0, 1); found " << opt.min_separation);
   const std::vector<Eigen::MatrixXd> W = fitter.weighting().weights(table);
   detail::validate_request(where, table, W);
+  detail::check_default_set<ConstraintPolicy>(where, fitter.options().constraints);
   const detail::ConstraintGrid g = detail::resolve_constraints(
       where, table, ConstraintPolicy::default_set(fitter.options().constraints), fitter.options().constraints);
   constexpr bool roger = std::is_same_v<Method, Roger>;
