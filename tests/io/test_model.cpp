@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <type_traits>
 
 #include "support/catch.hpp"
 
@@ -40,7 +41,13 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.typical_section->gust);
   CHECK(m.k.size() == 5);
   CHECK(m.lag_count == 3);
-  CHECK(m.actuators.size() == 1);
+  REQUIRE(m.actuators.size() == 1);
+  // the library's actuator (4.10), read as written: {"name": "flap", "a1": 60, "a2": 1200, "a3": 8000}
+  const ase::Actuator& ac = m.actuators[0];
+  CHECK(ac.name == "flap");
+  CHECK(ac.a1 == 60.0);
+  CHECK(ac.a2 == 1200.0);
+  CHECK(ac.a3 == 8000.0);
   CHECK(m.sensors[1].kind == "velocity");
   CHECK(m.gains.rows() == 1);
   CHECK(m.gains.cols() == 2);
@@ -49,6 +56,16 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.gust->outputs == std::vector<std::string>{"pitch"});
   CHECK(m.required_flutter_velocity == 2.5);
 }
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+static_assert(std::is_same<ase::io::ActuatorSpec, ase::Actuator>::value,
+              "the deprecated io::ActuatorSpec is the library's ase::Actuator");
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 TEST_CASE("model: SISO and MIMO margin requests", "[model]") {
   using ase::io::parse_model;

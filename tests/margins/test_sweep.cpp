@@ -95,6 +95,16 @@ void compare(const mg::SisoMargins<double>& m, const mg::SisoMargins<double>& re
     worst = std::max(worst, rel(pr.first, pr.second));
 }
 
+/// The open loop of a first-order lag 1/(s+1) at gain 1/2 (loop opened at gain (0, 0)).
+mg::OpenLoop<double> half_gain_lag() {
+  StateSpace<double> v;
+  v.A = -Eigen::MatrixXd::Identity(1, 1);
+  v.B = Eigen::MatrixXd::Ones(1, 1);
+  v.C = Eigen::MatrixXd::Ones(1, 1);
+  v.D = Eigen::MatrixXd::Zero(1, 1);
+  return mg::open_loop(v, Eigen::MatrixXd::Constant(1, 1, 0.5), 0, 0);
+}
+
 }  // namespace test_sweep
 
 using test_sweep::compare;
@@ -212,12 +222,7 @@ TEST_CASE("T(0) zero to round-off is no crossing; a genuine small T(0) is") {
 }
 
 TEST_CASE("siso_margins_sweep: bad grids and options are rejected with the argument named") {
-  StateSpace<double> v;
-  v.A = -Eigen::MatrixXd::Identity(1, 1);
-  v.B = Eigen::MatrixXd::Ones(1, 1);
-  v.C = Eigen::MatrixXd::Ones(1, 1);
-  v.D = Eigen::MatrixXd::Zero(1, 1);
-  const auto ol = mg::open_loop(v, Eigen::MatrixXd::Constant(1, 1, 0.5), 0, 0);
+  const auto ol = test_sweep::half_gain_lag();
   REQUIRE(ol.status == Status::ok);
   CHECK_THROWS_WITH(mg::siso_margins_sweep(ol, Eigen::VectorXd::Constant(1, 1.0)),
                     ASE_CONTAINS("'omega'"));
@@ -246,12 +251,7 @@ TEST_CASE("siso_margins_sweep: bad grids and options are rejected with the argum
 TEST_CASE("siso_margins_sweep: the deprecated margins::SweepOptions is MarginSweepOptions") {
   static_assert(std::is_same<mg::SweepOptions, mg::MarginSweepOptions>::value,
                 "the old name is an alias of the new one");
-  StateSpace<double> v;
-  v.A = -Eigen::MatrixXd::Identity(1, 1);
-  v.B = Eigen::MatrixXd::Ones(1, 1);
-  v.C = Eigen::MatrixXd::Ones(1, 1);
-  v.D = Eigen::MatrixXd::Zero(1, 1);
-  const auto ol = mg::open_loop(v, Eigen::MatrixXd::Constant(1, 1, 0.5), 0, 0);
+  const auto ol = test_sweep::half_gain_lag();
   mg::SweepOptions old;
   old.rel_tol = 1e-12;
   mg::MarginSweepOptions now;
