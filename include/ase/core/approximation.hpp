@@ -30,7 +30,10 @@ struct Approximation {
   Mat D;           ///< (nh+nL) x na
   Mat E;           ///< na x (nh+nc+nG)
   Vec R;           ///< diagonal of the root matrix R (na entries, negative)
-  Eigen::Index nh = 0, nc = 0, ng = 0, nl = 0;  ///< partition, as in ase::AeroTable
+  /// Partition, as in ase::AeroTable: modes, control and gust columns, and `nl` the
+  /// section-load rows n_L. `nl` is never the lag count: that is the manual's n_l, called
+  /// `n_lags` in the code (MinimumState<NLag>, FitOptions::lag_count, lag_roots.size()).
+  Eigen::Index nh = 0, nc = 0, ng = 0, nl = 0;
 
   /// Number of aerodynamic states n_a (order of R).
   Eigen::Index aero_states() const noexcept { return R.size(); }
@@ -85,13 +88,7 @@ struct Approximation {
   template <class NewScalar>
   Approximation<NewScalar> cast() const {
     Approximation<NewScalar> out;
-    auto cv = [](const auto& m) {
-      using M = std::decay_t<decltype(m)>;
-      Eigen::Matrix<NewScalar, M::RowsAtCompileTime, M::ColsAtCompileTime> r(m.rows(), m.cols());
-      for (Eigen::Index j = 0; j < m.cols(); ++j)
-        for (Eigen::Index i = 0; i < m.rows(); ++i) r(i, j) = scalar_cast<NewScalar>(m(i, j));
-      return r;
-    };
+    auto cv = [](const auto& m) { return matrix_cast<NewScalar>(m); };
     out.A0 = cv(A0); out.A1 = cv(A1); out.A2 = cv(A2);
     out.D = cv(D); out.E = cv(E); out.R = cv(R);
     out.nh = nh; out.nc = nc; out.ng = ng; out.nl = nl;

@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/actuator.hpp"
 #include "ase/core/dims.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
@@ -62,13 +63,8 @@ struct Sensor {
   std::string name;                            ///< output name (connect by name)
 };
 
-/// \brief Third-order actuator δ/u = a3 / (s³ + a1 s² + a2 s + a3), Eq. (4.10).
-struct Actuator {
-  double a1 = 0.0;   ///< coefficient of s²
-  double a2 = 0.0;   ///< coefficient of s
-  double a3 = 0.0;   ///< constant term (> 0: unit DC gain)
-  std::string name;  ///< input name of the augmented plant (connect by name)
-};
+// ase::Actuator, the third-order actuator of Eq. (4.10) {a1 (s²), a2 (s), a3}, is
+// defined in ase/core/actuator.hpp (shared with rfa's physical weighting).
 
 /// \brief Options of aeroelastic_plant().
 struct PlantOptions {
@@ -429,11 +425,7 @@ StateSpace<double, dim_scale<3, NC>, NC, dim_scale<3, NC>> actuator_model(
   s.A.block(0, nc, 2 * nc, 2 * nc).setIdentity();
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Actuator& ac = actuators[std::size_t(i)];
-    validate::finite_scalar(where, "actuators.a1", ac.a1);
-    validate::finite_scalar(where, "actuators.a2", ac.a2);
-    ASE_THROW_UNLESS(std::isfinite(ac.a3) && ac.a3 > 0,
-                     where << ": argument 'actuators[" << i << "].a3' (" << ac.name
-                           << ") must be positive (unit DC gain of Eq. 4.10); found " << ac.a3);
+    ac.validate(where, i);
     s.A(2 * nc + i, i) = -ac.a3;
     s.A(2 * nc + i, nc + i) = -ac.a2;
     s.A(2 * nc + i, 2 * nc + i) = -ac.a1;
@@ -471,11 +463,7 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
   out.ss.A.block(nxa, nxa + nc, 2 * nc, 2 * nc).setIdentity();
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Actuator& ac = actuators[std::size_t(i)];
-    validate::finite_scalar(where, "actuators.a1", ac.a1);
-    validate::finite_scalar(where, "actuators.a2", ac.a2);
-    ASE_THROW_UNLESS(std::isfinite(ac.a3) && ac.a3 > 0,
-                     where << ": argument 'actuators[" << i << "].a3' (" << ac.name
-                           << ") must be positive (unit DC gain of Eq. 4.10); found " << ac.a3);
+    ac.validate(where, i);
     out.a(i, 0) = ac.a1;
     out.a(i, 1) = ac.a2;
     out.a(i, 2) = ac.a3;
