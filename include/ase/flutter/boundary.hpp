@@ -423,6 +423,70 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
   }
 }
 
+/// A crossing found by find_crossings() before its refinement: the last point with a
+/// definite sign before it, and whether it is a divergence (real on both sides).
+struct PendingCrossing {
+  Eigen::Index last_k;
+  bool divergence;
+};
+
+/// Every crossing of the imaginary axis along the rows (branches) of `roots` (n x n_points,
+/// at the velocities V): a change of the last definite sign of Re λ (root_sign with the
+/// scale rmax[k] of point k), one report per conjugate pair (the branch with Im λ > 0),
+/// interpolated by (5.20)-(5.24) (linearly where the quadratic fails). Appends to
+/// `crossings` and, in the same order, to `pending`.
+template <class = void>
+void find_crossings(const Eigen::MatrixXcd& roots, const Eigen::VectorXd& V, const std::vector<double>& rmax,
+                    const SweepCase& sweep, const SweepOptions& options, std::vector<Crossing>& crossings,
+                    std::vector<PendingCrossing>& pending) {
+  const Eigen::Index n = roots.rows(), np = roots.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const SignScan scan = sign_changes(np, [&](Eigen::Index k) {
+      bool is_real = false;
+      return SampleSign(detail::root_sign(roots(i, k), rmax[size_t(k)], options, is_real));
+    });
+    for (const SignChange& ch : scan.changes) {
+      const Eigen::Index k = ch.hi, last_k = ch.lo;
+      const std::complex<double> lk = roots(i, k), lj = roots(i, last_k);
+      bool is_real = false, real_j = false;
+      detail::root_sign(lk, rmax[size_t(k)], options, is_real);
+      detail::root_sign(lj, rmax[size_t(last_k)], options, real_j);
+      const bool divergence = is_real && real_j;
+      // one report per conjugate pair: the branch with Im λ > 0
+      if (!(divergence || lk.imag() > 0)) continue;
+      Crossing c;
+      c.kind = divergence ? CrossingKind::divergence : CrossingKind::flutter;
+      c.onset = ch.rising;
+      c.loop = sweep.loop;
+      c.branch = i;
+      c.point = k;
+      // (5.20)-(5.23) on the points k-2, k-1, k of the branch
+      bool ok = false;
+      if (k >= 2) {
+        const double Vs[3] = {V(k - 2), V(k - 1), V(k)};
+        const std::complex<double> ls[3] = {roots(i, k - 2), roots(i, k - 1), lk};
+        double vf = 0, wf = 0;
+        ok = interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) && vf <= V(k);
+        if (ok) {
+          c.velocity = vf;
+          c.frequency = divergence ? 0.0 : wf;
+        }
+      }
+      if (!ok) {
+        const double t = lj.real() / (lj.real() - lk.real());
+        c.velocity = V(last_k) + t * (V(k) - V(last_k));
+        c.frequency = divergence
+                          ? 0.0
+                          : std::abs(lj.imag()) + t * (std::abs(lk.imag()) - std::abs(lj.imag()));
+        c.quadratic = false;
+      }
+      c.condition = sweep.condition(c.velocity);
+      crossings.push_back(c);
+      pending.push_back({last_k, divergence});
+    }
+  }
+}
+
 /// flutter_sweep() behind a type-erased system: one instantiation serves every callable
 /// (and ase::compiled holds it), the call costs one indirect call per condition.
 ///
@@ -604,56 +668,8 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   std::vector<double> rmax(static_cast<size_t>(np));
   for (Eigen::Index k = 0; k < np; ++k)
     rmax[size_t(k)] = std::max(out.roots.col(k).cwiseAbs().maxCoeff(), 1e-300);
-  struct Pending {
-    Eigen::Index last_k;
-    bool divergence;
-  };
-  std::vector<Pending> pending;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const SignScan scan = sign_changes(np, [&](Eigen::Index k) {
-      bool is_real = false;
-      return SampleSign(detail::root_sign(out.roots(i, k), rmax[size_t(k)], options, is_real));
-    });
-    for (const SignChange& ch : scan.changes) {
-      const Eigen::Index k = ch.hi, last_k = ch.lo;
-      const std::complex<double> lk = out.roots(i, k), lj = out.roots(i, last_k);
-      bool is_real = false, real_j = false;
-      detail::root_sign(lk, rmax[size_t(k)], options, is_real);
-      detail::root_sign(lj, rmax[size_t(last_k)], options, real_j);
-      const bool divergence = is_real && real_j;
-      // one report per conjugate pair: the branch with Im λ > 0
-      if (!(divergence || lk.imag() > 0)) continue;
-      Crossing c;
-      c.kind = divergence ? CrossingKind::divergence : CrossingKind::flutter;
-      c.onset = ch.rising;
-      c.loop = sweep.loop;
-      c.branch = i;
-      c.point = k;
-      // (5.20)-(5.23) on the points k-2, k-1, k of the branch
-      bool ok = false;
-      if (k >= 2) {
-        const double Vs[3] = {V(k - 2), V(k - 1), V(k)};
-        const std::complex<double> ls[3] = {out.roots(i, k - 2), out.roots(i, k - 1), lk};
-        double vf = 0, wf = 0;
-        ok = interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) && vf <= V(k);
-        if (ok) {
-          c.velocity = vf;
-          c.frequency = divergence ? 0.0 : wf;
-        }
-      }
-      if (!ok) {
-        const double t = lj.real() / (lj.real() - lk.real());
-        c.velocity = V(last_k) + t * (V(k) - V(last_k));
-        c.frequency = divergence
-                          ? 0.0
-                          : std::abs(lj.imag()) + t * (std::abs(lk.imag()) - std::abs(lj.imag()));
-        c.quadratic = false;
-      }
-      c.condition = sweep.condition(c.velocity);
-      out.crossings.push_back(c);
-      pending.push_back({last_k, divergence});
-    }
-  }
+  std::vector<PendingCrossing> pending;
+  find_crossings(out.roots, V, rmax, sweep, options, out.crossings, pending);
   // --- refinement: independent per crossing
   if (options.refine)
     parallel_for(Eigen::Index(pending.size()), nt, [&](Eigen::Index m, int) {

@@ -1,0 +1,482 @@
+#pragma once
+/// \file continuation.hpp
+/// \brief Flutter sweep of selected branches only (issue 17 item 2): each tracked root
+/// is continued from one velocity to the next by shifted inverse iteration on the
+/// Hessenberg form of A(V), with a full eigen-decomposition only where the
+/// continuation is in doubt.
+///
+/// Per velocity: one real Hessenberg reduction A = Q H Qᵀ (Householder, Q kept implicit
+/// and applied to the tracked vectors only); per tracked branch a shift σ extrapolated
+/// from the branch's previous roots (linearly from two points, quadratically from
+/// three), an O(n²) complex LU of the Hessenberg H - σI with pivoting between adjacent
+/// rows only, and Rayleigh-quotient iteration from the branch's previous eigenvector
+/// (mapped by Qᵀ) until the residual test ‖H x - λ x‖ <= residual_tol ‖H‖_F ‖x‖ holds.
+/// That costs one Hessenberg reduction plus O(m n²) instead of a real Schur
+/// decomposition of the whole spectrum. A point is in doubt, and is decomposed fully
+/// (Eigen::EigenSolver with vectors, the tracked branches assigned by the branch cost
+/// of tracking.hpp), when some branch does not converge within max_iterations, two
+/// branches converge to one eigenvalue, a branch's eigenvector correlates with its
+/// previous one below mac_min, or its root lands farther from the prediction than
+/// step_tol times the step the branch took before.
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "ase/core/error.hpp"
+#include "ase/core/validate.hpp"
+#include "ase/flutter/boundary.hpp"
+#include "ase/flutter/roots.hpp"
+#include "ase/flutter/tracking.hpp"
+
+namespace ase::flutter {
+
+/// \brief Which branches flutter_sweep_branches() tracks, chosen at the first velocity.
+struct BranchSelection {
+  /// The `lowest` oscillatory roots (Im λ > 0, one of each conjugate pair; not the
+  /// neutral rigid-body zero roots of SweepOptions::zero_tol) of lowest frequency.
+  Eigen::Index lowest = 0;
+  /// And the root nearest each seed (any root with Im λ >= 0, also a real one), in this
+  /// order after the lowest ones; each must pick a root not picked before.
+  std::vector<std::complex<double>> seeds;
+};
+
+/// \brief Options of the continuation (flutter_sweep_branches()).
+struct ContinuationOptions {
+  int max_iterations = 6;      ///< Rayleigh-quotient steps per branch and point before doubt
+  double residual_tol = 1e-13; ///< converged when ‖Hx - λx‖ <= residual_tol ‖H‖_F ‖x‖
+  double mac_min = 0.9;        ///< doubt below this MAC of a branch's vector with its previous one
+  /// Doubt when |λ - λ̂| > step_tol (s + 1e-8 |λ|), λ̂ the prediction, s the branch's
+  /// last step scaled to the current interval (from the third point on).
+  double step_tol = 0.5;
+  /// Doubt when two tracked roots are within coalescence_tol max(|λ_i|, |λ_j|).
+  double coalescence_tol = 1e-6;
+};
+
+/// \brief Why a point was decomposed fully.
+enum class DoubtReason {
+  first_point,    ///< the first velocity (the branches are selected there)
+  not_converged,  ///< a branch's residual test failed after max_iterations
+  not_finite,     ///< a branch's iteration produced a non-finite value
+  coalescence,    ///< two tracked branches converged to (nearly) one eigenvalue
+  low_mac,        ///< a branch's eigenvector correlated below mac_min with its previous one
+  large_step      ///< a branch's root is far from its prediction (step_tol)
+};
+
+/// \brief Short name of a DoubtReason.
+inline const char* to_string(DoubtReason r) noexcept {
+  switch (r) {
+    case DoubtReason::first_point: return "first_point";
+    case DoubtReason::not_converged: return "not_converged";
+    case DoubtReason::not_finite: return "not_finite";
+    case DoubtReason::coalescence: return "coalescence";
+    case DoubtReason::low_mac: return "low_mac";
+    case DoubtReason::large_step: return "large_step";
+  }
+  return "unknown";
+}
+
+/// \brief One point decomposed fully, with the first doubtful branch and the reason.
+struct ContinuationDoubt {
+  Eigen::Index point = 0;   ///< sweep point
+  Eigen::Index branch = 0;  ///< the first branch found in doubt (row of roots)
+  DoubtReason reason = DoubtReason::first_point;
+};
+
+/// \brief Result of flutter_sweep_branches(): a FlutterSweep whose rows are the tracked
+/// branches only, plus the record of the continuation.
+struct BranchSweep : FlutterSweep {
+  Eigen::Index full_points = 0;          ///< points decomposed fully (the first included)
+  std::vector<ContinuationDoubt> doubts; ///< one per fully decomposed point, in point order
+  Eigen::Index factorizations = 0;       ///< Hessenberg LU factorizations of the continuation
+};
+
+namespace detail {
+
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXcd = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// LU of the upper Hessenberg H - σI with pivoting between adjacent rows only:
+/// P_{n-2} L_{n-2} ... P_0 L_0 (H - σI) = U, O(n²). A zero pivot is replaced by `tiny`
+/// (σ an exact eigenvalue: the solve then returns a huge multiple of the eigenvector).
+struct HessenbergLU {
+  RowMatrixXcd U;
+  Eigen::VectorXcd l;
+  std::vector<char> swapped;
+
+  void factor(const RowMatrixXd& H, std::complex<double> sigma, double tiny) {
+    const Eigen::Index n = H.rows();
+    U.resize(n, n);
+    l.resize(n);
+    swapped.assign(size_t(n), 0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Index j0 = std::max<Eigen::Index>(i - 1, 0);
+      for (Eigen::Index j = j0; j < n; ++j) U(i, j) = H(i, j);
+      U(i, i) -= sigma;
+    }
+    for (Eigen::Index j = 0; j + 1 < n; ++j) {
+      if (std::norm(U(j + 1, j)) > std::norm(U(j, j))) {
+        for (Eigen::Index c = j; c < n; ++c) std::swap(U(j, c), U(j + 1, c));
+        swapped[size_t(j)] = 1;
+      }
+      if (U(j, j) == 0.0) U(j, j) = tiny;
+      const std::complex<double> m = U(j + 1, j) / U(j, j);
+      l(j) = m;
+      U(j + 1, j) = 0.0;
+      const Eigen::Index len = n - j - 1;
+      U.row(j + 1).segment(j + 1, len) -= m * U.row(j).segment(j + 1, len);
+    }
+    if (n > 0 && U(n - 1, n - 1) == 0.0) U(n - 1, n - 1) = tiny;
+  }
+  /// y <- (H - σI)^{-1} y
+  void solve(Eigen::VectorXcd& y) const {
+    const Eigen::Index n = U.rows();
+    for (Eigen::Index j = 0; j + 1 < n; ++j) {
+      if (swapped[size_t(j)]) std::swap(y(j), y(j + 1));
+      y(j + 1) -= l(j) * y(j);
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      std::complex<double> s = y(i);
+      const Eigen::Index len = n - i - 1;
+      if (len > 0) s -= (U.row(i).segment(i + 1, len) * y.segment(i + 1, len)).value();
+      y(i) = s / U(i, i);
+    }
+  }
+};
+
+/// Rayleigh-quotient iteration on H from the shift sigma and the start vector y (any
+/// norm): on success (residual test) lambda and the unit vector y, the LU count in lus.
+template <class = void>
+Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> sigma, Eigen::VectorXcd& y,
+                     std::complex<double>& lambda, const ContinuationOptions& o, HessenbergLU& lu,
+                     Eigen::Index& lus) {
+  const double tiny = std::max(normH, 1e-300) * std::numeric_limits<double>::epsilon();
+  const double ny = y.norm();
+  if (!(ny > 0) || !std::isfinite(ny)) return Status::not_finite;
+  y /= ny;
+  const Eigen::Index n = H.rows();
+  Eigen::VectorXcd hy(n);
+  Eigen::VectorXd yr(n), yi(n), hr(n), hi(n);
+  for (int it = 0; it < o.max_iterations; ++it) {
+    lu.factor(H, sigma, tiny);
+    ++lus;
+    lu.solve(y);
+    const double nz = y.norm();
+    if (!(nz > 0) || !std::isfinite(nz)) return Status::not_finite;
+    y /= nz;
+    yr = y.real();
+    yi = y.imag();
+    hr.noalias() = H * yr;
+    hi.noalias() = H * yi;
+    hy.real() = hr;
+    hy.imag() = hi;
+    lambda = y.dot(hy);  // yᴴ H y, ‖y‖ = 1
+    if (!std::isfinite(lambda.real()) || !std::isfinite(lambda.imag())) return Status::not_finite;
+    const double r = (hy - lambda * y).norm();
+    if (r <= o.residual_tol * normH) return Status::ok;
+    sigma = lambda;
+  }
+  return Status::not_converged;
+}
+
+/// The tracked branches of a full decomposition (values, unit vectors) by the branch
+/// cost of tracking.hpp (eigenvalue distance to the prediction + w (1 - MAC) with the
+/// branch's previous vector), a minimum-cost assignment restricted to each branch's m
+/// cheapest roots (which holds the optimum of the m branches).
+template <class = void>
+std::vector<Eigen::Index> assign_branches(const Eigen::VectorXcd& pred, const Eigen::MatrixXcd& prev_vectors,
+                                          const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
+                                          const TrackingOptions& t) {
+  const Eigen::Index m = pred.size(), n = values.size();
+  const double rmax = std::max(values.cwiseAbs().maxCoeff(), pred.cwiseAbs().maxCoeff());
+  const double s0 = std::max(t.scale_floor * rmax, 1e-300);
+  Eigen::MatrixXd c(m, n);
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double d = std::abs(pred(i) - values(j)) / (std::abs(pred(i)) + std::abs(values(j)) + s0);
+      if (t.vector_weight > 0) d += t.vector_weight * (1.0 - mac(prev_vectors.col(i), vectors.col(j), t.correlation_rows));
+      c(i, j) = d;
+    }
+  std::vector<char> in(size_t(n), 0);
+  std::vector<Eigen::Index> cols, order(static_cast<size_t>(n));
+  for (Eigen::Index i = 0; i < m; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) order[size_t(j)] = j;
+    const Eigen::Index keep = std::min(m, n);
+    std::partial_sort(order.begin(), order.begin() + keep, order.end(),
+                      [&](Eigen::Index a, Eigen::Index b) { return c(i, a) < c(i, b); });
+    for (Eigen::Index q = 0; q < keep; ++q)
+      if (!in[size_t(order[size_t(q)])]) {
+        in[size_t(order[size_t(q)])] = 1;
+        cols.push_back(order[size_t(q)]);
+      }
+  }
+  const Eigen::Index nc = Eigen::Index(cols.size());
+  Eigen::MatrixXd sq = Eigen::MatrixXd::Zero(nc, nc);  // rows >= m: free (cost 0)
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index q = 0; q < nc; ++q) sq(i, q) = c(i, cols[size_t(q)]);
+  const std::vector<Eigen::Index> a = assignment(sq);
+  std::vector<Eigen::Index> out(static_cast<size_t>(m));
+  for (Eigen::Index i = 0; i < m; ++i) out[size_t(i)] = cols[size_t(a[size_t(i)])];
+  return out;
+}
+
+/// flutter_sweep_branches() behind a type-erased system (one instantiation for every callable).
+template <class = void>
+BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
+                                          const SweepCase& sweep, const BranchSelection& selection,
+                                          const SweepOptions& options, const ContinuationOptions& co) {
+  using cd = std::complex<double>;
+  const char* where = "ase::flutter::flutter_sweep_branches";
+  ASE_THROW_UNLESS(options.threads >= 1,
+                   where << ": argument 'options.threads' must be >= 1; found " << options.threads);
+  ASE_THROW_UNLESS(selection.lowest >= 0,
+                   where << ": argument 'selection.lowest' must be >= 0; found " << selection.lowest);
+  ASE_THROW_UNLESS(selection.lowest + Eigen::Index(selection.seeds.size()) >= 1,
+                   where << ": argument 'selection' must select at least one branch (lowest >= 1 or a "
+                            "seed); found lowest = "
+                         << selection.lowest << " and no seeds");
+  for (size_t s = 0; s < selection.seeds.size(); ++s)
+    ASE_THROW_UNLESS(std::isfinite(selection.seeds[s].real()) && std::isfinite(selection.seeds[s].imag()),
+                     where << ": argument 'selection.seeds' must be finite; found seed " << s << " = "
+                           << selection.seeds[s]);
+  ASE_THROW_UNLESS(co.max_iterations >= 1, where << ": argument 'continuation.max_iterations' must be >= 1; found "
+                                                 << co.max_iterations);
+  ASE_THROW_UNLESS(co.residual_tol > 0 && std::isfinite(co.residual_tol),
+                   where << ": argument 'continuation.residual_tol' must be positive; found " << co.residual_tol);
+  ASE_THROW_UNLESS(co.mac_min >= 0 && co.mac_min <= 1,
+                   where << ": argument 'continuation.mac_min' must be in [0, 1]; found " << co.mac_min);
+  ASE_THROW_UNLESS(co.step_tol > 0, where << ": argument 'continuation.step_tol' must be positive; found "
+                                          << co.step_tol);
+  ASE_THROW_UNLESS(co.coalescence_tol >= 0,
+                   where << ": argument 'continuation.coalescence_tol' must be >= 0; found " << co.coalescence_tol);
+  const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
+  BranchSweep out;
+  out.loop = sweep.loop;
+  const Eigen::Index np = V.size();
+  for (Eigen::Index k = 0; k < np; ++k) {
+    out.conditions.push_back(sweep.condition(V(k)));
+    out.conditions.back().validate(where);
+  }
+  const bool keep = options.refine || options.keep_vectors;  // the tracked vectors of every point
+  std::vector<Eigen::MatrixXcd> X(keep ? size_t(np) : 0);
+  Eigen::MatrixXcd x;  // n x m: the tracked vectors of the last point (A basis, unit norm)
+  std::vector<double> rmax(size_t(np), 0.0);
+  Eigen::Index n = -1, m = 0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd;
+  RowMatrixXd H;
+  HessenbergLU lu;
+  double rfull = 0.0;  // spectral radius at the last full point
+  const auto fail = [&](Status s, const std::string& what, Eigen::Index k) {
+    out.status = s;
+    out.message = std::string(where) + ": " + what + " (" + to_string(s) + ") at V = " + std::to_string(V(k));
+    out.roots.resize(0, 0);
+    out.damping.resize(0, 0);
+    out.vectors.clear();
+    return out;
+  };
+  // full decomposition of A at point k: false if it failed (status set)
+  const auto full = [&](const Eigen::MatrixXd& A, Eigen::Index k, Eigen::Index branch, DoubtReason why) {
+    Roots r;
+    roots_of(A, es, r, true);
+    if (r.status != Status::ok) return false;
+    ++out.full_points;
+    out.doubts.push_back({k, branch, why});
+    rfull = std::max(r.values.cwiseAbs().maxCoeff(), 1e-300);
+    rmax[size_t(k)] = rfull;
+    std::vector<Eigen::Index> pick;
+    if (k == 0) {
+      std::vector<Eigen::Index> osc;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const cd l = r.values(j);
+        if (l.imag() > options.real_tol * std::max(std::abs(l), rfull) && std::abs(l) > options.zero_tol * rfull)
+          osc.push_back(j);
+      }
+      ASE_THROW_UNLESS(selection.lowest <= Eigen::Index(osc.size()),
+                       where << ": argument 'selection.lowest' must not exceed the " << osc.size()
+                             << " oscillatory roots (Im > 0) at the first velocity V = " << V(0) << "; found "
+                             << selection.lowest);
+      std::stable_sort(osc.begin(), osc.end(),
+                       [&](Eigen::Index a, Eigen::Index b) { return r.values(a).imag() < r.values(b).imag(); });
+      pick.assign(osc.begin(), osc.begin() + selection.lowest);
+      for (size_t s = 0; s < selection.seeds.size(); ++s) {
+        Eigen::Index best = -1;
+        for (Eigen::Index j = 0; j < n; ++j) {
+          const cd l = r.values(j);
+          if (l.imag() < -options.real_tol * std::max(std::abs(l), rfull)) continue;
+          if (best < 0 || std::abs(l - selection.seeds[s]) < std::abs(r.values(best) - selection.seeds[s])) best = j;
+        }
+        ASE_THROW_UNLESS(best >= 0, where << ": internal error: no root with Im >= 0 for seed " << s);
+        ASE_THROW_UNLESS(std::find(pick.begin(), pick.end(), best) == pick.end(),
+                         where << ": argument 'selection.seeds' must pick distinct roots; seed " << s << " = "
+                               << selection.seeds[s] << " picks the root " << r.values(best)
+                               << " picked before");
+        pick.push_back(best);
+      }
+      m = Eigen::Index(pick.size());
+      out.roots.resize(m, np);
+      x.resize(n, m);
+    } else {
+      Eigen::VectorXcd pred = out.roots.col(k - 1);
+      if (k >= 2) pred += (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2)) * (out.roots.col(k - 1) - out.roots.col(k - 2));
+      pick = assign_branches(pred, x, r.values, r.vectors, options.tracking);
+    }
+    for (Eigen::Index i = 0; i < m; ++i) {
+      out.roots(i, k) = r.values(pick[size_t(i)]);
+      x.col(i) = r.vectors.col(pick[size_t(i)]);
+    }
+    return true;
+  };
+  Eigen::MatrixXd Y, Xr;  // real parts | imaginary parts, n x 2m
+  Eigen::VectorXcd y;
+  Eigen::VectorXcd lam;
+  for (Eigen::Index k = 0; k < np; ++k) {
+    const Eigen::MatrixXd A = system(out.conditions[size_t(k)]);
+    if (k == 0) n = A.rows();
+    ASE_THROW_UNLESS(A.rows() == A.cols() && A.rows() == n,
+                     where << ": argument 'system' must return square matrices of one size; found "
+                           << A.rows() << " x " << A.cols() << " at V = " << V(k) << " and " << n
+                           << " states at V = " << V(0));
+    if (!A.allFinite()) return fail(Status::not_finite, "the system matrix is not finite", k);
+    if (k == 0) {
+      if (!full(A, 0, 0, DoubtReason::first_point)) return fail(Status::not_converged, "eigenvalues failed", k);
+    } else {
+      // continuation of every branch on the Hessenberg form
+      hd.compute(A);
+      H = hd.matrixH();
+      const double normH = H.norm();
+      Xr.resize(n, 2 * m);
+      Xr.leftCols(m) = x.real();
+      Xr.rightCols(m) = x.imag();
+      Y.noalias() = hd.matrixQ().adjoint() * Xr;
+      lam.resize(m);
+      Eigen::Index bad = -1;
+      DoubtReason why = DoubtReason::not_converged;
+      for (Eigen::Index i = 0; i < m && bad < 0; ++i) {
+        cd pred = out.roots(i, k - 1);
+        double s = 0.0;  // the last step, scaled to this interval
+        if (k >= 3) {    // quadratic through the last three points (Lagrange)
+          const double v0 = V(k - 3), v1 = V(k - 2), v2 = V(k - 1), v = V(k);
+          const cd l0 = out.roots(i, k - 3), l1 = out.roots(i, k - 2), l2 = out.roots(i, k - 1);
+          pred = l0 * ((v - v1) * (v - v2) / ((v0 - v1) * (v0 - v2))) +
+                 l1 * ((v - v0) * (v - v2) / ((v1 - v0) * (v1 - v2))) +
+                 l2 * ((v - v0) * (v - v1) / ((v2 - v0) * (v2 - v1)));
+        } else if (k == 2) {
+          pred += (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2)) * (out.roots(i, k - 1) - out.roots(i, k - 2));
+        }
+        if (k >= 2) s = std::abs(out.roots(i, k - 1) - out.roots(i, k - 2)) * (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2));
+        y.resize(n);
+        y.real() = Y.col(i);
+        y.imag() = Y.col(m + i);
+        cd l = pred;
+        const Status st = continue_root(H, normH, pred, y, l, co, lu, out.factorizations);
+        if (st != Status::ok) {
+          bad = i;
+          why = st == Status::not_finite ? DoubtReason::not_finite : DoubtReason::not_converged;
+          break;
+        }
+        if (k >= 2 && std::abs(l - pred) > co.step_tol * (s + 1e-8 * std::abs(l))) {
+          bad = i;
+          why = DoubtReason::large_step;
+          break;
+        }
+        for (Eigen::Index j = 0; j < i; ++j)
+          if (std::abs(l - lam(j)) <= co.coalescence_tol * std::max(std::abs(l), std::abs(lam(j)))) {
+            bad = i;
+            why = DoubtReason::coalescence;
+          }
+        if (bad >= 0) break;
+        lam(i) = l;
+        Y.col(i) = y.real();
+        Y.col(m + i) = y.imag();
+      }
+      Eigen::MatrixXcd xn;
+      if (bad < 0) {
+        Xr.noalias() = hd.matrixQ() * Y;
+        xn.resize(n, m);
+        xn.real() = Xr.leftCols(m);
+        xn.imag() = Xr.rightCols(m);
+        for (Eigen::Index i = 0; i < m && bad < 0; ++i)
+          if (mac(x.col(i), xn.col(i), options.tracking.correlation_rows) < co.mac_min) {
+            bad = i;
+            why = DoubtReason::low_mac;
+          }
+      }
+      if (bad >= 0) {
+        if (!full(A, k, bad, why)) return fail(Status::not_converged, "eigenvalues failed", k);
+      } else {
+        x = std::move(xn);
+        out.roots.col(k) = lam;
+        rmax[size_t(k)] = std::max(rfull, lam.cwiseAbs().maxCoeff());
+      }
+    }
+    if (keep) X[size_t(k)] = x;
+  }
+  out.vector_points = out.full_points;
+  if (options.keep_vectors) out.vectors = X;
+  out.damping.resize(m, np);
+  for (Eigen::Index k = 0; k < np; ++k)
+    for (Eigen::Index i = 0; i < m; ++i) out.damping(i, k) = damping(out.roots(i, k));
+  std::vector<PendingCrossing> pending;
+  find_crossings(out.roots, V, rmax, sweep, options, out.crossings, pending);
+  if (options.refine) {
+    const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(options.threads, Eigen::Index(pending.size()))));
+    parallel_for(Eigen::Index(pending.size()), nt, [&](Eigen::Index q, int) {
+      Crossing& c = out.crossings[size_t(q)];
+      const Eigen::Index i = c.branch, k = c.point, last_k = pending[size_t(q)].last_k;
+      refine_crossing(system, sweep, options, X[size_t(last_k)].col(i), V(last_k), V(k), out.roots(i, last_k),
+                      out.roots(i, k), pending[size_t(q)].divergence, c);
+    });
+  }
+  std::stable_sort(out.crossings.begin(), out.crossings.end(),
+                   [](const Crossing& a, const Crossing& b) { return a.speed() < b.speed(); });
+  if (out.crossings.empty()) out.status = Status::no_crossing;
+  return out;
+}
+
+}  // namespace detail
+
+/// \brief Flutter-boundary sweep of selected branches only (the flutter-relevant ones,
+/// e.g. the m lowest frequencies), by continuation (see the file comment).
+///
+/// What is reported: roots (m x n_points, row i = tracked branch i: first the
+/// selection.lowest roots of lowest frequency at the first velocity in increasing
+/// frequency, then one per seed), damping, the crossings of these branches found and
+/// refined exactly as flutter_sweep() does (Crossing::branch is the row here), the
+/// vectors of the tracked branches (A basis, unit norm) with keep_vectors, and how the
+/// sweep went: full_points (full eigen-decompositions, the first velocity included),
+/// doubts (the point, the first doubtful branch and the reason for each), factorizations.
+///
+/// What is not: the untracked branches are not watched. A crossing of a root that was
+/// not selected at the first velocity is not found, and a tracked branch is followed
+/// only as long as it stays itself (a branch that hands its identity to an untracked
+/// one at a coalescence is assigned by the tracking cost at a full decomposition, as in
+/// flutter_sweep()). The neutral band zero_tol uses, at continued points, the larger
+/// of the tracked |λ| and the spectral radius of the last full decomposition instead of
+/// the spectral radius. options.threads runs the refinements in parallel; the
+/// continuation itself is serial (each point starts from the previous one).
+///
+/// \param system callable `FlightCondition -> Eigen::MatrixXd` (A_ae of (4.5) or Ā_v of (4.33))
+/// \param sweep the case (velocities, n_dev, density/Mach)
+/// \param selection the branches (at least one; lowest <= the oscillatory roots at V_0)
+/// \param options the sweep options of flutter_sweep() (tracking cost, neutral bands,
+///        refinement; `vectors`, `ambiguity` and `track` do not apply)
+/// \param continuation the iteration and doubt thresholds
+/// \return status not_finite (a non-finite system matrix) or not_converged (a full
+///         decomposition failed) with roots empty and a message naming V; no_crossing if none
+template <class System>
+BranchSweep flutter_sweep_branches(System&& system, const SweepCase& sweep, const BranchSelection& selection,
+                                   const SweepOptions& options = {}, const ContinuationOptions& continuation = {}) {
+  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  return detail::flutter_sweep_branches_erased<>(erased, sweep, selection, options, continuation);
+}
+
+}  // namespace ase::flutter
