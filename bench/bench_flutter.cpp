@@ -13,39 +13,15 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter.hpp"
+#include "synthetic_plant.hpp"
 
 namespace {
 
 constexpr Eigen::Index kNh = 50, kNl = 8;
 
-// A(V) in the layout of (4.5): [0 I 0; -M^-1(K + q A0), -M^-1(B + q b/V A1), -q M^-1 D; 0 E (V/b) R]
-struct SyntheticPlant {
-  Eigen::VectorXd omega;
-  Eigen::MatrixXd A0, A1, D, E;
-  Eigen::VectorXd R;
-  SyntheticPlant() {
-    std::srand(42u);
-    omega = Eigen::VectorXd::LinSpaced(kNh, 1.0, 30.0);
-    A0 = 0.02 * Eigen::MatrixXd::Random(kNh, kNh);
-    A1 = 0.02 * Eigen::MatrixXd::Random(kNh, kNh);
-    A1.diagonal().array() += 0.05;
-    D = 0.05 * Eigen::MatrixXd::Random(kNh, kNl);
-    E = 0.05 * Eigen::MatrixXd::Random(kNl, kNh);
-    R = -Eigen::VectorXd::LinSpaced(kNl, 0.1, 2.0);
-  }
-  Eigen::MatrixXd operator()(const ase::FlightCondition& c) const {
-    const double V = c.velocity, b = c.semichord, q = c.dynamic_pressure();
-    const Eigen::Index n = 2 * kNh + kNl;
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-    A.block(0, kNh, kNh, kNh).setIdentity();
-    Eigen::MatrixXd K = omega.array().square().matrix().asDiagonal();
-    A.block(kNh, 0, kNh, kNh) = -(K + q * A0);
-    A.block(kNh, kNh, kNh, kNh) = -(q * b / V) * A1;
-    A.block(kNh, 2 * kNh, kNh, kNl) = -q * D;
-    A.block(2 * kNh, kNh, kNl, kNh) = E;
-    A.block(2 * kNh, 2 * kNh, kNl, kNl) = (V / b) * R.asDiagonal();
-    return A;
-  }
+// bench/synthetic_plant.hpp at n_h = 50, n_l = 8
+struct SyntheticPlant : ase_bench::SyntheticPlant {
+  SyntheticPlant() : ase_bench::SyntheticPlant(kNh, kNl, 30.0, 0.02) {}
 };
 
 ase::flutter::SweepCase sweep_case() {

@@ -15,6 +15,12 @@
 //    Counters: the times per velocity (ms) and the ratios `sweep/floor`,
 //    `sweep/dgeev`, `sweep/dgeev_vectors`, `floor/dgeev`; the parts of the sweep:
 //    `eig_vectors_ms` (Eigen's decomposition with vectors) and `correlations_ms`.
+//  * BM_large_continuation/<n_v>/<m>: flutter_sweep_branches (flutter/continuation.hpp)
+//    of the m lowest branches, as a ratio to the floor and to dgeev measured in the same
+//    run (`continuation/floor`, `continuation/dgeev`), the points decomposed fully
+//    (`full_points`), the Hessenberg reductions alone (`hessenberg/floor`: the O(n³) part
+//    of the continuation), and an untimed check against the full sweep
+//    (`max_root_difference`, `crossings_same` of `crossings_tracked`).
 //  * BM_large_sweep_threads/<n_v>/<threads>: wall time of the threaded sweep.
 //
 // n_v is 4 by default, so that the CI bench stage (every benchmark, one short run)
@@ -30,6 +36,7 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter.hpp"
+#include "synthetic_plant.hpp"
 #include "ase/linalg/lapack.hpp"  // ase::linalg::lapack_available, ASE_LAPACK_INT
 
 #if defined(ASE_USE_LAPACK)
@@ -58,34 +65,9 @@ int velocities_from_env() {
   return n >= 2 ? n : 4;
 }
 
-// A(V) in the layout of (4.5), as bench_flutter's plant at n_h = 200, n_l = 10
-struct LargePlant {
-  Eigen::VectorXd omega;
-  Eigen::MatrixXd A0, A1, D, E;
-  Eigen::VectorXd R;
-  LargePlant() {
-    std::srand(42u);
-    omega = Eigen::VectorXd::LinSpaced(kNh, 1.0, 60.0);
-    A0 = 0.01 * Eigen::MatrixXd::Random(kNh, kNh);
-    A1 = 0.01 * Eigen::MatrixXd::Random(kNh, kNh);
-    A1.diagonal().array() += 0.05;
-    D = 0.05 * Eigen::MatrixXd::Random(kNh, kNl);
-    E = 0.05 * Eigen::MatrixXd::Random(kNl, kNh);
-    R = -Eigen::VectorXd::LinSpaced(kNl, 0.1, 2.0);
-  }
-  Eigen::MatrixXd operator()(const ase::FlightCondition& c) const {
-    const double V = c.velocity, b = c.semichord, q = c.dynamic_pressure();
-    const Eigen::Index n = 2 * kNh + kNl;
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-    A.block(0, kNh, kNh, kNh).setIdentity();
-    A.block(kNh, 0, kNh, kNh) = -q * A0;
-    A.block(kNh, 0, kNh, kNh).diagonal() -= omega.array().square().matrix();
-    A.block(kNh, kNh, kNh, kNh) = -(q * b / V) * A1;
-    A.block(kNh, 2 * kNh, kNh, kNl) = -q * D;
-    A.block(2 * kNh, kNh, kNl, kNh) = E;
-    A.block(2 * kNh, 2 * kNh, kNl, kNl) = (V / b) * R.asDiagonal();
-    return A;
-  }
+// bench/synthetic_plant.hpp at n_h = 200, n_l = 10
+struct LargePlant : ase_bench::SyntheticPlant {
+  LargePlant() : ase_bench::SyntheticPlant(kNh, kNl, 60.0, 0.01) {}
 };
 
 ase::flutter::SweepCase large_case(int n_v) {
@@ -213,6 +195,89 @@ void BM_large_sweep(benchmark::State& st) {
   }
 }
 
+// The continuation sweep of the m lowest branches (flutter/continuation.hpp) against the
+// floor (eigenvalue-only decompositions of the same matrices) and dgeev in the same run,
+// thread CPU time; also one bare Hessenberg reduction per matrix (the continuation's
+// O(n³) part). Checked once (untimed): its roots equal the full sweep's rows of the same
+// branches (when_ambiguous, whose roots are every_point's) to 1e-10 of the largest root.
+void BM_large_continuation(benchmark::State& st) {
+  const int n_v = int(st.range(0));
+  const LargeSetup s(n_v);
+  ase::flutter::SweepOptions o;
+  o.threads = 1;
+  o.refine = false;
+  ase::flutter::BranchSelection sel;
+  sel.lowest = st.range(1);
+  double t_cont = 0, t_floor = 0, t_hess = 0, t_dgeev = 0;
+  int info = 0;
+  ase::flutter::BranchSweep b;
+  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd;
+  for (auto _ : st) {
+    double t0 = thread_cpu();
+    b = ase::flutter::flutter_sweep_branches(s, s.sweep, sel, o);
+    t_cont += thread_cpu() - t0;
+    benchmark::DoNotOptimize(b.roots.data());
+    t0 = thread_cpu();
+    for (const Eigen::MatrixXd& A : s.A) {
+      es.compute(A, false);
+      benchmark::DoNotOptimize(es.eigenvalues().data());
+    }
+    t_floor += thread_cpu() - t0;
+    t0 = thread_cpu();
+    for (const Eigen::MatrixXd& A : s.A) {
+      hd.compute(A);
+      benchmark::DoNotOptimize(hd.householderCoefficients().data());
+    }
+    t_hess += thread_cpu() - t0;
+#if defined(ASE_USE_LAPACK)
+    t_dgeev += dgeev_seconds(s.A, 'N', info);
+#endif
+  }
+  // the check against the full sweep of the same matrices
+  ase::flutter::SweepOptions lazy = o;
+  lazy.vectors = ase::flutter::SweepVectors::when_ambiguous;
+  const ase::flutter::FlutterSweep a = ase::flutter::flutter_sweep(s, s.sweep, lazy);
+  const double scale = a.roots.cwiseAbs().maxCoeff();
+  double worst = 0;
+  size_t same_crossings = 0, tracked_crossings = 0;
+  for (Eigen::Index i = 0; i < b.roots.rows(); ++i) {
+    Eigen::Index r = -1;
+    for (Eigen::Index j = 0; j < a.roots.rows(); ++j)
+      if (std::abs(a.roots(j, 0) - b.roots(i, 0)) <= 1e-12 * scale) r = j;
+    worst = r < 0 ? 1.0 : std::max(worst, (a.roots.row(r) - b.roots.row(i)).cwiseAbs().maxCoeff() / scale);
+    for (const ase::flutter::Crossing& c : a.crossings)
+      if (c.branch == r) {
+        ++tracked_crossings;
+        for (const ase::flutter::Crossing& d : b.crossings)
+          if (d.branch == i && d.point == c.point && d.kind == c.kind && d.onset == c.onset &&
+              std::abs(d.velocity - c.velocity) <= 1e-8 * c.velocity)
+            ++same_crossings;
+      }
+  }
+  const double it = double(st.iterations()), per = 1e3 / (it * n_v);
+  st.counters["states"] = double(s.A[0].rows());
+  st.counters["velocities"] = n_v;
+  st.counters["branches"] = double(sel.lowest);
+  st.counters["continuation_ms"] = t_cont * per;
+  st.counters["floor_ms"] = t_floor * per;
+  st.counters["hessenberg_ms"] = t_hess * per;
+  st.counters["continuation/floor"] = t_cont / t_floor;
+  st.counters["hessenberg/floor"] = t_hess / t_floor;
+  st.counters["full_points"] = double(b.full_points);
+  st.counters["factorizations_per_branch_point"] =
+      double(b.factorizations) / double(sel.lowest * std::max<Eigen::Index>(1, n_v - b.full_points));
+  st.counters["max_root_difference"] = worst;  // relative to the largest root
+  st.counters["crossings_tracked"] = double(tracked_crossings);  // the full sweep's, on these branches
+  st.counters["crossings_same"] = double(same_crossings);
+  st.counters["crossings"] = double(b.crossings.size());
+  if (ase::linalg::lapack_available) {
+    st.counters["dgeev_ms"] = t_dgeev * per;
+    st.counters["continuation/dgeev"] = t_cont / t_dgeev;
+    st.counters["dgeev_info"] = info;
+  }
+}
+
 void BM_large_sweep_threads(benchmark::State& st) {
   const LargeSetup s(int(st.range(0)));
   ase::flutter::SweepOptions o;
@@ -234,6 +299,11 @@ int main(int argc, char** argv) {
       ->Arg(n_v)
       ->Unit(benchmark::kMillisecond)
       ->Iterations(1);
+  for (int m : {10, 20})
+    benchmark::RegisterBenchmark("BM_large_continuation", BM_large_continuation)
+        ->Args({n_v, m})
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
   for (int t : {1, 2})
     benchmark::RegisterBenchmark("BM_large_sweep_threads", BM_large_sweep_threads)
         ->Args({n_v, t})

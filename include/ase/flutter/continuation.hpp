@@ -58,6 +58,9 @@ struct ContinuationOptions {
   double step_tol = 0.5;
   /// Doubt when two tracked roots are within coalescence_tol max(|λ_i|, |λ_j|).
   double coalescence_tol = 1e-6;
+  /// At a full point, each branch is assigned among its `candidates` roots nearest its
+  /// prediction (their eigenvectors computed by inverse iteration from its previous one).
+  Eigen::Index candidates = 4;
 };
 
 /// \brief Why a point was decomposed fully.
@@ -186,47 +189,6 @@ Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> si
   return Status::not_converged;
 }
 
-/// The tracked branches of a full decomposition (values, unit vectors) by the branch
-/// cost of tracking.hpp (eigenvalue distance to the prediction + w (1 - MAC) with the
-/// branch's previous vector), a minimum-cost assignment restricted to each branch's m
-/// cheapest roots (which holds the optimum of the m branches).
-template <class = void>
-std::vector<Eigen::Index> assign_branches(const Eigen::VectorXcd& pred, const Eigen::MatrixXcd& prev_vectors,
-                                          const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
-                                          const TrackingOptions& t) {
-  const Eigen::Index m = pred.size(), n = values.size();
-  const double rmax = std::max(values.cwiseAbs().maxCoeff(), pred.cwiseAbs().maxCoeff());
-  const double s0 = std::max(t.scale_floor * rmax, 1e-300);
-  Eigen::MatrixXd c(m, n);
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) {
-      double d = std::abs(pred(i) - values(j)) / (std::abs(pred(i)) + std::abs(values(j)) + s0);
-      if (t.vector_weight > 0) d += t.vector_weight * (1.0 - mac(prev_vectors.col(i), vectors.col(j), t.correlation_rows));
-      c(i, j) = d;
-    }
-  std::vector<char> in(size_t(n), 0);
-  std::vector<Eigen::Index> cols, order(static_cast<size_t>(n));
-  for (Eigen::Index i = 0; i < m; ++i) {
-    for (Eigen::Index j = 0; j < n; ++j) order[size_t(j)] = j;
-    const Eigen::Index keep = std::min(m, n);
-    std::partial_sort(order.begin(), order.begin() + keep, order.end(),
-                      [&](Eigen::Index a, Eigen::Index b) { return c(i, a) < c(i, b); });
-    for (Eigen::Index q = 0; q < keep; ++q)
-      if (!in[size_t(order[size_t(q)])]) {
-        in[size_t(order[size_t(q)])] = 1;
-        cols.push_back(order[size_t(q)]);
-      }
-  }
-  const Eigen::Index nc = Eigen::Index(cols.size());
-  Eigen::MatrixXd sq = Eigen::MatrixXd::Zero(nc, nc);  // rows >= m: free (cost 0)
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index q = 0; q < nc; ++q) sq(i, q) = c(i, cols[size_t(q)]);
-  const std::vector<Eigen::Index> a = assignment(sq);
-  std::vector<Eigen::Index> out(static_cast<size_t>(m));
-  for (Eigen::Index i = 0; i < m; ++i) out[size_t(i)] = cols[size_t(a[size_t(i)])];
-  return out;
-}
-
 /// flutter_sweep_branches() behind a type-erased system (one instantiation for every callable).
 template <class = void>
 BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
@@ -254,6 +216,8 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                    where << ": argument 'continuation.mac_min' must be in [0, 1]; found " << co.mac_min);
   ASE_THROW_UNLESS(co.step_tol > 0, where << ": argument 'continuation.step_tol' must be positive; found "
                                           << co.step_tol);
+  ASE_THROW_UNLESS(co.candidates >= 1,
+                   where << ": argument 'continuation.candidates' must be >= 1; found " << co.candidates);
   ASE_THROW_UNLESS(co.coalescence_tol >= 0,
                    where << ": argument 'continuation.coalescence_tol' must be >= 0; found " << co.coalescence_tol);
   const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
@@ -282,21 +246,19 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
     out.vectors.clear();
     return out;
   };
-  // full decomposition of A at point k: false if it failed (status set)
-  const auto full = [&](const Eigen::MatrixXd& A, Eigen::Index k, Eigen::Index branch, DoubtReason why) {
-    Roots r;
-    roots_of(A, es, r, true);
-    if (r.status != Status::ok) return false;
-    ++out.full_points;
-    out.doubts.push_back({k, branch, why});
-    rfull = std::max(r.values.cwiseAbs().maxCoeff(), 1e-300);
-    rmax[size_t(k)] = rfull;
+  // A full point k: all n roots `values` (spectral radius rf), the tracked branches
+  // selected (k = 0) or assigned by the tracking cost among each branch's nearest roots;
+  // vec(i, j, v): the unit A-basis eigenvector v of root j as seen from branch i (-1: none)
+  const auto place = [&](Eigen::Index k, Eigen::Index branch, DoubtReason why, const Eigen::VectorXcd& values,
+                         const std::function<bool(Eigen::Index, Eigen::Index, Eigen::VectorXcd&)>& vec) -> bool {
+    const double rf = std::max(values.cwiseAbs().maxCoeff(), 1e-300);
     std::vector<Eigen::Index> pick;
+    Eigen::VectorXcd v;
     if (k == 0) {
       std::vector<Eigen::Index> osc;
       for (Eigen::Index j = 0; j < n; ++j) {
-        const cd l = r.values(j);
-        if (l.imag() > options.real_tol * std::max(std::abs(l), rfull) && std::abs(l) > options.zero_tol * rfull)
+        const cd l = values(j);
+        if (l.imag() > options.real_tol * std::max(std::abs(l), rf) && std::abs(l) > options.zero_tol * rf)
           osc.push_back(j);
       }
       ASE_THROW_UNLESS(selection.lowest <= Eigen::Index(osc.size()),
@@ -304,39 +266,102 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                              << " oscillatory roots (Im > 0) at the first velocity V = " << V(0) << "; found "
                              << selection.lowest);
       std::stable_sort(osc.begin(), osc.end(),
-                       [&](Eigen::Index a, Eigen::Index b) { return r.values(a).imag() < r.values(b).imag(); });
+                       [&](Eigen::Index a, Eigen::Index b) { return values(a).imag() < values(b).imag(); });
       pick.assign(osc.begin(), osc.begin() + selection.lowest);
       for (size_t s = 0; s < selection.seeds.size(); ++s) {
         Eigen::Index best = -1;
         for (Eigen::Index j = 0; j < n; ++j) {
-          const cd l = r.values(j);
-          if (l.imag() < -options.real_tol * std::max(std::abs(l), rfull)) continue;
-          if (best < 0 || std::abs(l - selection.seeds[s]) < std::abs(r.values(best) - selection.seeds[s])) best = j;
+          const cd l = values(j);
+          if (l.imag() < -options.real_tol * std::max(std::abs(l), rf)) continue;
+          if (best < 0 || std::abs(l - selection.seeds[s]) < std::abs(values(best) - selection.seeds[s])) best = j;
         }
         ASE_THROW_UNLESS(best >= 0, where << ": internal error: no root with Im >= 0 for seed " << s);
         ASE_THROW_UNLESS(std::find(pick.begin(), pick.end(), best) == pick.end(),
                          where << ": argument 'selection.seeds' must pick distinct roots; seed " << s << " = "
-                               << selection.seeds[s] << " picks the root " << r.values(best)
-                               << " picked before");
+                               << selection.seeds[s] << " picks the root " << values(best) << " picked before");
         pick.push_back(best);
       }
       m = Eigen::Index(pick.size());
+      Eigen::MatrixXcd xs(n, m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (!vec(-1, pick[size_t(i)], v)) return false;
+        xs.col(i) = v;
+      }
       out.roots.resize(m, np);
-      x.resize(n, m);
+      x = std::move(xs);
     } else {
       Eigen::VectorXcd pred = out.roots.col(k - 1);
       if (k >= 2) pred += (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2)) * (out.roots.col(k - 1) - out.roots.col(k - 2));
-      pick = assign_branches(pred, x, r.values, r.vectors, options.tracking);
+      // candidates: each branch's nearest roots by the eigenvalue distance, with their
+      // vectors as seen from the branch; the cost of tracking.hpp among them
+      const Eigen::Index nc = std::min<Eigen::Index>(n, std::max<Eigen::Index>(co.candidates, 1));
+      std::vector<Eigen::Index> order(static_cast<size_t>(n));
+      std::vector<std::vector<Eigen::Index>> cand(static_cast<size_t>(m));
+      std::vector<Eigen::MatrixXcd> cvec(static_cast<size_t>(m));
+      std::vector<Eigen::Index> cols;  // the union, for the assignment
+      for (Eigen::Index i = 0; i < m; ++i) {
+        for (Eigen::Index j = 0; j < n; ++j) order[size_t(j)] = j;
+        std::partial_sort(order.begin(), order.begin() + nc, order.end(), [&](Eigen::Index a, Eigen::Index b) {
+          return std::abs(values(a) - pred(i)) < std::abs(values(b) - pred(i));
+        });
+        cand[size_t(i)].assign(order.begin(), order.begin() + nc);
+        cvec[size_t(i)].resize(n, nc);
+        for (Eigen::Index q = 0; q < nc; ++q) {
+          if (!vec(i, cand[size_t(i)][size_t(q)], v)) return false;
+          cvec[size_t(i)].col(q) = v;
+          if (std::find(cols.begin(), cols.end(), cand[size_t(i)][size_t(q)]) == cols.end())
+            cols.push_back(cand[size_t(i)][size_t(q)]);
+        }
+      }
+      // the square assignment: m branches (cost to a non-candidate: that of the farthest
+      // possible, 1 + w) plus free rows, over the union of the candidates (at least m
+      // columns: every other column of a branch costs the maximum)
+      for (Eigen::Index j = 0; Eigen::Index(cols.size()) < m && j < n; ++j)
+        if (std::find(cols.begin(), cols.end(), j) == cols.end()) cols.push_back(j);
+      const Eigen::Index nu = Eigen::Index(cols.size());
+      const TrackingOptions& t = options.tracking;
+      const double smax = std::max(rf, pred.cwiseAbs().maxCoeff());
+      const double s0 = std::max(t.scale_floor * smax, 1e-300);
+      Eigen::MatrixXd c = Eigen::MatrixXd::Zero(nu, nu);
+      for (Eigen::Index i = 0; i < m; ++i)
+        for (Eigen::Index u = 0; u < nu; ++u) {
+          const Eigen::Index j = cols[size_t(u)];
+          const auto it = std::find(cand[size_t(i)].begin(), cand[size_t(i)].end(), j);
+          const double d = std::abs(pred(i) - values(j)) / (std::abs(pred(i)) + std::abs(values(j)) + s0);
+          c(i, u) = it == cand[size_t(i)].end()
+                        ? 1.0 + std::max(t.vector_weight, 0.0)
+                        : d + (t.vector_weight > 0
+                                   ? t.vector_weight * (1.0 - mac(x.col(i), cvec[size_t(i)].col(it - cand[size_t(i)].begin()),
+                                                                  t.correlation_rows))
+                                   : 0.0);
+        }
+      const std::vector<Eigen::Index> asg = assignment(c);
+      Eigen::MatrixXcd xs(n, m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const Eigen::Index j = cols[size_t(asg[size_t(i)])];
+        pick.push_back(j);
+        const auto it = std::find(cand[size_t(i)].begin(), cand[size_t(i)].end(), j);
+        if (it != cand[size_t(i)].end()) {
+          xs.col(i) = cvec[size_t(i)].col(it - cand[size_t(i)].begin());
+        } else {
+          if (!vec(i, j, v)) return false;
+          xs.col(i) = v;
+        }
+      }
+      x = std::move(xs);
     }
-    for (Eigen::Index i = 0; i < m; ++i) {
-      out.roots(i, k) = r.values(pick[size_t(i)]);
-      x.col(i) = r.vectors.col(pick[size_t(i)]);
-    }
+    for (Eigen::Index i = 0; i < m; ++i) out.roots(i, k) = values(pick[size_t(i)]);
+    ++out.full_points;
+    out.doubts.push_back({k, branch, why});
+    rfull = rf;
+    rmax[size_t(k)] = rf;
     return true;
   };
   Eigen::MatrixXd Y, Xr;  // real parts | imaginary parts, n x 2m
+  Eigen::MatrixXd Hc, As;
   Eigen::VectorXcd y;
   Eigen::VectorXcd lam;
+  Eigen::RealSchur<Eigen::MatrixXd> rs;
   for (Eigen::Index k = 0; k < np; ++k) {
     const Eigen::MatrixXd A = system(out.conditions[size_t(k)]);
     if (k == 0) n = A.rows();
@@ -345,20 +370,24 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                            << A.rows() << " x " << A.cols() << " at V = " << V(k) << " and " << n
                            << " states at V = " << V(0));
     if (!A.allFinite()) return fail(Status::not_finite, "the system matrix is not finite", k);
-    if (k == 0) {
-      if (!full(A, 0, 0, DoubtReason::first_point)) return fail(Status::not_converged, "eigenvalues failed", k);
-    } else {
+    // the Hessenberg form of A / max|a_ij| (RealSchur's scaling: the same Schur form as
+    // Eigen::EigenSolver's at a full point)
+    double scale = n > 0 ? A.cwiseAbs().maxCoeff() : 1.0;
+    if (!(scale > 0)) scale = 1.0;
+    As = A / scale;
+    hd.compute(As);
+    Hc = hd.matrixH();
+    H = Hc;
+    const double normH = H.norm();
+    Eigen::Index bad = -1;
+    DoubtReason why = DoubtReason::first_point;
+    if (k > 0) {
       // continuation of every branch on the Hessenberg form
-      hd.compute(A);
-      H = hd.matrixH();
-      const double normH = H.norm();
       Xr.resize(n, 2 * m);
       Xr.leftCols(m) = x.real();
       Xr.rightCols(m) = x.imag();
       Y.noalias() = hd.matrixQ().adjoint() * Xr;
       lam.resize(m);
-      Eigen::Index bad = -1;
-      DoubtReason why = DoubtReason::not_converged;
       for (Eigen::Index i = 0; i < m && bad < 0; ++i) {
         cd pred = out.roots(i, k - 1);
         double s = 0.0;  // the last step, scaled to this interval
@@ -375,8 +404,9 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
         y.resize(n);
         y.real() = Y.col(i);
         y.imag() = Y.col(m + i);
-        cd l = pred;
-        const Status st = continue_root(H, normH, pred, y, l, co, lu, out.factorizations);
+        cd l = pred / scale;
+        const Status st = continue_root(H, normH, pred / scale, y, l, co, lu, out.factorizations);
+        l *= scale;
         if (st != Status::ok) {
           bad = i;
           why = st == Status::not_finite ? DoubtReason::not_finite : DoubtReason::not_converged;
@@ -397,10 +427,9 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
         Y.col(i) = y.real();
         Y.col(m + i) = y.imag();
       }
-      Eigen::MatrixXcd xn;
       if (bad < 0) {
         Xr.noalias() = hd.matrixQ() * Y;
-        xn.resize(n, m);
+        Eigen::MatrixXcd xn(n, m);
         xn.real() = Xr.leftCols(m);
         xn.imag() = Xr.rightCols(m);
         for (Eigen::Index i = 0; i < m && bad < 0; ++i)
@@ -408,13 +437,67 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
             bad = i;
             why = DoubtReason::low_mac;
           }
+        if (bad < 0) {
+          x = std::move(xn);
+          out.roots.col(k) = lam;
+          rmax[size_t(k)] = std::max(rfull, lam.cwiseAbs().maxCoeff());
+        }
       }
-      if (bad >= 0) {
-        if (!full(A, k, bad, why)) return fail(Status::not_converged, "eigenvalues failed", k);
-      } else {
-        x = std::move(xn);
-        out.roots.col(k) = lam;
-        rmax[size_t(k)] = std::max(rfull, lam.cwiseAbs().maxCoeff());
+    }
+    if (k == 0 || bad >= 0) {
+      // full point: eigenvalues from the real Schur form of this Hessenberg matrix, the
+      // vectors of the candidate roots by inverse iteration from the branch's previous
+      // vector; Eigen::EigenSolver with vectors if that fails
+      bool done = false;
+      rs.computeFromHessenberg(Hc, Hc, false);
+      if (rs.info() == Eigen::Success) {
+        const Eigen::MatrixXd& T = rs.matrixT();
+        Eigen::VectorXcd values(n);
+        for (Eigen::Index j = 0; j < n; ++j) {
+          if (j + 1 < n && T(j + 1, j) != 0.0) {  // a 2 x 2 block: (a + d)/2 ± sqrt(((a - d)/2)² + bc)
+            const double h = 0.5 * (T(j, j) - T(j + 1, j + 1)), mid = 0.5 * (T(j, j) + T(j + 1, j + 1));
+            const cd root = std::sqrt(cd(h * h + T(j, j + 1) * T(j + 1, j), 0.0));
+            values(j) = scale * (mid + root);
+            values(j + 1) = scale * (mid - root);
+            if (values(j).imag() < values(j + 1).imag()) std::swap(values(j), values(j + 1));
+            ++j;
+          } else {
+            values(j) = scale * T(j, j);
+          }
+        }
+        if (values.allFinite()) {
+          const auto vec = [&](Eigen::Index i, Eigen::Index j, Eigen::VectorXcd& v) {
+            Eigen::VectorXcd z(n);
+            if (i >= 0) {
+              z.real() = Y.col(i);
+              z.imag() = Y.col(m + i);
+            }
+            if (i < 0 || !(z.norm() > 0)) z.setOnes();
+            cd l = values(j) / scale;
+            if (continue_root(H, normH, values(j) / scale, z, l, co, lu, out.factorizations) != Status::ok) return false;
+            Eigen::MatrixXd zr(n, 2);
+            zr.col(0) = z.real();
+            zr.col(1) = z.imag();
+            const Eigen::MatrixXd w = hd.matrixQ() * zr;
+            v.resize(n);
+            v.real() = w.col(0);
+            v.imag() = w.col(1);
+            v /= v.norm();
+            return true;
+          };
+          done = place(k, bad < 0 ? 0 : bad, why, values, vec);
+        }
+      }
+      if (!done) {
+        Roots r;
+        roots_of(A, es, r, true);
+        if (r.status != Status::ok) return fail(r.status, "eigenvalues failed", k);
+        const auto vec = [&](Eigen::Index, Eigen::Index j, Eigen::VectorXcd& v) {
+          v = r.vectors.col(j);
+          return true;
+        };
+        if (!place(k, bad < 0 ? 0 : bad, why, r.values, vec))
+          return fail(Status::not_converged, "eigenvalues failed", k);
       }
     }
     if (keep) X[size_t(k)] = x;
