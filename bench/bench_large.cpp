@@ -19,7 +19,8 @@
 //    of the m lowest branches, as a ratio to the floor and to dgeev measured in the same
 //    run (`continuation/floor`, `continuation/dgeev`), the points decomposed fully
 //    (`full_points`), the Hessenberg reductions alone (`hessenberg/floor`: the O(n³) part
-//    of the continuation), and an untimed check against the full sweep
+//    of the continuation), Q applied to the tracked vectors (`q_apply/floor`: what the
+//    eigenvector check costs beyond an eigenvalue-only continuation), and an untimed check against the full sweep
 //    (`max_root_difference`, `crossings_same` of `crossings_tracked`).
 //  * BM_large_sweep_threads/<n_v>/<threads>: wall time of the threaded sweep.
 //
@@ -208,7 +209,8 @@ void BM_large_continuation(benchmark::State& st) {
   o.refine = false;
   ase::flutter::BranchSelection sel;
   sel.lowest = st.range(1);
-  double t_cont = 0, t_floor = 0, t_hess = 0, t_dgeev = 0;
+  double t_cont = 0, t_floor = 0, t_hess = 0, t_q = 0, t_dgeev = 0;
+  const Eigen::MatrixXd X2 = Eigen::MatrixXd::Random(s.A[0].rows(), 2 * sel.lowest);
   int info = 0;
   ase::flutter::BranchSweep b;
   Eigen::EigenSolver<Eigen::MatrixXd> es;
@@ -224,12 +226,19 @@ void BM_large_continuation(benchmark::State& st) {
       benchmark::DoNotOptimize(es.eigenvalues().data());
     }
     t_floor += thread_cpu() - t0;
-    t0 = thread_cpu();
     for (const Eigen::MatrixXd& A : s.A) {
+      t0 = thread_cpu();
       hd.compute(A);
       benchmark::DoNotOptimize(hd.householderCoefficients().data());
+      const double t1 = thread_cpu();
+      t_hess += t1 - t0;
+      // the continuation's use of Q: the tracked vectors (real | imaginary parts) mapped
+      // to the Hessenberg basis and back, once per point
+      Eigen::MatrixXd Y = hd.matrixQ().adjoint() * X2;
+      Y = hd.matrixQ() * Y;
+      benchmark::DoNotOptimize(Y.data());
+      t_q += thread_cpu() - t1;
     }
-    t_hess += thread_cpu() - t0;
 #if defined(ASE_USE_LAPACK)
     t_dgeev += dgeev_seconds(s.A, 'N', info);
 #endif
@@ -264,6 +273,7 @@ void BM_large_continuation(benchmark::State& st) {
   st.counters["hessenberg_ms"] = t_hess * per;
   st.counters["continuation/floor"] = t_cont / t_floor;
   st.counters["hessenberg/floor"] = t_hess / t_floor;
+  st.counters["q_apply/floor"] = t_q / t_floor;  // Q^T and Q on the n x 2m vectors
   st.counters["full_points"] = double(b.full_points);
   st.counters["factorizations_per_branch_point"] =
       double(b.factorizations) / double(sel.lowest * std::max<Eigen::Index>(1, n_v - b.full_points));

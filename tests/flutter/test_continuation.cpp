@@ -92,8 +92,16 @@ inline size_t require_same_branches(const fl::FlutterSweep& a, const fl::BranchS
     if (row_of.count(c.branch)) expect.push_back(c);
   REQUIRE(b.crossings.size() == expect.size());
   for (size_t q = 0; q < expect.size(); ++q) {
-    const fl::Crossing &x = expect[q], &y = b.crossings[q];
+    const fl::Crossing& x = expect[q];
     INFO("crossing " << q << " at " << x.speed());
+    // the same crossing: on the same branch at the same point (crossings at one speed
+    // may come in either order)
+    size_t u = 0;
+    while (u < b.crossings.size() &&
+           !(b.crossings[u].branch == row_of[x.branch] && b.crossings[u].point == x.point && b.crossings[u].kind == x.kind))
+      ++u;
+    REQUIRE(u < b.crossings.size());
+    const fl::Crossing& y = b.crossings[u];
     CHECK(y.kind == x.kind);
     CHECK(y.onset == x.onset);
     CHECK(y.branch == row_of[x.branch]);
@@ -262,7 +270,37 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
   fl::BranchSelection sel;
   sel.lowest = 4;
   const fl::BranchSweep b = fl::flutter_sweep_branches(sys, c, sel);
-  CHECK(test_continuation::require_same_branches(a, b) >= 1);
+  // the roots reach 1900 rad/s (lag states) and the matrix is far from normal: both
+  // sweeps' roots carry errors of ~1e-10 of the largest root; the reference that decides
+  // is a long double decomposition at every 8th point (independent of both)
+  CHECK(test_continuation::require_same_branches(a, b, 1e-9) >= 1);
+  const double scale = a.roots.cwiseAbs().maxCoeff();
+  double err_cont = 0, err_full = 0;
+  for (Eigen::Index k = 0; k < b.roots.cols(); k += 8) {
+    using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    const Eigen::EigenSolver<MatL> el(MatL(sys(b.conditions[size_t(k)]).cast<long double>()), false);
+    REQUIRE(el.info() == Eigen::Success);
+    for (Eigen::Index i = 0; i < b.roots.rows(); ++i) {
+      long double best = std::numeric_limits<long double>::infinity();
+      std::complex<long double> exact;
+      for (Eigen::Index j = 0; j < el.eigenvalues().size(); ++j) {
+        const std::complex<long double> l = el.eigenvalues()(j);
+        const std::complex<long double> bl(b.roots(i, k).real(), b.roots(i, k).imag());
+        if (std::abs(l - bl) < best) {
+          best = std::abs(l - bl);
+          exact = l;
+        }
+      }
+      err_cont = std::max(err_cont, double(best));
+      double e_full = std::numeric_limits<double>::infinity();  // the full sweep's nearest root
+      for (Eigen::Index j = 0; j < a.roots.rows(); ++j)
+        e_full = std::min(e_full, double(std::abs(std::complex<long double>(a.roots(j, k).real(), a.roots(j, k).imag()) - exact)));
+      err_full = std::max(err_full, e_full);
+    }
+  }
+  INFO("largest error against long double: continuation " << err_cont << ", full sweep " << err_full
+                                                          << ", largest root " << scale);
+  CHECK(err_cont <= 1e-10 * scale);
   REQUIRE(b.first() >= 0);
   CHECK_THAT(b.crossings[size_t(b.first())].speed(),
              ase_test::WithinRel(a.crossings[size_t(a.first())].speed(), 1e-9));

@@ -18,6 +18,14 @@
 /// branches converge to one eigenvalue, a branch's eigenvector correlates with its
 /// previous one below mac_min, or its root lands farther from the prediction than
 /// step_tol times the step the branch took before.
+///
+/// A full point (the first velocity, and each point in doubt) reuses the Hessenberg
+/// matrix: its real Schur form without vectors (the eigenvalues Eigen::EigenSolver
+/// computes: A is scaled by max |a_ij| as there), then per tracked branch the
+/// `candidates` roots nearest its prediction get eigenvectors by inverse iteration from
+/// the branch's previous vector (at a double root: the eigenvector nearest the branch's
+/// own), and the branches are assigned by the cost of tracking.hpp (eigenvalue distance
+/// plus w (1 - MAC)); Eigen::EigenSolver with vectors if that fails.
 
 #include <algorithm>
 #include <cmath>
@@ -563,3 +571,18 @@ BranchSweep flutter_sweep_branches(System&& system, const SweepCase& sweep, cons
 }
 
 }  // namespace ase::flutter
+
+// ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#if ASE_INSTANTIATE_FLUTTER_CONTINUATION
+#define ASE_INST_ template
+#elif ASE_COMPILED
+#define ASE_INST_ extern template
+#endif
+#ifdef ASE_INST_
+namespace ase::flutter {
+ASE_INST_ BranchSweep detail::flutter_sweep_branches_erased<>(
+    const std::function<Eigen::MatrixXd(const FlightCondition&)>&, const SweepCase&, const BranchSelection&,
+    const SweepOptions&, const ContinuationOptions&);
+}  // namespace ase::flutter
+#undef ASE_INST_
+#endif
