@@ -270,10 +270,9 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
   fl::BranchSelection sel;
   sel.lowest = 4;
   const fl::BranchSweep b = fl::flutter_sweep_branches(sys, c, sel);
-  // the roots reach 1900 rad/s (lag states) and the matrix is far from normal: both
-  // sweeps' roots carry errors of ~1e-10 of the largest root; the reference that decides
-  // is a long double decomposition at every 8th point (independent of both)
-  CHECK(test_continuation::require_same_branches(a, b, 1e-9) >= 1);
+  // the roots reach 1900 rad/s (lag states) and the matrix is far from normal; the
+  // reference is a long double decomposition at every 8th point (independent of both)
+  CHECK(test_continuation::require_same_branches(a, b) >= 1);
   const double scale = a.roots.cwiseAbs().maxCoeff();
   double err_cont = 0, err_full = 0;
   for (Eigen::Index k = 0; k < b.roots.cols(); k += 8) {
@@ -300,7 +299,10 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
   }
   INFO("largest error against long double: continuation " << err_cont << ", full sweep " << err_full
                                                           << ", largest root " << scale);
-  CHECK(err_cont <= 1e-10 * scale);
+  // measured: 1.3e-9 both (without the polish solve, ContinuationOptions::polish = 0:
+  // 4e-7 for the continuation, the Rayleigh quotient being first-order in the vector)
+  CHECK(err_cont <= 1e-11 * scale);
+  CHECK(err_cont <= 3 * err_full + 1e-14 * scale);
   REQUIRE(b.first() >= 0);
   CHECK_THAT(b.crossings[size_t(b.first())].speed(),
              ase_test::WithinRel(a.crossings[size_t(a.first())].speed(), 1e-9));
@@ -371,6 +373,12 @@ TEST_CASE("continuation: statuses and bad input name the argument", "[flutter][c
   co = {};
   co.mac_min = 1.5;
   REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(sys, sc, sel, {}, co), ASE_CONTAINS("continuation.mac_min"));
+  co = {};
+  co.polish = -1;
+  REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(sys, sc, sel, {}, co), ASE_CONTAINS("continuation.polish"));
+  co = {};
+  co.candidates = 0;
+  REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(sys, sc, sel, {}, co), ASE_CONTAINS("continuation.candidates"));
   co = {};
   co.step_tol = 0;
   REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(sys, sc, sel, {}, co), ASE_CONTAINS("continuation.step_tol"));

@@ -69,6 +69,10 @@ struct ContinuationOptions {
   /// At a full point, each branch is assigned among its `candidates` roots nearest its
   /// prediction (their eigenvectors computed by inverse iteration from its previous one).
   Eigen::Index candidates = 4;
+  /// Solves with the converged factors after the residual test holds (each kept while
+  /// the residual does not grow): the Rayleigh quotient's error is first-order in the
+  /// vector's for a non-normal H, so this buys accuracy for about half an iteration each.
+  int polish = 1;
 };
 
 /// \brief Why a point was decomposed fully.
@@ -173,7 +177,7 @@ Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> si
   if (!(ny > 0) || !std::isfinite(ny)) return Status::not_finite;
   y /= ny;
   const Eigen::Index n = H.rows();
-  Eigen::VectorXcd hy(n);
+  Eigen::VectorXcd hy(n), z(n);
   Eigen::VectorXd yr(n), yi(n), hr(n), hi(n);
   for (int it = 0; it < o.max_iterations; ++it) {
     lu.factor(H, sigma, tiny);
@@ -190,8 +194,32 @@ Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> si
     hy.imag() = hi;
     lambda = y.dot(hy);  // yᴴ H y, ‖y‖ = 1
     if (!std::isfinite(lambda.real()) || !std::isfinite(lambda.imag())) return Status::not_finite;
-    const double r = (hy - lambda * y).norm();
-    if (r <= o.residual_tol * normH) return Status::ok;
+    double r = (hy - lambda * y).norm();
+    if (r <= o.residual_tol * normH) {
+      // polish: further solves with the same factors (the Rayleigh quotient of a
+      // non-normal H is only first-order accurate in the vector), kept while the
+      // residual does not grow
+      for (int p = 0; p < o.polish; ++p) {
+        z = y;
+        lu.solve(z);
+        const double nq = z.norm();
+        if (!(nq > 0) || !std::isfinite(nq)) break;
+        z /= nq;
+        yr = z.real();
+        yi = z.imag();
+        hr.noalias() = H * yr;
+        hi.noalias() = H * yi;
+        hy.real() = hr;
+        hy.imag() = hi;
+        const std::complex<double> lz = z.dot(hy);
+        const double rz = (hy - lz * z).norm();
+        if (!(rz <= r)) break;
+        y = z;
+        lambda = lz;
+        r = rz;
+      }
+      return Status::ok;
+    }
     sigma = lambda;
   }
   return Status::not_converged;
@@ -224,6 +252,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                    where << ": argument 'continuation.mac_min' must be in [0, 1]; found " << co.mac_min);
   ASE_THROW_UNLESS(co.step_tol > 0, where << ": argument 'continuation.step_tol' must be positive; found "
                                           << co.step_tol);
+  ASE_THROW_UNLESS(co.polish >= 0, where << ": argument 'continuation.polish' must be >= 0; found " << co.polish);
   ASE_THROW_UNLESS(co.candidates >= 1,
                    where << ": argument 'continuation.candidates' must be >= 1; found " << co.candidates);
   ASE_THROW_UNLESS(co.coalescence_tol >= 0,
@@ -554,7 +583,8 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
 /// the spectral radius. options.threads runs the refinements in parallel; the
 /// continuation itself is serial (each point starts from the previous one).
 ///
-/// \param system callable `FlightCondition -> Eigen::MatrixXd` (A_ae of (4.5) or Ā_v of (4.33))
+/// \param system callable `FlightCondition -> Eigen::MatrixXd` (A_ae of (4.5) or Ā_v of (4.33));
+///        safe to call from several threads at once when options.threads > 1 (refinements)
 /// \param sweep the case (velocities, n_dev, density/Mach)
 /// \param selection the branches (at least one; lowest <= the oscillatory roots at V_0)
 /// \param options the sweep options of flutter_sweep() (tracking cost, neutral bands,
