@@ -17,6 +17,7 @@
 
 #include "ase/flutter/continuation.hpp"
 #include "flutter/flutter_models.hpp"
+#include "../../bench/synthetic_plant.hpp"  // the benchmarks' plant, at a small size
 
 namespace fl = ase::flutter;
 
@@ -36,36 +37,6 @@ inline Eigen::MatrixXd two_modes(cd la, cd lb) {
   T << 1, 0.2, 0.1, 0, 0.1, 1, 0, 0.3, 0, 0.2, 1, 0.1, 0.3, 0, 0.2, 1;
   return T * J * T.inverse();
 }
-
-// bench_large's synthetic plant (bench/synthetic_plant.hpp) at a small size: A(V) in the
-// layout of (4.5) with random aerodynamic coupling
-struct Plant {
-  Eigen::Index nh, nl;
-  Eigen::VectorXd omega, R;
-  Eigen::MatrixXd A0, A1, D, E;
-  Plant(Eigen::Index nh_, Eigen::Index nl_, double wmax, double coupling) : nh(nh_), nl(nl_) {
-    std::srand(42u);
-    omega = Eigen::VectorXd::LinSpaced(nh, 1.0, wmax);
-    A0 = coupling * Eigen::MatrixXd::Random(nh, nh);
-    A1 = coupling * Eigen::MatrixXd::Random(nh, nh);
-    A1.diagonal().array() += 0.05;
-    D = 0.05 * Eigen::MatrixXd::Random(nh, nl);
-    E = 0.05 * Eigen::MatrixXd::Random(nl, nh);
-    R = -Eigen::VectorXd::LinSpaced(nl, 0.1, 2.0);
-  }
-  Eigen::MatrixXd operator()(const ase::FlightCondition& c) const {
-    const double V = c.velocity, b = c.semichord, q = c.dynamic_pressure();
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh + nl, 2 * nh + nl);
-    A.block(0, nh, nh, nh).setIdentity();
-    A.block(nh, 0, nh, nh) = -q * A0;
-    A.block(nh, 0, nh, nh).diagonal() -= omega.array().square().matrix();
-    A.block(nh, nh, nh, nh) = -(q * b / V) * A1;
-    A.block(nh, 2 * nh, nh, nl) = -q * D;
-    A.block(2 * nh, nh, nl, nh) = E;
-    A.block(2 * nh, 2 * nh, nl, nl) = (V / b) * R.asDiagonal();
-    return A;
-  }
-};
 
 // The continuation b against the full sweep a of the same system: every tracked row is a
 // row of a (the same root at the first velocity) with the same roots to 1e-10 of the
@@ -164,9 +135,9 @@ TEST_CASE("continuation: typical section, the two structural branches and a seed
   }
 }
 
-TEST_CASE("continuation: synthetic plant (bench_large's at 48 states), the 10 lowest branches",
+TEST_CASE("continuation: synthetic plant (bench_large's, 48 states, strong coupling), the 10 lowest branches",
           "[flutter][continuation]") {
-  const test_continuation::Plant p(20, 8, 30.0, 0.3);
+  const ase_bench::SyntheticPlant p(20, 8, 30.0, 0.3);
   fl::SweepCase c;
   c.velocities.resize(2);
   c.velocities << 1.0, 40.0;
