@@ -33,3 +33,20 @@ endif()
 if(TARGET ase::io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
+
+# The examples run as tests too (under ASan + UBSan in CI), not only compiled: the demo
+# exits non-zero when a result disagrees with its reference, analyze_model when the
+# analysis reports a finding.
+if(ASE_BUILD_TESTS)
+  add_test(NAME examples/demo COMMAND ase_demo WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(examples/demo PROPERTIES LABELS "unit;examples")
+  foreach(src IN LISTS ase_examples)
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME examples/${name} COMMAND ${name})
+    set_tests_properties(examples/${name} PROPERTIES LABELS "unit;examples")
+  endforeach()
+  if(TARGET ase_analyze_model)
+    add_test(NAME examples/analyze_model COMMAND ase_analyze_model)
+    set_tests_properties(examples/analyze_model PROPERTIES LABELS "unit;examples")
+  endif()
+endif()
