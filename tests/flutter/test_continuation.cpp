@@ -353,7 +353,9 @@ TEST_CASE("continuation: statuses and bad input name the argument", "[flutter][c
   co = {};
   co.step_tol = 0;
   REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(sys, sc, sel, {}, co), ASE_CONTAINS("continuation.step_tol"));
-  // a system matrix that changes size, or becomes non-finite
+  // an empty system matrix, one that changes size, or becomes non-finite
+  auto empty = [](const ase::FlightCondition&) { return Eigen::MatrixXd(0, 0); };
+  REQUIRE_THROWS_WITH(fl::flutter_sweep_branches(empty, sc, sel), ASE_CONTAINS("'system'"));
   auto grows = [&](const ase::FlightCondition& c) {
     return c.velocity > 1.0 ? Eigen::MatrixXd::Identity(3, 3) : Eigen::MatrixXd(sys(c));
   };

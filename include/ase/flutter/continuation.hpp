@@ -10,11 +10,14 @@
 /// from the branch's previous roots (linearly from two points, quadratically from
 /// three), an O(n²) complex LU of the Hessenberg H - σI with pivoting between adjacent
 /// rows only, and Rayleigh-quotient iteration from the branch's previous eigenvector
-/// (mapped by Qᵀ) until the residual test ‖H x - λ x‖ <= residual_tol ‖H‖_F ‖x‖ holds.
-/// That costs one Hessenberg reduction plus O(m n²) instead of a real Schur
-/// decomposition of the whole spectrum. A point is in doubt, and is decomposed fully
-/// (Eigen::EigenSolver with vectors, the tracked branches assigned by the branch cost
-/// of tracking.hpp), when some branch does not converge within max_iterations, two
+/// (mapped by Qᵀ) until the residual test ‖H x - λ x‖ <= residual_tol ‖H‖_F ‖x‖ holds,
+/// then `polish` solves with the same factors (the Rayleigh quotient of a non-normal H
+/// is first-order in the vector's error: without them the strip wing's roots were 300x
+/// less accurate than the Schur form's). That costs one Hessenberg reduction plus
+/// O(m n²) instead of a real Schur decomposition of the whole spectrum (at 410 states,
+/// 200 velocities: 0.19-0.24x Eigen's eigenvalue-only EigenSolver, docs/architecture.md).
+/// A point is in doubt, and is decomposed fully (below), when some branch does not
+/// converge within max_iterations, two
 /// branches converge to one eigenvalue, a branch's eigenvector correlates with its
 /// previous one below mac_min, or its root lands farther from the prediction than
 /// step_tol times the step the branch took before.
@@ -312,7 +315,9 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
           if (l.imag() < -options.real_tol * std::max(std::abs(l), rf)) continue;
           if (best < 0 || std::abs(l - selection.seeds[s]) < std::abs(values(best) - selection.seeds[s])) best = j;
         }
-        ASE_THROW_UNLESS(best >= 0, where << ": internal error: no root with Im >= 0 for seed " << s);
+        ASE_THROW_UNLESS(best >= 0, where << ": argument 'selection.seeds': no root with Im >= 0 at the first "
+                                             "velocity for seed "
+                                          << s);
         ASE_THROW_UNLESS(std::find(pick.begin(), pick.end(), best) == pick.end(),
                          where << ": argument 'selection.seeds' must pick distinct roots; seed " << s << " = "
                                << selection.seeds[s] << " picks the root " << values(best) << " picked before");
@@ -401,7 +406,12 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
   Eigen::RealSchur<Eigen::MatrixXd> rs;
   for (Eigen::Index k = 0; k < np; ++k) {
     const Eigen::MatrixXd A = system(out.conditions[size_t(k)]);
-    if (k == 0) n = A.rows();
+    if (k == 0) {
+      n = A.rows();
+      ASE_THROW_UNLESS(n >= 1 && A.cols() == n, where << ": argument 'system' must return a square matrix with at least "
+                                                         "one row; found "
+                                                      << A.rows() << " x " << A.cols() << " at V = " << V(0));
+    }
     ASE_THROW_UNLESS(A.rows() == A.cols() && A.rows() == n,
                      where << ": argument 'system' must return square matrices of one size; found "
                            << A.rows() << " x " << A.cols() << " at V = " << V(k) << " and " << n
