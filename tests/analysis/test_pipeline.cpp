@@ -388,14 +388,15 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
     REQUIRE(gs.d_rms[1].has_value());
     // pitch rate: analytic (7.29)-(7.30) through reduce_derivative vs central differences
     CHECK_THAT(*gs.d_rms[0], WithinRel(gs.d_rms_difference[0], 1e-4));
-    // the tip acceleration (rigid plunge included) has an RMS accurate to about 2e-6 relative
+    // the tip acceleration (rigid plunge included) has an RMS accurate to about 1e-5 relative
     // (C = phi A rows of size |A| = 3e5 against slow states), too noisy for the pipeline's
-    // 1e-3 step: central differences with a 0.05 step (truncation below 1 %) instead
+    // 1e-3 step: central differences with a 0.05 step instead (truncation about 0.3 %, the
+    // noise 1-4 % from build to build: 2.0 % at -O0, 3.6 % sanitized -O1)
     an::Problem q = p;
     q.design_variables[0].step = 0.05;
     const an::AnalysisResult r5 = an::analyze(q, o);
     REQUIRE(r5.gust->sensitivities.size() == 1);
-    CHECK_THAT(*gs.d_rms[1], WithinRel(r5.gust->sensitivities[0].d_rms_difference[1], 2e-2));
+    CHECK_THAT(*gs.d_rms[1], WithinRel(r5.gust->sensitivities[0].d_rms_difference[1], 8e-2));
     // the theta state is the manual's choice, but any state where the zero root's
     // eigenvector is non-zero gives the same RMS of outputs that do not see that mode
     // (rates, accelerations: C v = 0): here the first bending mode
