@@ -433,3 +433,24 @@ TEST_CASE("op4: blank lines cost nothing and messages carry one location", "[op4
   // the line numbers count the blank lines before
   REQUIRE_THROWS_WITH(ase::io::parse_op4("\n\n" + bad, "x"), ASE_CONTAINS("x: line 5: matrix 'A' column 1"));
 }
+
+TEST_CASE("op4: a size beyond the ASCII format's 8-digit fields is refused on writing, not shifted", "[op4][malformed]") {
+  // found by fuzz_op4: a binary file may hold a 0 x 1275068416 matrix (no entries); its
+  // ASCII header would need a 10-digit NROW in an I8 field and shift the fields after it
+  Op4Matrix m;
+  m.name = "A";
+  m.type = 2;
+  m.form = 2;
+  m.values = Eigen::MatrixXcd::Zero(1275068416, 0);
+  REQUIRE_THROWS_WITH(ase::io::write_op4_string({m}), ASE_CONTAINS("matrix 'A' is 1275068416 x 0") &&
+                                                          ASE_CONTAINS("at most 99999999 rows and columns"));
+  Op4WriteOptions bin;
+  bin.binary = true;
+  const ase::io::Op4File back = ase::io::parse_op4(ase::io::write_op4_string({m}, bin), "binary");
+  REQUIRE(back.matrices.size() == 1);
+  CHECK(back.matrices[0].values.rows() == 1275068416);
+  CHECK(back.matrices[0].values.cols() == 0);
+  m.values = Eigen::MatrixXcd::Zero(99999999, 0);  // the largest that fits
+  const ase::io::Op4File ascii = ase::io::parse_op4(ase::io::write_op4_string({m}), "ascii");
+  CHECK(ascii.matrices[0].values.rows() == 99999999);
+}

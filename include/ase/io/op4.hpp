@@ -717,6 +717,13 @@ class Writer {
     ASE_THROW_UNLESS(!m.name.empty() && m.name.size() <= 8 && m.name.find(' ') == std::string::npos,
                      where << ": matrix name must be 1 to 8 characters without blanks; found '" << m.name << "'");
     validate::finite(where, "values of " + m.name, m.values);
+    // the ASCII format's integers are I8 fields: a size that needs more digits would
+    // shift the header (a 0 x 1275068416 matrix read from a binary file, found by fuzz_op4)
+    if (!o_.binary)
+      ASE_THROW_UNLESS(m.rows() <= 99999999 && m.cols() <= 99999999,
+                       where << ": matrix '" << m.name << "' is " << m.rows() << " x " << m.cols()
+                             << "; the ASCII format holds at most 99999999 rows and columns (8-digit fields): "
+                                "write it in binary");
     if (!m.is_double())
       ASE_THROW_UNLESS(m.values.size() == 0 || (m.values.real().cwiseAbs().maxCoeff() <= double(std::numeric_limits<float>::max()) &&
                                                 m.values.imag().cwiseAbs().maxCoeff() <= double(std::numeric_limits<float>::max())),
