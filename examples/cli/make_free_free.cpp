@@ -27,6 +27,21 @@
 #include <string>
 #include <vector>
 
+namespace {
+/// A double as JSON text that reads back to the same value.
+std::string num(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+/// A vector as a JSON array of such numbers.
+std::string list(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index l = 0; l < v.size(); ++l) s += (l ? ", " : "") + num(v(l));
+  return s + "]";
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: ase_make_free_free DIR\n");
@@ -43,17 +58,8 @@ int main(int argc, char** argv) {
       mats.push_back(ase::io::Op4Matrix::from_complex("QHH", qhh));
     }
   ase::io::write_op4(dir + "/free-free-wing.op4", mats);
-  std::string k = "[";
-  for (Eigen::Index l = 0; l < m.table.size(); ++l) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%s%.17g", l ? ", " : "", m.table.k(l));
-    k += b;
-  }
-  k += "]";
+  const std::string k = list(m.table.k), rho = num(m.density), bref = num(m.semichord);
   auto model = [&](const std::string& name, const std::string& occ) {
-    char rho[40], bref[40];
-    std::snprintf(rho, sizeof rho, "%.17g", m.density);
-    std::snprintf(bref, sizeof bref, "%.17g", m.semichord);
     std::ofstream f(dir + "/" + name);
     f << "{\n  \"format\": \"ase-model-1\",\n  \"name\": \"free-free strip wing, " << name << "\",\n"
       << "  \"structure\": {\"Mhh\": {\"op4\": \"free-free-wing.op4\", \"name\": \"MHH\"},\n"
@@ -67,48 +73,26 @@ int main(int argc, char** argv) {
   };
   const bool ok = model("free-free-wing.json", "{\"first\": 0, \"count\": 15}") &&
                   model("free-free-wing-m05.json", "{\"first\": 15, \"count\": 15}");
-  // the gust case (tests/analysis/test_pipeline.cpp builds the same problem in C++)
-  ase::models::StripWingParams sp;
-  sp.free_root = true;
-  sp.fuselage_mass = 400;
-  sp.fuselage_x = -1.0;
-  sp.fuselage_pitch_inertia = 200;
-  sp.n_bending = 2;
-  sp.n_torsion = 2;
-  sp.n_strips = 12;
-  sp.gust = true;
-  sp.normal_modes = false;
-  Eigen::VectorXd kg(12);
-  for (int l = 0; l < 12; ++l) kg(l) = 0.001 * std::pow(3000.0, l / 11.0);
-  const ase::models::ModelData g = ase::models::strip_wing(sp, kg);
+  // the gust case (tests/analysis/test_pipeline.cpp builds the same problem in C++ from the same model)
+  const ase::models::ModelData g = ase::models::free_free_gust_strip_wing();
   std::vector<ase::io::Op4Matrix> gm = {ase::io::Op4Matrix::from_real("MHH", g.structure.Mhh),
                                         ase::io::Op4Matrix::from_real("KHH", g.structure.Khh)};
   for (const Eigen::MatrixXcd& q : g.table.Q)
     gm.push_back(ase::io::Op4Matrix::from_complex("QHG", q.topLeftCorner(g.table.nh, g.table.nh + 1)));
   ase::io::write_op4(dir + "/free-free-gust.op4", gm);
   auto gust_model = [&](const std::string& name, bool reduced) {
-    std::string kk = "[";
-    for (Eigen::Index l = 0; l < kg.size(); ++l) {
-      char b[40];
-      std::snprintf(b, sizeof b, "%s%.17g", l ? ", " : "", kg(l));
-      kk += b;
-    }
-    kk += "]";
-    char rho[40], bref[40];
-    std::snprintf(rho, sizeof rho, "%.17g", g.density);
-    std::snprintf(bref, sizeof bref, "%.17g", g.semichord);
     std::ofstream f(dir + "/" + name);
     f << "{\n  \"format\": \"ase-model-1\",\n  \"name\": \"free-free strip wing in a gust, " << name << "\",\n"
       << "  \"structure\": {\"Mhh\": {\"op4\": \"free-free-gust.op4\", \"name\": \"MHH\"},\n"
       << "                \"Khh\": {\"op4\": \"free-free-gust.op4\", \"name\": \"KHH\"}},\n"
-      << "  \"aero\": {\"k\": " << kk << ", \"semichord\": " << bref << ", \"ng\": 1,\n"
+      << "  \"aero\": {\"k\": " << list(g.table.k) << ", \"semichord\": " << num(g.semichord) << ", \"ng\": 1,\n"
       << "           \"op4\": {\"file\": \"free-free-gust.op4\", \"name\": \"QHG\", \"layout\": \"list\", \"sign\": \"ase\"}},\n"
       << "  \"sensors\": [{\"name\": \"pitch_rate\", \"kind\": \"velocity\", \"phi\": [0, 0, 0, 0, 0, 1]},\n"
       << "              {\"name\": \"tip_acceleration\", \"kind\": \"acceleration\", \"phi\": [1, 0, 0, 0, 1, 0]}],\n"
       << "  \"design_variables\": [{\"name\": \"bending_stiffness\", \"value\": 1.0, \"step\": 0.05, \"dK\": [["
-      << 0.05 * g.structure.Khh(0, 0) << ", 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], "
+      << num(0.05 * g.structure.Khh(0, 0)) << ", 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], "
       << "[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]}],\n"
-      << "  \"flight\": {\"velocities\": [40, 80, 120], \"density\": " << rho << "},\n"
+      << "  \"flight\": {\"velocities\": [40, 80, 120], \"density\": " << num(g.density) << "},\n"
       << "  \"analyses\": [\"fit\", \"gust\"],\n"
       << "  \"gust\": {\"scale_length\": 762, \"rms\": 2, \"velocity\": 100"
       << (reduced ? ",\n           \"rigid_body\": {\"delete_modes\": [4], \"zero_root_mode\": 5}" : "")

@@ -68,19 +68,7 @@ an::Problem section_problem() {
 /// coordinates) in a vertical gust, tabulated at 12 k from 0.001 to 3 (no k = 0): the
 /// rigid-body zero roots of (7.23)-(7.24) as real data leave them.
 an::Problem free_free_gust_problem() {
-  ase::models::StripWingParams sp;
-  sp.free_root = true;
-  sp.fuselage_mass = 400;
-  sp.fuselage_x = -1.0;
-  sp.fuselage_pitch_inertia = 200;
-  sp.n_bending = 2;
-  sp.n_torsion = 2;
-  sp.n_strips = 12;
-  sp.gust = true;
-  sp.normal_modes = false;  // modes 4 (plunge) and 5 (pitch) stay pure rigid motions
-  Eigen::VectorXd k(12);
-  for (int l = 0; l < 12; ++l) k(l) = 0.001 * std::pow(3000.0, l / 11.0);
-  const ase::models::ModelData md = ase::models::strip_wing(sp, k);
+  const ase::models::ModelData md = ase::models::free_free_gust_strip_wing();
   an::Problem p;
   p.name = "free-free strip wing in a gust";
   p.structure = md.structure;

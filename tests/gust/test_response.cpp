@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 #include <random>
+#include <utility>
 
 #include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
@@ -92,6 +93,49 @@ ase::gust::GustSystem<S> full_system(const Eigen::Matrix<S, Eigen::Dynamic, 1>& 
 }
 const ase::gust::Reduction kReduction{{0}, true};
 }  // namespace
+
+namespace test_response {
+/// (7.29)-(7.30) after the reduction `red` at v0 = (0.1, -0.4, 0.05), Dryden: analytic
+/// (dA1, dC1 exact: the model is affine in v; then reduce_derivative and sensitivity)
+/// against dual numbers run straight through reduce + analyze and central differences.
+/// Returns the analytic sensitivities and the nominal RMS.
+std::pair<ase::gust::GustSensitivity, Eigen::VectorXd> sensitivities_three_ways(double lift_error,
+                                                                                const ase::gust::Reduction& reduction) {
+  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.4, 0.05);
+  const FilterKind fk = FilterKind::dryden;
+  auto f = [&](const auto& v) {
+    using S = typename std::decay_t<decltype(v)>::Scalar;
+    const auto red = ase::gust::reduce(full_system<S>(v, fk, lift_error), reduction);
+    const auto r = ase::gust::analyze(red.system);
+    return Eigen::Matrix<S, Eigen::Dynamic, 1>(r.mean_square);
+  };
+  const auto full = full_system<double>(v0, fk, lift_error);
+  const auto red = ase::gust::reduce(full, reduction);
+  REQUIRE(red.status == ase::Status::ok);
+  const auto resp = ase::gust::analyze(red.system);
+  REQUIRE(resp.status == ase::Status::ok);
+  std::vector<Eigen::MatrixXd> dA, dC;
+  std::vector<Eigen::VectorXd> dB;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd e = v0;
+    e(k) += 1.0;
+    const auto fe = full_system<double>(e, fk, lift_error);
+    Eigen::MatrixXd da, dc;
+    Eigen::VectorXd db;
+    ase::gust::reduce_derivative(red, full, fe.A - full.A, fe.C - full.C, da, db, dc);
+    dA.push_back(da);
+    dB.push_back(db);
+    dC.push_back(dc);
+  }
+  const auto sens = ase::gust::sensitivity(resp, red.system, dA, dC, dB);
+  REQUIRE(sens.status == ase::Status::ok);
+  const auto chk = ase::testing::check_derivatives(f, v0, sens.d_mean_square);
+  INFO(chk.report);
+  CHECK(chk.ok());
+  CHECK(chk.err_dual < 1e-9);
+  return {sens, resp.rms};
+}
+}  // namespace test_response
 
 TEST_CASE("response: augmented system (7.20)-(7.21) has the block structure", "[gust]") {
   const Eigen::VectorXd v0 = Eigen::Vector3d::Zero();
@@ -223,41 +267,9 @@ TEST_CASE("response: a near-zero root (fitted data) is eliminated with its own e
 }
 
 TEST_CASE("response: sensitivities through a near-zero root elimination, three ways", "[gust][dual]") {
-  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.4, 0.05);
-  const FilterKind fk = FilterKind::dryden;
-  const double eps = 2e-3;
   ase::gust::Reduction loose = kReduction;
   loose.zero_root_tol = 1e-4;
-  auto f = [&](const auto& v) {
-    using S = typename std::decay_t<decltype(v)>::Scalar;
-    const auto red = ase::gust::reduce(full_system<S>(v, fk, eps), loose);
-    const auto r = ase::gust::analyze(red.system);
-    return Eigen::Matrix<S, Eigen::Dynamic, 1>(r.mean_square);
-  };
-  const auto full = full_system<double>(v0, fk, eps);
-  const auto red = ase::gust::reduce(full, loose);
-  REQUIRE(red.status == ase::Status::ok);
-  const auto resp = ase::gust::analyze(red.system);
-  REQUIRE(resp.status == ase::Status::ok);
-  std::vector<Eigen::MatrixXd> dA, dC;
-  std::vector<Eigen::VectorXd> dB;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::VectorXd e = v0;
-    e(k) += 1.0;
-    const auto fe = full_system<double>(e, fk, eps);
-    Eigen::MatrixXd da, dc;
-    Eigen::VectorXd db;
-    ase::gust::reduce_derivative(red, full, fe.A - full.A, fe.C - full.C, da, db, dc);
-    dA.push_back(da);
-    dB.push_back(db);
-    dC.push_back(dc);
-  }
-  const auto sens = ase::gust::sensitivity(resp, red.system, dA, dC, dB);
-  REQUIRE(sens.status == ase::Status::ok);
-  const auto chk = ase::testing::check_derivatives(f, v0, sens.d_mean_square);
-  INFO(chk.report);
-  CHECK(chk.ok());
-  CHECK(chk.err_dual < 1e-9);
+  test_response::sensitivities_three_ways(2e-3, loose);
 }
 
 TEST_CASE("response: RMS^2 from Lyapunov equals the integral of the output PSD", "[gust]") {
@@ -289,42 +301,10 @@ TEST_CASE("response: an unstable closed loop gives Status::unstable, not numbers
 }
 
 TEST_CASE("response: sensitivities (7.29)-(7.30) three ways", "[gust][dual]") {
-  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.4, 0.05);
-  const FilterKind fk = FilterKind::dryden;
-  // f(v): mean squares through the whole pipeline (dual numbers run straight through)
-  auto f = [&](const auto& v) {
-    using S = typename std::decay_t<decltype(v)>::Scalar;
-    const auto red = ase::gust::reduce(full_system<S>(v, fk), kReduction);
-    const auto r = ase::gust::analyze(red.system);
-    return Eigen::Matrix<S, Eigen::Dynamic, 1>(r.mean_square);
-  };
-  // analytic: dA1, dC1 exact (the model is affine in v), then (7.24) derivative and (7.29)
-  const auto full = full_system<double>(v0, fk);
-  const auto red = ase::gust::reduce(full, kReduction);
-  const auto resp = ase::gust::analyze(red.system);
-  REQUIRE(resp.status == ase::Status::ok);
-  std::vector<Eigen::MatrixXd> dA, dC;
-  std::vector<Eigen::VectorXd> dB;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::VectorXd e = v0;
-    e(k) += 1.0;
-    const auto fe = full_system<double>(e, fk);
-    Eigen::MatrixXd da, dc;
-    Eigen::VectorXd db;
-    ase::gust::reduce_derivative(red, full, fe.A - full.A, fe.C - full.C, da, db, dc);
-    dA.push_back(da);
-    dB.push_back(db);
-    dC.push_back(dc);
-  }
-  const auto sens = ase::gust::sensitivity(resp, red.system, dA, dC, dB);
-  REQUIRE(sens.status == ase::Status::ok);
-  const auto chk = ase::testing::check_derivatives(f, v0, sens.d_mean_square);
-  INFO(chk.report);
-  CHECK(chk.ok());
-  CHECK(chk.err_dual < 1e-9);
+  const auto [sens, rms] = test_response::sensitivities_three_ways(0.0, kReduction);
   // d(rms) = d(sigma^2) / (2 sigma)
   for (Eigen::Index i = 0; i < sens.d_rms.rows(); ++i)
-    CHECK_THAT(sens.d_rms(i, 0), WithinRel(sens.d_mean_square(i, 0) / (2 * resp.rms(i)), 1e-14));
+    CHECK_THAT(sens.d_rms(i, 0), WithinRel(sens.d_mean_square(i, 0) / (2 * rms(i)), 1e-14));
 }
 
 TEST_CASE("response: output PSD curves for plots", "[gust]") {

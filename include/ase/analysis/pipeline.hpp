@@ -813,12 +813,17 @@ inline double nearest_onset_speed(const flutter::FlutterSweep& s, double V0, dou
   return best;
 }
 
+/// The eigenvalues of Mhh^-1 Khh (the natural frequencies squared; empty without modes).
+template <class = void>
+Eigen::VectorXcd natural_frequency_squares(const modal::GeneralizedMatrices<double>& g) {
+  if (g.Mhh.rows() == 0) return Eigen::VectorXcd();
+  return Eigen::MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
+}
+
 /// The highest natural frequency sqrt(max eig(Mhh^-1 Khh)) of the structure (0 if none).
 template <class = void>
 double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
-  if (g.Mhh.rows() == 0) return 0.0;
-  const Eigen::MatrixXd MK = g.Mhh.partialPivLu().solve(g.Khh);
-  const Eigen::VectorXcd ev = MK.eigenvalues();
+  const Eigen::VectorXcd ev = natural_frequency_squares(g);
   double m = 0.0;
   for (Eigen::Index i = 0; i < ev.size(); ++i) m = std::max(m, ev(i).real());
   return std::sqrt(m);
@@ -828,8 +833,7 @@ double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
 /// of the largest (all of them when the largest is 0).
 template <class = void>
 Eigen::Index rigid_body_mode_count(const modal::GeneralizedMatrices<double>& g) {
-  if (g.Mhh.rows() == 0) return 0;
-  const Eigen::VectorXcd ev = Eigen::MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
+  const Eigen::VectorXcd ev = natural_frequency_squares(g);
   double top = 0.0;
   for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, std::abs(ev(i)));
   Eigen::Index n = 0;

@@ -385,4 +385,26 @@ ModelData free_free_strip_wing() {
   return strip_wing(p, k);
 }
 
+/// \brief A smaller free-free strip wing in a vertical gust, the gust case of the rigid-body
+/// reduction (7.23)-(7.24) in the tests and the `ase` program's test data: 2 + 2 elastic
+/// shapes, then rigid plunge (mode 4) and pitch (mode 5) in assumed coordinates (no
+/// normal-mode transform, so they stay pure rigid motions), 12 strips, a gust column, Q at
+/// 12 k log-spaced from 0.001 to 3 and no k = 0.
+template <class = void>
+ModelData free_free_gust_strip_wing() {
+  StripWingParams p;
+  p.free_root = true;
+  p.fuselage_mass = 400;
+  p.fuselage_x = -1.0;
+  p.fuselage_pitch_inertia = 200;
+  p.n_bending = 2;
+  p.n_torsion = 2;
+  p.n_strips = 12;
+  p.gust = true;
+  p.normal_modes = false;
+  Eigen::VectorXd k(12);
+  for (int l = 0; l < 12; ++l) k(l) = 0.001 * std::pow(3000.0, l / 11.0);
+  return strip_wing(p, k);
+}
+
 }  // namespace ase::models
