@@ -6,7 +6,25 @@ if(TARGET ase::compiled)
 else()
   set(ase_examples_lib ase::ase)
 endif()
-add_executable(ase_demo demo.cpp)
+# ASE_EXAMPLES_CLANG_OPTIMIZATION: the optimization flag of the example programs and of the
+# ase program when the compiler is clang and they link ase::compiled (empty: the build
+# type's). The check preset sets -O0, as for the test modules: their numerical work runs in
+# the library's objects (the build type's -O1), which then come first on the link line so
+# that the linker keeps the library's copy of an inline function both emit (see
+# tests/CMakeLists.txt). Measured under ASan + UBSan (clang 14): main.cpp 63 -> 24 CPU s,
+# gust_check.cpp 67 -> 26 CPU s; the cli tests' run time is unchanged within noise.
+set(ASE_EXAMPLES_CLANG_OPTIMIZATION "" CACHE STRING
+    "Optimization flag for the examples and the ase program with clang and ase::compiled (e.g. -O0; empty: the build type's)")
+function(ase_add_example name)
+  if(TARGET ase_compiled AND ASE_EXAMPLES_CLANG_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_executable(${name} $<TARGET_OBJECTS:ase_compiled> ${ARGN})
+    target_compile_options(${name} PRIVATE ${ASE_EXAMPLES_CLANG_OPTIMIZATION})
+  else()
+    add_executable(${name} ${ARGN})
+  endif()
+endfunction()
+
+ase_add_example(ase_demo demo.cpp)
 target_link_libraries(ase_demo PRIVATE ${ase_examples_lib})
 add_custom_target(run_demo COMMAND ase_demo WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
                   USES_TERMINAL COMMENT "Running the ase demo")
@@ -16,14 +34,14 @@ add_dependencies(run_demo ase_demo)
 file(GLOB ase_examples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/example_*.cpp)
 foreach(src IN LISTS ase_examples)
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+  ase_add_example(${name} ${src})
   target_link_libraries(${name} PRIVATE ${ase_examples_lib})
 endforeach()
 
 # The README's "analysis in one call": a model file analyzed through ase::analysis
 # (needs the optional I/O target for the model reader).
 if(TARGET ase::io)
-  add_executable(ase_analyze_model analyze_model.cpp)
+  ase_add_example(ase_analyze_model analyze_model.cpp)
   target_link_libraries(ase_analyze_model PRIVATE ase::io ${ase_examples_lib})
   target_compile_definitions(ase_analyze_model PRIVATE
     ASE_EXAMPLE_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/models/typical-section-3dof-control.json")

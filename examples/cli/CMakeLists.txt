@@ -1,5 +1,5 @@
 # The `ase` command-line program (needs the optional ase::io target).
-add_executable(ase_cli main.cpp)
+ase_add_example(ase_cli main.cpp)
 set_target_properties(ase_cli PROPERTIES OUTPUT_NAME ase)
 target_link_libraries(ase_cli PRIVATE ase::io ${ase_examples_lib})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -10,7 +10,7 @@ endif()
 if(ASE_BUILD_TESTS)
   # checks of the gust wiring: closed loop with the gust input, and the RMS
   # against an independent frequency-domain evaluation (gust_check.cpp)
-  add_executable(ase_gust_check gust_check.cpp)
+  ase_add_example(ase_gust_check gust_check.cpp)
   target_link_libraries(ase_gust_check PRIVATE ase::io ${ase_examples_lib})
   set(ase_models ${PROJECT_SOURCE_DIR}/examples/models)
   add_test(NAME cli/typical_section_run
@@ -26,7 +26,7 @@ if(ASE_BUILD_TESTS)
   add_test(NAME cli/gust_loop COMMAND ase_gust_check loop)
   # the program's closed loop (flutter sweep, gust loop) on ill-posed loops: status
   # ill_posed, never swept, never the open loop (closed_loop_check.cpp; issue 15 item 2)
-  add_executable(ase_closed_loop_check closed_loop_check.cpp)
+  ase_add_example(ase_closed_loop_check closed_loop_check.cpp)
   target_link_libraries(ase_closed_loop_check PRIVATE ase::io ${ase_examples_lib})
   add_test(NAME cli/closed_loop_ill_posed COMMAND ase_closed_loop_check)
   set(ts3 ${CMAKE_CURRENT_BINARY_DIR}/ts3-gust)
@@ -188,8 +188,8 @@ if(ASE_BUILD_TESTS)
   # Mach number picked by occurrences. Exact (k-method) flutter 165.77 m/s, p-k 165.79 m/s.
   # Exit code 4: p-k reports the short-period root not converged at 33.3 m/s (a documented
   # limit, docs/flutter.md) and the model's own fit needs more than 50 iterations.
-  add_executable(ase_make_free_free make_free_free.cpp)
-  target_link_libraries(ase_make_free_free PRIVATE ase::io)
+  ase_add_example(ase_make_free_free make_free_free.cpp)
+  target_link_libraries(ase_make_free_free PRIVATE ase::io ${ase_examples_lib})
   add_test(NAME cli/free_free_data COMMAND ase_make_free_free ${hdir})
   set_tests_properties(cli/free_free_data PROPERTIES FIXTURES_SETUP free_free_data)
   list(APPEND cli_reliability_tests cli/free_free_data)
@@ -215,6 +215,9 @@ if(ASE_BUILD_TESTS)
             "-DCHECKS=gust.status=ok|gust.rigid_body_modes=2|gust.slowest_root<0.1")
   set_tests_properties(cli/free_free_validated cli/free_free_second_mach cli/free_free_gust_reduced
                        cli/free_free_gust_unreduced PROPERTIES FIXTURES_REQUIRED free_free_data)
+  # the two longest tests of the suite (40-50 s each under ASan + UBSan): a high COST makes
+  # ctest -j start them early instead of last, where one would leave a core idle at the end
+  set_tests_properties(cli/free_free_validated cli/free_free_second_mach PROPERTIES COST 100)
   # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
   if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/bah-wing-ha145b.op4)
     cli_check(bah_wing_validated "-DARGS=flutter|${ase_models}/bah-wing.json|-o|${hdir}/bah.json|--quiet" -DEXPECT_RC=0

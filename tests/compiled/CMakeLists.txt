@@ -5,6 +5,16 @@ if(TARGET ase::compiled)
   target_link_libraries(probe_header_only PRIVATE ase::ase)
   add_executable(probe_compiled probe.cpp)
   target_link_libraries(probe_compiled PRIVATE ase::compiled)
+  # The probes compare numbers, not memory accesses: under ASE_SANITIZE they are compiled
+  # without instrumentation (the sanitized suite runs the same functions), which halves
+  # their build (header-only probe 144 -> about 60 CPU s under ASan + UBSan). They still
+  # link the sanitizer runtime, which the instrumented library objects need. Instrumentation
+  # does not change floating-point results (no reassociation, contraction decided per source
+  # expression), so the bits compared are those of the uninstrumented build.
+  if(ASE_SANITIZE)
+    target_compile_options(probe_header_only PRIVATE -fno-sanitize=all)
+    target_compile_options(probe_compiled PRIVATE -fno-sanitize=all)
+  endif()
   add_test(NAME compiled/bit-for-bit
            COMMAND ${CMAKE_COMMAND} -DHEADER_ONLY=$<TARGET_FILE:probe_header_only>
                    -DCOMPILED=$<TARGET_FILE:probe_compiled> -DWORK=${CMAKE_CURRENT_BINARY_DIR}

@@ -151,7 +151,11 @@ TEST_CASE("lapack: quasi_triangular_sylvester wrapper (dtrsyl), all transpositio
 TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matrices",
           "[linalg][lapack]") {
   using ase::linalg::LyapunovBackend;
-  for (Eigen::Index n : {1, 5, 50, 200}) {
+  // n = 1 .. 50 against the Eigen backend. n = 200 (past LAPACK's blocked-Hessenberg
+  // crossover, 128, so the workspace queries of the blocked paths are exercised) is checked
+  // by its residuals in the next test case: the Eigen backend compiled at the suite's -O0
+  // under ASan spent 90-170 s on that one size.
+  for (Eigen::Index n : {1, 5, 50}) {
     const Eigen::MatrixXd A = test_lapack::random_stable(n, 100 + unsigned(n));
     const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));
     const Eigen::MatrixXd As = A / (1.5 * A.norm());  // Schur-stable for the Stein equation
@@ -194,6 +198,51 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
     CHECK(test_lapack::rel_diff(yl.X, ye.X) < 1e-12);
     CHECK(yl.residual < 1e-14);
   }
+}
+
+TEST_CASE("lapack: n = 200 (blocked LAPACK paths) solves to its residual tolerance",
+          "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  const Eigen::Index n = 200;
+  // stable by Gershgorin (Re lambda <= -0.5) without an eigenvalue solve, which at -O0
+  // under ASan costs more than the rest of this test
+  const auto gershgorin_stable = [](Eigen::Index m, unsigned seed) {
+    const Eigen::MatrixXd R = test_lapack::random_matrix(m, m, seed);
+    const double shift = R.cwiseAbs().rowwise().sum().maxCoeff() + 0.5;
+    return Eigen::MatrixXd(R - shift * Eigen::MatrixXd::Identity(m, m));
+  };
+  const Eigen::MatrixXd A = gershgorin_stable(n, 100 + unsigned(n));
+  const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));
+  const Eigen::MatrixXd As = A / (1.5 * A.norm());
+  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  ase::linalg::Lyapunov<> ll(A, opt);
+  REQUIRE(ll.backend() == LyapunovBackend::lapack);
+  REQUIRE(ll.status() == ase::Status::ok);
+  const Eigen::MatrixXd T = ll.matrixT(), U = ll.matrixU();
+  CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
+  CHECK((U.transpose() * U - Eigen::MatrixXd::Identity(n, n)).norm() < 1e-13);
+  const auto rl = ll.solve(Q), tl = ll.solve_transposed(Q);
+  const auto sl = ase::linalg::Lyapunov<>(As, opt).solve_stein(Q);
+  REQUIRE(rl.status == ase::Status::ok);
+  REQUIRE(tl.status == ase::Status::ok);
+  REQUIRE(sl.status == ase::Status::ok);
+  // independent residuals, computed here rather than read from the solver
+  const double qn = Q.norm();
+  CHECK((A * rl.X + rl.X * A.transpose() + Q).norm() < 1e-12 * qn);
+  CHECK((A.transpose() * tl.X + tl.X * A + Q).norm() < 1e-12 * qn);
+  CHECK((As * sl.X * As.transpose() - sl.X + Q).norm() < 1e-12 * qn);
+  CHECK(rl.residual < 1e-14);
+  CHECK(tl.residual < 1e-14);
+  CHECK(sl.residual < 1e-14);
+  CHECK((rl.X - rl.X.transpose()).norm() == 0.0);
+  const Eigen::MatrixXd B = gershgorin_stable(n + 2, 300 + unsigned(n));
+  const Eigen::MatrixXd C = test_lapack::random_matrix(n, n + 2, 400 + unsigned(n));
+  ase::linalg::Sylvester<> syl(A, B, opt);
+  REQUIRE(syl.backend() == LyapunovBackend::lapack);
+  const auto yl = syl.solve(C);
+  REQUIRE(yl.status == ase::Status::ok);
+  CHECK((A * yl.X + yl.X * B - C).norm() < 1e-12 * C.norm());
+  CHECK(yl.residual < 1e-14);
 }
 
 TEST_CASE("lapack: the LAPACK Schur form is reused for many right-hand sides", "[linalg][lapack]") {

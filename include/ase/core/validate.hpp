@@ -7,6 +7,12 @@
 /// "ase::rfa::fit"), `arg` the user-facing argument name (e.g. "k" or
 /// "Q[3]"). Checks run on value_of() of each entry, so dual inputs are checked
 /// on their values.
+///
+/// An Eigen expression argument (e.g. `dA * X + X * dA.transpose()`) is evaluated once,
+/// up front: reading a product expression coefficient by coefficient re-evaluates the
+/// whole product for every coefficient (O(n^5) for an n x n right-hand side, measured:
+/// 44 s for four 30 x 30 sensitivity right-hand sides under ASan, -O0). A plain matrix is
+/// not copied (`eval()` of a plain object is a reference to it).
 
 #include <cmath>
 #include <sstream>
@@ -35,12 +41,13 @@ bool finite(const S& x) {
 
 /// \brief Every entry of `m` is finite (no NaN, no Inf).
 template <class Derived>
-void finite(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& m) {
+void finite(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx) {
+  const auto& m = mx.derived().eval();
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < m.rows(); ++i)
-      if (!detail::finite(m.derived().coeff(i, j))) {
+      if (!detail::finite(m.coeff(i, j))) {
         std::ostringstream os;
-        os << m.derived().coeff(i, j);
+        os << m.coeff(i, j);
         ASE_THROW_UNLESS(false, where << ": argument '" << arg
                                       << "' must have finite entries; found " << os.str()
                                       << " at (" << i << ", " << j << ")");
@@ -75,18 +82,19 @@ void square(const char* where, const std::string& arg, const Eigen::MatrixBase<D
 
 /// \brief `m` is square and symmetric to a relative tolerance on max |m_ij|.
 template <class Derived>
-void symmetric(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& m,
+void symmetric(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx,
                double rel_tol = 1e-10) {
-  square(where, arg, m);
+  square(where, arg, mx);
+  const auto& m = mx.derived().eval();
   using std::abs;
   double scale = 0.0;
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < m.rows(); ++i)
-      scale = std::max(scale, double(abs(value_of(m.derived().coeff(i, j)))));
+      scale = std::max(scale, double(abs(value_of(m.coeff(i, j)))));
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < j; ++i) {
       const double d =
-          abs(double(value_of(m.derived().coeff(i, j))) - double(value_of(m.derived().coeff(j, i))));
+          abs(double(value_of(m.coeff(i, j))) - double(value_of(m.coeff(j, i))));
       ASE_THROW_UNLESS(d <= rel_tol * scale,
                        where << ": argument '" << arg << "' must be symmetric; found |m(" << i
                              << "," << j << ") - m(" << j << "," << i << ")| = " << d
@@ -96,10 +104,11 @@ void symmetric(const char* where, const std::string& arg, const Eigen::MatrixBas
 
 /// \brief `m` is symmetric positive definite (Cholesky succeeds on its value).
 template <class Derived>
-void spd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& m) {
+void spd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx) {
+  const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  Eigen::MatrixXd v = value_of(m.derived()).template cast<double>();
+  Eigen::MatrixXd v = value_of(m).template cast<double>();
   Eigen::LLT<Eigen::MatrixXd> llt(v);
   ASE_THROW_UNLESS(llt.info() == Eigen::Success && (v.rows() == 0 || llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0),
                    where << ": argument '" << arg
@@ -115,13 +124,14 @@ void spsd(const char* where, const std::string& arg, const Eigen::MatrixBase<Der
 /// \brief Entries of vector `v` strictly increase.
 template <class Derived>
 void strictly_increasing(const char* where, const std::string& arg,
-                         const Eigen::MatrixBase<Derived>& v) {
+                         const Eigen::MatrixBase<Derived>& vx) {
+  const auto& v = vx.derived().eval();
   for (Eigen::Index i = 1; i < v.size(); ++i)
-    ASE_THROW_UNLESS(value_of(v.derived().coeff(i)) > value_of(v.derived().coeff(i - 1)),
+    ASE_THROW_UNLESS(value_of(v.coeff(i)) > value_of(v.coeff(i - 1)),
                      where << ": argument '" << arg << "' must be strictly increasing; found "
-                           << arg << "[" << i - 1 << "] = " << value_of(v.derived().coeff(i - 1))
+                           << arg << "[" << i - 1 << "] = " << value_of(v.coeff(i - 1))
                            << " followed by " << arg << "[" << i
-                           << "] = " << value_of(v.derived().coeff(i)));
+                           << "] = " << value_of(v.coeff(i)));
 }
 
 /// \brief x > 0.
@@ -154,11 +164,12 @@ inline void index(const char* where, const std::string& arg, Eigen::Index i, Eig
 }
 
 template <class Derived>
-void spsd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& m,
+void spsd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx,
           double rel_tol) {
+  const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  Eigen::MatrixXd v = value_of(m.derived()).template cast<double>();
+  Eigen::MatrixXd v = value_of(m).template cast<double>();
   if (v.rows() == 0) return;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(v, Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues().minCoeff();

@@ -584,8 +584,11 @@ class Lyapunov {
   double residual_of(const RealMatrix& A0, const RealMatrix& X, const RealMatrix& Q) const;
 
   template <Kind kind, class Derived>
-  Result solve_impl(const Eigen::MatrixBase<Derived>& Qin, const char* where) const {
+  Result solve_impl(const Eigen::MatrixBase<Derived>& Qx, const char* where) const {
     ASE_THROW_UNLESS(computed_, where << ": compute(A) must be called before solve");
+    // an expression (e.g. the (7.30) right-hand side dA X + X dA^T) is evaluated once here,
+    // not once by every check below; a plain matrix is not copied
+    const auto& Qin = Qx.derived().eval();
     validate::shape(where, "Q", Qin, n_, n_);
     validate::finite(where, "Q", Qin);
     validate::symmetric(where, "Q", Qin, 1e-10);
