@@ -15,30 +15,11 @@ find_library(ASE_SLICOT_LIBRARY NAMES slicot)
 find_package(LAPACK QUIET)
 find_package(BLAS QUIET)
 
-# ASE_BENCH_COMPILED=ON links the benchmarks against ase::compiled (its extern templates:
-# the double entry points are not instantiated again in each benchmark). CI uses it to
-# build and run every benchmark in the test suite's tree, reusing the library objects it
-# has compiled already; the numbers in docs/ come from the bench preset (header-only, -O2).
-option(ASE_BENCH_COMPILED "Link the benchmarks against ase::compiled" OFF)
-if(ASE_BENCH_COMPILED AND NOT TARGET ase::compiled)
-  message(FATAL_ERROR "ASE_BENCH_COMPILED=ON needs ASE_BUILD_COMPILED=ON")
-endif()
 file(GLOB ase_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src IN LISTS ase_bench_sources)
   get_filename_component(name ${src} NAME_WE)
-  if(ASE_BENCH_COMPILED)
-    # library objects first on the link line (see tests/CMakeLists.txt: the linker keeps
-    # the first copy of an inline function both emit)
-    add_executable(${name} $<TARGET_OBJECTS:ase_compiled> ${src})
-    target_link_libraries(${name} PRIVATE ase::compiled benchmark::benchmark)
-    if(ASE_BUILD_TESTS AND ASE_TEST_COMPILED)
-      # tests/CMakeLists.txt compiles the library with EIGEN_RUNTIME_NO_MALLOC then (ODR)
-      target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-    endif()
-  else()
-    add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE ase::ase benchmark::benchmark)
-  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ase::ase benchmark::benchmark)
   if(name STREQUAL "bench_lyapunov" AND ASE_SLICOT_LIBRARY AND LAPACK_FOUND)
     target_link_libraries(${name} PRIVATE ${ASE_SLICOT_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
     target_compile_definitions(${name} PRIVATE ASE_HAVE_SLICOT=1)
