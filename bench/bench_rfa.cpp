@@ -160,11 +160,12 @@ void BM_roger_fit(benchmark::State& state) {
 void BM_minimum_state_fit_50(benchmark::State& state) {
   const Problem p = make_problem(state.range(0), state.range(1));
   rfa::FitOptions o;
-  o.max_iterations = 50;
-  o.tolerance = 0.0;  // run all 50 iterations
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 50;
+  ms.tolerance = 0.0;  // run all 50 iterations
   int iters = 0;
   for (auto _ : state) {
-    rfa::FitResult<double> r = rfa::fit_minimum_state(p.table, p.roots, o);
+    rfa::FitResult<double> r = rfa::fit_minimum_state(p.table, p.roots, o, ms);
     iters = r.iterations;
     benchmark::DoNotOptimize(r.error);
   }

@@ -116,10 +116,11 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   // the "rfa" fit: minimum state, 4 lags, steady match
   ase::rfa::FitOptions fo;
   fo.lag_count = 4;
-  fo.max_iterations = 50;
+  ase::rfa::MinimumState<> ms;
+  ms.options.max_iterations = 50;
   const ase::rfa::FitResult<double> fit =
       ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting,
-                       ase::rfa::Constraints<ase::rfa::SteadyMatch>>(fo)
+                       ase::rfa::Constraints<ase::rfa::SteadyMatch>>(fo, ms)
           .fit(p.table);
   CHECK(r.fit.status == fit.status);
   CHECK_THAT(r.fit.result.relative_error, WithinRel(fit.relative_error, 1e-12));
@@ -132,7 +133,7 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   sc.density = p.density;
   sc.semichord = p.table.semichord;
   an::ValidatedFlutterOptions vo;
-  vo.fit.max_iterations = 50;
+  vo.minimum_state.max_iterations = 50;
   ase::rfa::TermConstraint steady;
   steady.steady = true;
   vo.fit.constraints.default_set = steady;

@@ -262,6 +262,43 @@ TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious on
   CHECK(matched == int(on.pk.crossings.size()) - int(missed.size()));
 }
 
+// the deprecated rfa::FitOptions members are set on purpose here (their old meaning holds)
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+TEST_CASE("validated_flutter: the minimum-state options reach the fits; the deprecated ones too; both conflict",
+          "[analysis][options]") {
+  ase::models::TypicalSectionParams p;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+  const auto sw = test_validated_flutter::sweep_of(m, 0.5, 2.0, 5, 4);
+  an::ValidatedFlutterOptions o;
+  o.validate = false;
+  o.minimum_state.max_iterations = 1;
+  const an::ValidatedFlutterResult one = an::validated_flutter(m.structure, m.table, sw, o);
+  CHECK(one.fit.iterations == 1);
+  CHECK(one.fit.status == Status::not_converged);
+  ase::rfa::MinimumStateOptions ms;
+  ms.max_iterations = 1;
+  const ase::rfa::FitResult<double> by_hand = ase::rfa::fit_minimum_state(m.table, 4, {}, ms);
+  CHECK((one.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
+  // the deprecated member alone: the same fit
+  an::ValidatedFlutterOptions old;
+  old.validate = false;
+  old.fit.max_iterations = 1;
+  const an::ValidatedFlutterResult one_old = an::validated_flutter(m.structure, m.table, sw, old);
+  CHECK(one_old.fit.iterations == 1);
+  CHECK((one_old.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
+  // both, different: invalid_input naming both, before any work
+  old.minimum_state.max_iterations = 2;
+  REQUIRE_THROWS_WITH(an::validated_flutter(m.structure, m.table, sw, old),
+                      ASE_CONTAINS("ase::analysis::validated_flutter: arguments 'FitOptions::max_iterations' "
+                                   "(deprecated) and 'MinimumStateOptions::max_iterations'"));
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
 TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of p-k", "[analysis][data]") {
   const std::string path = std::string(ASE_SHARED_DATA_DIR) + "/bah-wing-ha145b.op4";
   if (!std::ifstream(path).good()) {

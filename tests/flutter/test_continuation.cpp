@@ -223,10 +223,10 @@ TEST_CASE("continuation: crossing frequencies, and rigid-body zero roots with an
 TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][continuation][pipeline]") {
   const ase::models::StripWingParams p;
   const ase::models::ModelData m = ase::models::strip_wing(p, Eigen::VectorXd::LinSpaced(31, 0.0, 1.5));
-  ase::rfa::FitOptions fo;  // test_pk's fit of the same table
-  fo.tolerance = 1e-5;
-  fo.max_iterations = 200;
-  const auto fit = ase_test::fit_minimum_state(m.table, 6, fo);
+  ase::rfa::MinimumStateOptions mso;  // test_pk's fit of the same table
+  mso.tolerance = 1e-5;
+  mso.max_iterations = 200;
+  const auto fit = ase_test::fit_minimum_state(m.table, 6, {}, mso);
   REQUIRE(fit.status == ase::Status::ok);
   auto sys = [&](const ase::FlightCondition& fc) {
     return Eigen::MatrixXd(ase::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);

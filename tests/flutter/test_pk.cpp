@@ -215,10 +215,10 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   const ase::models::StripWingParams p;
   const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(31, 0.0, 1.5);
   const ase::models::ModelData m = ase::models::strip_wing(p, k);
-  ase::rfa::FitOptions fo;
-  fo.tolerance = 1e-5;  // the D-E iteration creeps (relative change 2e-5 after 50 iterations)
-  fo.max_iterations = 200;
-  const auto fit = ase_test::fit_minimum_state(m.table, 6, fo);  // = Fitter<double>(lag_count 6).fit
+  ase::rfa::MinimumStateOptions mso;  // the minimum-state method's options
+  mso.tolerance = 1e-5;  // the D-E iteration creeps (relative change 2e-5 after 50 iterations)
+  mso.max_iterations = 200;
+  const auto fit = ase_test::fit_minimum_state(m.table, 6, {}, mso);  // = Fitter<double>(lag_count 6).fit
   REQUIRE(fit.status == ase::Status::ok);
   ase::AeroTable fitted = m.table;
   for (Eigen::Index i = 0; i < k.size(); ++i)

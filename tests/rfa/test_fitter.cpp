@@ -29,9 +29,10 @@ inline ase::models::SyntheticModel make(ase::models::SyntheticForm form, Eigen::
 TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly", "[fitter]") {
   const models::SyntheticModel m = test_fitter::make(models::SyntheticForm::minimum_state);
   rfa::FitOptions o;
-  o.max_iterations = 200;
+  rfa::MinimumStateOptions ms;  // the method's own options
+  ms.max_iterations = 200;
   SECTION("Dynamic lag count") {
-    const rfa::FitResult<double> r = rfa::fit_minimum_state(m.table, m.roots, o);
+    const rfa::FitResult<double> r = rfa::fit_minimum_state(m.table, m.roots, o, ms);
     CHECK(r.status == ase::Status::ok);
     CHECK(r.relative_error < 1e-9);
     CHECK(r.aero_states() == 4);
@@ -45,18 +46,18 @@ TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly",
   SECTION("fixed size: 3 modes, MinimumState<4>") {
     using Fit = rfa::Fitter<double, rfa::MinimumState<4>>;
     o.roots = m.roots;
-    const rfa::FitResult<double> r = Fit(o).fit(m.table);
+    const rfa::FitResult<double> r = Fit(o, rfa::MinimumState<4>(ms)).fit(m.table);
     CHECK(r.status == ase::Status::ok);
     CHECK(r.relative_error < 1e-9);
     o.roots = Eigen::Vector3d(-0.1, -0.2, -0.3);
-    REQUIRE_THROWS_WITH(Fit(o).fit(m.table), ASE_CONTAINS("argument 'roots' must have 4 entries"));
+    REQUIRE_THROWS_WITH(Fit(o, rfa::MinimumState<4>(ms)).fit(m.table), ASE_CONTAINS("argument 'roots' must have 4 entries"));
   }
   SECTION("one mode, one lag") {
     const models::SyntheticModel m1 = [] {
       models::SyntheticOptions so; so.nh = 1; so.lags = 1;
       return models::synthetic_rational(so, table_k());
     }();
-    const rfa::FitResult<double> r = rfa::fit_minimum_state(m1.table, m1.roots, o);
+    const rfa::FitResult<double> r = rfa::fit_minimum_state(m1.table, m1.roots, o, ms);
     CHECK(r.relative_error < 1e-9);
   }
 }
@@ -111,14 +112,15 @@ TEST_CASE("fitter: Roger equals a direct least-squares solve of (3.10)", "[fitte
 TEST_CASE("fitter: reduced solve (3.13)-(3.16) equals the dense normal equations", "[fitter]") {
   const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state, 4, 1, 1, 1).table, 0.05);
   rfa::FitOptions o;
-  o.max_iterations = 6;
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 6;
   o.constraints.default_set = rfa::TermConstraint{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
   o.constraints.columns[1] = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::match, t.k(9)};
   o.constraints.terms[{2, 3}] = rfa::TermConstraint{false, rfa::ImagRule::zero, 0.0, rfa::RealRule::zero, 0.0};
   const Eigen::VectorXd g = rfa::default_roots(4, t.k.maxCoeff());
-  const rfa::FitResult<double> red = rfa::fit_minimum_state(t, g, o);
-  o.solver = rfa::Solver::dense;
-  const rfa::FitResult<double> den = rfa::fit_minimum_state(t, g, o);
+  const rfa::FitResult<double> red = rfa::fit_minimum_state(t, g, o, ms);
+  ms.solver = rfa::Solver::dense;
+  const rfa::FitResult<double> den = rfa::fit_minimum_state(t, g, o, ms);
   REQUIRE(red.history.size() == den.history.size());
   for (std::size_t i = 0; i < red.history.size(); ++i)
     CHECK_THAT(red.history[i], WithinRel(den.history[i], 1e-10));
@@ -136,12 +138,13 @@ TEST_CASE("fitter: constraints hold exactly at their match points", "[fitter]") 
   const double kg = t.k(1), kf = t.k(8);
   rfa::FitOptions o;
   o.constraints.kf = kf;
-  o.max_iterations = 10;
+  rfa::MinimumStateOptions mso;
+  mso.max_iterations = 10;
   o.constraints.columns[0] = rfa::TermConstraint{true, rfa::ImagRule::zero, 0.0, rfa::RealRule::zero, 0.0};
   o.constraints.terms[{1, 2}] = rfa::TermConstraint{};  // one term unconstrained
   const Eigen::VectorXd g = rfa::default_roots(4, t.k.maxCoeff());
   using Set = rfa::Constraints<rfa::SteadyMatch, rfa::ImagMatchAt, rfa::RealMatchAt>;
-  const rfa::FitResult<double> ms = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Set>(o).fit(t, g);
+  const rfa::FitResult<double> ms = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Set>(o, rfa::MinimumState<>(mso)).fit(t, g);
   o.roots = g;
   const rfa::FitResult<double> ro = rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Set>(o).fit(t);
   for (const rfa::FitResult<double>* r : {&ms, &ro}) {
@@ -181,20 +184,21 @@ TEST_CASE("fitter: the default constraint set is a compile-time policy or a run-
   const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
   const Eigen::VectorXd g = rfa::default_roots(4, t.k.maxCoeff());
   rfa::FitOptions o;
-  o.max_iterations = 5;
+  rfa::MinimumState<> ms5;
+  ms5.options.max_iterations = 5;
   o.roots = g;
   const rfa::TermConstraint steady{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
   using Steady = rfa::Constraints<rfa::SteadyMatch>;
   // the policy alone and the run-time value alone are the same fit
-  const rfa::FitResult<double> by_policy = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o).fit(t);
+  const rfa::FitResult<double> by_policy = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms5).fit(t);
   rfa::FitOptions ov = o;
   ov.constraints.default_set = steady;
-  const rfa::FitResult<double> by_value = rfa::Fitter<double, rfa::MinimumState<>>(ov).fit(t);
+  const rfa::FitResult<double> by_value = rfa::Fitter<double, rfa::MinimumState<>>(ov, ms5).fit(t);
   CHECK(by_policy.approximation.A0 == by_value.approximation.A0);
   CHECK(by_policy.approximation.D == by_value.approximation.D);
   CHECK(by_policy.error == by_value.error);
   // both: an input error naming the run-time set
-  REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(ov).fit(t)),
+  REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(ov, ms5).fit(t)),
                       ASE_CONTAINS("argument 'constraints.default_set' must be empty when the ConstraintPolicy"));
   REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Steady>(ov).fit(t)),
                       ASE_CONTAINS("constraints.default_set"));
@@ -286,8 +290,9 @@ TEST_CASE("fitter: bad input raises invalid_input with a precise message", "[fit
     t.Q.pop_back();
     REQUIRE_THROWS_WITH(rfa::fit_roger(t, g), ASE_CONTAINS("must have size 14; found 13"));
     rfa::FitOptions o;
-    o.initial_D = Eigen::MatrixXd::Ones(2, 4);
-    REQUIRE_THROWS_WITH(rfa::fit_minimum_state(m.table, g, o), ASE_CONTAINS("argument 'initial_D' must be 3 x 4; found 2 x 4"));
+    rfa::MinimumStateOptions ms;
+    ms.initial_D = Eigen::MatrixXd::Ones(2, 4);
+    REQUIRE_THROWS_WITH(rfa::fit_minimum_state(m.table, g, o, ms), ASE_CONTAINS("argument 'initial_D' must be 3 x 4; found 2 x 4"));
     rfa::GivenWeighting w;
     w.W.assign(14, Eigen::MatrixXd::Ones(5, 4));
     REQUIRE_THROWS_WITH((rfa::Fitter<double, rfa::Roger, rfa::GivenWeighting>(o, w).fit(m.table, g)),
@@ -300,9 +305,10 @@ TEST_CASE("fitter: numerical trouble is a status, not an exception", "[fitter][s
   rfa::FitOptions o;
   SECTION("iteration limit") {
     const ase::AeroTable t = perturbed(m.table, 0.1);
-    o.max_iterations = 1;
-    o.tolerance = 1e-15;
-    const rfa::FitResult<double> r = rfa::fit_minimum_state(t, rfa::default_roots(4, 1.5), o);
+    rfa::MinimumStateOptions ms;  // the limit reaches the fit through the method's options
+    ms.max_iterations = 1;
+    ms.tolerance = 1e-15;
+    const rfa::FitResult<double> r = rfa::fit_minimum_state(t, rfa::default_roots(4, 1.5), o, ms);
     CHECK(r.status == ase::Status::not_converged);
     CHECK_THAT(r.message, ASE_CONTAINS("no convergence in 1"));
     CHECK(r.iterations == 1);
@@ -315,6 +321,153 @@ TEST_CASE("fitter: numerical trouble is a status, not an exception", "[fitter][s
     CHECK_THAT(r.message, ASE_CONTAINS("D step (3.12) of iteration 1: singular"));
   }
 }
+
+TEST_CASE("fitter: a method carries its own options", "[fitter][options]") {
+  static_assert(std::is_same_v<rfa::MinimumState<>::Options, rfa::MinimumStateOptions> &&
+                    std::is_same_v<rfa::MinimumState<4>::Options, rfa::MinimumStateOptions> &&
+                    std::is_same_v<rfa::Roger::Options, rfa::RogerOptions>,
+                "each method names its options type");
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
+  const Eigen::VectorXd g = rfa::default_roots(4, 1.5);
+  rfa::FitOptions o;
+  o.roots = g;
+  // the reference: the default method, 50 iterations at most
+  const rfa::FitResult<double> r50 = rfa::Fitter<double>(o).fit(t);
+  REQUIRE(r50.iterations >= 3);
+  CHECK(rfa::Fitter<double>(o).method().options.max_iterations == 50);
+
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 1;
+  std::vector<std::pair<int, double>> calls;
+  ms.on_iteration = [&](int it, double e) { calls.emplace_back(it, e); };
+  const rfa::Fitter<double, rfa::MinimumState<>> fitter(o, rfa::MinimumState<>(ms));
+  CHECK(fitter.method().options.max_iterations == 1);
+  const rfa::FitResult<double> r1 = fitter.fit(t);
+  CHECK(r1.status == ase::Status::not_converged);
+  CHECK_THAT(r1.message, ASE_CONTAINS("no convergence in 1 D->E->D iterations"));
+  CHECK(r1.iterations == 1);
+  REQUIRE(r1.history.size() == 2);  // after the first E step and after iteration 1
+  REQUIRE(calls.size() == 1);
+  CHECK(calls[0].first == 1);
+  CHECK(calls[0].second == r1.history[1]);
+  // the one iteration is the first iteration of the 50-iteration fit
+  CHECK(r1.history[0] == r50.history[0]);
+  CHECK(r1.history[1] == r50.history[1]);
+
+  // the tolerance and the start reach the fit too: a loose tolerance stops earlier, and a
+  // given D start changes the first E step
+  ms.on_iteration = nullptr;
+  ms.max_iterations = 50;
+  ms.tolerance = 0.5;
+  const rfa::FitResult<double> loose = rfa::fit_minimum_state(t, g, rfa::FitOptions{}, ms);
+  CHECK(loose.status == ase::Status::ok);
+  CHECK(loose.iterations < r50.iterations);
+  ms.tolerance = 1e-10;
+  ms.initial_D = Eigen::MatrixXd::Identity(3, 4);
+  ms.initial_D(0, 3) = 1.0;  // a nonzero term in every row and column
+  const rfa::FitResult<double> started = rfa::fit_minimum_state(t, g, rfa::FitOptions{}, ms);
+  CHECK(started.history[0] != r50.history[0]);
+
+  // Roger has no options of its own: a Roger fitter with an explicit method is the same fit
+  const rfa::FitResult<double> ra = rfa::Fitter<double, rfa::Roger>(o).fit(t);
+  const rfa::FitResult<double> rb = rfa::Fitter<double, rfa::Roger>(o, rfa::Roger{}).fit(t);
+  CHECK(ra.approximation.E == rb.approximation.E);
+  CHECK(ra.error == rb.error);
+}
+
+// The deprecated FitOptions members (issue 15): compiled here without the deprecation
+// warning, because using them is the point of this test.
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+TEST_CASE("fitter: the deprecated FitOptions members keep their meaning; set with the method's, they conflict",
+          "[fitter][options]") {
+  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
+  const Eigen::VectorXd g = rfa::default_roots(4, 1.5);
+  rfa::FitOptions old;
+  old.roots = g;
+  old.max_iterations = 1;
+  old.tolerance = 1e-15;
+  int called = 0;
+  old.on_iteration = [&](int, double) { ++called; };
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 1;
+  ms.tolerance = 1e-15;
+  rfa::FitOptions shared;
+  shared.roots = g;
+  const rfa::FitResult<double> by_method = rfa::Fitter<double>(shared, rfa::MinimumState<>(ms)).fit(t);
+  SECTION("the old members alone: the same fit as the method's options") {
+    const rfa::Fitter<double> f(old);
+    CHECK(f.method().options.max_iterations == 1);  // moved into the method
+    CHECK(f.method().options.tolerance == 1e-15);
+    CHECK(f.options().max_iterations == 50);  // and left the shared options
+    CHECK(!f.options().on_iteration);
+    const rfa::FitResult<double> r = f.fit(t);
+    CHECK(r.status == ase::Status::not_converged);
+    CHECK(r.iterations == 1);
+    CHECK(called == 1);
+    CHECK(r.history == by_method.history);
+    CHECK(r.approximation.D == by_method.approximation.D);
+    // the free functions and a fixed lag count take the same path
+    const rfa::FitResult<double> rf = rfa::fit_minimum_state(t, g, old);
+    CHECK(rf.history == by_method.history);
+    CHECK(rfa::Fitter<double, rfa::MinimumState<4>>(old).fit(t).history ==
+          rfa::Fitter<double, rfa::MinimumState<4>>(shared, rfa::MinimumState<4>(ms)).fit(t).history);
+    // the old dense solver: same history as the method's dense solver
+    old.solver = rfa::Solver::dense;
+    ms.solver = rfa::Solver::dense;
+    CHECK(rfa::fit_minimum_state(t, g, old).history == rfa::fit_minimum_state(t, g, shared, ms).history);
+    // Roger ignores them, as before
+    CHECK(rfa::Fitter<double, rfa::Roger>(old).fit(t).error == rfa::Fitter<double, rfa::Roger>(shared).fit(t).error);
+  }
+  SECTION("an old member and the method's left at its default: the old one is used") {
+    rfa::MinimumStateOptions other;
+    other.solver = rfa::Solver::dense;  // a different member, no conflict
+    const rfa::Fitter<double> f(old, rfa::MinimumState<>(other));
+    CHECK(f.method().options.max_iterations == 1);
+    CHECK(f.method().options.solver == rfa::Solver::dense);
+    CHECK(f.fit(t).iterations == 1);
+  }
+  SECTION("both set to the same value: no conflict") {
+    old.on_iteration = nullptr;
+    CHECK(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)).fit(t).history == by_method.history);
+  }
+  SECTION("both set and different: invalid_input naming both") {
+    old.on_iteration = nullptr;
+    ms.max_iterations = 3;
+    REQUIRE_THROWS_AS(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)), ase::invalid_input);
+    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
+                        ASE_CONTAINS("ase::rfa::Fitter: arguments 'FitOptions::max_iterations' (deprecated) and "
+                                     "'MinimumStateOptions::max_iterations' (the method's options) are both set "
+                                     "and differ") &&
+                            ASE_CONTAINS("found 1 and 3"));
+    REQUIRE_THROWS_WITH(rfa::fit_minimum_state(t, g, old, ms), ASE_CONTAINS("'FitOptions::max_iterations'"));
+    ms.max_iterations = 1;
+    ms.tolerance = 1e-6;
+    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
+                        ASE_CONTAINS("'FitOptions::tolerance' (deprecated) and 'MinimumStateOptions::tolerance'"));
+    ms.tolerance = 1e-15;
+    old.solver = rfa::Solver::dense;
+    ms.solver = rfa::Solver::reduced;
+    REQUIRE_NOTHROW(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)));  // reduced is the default: old wins
+    old.solver = rfa::Solver::reduced;
+    old.initial_D = Eigen::MatrixXd::Identity(3, 4);
+    ms.initial_D = Eigen::MatrixXd::Ones(3, 4);
+    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
+                        ASE_CONTAINS("'FitOptions::initial_D' (deprecated) and 'MinimumStateOptions::initial_D'") &&
+                            ASE_CONTAINS("found 3 x 4 matrix and 3 x 4 matrix with other entries"));
+    ms.initial_D = old.initial_D;
+    REQUIRE_NOTHROW(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)));
+    old.on_iteration = [](int, double) {};
+    ms.on_iteration = [](int, double) {};
+    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
+                        ASE_CONTAINS("'FitOptions::on_iteration' (deprecated) and 'MinimumStateOptions::on_iteration'"));
+  }
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 #include <ase/models/typical_section.hpp>
 
@@ -338,10 +491,11 @@ TEST_CASE("fitter: typical section (Theodorsen, flap, Sears gust, loads) fit err
     return std::sqrt(num / den);
   };
   rfa::FitOptions o;
-  o.max_iterations = 100;
-  const rfa::FitResult<double> ms2 = rfa::fit_minimum_state(t, Eigen::Index(2), o);
-  const rfa::FitResult<double> ms4 = rfa::fit_minimum_state(t, Eigen::Index(4), o);
-  const rfa::FitResult<double> ms6 = rfa::fit_minimum_state(t, Eigen::Index(6), o);
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 100;
+  const rfa::FitResult<double> ms2 = rfa::fit_minimum_state(t, Eigen::Index(2), o, ms);
+  const rfa::FitResult<double> ms4 = rfa::fit_minimum_state(t, Eigen::Index(4), o, ms);
+  const rfa::FitResult<double> ms6 = rfa::fit_minimum_state(t, Eigen::Index(6), o, ms);
   CHECK(ms4.status == ase::Status::ok);
   CHECK(ms2.relative_error < 0.07);
   CHECK(ms4.relative_error < 0.025);
@@ -358,7 +512,7 @@ TEST_CASE("fitter: typical section (Theodorsen, flap, Sears gust, loads) fit err
   using Fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting,
                           rfa::Constraints<rfa::SteadyMatch, rfa::ImagMatchAt>>;
   o.lag_count = 4;
-  const rfa::FitResult<double> c = Fit(o).fit(t);
+  const rfa::FitResult<double> c = Fit(o, rfa::MinimumState<>(ms)).fit(t);
   CHECK((c.evaluate(0.0).real() - md.exact(0.0).real()).cwiseAbs().maxCoeff() < 1e-12);
   CHECK((c.evaluate({0.0, k(1)}).imag() - md.exact(k(1)).imag()).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(c.relative_error < 0.07);
@@ -460,9 +614,10 @@ TEST_CASE("fitter: the reported error (3.7) equals the weighted misfit of evalua
           "[fitter]") {
   const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state, 4, 1, 1, 2).table, 0.05);
   rfa::FitOptions o;
-  o.max_iterations = 5;
+  rfa::MinimumStateOptions ms;
+  ms.max_iterations = 5;
   using Fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>;
-  const rfa::FitResult<double> r = Fit(o).fit(t, rfa::default_roots(3, t.k.maxCoeff()));
+  const rfa::FitResult<double> r = Fit(o, rfa::MinimumState<>(ms)).fit(t, rfa::default_roots(3, t.k.maxCoeff()));
   const std::vector<Eigen::MatrixXd> W = rfa::NormalizationWeighting{}.weights(t);
   double e2 = 0, eh2 = 0;
   for (Eigen::Index l = 0; l < t.size(); ++l) {

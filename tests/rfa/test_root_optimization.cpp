@@ -31,22 +31,22 @@ TEST_CASE("root optimization: envelope gradient equals central differences of th
   const Eigen::VectorXd g = rfa::default_roots(3, t.k.maxCoeff());
   rfa::FitOptions o;
   o.fit_loads = false;
-  o.max_iterations = 400;
-  o.tolerance = 1e-15;
+  rfa::MinimumStateOptions mso;
+  mso.max_iterations = 400;
+  mso.tolerance = 1e-15;
   o.constraints.kf = t.k(9);
   o.constraints.default_set = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::match, t.k(9)};
   const std::vector<Eigen::MatrixXd> W = rfa::UniformWeighting{}.weights(t);
   const rfa::detail::ConstraintGrid grid =
       rfa::detail::resolve_constraints("test", t, rfa::TermConstraint{}, o.constraints);
   auto check_method = [&](auto method, bool roger) {
-    using Method = decltype(method);
     std::vector<Eigen::Index> root_of;
     for (Eigen::Index s = 0; s < (roger ? 3 * t.nh : 3); ++s) root_of.push_back(roger ? s / t.nh : s);
     auto value = [&](const Eigen::VectorXd& r) {
-      const rfa::FitResult<double> f = Method::template run<double>("test", t, W, grid, r, o);
+      const rfa::FitResult<double> f = method.template run<double>("test", t, W, grid, r, o);
       return f.error_h * f.error_h;
     };
-    const rfa::FitResult<double> f0 = Method::template run<double>("test", t, W, grid, g, o);
+    const rfa::FitResult<double> f0 = method.template run<double>("test", t, W, grid, g, o);
     Eigen::VectorXd grad;
     const double f = rfa::detail::error_h2_and_gradient(t, W, grid, f0.approximation, g, root_of, grad);
     CHECK_THAT(f, WithinRel(f0.error_h * f0.error_h, 1e-10));
@@ -59,7 +59,7 @@ TEST_CASE("root optimization: envelope gradient equals central differences of th
     }
   };
   check_method(rfa::Roger{}, true);
-  check_method(rfa::MinimumState<>{}, false);
+  check_method(rfa::MinimumState<>(mso), false);
 }
 
 TEST_CASE("root optimization: moves the roots and lowers the error", "[roots]") {
@@ -67,8 +67,9 @@ TEST_CASE("root optimization: moves the roots and lowers the error", "[roots]") 
   const models::SyntheticModel m = test_root_optimization::make(models::SyntheticForm::minimum_state, 3, 1, 1, 1, 4);
   const Eigen::VectorXd start = rfa::default_roots(3, m.table.k.maxCoeff());
   rfa::FitOptions o;
-  o.max_iterations = 100;
-  const rfa::Fitter<double, rfa::MinimumState<>> fit_ms(o);
+  rfa::MinimumStateOptions mso;
+  mso.max_iterations = 100;
+  const rfa::Fitter<double, rfa::MinimumState<>> fit_ms(o, rfa::MinimumState<>(mso));
   rfa::RootOptimizationOptions ro;
   ro.max_iterations = 15;
   const rfa::RootOptimizationResult r = rfa::optimize_roots(fit_ms, m.table, start, ro);
@@ -121,9 +122,10 @@ TEST_CASE("fitter in dual numbers: dual roots give the derivatives of the coeffi
     }
   }
   SECTION("minimum state: dual run has the double values") {
-    o.max_iterations = 5;
-    const rfa::FitResult<D> rd = rfa::Fitter<D, rfa::MinimumState<>>(o).fit(t, gd);
-    const rfa::FitResult<double> r0 = rfa::Fitter<double, rfa::MinimumState<>>(o).fit(t, g);
+    rfa::MinimumState<> five;
+    five.options.max_iterations = 5;
+    const rfa::FitResult<D> rd = rfa::Fitter<D, rfa::MinimumState<>>(o, five).fit(t, gd);
+    const rfa::FitResult<double> r0 = rfa::Fitter<double, rfa::MinimumState<>>(o, five).fit(t, g);
     CHECK(max_rel_diff(ase::value_of(rd.approximation.A0), r0.approximation.A0) < 1e-12);
     CHECK_THAT(rd.error, WithinRel(r0.error, 1e-12));
     const rfa::FitResult<double> back = rd.cast<double>();

@@ -217,8 +217,9 @@ TEST_CASE("weighting: round-off terms are not up-weighted; fits on a free-free N
   CHECK(wmax / wmin < 1e9);
   rfa::FitOptions o;
   o.lag_count = 4;
-  o.max_iterations = 200;
-  const rfa::FitResult<double> fn = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o).fit(t);
+  rfa::MinimumState<> ms;
+  ms.options.max_iterations = 200;
+  const rfa::FitResult<double> fn = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o, ms).fit(t);
   INFO(fn.message);
   CHECK((fn.status == ase::Status::ok || fn.status == ase::Status::not_converged));
   CHECK(fn.relative_error < 0.2);
@@ -234,13 +235,13 @@ TEST_CASE("weighting: round-off terms are not up-weighted; fits on a free-free N
     CHECK(w.allFinite());
     CHECK(w.minCoeff() > 0);  // every term keeps equations (C^-1 has exact zeros between uncoupled modes)
   }
-  const rfa::FitResult<double> fp = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, pw).fit(t);
+  const rfa::FitResult<double> fp = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, ms, pw).fit(t);
   INFO(fp.message);
   CHECK((fp.status == ase::Status::ok || fp.status == ase::Status::not_converged));
   CHECK(fp.relative_error < 0.2);
   // and the root optimization on top of it
   const rfa::RootOptimizationResult ro = rfa::optimize_roots(
-      rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, pw), t, rfa::default_roots(4, 2.0));
+      rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, ms, pw), t, rfa::default_roots(4, 2.0));
   INFO(ro.message);
   CHECK(ro.error_after <= ro.error_before);
   CHECK(ro.fit.relative_error < 0.2);
@@ -250,9 +251,10 @@ TEST_CASE("weighting: steady match at a small lowest k (NASTRAN's k = 0.001) is 
   const ase::models::ModelData m = test_weighting::free_free();
   rfa::FitOptions o;
   o.lag_count = 4;
-  o.max_iterations = 200;
+  rfa::MinimumState<> ms;
+  ms.options.max_iterations = 200;
   const rfa::FitResult<double> f =
-      rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o).fit(m.table);
+      rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o, ms).fit(m.table);
   INFO(f.message);
   CHECK((f.status == ase::Status::ok || f.status == ase::Status::not_converged));
   CHECK(f.steady_k == m.table.k(0));
@@ -263,6 +265,6 @@ TEST_CASE("weighting: steady match at a small lowest k (NASTRAN's k = 0.001) is 
   rfa::FitOptions o2 = o;
   o2.constraints.steady_k_max = 1e-4;
   REQUIRE_THROWS_WITH(
-      (rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o2).fit(m.table)),
+      (rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, rfa::Constraints<rfa::SteadyMatch>>(o2, ms).fit(m.table)),
       ASE_CONTAINS("must contain k = 0 (or a lowest k <= steady_k_max = 0.0001)"));
 }

@@ -17,4 +17,11 @@ ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, Eigen
 ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, const Eigen::VectorXd& roots,
                                               ase::rfa::FitOptions o = {});
 
+/// ase::rfa::fit_minimum_state(table, lag_count, o, ms): the method's options `ms`.
+ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, Eigen::Index lag_count,
+                                              ase::rfa::FitOptions o, ase::rfa::MinimumStateOptions ms);
+/// ase::rfa::fit_minimum_state(table, roots, o, ms): the method's options `ms`.
+ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, const Eigen::VectorXd& roots,
+                                              ase::rfa::FitOptions o, ase::rfa::MinimumStateOptions ms);
+
 }  // namespace ase_test

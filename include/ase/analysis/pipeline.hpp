@@ -404,10 +404,12 @@ modal::GeneralizedMatrices<double> perturbed(const Problem& p, const Eigen::Vect
 template <class = void>
 rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration = {}) {
   rfa::FitOptions o;
-  o.on_iteration = std::move(on_iteration);
   o.roots = p.fit.lag_roots;
   o.lag_count = p.fit.lag_count;
-  o.max_iterations = p.fit.max_iterations;
+  rfa::MinimumStateOptions mo;  // the minimum-state method's own options
+  mo.on_iteration = std::move(on_iteration);
+  mo.max_iterations = p.fit.max_iterations;
+  const rfa::MinimumState<> ms(std::move(mo));
   using Steady = rfa::Constraints<rfa::SteadyMatch>;
   using Free = rfa::Constraints<>;
   const AeroTable& t = p.table;
@@ -422,11 +424,11 @@ rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, dou
                                      : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
       return rfa::optimize_roots(fitter, t, r0).fit;
     };
-    return p.fit.steady_match ? go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o))
-                              : go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o));
+    return p.fit.steady_match ? go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms))
+                              : go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms));
   }
-  return p.fit.steady_match ? rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o).fit(t)
-                            : rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o).fit(t);
+  return p.fit.steady_match ? rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms).fit(t)
+                            : rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms).fit(t);
 }
 
 /// \brief The open-loop plant (4.5) at `fc` on structure `g` with the problem's sensors.
@@ -763,7 +765,7 @@ inline ValidatedFlutterOptions validation_options(const Problem& p, int threads)
   o.match_at_flutter = v.match_at_flutter;
   o.design_fraction = v.design_fraction;
   o.weighting = v.weighting;
-  o.fit.max_iterations = p.fit.max_iterations;
+  o.minimum_state.max_iterations = p.fit.max_iterations;
   o.sweep.threads = threads;
   // the model's steady match (3.17) holds for every column (Q_hh ones also match at k_f)
   if (p.fit.steady_match) {

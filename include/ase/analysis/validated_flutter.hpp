@@ -94,9 +94,12 @@ struct ValidatedFlutterOptions {
   /// actuator and sensor data; without them physical weighting is skipped.
   rfa::PhysicalWeighting physical;
   double design_fraction = 0.9;  ///< V_d / V_f of the default design velocity
-  /// Base fit options: max_iterations, tolerance, constraints for the columns that
-  /// are not Q_hh, fit_loads. With validate = false also lag_count / roots.
+  /// Base fit options: constraints for the columns that are not Q_hh, fit_loads. With
+  /// validate = false also lag_count / roots. (Its deprecated minimum-state members
+  /// still reach the fits, merged into `minimum_state` by the rule of rfa::FitOptions.)
   rfa::FitOptions fit;
+  /// Options of the minimum-state method of every fit: iteration limit, tolerance, ...
+  rfa::MinimumStateOptions minimum_state;
   flutter::SweepOptions sweep;  ///< state-space sweep options
   flutter::PkOptions pk;        ///< p-k options
   /// A state-space crossing is the counterpart of a p-k crossing of the same kind and
@@ -362,6 +365,11 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   plant_options.names = false;
   plant_options.apply_psi = false;
 
+  // the minimum-state method with its options (the deprecated members of options.fit
+  // merged in, ase::invalid_input when both are set and differ)
+  const rfa::MinimumState<> ms =
+      rfa::detail::with_deprecated_options(where, rfa::MinimumState<>(options.minimum_state), options.fit);
+  const rfa::FitOptions shared = rfa::detail::without_deprecated(options.fit);  // they are in ms now
   ValidatedFlutterResult res;
   res.table = table;
   auto sweep_of = [&](const rfa::FitResult<double>& fit) {
@@ -385,7 +393,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   if (!options.validate) {
     rfa::FitResult<double> fit;
     if (options.weighting == WeightingChoice::normalization)
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(options.fit).fit(table);
+      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(shared, ms).fit(table);
     else if (options.weighting == WeightingChoice::physical) {
       rfa::PhysicalWeighting pw = options.physical;
       pw.structure = st;
@@ -394,9 +402,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         pw.flight = sweep.condition(0.5 * (V(0) + V(V.size() - 1)));
       }
       res.design_velocity = pw.flight.velocity;
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(options.fit, pw).fit(table);
+      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(shared, ms, pw).fit(table);
     } else {
-      fit = rfa::Fitter<double, rfa::MinimumState<>>(options.fit).fit(table);
+      fit = rfa::Fitter<double, rfa::MinimumState<>>(shared, ms).fit(table);
     }
     res.fit = fit;
     if (fit.status != Status::ok && fit.status != Status::not_converged) {
@@ -440,7 +448,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   AeroTable tf = match ? with_point(table, k_f) : table;
   double k_lo = 0, k_hi = 0;
   flutter_k_range(tf, k_f, k_lo, k_hi);
-  rfa::FitOptions fo = options.fit;
+  rfa::FitOptions fo = shared;
   fo.roots.resize(0);
   if (match)
     for (Eigen::Index j = 0; j < tf.nh; ++j) {
@@ -508,11 +516,11 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     };
     switch (w) {
       case WeightingChoice::physical:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, *pw));
+        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, ms, *pw));
       case WeightingChoice::normalization:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o));
+        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o, ms));
       default:
-        return go(rfa::Fitter<double, rfa::MinimumState<>>(o));
+        return go(rfa::Fitter<double, rfa::MinimumState<>>(o, ms));
     }
   };
   bool accepted = false;

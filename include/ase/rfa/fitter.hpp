@@ -7,8 +7,9 @@
 /// \code
 /// using Fit = ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting,
 ///                              ase::rfa::Constraints<ase::rfa::SteadyMatch, ase::rfa::ImagMatchAt>>;
-/// ase::rfa::FitOptions o; o.lag_count = 4;
-/// ase::rfa::FitResult<double> r = Fit(o).fit(table);
+/// ase::rfa::FitOptions o; o.lag_count = 4;             // shared: roots, constraints, load rows
+/// ase::rfa::MinimumStateOptions ms; ms.max_iterations = 100;  // the method's own options
+/// ase::rfa::FitResult<double> r = Fit(o, ase::rfa::MinimumState<>(ms)).fit(table);
 /// Eigen::MatrixXcd q = r.approximation.evaluate({0.0, 0.3});   // Q~(p) at p = 0.3 i
 /// \endcode
 ///
@@ -52,27 +53,158 @@ enum class Solver {
   dense     ///< naive normal equations (3.9) of order 3 n + n_l; tests and benchmarks only (double)
 };
 
-/// \brief Options common to every method.
-struct FitOptions {
-  /// Lag roots (distinct, negative). Empty: default_roots(lag_count, k_max).
-  Eigen::VectorXd roots;
-  Eigen::Index lag_count = 4;  ///< number of lag roots n_l when `roots` is empty
-  int max_iterations = 50;     ///< minimum-state D->E->D iteration limit
+/// \brief Options of the minimum-state method (3.11)-(3.16), owned by the method:
+/// `MinimumState<NLag>::options` (`MinimumState<>::Options`). They were members of the
+/// shared FitOptions before issue 15; those members stay one release as deprecated
+/// forwards (FitOptions below; docs/architecture.md, "Fit options").
+struct MinimumStateOptions {
+  int max_iterations = 50;  ///< D->E->D iteration limit (>= 1)
   /// Convergence: relative change of the error (3.7) over one iteration, below
-  /// `tolerance` * max(error, 1e-14 * data norm).
+  /// `tolerance` * max(error, 1e-12 * data norm).
   double tolerance = 1e-10;
-  Solver solver = Solver::reduced;  ///< minimum-state linear solver
+  Solver solver = Solver::reduced;  ///< linear solver of the E and D steps
   /// nh x n_l start of the iteration. Empty: the leading left singular vector of
   /// each lag matrix of a Roger fit (3.3) with the same roots, weights and
   /// constraints (exact when the data come from a minimum-state model), or, when
   /// that fit is not possible, D(i, i mod n_l) = 1.
   Eigen::MatrixXd initial_D;
-  ConstraintOptions constraints;    ///< match frequencies and run-time overrides
-  bool fit_loads = true;            ///< fit the load rows Q_L with the E of Q_h (3.3.3)
-  /// Called after each minimum-state iteration with its number and error_h (progress
-  /// reporting, e.g. the `ase` program); empty: not called.
+  /// Called after each iteration with its number and error_h (progress reporting,
+  /// e.g. the `ase` program); empty: not called.
   std::function<void(int iteration, double error_h)> on_iteration;
 };
+
+/// \brief Options of Roger's method (3.3)-(3.4), owned by the method (`Roger::options`):
+/// none today (the shared ones, roots, lags, constraints and fit_loads, are in FitOptions).
+struct RogerOptions {};
+
+namespace detail {
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+/// \brief The minimum-state members FitOptions had before issue 15, deprecated; a base
+/// of FitOptions whose special members are written out here, where the deprecation
+/// warning is off, so that constructing or copying a FitOptions does not warn (only
+/// naming a member does). Precedence: see MinimumStateOptions and merge_deprecated.
+struct DeprecatedFitOptions {
+  [[deprecated("set ase::rfa::MinimumStateOptions::max_iterations (MinimumState<>::options)")]]
+  int max_iterations = 50;
+  [[deprecated("set ase::rfa::MinimumStateOptions::tolerance (MinimumState<>::options)")]]
+  double tolerance = 1e-10;
+  [[deprecated("set ase::rfa::MinimumStateOptions::solver (MinimumState<>::options)")]]
+  Solver solver = Solver::reduced;
+  [[deprecated("set ase::rfa::MinimumStateOptions::initial_D (MinimumState<>::options)")]]
+  Eigen::MatrixXd initial_D;
+  [[deprecated("set ase::rfa::MinimumStateOptions::on_iteration (MinimumState<>::options)")]]
+  std::function<void(int iteration, double error_h)> on_iteration;
+
+  DeprecatedFitOptions() {}
+  DeprecatedFitOptions(const DeprecatedFitOptions& o)
+      : max_iterations(o.max_iterations), tolerance(o.tolerance), solver(o.solver),
+        initial_D(o.initial_D), on_iteration(o.on_iteration) {}
+  DeprecatedFitOptions(DeprecatedFitOptions&& o) noexcept
+      : max_iterations(o.max_iterations), tolerance(o.tolerance), solver(o.solver),
+        initial_D(std::move(o.initial_D)), on_iteration(std::move(o.on_iteration)) {}
+  DeprecatedFitOptions& operator=(const DeprecatedFitOptions& o) {
+    max_iterations = o.max_iterations; tolerance = o.tolerance; solver = o.solver;
+    initial_D = o.initial_D; on_iteration = o.on_iteration;
+    return *this;
+  }
+  DeprecatedFitOptions& operator=(DeprecatedFitOptions&& o) noexcept {
+    max_iterations = o.max_iterations; tolerance = o.tolerance; solver = o.solver;
+    initial_D = std::move(o.initial_D); on_iteration = std::move(o.on_iteration);
+    return *this;
+  }
+  ~DeprecatedFitOptions() = default;
+};
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+}  // namespace detail
+
+/// \brief Options common to every method: roots, lag count, constraints, load rows.
+/// The options of one method are that method's (MinimumStateOptions, RogerOptions).
+///
+/// The members max_iterations, tolerance, solver, initial_D and on_iteration (from the
+/// base) are deprecated forwards to MinimumStateOptions, kept one release with their old
+/// meaning: a deprecated member that differs from its default is used when the method's
+/// own member is at its default; when both differ from their defaults and from each
+/// other the fit throws ase::invalid_input naming both. Roger ignores them, as before.
+struct FitOptions : detail::DeprecatedFitOptions {
+  /// Lag roots (distinct, negative). Empty: default_roots(lag_count, k_max).
+  Eigen::VectorXd roots;
+  Eigen::Index lag_count = 4;  ///< number of lag roots n_l when `roots` is empty
+  ConstraintOptions constraints;    ///< match frequencies and run-time overrides
+  bool fit_loads = true;            ///< fit the load rows Q_L with the E of Q_h (3.3.3)
+};
+
+namespace detail {
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+/// \brief The minimum-state options in effect: `own` with each deprecated FitOptions
+/// member that was set (differs from its default) taken where `own` is at its default.
+/// Throws ase::invalid_input naming both when both are set and differ.
+template <class = void>
+MinimumStateOptions merge_deprecated(const char* where, const FitOptions& o, MinimumStateOptions own) {
+  const DeprecatedFitOptions old_default;
+  const MinimumStateOptions own_default;
+  auto conflict = [&](const char* name, const auto& deprecated_value, const auto& own_value) {
+    std::ostringstream os;
+    os << where << ": arguments 'FitOptions::" << name << "' (deprecated) and 'MinimumStateOptions::" << name
+       << "' (the method's options) are both set and differ; expected one of them (set the method's options "
+          "only); found "
+       << deprecated_value << " and " << own_value;
+    throw invalid_input(os.str());
+  };
+  if (o.max_iterations != old_default.max_iterations) {
+    if (own.max_iterations != own_default.max_iterations && own.max_iterations != o.max_iterations)
+      conflict("max_iterations", o.max_iterations, own.max_iterations);
+    own.max_iterations = o.max_iterations;
+  }
+  if (!(o.tolerance == old_default.tolerance)) {
+    if (!(own.tolerance == own_default.tolerance) && !(own.tolerance == o.tolerance))
+      conflict("tolerance", o.tolerance, own.tolerance);
+    own.tolerance = o.tolerance;
+  }
+  if (o.solver != old_default.solver) {
+    auto name = [](Solver s) { return s == Solver::dense ? "dense" : "reduced"; };
+    if (own.solver != own_default.solver && own.solver != o.solver)
+      conflict("solver", name(o.solver), name(own.solver));
+    own.solver = o.solver;
+  }
+  if (o.initial_D.size() > 0) {
+    const bool same = own.initial_D.rows() == o.initial_D.rows() && own.initial_D.cols() == o.initial_D.cols() &&
+                      own.initial_D == o.initial_D;
+    if (own.initial_D.size() > 0 && !same) {
+      std::ostringstream a, b;
+      a << o.initial_D.rows() << " x " << o.initial_D.cols() << " matrix";
+      b << own.initial_D.rows() << " x " << own.initial_D.cols() << " matrix"
+        << (own.initial_D.rows() == o.initial_D.rows() && own.initial_D.cols() == o.initial_D.cols()
+                ? " with other entries" : "");
+      conflict("initial_D", a.str(), b.str());
+    }
+    own.initial_D = o.initial_D;
+  }
+  if (o.on_iteration) {
+    if (own.on_iteration) conflict("on_iteration", "a callback", "a callback");
+    own.on_iteration = o.on_iteration;
+  }
+  return own;
+}
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+/// \brief `o` with the deprecated members at their defaults: the shared options only,
+/// once the deprecated ones have been merged into the method's (so that merging again,
+/// e.g. in MinimumState::run, finds nothing to merge or to conflict with).
+inline FitOptions without_deprecated(FitOptions o) {
+  static_cast<DeprecatedFitOptions&>(o) = DeprecatedFitOptions();
+  return o;
+}
+}  // namespace detail
 
 /// \brief The fit: approximation (3.2), errors (3.7), history and status.
 /// \tparam Scalar double or ase::dual (coefficients); errors are reported as doubles
@@ -683,7 +815,11 @@ Status fit_load_rows(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
 /// \brief Method policy: Roger's approximation (3.3), solved term by term with
 /// (3.10) and cast into the form (3.2) by (3.4): n_a = n_l n_h.
 struct Roger {
-  /// \brief Fit Q_h term by term, then Q_L with the resulting E (3.3.3).
+  using Options = RogerOptions;
+  Options options;  ///< none today; the shared options are FitOptions
+
+  /// \brief Fit Q_h term by term, then Q_L with the resulting E (3.3.3) (when
+  /// `o.fit_loads`). Reads only the shared members of `o`.
   template <class Scalar>
   static FitResult<Scalar> run(const char* where, const AeroTable& t,
                                const std::vector<Eigen::MatrixXd>& W,
@@ -741,8 +877,21 @@ struct Roger {
 /// \tparam NLag lag count n_l of the manual (the number of lag roots, n_lags in the code)
 ///         known at compile time, or Dynamic. Formerly spelled `NL`; renamed because `nl`
 ///         is the number of load rows of AeroTable and Approximation (issue 15 item 5).
+///
+/// The method carries its options (iteration limit, tolerance, solver, start, progress):
+/// \code
+/// ase::rfa::MinimumStateOptions ms; ms.max_iterations = 200;
+/// ase::rfa::Fitter<double, ase::rfa::MinimumState<>> fit(fit_options, ase::rfa::MinimumState<>(ms));
+/// \endcode
 template <int NLag = Eigen::Dynamic>
 struct MinimumState {
+  using Options = MinimumStateOptions;
+  Options options;  ///< iteration limit, tolerance, solver, initial_D, on_iteration
+
+  MinimumState() = default;
+  /// \brief The method with its options.
+  explicit MinimumState(Options o) : options(std::move(o)) {}
+
   /// \brief Start of the iteration: D(:, n) = leading left singular vector of the
   /// Roger lag matrix of root n (rows h, all columns); fallback D(i, i mod n_l) = 1.
   template <class Scalar>
@@ -776,22 +925,24 @@ struct MinimumState {
     return D0;
   }
 
-  /// \brief Iterate D->E->D from FitOptions::initial_D (or the default start),
-  /// then fit Q_L with the final E (3.3.3).
+  /// \brief Iterate D->E->D from `options.initial_D` (or the default start), then
+  /// fit Q_L with the final E (3.3.3) (when `o.fit_loads`). The iteration options are
+  /// `options`, with the deprecated members of `o` merged in (detail::merge_deprecated).
   template <class Scalar>
-  static FitResult<Scalar> run(const char* where, const AeroTable& t,
-                               const std::vector<Eigen::MatrixXd>& W,
-                               const detail::ConstraintGrid& g,
-                               const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
-                               const FitOptions& o) {
+  FitResult<Scalar> run(const char* where, const AeroTable& t,
+                        const std::vector<Eigen::MatrixXd>& W,
+                        const detail::ConstraintGrid& g,
+                        const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
+                        const FitOptions& o) const {
     using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
     using V = Eigen::Matrix<Scalar, NLag, 1>;
     const Eigen::Index nh = t.nh, nc = t.cols(), n_lags = r.size();
     if constexpr (NLag != Eigen::Dynamic)
       ASE_THROW_UNLESS(n_lags == NLag, where << ": argument 'roots' must have " << NLag
                                        << " entries for MinimumState<" << NLag << ">; found " << n_lags);
-    ASE_THROW_UNLESS(o.max_iterations >= 1, where << ": argument 'max_iterations' must be >= 1; found "
-                                                  << o.max_iterations);
+    const MinimumStateOptions ms = detail::merge_deprecated(where, o, options);
+    ASE_THROW_UNLESS(ms.max_iterations >= 1, where << ": argument 'max_iterations' must be >= 1; found "
+                                                   << ms.max_iterations);
     FitResult<Scalar> res;
     res.lag_roots = r;
     Approximation<Scalar>& a = res.approximation;
@@ -800,18 +951,18 @@ struct MinimumState {
     a.D = Mat::Zero(t.rows(), n_lags);
     a.E = Mat::Zero(n_lags, nc);
     a.R = r;
-    if (o.initial_D.size() > 0) {
-      validate::shape(where, "initial_D", o.initial_D, nh, n_lags);
-      validate::finite(where, "initial_D", o.initial_D);
+    if (ms.initial_D.size() > 0) {
+      validate::shape(where, "initial_D", ms.initial_D, nh, n_lags);
+      validate::finite(where, "initial_D", ms.initial_D);
       for (Eigen::Index n = 0; n < n_lags; ++n)
-        ASE_THROW_UNLESS(o.initial_D.col(n).cwiseAbs().maxCoeff() > 0,
+        ASE_THROW_UNLESS(ms.initial_D.col(n).cwiseAbs().maxCoeff() > 0,
                          where << ": argument 'initial_D' must have a nonzero term in each column; "
                                   "found column " << n << " zero");
       for (Eigen::Index i = 0; i < nh; ++i)
-        ASE_THROW_UNLESS(o.initial_D.row(i).cwiseAbs().maxCoeff() > 0,
+        ASE_THROW_UNLESS(ms.initial_D.row(i).cwiseAbs().maxCoeff() > 0,
                          where << ": argument 'initial_D' must have a nonzero term in each row; "
                                   "found row " << i << " zero");
-      a.D.topRows(nh) = o.initial_D.template cast<Scalar>();
+      a.D.topRows(nh) = ms.initial_D.template cast<Scalar>();
     } else {
       const Eigen::MatrixXd D0 = roger_start(where, t, W, g, r, o);
       a.D.topRows(nh) = D0.template cast<Scalar>();
@@ -834,7 +985,7 @@ struct MinimumState {
       const Eigen::Matrix<Scalar, NLag, Eigen::Dynamic> P = a.D.topRows(nh).transpose();
       for (Eigen::Index j = 0; j < nc; ++j) {
         for (Eigen::Index i = 0; i < nh; ++i) colterms[std::size_t(i)] = detail::Term{i, j};
-        const Status s = ts.solve(o.solver, colterms, P, x, a.A0, a.A1, a.A2);
+        const Status s = ts.solve(ms.solver, colterms, P, x, a.A0, a.A1, a.A2);
         if (s != Status::ok) return s;
         a.E.col(j) = x;
       }
@@ -844,7 +995,7 @@ struct MinimumState {
       const Eigen::Matrix<Scalar, NLag, Eigen::Dynamic> P = a.E;
       for (Eigen::Index i = 0; i < nh; ++i) {
         for (Eigen::Index j = 0; j < nc; ++j) rowterms[std::size_t(j)] = detail::Term{i, j};
-        const Status s = ts.solve(o.solver, rowterms, P, x, a.A0, a.A1, a.A2);
+        const Status s = ts.solve(ms.solver, rowterms, P, x, a.A0, a.A1, a.A2);
         if (s != Status::ok) return s;
         a.D.row(i) = x.transpose();
       }
@@ -870,7 +1021,7 @@ struct MinimumState {
     const double slack = 1e-9;  // relative round-off allowance of the monotone check
     bool converged = false;
     Approximation<Scalar> best = a;
-    for (int it = 1; it <= o.max_iterations && s == Status::ok; ++it) {
+    for (int it = 1; it <= ms.max_iterations && s == Status::ok; ++it) {
       best = a;
       s = d_step();
       if (s != Status::ok) { fail(s, "D step (3.12) of iteration " + std::to_string(it)); break; }
@@ -880,7 +1031,7 @@ struct MinimumState {
       const double e_e = err_h().first;
       res.iterations = it;
       res.history.push_back(e_e);
-      if (o.on_iteration) o.on_iteration(it, e_e);
+      if (ms.on_iteration) ms.on_iteration(it, e_e);
       if (!std::isfinite(e_e)) { fail(Status::not_finite, "iteration " + std::to_string(it)); break; }
       if (e_d > e_prev * (1 + slack) + floor || e_e > e_d * (1 + slack) + floor) {
         std::ostringstream os;
@@ -891,7 +1042,7 @@ struct MinimumState {
         a = best;
         break;
       }
-      if (std::abs(e_prev - e_e) <= o.tolerance * std::max(e_e, floor) || e_e <= floor) {
+      if (std::abs(e_prev - e_e) <= ms.tolerance * std::max(e_e, floor) || e_e <= floor) {
         converged = true;
         break;
       }
@@ -899,12 +1050,12 @@ struct MinimumState {
     }
     if (res.status == Status::ok && !converged) {
       std::ostringstream os;
-      os << "no convergence in " << o.max_iterations << " D->E->D iterations (last relative change "
+      os << "no convergence in " << ms.max_iterations << " D->E->D iterations (last relative change "
          << (res.history.size() >= 2
                  ? std::abs(res.history[res.history.size() - 2] - res.history.back()) /
                        std::max(res.history.back(), floor)
                  : 0.0)
-         << ", tolerance " << o.tolerance << ")";
+         << ", tolerance " << ms.tolerance << ")";
       res.status = Status::not_converged;
       res.message = os.str();
     }
@@ -912,7 +1063,7 @@ struct MinimumState {
         (res.status == Status::ok || res.status == Status::not_converged ||
          res.status == Status::error_increased)) {
       std::string note;
-      const Status sl = detail::fit_load_rows<Scalar, NLag>(t, W, g, a, o.solver, &note);
+      const Status sl = detail::fit_load_rows<Scalar, NLag>(t, W, g, a, ms.solver, &note);
       if (!note.empty()) res.message += (res.message.empty() ? "" : "; ") + note;
       if (sl != Status::ok) fail(sl, "load rows (3.3.3)");
     }
@@ -930,13 +1081,13 @@ struct is_weighting<T, std::void_t<decltype(std::declval<const T&>().weights(std
 template <class M, class S, class = void>
 struct is_fit_method : std::false_type {};
 template <class M, class S>
-struct is_fit_method<M, S, std::void_t<decltype(M::template run<S>(
+struct is_fit_method<M, S, std::void_t<decltype(std::declval<const M&>().template run<S>(
                                std::declval<const char*>(), std::declval<const AeroTable&>(),
                                std::declval<const std::vector<Eigen::MatrixXd>&>(),
                                std::declval<const ConstraintGrid&>(),
                                std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(),
                                std::declval<const FitOptions&>()))>>
-    : std::is_same<decltype(M::template run<S>(std::declval<const char*>(), std::declval<const AeroTable&>(),
+    : std::is_same<decltype(std::declval<const M&>().template run<S>(std::declval<const char*>(), std::declval<const AeroTable&>(),
                                                std::declval<const std::vector<Eigen::MatrixXd>&>(),
                                                std::declval<const ConstraintGrid&>(),
                                                std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(),
@@ -947,12 +1098,25 @@ struct is_constraint_policy : std::false_type {};
 template <class T>
 struct is_constraint_policy<T, std::void_t<decltype(T::default_set(std::declval<const ConstraintOptions&>()))>>
     : std::true_type {};
+
+/// A method's options in effect for the shared options `o`: the deprecated minimum-state
+/// members of `o` merged into MinimumState<N>::options; other methods as given.
+template <class Method>
+Method with_deprecated_options(const char*, Method m, const FitOptions&) {
+  return m;
+}
+template <int NLag>
+MinimumState<NLag> with_deprecated_options(const char* where, MinimumState<NLag> m, const FitOptions& o) {
+  m.options = merge_deprecated(where, o, std::move(m.options));
+  return m;
+}
 }  // namespace detail
 
 /// \brief The fitter: method x weighting x default constraint set.
 /// \tparam Scalar double or ase::dual (coefficients; derivatives w.r.t. roots)
-/// \tparam Method Roger or MinimumState<NLag>: `template <class S> static FitResult<S>
-///         run(where, table, weights, constraint grid, roots, options)`
+/// \tparam Method Roger or MinimumState<NLag>, a value that carries its own options
+///         (`Method::options`): `template <class S> FitResult<S> run(where, table, weights,
+///         constraint grid, roots, shared options) const` (or static)
 /// \tparam Weighting UniformWeighting, NormalizationWeighting, PhysicalWeighting,
 ///         GivenWeighting: `std::vector<Eigen::MatrixXd> weights(const AeroTable&) const`
 /// \tparam ConstraintPolicy Constraints<...>: `static TermConstraint default_set(const ConstraintOptions&)`
@@ -960,10 +1124,10 @@ template <class Scalar, class Method = MinimumState<>, class Weighting = Uniform
           class ConstraintPolicy = Constraints<>>
 class Fitter {
   static_assert(detail::is_fit_method<Method, Scalar>::value,
-                "ase::rfa::Fitter: the Method policy must provide template <class S> static "
+                "ase::rfa::Fitter: the Method policy must provide template <class S> "
                 "FitResult<S> run(const char*, const AeroTable&, const std::vector<Eigen::MatrixXd>&, "
-                "const detail::ConstraintGrid&, const Eigen::Matrix<S, Eigen::Dynamic, 1>&, const FitOptions&), "
-                "e.g. Roger or MinimumState<>");
+                "const detail::ConstraintGrid&, const Eigen::Matrix<S, Eigen::Dynamic, 1>&, const FitOptions&) "
+                "const (or static), e.g. Roger or MinimumState<>");
   static_assert(detail::is_weighting<Weighting>::value,
                 "ase::rfa::Fitter: the Weighting policy must provide "
                 "std::vector<Eigen::MatrixXd> weights(const ase::AeroTable&) const");
@@ -972,11 +1136,26 @@ class Fitter {
                 "static TermConstraint default_set(const ConstraintOptions&), e.g. Constraints<SteadyMatch>");
 
  public:
-  /// \brief A fitter with options and a weighting policy object.
+  /// \brief A fitter with the shared options, a default method and a weighting policy
+  /// object. Deprecated minimum-state members of `options` become the method's options.
   explicit Fitter(FitOptions options = {}, Weighting weighting = {})
-      : options_(std::move(options)), weighting_(std::move(weighting)) {}
+      : Fitter(std::move(options), Method{}, std::move(weighting)) {}
 
+  /// \brief A fitter with the shared options, a method carrying its own options (e.g.
+  /// `MinimumState<>(ms)`) and a weighting policy object. Deprecated minimum-state
+  /// members of `options` move into the method's options (FitOptions: the rule);
+  /// throws ase::invalid_input when such a member and the same member of the method's
+  /// options are both set and differ.
+  Fitter(FitOptions options, Method method, Weighting weighting = {})
+      : method_(detail::with_deprecated_options("ase::rfa::Fitter", std::move(method), options)),
+        options_(detail::without_deprecated(std::move(options))),
+        weighting_(std::move(weighting)) {}
+
+  /// The shared options (roots, lag count, constraints, load rows); the deprecated
+  /// minimum-state members are at their defaults (they moved into `method().options`).
   const FitOptions& options() const { return options_; }
+  /// The method and its options in effect (`method().options`).
+  const Method& method() const { return method_; }
   const Weighting& weighting() const { return weighting_; }
 
   /// \brief Fit with the roots of the options (or the default roots).
@@ -1003,7 +1182,7 @@ class Fitter {
     detail::check_default_set<ConstraintPolicy>(where, options_.constraints);
     const detail::ConstraintGrid g = detail::resolve_constraints(
         where, table, ConstraintPolicy::default_set(options_.constraints), options_.constraints);
-    FitResult<Scalar> res = Method::template run<Scalar>(where, table, W, g, roots, options_);
+    FitResult<Scalar> res = method_.template run<Scalar>(where, table, W, g, roots, options_);
     res.steady_k = g.steady_k;
     if (g.steady_k > 0) {
       std::ostringstream os;
@@ -1021,6 +1200,7 @@ class Fitter {
   }
 
  private:
+  Method method_;
   FitOptions options_;
   Weighting weighting_;
 };
@@ -1050,6 +1230,24 @@ FitResult<double> fit_minimum_state(const AeroTable& table, Eigen::Index lag_cou
   return Fitter<double, MinimumState<>>(o).fit(table);
 }
 
+/// \brief Minimum-state fit with uniform weights, the run-time constraints of `o` and
+/// the method's options `ms`.
+template <class = void>
+FitResult<double> fit_minimum_state(const AeroTable& table, const Eigen::VectorXd& roots,
+                                    FitOptions o, MinimumStateOptions ms) {
+  o.roots = roots;
+  return Fitter<double, MinimumState<>>(o, MinimumState<>(std::move(ms))).fit(table);
+}
+
+/// \brief Minimum-state fit with `lag_count` default roots and the method's options `ms`.
+template <class = void>
+FitResult<double> fit_minimum_state(const AeroTable& table, Eigen::Index lag_count,
+                                    FitOptions o, MinimumStateOptions ms) {
+  o.roots.resize(0);
+  o.lag_count = lag_count;
+  return Fitter<double, MinimumState<>>(o, MinimumState<>(std::move(ms))).fit(table);
+}
+
 }  // namespace ase::rfa
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
@@ -1063,6 +1261,9 @@ namespace ase::rfa {
 ASE_INST_ FitResult<double> fit_roger<>(const AeroTable&, const Eigen::VectorXd&, FitOptions);
 ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, const Eigen::VectorXd&, FitOptions);
 ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, Eigen::Index, FitOptions);
+ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, const Eigen::VectorXd&, FitOptions,
+                                                MinimumStateOptions);
+ASE_INST_ FitResult<double> fit_minimum_state<>(const AeroTable&, Eigen::Index, FitOptions, MinimumStateOptions);
 }  // namespace ase::rfa
 #undef ASE_INST_
 #endif

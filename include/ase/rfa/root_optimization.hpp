@@ -123,7 +123,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   RootOptimizationResult res;
   res.roots_before = roots;
   auto evaluate = [&](const Eigen::VectorXd& r, FitResult<double>& fit, Eigen::VectorXd& grad) {
-    fit = Method::template run<double>(where, table, W, g, r, fo);
+    fit = fitter.method().template run<double>(where, table, W, g, r, fo);
     return detail::error_h2_and_gradient(table, W, g, fit.approximation, r, root_of, grad);
   };
   auto separated = [&](const Eigen::VectorXd& r) {
