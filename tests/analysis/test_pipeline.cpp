@@ -99,6 +99,69 @@ an::Problem free_free_gust_problem() {
   return p;
 }
 
+/// The dual-number leg of dV_f/dv: the loop matrix at the onset built from the structure
+/// with the design variable seeded as a dual (K + v dK, M + v dM, B + v dB; plant,
+/// actuators and the closed-loop kernel in dual arithmetic), so dA/dv is the dual part
+/// (no (4.36) / (4.34)); dλ/dv by one Newton step on the eigenpair in dual arithmetic
+/// (the bordered system, not the left eigenvector of (5.18)); dλ/dV from the eigenvalues
+/// of the loop at V ± h (no matrix derivative). dV_f/dv = -Re(dλ/dv) / Re(dλ/dV).
+struct DualLeg {
+  Eigen::MatrixXd dA;  ///< dA/dv of the loop matrix at V_f
+  double dvf = std::numeric_limits<double>::quiet_NaN();
+};
+DualLeg dual_flutter_speed_derivative(const an::Problem& p, const ase::rfa::FitResult<double>& fit,
+                                      const ase::flutter::Crossing& c, bool closed, const an::DesignVariable& d) {
+  using Dl = ase::dual<double, 1>;
+  using MatD = Eigen::Matrix<Dl, Eigen::Dynamic, Eigen::Dynamic>;
+  REQUIRE(p.control.empty());  // series_vehicle is in double; this model has none
+  ase::modal::GeneralizedMatrices<Dl> g = p.structure.cast<Dl>();
+  auto seed = [](MatD& m, const Eigen::MatrixXd& dm) {
+    for (Eigen::Index j = 0; j < dm.cols(); ++j)
+      for (Eigen::Index i = 0; i < dm.rows(); ++i) m(i, j).derivatives()(0) = dm(i, j);
+  };
+  seed(g.Khh, d.dK);
+  seed(g.Mhh, d.dM);
+  seed(g.Bhh, d.dB);
+  const Eigen::Index nc = Eigen::Index(p.actuators.size());
+  // the loop matrix in double (g0) or dual (g) at V
+  auto loop = [&](const auto& gs, double V) {
+    using S = typename std::decay_t<decltype(gs.Khh)>::Scalar;
+    using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+    const ase::AeroelasticPlant<S> pl = ase::aeroelastic_plant(gs, fit.approximation, an::condition(p, V), p.sensors);
+    if (!closed) return Mat(pl.ss.A);
+    const ase::StateSpace<S> P = nc > 0 ? ase::StateSpace<S>(ase::augmented_plant(pl, p.actuators).ss) : pl.ss;
+    const ase::ClosedLoop<S> cl =
+        ase::closed_loop(P.A, Mat(P.B.leftCols(nc)), P.C, Mat(P.D.leftCols(nc)), p.gains);
+    REQUIRE(cl.ok());
+    return Mat(cl.A);
+  };
+  const double V = c.speed(), w = c.omega();
+  const MatD Ad = loop(g, V);
+  DualLeg out;
+  out.dA.resize(Ad.rows(), Ad.cols());
+  ase::detail::derivative_part(Ad, 0, out.dA);
+  const Eigen::MatrixXd A0 = ase::value_of(Ad);
+  auto nearest = [](const Eigen::MatrixXd& A, std::complex<double> z) {
+    const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    Eigen::Index best = 0;
+    for (Eigen::Index i = 1; i < ev.size(); ++i)
+      if (std::abs(ev(i) - z) < std::abs(ev(best) - z)) best = i;
+    return ev(best);
+  };
+  const std::complex<double> l0 = nearest(A0, {0.0, w});
+  const ase::flutter::EigenPair pair = ase::flutter::eigenvectors(A0, l0, 0);
+  REQUIRE(pair.status == Status::ok);
+  const ase::flutter::EigenpairStep<Dl> step = ase::flutter::eigenpair_newton_step(Ad, l0, pair.right);
+  REQUIRE(step.status == Status::ok);
+  const double dre_dv = step.re.derivative(0);
+  const ase::modal::GeneralizedMatrices<double>& g0 = p.structure;
+  const double h = 1e-4 * V;
+  const std::complex<double> lp = nearest(loop(g0, V + h), l0), lm = nearest(loop(g0, V - h), l0);
+  const double dre_dV = (lp.real() - lm.real()) / (2 * h);
+  out.dvf = -dre_dv / dre_dV;
+  return out;
+}
+
 }  // namespace test_pipeline
 
 TEST_CASE("analyze: a typical section gives the numbers of the pieces called by hand", "[analysis]") {
@@ -159,6 +222,33 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   REQUIRE(fs.d_closed_loop.has_value());
   REQUIRE(fs.d_closed_loop_analytic.has_value());
   CHECK_THAT(*fs.d_closed_loop_analytic, WithinRel(*fs.d_closed_loop, 1e-4));
+  // the dual-number leg (issue 15 item 8): dA/dv of the loop matrix from the plant and the
+  // closed-loop kernel in dual arithmetic equals loop_matrix_derivative ((4.36), (4.34)),
+  // and dV_f/dv from it (Newton step in duals, dλ/dV from eigenvalues) equals the analytic
+  REQUIRE(r.flutter->validation.has_value());
+  REQUIRE(r.flutter->validation->first >= 0);
+  const ase::rfa::FitResult<double>& ffit = r.flutter->validation->fit;  // the fit the sweeps used
+  const ase::flutter::Crossing& open_onset =
+      r.flutter->validation->comparison[size_t(r.flutter->validation->first)].state_space;
+  const an::DesignVariable& dvar = p.design_variables[0];
+  REQUIRE(an::flutter_speed_derivative(p, ffit, open_onset, false, dvar) == fs.d_open_loop_analytic);
+  const test_pipeline::DualLeg dual_open = test_pipeline::dual_flutter_speed_derivative(p, ffit, open_onset, false, dvar);
+  const Eigen::MatrixXd dA_open = an::loop_matrix_derivative(p, ffit, open_onset.speed(), false, dvar);
+  REQUIRE(dA_open.rows() == dual_open.dA.rows());
+  CHECK((dual_open.dA - dA_open).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, dA_open.cwiseAbs().maxCoeff()));
+  CHECK(dA_open.cwiseAbs().maxCoeff() > 0.0);
+  CHECK(std::abs(dual_open.dvf / *fs.d_open_loop_analytic - 1.0) < 1e-6);
+  const ase::flutter::FlutterSweep& cs = r.flutter->closed_loop->sweep;
+  const Eigen::Index cf = cs.first(ase::flutter::CrossingKind::flutter);
+  REQUIRE(cf >= 0);
+  const ase::flutter::Crossing& closed_onset = cs.crossings[size_t(cf)];
+  REQUIRE(an::flutter_speed_derivative(p, ffit, closed_onset, true, dvar) == fs.d_closed_loop_analytic);
+  const test_pipeline::DualLeg dual_closed = test_pipeline::dual_flutter_speed_derivative(p, ffit, closed_onset, true, dvar);
+  const Eigen::MatrixXd dA_closed = an::loop_matrix_derivative(p, ffit, closed_onset.speed(), true, dvar);
+  REQUIRE(dA_closed.rows() == dual_closed.dA.rows());
+  CHECK((dual_closed.dA - dA_closed).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, dA_closed.cwiseAbs().maxCoeff()));
+  CHECK(dA_closed.cwiseAbs().maxCoeff() > 0.0);
+  CHECK(std::abs(dual_closed.dvf / *fs.d_closed_loop_analytic - 1.0) < 1e-6);
 
   // margins: the vehicle (plant + actuator, no control elements) by hand
   const ase::FlightCondition fc = an::condition(p, 1.8);

@@ -269,26 +269,29 @@ TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious on
 #endif
 TEST_CASE("validated_flutter: the minimum-state options reach the fits; the deprecated ones too; both conflict",
           "[analysis][options]") {
-  ase::models::TypicalSectionParams p;
-  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
-  const auto sw = test_validated_flutter::sweep_of(m, 0.5, 2.0, 5, 4);
+  // the free-free wing: its minimum-state fit does not converge in 50 iterations, so an
+  // iteration limit shows in the fit
+  const ase::models::ModelData m = test_validated_flutter::free_free_wing();
+  const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 4, 2);
   an::ValidatedFlutterOptions o;
   o.validate = false;
-  o.minimum_state.max_iterations = 1;
-  const an::ValidatedFlutterResult one = an::validated_flutter(m.structure, m.table, sw, o);
-  CHECK(one.fit.iterations == 1);
-  CHECK(one.fit.status == Status::not_converged);
+  o.minimum_state.max_iterations = 3;
+  const an::ValidatedFlutterResult three = an::validated_flutter(m.structure, m.table, sw, o);
+  CHECK(three.fit.iterations == 3);
+  CHECK(three.fit.status == Status::not_converged);
+  CHECK_THAT(three.fit.message, ASE_CONTAINS("no convergence in 3"));
   ase::rfa::MinimumStateOptions ms;
-  ms.max_iterations = 1;
+  ms.max_iterations = 3;
   const ase::rfa::FitResult<double> by_hand = ase::rfa::fit_minimum_state(m.table, 4, {}, ms);
-  CHECK((one.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
+  CHECK((three.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
+  CHECK(ase::rfa::fit_minimum_state(m.table, 4).iterations > 3);  // the limit made the difference
   // the deprecated member alone: the same fit
   an::ValidatedFlutterOptions old;
   old.validate = false;
-  old.fit.max_iterations = 1;
-  const an::ValidatedFlutterResult one_old = an::validated_flutter(m.structure, m.table, sw, old);
-  CHECK(one_old.fit.iterations == 1);
-  CHECK((one_old.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
+  old.fit.max_iterations = 3;
+  const an::ValidatedFlutterResult three_old = an::validated_flutter(m.structure, m.table, sw, old);
+  CHECK(three_old.fit.iterations == 3);
+  CHECK((three_old.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
   // both, different: invalid_input naming both, before any work
   old.minimum_state.max_iterations = 2;
   REQUIRE_THROWS_WITH(an::validated_flutter(m.structure, m.table, sw, old),
