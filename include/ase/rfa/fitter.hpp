@@ -129,7 +129,7 @@ struct DeprecatedFitOptions {
 /// base) are deprecated forwards to MinimumStateOptions, kept one release with their old
 /// meaning: a deprecated member that differs from its default is used when the method's
 /// own member is at its default; when both differ from their defaults and from each
-/// other the fit throws ase::invalid_input naming both. Roger ignores them, as before.
+/// other the Fitter throws ase::invalid_input naming both. Roger ignores them, as before.
 struct FitOptions : detail::DeprecatedFitOptions {
   /// Lag roots (distinct, negative). Empty: default_roots(lag_count, k_max).
   Eigen::VectorXd roots;
