@@ -415,3 +415,162 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
     CHECK_THAT(r.gust->message, ASE_CONTAINS("zero root"));
   }
 }
+
+namespace test_pipeline {
+
+// The series connection the pipeline's vehicle must equal, written out block by block
+// (independent of ControlSystem / gain_open_vehicle): element e reads S_e y_p, so
+// A_v = [A_p 0; B_e S_e C_p A_e], B_v = [B_p; B_e S_e D_p], C_v = [D_e S_e C_p C_e],
+// D_v = [D_e S_e D_p] (block rows per element, element states after the plant's).
+ase::StateSpace<double> series_by_hand(const ase::StateSpace<double>& P, const an::Problem& p, bool derivative) {
+  Eigen::Index nxe = 0, nye = 0;
+  for (const an::ControlElement& e : p.control) {
+    nxe += e.A.rows();
+    nye += e.C.rows();
+  }
+  const Eigen::Index nx = P.A.rows(), nu = P.B.cols();
+  ase::StateSpace<double> v;
+  v.A.setZero(nx + nxe, nx + nxe);
+  v.B.setZero(nx + nxe, nu);
+  v.C.setZero(nye, nx + nxe);
+  v.D.setZero(nye, nu);
+  v.A.topLeftCorner(nx, nx) = P.A;
+  v.B.topRows(nx) = P.B;
+  Eigen::Index xo = nx, yo = 0;
+  for (const an::ControlElement& e : p.control) {
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(Eigen::Index(e.inputs.size()), P.C.rows());
+    for (size_t q = 0; q < e.inputs.size(); ++q)
+      for (size_t r = 0; r < p.sensors.size(); ++r)
+        if (p.sensors[r].name == e.inputs[q]) S(Eigen::Index(q), Eigen::Index(r)) = 1.0;
+    const Eigen::Index n = e.A.rows(), m = e.C.rows();
+    v.A.block(xo, 0, n, nx) = e.B * S * P.C;
+    if (!derivative) v.A.block(xo, xo, n, n) = e.A;
+    v.B.middleRows(xo, n) = e.B * S * P.D;
+    v.C.block(yo, 0, m, nx) = e.D * S * P.C;
+    if (!derivative) v.C.block(yo, xo, m, n) = e.C;
+    v.D.middleRows(yo, m) = e.D * S * P.D;
+    xo += n;
+    yo += m;
+  }
+  return v;
+}
+
+void check_close(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double rel, const char* what) {
+  INFO(what);
+  REQUIRE(a.rows() == b.rows());
+  REQUIRE(a.cols() == b.cols());
+  const double scale = b.size() > 0 && b.cwiseAbs().maxCoeff() > 0 ? b.cwiseAbs().maxCoeff() : 1.0;
+  CHECK((a - b).cwiseAbs().maxCoeff() <= rel * scale);
+}
+
+// Two control elements reading overlapping sensors: "lead" reads pitch and pitch_rate,
+// "blend" reads pitch_rate, the accelerometer and pitch_rate again.
+an::Problem two_element_problem() {
+  an::Problem p = section_problem();
+  ase::Sensor acc;
+  acc.name = "plunge_accel";
+  acc.kind = ase::SensorKind::acceleration;
+  acc.phi_y = Eigen::RowVector2d(1.0, -0.3);
+  p.sensors.push_back(acc);
+  an::ControlElement lead, blend;
+  lead.name = "lead";
+  lead.inputs = {"pitch", "pitch_rate"};
+  lead.outputs = {"u_lead"};
+  lead.A = (Eigen::Matrix2d() << -3.0, 1.0, 0.0, -5.0).finished();
+  lead.B = (Eigen::Matrix2d() << 1.0, 0.5, -0.25, 2.0).finished();
+  lead.C = Eigen::RowVector2d(0.7, -1.1);
+  lead.D = Eigen::RowVector2d(0.2, 0.3);
+  blend.name = "blend";
+  blend.inputs = {"pitch_rate", "plunge_accel", "pitch_rate"};
+  blend.outputs = {"u_rate", "u_acc"};
+  blend.A = Eigen::MatrixXd::Constant(1, 1, -8.0);
+  blend.B = Eigen::RowVector3d(1.0, 0.1, -0.5);
+  blend.C = Eigen::Vector2d(2.0, -1.0);
+  blend.D = (Eigen::Matrix<double, 2, 3>() << 0.0, 0.01, 0.4, 0.05, -0.02, 0.0).finished();
+  p.control = {lead, blend};
+  p.gains = Eigen::RowVector3d(-0.5, -0.2, 0.1);
+  p.margins.clear();
+  p.gust->outputs.clear();
+  p.design_variables[0].dM = Eigen::Matrix2d::Zero();
+  p.design_variables[0].dM(0, 0) = 0.05;
+  return p;
+}
+
+}  // namespace test_pipeline
+
+TEST_CASE("the pipeline's vehicle is the chapter-4 ControlSystem + gain_open_vehicle: equal to the series "
+          "connection by hand, its derivative to central differences", "[analysis][vehicle]") {
+  using namespace test_pipeline;
+  an::Problem p = two_element_problem();
+  const ase::rfa::FitResult<double> fit = an::fit_problem(p);
+  const ase::FlightCondition fc = an::condition(p, 1.8);
+  const bool actuators = GENERATE(true, false);
+  if (!actuators) {  // the aeroelastic plant: inputs [delta; delta'; delta''; w; w'], D from the accelerometer
+    p.actuators.clear();
+    p.gains.resize(0, 0);
+  }
+  INFO("actuators: " << actuators);
+  const ase::AeroelasticPlant<double> pl = an::plant_at(p, p.structure, fit, fc);
+  const ase::StateSpace<double> P = actuators ? ase::augmented_plant(pl, p.actuators).ss : pl.ss;
+  const ase::StateSpace<double> v = an::vehicle_at(p, p.structure, fit, fc);
+  const ase::StateSpace<double> h = series_by_hand(P, p, false);
+  CHECK(v.A.rows() == P.A.rows() + 3);
+  CHECK(v.B.cols() == P.B.cols());
+  check_close(v.A, h.A, 1e-14, "A_v");
+  check_close(v.B, h.B, 1e-14, "B_v");
+  check_close(v.C, h.C, 1e-14, "C_v");
+  check_close(v.D, h.D, 1e-14, "D_v");
+  if (!actuators) CHECK(h.D.leftCols(3).cwiseAbs().maxCoeff() > 0);  // the accelerometer's feed-through from delta''
+  CHECK(v.output_names == std::vector<std::string>{"u_lead", "u_rate", "u_acc"});
+  CHECK(v.state_names[size_t(P.A.rows())] == "lead.x1");
+  CHECK(v.state_names.back() == "blend.x1");
+  CHECK(v.input_names == P.input_names);
+
+  // the derivative for the design variable (dK and dM: the plant is nonlinear in it)
+  const an::DesignVariable& d = p.design_variables[0];
+  const Eigen::MatrixXd dAp2 = ase::plant_derivative(pl, d.dK, d.dM, Eigen::MatrixXd(), d.dB);
+  const ase::Vehicle<double> veh =
+      actuators ? an::problem_vehicle(p, ase::augmented_plant(pl, p.actuators)) : an::problem_vehicle(p, pl);
+  const ase::StateSpace<double> dv = an::vehicle_system(veh, ase::vehicle_derivative(veh, dAp2));
+  const double step = 1e-4;
+  Eigen::VectorXd dvp(1), dvm(1);
+  dvp << step;
+  dvm << -step;
+  const ase::StateSpace<double> vp = an::vehicle_at(p, an::perturbed(p, dvp), fit, fc);
+  const ase::StateSpace<double> vm = an::vehicle_at(p, an::perturbed(p, dvm), fit, fc);
+  check_close(dv.A, (vp.A - vm.A) / (2 * step), 1e-6, "dA_v");
+  check_close(dv.B, (vp.B - vm.B) / (2 * step), 1e-6, "dB_v");
+  check_close(dv.C, (vp.C - vm.C) / (2 * step), 1e-6, "dC_v");
+  check_close(dv.D, (vp.D - vm.D) / (2 * step), 1e-6, "dD_v");
+  CHECK(dv.A.cwiseAbs().maxCoeff() > 1e-3);
+  CHECK(dv.C.cwiseAbs().maxCoeff() > 1e-6);  // through the accelerometer read by "blend"
+  // and the hand-built series connection of the plant derivative (linear in the plant)
+  const ase::StateSpace<double> dh = series_by_hand(an::plant_derivative_system(veh, ase::vehicle_derivative(veh, dAp2)), p, true);
+  check_close(dv.A, dh.A, 1e-14, "dA_v by hand");
+  check_close(dv.D, dh.D, 1e-14, "dD_v by hand");
+  if (actuators) {
+    // the closed loop (4.33) and its derivative (4.34) against central differences
+    const Eigen::MatrixXd dA = an::loop_matrix_derivative(p, fit, 1.8, true, d);
+    const Eigen::MatrixXd Ap = an::detail::loop_matrix(p, an::perturbed(p, dvp), fit, 1.8, true);
+    const Eigen::MatrixXd Am = an::detail::loop_matrix(p, an::perturbed(p, dvm), fit, 1.8, true);
+    REQUIRE(Ap.size() > 0);
+    check_close(dA, (Ap - Am) / (2 * step), 1e-6, "dA closed loop");
+    // the whole analysis runs on it
+    an::AnalysisOptions o;
+    o.margins = false;
+    const an::AnalysisResult r = an::analyze(p, o);
+    REQUIRE(r.flutter.has_value());
+    CHECK(r.flutter->closed_loop.has_value());
+    REQUIRE(r.gust.has_value());
+    CHECK(r.gust->names == std::vector<std::string>{"pitch", "pitch_rate", "plunge_accel", "u_lead", "u_rate", "u_acc"});
+  }
+}
+
+TEST_CASE("control_wiring: a control input naming no sensor is ase::invalid_input", "[analysis][vehicle]") {
+  an::Problem p = test_pipeline::two_element_problem();
+  p.control[1].inputs[1] = "nope";
+  CHECK_THROWS_WITH(an::control_wiring(p), ASE_CONTAINS("'problem.control[1].inputs[1]' must name a sensor; found 'nope'"));
+  p = test_pipeline::two_element_problem();
+  p.control[0].D.resize(1, 3);
+  CHECK_THROWS_WITH(an::control_wiring(p), ASE_CONTAINS("'problem.control[0]' ('lead') must have"));
+}

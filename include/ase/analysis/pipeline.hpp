@@ -53,6 +53,7 @@
 #include "ase/rfa/fitter.hpp"
 #include "ase/rfa/root_optimization.hpp"
 #include "ase/statespace/closed_loop.hpp"
+#include "ase/statespace/control.hpp"
 #include "ase/statespace/derivatives.hpp"
 #include "ase/statespace/plant.hpp"
 
@@ -81,14 +82,9 @@ struct FitSpec {
   bool optimize_roots = false;   ///< minimum state: lag roots by rfa::optimize_roots
 };
 
-/// \brief A linear control element between the sensors and the gains: its inputs are
-/// sensor outputs (by name), its outputs are vehicle outputs the gains read (4.16)-(4.25).
-struct ControlElement {
-  std::string name;
-  Eigen::MatrixXd A, B, C, D;
-  std::vector<std::string> inputs;   ///< sensor names, one per column of B/D
-  std::vector<std::string> outputs;  ///< output names, one per row of C/D
-};
+/// \brief A control element of the problem: ase::ControlElement (statespace/control.hpp),
+/// the type io::read_model returns.
+using ase::ControlElement;
 
 /// \brief A structural design variable v: K_hh(v) = K_hh + (v - v0) dK, likewise M_hh, B_hh.
 struct DesignVariable {
@@ -436,59 +432,172 @@ AeroelasticPlant<double> plant_at(const Problem& p, const modal::GeneralizedMatr
   return aeroelastic_plant(g, fit.approximation, fc, p.sensors);
 }
 
-/// \brief The gain-open vehicle of the problem on a plant (or augmented plant) system:
-/// the control elements in series after the sensors they name. Inputs [u_ac; w_G; w_G'];
-/// outputs the control-element outputs, or the sensors when there are none.
-/// With `derivative`, `plant` holds derivatives of the plant matrices and the result is
-/// the vehicle's derivative (linear in the plant matrices; the element A and C drop out).
+/// \brief The problem's control elements as the chapter-4 control system (Sec. 4.3) and
+/// its fixed connections to the plant (4.27), what gain_open_vehicle() takes.
+///
+/// Each element is a MIMO element (4.19) of a ControlSystem; each sensor an element reads
+/// drives a splitting junction (4.20) (D = a column of ones) whose outputs feed the element
+/// inputs that name it, so one sensor may be read by several elements or twice by one; the
+/// fixed connections join each such sensor to its junction. The gain-loop outputs y_v
+/// (VehicleOptions::outputs) are the element outputs; without elements, every sensor.
+/// Element and junction names inside the control system are `control#k` (problem.control[k])
+/// and `sensor#r` (problem.sensors[r]): a model's element names need not be port names.
+struct ControlWiring {
+  StateSpaceX<double> control;      ///< ControlSystem::assemble(): states the elements' in order
+  std::vector<Connection> fixed;    ///< sensor -> its splitting junction, in sensor order
+  VehicleOptions options;           ///< y_v: the element outputs (unset: no elements)
+};
+
+/// \brief The ControlWiring of the problem (see there).
+/// \throws ase::invalid_input naming `problem.control[k]` for inconsistent element matrices
+///         or an input that names no sensor.
 template <class = void>
-StateSpace<double> series_vehicle(const StateSpace<double>& plant, const Problem& p, bool derivative = false) {
-  if (p.control.empty()) return plant;
-  const Eigen::Index nx = plant.A.rows(), nu = plant.B.cols();
-  Eigen::Index nxe = 0, nye = 0;
-  for (const ControlElement& e : p.control) {
-    nxe += e.A.rows();
-    nye += e.C.rows();
+ControlWiring control_wiring(const Problem& p) {
+  constexpr const char* where = "ase::analysis::control_wiring";
+  ControlWiring w;
+  if (p.control.empty()) return w;
+  ControlSystem cs;
+  std::vector<std::vector<std::string>> readers(p.sensors.size());  // element inputs per sensor
+  std::vector<std::string> outputs;
+  for (size_t k = 0; k < p.control.size(); ++k) {
+    const ControlElement& e = p.control[k];
+    const std::string arg = "problem.control[" + std::to_string(k) + "]";
+    const Eigen::Index nx = e.A.rows(), ni = Eigen::Index(e.inputs.size()), no = Eigen::Index(e.outputs.size());
+    ASE_THROW_UNLESS(e.A.cols() == nx && e.B.rows() == nx && e.B.cols() == ni && e.C.rows() == no &&
+                         e.C.cols() == nx && e.D.rows() == no && e.D.cols() == ni,
+                     where << ": argument '" << arg << "' ('" << e.name << "') must have A n x n, B n x "
+                           << ni << " (one column per input), C " << no << " x n (one row per output), D "
+                           << no << " x " << ni << "; found A " << e.A.rows() << " x " << e.A.cols() << ", B "
+                           << e.B.rows() << " x " << e.B.cols() << ", C " << e.C.rows() << " x " << e.C.cols()
+                           << ", D " << e.D.rows() << " x " << e.D.cols());
+    const std::string name = "control#" + std::to_string(k);
+    StateSpaceX<double> s;
+    s.A = e.A;
+    s.B = e.B;
+    s.C = e.C;
+    s.D = e.D;
+    for (Eigen::Index q = 0; q < ni; ++q) s.input_names.push_back("u" + std::to_string(q));
+    for (Eigen::Index o = 0; o < no; ++o) s.output_names.push_back("y" + std::to_string(o));
+    cs.add_state_space(name, s);
+    for (Eigen::Index q = 0; q < ni; ++q) {
+      const std::string& sensor = e.inputs[size_t(q)];
+      size_t r = 0;
+      while (r < p.sensors.size() && p.sensors[r].name != sensor) ++r;
+      ASE_THROW_UNLESS(r < p.sensors.size(), where << ": argument '" << arg << ".inputs[" << q
+                                                   << "]' must name a sensor; found '" << sensor << "'");
+      readers[r].push_back(name + ".u" + std::to_string(q));
+    }
+    for (Eigen::Index o = 0; o < no; ++o) outputs.push_back(name + ".y" + std::to_string(o));
   }
-  StateSpace<double> v;
-  v.A.setZero(nx + nxe, nx + nxe);
-  v.B.setZero(nx + nxe, nu);
-  v.C.setZero(nye, nx + nxe);
-  v.D.setZero(nye, nu);
-  v.A.topLeftCorner(nx, nx) = plant.A;
-  v.B.topRows(nx) = plant.B;
-  v.state_names = plant.state_names;
-  v.input_names = plant.input_names;
-  Eigen::Index xo = nx, yo = 0;
-  for (const ControlElement& e : p.control) {
-    const Eigen::Index ni = Eigen::Index(e.inputs.size()), nxi = e.A.rows(), no = e.C.rows();
-    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(ni, plant.C.rows());  // selects the element's sensors
-    for (Eigen::Index q = 0; q < ni; ++q)
-      for (size_t r = 0; r < p.sensors.size(); ++r)
-        if (p.sensors[r].name == e.inputs[size_t(q)]) S(q, Eigen::Index(r)) = 1.0;
-    const Eigen::MatrixXd SC = S * plant.C, SD = S * plant.D;
-    v.A.block(xo, 0, nxi, nx) = e.B * SC;
-    if (!derivative) v.A.block(xo, xo, nxi, nxi) = e.A;
-    v.B.middleRows(xo, nxi) = e.B * SD;
-    v.C.block(yo, 0, no, nx) = e.D * SC;
-    if (!derivative) v.C.block(yo, xo, no, nxi) = e.C;
-    v.D.middleRows(yo, no) = e.D * SD;
-    for (Eigen::Index q = 0; q < nxi; ++q) v.state_names.push_back(e.name + ".x" + std::to_string(q + 1));
-    for (const std::string& o : e.outputs) v.output_names.push_back(o);
-    xo += nxi;
-    yo += no;
+  for (size_t r = 0; r < p.sensors.size(); ++r) {
+    const size_t n = readers[r].size();
+    if (n == 0) continue;
+    const std::string split = "sensor#" + std::to_string(r);
+    cs.add_junction(split, Eigen::VectorXd::Ones(Eigen::Index(n)));
+    for (size_t i = 0; i < n; ++i) cs.connect(n == 1 ? split + ".y" : split + ".y" + std::to_string(i), readers[r][i]);
+    w.fixed.push_back({p.sensors[r].name.empty() ? "y[" + std::to_string(r) + "]" : p.sensors[r].name, split + ".u"});
   }
+  w.control = cs.assemble();
+  w.options.outputs = outputs;
+  return w;
+}
+
+namespace detail {
+// the problem's names on a vehicle: element outputs as in the model, element states <name>.x1, ...
+inline void name_problem_vehicle(const Problem& p, Vehicle<double>& v) {
+  if (p.control.empty()) return;
+  const size_t np1 = v.yp1.size(), nxp = size_t(v.nxp);
+  size_t o = np1, x = nxp;
+  for (const ControlElement& e : p.control) {
+    for (const std::string& n : e.outputs) v.ss.output_names[o++] = n;
+    for (Eigen::Index q = 0; q < e.A.rows(); ++q) v.ss.state_names[x++] = e.name + ".x" + std::to_string(q + 1);
+  }
+}
+}  // namespace detail
+
+/// \brief The gain-open vehicle (4.28)-(4.29), (7.8) of the problem on its augmented
+/// plant: gain_open_vehicle() with the problem's ControlWiring. States [plant; element
+/// states in element order], inputs u_v the actuator commands, outputs y_v the element
+/// outputs (or the sensors when there are no elements); the gust columns in Bw, Cw.
+template <class = void>
+Vehicle<double> problem_vehicle(const Problem& p, const AugmentedPlant<double>& plant) {
+  const ControlWiring w = control_wiring(p);
+  Vehicle<double> v = gain_open_vehicle(plant, w.control, w.fixed, w.options);
+  detail::name_problem_vehicle(p, v);
   return v;
 }
 
-/// \brief The vehicle (plant + actuators (4.14) + control elements) at `fc` on structure `g`.
+/// \brief The same on the aeroelastic plant of a problem without actuators: the inputs
+/// u_v are the surface motions [δ; δ̇; δ̈] (none without control surfaces).
+template <class = void>
+Vehicle<double> problem_vehicle(const Problem& p, const AeroelasticPlant<double>& plant) {
+  const ControlWiring w = control_wiring(p);
+  Vehicle<double> v = gain_open_vehicle(plant, w.control, w.fixed, w.options);
+  detail::name_problem_vehicle(p, v);
+  return v;
+}
+
+/// \brief A vehicle as one system with its gust inputs: inputs [u_v; w_G; ẇ_G],
+/// B = [B_v B_vw], D = [D_v C_Gv] (7.8).
+template <class = void>
+StateSpace<double> vehicle_system(const Vehicle<double>& v) {
+  StateSpace<double> s;
+  s.A = v.ss.A;
+  s.B.resize(v.ss.B.rows(), v.ss.B.cols() + v.Bw.cols());
+  s.B << v.ss.B, v.Bw;
+  s.C = v.ss.C;
+  s.D.resize(v.ss.D.rows(), v.ss.D.cols() + v.Cw.cols());
+  s.D << v.ss.D, v.Cw;
+  s.state_names = v.ss.state_names;
+  s.input_names = v.ss.input_names;
+  for (const std::string& n : v.gust_input_names) s.input_names.push_back(n);
+  s.output_names = v.ss.output_names;
+  return s;
+}
+
+/// \brief vehicle_system() of a vehicle derivative (statespace/derivatives.hpp): ∂A_v,
+/// [∂B_v ∂B_vw], ∂C_v, [∂D_v ∂C_Gv] (∂B_v = ∂D_v = 0 on the augmented plant).
+template <class = void>
+StateSpace<double> vehicle_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
+  StateSpace<double> s;
+  const Eigen::Index nu = v.ss.B.cols();
+  s.A = d.dA;
+  s.B.setZero(d.dA.rows(), nu + d.dBw.cols());
+  if (d.dB.size() > 0) s.B.leftCols(nu) = d.dB;
+  s.B.rightCols(d.dBw.cols()) = d.dBw;
+  s.C = d.dC;
+  s.D.setZero(d.dC.rows(), nu + d.dCw.cols());
+  if (d.dD.size() > 0) s.D.leftCols(nu) = d.dD;
+  s.D.rightCols(d.dCw.cols()) = d.dCw;
+  return s;
+}
+
+/// \brief The plant's derivative as a system with the plant's inputs [commands; w_G; ẇ_G]
+/// (the plant part of vehicle_derivative(): every sensor row).
+template <class = void>
+StateSpace<double> plant_derivative_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
+  const PlantDerivative<double>& p = d.plant;
+  StateSpace<double> s;
+  const Eigen::Index nu = v.nc, nw = p.dBw.cols();
+  s.A = p.dA;
+  s.B.setZero(p.dA.rows(), nu + nw);
+  if (p.dB.size() > 0) s.B.leftCols(nu) = p.dB;
+  s.B.rightCols(nw) = p.dBw;
+  s.C = p.dC;
+  s.D.setZero(p.dC.rows(), nu + nw);
+  if (p.dD.size() > 0) s.D.leftCols(nu) = p.dD;
+  s.D.rightCols(nw) = p.dCw;
+  return s;
+}
+
+/// \brief The vehicle (plant + actuators (4.14) + control elements) at `fc` on structure
+/// `g` as one system with its gust inputs: vehicle_system(problem_vehicle(...)).
 template <class = void>
 StateSpace<double> vehicle_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                               const rfa::FitResult<double>& fit, const FlightCondition& fc) {
   const AeroelasticPlant<double> pl = plant_at(p, g, fit, fc);
-  if (p.actuators.empty()) return series_vehicle(pl.ss, p);
-  const AugmentedPlant<double> a = augmented_plant(pl, p.actuators);
-  return series_vehicle(a.ss, p);
+  if (p.actuators.empty()) return vehicle_system(problem_vehicle(p, pl));
+  return vehicle_system(problem_vehicle(p, augmented_plant(pl, p.actuators)));
 }
 
 /// \brief Positive-feedback closed loop (4.33) of a vehicle on its first nc inputs (the
@@ -962,7 +1071,8 @@ inline gust::Reduction rigid_body_reduction(const GustRequest& g) {
 struct GustEval {
   AeroelasticPlant<double> plant;
   bool augmented = false;
-  StateSpace<double> P, v;  // plant or augmented plant; gain-open vehicle
+  StateSpace<double> P, v;  // plant or augmented plant; gain-open vehicle with its gust columns
+  Vehicle<double> vehicle;  // the gain-open vehicle (4.28)-(4.29), (7.8)
   GustPlantMatrices m;
   GustLoop loop;
   Eigen::Index ncu = 0;  // columns of u
@@ -984,8 +1094,15 @@ GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const moda
   e.fc = condition(p, p.gust->velocity);
   e.plant = plant_at(p, g, f, e.fc);
   e.augmented = !p.actuators.empty();
-  e.P = e.augmented ? augmented_plant(e.plant, p.actuators).ss : e.plant.ss;
-  e.v = series_vehicle(e.P, p);
+  if (e.augmented) {
+    const AugmentedPlant<double> a = augmented_plant(e.plant, p.actuators);
+    e.P = a.ss;
+    e.vehicle = problem_vehicle(p, a);
+  } else {
+    e.P = e.plant.ss;
+    e.vehicle = problem_vehicle(p, e.plant);
+  }
+  e.v = vehicle_system(e.vehicle);
   e.ncu = e.v.B.cols() - 2;  // the last two inputs are w_G and its derivative
   e.m.A = e.v.A;
   e.m.B = e.v.B;
@@ -1041,29 +1158,14 @@ GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const moda
 template <class = void>
 void gust_system_derivative(const Problem& p, const rfa::FitResult<double>& f, const GustSetup& u, const GustEval& e,
                             const DesignVariable& d, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
-  const Eigen::Index nh = e.plant.nh, nxp = e.P.A.rows(), nup = e.P.B.cols();
+  const Eigen::Index nh = e.plant.nh;
   const Eigen::MatrixXd dK = d.dK.size() ? d.dK : Eigen::MatrixXd::Zero(nh, nh);
   const Eigen::MatrixXd dM = d.dM.size() ? d.dM : Eigen::MatrixXd::Zero(nh, nh);
   const Eigen::MatrixXd dAp2 = plant_derivative(e.plant, dK, dM, Eigen::MatrixXd(), d.dB);
-  // the second row partition over [states of P, inputs of P]; the actuator commands
-  // of the augmented plant do not enter it (the delta columns are states there)
-  Eigen::MatrixXd row = Eigen::MatrixXd::Zero(nh, nxp + nup);
-  row.leftCols(nxp) = dAp2.leftCols(nxp);
-  row.rightCols(2) = dAp2.rightCols(2);
-  if (!e.augmented) row = dAp2;
-  StateSpace<double> dP;
-  dP.A.setZero(nxp, nxp);
-  dP.B.setZero(nxp, nup);
-  dP.C.setZero(e.P.C.rows(), nxp);
-  dP.D.setZero(e.P.C.rows(), nup);
-  dP.A.middleRows(nh, nh) = row.leftCols(nxp);
-  dP.B.middleRows(nh, nh) = row.rightCols(nup);
-  for (Eigen::Index i = 0; i < e.P.C.rows(); ++i)
-    if (e.plant.is_acceleration(i)) {
-      dP.C.row(i) = e.plant.phi.row(i) * row.leftCols(nxp);
-      dP.D.row(i) = e.plant.phi.row(i) * row.rightCols(nup);
-    }
-  const StateSpace<double> dv = series_vehicle(dP, p, true);
+  // the library's vehicle derivative (4.36)-(4.38), (7.8), with the plant's (sensor rows)
+  const VehicleDerivative<double> vd = vehicle_derivative(e.vehicle, dAp2);
+  const StateSpace<double> dP = plant_derivative_system(e.vehicle, vd);
+  const StateSpace<double> dv = vehicle_system(e.vehicle, vd);
   GustPlantMatrices dm;
   dm.A = dv.A;
   dm.B = dv.B;
@@ -1164,46 +1266,15 @@ Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::FitResult<do
     dA.middleRows(nh, nh) = dAp2.leftCols(nx);
     return dA;
   }
-  const bool augmented = !p.actuators.empty();
-  const StateSpace<double> P = augmented ? augmented_plant(pl, p.actuators).ss : pl.ss;
-  const StateSpace<double> v = series_vehicle(P, p);
-  const Eigen::Index nxp = P.A.rows(), nup = P.B.cols(), nw = 2 * pl.ng;
-  // the second row partition over [states of P, inputs of P]: the actuator commands of the
-  // augmented plant do not enter it (its delta columns are states there)
-  Eigen::MatrixXd row = Eigen::MatrixXd::Zero(nh, nxp + nup);
-  row.leftCols(nxp) = dAp2.leftCols(nxp);
-  if (nw > 0) row.rightCols(nw) = dAp2.rightCols(nw);
-  if (!augmented) row = dAp2;
-  StateSpace<double> dP;
-  dP.A.setZero(nxp, nxp);
-  dP.B.setZero(nxp, nup);
-  dP.C.setZero(P.C.rows(), nxp);
-  dP.D.setZero(P.C.rows(), nup);
-  dP.A.middleRows(nh, nh) = row.leftCols(nxp);
-  dP.B.middleRows(nh, nh) = row.rightCols(nup);
-  for (Eigen::Index i = 0; i < P.C.rows(); ++i)
-    if (pl.is_acceleration(i)) {
-      dP.C.row(i) = pl.phi.row(i) * row.leftCols(nxp);
-      dP.D.row(i) = pl.phi.row(i) * row.rightCols(nup);
-    }
-  const StateSpace<double> dv = series_vehicle(dP, p, true);
-  const Eigen::Index nc = Eigen::Index(p.actuators.size());
-  GustPlantMatrices m, dm;  // no response rows: only the closed-loop matrix is wanted
-  m.A = v.A;
-  m.B = v.B;
-  m.Cv = v.C;
-  m.Dv = v.D;
-  m.Cz.resize(0, v.A.rows());
-  m.Dz.resize(0, v.B.cols());
-  dm.A = dv.A;
-  dm.B = dv.B;
-  dm.Cv = dv.C;
-  dm.Dv = dv.D;
-  dm.Cz = m.Cz;
-  dm.Dz = m.Dz;
-  const GustLoop loop = gust_loop(m, p.gains, nc);
-  if (loop.ill_posed) return Eigen::MatrixXd();
-  return gust_loop_derivative(m, loop, dm, nc).A;
+  // closed: the library's vehicle (on the augmented plant: gains need actuators), its
+  // derivative (4.38) and the kernel's closed-loop derivative (4.34)
+  ASE_THROW_UNLESS(p.gains.size() > 0 && !p.actuators.empty(),
+                   "ase::analysis::loop_matrix_derivative: the closed loop needs 'problem.gains' and actuators; found "
+                       << p.gains.rows() << " x " << p.gains.cols() << " gains, " << p.actuators.size() << " actuators");
+  const Vehicle<double> v = problem_vehicle(p, augmented_plant(pl, p.actuators));
+  const ClosedLoop<double> cl = closed_loop(v, p.gains);
+  if (!cl.ok()) return Eigen::MatrixXd();
+  return closed_loop_derivative(cl, vehicle_derivative(v, dAp2)).dA;
 }
 
 /// \brief Analytic dV_f/dv of a flutter onset: on the branch, Re λ(V_f(v), v) = 0, so
@@ -1267,6 +1338,7 @@ void check_problem(const Problem& p, const AnalysisOptions& o) {
                      where << ": argument 'problem.gains' must have one row per actuator (" << p.actuators.size()
                            << "); found " << p.gains.rows());
   }
+  (void)control_wiring(p);  // the control elements: shapes, the sensors they read
   for (size_t i = 0; i < p.design_variables.size(); ++i) {
     const DesignVariable& d = p.design_variables[i];
     for (const Eigen::MatrixXd* m : {&d.dK, &d.dM, &d.dB})

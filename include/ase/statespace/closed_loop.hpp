@@ -23,8 +23,12 @@
 /// Sign convention: u_v = +G_v y_v (positive feedback, Eq. 4.30).
 /// Fixed connections are in connection order, so I_pc and I_cp of (4.27) are
 /// identities. A design change rebuilds only the plant blocks: update_plant().
+/// A sensor read by several control inputs goes through a splitting junction of the
+/// control system (ControlSystem::add_junction, Sec. 4.3.2); VehicleOptions::outputs
+/// selects which of the remaining outputs form y_v (a selection matrix on (4.28)).
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -54,7 +58,14 @@ struct Vehicle {
   Mat Cw;                  ///< C_Gv of (7.8): gust feed-through to y_v
 
   Eigen::Index nxp = 0, nxc = 0;  ///< plant and control states
-  Eigen::Index nh = 0, nxae = 0, nc = 0, ng = 0;  ///< plant partition (modes, AE states, actuators, gusts)
+  /// plant partition: modes, aeroelastic states, plant command inputs (the actuator commands
+  /// u_ac of an augmented plant, or [δ; δ̇; δ̈] = 3 n_c inputs of an aeroelastic plant), gusts
+  Eigen::Index nh = 0, nxae = 0, nc = 0, ng = 0;
+  /// Command columns of A_p^(2) that are plant inputs: 3 n_c for a vehicle on an aeroelastic
+  /// plant without actuators (their B and D columns depend on the structure), 0 on the
+  /// augmented plant (4.14), whose δ, δ̇, δ̈ are states.
+  Eigen::Index nu_ae = 0;
+  std::vector<std::string> gust_input_names;  ///< names of the columns of Bw, Cw
   /// plant inputs (actuator commands) / sensor outputs / control inputs / control outputs in
   /// the gain loop (1) and in fixed connections (2); index k of up2 is driven by yc2[k], and
   /// uc2[k] by yp2[k] (connection order)
@@ -148,50 +159,65 @@ void assemble_vehicle_plant(Vehicle<S>& v, const PSS& p) {
   v.Cw.resize(v.ss.C.rows(), 2 * v.ng);
   v.Cw.topRows(np1) = CG1;
   v.Cw.bottomRows(v.ss.C.rows() - np1) = Dc12 * CG2;
+  if (v.nu_ae > 0) {
+    // an aeroelastic plant's feed-through from [δ; δ̇; δ̈] (accelerometers, Eq. 4.8); no
+    // control output drives these inputs (checked), so no algebraic loop closes through it
+    const Mat Dpu = Dp.leftCols(v.nc);
+    const Mat Dp1 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp1), v.up1);
+    const Mat Dp2 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp2), v.up1);
+    v.ss.B.bottomLeftCorner(nxc, nu1) = Bc2 * Dp2;
+    v.ss.D.topLeftCorner(np1, nu1) = Dp1;
+    v.ss.D.bottomLeftCorner(v.ss.C.rows() - np1, nu1) = Dc12 * Dp2;
+  }
 }
 
 }  // namespace detail
 
-/// \brief Connects the augmented plant (4.14)-(4.15) and the control system
-/// (4.24) through fixed connections, Eqs. (4.26)-(4.29), and the gust terms (7.8).
-///
-/// Each connection {from, to} joins a plant sensor output to a control input
-/// (I_cp) or a control output to a plant actuator input (I_pc). All other
-/// actuator inputs, sensor outputs and control ports form the gain loop u_v, y_v
-/// (plant ports first, in their original order). The gust inputs of the plant
-/// stay exogenous (Bw, Cw).
-/// \throws ase::invalid_input for an unknown or ambiguous name, a plant-plant or
-///         control-control connection, a port used twice, or a gust input as target.
-template <class S, int NH, int NC, int NA, int NG, int NS>
-Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
-                             const StateSpaceX<double>& control,
-                             const std::vector<Connection>& fixed) {
-  constexpr const char* where = "ase::gain_open_vehicle";
-  detail::check_system(where, "control", control);
+/// \brief Options of gain_open_vehicle().
+struct VehicleOptions {
+  /// The gain-loop outputs y_v kept, by name: a selection of the outputs (4.28) left
+  /// open by the fixed connections (sensors first, then control outputs, each in its
+  /// own order; the order of this list does not matter). Unset: all of them. A control
+  /// system that reads the sensors it needs gives its own outputs here, so the sensors
+  /// it does not read are no gain-loop outputs either.
+  std::optional<std::vector<std::string>> outputs;
+};
+
+namespace detail {
+
+// gain_open_vehicle() on a plant system `pss` with nu command inputs (then 2 ng gust
+// inputs), sensor rows `phi` and kinds `kind`; nu_ae > 0: an aeroelastic plant without
+// actuators (no control output may drive a plant input).
+template <class S, class PSS, class Phi, class Kind>
+Vehicle<S> make_vehicle(const char* where, const PSS& pss, const Phi& phi, const Kind& kind, Eigen::Index nh,
+                        Eigen::Index nxae, Eigen::Index nu, Eigen::Index ng, Eigen::Index nu_ae,
+                        const StateSpaceX<double>& control, const std::vector<Connection>& fixed,
+                        const VehicleOptions& options) {
+  check_system(where, "control", control);
   Vehicle<S> v;
-  v.nh = plant.nh();
-  v.nxae = plant.ae.ss.states();
-  v.nc = plant.nc();
-  v.ng = plant.ng();
-  v.nxp = plant.ss.states();
+  v.nh = nh;
+  v.nxae = nxae;
+  v.nc = nu;
+  v.ng = ng;
+  v.nu_ae = nu_ae;
+  v.nxp = pss.states();
   v.nxc = control.states();
-  const Eigen::Index ns = plant.ss.outputs(), nc = v.nc;
-  const std::vector<std::string> pin = detail::complete_names(plant.ss.input_names, nc, "u_ac");
-  const std::vector<std::string> pout = detail::complete_names(plant.ss.output_names, ns, "y");
+  const Eigen::Index ns = pss.outputs(), nc = v.nc;
+  const std::vector<std::string> pin = complete_names(pss.input_names, nc, nu_ae > 0 ? "u" : "u_ac");
+  const std::vector<std::string> pout = complete_names(pss.output_names, ns, "y");
   const std::vector<std::string> gin =
-      Eigen::Index(plant.ss.input_names.size()) == plant.ss.inputs()
-          ? std::vector<std::string>(plant.ss.input_names.begin() + nc, plant.ss.input_names.end())
+      Eigen::Index(pss.input_names.size()) == pss.inputs()
+          ? std::vector<std::string>(pss.input_names.begin() + nc, pss.input_names.end())
           : std::vector<std::string>{};
-  const std::vector<std::string> cin =
-      detail::complete_names(control.input_names, control.inputs(), "c.u");
-  const std::vector<std::string> cout =
-      detail::complete_names(control.output_names, control.outputs(), "c.y");
+  v.gust_input_names = complete_names(gin, 2 * ng, "w");
+  const std::vector<std::string> cin = complete_names(control.input_names, control.inputs(), "c.u");
+  const std::vector<std::string> cout = complete_names(control.output_names, control.outputs(), "c.y");
   std::vector<Eigen::Index> pin_used(std::size_t(nc), -1), pout_used(std::size_t(ns), -1),
       cin_used(std::size_t(control.inputs()), -1), cout_used(std::size_t(control.outputs()), -1);
   for (std::size_t k = 0; k < fixed.size(); ++k) {
     const Connection& c = fixed[k];
-    const Eigen::Index po = detail::find_name(pout, c.from), co = detail::find_name(cout, c.from);
-    const Eigen::Index pi = detail::find_name(pin, c.to), ci = detail::find_name(cin, c.to);
+    const Eigen::Index po = find_name(pout, c.from), co = find_name(cout, c.from);
+    const Eigen::Index pi = find_name(pin, c.to), ci = find_name(cin, c.to);
     std::ostringstream lab;
     lab << where << ": connection #" << k << " ('" << c.from << "' -> '" << c.to << "')";
     ASE_THROW_UNLESS(!(po >= 0 && co >= 0), lab.str() << ": output name '" << c.from
@@ -200,7 +226,7 @@ Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
     ASE_THROW_UNLESS(!(pi >= 0 && ci >= 0), lab.str() << ": input name '" << c.to
                                                       << "' is ambiguous (a plant actuator and "
                                                          "a control input)");
-    ASE_THROW_UNLESS(detail::find_name(gin, c.to) < 0,
+    ASE_THROW_UNLESS(find_name(gin, c.to) < 0,
                      lab.str() << ": '" << c.to
                                << "' is a gust input, which is exogenous and cannot be connected");
     ASE_THROW_UNLESS(po >= 0 || co >= 0, lab.str() << ": no plant sensor or control output named '"
@@ -213,10 +239,16 @@ Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
     ASE_THROW_UNLESS(!(co >= 0 && ci >= 0),
                      lab.str() << ": control-to-control connections belong in the control "
                                   "system (ase::ControlSystem::connect), Sec. 4.3.2");
+    ASE_THROW_UNLESS(!(nu_ae > 0 && pi >= 0),
+                     lab.str() << ": a plant without actuators has no command input a control "
+                                  "output can drive (its inputs are the surface motions δ, δ̇, δ̈); "
+                                  "augment it with its actuators first (ase::augmented_plant, Eq. 4.14)");
     if (po >= 0) {
       ASE_THROW_UNLESS(pout_used[std::size_t(po)] < 0, lab.str() << ": sensor '" << c.from
                                                                  << "' already appears in connection #"
-                                                                 << pout_used[std::size_t(po)]);
+                                                                 << pout_used[std::size_t(po)]
+                                                                 << "; route it through a splitting "
+                                                                    "junction of the control system (Sec. 4.3.2)");
       ASE_THROW_UNLESS(cin_used[std::size_t(ci)] < 0, lab.str() << ": control input '" << c.to
                                                                 << "' already appears in connection #"
                                                                 << cin_used[std::size_t(ci)]);
@@ -245,19 +277,39 @@ Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
     if (cin_used[std::size_t(i)] < 0) v.uc1.push_back(i);
   for (Eigen::Index i = 0; i < control.outputs(); ++i)
     if (cout_used[std::size_t(i)] < 0) v.yc1.push_back(i);
+  if (options.outputs) {
+    // the selection of y_v: every name must be an open output; the others are dropped
+    const std::vector<std::string>& keep = *options.outputs;
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      bool open = false;
+      for (Eigen::Index i : v.yp1) open = open || pout[std::size_t(i)] == keep[k];
+      for (Eigen::Index i : v.yc1) open = open || cout[std::size_t(i)] == keep[k];
+      ASE_THROW_UNLESS(open, where << ": argument 'options.outputs[" << k << "]' must name a plant sensor or "
+                                      "control output not in a fixed connection; found '"
+                                   << keep[k] << "'");
+    }
+    auto kept = [&](const std::vector<Eigen::Index>& idx, const std::vector<std::string>& names) {
+      std::vector<Eigen::Index> out;
+      for (Eigen::Index i : idx)
+        if (find_name(keep, names[std::size_t(i)]) >= 0) out.push_back(i);
+      return out;
+    };
+    v.yp1 = kept(v.yp1, pout);
+    v.yc1 = kept(v.yc1, cout);
+  }
 
   // control partitions of (4.26)
   std::vector<Eigen::Index> allx(std::size_t(v.nxc));
   for (Eigen::Index i = 0; i < v.nxc; ++i) allx[std::size_t(i)] = i;
   v.Ac = control.A;
-  v.Bc1 = detail::pick(control.B, allx, v.uc1);
-  v.Bc2 = detail::pick(control.B, allx, v.uc2);
-  v.Cc1 = detail::pick(control.C, v.yc1, allx);
-  v.Cc2 = detail::pick(control.C, v.yc2, allx);
-  v.Dc11 = detail::pick(control.D, v.yc1, v.uc1);
-  v.Dc12 = detail::pick(control.D, v.yc1, v.uc2);
-  v.Dc21 = detail::pick(control.D, v.yc2, v.uc1);
-  v.Dc22 = detail::pick(control.D, v.yc2, v.uc2);
+  v.Bc1 = pick(control.B, allx, v.uc1);
+  v.Bc2 = pick(control.B, allx, v.uc2);
+  v.Cc1 = pick(control.C, v.yc1, allx);
+  v.Cc2 = pick(control.C, v.yc2, allx);
+  v.Dc11 = pick(control.D, v.yc1, v.uc1);
+  v.Dc12 = pick(control.D, v.yc1, v.uc2);
+  v.Dc21 = pick(control.D, v.yc2, v.uc1);
+  v.Dc22 = pick(control.D, v.yc2, v.uc2);
 
   const Eigen::Index nx = v.nxp + v.nxc, nu1 = Eigen::Index(v.up1.size()),
                      nuc1 = Eigen::Index(v.uc1.size()), ny1 = Eigen::Index(v.yp1.size()),
@@ -271,24 +323,61 @@ Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
   v.ss.B.bottomRightCorner(v.nxc, nuc1) = v.Bc1.template cast<S>();
   v.ss.C.bottomRightCorner(nyc1, v.nxc) = v.Cc1.template cast<S>();
   v.ss.D.bottomRightCorner(nyc1, nuc1) = v.Dc11.template cast<S>();
-  v.phi = plant.ae.phi;
+  v.phi = phi;
   v.kind.resize(std::size_t(ns));
-  for (Eigen::Index i = 0; i < ns; ++i) v.kind[std::size_t(i)] = plant.ae.kind(i);
-  detail::assemble_vehicle_plant(v, plant.ss);
+  for (Eigen::Index i = 0; i < ns; ++i) v.kind[std::size_t(i)] = kind(i);
+  assemble_vehicle_plant(v, pss);
 
   // names
-  if (Eigen::Index(plant.ss.state_names.size()) == v.nxp) v.ss.state_names = plant.ss.state_names;
+  if (Eigen::Index(pss.state_names.size()) == v.nxp) v.ss.state_names = pss.state_names;
   else
-    for (Eigen::Index i = 0; i < v.nxp; ++i) v.ss.state_names.push_back(detail::indexed("xp", i));
+    for (Eigen::Index i = 0; i < v.nxp; ++i) v.ss.state_names.push_back(indexed("xp", i));
   for (Eigen::Index i = 0; i < v.nxc; ++i)
     v.ss.state_names.push_back(Eigen::Index(control.state_names.size()) == v.nxc
                                    ? control.state_names[std::size_t(i)]
-                                   : detail::indexed("xc", i));
+                                   : indexed("xc", i));
   for (Eigen::Index i : v.up1) v.ss.input_names.push_back(pin[std::size_t(i)]);
   for (Eigen::Index i : v.uc1) v.ss.input_names.push_back(cin[std::size_t(i)]);
   for (Eigen::Index i : v.yp1) v.ss.output_names.push_back(pout[std::size_t(i)]);
   for (Eigen::Index i : v.yc1) v.ss.output_names.push_back(cout[std::size_t(i)]);
   return v;
+}
+
+}  // namespace detail
+
+/// \brief Connects the augmented plant (4.14)-(4.15) and the control system
+/// (4.24) through fixed connections, Eqs. (4.26)-(4.29), and the gust terms (7.8).
+///
+/// Each connection {from, to} joins a plant sensor output to a control input
+/// (I_cp) or a control output to a plant actuator input (I_pc). All other
+/// actuator inputs, sensor outputs and control ports form the gain loop u_v, y_v
+/// (plant ports first, in their original order); `options.outputs` keeps only some
+/// of those outputs. The gust inputs of the plant stay exogenous (Bw, Cw). A sensor
+/// that drives several control inputs drives a splitting junction of the control system.
+/// \throws ase::invalid_input for an unknown or ambiguous name, a plant-plant or
+///         control-control connection, a port used twice, a gust input as target, or an
+///         output selection that names no open output.
+template <class S, int NH, int NC, int NA, int NG, int NS>
+Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
+                             const StateSpaceX<double>& control,
+                             const std::vector<Connection>& fixed, const VehicleOptions& options = {}) {
+  return detail::make_vehicle<S>("ase::gain_open_vehicle", plant.ss, plant.ae.phi, plant.ae.kind, plant.nh(),
+                                 plant.ae.ss.states(), plant.nc(), plant.ng(), 0, control, fixed, options);
+}
+
+/// \brief The gain-open vehicle of an aeroelastic plant without actuators (4.5): the
+/// control system reads sensors (fixed connections sensor -> control input only); the
+/// plant inputs [δ; δ̇; δ̈] (3 n_c, prescribed surface motions) stay inputs u_v, with
+/// the accelerometers' feed-through from them (4.8) passed through the control system:
+/// B_v = [B_p1; B_c2 D_p2], D_v = [D_p11; D_c12 D_p21]. Same options and checks as the
+/// augmented-plant overload; a connection to a plant input is refused.
+template <class S, int NH, int NC, int NA, int NG, int NS>
+Vehicle<S> gain_open_vehicle(const AeroelasticPlant<S, NH, NC, NA, NG, NS>& plant,
+                             const StateSpaceX<double>& control,
+                             const std::vector<Connection>& fixed, const VehicleOptions& options = {}) {
+  return detail::make_vehicle<S>("ase::gain_open_vehicle", plant.ss, plant.phi, plant.kind, plant.nh,
+                                 plant.ss.states(), 3 * plant.nc, plant.ng, 3 * plant.nc, control, fixed,
+                                 options);
 }
 
 /// \brief After a design change: the same vehicle with the plant blocks of
@@ -297,14 +386,31 @@ Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
 template <class S, int NH, int NC, int NA, int NG, int NS>
 Vehicle<S> update_plant(const Vehicle<S>& vehicle,
                         const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant) {
-  ASE_THROW_UNLESS(plant.ss.states() == vehicle.nxp && plant.nc() == vehicle.nc &&
+  ASE_THROW_UNLESS(vehicle.nu_ae == 0 && plant.ss.states() == vehicle.nxp && plant.nc() == vehicle.nc &&
                        plant.ng() == vehicle.ng && plant.ss.outputs() == Eigen::Index(vehicle.kind.size()),
                    "ase::update_plant: argument 'plant' must have the vehicle's sizes ("
                        << vehicle.nxp << " states, " << vehicle.nc << " actuators, "
-                       << vehicle.kind.size() << " sensors); found " << plant.ss.states() << ", "
-                       << plant.nc() << ", " << plant.ss.outputs());
+                       << vehicle.kind.size() << " sensors"
+                       << (vehicle.nu_ae > 0 ? ", a plant without actuators" : "") << "); found "
+                       << plant.ss.states() << ", " << plant.nc() << ", " << plant.ss.outputs());
   Vehicle<S> v = vehicle;
   v.phi = plant.ae.phi;
+  detail::assemble_vehicle_plant(v, plant.ss);
+  return v;
+}
+
+/// \brief update_plant() for a vehicle on an aeroelastic plant without actuators.
+template <class S, int NH, int NC, int NA, int NG, int NS>
+Vehicle<S> update_plant(const Vehicle<S>& vehicle, const AeroelasticPlant<S, NH, NC, NA, NG, NS>& plant) {
+  ASE_THROW_UNLESS(vehicle.nu_ae == 3 * plant.nc && plant.ss.states() == vehicle.nxp &&
+                       3 * plant.nc == vehicle.nc && plant.ng == vehicle.ng &&
+                       plant.ss.outputs() == Eigen::Index(vehicle.kind.size()),
+                   "ase::update_plant: argument 'plant' must have the vehicle's sizes ("
+                       << vehicle.nxp << " states, " << vehicle.nc << " command inputs, "
+                       << vehicle.kind.size() << " sensors, no actuators); found " << plant.ss.states() << ", "
+                       << 3 * plant.nc << ", " << plant.ss.outputs());
+  Vehicle<S> v = vehicle;
+  v.phi = plant.phi;
   detail::assemble_vehicle_plant(v, plant.ss);
   return v;
 }

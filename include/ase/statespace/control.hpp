@@ -88,6 +88,19 @@ inline StateSpaceX<double> transfer_function(const std::vector<double>& num,
   return s;
 }
 
+/// \brief A control element as a model names it: a linear state-space element (4.19)
+/// x' = A x + B u, y = C x + D u whose inputs are signals named by `inputs` (sensor
+/// outputs) and whose outputs are named by `outputs` (the gain-loop outputs it gives).
+/// The analysis pipeline turns a list of them into a ControlSystem, one MIMO element each,
+/// with splitting junctions for shared sensors (analysis::control_wiring); io::read_model
+/// returns them.
+struct ControlElement {
+  std::string name;
+  Eigen::MatrixXd A, B, C, D;
+  std::vector<std::string> inputs;   ///< signal (sensor) names, one per column of B/D
+  std::vector<std::string> outputs;  ///< output names, one per row of C/D
+};
+
 /// \brief Builder of the control system of Sec. 4.3: named elements, fixed
 /// connections by port name, assembled into the state-space model (4.24).
 class ControlSystem {

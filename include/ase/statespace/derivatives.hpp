@@ -76,14 +76,18 @@ struct PlantDerivative {
   Mat dBw;  ///< ∂B_pw (gust columns): nonzero only in rows n_h..2n_h-1
   Mat dC;   ///< ∂C_p: nonzero only in acceleration-sensor rows, φ_y ∂A_p^(2) (Eq. 4.38)
   Mat dCw;  ///< ∂C_Ga: acceleration rows of the gust feed-through
+  /// ∂B_p, ∂D_p of the command inputs [δ; δ̇; δ̈] of an aeroelastic plant without actuators
+  /// (rows n_h..2n_h-1, acceleration rows); empty (zero) for the augmented plant.
+  Mat dB, dD;
 };
 
 namespace detail {
 
+// nu_ae: command columns of dAp2 that are plant inputs (3 n_c without actuators, else 0)
 template <class S, class DA, class Phi>
 PlantDerivative<S> expand_plant_derivative(Eigen::Index nh, Eigen::Index nxp, Eigen::Index ng,
                                            const Phi& phi, const std::vector<int>& kind,
-                                           const DA& dAp2) {
+                                           const DA& dAp2, Eigen::Index nu_ae = 0) {
   using Mat = typename PlantDerivative<S>::Mat;
   const Eigen::Index ns = Eigen::Index(kind.size());
   PlantDerivative<S> d;
@@ -98,6 +102,13 @@ PlantDerivative<S> expand_plant_derivative(Eigen::Index nh, Eigen::Index nxp, Ei
       d.dC.row(i) = phi.row(i) * dAp2.leftCols(nxp);
       d.dCw.row(i) = phi.row(i) * dAp2.rightCols(2 * ng);
     }
+  if (nu_ae > 0) {
+    d.dB = Mat::Zero(nxp, nu_ae);
+    d.dB.middleRows(nh, nh) = dAp2.middleCols(nxp, nu_ae);
+    d.dD = Mat::Zero(ns, nu_ae);
+    for (Eigen::Index i = 0; i < ns; ++i)
+      if (kind[std::size_t(i)] == int(SensorKind::acceleration)) d.dD.row(i) = phi.row(i) * dAp2.middleCols(nxp, nu_ae);
+  }
   return d;
 }
 
@@ -123,6 +134,10 @@ struct VehicleDerivative {
   Mat dC;   ///< ∂C_v, Eq. (4.38) (zero unless acceleration sensors are used)
   Mat dBw;  ///< ∂B_vw
   Mat dCw;  ///< ∂C_Gv
+  /// ∂B_v, ∂D_v: empty (zero) on the augmented plant; on an aeroelastic plant without
+  /// actuators the columns of [δ; δ̇; δ̈] (Vehicle::nu_ae > 0)
+  Mat dB, dD;
+  PlantDerivative<S> plant;  ///< the plant's derivative it was formed from (every sensor row)
 };
 
 /// \brief ∂A_v and ∂C_v (4.38) (and the gust matrices) from ∂A_p^(2) of (4.36).
@@ -131,12 +146,15 @@ struct VehicleDerivative {
 /// ∂A_v = [∂A_p + B_p2 D_c22 ∂C_p2, 0; B_c2 ∂C_p2, 0], ∂C_v = [∂C_p1, 0; D_c12 ∂C_p2, 0].
 /// The terms with ∂C_p2 appear when an accelerometer is fixed-connected to the
 /// control system; the manual's remark after (4.37) assumes none is.
+/// On an aeroelastic plant without actuators (v.nu_ae > 0) also
+/// ∂B_v = [∂B_p1; B_c2 ∂D_p2], ∂D_v = [∂D_p11; D_c12 ∂D_p21] for the inputs [δ; δ̇; δ̈].
+/// \param dAp2 n_h x (n_xp + nu_ae + 2 n_G): plant_derivative() of the plant the vehicle was built on
 template <class S, class DA>
 VehicleDerivative<S> vehicle_derivative(const Vehicle<S>& v, const Eigen::MatrixBase<DA>& dAp2) {
   using Mat = typename Vehicle<S>::Mat;
-  validate::shape("ase::vehicle_derivative", "dAp2", dAp2, v.nh, v.nxp + 2 * v.ng);
+  validate::shape("ase::vehicle_derivative", "dAp2", dAp2, v.nh, v.nxp + v.nu_ae + 2 * v.ng);
   const PlantDerivative<S> dp =
-      detail::expand_plant_derivative<S>(v.nh, v.nxp, v.ng, v.phi, v.kind, dAp2.derived());
+      detail::expand_plant_derivative<S>(v.nh, v.nxp, v.ng, v.phi, v.kind, dAp2.derived(), v.nu_ae);
   const Mat dCp1 = detail::pick_rows<Mat>(dp.dC, v.yp1), dCp2 = detail::pick_rows<Mat>(dp.dC, v.yp2);
   const Mat dCG1 = detail::pick_rows<Mat>(dp.dCw, v.yp1), dCG2 = detail::pick_rows<Mat>(dp.dCw, v.yp2);
   const Mat Dc22 = v.Dc22.template cast<S>(), Bc2 = v.Bc2.template cast<S>(),
@@ -155,6 +173,18 @@ VehicleDerivative<S> vehicle_derivative(const Vehicle<S>& v, const Eigen::Matrix
   d.dCw = Mat::Zero(ny, 2 * v.ng);
   d.dCw.topRows(np1) = dCG1;
   d.dCw.bottomRows(ny - np1) = Dc12 * dCG2;
+  if (v.nu_ae > 0) {
+    const Eigen::Index nu = v.inputs(), nu1 = Eigen::Index(v.up1.size());
+    const Mat dDu1 = detail::pick_cols<Mat>(dp.dD, v.up1);
+    const Mat dDp1 = detail::pick_rows<Mat>(dDu1, v.yp1), dDp2 = detail::pick_rows<Mat>(dDu1, v.yp2);
+    d.dB = Mat::Zero(nx, nu);
+    d.dB.topLeftCorner(v.nxp, nu1) = detail::pick_cols<Mat>(dp.dB, v.up1);
+    d.dB.bottomLeftCorner(v.nxc, nu1) = Bc2 * dDp2;
+    d.dD = Mat::Zero(ny, nu);
+    d.dD.topLeftCorner(np1, nu1) = dDp1;
+    d.dD.bottomLeftCorner(ny - np1, nu1) = Dc12 * dDp2;
+  }
+  d.plant = dp;
   return d;
 }
 
@@ -175,6 +205,11 @@ ClosedLoopDerivative<S> closed_loop_derivative(const ClosedLoop<S>& cl,
   ASE_THROW_UNLESS(cl.status == Status::ok, "ase::closed_loop_derivative: argument 'cl' must be "
                                             "well posed; found status "
                                                 << to_string(cl.status));
+  ASE_THROW_UNLESS(dv.dB.size() == 0 && dv.dD.size() == 0,
+                   "ase::closed_loop_derivative: argument 'dv' must have ∂B_v = ∂D_v = 0 (a vehicle on the "
+                   "augmented plant, Eq. 4.34); found the derivative of a vehicle on a plant without "
+                   "actuators, whose [δ; δ̇; δ̈] columns depend on the structure (use "
+                   "ase::closed_loop_matrix_derivative with dv.dB, dv.dD)");
   ClosedLoopDerivative<S> d;
   using Mat = typename ClosedLoopDerivative<S>::Mat;
   // the kernel's derivative of (4.33) with ∂B_v = ∂D_v = ∂G_v = 0: ∂A_v + B_v K ∂C_v
