@@ -233,13 +233,12 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
     return 1;
   }
   // the typical section as the program builds it (pipeline.hpp build())
-  const ase::io::TypicalSectionSpec& t = *spec.typical_section;
-  const ase::models::TypicalSectionParams p = ase::analysis::section_params(t);
+  const ase::models::TypicalSectionParams& p = *spec.typical_section;
   const ase::models::ModelData b = ase::models::typical_section(p, spec.k);
   const ase::modal::GeneralizedMatrices<double>& st = b.structure;
   const Eigen::Index nh = st.Mhh.rows(), nc = st.Mhc.cols(), nl = b.table.nl;
   const double sigma = g.at("sigma"), V = g.at("velocity"), a = g.at("lowpass"), tau = g.at("scale_length").get<double>() / V;
-  const double rho = t.density, bs = b.table.semichord, q = 0.5 * rho * V * V;
+  const double rho = p.density, bs = b.table.semichord, q = 0.5 * rho * V * V;
   const bool closed = spec.gains.size() > 0;
   struct Sensor {
     std::string name;
@@ -247,8 +246,7 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
     Eigen::RowVectorXd phi;
   };
   std::vector<Sensor> sensors;
-  for (const ase::io::SensorSpec& x : spec.sensors)
-    sensors.push_back({x.name, x.kind == "velocity" ? 1 : x.kind == "acceleration" ? 2 : 0, x.phi});
+  for (const ase::Sensor& x : spec.sensors) sensors.push_back({x.name, int(x.kind), x.phi_y});
   int failures = 0;
   // response z(i w) per unit white noise: rows [sensors; loads]
   auto response = [&](double om) {

@@ -37,7 +37,8 @@ std::string with(const std::string& base, const std::string& from, const std::st
 TEST_CASE("model: a typical-section model with control, margins and gust", "[model]") {
   const ase::io::ModelSpec m = ase::io::parse_model(typical);
   REQUIRE(m.typical_section.has_value());
-  CHECK(m.typical_section->flap == "control");
+  // library types, each string parsed once in io (issue 15 item 3)
+  CHECK(m.typical_section->flap == ase::models::FlapKind::control);
   CHECK(m.typical_section->gust);
   CHECK(m.k.size() == 5);
   CHECK(m.lag_count == 3);
@@ -48,7 +49,10 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(ac.a1 == 60.0);
   CHECK(ac.a2 == 1200.0);
   CHECK(ac.a3 == 8000.0);
-  CHECK(m.sensors[1].kind == "velocity");
+  CHECK(m.sensors[1].kind == ase::SensorKind::velocity);
+  CHECK(m.sensors[1].phi_y.size() == 2);
+  CHECK(m.rfa_method == ase::rfa::FitMethod::minimum_state);
+  CHECK(m.gust->model == ase::gust::FilterKind::dryden);
   CHECK(m.gains.rows() == 1);
   CHECK(m.gains.cols() == 2);
   CHECK(m.n_dev == 3);
@@ -63,9 +67,35 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
 #endif
 static_assert(std::is_same<ase::io::ActuatorSpec, ase::Actuator>::value,
               "the deprecated io::ActuatorSpec is the library's ase::Actuator");
+static_assert(std::is_same<ase::io::SensorSpec, ase::Sensor>::value, "io::SensorSpec is ase::Sensor");
+static_assert(std::is_same<ase::io::ControlElementSpec, ase::ControlElement>::value,
+              "io::ControlElementSpec is ase::ControlElement");
+static_assert(std::is_same<ase::io::TypicalSectionSpec, ase::models::TypicalSectionParams>::value,
+              "io::TypicalSectionSpec is models::TypicalSectionParams");
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
+
+TEST_CASE("model: the reader returns library types (enums parsed once, in io)", "[model]") {
+  std::string t = with(typical, "\"method\": \"minimum_state\", \"lag_count\": 3", "\"method\": \"roger\", \"lag_count\": 3");
+  t = with(t, "\"model\": \"dryden\"", "\"model\": \"von_karman\"");
+  t = with(t, "\"kind\": \"displacement\"", "\"kind\": \"acceleration\"");
+  t = with(t, "\"gains\": [[0.5, 0.0]]",
+           "\"control\": [{\"name\": \"lag.1\", \"inputs\": [\"pitch\", \"plunge_rate\", \"pitch\"], "
+           "\"outputs\": [\"u\"], \"A\": [[-2]], \"B\": [[1, 0, 1]], \"C\": [[3]], \"D\": [[0, 0.5, 0]]}], "
+           "\"gains\": [[0.5]]");
+  const ase::io::ModelSpec m = ase::io::parse_model(t);
+  CHECK(m.rfa_method == ase::rfa::FitMethod::roger);
+  CHECK(m.gust->model == ase::gust::FilterKind::von_karman_4);
+  CHECK(m.sensors[0].kind == ase::SensorKind::acceleration);
+  CHECK(m.typical_section->mu == 20.0);
+  REQUIRE(m.control.size() == 1);
+  const ase::ControlElement& e = m.control[0];
+  CHECK(e.name == "lag.1");
+  CHECK(e.inputs == std::vector<std::string>{"pitch", "plunge_rate", "pitch"});
+  CHECK(e.B.cols() == 3);
+  CHECK(e.D(0, 1) == 0.5);
+}
 
 TEST_CASE("model: SISO and MIMO margin requests", "[model]") {
   using ase::io::parse_model;
@@ -310,7 +340,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(d.validation.max_lags == 8);
   CHECK(d.validation.optimize_roots);
   CHECK(d.validation.match_at_flutter);
-  CHECK(d.validation.weighting == "automatic");
+  CHECK(d.validation.weighting == ase::rfa::WeightingChoice::automatic);
   CHECK(!d.optimize_roots);
   // every key
   const ase::io::ModelSpec v = parse_model(with(b, at,
@@ -323,7 +353,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(v.validation.max_lags == 5);
   CHECK(!v.validation.optimize_roots);
   CHECK(!v.validation.match_at_flutter);
-  CHECK(v.validation.weighting == "physical");
+  CHECK(v.validation.weighting == ase::rfa::WeightingChoice::physical);
   CHECK(v.validation.design_fraction == 0.8);
   // the short form switches it off
   CHECK(!parse_model(with(b, at, "\"flutter\": {\"validation\": false}, \"flight\"")).validation.enabled);

@@ -63,13 +63,9 @@ namespace ase::analysis {
 // Problem: the data of one analysis, in library types
 // ============================================================================
 
-/// \brief Rational approximation method of the "rfa" fit (ch. 3).
-enum class FitMethod { minimum_state, roger };
-
-/// \brief Short name of a FitMethod ("minimum_state", "roger").
-inline const char* to_string(FitMethod m) noexcept {
-  return m == FitMethod::roger ? "roger" : "minimum_state";
-}
+/// \brief Rational approximation method of the "rfa" fit: rfa::FitMethod (rfa/fitter.hpp).
+using rfa::FitMethod;
+using rfa::to_string;
 
 /// \brief The "rfa" fit of the problem (the fit of margins, gust, the export, and of
 /// flutter when validation is off).
@@ -515,22 +511,15 @@ inline void name_problem_vehicle(const Problem& p, Vehicle<double>& v) {
 }
 }  // namespace detail
 
-/// \brief The gain-open vehicle (4.28)-(4.29), (7.8) of the problem on its augmented
-/// plant: gain_open_vehicle() with the problem's ControlWiring. States [plant; element
-/// states in element order], inputs u_v the actuator commands, outputs y_v the element
-/// outputs (or the sensors when there are no elements); the gust columns in Bw, Cw.
-template <class = void>
-Vehicle<double> problem_vehicle(const Problem& p, const AugmentedPlant<double>& plant) {
-  const ControlWiring w = control_wiring(p);
-  Vehicle<double> v = gain_open_vehicle(plant, w.control, w.fixed, w.options);
-  detail::name_problem_vehicle(p, v);
-  return v;
-}
-
-/// \brief The same on the aeroelastic plant of a problem without actuators: the inputs
-/// u_v are the surface motions [δ; δ̇; δ̈] (none without control surfaces).
-template <class = void>
-Vehicle<double> problem_vehicle(const Problem& p, const AeroelasticPlant<double>& plant) {
+/// \brief The gain-open vehicle (4.28)-(4.29), (7.8) of the problem: gain_open_vehicle()
+/// with the problem's ControlWiring on its augmented plant (inputs u_v the actuator
+/// commands) or, for a problem without actuators, on its aeroelastic plant (inputs u_v the
+/// surface motions [δ; δ̇; δ̈], none without control surfaces). States [plant; element
+/// states in element order], outputs y_v the element outputs (or the sensors when there are
+/// no elements, named as the model names them); the gust columns in Bw, Cw.
+/// \tparam Plant AugmentedPlant<double> or AeroelasticPlant<double>
+template <class Plant>
+Vehicle<double> problem_vehicle(const Problem& p, const Plant& plant) {
   const ControlWiring w = control_wiring(p);
   Vehicle<double> v = gain_open_vehicle(plant, w.control, w.fixed, w.options);
   detail::name_problem_vehicle(p, v);

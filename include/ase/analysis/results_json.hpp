@@ -32,29 +32,11 @@ namespace ase::analysis {
 // io::ModelSpec -> Problem
 // ============================================================================
 
-/// \brief The typical-section block of a model file as ase::models parameters.
-inline models::TypicalSectionParams section_params(const io::TypicalSectionSpec& t) {
-  models::TypicalSectionParams p;
-  p.a = t.a;
-  p.x_alpha = t.x_alpha;
-  p.r_alpha2 = t.r_alpha2;
-  p.omega_ratio = t.omega_ratio;
-  p.mu = t.mu;
-  p.flap = t.flap == "control"      ? models::FlapKind::control
-           : t.flap == "structural" ? models::FlapKind::structural
-                                    : models::FlapKind::none;
-  p.c = t.c;
-  p.x_beta = t.x_beta;
-  p.r_beta2 = t.r_beta2;
-  p.omega_beta_ratio = t.omega_beta_ratio;
-  p.gust = t.gust;
-  p.loads = t.loads;
-  p.gust_reference = t.gust_reference;
-  p.semichord = t.semichord;
-  p.omega_alpha = t.omega_alpha;
-  p.density = t.density;
-  p.structural_damping_g = t.structural_damping_g;
-  return p;
+/// \brief The typical-section block of a model file as ase::models parameters: what
+/// io::read_model returns already (kept one release).
+[[deprecated("io::ModelSpec::typical_section is a models::TypicalSectionParams")]] inline models::TypicalSectionParams
+section_params(const models::TypicalSectionParams& t) {
+  return t;
 }
 
 /// \brief The structure of a matrix model (no typical section): Mhh, Khh, Bhh, Mhc;
@@ -75,23 +57,16 @@ inline modal::GeneralizedMatrices<double> structure_of(const io::ModelSpec& s) {
   return g;
 }
 
-/// \brief The library sensors of a model (kind by name).
-inline std::vector<Sensor> sensors_of(const io::ModelSpec& s) {
-  std::vector<Sensor> out;
-  for (const io::SensorSpec& sp : s.sensors) {
-    Sensor x;
-    x.name = sp.name;
-    x.phi_y = sp.phi;
-    x.kind = sp.kind == "velocity"       ? SensorKind::velocity
-             : sp.kind == "acceleration" ? SensorKind::acceleration
-                                         : SensorKind::displacement;
-    out.push_back(x);
-  }
-  return out;
+/// \brief The library sensors of a model: what io::read_model returns (kept one release).
+[[deprecated("io::ModelSpec::sensors are ase::Sensor")]] inline std::vector<Sensor> sensors_of(const io::ModelSpec& s) {
+  return s.sensors;
 }
 
-/// \brief The library actuators (4.10) of a model.
-inline std::vector<Actuator> actuators_of(const io::ModelSpec& s) { return s.actuators; }
+/// \brief The library actuators (4.10) of a model: what io::read_model returns (kept one release).
+[[deprecated("io::ModelSpec::actuators are ase::Actuator")]] inline std::vector<Actuator> actuators_of(
+    const io::ModelSpec& s) {
+  return s.actuators;
+}
 
 /// \brief Everything analyze() needs, from a model file read by io::read_model: the
 /// typical section built by models::typical_section, or the model's matrices and table.
@@ -100,7 +75,7 @@ Problem problem_from_model(const io::ModelSpec& spec) {
   Problem p;
   p.name = spec.name;
   if (spec.typical_section) {
-    const models::ModelData md = models::typical_section(section_params(*spec.typical_section), spec.k);
+    const models::ModelData md = models::typical_section(*spec.typical_section, spec.k);
     p.structure = md.structure;
     p.table = md.table;
     p.reference_speed = md.reference_speed;
@@ -109,15 +84,15 @@ Problem problem_from_model(const io::ModelSpec& spec) {
     p.table = spec.table;
     p.structure = structure_of(spec);
   }
-  p.fit.method = spec.rfa_method == "roger" ? FitMethod::roger : FitMethod::minimum_state;
+  p.fit.method = spec.rfa_method;
   p.fit.lag_roots = spec.lag_roots;
   p.fit.lag_count = spec.lag_count;
   p.fit.steady_match = spec.steady_match;
   p.fit.max_iterations = spec.max_iterations;
   p.fit.optimize_roots = spec.optimize_roots;
-  p.sensors = sensors_of(spec);
-  p.actuators = actuators_of(spec);
-  for (const io::ControlElementSpec& e : spec.control) p.control.push_back({e.name, e.A, e.B, e.C, e.D, e.inputs, e.outputs});
+  p.sensors = spec.sensors;
+  p.actuators = spec.actuators;
+  p.control = spec.control;
   p.gains = spec.gains;
   p.velocities = spec.velocities;
   p.n_dev = spec.n_dev;
@@ -133,15 +108,12 @@ Problem problem_from_model(const io::ModelSpec& spec) {
   p.validation.optimize_roots = v.optimize_roots;
   p.validation.match_at_flutter = v.match_at_flutter;
   p.validation.design_fraction = v.design_fraction;
-  p.validation.weighting = v.weighting == "uniform"         ? WeightingChoice::uniform
-                           : v.weighting == "normalization" ? WeightingChoice::normalization
-                           : v.weighting == "physical"      ? WeightingChoice::physical
-                                                            : WeightingChoice::automatic;
+  p.validation.weighting = v.weighting;
   for (const io::MarginRequest& r : spec.margins) p.margins.push_back({r.i, r.j, r.velocity, r.mimo});
   if (spec.gust) {
     const io::GustSpec& g = *spec.gust;
     GustRequest q;
-    q.filter = g.model == "von_karman" ? gust::FilterKind::von_karman_4 : gust::FilterKind::dryden;
+    q.filter = g.model;
     q.scale_length = g.scale_length;
     q.sigma = g.rms;
     q.velocity = g.velocity;

@@ -50,24 +50,9 @@
 
 namespace ase::analysis {
 
-/// \brief Data weighting of the fits (section 3.5).
-enum class WeightingChoice {
-  automatic,      ///< uniform first, then physical (3.31)-(3.40) at the design velocity
-  uniform,        ///< W = 1
-  normalization,  ///< rfa::NormalizationWeighting (round-off terms not up-weighted)
-  physical        ///< rfa::PhysicalWeighting at the design velocity
-};
-
-/// \brief Short name of a WeightingChoice.
-inline const char* to_string(WeightingChoice w) noexcept {
-  switch (w) {
-    case WeightingChoice::automatic: return "automatic";
-    case WeightingChoice::uniform: return "uniform";
-    case WeightingChoice::normalization: return "normalization";
-    case WeightingChoice::physical: return "physical";
-  }
-  return "unknown";
-}
+/// \brief Data weighting of the fits (section 3.5): rfa::WeightingChoice (rfa/weighting.hpp).
+using rfa::WeightingChoice;
+using rfa::to_string;
 
 /// \brief Options of validated_flutter().
 struct ValidatedFlutterOptions {

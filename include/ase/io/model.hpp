@@ -8,6 +8,11 @@
 /// their shapes are checked against the model's sizes. Matrices may be given
 /// inline or taken from a NASTRAN OUTPUT4 file (`{"op4": FILE, "name": NAME}`),
 /// resolved relative to the model file's directory.
+///
+/// The reader returns library types where the library has one: ase::models::TypicalSectionParams
+/// (flap a models::FlapKind), ase::Sensor (kind a SensorKind), ase::Actuator,
+/// ase::ControlElement, rfa::FitMethod, rfa::WeightingChoice, gust::FilterKind. Each
+/// string of the file is parsed once, here, with the message that names its JSON path.
 
 #include <cmath>
 #include <fstream>
@@ -25,20 +30,21 @@
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
+#include "ase/core/sensor.hpp"
+#include "ase/gust/spectrum.hpp"
 #include "ase/io/file.hpp"
 #include "ase/io/op4.hpp"
+#include "ase/models/typical_section.hpp"
+#include "ase/rfa/fitter.hpp"
+#include "ase/rfa/weighting.hpp"
+#include "ase/statespace/control.hpp"
 
 namespace ase::io {
 
-/// \brief Typical-section parameters as given in the file (see ase::models::TypicalSectionParams).
-struct TypicalSectionSpec {
-  double a = -0.2, x_alpha = 0.1, r_alpha2 = 0.24, omega_ratio = 0.4, mu = 20.0;
-  std::string flap = "none";  ///< none, control, structural
-  double c = 0.6, x_beta = 0.0125, r_beta2 = 0.00625, omega_beta_ratio = 0.0;
-  bool gust = false, loads = false;
-  double gust_reference = 0.0, semichord = 1.0, omega_alpha = 1.0, density = 1.0;
-  double structural_damping_g = 0.0;
-};
+/// \brief The former io copy of the typical-section parameters: a model file's
+/// "typical_section" is now read into ase::models::TypicalSectionParams (flap a
+/// models::FlapKind). Kept one release as an alias.
+using TypicalSectionSpec [[deprecated("use ase::models::TypicalSectionParams")]] = models::TypicalSectionParams;
 
 /// \brief A structural design variable v with its coefficient matrices:
 /// K_hh(v) = K_hh + (v - v0) dK, M_hh(v) = M_hh + (v - v0) dM (linear model, ch. 2).
@@ -49,11 +55,9 @@ struct DesignVariableSpec {
   Eigen::MatrixXd dK, dM, dB;  ///< nh x nh (empty = zero)
 };
 
-/// \brief A sensor, Eqs. (4.6)-(4.8).
-struct SensorSpec {
-  std::string name, kind = "displacement";
-  Eigen::RowVectorXd phi;  ///< 1 x nh
-};
+/// \brief The former io copy of the sensor type: a model file's sensors are now
+/// ase::Sensor (core/sensor.hpp: kind a SensorKind, phi_y, name). Kept one release as an alias.
+using SensorSpec [[deprecated("use ase::Sensor (core/sensor.hpp)")]] = ase::Sensor;
 
 /// \brief The `flutter.validation` block: the state-space flutter answer checked
 /// against p-k on the same tabulated data and the fit adapted until they agree
@@ -66,7 +70,7 @@ struct FlutterValidationSpec {
   int max_lags = 8;                   ///< most aerodynamic lags tried (the documented limit)
   bool optimize_roots = true;         ///< also try optimized lag roots where plain fits fail
   bool match_at_flutter = true;       ///< constrain Q_hh at the p-k flutter k, (3.18)/(3.20)
-  std::string weighting = "automatic";  ///< automatic, uniform, normalization or physical
+  rfa::WeightingChoice weighting = rfa::WeightingChoice::automatic;  ///< "automatic", "uniform", "normalization" or "physical"
   double design_fraction = 0.9;       ///< physical weighting at V_d = design_fraction * V_f(p-k)
 };
 
@@ -75,15 +79,9 @@ struct FlutterValidationSpec {
 /// release as an alias; note the member order of the aggregate is now a1, a2, a3, name.
 using ActuatorSpec [[deprecated("use ase::Actuator (core/actuator.hpp)")]] = ase::Actuator;
 
-/// \brief A linear control element (state space) placed between the sensors
-/// and the gains: its inputs are sensor outputs (by name), its outputs are
-/// vehicle outputs the gains read (4.16)-(4.25).
-struct ControlElementSpec {
-  std::string name;
-  Eigen::MatrixXd A, B, C, D;
-  std::vector<std::string> inputs;   ///< sensor names, one per column of B/D
-  std::vector<std::string> outputs;  ///< output names, one per row of C/D
-};
+/// \brief The former io copy of the control element: a model file's control elements are
+/// now ase::ControlElement (statespace/control.hpp). Kept one release as an alias.
+using ControlElementSpec [[deprecated("use ase::ControlElement (statespace/control.hpp)")]] = ase::ControlElement;
 
 /// \brief A SISO margin request: the loop opened at gain (i, j) at one velocity.
 struct MarginRequest {
@@ -96,7 +94,7 @@ struct MarginRequest {
 
 /// \brief Gust request (ch. 7).
 struct GustSpec {
-  std::string model = "dryden";  ///< dryden or von_karman
+  gust::FilterKind model = gust::FilterKind::dryden;  ///< "dryden" or "von_karman" (gust::FilterKind::von_karman_4)
   double scale_length = 0.0;     ///< L_g (units of length)
   double rms = 1.0;              ///< σ_w of the gust velocity
   double velocity = 0.0;         ///< flight velocity of the analysis
@@ -121,7 +119,7 @@ struct ModelSpec {
   std::string name;
   std::string directory;  ///< directory of the model file (for relative OP4 paths)
   // ---- structure ------------------------------------------------------------
-  std::optional<TypicalSectionSpec> typical_section;  ///< or the matrices below
+  std::optional<models::TypicalSectionParams> typical_section;  ///< or the matrices below
   Eigen::MatrixXd Mhh, Khh, Bhh, Mhc, MLh, MLc;
   // ---- aerodynamics ---------------------------------------------------------
   AeroTable table;  ///< filled from inline Q, OP4, or by the typical section (k, semichord)
@@ -131,7 +129,7 @@ struct ModelSpec {
   // ---- design ---------------------------------------------------------------
   std::vector<DesignVariableSpec> design_variables;
   // ---- RFA ------------------------------------------------------------------
-  std::string rfa_method = "minimum_state";  ///< roger or minimum_state
+  rfa::FitMethod rfa_method = rfa::FitMethod::minimum_state;  ///< "roger" or "minimum_state"
   Eigen::VectorXd lag_roots;                 ///< empty: lag_count default roots
   Eigen::Index lag_count = 4;
   bool steady_match = true;
@@ -139,8 +137,8 @@ struct ModelSpec {
   bool optimize_roots = false;  ///< rfa.optimize_roots: lag roots by rfa::optimize_roots (minimum state)
   // ---- control --------------------------------------------------------------
   std::vector<Actuator> actuators;
-  std::vector<SensorSpec> sensors;
-  std::vector<ControlElementSpec> control;
+  std::vector<Sensor> sensors;
+  std::vector<ControlElement> control;
   Eigen::MatrixXd gains;  ///< n_c x n_y (vehicle outputs), positive feedback u = G y (4.30)
   // ---- analyses -------------------------------------------------------------
   Eigen::VectorXd velocities;  ///< major velocities of the sweep
@@ -539,7 +537,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     Obj s(o.at("structure"), o.sub("structure"));
     if (s.has("typical_section")) {
       Obj t(s.at("typical_section"), s.sub("typical_section"));
-      TypicalSectionSpec ts;
+      models::TypicalSectionParams ts;
       const auto num = [&](const char* key, double& v, Sign sg) {
         if (t.has(key)) v = number(t.at(key), t.sub(key), sg);
       };
@@ -557,13 +555,18 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       num("omega_alpha", ts.omega_alpha, Sign::positive);
       num("density", ts.density, Sign::positive);
       num("structural_damping_g", ts.structural_damping_g, Sign::nonnegative);
-      if (t.has("flap")) ts.flap = string(t.at("flap"), t.sub("flap"), {"none", "control", "structural"});
+      if (t.has("flap")) {
+        const std::string f = string(t.at("flap"), t.sub("flap"), {"none", "control", "structural"});
+        ts.flap = f == "control"      ? models::FlapKind::control
+                  : f == "structural" ? models::FlapKind::structural
+                                      : models::FlapKind::none;
+      }
       if (t.has("gust")) ts.gust = boolean(t.at("gust"), t.sub("gust"));
       if (t.has("loads")) ts.loads = boolean(t.at("loads"), t.sub("loads"));
       t.finish();
       m.typical_section = ts;
-      nh = ts.flap == "structural" ? 3 : 2;
-      nc = ts.flap == "control" ? 1 : 0;
+      nh = ts.flap == models::FlapKind::structural ? 3 : 2;
+      nc = ts.flap == models::FlapKind::control ? 1 : 0;
       m.semichord = ts.semichord;
       m.density = ts.density;
       for (const char* key : {"Mhh", "Khh", "Bhh", "Mhc"})
@@ -749,7 +752,10 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   // ---- RFA --------------------------------------------------------------------
   if (o.has("rfa")) {
     Obj r(o.at("rfa"), o.sub("rfa"));
-    if (r.has("method")) m.rfa_method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"});
+    if (r.has("method"))
+      m.rfa_method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
+                         ? rfa::FitMethod::roger
+                         : rfa::FitMethod::minimum_state;
     if (r.has("lag_roots")) {
       m.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
       if (m.lag_roots.size() == 0)
@@ -771,7 +777,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (r.has("max_iterations")) m.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
     if (r.has("optimize_roots")) {
       m.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
-      if (m.optimize_roots && m.rfa_method == "roger")
+      if (m.optimize_roots && m.rfa_method == rfa::FitMethod::roger)
         fail(r.sub("optimize_roots"), "root optimization is for the minimum-state method; found method \"roger\"");
     }
     r.finish();
@@ -801,14 +807,19 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (!se.is_array()) fail(o.sub("sensors"), "expected an array, found " + type_name(se));
     for (size_t i = 0; i < se.size(); ++i) {
       Obj d(se[i], o.sub("sensors") + "[" + std::to_string(i) + "]");
-      SensorSpec s;
+      Sensor s;
       s.name = string(d.at("name"), d.sub("name"));
       if (!signal_names.insert(s.name).second) fail(d.sub("name"), "duplicate signal name \"" + s.name + "\"");
-      if (d.has("kind")) s.kind = string(d.at("kind"), d.sub("kind"), {"displacement", "velocity", "acceleration"});
+      if (d.has("kind")) {
+        const std::string k = string(d.at("kind"), d.sub("kind"), {"displacement", "velocity", "acceleration"});
+        s.kind = k == "velocity"       ? SensorKind::velocity
+                 : k == "acceleration" ? SensorKind::acceleration
+                                       : SensorKind::displacement;
+      }
       const Eigen::VectorXd phi = vector(d.at("phi"), d.sub("phi"));
       if (phi.size() != nh)
         fail(d.sub("phi"), "expected " + std::to_string(nh) + " modal entries (nh), found " + std::to_string(phi.size()));
-      s.phi = phi.transpose();
+      s.phi_y = phi.transpose();
       d.finish();
       m.sensors.push_back(s);
     }
@@ -820,13 +831,13 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     ny = 0;
     for (size_t i = 0; i < ce.size(); ++i) {
       Obj d(ce[i], o.sub("control") + "[" + std::to_string(i) + "]");
-      ControlElementSpec s;
+      ControlElement s;
       s.name = string(d.at("name"), d.sub("name"));
       s.inputs = strings(d.at("inputs"), d.sub("inputs"));
       s.outputs = strings(d.at("outputs"), d.sub("outputs"));
       for (size_t q = 0; q < s.inputs.size(); ++q) {
         bool found = false;
-        for (const SensorSpec& sn : m.sensors) found = found || sn.name == s.inputs[q];
+        for (const Sensor& sn : m.sensors) found = found || sn.name == s.inputs[q];
         if (!found)
           fail(d.sub("inputs") + "[" + std::to_string(q) + "]", "expected the name of a sensor, found \"" +
                                                                     s.inputs[q] + "\"");
@@ -920,8 +931,14 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
                                       std::to_string(v.max_lags));
         if (d.has("optimize_roots")) v.optimize_roots = boolean(d.at("optimize_roots"), d.sub("optimize_roots"));
         if (d.has("match_at_flutter")) v.match_at_flutter = boolean(d.at("match_at_flutter"), d.sub("match_at_flutter"));
-        if (d.has("weighting"))
-          v.weighting = string(d.at("weighting"), d.sub("weighting"), {"automatic", "uniform", "normalization", "physical"});
+        if (d.has("weighting")) {
+          const std::string w =
+              string(d.at("weighting"), d.sub("weighting"), {"automatic", "uniform", "normalization", "physical"});
+          v.weighting = w == "uniform"         ? rfa::WeightingChoice::uniform
+                        : w == "normalization" ? rfa::WeightingChoice::normalization
+                        : w == "physical"      ? rfa::WeightingChoice::physical
+                                               : rfa::WeightingChoice::automatic;
+        }
         d.finish();
       }
     }
@@ -952,7 +969,10 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   if (o.has("gust")) {
     Obj g(o.at("gust"), o.sub("gust"));
     GustSpec s;
-    if (g.has("model")) s.model = string(g.at("model"), g.sub("model"), {"dryden", "von_karman"});
+    if (g.has("model"))
+      s.model = string(g.at("model"), g.sub("model"), {"dryden", "von_karman"}) == "von_karman"
+                    ? gust::FilterKind::von_karman_4
+                    : gust::FilterKind::dryden;
     s.scale_length = number(g.at("scale_length"), g.sub("scale_length"), Sign::positive);
     if (g.has("rms")) s.rms = number(g.at("rms"), g.sub("rms"), Sign::positive);
     s.velocity = number(g.at("velocity"), g.sub("velocity"), Sign::positive);

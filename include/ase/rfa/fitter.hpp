@@ -46,6 +46,15 @@
 
 namespace ase::rfa {
 
+/// \brief A run-time choice of the approximation method (ch. 3): the Fitter's Method
+/// tag rfa::MinimumState<> or rfa::Roger (what a model file's "rfa.method" names).
+enum class FitMethod { minimum_state, roger };
+
+/// \brief Short name of a FitMethod ("minimum_state", "roger").
+inline const char* to_string(FitMethod m) noexcept {
+  return m == FitMethod::roger ? "roger" : "minimum_state";
+}
+
 /// \brief Which linear solver the minimum-state iteration uses.
 enum class Solver {
   reduced,  ///< production: Eqs. (3.13)-(3.16), an n_l x n_l system per column / row

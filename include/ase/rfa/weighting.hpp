@@ -27,6 +27,26 @@
 
 namespace ase::rfa {
 
+/// \brief A run-time choice of the data weighting of a fit (section 3.5), as a model
+/// file's "flutter.validation.weighting" names it (analysis::validated_flutter).
+enum class WeightingChoice {
+  automatic,      ///< uniform first, then physical (3.31)-(3.40) at the design velocity
+  uniform,        ///< W = 1
+  normalization,  ///< rfa::NormalizationWeighting (round-off terms not up-weighted)
+  physical        ///< rfa::PhysicalWeighting at the design velocity
+};
+
+/// \brief Short name of a WeightingChoice.
+inline const char* to_string(WeightingChoice w) noexcept {
+  switch (w) {
+    case WeightingChoice::automatic: return "automatic";
+    case WeightingChoice::uniform: return "uniform";
+    case WeightingChoice::normalization: return "normalization";
+    case WeightingChoice::physical: return "physical";
+  }
+  return "unknown";
+}
+
 /// \brief All weights 1 (section 3.5: "uniform, with all W_ijl = 1").
 struct UniformWeighting {
   /// \brief One matrix of ones per tabulated k.
