@@ -9,6 +9,7 @@
 #include <ase/core/dual.hpp>
 #include <ase/statespace/closed_loop.hpp>
 #include <ase/statespace/control.hpp>
+#include <ase/statespace/derivatives.hpp>
 #include <ase/testing/derivatives.hpp>
 
 #include "support/catch.hpp"
@@ -460,4 +461,110 @@ TEST_CASE("closed_loop kernel: D G = I (unit feed-through, gain 1) is ill_posed,
   CHECK((none.A - A).cwiseAbs().maxCoeff() == 0.0);
   REQUIRE_THROWS_WITH(ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Ones(2, 1)),
                       ASE_CONTAINS("ase::closed_loop: argument 'G' must be 1 x 1; found 2 x 1"));
+}
+
+// ---- output selection and the plant without actuators (issue 15 item 3) ----
+
+TEST_CASE("gain_open_vehicle: VehicleOptions::outputs selects rows of (4.28); unknown or connected "
+          "names are refused",
+          "[closed_loop]") {
+  const Rig r = make_rig();
+  const auto all = ase::gain_open_vehicle(r.plant, r.control, r.fixed);  // outputs nz, th, K.y1
+  ase::VehicleOptions o;
+  o.outputs = std::vector<std::string>{"K.y1", "nz"};
+  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed, o);
+  REQUIRE(v.ss.output_names == std::vector<std::string>{"nz", "K.y1"});
+  CHECK(v.ss.A == all.ss.A);
+  CHECK(v.ss.B == all.ss.B);
+  CHECK(v.Bw == all.Bw);
+  for (Eigen::Index k : {0, 1}) {
+    const Eigen::Index row = k == 0 ? 0 : 2;
+    CHECK(v.ss.C.row(k) == all.ss.C.row(row));
+    CHECK(v.ss.D.row(k) == all.ss.D.row(row));
+    CHECK(v.Cw.row(k) == all.Cw.row(row));
+  }
+  o.outputs = std::vector<std::string>{};  // none: no gain-loop output
+  CHECK(ase::gain_open_vehicle(r.plant, r.control, r.fixed, o).outputs() == 0);
+  o.outputs = std::vector<std::string>{"nz", "q"};  // q drives filt.u
+  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, r.fixed, o),
+                      ASE_CONTAINS("argument 'options.outputs[1]' must name a plant sensor or control output not "
+                                   "in a fixed connection; found 'q'"));
+}
+
+TEST_CASE("gain_open_vehicle on an aeroelastic plant without actuators: equals the generic closure, "
+          "its derivative (with dB_v, dD_v) central differences",
+          "[closed_loop][derivatives]") {
+  std::mt19937 g(91);
+  ase::modal::GeneralizedMatrices<double> st = random_structure(g, 3, 2);
+  st.psi.resize(0, 0);
+  const ase::rfa::Approximation<double> ap = random_approximation(g, 3, 2, 1, 2);
+  const ase::FlightCondition fc{150.0, 1.1, 0.6};
+  const std::vector<ase::Sensor> sensors{{ase::SensorKind::acceleration, random_matrix(g, 1, 3), "nz"},
+                                         {ase::SensorKind::displacement, random_matrix(g, 1, 3), "th"},
+                                         {ase::SensorKind::velocity, random_matrix(g, 1, 3), "q"}};
+  ase::ControlSystem cs;
+  cs.add_transfer_function("filt", {20.0, 3.0}, {1.0, 20.0})  // feed-through: nz's D reaches y_v
+      .add_junction("split", Eigen::Vector2d(1.0, 1.0))
+      .add_transfer_function("lag", {4.0}, {1.0, 4.0})
+      .connect("split.y0", "filt.u")
+      .connect("split.y1", "lag.u");
+  const ase::StateSpaceX<double> control = cs.assemble();
+  const std::vector<ase::Connection> fixed{{"nz", "split.u"}};
+  auto vehicle = [&](const ase::modal::GeneralizedMatrices<double>& s) {
+    return ase::gain_open_vehicle(ase::aeroelastic_plant(s, ap, fc, sensors), control, fixed);
+  };
+  const ase::AeroelasticPlant<double> ae = ase::aeroelastic_plant(st, ap, fc, sensors);
+  const auto v = vehicle(st);
+  REQUIRE(v.inputs() == 6);  // [delta; delta'; delta''] of 2 surfaces
+  REQUIRE(v.nu_ae == 6);
+  REQUIRE(v.ss.output_names == std::vector<std::string>{"th", "q", "filt.y", "lag.y"});
+  // independent path: append everything and close with (4.25)
+  ase::StateSpaceX<double> P;
+  P.A = ae.ss.A;
+  P.B = ae.ss.B;
+  P.C = ae.ss.C;
+  P.D = ae.ss.D;
+  P.input_names = ae.ss.input_names;
+  P.output_names = ae.ss.output_names;
+  const auto ref = ase::connect(ase::append(P, control), fixed);
+  REQUIRE(ref.inputs() == 8);
+  const double sa = ref.A.cwiseAbs().maxCoeff(), sc = ref.C.cwiseAbs().maxCoeff();
+  CHECK((v.ss.A - ref.A).cwiseAbs().maxCoeff() <= 1e-13 * sa);
+  CHECK((v.ss.B - ref.B.leftCols(6)).cwiseAbs().maxCoeff() <= 1e-13 * sa);
+  CHECK((v.Bw - ref.B.rightCols(2)).cwiseAbs().maxCoeff() <= 1e-13 * sa);
+  CHECK((v.ss.C - ref.C).cwiseAbs().maxCoeff() <= 1e-13 * sc);
+  CHECK((v.ss.D - ref.D.leftCols(6)).cwiseAbs().maxCoeff() <= 1e-13 * sc);
+  CHECK((v.Cw - ref.D.rightCols(2)).cwiseAbs().maxCoeff() <= 1e-13 * sc);
+  CHECK(v.ss.D.row(2).cwiseAbs().maxCoeff() > 0);  // the accelerometer's delta'' feed-through through filt
+  CHECK(v.gust_input_names.size() == 2);
+  // derivative: dK (linear) and dM (through M-bar^-1)
+  const Eigen::MatrixXd dK = random_matrix(g, 3, 3) * 0.3, dM = random_matrix(g, 3, 3) * 0.02;
+  const Eigen::MatrixXd dAp2 = ase::plant_derivative(ae, dK, dM, Eigen::MatrixXd(), Eigen::MatrixXd());
+  const auto dv = ase::vehicle_derivative(v, dAp2);
+  const double h = 1e-5;
+  ase::modal::GeneralizedMatrices<double> sp = st, sm = st;
+  sp.Khh += h * dK;
+  sp.Mhh += h * dM;
+  sm.Khh -= h * dK;
+  sm.Mhh -= h * dM;
+  const auto vp = vehicle(sp), vm = vehicle(sm);
+  auto close = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    REQUIRE(a.rows() == b.rows());
+    REQUIRE(a.cols() == b.cols());
+    return (a - b).cwiseAbs().maxCoeff() <= 1e-6 * std::max(1.0, b.cwiseAbs().maxCoeff());
+  };
+  CHECK(close(dv.dA, (vp.ss.A - vm.ss.A) / (2 * h)));
+  CHECK(close(dv.dB, (vp.ss.B - vm.ss.B) / (2 * h)));
+  CHECK(close(dv.dC, (vp.ss.C - vm.ss.C) / (2 * h)));
+  CHECK(close(dv.dD, (vp.ss.D - vm.ss.D) / (2 * h)));
+  CHECK(close(dv.dBw, (vp.Bw - vm.Bw) / (2 * h)));
+  CHECK(close(dv.dCw, (vp.Cw - vm.Cw) / (2 * h)));
+  CHECK(dv.dB.cwiseAbs().maxCoeff() > 1e-6);
+  CHECK(dv.dD.cwiseAbs().maxCoeff() > 1e-6);
+  // the closed-loop derivative (4.34) assumes dB_v = dD_v = 0: refused, naming why
+  const auto cl = ase::closed_loop(v, v.zero_gain());
+  REQUIRE_THROWS_WITH(ase::closed_loop_derivative(cl, dv), ASE_CONTAINS("argument 'dv' must have"));
+  // a control output cannot drive a plant input of a plant without actuators
+  const std::vector<ase::Connection> bad{{"nz", "split.u"}, {"lag.y", ae.ss.input_names[0]}};
+  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(ae, control, bad), ASE_CONTAINS("connection #1"));
 }
