@@ -491,7 +491,9 @@ ControlWiring control_wiring(const Problem& p) {
     const std::string split = "sensor#" + std::to_string(r);
     cs.add_junction(split, Eigen::VectorXd::Ones(Eigen::Index(n)));
     for (size_t i = 0; i < n; ++i) cs.connect(n == 1 ? split + ".y" : split + ".y" + std::to_string(i), readers[r][i]);
-    w.fixed.push_back({p.sensors[r].name.empty() ? "y[" + std::to_string(r) + "]" : p.sensors[r].name, split + ".u"});
+    // the plant's output name of sensor r (aeroelastic_plant names an unnamed sensor y[r])
+    const std::string from = p.sensors[r].name.empty() ? ase::detail::indexed("y", Eigen::Index(r)) : p.sensors[r].name;
+    w.fixed.push_back({from, split + ".u"});
   }
   w.control = cs.assemble();
   w.options.outputs = outputs;
