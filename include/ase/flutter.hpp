@@ -12,5 +12,6 @@
 #include "ase/flutter/tracking.hpp"
 #include "ase/flutter/boundary.hpp"
 #include "ase/flutter/continuation.hpp"
+#include "ase/flutter/validation.hpp"
 #include "ase/flutter/pk.hpp"
 #include "ase/flutter/k_method.hpp"

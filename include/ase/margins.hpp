@@ -5,6 +5,7 @@
 #include "ase/margins/frequency_response.hpp"
 #include "ase/margins/mimo.hpp"
 #include "ase/margins/open_loop.hpp"
+#include "ase/margins/request.hpp"
 #include "ase/margins/siso.hpp"
 #include "ase/margins/siso_sensitivity.hpp"
 #include "ase/margins/sweep.hpp"

@@ -41,7 +41,7 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.typical_section->flap == ase::models::FlapKind::control);
   CHECK(m.typical_section->gust);
   CHECK(m.k.size() == 5);
-  CHECK(m.lag_count == 3);
+  CHECK(m.rfa.lag_count == 3);
   REQUIRE(m.actuators.size() == 1);
   // the library's actuator (4.10), read as written: {"name": "flap", "a1": 60, "a2": 1200, "a3": 8000}
   const ase::Actuator& ac = m.actuators[0];
@@ -51,8 +51,8 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(ac.a3 == 8000.0);
   CHECK(m.sensors[1].kind == ase::SensorKind::velocity);
   CHECK(m.sensors[1].phi_y.size() == 2);
-  CHECK(m.rfa_method == ase::rfa::FitMethod::minimum_state);
-  CHECK(m.gust->model == ase::gust::FilterKind::dryden);
+  CHECK(m.rfa.method == ase::rfa::FitMethod::minimum_state);
+  CHECK(m.gust->filter == ase::gust::FilterKind::dryden);
   CHECK(m.gains.rows() == 1);
   CHECK(m.gains.cols() == 2);
   CHECK(m.n_dev == 3);
@@ -85,8 +85,8 @@ TEST_CASE("model: the reader returns library types (enums parsed once, in io)", 
            "\"outputs\": [\"u\"], \"A\": [[-2]], \"B\": [[1, 0, 1]], \"C\": [[3]], \"D\": [[0, 0.5, 0]]}], "
            "\"gains\": [[0.5]]");
   const ase::io::ModelSpec m = ase::io::parse_model(t);
-  CHECK(m.rfa_method == ase::rfa::FitMethod::roger);
-  CHECK(m.gust->model == ase::gust::FilterKind::von_karman_4);
+  CHECK(m.rfa.method == ase::rfa::FitMethod::roger);
+  CHECK(m.gust->filter == ase::gust::FilterKind::von_karman_4);
   CHECK(m.sensors[0].kind == ase::SensorKind::acceleration);
   CHECK(m.typical_section->mu == 20.0);
   REQUIRE(m.control.size() == 1);
@@ -341,7 +341,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(d.validation.optimize_roots);
   CHECK(d.validation.match_at_flutter);
   CHECK(d.validation.weighting == ase::rfa::WeightingChoice::automatic);
-  CHECK(!d.optimize_roots);
+  CHECK(!d.rfa.optimize_roots);
   // every key
   const ase::io::ModelSpec v = parse_model(with(b, at,
       "\"flutter\": {\"validation\": {\"enabled\": true, \"speed_tolerance\": 0.002, \"frequency_tolerance\": 0.01, "
@@ -374,7 +374,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": 1}, \"flight\"")),
                       ASE_CONTAINS("model.flutter.validation: expected an object"));
   // root optimization from the model file (minimum state only)
-  CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).optimize_roots);
+  CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).rfa.optimize_roots);
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"optimize_roots\": true}, \"flight\"")),
                       ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
 }

@@ -44,11 +44,15 @@
 #include "ase/flutter/eigenvectors.hpp"
 #include "ase/flutter/pk.hpp"
 #include "ase/flutter/sensitivity.hpp"
+#include "ase/flutter/validation.hpp"
+#include "ase/gust/request.hpp"
 #include "ase/gust/response.hpp"
 #include "ase/gust/spectrum.hpp"
 #include "ase/margins/frequency_response.hpp"
 #include "ase/margins/mimo.hpp"
+#include "ase/margins/request.hpp"
 #include "ase/margins/siso.hpp"
+#include "ase/modal/design_variable.hpp"
 #include "ase/modal/generalized.hpp"
 #include "ase/rfa/fitter.hpp"
 #include "ase/rfa/root_optimization.hpp"
@@ -69,71 +73,25 @@ using rfa::to_string;
 
 /// \brief The "rfa" fit of the problem (the fit of margins, gust, the export, and of
 /// flutter when validation is off).
-struct FitSpec {
-  FitMethod method = FitMethod::minimum_state;
-  Eigen::VectorXd lag_roots;     ///< empty: default roots of lag_count
-  Eigen::Index lag_count = 4;    ///< lags when lag_roots is empty
-  bool steady_match = true;      ///< match Q(0) exactly (3.17)
-  int max_iterations = 50;       ///< minimum-state iteration limit
-  bool optimize_roots = false;   ///< minimum state: lag roots by rfa::optimize_roots
-};
+using FitSpec = rfa::FitSettings;  ///< rfa/fitter.hpp
 
 /// \brief A control element of the problem: ase::ControlElement (statespace/control.hpp),
 /// the type io::read_model returns.
 using ase::ControlElement;
 
-/// \brief A structural design variable v: K_hh(v) = K_hh + (v - v0) dK, likewise M_hh, B_hh.
-struct DesignVariable {
-  std::string name;
-  double value = 0.0;  ///< nominal v0
-  double step = 0.0;   ///< central-difference step (0: 1e-3 max(1, |v0|))
-  Eigen::MatrixXd dK, dM, dB;  ///< nh x nh (empty = zero)
-  /// The central-difference step used.
-  double difference_step() const { return step > 0 ? step : 1e-3 * std::max(1.0, std::abs(value)); }
-};
+/// \brief A structural design variable v (modal/design_variable.hpp).
+using DesignVariable = modal::DesignVariable;
 
 /// \brief A margin request: the loop opened at gain (i, j) (SISO), or every loop at once
 /// (MIMO singular-value margins (6.36)-(6.37)), at one velocity.
-struct MarginRequest {
-  Eigen::Index i = 0, j = 0;  ///< gain row (actuator input) and column (vehicle output); SISO only
-  double velocity = 0.0;
-  bool mimo = false;
-};
+using MarginRequest = margins::Request;  ///< margins/request.hpp
 
-/// \brief A continuous-gust request (ch. 7).
-struct GustRequest {
-  gust::FilterKind filter = gust::FilterKind::dryden;  ///< dryden or von_karman_4
-  double scale_length = 0.0;  ///< L_g
-  double sigma = 1.0;         ///< RMS gust velocity σ_w
-  double velocity = 0.0;      ///< flight velocity of the analysis
-  double lowpass = 0.0;       ///< low-pass break frequency (7.16); 0: 10 x highest natural frequency
-  std::vector<std::string> outputs;  ///< sensor / control-output names (empty: all)
-  /// Rigid-body reduction (7.23)-(7.24) of a free-free model before the Lyapunov solve:
-  /// the displacement states of these modes (rigid X, Y, Z, θ_x without aerodynamic
-  /// stiffness: zero columns of A) are deleted. Empty: no deletion.
-  std::vector<Eigen::Index> delete_modes;
-  /// The rigid pitch (θ_y) or yaw (θ_z) mode whose zero root θ = Ż/V (θ_z = -Ẏ/V) is
-  /// eliminated by the transformation (7.23); -1: none.
-  Eigen::Index zero_root_mode = -1;
-  /// Relative tolerance on |A v| / (|A| |v|) of the zero-root eigenvector (gust::Reduction).
-  double zero_root_tol = 1e-8;
-  /// True when a reduction is requested.
-  bool reduces() const noexcept { return !delete_modes.empty() || zero_root_mode >= 0; }
-};
+/// \brief A continuous-gust request (ch. 7): gust/request.hpp.
+using GustRequest = gust::Request;
 
 /// \brief The flutter validation (analysis::validated_flutter): the state-space answer
 /// checked against p-k on the same tabulated data, the fit adapted.
-struct FlutterValidation {
-  bool enabled = true;
-  double speed_tolerance = 1e-3;
-  double frequency_tolerance = 5e-3;
-  int min_lags = 2;
-  int max_lags = 8;
-  bool optimize_roots = true;
-  bool match_at_flutter = true;
-  WeightingChoice weighting = WeightingChoice::automatic;
-  double design_fraction = 0.9;
-};
+using FlutterValidation = flutter::ValidationSettings;  ///< flutter/validation.hpp
 
 /// \brief Everything one analysis needs (what the `ase` program builds from a model file).
 struct Problem {

@@ -84,12 +84,7 @@ Problem problem_from_model(const io::ModelSpec& spec) {
     p.table = spec.table;
     p.structure = structure_of(spec);
   }
-  p.fit.method = spec.rfa_method;
-  p.fit.lag_roots = spec.lag_roots;
-  p.fit.lag_count = spec.lag_count;
-  p.fit.steady_match = spec.steady_match;
-  p.fit.max_iterations = spec.max_iterations;
-  p.fit.optimize_roots = spec.optimize_roots;
+  p.fit = spec.rfa;
   p.sensors = spec.sensors;
   p.actuators = spec.actuators;
   p.control = spec.control;
@@ -99,33 +94,10 @@ Problem problem_from_model(const io::ModelSpec& spec) {
   p.density = spec.density;
   p.mach = spec.mach;
   p.required_flutter_velocity = spec.required_flutter_velocity;
-  const io::FlutterValidationSpec& v = spec.validation;
-  p.validation.enabled = v.enabled;
-  p.validation.speed_tolerance = v.speed_tolerance;
-  p.validation.frequency_tolerance = v.frequency_tolerance;
-  p.validation.min_lags = v.min_lags;
-  p.validation.max_lags = v.max_lags;
-  p.validation.optimize_roots = v.optimize_roots;
-  p.validation.match_at_flutter = v.match_at_flutter;
-  p.validation.design_fraction = v.design_fraction;
-  p.validation.weighting = v.weighting;
-  for (const io::MarginRequest& r : spec.margins) p.margins.push_back({r.i, r.j, r.velocity, r.mimo});
-  if (spec.gust) {
-    const io::GustSpec& g = *spec.gust;
-    GustRequest q;
-    q.filter = g.model;
-    q.scale_length = g.scale_length;
-    q.sigma = g.rms;
-    q.velocity = g.velocity;
-    q.lowpass = g.lowpass;
-    q.outputs = g.outputs;
-    q.delete_modes = g.delete_modes;
-    q.zero_root_mode = g.zero_root_mode;
-    q.zero_root_tol = g.zero_root_tol;
-    p.gust = q;
-  }
-  for (const io::DesignVariableSpec& d : spec.design_variables)
-    p.design_variables.push_back({d.name, d.value, d.step, d.dK, d.dM, d.dB});
+  p.validation = spec.validation;
+  p.margins = spec.margins;
+  p.gust = spec.gust;
+  p.design_variables = spec.design_variables;
   return p;
 }
 

@@ -31,9 +31,13 @@
 #include "ase/core/aero_table.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/sensor.hpp"
+#include "ase/flutter/validation.hpp"
+#include "ase/gust/request.hpp"
 #include "ase/gust/spectrum.hpp"
 #include "ase/io/file.hpp"
 #include "ase/io/op4.hpp"
+#include "ase/margins/request.hpp"
+#include "ase/modal/design_variable.hpp"
 #include "ase/models/typical_section.hpp"
 #include "ase/rfa/fitter.hpp"
 #include "ase/rfa/weighting.hpp"
@@ -46,33 +50,18 @@ namespace ase::io {
 /// models::FlapKind). Kept one release as an alias.
 using TypicalSectionSpec [[deprecated("use ase::models::TypicalSectionParams")]] = models::TypicalSectionParams;
 
-/// \brief A structural design variable v with its coefficient matrices:
-/// K_hh(v) = K_hh + (v - v0) dK, M_hh(v) = M_hh + (v - v0) dM (linear model, ch. 2).
-struct DesignVariableSpec {
-  std::string name;
-  double value = 0.0;  ///< nominal v0
-  double step = 0.0;   ///< central-difference step for sensitivities (0: 1e-3 max(1, |v0|))
-  Eigen::MatrixXd dK, dM, dB;  ///< nh x nh (empty = zero)
-};
+/// \brief The former io copy of a structural design variable, now the library's
+/// modal::DesignVariable (modal/design_variable.hpp). Kept one release as an alias.
+using DesignVariableSpec [[deprecated("use ase::modal::DesignVariable")]] = modal::DesignVariable;
 
 /// \brief The former io copy of the sensor type: a model file's sensors are now
 /// ase::Sensor (core/sensor.hpp: kind a SensorKind, phi_y, name). Kept one release as an alias.
 using SensorSpec [[deprecated("use ase::Sensor (core/sensor.hpp)")]] = ase::Sensor;
 
-/// \brief The `flutter.validation` block: the state-space flutter answer checked
-/// against p-k on the same tabulated data and the fit adapted until they agree
-/// (analysis::validated_flutter, docs/flutter.md "Validated flutter").
-struct FlutterValidationSpec {
-  bool enabled = true;                ///< false: the flutter sweep uses the "rfa" fit unchecked
-  double speed_tolerance = 1e-3;      ///< relative, first flutter onset
-  double frequency_tolerance = 5e-3;  ///< relative, first flutter onset
-  int min_lags = 2;                   ///< fewest aerodynamic lags tried
-  int max_lags = 8;                   ///< most aerodynamic lags tried (the documented limit)
-  bool optimize_roots = true;         ///< also try optimized lag roots where plain fits fail
-  bool match_at_flutter = true;       ///< constrain Q_hh at the p-k flutter k, (3.18)/(3.20)
-  rfa::WeightingChoice weighting = rfa::WeightingChoice::automatic;  ///< "automatic", "uniform", "normalization" or "physical"
-  double design_fraction = 0.9;       ///< physical weighting at V_d = design_fraction * V_f(p-k)
-};
+/// \brief The former io copy of the flutter validation settings ("flutter.validation"),
+/// now the library's flutter::ValidationSettings (flutter/validation.hpp). Kept one
+/// release as an alias.
+using FlutterValidationSpec [[deprecated("use ase::flutter::ValidationSettings")]] = flutter::ValidationSettings;
 
 /// \brief The former io copy of the actuator type: a model file's actuators are now the
 /// library's ase::Actuator (core/actuator.hpp, Eq. (4.10), {a1, a2, a3, name}). Kept one
@@ -83,36 +72,14 @@ using ActuatorSpec [[deprecated("use ase::Actuator (core/actuator.hpp)")]] = ase
 /// now ase::ControlElement (statespace/control.hpp). Kept one release as an alias.
 using ControlElementSpec [[deprecated("use ase::ControlElement (statespace/control.hpp)")]] = ase::ControlElement;
 
-/// \brief A SISO margin request: the loop opened at gain (i, j) at one velocity.
-struct MarginRequest {
-  Eigen::Index i = 0, j = 0;  ///< gain row (actuator input) and column (vehicle output); SISO only
-  double velocity = 0.0;
-  /// "type": "mimo": singular-value margins of all loops at once (6.36)-(6.37), at the
-  /// plant input and output; no "gain". Default "siso": the loop opened at gain (i, j).
-  bool mimo = false;
-};
+/// \brief A margin request ("margins" entries): the library's margins::Request
+/// (margins/request.hpp).
+using MarginRequest = margins::Request;
 
-/// \brief Gust request (ch. 7).
-struct GustSpec {
-  gust::FilterKind model = gust::FilterKind::dryden;  ///< "dryden" or "von_karman" (gust::FilterKind::von_karman_4)
-  double scale_length = 0.0;     ///< L_g (units of length)
-  double rms = 1.0;              ///< σ_w of the gust velocity
-  double velocity = 0.0;         ///< flight velocity of the analysis
-  /// Low-pass break frequency a of the gust filter, Eq. (7.16), in rad/s; 0 (key
-  /// absent): the program uses 10 times the highest natural frequency of the
-  /// structure, \f$10\sqrt{\lambda_{max}(M_{hh}^{-1}K_{hh})}\f$.
-  double lowpass = 0.0;
-  std::vector<std::string> outputs;  ///< sensor/output names whose RMS is wanted (empty: all)
-  /// "rigid_body": {"delete_modes": [i, ...], "zero_root_mode": j}: the rigid-body
-  /// reduction (7.23)-(7.24) of a free-free model. delete_modes: modes whose displacement
-  /// states are deleted (rigid X, Y, Z, θ_x: no aerodynamic stiffness); zero_root_mode:
-  /// the rigid pitch (or yaw) mode whose zero root θ = Ż/V is eliminated (-1: none).
-  std::vector<Eigen::Index> delete_modes;
-  Eigen::Index zero_root_mode = -1;  ///< see delete_modes
-  /// "zero_root_tol": the eliminated root must have |λ0| <= tol |A|_F (default 1e-8: an
-  /// exact zero root; fitted data without k = 0 leave a small real root, e.g. 1e-3).
-  double zero_root_tol = 1e-8;
-};
+/// \brief The former io copy of the gust request ("gust"), now the library's gust::Request
+/// (gust/request.hpp); its members `model` and `rms` are gust::Request::filter and sigma.
+/// Kept one release as an alias.
+using GustSpec [[deprecated("use ase::gust::Request (members filter, sigma)")]] = gust::Request;
 
 /// \brief Everything the pipeline takes, as read from a model file.
 struct ModelSpec {
@@ -127,14 +94,9 @@ struct ModelSpec {
   double semichord = 0.0;
   double density = 0.0;  ///< default density of the flight conditions
   // ---- design ---------------------------------------------------------------
-  std::vector<DesignVariableSpec> design_variables;
+  std::vector<modal::DesignVariable> design_variables;
   // ---- RFA ------------------------------------------------------------------
-  rfa::FitMethod rfa_method = rfa::FitMethod::minimum_state;  ///< "roger" or "minimum_state"
-  Eigen::VectorXd lag_roots;                 ///< empty: lag_count default roots
-  Eigen::Index lag_count = 4;
-  bool steady_match = true;
-  int max_iterations = 50;  ///< minimum-state iteration limit
-  bool optimize_roots = false;  ///< rfa.optimize_roots: lag roots by rfa::optimize_roots (minimum state)
+  rfa::FitSettings rfa;  ///< "rfa": method, lag_roots, lag_count, steady_match, max_iterations, optimize_roots
   // ---- control --------------------------------------------------------------
   std::vector<Actuator> actuators;
   std::vector<Sensor> sensors;
@@ -145,9 +107,9 @@ struct ModelSpec {
   int n_dev = 4;
   double mach = 0.0;
   double required_flutter_velocity = 0.0;  ///< 0: no requirement
-  FlutterValidationSpec validation;        ///< flutter.validation (on by default)
+  flutter::ValidationSettings validation;        ///< flutter.validation (on by default)
   std::vector<MarginRequest> margins;
-  std::optional<GustSpec> gust;
+  std::optional<gust::Request> gust;
   std::set<std::string> analyses;  ///< subset of fit, flutter, margins, gust (empty: all that apply)
   // ---- diagnostics ----------------------------------------------------------
   /// Things that are allowed but probably not meant (e.g. negative stiffness:
@@ -732,7 +694,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (!dv.is_array()) fail(o.sub("design_variables"), "expected an array, found " + type_name(dv));
     for (size_t i = 0; i < dv.size(); ++i) {
       Obj d(dv[i], o.sub("design_variables") + "[" + std::to_string(i) + "]");
-      DesignVariableSpec s;
+      modal::DesignVariable s;
       s.name = string(d.at("name"), d.sub("name"));
       s.value = d.has("value") ? number(d.at("value"), d.sub("value")) : 0.0;
       s.step = d.has("step") ? number(d.at("step"), d.sub("step"), Sign::positive) : 0.0;
@@ -753,31 +715,31 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   if (o.has("rfa")) {
     Obj r(o.at("rfa"), o.sub("rfa"));
     if (r.has("method"))
-      m.rfa_method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
+      m.rfa.method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
                          ? rfa::FitMethod::roger
                          : rfa::FitMethod::minimum_state;
     if (r.has("lag_roots")) {
-      m.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
-      if (m.lag_roots.size() == 0)
+      m.rfa.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
+      if (m.rfa.lag_roots.size() == 0)
         fail(r.sub("lag_roots"), "expected at least one lag root; found an empty array (omit the key for the "
                                  "default roots of lag_count)");
       if (r.has("lag_count")) fail(r.sub("lag_count"), "not allowed together with \"lag_roots\" (their number is the count)");
-      for (Eigen::Index i = 0; i < m.lag_roots.size(); ++i) {
+      for (Eigen::Index i = 0; i < m.rfa.lag_roots.size(); ++i) {
         const std::string pr = r.sub("lag_roots") + "[" + std::to_string(i) + "]";
-        if (!(m.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.lag_roots(i)));
-        if (!(m.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.lag_roots(i)));
+        if (!(m.rfa.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.rfa.lag_roots(i)));
+        if (!(m.rfa.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.rfa.lag_roots(i)));
         for (Eigen::Index j = 0; j < i; ++j)
-          if (std::abs(m.lag_roots(i) - m.lag_roots(j)) <= 1e-9 * std::abs(m.lag_roots(j)))
-            fail(pr, "expected distinct lag roots; found " + format_number(m.lag_roots(i)) + ", equal to lag_roots[" +
-                         std::to_string(j) + "] = " + format_number(m.lag_roots(j)));
+          if (std::abs(m.rfa.lag_roots(i) - m.rfa.lag_roots(j)) <= 1e-9 * std::abs(m.rfa.lag_roots(j)))
+            fail(pr, "expected distinct lag roots; found " + format_number(m.rfa.lag_roots(i)) + ", equal to lag_roots[" +
+                         std::to_string(j) + "] = " + format_number(m.rfa.lag_roots(j)));
       }
     }
-    if (r.has("lag_count")) m.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
-    if (r.has("steady_match")) m.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
-    if (r.has("max_iterations")) m.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
+    if (r.has("lag_count")) m.rfa.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
+    if (r.has("steady_match")) m.rfa.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
+    if (r.has("max_iterations")) m.rfa.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
     if (r.has("optimize_roots")) {
-      m.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
-      if (m.optimize_roots && m.rfa_method == rfa::FitMethod::roger)
+      m.rfa.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
+      if (m.rfa.optimize_roots && m.rfa.method == rfa::FitMethod::roger)
         fail(r.sub("optimize_roots"), "root optimization is for the minimum-state method; found method \"roger\"");
     }
     r.finish();
@@ -910,7 +872,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       m.required_flutter_velocity = number(f.at("required_velocity"), f.sub("required_velocity"), Sign::positive);
     if (f.has("validation")) {
       const json& vj = f.at("validation");
-      FlutterValidationSpec& v = m.validation;
+      flutter::ValidationSettings& v = m.validation;
       if (vj.is_boolean()) {
         v.enabled = vj.get<bool>();
       } else {
@@ -968,13 +930,13 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   }
   if (o.has("gust")) {
     Obj g(o.at("gust"), o.sub("gust"));
-    GustSpec s;
+    gust::Request s;
     if (g.has("model"))
-      s.model = string(g.at("model"), g.sub("model"), {"dryden", "von_karman"}) == "von_karman"
+      s.filter = string(g.at("model"), g.sub("model"), {"dryden", "von_karman"}) == "von_karman"
                     ? gust::FilterKind::von_karman_4
                     : gust::FilterKind::dryden;
     s.scale_length = number(g.at("scale_length"), g.sub("scale_length"), Sign::positive);
-    if (g.has("rms")) s.rms = number(g.at("rms"), g.sub("rms"), Sign::positive);
+    if (g.has("rms")) s.sigma = number(g.at("rms"), g.sub("rms"), Sign::positive);
     s.velocity = number(g.at("velocity"), g.sub("velocity"), Sign::positive);
     if (g.has("lowpass")) s.lowpass = number(g.at("lowpass"), g.sub("lowpass"), Sign::positive);
     if (g.has("rigid_body")) {

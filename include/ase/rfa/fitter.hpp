@@ -51,6 +51,18 @@ namespace ase::rfa {
 /// tag rfa::MinimumState<> or rfa::Roger (what a model file's "rfa.method" names).
 enum class FitMethod { minimum_state, roger };
 
+/// \brief Which fit an analysis asks for (model file "rfa": docs/model-format.md): one type
+/// for the model-file reader (io::ModelSpec::rfa) and the analysis pipeline
+/// (analysis::Problem::fit, analysis::FitSpec).
+struct FitSettings {
+  FitMethod method = FitMethod::minimum_state;  ///< ("method") "roger" or "minimum_state"
+  Eigen::VectorXd lag_roots;     ///< ("lag_roots") empty: default roots of lag_count
+  Eigen::Index lag_count = 4;    ///< ("lag_count") lags when lag_roots is empty
+  bool steady_match = true;      ///< ("steady_match") match Q(0) exactly (3.17)
+  int max_iterations = 50;       ///< ("max_iterations") minimum-state iteration limit
+  bool optimize_roots = false;   ///< ("optimize_roots") minimum state: lag roots by rfa::optimize_roots
+};
+
 /// \brief Short name of a FitMethod ("minimum_state", "roger").
 inline const char* to_string(FitMethod m) noexcept {
   return m == FitMethod::roger ? "roger" : "minimum_state";

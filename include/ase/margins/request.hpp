@@ -1,0 +1,19 @@
+#pragma once
+/// \file request.hpp
+/// \brief Which stability margins an analysis is asked for: one type for the model-file
+/// reader (io::ModelSpec::margins) and the analysis pipeline (analysis::MarginRequest).
+
+#include <Eigen/Core>
+
+namespace ase::margins {
+
+/// \brief A margin request at one velocity: SISO, the loop opened at gain (i, j)
+/// (6.1)-(6.31), or MIMO, the singular-value margins of all loops at once (6.36)-(6.37)
+/// at the plant input and output.
+struct Request {
+  Eigen::Index i = 0, j = 0;  ///< gain row (actuator input) and column (vehicle output); SISO only
+  double velocity = 0.0;      ///< flight velocity
+  bool mimo = false;          ///< model file "type": "mimo" (default "siso")
+};
+
+}  // namespace ase::margins
