@@ -109,15 +109,26 @@ inline std::vector<std::string> complete_names(const std::vector<std::string>& n
   return out;
 }
 
+/// Eigen forms a block's data pointer as data() + offset also for a matrix without
+/// entries, whose data() is null: undefined behaviour (UBSan: "applying non-zero offset
+/// to null pointer"), e.g. bottomRows of the n x 0 gust columns of a model without gust.
+/// Every block of such a matrix is empty, so the block assignments below are skipped.
+template <class M>
+bool has_entries(const M& m) noexcept {
+  return m.size() > 0;
+}
+
 template <class Mat, class Src>
 Mat pick_rows(const Src& m, const std::vector<Eigen::Index>& r) {
   Mat out(Eigen::Index(r.size()), m.cols());
+  if (!has_entries(out)) return out;
   for (std::size_t i = 0; i < r.size(); ++i) out.row(Eigen::Index(i)) = m.row(r[i]);
   return out;
 }
 template <class Mat, class Src>
 Mat pick_cols(const Src& m, const std::vector<Eigen::Index>& c) {
   Mat out(m.rows(), Eigen::Index(c.size()));
+  if (!has_entries(out)) return out;
   for (std::size_t j = 0; j < c.size(); ++j) out.col(Eigen::Index(j)) = m.col(c[j]);
   return out;
 }
@@ -146,28 +157,28 @@ void assemble_vehicle_plant(Vehicle<S>& v, const PSS& p) {
             Dc12 = v.Dc12.template cast<S>(), Cc2 = v.Cc2.template cast<S>(),
             Dc21 = v.Dc21.template cast<S>();
   const Eigen::Index np1 = Eigen::Index(v.yp1.size()), nu1 = Eigen::Index(v.up1.size());
-  v.ss.A.topLeftCorner(nxp, nxp) = Ap + v.Bp2 * (Dc22 * Cp2);
-  v.ss.A.topRightCorner(nxp, nxc) = v.Bp2 * Cc2;
-  v.ss.A.bottomLeftCorner(nxc, nxp) = Bc2 * Cp2;
-  v.ss.B.topLeftCorner(nxp, nu1) = Bp1;
-  v.ss.B.topRightCorner(nxp, v.ss.B.cols() - nu1) = v.Bp2 * Dc21;
-  v.ss.C.topLeftCorner(np1, nxp) = Cp1;
-  v.ss.C.bottomLeftCorner(v.ss.C.rows() - np1, nxp) = Dc12 * Cp2;
+  if (has_entries(v.ss.A)) v.ss.A.topLeftCorner(nxp, nxp) = Ap + v.Bp2 * (Dc22 * Cp2);
+  if (has_entries(v.ss.A)) v.ss.A.topRightCorner(nxp, nxc) = v.Bp2 * Cc2;
+  if (has_entries(v.ss.A)) v.ss.A.bottomLeftCorner(nxc, nxp) = Bc2 * Cp2;
+  if (has_entries(v.ss.B)) v.ss.B.topLeftCorner(nxp, nu1) = Bp1;
+  if (has_entries(v.ss.B)) v.ss.B.topRightCorner(nxp, v.ss.B.cols() - nu1) = v.Bp2 * Dc21;
+  if (has_entries(v.ss.C)) v.ss.C.topLeftCorner(np1, nxp) = Cp1;
+  if (has_entries(v.ss.C)) v.ss.C.bottomLeftCorner(v.ss.C.rows() - np1, nxp) = Dc12 * Cp2;
   v.Bw.resize(nxp + nxc, 2 * v.ng);
-  v.Bw.topRows(nxp) = Bpw + v.Bp2 * (Dc22 * CG2);
-  v.Bw.bottomRows(nxc) = Bc2 * CG2;
+  if (has_entries(v.Bw)) v.Bw.topRows(nxp) = Bpw + v.Bp2 * (Dc22 * CG2);
+  if (has_entries(v.Bw)) v.Bw.bottomRows(nxc) = Bc2 * CG2;
   v.Cw.resize(v.ss.C.rows(), 2 * v.ng);
-  v.Cw.topRows(np1) = CG1;
-  v.Cw.bottomRows(v.ss.C.rows() - np1) = Dc12 * CG2;
+  if (has_entries(v.Cw)) v.Cw.topRows(np1) = CG1;
+  if (has_entries(v.Cw)) v.Cw.bottomRows(v.ss.C.rows() - np1) = Dc12 * CG2;
   if (v.nu_ae > 0) {
     // an aeroelastic plant's feed-through from [δ; δ̇; δ̈] (accelerometers, Eq. 4.8); no
     // control output drives these inputs (checked), so no algebraic loop closes through it
     const Mat Dpu = Dp.leftCols(v.nc);
     const Mat Dp1 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp1), v.up1);
     const Mat Dp2 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp2), v.up1);
-    v.ss.B.bottomLeftCorner(nxc, nu1) = Bc2 * Dp2;
-    v.ss.D.topLeftCorner(np1, nu1) = Dp1;
-    v.ss.D.bottomLeftCorner(v.ss.C.rows() - np1, nu1) = Dc12 * Dp2;
+    if (has_entries(v.ss.B)) v.ss.B.bottomLeftCorner(nxc, nu1) = Bc2 * Dp2;
+    if (has_entries(v.ss.D)) v.ss.D.topLeftCorner(np1, nu1) = Dp1;
+    if (has_entries(v.ss.D)) v.ss.D.bottomLeftCorner(v.ss.C.rows() - np1, nu1) = Dc12 * Dp2;
   }
 }
 
@@ -319,10 +330,10 @@ Vehicle<S> make_vehicle(const char* where, const PSS& pss, const Phi& phi, const
   v.ss.B = Mat::Zero(nx, nu1 + nuc1);
   v.ss.C = Mat::Zero(ny1 + nyc1, nx);
   v.ss.D = Mat::Zero(ny1 + nyc1, nu1 + nuc1);
-  v.ss.A.bottomRightCorner(v.nxc, v.nxc) = v.Ac.template cast<S>();
-  v.ss.B.bottomRightCorner(v.nxc, nuc1) = v.Bc1.template cast<S>();
-  v.ss.C.bottomRightCorner(nyc1, v.nxc) = v.Cc1.template cast<S>();
-  v.ss.D.bottomRightCorner(nyc1, nuc1) = v.Dc11.template cast<S>();
+  if (has_entries(v.ss.A)) v.ss.A.bottomRightCorner(v.nxc, v.nxc) = v.Ac.template cast<S>();
+  if (has_entries(v.ss.B)) v.ss.B.bottomRightCorner(v.nxc, nuc1) = v.Bc1.template cast<S>();
+  if (has_entries(v.ss.C)) v.ss.C.bottomRightCorner(nyc1, v.nxc) = v.Cc1.template cast<S>();
+  if (has_entries(v.ss.D)) v.ss.D.bottomRightCorner(nyc1, nuc1) = v.Dc11.template cast<S>();
   v.phi = phi;
   v.kind.resize(std::size_t(ns));
   for (Eigen::Index i = 0; i < ns; ++i) v.kind[std::size_t(i)] = kind(i);
