@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <optional>
 #include <sstream>
 
 #include "support/catch.hpp"
@@ -231,24 +232,22 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   const ase::flutter::Crossing& open_onset =
       r.flutter->validation->comparison[size_t(r.flutter->validation->first)].state_space;
   const an::DesignVariable& dvar = p.design_variables[0];
-  REQUIRE(an::flutter_speed_derivative(p, ffit, open_onset, false, dvar) == fs.d_open_loop_analytic);
-  const test_pipeline::DualLeg dual_open = test_pipeline::dual_flutter_speed_derivative(p, ffit, open_onset, false, dvar);
-  const Eigen::MatrixXd dA_open = an::loop_matrix_derivative(p, ffit, open_onset.speed(), false, dvar);
-  REQUIRE(dA_open.rows() == dual_open.dA.rows());
-  CHECK((dual_open.dA - dA_open).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, dA_open.cwiseAbs().maxCoeff()));
-  CHECK(dA_open.cwiseAbs().maxCoeff() > 0.0);
-  CHECK(std::abs(dual_open.dvf / *fs.d_open_loop_analytic - 1.0) < 1e-6);
+  const auto check_dual_leg = [&](const ase::flutter::Crossing& onset, bool closed,
+                                  const std::optional<double>& analytic) {
+    INFO((closed ? "closed loop" : "open loop"));
+    REQUIRE(an::flutter_speed_derivative(p, ffit, onset, closed, dvar) == analytic);
+    const test_pipeline::DualLeg dual = test_pipeline::dual_flutter_speed_derivative(p, ffit, onset, closed, dvar);
+    const Eigen::MatrixXd dA = an::loop_matrix_derivative(p, ffit, onset.speed(), closed, dvar);
+    REQUIRE(dA.rows() == dual.dA.rows());
+    CHECK((dual.dA - dA).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, dA.cwiseAbs().maxCoeff()));
+    CHECK(dA.cwiseAbs().maxCoeff() > 0.0);
+    CHECK(std::abs(dual.dvf / *analytic - 1.0) < 1e-6);
+  };
+  check_dual_leg(open_onset, false, fs.d_open_loop_analytic);
   const ase::flutter::FlutterSweep& cs = r.flutter->closed_loop->sweep;
   const Eigen::Index cf = cs.first(ase::flutter::CrossingKind::flutter);
   REQUIRE(cf >= 0);
-  const ase::flutter::Crossing& closed_onset = cs.crossings[size_t(cf)];
-  REQUIRE(an::flutter_speed_derivative(p, ffit, closed_onset, true, dvar) == fs.d_closed_loop_analytic);
-  const test_pipeline::DualLeg dual_closed = test_pipeline::dual_flutter_speed_derivative(p, ffit, closed_onset, true, dvar);
-  const Eigen::MatrixXd dA_closed = an::loop_matrix_derivative(p, ffit, closed_onset.speed(), true, dvar);
-  REQUIRE(dA_closed.rows() == dual_closed.dA.rows());
-  CHECK((dual_closed.dA - dA_closed).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, dA_closed.cwiseAbs().maxCoeff()));
-  CHECK(dA_closed.cwiseAbs().maxCoeff() > 0.0);
-  CHECK(std::abs(dual_closed.dvf / *fs.d_closed_loop_analytic - 1.0) < 1e-6);
+  check_dual_leg(cs.crossings[size_t(cf)], true, fs.d_closed_loop_analytic);
 
   // margins: the vehicle (plant + actuator, no control elements) by hand
   const ase::FlightCondition fc = an::condition(p, 1.8);

@@ -488,17 +488,31 @@ Vehicle<double> problem_vehicle(const Problem& p, const Plant& plant) {
   return v;
 }
 
+namespace detail {
+// [A, [Bu Bw]; C, [Du Dw]] with nu command columns; an empty Bu / Du stands for zeros
+// (the command columns of a derivative that does not depend on the structure)
+template <class = void>
+StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                                     const Eigen::MatrixXd& Bw, const Eigen::MatrixXd& C,
+                                     const Eigen::MatrixXd& Du, const Eigen::MatrixXd& Dw, Eigen::Index nu) {
+  StateSpace<double> s;
+  s.A = A;
+  s.B.setZero(A.rows(), nu + Bw.cols());
+  if (Bu.size() > 0) s.B.leftCols(nu) = Bu;
+  if (Bw.size() > 0) s.B.rightCols(Bw.cols()) = Bw;
+  s.C = C;
+  s.D.setZero(C.rows(), nu + Dw.cols());
+  if (Du.size() > 0) s.D.leftCols(nu) = Du;
+  if (Dw.size() > 0) s.D.rightCols(Dw.cols()) = Dw;
+  return s;
+}
+}  // namespace detail
+
 /// \brief A vehicle as one system with its gust inputs: inputs [u_v; w_G; ẇ_G],
 /// B = [B_v B_vw], D = [D_v C_Gv] (7.8).
 template <class = void>
 StateSpace<double> vehicle_system(const Vehicle<double>& v) {
-  StateSpace<double> s;
-  s.A = v.ss.A;
-  s.B.resize(v.ss.B.rows(), v.ss.B.cols() + v.Bw.cols());
-  s.B << v.ss.B, v.Bw;
-  s.C = v.ss.C;
-  s.D.resize(v.ss.D.rows(), v.ss.D.cols() + v.Cw.cols());
-  s.D << v.ss.D, v.Cw;
+  StateSpace<double> s = detail::with_gust_columns(v.ss.A, v.ss.B, v.Bw, v.ss.C, v.ss.D, v.Cw, v.ss.B.cols());
   s.state_names = v.ss.state_names;
   s.input_names = v.ss.input_names;
   for (const std::string& n : v.gust_input_names) s.input_names.push_back(n);
@@ -510,17 +524,7 @@ StateSpace<double> vehicle_system(const Vehicle<double>& v) {
 /// [∂B_v ∂B_vw], ∂C_v, [∂D_v ∂C_Gv] (∂B_v = ∂D_v = 0 on the augmented plant).
 template <class = void>
 StateSpace<double> vehicle_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
-  StateSpace<double> s;
-  const Eigen::Index nu = v.ss.B.cols();
-  s.A = d.dA;
-  s.B.setZero(d.dA.rows(), nu + d.dBw.cols());
-  if (d.dB.size() > 0) s.B.leftCols(nu) = d.dB;
-  s.B.rightCols(d.dBw.cols()) = d.dBw;
-  s.C = d.dC;
-  s.D.setZero(d.dC.rows(), nu + d.dCw.cols());
-  if (d.dD.size() > 0) s.D.leftCols(nu) = d.dD;
-  s.D.rightCols(d.dCw.cols()) = d.dCw;
-  return s;
+  return detail::with_gust_columns(d.dA, d.dB, d.dBw, d.dC, d.dD, d.dCw, v.ss.B.cols());
 }
 
 /// \brief The plant's derivative as a system with the plant's inputs [commands; w_G; ẇ_G]
@@ -528,17 +532,7 @@ StateSpace<double> vehicle_system(const Vehicle<double>& v, const VehicleDerivat
 template <class = void>
 StateSpace<double> plant_derivative_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
   const PlantDerivative<double>& p = d.plant;
-  StateSpace<double> s;
-  const Eigen::Index nu = v.nc, nw = p.dBw.cols();
-  s.A = p.dA;
-  s.B.setZero(p.dA.rows(), nu + nw);
-  if (p.dB.size() > 0) s.B.leftCols(nu) = p.dB;
-  s.B.rightCols(nw) = p.dBw;
-  s.C = p.dC;
-  s.D.setZero(p.dC.rows(), nu + nw);
-  if (p.dD.size() > 0) s.D.leftCols(nu) = p.dD;
-  s.D.rightCols(nw) = p.dCw;
-  return s;
+  return detail::with_gust_columns(p.dA, p.dB, p.dBw, p.dC, p.dD, p.dCw, v.nc);
 }
 
 /// \brief The vehicle (plant + actuators (4.14) + control elements) at `fc` on structure

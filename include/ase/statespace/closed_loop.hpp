@@ -157,19 +157,29 @@ void assemble_vehicle_plant(Vehicle<S>& v, const PSS& p) {
             Dc12 = v.Dc12.template cast<S>(), Cc2 = v.Cc2.template cast<S>(),
             Dc21 = v.Dc21.template cast<S>();
   const Eigen::Index np1 = Eigen::Index(v.yp1.size()), nu1 = Eigen::Index(v.up1.size());
-  if (has_entries(v.ss.A)) v.ss.A.topLeftCorner(nxp, nxp) = Ap + v.Bp2 * (Dc22 * Cp2);
-  if (has_entries(v.ss.A)) v.ss.A.topRightCorner(nxp, nxc) = v.Bp2 * Cc2;
-  if (has_entries(v.ss.A)) v.ss.A.bottomLeftCorner(nxc, nxp) = Bc2 * Cp2;
-  if (has_entries(v.ss.B)) v.ss.B.topLeftCorner(nxp, nu1) = Bp1;
-  if (has_entries(v.ss.B)) v.ss.B.topRightCorner(nxp, v.ss.B.cols() - nu1) = v.Bp2 * Dc21;
-  if (has_entries(v.ss.C)) v.ss.C.topLeftCorner(np1, nxp) = Cp1;
-  if (has_entries(v.ss.C)) v.ss.C.bottomLeftCorner(v.ss.C.rows() - np1, nxp) = Dc12 * Cp2;
+  if (has_entries(v.ss.A)) {
+    v.ss.A.topLeftCorner(nxp, nxp) = Ap + v.Bp2 * (Dc22 * Cp2);
+    v.ss.A.topRightCorner(nxp, nxc) = v.Bp2 * Cc2;
+    v.ss.A.bottomLeftCorner(nxc, nxp) = Bc2 * Cp2;
+  }
+  if (has_entries(v.ss.B)) {
+    v.ss.B.topLeftCorner(nxp, nu1) = Bp1;
+    v.ss.B.topRightCorner(nxp, v.ss.B.cols() - nu1) = v.Bp2 * Dc21;
+  }
+  if (has_entries(v.ss.C)) {
+    v.ss.C.topLeftCorner(np1, nxp) = Cp1;
+    v.ss.C.bottomLeftCorner(v.ss.C.rows() - np1, nxp) = Dc12 * Cp2;
+  }
   v.Bw.resize(nxp + nxc, 2 * v.ng);
-  if (has_entries(v.Bw)) v.Bw.topRows(nxp) = Bpw + v.Bp2 * (Dc22 * CG2);
-  if (has_entries(v.Bw)) v.Bw.bottomRows(nxc) = Bc2 * CG2;
+  if (has_entries(v.Bw)) {
+    v.Bw.topRows(nxp) = Bpw + v.Bp2 * (Dc22 * CG2);
+    v.Bw.bottomRows(nxc) = Bc2 * CG2;
+  }
   v.Cw.resize(v.ss.C.rows(), 2 * v.ng);
-  if (has_entries(v.Cw)) v.Cw.topRows(np1) = CG1;
-  if (has_entries(v.Cw)) v.Cw.bottomRows(v.ss.C.rows() - np1) = Dc12 * CG2;
+  if (has_entries(v.Cw)) {
+    v.Cw.topRows(np1) = CG1;
+    v.Cw.bottomRows(v.ss.C.rows() - np1) = Dc12 * CG2;
+  }
   if (v.nu_ae > 0) {
     // an aeroelastic plant's feed-through from [δ; δ̇; δ̈] (accelerometers, Eq. 4.8); no
     // control output drives these inputs (checked), so no algebraic loop closes through it
@@ -177,8 +187,10 @@ void assemble_vehicle_plant(Vehicle<S>& v, const PSS& p) {
     const Mat Dp1 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp1), v.up1);
     const Mat Dp2 = pick_cols<Mat>(pick_rows<Mat>(Dpu, v.yp2), v.up1);
     if (has_entries(v.ss.B)) v.ss.B.bottomLeftCorner(nxc, nu1) = Bc2 * Dp2;
-    if (has_entries(v.ss.D)) v.ss.D.topLeftCorner(np1, nu1) = Dp1;
-    if (has_entries(v.ss.D)) v.ss.D.bottomLeftCorner(v.ss.C.rows() - np1, nu1) = Dc12 * Dp2;
+    if (has_entries(v.ss.D)) {
+      v.ss.D.topLeftCorner(np1, nu1) = Dp1;
+      v.ss.D.bottomLeftCorner(v.ss.C.rows() - np1, nu1) = Dc12 * Dp2;
+    }
   }
 }
 

@@ -162,27 +162,39 @@ VehicleDerivative<S> vehicle_derivative(const Vehicle<S>& v, const Eigen::Matrix
   const Eigen::Index nx = v.nxp + v.nxc, ny = v.outputs(), np1 = Eigen::Index(v.yp1.size());
   VehicleDerivative<S> d;
   d.dA = Mat::Zero(nx, nx);
-  if (detail::has_entries(d.dA)) d.dA.topLeftCorner(v.nxp, v.nxp) = dp.dA + v.Bp2 * (Dc22 * dCp2);
-  if (detail::has_entries(d.dA)) d.dA.bottomLeftCorner(v.nxc, v.nxp) = Bc2 * dCp2;
+  if (detail::has_entries(d.dA)) {
+    d.dA.topLeftCorner(v.nxp, v.nxp) = dp.dA + v.Bp2 * (Dc22 * dCp2);
+    d.dA.bottomLeftCorner(v.nxc, v.nxp) = Bc2 * dCp2;
+  }
   d.dC = Mat::Zero(ny, nx);
-  if (detail::has_entries(d.dC)) d.dC.topLeftCorner(np1, v.nxp) = dCp1;
-  if (detail::has_entries(d.dC)) d.dC.bottomLeftCorner(ny - np1, v.nxp) = Dc12 * dCp2;
+  if (detail::has_entries(d.dC)) {
+    d.dC.topLeftCorner(np1, v.nxp) = dCp1;
+    d.dC.bottomLeftCorner(ny - np1, v.nxp) = Dc12 * dCp2;
+  }
   d.dBw = Mat::Zero(nx, 2 * v.ng);
-  if (detail::has_entries(d.dBw)) d.dBw.topRows(v.nxp) = dp.dBw + v.Bp2 * (Dc22 * dCG2);
-  if (detail::has_entries(d.dBw)) d.dBw.bottomRows(v.nxc) = Bc2 * dCG2;
+  if (detail::has_entries(d.dBw)) {
+    d.dBw.topRows(v.nxp) = dp.dBw + v.Bp2 * (Dc22 * dCG2);
+    d.dBw.bottomRows(v.nxc) = Bc2 * dCG2;
+  }
   d.dCw = Mat::Zero(ny, 2 * v.ng);
-  if (detail::has_entries(d.dCw)) d.dCw.topRows(np1) = dCG1;
-  if (detail::has_entries(d.dCw)) d.dCw.bottomRows(ny - np1) = Dc12 * dCG2;
+  if (detail::has_entries(d.dCw)) {
+    d.dCw.topRows(np1) = dCG1;
+    d.dCw.bottomRows(ny - np1) = Dc12 * dCG2;
+  }
   if (v.nu_ae > 0) {
     const Eigen::Index nu = v.inputs(), nu1 = Eigen::Index(v.up1.size());
     const Mat dDu1 = detail::pick_cols<Mat>(dp.dD, v.up1);
     const Mat dDp1 = detail::pick_rows<Mat>(dDu1, v.yp1), dDp2 = detail::pick_rows<Mat>(dDu1, v.yp2);
     d.dB = Mat::Zero(nx, nu);
-    if (detail::has_entries(d.dB)) d.dB.topLeftCorner(v.nxp, nu1) = detail::pick_cols<Mat>(dp.dB, v.up1);
-    if (detail::has_entries(d.dB)) d.dB.bottomLeftCorner(v.nxc, nu1) = Bc2 * dDp2;
+    if (detail::has_entries(d.dB)) {
+      d.dB.topLeftCorner(v.nxp, nu1) = detail::pick_cols<Mat>(dp.dB, v.up1);
+      d.dB.bottomLeftCorner(v.nxc, nu1) = Bc2 * dDp2;
+    }
     d.dD = Mat::Zero(ny, nu);
-    if (detail::has_entries(d.dD)) d.dD.topLeftCorner(np1, nu1) = dDp1;
-    if (detail::has_entries(d.dD)) d.dD.bottomLeftCorner(ny - np1, nu1) = Dc12 * dDp2;
+    if (detail::has_entries(d.dD)) {
+      d.dD.topLeftCorner(np1, nu1) = dDp1;
+      d.dD.bottomLeftCorner(ny - np1, nu1) = Dc12 * dDp2;
+    }
   }
   d.plant = dp;
   return d;
