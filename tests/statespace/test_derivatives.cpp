@@ -166,6 +166,38 @@ TEST_CASE("derivatives: dĀ_v/dG_ij three ways", "[derivatives]") {
   require_ok(f, g0, an, "dAbar/dG");
 }
 
+TEST_CASE("derivatives: dA_v dB_v dC_v dD_v of a vehicle on a plant without actuators three ways",
+          "[derivatives]") {
+  // the rig's structure, aerodynamics and sensors without actuators: the inputs u_v are the
+  // surface motions [delta; delta'; delta''], whose B and D columns depend on the structure
+  // (Mhc enters them); a biproper filter reads the accelerometer, so D_c12 D_p21 != 0
+  const DesignRig r;
+  ase::ControlSystem cs;
+  cs.add_transfer_function("filt", {20.0, 3.0}, {1.0, 20.0});
+  const ase::StateSpaceX<double> control = cs.assemble();
+  const std::vector<ase::Connection> fixed{{"nz", "filt.u"}};
+  const auto vehicle = [&](const auto& v) {
+    return ase::gain_open_vehicle(ase::aeroelastic_plant(r.structure(v), r.ap, r.fc, r.sensors), control, fixed);
+  };
+  const auto ae0 = ase::aeroelastic_plant(r.structure(r.v0), r.ap, r.fc, r.sensors);
+  const auto v0 = vehicle(r.v0);
+  REQUIRE(v0.nu_ae == 6);
+  std::vector<Eigen::MatrixXd> dA, dB, dC, dD;
+  for (int i = 0; i < 3; ++i) {
+    const auto dv = ase::vehicle_derivative(v0, ase::plant_derivative(ae0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
+    dA.push_back(dv.dA);
+    dB.push_back(dv.dB);
+    dC.push_back(dv.dC);
+    dD.push_back(dv.dD);
+  }
+  CHECK(dB[2].cwiseAbs().maxCoeff() > 0.0);
+  CHECK(dD[2].cwiseAbs().maxCoeff() > 0.0);
+  require_ok([&](const auto& v) { return vehicle(v).ss.A; }, r.v0, dA, "dA_v, no actuators");
+  require_ok([&](const auto& v) { return vehicle(v).ss.B; }, r.v0, dB, "dB_v, no actuators");
+  require_ok([&](const auto& v) { return vehicle(v).ss.C; }, r.v0, dC, "dC_v, no actuators");
+  require_ok([&](const auto& v) { return vehicle(v).ss.D; }, r.v0, dD, "dD_v, no actuators");
+}
+
 TEST_CASE("derivatives: actuator effectiveness G_p(0) (4.39) and its sensitivity (4.40)",
           "[derivatives]") {
   const DesignRig r(true);
