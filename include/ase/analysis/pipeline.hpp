@@ -39,6 +39,7 @@
 
 #include "ase/analysis/validated_flutter.hpp"
 #include "ase/core/aero_table.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/flutter/boundary.hpp"
 #include "ase/flutter/eigenvectors.hpp"

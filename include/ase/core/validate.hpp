@@ -22,6 +22,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Core>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 

@@ -27,6 +27,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ase/core/bracketing.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/roots.hpp"

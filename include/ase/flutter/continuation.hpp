@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"

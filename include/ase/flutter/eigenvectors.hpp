@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"

@@ -34,6 +34,7 @@
 #include <Eigen/SVD>
 
 #include "ase/core/bracketing.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"

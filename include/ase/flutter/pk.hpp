@@ -26,6 +26,7 @@
 
 #include "ase/core/aero_table.hpp"
 #include "ase/core/bracketing.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"

@@ -29,6 +29,7 @@
 #include "ase/gust/spectrum.hpp"
 #include "ase/linalg/lyapunov.hpp"
 #include "ase/core/approximation.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase::gust {

@@ -28,6 +28,7 @@
 
 #include <Eigen/Dense>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/statespace/state_space.hpp"

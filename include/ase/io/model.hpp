@@ -29,6 +29,7 @@
 
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/sensor.hpp"
 #include "ase/flutter/validation.hpp"

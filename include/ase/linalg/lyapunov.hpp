@@ -45,6 +45,7 @@
 
 #include <Eigen/Dense>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"

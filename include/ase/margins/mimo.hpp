@@ -27,6 +27,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/margins/frequency_response.hpp"

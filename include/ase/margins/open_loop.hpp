@@ -20,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/margins/frequency_response.hpp"

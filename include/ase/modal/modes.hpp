@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"

@@ -38,6 +38,7 @@
 #include <Eigen/SVD>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"

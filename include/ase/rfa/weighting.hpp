@@ -20,6 +20,7 @@
 
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"

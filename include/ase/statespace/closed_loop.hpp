@@ -37,6 +37,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ase/core/decompositions.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/statespace/closed_loop.hpp"

@@ -34,6 +34,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"
 #include "ase/core/approximation.hpp"
+#include "ase/core/decompositions.hpp"
 #include "ase/core/flight_condition.hpp"
 #include "ase/statespace/state_space.hpp"
 
