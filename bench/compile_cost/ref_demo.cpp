@@ -14,22 +14,22 @@ int main(int argc, char**) {
   const Eigen::VectorXd b = Eigen::VectorXd::Random(n);
   const Eigen::VectorXcd bz = Eigen::VectorXcd::Random(n);
   double s = 0.0;
-  s += Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).solve(b).sum();
   s += Eigen::LDLT<Eigen::MatrixXd>(A * A.transpose()).solve(b).sum();
-  s += Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeThinU | Eigen::ComputeThinV).solve(b).sum();
+  // the fit's start vector (leading eigenvector of L L^T) and input checks
+  s += Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A * A.transpose()).eigenvectors().sum();
   s += Eigen::PartialPivLU<Eigen::MatrixXd>(A).solve(A).sum();
   s += Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(b).sum();
   s += Eigen::FullPivLU<Eigen::MatrixXcd>(Z).solve(bz).real().sum();
   s += Eigen::HouseholderQR<Eigen::MatrixXd>(A).solve(b).sum();
   Eigen::EigenSolver<Eigen::MatrixXd> es(A);
   s += es.eigenvalues().real().sum() + es.eigenvectors().real().sum();
-  Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges(A, B);
-  s += ges.alphas().real().sum() + ges.betas().sum();
+  Eigen::RealQZ<Eigen::MatrixXd> qz(A, B, false);  // SISO phase crossovers (6.8)
+  s += qz.matrixS().sum() + qz.matrixT().sum();
   Eigen::ComplexEigenSolver<Eigen::MatrixXcd> ces(Z);
   s += ces.eigenvalues().real().sum() + ces.eigenvectors().real().sum();
   Eigen::PartialPivLU<Eigen::MatrixXcd> lu(Z);
   s += lu.solve(bz).real().sum() + lu.rcond();
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(Z, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(Z, Eigen::ComputeFullU | Eigen::ComputeFullV);
   s += svd.singularValues().sum() + svd.matrixV().real().sum() + svd.matrixU().real().sum();
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(A);
   s += hd.matrixH().sum() + Eigen::MatrixXd(hd.matrixQ()).sum();

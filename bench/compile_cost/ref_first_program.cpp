@@ -16,9 +16,9 @@ int main(int argc, char**) {
   const Eigen::VectorXcd bz = Eigen::VectorXcd::Random(n);
   double s = 0.0;
   // least squares of the fit (3.11)-(3.14)
-  s += Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).solve(b).sum();
   s += Eigen::LDLT<Eigen::MatrixXd>(A * A.transpose()).solve(b).sum();
-  s += Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeThinU | Eigen::ComputeThinV).solve(b).sum();
+  // the fit's start vector (leading eigenvector of L L^T) and input checks
+  s += Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A * A.transpose()).eigenvectors().sum();
   // plant (4.5): M-bar inverse
   s += Eigen::PartialPivLU<Eigen::MatrixXd>(A).solve(A).sum();
   // state-space sweep: eigenvalues and eigenvectors
@@ -28,7 +28,7 @@ int main(int argc, char**) {
   Eigen::ComplexEigenSolver<Eigen::MatrixXcd> ces(Z);
   s += ces.eigenvalues().real().sum() + ces.eigenvectors().real().sum();
   s += Eigen::PartialPivLU<Eigen::MatrixXcd>(Z).solve(bz).real().sum();
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(Z, Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(Z, Eigen::ComputeFullV);
   s += svd.singularValues().sum() + svd.matrixV().real().sum();
   s += (Z * Z).real().sum() + (A * A).sum();
   std::cout << s << "\n";

@@ -1,6 +1,10 @@
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "ase/core/dual.hpp"
 #include "ase/margins/siso.hpp"
@@ -491,4 +495,51 @@ TEST_CASE("margins: a D G = I loop is ill_posed in the closed-loop matrix, the o
   REQUIRE(ok.status == Status::ok);
   const Eigen::MatrixXd ref = v.A + v.B * G * (Eigen::MatrixXd::Identity(2, 2) - v.D * G).inverse() * v.C;
   CHECK((ok.A - ref).cwiseAbs().maxCoeff() < 1e-13);
+}
+
+TEST_CASE("siso: phase- and gain-crossover candidates from RealQZ's blocks equal Eigen's GeneralizedEigenSolver") {
+  // detail::qz_eigenvalues reads alpha/beta from the 1 x 1 and 2 x 2 blocks of the real QZ
+  // form; the reference is Eigen's generalized eigensolver on the same pencils (6.8) and
+  // the d-bar = 0 gain pencil, over random stable loops with and without feed-through
+  int candidates = 0;
+  double worst = 0;
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    const int n = 1 + int(seed % 12);
+    const ase_test::RandomLoop r = ase_test::random_loop(n, 1, 1, 1000 + seed);
+    const auto ol = mg::open_loop(r.vehicle, r.G, 0, 0);
+    for (int pencil = 0; pencil < 2; ++pencil) {
+      const Eigen::Index m = ol.A.rows();
+      const double d = pencil == 0 ? 0.0 : 1.0;  // pencil 1: the gain pencil at |d| = 1
+      Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * m + 1, 2 * m + 1);
+      L.topLeftCorner(m, m) = ol.A;
+      L.block(m, m, m, m) = -ol.A.transpose();
+      L.block(0, 2 * m, m, 1) = ol.b;
+      if (pencil == 0) {
+        L.block(m, 2 * m, m, 1) = -ol.c.transpose();
+        L.block(2 * m, 0, 1, m) = ol.c;
+      } else {
+        L.block(m, 0, m, m) = -ol.c.transpose() * ol.c;
+        L.block(m, 2 * m, m, 1) = -d * ol.c.transpose();
+        L.block(2 * m, 0, 1, m) = -d * ol.c;
+      }
+      L.block(2 * m, m, 1, m) = -ol.b.transpose();
+      Eigen::MatrixXd N = Eigen::MatrixXd::Zero(2 * m + 1, 2 * m + 1);
+      N.topLeftCorner(2 * m, 2 * m).setIdentity();
+      const double scale = std::max({ol.A.norm(), ol.b.norm() * ol.c.norm(), 1e-300});
+      std::vector<double> w = mg::detail::pencil_candidates(L, N, scale, 1e-6, mg::PencilMethod::qz);
+      Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
+      ges.compute(L, N, false);
+      REQUIRE(ges.info() == Eigen::Success);
+      std::vector<double> ref = mg::detail::imaginary_candidates(ges.alphas(), ges.betas(), scale, 1e-6);
+      std::sort(w.begin(), w.end());
+      std::sort(ref.begin(), ref.end());
+      INFO("seed " << seed << ", n = " << n << ", pencil " << pencil);
+      REQUIRE(w.size() == ref.size());
+      for (size_t k = 0; k < w.size(); ++k) worst = std::max(worst, std::abs(w[k] - ref[k]) / ref[k]);
+      candidates += int(w.size());
+    }
+  }
+  INFO(candidates << " candidates, worst relative difference " << worst);
+  CHECK(candidates > 20);
+  CHECK(worst <= 1e-13);
 }

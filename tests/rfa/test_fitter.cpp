@@ -52,6 +52,15 @@ TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly",
     o.roots = Eigen::Vector3d(-0.1, -0.2, -0.3);
     REQUIRE_THROWS_WITH(Fit(o, rfa::MinimumState<4>(ms)).fit(m.table), ASE_CONTAINS("argument 'roots' must have 4 entries"));
   }
+  SECTION("the start D (leading left singular vectors of the Roger lag matrices) recovers the data at the first iteration") {
+    // the truth's lag part has rank one per root, so the Roger fit's lag matrix of root n
+    // is d_n e_n^T and its leading left singular vector spans d_n: the first E step is exact
+    rfa::MinimumStateOptions one = ms;
+    one.max_iterations = 1;
+    const rfa::FitResult<double> r = rfa::fit_minimum_state(m.table, m.roots, o, one);
+    CHECK(r.iterations == 1);
+    CHECK(r.relative_error < 1e-9);
+  }
   SECTION("one mode, one lag") {
     const models::SyntheticModel m1 = [] {
       models::SyntheticOptions so; so.nh = 1; so.lags = 1;

@@ -45,7 +45,6 @@ ASE_INST_ ComplexEigenSolver<MatrixXcd>& ComplexEigenSolver<MatrixXcd>::compute<
 ASE_INST_ class SelfAdjointEigenSolver<MatrixXd>;
 ASE_INST_ SelfAdjointEigenSolver<MatrixXd>& SelfAdjointEigenSolver<MatrixXd>::compute<MatrixXd>(
     const EigenBase<MatrixXd>&, int);
-ASE_INST_ class GeneralizedEigenSolver<MatrixXd>;
 ASE_INST_ class RealQZ<MatrixXd>;
 // Schur and Hessenberg reductions (the Lyapunov and Sylvester solvers, the eigensolvers)
 ASE_INST_ class RealSchur<MatrixXd>;
@@ -67,10 +66,7 @@ ASE_INST_ LDLT<MatrixXd>& LDLT<MatrixXd>::compute<MatrixXd>(const EigenBase<Matr
 ASE_INST_ class HouseholderQR<MatrixXd>;
 ASE_INST_ class ColPivHouseholderQR<MatrixXd>;
 ASE_INST_ ColPivHouseholderQR<MatrixXd>& ColPivHouseholderQR<MatrixXd>::compute<MatrixXd>(const EigenBase<MatrixXd>&);
-ASE_INST_ class CompleteOrthogonalDecomposition<MatrixXd>;
-ASE_INST_ class JacobiSVD<MatrixXcd>;
 ASE_INST_ class JacobiSVD<MatrixXcd, NoQRPreconditioner>;
-ASE_INST_ class BDCSVD<MatrixXd>;
 }  // namespace Eigen
 #undef ASE_INST_
 #endif

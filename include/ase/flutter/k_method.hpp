@@ -289,7 +289,9 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
       const double om = c.frequency;
       const Eigen::MatrixXcd F = (-om * om) * M.cast<cd>() + cd(0.0, om) * B.cast<cd>() +
                                  K.cast<cd>() + c.dynamic_pressure * qhh(kc);
-      Eigen::JacobiSVD<Eigen::MatrixXcd> svd(F, Eigen::ComputeFullV);
+      // F is square: the Jacobi SVD runs its QR preconditioner only for rectangular input,
+      // so without it the result is the same and 7.5 s of g++ -O1 per TU are not compiled
+      Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(F, Eigen::ComputeFullV);
       const Eigen::VectorXd sv = svd.singularValues();
       c.residual = sv(sv.size() - 1) / std::max(sv(0), 1e-300);
       c.mode = svd.matrixV().col(n - 1);

@@ -319,11 +319,64 @@ void select_margins(SisoMargins<S>& out) {
 }  // namespace detail
 
 namespace detail {
-/// Candidates omega > 0 of a pencil (L, N) with N = diag(I, 0).
+/// The generalized eigenvalues alpha / beta of the real QZ form (S, T) of a pencil: a 1 x 1
+/// diagonal block gives S(i,i) / T(i,i); a 2 x 2 block (S(i+1,i) != 0) the two roots of
+/// det(S_b - lambda T_b) = 0, T_b upper triangular, written as (re -+ i z) / beta with
+/// beta = t00 t11 (no division; beta = 0 is an infinite eigenvalue, dropped by the caller).
+template <class = void>
+void qz_eigenvalues(const Eigen::MatrixXd& S, const Eigen::MatrixXd& T, Eigen::VectorXcd& alpha,
+                    Eigen::VectorXd& beta) {
+  const Index n = S.rows();
+  alpha.resize(n);
+  beta.resize(n);
+  for (Index i = 0; i < n;) {
+    if (i == n - 1 || S(i + 1, i) == 0.0) {
+      alpha(i) = S(i, i);
+      beta(i) = T(i, i);
+      ++i;
+      continue;
+    }
+    const double s00 = S(i, i), s01 = S(i, i + 1), s10 = S(i + 1, i), s11 = S(i + 1, i + 1);
+    const double t00 = T(i, i), t01 = T(i, i + 1), t11 = T(i + 1, i + 1);
+    // beta^2 lambda^2 ... : (beta lambda)^2 - bq (beta lambda) + beta (s00 s11 - s01 s10) = 0
+    // with beta = t00 t11, x = s00 t11, y = s11 t00, w = s10 t01, bq = x + y - w
+    const double x = s00 * t11, y = s11 * t00, w = s10 * t01, p = 0.5 * (x - y);
+    const double re = 0.5 * (x + y - w);
+    // re^2 - beta (s00 s11 - s01 s10), in the form that does not cancel for a complex pair
+    const double q = p * p - 0.5 * w * (x + y) + 0.25 * w * w + (s01 * t00) * (s10 * t11);
+    const double z = std::sqrt(std::abs(q));
+    const double b = t00 * t11;
+    if (q < 0) {
+      alpha(i) = std::complex<double>(re, -z);
+      alpha(i + 1) = std::complex<double>(re, z);
+    } else {
+      alpha(i) = re - z;
+      alpha(i + 1) = re + z;
+    }
+    beta(i) = beta(i + 1) = b;
+    i += 2;
+  }
+}
+
+/// Candidates omega > 0 of a pencil (L, N) with N = diag(I, 0): from the real QZ
+/// decomposition (Eigen::RealQZ, eigenvalues of its diagonal blocks; PencilMethod::qz) or
+/// from the standard eigenproblem of (L - sigma N)^-1 N (PencilMethod::shift_invert). Either
+/// falls back to the other when it fails (QZ without convergence; no shift with a
+/// well-conditioned L - sigma N); when both fail there are no candidates.
 template <class = void>
 std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::MatrixXd& N,
                                       double scale, double tol, PencilMethod method) {
-  if (method == PencilMethod::shift_invert) {
+  const auto by_qz = [&](std::vector<double>& w) {
+    Eigen::RealQZ<Eigen::MatrixXd> qz(L.rows());
+    qz.compute(L, N, false);
+    if (qz.info() != Eigen::Success) return false;
+    Eigen::VectorXcd alpha;
+    Eigen::VectorXd beta;
+    qz_eigenvalues(qz.matrixS(), qz.matrixT(), alpha, beta);
+    w = imaginary_candidates(alpha, beta, scale, tol);
+    return true;
+  };
+  const auto by_shift_invert = [&](std::vector<double>& w) {
     // a real shift away from the (symmetric about the imaginary axis) eigenvalues
     const Index n = L.rows();
     for (double f : {0.6180339887498949, 1.3247179572447460, 0.2725540575, 2.2055694304}) {
@@ -332,6 +385,7 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
       if (!(lu.rcond() > 1e-10)) continue;
       const Eigen::MatrixXd M = lu.solve(N);
       Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+      if (es.info() != Eigen::Success) continue;
       const Eigen::VectorXcd mu = es.eigenvalues();
       const double mmax = mu.cwiseAbs().maxCoeff();
       Eigen::VectorXcd alpha(mu.size());
@@ -346,12 +400,18 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
         }
         alpha(k) = sigma + 1.0 / mu(k);
       }
-      return imaginary_candidates(alpha, beta, scale, tol);
+      w = imaginary_candidates(alpha, beta, scale, tol);
+      return true;
     }
+    return false;
+  };
+  std::vector<double> w;
+  if (method == PencilMethod::shift_invert) {
+    if (!by_shift_invert(w)) by_qz(w);
+  } else if (!by_qz(w)) {
+    by_shift_invert(w);
   }
-  Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
-  ges.compute(L, N, false);
-  return imaginary_candidates(ges.alphas(), ges.betas(), scale, tol);
+  return w;
 }
 }  // namespace detail
 

@@ -723,9 +723,17 @@ class TermSolver {
     if (ldlt.info() != Eigen::Success || !(dmin > 1e-15 * dmax)) {
       if constexpr (std::is_same_v<Scalar, double>) {
         if (min_norm_) {  // rank-deficient but consistent: the minimum-norm least-squares solution
-          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(C);
-          cod.setThreshold(1e-13);
-          x = cod.solve(Eigen::VectorXd(b));
+          // C is symmetric positive semi-definite (normal equations): its pseudo-inverse from
+          // the symmetric eigensolver, eigenvalues below 1e-13 of the largest dropped (the
+          // fit instantiates that solver anyway; an orthogonal decomposition cost 7 s more
+          // of g++ -O1 per translation unit)
+          const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(C)};
+          if (es.info() != Eigen::Success) return Status::singular;
+          const Eigen::VectorXd& lam = es.eigenvalues();
+          const double lmax = lam.cwiseAbs().maxCoeff();
+          Eigen::VectorXd y = es.eigenvectors().transpose() * Eigen::VectorXd(b);
+          for (Eigen::Index n = 0; n < y.size(); ++n) y(n) = std::abs(lam(n)) > 1e-13 * lmax ? y(n) / lam(n) : 0.0;
+          x = es.eigenvectors() * y;
           ++rank_deficient_;
           return Status::ok;
         }
@@ -915,7 +923,8 @@ struct MinimumState {
   explicit MinimumState(Options o) : options(std::move(o)) {}
 
   /// \brief Start of the iteration: D(:, n) = leading left singular vector of the
-  /// Roger lag matrix of root n (rows h, all columns); fallback D(i, i mod n_l) = 1.
+  /// Roger lag matrix of root n (rows h, all columns; from the symmetric eigenproblem of
+  /// L L^T, largest entry positive); fallback D(i, i mod n_l) = 1.
   template <class Scalar>
   static Eigen::MatrixXd roger_start(const char* where, const AeroTable& t,
                                      const std::vector<Eigen::MatrixXd>& W,
@@ -939,8 +948,18 @@ struct MinimumState {
     for (Eigen::Index n = 0; n < n_lags; ++n) {
       const Eigen::MatrixXd L = rg.approximation.E.middleRows(n * nh, nh);
       if (!(L.norm() > 0)) continue;
-      Eigen::BDCSVD<Eigen::MatrixXd> svd(L, Eigen::ComputeThinU);
-      D0.col(n) = svd.matrixU().col(0);
+      // the leading left singular vector of L is the eigenvector of L L^T of the largest
+      // eigenvalue: a symmetric eigensolver of nh x nh, which validate::spsd instantiates
+      // anyway, instead of an SVD (BDCSVD alone cost 24 s of g++ -O1 in every translation
+      // unit that fits). Squaring the singular values costs this vector no accuracy that
+      // matters: it is the iteration's starting point. Sign: its largest entry positive.
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(L * L.transpose()));
+      if (es.info() != Eigen::Success) continue;
+      Eigen::VectorXd u = es.eigenvectors().col(nh - 1);
+      Eigen::Index imax = 0;
+      u.cwiseAbs().maxCoeff(&imax);
+      if (u(imax) < 0) u = -u;
+      D0.col(n) = u;
     }
     for (Eigen::Index i = 0; i < nh; ++i)
       if (!(D0.row(i).cwiseAbs().maxCoeff() > 1e-12)) D0(i, i % n_lags) += 1.0;

@@ -214,7 +214,8 @@ struct PhysicalWeighting {
       const Eigen::MatrixXcd C = flutter_matrix(t, l);
       // C^-1 by the SVD with the small singular values floored: finite weights where
       // C_hh is singular (rigid-body modes at k -> 0), C^-1 exactly elsewhere
-      Eigen::JacobiSVD<Eigen::MatrixXcd> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      // (C is square: no QR preconditioner, which JacobiSVD runs only for rectangular input)
+      Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
       const Eigen::VectorXd sv = svd.singularValues();
       ASE_THROW_UNLESS(sv.size() == 0 || (std::isfinite(sv(0)) && sv(0) > 0),
                        "ase::rfa::PhysicalWeighting: argument 'flight' must give a nonzero flutter "
