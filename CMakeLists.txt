@@ -60,6 +60,18 @@ if(ASE_USE_LAPACK)
   target_compile_definitions(ase INTERFACE ASE_USE_LAPACK=1)
 endif()
 
+# Writes CONTENT to PATH unless PATH already holds it, so a re-configure does not touch
+# generated sources (and rebuild what depends on them) when nothing changed.
+function(ase_write_if_changed path content)
+  set(old "")
+  if(EXISTS ${path})
+    file(READ ${path} old)
+  endif()
+  if(NOT old STREQUAL content)
+    file(WRITE ${path} "${content}")
+  endif()
+endfunction()
+
 # ---- optional compiled mode ---------------------------------------------------
 # ase::compiled is a static library of the explicit instantiations listed at the end of
 # the heavy headers (double precision: fits, plants, sweeps, p-k, margins, gust); it
@@ -98,14 +110,7 @@ if(ASE_BUILD_COMPILED)
                 "// definitions, then the headers, so each header's list is expanded as definitions\n"
                 "${ase_unity_defines}${ase_unity_includes}")
     string(JOIN "" content ${content})
-    if(EXISTS ${ase_unity_file})
-      file(READ ${ase_unity_file} old)
-    else()
-      set(old "")
-    endif()
-    if(NOT old STREQUAL content)
-      file(WRITE ${ase_unity_file} "${content}")
-    endif()
+    ase_write_if_changed(${ase_unity_file} "${content}")
     add_library(ase_compiled STATIC ${ase_unity_file})
   else()
     add_library(ase_compiled STATIC ${ase_compiled_sources})
