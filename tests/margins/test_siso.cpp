@@ -508,23 +508,11 @@ TEST_CASE("siso: phase- and gain-crossover candidates from RealQZ's blocks equal
     const ase_test::RandomLoop r = ase_test::random_loop(n, 1, 1, 1000 + seed);
     const auto ol = mg::open_loop(r.vehicle, r.G, 0, 0);
     for (int pencil = 0; pencil < 2; ++pencil) {
-      const Eigen::Index m = ol.A.rows();
-      const double d = pencil == 0 ? 0.0 : 1.0;  // pencil 1: the gain pencil at |d| = 1
-      Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * m + 1, 2 * m + 1);
-      L.topLeftCorner(m, m) = ol.A;
-      L.block(m, m, m, m) = -ol.A.transpose();
-      L.block(0, 2 * m, m, 1) = ol.b;
-      if (pencil == 0) {
-        L.block(m, 2 * m, m, 1) = -ol.c.transpose();
-        L.block(2 * m, 0, 1, m) = ol.c;
-      } else {
-        L.block(m, 0, m, m) = -ol.c.transpose() * ol.c;
-        L.block(m, 2 * m, m, 1) = -d * ol.c.transpose();
-        L.block(2 * m, 0, 1, m) = -d * ol.c;
-      }
-      L.block(2 * m, m, 1, m) = -ol.b.transpose();
-      Eigen::MatrixXd N = Eigen::MatrixXd::Zero(2 * m + 1, 2 * m + 1);
-      N.topLeftCorner(2 * m, 2 * m).setIdentity();
+      Eigen::MatrixXd L, N;  // pencil 1: the gain pencil at |d| = 1 (d-bar = 0)
+      if (pencil == 0)
+        mg::detail::phase_pencil(ol.A, ol.b, ol.c, L, N);
+      else
+        mg::detail::gain_pencil(ol.A, ol.b, ol.c, 1.0, L, N);
       const double scale = std::max({ol.A.norm(), ol.b.norm() * ol.c.norm(), 1e-300});
       std::vector<double> w = mg::detail::pencil_candidates(L, N, scale, 1e-6, mg::PencilMethod::qz);
       Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;

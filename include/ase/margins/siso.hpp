@@ -413,6 +413,42 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
   }
   return w;
 }
+
+/// The phase-crossover pencil (6.8) of a SISO loop (A, b, c): L, (2n+1) x (2n+1), and
+/// N = diag(I_2n, 0).
+template <class = void>
+void phase_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
+                  Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
+  const Index n = A.rows();
+  L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  L.topLeftCorner(n, n) = A;
+  L.block(n, n, n, n) = -A.transpose();
+  L.block(0, 2 * n, n, 1) = b;
+  L.block(n, 2 * n, n, 1) = -c.transpose();
+  L.block(2 * n, 0, 1, n) = c;
+  L.block(2 * n, n, 1, n) = -b.transpose();
+  N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  N.topLeftCorner(2 * n, 2 * n).setIdentity();
+}
+
+/// The gain-crossover pencil of a SISO loop (A, b, c, d) for d-bar = 1 - d^2 near 0 (see
+/// gain_crossover_candidates): L, (2n+1) x (2n+1), and N = diag(I_2n, 0).
+template <class = void>
+void gain_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c, double d,
+                 Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
+  const Index n = A.rows();
+  L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  L.topLeftCorner(n, n) = A;
+  L.block(n, 0, n, n) = -c.transpose() * c;
+  L.block(n, n, n, n) = -A.transpose();
+  L.block(0, 2 * n, n, 1) = b;
+  L.block(n, 2 * n, n, 1) = -d * c.transpose();
+  L.block(2 * n, 0, 1, n) = -d * c;
+  L.block(2 * n, n, 1, n) = -b.transpose();
+  L(2 * n, 2 * n) = 1 - d * d;
+  N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  N.topLeftCorner(2 * n, 2 * n).setIdentity();
+}
 }  // namespace detail
 
 /// \brief Phase-crossover frequencies of a SISO loop from the purely imaginary
@@ -425,17 +461,9 @@ std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
                                                const Eigen::RowVectorXd& c,
                                                double imag_tol = 1e-6,
                                                PencilMethod method = PencilMethod::qz) {
-  const Index n = A.rows();
-  if (n == 0) return {};
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  L.topLeftCorner(n, n) = A;
-  L.block(n, n, n, n) = -A.transpose();
-  L.block(0, 2 * n, n, 1) = b;
-  L.block(n, 2 * n, n, 1) = -c.transpose();
-  L.block(2 * n, 0, 1, n) = c;
-  L.block(2 * n, n, 1, n) = -b.transpose();
-  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  N.topLeftCorner(2 * n, 2 * n).setIdentity();
+  if (A.rows() == 0) return {};
+  Eigen::MatrixXd L, N;
+  detail::phase_pencil(A, b, c, L, N);
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
   return detail::pencil_candidates(L, N, scale, imag_tol, method);
 }
@@ -468,17 +496,8 @@ std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
     return detail::imaginary_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(2 * n),
                                         std::max(scale, H.norm()), imag_tol);
   }
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  L.topLeftCorner(n, n) = A;
-  L.block(n, 0, n, n) = -c.transpose() * c;
-  L.block(n, n, n, n) = -A.transpose();
-  L.block(0, 2 * n, n, 1) = b;
-  L.block(n, 2 * n, n, 1) = -d * c.transpose();
-  L.block(2 * n, 0, 1, n) = -d * c;
-  L.block(2 * n, n, 1, n) = -b.transpose();
-  L(2 * n, 2 * n) = dbar;
-  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  N.topLeftCorner(2 * n, 2 * n).setIdentity();
+  Eigen::MatrixXd L, N;
+  detail::gain_pencil(A, b, c, d, L, N);
   return detail::pencil_candidates(L, N, scale, imag_tol, method);
 }
 
