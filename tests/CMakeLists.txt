@@ -71,6 +71,9 @@ if(ASE_TEST_COMPILED)
   target_compile_definitions(ase_compiled PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 endif()
 add_library(ase_test_main STATIC support/main.cpp)
+# the support libraries, like the modules below, need only the compile flags of what they
+# link, not its build: they do not wait for ase::compiled
+set_target_properties(ase_test_main PROPERTIES OPTIMIZE_DEPENDENCIES ON)
 if(ASE_TEST_COMPILED)
   target_link_libraries(ase_test_main PUBLIC ase::compiled ase_test_options)
 else()
@@ -87,6 +90,7 @@ endif()
 # the fit itself. Not part of ase_test_main, so modules that do not need it do not
 # wait for it.
 add_library(ase_test_rfa_fit STATIC support/rfa_fit.cpp)
+set_target_properties(ase_test_rfa_fit PROPERTIES OPTIMIZE_DEPENDENCIES ON)
 if(ASE_TEST_COMPILED)
   target_link_libraries(ase_test_rfa_fit PUBLIC ase::compiled ase_test_options)
 else()
@@ -97,6 +101,7 @@ endif()
 # use them as input (support/models_fixture.hpp: extern template declarations; the one
 # definition in support/models_fixture.cpp); tests/models tests them itself.
 add_library(ase_test_models STATIC support/models_fixture.cpp)
+set_target_properties(ase_test_models PROPERTIES OPTIMIZE_DEPENDENCIES ON)
 if(ASE_TEST_COMPILED)
   target_link_libraries(ase_test_models PUBLIC ase::compiled ase_test_options)
 else()
@@ -137,6 +142,32 @@ list(REMOVE_ITEM ase_test_modules ${ordered})
 set(ase_test_modules ${ordered} ${ase_test_modules})
 foreach(module IN LISTS ase_test_modules)
   set(target test_${module})
+  # The module's sources are compiled in an OBJECT library that does not wait for the
+  # libraries it links (OPTIMIZE_DEPENDENCIES): with the Makefile generator, the default of
+  # the README's command, a target's sources are otherwise compiled only after every target
+  # it links is built, so no test module started before ase::compiled (one translation
+  # unit, about 200 CPU s with g++) was done and one core idled. Ninja already overlaps
+  # them. Only the executable, which links, waits.
+  add_library(${target}_objects OBJECT ${ase_test_sources_${module}})
+  set_target_properties(${target}_objects PROPERTIES OPTIMIZE_DEPENDENCIES ON)
+  set(libs ase_test_main)
+  foreach(fixture rfa_fit models_fixture)
+    foreach(src IN LISTS ase_test_sources_${module})
+      file(STRINGS ${src} uses_fixture REGEX "#include \"support/${fixture}.hpp\"")
+      if(uses_fixture)
+        if(fixture STREQUAL "rfa_fit")
+          list(APPEND libs ase_test_rfa_fit)
+        else()
+          list(APPEND libs ase_test_models)
+        endif()
+        break()
+      endif()
+    endforeach()
+  endforeach()
+  if(TARGET ase::io AND (module STREQUAL "io" OR module STREQUAL "analysis"))  # analysis: the BAH wing from OP4
+    list(APPEND libs ase::io)
+  endif()
+  target_link_libraries(${target}_objects PRIVATE ${libs})
   if(ASE_TEST_COMPILED)
     # The library's objects come first on the link line. An inline function or an
     # implicit template instantiation that both the library and a test module emit is one
@@ -145,30 +176,14 @@ foreach(module IN LISTS ase_test_modules)
     # modules the -O1 library ran -O0 helpers (HessenbergLU, RealQZ, ...): "random stable
     # loops" took 50 s, 394 s under ASan. Same source, same flags otherwise, so which copy
     # is kept changes no result (ODR), only speed.
-    add_executable(${target} $<TARGET_OBJECTS:ase_compiled> ${ase_test_sources_${module}})
+    add_executable(${target} $<TARGET_OBJECTS:ase_compiled> $<TARGET_OBJECTS:${target}_objects>)
   else()
-    add_executable(${target} ${ase_test_sources_${module}})
+    add_executable(${target} $<TARGET_OBJECTS:${target}_objects>)
   endif()
-  target_link_libraries(${target} PRIVATE ase_test_main)
-  foreach(fixture rfa_fit models_fixture)
-    foreach(src IN LISTS ase_test_sources_${module})
-      file(STRINGS ${src} uses_fixture REGEX "#include \"support/${fixture}.hpp\"")
-      if(uses_fixture)
-        if(fixture STREQUAL "rfa_fit")
-          target_link_libraries(${target} PRIVATE ase_test_rfa_fit)
-        else()
-          target_link_libraries(${target} PRIVATE ase_test_models)
-        endif()
-        break()
-      endif()
-    endforeach()
-  endforeach()
+  target_link_libraries(${target} PRIVATE ${libs})
   if(ASE_TEST_UNITY)
-    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
-                                               UNITY_BUILD_BATCH_SIZE 0)
-  endif()
-  if(TARGET ase::io AND (module STREQUAL "io" OR module STREQUAL "analysis"))  # analysis: the BAH wing from OP4
-    target_link_libraries(${target} PRIVATE ase::io)
+    set_target_properties(${target}_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
+                                                       UNITY_BUILD_BATCH_SIZE 0)
   endif()
   catch_discover_tests(${target} TEST_PREFIX "${module}/"
                        PROPERTIES LABELS "unit;${module}")
