@@ -40,6 +40,7 @@
 #include "ase/analysis/validated_flutter.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/flutter/boundary.hpp"
 #include "ase/flutter/eigenvectors.hpp"
@@ -352,8 +353,9 @@ modal::GeneralizedMatrices<double> perturbed(const Problem& p, const Eigen::Vect
 
 /// \brief The fit of the problem's FitSpec (minimum state or Roger, steady match, optional
 /// root optimization). \param on_iteration called per minimum-state iteration (may be empty)
-template <class = void>
+template <class Defer = void>
 rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   rfa::FitOptions o;
   o.roots = p.fit.lag_roots;
   o.lag_count = p.fit.lag_count;
@@ -370,7 +372,7 @@ rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, dou
   if (p.fit.optimize_roots) {
     // lag roots that minimize the fit error, from lag_roots or the default roots of lag_count
     auto go = [&](const auto& fitter) {
-      const Eigen::VectorXd r0 =
+      const VectorXd r0 =
           p.fit.lag_roots.size() > 0 ? p.fit.lag_roots
                                      : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
       return rfa::optimize_roots(fitter, t, r0).fit;
@@ -408,8 +410,9 @@ struct ControlWiring {
 /// \brief The ControlWiring of the problem (see there).
 /// \throws ase::invalid_input naming `problem.control[k]` for inconsistent element matrices
 ///         or an input that names no sensor.
-template <class = void>
+template <class Defer = void>
 ControlWiring control_wiring(const Problem& p) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   constexpr const char* where = "ase::analysis::control_wiring";
   ControlWiring w;
   if (p.control.empty()) return w;
@@ -450,7 +453,7 @@ ControlWiring control_wiring(const Problem& p) {
     const size_t n = readers[r].size();
     if (n == 0) continue;
     const std::string split = "sensor#" + std::to_string(r);
-    cs.add_junction(split, Eigen::VectorXd::Ones(Eigen::Index(n)));
+    cs.add_junction(split, VectorXd::Ones(Eigen::Index(n)));
     for (size_t i = 0; i < n; ++i) cs.connect(n == 1 ? split + ".y" : split + ".y" + std::to_string(i), readers[r][i]);
     // the plant's output name of sensor r (aeroelastic_plant names an unnamed sensor y[r])
     const std::string from = p.sensors[r].name.empty() ? ase::detail::indexed("y", Eigen::Index(r)) : p.sensors[r].name;
@@ -564,8 +567,10 @@ template <class VehicleAt, class Condition, class Tick>
 flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::MatrixXd& gains, Eigen::Index nc,
                                         flutter::SweepCase sc, Condition&& condition, Tick&& tick,
                                         const flutter::SweepOptions& options = {}) {
+  using VectorXd = ase::detail::dependent<VehicleAt, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<VehicleAt, Eigen::MatrixXd>;
   sc.loop = flutter::Loop::closed;
-  const Eigen::VectorXd V = flutter::sweep_velocities(sc.velocities, sc.n_dev);
+  const VectorXd V = flutter::sweep_velocities(sc.velocities, sc.n_dev);
   double ill_at = 0.0;  // lowest velocity where the loop is ill posed (0: none)
   std::string why;
   std::mutex mutex;
@@ -580,7 +585,7 @@ flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::Mat
         [&](const FlightCondition& fc) {
           tick();
           ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(fc), gains, nc);
-          if (cl.ok()) return Eigen::MatrixXd(std::move(cl.A));
+          if (cl.ok()) return MatrixXd(std::move(cl.A));
           {
             std::lock_guard<std::mutex> lock(mutex);
             if (ill_at == 0.0 || fc.velocity < ill_at) {
@@ -589,7 +594,7 @@ flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::Mat
             }
           }
           // not finite: the sweep marks this point and does not eigen-solve it
-          return Eigen::MatrixXd(Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN()));
+          return MatrixXd(MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN()));
         },
         sc, options);
   }
@@ -626,8 +631,9 @@ struct GustLoop {
 };
 
 /// \brief Closes u = G y (G empty: open loop) with the kernel; nc = number of u columns.
-template <class = void>
+template <class Defer = void>
 GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::Index nc) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   GustLoop r;
   const Eigen::Index nw = m.B.cols() - nc;
   r.A = m.A;
@@ -647,7 +653,7 @@ GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::
     return r;
   }
   r.K = r.loop.K;
-  const Eigen::MatrixXd KC = r.K * m.Cv, KD = r.K * m.Dv.rightCols(nw);
+  const MatrixXd KC = r.K * m.Cv, KD = r.K * m.Dv.rightCols(nw);
   r.A = r.loop.A;
   r.Bw.noalias() += r.loop.BGL * m.Dv.rightCols(nw);
   r.C.noalias() += m.Dz.leftCols(nc) * KC;
@@ -657,9 +663,10 @@ GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd& G, Eigen::
 
 /// \brief Derivative of gust_loop() in the direction d (same shapes as m): the kernel's
 /// closed_loop_matrix_derivative for Abar and closed_loop_gain_factor_derivative for dK.
-template <class = void>
+template <class Defer = void>
 GustLoop gust_loop_derivative(const GustPlantMatrices& m, const GustLoop& loop, const GustPlantMatrices& d,
                               Eigen::Index nc) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   GustLoop r;
   const Eigen::Index nw = m.B.cols() - nc;
   r.A = d.A;
@@ -667,14 +674,14 @@ GustLoop gust_loop_derivative(const GustPlantMatrices& m, const GustLoop& loop, 
   r.C = d.Cz;
   r.CG = d.Dz.rightCols(nw);
   if (!loop.closed) return r;
-  const Eigen::MatrixXd& K = loop.K;
-  const Eigen::MatrixXd dDc = d.Dv.leftCols(nc);
-  const Eigen::MatrixXd dK = closed_loop_gain_factor_derivative(loop.loop, dDc, Eigen::MatrixXd());
-  const Eigen::MatrixXd Cv = m.Cv, Dw = m.Dv.rightCols(nw), dCv = d.Cv, dDw = d.Dv.rightCols(nw);
-  const Eigen::MatrixXd KC = K * Cv, KD = K * Dw;
-  const Eigen::MatrixXd dKC = dK * Cv + K * dCv, dKD = dK * Dw + K * dDw;
-  r.A = closed_loop_matrix_derivative(loop.loop, d.A, Eigen::MatrixXd(d.B.leftCols(nc)), dCv, dDc,
-                                      Eigen::MatrixXd());
+  const MatrixXd& K = loop.K;
+  const MatrixXd dDc = d.Dv.leftCols(nc);
+  const MatrixXd dK = closed_loop_gain_factor_derivative(loop.loop, dDc, MatrixXd());
+  const MatrixXd Cv = m.Cv, Dw = m.Dv.rightCols(nw), dCv = d.Cv, dDw = d.Dv.rightCols(nw);
+  const MatrixXd KC = K * Cv, KD = K * Dw;
+  const MatrixXd dKC = dK * Cv + K * dCv, dKD = dK * Dw + K * dDw;
+  r.A = closed_loop_matrix_derivative(loop.loop, d.A, MatrixXd(d.B.leftCols(nc)), dCv, dDc,
+                                      MatrixXd());
   r.Bw.noalias() += d.B.leftCols(nc) * KD + m.B.leftCols(nc) * dKD;
   r.C.noalias() += d.Dz.leftCols(nc) * KC + m.Dz.leftCols(nc) * dKC;
   r.CG.noalias() += d.Dz.leftCols(nc) * KD + m.Dz.leftCols(nc) * dKD;
@@ -774,10 +781,11 @@ struct SweepPair {
 };
 
 /// The open-loop (unless closed_only) and, with gains, the closed-loop sweeps of `fit` on `g`.
-template <class = void>
+template <class Defer = void>
 SweepPair sweeps(const Problem& p, const rfa::FitResult<double>& fit, const modal::GeneralizedMatrices<double>& g,
                  const AnalysisOptions& opt, const ProgressCallback& progress, const std::string& tag,
                  bool closed_only = false) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   SweepPair out;
   flutter::SweepCase sc = sweep_case(p);
   flutter::SweepOptions so;
@@ -791,7 +799,7 @@ SweepPair sweeps(const Problem& p, const rfa::FitResult<double>& fit, const moda
     out.open = flutter::flutter_sweep(
         [&](const FlightCondition& fc) {
           bar.tick();
-          return Eigen::MatrixXd(plant_at(p, g, fit, fc).ss.A);
+          return MatrixXd(plant_at(p, g, fit, fc).ss.A);
         },
         sc, so);
   }
@@ -869,16 +877,19 @@ inline double nearest_onset_speed(const flutter::FlutterSweep& s, double V0, dou
 }
 
 /// The eigenvalues of Mhh^-1 Khh (the natural frequencies squared; empty without modes).
-template <class = void>
+template <class Defer = void>
 Eigen::VectorXcd natural_frequency_squares(const modal::GeneralizedMatrices<double>& g) {
-  if (g.Mhh.rows() == 0) return Eigen::VectorXcd();
-  return Eigen::MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  if (g.Mhh.rows() == 0) return VectorXcd();
+  return MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
 }
 
 /// The highest natural frequency sqrt(max eig(Mhh^-1 Khh)) of the structure (0 if none).
-template <class = void>
+template <class Defer = void>
 double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
-  const Eigen::VectorXcd ev = natural_frequency_squares(g);
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  const VectorXcd ev = natural_frequency_squares(g);
   double m = 0.0;
   for (Eigen::Index i = 0; i < ev.size(); ++i) m = std::max(m, ev(i).real());
   return std::sqrt(m);
@@ -886,9 +897,10 @@ double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
 
 /// Modes without stiffness (rigid-body modes): eigenvalues of Mhh^-1 Khh at most 1e-8
 /// of the largest (all of them when the largest is 0).
-template <class = void>
+template <class Defer = void>
 Eigen::Index rigid_body_mode_count(const modal::GeneralizedMatrices<double>& g) {
-  const Eigen::VectorXcd ev = natural_frequency_squares(g);
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  const VectorXcd ev = natural_frequency_squares(g);
   double top = 0.0;
   for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, std::abs(ev(i)));
   Eigen::Index n = 0;
@@ -1033,9 +1045,10 @@ struct GustEval {
   std::string message;
 };
 
-template <class = void>
+template <class Defer = void>
 GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const modal::GeneralizedMatrices<double>& g,
                    const GustSetup& u) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   GustEval e;
   e.fc = condition(p, p.gust->velocity);
   e.plant = plant_at(p, g, f, e.fc);
@@ -1070,9 +1083,9 @@ GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const moda
     lay.xa = 2 * nh;
     lay.delta = e.augmented && e.plant.nc > 0 ? e.plant.ss.states() : -1;
     lay.xg = e.v.A.rows();
-    const Eigen::MatrixXd L = gust::section_load_rows(f.approximation, g.MLh, g.MLc, e.fc.dynamic_pressure(),
+    const MatrixXd L = gust::section_load_rows(f.approximation, g.MLh, g.MLc, e.fc.dynamic_pressure(),
                                                       e.fc.velocity, e.fc.semichord, lay, e.sys.A, u.filter.C);
-    Eigen::MatrixXd C(e.sys.C.rows() + L.rows(), e.sys.states());
+    MatrixXd C(e.sys.C.rows() + L.rows(), e.sys.states());
     C << e.sys.C, L;
     e.sys.C = C;
   }
@@ -1101,13 +1114,14 @@ GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f, const moda
 /// d[A_1] and d[C_1] of (7.20)-(7.22) for a structural design variable: d A_p^(2) (4.36)
 /// expanded into the plant rows, through the vehicle and the closed loop, the gust filter
 /// (constant) and the load rows.
-template <class = void>
+template <class Defer = void>
 void gust_system_derivative(const Problem& p, const rfa::FitResult<double>& f, const GustSetup& u, const GustEval& e,
                             const DesignVariable& d, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index nh = e.plant.nh;
-  const Eigen::MatrixXd dK = d.dK.size() ? d.dK : Eigen::MatrixXd::Zero(nh, nh);
-  const Eigen::MatrixXd dM = d.dM.size() ? d.dM : Eigen::MatrixXd::Zero(nh, nh);
-  const Eigen::MatrixXd dAp2 = plant_derivative(e.plant, dK, dM, Eigen::MatrixXd(), d.dB);
+  const MatrixXd dK = d.dK.size() ? d.dK : MatrixXd::Zero(nh, nh);
+  const MatrixXd dM = d.dM.size() ? d.dM : MatrixXd::Zero(nh, nh);
+  const MatrixXd dAp2 = plant_derivative(e.plant, dK, dM, MatrixXd(), d.dB);
   // the library's vehicle derivative (4.36)-(4.38), (7.8), with the plant's (sensor rows)
   const VehicleDerivative<double> vd = vehicle_derivative(e.vehicle, dAp2);
   const StateSpace<double> dP = plant_derivative_system(e.vehicle, vd);
@@ -1129,7 +1143,7 @@ void gust_system_derivative(const Problem& p, const rfa::FitResult<double>& f, c
   if (u.loads) {
     // (7.22): the load rows depend on the design only through xi'' = A_1(xi' rows) x_1
     const double q = e.fc.dynamic_pressure(), V = e.fc.velocity, bb = e.fc.semichord;
-    const Eigen::MatrixXd W = q * bb * bb / (V * V) * f.approximation.ALh(2) + p.structure.MLh;
+    const MatrixXd W = q * bb * bb / (V * V) * f.approximation.ALh(2) + p.structure.MLh;
     dC1.bottomRows(e.sys.outputs() - nz) = -W * dA1.middleRows(nh, nh);
   }
 }
@@ -1138,19 +1152,20 @@ void gust_system_derivative(const Problem& p, const rfa::FitResult<double>& f, c
 
 /// \brief The vehicle of the problem at velocity V with the section-load rows (7.22) the
 /// gust results report (w_G, w_G' are inputs: x_1 = [x; inputs], A_1 = [A B; 0 0]).
-template <class = void>
+template <class Defer = void>
 VehicleExport vehicle_export(const Problem& p, const rfa::FitResult<double>& fit, double V) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   ASE_THROW_UNLESS(std::isfinite(V) && V > 0,
                    "ase::analysis::vehicle_export: argument 'V' must be a positive velocity; found " << V);
   const FlightCondition fc = condition(p, V);
   const StateSpace<double> v = vehicle_at(p, p.structure, fit, fc);
   VehicleExport out;
   out.output_names = v.output_names;
-  Eigen::MatrixXd CL(0, v.A.rows()), DL(0, v.B.cols());
+  MatrixXd CL(0, v.A.rows()), DL(0, v.B.cols());
   if (p.section_loads && p.table.nl > 0) {
     const AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
     const Eigen::Index n = v.A.rows(), m = v.B.cols(), nh = pl.nh;
-    Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(n + m, n + m);
+    MatrixXd Z = MatrixXd::Zero(n + m, n + m);
     Z.topLeftCorner(n, n) = v.A;
     Z.topRightCorner(n, m) = v.B;
     gust::LoadLayout lay;
@@ -1159,8 +1174,8 @@ VehicleExport vehicle_export(const Problem& p, const rfa::FitResult<double>& fit
     lay.xa = 2 * nh;
     lay.delta = !p.actuators.empty() && pl.nc > 0 ? pl.ss.states() : -1;
     lay.xg = n + m - 2 * pl.ng;  // the last inputs are w_G, w_G' (ng = 1) or absent
-    const Eigen::MatrixXd Cg = pl.ng > 0 ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2)) : Eigen::MatrixXd();
-    const Eigen::MatrixXd L = gust::section_load_rows(fit.approximation, p.structure.MLh, p.structure.MLc,
+    const MatrixXd Cg = pl.ng > 0 ? MatrixXd(MatrixXd::Identity(2, 2)) : MatrixXd();
+    const MatrixXd L = gust::section_load_rows(fit.approximation, p.structure.MLh, p.structure.MLc,
                                                       fc.dynamic_pressure(), fc.velocity, fc.semichord, lay, Z, Cg);
     CL = L.leftCols(n);
     DL = L.rightCols(m);
@@ -1184,31 +1199,33 @@ namespace detail {
 
 /// The system matrix of a loop at V on structure g: the plant's A (4.5) (open) or the
 /// closed loop (4.33) of the vehicle (empty when ill posed).
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd loop_matrix(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                             const rfa::FitResult<double>& fit, double V, bool closed) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const FlightCondition fc = condition(p, V);
   if (!closed) return plant_at(p, g, fit, fc).ss.A;
   ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(p, g, fit, fc), p.gains, Eigen::Index(p.actuators.size()));
-  return cl.ok() ? Eigen::MatrixXd(std::move(cl.A)) : Eigen::MatrixXd();
+  return cl.ok() ? MatrixXd(std::move(cl.A)) : MatrixXd();
 }
 
 }  // namespace detail
 
 /// \brief ∂A/∂v of the open-loop plant matrix (4.36) or of the closed loop (through the
 /// vehicle and the kernel's derivative (4.34)) for a structural design variable, at V.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::FitResult<double>& fit, double V, bool closed,
                                        const DesignVariable& d) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const FlightCondition fc = condition(p, V);
   const AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
   const Eigen::Index nh = pl.nh;
-  const Eigen::MatrixXd dK = d.dK.size() ? d.dK : Eigen::MatrixXd::Zero(nh, nh);
-  const Eigen::MatrixXd dM = d.dM.size() ? d.dM : Eigen::MatrixXd::Zero(nh, nh);
-  const Eigen::MatrixXd dAp2 = plant_derivative(pl, dK, dM, Eigen::MatrixXd(), d.dB);
+  const MatrixXd dK = d.dK.size() ? d.dK : MatrixXd::Zero(nh, nh);
+  const MatrixXd dM = d.dM.size() ? d.dM : MatrixXd::Zero(nh, nh);
+  const MatrixXd dAp2 = plant_derivative(pl, dK, dM, MatrixXd(), d.dB);
   if (!closed) {
     const Eigen::Index nx = pl.ss.A.rows();
-    Eigen::MatrixXd dA = Eigen::MatrixXd::Zero(nx, nx);
+    MatrixXd dA = MatrixXd::Zero(nx, nx);
     dA.middleRows(nh, nh) = dAp2.leftCols(nx);
     return dA;
   }
@@ -1219,7 +1236,7 @@ Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::FitResult<do
                        << p.gains.rows() << " x " << p.gains.cols() << " gains, " << p.actuators.size() << " actuators");
   const Vehicle<double> v = problem_vehicle(p, augmented_plant(pl, p.actuators));
   const ClosedLoop<double> cl = closed_loop(v, p.gains);
-  if (!cl.ok()) return Eigen::MatrixXd();
+  if (!cl.ok()) return MatrixXd();
   return closed_loop_derivative(cl, vehicle_derivative(v, dAp2)).dA;
 }
 
@@ -1228,16 +1245,18 @@ Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::FitResult<do
 /// matrix at V_f, with ∂A/∂v analytic (loop_matrix_derivative, (4.36)/(4.34)) and ∂A/∂V by
 /// a central difference of the system matrix (step 1e-6 V_f). Empty when the root is not
 /// simple or the loop is ill posed. The fit is held fixed (as in the central differences).
-template <class = void>
+template <class Defer = void>
 std::optional<double> flutter_speed_derivative(const Problem& p, const rfa::FitResult<double>& fit,
                                                const flutter::Crossing& c, bool closed, const DesignVariable& d) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const double V = c.speed(), w = c.omega();
   if (!(V > 0) || !(w > 0)) return std::nullopt;
-  const Eigen::MatrixXd A = detail::loop_matrix(p, p.structure, fit, V, closed);
+  const MatrixXd A = detail::loop_matrix(p, p.structure, fit, V, closed);
   if (A.size() == 0 || !A.allFinite()) return std::nullopt;
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  const Eigen::EigenSolver<MatrixXd> es(A, false);
   if (es.info() != Eigen::Success) return std::nullopt;
-  const Eigen::VectorXcd ev = es.eigenvalues();
+  const VectorXcd ev = es.eigenvalues();
   Eigen::Index best = -1;
   for (Eigen::Index i = 0; i < ev.size(); ++i)
     if (ev(i).imag() > 0 && (best < 0 || std::abs(ev(i) - std::complex<double>(0.0, w)) <
@@ -1247,11 +1266,11 @@ std::optional<double> flutter_speed_derivative(const Problem& p, const rfa::FitR
   const flutter::EigenPair pair = flutter::eigenvectors(A, ev(best), 0);
   if (pair.status != Status::ok) return std::nullopt;
   const double h = 1e-6 * V;
-  const Eigen::MatrixXd Ap = detail::loop_matrix(p, p.structure, fit, V + h, closed);
-  const Eigen::MatrixXd Am = detail::loop_matrix(p, p.structure, fit, V - h, closed);
-  const Eigen::MatrixXd dAv = loop_matrix_derivative(p, fit, V, closed, d);
+  const MatrixXd Ap = detail::loop_matrix(p, p.structure, fit, V + h, closed);
+  const MatrixXd Am = detail::loop_matrix(p, p.structure, fit, V - h, closed);
+  const MatrixXd dAv = loop_matrix_derivative(p, fit, V, closed, d);
   if (Ap.size() == 0 || Am.size() == 0 || dAv.size() == 0) return std::nullopt;
-  const Eigen::MatrixXd dAV = (Ap - Am) / (2.0 * h);
+  const MatrixXd dAV = (Ap - Am) / (2.0 * h);
   const flutter::EigenvalueSensitivity s = flutter::eigenvalue_sensitivity(pair, {dAV, dAv});
   if (s.status != Status::ok || s.dlambda.size() != 2) return std::nullopt;
   const double den = s.dlambda(0).real();
@@ -1262,8 +1281,9 @@ std::optional<double> flutter_speed_derivative(const Problem& p, const rfa::FitR
 namespace detail {
 
 /// Checks the problem's data before anything is computed (names the argument).
-template <class = void>
+template <class Defer = void>
 void check_problem(const Problem& p, const AnalysisOptions& o) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   constexpr const char* where = "ase::analysis::analyze";
   ASE_THROW_UNLESS(o.threads >= 1, where << ": argument 'options.threads' must be >= 1; found " << o.threads);
   ASE_THROW_UNLESS(o.max_sweep_gib > 0, where << ": argument 'options.max_sweep_gib' must be positive; found "
@@ -1287,7 +1307,7 @@ void check_problem(const Problem& p, const AnalysisOptions& o) {
   (void)control_wiring(p);  // the control elements: shapes, the sensors they read
   for (size_t i = 0; i < p.design_variables.size(); ++i) {
     const DesignVariable& d = p.design_variables[i];
-    for (const Eigen::MatrixXd* m : {&d.dK, &d.dM, &d.dB})
+    for (const MatrixXd* m : {&d.dK, &d.dM, &d.dB})
       ASE_THROW_UNLESS(m->size() == 0 || (m->rows() == nh && m->cols() == nh),
                        where << ": argument 'problem.design_variables[" << i << "]' ('" << d.name
                              << "') must have nh x nh (" << nh << " x " << nh << ") matrices; found "
@@ -1309,8 +1329,11 @@ void check_problem(const Problem& p, const AnalysisOptions& o) {
 /// analytic sensitivities and their central-difference check.
 /// \throws ase::invalid_input for a bad problem (naming the argument) or a sweep above
 ///         options.max_sweep_gib
-template <class = void>
+template <class Defer = void>
 AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   detail::check_problem(p, opt);
   AnalysisResult res;
   res.name = p.name;
@@ -1450,7 +1473,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       for (Eigen::Index i = 0; i < nv; ++i) {
         const DesignVariable& d = p.design_variables[size_t(i)];
         const double h = d.difference_step();
-        Eigen::VectorXd e = Eigen::VectorXd::Zero(nv);
+        VectorXd e = VectorXd::Zero(nv);
         e(i) = h;
         const detail::SweepPair sp = detail::sweeps(p, *ff, perturbed(p, e), opt, progress, " +" + d.name);
         const detail::SweepPair sm = detail::sweeps(p, *ff, perturbed(p, -e), opt, progress, " -" + d.name);
@@ -1538,7 +1561,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     } else {
       g.lyapunov_residual = e.resp.residual;
       {
-        const Eigen::VectorXcd& ev = e.resp.lyapunov.eigenvalues();
+        const VectorXcd& ev = e.resp.lyapunov.eigenvalues();
         double slow = std::numeric_limits<double>::infinity();
         for (Eigen::Index i = 0; i < ev.size(); ++i) slow = std::min(slow, std::abs(ev(i)));
         g.slowest_root = ev.size() ? slow : 0.0;
@@ -1562,14 +1585,14 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       g.rms = e.resp.rms;
       if (!p.design_variables.empty()) {
         const Eigen::Index nv = Eigen::Index(p.design_variables.size());
-        std::vector<Eigen::MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
-        std::vector<Eigen::VectorXd> dB;
+        std::vector<MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
+        std::vector<VectorXd> dB;
         for (Eigen::Index i = 0; i < nv; ++i)
           detail::gust_system_derivative(p, fit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
         if (e.reduced) {  // (7.24) varies with the zero-root eigenvector v (gust::reduce_derivative)
           dB.resize(static_cast<size_t>(nv));
           for (size_t i = 0; i < size_t(nv); ++i) {
-            Eigen::MatrixXd a, c;
+            MatrixXd a, c;
             gust::reduce_derivative(e.red, e.sys, dA[i], dC[i], a, dB[i], c);
             dA[i] = std::move(a);
             dC[i] = std::move(c);
@@ -1584,7 +1607,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
           for (Eigen::Index k = 0; k < sg.d_rms.rows(); ++k) one.d_rms.push_back(detail::finite_or_empty(sg.d_rms(k, i)));
           // independent check: central differences over the whole pipeline (plant to RMS)
           const double h = d.difference_step();
-          Eigen::VectorXd dv = Eigen::VectorXd::Zero(nv);
+          VectorXd dv = VectorXd::Zero(nv);
           dv(i) = h;
           const detail::GustEval ep = detail::gust_eval(p, fit, perturbed(p, dv), u);
           const detail::GustEval em = detail::gust_eval(p, fit, perturbed(p, -dv), u);

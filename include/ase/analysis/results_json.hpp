@@ -23,6 +23,7 @@
 #include "ase/analysis/pipeline.hpp"
 #include "ase/analysis/validated_flutter.hpp"
 #include "ase/core/config.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/io/model.hpp"
 #include "ase/models/typical_section.hpp"
 
@@ -498,10 +499,11 @@ nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& 
 }
 
 /// \brief The exported vehicle (format ase-state-space-1) at V, with density and semichord.
-template <class = void>
+template <class Defer = void>
 nlohmann::ordered_json state_space_json(const VehicleExport& e, double V, double density, double semichord) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using json = nlohmann::ordered_json;
-  auto matrix = [](const Eigen::MatrixXd& m) {
+  auto matrix = [](const MatrixXd& m) {
     json a = json::array();
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
       json row = json::array();

@@ -38,6 +38,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"
@@ -156,14 +157,15 @@ struct ValidatedFlutterResult {
 
 /// \brief Lag roots spread geometrically over the reduced frequencies [k_lo, k_hi]:
 /// \f$r_n = -k_{lo} (k_{hi}/k_{lo})^{(n-1)/(N-1)}\f$ (one root: \f$-\sqrt{k_{lo} k_{hi}}\f$).
-template <class = void>
+template <class Defer = void>
 Eigen::VectorXd flutter_roots(Eigen::Index count, double k_lo, double k_hi) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const char* where = "ase::analysis::flutter_roots";
   ASE_THROW_UNLESS(count >= 1, where << ": argument 'count' must be >= 1; found " << count);
   ASE_THROW_UNLESS(std::isfinite(k_lo) && std::isfinite(k_hi) && k_lo > 0 && k_hi > k_lo,
                    where << ": arguments 'k_lo', 'k_hi' must satisfy 0 < k_lo < k_hi; found "
                          << k_lo << ", " << k_hi);
-  Eigen::VectorXd r(count);
+  VectorXd r(count);
   if (count == 1) {
     r(0) = -std::sqrt(k_lo * k_hi);
     return r;
@@ -195,8 +197,10 @@ inline void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, double
 /// \brief The table with the point k inserted (if not tabulated): every entry
 /// interpolated by the cubic spline of flutter::QhhSpline, so the Q_hh block is
 /// exactly what pk_sweep() evaluates at k.
-template <class = void>
+template <class Defer = void>
 AeroTable with_point(const AeroTable& t, double k) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   if (rfa::detail::find_k(t, k) >= 0) return t;
   // A square padded table makes QhhSpline interpolate every entry of the merged matrix
   // with the same arithmetic (entrywise) as on the Q_hh block.
@@ -205,16 +209,16 @@ AeroTable with_point(const AeroTable& t, double k) {
   sq.k = t.k;
   sq.nh = n;
   sq.semichord = t.semichord;
-  for (const Eigen::MatrixXcd& q : t.Q) {
-    Eigen::MatrixXcd m = Eigen::MatrixXcd::Zero(n, n);
+  for (const MatrixXcd& q : t.Q) {
+    MatrixXcd m = MatrixXcd::Zero(n, n);
     m.topLeftCorner(t.rows(), t.cols()) = q;
     sq.Q.push_back(m);
   }
   const flutter::QhhSpline spline(sq);
-  const Eigen::MatrixXcd qk = spline.value(k).topLeftCorner(t.rows(), t.cols());
+  const MatrixXcd qk = spline.value(k).topLeftCorner(t.rows(), t.cols());
   AeroTable out = t;
   out.Q.clear();
-  Eigen::VectorXd kk(t.size() + 1);
+  VectorXd kk(t.size() + 1);
   Eigen::Index c = 0;
   bool done = false;
   for (Eigen::Index l = 0; l < t.size(); ++l) {

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 
@@ -106,11 +107,12 @@ void symmetric(const char* where, const std::string& arg, const Eigen::MatrixBas
 /// \brief `m` is symmetric positive definite (Cholesky succeeds on its value).
 template <class Derived>
 void spd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx) {
+  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  Eigen::MatrixXd v = value_of(m).template cast<double>();
-  Eigen::LLT<Eigen::MatrixXd> llt(v);
+  MatrixXd v = value_of(m).template cast<double>();
+  Eigen::LLT<MatrixXd> llt(v);
   ASE_THROW_UNLESS(llt.info() == Eigen::Success && (v.rows() == 0 || llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0),
                    where << ": argument '" << arg
                          << "' must be symmetric positive definite; found a matrix whose "
@@ -167,12 +169,13 @@ inline void index(const char* where, const std::string& arg, Eigen::Index i, Eig
 template <class Derived>
 void spsd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx,
           double rel_tol) {
+  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  Eigen::MatrixXd v = value_of(m).template cast<double>();
+  MatrixXd v = value_of(m).template cast<double>();
   if (v.rows() == 0) return;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(v, Eigen::EigenvaluesOnly);
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(v, Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues().minCoeff();
   const double lmax = std::max(1e-300, es.eigenvalues().cwiseAbs().maxCoeff());
   ASE_THROW_UNLESS(lmin >= -rel_tol * lmax,

@@ -28,6 +28,7 @@
 
 #include "ase/core/bracketing.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/roots.hpp"
@@ -295,9 +296,10 @@ void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es,
 template <class System>
 std::vector<Roots> roots_at(System& system, const std::vector<FlightCondition>& cond,
                             int threads) {
+  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
   const Eigen::Index np = Eigen::Index(cond.size());
   std::vector<Roots> out(cond.size());
-  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> es(size_t(std::max(1, threads)));
+  std::vector<Eigen::EigenSolver<MatrixXd>> es(size_t(std::max(1, threads)));
   parallel_for(np, threads, [&](Eigen::Index k, int w) {
     roots_of(system(cond[size_t(k)]), es[size_t(w)], out[size_t(k)]);
   });
@@ -349,9 +351,10 @@ namespace detail {
 /// The eigenvectors of A in the order of `values` (A's eigenvalues from a values-only
 /// decomposition: the same Schur form, so normally the same values in the same order;
 /// otherwise the columns are matched to the nearest values). False if the solve fails.
-template <class = void>
+template <class Defer = void>
 bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
                       Eigen::EigenSolver<Eigen::MatrixXd>& es, Eigen::MatrixXcd& vectors) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   Roots r;
   roots_of(A, es, r, true);
   if (r.status != Status::ok || r.values.size() != values.size()) return false;
@@ -360,7 +363,7 @@ bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
     return true;
   }
   const Eigen::Index n = values.size();
-  Eigen::MatrixXd d(n, n);
+  MatrixXd d(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) d(i, j) = std::abs(values(i) - r.values(j));
   const std::vector<Eigen::Index> m = assignment(d);
@@ -371,11 +374,14 @@ bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
 
 /// Refines crossing `c` of the branch whose vector at V = va is xa, bracketed by the
 /// roots la at va and lb at vb (core/bracketing.hpp), with its own eigen-solver.
-template <class = void>
+template <class Defer = void>
 void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
                      const SweepCase& sweep, const SweepOptions& options, const Eigen::VectorXcd& xa,
                      double va, double vb, std::complex<double> la, std::complex<double> lb,
                      bool divergence, Crossing& c) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   // Illinois on Re λ of the branch between va and vb; the branch's root at a trial
   // velocity is the root nearest the root interpolated between the bracket ends and
   // best correlated with the branch's vector there. The ends and the branch's root at
@@ -386,7 +392,7 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
   ends.at_a = la;
   ends.at_b = lb;
   ends.x = va;
-  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  Eigen::EigenSolver<MatrixXd> es;
   const double fa = la.real(), fb = lb.real();
   const auto re_branch = [&](double vm) {
     ends.x = vm;
@@ -394,8 +400,8 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
     if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
     const double t = (vm - ends.a) / (ends.b - ends.a);
     const std::complex<double> pred = ends.at_a + t * (ends.at_b - ends.at_a);
-    const Eigen::VectorXcd ev = es.eigenvalues();
-    const Eigen::MatrixXcd evec = es.eigenvectors();
+    const VectorXcd ev = es.eigenvalues();
+    const MatrixXcd evec = es.eigenvectors();
     Eigen::Index jbest = 0;
     double dbest = std::numeric_limits<double>::infinity();
     const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
@@ -497,13 +503,17 @@ void find_crossings(const Eigen::MatrixXcd& roots, const Eigen::VectorXd& V, con
 /// point ready (the calling thread finishes it after the join). Crossing refinements
 /// run in parallel, one per crossing. Every value is computed by the same code on the
 /// same data whatever the thread count, so the result is identical bit for bit.
-template <class = void>
+template <class Defer = void>
 FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
                                   const SweepCase& sweep, const SweepOptions& options) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const char* where = "ase::flutter::flutter_sweep";
   ASE_THROW_UNLESS(options.threads >= 1,
                    where << ": argument 'options.threads' must be >= 1; found " << options.threads);
-  const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
+  const VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
   FlutterSweep out;
   out.loop = sweep.loop;
   const Eigen::Index np = V.size();
@@ -519,7 +529,7 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   const bool pairs = use_vec && !lazy;  // correlations of consecutive points in the workers
   const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(options.threads, np)));
   std::vector<Roots> R(static_cast<size_t>(np));
-  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> solvers(static_cast<size_t>(nt));
+  std::vector<Eigen::EigenSolver<MatrixXd>> solvers(static_cast<size_t>(nt));
   // ends[k]: how many of the points k-1, k are decomposed; ready[k]: point k can be ordered
   std::vector<std::atomic<int>> ends(static_cast<size_t>(np));
   std::vector<std::atomic<bool>> ready(static_cast<size_t>(np));
@@ -527,17 +537,17 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     ends[size_t(k)] = 0;
     ready[size_t(k)] = false;
   }
-  std::vector<Eigen::MatrixXd> corr(static_cast<size_t>(np));  // raw columns k-1 x k, freed once used
+  std::vector<MatrixXd> corr(static_cast<size_t>(np));  // raw columns k-1 x k, freed once used
   std::vector<std::vector<Eigen::Index>> perms(static_cast<size_t>(np));
   std::mutex order_mutex;
   std::atomic<Eigen::Index> ordered{0};
   std::atomic<bool> order_failed{false};
   Eigen::Index n = -1;
   // when_ambiguous: vectors of the points where needed, in the order of R's values
-  std::vector<Eigen::MatrixXcd> lazy_vec(lazy ? static_cast<size_t>(np) : 0);
-  Eigen::EigenSolver<Eigen::MatrixXd> order_es;
-  const auto lazy_vectors = [&](Eigen::Index k) -> const Eigen::MatrixXcd& {
-    Eigen::MatrixXcd& v = lazy_vec[size_t(k)];
+  std::vector<MatrixXcd> lazy_vec(lazy ? static_cast<size_t>(np) : 0);
+  Eigen::EigenSolver<MatrixXd> order_es;
+  const auto lazy_vectors = [&](Eigen::Index k) -> const MatrixXcd& {
+    MatrixXcd& v = lazy_vec[size_t(k)];
     if (v.size() == 0) {
       ++out.vector_points;
       if (!vectors_in_order(system(out.conditions[size_t(k)]), R[size_t(k)].values, order_es, v))
@@ -547,7 +557,7 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
   };
   // some branch's cost to its root, or some root's cost to its branch, is not clearly
   // below the next-nearest
-  const auto ambiguous = [&](const Eigen::MatrixXd& c, const std::vector<Eigen::Index>& p) {
+  const auto ambiguous = [&](const MatrixXd& c, const std::vector<Eigen::Index>& p) {
     const double a = options.ambiguity;
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Index j0 = p[size_t(i)];
@@ -573,20 +583,20 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
         return r.values(a).real() > r.values(b).real();
       });
     } else {
-      Eigen::VectorXcd pred = out.roots.col(k - 1);
+      VectorXcd pred = out.roots.col(k - 1);
       if (k >= 2) {
         const double t = (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2));
         pred += t * (out.roots.col(k - 1) - out.roots.col(k - 2));
       }
-      Eigen::MatrixXd c;  // MAC of branch i (previous point) with root j
+      MatrixXd c;  // MAC of branch i (previous point) with root j
       if (lazy) {
-        const Eigen::MatrixXd c0 = branch_cost_mac(pred, c, r.values, options.tracking);
+        const MatrixXd c0 = branch_cost_mac(pred, c, r.values, options.tracking);
         perm = assignment(c0);
         if (ambiguous(c0, perm)) {
-          const Eigen::MatrixXcd &va = lazy_vectors(k - 1), &vb = lazy_vectors(k);
+          const MatrixXcd &va = lazy_vectors(k - 1), &vb = lazy_vectors(k);
           if (va.size() > 0 && vb.size() > 0) corr[size_t(k)] = mac_matrix(va, vb, options.tracking.correlation_rows);
         }
-        if (k >= 2) lazy_vec[size_t(k - 2)] = Eigen::MatrixXcd();
+        if (k >= 2) lazy_vec[size_t(k - 2)] = MatrixXcd();
       }
       if (corr[size_t(k)].size() > 0) {
         const std::vector<Eigen::Index>& prev = perms[size_t(k - 1)];
@@ -595,10 +605,10 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
       }
       if (!lazy || c.size() > 0) perm = assignment(branch_cost_mac(pred, c, r.values, options.tracking));
     }
-    corr[size_t(k)] = Eigen::MatrixXd();
+    corr[size_t(k)] = MatrixXd();
     // both correlations of point k-1 are done: its vectors are needed only to refine
     // crossings or to be kept (at 410 states, 200 points hold 0.5 GB of vectors)
-    if (k >= 1 && !options.keep_vectors && !options.refine) R[size_t(k - 1)].vectors = Eigen::MatrixXcd();
+    if (k >= 1 && !options.keep_vectors && !options.refine) R[size_t(k - 1)].vectors = MatrixXcd();
     for (Eigen::Index i = 0; i < n; ++i) out.roots(i, k) = r.values(perm[size_t(i)]);
     perms[size_t(k)] = std::move(perm);
     return true;
@@ -654,7 +664,7 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     out.vectors.resize(size_t(np));
     parallel_for(np, nt, [&](Eigen::Index k, int) {
       const Roots& r = R[size_t(k)];
-      Eigen::MatrixXcd& vec = out.vectors[size_t(k)];
+      MatrixXcd& vec = out.vectors[size_t(k)];
       vec.resize(n, n);
       for (Eigen::Index i = 0; i < n; ++i) vec.col(i) = r.vectors.col(perms[size_t(k)][size_t(i)]);
     });
@@ -674,16 +684,16 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
     parallel_for(Eigen::Index(pending.size()), nt, [&](Eigen::Index m, int) {
       Crossing& c = out.crossings[size_t(m)];
       const Eigen::Index i = c.branch, k = c.point, last_k = pending[size_t(m)].last_k;
-      Eigen::MatrixXcd lv;  // values-only points: the vectors of last_k, computed here
+      MatrixXcd lv;  // values-only points: the vectors of last_k, computed here
       if (R[size_t(last_k)].vectors.cols() != n) {
-        Eigen::EigenSolver<Eigen::MatrixXd> es;
+        Eigen::EigenSolver<MatrixXd> es;
         if (!vectors_in_order(system(out.conditions[size_t(last_k)]), R[size_t(last_k)].values, es, lv)) {
           c.refine_status = Status::not_converged;
           return;
         }
       }
-      const Eigen::MatrixXcd& vl = lv.size() > 0 ? lv : R[size_t(last_k)].vectors;
-      const Eigen::VectorXcd xa = vl.col(perms[size_t(last_k)][size_t(i)]);
+      const MatrixXcd& vl = lv.size() > 0 ? lv : R[size_t(last_k)].vectors;
+      const VectorXcd xa = vl.col(perms[size_t(last_k)][size_t(i)]);
       refine_crossing(system, sweep, options, xa, V(last_k), V(k), out.roots(i, last_k),
                       out.roots(i, k), pending[size_t(m)].divergence, c);
     });
@@ -704,8 +714,9 @@ FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd(const Flig
 template <class System>
 FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
                            const SweepOptions& options = {}) {
-  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
-      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
+  const std::function<MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> MatrixXd { return system(fc); };
   return detail::flutter_sweep_erased<>(erased, sweep, options);
 }
 
@@ -717,11 +728,12 @@ FlutterSweep flutter_sweep(System&& system, const SweepCase& sweep,
 template <class System>
 std::vector<FlutterSweep> flutter_sweeps(System&& system, const std::vector<SweepCase>& cases,
                                          const SweepOptions& options = {}) {
+  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
   ASE_THROW_UNLESS(options.threads >= 1, "ase::flutter::flutter_sweeps: argument 'options.threads' "
                                          "must be >= 1; found "
                                              << options.threads);
-  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
-      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  const std::function<MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> MatrixXd { return system(fc); };
   const Eigen::Index nc = Eigen::Index(cases.size());
   const bool by_case = nc >= options.threads;
   SweepOptions inner = options;

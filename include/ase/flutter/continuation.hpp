@@ -42,6 +42,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"
@@ -172,17 +173,19 @@ struct HessenbergLU {
 
 /// Rayleigh-quotient iteration on H from the shift sigma and the start vector y (any
 /// norm): on success (residual test) lambda and the unit vector y, the LU count in lus.
-template <class = void>
+template <class Defer = void>
 Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> sigma, Eigen::VectorXcd& y,
                      std::complex<double>& lambda, const ContinuationOptions& o, HessenbergLU& lu,
                      Eigen::Index& lus) {
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const double tiny = std::max(normH, 1e-300) * std::numeric_limits<double>::epsilon();
   const double ny = y.norm();
   if (!(ny > 0) || !std::isfinite(ny)) return Status::not_finite;
   y /= ny;
   const Eigen::Index n = H.rows();
-  Eigen::VectorXcd hy(n), z(n);
-  Eigen::VectorXd yr(n), yi(n), hr(n), hi(n);
+  VectorXcd hy(n), z(n);
+  VectorXd yr(n), yi(n), hr(n), hi(n);
   for (int it = 0; it < o.max_iterations; ++it) {
     lu.factor(H, sigma, tiny);
     ++lus;
@@ -230,10 +233,14 @@ Status continue_root(const RowMatrixXd& H, double normH, std::complex<double> si
 }
 
 /// flutter_sweep_branches() behind a type-erased system (one instantiation for every callable).
-template <class = void>
+template <class Defer = void>
 BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
                                           const SweepCase& sweep, const BranchSelection& selection,
                                           const SweepOptions& options, const ContinuationOptions& co) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using cd = std::complex<double>;
   const char* where = "ase::flutter::flutter_sweep_branches";
   ASE_THROW_UNLESS(options.threads >= 1,
@@ -261,7 +268,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                    where << ": argument 'continuation.candidates' must be >= 1; found " << co.candidates);
   ASE_THROW_UNLESS(co.coalescence_tol >= 0,
                    where << ": argument 'continuation.coalescence_tol' must be >= 0; found " << co.coalescence_tol);
-  const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
+  const VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
   BranchSweep out;
   out.loop = sweep.loop;
   const Eigen::Index np = V.size();
@@ -270,12 +277,12 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
     out.conditions.back().validate(where);
   }
   const bool keep = options.refine || options.keep_vectors;  // the tracked vectors of every point
-  std::vector<Eigen::MatrixXcd> X(keep ? size_t(np) : 0);
-  Eigen::MatrixXcd x;  // n x m: the tracked vectors of the last point (A basis, unit norm)
+  std::vector<MatrixXcd> X(keep ? size_t(np) : 0);
+  MatrixXcd x;  // n x m: the tracked vectors of the last point (A basis, unit norm)
   std::vector<double> rmax(size_t(np), 0.0);
   Eigen::Index n = -1, m = 0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es;
-  Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd;
+  Eigen::EigenSolver<MatrixXd> es;
+  Eigen::HessenbergDecomposition<MatrixXd> hd;
   RowMatrixXd H;
   HessenbergLU lu;
   double rfull = 0.0;  // spectral radius at the last full point
@@ -290,11 +297,11 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
   // A full point k: all n roots `values` (spectral radius rf), the tracked branches
   // selected (k = 0) or assigned by the tracking cost among each branch's nearest roots;
   // vec(i, j, v): the unit A-basis eigenvector v of root j as seen from branch i (-1: none)
-  const auto place = [&](Eigen::Index k, Eigen::Index branch, DoubtReason why, const Eigen::VectorXcd& values,
-                         const std::function<bool(Eigen::Index, Eigen::Index, Eigen::VectorXcd&)>& vec) -> bool {
+  const auto place = [&](Eigen::Index k, Eigen::Index branch, DoubtReason why, const VectorXcd& values,
+                         const std::function<bool(Eigen::Index, Eigen::Index, VectorXcd&)>& vec) -> bool {
     const double rf = std::max(values.cwiseAbs().maxCoeff(), 1e-300);
     std::vector<Eigen::Index> pick;
-    Eigen::VectorXcd v;
+    VectorXcd v;
     if (k == 0) {
       std::vector<Eigen::Index> osc;
       for (Eigen::Index j = 0; j < n; ++j) {
@@ -325,7 +332,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
         pick.push_back(best);
       }
       m = Eigen::Index(pick.size());
-      Eigen::MatrixXcd xs(n, m);
+      MatrixXcd xs(n, m);
       for (Eigen::Index i = 0; i < m; ++i) {
         if (!vec(-1, pick[size_t(i)], v)) return false;
         xs.col(i) = v;
@@ -333,14 +340,14 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
       out.roots.resize(m, np);
       x = std::move(xs);
     } else {
-      Eigen::VectorXcd pred = out.roots.col(k - 1);
+      VectorXcd pred = out.roots.col(k - 1);
       if (k >= 2) pred += (V(k) - V(k - 1)) / (V(k - 1) - V(k - 2)) * (out.roots.col(k - 1) - out.roots.col(k - 2));
       // candidates: each branch's nearest roots by the eigenvalue distance, with their
       // vectors as seen from the branch; the cost of tracking.hpp among them
       const Eigen::Index nc = std::min<Eigen::Index>(n, std::max<Eigen::Index>(co.candidates, 1));
       std::vector<Eigen::Index> order(static_cast<size_t>(n));
       std::vector<std::vector<Eigen::Index>> cand(static_cast<size_t>(m));
-      std::vector<Eigen::MatrixXcd> cvec(static_cast<size_t>(m));
+      std::vector<MatrixXcd> cvec(static_cast<size_t>(m));
       std::vector<Eigen::Index> cols;  // the union, for the assignment
       for (Eigen::Index i = 0; i < m; ++i) {
         for (Eigen::Index j = 0; j < n; ++j) order[size_t(j)] = j;
@@ -365,7 +372,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
       const TrackingOptions& t = options.tracking;
       const double smax = std::max(rf, pred.cwiseAbs().maxCoeff());
       const double s0 = std::max(t.scale_floor * smax, 1e-300);
-      Eigen::MatrixXd c = Eigen::MatrixXd::Zero(nu, nu);
+      MatrixXd c = MatrixXd::Zero(nu, nu);
       for (Eigen::Index i = 0; i < m; ++i)
         for (Eigen::Index u = 0; u < nu; ++u) {
           const Eigen::Index j = cols[size_t(u)];
@@ -379,7 +386,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
                                    : 0.0);
         }
       const std::vector<Eigen::Index> asg = assignment(c);
-      Eigen::MatrixXcd xs(n, m);
+      MatrixXcd xs(n, m);
       for (Eigen::Index i = 0; i < m; ++i) {
         const Eigen::Index j = cols[size_t(asg[size_t(i)])];
         pick.push_back(j);
@@ -400,13 +407,13 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
     rmax[size_t(k)] = rf;
     return true;
   };
-  Eigen::MatrixXd Y, Xr;  // real parts | imaginary parts, n x 2m
-  Eigen::MatrixXd Hc, As;
-  Eigen::VectorXcd y;
-  Eigen::VectorXcd lam;
-  Eigen::RealSchur<Eigen::MatrixXd> rs;
+  MatrixXd Y, Xr;  // real parts | imaginary parts, n x 2m
+  MatrixXd Hc, As;
+  VectorXcd y;
+  VectorXcd lam;
+  Eigen::RealSchur<MatrixXd> rs;
   for (Eigen::Index k = 0; k < np; ++k) {
-    const Eigen::MatrixXd A = system(out.conditions[size_t(k)]);
+    const MatrixXd A = system(out.conditions[size_t(k)]);
     if (k == 0) {
       n = A.rows();
       ASE_THROW_UNLESS(n >= 1 && A.cols() == n, where << ": argument 'system' must return a square matrix with at least "
@@ -477,7 +484,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
       }
       if (bad < 0) {
         Xr.noalias() = hd.matrixQ() * Y;
-        Eigen::MatrixXcd xn(n, m);
+        MatrixXcd xn(n, m);
         xn.real() = Xr.leftCols(m);
         xn.imag() = Xr.rightCols(m);
         for (Eigen::Index i = 0; i < m && bad < 0; ++i)
@@ -499,8 +506,8 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
       bool done = false;
       rs.computeFromHessenberg(Hc, Hc, false);
       if (rs.info() == Eigen::Success) {
-        const Eigen::MatrixXd& T = rs.matrixT();
-        Eigen::VectorXcd values(n);
+        const MatrixXd& T = rs.matrixT();
+        VectorXcd values(n);
         for (Eigen::Index j = 0; j < n; ++j) {
           if (j + 1 < n && T(j + 1, j) != 0.0) {  // a 2 x 2 block: (a + d)/2 ± sqrt(((a - d)/2)² + bc)
             const double h = 0.5 * (T(j, j) - T(j + 1, j + 1)), mid = 0.5 * (T(j, j) + T(j + 1, j + 1));
@@ -514,8 +521,8 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
           }
         }
         if (values.allFinite()) {
-          const auto vec = [&](Eigen::Index i, Eigen::Index j, Eigen::VectorXcd& v) {
-            Eigen::VectorXcd z(n);
+          const auto vec = [&](Eigen::Index i, Eigen::Index j, VectorXcd& v) {
+            VectorXcd z(n);
             if (i >= 0) {
               z.real() = Y.col(i);
               z.imag() = Y.col(m + i);
@@ -523,10 +530,10 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
             if (i < 0 || !(z.norm() > 0)) z.setOnes();
             cd l = values(j) / scale;
             if (continue_root(H, normH, values(j) / scale, z, l, co, lu, out.factorizations) != Status::ok) return false;
-            Eigen::MatrixXd zr(n, 2);
+            MatrixXd zr(n, 2);
             zr.col(0) = z.real();
             zr.col(1) = z.imag();
-            const Eigen::MatrixXd w = hd.matrixQ() * zr;
+            const MatrixXd w = hd.matrixQ() * zr;
             v.resize(n);
             v.real() = w.col(0);
             v.imag() = w.col(1);
@@ -540,7 +547,7 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
         Roots r;
         roots_of(A, es, r, true);
         if (r.status != Status::ok) return fail(r.status, "eigenvalues failed", k);
-        const auto vec = [&](Eigen::Index, Eigen::Index j, Eigen::VectorXcd& v) {
+        const auto vec = [&](Eigen::Index, Eigen::Index j, VectorXcd& v) {
           v = r.vectors.col(j);
           return true;
         };
@@ -606,8 +613,9 @@ BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::MatrixXd(co
 template <class System>
 BranchSweep flutter_sweep_branches(System&& system, const SweepCase& sweep, const BranchSelection& selection,
                                    const SweepOptions& options = {}, const ContinuationOptions& continuation = {}) {
-  const std::function<Eigen::MatrixXd(const FlightCondition&)> erased =
-      [&system](const FlightCondition& fc) -> Eigen::MatrixXd { return system(fc); };
+  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
+  const std::function<MatrixXd(const FlightCondition&)> erased =
+      [&system](const FlightCondition& fc) -> MatrixXd { return system(fc); };
   return detail::flutter_sweep_branches_erased<>(erased, sweep, selection, options, continuation);
 }
 

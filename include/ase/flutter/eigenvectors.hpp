@@ -13,6 +13,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
@@ -46,9 +47,11 @@ struct EigenPair {
 namespace detail {
 /// Null vectors of a singular complex matrix M from one full-pivoting LU
 /// P M Q = L U: right x = Q z with U z = 0, z_last = 1; left y = P^T L^{-T} e_last.
-template <class = void>
+template <class Defer = void>
 void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::VectorXcd& x,
                      Eigen::VectorXcd& y, double& second_pivot_ratio) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const Eigen::Index m = M.rows();
   x.resize(m);
   y.resize(m);
@@ -58,17 +61,17 @@ void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::VectorXcd& 
     second_pivot_ratio = 1.0;
     return;
   }
-  Eigen::FullPivLU<Eigen::MatrixXcd> lu(M);
-  const Eigen::MatrixXcd& LU = lu.matrixLU();
+  Eigen::FullPivLU<MatrixXcd> lu(M);
+  const MatrixXcd& LU = lu.matrixLU();
   second_pivot_ratio = scale > 0 ? std::abs(LU(m - 2, m - 2)) / scale : 0.0;
-  Eigen::VectorXcd z(m);
+  VectorXcd z(m);
   z(m - 1) = 1.0;
   z.head(m - 1) = -LU.topRightCorner(m - 1, 1);
-  LU.topLeftCorner(m - 1, m - 1).triangularView<Eigen::Upper>().solveInPlace(z.head(m - 1));
+  LU.topLeftCorner(m - 1, m - 1).template triangularView<Eigen::Upper>().solveInPlace(z.head(m - 1));
   x = lu.permutationQ() * z;
-  Eigen::VectorXcd v = Eigen::VectorXcd::Zero(m);
+  VectorXcd v = VectorXcd::Zero(m);
   v(m - 1) = 1.0;
-  LU.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(v);
+  LU.transpose().template triangularView<Eigen::UnitUpper>().solveInPlace(v);
   y = lu.permutationP().transpose() * v;
 }
 
@@ -80,12 +83,13 @@ inline constexpr bool is_first_order_dual_v<dual<double, N>> = true;
 
 /// The bordered Jacobian of eigenpair_newton_step in [x_re; x_im; λ_re; λ_im] at the
 /// real matrix A0, λ = lr + i li, x = xr + i xi, with the normalization x_j fixed.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd eigenpair_jacobian(const Eigen::MatrixXd& A0, double lr, double li,
                                    const Eigen::VectorXd& xr, const Eigen::VectorXd& xi,
                                    Eigen::Index j) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index n = A0.rows();
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * n + 2, 2 * n + 2);
+  MatrixXd J = MatrixXd::Zero(2 * n + 2, 2 * n + 2);
   J.topLeftCorner(n, n) = A0;
   J.block(n, n, n, n) = A0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -122,6 +126,9 @@ Eigen::MatrixXd eigenpair_jacobian(const Eigen::MatrixXd& A0, double lr, double 
 template <class Derived>
 EigenPair eigenvectors(const Eigen::MatrixBase<Derived>& A, std::complex<double> lambda,
                        Eigen::Index n1, const EigenvectorOptions& opt = {}) {
+  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Derived, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Derived, Eigen::VectorXcd>;
   static_assert(std::is_same_v<typename Derived::Scalar, double>,
                 "ase::flutter::eigenvectors: the system matrix must be a double matrix");
   const char* where = "ase::flutter::eigenvectors";
@@ -133,7 +140,7 @@ EigenPair eigenvectors(const Eigen::MatrixBase<Derived>& A, std::complex<double>
   ASE_THROW_UNLESS(n1 >= 0 && 2 * n1 <= n,
                    where << ": argument 'n1' must be in [0, n/2] = [0, " << n / 2 << "]; found "
                          << n1);
-  const Eigen::MatrixXd Ad = A.derived();
+  const MatrixXd Ad = A.derived();
   for (Eigen::Index i = 0; i < n1; ++i)
     for (Eigen::Index j = 0; j < n; ++j) {
       const double expect = (j == n1 + i) ? 1.0 : 0.0;
@@ -151,15 +158,15 @@ EigenPair eigenvectors(const Eigen::MatrixBase<Derived>& A, std::complex<double>
   out.partition = p;
   const Eigen::Index m = n - p;
   // reduced matrix of (5.7): [A22 + A21/λ, A23; A32 + A31/λ, A33] - λ I
-  Eigen::MatrixXcd M = Ad.bottomRightCorner(m, m).template cast<C>();
+  MatrixXcd M = Ad.bottomRightCorner(m, m).template cast<C>();
   if (p > 0) M.leftCols(p) += Ad.bottomLeftCorner(m, p).template cast<C>() / lambda;
   M.diagonal().array() -= lambda;
-  Eigen::VectorXcd xr, yr;
+  VectorXcd xr, yr;
   double pivot2 = 0.0;
   const double mscale = M.cwiseAbs().colwise().sum().maxCoeff() + std::abs(lambda);
   detail::lu_null_vectors(M, mscale, xr, yr, pivot2);
   // recover the displacement partitions, (5.6) and (5.12)
-  Eigen::VectorXcd X(n), Y(n);
+  VectorXcd X(n), Y(n);
   X.tail(m) = xr;
   Y.tail(m) = yr;
   if (p > 0) {
@@ -177,7 +184,7 @@ EigenPair eigenvectors(const Eigen::MatrixBase<Derived>& A, std::complex<double>
   out.left = Y;
   out.yx = Y.transpose() * X;
   out.rcond = std::abs(out.yx) / (X.norm() * Y.norm());
-  Eigen::MatrixXcd Ac = Ad.template cast<C>();
+  MatrixXcd Ac = Ad.template cast<C>();
   Ac.diagonal().array() -= lambda;
   out.residual = std::max((Ac * X).norm() / (anorm * X.norm()),
                           (Ac.transpose() * Y).norm() / (anorm * Y.norm()));
@@ -212,6 +219,8 @@ template <class Derived>
 EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::MatrixBase<Derived>& A,
                                                               std::complex<double> lambda0,
                                                               const Eigen::VectorXcd& x0) {
+  using VectorXd = ase::detail::dependent<Derived, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   using S = typename Derived::Scalar;
   const char* where = "ase::flutter::eigenpair_newton_step";
   validate::square(where, "A", A);
@@ -220,21 +229,21 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
   Eigen::Index j = 0;
   x0.cwiseAbs().maxCoeff(&j);
   const double lr = lambda0.real(), li = lambda0.imag();
-  const Eigen::VectorXd xr = x0.real(), xi = x0.imag();
+  const VectorXd xr = x0.real(), xi = x0.imag();
   if constexpr (std::is_same_v<S, double> || detail::is_first_order_dual_v<S>) {
     // The Jacobian J depends on A only through its two diagonal blocks and F = F(A) is
     // linear in A, so in direction k the step's derivative solves
     // J0 d(du) = dF - dJ du0 = [dA_k (x_re - du0_re); dA_k (x_im - du0_im); 0; 0]:
     // one double LU of J0 serves the value and every direction.
-    const Eigen::MatrixXd A0 = value_of(A.derived());
-    const Eigen::MatrixXd J = detail::eigenpair_jacobian(A0, lr, li, xr, xi, j);
-    Eigen::VectorXd F(2 * n + 2);
+    const MatrixXd A0 = value_of(A.derived());
+    const MatrixXd J = detail::eigenpair_jacobian(A0, lr, li, xr, xi, j);
+    VectorXd F(2 * n + 2);
     F.head(n) = A0 * xr - lr * xr + li * xi;
     F.segment(n, n) = A0 * xi - lr * xi - li * xr;
     F(2 * n) = 0.0;
     F(2 * n + 1) = 0.0;
-    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
-    const Eigen::VectorXd du = lu.solve(F);
+    const Eigen::PartialPivLU<MatrixXd> lu(J);
+    const VectorXd du = lu.solve(F);
     EigenpairStep<S> out;
     out.x_re = (xr - du.head(n)).template cast<S>();
     out.x_im = (xi - du.segment(n, n)).template cast<S>();
@@ -248,9 +257,9 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
       }
       out.re.derivatives().setZero(nd);
       out.im.derivatives().setZero(nd);
-      const Eigen::VectorXd yr = xr - du.head(n), yi = xi - du.segment(n, n);
-      Eigen::MatrixXd dA(n, n);
-      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n + 2), ddu(2 * n + 2);
+      const VectorXd yr = xr - du.head(n), yi = xi - du.segment(n, n);
+      MatrixXd dA(n, n);
+      VectorXd rhs = VectorXd::Zero(2 * n + 2), ddu(2 * n + 2);
       for (Eigen::Index k = 0; k < nd; ++k) {
         ase::detail::derivative_part(A, k, dA);
         rhs.head(n).noalias() = dA * yr;

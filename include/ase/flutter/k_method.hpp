@@ -35,6 +35,7 @@
 
 #include "ase/core/bracketing.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"
@@ -87,17 +88,19 @@ namespace detail {
 
 /// λ of every branch at k, matched to `prev` (nearest), with the damping fixed point.
 /// Returns false for a branch whose λ has Re <= 0 (no real frequency).
-template <class = void>
+template <class Defer = void>
 void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
                        const Eigen::MatrixXd& B, const Eigen::MatrixXcd& Qhh, double rho,
                        double b, double k, const Eigen::VectorXcd* prev, int max_iter,
                        Eigen::VectorXcd& lambda, Eigen::MatrixXcd& modes) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using cd = std::complex<double>;
   const Eigen::Index n = M.rows();
-  const Eigen::MatrixXcd A = M.cast<cd>() - (rho * b * b / (2.0 * k * k)) * Qhh;
-  const Eigen::MatrixXcd Kc = K.cast<cd>();
-  auto solve = [&](const Eigen::MatrixXcd& Aj, Eigen::VectorXcd& lam, Eigen::MatrixXcd& z) {
-    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(Aj.partialPivLu().solve(Kc));
+  const MatrixXcd A = M.template cast<cd>() - (rho * b * b / (2.0 * k * k)) * Qhh;
+  const MatrixXcd Kc = K.template cast<cd>();
+  auto solve = [&](const MatrixXcd& Aj, VectorXcd& lam, MatrixXcd& z) {
+    Eigen::ComplexEigenSolver<MatrixXcd> es(Aj.partialPivLu().solve(Kc));
     lam.resize(n);
     for (Eigen::Index j = 0; j < n; ++j) {
       const cd mu = es.eigenvalues()(j);
@@ -105,8 +108,8 @@ void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
     }
     z = es.eigenvectors();
   };
-  Eigen::VectorXcd lam0;
-  Eigen::MatrixXcd z0;
+  VectorXcd lam0;
+  MatrixXcd z0;
   solve(A, lam0, z0);
   lambda.resize(n);
   modes.resize(n, n);
@@ -152,9 +155,9 @@ void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
     cd lj = lambda(j);
     for (int it = 0; it < max_iter; ++it) {
       const double w = 1.0 / std::sqrt(lj.real());
-      Eigen::VectorXcd lam;
-      Eigen::MatrixXcd z;
-      solve(A - cd(0.0, 1.0 / w) * B.cast<cd>(), lam, z);
+      VectorXcd lam;
+      MatrixXcd z;
+      solve(A - cd(0.0, 1.0 / w) * B.template cast<cd>(), lam, z);
       Eigen::Index best = 0;
       for (Eigen::Index i = 1; i < n; ++i)
         if (std::abs(lam(i) - lj) < std::abs(lam(best) - lj)) best = i;
@@ -173,12 +176,15 @@ void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
 /// \param M, K, B generalized mass, stiffness, viscous damping (n x n, M and K symmetric)
 /// \param Q callable k -> Q(ik) (at least n x n; the top-left n x n block is used)
 /// \param density ρ; \param semichord b (k = ω b / V)
-template <class = void>
+template <class Defer = void>
 KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
                                          const Eigen::MatrixXd& B,
                                          const std::function<Eigen::MatrixXcd(double)>& Q,
                                          double density, double semichord,
                                          const KMethodOptions& opt = {}) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using cd = std::complex<double>;
   const char* w = "ase::flutter::k_method";
   const Eigen::Index n = M.rows();
@@ -200,8 +206,8 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
   ASE_THROW_UNLESS(opt.max_iter >= 1, w << ": option 'max_iter' must be >= 1; found " << opt.max_iter);
 
   const double rho = density, b = semichord;
-  auto qhh = [&](double k) -> Eigen::MatrixXcd {
-    const Eigen::MatrixXcd q = Q(k);
+  auto qhh = [&](double k) -> MatrixXcd {
+    const MatrixXcd q = Q(k);
     ASE_THROW_UNLESS(q.rows() >= n && q.cols() >= n,
                      w << ": argument 'Q' must return at least " << n << " x " << n
                        << " matrices; found " << q.rows() << " x " << q.cols());
@@ -213,10 +219,10 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
   res.scan_speed.resize(opt.n_k, n);
   res.scan_frequency.resize(opt.n_k, n);
   res.scan_g.resize(opt.n_k, n);
-  std::vector<Eigen::VectorXcd> lam(size_t(opt.n_k));
+  std::vector<VectorXcd> lam(size_t(opt.n_k));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double lr = std::log(opt.k_max / opt.k_min);
-  Eigen::MatrixXcd modes;
+  MatrixXcd modes;
   for (int s = 0; s < opt.n_k; ++s) {
     const double k = s == opt.n_k - 1 ? opt.k_min : opt.k_max * std::exp(-lr * s / (opt.n_k - 1));
     res.scan_k(s) = k;
@@ -236,10 +242,10 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
   }
 
   // g of branch j at k, tracked from the scan point `from`.
-  auto branch_at = [&](double k, Eigen::Index j, const Eigen::VectorXcd& ref, cd& l,
-                       Eigen::VectorXcd& z) {
-    Eigen::VectorXcd lk;
-    Eigen::MatrixXcd zk;
+  auto branch_at = [&](double k, Eigen::Index j, const VectorXcd& ref, cd& l,
+                       VectorXcd& z) {
+    VectorXcd lk;
+    MatrixXcd zk;
     detail::k_method_branches(M, K, B, qhh(k), rho, b, k, &ref, opt.max_iter, lk, zk);
     l = lk(j);
     z = zk.col(j);
@@ -255,9 +261,9 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
       const double g0 = res.scan_g(s, j), g1 = res.scan_g(ch.hi, j);
       // Illinois (core/bracketing.hpp) on g(k) in [k1, k0], the branch tracked from the
       // λ of the end with the sign of g0 (updated whenever that end moves)
-      Eigen::VectorXcd ref = lam[size_t(s)], lk_last;
+      VectorXcd ref = lam[size_t(s)], lk_last;
       cd l = lam[size_t(s)](j);
-      Eigen::VectorXcd z;
+      VectorXcd z;
       const auto g_at = [&](double kc) {
         lk_last = branch_at(kc, j, ref, l, z);
         return l.imag() / l.real();
@@ -287,12 +293,12 @@ KMethodResult k_method(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
       c.onset = g0 < 0;  // k decreasing = speed increasing along the scan of this branch
       // Residual of the undamped flutter matrix at the crossing (g is ~0 there).
       const double om = c.frequency;
-      const Eigen::MatrixXcd F = (-om * om) * M.cast<cd>() + cd(0.0, om) * B.cast<cd>() +
-                                 K.cast<cd>() + c.dynamic_pressure * qhh(kc);
+      const MatrixXcd F = (-om * om) * M.template cast<cd>() + cd(0.0, om) * B.template cast<cd>() +
+                                 K.template cast<cd>() + c.dynamic_pressure * qhh(kc);
       // F is square: the Jacobi SVD runs its QR preconditioner only for rectangular input,
       // so without it the result is the same and 7.5 s of g++ -O1 per TU are not compiled
-      Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(F, Eigen::ComputeFullV);
-      const Eigen::VectorXd sv = svd.singularValues();
+      Eigen::JacobiSVD<MatrixXcd, Eigen::NoQRPreconditioner> svd(F, Eigen::ComputeFullV);
+      const VectorXd sv = svd.singularValues();
       c.residual = sv(sv.size() - 1) / std::max(sv(0), 1e-300);
       c.mode = svd.matrixV().col(n - 1);
       Eigen::Index imax = 0;

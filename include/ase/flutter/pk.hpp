@@ -27,6 +27,7 @@
 #include "ase/core/aero_table.hpp"
 #include "ase/core/bracketing.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/flutter/boundary.hpp"
@@ -176,29 +177,32 @@ struct PkRoot {
   bool duplicate = false;  ///< shares its root with another mode and no other root was found
 };
 
-template <class = void>
+template <class Defer = void>
 PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
                const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
                const PkOptions& o) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const Eigen::Index nh = K.rows();
   const double q = 0.5 * rho * V * V;
   PkRoot out;
   out.s = s0;
   double k = std::abs(s0.imag()) * b / V;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  MatrixXd A = MatrixXd::Zero(2 * nh, 2 * nh);
   A.topRightCorner(nh, nh).setIdentity();
   double k_prev = 0, g_prev = 0;
   bool have_prev = false;
   for (int it = 0; it < o.max_iterations; ++it) {
-    const Eigen::MatrixXcd Qk = Q.value(k);
+    const MatrixXcd Qk = Q.value(k);
     out.extrapolated = Q.extrapolated();
-    const Eigen::MatrixXd QI_k =
-        k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
+    const MatrixXd QI_k =
+        k > 1e-8 ? MatrixXd(Qk.imag() / k) : MatrixXd(Q.derivative(0.0).imag());
     A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
     A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
-    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    Eigen::EigenSolver<MatrixXd> es(A, false);
     if (es.info() != Eigen::Success) return out;
-    const Eigen::VectorXcd ev = es.eigenvalues();
+    const VectorXcd ev = es.eigenvalues();
     Eigen::Index jb = -1;
     double db = std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < ev.size(); ++j) {
@@ -238,20 +242,22 @@ PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eige
 }
 
 /// Roots (Im >= 0) of the p-k system at (V, k).
-template <class = void>
+template <class Defer = void>
 std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
                                               const Eigen::MatrixXd& B, const QhhSpline& Q, double V,
                                               double rho, double b, double k) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index nh = K.rows();
   const double q = 0.5 * rho * V * V;
-  const Eigen::MatrixXcd Qk = Q.value(k);
-  const Eigen::MatrixXd QI_k =
-      k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  const MatrixXcd Qk = Q.value(k);
+  const MatrixXd QI_k =
+      k > 1e-8 ? MatrixXd(Qk.imag() / k) : MatrixXd(Q.derivative(0.0).imag());
+  MatrixXd A = MatrixXd::Zero(2 * nh, 2 * nh);
   A.topRightCorner(nh, nh).setIdentity();
   A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
   A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  Eigen::EigenSolver<MatrixXd> es(A, false);
   std::vector<std::complex<double>> out;
   if (es.info() != Eigen::Success) return out;
   // a rigid-body zero root comes out with a round-off imaginary part of either sign

@@ -15,6 +15,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/core/flight_condition.hpp"
@@ -51,6 +52,7 @@ inline double damping(std::complex<double> lambda) noexcept {
 /// \param with_vectors also compute the right eigenvectors
 template <class Derived>
 Roots roots(const Eigen::MatrixBase<Derived>& A, bool with_vectors = false) {
+  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   static_assert(std::is_same_v<typename Derived::Scalar, double>,
                 "ase::flutter::roots: the system matrix must be a double matrix; for dual "
                 "numbers use eigenpair_newton_step (eigenvectors.hpp)");
@@ -58,7 +60,7 @@ Roots roots(const Eigen::MatrixBase<Derived>& A, bool with_vectors = false) {
   validate::finite("ase::flutter::roots", "A", A);
   Roots out;
   if (A.rows() == 0) return out;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A.derived().eval(), with_vectors);
+  Eigen::EigenSolver<MatrixXd> es(A.derived().eval(), with_vectors);
   if (es.info() != Eigen::Success) {
     out.status = Status::not_converged;
     return out;
@@ -142,6 +144,7 @@ template <class System>
 std::vector<ConstraintSet> flutter_constraints(System&& system,
                                                const std::vector<FlightCondition>& conditions,
                                                const Eigen::VectorXd& gamma_req, double gfact) {
+  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
   const char* where = "ase::flutter::flutter_constraints";
   ASE_THROW_UNLESS(gamma_req.size() == 1 || gamma_req.size() == Eigen::Index(conditions.size()),
                    where << ": argument 'gamma_req' must have 1 or " << conditions.size()
@@ -150,7 +153,7 @@ std::vector<ConstraintSet> flutter_constraints(System&& system,
   out.reserve(conditions.size());
   for (size_t j = 0; j < conditions.size(); ++j) {
     conditions[j].validate(where);
-    const Eigen::MatrixXd A = system(conditions[j]);
+    const MatrixXd A = system(conditions[j]);
     const double greq = gamma_req.size() == 1 ? gamma_req(0) : gamma_req(Eigen::Index(j));
     out.push_back(flutter_constraints(A, greq, gfact, conditions[j]));
   }

@@ -12,6 +12,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -30,9 +31,10 @@ struct EigenvalueSensitivity {
 /// \brief Eq. (5.18): \f$ \partial\lambda/\partial v_i = \bar X^T (\partial \bar A/\partial v_i) X / (\bar X^T X) \f$.
 /// \param pair eigenpair from eigenvectors()
 /// \param dA one real n x n matrix ∂Ā_v/∂v_i per design variable (e.g. Eq. (4.34))
-template <class = void>
+template <class Defer = void>
 EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
                                              const std::vector<Eigen::MatrixXd>& dA) {
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const char* where = "ase::flutter::eigenvalue_sensitivity";
   const Eigen::Index n = pair.right.size();
   EigenvalueSensitivity out;
@@ -46,7 +48,7 @@ EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
   out.dlambda.resize(Eigen::Index(dA.size()));
   const std::complex<double> den = pair.yx;
   for (size_t i = 0; i < dA.size(); ++i) {
-    const Eigen::VectorXcd ax = dA[i] * pair.right;
+    const VectorXcd ax = dA[i] * pair.right;
     out.dlambda(Eigen::Index(i)) = (pair.left.transpose() * ax).value() / den;
   }
   return out;
@@ -114,12 +116,14 @@ struct GainSensitivity {
 /// \param pair eigenpair of Ā_v (from eigenvectors())
 /// \param Bv,Cv,Dv gain-open vehicle matrices of (4.29); \param G the gains G_v
 /// \return the gradient; status not_simple or ill_posed when undefined
-template <class = void>
+template <class Defer = void>
 GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
                                             const Eigen::MatrixXd& Bv,
                                             const Eigen::MatrixXd& Cv,
                                             const Eigen::MatrixXd& Dv,
                                             const Eigen::MatrixXd& G) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   const char* where = "ase::flutter::eigenvalue_gain_sensitivity";
   const Eigen::Index n = pair.right.size(), nu = Bv.cols(), ny = Cv.rows();
   validate::shape(where, "Bv", Bv, n, -1);
@@ -130,15 +134,15 @@ GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
   out.status = pair.status;
   if (pair.status != Status::ok) return out;
   // ∂Ā/∂G_ij = B̄.col(i) C̄.row(j) of the kernel (closed_loop_gain_derivative)
-  const ase::ClosedLoop<double> cl = ase::closed_loop(Eigen::MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
+  const ase::ClosedLoop<double> cl = ase::closed_loop(MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
   if (!cl.ok()) {
     out.status = Status::ill_posed;
     out.message = cl.message;
     return out;
   }
   using C = std::complex<double>;
-  const Eigen::VectorXcd w = cl.Ct.template cast<C>() * pair.right;
-  const Eigen::VectorXcd u = cl.Bt.transpose().template cast<C>() * pair.left;
+  const VectorXcd w = cl.Ct.template cast<C>() * pair.right;
+  const VectorXcd u = cl.Bt.transpose().template cast<C>() * pair.left;
   out.dlambda = (u * w.transpose()) / pair.yx;
   return out;
 }

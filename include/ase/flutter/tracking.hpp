@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 
@@ -101,15 +102,16 @@ double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::Index ro
 /// \param predicted  n predicted roots of the branches (row i)
 /// \param prev_vectors n x n eigenvectors of the branches at the previous velocity (column i)
 /// \param values,vectors roots and eigenvectors at the current velocity (column j)
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::MatrixXcd& prev_vectors,
                             const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
                             const TrackingOptions& opt = {}) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index n = values.size();
   const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
   const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
   const bool use_vec = opt.vector_weight > 0 && prev_vectors.cols() == n && vectors.cols() == n;
-  Eigen::MatrixXd c(n, n);
+  MatrixXd c(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) {
       double d = std::abs(predicted(i) - values(j)) /
@@ -160,20 +162,23 @@ inline bool real_basis(const Eigen::MatrixXcd& v, Eigen::Index rows, Eigen::Matr
 /// computes it for consecutive sweep points in its worker threads). When both hold
 /// real columns and conjugate pairs (eigenvectors of real matrices) the product is a
 /// real one of the real and imaginary parts of one column per pair: a quarter of the flops.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b, Eigen::Index rows = 0) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   const char* where = "ase::flutter::mac_matrix";
   ASE_THROW_UNLESS(a.rows() == b.rows(), where << ": arguments 'a' and 'b' must have the same rows; found "
                                                << a.rows() << " and " << b.rows());
   const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.rows()) : a.rows();
-  Eigen::MatrixXd m(a.cols(), b.cols());
-  Eigen::MatrixXd pa, pb;
+  MatrixXd m(a.cols(), b.cols());
+  MatrixXd pa, pb;
   std::vector<Eigen::Index> ra, ia, rb, ib;
   std::vector<double> sa, sb;
   if (detail::real_basis(a, r, pa, ra, ia, sa) && detail::real_basis(b, r, pb, rb, ib, sb)) {
     // v = x + i s y, w = u + i t z: v^H w = x.u + s t y.z + i (t x.z - s y.u)
-    const Eigen::MatrixXd g = pa.transpose() * pb;
-    const Eigen::RowVectorXd qa = pa.colwise().squaredNorm(), qb = pb.colwise().squaredNorm();
+    const MatrixXd g = pa.transpose() * pb;
+    const RowVectorXd qa = pa.colwise().squaredNorm(), qb = pb.colwise().squaredNorm();
     for (Eigen::Index j = 0; j < b.cols(); ++j) {
       const Eigen::Index u = rb[size_t(j)], z = ib[size_t(j)];
       const double t = sb[size_t(j)], nb = qb(u) + (z >= 0 ? qb(z) : 0.0);
@@ -189,8 +194,8 @@ Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b,
     }
     return m;
   }
-  const Eigen::MatrixXcd g = a.topRows(r).adjoint() * b.topRows(r);
-  const Eigen::RowVectorXd na = a.topRows(r).colwise().squaredNorm(), nb = b.topRows(r).colwise().squaredNorm();
+  const MatrixXcd g = a.topRows(r).adjoint() * b.topRows(r);
+  const RowVectorXd na = a.topRows(r).colwise().squaredNorm(), nb = b.topRows(r).colwise().squaredNorm();
   for (Eigen::Index j = 0; j < b.cols(); ++j)
     for (Eigen::Index i = 0; i < a.cols(); ++i)
       m(i, j) = na(i) == 0 || nb(j) == 0 ? 0.0 : std::norm(g(i, j)) / (na(i) * nb(j));
@@ -203,9 +208,11 @@ Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b,
 ///        current vector j (mac_matrix()), or empty: eigenvalue distance only
 /// \param values roots at the current velocity (column j)
 /// Equals branch_cost() up to the rounding of the MAC.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::MatrixXd& correlation,
                                 const Eigen::VectorXcd& values, const TrackingOptions& opt = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index n = values.size();
   const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
   const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
@@ -215,12 +222,12 @@ Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::
   const auto modulus = [](std::complex<double> z) {
     return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
   };
-  Eigen::VectorXd ap(n), av(n);
+  VectorXd ap(n), av(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     ap(i) = modulus(predicted(i));
     av(i) = modulus(values(i));
   }
-  Eigen::MatrixXd c(n, n);
+  MatrixXd c(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) {
       double d = modulus(predicted(i) - values(j)) / (ap(i) + av(j) + s0);

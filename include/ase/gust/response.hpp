@@ -23,6 +23,7 @@
 
 #include <Eigen/Dense>
 
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -145,6 +146,8 @@ struct ReducedSystem {
 /// so dual numbers carry the dependence of v on the design.
 template <class S>
 ReducedSystem<S> reduce(const GustSystem<S>& full, const Reduction& red) {
+  using MatrixXd = ase::detail::dependent<S, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<S, Eigen::VectorXd>;
   static constexpr const char* where = "ase::gust::reduce";
   const Eigen::Index n = full.states();
   std::vector<bool> drop(std::size_t(n), false);
@@ -191,7 +194,7 @@ ReducedSystem<S> reduce(const GustSystem<S>& full, const Reduction& red) {
   r.v(0) = S(1);
   r.v.tail(m - 1) = Ar.householderQr().solve(Vec(-A.col(0)));
   S lambda = S(0);
-  const Eigen::MatrixXd A0 = value_of(A);
+  const MatrixXd A0 = value_of(A);
   const double scale = A0.norm();
   bool converged = false;
   for (int it = 0; it < 40; ++it) {
@@ -210,7 +213,7 @@ ReducedSystem<S> reduce(const GustSystem<S>& full, const Reduction& red) {
     lambda += d(m - 1);
   }
   r.zero_root = lambda;
-  const Eigen::VectorXd v0 = value_of(r.v);
+  const VectorXd v0 = value_of(r.v);
   const double res = (A0 * v0 - value_of(lambda) * v0).norm();
   if (!converged || !(res <= 1e-10 * scale * v0.norm()) || !(std::abs(value_of(lambda)) <= red.zero_root_tol * scale)) {
     r.status = Status::degenerate;
@@ -315,11 +318,13 @@ struct GustSensitivity {
 /// \param dA one n x n matrix per variable
 /// \param dC one n_y x n matrix per variable, or empty (all zero)
 /// \param dB one n-vector per variable, or empty (all zero; B_g does not depend on v)
-template <class = void>
+template <class Defer = void>
 GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<double>& sys,
                             const std::vector<Eigen::MatrixXd>& dA,
                             const std::vector<Eigen::MatrixXd>& dC = {},
                             const std::vector<Eigen::VectorXd>& dB = {}) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   static constexpr const char* where = "ase::gust::sensitivity";
   ASE_THROW_UNLESS(resp.status == Status::ok,
                    where << ": argument 'resp' must have status ok; found " << to_string(resp.status));
@@ -335,11 +340,11 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
   s.d_rms.resize(ny, nv);
   for (Eigen::Index k = 0; k < nv; ++k) {
     validate::shape(where, "dA[k]", dA[std::size_t(k)], n, n);
-    Eigen::MatrixXd rhs = dA[std::size_t(k)] * resp.X;
+    MatrixXd rhs = dA[std::size_t(k)] * resp.X;
     rhs += rhs.transpose().eval();
     if (!dB.empty()) {
       validate::shape(where, "dB[k]", dB[std::size_t(k)], n, 1);
-      const Eigen::MatrixXd t = dB[std::size_t(k)] * sys.Bw.transpose();
+      const MatrixXd t = dB[std::size_t(k)] * sys.Bw.transpose();
       rhs += t + t.transpose();
     }
     const auto dX = resp.lyapunov.solve(rhs);  // (7.30), same Schur form
@@ -348,7 +353,7 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
       return s;
     }
     s.max_residual = std::max(s.max_residual, dX.residual);
-    Eigen::VectorXd d = (sys.C * dX.X * sys.C.transpose()).diagonal();
+    VectorXd d = (sys.C * dX.X * sys.C.transpose()).diagonal();
     if (!dC.empty()) {
       validate::shape(where, "dC[k]", dC[std::size_t(k)], ny, n);
       d += 2.0 * (dC[std::size_t(k)] * resp.X * sys.C.transpose()).diagonal();
@@ -368,15 +373,17 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
 /// \param full the full system (7.20)-(7.21)
 /// \param dA1, dC1 derivatives of A_1 and C_1 (dC1 may be empty: zero)
 /// \param dA, dB, dC outputs: derivatives of A, B_w and C of (7.24)
-template <class = void>
+template <class Defer = void>
 void reduce_derivative(const ReducedSystem<double>& red, const GustSystem<double>& full,
                        const Eigen::MatrixXd& dA1, const Eigen::MatrixXd& dC1,
                        Eigen::MatrixXd& dA, Eigen::VectorXd& dB, Eigen::MatrixXd& dC) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   static constexpr const char* where = "ase::gust::reduce_derivative";
   const Eigen::Index n = full.states(), m = Eigen::Index(red.kept.size()), ny = full.outputs();
   validate::shape(where, "dA1", dA1, n, n);
   if (dC1.size() != 0) validate::shape(where, "dC1", dC1, ny, n);
-  Eigen::MatrixXd A(m, m), dAk(m, m), dCk = Eigen::MatrixXd::Zero(ny, m);
+  MatrixXd A(m, m), dAk(m, m), dCk = MatrixXd::Zero(ny, m);
   for (Eigen::Index j = 0; j < m; ++j) {
     for (Eigen::Index i = 0; i < m; ++i) {
       A(i, j) = full.A(red.kept[i], red.kept[j]);
@@ -386,22 +393,22 @@ void reduce_derivative(const ReducedSystem<double>& red, const GustSystem<double
   }
   if (red.v.size() == 0) {
     dA = dAk;
-    dB = Eigen::VectorXd::Zero(m);
+    dB = VectorXd::Zero(m);
     dC = dCk;
     return;
   }
-  Eigen::VectorXd B(m);
+  VectorXd B(m);
   for (Eigen::Index j = 0; j < m; ++j) B(j) = full.Bw(red.kept[j]);
-  const Eigen::VectorXd& v = red.v;
+  const VectorXd& v = red.v;
   // (A - λ0 I) ∂v - ∂λ0 v = -∂A v with ∂v(0) = 0: unknowns [∂w; ∂λ0] (λ0 = 0 and
   // ∂λ0 = 0 for an exact rigid-body zero root)
-  Eigen::MatrixXd J(m, m);
+  MatrixXd J(m, m);
   J.leftCols(m - 1) = A.rightCols(m - 1);
   for (Eigen::Index i = 1; i < m; ++i) J(i, i - 1) -= red.zero_root;
   J.col(m - 1) = -v;
-  const Eigen::VectorXd sol = J.householderQr().solve(Eigen::VectorXd(-(dAk * v)));
-  const Eigen::VectorXd dw = sol.head(m - 1);
-  const Eigen::VectorXd vr = v.tail(m - 1);
+  const VectorXd sol = J.householderQr().solve(VectorXd(-(dAk * v)));
+  const VectorXd dw = sol.head(m - 1);
+  const VectorXd vr = v.tail(m - 1);
   dA = dAk.bottomRightCorner(m - 1, m - 1) - dw * A.row(0).tail(m - 1) -
        vr * dAk.row(0).tail(m - 1);
   dB = -dw * B(0);  // B_1w does not depend on the design (B_g constant)
@@ -430,11 +437,12 @@ struct LoadLayout {
 /// \param Cg the gust filter's output matrix (2 x n_g), or empty when ap.ng = 0
 /// \return n_L x n_x1 rows to append to C_1 (7.21); their gust feed-through is
 ///         contained in the x_g columns.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
                                   const Eigen::MatrixXd& MLh, const Eigen::MatrixXd& MLc,
                                   double q, double V, double b, const LoadLayout& layout,
                                   const Eigen::MatrixXd& A1, const Eigen::MatrixXd& Cg) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   static constexpr const char* where = "ase::gust::section_load_rows";
   const Eigen::Index nh = ap.nh, nc = ap.nc, nl = ap.nl, na = ap.aero_states(), n = A1.rows();
   validate::square(where, "A1", A1);
@@ -450,7 +458,7 @@ Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
   };
   in_range(layout.xi, nh, "xi");
   in_range(layout.xi_dot, nh, "xi_dot");
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nl, n);
+  MatrixXd P = MatrixXd::Zero(nl, n);
   P.middleCols(layout.xi, nh) += ap.ALh(0);
   P.middleCols(layout.xi_dot, nh) += (b / V) * ap.ALh(1);
   if (na > 0) {
@@ -471,9 +479,9 @@ Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
     P.middleCols(layout.xg, Cg.cols()) +=
         (1.0 / V) * ap.ALG(0) * Cg.row(0) + (b / (V * V)) * ap.ALG(1) * Cg.row(1);
   }
-  Eigen::MatrixXd L = -q * P;
+  MatrixXd L = -q * P;
   // ξ̈ terms: aerodynamic A_Lh2 (7.22) and inertial M_Lh (2.33)
-  const Eigen::MatrixXd xi_ddot = A1.middleRows(layout.xi_dot, nh);
+  const MatrixXd xi_ddot = A1.middleRows(layout.xi_dot, nh);
   L.noalias() -= (q * b * b / (V * V) * ap.ALh(2) + MLh) * xi_ddot;
   if (nc > 0 && layout.delta >= 0 && MLc.size() != 0) {
     validate::shape(where, "MLc", MLc, nl, nc);
@@ -486,20 +494,23 @@ Eigen::MatrixXd section_load_rows(const rfa::Approximation<double>& ap,
 /// \brief Output PSDs \f$\Phi_{y_i}(\omega) = |C_i(i\omega I - A)^{-1}B_w|^2\f$ in the
 /// requested normalization, one column per frequency (rad/s); for plots and for the
 /// frequency-domain check of (7.28).
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXd output_psd(const GustSystem<double>& sys, const Eigen::VectorXd& omega,
                            Normalization norm = Normalization::two_sided) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   static constexpr const char* where = "ase::gust::output_psd";
   validate::finite(where, "omega", omega);
-  Eigen::MatrixXd out(sys.outputs(), omega.size());
-  const Eigen::MatrixXcd Ac = sys.A.cast<std::complex<double>>();
-  const Eigen::VectorXcd Bc = sys.Bw.cast<std::complex<double>>();
-  const Eigen::MatrixXcd Cc = sys.C.cast<std::complex<double>>();
+  MatrixXd out(sys.outputs(), omega.size());
+  const MatrixXcd Ac = sys.A.template cast<std::complex<double>>();
+  const VectorXcd Bc = sys.Bw.template cast<std::complex<double>>();
+  const MatrixXcd Cc = sys.C.template cast<std::complex<double>>();
   const double f = normalization_factor(norm);
   for (Eigen::Index k = 0; k < omega.size(); ++k) {
-    Eigen::MatrixXcd M = -Ac;
+    MatrixXcd M = -Ac;
     M.diagonal().array() += std::complex<double>(0.0, omega(k));
-    const Eigen::VectorXcd x = M.partialPivLu().solve(Bc);
+    const VectorXcd x = M.partialPivLu().solve(Bc);
     out.col(k) = f * (Cc * x).cwiseAbs2();
   }
   return out;
@@ -534,14 +545,15 @@ PsdCurve psd_curve(const GustSystem<double>& sys, double omega_min, double omega
 /// \brief Mean square of output i by frequency-domain integration of its PSD,
 /// \f$\sigma^2 = \frac1\pi\int_0^\infty \Phi_y\,d\omega\f$ (7.12), by adaptive
 /// Gauss-Kronrod in \f$\omega = c\tan\theta\f$: an independent check of (7.28).
-template <class = void>
+template <class Defer = void>
 QuadratureResult mean_square_by_integration(const GustSystem<double>& sys, Eigen::Index i,
                                             double omega_scale, double rel_tol = 1e-12) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   validate::index("ase::gust::mean_square_by_integration", "i", i, sys.outputs());
   const GustSystem<double> one{sys.A, sys.Bw, sys.C.row(i), {}};
   QuadratureResult q = integrate_half_line(
       [&](double w) {
-        Eigen::VectorXd om(1);
+        VectorXd om(1);
         om(0) = w;
         return output_psd(one, om)(0, 0);
       },

@@ -29,6 +29,7 @@
 #include <Eigen/Dense>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/statespace/state_space.hpp"
@@ -145,8 +146,11 @@ inline void series(Eigen::MatrixXd& A, Eigen::VectorXd& B, Eigen::RowVectorXd& C
 /// final lag of (7.18) or (7.19) (a cascade, better conditioned than a companion
 /// form), gain \f$\sigma\sqrt\tau\f$ in \f$B_g\f$; \f$\dot w_G = C_{g,1} A_g x_g\f$ since the
 /// relative degree is at least 2.
-template <class = void>
+template <class Defer = void>
 StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
   g.validate("ase::gust::gust_filter");
   StateSpace<double, Eigen::Dynamic, 1, 2> f;
   const double t = g.tau(), a = g.lowpass, r3 = std::sqrt(3.0);
@@ -160,9 +164,9 @@ StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const Gust
         -r3 * std::pow(t, -2.5), (1 - 2 * r3) * std::pow(t, -1.5), r3 * a * std::pow(t, -0.5);
   } else {
     const detail::RationalFactors fac = detail::von_karman_factors(kind);
-    Eigen::MatrixXd A(1, 1);
-    Eigen::VectorXd B(1);
-    Eigen::RowVectorXd C(1);
+    MatrixXd A(1, 1);
+    VectorXd B(1);
+    RowVectorXd C(1);
     A(0, 0) = -a;
     B(0) = a * g.sigma * std::sqrt(t);
     C(0) = 1.0;

@@ -30,6 +30,7 @@
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/sensor.hpp"
 #include "ase/flutter/validation.hpp"
@@ -405,9 +406,11 @@ void check_magnitude(const std::string& path, const Eigen::MatrixBase<Derived>& 
 /// Mhh symmetric positive definite, Khh symmetric (an indefinite Khh is a warning:
 /// negative stiffness is a structure unstable without airflow), sizes and
 /// magnitudes sane. Eigenvalues of the symmetric parts give the messages.
-template <class = void>
+template <class Defer = void>
 void check_structure(ModelSpec& m, const std::string& P) {
-  const auto symmetric = [&](const Eigen::MatrixXd& A, const std::string& path) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  const auto symmetric = [&](const MatrixXd& A, const std::string& path) {
     const double scale = A.cwiseAbs().maxCoeff();
     Eigen::Index bi = 0, bj = 0;
     double worst = 0.0;
@@ -436,8 +439,8 @@ void check_structure(ModelSpec& m, const std::string& P) {
                  (ms == 0 ? std::string("all entries zero") : "largest entry " + format_number(ms) + " (below 1e-100)"));
   symmetric(m.Mhh, pm);
   symmetric(m.Khh, pk);
-  const Eigen::MatrixXd Ms = 0.5 * (m.Mhh + m.Mhh.transpose()), Ks = 0.5 * (m.Khh + m.Khh.transpose());
-  const Eigen::VectorXd em = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ms, Eigen::EigenvaluesOnly).eigenvalues();
+  const MatrixXd Ms = 0.5 * (m.Mhh + m.Mhh.transpose()), Ks = 0.5 * (m.Khh + m.Khh.transpose());
+  const VectorXd em = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ms, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(em(0) > 1e-12 * em(nh - 1)))
     fail(pm, "expected a positive definite mass matrix; found eigenvalues from " + format_number(em(0)) + " to " +
                  format_number(em(nh - 1)) + (em(0) > 0 ? " (numerically singular: ratio below 1e-12)" : ""));
@@ -445,8 +448,8 @@ void check_structure(ModelSpec& m, const std::string& P) {
   if (ks == 0) {
     m.warnings.push_back(pk + ": all entries are zero: every mode is a rigid-body mode (no elastic stiffness)");
   } else {
-    const Eigen::VectorXd ek =
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ks, Eigen::EigenvaluesOnly).eigenvalues();
+    const VectorXd ek =
+        Eigen::SelfAdjointEigenSolver<MatrixXd>(Ks, Eigen::EigenvaluesOnly).eigenvalues();
     if (ek(0) < -1e-9 * ks)
       m.warnings.push_back(pk + ": negative stiffness (smallest eigenvalue " + format_number(ek(0)) +
                            "): the structure is statically unstable without airflow, so every sweep velocity "
@@ -458,9 +461,11 @@ void check_structure(ModelSpec& m, const std::string& P) {
 
 /// \brief Parses a model from JSON text. `directory` resolves relative OP4 paths.
 /// \throws ase::invalid_input with the JSON path of the offending value.
-template <class = void>
+template <class Defer = void>
 ModelSpec parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
                       const ModelLimits& limits = {}) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using namespace detail::model;
   {
     JsonPrecheck check(source, limits.max_depth);
@@ -540,7 +545,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       if (m.Mhh.cols() != nh) fail(s.sub("Mhh"), "expected a square matrix, found " + std::to_string(m.Mhh.rows()) +
                                                      " x " + std::to_string(m.Mhh.cols()));
       m.Khh = real_matrix(s.at("Khh"), s.sub("Khh"), op4, nh, nh);
-      m.Bhh = s.has("Bhh") ? real_matrix(s.at("Bhh"), s.sub("Bhh"), op4, nh, nh) : Eigen::MatrixXd::Zero(nh, nh);
+      m.Bhh = s.has("Bhh") ? real_matrix(s.at("Bhh"), s.sub("Bhh"), op4, nh, nh) : MatrixXd::Zero(nh, nh);
       if (s.has("Mhc")) {
         m.Mhc = real_matrix(s.at("Mhc"), s.sub("Mhc"), op4, nh, -1);
         nc = m.Mhc.cols();
@@ -779,7 +784,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
                  : k == "acceleration" ? SensorKind::acceleration
                                        : SensorKind::displacement;
       }
-      const Eigen::VectorXd phi = vector(d.at("phi"), d.sub("phi"));
+      const VectorXd phi = vector(d.at("phi"), d.sub("phi"));
       if (phi.size() != nh)
         fail(d.sub("phi"), "expected " + std::to_string(nh) + " modal entries (nh), found " + std::to_string(phi.size()));
       s.phi_y = phi.transpose();
@@ -806,7 +811,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
                                                                     s.inputs[q] + "\"");
       }
       const Eigen::Index ni = Eigen::Index(s.inputs.size()), no = Eigen::Index(s.outputs.size());
-      s.D = d.has("D") ? real_matrix(d.at("D"), d.sub("D"), op4, no, ni) : Eigen::MatrixXd::Zero(no, ni);
+      s.D = d.has("D") ? real_matrix(d.at("D"), d.sub("D"), op4, no, ni) : MatrixXd::Zero(no, ni);
       if (d.has("A")) {
         s.A = real_matrix(d.at("A"), d.sub("A"), op4, -1, -1);
         const Eigen::Index nx = s.A.rows();

@@ -46,6 +46,7 @@
 #include <Eigen/Dense>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
@@ -711,11 +712,12 @@ class Lyapunov {
 
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
+  using VectorXd = ase::detail::dependent<Scalar, Eigen::VectorXd>;
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
     if (backend_ == LyapunovBackend::lapack) {
       T_ = A0;
-      Eigen::VectorXd wr, wi;
+      VectorXd wr, wi;
       status_ = lapack::real_schur(T_, U_, wr, wi, message_);
       if (status_ != Status::ok) {
         message_ = "ase::linalg::Lyapunov::compute: " + message_;

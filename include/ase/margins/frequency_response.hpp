@@ -23,6 +23,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -233,18 +234,19 @@ using SisoResponse = BasicSisoResponse<>;
 /// \f$ X = (j\omega I - A)^{-1} b \f$ and \f$ Y = (j\omega I - A)^{-T} c^T \f$.
 /// Dense complex LU (used once per crossing by the sensitivity formulas).
 /// Returns false when j omega is an eigenvalue of A.
-template <class = void>
+template <class Defer = void>
 bool loop_eigenvectors(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                        const Eigen::RowVectorXd& c, double omega, Eigen::VectorXcd& X,
                        Eigen::VectorXcd& Y) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   using cd = std::complex<double>;
   const Eigen::Index n = A.rows();
-  Eigen::MatrixXcd M = -A.cast<cd>();
+  MatrixXcd M = -A.template cast<cd>();
   M.diagonal().array() += cd(0, omega);
-  Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+  Eigen::PartialPivLU<MatrixXcd> lu(M);
   if (n > 0 && !(lu.rcond() > 10 * std::numeric_limits<double>::epsilon())) return false;
-  X = lu.solve(b.cast<cd>());
-  Y = lu.transpose().solve(c.transpose().cast<cd>());
+  X = lu.solve(b.template cast<cd>());
+  Y = lu.transpose().solve(c.transpose().template cast<cd>());
   return detail::finite(X.sum()) && detail::finite(Y.sum());
 }
 

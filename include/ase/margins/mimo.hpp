@@ -28,6 +28,7 @@
 #include <Eigen/SVD>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/margins/frequency_response.hpp"
@@ -108,29 +109,31 @@ struct MimoMargins {
 namespace detail {
 
 /// Loop matrix at omega (omega = +inf: P = D).
-template <class = void>
+template <class Defer = void>
 bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const Eigen::MatrixXd& G,
                  LoopPoint pt, double w, Eigen::MatrixXcd& L) {
-  Eigen::MatrixXcd Pw;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  MatrixXcd Pw;
   if (std::isinf(w)) {
-    Pw = D.cast<std::complex<double>>();
+    Pw = D.template cast<std::complex<double>>();
   } else if (!P.evaluate(w, Pw)) {
     return false;
   }
-  L = pt == LoopPoint::input ? Eigen::MatrixXcd(G.cast<std::complex<double>>() * Pw)
-                             : Eigen::MatrixXcd(Pw * G.cast<std::complex<double>>());
+  L = pt == LoopPoint::input ? MatrixXcd(G.template cast<std::complex<double>>() * Pw)
+                             : MatrixXcd(Pw * G.template cast<std::complex<double>>());
   return true;
 }
 
 /// sigma_min of H (and its singular vectors) for H = I - L or I - L^{-1}.
 /// Both matrices are square, so the one-sided Jacobi SVD needs no QR preconditioner
 /// (JacobiSVD runs it only for rectangular input: same results, fewer kernels).
-template <class = void>
+template <class Defer = void>
 bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigma,
               Eigen::VectorXcd* u = nullptr, Eigen::VectorXcd* v = nullptr) {
-  using Svd = Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using Svd = Eigen::JacobiSVD<MatrixXcd, Eigen::NoQRPreconditioner>;
   const Index m = L.rows();
-  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(m, m);
+  const MatrixXcd I = MatrixXcd::Identity(m, m);
   if (m == 0) {
     sigma = std::numeric_limits<double>::infinity();
     return true;
@@ -144,8 +147,8 @@ bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigma,
     return std::isfinite(sigma);
   }
   // I - L^{-1} = -(L (I - L)^{-1})^{-1}: its smallest singular value is 1 / sigma_max(Tc)
-  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu((I - L).transpose());
-  const Eigen::MatrixXcd Tc = lu.solve(L.transpose()).transpose();  // L (I - L)^{-1}
+  const Eigen::PartialPivLU<MatrixXcd> lu((I - L).transpose());
+  const MatrixXcd Tc = lu.solve(L.transpose()).transpose();  // L (I - L)^{-1}
   Svd svd(Tc, opts);
   const double smax = svd.singularValues()(0);
   if (!std::isfinite(smax)) return false;
@@ -209,19 +212,21 @@ double brent_min(const F& f, double a, double b, double rel_tol, int max_iter, d
   return x;
 }
 
-template <class = void>
+template <class Defer = void>
 SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::MatrixXd& D,
                             const Eigen::MatrixXd& G, LoopPoint pt, ReturnMatrix which,
                             const Eigen::VectorXd& grid, const MimoOptions& opt) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const double inf = std::numeric_limits<double>::infinity();
   const auto f = [&](double w) {
-    Eigen::MatrixXcd L;
+    MatrixXcd L;
     double s = inf;
     if (!loop_matrix(P, D, G, pt, w, L) || !sigma_of(L, which, s)) return inf;
     return s;
   };
   const Index N = grid.size();
-  Eigen::VectorXd s(N);
+  VectorXd s(N);
   for (Index k = 0; k < N; ++k) s(k) = f(grid(k));
   SigmaMinimum best;
   best.sigma = inf;
@@ -243,7 +248,7 @@ SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::MatrixXd& D,
       all_converged = conv;
     }
   }
-  Eigen::MatrixXcd L;
+  MatrixXcd L;
   if (loop_matrix(P, D, G, pt, best.omega, L)) sigma_of(L, which, best.sigma, &best.u, &best.v);
   if (!all_converged) best.status = Status::not_converged;
   return best;
@@ -261,12 +266,14 @@ inline GuaranteedMargins wider(const GuaranteedMargins& a, const GuaranteedMargi
 
 /// \brief Automatic search grid: log-spaced over the vehicle's eigenvalue magnitudes
 /// (from /100 to *100) merged with each eigenvalue's |Im|.
-template <class = void>
+template <class Defer = void>
 Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index points) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   double lo = 1e-2, hi = 1e2;
   std::vector<double> w;
   if (A.rows() > 0) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    Eigen::EigenSolver<MatrixXd> es(A, false);
     double mn = std::numeric_limits<double>::infinity(), mx = 0;
     for (Index k = 0; k < es.eigenvalues().size(); ++k) {
       const double m = std::abs(es.eigenvalues()(k));
@@ -275,20 +282,21 @@ Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index points) {
     }
     if (mx > 0) { lo = mn / 100; hi = mx * 100; }
   }
-  const Eigen::VectorXd g = log_grid(lo, hi, std::max<Index>(points, 2));
+  const VectorXd g = log_grid(lo, hi, std::max<Index>(points, 2));
   for (Index k = 0; k < g.size(); ++k) w.push_back(g(k));
   std::sort(w.begin(), w.end());
   w.erase(std::unique(w.begin(), w.end()), w.end());
-  return Eigen::Map<const Eigen::VectorXd>(w.data(), Index(w.size()));
+  return Eigen::Map<const VectorXd>(w.data(), Index(w.size()));
 }
 
 /// \brief MIMO stability margins of the loop (4.30) at the plant input and output,
 /// Eqs. (6.34)-(6.37).
 /// \param vehicle gain-open vehicle (4.28); \param Gv gain matrix (4.30), n_u x n_y
 /// \return status unstable when the nominal closed loop (4.33) is not Hurwitz.
-template <class = void>
+template <class Defer = void>
 MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                          const MimoOptions& opt = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const char* where = "ase::margins::mimo_margins";
   detail::validate_vehicle(where, vehicle);
   detail::validate_gain(where, vehicle, Gv);
@@ -314,7 +322,7 @@ MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixX
                   ": the nominal closed loop is not asymptotically stable; margins are undefined";
     return out;
   }
-  const Eigen::VectorXd grid = opt.omega.size() ? opt.omega : mimo_default_grid(vehicle.A, opt.grid_points);
+  const VectorXd grid = opt.omega.size() ? opt.omega : mimo_default_grid(vehicle.A, opt.grid_points);
   const MimoResponse P(vehicle.A, vehicle.B, vehicle.C, vehicle.D);
   for (LoopPoint pt : {LoopPoint::input, LoopPoint::output}) {
     MimoPointMargins& m = pt == LoopPoint::input ? out.input : out.output;
@@ -342,10 +350,14 @@ struct SigmaSensitivity {
 };
 
 /// \brief Eq. (6.38) for the minimum `at` of the chosen matrix at the chosen loop point.
-template <class = void>
+template <class Defer = void>
 SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                                    const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which,
                                    const std::vector<VehicleDerivative>& derivatives = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using cd = std::complex<double>;
   const char* where = "ase::margins::sigma_sensitivity";
   detail::validate_vehicle(where, vehicle);
@@ -356,52 +368,52 @@ SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eige
   validate::size(where, "at.u", at.u.size(), m);
   validate::size(where, "at.v", at.v.size(), m);
   SigmaSensitivity out;
-  out.dv = Eigen::VectorXd::Zero(Index(derivatives.size()));
-  out.dG = Eigen::MatrixXd::Zero(nu, ny);
+  out.dv = VectorXd::Zero(Index(derivatives.size()));
+  out.dG = MatrixXd::Zero(nu, ny);
   const bool at_inf = std::isinf(at.omega);
-  Eigen::MatrixXcd RB, CR, P;
+  MatrixXcd RB, CR, P;
   if (at_inf) {
-    RB = Eigen::MatrixXcd::Zero(n, nu);
-    CR = Eigen::MatrixXcd::Zero(ny, n);
-    P = vehicle.D.cast<cd>();
+    RB = MatrixXcd::Zero(n, nu);
+    CR = MatrixXcd::Zero(ny, n);
+    P = vehicle.D.template cast<cd>();
   } else {
-    Eigen::MatrixXcd M = -vehicle.A.cast<cd>();
+    MatrixXcd M = -vehicle.A.template cast<cd>();
     M.diagonal().array() += cd(0, at.omega);
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
-    RB = lu.solve(vehicle.B.cast<cd>());
-    const Eigen::MatrixXcd CRt = lu.transpose().solve(vehicle.C.transpose().cast<cd>());
+    const Eigen::PartialPivLU<MatrixXcd> lu(M);
+    RB = lu.solve(vehicle.B.template cast<cd>());
+    const MatrixXcd CRt = lu.transpose().solve(vehicle.C.transpose().template cast<cd>());
     CR = CRt.transpose();
-    P = vehicle.C.cast<cd>() * RB + vehicle.D.cast<cd>();
+    P = vehicle.C.template cast<cd>() * RB + vehicle.D.template cast<cd>();
   }
-  const Eigen::MatrixXcd G = Gv.cast<cd>();
-  const Eigen::MatrixXcd L = pt == LoopPoint::input ? Eigen::MatrixXcd(G * P) : Eigen::MatrixXcd(P * G);
+  const MatrixXcd G = Gv.template cast<cd>();
+  const MatrixXcd L = pt == LoopPoint::input ? MatrixXcd(G * P) : MatrixXcd(P * G);
   // u^* dH v for dH = -dL (return difference) or L^{-1} dL L^{-1} (inverse)
-  Eigen::VectorXcd a = at.u, b = at.v;  // so that u^* dH v = s * a^* dL b
+  VectorXcd a = at.u, b = at.v;  // so that u^* dH v = s * a^* dL b
   double s = -1;
   if (which == ReturnMatrix::inverse_return_difference) {
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(L);
+    const Eigen::PartialPivLU<MatrixXcd> lu(L);
     if (!(m == 0 || lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
       out.status = Status::singular;
       return out;
     }
-    const Eigen::VectorXcd La = lu.adjoint().solve(at.u);  // L^{-*} u
+    const VectorXcd La = lu.adjoint().solve(at.u);  // L^{-*} u
     a = La;
     b = lu.solve(at.v);            // L^{-1} v
     s = 1;
   }
   // dL = dG P + G dP (input) or dP G + P dG (output)
-  const auto dL_from_dP = [&](const Eigen::MatrixXcd& dP) {
-    return pt == LoopPoint::input ? Eigen::MatrixXcd(G * dP) : Eigen::MatrixXcd(dP * G);
+  const auto dL_from_dP = [&](const MatrixXcd& dP) {
+    return pt == LoopPoint::input ? MatrixXcd(G * dP) : MatrixXcd(dP * G);
   };
   for (std::size_t k = 0; k < derivatives.size(); ++k) {
     const VehicleDerivative& dv = derivatives[k];
-    Eigen::MatrixXcd dP = Eigen::MatrixXcd::Zero(ny, nu);
+    MatrixXcd dP = MatrixXcd::Zero(ny, nu);
     if (!at_inf) {
-      if (dv.dC.size()) dP += dv.dC.cast<cd>() * RB;
-      if (dv.dA.size()) dP += CR * dv.dA.cast<cd>() * RB;
-      if (dv.dB.size()) dP += CR * dv.dB.cast<cd>();
+      if (dv.dC.size()) dP += dv.dC.template cast<cd>() * RB;
+      if (dv.dA.size()) dP += CR * dv.dA.template cast<cd>() * RB;
+      if (dv.dB.size()) dP += CR * dv.dB.template cast<cd>();
     }
-    if (dv.dD.size()) dP += dv.dD.cast<cd>();
+    if (dv.dD.size()) dP += dv.dD.template cast<cd>();
     out.dv(Index(k)) = s * (a.adjoint() * dL_from_dP(dP) * b)(0).real();
   }
   for (Index q = 0; q < ny; ++q)

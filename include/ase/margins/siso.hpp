@@ -40,6 +40,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
@@ -363,15 +364,18 @@ void qz_eigenvalues(const Eigen::MatrixXd& S, const Eigen::MatrixXd& T, Eigen::V
 /// from the standard eigenproblem of (L - sigma N)^-1 N (PencilMethod::shift_invert). Either
 /// falls back to the other when it fails (QZ without convergence; no shift with a
 /// well-conditioned L - sigma N); when both fail there are no candidates.
-template <class = void>
+template <class Defer = void>
 std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::MatrixXd& N,
                                       double scale, double tol, PencilMethod method) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const auto by_qz = [&](std::vector<double>& w) {
-    Eigen::RealQZ<Eigen::MatrixXd> qz(L.rows());
+    Eigen::RealQZ<MatrixXd> qz(L.rows());
     qz.compute(L, N, false);
     if (qz.info() != Eigen::Success) return false;
-    Eigen::VectorXcd alpha;
-    Eigen::VectorXd beta;
+    VectorXcd alpha;
+    VectorXd beta;
     qz_eigenvalues(qz.matrixS(), qz.matrixT(), alpha, beta);
     w = imaginary_candidates(alpha, beta, scale, tol);
     return true;
@@ -381,15 +385,15 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
     const Index n = L.rows();
     for (double f : {0.6180339887498949, 1.3247179572447460, 0.2725540575, 2.2055694304}) {
       const double sigma = f * std::max(scale / std::sqrt(double(std::max<Index>(n, 1))), 1e-300);
-      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(L - sigma * N);
+      const Eigen::PartialPivLU<MatrixXd> lu(L - sigma * N);
       if (!(lu.rcond() > 1e-10)) continue;
-      const Eigen::MatrixXd M = lu.solve(N);
-      Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+      const MatrixXd M = lu.solve(N);
+      Eigen::EigenSolver<MatrixXd> es(M, false);
       if (es.info() != Eigen::Success) continue;
-      const Eigen::VectorXcd mu = es.eigenvalues();
+      const VectorXcd mu = es.eigenvalues();
       const double mmax = mu.cwiseAbs().maxCoeff();
-      Eigen::VectorXcd alpha(mu.size());
-      Eigen::VectorXd beta(mu.size());
+      VectorXcd alpha(mu.size());
+      VectorXd beta(mu.size());
       for (Index k = 0; k < mu.size(); ++k) {
         // lambda = sigma + 1/mu = (sigma mu + 1) / mu; mu ~ 0 is an infinite eigenvalue
         alpha(k) = sigma * mu(k) + 1.0;
@@ -416,28 +420,30 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
 
 /// The phase-crossover pencil (6.8) of a SISO loop (A, b, c): L, (2n+1) x (2n+1), and
 /// N = diag(I_2n, 0).
-template <class = void>
+template <class Defer = void>
 void phase_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
                   Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Index n = A.rows();
-  L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  L = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
   L.topLeftCorner(n, n) = A;
   L.block(n, n, n, n) = -A.transpose();
   L.block(0, 2 * n, n, 1) = b;
   L.block(n, 2 * n, n, 1) = -c.transpose();
   L.block(2 * n, 0, 1, n) = c;
   L.block(2 * n, n, 1, n) = -b.transpose();
-  N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  N = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
   N.topLeftCorner(2 * n, 2 * n).setIdentity();
 }
 
 /// The gain-crossover pencil of a SISO loop (A, b, c, d) for d-bar = 1 - d^2 near 0 (see
 /// gain_crossover_candidates): L, (2n+1) x (2n+1), and N = diag(I_2n, 0).
-template <class = void>
+template <class Defer = void>
 void gain_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c, double d,
                  Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Index n = A.rows();
-  L = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  L = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
   L.topLeftCorner(n, n) = A;
   L.block(n, 0, n, n) = -c.transpose() * c;
   L.block(n, n, n, n) = -A.transpose();
@@ -446,7 +452,7 @@ void gain_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen
   L.block(2 * n, 0, 1, n) = -d * c;
   L.block(2 * n, n, 1, n) = -b.transpose();
   L(2 * n, 2 * n) = 1 - d * d;
-  N = Eigen::MatrixXd::Zero(2 * n + 1, 2 * n + 1);
+  N = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
   N.topLeftCorner(2 * n, 2 * n).setIdentity();
 }
 }  // namespace detail
@@ -455,14 +461,15 @@ void gain_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen
 /// generalized eigenvalues of (L, N), Eqs. (6.8)-(6.9), before refinement.
 /// L is (2n+1) x (2n+1); N = diag(I_{2n}, 0) is singular, so the pencil has
 /// infinite eigenvalues, which the QZ algorithm deflates and which are discarded here.
-template <class = void>
+template <class Defer = void>
 std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
                                                const Eigen::VectorXd& b,
                                                const Eigen::RowVectorXd& c,
                                                double imag_tol = 1e-6,
                                                PencilMethod method = PencilMethod::qz) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   if (A.rows() == 0) return {};
-  Eigen::MatrixXd L, N;
+  MatrixXd L, N;
   detail::phase_pencil(A, b, c, L, N);
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
   return detail::pencil_candidates(L, N, scale, imag_tol, method);
@@ -474,29 +481,31 @@ std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
 /// \f$ \left(\begin{bmatrix} A & 0 & b \\ -c^T c & -A^T & -d\,c^T \\ -d\,c & -b^T & \bar d \end{bmatrix},
 /// \mathrm{diag}(I_{2n}, 0)\right) \f$ (zeros of \f$ 1 - T(-s) T(s) \f$), which
 /// never divides by \f$ \bar d \f$.
-template <class = void>
+template <class Defer = void>
 std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
                                               const Eigen::VectorXd& b,
                                               const Eigen::RowVectorXd& c, double d,
                                               double imag_tol = 1e-6,
                                               double dbar_tol = 1e-12,
                                               PencilMethod method = PencilMethod::qz) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const Index n = A.rows();
   if (n == 0) return {};
   const double dbar = 1 - d * d;
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
   if (std::abs(dbar) > dbar_tol) {
-    Eigen::MatrixXd H(2 * n, 2 * n);  // (6.15)
-    const Eigen::MatrixXd Ad = A + b * c * (d / dbar);
+    MatrixXd H(2 * n, 2 * n);  // (6.15)
+    const MatrixXd Ad = A + b * c * (d / dbar);
     H.topLeftCorner(n, n) = Ad;
     H.topRightCorner(n, n) = b * b.transpose() / dbar;
     H.bottomLeftCorner(n, n) = -c.transpose() * c / dbar;
     H.bottomRightCorner(n, n) = -Ad.transpose();
-    Eigen::EigenSolver<Eigen::MatrixXd> es(H, false);
-    return detail::imaginary_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(2 * n),
+    Eigen::EigenSolver<MatrixXd> es(H, false);
+    return detail::imaginary_candidates(es.eigenvalues(), VectorXd::Ones(2 * n),
                                         std::max(scale, H.norm()), imag_tol);
   }
-  Eigen::MatrixXd L, N;
+  MatrixXd L, N;
   detail::gain_pencil(A, b, c, d, L, N);
   return detail::pencil_candidates(L, N, scale, imag_tol, method);
 }
@@ -533,19 +542,22 @@ inline std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
 /// the eigenvalues of \f$ M_{22} - m_{21} c_2 / c_1 \f$, otherwise the step repeats on
 /// \f$ (M_{22}, m_{21}, c_2, 0) \f$. (Eigen's RealQZ was seen to return a wrong
 /// factorization, residual 0.3, on the 3 x 3 pencil of a random n = 2 loop.)
-template <class = void>
+template <class Defer = void>
 std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
                                                        const Eigen::VectorXd& b,
                                                        const Eigen::RowVectorXd& c,
                                                        double imag_tol = 1e-6) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
   const Index n = A.rows();
   if (n == 0) return {};
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  Eigen::MatrixXd M(n, n);
+  MatrixXd M(n, n);
   M.noalias() = A * A;
-  Eigen::VectorXd u = b;
-  Eigen::RowVectorXd v = c;
-  Eigen::VectorXd essential, work(n);
+  VectorXd u = b;
+  RowVectorXd v = c;
+  VectorXd essential, work(n);
   for (Index m = n; m > 0; --m) {
     const double cn = v.norm();
     if (!(u.norm() > 0) || !(cn > 0)) return {};  // Im T identically zero: no isolated crossing
@@ -557,13 +569,13 @@ std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
     const double c1 = v(0);
     if (m == 1) return {};
     if (std::abs(c1) > 1e-9 * cn) {
-      Eigen::MatrixXd Z = M.bottomRightCorner(m - 1, m - 1);
+      MatrixXd Z = M.bottomRightCorner(m - 1, m - 1);
       Z.noalias() -= M.col(0).tail(m - 1) * (v.tail(m - 1) / c1);
-      Eigen::EigenSolver<Eigen::MatrixXd> es(Z, false);
-      return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(m - 1), scale,
+      Eigen::EigenSolver<MatrixXd> es(Z, false);
+      return detail::squared_candidates(es.eigenvalues(), VectorXd::Ones(m - 1), scale,
                                         imag_tol);
     }
-    const Eigen::MatrixXd M22 = M.bottomRightCorner(m - 1, m - 1);
+    const MatrixXd M22 = M.bottomRightCorner(m - 1, m - 1);
     u = M.col(0).tail(m - 1);
     v = v.tail(m - 1).eval();
     M = M22;
@@ -576,22 +588,25 @@ std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
 /// \f$ A_{cl} = A + b c / (1 - d) \f$, in \f$ z = -\omega^2 \f$ (see
 /// CrossingEigenproblem::squared): the same set as gain_crossover_candidates from an
 /// n x n instead of a 2n x 2n eigenproblem. Requires \f$ d \ne 1 \f$ and \f$ \bar d \ne 0 \f$.
-template <class = void>
+template <class Defer = void>
 std::vector<double> squared_gain_crossover_candidates(const Eigen::MatrixXd& A,
                                                       const Eigen::VectorXd& b,
                                                       const Eigen::RowVectorXd& c, double d,
                                                       double imag_tol = 1e-6) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const Index n = A.rows();
   if (n == 0) return {};
   const double dbar = 1 - d * d;
-  const Eigen::MatrixXd Acl = A + b * c / (1 - d);
-  const Eigen::RowVectorXd cA = c * Acl;
-  Eigen::MatrixXd M(n, n);
+  const MatrixXd Acl = A + b * c / (1 - d);
+  const RowVectorXd cA = c * Acl;
+  MatrixXd M(n, n);
   M.noalias() = Acl * Acl;
   M.noalias() -= (2 / dbar) * b * cA;
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
-  return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(n),
+  Eigen::EigenSolver<MatrixXd> es(M, false);
+  return detail::squared_candidates(es.eigenvalues(), VectorXd::Ones(n),
                                     std::max(scale, Acl.norm()), imag_tol);
 }
 
@@ -600,6 +615,9 @@ std::vector<double> squared_gain_crossover_candidates(const Eigen::MatrixXd& A,
 /// \tparam S scalar (double or ase::dual)
 template <class S>
 SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) {
+  using MatrixXd = ase::detail::dependent<S, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<S, Eigen::VectorXd>;
+  using RowVectorXd = ase::detail::dependent<S, Eigen::RowVectorXd>;
   const char* where = "ase::margins::siso_margins";
   ASE_THROW_UNLESS(opt.imag_tol > 0 && opt.imag_tol < 1,
                    where << ": argument 'opt.imag_tol' must be in (0, 1); found " << opt.imag_tol);
@@ -618,9 +636,9 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     out.message = ol.message;
     return out;
   }
-  const Eigen::MatrixXd A = detail::to_double(ol.A);
-  const Eigen::VectorXd b = detail::to_double(ol.b);
-  const Eigen::RowVectorXd c = detail::to_double(ol.c);
+  const MatrixXd A = detail::to_double(ol.A);
+  const VectorXd b = detail::to_double(ol.b);
+  const RowVectorXd c = detail::to_double(ol.c);
   const double d = double(value_of(ol.d));
   if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test (statespace/closed_loop.hpp)
     out.status = Status::ill_posed;
@@ -629,7 +647,7 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     return out;
   }
   // nominal closed loop: multiplier k = 1
-  const Eigen::MatrixXd Acl = A + b * c / (1 - d);
+  const MatrixXd Acl = A + b * c / (1 - d);
   out.closed_loop_abscissa = spectral_abscissa(Acl);
   if (!(out.closed_loop_abscissa < 0)) {
     out.status = Status::unstable;

@@ -30,6 +30,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/margins/frequency_response.hpp"
@@ -70,18 +71,20 @@ struct SisoSensitivities {
 namespace detail {
 
 /// Y^T dAbar X for one vehicle derivative at gain G (complex), Eq. (4.34) extended.
-template <class = void>
+template <class Defer = void>
 std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::MatrixXcd& B,
                            const Eigen::MatrixXcd& C, const Eigen::MatrixXcd& M,
                            const Eigen::VectorXcd& X, const Eigen::VectorXcd& Y) {
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using RowVectorXcd = ase::detail::dependent<Defer, Eigen::RowVectorXcd>;
   using cd = std::complex<double>;
   cd s = 0;
-  const Eigen::VectorXcd MCX = M * (C * X);                              // n_u
-  const Eigen::RowVectorXcd YBM = (Y.transpose() * B) * M;               // 1 x n_y
-  if (dv.dA.size()) s += (Y.transpose() * dv.dA.cast<cd>() * X)(0);
-  if (dv.dB.size()) s += (Y.transpose() * dv.dB.cast<cd>() * MCX)(0);
-  if (dv.dC.size()) s += (YBM * dv.dC.cast<cd>() * X)(0);
-  if (dv.dD.size()) s += (YBM * dv.dD.cast<cd>() * MCX)(0);
+  const VectorXcd MCX = M * (C * X);                              // n_u
+  const RowVectorXcd YBM = (Y.transpose() * B) * M;               // 1 x n_y
+  if (dv.dA.size()) s += (Y.transpose() * dv.dA.template cast<cd>() * X)(0);
+  if (dv.dB.size()) s += (Y.transpose() * dv.dB.template cast<cd>() * MCX)(0);
+  if (dv.dC.size()) s += (YBM * dv.dC.template cast<cd>() * X)(0);
+  if (dv.dD.size()) s += (YBM * dv.dD.template cast<cd>() * MCX)(0);
   return s;
 }
 
@@ -104,21 +107,24 @@ void validate_derivs(const char* where, const StateSpace<double>& v,
 /// Eigen-sensitivity of a crossing: returns false when Y^T X or the denominator vanishes.
 /// `mult` is the complex multiplier on G_v(i,j) that puts j omega on the closed loop;
 /// `Nk` is Y^T (dA/d parameter) X of the margin parameter itself.
-template <class = void>
+template <class Defer = void>
 bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
                           Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
                           const Eigen::VectorXcd& Y, std::complex<double> Nk,
                           const std::vector<VehicleDerivative>& dv, Eigen::VectorXd& out_v,
                           Eigen::MatrixXd& out_G) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using RowVectorXcd = ase::detail::dependent<Defer, Eigen::RowVectorXcd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using cd = std::complex<double>;
   const Index nu = v.B.cols(), ny = v.C.rows();
-  Eigen::MatrixXcd Gm = G.cast<cd>();
+  MatrixXcd Gm = G.template cast<cd>();
   Gm(i, j) *= mult;
-  const Eigen::MatrixXcd D = v.D.cast<cd>();
-  const Eigen::MatrixXcd Wy = (Eigen::MatrixXcd::Identity(ny, ny) - D * Gm).inverse();
-  const Eigen::MatrixXcd Wu = (Eigen::MatrixXcd::Identity(nu, nu) - Gm * D).inverse();
-  const Eigen::MatrixXcd M = Gm * Wy;
-  const Eigen::MatrixXcd B = v.B.cast<cd>(), C = v.C.cast<cd>();
+  const MatrixXcd D = v.D.template cast<cd>();
+  const MatrixXcd Wy = (MatrixXcd::Identity(ny, ny) - D * Gm).inverse();
+  const MatrixXcd Wu = (MatrixXcd::Identity(nu, nu) - Gm * D).inverse();
+  const MatrixXcd M = Gm * Wy;
+  const MatrixXcd B = v.B.template cast<cd>(), C = v.C.template cast<cd>();
   const cd yx = (Y.transpose() * X)(0);
   const double den = (Nk / yx).real();
   if (!(std::abs(yx) > 0) || !(std::abs(den) > 0) || !std::isfinite(den)) return false;
@@ -126,8 +132,8 @@ bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G,
   for (std::size_t k = 0; k < dv.size(); ++k)
     out_v(Index(k)) = -(ytdax(dv[k], B, C, M, X, Y) / yx).real() / den;
   // dAbar/dG_pq = B Wu E_pq Wy C (chain factor `mult` on the (i, j) entry)
-  const Eigen::RowVectorXcd a = Y.transpose() * B * Wu;  // 1 x n_u
-  const Eigen::VectorXcd b = Wy * (C * X);                 // n_y
+  const RowVectorXcd a = Y.transpose() * B * Wu;  // 1 x n_u
+  const VectorXcd b = Wy * (C * X);                 // n_y
   out_G.resize(nu, ny);
   for (Index q = 0; q < ny; ++q)
     for (Index p = 0; p < nu; ++p) {
@@ -146,11 +152,15 @@ bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G,
 /// \param derivatives one VehicleDerivative per structural design variable (may be empty)
 /// \return per-crossing and per-margin derivatives; status copies the margins' status when
 /// that is not ok (then nothing is computed).
-template <class = void>
+template <class Defer = void>
 SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
                                             const Eigen::MatrixXd& Gv,
                                             const SisoMargins<double>& margins,
                                             const std::vector<VehicleDerivative>& derivatives = {}) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using cd = std::complex<double>;
   const char* where = "ase::margins::siso_margin_sensitivities";
   detail::validate_vehicle(where, vehicle);
@@ -170,40 +180,40 @@ SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
 
   // ---- gain margins (6.21)-(6.28) ----
   for (const PhaseCrossover<double>& p : margins.phase_crossovers) {
-    Eigen::VectorXd dv = Eigen::VectorXd::Zero(nv);
-    Eigen::MatrixXd dG = Eigen::MatrixXd::Zero(nu, ny);
+    VectorXd dv = VectorXd::Zero(nv);
+    MatrixXd dG = MatrixXd::Zero(nu, ny);
     Status st = Status::ok;
     const double k = 1.0 / p.value;
     if (p.at_infinity) {
       // GM = 1/d_oc, d_oc = G_ij e_j^T W0 D e_i with W0 = (I - D G0)^{-1}
-      Eigen::MatrixXd G0 = Gv;
+      MatrixXd G0 = Gv;
       G0(i, j) = 0;
-      const Eigen::MatrixXd W0 = (Eigen::MatrixXd::Identity(ny, ny) - vehicle.D * G0).inverse();
-      const Eigen::RowVectorXd ejW = W0.row(j);
-      const Eigen::VectorXd rhs = G0 * W0 * vehicle.D.col(i) + Eigen::VectorXd::Unit(nu, i);
+      const MatrixXd W0 = (MatrixXd::Identity(ny, ny) - vehicle.D * G0).inverse();
+      const RowVectorXd ejW = W0.row(j);
+      const VectorXd rhs = G0 * W0 * vehicle.D.col(i) + VectorXd::Unit(nu, i);
       for (Index s = 0; s < nv; ++s) {
         const VehicleDerivative& D = derivatives[std::size_t(s)];
         const double dd = D.dD.size() ? Gv(i, j) * (ejW * D.dD * rhs)(0) : 0.0;
         dv(s) = -20.0 / ln10 * dd / d;
       }
-      const Eigen::RowVectorXd a = ejW * vehicle.D;  // (e_j^T W0 D)_p
-      const Eigen::VectorXd b = W0 * vehicle.D.col(i);
+      const RowVectorXd a = ejW * vehicle.D;  // (e_j^T W0 D)_p
+      const VectorXd b = W0 * vehicle.D.col(i);
       for (Index q = 0; q < ny; ++q)
         for (Index pp = 0; pp < nu; ++pp) {
           const double dd = (pp == i && q == j) ? d / Gv(i, j) : Gv(i, j) * a(pp) * b(q);
           dG(pp, q) = -20.0 / ln10 * dd / d;
         }
     } else {
-      Eigen::VectorXcd X, Y;
+      VectorXcd X, Y;
       const double w = p.omega;
       if (!loop_eigenvectors(ol.A, ol.b, ol.c, w, X, Y)) {
         st = Status::singular;
       } else {
         // dA_GM/dk = b c / (1 - d k)^2   (6.28)
-        const cd Nk = (Y.transpose() * ol.b.cast<cd>())(0) * (ol.c.cast<cd>() * X)(0) /
+        const cd Nk = (Y.transpose() * ol.b.template cast<cd>())(0) * (ol.c.template cast<cd>() * X)(0) /
                       ((1 - d * k) * (1 - d * k));
-        Eigen::VectorXd kv;
-        Eigen::MatrixXd kG;
+        VectorXd kv;
+        MatrixXd kG;
         if (!detail::crossing_sensitivity(vehicle, Gv, i, j, cd(k), X, Y, Nk, derivatives, kv, kG)) {
           st = Status::singular;
         } else {
@@ -219,13 +229,13 @@ SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
 
   // ---- phase margins (6.29)-(6.33) ----
   for (const GainCrossover<double>& g : margins.gain_crossovers) {
-    Eigen::VectorXd dv = Eigen::VectorXd::Zero(nv);
-    Eigen::MatrixXd dG = Eigen::MatrixXd::Zero(nu, ny);
+    VectorXd dv = VectorXd::Zero(nv);
+    MatrixXd dG = MatrixXd::Zero(nu, ny);
     Status st = Status::ok;
     if (g.at_infinity) {
       st = Status::degenerate;  // |d| = 1 is not differentiable as a crossing
     } else {
-      Eigen::VectorXcd X, Y;
+      VectorXcd X, Y;
       const double phi = g.phase_deg / rad2deg;
       if (!loop_eigenvectors(ol.A, ol.b, ol.c, g.omega, X, Y)) {
         st = Status::singular;
@@ -233,9 +243,9 @@ SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
         const cd e = std::exp(cd(0, phi));
         // dA_PM/dPM = -j e^{jPM} / (e^{jPM} - d)^2 b c   (6.33)
         const cd Nk = cd(0, -1) * e / ((e - d) * (e - d)) *
-                      (Y.transpose() * ol.b.cast<cd>())(0) * (ol.c.cast<cd>() * X)(0);
-        Eigen::VectorXd pv;
-        Eigen::MatrixXd pG;
+                      (Y.transpose() * ol.b.template cast<cd>())(0) * (ol.c.template cast<cd>() * X)(0);
+        VectorXd pv;
+        MatrixXd pG;
         if (!detail::crossing_sensitivity(vehicle, Gv, i, j, std::exp(cd(0, -phi)), X, Y, Nk,
                                           derivatives, pv, pG)) {
           st = Status::singular;
@@ -249,10 +259,10 @@ SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
     out.gain_crossover_dG.push_back(dG);
     out.gain_crossover_status.push_back(st);
   }
-  const auto pick = [](const auto& vs, int idx, Eigen::VectorXd& o) {
+  const auto pick = [](const auto& vs, int idx, VectorXd& o) {
     if (idx >= 0) o = vs[std::size_t(idx)];
   };
-  const auto pickG = [](const auto& vs, int idx, Eigen::MatrixXd& o) {
+  const auto pickG = [](const auto& vs, int idx, MatrixXd& o) {
     if (idx >= 0) o = vs[std::size_t(idx)];
   };
   pick(out.phase_crossover_dv, margins.gm_upper_index, out.gm_upper_db_dv);

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/bracketing.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/margins/siso.hpp"
 
 namespace ase::margins {
@@ -48,10 +49,12 @@ double sweep_root(const F& f, double a, double b, double fa, double fb, const Ma
 /// \brief SISO margins of an open loop from a frequency sweep on `omega` (positive,
 /// strictly increasing) plus the crossings at omega = 0 and infinity; same
 /// definitions and result type as siso_margins (double only).
-template <class = void>
+template <class Defer = void>
 SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
                                        const Eigen::VectorXd& omega,
                                        const MarginSweepOptions& opt = {}) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const char* where = "ase::margins::siso_margins_sweep";
   validate::finite(where, "omega", omega);
   validate::strictly_increasing(where, "omega", omega);
@@ -70,7 +73,7 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
     out.status = Status::ill_posed;
     return out;
   }
-  out.closed_loop_abscissa = spectral_abscissa(Eigen::MatrixXd(ol.A + ol.b * ol.c / (1 - d)));
+  out.closed_loop_abscissa = spectral_abscissa(MatrixXd(ol.A + ol.b * ol.c / (1 - d)));
   if (!(out.closed_loop_abscissa < 0)) {
     out.status = Status::unstable;
     return out;
@@ -84,7 +87,7 @@ SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
   };
   const auto fgain = [&](double w) { return std::log(std::abs(r(w))); };
   const Index N = omega.size();
-  Eigen::VectorXd fp(N), fg(N);
+  VectorXd fp(N), fg(N);
   for (Index k = 0; k < N; ++k) {
     const std::complex<double> T = r(omega(k));
     fp(k) = T.imag() / std::abs(T);

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/modes.hpp"
@@ -182,41 +183,43 @@ inline StripShapes strip_shapes(const StripWingParams& p, double y) {
 }
 
 /// Assumed-coordinate merged Q(ik) (rows: nh then loads; columns: nh, flap, gust).
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using cd = std::complex<double>;
   ASE_THROW_UNLESS(std::isfinite(k) && k >= 0.0,
                    "ase::models::strip_wing (exact): argument 'k' must be finite and >= 0; found " << k);
   const Eigen::Index n = strip_coordinates(p);
   const Eigen::Index nc = p.control ? 1 : 0, ng = p.gust ? 1 : 0, nl = p.loads ? 3 : 0;
-  Eigen::MatrixXcd Q = Eigen::MatrixXcd::Zero(n + nl, n + nc + ng);
+  MatrixXcd Q = MatrixXcd::Zero(n + nl, n + nc + ng);
   const double L = p.semispan, dy = L / p.n_strips, br = p.root_semichord;
   for (int s = 0; s < p.n_strips; ++s) {
     const double y = (s + 0.5) * dy;
     const double b = br * (1.0 - (1.0 - p.taper) * y / L);
     const bool flap = p.control && y >= p.flap_start * L;
     const double c = p.control ? p.c : 1.0;
-    const Eigen::Matrix<cd, 3, 4> F = theodorsen_matrix(k * b / br, p.a, c, b, 0.0);
+    const ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 4>> F = theodorsen_matrix(k * b / br, p.a, c, b, 0.0);
     const StripShapes sh = strip_shapes(p, y);
-    Eigen::MatrixXd G = sh.T;  // local coordinates [h/b; α]
+    MatrixXd G = sh.T;  // local coordinates [h/b; α]
     G.row(0) /= b;
-    const Eigen::MatrixXcd Gc = G.cast<cd>();
-    const Eigen::Matrix<cd, 2, 2> F2 = F.topLeftCorner<2, 2>();
+    const MatrixXcd Gc = G.template cast<cd>();
+    const ase::detail::dependent<Defer, Eigen::Matrix<cd, 2, 2>> F2 = F.template topLeftCorner<2, 2>();
     Q.topLeftCorner(n, n) += dy * (Gc.transpose() * F2 * Gc);
     // columns: flap, gust
     Eigen::Index col = n;
     if (p.control) {
-      if (flap) Q.block(0, col, n, 1) += dy * (Gc.transpose() * F.block<2, 1>(0, 2));
+      if (flap) Q.block(0, col, n, 1) += dy * (Gc.transpose() * F.template block<2, 1>(0, 2));
       ++col;
     }
-    if (p.gust) Q.block(0, col, n, 1) += dy * (Gc.transpose() * F.block<2, 1>(0, 3));
+    if (p.gust) Q.block(0, col, n, 1) += dy * (Gc.transpose() * F.template block<2, 1>(0, 3));
     if (nl == 3) {
       // lift (up) = -(1/b) (row h of F) x_loc; bending moment = y * lift; torque = row α
-      Eigen::Matrix<cd, 3, 4> R;
+      ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 4>> R;
       R.row(0) = -F.row(0) / b;
       R.row(1) = -y * F.row(0) / b;
       R.row(2) = F.row(1);
-      const Eigen::Matrix<cd, 3, 2> R2 = R.leftCols<2>();
+      const ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 2>> R2 = R.template leftCols<2>();
       Q.block(n, 0, 3, n) += dy * (R2 * Gc);
       Eigen::Index cc = n;
       if (p.control) {
@@ -233,8 +236,14 @@ Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
 
 /// \brief Build the strip-theory wing model, Q tabulated at `k` (root semichord).
 /// The assumed-mode structure uses n_quadrature Gauss points (default 4 (n_b + n_t) + 24).
-template <class = void>
+template <class Defer = void>
 ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using Matrix2d = ase::detail::dependent<Defer, Eigen::Matrix2d>;
+  using Vector2d = ase::detail::dependent<Defer, Eigen::Vector2d>;
+  using RowVector2d = ase::detail::dependent<Defer, Eigen::RowVector2d>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   p.validate();
   const char* w = "ase::models::strip_wing";
   ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
@@ -246,25 +255,25 @@ ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
   const Eigen::Index nc = p.control ? 1 : 0, nl = p.loads ? 3 : 0;
   const double L = p.semispan, br = p.root_semichord;
   const int nq = p.n_quadrature > 0 ? p.n_quadrature : int(4 * n + 24);
-  Eigen::VectorXd yq, wq;
+  VectorXd yq, wq;
   detail::gauss_legendre(nq, L, yq, wq);
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n), K = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXd Mhc = Eigen::MatrixXd::Zero(n, nc), MLh = Eigen::MatrixXd::Zero(nl, n),
-                  MLc = Eigen::MatrixXd::Zero(nl, nc);
+  MatrixXd M = MatrixXd::Zero(n, n), K = MatrixXd::Zero(n, n);
+  MatrixXd Mhc = MatrixXd::Zero(n, nc), MLh = MatrixXd::Zero(nl, n),
+                  MLc = MatrixXd::Zero(nl, nc);
   for (int q = 0; q < nq; ++q) {
     const double y = yq(q), b = br * (1.0 - (1.0 - p.taper) * y / L), r = b / br;
     const double m = p.mass_per_span * r * r, Sa = m * p.x_alpha * b, Ia = m * p.r_alpha2 * b * b;
     const double EI = p.EI * std::pow(r, p.stiffness_exponent), GJ = p.GJ * std::pow(r, p.stiffness_exponent);
     const detail::StripShapes sh = detail::strip_shapes(p, y);
-    Eigen::Matrix2d mm;
+    Matrix2d mm;
     mm << m, Sa, Sa, Ia;
     M += wq(q) * (sh.T.transpose() * mm * sh.T);
     K += wq(q) * (EI * sh.h2 * sh.h2.transpose() + GJ * sh.a1 * sh.a1.transpose());
     const bool flap = p.control && y >= p.flap_start * L;
     const double Sb = m * b * p.x_beta, Iab = m * b * b * (p.r_beta2 + (p.c - p.a) * p.x_beta);
-    if (flap) Mhc += wq(q) * (sh.T.transpose() * Eigen::Vector2d(Sb, Iab));
+    if (flap) Mhc += wq(q) * (sh.T.transpose() * Vector2d(Sb, Iab));
     if (nl == 3) {
-      const Eigen::RowVector2d lift(-m, -Sa), tq(Sa, Ia);
+      const RowVector2d lift(-m, -Sa), tq(Sa, Ia);
       MLh.row(0) += wq(q) * (lift * sh.T);
       MLh.row(1) += wq(q) * y * (lift * sh.T);
       MLh.row(2) += wq(q) * (tq * sh.T);
@@ -319,38 +328,38 @@ ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
     const double w2max = std::max(md.omega2.cwiseAbs().maxCoeff(), 1e-300);
     for (Eigen::Index j = 0; j < n; ++j)
       if (std::abs(md.omega2(j)) <= 1e-10 * w2max) md.omega2(j) = 0.0;
-    const Eigen::MatrixXd P = md.psi;
-    s.Mhh = Eigen::MatrixXd::Identity(n, n);
+    const MatrixXd P = md.psi;
+    s.Mhh = MatrixXd::Identity(n, n);
     s.Khh = md.omega2.asDiagonal();
-    s.Bhh = Eigen::MatrixXd::Zero(n, n);
+    s.Bhh = MatrixXd::Zero(n, n);
     for (Eigen::Index j = 0; j < n; ++j) s.Bhh(j, j) = p.structural_damping_g * std::sqrt(std::max(md.omega2(j), 0.0));
     s.Mhc = P.transpose() * Mhc;   // (2.29)
     s.MLh = MLh * P;               // (2.36)
     s.MLc = MLc;
-    s.psi = Eigen::MatrixXd::Identity(n, n);
+    s.psi = MatrixXd::Identity(n, n);
     s.omega2 = md.omega2;
     t = modal::transform(t, P);    // (2.42)
     const StripWingParams pc = p;
     out.exact = [pc, P](double kk) {
       AeroTable one;
-      one.k = Eigen::VectorXd::Constant(1, kk);
+      one.k = VectorXd::Constant(1, kk);
       one.nh = detail::strip_coordinates(pc); one.nc = pc.control ? 1 : 0; one.ng = pc.gust ? 1 : 0;
       one.nl = pc.loads ? 3 : 0; one.semichord = pc.root_semichord;
       one.Q.push_back(detail::strip_wing_q(pc, kk));
-      return Eigen::MatrixXcd(modal::transform(one, P).Q[0]);
+      return MatrixXcd(modal::transform(one, P).Q[0]);
     };
   } else {
     s.Mhh = M;
     s.Khh = K;
     const modal::Modes<double> md = modal::modified_modes(K, M);
-    Eigen::VectorXd gw(n);
+    VectorXd gw(n);
     for (Eigen::Index j = 0; j < n; ++j) gw(j) = p.structural_damping_g * std::sqrt(std::max(md.omega2(j), 0.0));
     // B = M ψ diag(g ω) ψᵀ M: the same modal damping expressed in assumed coordinates
     s.Bhh = M * md.psi * gw.asDiagonal() * md.psi.transpose() * M;
     s.Mhc = Mhc;
     s.MLh = MLh;
     s.MLc = MLc;
-    s.psi = Eigen::MatrixXd::Identity(n, n);
+    s.psi = MatrixXd::Identity(n, n);
     s.omega2 = md.omega2;
     const StripWingParams pc = p;
     out.exact = [pc](double kk) { return detail::strip_wing_q(pc, kk); };
@@ -369,8 +378,9 @@ ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
 /// benchmarks: rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre),
 /// 3 + 3 elastic shapes, 2 modes without aerodynamic coupling (their Q terms are
 /// round-off), Q at 15 k log-spaced from 0.001 to 10 and no k = 0, as a SOL 145 table.
-template <class = void>
+template <class Defer = void>
 ModelData free_free_strip_wing() {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   StripWingParams p;
   p.free_root = true;
   p.fuselage_mass = 400;
@@ -380,7 +390,7 @@ ModelData free_free_strip_wing() {
   p.n_bending = 3;
   p.n_torsion = 3;
   p.n_strips = 20;
-  Eigen::VectorXd k(15);
+  VectorXd k(15);
   for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
   return strip_wing(p, k);
 }
@@ -390,8 +400,9 @@ ModelData free_free_strip_wing() {
 /// shapes, then rigid plunge (mode 4) and pitch (mode 5) in assumed coordinates (no
 /// normal-mode transform, so they stay pure rigid motions), 12 strips, a gust column, Q at
 /// 12 k log-spaced from 0.001 to 3 and no k = 0.
-template <class = void>
+template <class Defer = void>
 ModelData free_free_gust_strip_wing() {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   StripWingParams p;
   p.free_root = true;
   p.fuselage_mass = 400;
@@ -402,7 +413,7 @@ ModelData free_free_gust_strip_wing() {
   p.n_strips = 12;
   p.gust = true;
   p.normal_modes = false;
-  Eigen::VectorXd k(12);
+  VectorXd k(12);
   for (int l = 0; l < 12; ++l) k(l) = 0.001 * std::pow(3000.0, l / 11.0);
   return strip_wing(p, k);
 }

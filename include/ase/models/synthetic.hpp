@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/approximation.hpp"
 
@@ -50,8 +51,10 @@ struct SyntheticModel {
 ///
 /// Entries of A0, A1, A2, D, E are uniform in [-1, 1] (A2 scaled by 0.1 so the
 /// k^2 term does not dominate at the highest k). Deterministic for a seed.
-template <class = void>
+template <class Defer = void>
 SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::VectorXd& k) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const char* where = "ase::models::synthetic_rational";
   ASE_THROW_UNLESS(o.nh >= 1, where << ": argument 'nh' must be >= 1; found " << o.nh);
   ASE_THROW_UNLESS(o.nc >= 0 && o.ng >= 0 && o.nl >= 0,
@@ -65,13 +68,13 @@ SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::Vector
   std::mt19937 gen(o.seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   auto rnd = [&](Eigen::Index r, Eigen::Index c) {
-    Eigen::MatrixXd m(r, c);
+    MatrixXd m(r, c);
     for (Eigen::Index j = 0; j < c; ++j)
       for (Eigen::Index i = 0; i < r; ++i) m(i, j) = U(gen);
     return m;
   };
   const double kmax = std::max(k.maxCoeff(), 1e-3);
-  Eigen::VectorXd roots = o.roots;
+  VectorXd roots = o.roots;
   if (roots.size() == 0) {
     ASE_THROW_UNLESS(o.lags >= 1, where << ": argument 'lags' must be >= 1; found " << o.lags);
     roots.resize(o.lags);
@@ -101,7 +104,7 @@ SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::Vector
   } else {
     const Eigen::Index na = n_lags * o.nh;
     a.R.resize(na);
-    a.D = Eigen::MatrixXd::Zero(rows, na);
+    a.D = MatrixXd::Zero(rows, na);
     for (Eigen::Index n = 0; n < n_lags; ++n)
       for (Eigen::Index i = 0; i < o.nh; ++i) {
         a.R(n * o.nh + i) = roots(n);
@@ -115,11 +118,11 @@ SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::Vector
   t.nh = o.nh; t.nc = o.nc; t.ng = o.ng; t.nl = o.nl;
   t.semichord = o.semichord;
   t.Q.resize(std::size_t(k.size()));
-  Eigen::MatrixXd re, im;
+  MatrixXd re, im;
   for (Eigen::Index l = 0; l < k.size(); ++l) {
     a.evaluate_ik(k(l), re, im);
-    t.Q[std::size_t(l)] = re.cast<std::complex<double>>() +
-                          std::complex<double>(0, 1) * im.cast<std::complex<double>>();
+    t.Q[std::size_t(l)] = re.template cast<std::complex<double>>() +
+                          std::complex<double>(0, 1) * im.template cast<std::complex<double>>();
   }
   return m;
 }

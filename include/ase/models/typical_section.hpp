@@ -37,6 +37,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"
@@ -121,7 +122,7 @@ inline TFunctions t_functions(double a, double c) {
 /// Full 3 x 4 merged aerodynamic matrix [Q(ik) for h/b, α, β | gust] of the section,
 /// rows = generalized forces on h/b, α, β. The β-row gust entry is not computed (0)
 /// because the hinge moment of a convected gust needs the full chordwise load.
-template <class = void>
+template <class Defer = void>
 Eigen::Matrix<std::complex<double>, 3, 4> theodorsen_matrix(double k, double a, double c, double b,
                                                             double xg) {
   using cd = std::complex<double>;
@@ -134,7 +135,7 @@ Eigen::Matrix<std::complex<double>, 3, 4> theodorsen_matrix(double k, double a, 
   const cd r_h = i * k;
   const cd r_a = 1.0 + i * k * (0.5 - a);
   const cd r_b = (t.T10 + i * k * t.T11 / 2.0) / pi;
-  Eigen::Matrix<cd, 3, 4> Q = Eigen::Matrix<cd, 3, 4>::Zero();
+  ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 4>> Q = Eigen::Matrix<cd, 3, 4>::Zero();
   // Lift (up) L = 2 q π b {...}; generalized force on h/b is -b L, so row = 2π b² {...}.
   Q(0, 0) = -k2 + 2.0 * C * r_h;
   Q(0, 1) = i * k + a * k2 + 2.0 * C * r_a;
@@ -219,12 +220,13 @@ inline void TypicalSectionParams::validate() const {
 
 namespace detail {
 /// Merged Q of the section for the partition implied by p.
-template <class = void>
+template <class Defer = void>
 Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double k) {
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   ASE_THROW_UNLESS(std::isfinite(k) && k >= 0.0,
                    "ase::models::typical_section (exact): argument 'k' must be finite and >= 0; found " << k);
   const double c = p.flap == FlapKind::none ? 1.0 : p.c;
-  const Eigen::Matrix<std::complex<double>, 3, 4> F =
+  const ase::detail::dependent<Defer, Eigen::Matrix<std::complex<double>, 3, 4>> F =
       theodorsen_matrix(k, p.a, c, p.semichord, p.gust_reference);
   const Eigen::Index nh = p.flap == FlapKind::structural ? 3 : 2;
   const Eigen::Index nc = p.flap == FlapKind::control ? 1 : 0;
@@ -233,7 +235,7 @@ Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double k) {
   std::vector<int> cols = {0, 1};
   if (p.flap != FlapKind::none) cols.push_back(2);
   if (p.gust) cols.push_back(3);
-  Eigen::MatrixXcd Q(nh + nl, nh + nc + ng);
+  MatrixXcd Q(nh + nl, nh + nc + ng);
   for (Eigen::Index j = 0; j < Q.cols(); ++j) {
     for (Eigen::Index i = 0; i < nh; ++i) Q(i, j) = F(i, cols[size_t(j)]);
     if (nl == 2) {
@@ -248,8 +250,11 @@ Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, double k) {
 /// \brief Build the typical-section model: structure, Q tabulated at `k`, and the exact Q.
 /// \param p parameters (validated)
 /// \param k reduced frequencies (semichord), finite, >= 0, strictly increasing, at least one
-template <class = void>
+template <class Defer = void>
 ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& k) {
+  using Matrix3d = ase::detail::dependent<Defer, Eigen::Matrix3d>;
+  using Vector3d = ase::detail::dependent<Defer, Eigen::Vector3d>;
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   p.validate();
   const char* w = "ase::models::typical_section";
   ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
@@ -262,13 +267,13 @@ ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& 
   const double mb2 = m * b * b;
   const double wa = p.omega_alpha, wh = p.omega_ratio * wa, wb = p.omega_beta_ratio * wa;
   // Full 3-DOF inertia (coordinates h/b, α, β), work-conjugate forces [b P, M_α, M_β].
-  Eigen::Matrix3d M3;
+  Matrix3d M3;
   const double iab = p.r_beta2 + (p.c - p.a) * p.x_beta;
   M3 << 1.0, p.x_alpha, p.x_beta,
         p.x_alpha, p.r_alpha2, iab,
         p.x_beta, iab, p.r_beta2;
   M3 *= mb2;
-  const Eigen::Vector3d K3 = mb2 * Eigen::Vector3d(wh * wh, p.r_alpha2 * wa * wa, p.r_beta2 * wb * wb);
+  const Vector3d K3 = mb2 * Vector3d(wh * wh, p.r_alpha2 * wa * wa, p.r_beta2 * wb * wb);
 
   const Eigen::Index nh = p.flap == FlapKind::structural ? 3 : 2;
   const Eigen::Index nc = p.flap == FlapKind::control ? 1 : 0;
@@ -278,19 +283,19 @@ ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& 
   auto& s = out.structure;
   s.Mhh = M3.topLeftCorner(nh, nh);
   s.Khh = K3.head(nh).asDiagonal();
-  s.Bhh = Eigen::MatrixXd::Zero(nh, nh);
+  s.Bhh = MatrixXd::Zero(nh, nh);
   for (Eigen::Index i = 0; i < nh; ++i)
     s.Bhh(i, i) = p.structural_damping_g * std::sqrt(s.Khh(i, i) * s.Mhh(i, i));
   s.Mhc = M3.block(0, 2, nh, nc);
-  s.psi = Eigen::MatrixXd::Identity(nh, nh);
-  s.omega2 = Eigen::Vector3d(wh * wh, wa * wa, wb * wb).head(nh);
-  s.MLh = Eigen::MatrixXd::Zero(nl, nh);
-  s.MLc = Eigen::MatrixXd::Zero(nl, nc);
+  s.psi = MatrixXd::Identity(nh, nh);
+  s.omega2 = Vector3d(wh * wh, wa * wa, wb * wb).head(nh);
+  s.MLh = MatrixXd::Zero(nl, nh);
+  s.MLc = MatrixXd::Zero(nl, nc);
   if (nl == 2) {
     // (2.33): P_L^i = -M_Lh ξ̈ - M_Lc δ̈. Lift (up) gains +m b (ξ̈1 + x_α α̈ + x_β β̈) from the
     // d'Alembert force of the downward acceleration; the EA moment loses row 2 of M.
-    const Eigen::Vector3d lift = -(m * b) * Eigen::Vector3d(1.0, p.x_alpha, p.x_beta);
-    const Eigen::Vector3d mom = M3.row(1).transpose();
+    const Vector3d lift = -(m * b) * Vector3d(1.0, p.x_alpha, p.x_beta);
+    const Vector3d mom = M3.row(1).transpose();
     s.MLh.row(0) = lift.head(nh).transpose();
     s.MLh.row(1) = mom.head(nh).transpose();
     if (nc == 1) { s.MLc(0, 0) = lift(2); s.MLc(1, 0) = mom(2); }

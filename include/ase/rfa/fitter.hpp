@@ -39,6 +39,7 @@
 
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -313,16 +314,19 @@ struct ErrorReport {
 };
 
 /// Weighted error (3.7) of double coefficients over the first `rows` rows.
-template <class = void>
+template <class Defer = void>
 ErrorReport weighted_error_of(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
                               const Approximation<double>& v, Eigen::Index rows) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   ErrorReport e;
   const Eigen::Index nc = t.cols(), na = v.R.size();
-  e.per_term = Eigen::MatrixXd::Zero(rows, nc);
-  e.per_k = Eigen::VectorXd::Zero(t.size());
+  e.per_term = MatrixXd::Zero(rows, nc);
+  e.per_k = VectorXd::Zero(t.size());
   // Lag part of (3.5)-(3.6) at k: D diag(k^2 / (k^2 + r^2)) E and D diag(-k r / (k^2 + r^2)) E,
   // one product D [Kr E, Ki E] (rows x 2 nc) per k
-  Eigen::MatrixXd KE(na, 2 * nc), F(rows, 2 * nc);
+  MatrixXd KE(na, 2 * nc), F(rows, 2 * nc);
   for (Eigen::Index l = 0; l < t.size(); ++l) {
     const double k = t.k(l), k2 = k * k;
     for (Eigen::Index n = 0; n < na; ++n) {
@@ -331,8 +335,8 @@ ErrorReport weighted_error_of(const AeroTable& t, const std::vector<Eigen::Matri
       KE.row(n).tail(nc) = (-k * v.R(n) / den) * v.E.row(n);
     }
     F.noalias() = v.D.topRows(rows) * KE;
-    const Eigen::MatrixXcd& Q = t.Q[std::size_t(l)];
-    const Eigen::MatrixXd& Wl = W[std::size_t(l)];
+    const MatrixXcd& Q = t.Q[std::size_t(l)];
+    const MatrixXd& Wl = W[std::size_t(l)];
     for (Eigen::Index j = 0; j < nc; ++j)
       for (Eigen::Index i = 0; i < rows; ++i) {
         const double w2 = Wl(i, j) * Wl(i, j);
@@ -712,6 +716,8 @@ class TermSolver {
  private:
   template <class MC, class VB, class VX>
   Status solve_spd(const MC& C, const VB& b, VX& x) {
+    using MatrixXd = ase::detail::dependent<MC, Eigen::MatrixXd>;
+    using VectorXd = ase::detail::dependent<MC, Eigen::VectorXd>;
     if (C.rows() == 0) { x.resize(0); return Status::ok; }
     Eigen::LDLT<MC> ldlt(C);
     double dmax = 0, dmin = std::numeric_limits<double>::infinity();
@@ -727,11 +733,11 @@ class TermSolver {
           // the symmetric eigensolver, eigenvalues below 1e-13 of the largest dropped (the
           // fit instantiates that solver anyway; an orthogonal decomposition cost 7 s more
           // of g++ -O1 per translation unit)
-          const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(C)};
+          const Eigen::SelfAdjointEigenSolver<MatrixXd> es{MatrixXd(C)};
           if (es.info() != Eigen::Success) return Status::singular;
-          const Eigen::VectorXd& lam = es.eigenvalues();
+          const VectorXd& lam = es.eigenvalues();
           const double lmax = lam.cwiseAbs().maxCoeff();
-          Eigen::VectorXd y = es.eigenvectors().transpose() * Eigen::VectorXd(b);
+          VectorXd y = es.eigenvectors().transpose() * VectorXd(b);
           for (Eigen::Index n = 0; n < y.size(); ++n) y(n) = std::abs(lam(n)) > 1e-13 * lmax ? y(n) / lam(n) : 0.0;
           x = es.eigenvectors() * y;
           ++rank_deficient_;
@@ -931,13 +937,15 @@ struct MinimumState {
                                      const detail::ConstraintGrid& g,
                                      const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
                                      const FitOptions& o) {
+    using MatrixXd = ase::detail::dependent<Scalar, Eigen::MatrixXd>;
+    using VectorXd = ase::detail::dependent<Scalar, Eigen::VectorXd>;
     const Eigen::Index nh = t.nh, n_lags = r.size();
-    Eigen::MatrixXd D0 = Eigen::MatrixXd::Zero(nh, n_lags);
+    MatrixXd D0 = MatrixXd::Zero(nh, n_lags);
     for (Eigen::Index i = 0; i < nh; ++i) D0(i, i % n_lags) = 1.0;
     for (Eigen::Index n = nh; n < n_lags; ++n) D0(n % nh, n) = 1.0;
     FitOptions ro = o;
     ro.fit_loads = false;
-    const Eigen::VectorXd rv = value_of(r);
+    const VectorXd rv = value_of(r);
     FitResult<double> rg;
     try {
       rg = Roger::run<double>(where, t, W, g, rv, ro);
@@ -946,16 +954,16 @@ struct MinimumState {
     }
     if (rg.status != Status::ok) return D0;
     for (Eigen::Index n = 0; n < n_lags; ++n) {
-      const Eigen::MatrixXd L = rg.approximation.E.middleRows(n * nh, nh);
+      const MatrixXd L = rg.approximation.E.middleRows(n * nh, nh);
       if (!(L.norm() > 0)) continue;
       // the leading left singular vector of L is the eigenvector of L L^T of the largest
       // eigenvalue: a symmetric eigensolver of nh x nh, which validate::spsd instantiates
       // anyway, instead of an SVD (BDCSVD alone cost 24 s of g++ -O1 in every translation
       // unit that fits). Squaring the singular values costs this vector no accuracy that
       // matters: it is the iteration's starting point. Sign: its largest entry positive.
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(L * L.transpose()));
+      const Eigen::SelfAdjointEigenSolver<MatrixXd> es(MatrixXd(L * L.transpose()));
       if (es.info() != Eigen::Success) continue;
-      Eigen::VectorXd u = es.eigenvectors().col(nh - 1);
+      VectorXd u = es.eigenvectors().col(nh - 1);
       Eigen::Index imax = 0;
       u.cwiseAbs().maxCoeff(&imax);
       if (u(imax) < 0) u = -u;
@@ -975,6 +983,7 @@ struct MinimumState {
                         const detail::ConstraintGrid& g,
                         const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& r,
                         const FitOptions& o) const {
+    using MatrixXd = ase::detail::dependent<Scalar, Eigen::MatrixXd>;
     using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
     using V = Eigen::Matrix<Scalar, NLag, 1>;
     const Eigen::Index nh = t.nh, nc = t.cols(), n_lags = r.size();
@@ -1005,7 +1014,7 @@ struct MinimumState {
                                   "found row " << i << " zero");
       a.D.topRows(nh) = ms.initial_D.template cast<Scalar>();
     } else {
-      const Eigen::MatrixXd D0 = roger_start(where, t, W, g, r, o);
+      const MatrixXd D0 = roger_start(where, t, W, g, r, o);
       a.D.topRows(nh) = D0.template cast<Scalar>();
     }
     const V rr = r;

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "ase/core/dependent.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/rfa/fitter.hpp"
 
@@ -51,14 +52,15 @@ namespace detail {
 /// \brief \f$\varepsilon_h^2\f$ and its gradient with respect to the n_l distinct
 /// roots at fixed free coefficients (envelope theorem), by dual numbers.
 /// `root_of[a]` maps aerodynamic state a of R to its distinct root.
-template <class = void>
+template <class Defer = void>
 double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
                              const ConstraintGrid& g, const Approximation<double>& a,
                              const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
                              Eigen::VectorXd& grad) {
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using D = ase::dual<double>;
   const Eigen::Index n_lags = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
-  Eigen::Matrix<D, Eigen::Dynamic, 1> R(na);
+  ase::detail::dependent<Defer, Eigen::Matrix<D, Eigen::Dynamic, 1>> R(na);
   for (Eigen::Index s = 0; s < na; ++s) R(s) = D::variable(r(root_of[std::size_t(s)]), root_of[std::size_t(s)], n_lags);
   auto Kd = [&](double k, Eigen::Index s) { return D(1.0) / (D(k * k) + R(s) * R(s)); };
   D f(0.0);
@@ -88,7 +90,7 @@ double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::Matrix
         f += w * w * (re * re + im * im);
       }
     }
-  grad = f.derivatives().size() ? Eigen::VectorXd(f.derivatives()) : Eigen::VectorXd::Zero(n_lags);
+  grad = f.derivatives().size() ? VectorXd(f.derivatives()) : VectorXd::Zero(n_lags);
   return f.value();
 }
 
@@ -101,6 +103,8 @@ template <class Method, class Weighting, class ConstraintPolicy>
 RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, ConstraintPolicy>& fitter,
                                       const AeroTable& table, const Eigen::VectorXd& roots,
                                       const RootOptimizationOptions& opt = {}) {
+  using MatrixXd = ase::detail::dependent<Method, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Method, Eigen::VectorXd>;
   const char* where = "ase::rfa::optimize_roots";
   table.validate(where);
   validate_roots(where, roots);
@@ -108,7 +112,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
                                                   << opt.max_iterations);
   ASE_THROW_UNLESS(opt.min_separation > 0 && opt.min_separation < 1,
                    where << ": argument 'min_separation' must be in (0, 1); found " << opt.min_separation);
-  const std::vector<Eigen::MatrixXd> W = fitter.weighting().weights(table);
+  const std::vector<MatrixXd> W = fitter.weighting().weights(table);
   detail::validate_request(where, table, W);
   detail::check_default_set<ConstraintPolicy>(where, fitter.options().constraints);
   const detail::ConstraintGrid g = detail::resolve_constraints(
@@ -122,18 +126,18 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   fo.fit_loads = false;
   RootOptimizationResult res;
   res.roots_before = roots;
-  auto evaluate = [&](const Eigen::VectorXd& r, FitResult<double>& fit, Eigen::VectorXd& grad) {
+  auto evaluate = [&](const VectorXd& r, FitResult<double>& fit, VectorXd& grad) {
     fit = fitter.method().template run<double>(where, table, W, g, r, fo);
     return detail::error_h2_and_gradient(table, W, g, fit.approximation, r, root_of, grad);
   };
-  auto separated = [&](const Eigen::VectorXd& r) {
+  auto separated = [&](const VectorXd& r) {
     const double s = r.cwiseAbs().maxCoeff();
     for (Eigen::Index n = 0; n < r.size(); ++n)
       for (Eigen::Index m = 0; m < n; ++m)
         if (std::abs(r(n) - r(m)) < opt.min_separation * s) return false;
     return true;
   };
-  Eigen::VectorXd r = roots, gr;
+  VectorXd r = roots, gr;
   FitResult<double> fit;
   double f = evaluate(r, fit, gr);
   res.error_before = fit.error_h;
@@ -141,19 +145,19 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
     res.status = fit.status;
     res.message = "inner fit at the starting roots: " + fit.message;
   }
-  Eigen::VectorXd u = (-r.array()).log().matrix();
-  Eigen::VectorXd gu = gr.cwiseProduct(r);  // dr/du = r
-  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n_lags, n_lags);  // inverse Hessian estimate
+  VectorXd u = (-r.array()).log().matrix();
+  VectorXd gu = gr.cwiseProduct(r);  // dr/du = r
+  MatrixXd H = MatrixXd::Identity(n_lags, n_lags);  // inverse Hessian estimate
   bool converged = false;
   for (int it = 0; it < opt.max_iterations && res.status == Status::ok; ++it) {
-    Eigen::VectorXd p = -(H * gu);
+    VectorXd p = -(H * gu);
     if (p.dot(gu) >= 0) { H.setIdentity(); p = -gu; }
     const double pmax = p.cwiseAbs().maxCoeff();
     if (!(pmax > 0)) { converged = true; break; }
     if (pmax > opt.max_step) p *= opt.max_step / pmax;
     double step = 1.0;
     bool accepted = false;
-    Eigen::VectorXd un, rn, gn;
+    VectorXd un, rn, gn;
     FitResult<double> fn;
     double fnv = f;
     for (int ls = 0; ls < 30; ++ls, step *= 0.5) {
@@ -165,12 +169,12 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
       if (fnv <= f + 1e-4 * step * p.dot(gu)) { accepted = true; break; }
     }
     if (!accepted) { converged = true; break; }  // no descent left along the gradient
-    const Eigen::VectorXd gun = gn.cwiseProduct(rn);
-    const Eigen::VectorXd s = un - u, y = gun - gu;
+    const VectorXd gun = gn.cwiseProduct(rn);
+    const VectorXd s = un - u, y = gun - gu;
     const double sy = s.dot(y);
     if (sy > 1e-14 * s.norm() * y.norm()) {  // BFGS update of the inverse Hessian
       const double rho = 1.0 / sy;
-      const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n_lags, n_lags);
+      const MatrixXd I = MatrixXd::Identity(n_lags, n_lags);
       H = (I - rho * s * y.transpose()) * H * (I - rho * y * s.transpose()) + rho * s * s.transpose();
     }
     const double fold = f;
@@ -188,7 +192,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   res.error_after = fit.error_h;
   // the final fit with the load rows, at the optimized roots, through Fitter::fit so that
   // it reports what every fit reports (steady_k and its note, the degenerate status)
-  res.fit = fitter.fit(table, Eigen::VectorXd(r));
+  res.fit = fitter.fit(table, VectorXd(r));
   return res;
 }
 

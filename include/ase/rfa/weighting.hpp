@@ -21,6 +21,7 @@
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
+#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/modal/generalized.hpp"
@@ -51,10 +52,11 @@ inline const char* to_string(WeightingChoice w) noexcept {
 /// \brief All weights 1 (section 3.5: "uniform, with all W_ijl = 1").
 struct UniformWeighting {
   /// \brief One matrix of ones per tabulated k.
-  template <class = void>
+  template <class Defer = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
-    return std::vector<Eigen::MatrixXd>(std::size_t(t.size()),
-                                        Eigen::MatrixXd::Ones(t.rows(), t.cols()));
+    using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+    return std::vector<MatrixXd>(std::size_t(t.size()),
+                                        MatrixXd::Ones(t.rows(), t.cols()));
   }
 };
 
@@ -70,14 +72,15 @@ namespace detail {
 /// (normalization, the upscale of (3.38)) fits noise with weights ~1e16 larger than
 /// the rest, which makes the least-squares problems singular.
 /// \param mx per-term maximum |Q| over k; \param block_max per-term maximum over its block
-template <class = void>
+template <class Defer = void>
 void term_scales(const AeroTable& t, Eigen::MatrixXd& mx, Eigen::MatrixXd& block_max) {
-  mx = Eigen::MatrixXd::Zero(t.rows(), t.cols());
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  mx = MatrixXd::Zero(t.rows(), t.cols());
   for (Eigen::Index l = 0; l < t.size(); ++l)
     for (Eigen::Index j = 0; j < t.cols(); ++j)
       for (Eigen::Index i = 0; i < t.rows(); ++i)
         mx(i, j) = std::max(mx(i, j), std::abs(t.Q[std::size_t(l)](i, j)));
-  block_max = Eigen::MatrixXd::Zero(t.rows(), t.cols());
+  block_max = MatrixXd::Zero(t.rows(), t.cols());
   const Eigen::Index rg[3] = {0, t.nh, t.rows()};
   const Eigen::Index cg[4] = {0, t.nh, t.nh + t.nc, t.cols()};
   for (int a = 0; a < 2; ++a)
@@ -105,18 +108,19 @@ struct NormalizationWeighting {
   double null_tolerance = 1e-9;  ///< relative size below which a term is null (round-off)
 
   /// \brief The normalization weights, one matrix per tabulated k.
-  template <class = void>
+  template <class Defer = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
-    Eigen::MatrixXd mx, bm;
+    using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+    MatrixXd mx, bm;
     detail::term_scales(t, mx, bm);
-    Eigen::MatrixXd w(t.rows(), t.cols());
+    MatrixXd w(t.rows(), t.cols());
     for (Eigen::Index j = 0; j < t.cols(); ++j)
       for (Eigen::Index i = 0; i < t.rows(); ++i) {
         if (!(bm(i, j) > 0)) w(i, j) = 1.0;
         else if (mx(i, j) <= null_tolerance * bm(i, j)) w(i, j) = 1.0 / bm(i, j);
         else w(i, j) = 1.0 / mx(i, j);
       }
-    return std::vector<Eigen::MatrixXd>(std::size_t(t.size()), w);
+    return std::vector<MatrixXd>(std::size_t(t.size()), w);
   }
 };
 
@@ -184,59 +188,65 @@ struct PhysicalWeighting {
   double singular_floor = 1e-6;
 
   /// \brief The flutter matrix \f$C_{hh}(ik)\f$ of Eq. (3.31) at table index l.
-  template <class = void>
+  template <class Defer = void>
   Eigen::MatrixXcd flutter_matrix(const AeroTable& t, Eigen::Index l) const {
+    using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+    using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
     const double V = flight.velocity, b = flight.semichord, q = flight.dynamic_pressure();
     const double k = t.k(l);
     const Eigen::Index nh = t.nh;
-    Eigen::VectorXd wh(nh);
+    VectorXd wh(nh);
     for (Eigen::Index i = 0; i < nh; ++i)
       wh(i) = structure.omega2.size() == nh ? std::sqrt(std::max(0.0, structure.omega2(i)))
                                             : std::sqrt(structure.Khh(i, i) / structure.Mhh(i, i));
     const std::complex<double> I(0, 1);
-    Eigen::MatrixXcd C = (-(k * k * V * V / (b * b)) * structure.Mhh).cast<std::complex<double>>();
-    C += (I * (k * V * g / b)) * (wh.asDiagonal() * structure.Mhh).cast<std::complex<double>>();
-    C += structure.Khh.cast<std::complex<double>>();
+    MatrixXcd C = (-(k * k * V * V / (b * b)) * structure.Mhh).template cast<std::complex<double>>();
+    C += (I * (k * V * g / b)) * (wh.asDiagonal() * structure.Mhh).template cast<std::complex<double>>();
+    C += structure.Khh.template cast<std::complex<double>>();
     C += q * t.Qhh(l);
     return C;
   }
 
   /// \brief Unmodified weights \f$\bar W\f$ of Eqs. (3.32), (3.34), (3.36) for the
   /// h rows (nh x (nh+nc+nG) per k), before widening and scaling.
-  template <class = void>
+  template <class Defer = void>
   std::vector<Eigen::MatrixXd> raw_weights(const AeroTable& t) const {
+    using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+    using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+    using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+    using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
     check(t);
     const double V = flight.velocity, b = flight.semichord, q = flight.dynamic_pressure();
     const Eigen::Index nh = t.nh, nc = t.nc, ng = t.ng;
-    std::vector<Eigen::MatrixXd> Wb(std::size_t(t.size()));
+    std::vector<MatrixXd> Wb(std::size_t(t.size()));
     for (Eigen::Index l = 0; l < t.size(); ++l) {
       const double k = t.k(l);
-      const Eigen::MatrixXcd C = flutter_matrix(t, l);
+      const MatrixXcd C = flutter_matrix(t, l);
       // C^-1 by the SVD with the small singular values floored: finite weights where
       // C_hh is singular (rigid-body modes at k -> 0), C^-1 exactly elsewhere
       // (C is square: no QR preconditioner, which JacobiSVD runs only for rectangular input)
-      Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      const Eigen::VectorXd sv = svd.singularValues();
+      Eigen::JacobiSVD<MatrixXcd, Eigen::NoQRPreconditioner> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const VectorXd sv = svd.singularValues();
       ASE_THROW_UNLESS(sv.size() == 0 || (std::isfinite(sv(0)) && sv(0) > 0),
                        "ase::rfa::PhysicalWeighting: argument 'flight' must give a nonzero flutter "
                        "matrix C_hh(ik) of Eq. (3.31); found C_hh = 0 at k = " << k);
-      Eigen::VectorXd inv_sv(sv.size());
+      VectorXd inv_sv(sv.size());
       for (Eigen::Index n = 0; n < sv.size(); ++n) inv_sv(n) = 1.0 / std::max(sv(n), singular_floor * sv(0));
-      const Eigen::MatrixXcd Ci =
-          svd.matrixV() * inv_sv.cast<std::complex<double>>().asDiagonal() * svd.matrixU().adjoint();
-      Eigen::MatrixXd W(nh, t.cols());
+      const MatrixXcd Ci =
+          svd.matrixV() * inv_sv.template cast<std::complex<double>>().asDiagonal() * svd.matrixU().adjoint();
+      MatrixXd W(nh, t.cols());
       W.leftCols(nh) = q * Ci.cwiseAbs().transpose();  // (3.32)
       if (nc > 0) {
         const std::complex<double> s(0, k * V / b);
-        Eigen::VectorXcd T(nc);
+        VectorXcd T(nc);
         for (Eigen::Index j = 0; j < nc; ++j)
           T(j) = (control_gain.size() ? control_gain(j) : 1.0) * actuator(s);
-        const Eigen::MatrixXcd TPC = T.asDiagonal() * (phi_sh.cast<std::complex<double>>() * Ci);
+        const MatrixXcd TPC = T.asDiagonal() * (phi_sh.template cast<std::complex<double>>() * Ci);
         W.middleCols(nh, nc) = q * TPC.cwiseAbs().transpose();  // (3.34)
       }
       if (ng > 0) {
-        const Eigen::MatrixXcd PC = phi_zh.cast<std::complex<double>>() * Ci;
-        Eigen::VectorXd sq(ng);
+        const MatrixXcd PC = phi_zh.template cast<std::complex<double>>() * Ci;
+        VectorXd sq(ng);
         for (Eigen::Index j = 0; j < ng; ++j) {
           const double sig = gust_sigma.size() ? gust_sigma(j) : 1.0;
           const double x = k * gust_length / b;
@@ -252,11 +262,12 @@ struct PhysicalWeighting {
   }
 
   /// \brief Peak widening: n cycles of W(k_l) <- max(W(k_{l-1}), W(k_l), W(k_{l+1})).
-  template <class = void>
+  template <class Defer = void>
   static void widen(std::vector<Eigen::MatrixXd>& W, int cycles) {
+    using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
     const std::size_t nk = W.size();
     for (int c = 0; c < cycles; ++c) {
-      const std::vector<Eigen::MatrixXd> prev = W;
+      const std::vector<MatrixXd> prev = W;
       for (std::size_t l = 0; l < nk; ++l) {
         if (l > 0) W[l] = W[l].cwiseMax(prev[l - 1]);
         if (l + 1 < nk) W[l] = W[l].cwiseMax(prev[l + 1]);
@@ -308,13 +319,14 @@ struct PhysicalWeighting {
   }
 
   /// \brief Final weights (3.37) for all rows: physical for Q_h, normalization for Q_L.
-  template <class = void>
+  template <class Defer = void>
   std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const {
-    std::vector<Eigen::MatrixXd> Wh = raw_weights(t);
+    using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+    std::vector<MatrixXd> Wh = raw_weights(t);
     widen(Wh, n_wd);
     scale(t, Wh, W_cut, null_tolerance);
-    const std::vector<Eigen::MatrixXd> Wn = NormalizationWeighting{null_tolerance}.weights(t);
-    std::vector<Eigen::MatrixXd> W(std::size_t(t.size()));
+    const std::vector<MatrixXd> Wn = NormalizationWeighting{null_tolerance}.weights(t);
+    std::vector<MatrixXd> W(std::size_t(t.size()));
     for (std::size_t l = 0; l < W.size(); ++l) {
       W[l].resize(t.rows(), t.cols());
       W[l].topRows(t.nh) = Wh[l];
@@ -370,11 +382,12 @@ struct ModeImportance {
 
 /// \brief Eq. (3.41): \f$Q^*_i = \max_{j,\ell} \bar Q_{ij}(k_\ell)\f$ per group, with
 /// the weighted magnitudes (3.40) computed with n_wd = 0 and W_cut = 0.
-template <class = void>
+template <class Defer = void>
 ModeImportance mode_importance(const AeroTable& t, const PhysicalWeighting& pw) {
-  std::vector<Eigen::MatrixXd> W = pw.raw_weights(t);
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  std::vector<MatrixXd> W = pw.raw_weights(t);
   PhysicalWeighting::scale(t, W, 0.0, pw.null_tolerance, false);
-  Eigen::MatrixXd Qbar = Eigen::MatrixXd::Zero(t.nh, t.cols());
+  MatrixXd Qbar = MatrixXd::Zero(t.nh, t.cols());
   for (Eigen::Index l = 0; l < t.size(); ++l)
     Qbar = Qbar.cwiseMax(W[std::size_t(l)].cwiseProduct(t.Q[std::size_t(l)].topRows(t.nh).cwiseAbs()));  // (3.40)
   ModeImportance m;
