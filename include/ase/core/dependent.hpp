@@ -21,9 +21,14 @@
 ///       MatrixXd X = A.transpose() * A;   // analysed when f is instantiated
 ///       ...
 ///
-/// a template on another type (`Derived`, `Scalar`) uses that parameter instead, and a
-/// spelled `Eigen::Matrix<...>` is wrapped in place. Member templates called on such
-/// locals take the `template` keyword (`x.template cast<C>()`).
+/// a template on another type (`Derived`, `Scalar`) uses that parameter instead (an `int`
+/// one through `std::integral_constant<int, N>`), and a spelled `Eigen::Matrix<...>` is
+/// wrapped in place. Member templates called on such locals take the `template` keyword
+/// (`x.template cast<C>()`). A class template (`BasicQhhSpline<>`, `BasicHessenbergLU<>`)
+/// declares the aliases at class scope. The parameters of internal (`detail`) functions are
+/// declared the same way, `const ase::detail::dependent<Defer, Eigen::MatrixXd>& A`: a
+/// non-deduced context, so `Defer` keeps its default and calls are unchanged; public
+/// signatures keep their plain types.
 
 namespace ase::detail {
 

@@ -352,7 +352,8 @@ namespace detail {
 /// decomposition: the same Schur form, so normally the same values in the same order;
 /// otherwise the columns are matched to the nearest values). False if the solve fails.
 template <class Defer = void>
-bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
+bool vectors_in_order(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A,
+                      const ase::detail::dependent<Defer, Eigen::VectorXcd>& values,
                       Eigen::EigenSolver<Eigen::MatrixXd>& es, Eigen::MatrixXcd& vectors) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   Roots r;
@@ -376,7 +377,8 @@ bool vectors_in_order(const Eigen::MatrixXd& A, const Eigen::VectorXcd& values,
 /// roots la at va and lb at vb (core/bracketing.hpp), with its own eigen-solver.
 template <class Defer = void>
 void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)>& system,
-                     const SweepCase& sweep, const SweepOptions& options, const Eigen::VectorXcd& xa,
+                     const SweepCase& sweep, const SweepOptions& options,
+                     const ase::detail::dependent<Defer, Eigen::VectorXcd>& xa,
                      double va, double vb, std::complex<double> la, std::complex<double> lb,
                      bool divergence, Crossing& c) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;

@@ -126,9 +126,13 @@ using RowMatrixXcd = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::
 /// LU of the upper Hessenberg H - σI with pivoting between adjacent rows only:
 /// P_{n-2} L_{n-2} ... P_0 L_0 (H - σI) = U, O(n²). A zero pivot is replaced by `tiny`
 /// (σ an exact eigenvalue: the solve then returns a huge multiple of the eigenvector).
-struct HessenbergLU {
+template <class Defer = void>
+struct BasicHessenbergLU {
+  // the Eigen types of the body depend on Defer (core/dependent.hpp): analysed where used
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using RowMatrixXcd = ase::detail::dependent<Defer, ase::flutter::detail::RowMatrixXcd>;
   RowMatrixXcd U;
-  Eigen::VectorXcd l;
+  VectorXcd l;
   std::vector<char> swapped;
 
   void factor(const RowMatrixXd& H, std::complex<double> sigma, double tiny) {
@@ -156,7 +160,7 @@ struct HessenbergLU {
     if (n > 0 && U(n - 1, n - 1) == 0.0) U(n - 1, n - 1) = tiny;
   }
   /// y <- (H - σI)^{-1} y
-  void solve(Eigen::VectorXcd& y) const {
+  void solve(VectorXcd& y) const {
     const Eigen::Index n = U.rows();
     for (Eigen::Index j = 0; j + 1 < n; ++j) {
       if (swapped[size_t(j)]) std::swap(y(j), y(j + 1));
@@ -170,6 +174,8 @@ struct HessenbergLU {
     }
   }
 };
+/// The Hessenberg LU above (a class template so that its bodies are analysed only where used).
+using HessenbergLU = BasicHessenbergLU<>;
 
 /// Rayleigh-quotient iteration on H from the shift sigma and the start vector y (any
 /// norm): on success (residual test) lambda and the unit vector y, the LU count in lus.

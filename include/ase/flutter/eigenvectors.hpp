@@ -48,7 +48,8 @@ namespace detail {
 /// Null vectors of a singular complex matrix M from one full-pivoting LU
 /// P M Q = L U: right x = Q z with U z = 0, z_last = 1; left y = P^T L^{-T} e_last.
 template <class Defer = void>
-void lu_null_vectors(const Eigen::MatrixXcd& M, double scale, Eigen::VectorXcd& x,
+void lu_null_vectors(const ase::detail::dependent<Defer, Eigen::MatrixXcd>& M, double scale,
+                     Eigen::VectorXcd& x,
                      Eigen::VectorXcd& y, double& second_pivot_ratio) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
@@ -84,8 +85,10 @@ inline constexpr bool is_first_order_dual_v<dual<double, N>> = true;
 /// The bordered Jacobian of eigenpair_newton_step in [x_re; x_im; λ_re; λ_im] at the
 /// real matrix A0, λ = lr + i li, x = xr + i xi, with the normalization x_j fixed.
 template <class Defer = void>
-Eigen::MatrixXd eigenpair_jacobian(const Eigen::MatrixXd& A0, double lr, double li,
-                                   const Eigen::VectorXd& xr, const Eigen::VectorXd& xi,
+Eigen::MatrixXd eigenpair_jacobian(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A0, double lr,
+                                   double li,
+                                   const ase::detail::dependent<Defer, Eigen::VectorXd>& xr,
+                                   const ase::detail::dependent<Defer, Eigen::VectorXd>& xi,
                                    Eigen::Index j) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Eigen::Index n = A0.rows();

@@ -89,8 +89,10 @@ namespace detail {
 /// λ of every branch at k, matched to `prev` (nearest), with the damping fixed point.
 /// Returns false for a branch whose λ has Re <= 0 (no real frequency).
 template <class Defer = void>
-void k_method_branches(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
-                       const Eigen::MatrixXd& B, const Eigen::MatrixXcd& Qhh, double rho,
+void k_method_branches(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
+                       const ase::detail::dependent<Defer, Eigen::MatrixXd>& K,
+                       const ase::detail::dependent<Defer, Eigen::MatrixXd>& B,
+                       const ase::detail::dependent<Defer, Eigen::MatrixXcd>& Qhh, double rho,
                        double b, double k, const Eigen::VectorXcd* prev, int max_iter,
                        Eigen::VectorXcd& lambda, Eigen::MatrixXcd& modes) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;

@@ -45,6 +45,9 @@ namespace ase::flutter {
 /// \tparam Unused always void
 template <class Unused = void>
 class BasicQhhSpline {
+  // the Eigen types of the body depend on Unused (core/dependent.hpp): analysed where used
+  using MatrixXcd = ase::detail::dependent<Unused, Eigen::MatrixXcd>;
+  using VectorXd = ase::detail::dependent<Unused, Eigen::VectorXd>;
  public:
   /// \brief Build from the h-rows and h-columns of a validated table.
   explicit BasicQhhSpline(const AeroTable& table) {
@@ -55,13 +58,13 @@ class BasicQhhSpline {
     k_ = table.k;
     const Eigen::Index n = k_.size();
     for (Eigen::Index i = 0; i < n; ++i) y_.push_back(table.Qhh(i));
-    m_.assign(size_t(n), Eigen::MatrixXcd::Zero(table.nh, table.nh));
+    m_.assign(size_t(n), MatrixXcd::Zero(table.nh, table.nh));
     if (n >= 3) {
       // second derivatives M_i with parabolic run-out ends (M_0 = M_1, M_{n-1} = M_{n-2}),
       // exact for the quadratic k^2 terms of Q (a natural spline's M = 0 ends are not);
       // tridiagonal system by the Thomas algorithm
       std::vector<double> lo(size_t(n), 0.0), di(size_t(n), 0.0), up(size_t(n), 0.0);
-      std::vector<Eigen::MatrixXcd> r(size_t(n), Eigen::MatrixXcd::Zero(table.nh, table.nh));
+      std::vector<MatrixXcd> r(size_t(n), MatrixXcd::Zero(table.nh, table.nh));
       for (Eigen::Index i = 1; i + 1 < n; ++i) {
         const double h0 = k_(i) - k_(i - 1), h1 = k_(i + 1) - k_(i);
         lo[size_t(i)] = h0 / 6;
@@ -80,7 +83,7 @@ class BasicQhhSpline {
         r[size_t(i)] -= w * r[size_t(i - 1)];
       }
       for (Eigen::Index i = n - 2; i >= 1; --i) {
-        Eigen::MatrixXcd rhs = r[size_t(i)];
+        MatrixXcd rhs = r[size_t(i)];
         if (i + 1 < n - 1) rhs -= up[size_t(i)] * m_[size_t(i + 1)];
         m_[size_t(i)] = rhs / di[size_t(i)];
       }
@@ -90,40 +93,40 @@ class BasicQhhSpline {
   }
 
   /// Q_hh at reduced frequency k >= 0.
-  Eigen::MatrixXcd value(double k) const { return eval(k, false); }
+  MatrixXcd value(double k) const { return eval(k, false); }
   /// dQ_hh/dk at k.
-  Eigen::MatrixXcd derivative(double k) const { return eval(k, true); }
+  MatrixXcd derivative(double k) const { return eval(k, true); }
   /// True if the last evaluation was outside the tabulated range.
   bool extrapolated() const noexcept { return extrapolated_; }
   /// Largest tabulated k.
   double k_max() const noexcept { return k_(k_.size() - 1); }
 
  private:
-  Eigen::MatrixXcd eval(double k, bool deriv) const {
+  MatrixXcd eval(double k, bool deriv) const {
     const Eigen::Index n = k_.size();
     extrapolated_ = k < k_(0) || k > k_(n - 1);
-    if (n == 1) return deriv ? Eigen::MatrixXcd::Zero(y_[0].rows(), y_[0].cols()) : y_[0];
+    if (n == 1) return deriv ? MatrixXcd::Zero(y_[0].rows(), y_[0].cols()) : y_[0];
     if (k < k_(0) || k > k_(n - 1)) {
       const bool lo = k < k_(0);
       const double ke = lo ? k_(0) : k_(n - 1);
-      const Eigen::MatrixXcd slope = eval_in(ke, true);
-      return deriv ? slope : Eigen::MatrixXcd(eval_in(ke, false) + (k - ke) * slope);
+      const MatrixXcd slope = eval_in(ke, true);
+      return deriv ? slope : MatrixXcd(eval_in(ke, false) + (k - ke) * slope);
     }
     return eval_in(k, deriv);
   }
-  Eigen::MatrixXcd eval_in(double k, bool deriv) const {
+  MatrixXcd eval_in(double k, bool deriv) const {
     const Eigen::Index n = k_.size();
     Eigen::Index i = Eigen::Index(std::upper_bound(k_.data(), k_.data() + n, k) - k_.data()) - 1;
     i = std::clamp<Eigen::Index>(i, 0, n - 2);
     const double h = k_(i + 1) - k_(i), a = (k_(i + 1) - k) / h, b = (k - k_(i)) / h;
-    const Eigen::MatrixXcd &y0 = y_[size_t(i)], &y1 = y_[size_t(i + 1)];
-    const Eigen::MatrixXcd &m0 = m_[size_t(i)], &m1 = m_[size_t(i + 1)];
+    const MatrixXcd &y0 = y_[size_t(i)], &y1 = y_[size_t(i + 1)];
+    const MatrixXcd &m0 = m_[size_t(i)], &m1 = m_[size_t(i + 1)];
     if (deriv)
       return (y1 - y0) / h - (3 * a * a - 1) * h / 6 * m0 + (3 * b * b - 1) * h / 6 * m1;
     return a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6);
   }
-  Eigen::VectorXd k_;
-  std::vector<Eigen::MatrixXcd> y_, m_;
+  VectorXd k_;
+  std::vector<MatrixXcd> y_, m_;
   mutable bool extrapolated_ = false;
 };
 
@@ -178,7 +181,9 @@ struct PkRoot {
 };
 
 template <class Defer = void>
-PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+PkRoot pk_root(const ase::detail::dependent<Defer, Eigen::MatrixXd>& Minv,
+               const ase::detail::dependent<Defer, Eigen::MatrixXd>& K,
+               const ase::detail::dependent<Defer, Eigen::MatrixXd>& B,
                const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
                const PkOptions& o) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
@@ -243,8 +248,11 @@ PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eige
 
 /// Roots (Im >= 0) of the p-k system at (V, k).
 template <class Defer = void>
-std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
-                                              const Eigen::MatrixXd& B, const QhhSpline& Q, double V,
+std::vector<std::complex<double>> pk_roots_at(const ase::detail::dependent<Defer,
+                                              Eigen::MatrixXd>& Minv,
+                                              const ase::detail::dependent<Defer, Eigen::MatrixXd>& K,
+                                              const ase::detail::dependent<Defer, Eigen::MatrixXd>& B,
+                                              const QhhSpline& Q, double V,
                                               double rho, double b, double k) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;

@@ -35,11 +35,16 @@ namespace detail {
 
 /// LU of (s I - H) for upper-Hessenberg H and complex shift s; pivots only
 /// between adjacent rows, so the factorization and each solve are O(n^2).
-class HessenbergLU {
+template <class Defer = void>
+class BasicHessenbergLU {
+  // the Eigen types of the body depend on Defer (core/dependent.hpp): analysed where used
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
  public:
   using cd = std::complex<double>;
   /// Factor s I - H. `singular()` reports an exactly (or numerically) zero pivot.
-  void factor(const Eigen::MatrixXd& H, cd s) {
+  void factor(const MatrixXd& H, cd s) {
     const Eigen::Index n = H.rows();
     M_.resize(n, n);
     for (Eigen::Index j = 0; j < n; ++j)
@@ -78,9 +83,9 @@ class HessenbergLU {
            min_pivot_ <= double(M_.rows()) * std::numeric_limits<double>::epsilon() * scale_;
   }
   /// x = (sI - H)^{-1} rhs.
-  Eigen::VectorXcd solve(const Eigen::VectorXcd& rhs) const {
+  VectorXcd solve(const VectorXcd& rhs) const {
     const Eigen::Index n = M_.rows();
-    Eigen::VectorXcd x = rhs;
+    VectorXcd x = rhs;
     for (Eigen::Index k = 0; k + 1 < n; ++k) {
       if (swap_[std::size_t(k)]) std::swap(x(k), x(k + 1));
       x(k + 1) -= mult_[std::size_t(k)] * x(k);
@@ -93,9 +98,9 @@ class HessenbergLU {
     return x;
   }
   /// y = (sI - H)^{-T} rhs, i.e. y^T = rhs^T (sI - H)^{-1} (plain transpose).
-  Eigen::VectorXcd solve_transpose(const Eigen::VectorXcd& rhs) const {
+  VectorXcd solve_transpose(const VectorXcd& rhs) const {
     const Eigen::Index n = M_.rows();
-    Eigen::VectorXcd y = rhs;
+    VectorXcd y = rhs;
     // U^T w = rhs
     for (Eigen::Index i = 0; i < n; ++i) {
       cd acc = y(i);
@@ -111,11 +116,13 @@ class HessenbergLU {
   }
 
  private:
-  Eigen::MatrixXcd M_;
+  MatrixXcd M_;
   std::vector<char> swap_;
   std::vector<cd> mult_;
   double min_pivot_ = 0, scale_ = 1;
 };
+/// The Hessenberg LU above (a class template so that its bodies are analysed only where used).
+using HessenbergLU = BasicHessenbergLU<>;
 
 /// Finite-or-not of a complex value.
 inline bool finite(std::complex<double> z) { return std::isfinite(z.real()) && std::isfinite(z.imag()); }
@@ -131,11 +138,16 @@ inline bool finite(std::complex<double> z) { return std::isfinite(z.real()) && s
 /// \tparam Unused always void
 template <class Unused = void>
 class BasicSisoResponse {
+  // the Eigen types of the body depend on Unused (core/dependent.hpp): analysed where used
+  using MatrixXd = ase::detail::dependent<Unused, Eigen::MatrixXd>;
+  using VectorXd = ase::detail::dependent<Unused, Eigen::VectorXd>;
+  using RowVectorXd = ase::detail::dependent<Unused, Eigen::RowVectorXd>;
+  using VectorXcd = ase::detail::dependent<Unused, Eigen::VectorXcd>;
  public:
   using cd = std::complex<double>;
   BasicSisoResponse() = default;
   /// \brief Reduce A to Hessenberg form. Shapes: A n x n, b n x 1, c 1 x n.
-  BasicSisoResponse(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
+  BasicSisoResponse(const MatrixXd& A, const VectorXd& b, const RowVectorXd& c,
                     double d)
       : d_(d) {
     const char* where = "ase::margins::SisoResponse";
@@ -147,9 +159,9 @@ class BasicSisoResponse {
     validate::finite(where, "c", c);
     validate::finite_scalar(where, "d", d);
     if (A.rows() > 0) {
-      Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(A);
+      Eigen::HessenbergDecomposition<MatrixXd> hd(A);
       H_ = hd.matrixH();
-      const Eigen::MatrixXd Q = hd.matrixQ();
+      const MatrixXd Q = hd.matrixQ();
       bt_ = Q.transpose() * b;
       ct_ = c * Q;
     } else {
@@ -175,13 +187,13 @@ class BasicSisoResponse {
     detail::HessenbergLU lu;
     lu.factor(H_, cd(0, omega));
     if (lu.singular()) return false;
-    const Eigen::VectorXcd x = lu.solve(bt_.cast<cd>());
-    const cd Tv = (ct_.cast<cd>() * x)(0) + d_;
+    const VectorXcd x = lu.solve(bt_.template cast<cd>());
+    const cd Tv = (ct_.template cast<cd>() * x)(0) + d_;
     if (!detail::finite(Tv)) return false;
     T = Tv;
     if (dT_domega) {
-      const Eigen::VectorXcd z = lu.solve(x);
-      *dT_domega = cd(0, -1) * (ct_.cast<cd>() * z)(0);
+      const VectorXcd z = lu.solve(x);
+      *dT_domega = cd(0, -1) * (ct_.template cast<cd>() * z)(0);
     }
     return true;
   }
@@ -194,7 +206,7 @@ class BasicSisoResponse {
     detail::HessenbergLU lu;
     lu.factor(H_, cd(0, omega));
     if (lu.singular()) return 0;
-    const Eigen::VectorXcd x = lu.solve(bt_.cast<cd>());
+    const VectorXcd x = lu.solve(bt_.template cast<cd>());
     const double s = ct_.norm() * x.norm() + std::abs(d_);
     return std::isfinite(s) ? s : 0;
   }
@@ -220,9 +232,9 @@ class BasicSisoResponse {
   }
 
  private:
-  Eigen::MatrixXd H_;
-  Eigen::VectorXd bt_;
-  Eigen::RowVectorXd ct_;
+  MatrixXd H_;
+  VectorXd bt_;
+  RowVectorXd ct_;
   double d_ = 0;
 };
 
@@ -256,12 +268,16 @@ bool loop_eigenvectors(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
 /// \tparam Unused always void
 template <class Unused = void>
 class BasicMimoResponse {
+  // the Eigen types of the body depend on Unused (core/dependent.hpp): analysed where used
+  using MatrixXd = ase::detail::dependent<Unused, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Unused, Eigen::MatrixXcd>;
+  using VectorXcd = ase::detail::dependent<Unused, Eigen::VectorXcd>;
  public:
   using cd = std::complex<double>;
   BasicMimoResponse() = default;
   /// \brief Reduce A once. Shapes: A n x n, B n x m, C p x n, D p x m.
-  BasicMimoResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                    const Eigen::MatrixXd& D)
+  BasicMimoResponse(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C,
+                    const MatrixXd& D)
       : D_(D) {
     const char* where = "ase::margins::MimoResponse";
     validate::square(where, "A", A);
@@ -273,9 +289,9 @@ class BasicMimoResponse {
     validate::finite(where, "C", C);
     validate::finite(where, "D", D);
     if (A.rows() > 0) {
-      Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(A);
+      Eigen::HessenbergDecomposition<MatrixXd> hd(A);
       H_ = hd.matrixH();
-      const Eigen::MatrixXd Q = hd.matrixQ();
+      const MatrixXd Q = hd.matrixQ();
       Bt_ = Q.transpose() * B;
       Ct_ = C * Q;
     } else {
@@ -285,21 +301,21 @@ class BasicMimoResponse {
     }
   }
   /// \brief P(j omega); false when j omega is a pole.
-  bool evaluate(double omega, Eigen::MatrixXcd& P) const {
-    P = D_.cast<cd>();
+  bool evaluate(double omega, MatrixXcd& P) const {
+    P = D_.template cast<cd>();
     if (H_.rows() == 0) return true;
     detail::HessenbergLU lu;
     lu.factor(H_, cd(0, omega));
     if (lu.singular()) return false;
     for (Eigen::Index k = 0; k < Bt_.cols(); ++k) {
-      const Eigen::VectorXcd x = lu.solve(Bt_.col(k).cast<cd>());
-      P.col(k) += Ct_.cast<cd>() * x;
+      const VectorXcd x = lu.solve(Bt_.col(k).template cast<cd>());
+      P.col(k) += Ct_.template cast<cd>() * x;
     }
     return detail::finite(P.sum());
   }
 
  private:
-  Eigen::MatrixXd H_, Bt_, Ct_, D_;
+  MatrixXd H_, Bt_, Ct_, D_;
 };
 
 /// \brief The MIMO frequency response (see BasicMimoResponse).

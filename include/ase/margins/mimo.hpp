@@ -110,7 +110,8 @@ namespace detail {
 
 /// Loop matrix at omega (omega = +inf: P = D).
 template <class Defer = void>
-bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const Eigen::MatrixXd& G,
+bool loop_matrix(const MimoResponse& P, const ase::detail::dependent<Defer, Eigen::MatrixXd>& D,
+                 const ase::detail::dependent<Defer, Eigen::MatrixXd>& G,
                  LoopPoint pt, double w, Eigen::MatrixXcd& L) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   MatrixXcd Pw;
@@ -128,7 +129,8 @@ bool loop_matrix(const MimoResponse& P, const Eigen::MatrixXd& D, const Eigen::M
 /// Both matrices are square, so the one-sided Jacobi SVD needs no QR preconditioner
 /// (JacobiSVD runs it only for rectangular input: same results, fewer kernels).
 template <class Defer = void>
-bool sigma_of(const Eigen::MatrixXcd& L, ReturnMatrix which, double& sigma,
+bool sigma_of(const ase::detail::dependent<Defer, Eigen::MatrixXcd>& L, ReturnMatrix which,
+              double& sigma,
               Eigen::VectorXcd* u = nullptr, Eigen::VectorXcd* v = nullptr) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   using Svd = Eigen::JacobiSVD<MatrixXcd, Eigen::NoQRPreconditioner>;
@@ -213,9 +215,12 @@ double brent_min(const F& f, double a, double b, double rel_tol, int max_iter, d
 }
 
 template <class Defer = void>
-SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::MatrixXd& D,
-                            const Eigen::MatrixXd& G, LoopPoint pt, ReturnMatrix which,
-                            const Eigen::VectorXd& grid, const MimoOptions& opt) {
+SigmaMinimum minimize_sigma(const MimoResponse& P, const ase::detail::dependent<Defer,
+                            Eigen::MatrixXd>& D,
+                            const ase::detail::dependent<Defer, Eigen::MatrixXd>& G, LoopPoint pt,
+                            ReturnMatrix which,
+                            const ase::detail::dependent<Defer, Eigen::VectorXd>& grid,
+                            const MimoOptions& opt) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const double inf = std::numeric_limits<double>::infinity();

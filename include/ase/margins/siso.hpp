@@ -365,7 +365,8 @@ void qz_eigenvalues(const Eigen::MatrixXd& S, const Eigen::MatrixXd& T, Eigen::V
 /// falls back to the other when it fails (QZ without convergence; no shift with a
 /// well-conditioned L - sigma N); when both fail there are no candidates.
 template <class Defer = void>
-std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::MatrixXd& N,
+std::vector<double> pencil_candidates(const ase::detail::dependent<Defer, Eigen::MatrixXd>& L,
+                                      const ase::detail::dependent<Defer, Eigen::MatrixXd>& N,
                                       double scale, double tol, PencilMethod method) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
@@ -421,7 +422,9 @@ std::vector<double> pencil_candidates(const Eigen::MatrixXd& L, const Eigen::Mat
 /// The phase-crossover pencil (6.8) of a SISO loop (A, b, c): L, (2n+1) x (2n+1), and
 /// N = diag(I_2n, 0).
 template <class Defer = void>
-void phase_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c,
+void phase_pencil(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A,
+                  const ase::detail::dependent<Defer, Eigen::VectorXd>& b,
+                  const ase::detail::dependent<Defer, Eigen::RowVectorXd>& c,
                   Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Index n = A.rows();
@@ -439,7 +442,9 @@ void phase_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eige
 /// The gain-crossover pencil of a SISO loop (A, b, c, d) for d-bar = 1 - d^2 near 0 (see
 /// gain_crossover_candidates): L, (2n+1) x (2n+1), and N = diag(I_2n, 0).
 template <class Defer = void>
-void gain_pencil(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::RowVectorXd& c, double d,
+void gain_pencil(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A,
+                 const ase::detail::dependent<Defer, Eigen::VectorXd>& b,
+                 const ase::detail::dependent<Defer, Eigen::RowVectorXd>& c, double d,
                  Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   const Index n = A.rows();

@@ -72,9 +72,12 @@ namespace detail {
 
 /// Y^T dAbar X for one vehicle derivative at gain G (complex), Eq. (4.34) extended.
 template <class Defer = void>
-std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::MatrixXcd& B,
-                           const Eigen::MatrixXcd& C, const Eigen::MatrixXcd& M,
-                           const Eigen::VectorXcd& X, const Eigen::VectorXcd& Y) {
+std::complex<double> ytdax(const VehicleDerivative& dv, const ase::detail::dependent<Defer,
+                           Eigen::MatrixXcd>& B,
+                           const ase::detail::dependent<Defer, Eigen::MatrixXcd>& C,
+                           const ase::detail::dependent<Defer, Eigen::MatrixXcd>& M,
+                           const ase::detail::dependent<Defer, Eigen::VectorXcd>& X,
+                           const ase::detail::dependent<Defer, Eigen::VectorXcd>& Y) {
   using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
   using RowVectorXcd = ase::detail::dependent<Defer, Eigen::RowVectorXcd>;
   using cd = std::complex<double>;
@@ -108,9 +111,12 @@ void validate_derivs(const char* where, const StateSpace<double>& v,
 /// `mult` is the complex multiplier on G_v(i,j) that puts j omega on the closed loop;
 /// `Nk` is Y^T (dA/d parameter) X of the margin parameter itself.
 template <class Defer = void>
-bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
-                          Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
-                          const Eigen::VectorXcd& Y, std::complex<double> Nk,
+bool crossing_sensitivity(const StateSpace<double>& v, const ase::detail::dependent<Defer,
+                          Eigen::MatrixXd>& G, Index i,
+                          Index j, std::complex<double> mult, const ase::detail::dependent<Defer,
+                          Eigen::VectorXcd>& X,
+                          const ase::detail::dependent<Defer, Eigen::VectorXcd>& Y,
+                          std::complex<double> Nk,
                           const std::vector<VehicleDerivative>& dv, Eigen::VectorXd& out_v,
                           Eigen::MatrixXd& out_G) {
   using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;

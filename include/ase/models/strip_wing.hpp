@@ -199,7 +199,8 @@ Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
     const double b = br * (1.0 - (1.0 - p.taper) * y / L);
     const bool flap = p.control && y >= p.flap_start * L;
     const double c = p.control ? p.c : 1.0;
-    const ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 4>> F = theodorsen_matrix(k * b / br, p.a, c, b, 0.0);
+    const ase::detail::dependent<Defer, Eigen::Matrix<cd, 3, 4>> F = theodorsen_matrix(k * b / br, p.a,
+    c, b, 0.0);
     const StripShapes sh = strip_shapes(p, y);
     MatrixXd G = sh.T;  // local coordinates [h/b; α]
     G.row(0) /= b;

@@ -55,7 +55,8 @@ namespace detail {
 template <class Defer = void>
 double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
                              const ConstraintGrid& g, const Approximation<double>& a,
-                             const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
+                             const ase::detail::dependent<Defer, Eigen::VectorXd>& r,
+                             const std::vector<Eigen::Index>& root_of,
                              Eigen::VectorXd& grad) {
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using D = ase::dual<double>;
