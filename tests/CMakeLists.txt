@@ -146,7 +146,7 @@ foreach(module IN LISTS ase_test_modules)
   # libraries it links (OPTIMIZE_DEPENDENCIES): with the Makefile generator, the default of
   # the README's command, a target's sources are otherwise compiled only after every target
   # it links is built, so no test module started before ase::compiled (one translation
-  # unit, about 200 CPU s with g++) was done and one core idled. Ninja already overlaps
+  # unit, 120-200 CPU s with g++) was done and one core idled. Ninja already overlaps
   # them. Only the executable, which links, waits.
   add_library(${target}_objects OBJECT ${ase_test_sources_${module}})
   set_target_properties(${target}_objects PROPERTIES OPTIMIZE_DEPENDENCIES ON)
