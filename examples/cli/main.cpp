@@ -166,7 +166,7 @@ const char* usage_text =
     "  gust      fit + continuous-gust RMS responses\n"
     "options:\n"
     "  -o, --output FILE            results JSON (default: standard output)\n"
-    "  --plots DIR                  write SVG plots into DIR\n"
+    "  --plots DIR                  write SVG plots and the root loci as CSV (roots-*.csv) into DIR\n"
     "  --export-state-space FILE    write the vehicle A, B, C, D with names (JSON)\n"
     "  --velocity V                 velocity of the exported state space (with --export-state-space)\n"
     "  --max-sweep-memory GIB       memory a flutter sweep may hold (default 2)\n"
@@ -205,42 +205,135 @@ std::string fmt(double x) {
   return b;
 }
 
-void plot_vg(const ase::flutter::FlutterSweep& s, const std::string& path, const std::string& what, double vref) {
+void write_text(const std::string& path, const std::string& text);
+
+void plot_vg(const ase::flutter::FlutterSweep& s, const std::string& path, const std::string& what, double vref,
+             const ase::flutter::PkSweep* pk, const std::vector<ase::analysis::CrossingComparison>* cmp) {
   namespace svg = ase::io::svg;
   svg::Plot g, f;
-  g.title = "V-g and V-f diagrams, " + what;
+  g.title = "V-g and V-f diagrams, " + what + (pk ? " (lines: state space; circles: p-k)" : "");
   const std::string vl = vref > 0 ? "velocity U/(b omega_alpha)" : "velocity";
   g.x.label = f.x.label = vl;
   g.y.label = "damping Re(lambda)/|Im(lambda)|";
   f.y.label = vref > 0 ? "frequency Im(lambda)/omega_alpha" : "frequency Im(lambda) (rad/s)";
   const double vs = vref > 0 ? vref : 1.0;
   const double ws = vref > 0 && !s.conditions.empty() ? vref / s.conditions[0].semichord : 1.0;
+  // every oscillatory branch (one of each conjugate pair); the damping axis spans the data
+  // up to |g| = 2, and a branch beyond it is drawn at the edge and named "off scale"
+  const double g_lo = -2.0, g_hi = 2.0;
   double gmin = 0, gmax = 0;
-  int shown = 0;
-  for (Eigen::Index r = 0; r < s.roots.rows() && shown < 10; ++r) {
-    if (!(s.roots(r, 0).imag() > 1e-9)) continue;  // one of each conjugate pair; skip real roots
+  std::vector<svg::Series> gs, fs;
+  for (Eigen::Index r = 0; r < s.roots.rows(); ++r) {
+    bool oscillatory = false;
+    for (Eigen::Index k = 0; k < s.roots.cols(); ++k) oscillatory = oscillatory || s.roots(r, k).imag() > 1e-9;
+    if (!oscillatory) continue;
     svg::Series a, c;
     a.name = c.name = "branch " + std::to_string(r);
+    bool off = false;
     for (Eigen::Index k = 0; k < s.roots.cols(); ++k) {
       const double V = s.conditions[size_t(k)].velocity / vs;
+      const bool up = s.roots(r, k).imag() > 1e-9;
       a.x.push_back(V);
       c.x.push_back(V);
-      const double d = s.damping(r, k);
+      double d = up ? s.damping(r, k) : std::numeric_limits<double>::quiet_NaN();
+      if (std::isfinite(d) && (d < g_lo || d > g_hi)) {
+        off = true;
+        d = std::clamp(d, g_lo, g_hi);
+      }
       a.y.push_back(std::isfinite(d) ? d : std::numeric_limits<double>::quiet_NaN());
-      c.y.push_back(s.roots(r, k).imag() / ws);
+      c.y.push_back(up ? s.roots(r, k).imag() / ws : std::numeric_limits<double>::quiet_NaN());
       if (std::isfinite(d)) { gmin = std::min(gmin, d); gmax = std::max(gmax, d); }
     }
-    g.series.push_back(a);
-    f.series.push_back(c);
-    ++shown;
+    if (off) a.name += " (off scale, clipped)";
+    gs.push_back(a);
+    fs.push_back(c);
   }
-  // keep the diagram readable when a branch runs far into the unstable region
-  g.y.min = std::max(gmin, -1.0);
-  g.y.max = std::min(std::max(gmax, 0.05), 0.5);
+  const size_t legend_max = 12;  // more branches than this: unnamed in the legend
+  for (size_t i = 0; i < gs.size(); ++i) {
+    if (gs.size() > legend_max && gs[i].name.find("off scale") == std::string::npos) gs[i].name.clear();
+    if (fs.size() > legend_max) fs[i].name.clear();
+    g.series.push_back(gs[i]);
+    f.series.push_back(fs[i]);
+  }
+  if (pk) {  // the p-k roots of every mode, as markers
+    svg::Series pg, pf;
+    pg.name = pf.name = "p-k roots";
+    pg.line = pf.line = false;
+    pg.markers = pf.markers = true;
+    pg.color = pf.color = "#000000";
+    for (Eigen::Index j = 0; j < pk->roots.rows(); ++j)
+      for (Eigen::Index k = 0; k < pk->roots.cols(); ++k) {
+        const std::complex<double> l = pk->roots(j, k);
+        if (!(l.imag() > 0)) continue;
+        const double V = pk->conditions[size_t(k)].velocity / vs;
+        pg.x.push_back(V);
+        pg.y.push_back(std::clamp(pk->damping(j, k), g_lo, g_hi));
+        pf.x.push_back(V);
+        pf.y.push_back(l.imag() / ws);
+      }
+    g.series.push_back(pg);
+    f.series.push_back(pf);
+  }
+  g.y.min = std::max(gmin, g_lo);
+  g.y.max = std::min(std::max(gmax, 0.05), g_hi);
   g.ref_lines.push_back({true, 0.0, "neutral stability"});
-  for (const ase::flutter::Crossing& c : s.crossings)
-    if (c.onset) g.ref_lines.push_back({false, c.speed() / vs, std::string(ase::flutter::to_string(c.kind))});
+  for (size_t i = 0; i < s.crossings.size(); ++i) {
+    const ase::flutter::Crossing& c = s.crossings[i];
+    if (!c.onset) continue;
+    const bool spurious = cmp && i < cmp->size() && (*cmp)[i].spurious;
+    g.ref_lines.push_back({false, c.speed() / vs,
+                           std::string(spurious ? "spurious " : "") + ase::flutter::to_string(c.kind)});
+  }
   svg::write(path, {g, f});
+}
+
+/// Root loci as CSV for spreadsheets: one row per root and sweep point.
+void write_root_loci_csv(const ase::analysis::AnalysisResult& r, const std::string& dir, std::vector<std::string>& files) {
+  if (!r.flutter) return;
+  auto number = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.10g", x);
+    return std::string(b);
+  };
+  auto loop_csv = [&](const ase::flutter::FlutterSweep& s, const std::string& name) {
+    std::string t = "velocity,branch,real,imag,damping,frequency_rad_s\n";
+    for (Eigen::Index k = 0; k < s.roots.cols(); ++k)
+      for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
+        const std::complex<double> l = s.roots(i, k);
+        t += number(s.conditions[size_t(k)].velocity) + "," + std::to_string(i) + "," + number(l.real()) + "," +
+             number(l.imag()) + "," + (std::isfinite(s.damping(i, k)) ? number(s.damping(i, k)) : std::string()) + "," +
+             number(std::abs(l.imag())) + "\n";
+      }
+    const std::string p = dir + "/" + name;
+    write_text(p, t);
+    files.push_back(p);
+  };
+  loop_csv(r.flutter->open_loop.sweep, "roots-open-loop.csv");
+  if (r.flutter->closed_loop && r.flutter->closed_loop->sweep.status != ase::Status::ill_posed)
+    loop_csv(r.flutter->closed_loop->sweep, "roots-closed-loop.csv");
+  const ase::flutter::PkSweep& pk = r.flutter->pk.sweep;
+  // NASTRAN's FLUTTER SUMMARY columns: k, V, g = 2 Re / |Im|, f (Hz), the root
+  std::string t = "mode,velocity,k,g,frequency_hz,real,imag,state_space_real,state_space_imag,error,tolerance,rule,within\n";
+  std::vector<const ase::analysis::RootMatch*> match(size_t(pk.roots.rows() * pk.roots.cols()), nullptr);
+  if (r.flutter->validation)
+    for (const ase::analysis::RootMatch& m : r.flutter->validation->roots.matches)
+      match[size_t(m.point * pk.roots.rows() + m.mode)] = &m;
+  for (Eigen::Index j = 0; j < pk.roots.rows(); ++j)
+    for (Eigen::Index k = 0; k < pk.roots.cols(); ++k) {
+      const std::complex<double> l = pk.roots(j, k);
+      t += std::to_string(j) + "," + number(pk.conditions[size_t(k)].velocity) + "," + number(pk.k(j, k)) + "," +
+           (l.imag() != 0.0 ? number(2 * l.real() / std::abs(l.imag())) : std::string()) + "," +
+           number(std::abs(l.imag()) / (2 * 3.14159265358979323846)) + "," + number(l.real()) + "," + number(l.imag());
+      if (const ase::analysis::RootMatch* m = match[size_t(k * pk.roots.rows() + j)])
+        t += "," + number(m->state_space.real()) + "," + number(m->state_space.imag()) + "," + number(m->error) + "," +
+             number(m->tolerance) + "," + ase::analysis::to_string(m->rule) + "," + (m->within ? "1" : "0");
+      else
+        t += ",,,,,,";
+      t += "\n";
+    }
+  const std::string p = dir + "/roots-pk.csv";
+  write_text(p, t);
+  files.push_back(p);
 }
 
 void plot_rfa(const ase::analysis::Problem& b, const ase::rfa::FitResult<double>& fr, const std::string& path) {
@@ -394,6 +487,11 @@ int run(const Options& opt) {
   }
   int worst = exit_ok;
   for (const ase::analysis::Finding& x : r.findings) {
+    if (x.kind == ase::analysis::Finding::Kind::warning) {  // the answers stand: not an exit code
+      std::fprintf(stderr, "ase: warning: %s\n", x.text.c_str());
+      info.warnings.push_back(x.text);
+      continue;
+    }
     worst = std::max(worst, int(x.kind == ase::analysis::Finding::Kind::requirement ? exit_requirement : exit_numerical));
     info.exit_reasons.push_back(x.text);
   }
@@ -401,15 +499,16 @@ int run(const Options& opt) {
   if (!opt.plots_dir.empty()) {
     current_phase() = "writing the plots";
     std::string p = opt.plots_dir + "/rfa-fit.svg";
-    plot_rfa(problem, r.fit.result, p);
+    plot_rfa(problem, r.model.fit, p);  // the model of every analysis
     info.plots.push_back(p);
     if (r.flutter) {
       p = opt.plots_dir + "/vg-open-loop.svg";
-      plot_vg(r.flutter->open_loop.sweep, p, "open loop", problem.reference_speed);
+      plot_vg(r.flutter->open_loop.sweep, p, "open loop", problem.reference_speed, &r.flutter->pk.sweep,
+              r.flutter->validation ? &r.flutter->validation->comparison : nullptr);
       info.plots.push_back(p);
       if (r.flutter->closed_loop && r.flutter->closed_loop->sweep.status != ase::Status::ill_posed) {
         p = opt.plots_dir + "/vg-closed-loop.svg";  // an ill-posed loop was not swept: nothing to plot
-        plot_vg(r.flutter->closed_loop->sweep, p, "closed loop", problem.reference_speed);
+        plot_vg(r.flutter->closed_loop->sweep, p, "closed loop", problem.reference_speed, nullptr, nullptr);
         info.plots.push_back(p);
       }
     }
@@ -418,6 +517,7 @@ int run(const Options& opt) {
       const ase::analysis::MarginRequest& rq = r.margins[idx].request;
       info.plots.push_back(plot_nyquist(*r.margins[idx].nyquist, rq, opt.plots_dir + "/nyquist-" + std::to_string(idx) + ".svg"));
     }
+    write_root_loci_csv(r, opt.plots_dir, info.plots);
     if (r.gust && r.gust->psd) {
       p = opt.plots_dir + "/gust-psd.svg";
       plot_gust_psd(*r.gust, r.gust->filter == ase::gust::FilterKind::dryden ? "Dryden" : "von Karman", p);
@@ -431,7 +531,7 @@ int run(const Options& opt) {
     if (!(V > 0)) V = !spec.margins.empty() ? spec.margins[0].velocity : spec.gust ? spec.gust->velocity : spec.velocities(0);
     current_phase() = "exporting the state space";
     // outputs: the rows the gains read, then the section loads (7.22) the gust results report
-    const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(problem, r.fit.result, V);
+    const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(problem, r.model.fit, V);  // the validated model
     write_json(opt.export_ss_path, ase::analysis::state_space_json(e, V, spec.density, problem.table.semichord));
     info.state_space = {{"file", opt.export_ss_path}, {"velocity", V}, {"states", e.vehicle.A.rows()},
                         {"outputs", e.vehicle.C.rows()}, {"load_outputs", e.load_outputs}};

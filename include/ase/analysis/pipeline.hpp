@@ -153,15 +153,31 @@ using ProgressCallback = std::function<void(const ProgressEvent&)>;
 /// \brief Something that makes a result not ok, in the order found.
 struct Finding {
   enum class Kind {
-    numerical,   ///< an analysis returned a non-ok numerical status
-    requirement  ///< the flutter requirement is violated
+    numerical,    ///< an answer that was asked for is not trustworthy (a non-ok numerical status)
+    requirement,  ///< the flutter requirement is violated
+    warning       ///< worth knowing, the answers stand (e.g. the "rfa" fit that no analysis used)
   };
   Kind kind = Kind::numerical;
   Status status = Status::ok;  ///< the status found (unstable for a violated requirement)
   std::string text;  ///< e.g. "flutter.open_loop: status unstable: ..."
 };
 
-/// \brief The "rfa" fit.
+/// \brief The state-space model every analysis of analyze() uses (flutter sweeps, the closed
+/// loop, margins, gust, sensitivities, the exported state space): with flutter.validation on,
+/// the validated fit (the model's own "rfa" fit when it passes the validation, else the
+/// adaptation's), or the best attempt when none passed (validated false, status not_converged);
+/// with validation off, the "rfa" fit, unchecked.
+struct ModelSummary {
+  Status status = Status::ok;
+  std::string message;
+  bool validated = false;   ///< checked against p-k: crossings, root loci, band
+  /// "validation" (a fit of the adaptation), "rfa" (the model's own fit: validation off, or
+  /// it passed the validation)
+  std::string source = "rfa";
+  rfa::FitResult<double> fit;  ///< the approximation of the model
+};
+
+/// \brief The "rfa" fit (the model's own settings).
 struct FitSummary {
   Status status = Status::ok;
   std::string message;
@@ -293,6 +309,7 @@ struct AnalysisResult {
   std::string name;
   Eigen::Index nh = 0, nc = 0, ng = 0, nl = 0, k = 0;  ///< sizes of the table
   FitSummary fit;
+  ModelSummary model;  ///< the state-space model of every analysis
   std::optional<FlutterResult> flutter;
   std::vector<MarginResult> margins;  ///< empty unless asked and requested
   bool has_margins = false;
@@ -1315,6 +1332,18 @@ void check_problem(const Problem& p, const AnalysisOptions& o) {
   }
 }
 
+/// The band of the margin and gust analyses as a reduced frequency: 1.5 times the highest
+/// natural frequency at the lowest velocity of those requests (0 without them).
+inline double analysis_band(const Problem& p, const AnalysisOptions& opt) {
+  const double w = 1.5 * highest_natural_frequency(p.structure), b = p.table.semichord;
+  double k = 0.0;
+  if (opt.margins)
+    for (const MarginRequest& r : p.margins)
+      if (r.velocity > 0) k = std::max(k, w * b / r.velocity);
+  if (opt.gust && p.gust && p.gust->velocity > 0) k = std::max(k, w * b / p.gust->velocity);
+  return k;
+}
+
 }  // namespace detail
 
 // ============================================================================
@@ -1354,27 +1383,60 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     f.status = f.result.status;
     f.message = f.result.message;
     bar.done(std::to_string(f.result.iterations) + " iterations, error " + detail::number(f.result.relative_error));
-    if (f.status != Status::ok) findings.push_back({Finding::Kind::numerical, f.status, detail::status_text("rfa", f.status, f.message)});
   }
-  const rfa::FitResult<double>& fit = res.fit.result;
-  // ---- flutter ----------------------------------------------------------------
+  // ---- the model: one validated state space for every analysis --------------------
   const bool validate = p.validation.enabled;
+  const bool wants_model = opt.flutter || (opt.margins && !p.margins.empty()) || (opt.gust && p.gust);
+  std::optional<ValidatedFlutterResult> validation;
+  if (validate && wants_model) {
+    // the "rfa" fit is the first candidate; its status is then only a warning: the model is
+    // the fit that passes the validation
+    if (res.fit.status != Status::ok)
+      findings.push_back({Finding::Kind::warning, res.fit.status,
+                          detail::status_text("rfa", res.fit.status, res.fit.message) +
+                              " (the model is the validated fit, see model)"});
+    const flutter::SweepCase sc = sweep_case(p);
+    detail::check_sweep_memory(long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()),
+                               2 * p.table.nh + std::max<Eigen::Index>(p.validation.max_lags, res.fit.result.aero_states()),
+                               opt.max_sweep_gib, "open-loop");
+    detail::Stage bar(progress, "model: p-k and the validated state space");
+    ValidatedFlutterOptions vo = detail::validation_options(p, opt.threads);
+    if (res.fit.status == Status::ok || res.fit.status == Status::not_converged) vo.candidates.push_back(res.fit.result);
+    vo.band_k_max = detail::analysis_band(p, opt);
+    validation = validated_flutter(p.structure, p.table, sc, vo);
+    ModelSummary& m = res.model;
+    // no attempt could be fitted at all: the "rfa" fit stays the model, not validated
+    m.fit = validation->attempts.empty() || validation->fit.approximation.A0.size() == 0 ? res.fit.result
+                                                                                        : validation->fit;
+    m.validated = validation->validated;
+    m.status = validation->validated ? Status::ok : Status::not_converged;
+    m.source = "validation";
+    for (const FitAttempt& a : validation->attempts)
+      if (a.accepted && a.supplied) m.source = "rfa";
+    m.message = validation->message;
+    bar.done(validation->validated ? "validated, " + std::to_string(validation->aero_states()) + " aerodynamic states"
+                                   : "not validated (" + std::string(to_string(validation->status)) + ")");
+    if (!m.validated)
+      findings.push_back({Finding::Kind::numerical, validation->status,
+                          std::string("flutter.validation: status ") + to_string(validation->status) +
+                              ": the model of every analysis is not validated: " + validation->message});
+  } else {
+    res.model.fit = res.fit.result;
+    res.model.status = res.fit.status;
+    res.model.message = validate ? "no analysis needs the model" : "flutter.validation is off: the \"rfa\" fit, not checked against p-k";
+    if (res.fit.status != Status::ok)
+      findings.push_back({Finding::Kind::numerical, res.fit.status, detail::status_text("rfa", res.fit.status, res.fit.message)});
+  }
+  const rfa::FitResult<double>& fit = res.model.fit;
+  // ---- flutter ----------------------------------------------------------------
   if (opt.flutter && (validate || fit.status != Status::not_finite)) {
     FlutterResult fl;
     fl.validation_spec = p.validation;
     fl.reference_speed = p.reference_speed;
-    const rfa::FitResult<double>* ff = &fit;  // the fit the sweeps use
+    const rfa::FitResult<double>* ff = &fit;  // the fit the sweeps use: the model's
     detail::SweepPair s;
-    if (validate) {
-      const flutter::SweepCase sc = sweep_case(p);
-      detail::check_sweep_memory(long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()),
-                                 2 * p.table.nh + p.validation.max_lags, opt.max_sweep_gib, "open-loop");
-      detail::Stage bar(progress, "flutter: p-k and validated state space");
-      fl.validation = validated_flutter(p.structure, p.table, sc, detail::validation_options(p, opt.threads));
-      bar.done(fl.validation->validated
-                   ? "validated, " + std::to_string(fl.validation->aero_states()) + " aerodynamic states"
-                   : "not validated (" + std::string(to_string(fl.validation->status)) + ")");
-      ff = &fl.validation->fit;
+    if (validation) {
+      fl.validation = std::move(*validation);
       s = detail::sweeps(p, *ff, p.structure, opt, progress, "", /*closed_only=*/true);
       s.open = fl.validation->state_space;
     } else {
@@ -1398,11 +1460,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       fl.closed_loop = detail::loop_result(s.closed, "closed_loop", findings, detail::first_speed(s.closed),
                                            detail::first_frequency(s.closed));
     if (fl.validation) {
-      const ValidatedFlutterResult& r = *fl.validation;
-      if (r.status == Status::not_converged || (r.status != Status::ok && r.status != Status::no_crossing))
-        findings.push_back({Finding::Kind::numerical, r.status,
-                            std::string("flutter.validation: status ") + to_string(r.status) + ": " + r.message});
-      fl.pk.sweep = r.pk;
+      fl.pk.sweep = fl.validation->pk;  // (a validation that failed is a finding of the model above)
     } else {
       flutter::SweepCase sc = sweep_case(p);
       sc.loop = flutter::Loop::open;
@@ -1638,10 +1696,12 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     res.gust = std::move(g);
   }
   // the first finding: a numerical status, or unstable for a violated flutter requirement
-  if (!res.findings.empty()) {
-    res.status = res.findings.front().status;
-    res.message = res.findings.front().text;
-  }
+  for (const Finding& x : res.findings)
+    if (x.kind != Finding::Kind::warning) {
+      res.status = x.status;
+      res.message = x.text;
+      break;
+    }
   return res;
 }
 

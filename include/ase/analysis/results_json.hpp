@@ -171,6 +171,75 @@ inline json loop_json(const LoopFlutter& l) {
   return j;
 }
 
+inline json complex_json(std::complex<double> z) { return json::array({z.real(), z.imag()}); }
+
+/// The root-locus comparison of the validated fit: the rule, per mode the worst error, the
+/// spurious unstable roots, and every matched pair.
+inline json root_comparison_json(const RootLocusComparison& c, const ValidatedFlutterResult& r) {
+  json j = {{"compared", c.compared}, {"within", c.within}, {"worst_excess", c.worst_excess}};
+  if (!c.note.empty()) j["note"] = c.note;
+  json modes = json::array();
+  for (const ModeRootError& m : c.modes)
+    modes.push_back({{"mode", m.mode},
+                     {"worst_error", num_or_null(m.worst_error)},
+                     {"worst_excess", num_or_null(m.worst_excess)},
+                     {"velocity", m.velocity},
+                     {"pk", complex_json(m.pk)},
+                     {"state_space", complex_json(m.state_space)},
+                     {"rule", to_string(m.rule)},
+                     {"extrapolated", m.extrapolated},
+                     {"within", m.within}});
+  j["modes"] = modes;
+  json sp = json::array();
+  for (const SpuriousRoot& x : c.spurious)
+    sp.push_back({{"velocity", x.velocity}, {"branch", x.branch}, {"root", complex_json(x.root)}});
+  j["spurious_unstable_roots"] = sp;
+  json mt = json::array();
+  for (const RootMatch& x : c.matches)
+    mt.push_back({{"mode", x.mode},
+                  {"velocity", x.velocity},
+                  {"pk", complex_json(x.pk)},
+                  {"state_space", complex_json(x.state_space)},
+                  {"branch", x.branch},
+                  {"error", num_or_null(x.error)},
+                  {"tolerance", x.tolerance},
+                  {"rule", to_string(x.rule)},
+                  {"within", x.within}});
+  j["matches"] = mt;
+  (void)r;
+  return j;
+}
+
+/// Root loci of a state-space sweep: per point V and every root (Re, Im) by branch.
+inline json state_space_loci_json(const flutter::FlutterSweep& s) {
+  json pts = json::array();
+  for (Eigen::Index k = 0; k < s.roots.cols(); ++k) {
+    json roots = json::array();
+    for (Eigen::Index i = 0; i < s.roots.rows(); ++i) roots.push_back(complex_json(s.roots(i, k)));
+    pts.push_back({{"velocity", s.conditions[size_t(k)].velocity}, {"roots", roots}});
+  }
+  return pts;
+}
+
+/// p-k roots per mode and velocity, as NASTRAN's FLUTTER SUMMARY prints them: k, V, the
+/// structural damping g = 2 Re λ / |Im λ| (null for real roots), f = |Im λ| / 2π (Hz), λ.
+inline json pk_loci_json(const flutter::PkSweep& pk) {
+  json modes = json::array();
+  for (Eigen::Index j = 0; j < pk.roots.rows(); ++j) {
+    json pts = json::array();
+    for (Eigen::Index k = 0; k < pk.roots.cols(); ++k) {
+      const std::complex<double> l = pk.roots(j, k);
+      pts.push_back({{"velocity", pk.conditions[size_t(k)].velocity},
+                     {"k", pk.k(j, k)},
+                     {"g", l.imag() != 0.0 ? json(2 * l.real() / std::abs(l.imag())) : json(nullptr)},
+                     {"frequency_hz", std::abs(l.imag()) / (2 * 3.14159265358979323846)},
+                     {"root", complex_json(l)}});
+    }
+    modes.push_back({{"mode", j}, {"points", pts}});
+  }
+  return modes;
+}
+
 inline json validation_json(const ValidatedFlutterResult& r, const FlutterValidation& v) {
   const rfa::FitResult<double>& fr = r.fit;
   json roots = json::array();
@@ -238,11 +307,17 @@ inline json validation_json(const ValidatedFlutterResult& r, const FlutterValida
               {"frequency_difference", num_or_null(a.frequency_difference)},
               {"spurious_onsets", a.spurious},
               {"unstable_at_start", a.unstable_at_start},
+              {"root_excess", num_or_null(a.root_excess)},
+              {"modes_outside_root_tolerance", a.modes_outside},
+              {"spurious_unstable_roots", a.spurious_roots},
+              {"band_error", num_or_null(a.band_error)},
+              {"supplied", a.supplied},
               {"accepted", a.accepted}};
     if (!a.note.empty()) x["note"] = a.note;
     at.push_back(x);
   }
   j["attempts"] = at;
+  j["root_loci"] = root_comparison_json(r.roots, r);
   return j;
 }
 
@@ -295,6 +370,9 @@ inline json flutter_json(const FlutterResult& f) {
                         {"message", "flutter.validation is off: the state-space answer is not checked against p-k"}};
   }
   fl["pk"] = pk_json(f.pk);
+  fl["pk"]["roots"] = pk_loci_json(f.pk.sweep);
+  fl["open_loop"]["root_loci"] = state_space_loci_json(f.open_loop.sweep);
+  if (f.closed_loop) fl["closed_loop"]["root_loci"] = state_space_loci_json(f.closed_loop->sweep);
   if (f.reference_speed > 0) fl["reference_speed"] = f.reference_speed;
   if (f.requirement) {
     const RequirementResult& r = *f.requirement;
@@ -457,6 +535,18 @@ template <class = void>
 nlohmann::ordered_json to_json(const AnalysisResult& r) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   j["rfa"] = json_detail::fit_json(r.fit);
+  j["model"] = {{"status", ase::to_string(r.model.status)},
+                {"validated", r.model.validated},
+                {"source", r.model.source},
+                {"aero_states", r.model.fit.aero_states()},
+                {"fit_error", r.model.fit.relative_error},
+                {"message", r.model.message}};
+  {
+    json w = json::array();
+    for (const Finding& f : r.findings)
+      if (f.kind == Finding::Kind::warning) w.push_back(f.text);
+    j["warnings"] = w;
+  }
   if (r.flutter) j["flutter"] = json_detail::flutter_json(*r.flutter);
   if (r.has_margins) {
     nlohmann::ordered_json ms = nlohmann::ordered_json::array();

@@ -93,6 +93,105 @@ struct ValidatedFlutterOptions {
   /// flutter, their frequencies by match_frequency); the rest are spurious.
   double match_speed = 0.05;
   double match_frequency = 0.10;
+  /// Root-locus validation (docs/flutter.md, "Root loci"): at every major sweep velocity
+  /// every p-k root (one per mode, rigid-body and real roots included) is assigned a
+  /// distinct state-space root (minimum total error, Hungarian method), the error measured
+  /// as e = |λ_ss - λ_pk| / max(|λ_pk|, root_floor V/b); the state space may have no
+  /// unstable root that p-k does not have. Off: only the crossings are compared.
+  bool validate_roots = true;
+  /// Lightly damped roots (damping ratio |ζ| = |Re λ| / |λ| <= damped_ratio) must have
+  /// e <= root_tolerance + damping_growth ζ²: p-k is exact on the imaginary axis and its
+  /// aerodynamic-damping form is first-order exact in Re λ, so its own error off the axis
+  /// grows like ζ².
+  double root_tolerance = 0.02;
+  double damping_growth = 1.0;
+  /// The floor of the error's denominator, as a reduced frequency: roots with
+  /// |λ| b / V below it (rigid-body and slow real roots) are judged on an absolute error of
+  /// tolerance * root_floor * V / b.
+  double root_floor = 0.05;
+  /// Heavily damped roots (|ζ| > damped_ratio: a short period, a real root away from zero),
+  /// where p-k is an approximation its variants disagree on: the state-space root must have
+  /// the same stability (unless both lie within the lightly-damped tolerance of the axis)
+  /// and e <= damped_tolerance (a qualitative match).
+  double damped_ratio = 0.3;
+  double damped_tolerance = 1.0;
+  /// Roots whose reduced frequency |Im λ| b / V lies beyond the table's largest k (p-k
+  /// extrapolates the spline linearly, the fit its rational terms): reported as
+  /// extrapolated and judged by max(their rule's tolerance, extrapolated_tolerance).
+  double extrapolated_tolerance = 0.15;
+  /// The band of the control and gust analyses, as the largest reduced frequency they need
+  /// (0: no band check): a fit is accepted only when it reproduces every tabulated Q(ik) with
+  /// k <= band_k_max, per column group (h, control, gust), to band_tolerance relative to the
+  /// group's largest tabulated norm there (analysis::analyze sets it from the margin and gust
+  /// requests).
+  double band_k_max = 0.0;
+  double band_tolerance = 0.05;
+  /// Fits made by the caller (e.g. with the model's own "rfa" settings), tried first, each
+  /// judged by the same rules as the adaptation's; the first accepted one is returned.
+  std::vector<rfa::FitResult<double>> candidates;
+};
+
+/// \brief How a p-k root is judged (ValidatedFlutterOptions, root-locus validation).
+enum class RootRule {
+  normal,        ///< inside the table, lightly damped: root_tolerance + damping_growth ζ²
+  damped,        ///< |ζ| above damped_ratio: the same stability and damped_tolerance
+  extrapolated   ///< reduced frequency beyond the table: at least extrapolated_tolerance
+};
+
+/// \brief Short name of a RootRule.
+inline const char* to_string(RootRule r) noexcept {
+  switch (r) {
+    case RootRule::damped: return "damped";
+    case RootRule::extrapolated: return "extrapolated";
+    default: return "normal";
+  }
+}
+
+/// \brief One p-k root against its state-space counterpart at one major sweep velocity.
+struct RootMatch {
+  Eigen::Index mode = 0;    ///< p-k mode (row of PkSweep::roots)
+  Eigen::Index point = 0;   ///< sweep point (column of both sweeps' roots)
+  double velocity = 0.0;    ///< V of the point
+  std::complex<double> pk;  ///< the p-k root (Im >= 0)
+  std::complex<double> state_space;  ///< its state-space counterpart (Im >= 0)
+  Eigen::Index branch = -1;  ///< row of FlutterSweep::roots holding the counterpart
+  double error = 0.0;        ///< |λ_ss - λ_pk| / max(|λ_pk|, root_floor V / b)
+  RootRule rule = RootRule::normal;  ///< the rule it is judged by
+  double tolerance = 0.0;    ///< the tolerance of that rule
+  bool stability_differs = false;  ///< heavily damped, and one root stable where the other is not
+  bool within = true;        ///< error <= tolerance and the stability agrees
+};
+
+/// \brief The worst root error of one p-k mode over the major sweep velocities.
+struct ModeRootError {
+  Eigen::Index mode = 0;
+  double worst_error = 0.0;   ///< the largest error
+  double worst_excess = 0.0;  ///< the largest error / tolerance (> 1: outside; 10 at least where the stability differs)
+  double velocity = 0.0;      ///< where the excess is largest
+  std::complex<double> pk, state_space;  ///< the roots there
+  RootRule rule = RootRule::normal;      ///< the rule there
+  bool within = true;         ///< every point within its rule's tolerance
+  bool extrapolated = false;  ///< some point of the mode is extrapolated
+};
+
+/// \brief An unstable state-space root at a major sweep velocity that no p-k root accounts for.
+struct SpuriousRoot {
+  Eigen::Index point = 0;
+  double velocity = 0.0;
+  Eigen::Index branch = -1;    ///< row of FlutterSweep::roots
+  std::complex<double> root;   ///< the root (Im >= 0)
+};
+
+/// \brief The root-locus comparison of one fit: every p-k root against the state space.
+struct RootLocusComparison {
+  bool compared = false;               ///< the comparison was made
+  bool within = true;                  ///< every root within its tolerance, no spurious unstable root
+  std::vector<Eigen::Index> points;    ///< the sweep points compared (the major velocities)
+  std::vector<RootMatch> matches;      ///< per point, per mode
+  std::vector<ModeRootError> modes;    ///< per p-k mode
+  std::vector<SpuriousRoot> spurious;  ///< unstable state-space roots p-k does not have
+  double worst_excess = 0.0;           ///< max over the modes of worst_excess
+  std::string note;                    ///< the worst finding, in words (empty when within)
 };
 
 /// \brief One state-space crossing against its p-k counterpart.
@@ -109,6 +208,7 @@ struct CrossingComparison {
 
 /// \brief One fit tried by the adaptation.
 struct FitAttempt {
+  bool supplied = false;                 ///< a fit of ValidatedFlutterOptions::candidates
   Eigen::Index lags = 0;                 ///< minimum-state lags (aerodynamic states)
   WeightingChoice weighting = WeightingChoice::uniform;  ///< weights used
   bool optimized_roots = false;          ///< roots from optimize_roots()
@@ -122,6 +222,14 @@ struct FitAttempt {
   /// State-space branches unstable already at the first sweep velocity beyond those
   /// p-k has unstable there (spurious roots of the approximation no crossing reports).
   int unstable_at_start = 0;
+  /// Root-locus comparison (ValidatedFlutterOptions::validate_roots): the largest error of
+  /// a root over its tolerance, the modes outside and the spurious unstable roots.
+  double root_excess = std::numeric_limits<double>::quiet_NaN();
+  int modes_outside = 0;
+  int spurious_roots = 0;
+  /// Largest relative error of Q(ik) in the band of the control and gust analyses
+  /// (ValidatedFlutterOptions::band_k_max), NaN when not checked.
+  double band_error = std::numeric_limits<double>::quiet_NaN();
   bool accepted = false;                 ///< met the tolerances
   std::string note;                      ///< why it was rejected
 };
@@ -140,6 +248,7 @@ struct ValidatedFlutterResult {
   flutter::PkSweep pk;                 ///< the p-k sweep on the tabulated data (empty if validate = false)
   std::vector<CrossingComparison> comparison;  ///< per state-space crossing, by speed
   std::vector<Eigen::Index> pk_missed;  ///< p-k crossings with no state-space counterpart
+  RootLocusComparison roots;            ///< the returned fit's root loci against p-k
   std::vector<FitAttempt> attempts;     ///< every fit tried, in order
   double flutter_speed = 0.0;           ///< first non-spurious state-space flutter onset V_f
   double flutter_frequency = 0.0;       ///< its ω_f (rad/s)
@@ -303,6 +412,158 @@ inline int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOpt
   return n;
 }
 
+/// Largest relative error of the approximation against the tabulated Q(ik) with
+/// k <= k_band, per column group (h, control, gust; all rows): max_k ||Q~ - Q||_F over
+/// max_k ||Q||_F of the group.
+inline double band_error(const rfa::Approximation<double>& ap, const AeroTable& t, double k_band) {
+  const Eigen::Index groups[3][2] = {{0, t.nh}, {t.nh, t.nc}, {t.nh + t.nc, t.ng}};
+  double worst = 0.0;
+  for (const auto& g : groups) {
+    if (g[1] == 0) continue;
+    double num = 0.0, den = 0.0;
+    for (Eigen::Index l = 0; l < t.size(); ++l) {
+      if (t.k(l) > k_band) continue;
+      const Eigen::MatrixXcd q = t.Q[std::size_t(l)].middleCols(g[0], g[1]);
+      const Eigen::MatrixXcd f = ap.evaluate(std::complex<double>(0.0, t.k(l))).middleCols(g[0], g[1]);
+      num = std::max(num, (f - q).norm());
+      den = std::max(den, q.norm());
+    }
+    if (den > 0) worst = std::max(worst, num / den);
+  }
+  return worst;
+}
+
+/// The rule a p-k root `l` is judged by, and its tolerance (floor: root_floor V / b).
+inline RootRule root_rule(std::complex<double> l, double V, double b, double k_max,
+                          const ValidatedFlutterOptions& o, double& tolerance) {
+  const double zeta = std::abs(l) > 0 ? -l.real() / std::abs(l) : 0.0;
+  RootRule rule = RootRule::normal;
+  tolerance = o.root_tolerance + o.damping_growth * zeta * zeta;
+  if (std::abs(zeta) > o.damped_ratio) {
+    rule = RootRule::damped;
+    tolerance = o.damped_tolerance;
+  }
+  if (std::abs(l.imag()) * b / V > k_max * (1 + 1e-12)) {
+    rule = RootRule::extrapolated;
+    tolerance = std::max(tolerance, o.extrapolated_tolerance);
+  }
+  return rule;
+}
+
+/// Root-locus comparison of a state-space sweep with the p-k sweep of the same case
+/// (same velocities): at every major velocity each p-k root gets a distinct state-space
+/// root (Hungarian assignment on the relative error), and the unstable state-space roots
+/// left over are spurious. k_max: the table's largest reduced frequency.
+inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
+                                             const flutter::SweepCase& sweep, double k_max,
+                                             const ValidatedFlutterOptions& o) {
+  RootLocusComparison r;
+  const Eigen::Index np = pk.roots.cols(), nh = pk.roots.rows(), n = ss.roots.rows();
+  if (np == 0 || nh == 0 || ss.roots.cols() != np || Eigen::Index(pk.conditions.size()) != np) return r;
+  r.compared = true;
+  const double b = sweep.semichord;
+  for (Eigen::Index kpt = 0; kpt < np; kpt += std::max(1, sweep.n_dev)) r.points.push_back(kpt);
+  if (r.points.back() != np - 1) r.points.push_back(np - 1);
+  r.modes.resize(std::size_t(nh));
+  for (Eigen::Index j = 0; j < nh; ++j) r.modes[std::size_t(j)].mode = j;
+  for (const Eigen::Index kpt : r.points) {
+    const double V = pk.conditions[std::size_t(kpt)].velocity;
+    const double floor = o.root_floor * V / b;
+    double scale = 0;
+    for (Eigen::Index i = 0; i < n; ++i) scale = std::max(scale, std::abs(ss.roots(i, kpt)));
+    // the state-space roots with Im >= 0 (a real root once, a complex pair once)
+    const double real_band = o.sweep.real_tol * std::max(scale, 1e-300);
+    std::vector<Eigen::Index> cand;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (ss.roots(i, kpt).imag() >= -real_band) cand.push_back(i);
+    const Eigen::Index nc = Eigen::Index(cand.size()), m = std::max(nh, nc);
+    Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(m, m);
+    for (Eigen::Index j = 0; j < nh; ++j) {
+      const std::complex<double> lp = pk.roots(j, kpt);
+      const double den = std::max(std::abs(lp), floor);
+      for (Eigen::Index c = 0; c < m; ++c) {
+        if (c >= nc) {
+          cost(j, c) = 1e12;
+          continue;
+        }
+        std::complex<double> ls = ss.roots(cand[std::size_t(c)], kpt);
+        ls = std::complex<double>(ls.real(), std::abs(ls.imag()));
+        cost(j, c) = std::min(std::abs(ls - lp) / den, 1e6);
+      }
+    }
+    const std::vector<Eigen::Index> col = flutter::assignment(cost);
+    std::vector<bool> taken(std::size_t(m), false);
+    for (Eigen::Index j = 0; j < nh; ++j) {
+      RootMatch x;
+      x.mode = j;
+      x.point = kpt;
+      x.velocity = V;
+      x.pk = pk.roots(j, kpt);
+      const Eigen::Index c = col[std::size_t(j)];
+      taken[std::size_t(c)] = true;
+      x.rule = root_rule(x.pk, V, b, k_max, o, x.tolerance);
+      if (c < nc) {
+        x.branch = cand[std::size_t(c)];
+        const std::complex<double> ls = ss.roots(x.branch, kpt);
+        x.state_space = std::complex<double>(ls.real(), std::abs(ls.imag()));
+        const double den = std::max(std::abs(x.pk), floor);
+        x.error = std::abs(x.state_space - x.pk) / den;
+        // a heavily damped root: the same stability, unless both are near the axis
+        const double band = o.root_tolerance * den;
+        if (std::abs(-x.pk.real() / std::max(std::abs(x.pk), 1e-300)) > o.damped_ratio &&
+            ((x.pk.real() < -band && x.state_space.real() > 0) || (x.pk.real() > band && x.state_space.real() < 0)))
+          x.stability_differs = true;
+      } else {
+        x.error = std::numeric_limits<double>::infinity();
+      }
+      x.within = x.error <= x.tolerance && !x.stability_differs;
+      ModeRootError& me = r.modes[std::size_t(j)];
+      me.extrapolated = me.extrapolated || x.rule == RootRule::extrapolated;
+      me.worst_error = std::max(me.worst_error, x.error);
+      const double excess = x.stability_differs ? std::max(x.error / x.tolerance, 10.0) : x.error / x.tolerance;
+      if (excess >= me.worst_excess) {
+        me.worst_excess = excess;
+        me.velocity = V;
+        me.pk = x.pk;
+        me.state_space = x.state_space;
+        me.rule = x.rule;
+      }
+      me.within = me.within && x.within;
+      r.matches.push_back(x);
+    }
+    // unstable state-space roots left over (the neutral bands of the sweep options:
+    // rigid-body zero roots and round-off damping are not instabilities)
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      if (taken[std::size_t(c)]) continue;
+      const std::complex<double> l = ss.roots(cand[std::size_t(c)], kpt);
+      if (std::abs(l) > o.sweep.zero_tol * scale && l.real() > o.sweep.damping_tol * std::abs(l.imag()))
+        r.spurious.push_back({kpt, V, cand[std::size_t(c)], std::complex<double>(l.real(), std::abs(l.imag()))});
+    }
+  }
+  std::ostringstream note;
+  const ModeRootError* worst = nullptr;
+  for (const ModeRootError& me : r.modes) {
+    r.worst_excess = std::max(r.worst_excess, me.worst_excess);
+    if (!me.within && (!worst || me.worst_excess > worst->worst_excess)) worst = &me;
+  }
+  r.within = worst == nullptr && r.spurious.empty();
+  if (!r.spurious.empty()) {
+    const SpuriousRoot& s = r.spurious.front();
+    note << r.spurious.size() << " unstable state-space root(s) that p-k does not have, the first "
+         << s.root << " 1/s at V = " << s.velocity;
+  }
+  if (worst) {
+    if (!r.spurious.empty()) note << "; ";
+    int outside = 0;
+    for (const ModeRootError& me : r.modes) outside += me.within ? 0 : 1;
+    note << outside << " mode(s) outside the root tolerance, worst mode " << worst->mode << ": state space "
+         << worst->state_space << " vs p-k " << worst->pk << " at V = " << worst->velocity << " ("
+         << to_string(worst->rule) << " rule, " << worst->worst_excess << " x its tolerance)";
+  }
+  r.note = note.str();
+  return r;
+}
+
 }  // namespace detail
 
 /// \brief Flutter of the state-space model of a tabulated table, validated against
@@ -418,6 +679,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     return res;
   }
 
+  const double k_table_max = table.k(table.size() - 1);
   // ---- 1. p-k on the tabulated data
   res.pk = flutter::pk_sweep(st, table, sweep, options.pk);
   const int pk_unstable_at_start = detail::unstable_at_start(res.pk, options.sweep);
@@ -489,6 +751,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     std::vector<CrossingComparison> cmp;
     std::vector<Eigen::Index> missed;
     Eigen::Index first = -1;
+    RootLocusComparison roots;
     double score = std::numeric_limits<double>::infinity();
     std::size_t attempt = 0;
   };
@@ -513,6 +776,97 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
   };
   bool accepted = false;
+  // one fit against p-k: the crossings, the root loci, the band; true when accepted
+  auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
+    Candidate cand;
+    cand.fit = fit;
+    cand.ss = sweep_of(fit);
+    detail::compare_crossings(cand.ss, res.pk, options, cand.cmp, cand.missed);
+    cand.first = first_onset(cand.cmp);
+    double first_speed = std::numeric_limits<double>::infinity();
+    if (cand.first >= 0) first_speed = cand.cmp[std::size_t(cand.first)].state_space.speed();
+    for (const CrossingComparison& x : cand.cmp)
+      if (x.spurious) ++at.spurious;
+    int spurious_below = 0;
+    for (const CrossingComparison& x : cand.cmp)
+      if (x.spurious && x.state_space.speed() <= first_speed) ++spurious_below;
+    // unstable roots at the first velocity that p-k does not have: spurious, and no
+    // crossing reports them
+    at.unstable_at_start = std::max(
+        0, int(flutter::initial_instability(cand.ss, options.sweep).branches.size()) - pk_unstable_at_start);
+    spurious_below += at.unstable_at_start;
+    bool ok_first = false;
+    if (jp < 0) {
+      ok_first = cand.first < 0 && at.spurious == 0 && at.unstable_at_start == 0;
+      cand.score = at.spurious + at.unstable_at_start;
+      if (at.unstable_at_start > 0)
+        at.note = std::to_string(at.unstable_at_start) +
+                  " state-space branch(es) unstable from the first velocity where p-k is stable";
+      else if (!ok_first) at.note = "p-k finds no flutter onset but the state space has one";
+    } else if (cand.first < 0) {
+      at.note = "no state-space counterpart of the first p-k flutter onset";
+    } else {
+      const CrossingComparison& x = cand.cmp[std::size_t(cand.first)];
+      at.speed_difference = x.speed_difference;
+      at.frequency_difference = x.frequency_difference;
+      const bool same = x.pk_index == jp;
+      ok_first = same && std::abs(x.speed_difference) <= options.speed_tolerance &&
+                 std::abs(x.frequency_difference) <= options.frequency_tolerance && spurious_below == 0;
+      cand.score = std::abs(x.speed_difference) + std::abs(x.frequency_difference) + (same ? 0.0 : 1.0) +
+                   spurious_below;
+      if (!same) at.note = "the first state-space onset is the counterpart of a later p-k onset";
+      else if (at.unstable_at_start > 0)
+        at.note = std::to_string(at.unstable_at_start) +
+                  " state-space branch(es) unstable from the first velocity where p-k is stable";
+      else if (spurious_below > 0) at.note = std::to_string(spurious_below) + " spurious onset(s) below the first flutter speed";
+      else if (!ok_first) at.note = "outside the tolerances";
+    }
+    // every p-k root has its state-space counterpart, and no unstable root is spurious
+    if (options.validate_roots) {
+      cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options);
+      at.root_excess = cand.roots.worst_excess;
+      for (const ModeRootError& me : cand.roots.modes) at.modes_outside += me.within ? 0 : 1;
+      at.spurious_roots = int(cand.roots.spurious.size());
+      if (cand.roots.compared && !cand.roots.within) {
+        if (ok_first || at.note.empty()) at.note = "root loci: " + cand.roots.note;
+        else at.note += "; root loci: " + cand.roots.note;
+        ok_first = false;
+        cand.score += 1.0 + 0.01 * std::min(cand.roots.worst_excess, 100.0) + 0.01 * at.spurious_roots;
+      }
+    }
+    if (ok_first && options.band_k_max > 0) {
+      at.band_error = detail::band_error(fit.approximation, table, options.band_k_max);
+      if (!(at.band_error <= options.band_tolerance)) {
+        ok_first = false;
+        at.note = "Q(ik) reproduced to " + std::to_string(at.band_error) + " (relative) up to k = " +
+                  std::to_string(options.band_k_max) + ", the band of the control and gust analyses; tolerance " +
+                  std::to_string(options.band_tolerance);
+        cand.score += 0.5;
+      }
+    }
+    at.accepted = ok_first;
+    cand.attempt = res.attempts.size();
+    res.attempts.push_back(at);
+    if (ok_first || !best || cand.score < best->score) best = std::move(cand);
+    if (ok_first) accepted = true;
+    return ok_first;
+  };
+  // the caller's fits first (the model's own "rfa" settings): one attempt each
+  for (const rfa::FitResult<double>& fit : options.candidates) {
+    if (accepted) break;
+    FitAttempt at;
+    at.supplied = true;
+    at.lags = fit.approximation.aero_states();
+    at.roots = fit.approximation.R;
+    at.fit_status = fit.status;
+    at.fit_error = fit.relative_error;
+    if (fit.status != Status::ok && fit.status != Status::not_converged) {
+      at.note = "supplied fit not usable: status " + std::string(to_string(fit.status));
+      res.attempts.push_back(at);
+      continue;
+    }
+    evaluate(fit, at);
+  }
   for (int nl = options.min_lags; nl <= options.max_lags && !accepted; ++nl) {
     const Eigen::VectorXd roots = flutter_roots(nl, k_lo, k_hi);
     for (int pass = 0; pass < (options.optimize_roots ? 2 : 1) && !accepted; ++pass) {
@@ -539,57 +893,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
           res.attempts.push_back(at);
           continue;
         }
-        Candidate cand;
-        cand.fit = fit;
-        cand.ss = sweep_of(fit);
-        detail::compare_crossings(cand.ss, res.pk, options, cand.cmp, cand.missed);
-        cand.first = first_onset(cand.cmp);
-        double first_speed = std::numeric_limits<double>::infinity();
-        if (cand.first >= 0) first_speed = cand.cmp[std::size_t(cand.first)].state_space.speed();
-        for (const CrossingComparison& x : cand.cmp)
-          if (x.spurious) ++at.spurious;
-        int spurious_below = 0;
-        for (const CrossingComparison& x : cand.cmp)
-          if (x.spurious && x.state_space.speed() <= first_speed) ++spurious_below;
-        // unstable roots at the first velocity that p-k does not have: spurious, and no
-        // crossing reports them
-        at.unstable_at_start = std::max(
-            0, int(flutter::initial_instability(cand.ss, options.sweep).branches.size()) - pk_unstable_at_start);
-        spurious_below += at.unstable_at_start;
-        bool ok_first = false;
-        if (jp < 0) {
-          ok_first = cand.first < 0 && at.spurious == 0 && at.unstable_at_start == 0;
-          cand.score = at.spurious + at.unstable_at_start;
-          if (at.unstable_at_start > 0)
-            at.note = std::to_string(at.unstable_at_start) +
-                      " state-space branch(es) unstable from the first velocity where p-k is stable";
-          else if (!ok_first) at.note = "p-k finds no flutter onset but the state space has one";
-        } else if (cand.first < 0) {
-          at.note = "no state-space counterpart of the first p-k flutter onset";
-        } else {
-          const CrossingComparison& x = cand.cmp[std::size_t(cand.first)];
-          at.speed_difference = x.speed_difference;
-          at.frequency_difference = x.frequency_difference;
-          const bool same = x.pk_index == jp;
-          ok_first = same && std::abs(x.speed_difference) <= options.speed_tolerance &&
-                     std::abs(x.frequency_difference) <= options.frequency_tolerance && spurious_below == 0;
-          cand.score = std::abs(x.speed_difference) + std::abs(x.frequency_difference) + (same ? 0.0 : 1.0) +
-                       spurious_below;
-          if (!same) at.note = "the first state-space onset is the counterpart of a later p-k onset";
-          else if (at.unstable_at_start > 0)
-            at.note = std::to_string(at.unstable_at_start) +
-                      " state-space branch(es) unstable from the first velocity where p-k is stable";
-          else if (spurious_below > 0) at.note = std::to_string(spurious_below) + " spurious onset(s) below the first flutter speed";
-          else if (!ok_first) at.note = "outside the tolerances";
-        }
-        at.accepted = ok_first;
-        cand.attempt = res.attempts.size();
-        res.attempts.push_back(at);
-        if (ok_first || !best || cand.score < best->score) best = std::move(cand);
-        if (ok_first) {
-          accepted = true;
-          break;
-        }
+        if (evaluate(fit, at)) break;
       }
     }
   }
@@ -604,6 +908,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   res.state_space = best->ss;
   res.comparison = best->cmp;
   res.pk_missed = best->missed;
+  res.roots = best->roots;
   res.first = best->first;
   if (res.first >= 0) {
     const CrossingComparison& x = res.comparison[std::size_t(res.first)];

@@ -82,9 +82,12 @@ enum class Solver {
 /// forwards (FitOptions below; docs/architecture.md, "Fit options").
 struct MinimumStateOptions {
   int max_iterations = 50;  ///< D->E->D iteration limit (>= 1)
-  /// Convergence: relative change of the error (3.7) over one iteration, below
-  /// `tolerance` * max(error, 1e-12 * data norm).
-  double tolerance = 1e-10;
+  /// Convergence: the iteration converges linearly, so the error (3.7) still to be gained,
+  /// estimated from the last two changes by geometric extrapolation (δ ρ / (1 - ρ), ρ the
+  /// ratio of the last change to the one before; the last relative change itself when the
+  /// changes are not geometric), is at most `tolerance` times the error; or the error is at
+  /// round-off (1e-12 of the data norm). 1e-4: the fit error is known to 0.01 % of itself.
+  double tolerance = 1e-4;
   Solver solver = Solver::reduced;  ///< linear solver of the E and D steps
   /// nh x n_l start of the iteration. Empty: the leading left singular vector of
   /// each lag matrix of a Roger fit (3.3) with the same roots, weights and
@@ -95,6 +98,32 @@ struct MinimumStateOptions {
   /// e.g. the `ase` program); empty: not called.
   std::function<void(int iteration, double error_h)> on_iteration;
 };
+
+namespace detail {
+/// The relative decrease of the error (3.7) the minimum-state iteration has still to make,
+/// estimated from its history (errors after each iteration): geometric extrapolation of the
+/// last two changes, or the last relative change when they are not geometric.
+inline double ms_remaining(const std::vector<double>& h, double floor) {
+  const std::size_t n = h.size();
+  if (n < 2) return std::numeric_limits<double>::infinity();
+  const double e = std::max(h[n - 1], floor), d = h[n - 2] - h[n - 1];
+  if (n >= 3) {
+    const double d0 = h[n - 3] - h[n - 2];
+    if (d0 > 0 && d >= 0 && d < d0) {
+      const double rho = d / d0;
+      return d * rho / (1 - rho) / e;
+    }
+  }
+  return std::abs(d) / e;
+}
+/// The minimum-state convergence test of MinimumStateOptions::tolerance.
+inline bool ms_converged(const std::vector<double>& h, double tolerance, double floor) {
+  if (h.empty()) return false;
+  if (h.back() <= floor) return true;
+  if (h.size() >= 2 && std::abs(h[h.size() - 2] - h.back()) <= 1e-12 * h.back()) return true;  // stalled at round-off
+  return ms_remaining(h, floor) <= tolerance;
+}
+}  // namespace detail
 
 /// \brief Options of Roger's method (3.3)-(3.4), owned by the method (`Roger::options`):
 /// none today (the shared ones, roots, lags, constraints and fit_loads, are in FitOptions).
@@ -1092,7 +1121,7 @@ struct MinimumState {
         a = best;
         break;
       }
-      if (std::abs(e_prev - e_e) <= ms.tolerance * std::max(e_e, floor) || e_e <= floor) {
+      if (detail::ms_converged(res.history, ms.tolerance, floor)) {
         converged = true;
         break;
       }
@@ -1100,12 +1129,9 @@ struct MinimumState {
     }
     if (res.status == Status::ok && !converged) {
       std::ostringstream os;
-      os << "no convergence in " << ms.max_iterations << " D->E->D iterations (last relative change "
-         << (res.history.size() >= 2
-                 ? std::abs(res.history[res.history.size() - 2] - res.history.back()) /
-                       std::max(res.history.back(), floor)
-                 : 0.0)
-         << ", tolerance " << ms.tolerance << ")";
+      os << "no convergence in " << ms.max_iterations << " D->E->D iterations (estimated remaining decrease of "
+         << "the error " << detail::ms_remaining(res.history, floor) << " of itself, tolerance " << ms.tolerance
+         << ")";
       res.status = Status::not_converged;
       res.message = os.str();
     }
