@@ -86,11 +86,20 @@ class Progress {
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
   ~Progress() { done(); }
-  void tick() {
+  /// One step; a non-empty `note` (e.g. a fit attempt of the validation) is shown on the
+  /// line on a terminal, and printed as a line of its own off one.
+  void tick(const std::string& note = "") {
     ++n_;
+    if (!note.empty()) {
+      note_ = note;
+      if (on_ && !tty_) {
+        std::fprintf(stderr, "\nase:   %s", note.c_str());
+        std::fflush(stderr);
+      }
+    }
     if (!tty_) return;
     const clock::time_point now = clock::now();
-    if (now - last_ >= std::chrono::milliseconds(100)) draw();
+    if (!note.empty() || now - last_ >= std::chrono::milliseconds(100)) draw();
   }
   /// Ends the phase; `summary` replaces the step count in the final line.
   void done(const std::string& summary = "") {
@@ -134,8 +143,10 @@ class Progress {
     } else {
       std::fprintf(stderr, "\r%-28s %ld  %.0f s", label_.c_str(), n_, seconds());
     }
+    if (!note_.empty()) std::fprintf(stderr, "  %.70s\033[K", note_.c_str());
     std::fflush(stderr);
   }
+  std::string note_;
 };
 
 /// --threads default: the hardware threads, at least 1.
@@ -187,7 +198,7 @@ class ProgressBridge {
     if (e.kind == K::begin) {
       bar_ = std::make_unique<Progress>(on_, e.stage, e.total);
     } else if (e.kind == K::step) {
-      if (bar_) bar_->tick();
+      if (bar_) bar_->tick(e.message);
     } else if (bar_) {
       bar_->done(e.message);
       bar_.reset();
@@ -488,8 +499,7 @@ int run(const Options& opt) {
   int worst = exit_ok;
   for (const ase::analysis::Finding& x : r.findings) {
     if (x.kind == ase::analysis::Finding::Kind::warning) {  // the answers stand: not an exit code
-      std::fprintf(stderr, "ase: warning: %s\n", x.text.c_str());
-      info.warnings.push_back(x.text);
+      std::fprintf(stderr, "ase: warning: %s\n", x.text.c_str());  // results "warnings" (results_document)
       continue;
     }
     worst = std::max(worst, int(x.kind == ase::analysis::Finding::Kind::requirement ? exit_requirement : exit_numerical));

@@ -201,8 +201,19 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   ase::rfa::TermConstraint steady;
   steady.steady = true;
   vo.fit.constraints.default_set = steady;
+  // one model for every analysis: the "rfa" fit is the first candidate, the band of the
+  // margin and gust requests is checked
+  vo.candidates.push_back(fit);
+  vo.band_k_max = an::detail::analysis_band(p, an::AnalysisOptions{});
+  CHECK(vo.band_k_max > 0);
   const an::ValidatedFlutterResult vr = an::validated_flutter(p.structure, p.table, sc, vo);
   REQUIRE(r.flutter.has_value());
+  CHECK(r.model.validated == vr.validated);
+  CHECK(r.model.validated);
+  CHECK((r.model.fit.approximation.E - vr.fit.approximation.E).norm() == 0.0);
+  CHECK((r.model.fit.approximation.E - r.flutter->validation->fit.approximation.E).norm() == 0.0);
+  // the model is the "rfa" fit exactly when it passed the validation
+  CHECK((r.model.source == "rfa") == (vr.attempts.front().supplied && vr.attempts.front().accepted));
   REQUIRE(vr.first >= 0);
   REQUIRE(r.flutter->open_loop.first_flutter_velocity.has_value());
   CHECK_THAT(*r.flutter->open_loop.first_flutter_velocity, WithinRel(vr.flutter_speed, 1e-12));
@@ -252,7 +263,7 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   // margins: the vehicle (plant + actuator, no control elements) by hand
   const ase::FlightCondition fc = an::condition(p, 1.8);
   const ase::AugmentedPlant<double> ap =
-      ase::augmented_plant(ase::aeroelastic_plant(p.structure, fit.approximation, fc, p.sensors), p.actuators);
+      ase::augmented_plant(ase::aeroelastic_plant(p.structure, r.model.fit.approximation, fc, p.sensors), p.actuators);
   ase::StateSpace<double> vu;
   vu.A = ap.ss.A;
   vu.B = ap.ss.B.leftCols(1);
@@ -663,4 +674,41 @@ TEST_CASE("control_wiring: a control input naming no sensor is ase::invalid_inpu
   p = test_pipeline::two_element_problem();
   p.control[0].D.resize(1, 3);
   CHECK_THROWS_WITH(an::control_wiring(p), ASE_CONTAINS("'problem.control[0]' ('lead') must have"));
+}
+
+TEST_CASE("analyze: one validated model for every analysis, also when flutter is not asked for", "[analysis][model]") {
+  const an::Problem p = test_pipeline::section_problem();
+  an::AnalysisOptions all;
+  const an::AnalysisResult r = an::analyze(p, all);
+  REQUIRE(r.flutter.has_value());
+  REQUIRE(r.flutter->validation.has_value());
+  CHECK(r.model.validated);
+  CHECK(r.model.status == Status::ok);
+  // margins and gust only: the validation still makes the model, and it is the same one
+  an::AnalysisOptions no_flutter;
+  no_flutter.flutter = false;
+  const an::AnalysisResult m = an::analyze(p, no_flutter);
+  CHECK(!m.flutter.has_value());
+  CHECK(m.model.validated);
+  CHECK((m.model.fit.approximation.E - r.model.fit.approximation.E).norm() == 0.0);
+  REQUIRE(m.margins.size() == 1);
+  REQUIRE(m.margins[0].siso.has_value());
+  CHECK(m.margins[0].siso->gm_upper_db == r.margins[0].siso->gm_upper_db);
+  REQUIRE(m.gust.has_value());
+  CHECK(m.gust->rms(0) == r.gust->rms(0));
+  // the exported state space is the model's
+  const an::VehicleExport e = an::vehicle_export(p, r.model.fit, 1.8);
+  const ase::StateSpace<double> v = an::vehicle_at(p, p.structure, r.model.fit, an::condition(p, 1.8));
+  REQUIRE(e.vehicle.A.rows() == v.A.rows());
+  CHECK((e.vehicle.A - v.A).norm() == 0.0);
+  // validation off: the "rfa" fit is the model, unchecked
+  an::Problem off = p;
+  off.validation.enabled = false;
+  const an::AnalysisResult o = an::analyze(off, no_flutter);
+  CHECK(!o.model.validated);
+  CHECK(o.model.source == "rfa");
+  CHECK((o.model.fit.approximation.E - o.fit.result.approximation.E).norm() == 0.0);
+  // warnings never make the status: a result whose only findings are warnings is ok
+  for (const an::Finding& f : r.findings)
+    if (f.kind == an::Finding::Kind::warning) CHECK(f.text.find("rfa") != std::string::npos);
 }

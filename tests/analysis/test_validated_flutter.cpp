@@ -335,4 +335,191 @@ TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of
   // p-k on the QHHL (cubic spline in k, as NASTRAN's PK): 12 882.6 in/s at 19.40 rad/s (issue 13)
   CHECK_THAT(r.pk_flutter_speed, WithinRel(12882.6, 1e-4));
   CHECK_THAT(r.pk_flutter_frequency, WithinRel(19.40, 1e-3));
+  // every root of every mode at every major velocity against p-k, none spurious
+  INFO(r.roots.note);
+  CHECK(r.roots.compared);
+  CHECK(r.roots.within);
+  CHECK(r.roots.spurious.empty());
+  for (const an::ModeRootError& me : r.roots.modes)
+    UNSCOPED_INFO("BAH mode " << me.mode << ": worst error " << me.worst_error << " (" << an::to_string(me.rule)
+                              << ") at V = " << me.velocity);
+}
+
+namespace test_validated_flutter {
+/// A p-k sweep and a state-space sweep with given roots at one velocity (V = 10, b = 1).
+void one_point(fl::PkSweep& pk, fl::FlutterSweep& ss, const std::vector<std::complex<double>>& p,
+               const std::vector<std::complex<double>>& s) {
+  ase::FlightCondition c;
+  c.velocity = 10.0;
+  c.density = 1.0;
+  c.semichord = 1.0;
+  pk.conditions = {c};
+  ss.conditions = {c};
+  pk.roots.resize(Eigen::Index(p.size()), 1);
+  pk.k.resize(Eigen::Index(p.size()), 1);
+  for (size_t i = 0; i < p.size(); ++i) {
+    pk.roots(Eigen::Index(i), 0) = p[i];
+    pk.k(Eigen::Index(i), 0) = std::abs(p[i].imag()) / 10.0;
+  }
+  ss.roots.resize(Eigen::Index(s.size()), 1);
+  for (size_t i = 0; i < s.size(); ++i) ss.roots(Eigen::Index(i), 0) = s[i];
+}
+}  // namespace test_validated_flutter
+
+TEST_CASE("compare_root_loci: assignment, the rules, the floor, spurious unstable roots (hand-made roots)",
+          "[analysis][roots]") {
+  using C = std::complex<double>;
+  fl::PkSweep pk;
+  fl::FlutterSweep ss;
+  fl::SweepCase sw;
+  sw.semichord = 1.0;
+  sw.n_dev = 1;
+  an::ValidatedFlutterOptions o;  // root_tolerance 0.02 + zeta^2, floor 0.05 V/b = 0.5 1/s
+  const double kmax = 3.0;        // |Im| b / V above 3 (|Im| > 30 1/s) is extrapolated
+  SECTION("a distinct counterpart for each mode, nearest by total error, conjugates and lag roots ignored") {
+    // two p-k modes close together: nearest-root guessing would give both the same root
+    test_validated_flutter::one_point(pk, ss, {C(-0.1, 10.0), C(-0.1, 10.1)},
+                                      {C(-0.1, 10.05), C(-0.1, -10.05), C(-0.1, 10.18), C(-0.1, -10.18), C(-3.0, 0.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    REQUIRE(r.compared);
+    REQUIRE(r.matches.size() == 2);
+    CHECK(r.matches[0].branch == 0);  // 10.0 -> 10.05, 10.1 -> 10.18: total error 0.13 (vs 0.23 crossed)
+    CHECK(r.matches[1].branch == 2);
+    CHECK_THAT(r.matches[0].error, WithinRel(0.05 / std::abs(C(-0.1, 10.0)), 1e-12));
+    CHECK(r.within);  // 0.5 % and 0.8 % errors, tolerance 2 %
+    CHECK(r.spurious.empty());
+  }
+  SECTION("an error beyond 2 % + zeta^2 is outside; the excess is error / tolerance") {
+    test_validated_flutter::one_point(pk, ss, {C(-1.0, 10.0)}, {C(-1.0, 10.5), C(-1.0, -10.5)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    const double zeta = 1.0 / std::abs(C(-1.0, 10.0)), tol = 0.02 + zeta * zeta;
+    REQUIRE(r.matches.size() == 1);
+    CHECK(r.matches[0].rule == an::RootRule::normal);
+    CHECK_THAT(r.matches[0].tolerance, WithinRel(tol, 1e-12));
+    CHECK(!r.within);
+    CHECK_THAT(r.modes[0].worst_excess, WithinRel(0.5 / std::abs(C(-1.0, 10.0)) / tol, 1e-12));
+    CHECK_THAT(r.note, ASE_CONTAINS("worst mode 0"));
+  }
+  SECTION("roots near zero are judged on the absolute floor root_floor V / b") {
+    // a slow real root: 0.004 1/s apart is 0.8 % of the floor 0.5 1/s, 40 % of |lambda|
+    test_validated_flutter::one_point(pk, ss, {C(0.01, 0.0)}, {C(0.014, 0.0), C(-2.0, 0.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK_THAT(r.matches[0].error, WithinRel(0.004 / 0.5, 1e-9));
+    CHECK(r.within);
+  }
+  SECTION("heavily damped roots: qualitative, but the stability must agree") {
+    test_validated_flutter::one_point(pk, ss, {C(-3.0, 4.0)}, {C(-2.0, 5.0), C(-2.0, -5.0)});
+    an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(r.matches[0].rule == an::RootRule::damped);  // zeta 0.6
+    CHECK(r.within);                                   // 28 % apart, within damped_tolerance 1
+    test_validated_flutter::one_point(pk, ss, {C(-3.0, 4.0)}, {C(0.5, 4.0), C(0.5, -4.0)});
+    r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(r.matches[0].stability_differs);
+    CHECK(!r.within);
+    CHECK(r.modes[0].worst_excess >= 10.0);
+  }
+  SECTION("a root beyond the table's k is extrapolated and judged by at least 15 %") {
+    test_validated_flutter::one_point(pk, ss, {C(-0.5, 40.0)}, {C(-0.5, 44.0), C(-0.5, -44.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(r.matches[0].rule == an::RootRule::extrapolated);
+    CHECK(r.modes[0].extrapolated);
+    CHECK(r.within);  // 10 %
+  }
+  SECTION("an unstable state-space root that no p-k root accounts for is spurious; neutral roots are not") {
+    test_validated_flutter::one_point(pk, ss, {C(-0.1, 10.0)},
+                                      {C(-0.1, 10.0), C(-0.1, -10.0), C(0.3, 0.0), C(1e-13, 0.0), C(0.0, 0.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    REQUIRE(r.spurious.size() == 1);
+    CHECK(r.spurious[0].root == C(0.3, 0.0));
+    CHECK(r.spurious[0].branch == 2);
+    CHECK(!r.within);
+    CHECK_THAT(r.note, ASE_CONTAINS("unstable state-space root"));
+  }
+  SECTION("fewer state-space roots than p-k modes: the mode left over has no counterpart") {
+    test_validated_flutter::one_point(pk, ss, {C(-0.1, 10.0), C(-0.1, 20.0)}, {C(-0.1, 10.0), C(-0.1, -10.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(!r.within);
+    CHECK(r.matches[1].branch == -1);
+    CHECK(!r.modes[1].within);
+  }
+}
+
+TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at every major velocity", "[analysis][roots]") {
+  // The NASTRAN-like hard case: rigid plunge and pitch, a short period, modes without
+  // aerodynamic coupling, k = 0.001..10 without k = 0. Every p-k root must have its
+  // state-space counterpart, and the state space no unstable root p-k does not have.
+  const ase::models::ModelData m = test_validated_flutter::free_free_wing();
+  const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message << "; " << r.roots.note);
+  REQUIRE(r.status == Status::ok);
+  CHECK(r.validated);
+  REQUIRE(r.roots.compared);
+  CHECK(r.roots.within);
+  CHECK(r.roots.spurious.empty());
+  CHECK(r.roots.points.size() == 13);
+  CHECK(r.roots.matches.size() == 13 * std::size_t(m.table.nh));
+  // every attempt with spurious unstable roots or roots outside was refused
+  for (const an::FitAttempt& a : r.attempts)
+    if (a.spurious_roots > 0 || a.modes_outside > 0) CHECK(!a.accepted);
+  // the lightly damped elastic roots within 2 % + zeta^2, and every state-space counterpart of
+  // a stable p-k root with |zeta| > 0.3 stable (the short period among them)
+  int normal = 0, damped = 0;
+  for (const an::RootMatch& x : r.roots.matches) {
+    if (x.rule == an::RootRule::normal) {
+      ++normal;
+      CHECK(x.error <= x.tolerance);
+    }
+    if (x.rule == an::RootRule::damped) {
+      ++damped;
+      if (x.pk.real() < 0) CHECK(x.state_space.real() < 0);
+    }
+  }
+  CHECK(normal > 0);
+  CHECK(damped > 0);
+  // the flutter onset stays within 0.1 % speed and 0.5 % frequency of p-k
+  CHECK(std::abs(r.speed_difference) <= 1e-3);
+  CHECK(std::abs(r.frequency_difference) <= 5e-3);
+}
+
+TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refused and the adaptation goes on",
+          "[analysis][roots]") {
+  ase::models::TypicalSectionParams p;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+  const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
+  const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 0.98 * ex.speed, 8, 4);
+  // a good fit: 4 lags over the table (the flutter onset lies beyond the sweep: no crossing)
+  an::ValidatedFlutterOptions o;
+  o.candidates.push_back(ase::rfa::fit_minimum_state(m.table, 4));
+  an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, o);
+  test_validated_flutter::print_attempts(r);
+  REQUIRE(!r.attempts.empty());
+  CHECK(r.attempts[0].supplied);
+  CHECK(r.attempts[0].accepted);
+  CHECK(r.attempts.size() == 1);
+  CHECK(r.validated);
+  CHECK((r.fit.approximation.E - o.candidates[0].approximation.E).norm() == 0.0);
+  // a wrong one: the fit of another table (Q x 1.5), refused by the root loci
+  ase::AeroTable other = m.table;
+  for (Eigen::MatrixXcd& q : other.Q) q *= 1.5;
+  o.candidates = {ase::rfa::fit_minimum_state(other, 4)};
+  r = an::validated_flutter(m.structure, m.table, sw, o);
+  test_validated_flutter::print_attempts(r);
+  REQUIRE(r.attempts.size() >= 2);
+  CHECK(r.attempts[0].supplied);
+  CHECK(!r.attempts[0].accepted);
+  CHECK(r.validated);
+  CHECK(!r.attempts.back().supplied);
+  // the band check: a tolerance no fit meets leaves the model not validated, and says why
+  o.candidates.clear();
+  o.band_k_max = 2.0;
+  o.band_tolerance = 1e-12;
+  o.max_lags = 3;
+  r = an::validated_flutter(m.structure, m.table, sw, o);
+  CHECK(!r.validated);
+  CHECK(r.status == Status::not_converged);
+  for (const an::FitAttempt& a : r.attempts)
+    if (a.fit_status == Status::ok || a.fit_status == Status::not_converged) CHECK(!(a.band_error <= 1e-12));
+  CHECK_THAT(r.message, ASE_CONTAINS("band"));
 }

@@ -730,11 +730,11 @@ class Stage {
   Stage(const Stage&) = delete;
   Stage& operator=(const Stage&) = delete;
   ~Stage() { done(); }
-  void tick() {
+  void tick(const std::string& message = "") {
     if (!cb_) return;
     std::lock_guard<std::mutex> lock(mutex_);
     ++n_;
-    emit(ProgressEvent::Kind::step, "");
+    emit(ProgressEvent::Kind::step, message);
   }
   void done(const std::string& summary = "") {
     if (finished_) return;
@@ -1403,6 +1403,13 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     ValidatedFlutterOptions vo = detail::validation_options(p, opt.threads);
     if (res.fit.status == Status::ok || res.fit.status == Status::not_converged) vo.candidates.push_back(res.fit.result);
     vo.band_k_max = detail::analysis_band(p, opt);
+    vo.on_attempt = [&bar](const FitAttempt& a) {  // each attempt on the progress line
+      std::ostringstream os;
+      os << "attempt: " << (a.supplied ? "the model's rfa fit, " : "") << a.lags << " lags, "
+         << to_string(a.weighting) << (a.optimized_roots ? ", optimized roots" : "") << ": "
+         << (a.accepted ? "accepted" : a.note.empty() ? std::string("rejected") : a.note);
+      bar.tick(os.str());
+    };
     validation = validated_flutter(p.structure, p.table, sc, vo);
     ModelSummary& m = res.model;
     // no attempt could be fitted at all: the "rfa" fit stays the model, not validated

@@ -535,17 +535,17 @@ template <class = void>
 nlohmann::ordered_json to_json(const AnalysisResult& r) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   j["rfa"] = json_detail::fit_json(r.fit);
-  j["model"] = {{"status", ase::to_string(r.model.status)},
+  j["state_space_model"] = {{"status", ase::to_string(r.model.status)},
                 {"validated", r.model.validated},
                 {"source", r.model.source},
                 {"aero_states", r.model.fit.aero_states()},
                 {"fit_error", r.model.fit.relative_error},
                 {"message", r.model.message}};
   {
-    json w = json::array();
+    nlohmann::ordered_json w = nlohmann::ordered_json::array();
     for (const Finding& f : r.findings)
       if (f.kind == Finding::Kind::warning) w.push_back(f.text);
-    j["warnings"] = w;
+    if (!w.empty()) j["warnings"] = w;
   }
   if (r.flutter) j["flutter"] = json_detail::flutter_json(*r.flutter);
   if (r.has_margins) {
@@ -578,9 +578,16 @@ nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& 
   results["model"] = run.model;
   results["command"] = run.command;
   results["sizes"] = {{"nh", r.nh}, {"nc", r.nc}, {"ng", r.ng}, {"nl", r.nl}, {"k", r.k}};
-  if (!run.warnings.empty()) results["warnings"] = run.warnings;
+  // the reader's warnings, then the analyses' (findings of kind warning)
+  json warnings = json::array();
+  for (const std::string& w : run.warnings) warnings.push_back(w);
+  if (!r.findings.empty())
+    for (const Finding& f : r.findings)
+      if (f.kind == Finding::Kind::warning) warnings.push_back(f.text);
+  if (!warnings.empty()) results["warnings"] = warnings;
   const json analyses = to_json(r);  // named: a temporary would die before the loop body
-  for (const auto& item : analyses.items()) results[item.key()] = item.value();
+  for (const auto& item : analyses.items())
+    if (item.key() != "warnings") results[item.key()] = item.value();
   if (!run.state_space.is_null()) results["state_space"] = run.state_space;
   results["plots"] = run.plots;
   results["exit_code"] = run.exit_code;

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -54,6 +55,8 @@ namespace ase::analysis {
 /// \brief Data weighting of the fits (section 3.5): rfa::WeightingChoice (rfa/weighting.hpp).
 using rfa::WeightingChoice;
 using rfa::to_string;
+
+struct FitAttempt;
 
 /// \brief Options of validated_flutter().
 struct ValidatedFlutterOptions {
@@ -129,6 +132,8 @@ struct ValidatedFlutterOptions {
   /// Fits made by the caller (e.g. with the model's own "rfa" settings), tried first, each
   /// judged by the same rules as the adaptation's; the first accepted one is returned.
   std::vector<rfa::FitResult<double>> candidates;
+  /// Called after each attempt with its record (progress reporting); empty: not called.
+  std::function<void(const FitAttempt&)> on_attempt;
 };
 
 /// \brief How a p-k root is judged (ValidatedFlutterOptions, root-locus validation).
@@ -438,8 +443,10 @@ inline RootRule root_rule(std::complex<double> l, double V, double b, double k_m
                           const ValidatedFlutterOptions& o, double& tolerance) {
   const double zeta = std::abs(l) > 0 ? -l.real() / std::abs(l) : 0.0;
   RootRule rule = RootRule::normal;
-  tolerance = o.root_tolerance + o.damping_growth * zeta * zeta;
-  if (std::abs(zeta) > o.damped_ratio) {
+  // inside the floor (rigid-body, slow real roots) the absolute error decides
+  const bool near_zero = std::abs(l) <= o.root_floor * V / b;
+  tolerance = o.root_tolerance + (near_zero ? 0.0 : o.damping_growth * zeta * zeta);
+  if (!near_zero && std::abs(zeta) > o.damped_ratio) {
     rule = RootRule::damped;
     tolerance = o.damped_tolerance;
   }
@@ -510,7 +517,7 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
         x.error = std::abs(x.state_space - x.pk) / den;
         // a heavily damped root: the same stability, unless both are near the axis
         const double band = o.root_tolerance * den;
-        if (std::abs(-x.pk.real() / std::max(std::abs(x.pk), 1e-300)) > o.damped_ratio &&
+        if (x.rule == RootRule::damped &&
             ((x.pk.real() < -band && x.state_space.real() > 0) || (x.pk.real() > band && x.state_space.real() < 0)))
           x.stability_differs = true;
       } else {
@@ -847,6 +854,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     at.accepted = ok_first;
     cand.attempt = res.attempts.size();
     res.attempts.push_back(at);
+    if (options.on_attempt) options.on_attempt(at);
     if (ok_first || !best || cand.score < best->score) best = std::move(cand);
     if (ok_first) accepted = true;
     return ok_first;
