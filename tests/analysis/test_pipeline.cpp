@@ -446,8 +446,9 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
     REQUIRE(r.gust->rms.size() == 2);
     CHECK((r.gust->rms.array() > 0).all());
     CHECK(r.gust->rms.allFinite());
-    // the same by hand: the pipeline's system, gust::reduce, gust::analyze
-    const ase::rfa::FitResult<double> fit = an::fit_problem(p);
+    // the same by hand: the pipeline's system (of the one validated model), gust::reduce, gust::analyze
+    CHECK(r.model.validated);
+    const ase::rfa::FitResult<double>& fit = r.model.fit;
     const an::detail::GustSetup u = an::detail::gust_setup(p);
     const an::detail::GustEval e = an::detail::gust_eval(p, fit, p.structure, u);
     ase::gust::Reduction red;

@@ -400,11 +400,21 @@ TEST_CASE("compare_root_loci: assignment, the rules, the floor, spurious unstabl
     CHECK_THAT(r.modes[0].worst_excess, WithinRel(0.5 / std::abs(C(-1.0, 10.0)) / tol, 1e-12));
     CHECK_THAT(r.note, ASE_CONTAINS("worst mode 0"));
   }
-  SECTION("roots near zero are judged on the absolute floor root_floor V / b") {
+  SECTION("roots near zero are measured against the floor root_floor V / b; a real root must keep its stability") {
     // a slow real root: 0.004 1/s apart is 0.8 % of the floor 0.5 1/s, 40 % of |lambda|
     test_validated_flutter::one_point(pk, ss, {C(0.01, 0.0)}, {C(0.014, 0.0), C(-2.0, 0.0)});
-    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
     CHECK_THAT(r.matches[0].error, WithinRel(0.004 / 0.5, 1e-9));
+    CHECK(r.matches[0].rule == an::RootRule::real);  // a real root: its stability is judged
+    CHECK(r.within);
+    // +0.03 (p-k, unstable) against -0.05: both near zero, but the stability differs
+    test_validated_flutter::one_point(pk, ss, {C(0.03, 0.0)}, {C(-0.05, 0.0), C(-2.0, 0.0)});
+    r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(r.matches[0].stability_differs);
+    CHECK(!r.within);
+    // two round-off zeros of opposite sign are the same root
+    test_validated_flutter::one_point(pk, ss, {C(1e-9, 0.0)}, {C(-1e-9, 0.0), C(-2.0, 0.0)});
+    r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
     CHECK(r.within);
   }
   SECTION("heavily damped roots: qualitative, but the stability must agree") {
@@ -424,6 +434,15 @@ TEST_CASE("compare_root_loci: assignment, the rules, the floor, spurious unstabl
     CHECK(r.matches[0].rule == an::RootRule::extrapolated);
     CHECK(r.modes[0].extrapolated);
     CHECK(r.within);  // 10 %
+  }
+  SECTION("a real p-k root pairs with a state-space root of its own stability, even a farther one") {
+    // p-k's divergent real root +0.18 (quasi-steady: too slow) against the state space's +0.56;
+    // the stable -0.17 is nearer but of the other stability
+    test_validated_flutter::one_point(pk, ss, {C(0.18, 0.0)}, {C(-0.17, 0.0), C(0.56, 0.0)});
+    const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(r.matches[0].branch == 1);
+    CHECK(r.within);
+    CHECK(r.spurious.empty());
   }
   SECTION("an unstable state-space root that no p-k root accounts for is spurious; neutral roots are not") {
     test_validated_flutter::one_point(pk, ss, {C(-0.1, 10.0)},
@@ -463,17 +482,17 @@ TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at eve
   // every attempt with spurious unstable roots or roots outside was refused
   for (const an::FitAttempt& a : r.attempts)
     if (a.spurious_roots > 0 || a.modes_outside > 0) CHECK(!a.accepted);
-  // the lightly damped elastic roots within 2 % + zeta^2, and every state-space counterpart of
-  // a stable p-k root with |zeta| > 0.3 stable (the short period among them)
+  // the lightly damped elastic roots within 2 % + zeta^2, and the real roots and those with
+  // |zeta| > 0.3 (the short period among them) of the same stability
   int normal = 0, damped = 0;
   for (const an::RootMatch& x : r.roots.matches) {
     if (x.rule == an::RootRule::normal) {
       ++normal;
       CHECK(x.error <= x.tolerance);
     }
-    if (x.rule == an::RootRule::damped) {
+    if (x.rule == an::RootRule::damped || x.rule == an::RootRule::real) {
       ++damped;
-      if (x.pk.real() < 0) CHECK(x.state_space.real() < 0);
+      CHECK(!x.stability_differs);  // a stable p-k root away from the axis has a stable counterpart
     }
   }
   CHECK(normal > 0);

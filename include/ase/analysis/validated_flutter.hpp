@@ -139,7 +139,8 @@ struct ValidatedFlutterOptions {
 /// \brief How a p-k root is judged (ValidatedFlutterOptions, root-locus validation).
 enum class RootRule {
   normal,        ///< inside the table, lightly damped: root_tolerance + damping_growth ζ²
-  damped,        ///< |ζ| above damped_ratio: the same stability and damped_tolerance
+  damped,        ///< a pair with |ζ| above damped_ratio: the same stability and damped_tolerance
+  real,          ///< a real root: the same stability (p-k sees it through Q(0) and its slope only)
   extrapolated   ///< reduced frequency beyond the table: at least extrapolated_tolerance
 };
 
@@ -147,6 +148,7 @@ enum class RootRule {
 inline const char* to_string(RootRule r) noexcept {
   switch (r) {
     case RootRule::damped: return "damped";
+    case RootRule::real: return "real";
     case RootRule::extrapolated: return "extrapolated";
     default: return "normal";
   }
@@ -443,10 +445,17 @@ inline RootRule root_rule(std::complex<double> l, double V, double b, double k_m
                           const ValidatedFlutterOptions& o, double& tolerance) {
   const double zeta = std::abs(l) > 0 ? -l.real() / std::abs(l) : 0.0;
   RootRule rule = RootRule::normal;
-  // inside the floor (rigid-body, slow real roots) the absolute error decides
-  const bool near_zero = std::abs(l) <= o.root_floor * V / b;
-  tolerance = o.root_tolerance + (near_zero ? 0.0 : o.damping_growth * zeta * zeta);
-  if (!near_zero && std::abs(zeta) > o.damped_ratio) {
+  tolerance = o.root_tolerance + o.damping_growth * zeta * zeta;
+  // a real root (rigid-body, slow, overdamped and divergent roots): p-k's aerodynamic-damping
+  // form gives it from Q(0) and the slope of Q at k -> 0 only, where Q is not smooth (the
+  // k log k term of Theodorsen's function), so its position is no reference; its sign is,
+  // near zero, where the p-k equation is the exact static one
+  if (l.imag() == 0.0) {
+    tolerance = std::numeric_limits<double>::infinity();
+    return RootRule::real;
+  }
+  // a heavily damped pair: qualitative, with the stability checked
+  if (std::abs(zeta) > o.damped_ratio) {
     rule = RootRule::damped;
     tolerance = o.damped_tolerance;
   }
@@ -496,6 +505,10 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
         std::complex<double> ls = ss.roots(cand[std::size_t(c)], kpt);
         ls = std::complex<double>(ls.real(), std::abs(ls.imag()));
         cost(j, c) = std::min(std::abs(ls - lp) / den, 1e6);
+        // a real p-k root pairs with a root of its own stability first
+        const double band = o.root_tolerance * den;
+        if (lp.imag() == 0.0 && ((lp.real() < -band && ls.real() > band) || (lp.real() > band && ls.real() < -band)))
+          cost(j, c) += 10.0;
       }
     }
     const std::vector<Eigen::Index> col = flutter::assignment(cost);
@@ -517,7 +530,7 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
         x.error = std::abs(x.state_space - x.pk) / den;
         // a heavily damped root: the same stability, unless both are near the axis
         const double band = o.root_tolerance * den;
-        if (x.rule == RootRule::damped &&
+        if ((x.rule == RootRule::damped || x.rule == RootRule::real) &&
             ((x.pk.real() < -band && x.state_space.real() > 0) || (x.pk.real() > band && x.state_space.real() < 0)))
           x.stability_differs = true;
       } else {
