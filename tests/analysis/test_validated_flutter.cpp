@@ -530,15 +530,32 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   CHECK(!r.attempts[0].accepted);
   CHECK(r.validated);
   CHECK(!r.attempts.back().supplied);
-  // the band check: a tolerance no fit meets leaves the model not validated, and says why
+  // the band check: a tolerance no fit meets; the validated fits are kept, the adaptation looks
+  // two lag counts further, and the validated fit nearest the band is returned, saying so
   o.candidates.clear();
   o.band_k_max = 2.0;
   o.band_tolerance = 1e-12;
-  o.max_lags = 3;
   r = an::validated_flutter(m.structure, m.table, sw, o);
-  CHECK(!r.validated);
-  CHECK(r.status == Status::not_converged);
-  for (const an::FitAttempt& a : r.attempts)
-    if (a.fit_status == Status::ok || a.fit_status == Status::not_converged) CHECK(!(a.band_error <= 1e-12));
+  test_validated_flutter::print_attempts(r);
+  CHECK(r.validated);
+  CHECK(!r.band_met);
   CHECK_THAT(r.message, ASE_CONTAINS("band"));
+  double nearest = std::numeric_limits<double>::infinity();
+  Eigen::Index first_validated = -1, last_lags = 0;
+  for (const an::FitAttempt& a : r.attempts) {
+    last_lags = std::max(last_lags, a.lags);
+    if (!a.accepted) continue;
+    CHECK(a.band_error > 1e-12);
+    nearest = std::min(nearest, a.band_error);
+    if (first_validated < 0) first_validated = a.lags;
+  }
+  REQUIRE(first_validated > 0);
+  CHECK(last_lags <= first_validated + 2);
+  CHECK(an::detail::band_error(r.fit.approximation, m.table, 2.0) == nearest);
+  // a band every fit meets changes nothing
+  o.band_tolerance = 0.5;
+  r = an::validated_flutter(m.structure, m.table, sw, o);
+  CHECK(r.validated);
+  CHECK(r.band_met);
+  CHECK(r.attempts.front().band_error <= 0.5);
 }

@@ -1423,6 +1423,10 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     m.message = validation->message;
     bar.done(validation->validated ? "validated, " + std::to_string(validation->aero_states()) + " aerodynamic states"
                                    : "not validated (" + std::string(to_string(validation->status)) + ")");
+    if (m.validated && !validation->band_met)
+      findings.push_back({Finding::Kind::warning, Status::ok,
+                          "model: validated against p-k, but in the band of the margin and gust analyses "
+                          "it reproduces Q(ik) less well than flutter.validation asks (see flutter.validation)"});
     if (!m.validated)
       findings.push_back({Finding::Kind::numerical, validation->status,
                           std::string("flutter.validation: status ") + to_string(validation->status) +

@@ -129,6 +129,8 @@ struct ValidatedFlutterOptions {
   /// requests).
   double band_k_max = 0.0;
   double band_tolerance = 0.05;
+  /// Once a validated fit misses the band, the adaptation tries this many more lag counts.
+  int band_extra_lags = 2;
   /// Fits made by the caller (e.g. with the model's own "rfa" settings), tried first, each
   /// judged by the same rules as the adaptation's; the first accepted one is returned.
   std::vector<rfa::FitResult<double>> candidates;
@@ -266,6 +268,9 @@ struct ValidatedFlutterResult {
   double speed_difference = std::numeric_limits<double>::quiet_NaN();      ///< (V_f - V_pk) / V_pk
   double frequency_difference = std::numeric_limits<double>::quiet_NaN();  ///< (ω_f - ω_pk) / ω_pk
   double design_velocity = 0.0;         ///< V of the physical weighting (0 if not used)
+  /// The fit reproduces Q(ik) within band_tolerance up to band_k_max (true when not asked):
+  /// false when validated fits were found but none met the band (the nearest is returned).
+  bool band_met = true;
 
   /// Aerodynamic states of the returned model.
   Eigen::Index aero_states() const noexcept { return fit.aero_states(); }
@@ -796,6 +801,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
   };
   bool accepted = false;
+  std::optional<Candidate> validated_off_band;  // validated, outside the band
+  int stop_after_lags = -1;                     // the last lag count tried once one is validated
   // one fit against p-k: the crossings, the root loci, the band; true when accepted
   auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
     Candidate cand;
@@ -854,20 +861,27 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         cand.score += 1.0 + 0.01 * std::min(cand.roots.worst_excess, 100.0) + 0.01 * at.spurious_roots;
       }
     }
+    // the band of the margin and gust analyses: a validated fit that misses it is kept (the
+    // one nearest the band wins) while the adaptation looks band_extra_lags lag counts further
+    bool band_met = true;
     if (ok_first && options.band_k_max > 0) {
       at.band_error = detail::band_error(fit.approximation, table, options.band_k_max);
-      if (!(at.band_error <= options.band_tolerance)) {
-        ok_first = false;
-        at.note = "Q(ik) reproduced to " + std::to_string(at.band_error) + " (relative) up to k = " +
-                  std::to_string(options.band_k_max) + ", the band of the control and gust analyses; tolerance " +
-                  std::to_string(options.band_tolerance);
-        cand.score += 0.5;
-      }
+      band_met = at.band_error <= options.band_tolerance;
+      if (!band_met)
+        at.note = "validated, but Q(ik) reproduced only to " + std::to_string(at.band_error) +
+                  " (relative) up to k = " + std::to_string(options.band_k_max) +
+                  ", the band of the margin and gust analyses (tolerance " + std::to_string(options.band_tolerance) + ")";
     }
     at.accepted = ok_first;
     cand.attempt = res.attempts.size();
     res.attempts.push_back(at);
     if (options.on_attempt) options.on_attempt(at);
+    if (ok_first && !band_met) {
+      if (!validated_off_band || at.band_error < res.attempts[validated_off_band->attempt].band_error)
+        validated_off_band = std::move(cand);
+      if (stop_after_lags < 0) stop_after_lags = int(at.lags) + options.band_extra_lags;
+      return false;
+    }
     if (ok_first || !best || cand.score < best->score) best = std::move(cand);
     if (ok_first) accepted = true;
     return ok_first;
@@ -888,7 +902,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
     evaluate(fit, at);
   }
-  for (int nl = options.min_lags; nl <= options.max_lags && !accepted; ++nl) {
+  for (int nl = options.min_lags; nl <= options.max_lags && !accepted && (stop_after_lags < 0 || nl <= stop_after_lags);
+       ++nl) {
     const Eigen::VectorXd roots = flutter_roots(nl, k_lo, k_hi);
     for (int pass = 0; pass < (options.optimize_roots ? 2 : 1) && !accepted; ++pass) {
       for (WeightingChoice w : weightings) {
@@ -917,6 +932,13 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         if (evaluate(fit, at)) break;
       }
     }
+  }
+  // no fit met the band: the validated one nearest to it is the answer (a warning of the
+  // analyses that need the band, ValidatedFlutterResult::band_met)
+  if (!accepted && validated_off_band) {
+    best = std::move(validated_off_band);
+    accepted = true;
+    res.band_met = false;
   }
   if (!best) {
     res.status = Status::not_converged;
@@ -963,6 +985,10 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
        << (res.attempts[best->attempt].optimized_roots ? ", optimized roots" : "")
        << "): " << res.attempts[best->attempt].note;
   }
+  if (!res.band_met)
+    os << "; in the band of the margin and gust analyses (k <= " << options.band_k_max
+       << ") the fit reproduces Q(ik) only to " << res.attempts[best->attempt].band_error << " (tolerance "
+       << options.band_tolerance << "), the nearest of the validated fits";
   if (res.fit.steady_k > 0) os << "; " << res.fit.message;
   res.message = os.str();
   return res;
