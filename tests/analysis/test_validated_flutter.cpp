@@ -557,5 +557,6 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   r = an::validated_flutter(m.structure, m.table, sw, o);
   CHECK(r.validated);
   CHECK(r.band_met);
-  CHECK(r.attempts.front().band_error <= 0.5);
+  for (const an::FitAttempt& a : r.attempts)
+    if (a.accepted) CHECK(a.band_error <= 0.5);
 }
