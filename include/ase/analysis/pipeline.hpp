@@ -199,7 +199,12 @@ struct RequirementResult {
   double required_velocity = 0.0;
   bool closed = false;           ///< judged on the closed loop
   std::optional<bool> met;       ///< empty: not decided (closed loop ill posed)
-  std::string message;           ///< why not decided
+  std::string message;           ///< why not decided or not verified
+  /// met, not_met, not_verified (the sweep does not cover the required velocity: it
+  /// starts above it, or ends below it with no onset) or undecided (ill-posed loop)
+  std::string status;
+  /// The first and last sweep velocities (empty: no sweep).
+  std::optional<std::pair<double, double>> covered_velocity_range;
   /// Unstable from the first velocity up to `second` (empty: to the end of the sweep).
   std::optional<std::pair<double, std::optional<double>>> unstable_velocity_range;
 };
@@ -253,7 +258,15 @@ struct GustSensitivityResult {
   double step = 0.0;
   std::vector<double> d_rms_difference;      ///< central differences
   double max_relative_difference = 0.0;
+  /// ok when checked and the differences agree with the analytic values to
+  /// gust_check_tolerance (relative); not_converged otherwise (a finding: exit 4)
+  Status check_status = Status::ok;
+  std::string check_message;
 };
+
+/// Largest relative difference between the analytic gust sensitivities and their
+/// central-difference check that still counts as agreement.
+inline constexpr double gust_check_tolerance = 0.1;
 
 /// \brief The continuous-gust RMS responses.
 struct GustResult {
@@ -936,6 +949,31 @@ GustSetup gust_setup(const Problem& p) {
       ASE_THROW_UNLESS(!seen[std::size_t(m)], where << ": argument 'p.gust.delete_modes[" << i << "]' = " << m
                                                     << " must not repeat an earlier entry");
       seen[std::size_t(m)] = true;
+      // (7.23)-(7.24) delete the displacement of a mode that nothing depends on: no
+      // structural stiffness and no aerodynamic stiffness (Re Q at the lowest tabulated k)
+      const Eigen::MatrixXd& K = p.structure.Khh;
+      const double ks = K.size() ? K.cwiseAbs().maxCoeff() : 0.0;
+      if (K.rows() == nh && K.cols() == nh && ks > 0) {
+        const double km = std::max(K.col(m).cwiseAbs().maxCoeff(), K.row(m).cwiseAbs().maxCoeff());
+        ASE_THROW_UNLESS(km <= 1e-8 * ks, "model.gust.rigid_body.delete_modes[" << i << "] (" << where
+                                              << ": argument 'p.gust.delete_modes[" << i << "]') = " << m
+                                              << ": mode " << m << " has structural stiffness (largest |Khh| entry of "
+                                                 "its row and column "
+                                              << km << ", " << km / ks
+                                              << " of the largest; at most 1e-8 for a rigid-body mode): only modes "
+                                                 "without stiffness may be deleted (Eqs. 7.23-7.24)");
+      }
+      if (!p.table.Q.empty() && p.table.Q[0].rows() >= nh && p.table.Q[0].cols() >= nh) {
+        const Eigen::MatrixXd q0 = p.table.Q[0].topLeftCorner(nh, nh).real();
+        const double qs = q0.cwiseAbs().maxCoeff(), qm = q0.col(m).cwiseAbs().maxCoeff();
+        ASE_THROW_UNLESS(!(qm > 1e-3 * qs), "model.gust.rigid_body.delete_modes[" << i << "] (" << where
+                                                << ": argument 'p.gust.delete_modes[" << i << "]') = " << m
+                                                << ": mode " << m << " has aerodynamic stiffness (largest |Re Q| of "
+                                                   "its column at k = "
+                                                << p.table.k(0) << ": " << qm << ", " << qm / qs
+                                                << " of the largest; at most 1e-3 for a deleted mode): only modes "
+                                                   "without stiffness may be deleted (Eqs. 7.23-7.24)");
+      }
     }
     ASE_THROW_UNLESS(gs.zero_root_mode >= -1 && gs.zero_root_mode < nh,
                      where << ": argument 'p.gust.zero_root_mode' must be -1 (none) or a mode index in [0, " << nh
@@ -1312,6 +1350,26 @@ void check_problem(const Problem& p, const AnalysisOptions& o) {
                        where << ": argument 'problem.design_variables[" << i << "]' ('" << d.name
                              << "') must have nh x nh (" << nh << " x " << nh << ") matrices; found "
                              << m->rows() << " x " << m->cols());
+    // the central-difference step: the perturbation h max|dX| / max|X| it makes in the
+    // structure must lie in [1e-10, 0.25] (below, the differences are round-off; above,
+    // they are not derivatives)
+    const double h = d.difference_step();
+    ASE_THROW_UNLESS(std::isfinite(h) && h > 0, where << ": argument 'problem.design_variables[" << i << "].step' ('"
+                                                      << d.name << "') must be positive and finite; found " << h);
+    const double ks = p.structure.Khh.size() ? p.structure.Khh.cwiseAbs().maxCoeff() : 0.0;
+    const double ms = p.structure.Mhh.size() ? p.structure.Mhh.cwiseAbs().maxCoeff() : 0.0;
+    const double bs = std::max(p.structure.Bhh.size() ? p.structure.Bhh.cwiseAbs().maxCoeff() : 0.0, std::sqrt(ks * ms));
+    double rel = -1.0;
+    const std::pair<const MatrixXd*, double> parts[] = {{&d.dK, ks}, {&d.dM, ms}, {&d.dB, bs}};
+    for (const auto& part : parts)
+      if (part.first->size() && part.second > 0 && part.first->cwiseAbs().maxCoeff() > 0)
+        rel = std::max(rel, h * part.first->cwiseAbs().maxCoeff() / part.second);
+    ASE_THROW_UNLESS(rel < 0 || (rel >= 1e-10 && rel <= 0.25),
+                     where << ": argument 'problem.design_variables[" << i << "].step' ('" << d.name << "') = "
+                           << h << (d.step > 0 ? "" : " (the default 1e-3 max(1, |value|))")
+                           << " perturbs the structure by " << rel
+                           << " (h max|dX| / max|X|); expected between 1e-10 and 0.25, where central differences "
+                              "are derivatives");
   }
 }
 
@@ -1426,25 +1484,54 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       const flutter::FlutterSweep& sw = s.has_closed ? s.closed : s.open;
       const double vf = s.has_closed ? detail::or_nan(detail::first_speed(sw)) : detail::or_nan(vf_open);
       const flutter::InitialInstability u = flutter::initial_instability(sw);
-      // unstable from the first velocity is a violated requirement, whatever the first onset
-      const bool unstable_start = u.unstable && u.velocity <= p.required_flutter_velocity;
-      const bool met = !(vf <= p.required_flutter_velocity) && !unstable_start;
+      const double vr = p.required_flutter_velocity;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const double v_lo = sw.conditions.empty() ? nan : sw.conditions.front().velocity;
+      const double v_hi = sw.conditions.empty() ? nan : sw.conditions.back().velocity;
+      // met only when the sweep covers it: stable from a first velocity at or below the
+      // required one, and either an onset above it or stable up to a velocity at or above it
+      const bool unstable_start = u.unstable && u.velocity <= vr;
+      const bool onset_below = !unstable_start && !u.unstable && vf <= vr;
+      const bool violated = unstable_start || onset_below;
+      const bool covered = v_lo <= vr && !u.unstable && (vf > vr || v_hi >= vr);
       // an ill-posed closed loop was not swept: the requirement is undecided, not met
       const bool undecided = sw.status == Status::ill_posed;
       RequirementResult rq;
-      rq.required_velocity = p.required_flutter_velocity;
+      rq.required_velocity = vr;
       rq.closed = s.has_closed;
-      if (!undecided) rq.met = met;
-      if (undecided) rq.message = "not decided: the closed loop is ill posed";
+      if (!sw.conditions.empty()) rq.covered_velocity_range = std::make_pair(v_lo, v_hi);
+      const std::string loop = std::string(" (") + (s.has_closed ? "closed" : "open") + " loop)";
+      std::string why;  // why not verified
+      if (undecided) {
+        rq.status = "undecided";
+        rq.message = "not decided: the closed loop is ill posed";
+      } else if (violated) {
+        rq.status = "not_met";
+        rq.met = false;
+      } else if (covered) {
+        rq.status = "met";
+        rq.met = true;
+      } else {
+        rq.status = "not_verified";
+        why = "the sweep covers " + detail::number(v_lo) + " to " + detail::number(v_hi) +
+                     (u.unstable ? ", unstable from its first velocity " + detail::number(u.velocity) +
+                                       " (above the required velocity; below it nothing was computed)"
+                      : v_lo > vr ? ", stable from its first velocity " + detail::number(v_lo) +
+                                        " (above the required velocity; below it nothing was computed)"
+                                  : ", stable throughout without reaching the required velocity") +
+                     "; required " + detail::number(vr) + ": extend flight.velocities";
+        rq.message = "not verified: " + why;
+      }
       if (unstable_start)
         rq.unstable_velocity_range = std::make_pair(u.velocity, u.to_end ? std::nullopt : std::optional<double>(u.until));
-      if (!met && !undecided)
+      if (violated && !undecided)
         findings.push_back({Finding::Kind::requirement, Status::unstable,
-                            std::string("flutter.requirement: not met (") + (s.has_closed ? "closed" : "open") +
-                                " loop): " +
+                            "flutter.requirement: not met" + loop + ": " +
                                 (unstable_start ? "unstable from the first velocity " + detail::number(u.velocity)
                                                 : "flutter onset at " + detail::number(vf)) +
-                                ", required " + detail::number(p.required_flutter_velocity)});
+                                ", required " + detail::number(vr)});
+      else if (rq.status == "not_verified")
+        findings.push_back({Finding::Kind::requirement, Status::no_crossing, "flutter.requirement: not verified" + loop + ": " + why});
       fl.requirement = rq;
     }
     // sensitivities of the first flutter speed: central differences over the sweeps with the
@@ -1622,6 +1709,15 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
               worst_rel = std::max(worst_rel, std::abs(c - sg.d_rms(k, i)) / scale);
             }
             one.max_relative_difference = worst_rel;
+            if (!(worst_rel <= gust_check_tolerance)) {
+              one.check_status = Status::not_converged;
+              one.check_message = "the central differences (step " + detail::number(h) +
+                                  ") differ from the analytic derivatives by " + detail::number(worst_rel) +
+                                  " (relative; agreement is at most " + detail::number(gust_check_tolerance) +
+                                  "): check the design variable's step";
+              findings.push_back({Finding::Kind::numerical, Status::not_converged,
+                                  "gust.sensitivities[" + d.name + "].check: status not_converged: " + one.check_message});
+            }
           }
           if (sg.status != Status::ok)
             findings.push_back({Finding::Kind::numerical, sg.status,

@@ -301,6 +301,9 @@ inline json flutter_json(const FlutterResult& f) {
     fl["requirement"] = {{"required_velocity", r.required_velocity},
                          {"loop", r.closed ? "closed" : "open"},
                          {"met", r.met ? json(*r.met) : json(nullptr)}};
+    if (!r.status.empty()) fl["requirement"]["status"] = r.status;
+    if (r.covered_velocity_range)
+      fl["requirement"]["covered_velocity_range"] = {r.covered_velocity_range->first, r.covered_velocity_range->second};
     if (!r.message.empty()) fl["requirement"]["message"] = r.message;
     if (r.unstable_velocity_range)
       fl["requirement"]["unstable_velocity_range"] = {
@@ -441,7 +444,9 @@ inline json gust_json(const GustResult& g) {
         one["check"] = {{"method", "central difference over the pipeline"},
                         {"step", s.step},
                         {"d_rms", s.d_rms_difference},
-                        {"max_relative_difference", s.max_relative_difference}};
+                        {"max_relative_difference", s.max_relative_difference},
+                        {"status", ase::to_string(s.check_status)}};
+      if (s.checked && !s.check_message.empty()) one["check"]["message"] = s.check_message;
       sens.push_back(one);
     }
     out["sensitivities"] = sens;

@@ -222,12 +222,25 @@ inline InitialInstability initial_instability(const FlutterSweep& s, const Sweep
 
 namespace detail {
 
+/// Threads parallel_for() was asked for but could not create (the largest shortfall
+/// since the start of the process; 0: none), and how many the call that fell short
+/// asked for. The results do not depend on it; a program reports it as a warning.
+inline std::atomic<int>& thread_shortfall() {
+  static std::atomic<int> n{0};
+  return n;
+}
+inline std::atomic<int>& thread_shortfall_asked() {
+  static std::atomic<int> n{0};
+  return n;
+}
+
 /// \brief fn(i, worker) for every i in [0, n) on min(threads, n) threads (the calling
 /// thread is worker 0), the indices handed out one at a time in increasing order.
 ///
 /// Results that fn writes to per-index slots do not depend on the thread count. An
 /// exception thrown by fn stops handing out indices; every lower index still runs, and
 /// the exception of the lowest throwing index is rethrown (the one a serial loop throws).
+/// Fewer threads than asked when the system cannot create more (see thread_shortfall()).
 template <class Fn>
 void parallel_for(Eigen::Index n, int threads, Fn&& fn) {
   const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(threads, n)));
@@ -257,7 +270,15 @@ void parallel_for(Eigen::Index n, int threads, Fn&& fn) {
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < nt; ++t) pool.emplace_back(loop, t);
+  // a thread the system cannot create (memory or process limits) is not an error: the
+  // loop runs on the threads that were created, and thread_shortfall() reports it
+  try {
+    pool.reserve(std::size_t(nt - 1));
+    for (int t = 1; t < nt; ++t) pool.emplace_back(loop, t);
+  } catch (const std::exception&) {
+    thread_shortfall().store(std::max(thread_shortfall().load(), nt - int(pool.size()) - 1));
+    thread_shortfall_asked().store(std::max(thread_shortfall_asked().load(), nt));
+  }
   loop(0);
   for (std::thread& th : pool) th.join();
   if (error) std::rethrow_exception(error);
