@@ -265,6 +265,105 @@ if(ASE_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2} -DBASE=${hdir}/plots-hostile
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_plots_path.cmake)
   list(APPEND cli_reliability_tests cli/plots_path_no_shell)
+  # ---- reliability, third round (issue 29): no requirement passed unchecked, no wrong
+  # answer with exit 0, no torn file, nothing raw on the terminal ----
+  # item 1: the sweep ends below the required velocity (the section flutters at 2.18):
+  # not verified, exit 6, the covered range in the results
+  string(JSON r_short SET "${ts2_text}" flight velocities "[0.2, 1, 1.5, 2.0]")
+  string(JSON r_short SET "${r_short}" flutter "{\"required_velocity\": 2.5}")
+  file(WRITE ${hdir}/requirement-short-sweep.json "${r_short}")
+  cli_check(requirement_sweep_ends_below "-DARGS=flutter|${hdir}/requirement-short-sweep.json|-o|${hdir}/rshort.json|--quiet"
+            -DEXPECT_RC=6 -DOUT=${hdir}/rshort.json
+            "-DEXPECT_STDERR=flutter.requirement: not verified [(]open loop[)]: the sweep covers 0.2 to 2, stable throughout"
+            "-DCHECKS=flutter.requirement.status=not_verified|flutter.requirement.met=|flutter.requirement.covered_velocity_range.0=0.2|flutter.requirement.covered_velocity_range.1=2|exit_code=6")
+  # ... and the same sweep with a requirement it covers: met (onset 2.18 above 2.0 is beyond the sweep, stable to 2.0)
+  string(JSON r_cov SET "${r_short}" flutter "{\"required_velocity\": 1.8}")
+  file(WRITE ${hdir}/requirement-covered.json "${r_cov}")
+  cli_check(requirement_covered_met "-DARGS=flutter|${hdir}/requirement-covered.json|-o|${hdir}/rcov.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/rcov.json "-DCHECKS=flutter.requirement.status=met|flutter.requirement.met=ON")
+  # the shipped example: onset 2.18 above the required 2.0, inside the sweep: met
+  cli_check(requirement_met_example "-DARGS=flutter|${ts2}|-o|${hdir}/rmet.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/rmet.json
+            "-DCHECKS=flutter.requirement.status=met|flutter.requirement.met=ON|flutter.requirement.covered_velocity_range.1=3")
+  # unstable at V = 0 (negative stiffness), required velocity below the first sweep velocity 0.5
+  string(JSON r_neg SET "${neg}" flutter "{\"required_velocity\": 0.3}")
+  file(WRITE ${hdir}/requirement-below-first.json "${r_neg}")
+  cli_check(requirement_below_first_velocity "-DARGS=flutter|${hdir}/requirement-below-first.json|-o|${hdir}/rneg.json|--quiet"
+            -DEXPECT_RC=6 -DOUT=${hdir}/rneg.json
+            "-DEXPECT_STDERR=flutter.requirement: not verified [(]open loop[)]: the sweep covers 0.5 to .*unstable from its first velocity 0.5"
+            "-DCHECKS=flutter.requirement.status=not_verified|flutter.requirement.met=|exit_code=6")
+  # item 2: gust.rigid_body.delete_modes on an elastic mode (plunge of the 3-DOF section)
+  file(READ ${ase_models}/typical-section-3dof-control.json ts3_text)
+  string(JSON ts3_del SET "${ts3_text}" gust rigid_body "{\"delete_modes\": [0]}")
+  file(WRITE ${hdir}/delete-elastic-mode.json "${ts3_del}")
+  cli_check(delete_elastic_mode "-DARGS=gust|${hdir}/delete-elastic-mode.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.gust.rigid_body.delete_modes.0. .*mode 0 has structural stiffness")
+  # item 3: a design-variable step that makes the differences round-off (1e-300) or not derivatives (1e300)
+  foreach(st 1e-300 1e300)
+    string(JSON ts3_step SET "${ts3_text}" design_variables 0 step "${st}")
+    file(WRITE ${hdir}/step-${st}.json "${ts3_step}")
+    cli_check(design_step_${st} "-DARGS=run|${hdir}/step-${st}.json|--quiet" -DEXPECT_RC=3
+              "-DEXPECT_STDERR=design_variables.0..step. .pitch_stiffness.. = .* perturbs the structure by .*expected between 1e-10 and 0.25")
+  endforeach()
+  string(JSON ts3_asym SET "${ts3_text}" design_variables 0 dK "[[0, 0.1], [0, 0.1]]")
+  file(WRITE ${hdir}/asymmetric-dK.json "${ts3_asym}")
+  cli_check(design_asymmetric_dK "-DARGS=run|${hdir}/asymmetric-dK.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.design_variables.0..dK: expected a symmetric matrix")
+  # item 5: one file for two outputs, an output over the model, an output option twice
+  cli_check(one_path_two_outputs "-DARGS=run|${ts2}|-o|${hdir}/same.json|--export-state-space|${hdir}/./same.json|--quiet"
+            -DEXPECT_RC=2 "-DEXPECT_STDERR=are one file: one output would replace the other")
+  cli_check(output_over_model "-DARGS=fit|${ts2}|-o|${ase_models}/../models/typical-section-2dof.json|--quiet"
+            -DEXPECT_RC=2 "-DEXPECT_STDERR=is the model file")
+  cli_check(output_twice "-DARGS=fit|${ts2}|-o|${hdir}/a.json|-o|${hdir}/b.json|--quiet" -DEXPECT_RC=2
+            "-DEXPECT_STDERR=option -o given twice")
+  # item 6: standard output a closed pipe: exit 5 with a message, not SIGPIPE (141)
+  add_test(NAME cli/closed_pipe COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pipe.cmake)
+  list(APPEND cli_reliability_tests cli/closed_pipe)
+  # item 7: control characters from the model never reach the terminal raw
+  string(REPLACE "\"format\": \"ase-model-1\","
+         "\"format\": \"ase-model-1\", \"\\u001b[2K\\r ase: all analyses ok, exit 0 \\u001b[8m\": 1," esc_model "${ts2_text}")
+  file(WRITE ${hdir}/escape-key.json "${esc_model}")
+  cli_check(escape_in_message "-DARGS=run|${hdir}/escape-key.json|--quiet" -DEXPECT_RC=3 -DREJECT_CONTROL=ON
+            "-DEXPECT_STDERR=model.\\\\x1B.2K\\\\x0D ase: all analyses ok, exit 0 \\\\x1B.8m: unknown key")
+  # item 9: magnitudes refused where they are read, naming their key; command-line numbers
+  string(JSON tiny_v SET "${ts2_text}" flight velocities "[1e-300, 2e-300]")
+  file(WRITE ${hdir}/tiny-velocities.json "${tiny_v}")
+  cli_check(tiny_velocities "-DARGS=flutter|${hdir}/tiny-velocities.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.flight.velocities.0.: expected a velocity between 1e-30 and 1e.30, found 1e-300")
+  string(JSON big_b SET "${ts2_text}" structure typical_section semichord 1e300)
+  file(WRITE ${hdir}/huge-semichord.json "${big_b}")
+  cli_check(huge_semichord "-DARGS=flutter|${hdir}/huge-semichord.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.structure.typical_section.semichord: expected a semichord between")
+  string(JSON big_rms SET "${ts3_text}" gust rms 1e300)
+  file(WRITE ${hdir}/huge-gust-rms.json "${big_rms}")
+  cli_check(huge_gust_rms "-DARGS=gust|${hdir}/huge-gust-rms.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.gust.rms: expected a gust RMS between")
+  string(JSON big_k SET "${ts2_text}" aero k "[0, 0.5, 1e300]")
+  file(WRITE ${hdir}/huge-k.json "${big_k}")
+  cli_check(huge_reduced_frequency "-DARGS=fit|${hdir}/huge-k.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.aero.k.2.: expected a reduced frequency between 0 and 10000")
+  cli_check(velocity_inf "-DARGS=run|${ts2}|--export-state-space|${hdir}/vinf.json|--velocity|inf" -DEXPECT_RC=2
+            "-DEXPECT_STDERR=--velocity expects a decimal number")
+  cli_check(threads_hex "-DARGS=run|${ts2}|--max-sweep-memory|0x10" -DEXPECT_RC=2
+            "-DEXPECT_STDERR=--max-sweep-memory expects a positive number of GiB, found '0x10'")
+  cli_check(help_after_command "-DARGS=run|--help" -DEXPECT_RC=0)
+  # item 10: small silent accepts are errors
+  string(JSON desc SET "${ts2_text}" description 42)
+  file(WRITE ${hdir}/description-number.json "${desc}")
+  cli_check(description_not_string "-DARGS=fit|${hdir}/description-number.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.description: expected a string, found 42")
+  string(JSON no_an SET "${ts2_text}" analyses "[]")
+  file(WRITE ${hdir}/analyses-empty.json "${no_an}")
+  cli_check(analyses_empty "-DARGS=run|${hdir}/analyses-empty.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.analyses: expected at least one of fit, flutter, margins, gust")
+  string(JSON no_out SET "${ts3_text}" gust outputs "[]")
+  file(WRITE ${hdir}/gust-outputs-empty.json "${no_out}")
+  cli_check(gust_outputs_empty "-DARGS=gust|${hdir}/gust-outputs-empty.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.gust.outputs: expected at least one output name")
+  string(JSON dup_dv SET "${ts3_text}" design_variables 1 "{\"name\": \"pitch_stiffness\", \"dK\": [[1, 0], [0, 0]]}")
+  file(WRITE ${hdir}/duplicate-design-variable.json "${dup_dv}")
+  cli_check(duplicate_design_variable "-DARGS=run|${hdir}/duplicate-design-variable.json|--quiet" -DEXPECT_RC=3
+            "-DEXPECT_STDERR=model.design_variables.1..name: duplicate design-variable name")
   set_tests_properties(${cli_reliability_tests} PROPERTIES LABELS "cli")
 
   set_tests_properties(cli/typical_section_run cli/inline_matrices_run cli/usage_error cli/invalid_model

@@ -1,7 +1,7 @@
 # ctest helper (cmake -P): runs the `ase` program once and checks its exit code,
 # its standard error and, optionally, values in the results JSON.
 #   cmake -DASE=<ase> -DARGS="flutter|model.json|-o|out.json|--quiet" -DEXPECT_RC=4
-#         [-DEXPECT_STDERR=<regex>] [-DREJECT_STDERR=<regex>] [-DSTDOUT_FILE=/dev/full]
+#         [-DEXPECT_STDERR=<regex>] [-DREJECT_STDERR=<regex>] [-DREJECT_CONTROL=ON] [-DSTDOUT_FILE=/dev/full]
 #         [-DOUT=out.json -DCHECKS="flutter.open_loop.status=unstable|flutter.pk.first_flutter_velocity>2.17"]
 #         -P check_run.cmake
 # A check is a dotted JSON path (array indices as numbers) followed by = (string or
@@ -34,6 +34,15 @@ if(DEFINED EXPECT_STDERR)
       message(FATAL_ERROR "standard error does not match '${re}'")
     endif()
   endforeach()
+endif()
+# REJECT_CONTROL: no control character but newline on standard error (terminal escapes)
+if(REJECT_CONTROL)
+  string(ASCII 27 esc)
+  string(ASCII 7 bel)
+  string(ASCII 13 cr)
+  if(err MATCHES "[${esc}${bel}${cr}]")
+    message(FATAL_ERROR "standard error holds a raw control character")
+  endif()
 endif()
 if(DEFINED REJECT_STDERR AND err MATCHES "${REJECT_STDERR}")
   message(FATAL_ERROR "standard error matches '${REJECT_STDERR}'")

@@ -10,13 +10,18 @@
 #include <ase/analysis/pipeline.hpp>
 #include <ase/analysis/results_json.hpp>
 #include <ase/core/config.hpp>
+#include <ase/flutter/boundary.hpp>
+#include <ase/io/file.hpp>
 #include <ase/io/model.hpp>
 #include <ase/io/svg.hpp>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -49,8 +54,12 @@ enum Exit : int {
   exit_numerical = 4,     ///< an analysis returned a non-ok numerical status (results still written)
   exit_io = 5,            ///< an output file, a plot or standard output could not be written
   exit_requirement = 6    ///< flutter requirement violated (flutter onset below flutter.required_velocity,
-                          ///< or unstable from the first velocity)
+                          ///< or unstable from the first velocity) or not verified (the sweep does not
+                          ///< cover the required velocity)
 };
+
+/// A string from a model file or the command line, safe to print (io/file.hpp printable).
+inline std::string shown(const std::string& s) { return ase::io::printable(s); }
 
 /// Memory a flutter sweep may hold (the roots and eigenvectors of every point,
 /// 16 n^2 bytes per point for n states); raised with --max-sweep-memory.
@@ -79,13 +88,18 @@ class Progress {
     if (tty_) {
       draw();
     } else {
-      std::fprintf(stderr, "ase: %s ...", label_.c_str());
+      std::fprintf(stderr, "ase: %s ...", shown(label_).c_str());
       std::fflush(stderr);
     }
   }
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
-  ~Progress() { done(); }
+  ~Progress() {
+    try {
+      done();
+    } catch (...) {  // out of memory while unwinding: the line stays unfinished
+    }
+  }
   void tick() {
     ++n_;
     if (!tty_) return;
@@ -109,7 +123,7 @@ class Progress {
         std::fprintf(stderr, "  %.1f s\n", s);
       }
     } else {
-      std::fprintf(stderr, " %s, %.1f s\n", what.c_str(), s);
+      std::fprintf(stderr, " %s, %.1f s\n", shown(what).c_str(), s);
     }
     std::fflush(stderr);
   }
@@ -128,11 +142,11 @@ class Progress {
       const long shown = std::min(n_, total_);
       const int filled = int(width * shown / total_);
       // evaluations beyond the sweep points are the crossing refinements
-      std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
+      std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", shown(label_).c_str(), std::string(size_t(filled), '#').c_str(),
                    std::string(size_t(width - filled), ' ').c_str(), shown, total_,
                    n_ > total_ ? (" + " + std::to_string(n_ - total_) + " refinement").c_str() : "");
     } else {
-      std::fprintf(stderr, "\r%-28s %ld  %.0f s", label_.c_str(), n_, seconds());
+      std::fprintf(stderr, "\r%-28s %ld  %.0f s", shown(label_).c_str(), n_, seconds());
     }
     std::fflush(stderr);
   }
@@ -176,7 +190,8 @@ const char* usage_text =
     "  --quiet                      no progress on standard error\n"
     "  -h, --help                   this text;  --version  the library version\n"
     "exit codes: 0 ok, 1 internal error, 2 usage, 3 invalid input (or out of memory),\n"
-    "            4 numerical status not ok, 5 output not writable, 6 flutter requirement violated\n";
+    "            4 numerical status not ok, 5 output not writable,\n"
+    "            6 flutter requirement violated or not verified by the sweep\n";
 
 /// The library's progress events as the program's Progress lines (one stage at a time).
 class ProgressBridge {
@@ -331,17 +346,11 @@ std::string plot_nyquist(const ase::margins::NyquistData& nd, const ase::analysi
   return path;
 }
 
-/// Writes `text` to `path`, checking the open, every write and the close.
-void write_text(const std::string& path, const std::string& text) {
-  errno = 0;
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw ase::io::write_error("cannot open '" + path + "' for writing: " + std::strerror(errno));
-  f << text;
-  f.close();
-  if (f.fail()) throw ase::io::write_error("writing '" + path + "' failed: " + std::strerror(errno ? errno : EIO));
-}
+/// JSON text; a string that is not UTF-8 (an OUTPUT4 matrix name) gets U+FFFD, never an exception.
+std::string dump(const json& j) { return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n"; }
 
-void write_json(const std::string& path, const json& j) { write_text(path, j.dump(2) + "\n"); }
+/// Writes `j` to `path` whole or not at all (io/file.hpp write_file: a temporary file renamed).
+void write_json(const std::string& path, const json& j) { ase::io::write_file("ase", path, dump(j)); }
 
 int run(const Options& opt) {
   ase::io::ModelSpec spec;
@@ -349,7 +358,7 @@ int run(const Options& opt) {
     Progress bar(opt.progress, "reading model");
     spec = ase::io::read_model(opt.model_path, opt.limits);
   }
-  for (const std::string& w : spec.warnings) std::fprintf(stderr, "ase: warning: %s\n", w.c_str());
+  for (const std::string& w : spec.warnings) std::fprintf(stderr, "ase: warning: %s\n", shown(w).c_str());
   const std::string cmd = opt.command;
   if (cmd == "gust" && !spec.gust)
     throw ase::invalid_input("model: 'ase gust' needs a \"gust\" section in the model; found none");
@@ -389,8 +398,17 @@ int run(const Options& opt) {
   info.command = cmd;
   info.warnings = spec.warnings;
   if (r.gust && r.gust->status == ase::Status::ok && r.gust->message.rfind("warning: ", 0) == 0) {
-    std::fprintf(stderr, "ase: gust: %s\n", r.gust->message.c_str());
+    std::fprintf(stderr, "ase: gust: %s\n", shown(r.gust->message).c_str());
     info.warnings.push_back("gust: " + r.gust->message.substr(9));
+  }
+  if (ase::flutter::detail::thread_shortfall().load() > 0) {
+    const int asked = ase::flutter::detail::thread_shortfall_asked().load();
+    const std::string w = "--threads: " + std::to_string(asked - ase::flutter::detail::thread_shortfall().load()) +
+                          " of the " + std::to_string(asked) +
+                          " threads asked for could be created (memory or process limits); the results do not "
+                          "depend on it";
+    std::fprintf(stderr, "ase: warning: %s\n", w.c_str());
+    info.warnings.push_back(w);
   }
   int worst = exit_ok;
   for (const ase::analysis::Finding& x : r.findings) {
@@ -441,7 +459,7 @@ int run(const Options& opt) {
   current_phase() = "writing the results";
   if (opt.results_path.empty()) {
     errno = 0;
-    std::cout << results.dump(2) << "\n";
+    std::cout << dump(results);
     std::cout.flush();
     // a full or closed standard output shows only when the buffer is flushed
     if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout))
@@ -450,16 +468,56 @@ int run(const Options& opt) {
   } else {
     write_json(opt.results_path, results);
   }
-  for (const std::string& x : info.exit_reasons) std::fprintf(stderr, "ase: %s\n", x.c_str());
+  for (const std::string& x : info.exit_reasons) std::fprintf(stderr, "ase: %s\n", shown(x).c_str());
   if (opt.progress && !opt.plots_dir.empty())
-    std::fprintf(stderr, "plots written to %s/\n", opt.plots_dir.c_str());
+    std::fprintf(stderr, "plots written to %s/\n", shown(opt.plots_dir).c_str());
   return worst;
+}
+
+/// A decimal number as a user writes it (digits, sign, point, exponent): no hexadecimal,
+/// no inf or nan, nothing after it; false otherwise.
+bool decimal(const std::string& v, double& x) {
+  if (v.empty() || v.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+  char* end = nullptr;
+  errno = 0;
+  x = std::strtod(v.c_str(), &end);
+  return end == v.c_str() + v.size() && std::isfinite(x) && errno != ERANGE;
+}
+
+/// Refuses one file for two outputs (or an output over the model): the second would
+/// silently replace the first. Compared after resolving "..", "." and symbolic links.
+std::string output_clash(const Options& o) {
+  namespace fs = std::filesystem;
+  const auto key = [](const std::string& p) {
+    std::error_code ec;
+    const fs::path c = fs::weakly_canonical(fs::absolute(p, ec), ec);
+    return ec ? fs::path(p).lexically_normal().string() : c.string();
+  };
+  std::vector<std::pair<std::string, std::string>> outs;
+  if (!o.results_path.empty()) outs.push_back({"-o", o.results_path});
+  if (!o.export_ss_path.empty()) outs.push_back({"--export-state-space", o.export_ss_path});
+  if (!o.plots_dir.empty())
+    for (const char* f : {"rfa-fit.svg", "vg-open-loop.svg", "vg-closed-loop.svg", "gust-psd.svg", "nyquist-0.svg"})
+      outs.push_back({"--plots", o.plots_dir + "/" + f});
+  const std::string model = key(o.model_path);
+  for (size_t a = 0; a < outs.size(); ++a) {
+    const std::string ka = key(outs[a].second);
+    if (ka == model) return outs[a].first + " '" + outs[a].second + "' is the model file: it would be overwritten";
+    for (size_t b = a + 1; b < outs.size(); ++b)
+      if (ka == key(outs[b].second))
+        return outs[a].first + " '" + outs[a].second + "' and " + outs[b].first + " '" + outs[b].second +
+               "' are one file: one output would replace the other";
+  }
+  return "";
 }
 
 }  // namespace
 }  // namespace ase_cli
 
 int main(int argc, char** argv) {
+  // a closed pipe is a write error (EPIPE, exit 5), not a signal; so is a file size limit (EFBIG)
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
   using namespace ase_cli;
   Options opt;
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -486,7 +544,7 @@ int main(int argc, char** argv) {
     return flushed(exit_ok);
   }
   if (!commands.count(args[0])) {
-    std::fprintf(stderr, "ase: unknown command '%s'\n%s", args[0].c_str(), usage_text);
+    std::fprintf(stderr, "ase: unknown command '%s'\n%s", shown(args[0]).c_str(), usage_text);
     return exit_usage;
   }
   opt.command = args[i++];
@@ -494,28 +552,43 @@ int main(int argc, char** argv) {
     const std::string& a = args[i];
     auto value = [&](const char* what) -> std::string {
       if (i + 1 >= args.size()) {
-        std::fprintf(stderr, "ase: option %s needs %s\n", a.c_str(), what);
+        std::fprintf(stderr, "ase: option %s needs %s\n", shown(a).c_str(), what);
         std::exit(exit_usage);
       }
       return args[++i];
     };
-    if (a == "-o" || a == "--output") opt.results_path = value("a file name");
-    else if (a == "--plots") opt.plots_dir = value("a directory");
-    else if (a == "--export-state-space") opt.export_ss_path = value("a file name");
+    // an output option given twice: which one was meant is not known
+    auto once = [&](std::string& slot, const char* what) {
+      const std::string v = value(what);
+      if (!slot.empty()) {
+        std::fprintf(stderr, "ase: option %s given twice ('%s', then '%s')\n", shown(a).c_str(), shown(slot).c_str(),
+                     shown(v).c_str());
+        std::exit(exit_usage);
+      }
+      if (v.empty()) {
+        std::fprintf(stderr, "ase: option %s needs %s; found an empty one\n", shown(a).c_str(), what);
+        std::exit(exit_usage);
+      }
+      slot = v;
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(usage_text, stdout);
+      return flushed(exit_ok);
+    }
+    if (a == "-o" || a == "--output") once(opt.results_path, "a file name");
+    else if (a == "--plots") once(opt.plots_dir, "a directory");
+    else if (a == "--export-state-space") once(opt.export_ss_path, "a file name");
     else if (a == "--velocity") {
       const std::string v = value("a velocity");
-      char* end = nullptr;
-      opt.export_velocity = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(opt.export_velocity > 0)) {
-        std::fprintf(stderr, "ase: --velocity expects a positive number, found '%s'\n", v.c_str());
+      if (!decimal(v, opt.export_velocity) || !(opt.export_velocity >= 1e-30 && opt.export_velocity <= 1e30)) {
+        std::fprintf(stderr, "ase: --velocity expects a decimal number between 1e-30 and 1e30, found '%s'\n",
+                     shown(v).c_str());
         return exit_usage;
       }
     } else if (a == "--max-sweep-memory") {
       const std::string v = value("a size in GiB");
-      char* end = nullptr;
-      opt.max_sweep_gib = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(opt.max_sweep_gib > 0) || !(opt.max_sweep_gib < 1e6)) {
-        std::fprintf(stderr, "ase: --max-sweep-memory expects a positive number of GiB, found '%s'\n", v.c_str());
+      if (!decimal(v, opt.max_sweep_gib) || !(opt.max_sweep_gib > 0) || !(opt.max_sweep_gib < 1e6)) {
+        std::fprintf(stderr, "ase: --max-sweep-memory expects a positive number of GiB, found '%s'\n", shown(v).c_str());
         return exit_usage;
       }
     } else if (a == "--max-sweep-points" || a == "--max-file-mib") {
@@ -523,7 +596,7 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       const long long n = std::strtoll(v.c_str(), &end, 10);
       if (end == v.c_str() || *end != '\0' || n < 1 || n > (1LL << 40)) {
-        std::fprintf(stderr, "ase: %s expects a positive integer, found '%s'\n", a.c_str(), v.c_str());
+        std::fprintf(stderr, "ase: %s expects a positive integer, found '%s'\n", shown(a).c_str(), shown(v).c_str());
         return exit_usage;
       }
       if (a == "--max-sweep-points") {
@@ -537,17 +610,17 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
       if (end == v.c_str() || *end != '\0' || n < 1 || n > 4096) {
-        std::fprintf(stderr, "ase: --threads expects a positive integer, found '%s'\n", v.c_str());
+        std::fprintf(stderr, "ase: --threads expects a positive integer, found '%s'\n", shown(v).c_str());
         return exit_usage;
       }
       opt.threads = int(n);
     } else if (a == "--quiet") opt.progress = false;
     else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "ase: unknown option '%s'\n%s", a.c_str(), usage_text);
+      std::fprintf(stderr, "ase: unknown option '%s'\n%s", shown(a).c_str(), usage_text);
       return exit_usage;
     } else if (opt.model_path.empty()) opt.model_path = a;
     else {
-      std::fprintf(stderr, "ase: unexpected argument '%s'\n", a.c_str());
+      std::fprintf(stderr, "ase: unexpected argument '%s'\n", shown(a).c_str());
       return exit_usage;
     }
   }
@@ -559,22 +632,27 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ase: --velocity sets the velocity of --export-state-space, which is missing\n");
     return exit_usage;
   }
+  const std::string clash = output_clash(opt);
+  if (!clash.empty()) {
+    std::fprintf(stderr, "ase: %s\n", shown(clash).c_str());
+    return exit_usage;
+  }
   // a progress line may be open on stderr: messages start on a line of their own
   const char* nl = opt.progress ? "\n" : "";
   try {
     return run(opt);
   } catch (const ase::invalid_input& e) {
-    std::fprintf(stderr, "%sase: invalid input: %s\n", nl, e.what());
+    std::fprintf(stderr, "%sase: invalid input: %s\n", nl, shown(e.what()).c_str());
     return exit_invalid_input;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "%sase: out of memory while %s (the model is too large for this machine; "
-                 "docs/model-format.md, \"Limits\")\n", nl, current_phase().c_str());
+                 "docs/model-format.md, \"Limits\")\n", nl, current_phase().c_str());  // no allocation here
     return exit_invalid_input;
   } catch (const std::runtime_error& e) {  // ase::io::write_error and other environment failures
-    std::fprintf(stderr, "%sase: %s\n", nl, e.what());
+    std::fprintf(stderr, "%sase: %s\n", nl, shown(e.what()).c_str());
     return exit_io;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%sase: internal error: %s\n", nl, e.what());
+    std::fprintf(stderr, "%sase: internal error: %s\n", nl, shown(e.what()).c_str());
     return exit_internal;
   }
 }

@@ -98,3 +98,93 @@ TEST_CASE("file: failed writes are write errors with the reason, not invalid inp
     REQUIRE_THROWS_AS(ase::io::write_op4("/dev/full", {ase::io::Op4Matrix::from_real("A", one)}), ase::io::write_error);
   }
 }
+
+#include <sys/resource.h>
+
+#include <csignal>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+TEST_CASE("file: printable() escapes what a terminal would obey (issue 29 item 7)", "[file][reliability]") {
+  using ase::io::printable;
+  CHECK(printable("plain text, ω_α") == "plain text, ω_α");
+  CHECK(printable("\x1b[2K\r ok \x1b[8m") == "\\x1B[2K\\x0D ok \\x1B[8m");
+  CHECK(printable(std::string("a\0b\x7f", 4)) == "a\\x00b\\x7F");
+  CHECK(printable("\xc2\x9b" "31m") == "\\u{009B}31m");  // C1 CSI encoded as UTF-8
+  CHECK(printable("\x9b" "31m \xff") == "\\x9B31m \\xFF");  // bytes that are not UTF-8
+  CHECK(printable("\xed\xa0\x80") == "\\xED\\xA0\\x80");    // a UTF-16 surrogate is not UTF-8
+  CHECK(printable("\xc0\xaf") == "\\xC0\\xAF");             // overlong
+}
+
+TEST_CASE("file: write_file writes whole or not at all (issue 29 item 5)", "[file][reliability]") {
+  using test_file::TempDir;
+  TempDir d("write");
+  const std::string target = d / "results.json";
+  const auto read = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  };
+  const auto entries = [&]() {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(d.path)) n += e.exists();
+    return n;
+  };
+  ase::io::write_file("test", target, "first\n");
+  CHECK(read(target) == "first\n");
+  // new files get the usual permissions (mkstemp's 0600 widened by the umask)
+  const mode_t mask = ::umask(022);
+  ase::io::write_file("test", d / "new.json", "x");
+  ::umask(mask);
+  CHECK((fs::status(d / "new.json").permissions() & fs::perms::others_read) != fs::perms::none);
+  fs::remove(d / "new.json");
+  // a failure part way (here the file size limit, EFBIG) leaves the old file and no debris
+  {
+    struct rlimit old;
+    REQUIRE(::getrlimit(RLIMIT_FSIZE, &old) == 0);
+    void (*prev)(int) = std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit small = old;
+    small.rlim_cur = 1000;
+    REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+    bool threw = false;
+    std::string what;
+    try {
+      ase::io::write_file("test", target, std::string(100000, 'y'));
+    } catch (const ase::io::write_error& e) {
+      threw = true;
+      what = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, prev);
+    CHECK(threw);
+    CHECK_THAT(what, ASE_CONTAINS("test: writing '") && ASE_CONTAINS("results.json' failed: File too large"));
+    CHECK(read(target) == "first\n");
+    CHECK(entries() == 1);  // no temporary file left
+  }
+  // two writers of one file: every read sees one complete version
+  {
+    const std::string a(200000, 'a'), b(300000, 'b');
+    std::thread t1([&] { for (int i = 0; i < 30; ++i) ase::io::write_file("test", target, a); });
+    std::thread t2([&] { for (int i = 0; i < 30; ++i) ase::io::write_file("test", target, b); });
+    int torn = 0;
+    for (int i = 0; i < 60; ++i) {
+      const std::string now = read(target);
+      torn += !(now == a || now == b || now == "first\n");
+    }
+    t1.join();
+    t2.join();
+    CHECK(torn == 0);
+    CHECK(entries() == 1);
+  }
+  // a directory is refused with the reason; a non-regular file (/dev/null) is written directly
+  CHECK_THROWS_WITH(ase::io::write_file("test", d.path.string(), "x"), ASE_CONTAINS("Is a directory"));
+  ase::io::write_file("test", "/dev/null", "discarded");
+  // a directory that cannot be written: nothing created, the reason given
+  if (::geteuid() != 0) {
+    fs::create_directories(d.path / "ro");
+    fs::permissions(d.path / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    CHECK_THROWS_WITH(ase::io::write_file("test", d / "ro/x.json", "x"),
+                      ASE_CONTAINS("cannot create a temporary file") && ASE_CONTAINS("Permission denied"));
+    fs::permissions(d.path / "ro", fs::perms::owner_all);
+  }
+}

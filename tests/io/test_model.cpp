@@ -261,9 +261,9 @@ TEST_CASE("model: nonsense is refused with a message naming the JSON path", "[mo
   REQUIRE_THROWS_WITH(parse_model(with(b, "[0, 0.5, 1]", "[0, 0.1, 0.099999999999999992]")),
                       ASE_CONTAINS("found 0.09999999999999999 after 0.1"));
   REQUIRE_THROWS_WITH(parse_model(with(b, "[1, 2]", "[1, 1e300]")),
-                      ASE_CONTAINS("model.flight.velocities[1]: expected a velocity of at most 1e100, found 1e+300"));
-  REQUIRE_THROWS_WITH(parse_model(with(with(b, "[1, 2]", "[1, 1e100]"), "\"density\": 0.1", "\"density\": 1e10")),
-                      ASE_CONTAINS("model.flight.velocities: the dynamic pressure rho V^2 / 2 reaches 5.0000000000000004e+209"));
+                      ASE_CONTAINS("model.flight.velocities[1]: expected a velocity between 1e-30 and 1e+30, found 1e+300"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[1, 2]", "[1e-300, 2e-300]")),
+                      ASE_CONTAINS("model.flight.velocities[0]: expected a velocity between 1e-30 and 1e+30, found 1e-300"));
   // sweep size: refused before anything is computed, with the limit named
   const std::string dense = with(b, "\"density\": 0.1", "\"density\": 0.1, \"n_dev\": 10000");
   CHECK(parse_model(dense).n_dev == 10000);
@@ -377,4 +377,76 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).rfa.optimize_roots);
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"optimize_roots\": true}, \"flight\"")),
                       ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
+}
+
+TEST_CASE("model: small silent accepts are errors (issue 29 items 3, 8, 9, 10)", "[model][reliability]") {
+  using ase::io::parse_model;
+  const std::string b = test_model::inl;
+  // valid JSON followed by a NUL and garbage: the JSON reader would stop at the NUL
+  REQUIRE_THROWS_WITH(parse_model(b + std::string("\0garbage", 8)),
+                      ASE_CONTAINS("invalid JSON: a NUL byte at offset " + std::to_string(b.size())));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"structure\"", "\"description\": 42, \"structure\"")),
+                      ASE_CONTAINS("model.description: expected a string, found 42"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"structure\"", "\"units\": {\"length\": \"m\"}, \"structure\"")),
+                      ASE_CONTAINS("model.units: expected a string, found an object"));
+  CHECK_NOTHROW(parse_model(with(b, "\"structure\"", "\"description\": \"d\", \"units\": \"SI\", \"structure\"")));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"structure\"", "\"analyses\": [], \"structure\"")),
+                      ASE_CONTAINS("model.analyses: expected at least one of fit"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"structure\"", "\"analyses\": [\"fit\", \"fit\"], \"structure\"")),
+                      ASE_CONTAINS("model.analyses[1]: expected each analysis once"));
+  // design variables: an asymmetric dK or dM (Khh and Mhh must be symmetric), a repeated name
+  const std::string dv = with(b, "\"flight\"", "\"design_variables\": [{\"name\": \"k2\", \"dK\": [[0, 1], [0, 0]]}], \"flight\"");
+  REQUIRE_THROWS_WITH(parse_model(dv), ASE_CONTAINS("model.design_variables[0].dK: expected a symmetric matrix; entry [1][0] = 0 but [0][1] = 1"));
+  REQUIRE_THROWS_WITH(parse_model(with(dv, "\"dK\"", "\"dM\"")), ASE_CONTAINS("model.design_variables[0].dM: expected a symmetric matrix"));
+  const std::string two = with(b, "\"flight\"",
+                               "\"design_variables\": [{\"name\": \"k2\", \"dK\": [[0, 0], [0, 1]]}, "
+                               "{\"name\": \"k2\", \"dM\": [[1, 0], [0, 0]]}], \"flight\"");
+  REQUIRE_THROWS_WITH(parse_model(two), ASE_CONTAINS("model.design_variables[1].name: duplicate design-variable name \"k2\""));
+  // magnitudes: where they are read, naming the key
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"semichord\": 2", "\"semichord\": 1e300")),
+                      ASE_CONTAINS("model.aero.semichord: expected a semichord between 1e-30 and 1e+30, found 1e+300"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "\"semichord\": 2", "\"semichord\": 1e-300")),
+                      ASE_CONTAINS("model.aero.semichord: expected a semichord between"));
+  REQUIRE_THROWS_WITH(parse_model(with(b, "[0, 0.5, 1]", "[0, 0.5, 1e300]")),
+                      ASE_CONTAINS("model.aero.k[2]: expected a reduced frequency between 0 and 10000"));
+}
+
+TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where it was read (issue 29 items 8, 9)",
+          "[model][reliability]") {
+  const std::string file = "test_model_dup_tmp.op4";
+  const Eigen::MatrixXd M = Eigen::Vector2d(1, 2).asDiagonal(), K = Eigen::Vector2d(4, 9).asDiagonal();
+  ase::io::write_op4(file, {ase::io::Op4Matrix::from_real("MHH", M), ase::io::Op4Matrix::from_real("KHH", K),
+                            ase::io::Op4Matrix::from_real("KHH", 2 * K)});
+  const std::string model = R"({
+    "structure": {"Mhh": {"op4": "test_model_dup_tmp.op4", "name": "MHH"}, "Khh": {"op4": "test_model_dup_tmp.op4", "name": "KHH"}},
+    "aero": {"k": [0, 0.5], "semichord": 2, "Q": [[[1, 0], [0, 1]], [[1, 0], [0, 1]]]},
+    "flight": {"velocities": [1, 2], "density": 0.1}
+  })";
+  const ase::io::ModelSpec m = ase::io::parse_model(model, ".");
+  CHECK(m.Khh(1, 1) == 9.0);
+  bool warned = false;
+  for (const std::string& w : m.warnings)
+    warned = warned || w.find("model.structure.Khh: the file holds 2 matrices named 'KHH'; the first is used") == 0;
+  CHECK(warned);
+  const ase::io::ModelSpec second = ase::io::parse_model(with(model, "\"KHH\"}", "\"KHH\", \"occurrence\": 1}"), ".");
+  CHECK(second.Khh(1, 1) == 18.0);
+  for (const std::string& w : second.warnings) CHECK(w.find("matrices named") == std::string::npos);
+  // a bad line of KHH reported under Mhh (the first key reading the file) says so
+  std::string text;
+  {
+    std::ifstream in(file);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t last = text.rfind(" 1.8");
+  REQUIRE(last != std::string::npos);
+  text.insert(text.find('\n', last), " 5.0");  // an extra number on KHH's last value line
+  {
+    std::ofstream out(file);
+    out << text;
+  }
+  REQUIRE_THROWS_WITH(ase::io::parse_model(model, "."),
+                      ASE_CONTAINS("model.structure.Mhh: reading the OUTPUT4 file \"test_model_dup_tmp.op4\" (first "
+                                   "referenced here") &&
+                          ASE_CONTAINS("matrix 'KHH'") && ASE_CONTAINS("unexpected characters"));
+  std::remove(file.c_str());
 }

@@ -454,3 +454,26 @@ TEST_CASE("op4: a size beyond the ASCII format's 8-digit fields is refused on wr
   const ase::io::Op4File ascii = ase::io::parse_op4(ase::io::write_op4_string({m}), "ascii");
   CHECK(ascii.matrices[0].values.rows() == 99999999);
 }
+
+TEST_CASE("op4: fixed-width fields are strict (issue 29 item 8)", "[op4][reliability]") {
+  const std::string head = "       1       1       6       2KHH     1P,5E16.9\n       1       1       1\n";
+  const std::string tail = "       2       1       1\n 1.000000000E+00\n";
+  // the field as written: read
+  CHECK(ase::io::parse_op4(head + " 1.336571171E+03\n" + tail).matrices[0].values(0, 0).real() == 1336.571171);
+  // a 44-character number in a 16-column field was cut to 1.3366: refused, naming the line
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(head + " 1.3365711710000000000000000000000000000E+03\n" + tail, "k.op4"),
+                      ASE_CONTAINS("k.op4") && ASE_CONTAINS("line 3: matrix 'KHH' column 1: unexpected characters "
+                                                            "after column 16"));
+  // an extra number on a line was ignored: refused
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(head + " 1.336571171E+03 2.000000000E+00\n" + tail),
+                      ASE_CONTAINS("line 3: matrix 'KHH' column 1: unexpected characters after column 16"));
+  // two values per line, the first one too wide: it runs into the second field
+  const std::string two = "       1       2       2       2KHH     1P,5E16.9\n       1       1       2\n";
+  REQUIRE_THROWS_WITH(ase::io::parse_op4(two + " 1.3365711710000000000E+03 2.0E+00\n" + tail),
+                      ASE_CONTAINS("line 3: matrix 'KHH' column 1: the number in columns 1-16 runs into column 17"));
+  // full-width negative values touch: allowed (a sign starts the next field)
+  const Op4File f = ase::io::parse_op4(two + "-1.336571171E+03-2.000000000E+00\n" + tail);
+  CHECK(f.matrices[0].values(1, 0).real() == -2.0);
+  // trailing blanks (and a carriage return) are fine
+  CHECK(ase::io::parse_op4(head + " 1.336571171E+03    \r\n" + tail).matrices.size() == 1);
+}

@@ -85,3 +85,26 @@ TEST_CASE("svg: empty plot, equal aspect, and bad input", "[svg]") {
   REQUIRE_THROWS_WITH(svg::render(p), ASE_CONTAINS("at least 200 x 150"));
   REQUIRE_THROWS_WITH(svg::write("/nonexistent/dir/x.svg", {}), ASE_CONTAINS("cannot open"));
 }
+
+TEST_CASE("svg: characters XML forbids never reach the document (issue 29 item 7)", "[svg][reliability]") {
+  svg::Plot p;
+  p.title = std::string("title \x1b[2K with a NUL ") + '\0' + " and BEL \x07";
+  p.x.label = "x \xff\xfe not UTF-8";
+  svg::Series s;
+  s.name = std::string("sensor\x07\x01") + '\0' + "<&>";
+  s.x = {1, 2};
+  s.y = {1, 2};
+  p.series = {s};
+  const std::string doc = svg::render(p);
+  // well-formed XML 1.0: no C0 control but tab, newline and carriage return; valid UTF-8
+  for (char c : doc) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    CHECK((u >= 0x20 || u == '\n' || u == '\t' || u == '\r'));
+  }
+  CHECK(doc.find("\xff") == std::string::npos);
+  CHECK(doc.find("sensor\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBD&lt;&amp;&gt;") != std::string::npos);
+  CHECK(count(doc, "\xEF\xBF\xBD") >= 3 + 3 + 2);  // name 3, title ESC NUL BEL, label 2 bytes
+  // valid UTF-8 text is kept as it is
+  p.title = "ω_α, σ_w = 2 m/s";
+  CHECK(svg::render(p).find("ω_α, σ_w = 2 m/s") != std::string::npos);
+}

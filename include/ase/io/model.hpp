@@ -242,6 +242,7 @@ struct Op4Cache {
   std::string directory;
   Op4ReadOptions options;
   std::map<std::string, Op4File> files;
+  std::vector<std::string>* warnings = nullptr;  ///< the model's (a matrix name found more than once)
   const Op4File& get(const std::string& file, const std::string& path) {
     if (file.find('\0') != std::string::npos)
       fail(path, "expected a file name; found one with a NUL character (\\u0000) after \"" +
@@ -253,7 +254,9 @@ struct Op4Cache {
     try {
       return files.emplace(full, read_op4(full, options)).first->second;
     } catch (const invalid_input& e) {
-      fail(path, e.what());
+      // the whole file is read at its first reference: the line named may belong to another matrix
+      fail(path, std::string("reading the OUTPUT4 file \"") + file + "\" (first referenced here; the error names its "
+                 "line and matrix): " + e.what());
     }
   }
 };
@@ -339,6 +342,10 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
     const Eigen::Index occ = o.has("occurrence") ? integer(o.at("occurrence"), o.sub("occurrence"), 0, 1 << 20) : 0;
     o.finish();
     const Op4File& f = op4.get(file, path);
+    // one rule for every matrix of an OUTPUT4 file: a repeated name is a warning naming the choice
+    if (!o.has("occurrence") && f.count(name) > 1 && op4.warnings)
+      op4.warnings->push_back(path + ": the file holds " + std::to_string(f.count(name)) + " matrices named '" + name +
+                              "'; the first is used (choose with \"occurrence\")");
     const Op4Matrix* m = nullptr;
     try {
       m = &f.get(name, occ);
@@ -403,6 +410,35 @@ void check_magnitude(const std::string& path, const Eigen::MatrixBase<Derived>& 
     }
 }
 
+/// Refuses a matrix that is not symmetric to 1e-6 of its largest entry, naming the worst pair.
+template <class Derived>
+void check_symmetric(const Eigen::MatrixBase<Derived>& A, const std::string& path) {
+  if (A.size() == 0) return;
+  const double scale = A.cwiseAbs().maxCoeff();
+  Eigen::Index bi = 0, bj = 0;
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = j + 1; i < A.rows(); ++i)
+      if (std::abs(A(i, j) - A(j, i)) > worst) {
+        worst = std::abs(A(i, j) - A(j, i));
+        bi = i;
+        bj = j;
+      }
+  if (worst > 1e-6 * scale)
+    fail(path, "expected a symmetric matrix; entry [" + std::to_string(bi) + "][" + std::to_string(bj) + "] = " +
+                   format_number(A(bi, bj)) + " but [" + std::to_string(bj) + "][" + std::to_string(bi) + "] = " +
+                   format_number(A(bj, bi)) + " (tolerance 1e-6 of the largest entry, " + format_number(scale) + ")");
+}
+
+/// A magnitude of the model (a velocity, a length, an RMS) within [lo, hi]: beyond, products
+/// of it overflow or vanish later and the message would blame another input.
+inline double bounded(double v, const std::string& path, double lo, double hi, const char* what) {
+  if (!(v >= lo && v <= hi))
+    fail(path, std::string("expected ") + what + " between " + format_number(lo) + " and " + format_number(hi) +
+                   ", found " + format_number(v) + " (check the units)");
+  return v;
+}
+
 /// Mhh symmetric positive definite, Khh symmetric (an indefinite Khh is a warning:
 /// negative stiffness is a structure unstable without airflow), sizes and
 /// magnitudes sane. Eigenvalues of the symmetric parts give the messages.
@@ -410,22 +446,7 @@ template <class Defer = void>
 void check_structure(ModelSpec& m, const std::string& P) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  const auto symmetric = [&](const MatrixXd& A, const std::string& path) {
-    const double scale = A.cwiseAbs().maxCoeff();
-    Eigen::Index bi = 0, bj = 0;
-    double worst = 0.0;
-    for (Eigen::Index j = 0; j < A.cols(); ++j)
-      for (Eigen::Index i = j + 1; i < A.rows(); ++i)
-        if (std::abs(A(i, j) - A(j, i)) > worst) {
-          worst = std::abs(A(i, j) - A(j, i));
-          bi = i;
-          bj = j;
-        }
-    if (worst > 1e-6 * scale)
-      fail(path, "expected a symmetric matrix; entry [" + std::to_string(bi) + "][" + std::to_string(bj) + "] = " +
-                     format_number(A(bi, bj)) + " but [" + std::to_string(bj) + "][" + std::to_string(bi) + "] = " +
-                     format_number(A(bj, bi)) + " (tolerance 1e-6 of the largest entry, " + format_number(scale) + ")");
-  };
+  const auto symmetric = [](const MatrixXd& A, const std::string& path) { check_symmetric(A, path); };
   const std::string pm = P + ".Mhh", pk = P + ".Khh";
   check_magnitude(pm, m.Mhh);
   check_magnitude(pk, m.Khh);
@@ -468,6 +489,10 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using namespace detail::model;
   {
+    // the JSON reader stops at a NUL byte: what follows it would be ignored unread
+    const std::size_t nul = text.find('\0');
+    if (nul != std::string::npos)
+      fail(source, "invalid JSON: a NUL byte at offset " + std::to_string(nul) + " (JSON text holds none)");
     JsonPrecheck check(source, limits.max_depth);
     json::sax_parse(text, &check);  // throws invalid_input on bad JSON, duplicate keys, deep nesting
   }
@@ -479,7 +504,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   }
   ModelSpec m;
   m.directory = directory;
-  Op4Cache op4{directory, limits.op4, {}};
+  Op4Cache op4{directory, limits.op4, {}, &m.warnings};
   const std::string P = "model";
   Obj o(root, P);
   if (o.has("format")) {
@@ -487,15 +512,19 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (f != "ase-model-1") fail(o.sub("format"), "expected \"ase-model-1\", found \"" + f + "\"");
   }
   if (o.has("name")) m.name = string(o.at("name"), o.sub("name"));
-  o.allow("description");
-  o.allow("units");
+  if (o.has("description")) (void)string(o.at("description"), o.sub("description"));
+  if (o.has("units")) (void)string(o.at("units"), o.sub("units"));
   std::vector<std::string> analyses;
   if (o.has("analyses")) {
     const std::vector<std::string> a = strings(o.at("analyses"), o.sub("analyses"));
+    if (a.empty())
+      fail(o.sub("analyses"), "expected at least one of fit, flutter, margins, gust (leave \"analyses\" out for all); "
+                              "found an empty array");
     analyses = a;
     for (size_t i = 0; i < a.size(); ++i) {
       string(json(a[i]), o.sub("analyses") + "[" + std::to_string(i) + "]", {"fit", "flutter", "margins", "gust"});
-      m.analyses.insert(a[i]);
+      if (!m.analyses.insert(a[i]).second)
+        fail(o.sub("analyses") + "[" + std::to_string(i) + "]", "expected each analysis once; found \"" + a[i] + "\" again");
     }
   }
 
@@ -520,6 +549,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       num("omega_beta_ratio", ts.omega_beta_ratio, Sign::nonnegative);
       num("gust_reference", ts.gust_reference, Sign::any);
       num("semichord", ts.semichord, Sign::positive);
+      bounded(ts.semichord, t.sub("semichord"), 1e-30, 1e30, "a semichord");
       num("omega_alpha", ts.omega_alpha, Sign::positive);
       num("density", ts.density, Sign::positive);
       num("structural_damping_g", ts.structural_damping_g, Sign::nonnegative);
@@ -570,7 +600,11 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
         fail(a.sub("k") + "[" + std::to_string(i) + "]",
              "expected reduced frequencies in increasing order, found " + format_number(m.k(i)) + " after " +
                  format_number(m.k(i - 1)));
-    if (a.has("semichord")) m.semichord = number(a.at("semichord"), a.sub("semichord"), Sign::positive);
+    if (a.has("semichord"))
+      m.semichord = bounded(number(a.at("semichord"), a.sub("semichord"), Sign::positive), a.sub("semichord"), 1e-30,
+                            1e30, "a semichord");
+    for (Eigen::Index i = 0; i < m.k.size(); ++i)
+      bounded(m.k(i), a.sub("k") + "[" + std::to_string(i) + "]", 0.0, 1e4, "a reduced frequency");
     if (!m.typical_section) {
       if (!(m.semichord > 0)) fail(a.path(), "missing required key \"semichord\"");
       AeroPartition part;
@@ -707,9 +741,14 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       if (d.has("dK")) s.dK = real_matrix(d.at("dK"), d.sub("dK"), op4, nh, nh);
       if (d.has("dM")) s.dM = real_matrix(d.at("dM"), d.sub("dM"), op4, nh, nh);
       if (d.has("dB")) s.dB = real_matrix(d.at("dB"), d.sub("dB"), op4, nh, nh);
+      for (const modal::DesignVariable& e : m.design_variables)
+        if (e.name == s.name) fail(d.sub("name"), "duplicate design-variable name \"" + s.name + "\"");
       check_magnitude(d.sub("dK"), s.dK);
       check_magnitude(d.sub("dM"), s.dM);
       check_magnitude(d.sub("dB"), s.dB);
+      // Khh and Mhh are symmetric: so is any change of them (an asymmetric one is refused like Khh)
+      check_symmetric(s.dK, d.sub("dK"));
+      check_symmetric(s.dM, d.sub("dM"));
       if (s.dK.size() + s.dM.size() + s.dB.size() == 0)
         fail(d.path(), "expected at least one coefficient matrix dK, dM or dB");
       d.finish();
@@ -842,8 +881,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     m.velocities = vector(f.at("velocities"), pv, Sign::positive);
     if (m.velocities.size() < 2) fail(pv, "expected at least two velocities");
     for (Eigen::Index i = 0; i < m.velocities.size(); ++i)
-      if (!(m.velocities(i) <= 1e100))
-        fail(pv + "[" + std::to_string(i) + "]", "expected a velocity of at most 1e100, found " + format_number(m.velocities(i)));
+      bounded(m.velocities(i), pv + "[" + std::to_string(i) + "]", 1e-30, 1e30, "a velocity");
     // the sweep tracks roots between neighbouring points: velocities a few ulp apart
     // leave nothing to track by (and end in a 0/0), so they are refused here
     for (Eigen::Index i = 1; i < m.velocities.size(); ++i)
@@ -929,7 +967,8 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
         r.i = integer(g[0], d.sub("gain") + "[0]", 0, std::max<Eigen::Index>(0, nc - 1));
         r.j = integer(g[1], d.sub("gain") + "[1]", 0, std::max<Eigen::Index>(0, ny - 1));
       }
-      r.velocity = number(d.at("velocity"), d.sub("velocity"), Sign::positive);
+      r.velocity = bounded(number(d.at("velocity"), d.sub("velocity"), Sign::positive), d.sub("velocity"), 1e-30, 1e30,
+                           "a velocity");
       d.finish();
       m.margins.push_back(r);
     }
@@ -941,10 +980,15 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       s.filter = string(g.at("model"), g.sub("model"), {"dryden", "von_karman"}) == "von_karman"
                     ? gust::FilterKind::von_karman_4
                     : gust::FilterKind::dryden;
-    s.scale_length = number(g.at("scale_length"), g.sub("scale_length"), Sign::positive);
-    if (g.has("rms")) s.sigma = number(g.at("rms"), g.sub("rms"), Sign::positive);
-    s.velocity = number(g.at("velocity"), g.sub("velocity"), Sign::positive);
-    if (g.has("lowpass")) s.lowpass = number(g.at("lowpass"), g.sub("lowpass"), Sign::positive);
+    s.scale_length = bounded(number(g.at("scale_length"), g.sub("scale_length"), Sign::positive), g.sub("scale_length"),
+                             1e-30, 1e30, "a scale length");
+    if (g.has("rms"))
+      s.sigma = bounded(number(g.at("rms"), g.sub("rms"), Sign::positive), g.sub("rms"), 1e-30, 1e30, "a gust RMS");
+    s.velocity =
+        bounded(number(g.at("velocity"), g.sub("velocity"), Sign::positive), g.sub("velocity"), 1e-30, 1e30, "a velocity");
+    if (g.has("lowpass"))
+      s.lowpass = bounded(number(g.at("lowpass"), g.sub("lowpass"), Sign::positive), g.sub("lowpass"), 1e-30, 1e30,
+                          "a low-pass frequency");
     if (g.has("rigid_body")) {
       Obj r(g.at("rigid_body"), g.sub("rigid_body"));
       if (r.has("delete_modes")) {
@@ -979,6 +1023,12 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     }
     if (g.has("outputs")) {
       s.outputs = strings(g.at("outputs"), g.sub("outputs"));
+      if (s.outputs.empty())
+        fail(g.sub("outputs"), "expected at least one output name (leave \"outputs\" out for all); found an empty array");
+      for (size_t i = 0; i < s.outputs.size(); ++i)
+        for (size_t q = 0; q < i; ++q)
+          if (s.outputs[q] == s.outputs[i])
+            fail(g.sub("outputs") + "[" + std::to_string(i) + "]", "expected each output once; found \"" + s.outputs[i] + "\" again");
       for (size_t i = 0; i < s.outputs.size(); ++i)
         if (!signal_names.count(s.outputs[i]))
           fail(g.sub("outputs") + "[" + std::to_string(i) + "]",

@@ -618,8 +618,21 @@ class AsciiReader {
           fail(src_, here() + ": " + what + ": expected a number in columns " + std::to_string(c0 + 1) + "-" +
                          std::to_string(c0 + size_t(width_)) + "; found '" + std::string(sub(ln, c0, size_t(width_))) +
                          "'");
+        // a number wider than its field runs into the next one: the field after it
+        // starts with a digit or a point right after a non-blank column
+        if (j > 0 && c0 < ln.size() && ln[c0 - 1] != ' ' && ln[c0] != ' ' && ln[c0] != '-' && ln[c0] != '+')
+          fail(src_, here() + ": " + what + ": the number in columns " + std::to_string(c0 - size_t(width_) + 1) +
+                         "-" + std::to_string(c0) + " runs into column " + std::to_string(c0 + 1) +
+                         " (a number wider than its " + std::to_string(width_) + "-column field is not allowed)");
         out.push_back(x);
       }
+      // nothing after the last field of a line: a longer number or an extra value would be dropped
+      const size_t used = size_t(n_here) * size_t(width_);
+      if (ln.size() > used && ln.substr(used).find_first_not_of(" \t\r") != std::string_view::npos)
+        fail(src_, here() + ": " + what + ": unexpected characters after column " + std::to_string(used) + " ('" +
+                       std::string(sub(ln, used, 40)) + "'): " + std::to_string(n_here) + " number(s) of " +
+                       std::to_string(width_) + " columns expected on this line (a number wider than its field, or "
+                       "an extra number)");
       advance();
     }
   }

@@ -97,17 +97,8 @@ inline const char* palette(size_t i) {
   return c[i % 10];
 }
 
-inline std::string esc(const std::string& s) {
-  std::string r;
-  for (char c : s) {
-    if (c == '&') r += "&amp;";
-    else if (c == '<') r += "&lt;";
-    else if (c == '>') r += "&gt;";
-    else if (c == '"') r += "&quot;";
-    else r += c;
-  }
-  return r;
-}
+/// Text for XML: markup escaped, characters XML forbids replaced (io/file.hpp xml_text).
+inline std::string esc(const std::string& s) { return xml_text(s); }
 
 inline std::string num(double v) {
   char b[32];
@@ -383,12 +374,7 @@ inline std::string render(const Plot& p) { return render_stack({p}); }
 inline void write(const std::string& path, const std::vector<Plot>& plots) {
   check_path("ase::io::svg::write", path);
   const std::string doc = render_stack(plots);  // invalid plots throw before the file is touched
-  errno = 0;
-  std::ofstream f(path);
-  if (!f) throw write_error("ase::io::svg::write: cannot open '" + path + "' for writing: " + std::strerror(errno));
-  f << doc;
-  f.close();
-  if (f.fail()) throw write_error("ase::io::svg::write: writing '" + path + "' failed: " + std::strerror(errno));
+  write_file("ase::io::svg::write", path, doc);  // whole or not at all
 }
 
 }  // namespace ase::io::svg
