@@ -142,7 +142,7 @@ class Progress {
       const long shown = std::min(n_, total_);
       const int filled = int(width * shown / total_);
       // evaluations beyond the sweep points are the crossing refinements
-      std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", shown(label_).c_str(), std::string(size_t(filled), '#').c_str(),
+      std::fprintf(stderr, "\r%-28s [%s%s] %ld/%ld%s", ase_cli::shown(label_).c_str(), std::string(size_t(filled), '#').c_str(),
                    std::string(size_t(width - filled), ' ').c_str(), shown, total_,
                    n_ > total_ ? (" + " + std::to_string(n_ - total_) + " refinement").c_str() : "");
     } else {

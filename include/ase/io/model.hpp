@@ -333,9 +333,10 @@ class JsonPrecheck {
   }
 };
 
-/// A matrix: array of rows, or {"op4": FILE, "name": NAME, "occurrence": n}.
-inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Cache& op4, bool allow_complex) {
-  if (j.is_object()) {
+/// The OUTPUT4 matrix a reference {"op4": FILE, "name": NAME, "occurrence": n} names
+/// (held by the cache: no copy).
+inline const Op4Matrix& op4_matrix(const json& j, const std::string& path, Op4Cache& op4, bool allow_complex) {
+  {
     Obj o(j, path);
     const std::string file = string(o.at("op4"), o.sub("op4"));
     const std::string name = string(o.at("name"), o.sub("name"));
@@ -353,8 +354,13 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
       fail(path, e.what());
     }
     if (!allow_complex && m->is_complex()) fail(path, "expected a real matrix; OP4 matrix '" + name + "' is complex");
-    return m->values;
+    return *m;
   }
+}
+
+/// A matrix: array of rows, or {"op4": FILE, "name": NAME, "occurrence": n}.
+inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Cache& op4, bool allow_complex) {
+  if (j.is_object()) return op4_matrix(j, path, op4, allow_complex).values;
   if (!j.is_array()) fail(path, "expected a matrix (array of rows) or {\"op4\": ..., \"name\": ...}, found " + type_name(j));
   const Eigen::Index rows = Eigen::Index(j.size());
   Eigen::Index cols = -1;
@@ -386,7 +392,9 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
 
 inline Eigen::MatrixXd real_matrix(const json& j, const std::string& path, Op4Cache& op4, Eigen::Index rows,
                                    Eigen::Index cols) {
-  const Eigen::MatrixXd m = any_matrix(j, path, op4, false).real();
+  // an OUTPUT4 matrix is taken from the cache directly: its real part is the only copy
+  const Eigen::MatrixXd m = j.is_object() ? Eigen::MatrixXd(op4_matrix(j, path, op4, false).values.real())
+                                          : Eigen::MatrixXd(any_matrix(j, path, op4, false).real());
   if ((rows >= 0 && m.rows() != rows) || (cols >= 0 && m.cols() != cols))
     fail(path, "expected a " + (rows >= 0 ? std::to_string(rows) : std::string("n")) + " x " +
                    (cols >= 0 ? std::to_string(cols) : std::string("m")) + " matrix, found " +
