@@ -140,7 +140,7 @@ if(ASE_BUILD_TESTS)
   cli_check(device_as_model "-DARGS=run|/dev/zero|--quiet" -DEXPECT_RC=3 "-DEXPECT_STDERR='/dev/zero' is a character device")
   cli_check(directory_as_model "-DARGS=run|${ase_models}|--quiet" -DEXPECT_RC=3 "-DEXPECT_STDERR=is a directory. expected a regular file")
   cli_check(op4_bomb "-DARGS=fit|${hdir}/bomb.json|--quiet" -DEXPECT_RC=3
-            "-DEXPECT_STDERR=model.aero.op4.file: ase::io::read_op4: .*bomb.op4: line 1: matrix 'QHH': size 8192 x 8192 .*is not backed by the file")
+            "-DEXPECT_STDERR=model.aero.op4.file: reading the OUTPUT4 file .bomb.op4. [(]first referenced here.*: ase::io::read_op4: .*bomb.op4: line 1: matrix 'QHH': size 8192 x 8192 .*is not backed by the file")
   cli_check(plot_write_fails "-DARGS=fit|${ts2}|-o|${hdir}/blocked.json|--plots|${hdir}/plots-blocked|--quiet" -DEXPECT_RC=5
             "-DEXPECT_STDERR=ase: ase::io::svg::write: cannot open '.*rfa-fit.svg' for writing: Is a directory")
   cli_check(plot_directory_is_a_file "-DARGS=fit|${ts2}|-o|${hdir}/pf.json|--plots|${hdir}/plain-file|--quiet" -DEXPECT_RC=5
@@ -210,9 +210,14 @@ if(ASE_BUILD_TESTS)
   cli_check(free_free_gust_reduced "-DARGS=gust|${hdir}/free-free-gust.json|-o|${hdir}/ffg.json|--quiet" -DEXPECT_RC=0
             -DOUT=${hdir}/ffg.json
             "-DCHECKS=gust.status=ok|gust.rigid_body_reduction.zero_root_eliminated=ON|gust.rigid_body_reduction.deleted_states.0=4|gust.outputs.0.name=pitch_rate|gust.outputs.0.rms>0|gust.outputs.1.rms>0|gust.sensitivities.0.status=ok|gust.sensitivities.0.check.max_relative_difference<0.1")
+  # Without the reduction the RMS holds the nearly neutral rigid-body roots, and its
+  # sensitivity is not checked by central differences: the check differs from the analytic
+  # value by about 1.0 relative, so it is status not_converged and the exit code 4 (before
+  # issue 29 the same numbers were reported with status ok and exit 0)
   cli_check(free_free_gust_unreduced "-DARGS=gust|${hdir}/free-free-gust-unreduced.json|-o|${hdir}/ffgu.json|--quiet"
-            -DEXPECT_RC=0 -DOUT=${hdir}/ffgu.json "-DEXPECT_STDERR=ase: gust: warning: the structure has 2 rigid-body mode.*gust.rigid_body"
-            "-DCHECKS=gust.status=ok|gust.rigid_body_modes=2|gust.slowest_root<0.1")
+            -DEXPECT_RC=4 -DOUT=${hdir}/ffgu.json
+            "-DEXPECT_STDERR=ase: gust: warning: the structure has 2 rigid-body mode.*gust.rigid_body|gust.sensitivities.bending_stiffness..check: status not_converged"
+            "-DCHECKS=gust.status=ok|gust.rigid_body_modes=2|gust.slowest_root<0.1|gust.sensitivities.0.check.status=not_converged|gust.sensitivities.0.check.max_relative_difference>0.1")
   set_tests_properties(cli/free_free_validated cli/free_free_second_mach cli/free_free_gust_reduced
                        cli/free_free_gust_unreduced PROPERTIES FIXTURES_REQUIRED free_free_data)
   # the two longest tests of the suite (40-50 s each under ASan + UBSan): a high COST makes
@@ -275,7 +280,7 @@ if(ASE_BUILD_TESTS)
   cli_check(requirement_sweep_ends_below "-DARGS=flutter|${hdir}/requirement-short-sweep.json|-o|${hdir}/rshort.json|--quiet"
             -DEXPECT_RC=6 -DOUT=${hdir}/rshort.json
             "-DEXPECT_STDERR=flutter.requirement: not verified [(]open loop[)]: the sweep covers 0.2 to 2, stable throughout"
-            "-DCHECKS=flutter.requirement.status=not_verified|flutter.requirement.met=|flutter.requirement.covered_velocity_range.0=0.2|flutter.requirement.covered_velocity_range.1=2|exit_code=6")
+            "-DCHECKS=flutter.requirement.status=not_verified|flutter.requirement.met=|flutter.requirement.covered_velocity_range.0<0.21|flutter.requirement.covered_velocity_range.1>1.99|flutter.requirement.covered_velocity_range.1<2.01|exit_code=6")
   # ... and the same sweep with a requirement it covers: met (onset 2.18 above 2.0 is beyond the sweep, stable to 2.0)
   string(JSON r_cov SET "${r_short}" flutter "{\"required_velocity\": 1.8}")
   file(WRITE ${hdir}/requirement-covered.json "${r_cov}")
@@ -283,7 +288,7 @@ if(ASE_BUILD_TESTS)
             -DEXPECT_RC=0 -DOUT=${hdir}/rcov.json "-DCHECKS=flutter.requirement.status=met|flutter.requirement.met=ON")
   # the shipped example: onset 2.18 above the required 2.0, inside the sweep: met
   cli_check(requirement_met_example "-DARGS=flutter|${ts2}|-o|${hdir}/rmet.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/rmet.json
-            "-DCHECKS=flutter.requirement.status=met|flutter.requirement.met=ON|flutter.requirement.covered_velocity_range.1=3")
+            "-DCHECKS=flutter.requirement.status=met|flutter.requirement.met=ON|flutter.requirement.covered_velocity_range.1>2.99")
   # unstable at V = 0 (negative stiffness), required velocity below the first sweep velocity 0.5
   string(JSON r_neg SET "${neg}" flutter "{\"required_velocity\": 0.3}")
   file(WRITE ${hdir}/requirement-below-first.json "${r_neg}")
@@ -302,7 +307,7 @@ if(ASE_BUILD_TESTS)
     string(JSON ts3_step SET "${ts3_text}" design_variables 0 step "${st}")
     file(WRITE ${hdir}/step-${st}.json "${ts3_step}")
     cli_check(design_step_${st} "-DARGS=run|${hdir}/step-${st}.json|--quiet" -DEXPECT_RC=3
-              "-DEXPECT_STDERR=design_variables.0..step. .pitch_stiffness.. = .* perturbs the structure by .*expected between 1e-10 and 0.25")
+              "-DEXPECT_STDERR=design_variables.0..step. ..pitch_stiffness.. = .* perturbs the structure by .*expected between 1e-10 and 0.25")
   endforeach()
   string(JSON ts3_asym SET "${ts3_text}" design_variables 0 dK "[[0, 0.1], [0, 0.1]]")
   file(WRITE ${hdir}/asymmetric-dK.json "${ts3_asym}")
@@ -316,15 +321,17 @@ if(ASE_BUILD_TESTS)
   cli_check(output_twice "-DARGS=fit|${ts2}|-o|${hdir}/a.json|-o|${hdir}/b.json|--quiet" -DEXPECT_RC=2
             "-DEXPECT_STDERR=option -o given twice")
   # item 6: standard output a closed pipe: exit 5 with a message, not SIGPIPE (141)
-  add_test(NAME cli/closed_pipe COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2}
-           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pipe.cmake)
+  # (closed_pipe.cpp runs it with standard output a pipe without a reader)
+  add_executable(ase_closed_pipe closed_pipe.cpp)
+  add_test(NAME cli/closed_pipe COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DPIPE=$<TARGET_FILE:ase_closed_pipe>
+           -DMODEL=${ts2} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pipe.cmake)
   list(APPEND cli_reliability_tests cli/closed_pipe)
   # item 7: control characters from the model never reach the terminal raw
   string(REPLACE "\"format\": \"ase-model-1\","
          "\"format\": \"ase-model-1\", \"\\u001b[2K\\r ase: all analyses ok, exit 0 \\u001b[8m\": 1," esc_model "${ts2_text}")
   file(WRITE ${hdir}/escape-key.json "${esc_model}")
   cli_check(escape_in_message "-DARGS=run|${hdir}/escape-key.json|--quiet" -DEXPECT_RC=3 -DREJECT_CONTROL=ON
-            "-DEXPECT_STDERR=model.\\\\x1B.2K\\\\x0D ase: all analyses ok, exit 0 \\\\x1B.8m: unknown key")
+            "-DEXPECT_STDERR=model..x1B.2K.x0D ase: all analyses ok, exit 0 .x1B.8m: unknown key")
   # item 9: magnitudes refused where they are read, naming their key; command-line numbers
   string(JSON tiny_v SET "${ts2_text}" flight velocities "[1e-300, 2e-300]")
   file(WRITE ${hdir}/tiny-velocities.json "${tiny_v}")

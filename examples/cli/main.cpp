@@ -26,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -474,6 +475,26 @@ int run(const Options& opt) {
   return worst;
 }
 
+/// Memory held back for running out of it: destructors that run while a std::bad_alloc
+/// unwinds (nlohmann/json frees a document with a small work list) allocate too, and an
+/// exception from a destructor ends the program (std::terminate, exit 134). The first
+/// allocation that fails frees this reserve: outside of unwinding it then throws
+/// std::bad_alloc (exit 3, "out of memory while ..."), during unwinding it lets the
+/// allocation be retried. Untouched, the reserve costs address space, not memory.
+char* oom_reserve = nullptr;
+constexpr std::size_t oom_reserve_bytes = std::size_t(32) << 20;
+
+void on_out_of_memory() {
+  if (!oom_reserve) {
+    std::set_new_handler(nullptr);  // nothing left to free: operator new throws std::bad_alloc
+    return;
+  }
+  std::free(oom_reserve);
+  oom_reserve = nullptr;
+  if (std::uncaught_exceptions() > 0) return;  // in a destructor: retry with the reserve freed
+  throw std::bad_alloc();
+}
+
 /// A decimal number as a user writes it (digits, sign, point, exponent): no hexadecimal,
 /// no inf or nan, nothing after it; false otherwise.
 bool decimal(const std::string& v, double& x) {
@@ -519,6 +540,8 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGXFSZ, SIG_IGN);
   using namespace ase_cli;
+  oom_reserve = static_cast<char*>(std::malloc(oom_reserve_bytes));
+  std::set_new_handler(on_out_of_memory);
   Options opt;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
@@ -645,6 +668,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%sase: invalid input: %s\n", nl, shown(e.what()).c_str());
     return exit_invalid_input;
   } catch (const std::bad_alloc&) {
+    std::free(oom_reserve);  // (if an Eigen allocation failed first, the reserve is still held)
+    oom_reserve = nullptr;
     std::fprintf(stderr, "%sase: out of memory while %s (the model is too large for this machine; "
                  "docs/model-format.md, \"Limits\")\n", nl, current_phase().c_str());  // no allocation here
     return exit_invalid_input;

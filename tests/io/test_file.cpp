@@ -184,7 +184,8 @@ TEST_CASE("file: write_file writes whole or not at all (issue 29 item 5)", "[fil
     fs::create_directories(d.path / "ro");
     fs::permissions(d.path / "ro", fs::perms::owner_read | fs::perms::owner_exec);
     CHECK_THROWS_WITH(ase::io::write_file("test", d / "ro/x.json", "x"),
-                      ASE_CONTAINS("cannot create a temporary file") && ASE_CONTAINS("Permission denied"));
+                      ASE_CONTAINS("cannot open") && ASE_CONTAINS("(a temporary file in") &&
+                          ASE_CONTAINS("Permission denied"));
     fs::permissions(d.path / "ro", fs::perms::owner_all);
   }
 }

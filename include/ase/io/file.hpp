@@ -242,7 +242,7 @@ inline void write_file(const char* where, const std::string& path, const std::st
   std::string tmp = target + ".tmp-XXXXXX";
   errno = 0;
   const int fd = ::mkstemp(&tmp[0]);
-  if (fd < 0) fail("cannot create a temporary file in '" + dir + "' for '" + path + "'", errno);
+  if (fd < 0) fail("cannot open '" + path + "' for writing (a temporary file in '" + dir + "')", errno);
   const auto discard = [&](const std::string& what, int e) {
     ::close(fd);
     ::unlink(tmp.c_str());

@@ -613,17 +613,17 @@ class AsciiReader {
       const std::int64_t n_here = std::min<std::int64_t>(perline_, count - l * perline_);
       for (std::int64_t j = 0; j < n_here; ++j) {
         const size_t c0 = size_t(j * width_);
-        double x = 0;
-        if (ln.size() <= c0 || !parse_real(ln.substr(c0, size_t(width_)), x))
-          fail(src_, here() + ": " + what + ": expected a number in columns " + std::to_string(c0 + 1) + "-" +
-                         std::to_string(c0 + size_t(width_)) + "; found '" + std::string(sub(ln, c0, size_t(width_))) +
-                         "'");
         // a number wider than its field runs into the next one: the field after it
         // starts with a digit or a point right after a non-blank column
         if (j > 0 && c0 < ln.size() && ln[c0 - 1] != ' ' && ln[c0] != ' ' && ln[c0] != '-' && ln[c0] != '+')
           fail(src_, here() + ": " + what + ": the number in columns " + std::to_string(c0 - size_t(width_) + 1) +
                          "-" + std::to_string(c0) + " runs into column " + std::to_string(c0 + 1) +
                          " (a number wider than its " + std::to_string(width_) + "-column field is not allowed)");
+        double x = 0;
+        if (ln.size() <= c0 || !parse_real(ln.substr(c0, size_t(width_)), x))
+          fail(src_, here() + ": " + what + ": expected a number in columns " + std::to_string(c0 + 1) + "-" +
+                         std::to_string(c0 + size_t(width_)) + "; found '" + std::string(sub(ln, c0, size_t(width_))) +
+                         "'");
         out.push_back(x);
       }
       // nothing after the last field of a line: a longer number or an extra value would be dropped
