@@ -15,6 +15,8 @@
 /// string of the file is parsed once, here, with the message that names its JSON path.
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -150,6 +152,7 @@ inline std::string type_name(const json& j) {
   if (j.is_number()) return format_number(j.get<double>());
   if (j.is_string()) return "the string \"" + j.get<std::string>().substr(0, 40) + "\"";
   if (j.is_array()) return "an array of " + std::to_string(j.size());
+  if (j.is_binary()) return "an array of " + std::to_string(j.get_binary().size() / (j.get_binary().subtype() == 1 ? 16 : 8));
   return "an object";
 }
 
@@ -333,6 +336,110 @@ class JsonPrecheck {
   }
 };
 
+/// Builds the document like nlohmann's parser, but stores the rows of matrices compactly:
+/// an array of numbers inside an array (a matrix row, a [re, im] pair) becomes a binary
+/// value of packed doubles (subtype 0), and an array of such pairs inside an array (a
+/// row of complex entries) one binary of packed (re, im) doubles (subtype 1). A complex
+/// entry then costs 16 bytes instead of about 100, so the document of a large inline Q
+/// is smaller than its text (docs/model-format.md, "Limits"); any_matrix() reads both forms.
+class CompactDom {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  explicit CompactDom(std::string source) : source_(std::move(source)) {}
+  json root;
+
+  bool null() { return put(json(nullptr)); }
+  bool boolean(bool b) { return put(json(b)); }
+  bool number_integer(number_integer_t v) { return put(json(v)); }
+  bool number_unsigned(number_unsigned_t v) { return put(json(v)); }
+  bool number_float(number_float_t v, const string_t&) { return put(json(v)); }
+  bool string(string_t& v) { return put(json(std::move(v))); }
+  bool binary(binary_t& v) { return put(json::binary(std::move(v))); }
+  bool start_object(std::size_t) {
+    stack_.push_back(Level{json::object(), {}});
+    return true;
+  }
+  bool key(string_t& k) {
+    stack_.back().key = std::move(k);
+    return true;
+  }
+  bool end_object() { return close(); }
+  bool start_array(std::size_t) {
+    stack_.push_back(Level{json::array(), {}});
+    return true;
+  }
+  bool end_array() {
+    if (stack_.size() >= 2 && stack_[stack_.size() - 2].value.is_array()) pack(stack_.back().value);
+    return close();
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+    fail(source_, std::string("invalid JSON: ") + e.what());
+  }
+
+ private:
+  struct Level {
+    json value;
+    std::string key;
+  };
+  std::string source_;
+  std::vector<Level> stack_;
+
+  bool put(json&& v) {
+    if (stack_.empty()) {
+      root = std::move(v);
+    } else if (stack_.back().value.is_object()) {
+      stack_.back().value[stack_.back().key] = std::move(v);
+    } else {
+      stack_.back().value.push_back(std::move(v));
+    }
+    return true;
+  }
+  bool close() {
+    json v = std::move(stack_.back().value);
+    stack_.pop_back();
+    return put(std::move(v));
+  }
+  static bool is_pair(const json& e) {
+    return e.is_binary() && e.get_binary().subtype() == 0 && e.get_binary().size() == 16;
+  }
+  static void pack(json& a) {
+    bool numbers = true, pairs = !a.empty();
+    for (const json& e : a) {
+      numbers = numbers && e.is_number();
+      pairs = pairs && is_pair(e);
+    }
+    if (!numbers && !pairs) return;
+    std::vector<std::uint8_t> bytes(a.size() * (numbers ? 8 : 16));
+    std::size_t at = 0;
+    for (const json& e : a) {
+      if (numbers) {
+        const double x = e.get<double>();
+        std::memcpy(&bytes[at], &x, 8);
+        at += 8;
+      } else {
+        std::memcpy(&bytes[at], e.get_binary().data(), 16);
+        at += 16;
+      }
+    }
+    a = json::binary(std::move(bytes), numbers ? 0 : 1);
+  }
+};
+
+/// The packed numbers of a CompactDom binary value (subtype 0: numbers, 1: (re, im) pairs).
+inline std::size_t packed_count(const json& j) {
+  return j.get_binary().size() / (j.get_binary().subtype() == 1 ? 16 : 8);
+}
+inline double packed_number(const json& j, std::size_t i) {
+  double x;
+  std::memcpy(&x, j.get_binary().data() + 8 * i, 8);
+  return x;
+}
+
 /// The OUTPUT4 matrix a reference {"op4": FILE, "name": NAME, "occurrence": n} names
 /// (held by the cache: no copy).
 inline const Op4Matrix& op4_matrix(const json& j, const std::string& path, Op4Cache& op4, bool allow_complex) {
@@ -361,6 +468,20 @@ inline const Op4Matrix& op4_matrix(const json& j, const std::string& path, Op4Ca
 /// A matrix: array of rows, or {"op4": FILE, "name": NAME, "occurrence": n}.
 inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Cache& op4, bool allow_complex) {
   if (j.is_object()) return op4_matrix(j, path, op4, allow_complex).values;
+  if (j.is_binary()) {  // packed by CompactDom: a matrix inside an array (an entry of Q)
+    const std::size_t n = packed_count(j);
+    if (j.get_binary().subtype() == 0) {
+      if (n == 0) return Eigen::MatrixXcd(0, 0);
+      fail(path + "[0]", "expected a row (array of numbers), found " + format_number(packed_number(j, 0)));
+    }
+    // rows of two real numbers, each packed as a pair
+    Eigen::MatrixXcd m(Eigen::Index(n), 2);
+    for (std::size_t r = 0; r < n; ++r) {
+      m(Eigen::Index(r), 0) = packed_number(j, 2 * r);
+      m(Eigen::Index(r), 1) = packed_number(j, 2 * r + 1);
+    }
+    return m;
+  }
   if (!j.is_array()) fail(path, "expected a matrix (array of rows) or {\"op4\": ..., \"name\": ...}, found " + type_name(j));
   const Eigen::Index rows = Eigen::Index(j.size());
   Eigen::Index cols = -1;
@@ -368,17 +489,31 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
   for (Eigen::Index r = 0; r < rows; ++r) {
     const std::string pr = path + "[" + std::to_string(r) + "]";
     const json& row = j[size_t(r)];
-    if (!row.is_array()) fail(pr, "expected a row (array of numbers), found " + type_name(row));
+    const bool packed = row.is_binary();  // CompactDom: numbers (subtype 0) or (re, im) pairs (1)
+    if (!row.is_array() && !packed) fail(pr, "expected a row (array of numbers), found " + type_name(row));
+    const Eigen::Index n = packed ? Eigen::Index(packed_count(row)) : Eigen::Index(row.size());
     if (cols < 0) {
-      cols = Eigen::Index(row.size());
+      cols = n;
       m.resize(rows, cols);
     }
-    if (Eigen::Index(row.size()) != cols)
-      fail(pr, "expected " + std::to_string(cols) + " entries like row 0, found " + std::to_string(row.size()));
+    if (n != cols) fail(pr, "expected " + std::to_string(cols) + " entries like row 0, found " + std::to_string(n));
+    if (packed) {
+      const bool pairs = row.get_binary().subtype() == 1;
+      if (pairs && !allow_complex && cols > 0) fail(pr + "[0]", "expected a finite number, found an array of 2");
+      for (Eigen::Index c = 0; c < cols; ++c)
+        m(r, c) = pairs ? std::complex<double>(packed_number(row, 2 * size_t(c)), packed_number(row, 2 * size_t(c) + 1))
+                        : std::complex<double>(packed_number(row, size_t(c)), 0.0);
+      continue;
+    }
     for (Eigen::Index c = 0; c < cols; ++c) {
       const std::string pc = pr + "[" + std::to_string(c) + "]";
       const json& e = row[size_t(c)];
-      if (allow_complex && e.is_array()) {
+      if (e.is_binary()) {  // a packed entry of a row that mixes numbers and [re, im]
+        if (!allow_complex || packed_count(e) != 2)
+          fail(pc, std::string(allow_complex ? "expected a number or [re, im]" : "expected a finite number") +
+                       ", found " + type_name(e));
+        m(r, c) = {packed_number(e, 0), packed_number(e, 1)};
+      } else if (allow_complex && e.is_array()) {
         if (e.size() != 2) fail(pc, "expected a number or [re, im], found " + type_name(e));
         m(r, c) = {number(e[0], pc + "[0]"), number(e[1], pc + "[1]")};
       } else {
@@ -505,10 +640,14 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     json::sax_parse(text, &check);  // throws invalid_input on bad JSON, duplicate keys, deep nesting
   }
   json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {
-    fail(source, std::string("invalid JSON: ") + e.what());
+  {
+    CompactDom dom(source);  // matrix rows packed while they are parsed
+    try {
+      json::sax_parse(text, &dom);
+    } catch (const json::exception& e) {
+      fail(source, std::string("invalid JSON: ") + e.what());
+    }
+    root = std::move(dom.root);
   }
   ModelSpec m;
   m.directory = directory;
