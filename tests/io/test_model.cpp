@@ -450,3 +450,40 @@ TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where i
                           ASE_CONTAINS("matrix 'KHH'") && ASE_CONTAINS("unexpected characters"));
   std::remove(file.c_str());
 }
+
+TEST_CASE("model: matrices read while parsing give the numbers of every spelling (issue 29 item 11)", "[model][reliability]") {
+  using ase::io::parse_model;
+  using C = std::complex<double>;
+  // one Q spelled as rows of numbers, rows of [re, im] pairs, rows mixing both, and a
+  // matrix of two-entry rows (packed as pairs while parsing): the same table
+  const std::string base = R"({
+    "structure": {"Mhh": [[1, 0], [0, 2]], "Khh": [[4, 0], [0, 9]]},
+    "aero": {"k": [0, 0.5, 1], "semichord": 2, "Q": QQ},
+    "flight": {"velocities": [1, 2], "density": 0.1}
+  })";
+  const std::string q_plain = "[[[1, 2], [3, 4]], [[[1, 0.5], [2, 0]], [[3, 0], [4, -0.25]]], [[1, [2, 1]], [3, 4]]]";
+  const ase::io::ModelSpec m = parse_model(with(base, "QQ", q_plain));
+  REQUIRE(m.table.size() == 3);
+  CHECK(m.table.Q[0] == (Eigen::Matrix2cd() << 1, 2, 3, 4).finished());
+  CHECK(m.table.Q[1] == (Eigen::Matrix2cd() << C(1, 0.5), 2, 3, C(4, -0.25)).finished());
+  CHECK(m.table.Q[2] == (Eigen::Matrix2cd() << 1, C(2, 1), 3, 4).finished());
+  // integers and floats, exponents: read exactly as the document reader read them
+  const ase::io::ModelSpec e = parse_model(with(base, "QQ", "[[[1e0, 2.0], [3, 4]], [[1, 2], [3, 4]], [[1, 2], [3, 4.0e-0]]]"));
+  CHECK(e.table.Q[0] == m.table.Q[0]);
+  CHECK(e.table.Q[2](1, 1) == C(4, 0));
+  // errors still name the entry
+  REQUIRE_THROWS_WITH(parse_model(with(base, "QQ", "[[[1, 2], [3, 4]], [[1, 2], [3, [1, 2, 3]]], [[1, 2], [3, 4]]]")),
+                      ASE_CONTAINS("model.aero.Q[1][1][1]: expected a number or [re, im], found an array of 3"));
+  REQUIRE_THROWS_WITH(parse_model(with(base, "QQ", "[[[1, 2], [3, 4]], [[1, 2], [3]], [[1, 2], [3, 4]]]")),
+                      ASE_CONTAINS("model.aero.Q[1][1]: expected 2 entries like row 0, found 1"));
+  REQUIRE_THROWS_WITH(parse_model(with(base, "QQ", "[[1, 2], [[1, 2], [3, 4]], [[1, 2], [3, 4]]]")),
+                      ASE_CONTAINS("model.aero.Q[0][0]: expected a row (array of numbers), found 1"));
+  // a real matrix (Khh) with a complex entry, in a packed row of pairs and in a mixed row
+  REQUIRE_THROWS_WITH(parse_model(with(with(base, "QQ", q_plain), "\"Khh\": [[4, 0], [0, 9]]", "\"Khh\": [[[4, 1], [0, 0]], [0, 9]]")),
+                      ASE_CONTAINS("model.structure.Khh[0][0]: expected a finite number, found an array of 2"));
+  REQUIRE_THROWS_WITH(parse_model(with(with(base, "QQ", q_plain), "\"Khh\": [[4, 0], [0, 9]]", "\"Khh\": [[4, [0, 1]], [0, 9]]")),
+                      ASE_CONTAINS("model.structure.Khh[0][1]: expected a finite number, found an array of 2"));
+  // an empty matrix inside Q
+  REQUIRE_THROWS_WITH(parse_model(with(base, "QQ", "[[], [[1, 2], [3, 4]], [[1, 2], [3, 4]]]")),
+                      ASE_CONTAINS("model.aero.Q[0]: expected a 2 x 2 matrix"));
+}
