@@ -232,7 +232,8 @@ std::string fmt(double x) {
   return b;
 }
 
-void write_text(const std::string& path, const std::string& text);
+/// Writes `text` to `path` whole or not at all (io/file.hpp write_file).
+void write_text(const std::string& path, const std::string& text) { ase::io::write_file("ase", path, text); }
 
 void plot_vg(const ase::flutter::FlutterSweep& s, const std::string& path, const std::string& what, double vref,
              const ase::flutter::PkSweep* pk, const std::vector<ase::analysis::CrossingComparison>* cmp) {

@@ -476,17 +476,21 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
     REQUIRE(gs.d_rms.size() == 2);
     REQUIRE(gs.d_rms[0].has_value());
     REQUIRE(gs.d_rms[1].has_value());
-    // pitch rate: analytic (7.29)-(7.30) through reduce_derivative vs central differences
-    CHECK_THAT(*gs.d_rms[0], WithinRel(gs.d_rms_difference[0], 1e-4));
-    // the tip acceleration (rigid plunge included) has an RMS accurate to about 1e-5 relative
-    // (C = phi A rows of size |A| = 3e5 against slow states), too noisy for the pipeline's
-    // 1e-3 step: central differences with a 0.05 step instead (truncation about 0.3 %, the
-    // noise 1-4 % from build to build: 2.0 % at -O0, 3.6 % sanitized -O1)
+    // pitch rate: analytic (7.29)-(7.30) through reduce_derivative vs central differences; the
+    // validated model's RMS is accurate to about 1e-5 relative, so the step is 0.01 (measured:
+    // the central differences at 0.1, 0.05, 0.02, 0.01, 0.005 agree with the analytic
+    // -3.3105e-4 within 4e-5, at 0.001 within 1.5e-4)
     an::Problem q = p;
-    q.design_variables[0].step = 0.05;
-    const an::AnalysisResult r5 = an::analyze(q, o);
-    REQUIRE(r5.gust->sensitivities.size() == 1);
-    CHECK_THAT(*gs.d_rms[1], WithinRel(r5.gust->sensitivities[0].d_rms_difference[1], 8e-2));
+    q.design_variables[0].step = 0.01;
+    const an::AnalysisResult r1 = an::analyze(q, o);
+    REQUIRE(r1.gust->sensitivities.size() == 1);
+    CHECK_THAT(*gs.d_rms[0], WithinRel(r1.gust->sensitivities[0].d_rms_difference[0], 1e-4));
+    // the tip acceleration (rigid plunge included) has an RMS accurate to about 1e-5 relative
+    // (C = phi A rows of size |A| = 3e5 against slow states): its central differences are
+    // noise at every step (measured on this model: -4.6e-3 .. +1.1e-2 over steps 0.001-0.1,
+    // against the analytic 6.3e-4), so the pipeline's own check must say it failed, not ok
+    const an::GustSensitivityResult& g1 = r1.gust->sensitivities[0];
+    if (!(g1.max_relative_difference <= an::gust_check_tolerance)) CHECK(g1.check_status != Status::ok);
     // the theta state is the manual's choice, but any state where the zero root's
     // eigenvector is non-zero gives the same RMS of outputs that do not see that mode
     // (rates, accelerations: C v = 0): here the first bending mode
