@@ -2,6 +2,29 @@ cmake_minimum_required(VERSION 3.21)
 project(ase VERSION 0.1.0 DESCRIPTION "Header-only aeroservoelastic modeling and analysis on Eigen" LANGUAGES CXX)
 
 # PROJECT_IS_TOP_LEVEL exists from CMake 3.21 on.
+#
+# ase::compiled and the Python module are built by default only when something of this
+# build uses them (the tests or the examples): a header-only configure-and-install
+# (ASE_BUILD_TESTS/EXAMPLES/BENCHMARKS=OFF, then `cmake --install`, no build) then
+# installs the headers and the CMake package without a library nothing built. Asked for
+# explicitly (-DASE_BUILD_COMPILED=ON), ase::compiled is installed once it is built; an
+# install before the build stops with a message saying so (docs/tutorial.md, "Install").
+set(ase_uses_compiled OFF)
+if(PROJECT_IS_TOP_LEVEL AND (NOT DEFINED ASE_BUILD_TESTS OR ASE_BUILD_TESTS OR NOT DEFINED ASE_BUILD_EXAMPLES OR ASE_BUILD_EXAMPLES))
+  set(ase_uses_compiled ON)
+endif()
+if(NOT DEFINED CACHE{ASE_BUILD_COMPILED} AND NOT DEFINED ASE_BUILD_COMPILED)
+  set(ASE_BUILD_COMPILED ${ase_uses_compiled} CACHE BOOL
+      "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)")
+endif()
+if(ase_uses_compiled)
+  set(ase_python_default AUTO)
+else()
+  set(ase_python_default OFF)
+endif()
+set(ASE_BUILD_PYTHON ${ase_python_default} CACHE STRING
+    "Build the Python module ase (pybind11): AUTO (when Python 3 with numpy and pybind11 is found), ON or OFF")
+set_property(CACHE ASE_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
 option(ASE_BUILD_TESTS "Build the ase test suite" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_EXAMPLES "Build the ase examples and the ase program" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_BENCHMARKS "Build the ase benchmarks (Google Benchmark)" OFF)
@@ -135,6 +158,10 @@ if(ASE_INSTALL)
   include(CMakePackageConfigHelpers)
   install(TARGETS ase EXPORT aseTargets)
   if(ASE_BUILD_COMPILED)
+    # an install before the build would otherwise fail on a missing file with no hint
+    install(CODE "if(NOT EXISTS \"$<TARGET_FILE:ase_compiled>\")
+  message(FATAL_ERROR \"ase: ase::compiled (ASE_BUILD_COMPILED=ON) is not built: run 'cmake --build' on this build directory before 'cmake --install', or configure with -DASE_BUILD_COMPILED=OFF for a header-only install\")
+endif()")
     install(TARGETS ase_compiled EXPORT aseTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   endif()
   install(DIRECTORY include/ase DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -163,8 +190,17 @@ endif()
 if(ASE_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+# `cmake --install` installs the ase program too when it was built (OPTIONAL: an install
+# of a build that did not build it, e.g. the demo workflow's run_demo only, skips it).
+if(ASE_INSTALL AND TARGET ase_cli)
+  install(TARGETS ase_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
+endif()
 if(ASE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+# The Python module (python/CMakeLists.txt); AUTO builds it when its dependencies are found.
+if(NOT ASE_BUILD_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
 endif()
 
 # libFuzzer targets for the OP4 and JSON readers (clang only; see fuzz/CMakeLists.txt).

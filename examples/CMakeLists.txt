@@ -47,6 +47,9 @@ if(TARGET ase::io)
     ASE_EXAMPLE_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/models/typical-section-3dof-control.json")
 endif()
 
+# The data set the repository ships (examples/data: its generator and a regeneration test).
+add_subdirectory(data)
+
 # The ase command-line program needs the optional I/O target.
 if(TARGET ase::io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
