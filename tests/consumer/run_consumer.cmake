@@ -17,6 +17,32 @@ if(MODE STREQUAL "find_package")
     message(FATAL_ERROR "installing ase failed")
   endif()
   set(extra -DCMAKE_PREFIX_PATH=${prefix})
+elseif(MODE STREQUAL "install_only")
+  # the header-only user's install (issue 32): only the three OFF switches, no build step;
+  # ase::compiled and the Python module are then off by default, so nothing is missing
+  set(prefix ${WORK}/prefix)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${ASE_SOURCE} -B ${WORK}/ase-build -G ${GENERATOR}
+                          -DCMAKE_CXX_COMPILER=${CXX} -DASE_BUILD_TESTS=OFF -DASE_BUILD_EXAMPLES=OFF
+                          -DASE_BUILD_BENCHMARKS=OFF -DCMAKE_INSTALL_PREFIX=${prefix}
+                  RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "configuring ase for a header-only install failed")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} --install ${WORK}/ase-build RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "cmake --install of an unbuilt header-only configuration failed")
+  endif()
+  foreach(f include/ase/ase.hpp include/ase/analysis/pipeline.hpp share/ase/cmake/aseConfig.cmake
+            share/ase/cmake/aseTargets.cmake)
+    if(NOT EXISTS ${prefix}/${f})
+      message(FATAL_ERROR "the header-only install lacks ${f}")
+    endif()
+  endforeach()
+  file(GLOB libs ${prefix}/lib*/libase_compiled*)
+  if(libs)
+    message(FATAL_ERROR "a header-only install holds ${libs}")
+  endif()
+  set(extra -DCMAKE_PREFIX_PATH=${prefix})
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${APP} -B ${WORK}/build -G ${GENERATOR}
                         -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release
