@@ -202,6 +202,11 @@ endif()
 if(NOT ASE_BUILD_PYTHON STREQUAL "OFF")
   add_subdirectory(python)
 endif()
+# The newcomer's test (label newcomer): the README and docs/tutorial.md followed from a
+# fresh clone with this build's programs (after python/: it uses the module when built).
+if(ASE_BUILD_TESTS)
+  add_subdirectory(tests/newcomer)
+endif()
 
 # libFuzzer targets for the OP4 and JSON readers (clang only; see fuzz/CMakeLists.txt).
 option(ASE_BUILD_FUZZERS "Build the libFuzzer targets of the ase::io readers (needs clang)" OFF)
