@@ -114,6 +114,7 @@ def main():
     a = ap.parse_args()
     program = os.path.join(a.build, "examples", "cli", "ase")
     work = a.work or tempfile.mkdtemp(prefix="ase-newcomer-")
+    os.makedirs(work, exist_ok=True)
     clone = os.path.join(work, "ase")
     shutil.rmtree(clone, ignore_errors=True)
 
