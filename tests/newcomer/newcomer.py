@@ -51,18 +51,21 @@ def run(cmd, cwd, env=None, timeout=900):
 
 
 def blocks(md):
-    """(section title, info string, text) of each fenced block, in order."""
-    out, section, lines, i = [], "", md.splitlines(), 0
+    """(chapter, section title, info string, text) of each fenced block, in order: the
+    chapter is the enclosing level-1 or level-2 heading, the section the nearest one."""
+    out, chapter, section, lines, i = [], "", "", md.splitlines(), 0
     while i < len(lines):
         line = lines[i]
         if line.startswith("#") and not line.startswith("#!"):
             section = line.lstrip("#").strip()
+            if not line.startswith("###"):
+                chapter = section
         m = re.match(r"^```(\S*)\s*$", line)
         if m:
             j = i + 1
             while j < len(lines) and not lines[j].startswith("```"):
                 j += 1
-            out.append((section, m.group(1), "\n".join(lines[i + 1:j])))
+            out.append((chapter, section, m.group(1), "\n".join(lines[i + 1:j])))
             i = j
         i += 1
     return out
@@ -155,7 +158,9 @@ def main():
         return 1
 
     incs = []
-    for d in [os.path.join(clone, "include")] + [x for x in a.include_dirs.split(";") if x]:
+    # the compiler's own directories (e.g. /usr/include) must not be given again
+    for d in [os.path.join(clone, "include")] + [x for x in a.include_dirs.split(";")
+                                                  if x and x.rstrip("/") not in ("/usr/include", "/usr/local/include")]:
         incs += ["-isystem" if d != os.path.join(clone, "include") else "-I", d]
 
     def compile_and_run(code, name):
@@ -174,7 +179,7 @@ def main():
 
     # 3. the first program
     docs = [("README.md", readme), ("docs/tutorial.md", open(os.path.join(clone, "docs", "tutorial.md")).read())]
-    first = [t for s, info, t in blocks(readme) if info == "cpp" and s == "A first program" and "int main" in t]
+    first = [t for _, s, info, t in blocks(readme) if info == "cpp" and s == "A first program" and "int main" in t]
     if not first:
         fail("README: no first program (a cpp block with int main under 'A first program')")
     else:
@@ -197,10 +202,10 @@ def main():
     for doc, md in docs:
         bl = blocks(md)
         last = {"output": None, "file": None, "section": None}
-        for idx, (section, info, text) in enumerate(bl):
-            if "optional" in section.lower() or section == "Set-up":
+        for idx, (chapter, section, info, text) in enumerate(bl):
+            if "optional" in chapter.lower() or section == "Set-up":
                 continue
-            nxt = bl[idx + 1] if idx + 1 < len(bl) and bl[idx + 1][0] == section else None
+            nxt = bl[idx + 1][2:] if idx + 1 < len(bl) and bl[idx + 1][1] == section else None
             if info == "sh":
                 cmds = text.replace("\\\n", " ").splitlines()
                 outs = []
@@ -224,9 +229,12 @@ def main():
                     if "-o" in argv:
                         last["file"] = os.path.join(clone, argv[argv.index("-o") + 1])
                 last.update(output="".join(outs), section=section)
-                if nxt and nxt[1] == "text":
-                    check_lines(nxt[2], last["output"], f"{doc} ({section})")
+                if nxt and nxt[0] == "text":
+                    check_lines(nxt[1], last["output"], f"{doc} ({section})")
             elif info == "json" and last["file"] and last["section"] == section:
+                if not os.path.isfile(last["file"]):
+                    fail(f"{doc} ({section}): {last['file']} was not written")
+                    continue
                 values = numbers_in(json.load(open(last["file"])), [])
                 for s, v, tol in numbers_shown(text):
                     if not any(abs(x - v) <= tol for x in values):
@@ -235,8 +243,8 @@ def main():
             elif info == "cpp" and "int main" in text and not (doc == "README.md" and section == "A first program"):
                 out = compile_and_run(text, "snippet%d" % idx)
                 n_run += 1
-                if out is not None and nxt and nxt[1] == "text":
-                    check_lines(nxt[2], out, f"{doc} ({section}), C++")
+                if out is not None and nxt and nxt[0] == "text":
+                    check_lines(nxt[1], out, f"{doc} ({section}), C++")
             elif info == "python":
                 if not a.python:
                     print(f"{doc} ({section}): the Python module is not built: its snippet is skipped")
@@ -247,8 +255,8 @@ def main():
                 n_run += 1
                 if rc:
                     fail(f"{doc} ({section}), Python: exit code {rc}:\n{out}")
-                elif nxt and nxt[1] == "text":
-                    check_lines(nxt[2], out, f"{doc} ({section}), Python")
+                elif nxt and nxt[0] == "text":
+                    check_lines(nxt[1], out, f"{doc} ({section}), Python")
     print(f"{n_run} commands and snippets run in {clone}")
     if failures:
         print(f"{len(failures)} difference(s) between the docs and what the commands print")
