@@ -202,7 +202,11 @@ ase::rfa::FitResult<double> fit_problem(const Problem& p) {
 PYBIND11_MODULE(_core, m) {
   m.doc() = "ase: aeroservoelastic modeling and analysis (C++ library, pybind11 bindings)";
   m.attr("__version__") = ase::version();
-  m.attr("compiled") = bool(ASE_COMPILED);
+#ifdef ASE_COMPILED
+  m.attr("compiled") = true;  // linked to ase::compiled (CMake)
+#else
+  m.attr("compiled") = false;  // header-only (pip)
+#endif
 
   // the library's errors as Python exceptions carrying its message
   py::register_exception<ase::invalid_input>(m, "InvalidInput", PyExc_ValueError);
