@@ -404,7 +404,9 @@ PYBIND11_MODULE(_core, m) {
         ase::rfa::FitOptions o;
         ase::rfa::MinimumStateOptions ms;
         ms.max_iterations = max_iterations;
-        if (!steady_match) o.constraints.default_set = ase::rfa::TermConstraint{};  // no (3.17)
+        ase::rfa::TermConstraint c;  // every column; steady: A0 = Q(0) (3.17), the lowest k standing for 0
+        c.steady = steady_match;
+        o.constraints.default_set = c;
         Eigen::VectorXd r;
         Eigen::Index n = 0;
         if (py::isinstance<py::int_>(roots)) n = roots.cast<Eigen::Index>();
@@ -420,7 +422,9 @@ PYBIND11_MODULE(_core, m) {
       "fit_roger",
       [](const ase::AeroTable& t, const Eigen::VectorXd& roots, bool steady_match) {
         ase::rfa::FitOptions o;
-        if (!steady_match) o.constraints.default_set = ase::rfa::TermConstraint{};  // no (3.17)
+        ase::rfa::TermConstraint c;  // every column; steady: A0 = Q(0) (3.17), the lowest k standing for 0
+        c.steady = steady_match;
+        o.constraints.default_set = c;
         py::gil_scoped_release release;
         return ase::rfa::fit_roger(t, roots, o);
       },
