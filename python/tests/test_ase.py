@@ -98,6 +98,11 @@ def test_fit_matrices_reproduce_the_fit_and_the_table(flyer):
     err = np.sqrt(np.sum(np.abs(mine - flyer.Q) ** 2))
     assert err == pytest.approx(f.error, rel=1e-6)
     assert f.relative_error == pytest.approx(err / np.sqrt(np.sum(np.abs(flyer.Q) ** 2)), rel=1e-6)
+    # the steady match (3.17): A0 = Re Q at the lowest k, which stands for k = 0 (0.001 here)
+    s = ase.fit_minimum_state(flyer.table, 4)
+    np.testing.assert_allclose(s.A0, flyer.Q[0].real, rtol=0, atol=1e-12 * np.abs(flyer.Q[0]).max())
+    assert "lowest tabulated k = 0.001" in s.message
+    assert s.relative_error == pytest.approx(ase.fit(flyer).relative_error, rel=1e-12)  # the model's rfa fit
     r = ase.fit_roger(flyer.table, np.array([-0.1, -0.5, -2.0]), steady_match=False)
     assert r.aero_states == r.R.size and set(np.round(r.R, 12)) == {-0.1, -0.5, -2.0}
     mine = np.array([r.A0 + r.A1 * (1j * kk) + r.A2 * (1j * kk) ** 2
