@@ -191,7 +191,7 @@ if(ASE_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 # `cmake --install` installs the ase program too when it was built (OPTIONAL: an install
-# of a build that did not build it, e.g. the demo workflow's run_demo only, skips it).
+# of a build that built other targets only skips it).
 if(ASE_INSTALL AND TARGET ase_cli)
   install(TARGETS ase_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
 endif()
