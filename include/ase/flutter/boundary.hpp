@@ -307,11 +307,16 @@ std::vector<Roots> roots_at(System& system, const std::vector<FlightCondition>& 
 }
 
 /// -1 stable, +1 unstable, 0 neutral (round-off damping, rigid-body zero root).
-inline int root_sign(std::complex<double> l, double rmax, const SweepOptions& o, bool& is_real) {
+/// The zero band |λ| <= zero_tol rmax applies only when `rigid`: to a branch that has
+/// stayed within it from the first sweep point on (a rigid-body root, zero at V -> 0),
+/// never to a root that merely passes near zero (a divergence).
+inline int root_sign(std::complex<double> l, double rmax, const SweepOptions& o, bool& is_real,
+                     bool rigid = true) {
   is_real = std::abs(l.imag()) <= o.real_tol * std::max(std::abs(l), rmax);
   // a rigid-body double zero root splits into ±sqrt(eps)-sized real or complex roots
-  if (std::abs(l) <= o.zero_tol * rmax) return 0;
+  if (rigid && std::abs(l) <= o.zero_tol * rmax) return 0;
   if (!is_real && std::abs(l.real()) <= o.damping_tol * std::abs(l.imag())) return 0;
+  if (l.real() == 0) return 0;
   return l.real() > 0 ? 1 : -1;
 }
 /// The termination rules of the crossing refinement (bracket width refine_tol * V).
@@ -408,9 +413,13 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
     double dbest = std::numeric_limits<double>::infinity();
     const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
     for (Eigen::Index j = 0; j < ev.size(); ++j) {
-      const double d = std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
-                       options.tracking.vector_weight *
-                           (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
+      // a divergence: the root nearest the real prediction (the ends may be a pair about
+      // to meet the real axis, whose vectors do not tell its two real roots apart)
+      const double d =
+          divergence ? std::abs(ev(j) - pred.real())
+                     : std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
+                           options.tracking.vector_weight *
+                               (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
       if (d < dbest) {
         dbest = d;
         jbest = j;
@@ -431,7 +440,7 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
 }
 
 /// A crossing found by find_crossings() before its refinement: the last point with a
-/// definite sign before it, and whether it is a divergence (real on both sides).
+/// definite sign before it, and whether it is a divergence (a real root through zero).
 struct PendingCrossing {
   Eigen::Index last_k;
   bool divergence;
@@ -439,41 +448,85 @@ struct PendingCrossing {
 
 /// Every crossing of the imaginary axis along the rows (branches) of `roots` (n x n_points,
 /// at the velocities V): a change of the last definite sign of Re λ (root_sign with the
-/// scale rmax[k] of point k), one report per conjugate pair (the branch with Im λ > 0),
-/// interpolated by (5.20)-(5.24) (linearly where the quadratic fails). Appends to
-/// `crossings` and, in the same order, to `pending`.
+/// scale rmax[k] of point k), interpolated by (5.20)-(5.24) (linearly where the quadratic
+/// fails). Appends to `crossings` and, in the same order, to `pending`.
+///
+/// Neutral samples: round-off damping of a complex root (damping_tol), and the zero band
+/// (zero_tol) only on a branch that has stayed in it from the first point on (a rigid-body
+/// root); a root that passes near zero keeps its sign (docs/flutter.md, "Every crossing").
+///
+/// Kind and reports, with `lo`, `hi` the definite samples around the change:
+/// - real at both: divergence, reported on its branch;
+/// - complex at both: flutter, one report per conjugate pair (the branch with Im λ > 0 at hi);
+/// - real at one end and complex at the other (a pair coalesced on the real axis between
+///   the samples, or split from it): the conjugate partner is the branch nearest the
+///   conjugate at the complex end. If the partner changes sign over the same samples the
+///   pair crossed while complex: flutter, reported once (the branch with Im λ > 0 at the
+///   complex end). Otherwise only this root crossed, on the real axis: divergence.
 template <class = void>
 void find_crossings(const Eigen::MatrixXcd& roots, const Eigen::VectorXd& V, const std::vector<double>& rmax,
                     const SweepCase& sweep, const SweepOptions& options, std::vector<Crossing>& crossings,
                     std::vector<PendingCrossing>& pending) {
   const Eigen::Index n = roots.rows(), np = roots.cols();
+  // rigid[i]: points 0..rigid[i]-1 of branch i lie in the zero band (a rigid-body root)
+  std::vector<Eigen::Index> rigid(static_cast<size_t>(n), 0);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Index k = 0;
+    while (k < np && std::abs(roots(i, k)) <= options.zero_tol * rmax[size_t(k)]) ++k;
+    rigid[size_t(i)] = k;
+  }
+  const auto sign_at = [&](Eigen::Index i, Eigen::Index k, bool& is_real) {
+    return detail::root_sign(roots(i, k), rmax[size_t(k)], options, is_real, k < rigid[size_t(i)]);
+  };
   for (Eigen::Index i = 0; i < n; ++i) {
     const SignScan scan = sign_changes(np, [&](Eigen::Index k) {
       bool is_real = false;
-      return SampleSign(detail::root_sign(roots(i, k), rmax[size_t(k)], options, is_real));
+      return SampleSign(sign_at(i, k, is_real));
     });
     for (const SignChange& ch : scan.changes) {
       const Eigen::Index k = ch.hi, last_k = ch.lo;
       const std::complex<double> lk = roots(i, k), lj = roots(i, last_k);
-      bool is_real = false, real_j = false;
-      detail::root_sign(lk, rmax[size_t(k)], options, is_real);
-      detail::root_sign(lj, rmax[size_t(last_k)], options, real_j);
-      const bool divergence = is_real && real_j;
-      // one report per conjugate pair: the branch with Im λ > 0
-      if (!(divergence || lk.imag() > 0)) continue;
+      bool real_k = false, real_j = false;
+      const int sk = sign_at(i, k, real_k), sj = sign_at(i, last_k, real_j);
+      bool divergence = real_k && real_j;
+      bool report = divergence || (!real_k && !real_j && lk.imag() > 0);
+      if (real_k != real_j) {
+        const Eigen::Index kc = real_k ? last_k : k;  // the complex end
+        const std::complex<double> target = std::conj(roots(i, kc));
+        Eigen::Index partner = -1;
+        double best = std::numeric_limits<double>::infinity();
+        for (Eigen::Index p = 0; p < n; ++p) {
+          const double d = std::abs(roots(p, kc) - target);
+          if (p != i && d < best) {
+            best = d;
+            partner = p;
+          }
+        }
+        bool pr = false;
+        const bool both = partner >= 0 && sign_at(partner, last_k, pr) == sj && sign_at(partner, k, pr) == sk;
+        divergence = !both;
+        report = divergence || roots(i, kc).imag() > 0;
+      }
+      if (!report) continue;
       Crossing c;
       c.kind = divergence ? CrossingKind::divergence : CrossingKind::flutter;
       c.onset = ch.rising;
       c.loop = sweep.loop;
       c.branch = i;
       c.point = k;
-      // (5.20)-(5.23) on the points k-2, k-1, k of the branch
+      // (5.20)-(5.23) on the points k-2, k-1, k of the branch (a divergence: all three real,
+      // Re λ of a pair has a kink where it meets the real axis)
       bool ok = false;
       if (k >= 2) {
         const double Vs[3] = {V(k - 2), V(k - 1), V(k)};
         const std::complex<double> ls[3] = {roots(i, k - 2), roots(i, k - 1), lk};
+        bool all_real = true;
+        for (int m = 0; m < 3; ++m)
+          all_real = all_real && std::abs(ls[m].imag()) <=
+                                     options.real_tol * std::max(std::abs(ls[m]), rmax[size_t(k - 2 + m)]);
         double vf = 0, wf = 0;
-        ok = interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) && vf <= V(k);
+        ok = (!divergence || all_real) && interpolate_crossing(Vs, ls, vf, wf) && vf >= V(last_k) &&
+             vf <= V(k);
         if (ok) {
           c.velocity = vf;
           c.frequency = divergence ? 0.0 : wf;
