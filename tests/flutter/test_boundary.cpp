@@ -14,6 +14,8 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter/boundary.hpp"
+#include "ase/models/rational_model.hpp"
+#include "ase/statespace/plant.hpp"
 #include "flutter/flutter_models.hpp"
 
 using cd = std::complex<double>;
@@ -528,4 +530,91 @@ TEST_CASE("vectors when_ambiguous: eigenvalues only where the order is clear, th
   CHECK((fl::flutter_sweep(close, sc, full).roots - c.roots).cwiseAbs().maxCoeff() < 1e-12);
   lazy.ambiguity = 1.0;
   REQUIRE_THROWS_WITH(fl::flutter_sweep(crossing, sc, lazy), ASE_CONTAINS("options.ambiguity"));
+}
+
+namespace {
+// Unstable roots of A: complex pairs (Im > 0) and real roots with Re > 0, counted
+// directly from the eigenvalues (no tracking): the independent reference of the sweep.
+struct Unstable {
+  int pairs = 0, reals = 0;
+};
+Unstable unstable_roots(const Eigen::MatrixXd& A) {
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  Unstable u;
+  for (const cd l : ev) {
+    if (!(l.real() > 0)) continue;
+    if (l.imag() == 0) ++u.reals;
+    else if (l.imag() > 0) ++u.pairs;
+  }
+  return u;
+}
+}  // namespace
+
+TEST_CASE("exact rational models of 4 to 40 modes: every divergence and flutter crossing found",
+          "[flutter][boundary][exact]") {
+  // Issue 27 item 3: a complex pair meets the real axis between two sweep points and one
+  // of its real roots crosses zero (a divergence); the sweep used to drop it because the
+  // root was complex at the last point before the crossing.
+  for (const Eigen::Index n : {4, 8, 16, 40}) {
+    CAPTURE(n);
+    ase::models::RationalModelOptions o;
+    o.modes = n;
+    o.seed = 7 + std::uint32_t(n);
+    o.divergence_speeds = Eigen::Vector3d(17.3, 26.9, 41.7);
+    const ase::models::RationalModel m = ase::models::rational_model(o);
+    const auto sys = [&](const ase::FlightCondition& c) {
+      return Eigen::MatrixXd(ase::aeroelastic_plant(m.model.structure, m.approximation, c).ss.A);
+    };
+    fl::SweepCase sc;
+    sc.velocities = Eigen::VectorXd::LinSpaced(10, 5.0, 50.0);
+    sc.n_dev = 3;
+    sc.density = o.density;
+    sc.semichord = o.semichord;
+    const fl::FlutterSweep sw = fl::flutter_sweep(sys, sc);
+    REQUIRE(sw.status == ase::Status::ok);
+    // every exact divergence speed, once, as a refined divergence onset
+    std::vector<const fl::Crossing*> div;
+    for (const fl::Crossing& c : sw.crossings)
+      if (c.kind == fl::CrossingKind::divergence) div.push_back(&c);
+    REQUIRE(div.size() == 3);
+    for (size_t j = 0; j < 3; ++j) {
+      CHECK(div[j]->onset);
+      CHECK(div[j]->refine_status == ase::Status::ok);
+      CHECK(div[j]->omega() == 0.0);
+      CHECK_THAT(div[j]->speed(), ase_test::WithinRel(m.divergence_speeds(Eigen::Index(j)), 1e-8));
+    }
+    // flutter: each refined crossing has a root on the imaginary axis at its frequency
+    for (const fl::Crossing& c : sw.crossings) {
+      if (c.kind != fl::CrossingKind::flutter) continue;
+      REQUIRE(c.refine_status == ase::Status::ok);
+      const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(sys(c.condition), false).eigenvalues();
+      double best = 1e300;
+      for (const cd l : ev) best = std::min(best, std::abs(l - cd(0, c.omega())));
+      CHECK(best <= 1e-6 * c.omega());
+    }
+    // an independent scan, 8 points per sweep interval, counting the roots with Re λ > 0:
+    // over each scan interval the count changes by 2 per flutter onset (a pair), 1 per
+    // divergence onset, minus the recoveries, of the sweep's crossings there (a pair meeting
+    // the real axis on the right changes nothing)
+    const Eigen::VectorXd Vf = Eigen::VectorXd::LinSpaced(8 * 27 + 1, 5.0, 50.0);
+    const auto count = [&](double v) {
+      const Unstable u = unstable_roots(sys(sc.condition(v)));
+      return 2 * u.pairs + u.reals;
+    };
+    int prev = count(Vf(0));
+    CHECK(prev == 0);
+    int changes = 0;
+    for (Eigen::Index j = 1; j < Vf.size(); ++j) {
+      const int now = count(Vf(j));
+      int expected = 0;
+      for (const fl::Crossing& c : sw.crossings)
+        if (c.speed() > Vf(j - 1) && c.speed() <= Vf(j))
+          expected += (c.kind == fl::CrossingKind::flutter ? 2 : 1) * (c.onset ? 1 : -1);
+      CAPTURE(Vf(j));
+      CHECK(now - prev == expected);
+      changes += now != prev;
+      prev = now;
+    }
+    CHECK(changes >= 3);
+  }
 }
