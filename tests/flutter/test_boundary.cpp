@@ -576,9 +576,13 @@ TEST_CASE("exact rational models of 4 to 40 modes: every divergence and flutter 
     std::vector<const fl::Crossing*> div;
     for (const fl::Crossing& c : sw.crossings)
       if (c.kind == fl::CrossingKind::divergence) div.push_back(&c);
+    for (const fl::Crossing& c : sw.crossings)
+      UNSCOPED_INFO(fl::to_string(c.kind) << (c.onset ? " onset" : " recovery") << " V = " << c.speed()
+                                          << " omega = " << c.omega() << " branch " << c.branch);
     REQUIRE(div.size() == 3);
     for (size_t j = 0; j < 3; ++j) {
-      CHECK(div[j]->onset);
+      // onset or recovery (a real root of a pair unstable since a flutter onset may return
+      // through zero): the count scan below checks the direction
       CHECK(div[j]->refine_status == ase::Status::ok);
       CHECK(div[j]->omega() == 0.0);
       CHECK_THAT(div[j]->speed(), ase_test::WithinRel(m.divergence_speeds(Eigen::Index(j)), 1e-8));

@@ -134,8 +134,10 @@ struct SweepOptions {
   /// A complex root is neutral (no sign) while |Re λ| <= damping_tol |Im λ|: uncoupled
   /// modes with round-off damping never produce a crossing.
   double damping_tol = 1e-8;
-  /// Any root is neutral while |λ| <= zero_tol * max|λ| (rigid-body zero roots,
-  /// whose double roots split to ~sqrt(eps) real or complex pairs under round-off).
+  /// A root is neutral while |λ| <= zero_tol * max|λ| on a branch that has stayed in
+  /// this band from the first sweep point on (rigid-body zero roots, whose double roots
+  /// split to ~sqrt(eps) real or complex pairs under round-off); a root that only passes
+  /// near zero keeps its sign (a divergence is never hidden).
   double zero_tol = 1e-7;
   /// A root is real when |Im λ| <= real_tol * max(|λ|, scale).
   double real_tol = 1e-10;
@@ -413,13 +415,15 @@ void refine_crossing(const std::function<Eigen::MatrixXd(const FlightCondition&)
     double dbest = std::numeric_limits<double>::infinity();
     const double s0 = std::max(options.tracking.scale_floor * ev.cwiseAbs().maxCoeff(), 1e-300);
     for (Eigen::Index j = 0; j < ev.size(); ++j) {
-      // a divergence: the root nearest the real prediction (the ends may be a pair about
-      // to meet the real axis, whose vectors do not tell its two real roots apart)
+      // a divergence: distance to the real prediction (an end may be a pair about to
+      // meet the real axis) on the scale of the root's change over the bracket, so that
+      // the other real root of the pair is far; the correlation keeps other roots near
+      // zero (rigid body) out
+      const double dist =
+          divergence ? std::abs(ev(j) - pred.real()) / (std::abs(ends.at_b - ends.at_a) + s0)
+                     : std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0);
       const double d =
-          divergence ? std::abs(ev(j) - pred.real())
-                     : std::abs(ev(j) - pred) / (std::abs(pred) + std::abs(ev(j)) + s0) +
-                           options.tracking.vector_weight *
-                               (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
+          dist + options.tracking.vector_weight * (1.0 - mac(xa, evec.col(j), options.tracking.correlation_rows));
       if (d < dbest) {
         dbest = d;
         jbest = j;
