@@ -134,7 +134,7 @@ TEST_CASE("typical_section_laplace_locus: roots on the axis at the k-method flut
     // the flutter root: on the imaginary axis at ω_f, stable below, unstable above
     Eigen::Index fl = -1;
     for (Eigen::Index r = 0; r < nr; ++r)
-      if (std::abs(L.roots(r, 4).real()) < 1e-10) fl = r;
+      if (!L.exact_zero[size_t(r)] && std::abs(L.roots(r, 4).real()) < 1e-10) fl = r;
     REQUIRE(fl >= 0);
     CHECK_THAT(L.roots(fl, 4).imag(), ase_test::WithinRel(kr.frequency, 1e-8));
     CHECK(L.roots(fl, 3).real() < 0);
