@@ -8,6 +8,8 @@
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/strip_wing.hpp>
 #include <ase/models/typical_section.hpp>
+#include <ase/models/rational_model.hpp>
+#include <ase/models/theodorsen_laplace.hpp>
 #include "support/models_fixture.hpp"  // strip_wing, k_method compiled once
 
 #include <fstream>
@@ -559,4 +561,76 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   CHECK(r.band_met);
   for (const an::FitAttempt& a : r.attempts)
     if (a.accepted) CHECK(a.band_error <= 0.5);
+}
+
+TEST_CASE("validated_flutter: an exact rational model of 40 modes validates, every divergence found", "[analysis][roots]") {
+  // Q(ik) = A0 + ik A1 + (ik)^2 A2 + D diag(ik/(ik - g)) E, g = -0.2, -0.8: the state space of
+  // its true lag roots is exact, and its divergence speeds (20 and 30) are known exactly
+  ase::models::RationalModelOptions ro;
+  ro.modes = 40;
+  const ase::models::RationalModel x = ase::models::rational_model(ro);
+  fl::SweepCase sw;
+  sw.velocities = Eigen::VectorXd::LinSpaced(9, 2.0, 38.0);
+  sw.n_dev = 4;
+  sw.density = ro.density;
+  sw.semichord = ro.semichord;
+  an::ValidatedFlutterOptions o;
+  o.candidates.push_back(ase::rfa::fit_minimum_state(x.model.table, x.lag_roots));  // the user's true roots
+  const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message << "; " << r.roots.note << "; p-k: " << r.pk.message);
+  CHECK(r.attempts.front().supplied);
+  CHECK(r.attempts.front().fit_error < 1e-12);
+  CHECK(r.validated);
+  CHECK(r.roots.within);
+  // both divergences: state space and p-k, each within 1e-8 of the exact speed
+  for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d) {
+    const double vd = x.divergence_speeds(d);
+    bool ss = false, pk = false;
+    for (const an::CrossingComparison& c : r.comparison)
+      if (c.state_space.kind == fl::CrossingKind::divergence && std::abs(c.state_space.speed() / vd - 1) < 1e-8) {
+        ss = true;
+        CHECK(c.matched);
+      }
+    for (const fl::Crossing& c : r.pk.crossings)
+      if (c.kind == fl::CrossingKind::divergence && std::abs(c.speed() / vd - 1) < 1e-6) pk = true;
+    CHECK(ss);
+    CHECK(pk);
+  }
+  // p-k labels no divergence as flutter
+  for (const fl::Crossing& c : r.pk.crossings)
+    for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d)
+      if (std::abs(c.speed() / x.divergence_speeds(d) - 1) < 1e-6) CHECK(c.kind == fl::CrossingKind::divergence);
+}
+
+TEST_CASE("validated_flutter: damped roots of the typical section against Theodorsen continued to complex p",
+          "[analysis][roots]") {
+  // The exact Laplace-domain roots (C(p) = K1/(K0 + K1)) are the reference p-k only
+  // approximates off the imaginary axis: the validated state space must be as near to them
+  ase::models::TypicalSectionParams p;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+  const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
+  const auto sw = test_validated_flutter::sweep_of(m, 0.3 * ex.speed, 0.95 * ex.speed, 8, 2);
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+  REQUIRE(r.roots.compared);
+  CHECK(r.roots.within);
+  Eigen::VectorXd V(Eigen::Index(r.roots.points.size()));
+  for (size_t i = 0; i < r.roots.points.size(); ++i) V(Eigen::Index(i)) = r.pk.conditions[size_t(r.roots.points[i])].velocity;
+  const ase::models::LaplaceLocus exact = ase::models::typical_section_laplace_locus(p, V);
+  REQUIRE(exact.status == Status::ok);
+  double worst_ss = 0, worst_pk = 0;
+  for (const an::RootMatch& x : r.roots.matches) {
+    const Eigen::Index col = Eigen::Index(std::find(r.roots.points.begin(), r.roots.points.end(), x.point) - r.roots.points.begin());
+    // the exact root nearest to the p-k root of this mode
+    std::complex<double> e = exact.roots(0, col);
+    for (Eigen::Index i = 1; i < exact.roots.rows(); ++i)
+      if (std::abs(exact.roots(i, col) - x.pk) < std::abs(e - x.pk)) e = exact.roots(i, col);
+    const double ess = std::abs(x.state_space - e) / std::abs(e), epk = std::abs(x.pk - e) / std::abs(e);
+    UNSCOPED_INFO("mode " << x.mode << " V " << x.velocity << ": exact " << e << ", state space " << x.state_space
+                          << " (" << ess << "), p-k " << x.pk << " (" << epk << ")");
+    worst_ss = std::max(worst_ss, ess);
+    worst_pk = std::max(worst_pk, epk);
+  }
+  CHECK(worst_ss < 0.02);
+  CHECK(worst_pk < 0.02);
 }
