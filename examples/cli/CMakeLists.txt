@@ -157,7 +157,7 @@ if(ASE_BUILD_TESTS)
             "-DEXPECT_STDERR=the open-loop sweep of 41 points with 12 states would hold .* GiB.*--max-sweep-memory")
   # progress: not on a terminal, one line per phase, begun when it starts and completed with its time
   cli_check(progress_lines "-DARGS=flutter|${ts2}|-o|${hdir}/progress.json" -DEXPECT_RC=0
-            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: flutter: p-k and validated state space [.][.][.] validated, 2 aerodynamic states, [0-9.]+ s\n")
+            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: model: p-k and the validated state space [.][.][.]\nase:   attempt: the model.s rfa fit, 4 lags, uniform: [^\n]+\nase:   attempt: 2 lags, uniform: accepted\nase: model: p-k and the validated state space: validated, 2 aerodynamic states, [0-9.]+ s\n")
   # p-k on the tabulated data next to the state space (flutter.pk); the exact
   # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
   cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json

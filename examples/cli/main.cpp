@@ -108,6 +108,7 @@ class Progress {
     if (!note.empty()) {
       note_ = note;
       if (on_ && !tty_) {
+        noted_ = true;
         std::fprintf(stderr, "\nase:   %s", shown(note).c_str());
         std::fflush(stderr);
       }
@@ -132,6 +133,8 @@ class Progress {
         draw();
         std::fprintf(stderr, "  %.1f s\n", s);
       }
+    } else if (noted_) {  // notes were printed below the phase: name it again
+      std::fprintf(stderr, "\nase: %s: %s, %.1f s\n", shown(label_).c_str(), shown(what).c_str(), s);
     } else {
       std::fprintf(stderr, " %s, %.1f s\n", shown(what).c_str(), s);
     }
@@ -162,6 +165,7 @@ class Progress {
     std::fflush(stderr);
   }
   std::string note_;
+  bool noted_ = false;
 };
 
 /// --threads default: the hardware threads, at least 1.

@@ -1487,8 +1487,8 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
                           "it reproduces Q(ik) less well than flutter.validation asks (see flutter.validation)"});
     if (!m.validated)
       findings.push_back({Finding::Kind::numerical, validation->status,
-                          std::string("flutter.validation: status ") + to_string(validation->status) +
-                              ": the model of every analysis is not validated: " + validation->message});
+                          std::string("flutter.validation: status ") + to_string(validation->status) + ": " +
+                              validation->message + " (this best attempt is the model of every analysis)"});
   } else {
     res.model.fit = res.fit.result;
     res.model.status = res.fit.status;

@@ -121,7 +121,8 @@ inline bool ms_converged(const std::vector<double>& h, double tolerance, double 
   if (h.empty()) return false;
   if (h.back() <= floor) return true;
   if (h.size() >= 2 && std::abs(h[h.size() - 2] - h.back()) <= 1e-12 * h.back()) return true;  // stalled at round-off
-  return ms_remaining(h, floor) <= tolerance;
+  // the estimate needs two changes: the first iteration alone never converges
+  return h.size() >= 3 && ms_remaining(h, floor) <= tolerance;
 }
 }  // namespace detail
 
