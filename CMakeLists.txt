@@ -8,7 +8,10 @@ option(ASE_BUILD_BENCHMARKS "Build the ase benchmarks (Google Benchmark)" OFF)
 option(ASE_INSTALL "Generate the ase install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_IO "Build the optional ase::io target (nlohmann/json model files)" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_COMPILED "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)" ${PROJECT_IS_TOP_LEVEL})
-option(ASE_USE_LAPACK "LAPACK backend of the Lyapunov/Sylvester solvers (links LAPACK into ase::ase)" OFF)
+# The LAPACK backend of the Lyapunov/Sylvester solvers is on whenever CMake finds a LAPACK
+# (Debian: liblapack-dev or libopenblas-dev); -DASE_USE_LAPACK=OFF keeps ase::ase Eigen-only.
+find_package(LAPACK QUIET)
+option(ASE_USE_LAPACK "LAPACK backend of the Lyapunov/Sylvester solvers (links LAPACK into ase::ase; default: ON when a LAPACK is found)" ${LAPACK_FOUND})
 set(ASE_SANITIZE "" CACHE STRING
     "Sanitizers for every target of this build, e.g. address,undefined (clang or g++; empty: none)")
 
@@ -58,6 +61,9 @@ if(ASE_USE_LAPACK)
   find_package(LAPACK REQUIRED)
   target_link_libraries(ase INTERFACE LAPACK::LAPACK)
   target_compile_definitions(ase INTERFACE ASE_USE_LAPACK=1)
+  message(STATUS "ase: LAPACK backend of the Lyapunov solvers on (ASE_USE_LAPACK=ON)")
+else()
+  message(STATUS "ase: Lyapunov solvers Eigen-only (ASE_USE_LAPACK=OFF)")
 endif()
 
 # Writes CONTENT to PATH unless PATH already holds it, so a re-configure does not touch

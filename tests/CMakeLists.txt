@@ -189,10 +189,24 @@ foreach(module IN LISTS ase_test_modules)
                        PROPERTIES LABELS "unit;${module}")
 endforeach()
 
-# The LAPACK backend of the Lyapunov solver (ASE_USE_LAPACK) is exercised whenever
-# LAPACK is on the machine, without making it a dependency of ase::ase: its test
-# file is built a second time with the backend compiled in.
-if(NOT ASE_USE_LAPACK)
+# The Lyapunov solver's two builds. With ASE_USE_LAPACK (the default whenever CMake finds a
+# LAPACK) the suite above runs the LAPACK backend, and the backend's test file is built a
+# second time as a header-only user without LAPACK builds it: no ase::ase (so neither
+# ASE_USE_LAPACK nor ase::compiled) and no LAPACK on the link line. Without ASE_USE_LAPACK
+# the file is built a second time with the backend compiled in, when a LAPACK is found.
+if(ASE_USE_LAPACK)
+  add_executable(test_linalg_eigen_only linalg/test_lapack.cpp support/main.cpp)
+  target_include_directories(test_linalg_eigen_only PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_features(test_linalg_eigen_only PRIVATE cxx_std_17)
+  target_link_libraries(test_linalg_eigen_only PRIVATE Eigen3::Eigen ase_test_options)
+  if(ASE_CATCH2_MAJOR EQUAL 3)
+    target_link_libraries(test_linalg_eigen_only PRIVATE Catch2::Catch2WithMain)
+  else()
+    target_link_libraries(test_linalg_eigen_only PRIVATE Catch2::Catch2)
+  endif()
+  catch_discover_tests(test_linalg_eigen_only TEST_PREFIX "linalg/eigen-only/"
+                       PROPERTIES LABELS "unit;linalg")
+else()
   find_package(LAPACK QUIET)
   if(LAPACK_FOUND)
     add_executable(test_linalg_lapack linalg/test_lapack.cpp)

@@ -13,6 +13,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "linalg/random_matrices.hpp"
 #include "support/catch.hpp"
@@ -48,11 +49,72 @@ TEST_CASE("lapack: availability flag matches ASE_USE_LAPACK", "[linalg][lapack]"
 #endif
   CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::lapack)) == "lapack");
   CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::eigen)) == "eigen");
-  // the default stays the Eigen backend, which is always available
+  // the default is the LAPACK backend when it is compiled in, the Eigen backend otherwise
   const Eigen::MatrixXd A = test_lapack::random_stable(4, 1);
   ase::linalg::Lyapunov<> lyap(A);
-  CHECK(lyap.backend() == ase::linalg::LyapunovBackend::eigen);
+  CHECK(lyap.backend() == (ase::linalg::lapack_available ? ase::linalg::LyapunovBackend::lapack
+                                                          : ase::linalg::LyapunovBackend::eigen));
+  CHECK(ase::linalg::LyapunovOptions{}.backend == lyap.backend());
   CHECK(lyap.solve(test_lapack::random_spd(4, 2)).residual < 1e-14);
+  // fixed sizes always run the Eigen kernels
+  const Eigen::Matrix4d A4 = A;
+  CHECK(ase::linalg::Lyapunov<double, 4>(A4).backend() == ase::linalg::LyapunovBackend::eigen);
+}
+
+TEST_CASE("lapack: solve_output gives C X C^T without forming X, on every backend",
+          "[linalg][lapack]") {
+  using ase::linalg::LyapunovBackend;
+  std::vector<LyapunovBackend> backends{LyapunovBackend::eigen};
+  if (ase::linalg::lapack_available) backends.push_back(LyapunovBackend::lapack);
+  // n = 90 takes the LAPACK backend's recursive solve (diagonal blocks of order <= 64)
+  for (Eigen::Index n : {0, 1, 6, 90}) {
+    const Eigen::MatrixXd A = test_lapack::random_stable(n, 500 + unsigned(n));
+    const Eigen::MatrixXd B = test_lapack::random_matrix(n, 2, 600 + unsigned(n));
+    const Eigen::MatrixXd C = test_lapack::random_matrix(3, n, 700 + unsigned(n));
+    for (const LyapunovBackend b : backends) {
+      const ase::linalg::Lyapunov<> lyap(A, test_lapack::with_backend(b));
+      REQUIRE(lyap.status() == ase::Status::ok);
+      const auto full = lyap.solve(Eigen::MatrixXd(B * B.transpose()));
+      const auto out = lyap.solve_output(B, C);
+      REQUIRE(full.status == ase::Status::ok);
+      REQUIRE(out.status == ase::Status::ok);
+      REQUIRE(out.X.rows() == 3);
+      REQUIRE(out.X.cols() == 3);
+      const Eigen::MatrixXd Y = C * full.X * C.transpose();
+      INFO("n = " << n << ", backend " << ase::linalg::to_string(b) << ": rel. difference "
+                  << test_lapack::rel_diff(out.X, Y) << ", residuals " << out.residual << " / "
+                  << full.residual);
+      CHECK(test_lapack::rel_diff(out.X, Y) < 1e-12);
+      CHECK(out.residual >= 0.0);
+      CHECK(out.residual < 1e-14);
+      CHECK((out.X - out.X.transpose()).norm() == 0.0);
+      // one input column, as the gust solve (7.26) has
+      const Eigen::VectorXd b1 = B.col(0);
+      const auto out1 = lyap.solve_output(b1, C);
+      const Eigen::MatrixXd Y1 = C * lyap.solve(Eigen::MatrixXd(b1 * b1.transpose())).X * C.transpose();
+      CHECK(test_lapack::rel_diff(out1.X, Y1) < 1e-12);
+    }
+  }
+  // argument checks and the solver's own status
+  const Eigen::MatrixXd A = test_lapack::random_stable(4, 9);
+  const ase::linalg::Lyapunov<> lyap(A);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Ones(4, 1), C = Eigen::MatrixXd::Ones(2, 4);
+  REQUIRE_THROWS_WITH(lyap.solve_output(Eigen::MatrixXd::Ones(3, 1), C),
+                      ASE_CONTAINS("solve_output: argument 'B' must be 4 x any"));
+  REQUIRE_THROWS_WITH(lyap.solve_output(B, Eigen::MatrixXd::Ones(2, 5)),
+                      ASE_CONTAINS("argument 'C' must be any x 4"));
+  Eigen::MatrixXd Bn = B;
+  Bn(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(lyap.solve_output(Bn, C), ASE_CONTAINS("finite"));
+  REQUIRE_THROWS_WITH(ase::linalg::Lyapunov<>().solve_output(B, C),
+                      ASE_CONTAINS("compute(A) must be called"));
+  Eigen::MatrixXd As = A;
+  As.row(0).setZero();
+  As.col(0).setZero();  // eigenvalue 0: lambda_0 + lambda_0 = 0
+  const auto bad = ase::linalg::Lyapunov<>(As).solve_output(B, C);
+  CHECK(bad.status == ase::Status::no_unique_solution);
+  CHECK(bad.X.size() == 0);
+  CHECK_THAT(bad.message, ASE_CONTAINS("no unique solution"));
 }
 
 #if !defined(ASE_USE_LAPACK)
@@ -166,7 +228,8 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
     CHECK_THAT(ll.separation(), ase_test::WithinRel(le.separation(), 1e-6));
     const auto re = le.solve(Q), rl = ll.solve(Q);
     const auto te = le.solve_transposed(Q), tl = ll.solve_transposed(Q);
-    const auto se = ase::linalg::Lyapunov<>(As).solve_stein(Q);
+    const auto se =
+        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(LyapunovBackend::eigen)).solve_stein(Q);
     const auto sl =
         ase::linalg::Lyapunov<>(As, test_lapack::with_backend(LyapunovBackend::lapack)).solve_stein(Q);
     REQUIRE(rl.status == ase::Status::ok);
@@ -188,7 +251,7 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
     // Sylvester A X + X B = C, m != n
     const Eigen::MatrixXd B = test_lapack::random_stable(n + 2, 300 + unsigned(n));
     const Eigen::MatrixXd C = test_lapack::random_matrix(n, n + 2, 400 + unsigned(n));
-    const auto ye = ase::linalg::sylvester(A, B, C);
+    const auto ye = ase::linalg::sylvester(A, B, C, test_lapack::with_backend(LyapunovBackend::eigen));
     ase::linalg::Sylvester<> syl(A, B, test_lapack::with_backend(LyapunovBackend::lapack));
     REQUIRE(syl.backend() == LyapunovBackend::lapack);
     const auto yl = syl.solve(C);
@@ -252,7 +315,7 @@ TEST_CASE("lapack: the LAPACK Schur form is reused for many right-hand sides", "
   ase::linalg::Lyapunov<> lyap(A, opt);
   const Eigen::MatrixXd T = lyap.matrixT(), U = lyap.matrixU();
   CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
-  const ase::linalg::Lyapunov<> eig(A);
+  const ase::linalg::Lyapunov<> eig(A, test_lapack::with_backend(LyapunovBackend::eigen));
   for (unsigned k = 0; k < 4; ++k) {
     const Eigen::MatrixXd Q = test_lapack::random_spd(30, 60 + k);
     const auto r = lyap.solve(Q);
@@ -328,8 +391,9 @@ TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linal
     A << 0, 1, -4, 0;
     CHECK(ase::linalg::Lyapunov<>(A, opt).status() == ase::Status::no_unique_solution);
   }
-  SECTION("mirror pair with the separation check disabled: dtrsyl reports info = 1") {
-    opt.separation_tol = -1.0;  // let the singular problem reach LAPACK
+  SECTION("mirror pair with the separation check disabled: the solve reports it") {
+    opt.separation_tol = -1.0;  // let the singular problem reach the triangular solve
+    // order 3: a diagonal block of the recursive solve, ase's kernel meets the pivot
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3, 3);
     A.diagonal() << -2.0, 2.0, -5.0;
     ase::linalg::Lyapunov<> lyap(A, opt);
@@ -337,8 +401,20 @@ TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linal
     const auto r = lyap.solve(Eigen::MatrixXd::Identity(3, 3));
     CHECK(r.status == ase::Status::no_unique_solution);
     CHECK(r.X.size() == 0);
-    CHECK_THAT(r.message, ASE_CONTAINS("dtrsyl"));
-    CHECK_THAT(r.message, ASE_CONTAINS("info = 1"));
+    CHECK_THAT(r.message, ASE_CONTAINS("near-singular block"));
+    // order 70: lambda = 2 and -2 in different halves of the recursion, so LAPACK's
+    // Sylvester solve of the off-diagonal block meets them and says so
+    Eigen::MatrixXd A70 = Eigen::MatrixXd::Zero(70, 70);
+    for (Eigen::Index i = 0; i < 70; ++i) A70(i, i) = -1.0 - 0.01 * double(i);
+    A70(0, 0) = 2.0;
+    A70(69, 69) = -2.0;
+    ase::linalg::Lyapunov<> lyap70(A70, opt);
+    REQUIRE(lyap70.status() == ase::Status::ok);
+    const auto r70 = lyap70.solve(Eigen::MatrixXd::Identity(70, 70));
+    CHECK(r70.status == ase::Status::no_unique_solution);
+    CHECK(r70.X.size() == 0);
+    CHECK_THAT(r70.message, ASE_CONTAINS("dtrsyl"));
+    CHECK_THAT(r70.message, ASE_CONTAINS("info = 1"));
     const Eigen::MatrixXd S = Eigen::Vector2d(1.0, -3.0).asDiagonal();
     const Eigen::MatrixXd T = Eigen::Vector2d(-1.0, 7.0).asDiagonal();
     const auto y = ase::linalg::sylvester(S, T, Eigen::MatrixXd::Ones(2, 2), opt);

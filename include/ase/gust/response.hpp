@@ -19,6 +19,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -252,14 +253,27 @@ struct GustResponse {
   linalg::Lyapunov<Scalar> lyapunov;  ///< the Schur form of A, reused by sensitivity()
 };
 
+/// \brief Which covariances analyze() forms.
+enum class Covariance {
+  state,       ///< the state covariance X (7.26) and the output covariance Y (7.27)
+  output_only  ///< Y = (C U) Y_s (C U)^T on the Schur form, no X (GustResponse::X empty)
+};
+
 /// \brief Solves (7.26) \f$A X + X A^T = -B_w B_w^T\f$ and evaluates (7.27)-(7.28).
 ///
 /// A system with an eigenvalue of non-negative real part (above `-stability_tol`
 /// times the spectral scale) gives Status::unstable and no numbers: its RMS
 /// response is unbounded.
+///
+/// `covariance = Covariance::output_only` (double only; dual scalars form X anyway)
+/// computes the RMS without the state covariance: with \f$A = U T U^T\f$,
+/// \f$[C][X][C]^T = (C U) Y_s (C U)^T\f$ where \f$T Y_s + Y_s T^T + (U^T B_w)(U^T B_w)^T = 0\f$
+/// (linalg::Lyapunov::solve_output), which skips the n x n back-transformation of X;
+/// the numbers equal those of Covariance::state to round-off, and sensitivity() still
+/// works (it then forms X from the kept Schur form).
 template <class S>
 GustResponse<S> analyze(const GustSystem<S>& sys, linalg::LyapunovOptions opt = {},
-                        double stability_tol = 1e-12) {
+                        double stability_tol = 1e-12, Covariance covariance = Covariance::state) {
   static constexpr const char* where = "ase::gust::analyze";
   validate::square(where, "sys.A", sys.A);
   validate::shape(where, "sys.Bw", sys.Bw, sys.states(), 1);
@@ -285,6 +299,20 @@ GustResponse<S> analyze(const GustSystem<S>& sys, linalg::LyapunovOptions opt = 
     r.message = os.str();
     return r;
   }
+  if constexpr (std::is_same_v<S, double>) {
+    if (covariance == Covariance::output_only) {
+      const auto out = r.lyapunov.solve_output(sys.Bw, sys.C);
+      r.status = out.status;
+      r.message = out.message;
+      r.residual = out.residual;
+      if (out.status != Status::ok) return r;
+      r.Y = out.X;
+      r.mean_square = r.Y.diagonal();
+      r.rms = r.mean_square.cwiseSqrt();
+      return r;
+    }
+  }
+  (void)covariance;
   const typename GustResponse<S>::Matrix Q = sys.Bw * sys.Bw.transpose();
   const auto sol = r.lyapunov.solve(Q);
   r.status = sol.status;
@@ -338,9 +366,20 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
   GustSensitivity s;
   s.d_mean_square.resize(ny, nv);
   s.d_rms.resize(ny, nv);
+  // X itself, from the kept Schur form, when analyze() formed only the output covariance
+  MatrixXd Xs;
+  if (resp.X.size() == 0 && n > 0 && nv > 0) {
+    const auto sol = resp.lyapunov.solve(MatrixXd(sys.Bw * sys.Bw.transpose()));
+    if (sol.status != Status::ok) {
+      s.status = sol.status;
+      return s;
+    }
+    Xs = sol.X;
+  }
+  const MatrixXd& X = resp.X.size() == 0 ? Xs : resp.X;
   for (Eigen::Index k = 0; k < nv; ++k) {
     validate::shape(where, "dA[k]", dA[std::size_t(k)], n, n);
-    MatrixXd rhs = dA[std::size_t(k)] * resp.X;
+    MatrixXd rhs = dA[std::size_t(k)] * X;
     rhs += rhs.transpose().eval();
     if (!dB.empty()) {
       validate::shape(where, "dB[k]", dB[std::size_t(k)], n, 1);
@@ -356,7 +395,7 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
     VectorXd d = (sys.C * dX.X * sys.C.transpose()).diagonal();
     if (!dC.empty()) {
       validate::shape(where, "dC[k]", dC[std::size_t(k)], ny, n);
-      d += 2.0 * (dC[std::size_t(k)] * resp.X * sys.C.transpose()).diagonal();
+      d += 2.0 * (dC[std::size_t(k)] * X * sys.C.transpose()).diagonal();
     }
     s.d_mean_square.col(k) = d;
     for (Eigen::Index i = 0; i < ny; ++i)
@@ -573,7 +612,7 @@ QuadratureResult mean_square_by_integration(const GustSystem<double>& sys, Eigen
 #endif
 #ifdef ASE_INST_
 namespace ase::gust {
-ASE_INST_ GustResponse<double> analyze<double>(const GustSystem<double>&, linalg::LyapunovOptions, double);
+ASE_INST_ GustResponse<double> analyze<double>(const GustSystem<double>&, linalg::LyapunovOptions, double, Covariance);
 ASE_INST_ GustSensitivity sensitivity<>(const GustResponse<double>&, const GustSystem<double>&, const std::vector<Eigen::MatrixXd>&, const std::vector<Eigen::MatrixXd>&, const std::vector<Eigen::VectorXd>&);
 ASE_INST_ Eigen::MatrixXd section_load_rows<>(const rfa::Approximation<double>&, const Eigen::MatrixXd&, const Eigen::MatrixXd&, double, double, double, const LoadLayout&, const Eigen::MatrixXd&, const Eigen::MatrixXd&);
 ASE_INST_ PsdCurve psd_curve<>(const GustSystem<double>&, double, double, Eigen::Index, Normalization);

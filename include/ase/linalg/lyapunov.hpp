@@ -22,11 +22,12 @@
 /// theorem: \f$X = X_0 - \mathcal{L}^{-1}(A X_0 + X_0 A^T + Q)\f$ where
 /// \f$\mathcal{L}(Z) = A_0 Z + Z A_0^T\f$ is applied to value and derivative parts.
 ///
-/// Backends (LyapunovOptions::backend): `eigen` (default; Eigen's RealSchur and the
-/// kernels below) or `lapack` (LAPACK dgees for the Schur form, the blocked dtrsyl3
-/// for the quasi-triangular solve where the LAPACK has it (3.10 and later; dtrsyl
-/// otherwise) and BLAS dgemm for the four products with U, see ase/linalg/lapack.hpp;
-/// needs `ASE_USE_LAPACK`). The
+/// Backends (LyapunovOptions::backend): `lapack` (the default whenever ase is built with
+/// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: LAPACK dgees for the
+/// Schur form, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm and
+/// LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
+/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (Eigen's RealSchur and the
+/// kernels below; the default without `ASE_USE_LAPACK`, always available). The
 /// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
 /// `Sylvester<Eigen::Dynamic, Eigen::Dynamic>`; for dual scalars and fixed sizes the
 /// request falls back to the Eigen path (`backend()` tells which one ran). The
@@ -60,6 +61,16 @@ void dgemm_(const char* transa, const char* transb, const ASE_LAPACK_INT* m, con
             const ASE_LAPACK_INT* k, const double* alpha, const double* a, const ASE_LAPACK_INT* lda,
             const double* b, const ASE_LAPACK_INT* ldb, const double* beta, double* c,
             const ASE_LAPACK_INT* ldc, std::size_t transa_len, std::size_t transb_len);
+/// BLAS DTRMM: B = alpha op(A) B or alpha B op(A) with A triangular.
+void dtrmm_(const char* side, const char* uplo, const char* transa, const char* diag,
+            const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* alpha, const double* a,
+            const ASE_LAPACK_INT* lda, double* b, const ASE_LAPACK_INT* ldb, std::size_t side_len,
+            std::size_t uplo_len, std::size_t transa_len, std::size_t diag_len);
+/// BLAS DSYR2K: C = alpha (A B^T + B A^T) + beta C on one triangle of C (n x n, A and B n x k).
+void dsyr2k_(const char* uplo, const char* trans, const ASE_LAPACK_INT* n, const ASE_LAPACK_INT* k,
+             const double* alpha, const double* a, const ASE_LAPACK_INT* lda, const double* b,
+             const ASE_LAPACK_INT* ldb, const double* beta, double* c, const ASE_LAPACK_INT* ldc,
+             std::size_t uplo_len, std::size_t trans_len);
 /// LAPACK DTRSYL3 (LAPACK >= 3.10): blocked (level-3) DTRSYL. Declared weak where the
 /// toolchain allows it, so that an older LAPACK without it still links (address null:
 /// the solvers fall back to DTRSYL).
@@ -77,9 +88,14 @@ void dtrsyl3_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
 
 namespace ase::linalg::detail {
 
-/// Order from which the LAPACK backend solves the quasi-triangular equation by DTRSYL3
-/// rather than DTRSYL (below it the blocked solver's workspace query costs more than it saves).
-inline constexpr Eigen::Index trsyl3_min_order = 0;
+/// Order up to which the LAPACK backend's quasi-triangular Lyapunov solve runs ase's
+/// column-oriented kernel (detail::lyapunov_schur_solve) directly; larger problems are
+/// split recursively (detail::lyapunov_recursive) until the diagonal blocks are this small.
+/// Tuned by bench/bench_lyapunov.cpp (BM_Leaf; docs/performance.md).
+#ifndef ASE_LYAPUNOV_LEAF_ORDER
+#define ASE_LYAPUNOV_LEAF_ORDER 64
+#endif
+inline constexpr Eigen::Index lyapunov_leaf_order = ASE_LYAPUNOV_LEAF_ORDER;
 
 /// Whether DTRSYL3 is linked (always assumed where weak symbols are unavailable).
 inline bool have_dtrsyl3() {
@@ -90,29 +106,37 @@ inline bool have_dtrsyl3() {
 #endif
 }
 
-/// C = alpha op(A) op(B) + beta C for n x n column-major matrices (BLAS dgemm).
+/// C = alpha op(A) op(B) + beta C (BLAS dgemm) for column-major double matrices or blocks
+/// of them: C is m x n, the inner dimension k is read off A.
 template <class MA, class MB, class MC>
-void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double beta, MC& C) {
-  const ASE_LAPACK_INT n = ASE_LAPACK_INT(C.rows());
-  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(A.outerStride()), ldb = ASE_LAPACK_INT(B.outerStride());
-  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
-  dgemm_(ta ? "T" : "N", tb ? "T" : "N", &n, &n, &n, &alpha, A.data(), &lda, B.data(), &ldb, &beta,
+void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double beta, MC&& C) {
+  const ASE_LAPACK_INT m = ASE_LAPACK_INT(C.rows()), n = ASE_LAPACK_INT(C.cols());
+  const ASE_LAPACK_INT k = ASE_LAPACK_INT(ta ? A.rows() : A.cols());
+  if (m == 0 || n == 0) return;
+  const ASE_LAPACK_INT lda = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(A.outerStride()));
+  const ASE_LAPACK_INT ldb = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(B.outerStride()));
+  const ASE_LAPACK_INT ldc = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(C.outerStride()));
+  dgemm_(ta ? "T" : "N", tb ? "T" : "N", &m, &n, &k, &alpha, A.data(), &lda, B.data(), &ldb, &beta,
          C.data(), &ldc, 1, 1);
 }
 
-/// \brief op(T) Y + Y op(T)^T... : DTRSYL3 on S = T = T_ with the transpositions of the
-/// caller, C (n x n) overwritten by Y; `scale` as for DTRSYL. False and `msg` set when
-/// DTRSYL3 reports info != 0.
-template <class TM, class CM>
-bool trsyl3(bool trans_s, bool trans_t, const TM& T, CM& C, double& scale, std::string& msg) {
-  const ASE_LAPACK_INT n = ASE_LAPACK_INT(T.rows()), isgn = 1;
-  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(T.outerStride()), ldc = ASE_LAPACK_INT(C.outerStride());
+/// \brief \f$\mathrm{op}(S) Y + Y \mathrm{op}(T) = \mathrm{scale}\, C\f$ by DTRSYL3 (isgn = +1),
+/// S (m x m) and T (n x n) upper quasi-triangular in Schur canonical form (blocks of
+/// column-major matrices), C (m x n) overwritten by Y; `scale` as for DTRSYL. False and
+/// `msg` set when DTRSYL3 reports info != 0.
+template <class SM, class TM, class CM>
+bool trsyl3(bool trans_s, bool trans_t, const SM& S, const TM& T, CM&& C, double& scale,
+            std::string& msg) {
+  const ASE_LAPACK_INT m = ASE_LAPACK_INT(S.rows()), n = ASE_LAPACK_INT(T.rows()), isgn = 1;
+  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(S.outerStride()), ldb = ASE_LAPACK_INT(T.outerStride());
+  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
   ASE_LAPACK_INT info = 0, liwork = -1, ldswork = -1, iquery = 0;
   double squery[2] = {0, 0};
   scale = 1.0;
+  if (m == 0 || n == 0) return true;
   const char* ta = trans_s ? "T" : "N";
   const char* tb = trans_t ? "T" : "N";
-  dtrsyl3_(ta, tb, &isgn, &n, &n, T.data(), &lda, T.data(), &lda, C.data(), &ldc, &scale, &iquery,
+  dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale, &iquery,
            &liwork, squery, &ldswork, &info, 1, 1);
   if (info == 0) {
     liwork = std::max<ASE_LAPACK_INT>(1, iquery);
@@ -120,7 +144,7 @@ bool trsyl3(bool trans_s, bool trans_t, const TM& T, CM& C, double& scale, std::
     const ASE_LAPACK_INT scols = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[1]));
     std::vector<ASE_LAPACK_INT> iwork(static_cast<std::size_t>(liwork));
     std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(scols));
-    dtrsyl3_(ta, tb, &isgn, &n, &n, T.data(), &lda, T.data(), &lda, C.data(), &ldc, &scale,
+    dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale,
              iwork.data(), &liwork, swork.data(), &ldswork, &info, 1, 1);
   }
   if (info != 0) {
@@ -142,7 +166,7 @@ namespace ase::linalg {
 /// \brief Implementation of the Schur form and of the quasi-triangular solve.
 enum class LyapunovBackend {
   eigen,  ///< Eigen's RealSchur and ase's blocked Bartels-Stewart kernels (always available)
-  lapack  ///< LAPACK dgees + dtrsyl (double, Dynamic size only; needs ASE_USE_LAPACK)
+  lapack  ///< LAPACK dgees + blocked BLAS/dtrsyl3 solve (double, Dynamic size; needs ASE_USE_LAPACK)
 };
 
 /// Name of a backend, for messages.
@@ -157,10 +181,11 @@ struct LyapunovOptions {
   double separation_tol = 1e-12;
   /// Compute the relative residual of every solution (two extra products with A).
   bool compute_residual = true;
-  /// Schur form and triangular solve by Eigen (default) or LAPACK. Requesting
-  /// `lapack` in a build without `ASE_USE_LAPACK` throws ase::invalid_input; for
-  /// dual scalars and fixed sizes it falls back to `eigen`.
-  LyapunovBackend backend = LyapunovBackend::eigen;
+  /// Schur form and triangular solve by LAPACK (the default when ase is built with
+  /// `ASE_USE_LAPACK`, as CMake does whenever it finds a LAPACK) or Eigen (the default
+  /// otherwise). Requesting `lapack` in a build without `ASE_USE_LAPACK` throws
+  /// ase::invalid_input; for dual scalars and fixed sizes it falls back to `eigen`.
+  LyapunovBackend backend = lapack_available ? LyapunovBackend::lapack : LyapunovBackend::eigen;
 };
 
 /// \brief Result of one solve.
@@ -455,6 +480,107 @@ inline void check_backend(const char* where, const LyapunovOptions& opt) {
                             "ASE_USE_LAPACK=1 and link LAPACK), or use LyapunovBackend::eigen");
 }
 
+#if defined(ASE_USE_LAPACK)
+/// Copies the strict upper triangle of the square C into its strict lower triangle.
+template <class CM>
+void mirror_upper(CM&& C) {
+  for (Eigen::Index j = 0; j < C.cols(); ++j)
+    for (Eigen::Index i = 0; i < j; ++i) C(j, i) = C(i, j);
+}
+
+/// \brief \f$F = \alpha\, U^T Q U\f$ (`transpose_u` true) or \f$\alpha\, U Q U^T\f$ (false)
+/// for symmetric Q, all n x n: with \f$Q = L + L^T\f$, L the lower triangle of Q with half
+/// its diagonal, \f$U^T Q U = V^T U + U^T V\f$ for \f$V = L^T U\f$ (dtrmm) and the sum
+/// is one dsyr2k on one triangle, mirrored: 1.55 instead of 2 dgemm times (OpenBLAS,
+/// docs/performance.md). `W` is workspace.
+template <class MQ, class MU, class MF, class MW>
+void blas_congruence(bool transpose_u, double alpha, const MQ& Q, const MU& U, MF& F, MW& W) {
+  const ASE_LAPACK_INT n = ASE_LAPACK_INT(U.rows());
+  if (n == 0) return;
+  const ASE_LAPACK_INT ld = n;
+  const double one = 1.0, zero = 0.0;
+  W = U;
+  if (transpose_u) {
+    // V = L^T U: lower(Q)^T U by dtrmm, minus half the diagonal's share
+    dtrmm_("L", "L", "T", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
+    for (Eigen::Index i = 0; i < U.rows(); ++i) W.row(i) -= (0.5 * Q(i, i)) * U.row(i);
+    dsyr2k_("U", "T", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
+  } else {
+    // W = U L: U lower(Q) by dtrmm, minus half the diagonal's share; U Q U^T = W U^T + U W^T
+    dtrmm_("R", "L", "N", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
+    for (Eigen::Index j = 0; j < U.cols(); ++j) W.col(j) -= (0.5 * Q(j, j)) * U.col(j);
+    dsyr2k_("U", "N", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
+  }
+  mirror_upper(F);
+}
+
+/// \brief Recursive blocked solve of \f$T Y + Y T^T = C\f$ (C symmetric, T upper
+/// quasi-triangular in Schur canonical form), in place: C becomes Y, both triangles.
+///
+/// With \f$T = [T_{11}\ T_{12};\ 0\ T_{22}]\f$ split between diagonal blocks and Y
+/// conformally, the equation falls into the smaller Lyapunov equation
+/// \f$T_{22} Y_{22} + Y_{22} T_{22}^T = C_{22}\f$, the Sylvester equation
+/// \f$T_{11} Y_{12} + Y_{12} T_{22}^T = C_{12} - T_{12} Y_{22}\f$ (LAPACK dtrsyl3) and
+/// \f$T_{11} Y_{11} + Y_{11} T_{11}^T = C_{11} - T_{12} Y_{12}^T - Y_{12} T_{12}^T\f$ (the
+/// update by BLAS dsyr2k, one triangle), so that all but the small diagonal problems
+/// (order <= lyapunov_leaf_order, ase's column kernel) run as level-3 BLAS and only one
+/// triangle of each symmetric block is formed. `scale` (<= 1) is the product of the
+/// overflow guards of the Sylvester solves: Y solves the equation with scale * C. False
+/// when a near-singular block was met (`msg` says where when LAPACK reported it).
+template <class Defer = void>
+bool lyapunov_recursive(const Eigen::Ref<const ase::detail::dependent<Defer, Eigen::MatrixXd>>& T,
+                        Eigen::Ref<ase::detail::dependent<Defer, Eigen::MatrixXd>> C, double smin,
+                        double& scale, std::string& msg) {
+  const Eigen::Index n = T.rows();
+  scale = 1.0;
+  if (n <= lyapunov_leaf_order) return lyapunov_schur_solve(T, C, smin);
+  Eigen::Index k = n / 2;
+  if (T(k, k - 1) != 0.0) ++k;  // a 2x2 block stays whole
+  const Eigen::Index m = n - k;
+  double s = 1.0;
+  bool ok = lyapunov_recursive<Defer>(T.bottomRightCorner(m, m), C.bottomRightCorner(m, m), smin,
+                                      s, msg);
+  if (s != 1.0) {
+    C.topRows(k) *= s;
+    scale *= s;
+  }
+  // C12 -= T12 Y22, then T11 Y12 + Y12 T22^T = C12
+  blas_gemm(false, false, -1.0, T.topRightCorner(k, m), C.bottomRightCorner(m, m), 1.0,
+            C.topRightCorner(k, m));
+  std::string why;
+  if (have_dtrsyl3()) {
+    ok = trsyl3(false, true, T.topLeftCorner(k, k), T.bottomRightCorner(m, m),
+                C.topRightCorner(k, m), s, why) && ok;
+  } else {
+    ok = lapack::quasi_triangular_sylvester(false, true, +1, T.topLeftCorner(k, k),
+                                            T.bottomRightCorner(m, m), C.topRightCorner(k, m), s,
+                                            why) == Status::ok && ok;
+  }
+  if (!why.empty() && msg.empty()) msg = why;
+  if (s != 1.0) {
+    C.bottomRightCorner(m, m) *= s;
+    C.topLeftCorner(k, k) *= s;
+    scale *= s;
+  }
+  // C11 -= T12 Y12^T + Y12 T12^T (upper triangle), mirrored for the diagonal blocks' solves
+  {
+    const ASE_LAPACK_INT nk = ASE_LAPACK_INT(k), nm = ASE_LAPACK_INT(m);
+    const ASE_LAPACK_INT ldt = ASE_LAPACK_INT(T.outerStride()), ldc = ASE_LAPACK_INT(C.outerStride());
+    const double alpha = -1.0, beta = 1.0;
+    dsyr2k_("U", "N", &nk, &nm, &alpha, T.data() + k * T.outerStride(), &ldt,
+            C.data() + k * C.outerStride(), &ldc, &beta, C.data(), &ldc, 1, 1);
+  }
+  mirror_upper(C.topLeftCorner(k, k));
+  ok = lyapunov_recursive<Defer>(T.topLeftCorner(k, k), C.topLeftCorner(k, k), smin, s, msg) && ok;
+  if (s != 1.0) {
+    C.rightCols(m) *= s;
+    scale *= s;
+  }
+  C.bottomLeftCorner(m, k) = C.topRightCorner(k, m).transpose();
+  return ok;
+}
+#endif  // ASE_USE_LAPACK
+
 }  // namespace detail
 
 /// \brief Continuous and discrete Lyapunov solver on a reusable real Schur form.
@@ -562,6 +688,54 @@ class Lyapunov {
   Result solve_transposed(const Eigen::MatrixBase<Derived>& Q) const {
     return solve_impl<Kind::transposed>(Q, "ase::linalg::Lyapunov::solve_transposed");
   }
+  /// Result of solve_output(): the p x p output covariance in `X`.
+  using OutputResult = LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic>;
+
+  /// \brief Output covariance \f$C X C^T\f$ of \f$A X + X A^T + B B^T = 0\f$ (Eqs.
+  /// (7.26)-(7.27)) without forming X.
+  ///
+  /// With \f$A = U T U^T\f$ the state covariance is \f$X = U Y U^T\f$, Y solving
+  /// \f$T Y + Y T^T + G G^T = 0\f$ for \f$G = U^T B\f$, so \f$C X C^T = (C U) Y (C U)^T\f$:
+  /// the right-hand side costs O(n^2 m) and the output O(p n^2) instead of the two
+  /// n x n congruences of solve() (each about 3 n^3 flops); the Schur form and the
+  /// triangular solve are the same as solve()'s, so the result equals
+  /// `C * solve(B * B^T).X * C^T` to round-off. `residual` is that of the Schur-basis
+  /// equation, \f$\|T Y + Y T^T + G G^T\|_F / (2\|A\|_F \|Y\|_F + \|G G^T\|_F)\f$, equal
+  /// to solve()'s residual to round-off (U is orthogonal). Double only.
+  /// \param B n x m (the gust input column {B_w} of (7.26): m = 1)
+  /// \param C p x n output matrix
+  template <class DB, class DC>
+  OutputResult solve_output(const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DC>& C) const {
+    static_assert(std::is_same_v<Scalar, double>,
+                  "ase::linalg::Lyapunov::solve_output: double only (use solve() for dual numbers)");
+    static constexpr const char* where = "ase::linalg::Lyapunov::solve_output";
+    ASE_THROW_UNLESS(computed_, where << ": compute(A) must be called before solve_output");
+    const auto& Bin = B.derived().eval();
+    const auto& Cin = C.derived().eval();
+    validate::shape(where, "B", Bin, n_, -1);
+    validate::shape(where, "C", Cin, -1, n_);
+    validate::finite(where, "B", Bin);
+    validate::finite(where, "C", Cin);
+    OutputResult res;
+    if (status_ != Status::ok) {
+      res.status = status_;
+      res.message = message_;
+      res.X.resize(0, 0);
+      return res;
+    }
+    std::string why;
+    const bool ok = output_double(Bin, Cin, res.X, res.residual, why);
+    if (!ok || !res.X.allFinite()) {
+      res.status = ok ? Status::not_finite : Status::no_unique_solution;
+      res.message = std::string(where) +
+                    (ok ? ": the solution overflowed" : ": a near-singular block was met");
+      if (!why.empty()) res.message += " (" + why + ")";
+      res.X.resize(0, 0);
+      res.residual = -1;
+    }
+    return res;
+  }
+
   /// \brief Solves the discrete (Stein) equation \f$A X A^T - X + Q = 0\f$; Q symmetric.
   /// Unique iff no \f$\lambda_i \bar\lambda_j = 1\f$ (checked at the solve).
   template <class Derived>
@@ -584,6 +758,10 @@ class Lyapunov {
 
   template <Kind kind>
   double residual_of(const RealMatrix& A0, const RealMatrix& X, const RealMatrix& Q) const;
+
+  // solve_output(): Yo = (C U) Y (C U)^T; false if near-singular (`why` as solve_double's).
+  bool output_double(const Eigen::MatrixXd& B, const Eigen::MatrixXd& C, Eigen::MatrixXd& Yo,
+                     double& residual, std::string& why) const;
 
   template <Kind kind, class Derived>
   Result solve_impl(const Eigen::MatrixBase<Derived>& Qx, const char* where) const {
@@ -749,26 +927,26 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable && kind != Kind::stein) {
     if (backend_ == LyapunovBackend::lapack) {
-      // The whole solve in BLAS/LAPACK: F = -U^T Q U (dgemm), then
-      // continuous: T Y + Y T^T = F;  transposed: T^T Y + Y T = F  (isgn = +1) by the
-      // blocked dtrsyl3 where linked (level 3; dtrsyl otherwise), X = U Y U^T (dgemm).
-      detail::blas_gemm(false, false, 1.0, Q, U_, 0.0, tmp);
-      detail::blas_gemm(true, false, -1.0, U_, tmp, 0.0, F);
-      const bool tr = kind == Kind::transposed;
+      // F = -U^T Q U (dtrmm + dsyr2k); continuous: T Y + Y T^T = F, transposed: T^T Y + Y T = F,
+      // by the recursive blocked solve (dtrsyl3 and dsyr2k off the diagonal, ase's
+      // column kernel on diagonal blocks of order <= lyapunov_leaf_order); X = U Y U^T (dtrmm + dsyr2k).
+      detail::blas_congruence(true, -1.0, Q, U_, F, tmp);
       double scale = 1.0;
       std::string msg;
       bool ok = true;
-      if (detail::have_dtrsyl3() && n_ >= detail::trsyl3_min_order) {
-        ok = detail::trsyl3(tr, !tr, T_, F, scale, msg);
+      if constexpr (kind == Kind::transposed) {
+        // T^T Y + Y T = F: reversing the index order makes T^T upper quasi-triangular
+        const RealMatrix Tr = T_.transpose().reverse();
+        RealMatrix Fr = F.reverse();
+        ok = detail::lyapunov_recursive(Tr, Fr, smin, scale, msg);
+        F = Fr.reverse();
       } else {
-        ok = lapack::quasi_triangular_sylvester(tr, !tr, +1, T_, T_, F, scale, msg) == Status::ok;
+        ok = detail::lyapunov_recursive(T_, F, smin, scale, msg);
       }
       if (!ok && why) *why = msg;
       if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
-      detail::blas_gemm(false, false, 1.0, U_, F, 0.0, tmp);
       X.resize(n_, n_);
-      detail::blas_gemm(false, true, 1.0, tmp, U_, 0.0, X);
-      detail::symmetrize(X);
+      detail::blas_congruence(false, 1.0, F, U_, X, tmp);
       return ok;
     }
   }
@@ -819,6 +997,57 @@ double Lyapunov<Scalar, N>::residual_of(const RealMatrix& A0, const RealMatrix& 
   const double opn = kind == Kind::stein ? normA_ * normA_ + 1.0 : 2.0 * normA_;
   const double den = opn * X.norm() + Q.norm();
   return den > 0 ? R.norm() / den : R.norm();
+}
+
+template <class Scalar, int N>
+bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                                        Eigen::MatrixXd& Yo, double& residual,
+                                        std::string& why) const {
+  using MatrixXd = ase::detail::dependent<RealMatrix, Eigen::MatrixXd>;
+  residual = -1;
+  const Eigen::Index p = C.rows();
+  if (n_ == 0) {
+    Yo = MatrixXd::Zero(p, p);
+    residual = 0;
+    return true;
+  }
+  // Schur basis: G = U^T B, F = -G G^T
+  const MatrixXd G = U_.transpose() * B;
+  RealMatrix F(n_, n_);
+  F.noalias() = -G * G.transpose();
+  const RealMatrix Fq = opt_.compute_residual ? F : RealMatrix();
+  const double smin =
+      std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
+  bool ok = true;
+  double scale = 1.0;
+#if defined(ASE_USE_LAPACK)
+  if constexpr (lapack_capable) {
+    if (backend_ == LyapunovBackend::lapack) {
+      ok = detail::lyapunov_recursive(T_, F, smin, scale, why);
+    } else {
+      ok = detail::lyapunov_schur_solve(T_, F, smin);
+    }
+  } else {
+    ok = detail::lyapunov_schur_solve(T_, F, smin);
+  }
+#else
+  ok = detail::lyapunov_schur_solve(T_, F, smin);
+#endif
+  if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
+  const MatrixXd CU = C * U_;
+  const MatrixXd W = CU * F;
+  Yo.resize(p, p);
+  Yo.noalias() = W * CU.transpose();
+  detail::symmetrize(Yo);
+  if (opt_.compute_residual) {
+    RealMatrix R(n_, n_);
+    R.noalias() = T_ * F;
+    R += R.transpose().eval();
+    R -= Fq;  // Fq = -G G^T
+    const double den = 2.0 * normA_ * F.norm() + Fq.norm();
+    residual = den > 0 ? R.norm() / den : R.norm();
+  }
+  return ok;
 }
 
 /// \brief One-shot continuous Lyapunov solve \f$A X + X A^T + Q = 0\f$ (Eq. (7.26)).
@@ -1049,6 +1278,8 @@ ASE_INST_ Lyapunov<double, Eigen::Dynamic>& Lyapunov<double, Eigen::Dynamic>::co
 ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
 ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve_transposed<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
 ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve_stein<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+ASE_INST_ Lyapunov<double, Eigen::Dynamic>::OutputResult Lyapunov<double, Eigen::Dynamic>::solve_output<Eigen::VectorXd, Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::VectorXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
+ASE_INST_ Lyapunov<double, Eigen::Dynamic>::OutputResult Lyapunov<double, Eigen::Dynamic>::solve_output<Eigen::MatrixXd, Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
 ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
 ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
 ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
