@@ -52,6 +52,12 @@ if(TARGET ase::io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
 
+# The parameter-study example (docs/scale-out.md): ase_study needs only nlohmann/json; its
+# end-to-end test runs the ase program.
+if(TARGET ase::io)
+  add_subdirectory(study)
+endif()
+
 # The examples run as tests too (under ASan + UBSan in CI), not only compiled: the demo
 # exits non-zero when a result disagrees with its reference, analyze_model when the
 # analysis reports a finding.
