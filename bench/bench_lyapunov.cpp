@@ -3,14 +3,20 @@
 //  * BM_Ours / BM_Slicot: one solve from scratch (Schur form + solve), n in
 //    {4, 8, 16 (fixed-size types); 50, 100, 200, 400 (Dynamic)}; SLICOT's SB03MD
 //    (DICO='C', TRANA='T', JOB='X', FACT='N') solves the same equation.
-//  * BM_Ratio: ours and SB03MD interleaved in the same loop; the counter
-//    `ours/slicot` is the time ratio (< 1: ours is faster).
+//  * BM_Ratio: ours (default options: the LAPACK backend when compiled in, as here when
+//    LAPACK is found; fixed-size types, always the Eigen kernels, at n = 4, 8, 16) and SB03MD
+//    interleaved in the same loop; the counter `ours/slicot` is the time ratio (< 1: ours
+//    is faster).
 //  * BM_Reuse: 20 extra right-hand sides on one Schur form versus 20 solves
 //    from scratch; counter `reuse/scratch`.
 //  * BM_Backends (when ASE_USE_LAPACK is defined): ours with the Eigen backend,
-//    ours with the LAPACK backend (dgees + dtrsyl, LyapunovOptions::backend) and
-//    SB03MD (when ASE_HAVE_SLICOT) interleaved in one loop, n in {16, 50, 100,
-//    200, 400}; counters `eigen/slicot`, `lapack/slicot`, `lapack/eigen`.
+//    ours with the LAPACK backend (dgees + the recursive blocked solve, LyapunovOptions::
+//    backend) and SB03MD (when ASE_HAVE_SLICOT) interleaved in one loop, Dynamic size, n in
+//    {4, 8, 16, 50, 100, 200, 400}; counters `eigen/slicot`, `lapack/slicot`, `lapack/eigen`.
+//  * BM_Output (gust RMS, Eqs. (7.26)-(7.27)): only C X C^T is wanted, C with 10 rows, Q =
+//    b b^T of one input column. Lyapunov::solve_output ((C U) Y (C U)^T, no X) against
+//    solve(b b^T) followed by C X C^T, and against SB03MD followed by C X C^T, in one loop;
+//    counters `output/full`, `output/slicot`, `full/slicot`.
 // The residual is not computed in the timed solves (SB03MD does not compute one);
 // it is checked once per size before timing.
 #include <benchmark/benchmark.h>
@@ -208,6 +214,66 @@ static void BM_Backends(benchmark::State& state) {
 }
 #endif
 
+// C X C^T only (gust RMS): solve_output vs the full solve + C X C^T (and SB03MD + C X C^T).
+static void BM_Output(benchmark::State& state) {
+  const Eigen::Index n = state.range(0), p = 10;
+  const Eigen::MatrixXd A = stable_matrix(n, 1);
+  std::srand(5);
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(n);
+  const Eigen::MatrixXd C = Eigen::MatrixXd::Random(p, n);
+  const Eigen::MatrixXd Q = b * b.transpose();
+  const auto opt = fast_options();
+  {
+    ase::linalg::Lyapunov<> l(A);
+    const Eigen::MatrixXd Yf = C * l.solve(Q).X * C.transpose();
+    const auto out = l.solve_output(b, C);
+    state.counters["rel_diff_output_vs_full"] = (out.X - Yf).norm() / Yf.norm();
+    state.counters["residual_output"] = out.residual;
+  }
+#ifdef ASE_HAVE_SLICOT
+  SlicotWork w{int(n)};
+  int info = 0;
+#endif
+  double t_out = 0, t_full = 0, t_slicot = 0;
+  const int inner = n <= 16 ? 200 : (n <= 50 ? 40 : (n <= 100 ? 8 : 1));
+  Eigen::MatrixXd Y(p, p);
+  for (auto _ : state) {
+    const double t0 = cpu_now();
+    for (int k = 0; k < inner; ++k) {
+      ase::linalg::Lyapunov<> l(A, opt);
+      benchmark::DoNotOptimize(l.solve_output(b, C).X.data());
+    }
+    const double t1 = cpu_now();
+    for (int k = 0; k < inner; ++k) {
+      ase::linalg::Lyapunov<> l(A, opt);
+      const auto r = l.solve(Q);
+      Y.noalias() = C * r.X * C.transpose();
+      benchmark::DoNotOptimize(Y.data());
+    }
+    const double t2 = cpu_now();
+#ifdef ASE_HAVE_SLICOT
+    for (int k = 0; k < inner; ++k) {
+      slicot_once(w, A, Q, &info);
+      Y.noalias() = C * w.c * C.transpose();
+      benchmark::DoNotOptimize(Y.data());
+    }
+#endif
+    const double t3 = cpu_now();
+    t_out += t1 - t0;
+    t_full += t2 - t1;
+    t_slicot += t3 - t2;
+  }
+  const double iters = double(state.iterations()) * inner;
+  state.counters["n"] = double(n);
+  state.counters["output_us"] = 1e6 * t_out / iters;
+  state.counters["full_us"] = 1e6 * t_full / iters;
+  state.counters["output/full"] = t_out / t_full;
+#ifdef ASE_HAVE_SLICOT
+  state.counters["output/slicot"] = t_out / t_slicot;
+  state.counters["full/slicot"] = t_full / t_slicot;
+#endif
+}
+
 // 20 extra right-hand sides: one Schur form reused vs 20 independent solves.
 template <int N>
 static void BM_Reuse(benchmark::State& state) {
@@ -247,9 +313,10 @@ BENCHMARK_TEMPLATE(BM_Ratio, Eigen::Dynamic)->Arg(50)->Arg(100)->Arg(200)->Arg(4
     ->Unit(benchmark::kMillisecond);
 #endif
 #ifdef ASE_USE_LAPACK
-BENCHMARK(BM_Backends)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)
+BENCHMARK(BM_Backends)->Arg(4)->Arg(8)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)
     ->Unit(benchmark::kMillisecond);
 #endif
+BENCHMARK(BM_Output)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_Reuse, 8);
 BENCHMARK_TEMPLATE(BM_Reuse, 16);
 BENCHMARK_TEMPLATE(BM_Reuse, Eigen::Dynamic)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);

@@ -6,6 +6,7 @@
 #   (c) the README's first program and (d) the demo, header-only and compiled mode,
 # and prints each as a ratio to a reference translation unit:
 #   headers and umbrella : ref_eigen_dense.cpp  (#include <Eigen/Dense>, nothing called)
+#   JSON headers         : ref_eigen_json.cpp   (<Eigen/Dense> and <nlohmann/json.hpp>)
 #   first program        : ref_first_program.cpp (the Eigen decompositions and products the first
 #                          program's call graph instantiates, called directly)
 #   demo                 : ref_demo.cpp          (the same for the demo)
@@ -87,6 +88,15 @@ if [ "$quick" = 0 ]; then
   done < <(cd "$root/include" && find ase -name '*.hpp' | sort)
 fi
 row "ase/ase.hpp (umbrella)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense"
+
+# The JSON headers (ase::io and the results writer) against <Eigen/Dense> + nlohmann/json.
+if [ -f /usr/include/nlohmann/json.hpp ]; then
+  read -r jg jc <<<"$(ref "$here/ref_eigen_json.cpp")"
+  row "reference: <Eigen/Dense> + nlohmann/json" "$here/ref_eigen_json.cpp" "$jg" "$jc" "itself"
+  for h in ase/io/model.hpp ase/io/io.hpp ase/analysis/results_json.hpp; do
+    row "$h" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json"
+  done
+fi
 
 read -r fg fc <<<"$(ref "$here/ref_first_program.cpp")"
 row "reference: first program's Eigen" "$here/ref_first_program.cpp" "$fg" "$fc" "itself"

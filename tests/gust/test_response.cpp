@@ -484,3 +484,54 @@ TEST_CASE("response: typical section in Dryden turbulence", "[gust][integration]
     CHECK_THAT(r.mean_square(out), WithinRel(ms_exact, 0.05));
   }
 }
+
+TEST_CASE("response: RMS from the output covariance alone equals the full solve's", "[gust]") {
+  // Covariance::output_only forms [C][X][C]^T as (C U) Y (C U)^T on the Schur form,
+  // without X; the numbers must be those of the state covariance to round-off, and
+  // sensitivity() must give the same derivatives from either response.
+  const Eigen::VectorXd v0 = Eigen::Vector3d(0.1, -0.4, 0.05);
+  for (FilterKind fk : {FilterKind::dryden, FilterKind::von_karman_3}) {
+    const auto full = full_system<double>(v0, fk);
+    const auto red = ase::gust::reduce(full, kReduction);
+    REQUIRE(red.status == ase::Status::ok);
+    const auto rs = ase::gust::analyze(red.system);
+    const auto ro = ase::gust::analyze(red.system, {}, 1e-12, ase::gust::Covariance::output_only);
+    REQUIRE(rs.status == ase::Status::ok);
+    REQUIRE(ro.status == ase::Status::ok);
+    CHECK(ro.X.size() == 0);
+    REQUIRE(ro.rms.size() == rs.rms.size());
+    REQUIRE(ro.Y.rows() == rs.Y.rows());
+    INFO("filter " << int(fk) << ": rel. difference of Y " << (ro.Y - rs.Y).norm() / rs.Y.norm()
+                   << ", residuals " << ro.residual << " / " << rs.residual);
+    CHECK((ro.Y - rs.Y).norm() <= 1e-12 * rs.Y.norm());
+    for (Eigen::Index i = 0; i < rs.rms.size(); ++i)
+      CHECK_THAT(ro.rms(i), ase_test::WithinRel(rs.rms(i), 1e-12));
+    CHECK(ro.residual >= 0.0);
+    CHECK(ro.residual < 1e-13);
+    // sensitivities from the output-only response (X formed inside from the kept Schur form)
+    std::vector<Eigen::MatrixXd> dA, dC;
+    std::vector<Eigen::VectorXd> dB;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::VectorXd e = v0;
+      e(k) += 1.0;
+      const auto fe = full_system<double>(e, fk);
+      Eigen::MatrixXd da, dc;
+      Eigen::VectorXd db;
+      ase::gust::reduce_derivative(red, full, fe.A - full.A, fe.C - full.C, da, db, dc);
+      dA.push_back(da);
+      dB.push_back(db);
+      dC.push_back(dc);
+    }
+    const auto ss = ase::gust::sensitivity(rs, red.system, dA, dC, dB);
+    const auto so = ase::gust::sensitivity(ro, red.system, dA, dC, dB);
+    REQUIRE(ss.status == ase::Status::ok);
+    REQUIRE(so.status == ase::Status::ok);
+    CHECK((so.d_mean_square - ss.d_mean_square).norm() <= 1e-11 * ss.d_mean_square.norm());
+  }
+  // an unstable system gives the same status and no numbers either way
+  const Eigen::VectorXd vu = Eigen::Vector3d(0.0, 5.0, 0.0);  // destabilizing pitch-rate gain
+  const auto sys = ase::gust::reduce(full_system<double>(vu, FilterKind::dryden), kReduction).system;
+  const auto ru = ase::gust::analyze(sys, {}, 1e-12, ase::gust::Covariance::output_only);
+  CHECK(ru.status == ase::Status::unstable);
+  CHECK(ru.rms.size() == 0);
+}

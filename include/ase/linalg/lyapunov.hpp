@@ -91,7 +91,8 @@ namespace ase::linalg::detail {
 /// Order up to which the LAPACK backend's quasi-triangular Lyapunov solve runs ase's
 /// column-oriented kernel (detail::lyapunov_schur_solve) directly; larger problems are
 /// split recursively (detail::lyapunov_recursive) until the diagonal blocks are this small.
-/// Tuned by bench/bench_lyapunov.cpp (BM_Leaf; docs/performance.md).
+/// Measured with bench/bench_lyapunov.cpp built with -DASE_LYAPUNOV_LEAF_ORDER=16, 32, 64,
+/// 128: within the noise of each other from n = 50 to 400 (docs/performance.md).
 #ifndef ASE_LYAPUNOV_LEAF_ORDER
 #define ASE_LYAPUNOV_LEAF_ORDER 64
 #endif
@@ -890,8 +891,8 @@ class Lyapunov {
 
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
-  using VectorXd = ase::detail::dependent<Scalar, Eigen::VectorXd>;
 #if defined(ASE_USE_LAPACK)
+  using VectorXd = ase::detail::dependent<Scalar, Eigen::VectorXd>;
   if constexpr (lapack_capable) {
     if (backend_ == LyapunovBackend::lapack) {
       T_ = A0;
@@ -1031,6 +1032,7 @@ bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::M
     ok = detail::lyapunov_schur_solve(T_, F, smin);
   }
 #else
+  (void)why;  // ase's kernel has nothing to add to the caller's message
   ok = detail::lyapunov_schur_solve(T_, F, smin);
 #endif
   if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
