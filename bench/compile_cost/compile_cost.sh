@@ -11,8 +11,9 @@
 #                          program's call graph instantiates, called directly)
 #   demo                 : ref_demo.cpp          (the same for the demo)
 #
-# usage: bench/compile_cost/compile_cost.sh [--quick] [--no-clang] [--cxx g++] [--clang clang++-14]
+# usage: bench/compile_cost/compile_cost.sh [--quick] [--no-demo] [--no-clang] [--cxx g++] [--clang clang++-14]
 #   --quick     skip (a), the per-header rows
+#   --no-demo   skip (d), the demo rows (the header-only demo alone is 150-220 CPU s with g++)
 # Compiled-mode rows compile with -DASE_COMPILED=1 (what target ase::compiled adds); the library's
 # own objects are not part of a user's edit-compile cycle and are not timed here.
 # Times are CPU seconds (user + system) of one compiler process, which a loaded machine
@@ -23,13 +24,15 @@ root="$(cd "$here/../.." && pwd)"
 cxx=g++
 clang=clang++-14
 quick=0
+demo=1
 for a in "$@"; do
   case "$a" in
     --quick) quick=1 ;;
+    --no-demo) demo=0 ;;
     --no-clang) clang="" ;;
     --cxx=*) cxx="${a#--cxx=}" ;;
     --clang=*) clang="${a#--clang=}" ;;
-    *) echo "usage: $0 [--quick] [--no-clang] [--cxx=g++] [--clang=clang++-14]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick] [--no-demo] [--no-clang] [--cxx=g++] [--clang=clang++-14]" >&2; exit 2 ;;
   esac
 done
 if [ -n "$clang" ] && ! command -v "$clang" >/dev/null 2>&1; then clang=""; fi
@@ -103,6 +106,7 @@ row "reference: first program's Eigen" "$here/ref_first_program.cpp" "$fg" "$fc"
 row "README first program (header-only)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen"
 row "README first program (compiled mode)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen" -DASE_COMPILED=1
 
+[ "$demo" = 1 ] || exit 0
 read -r dg dc <<<"$(ref "$here/ref_demo.cpp")"
 row "reference: demo's Eigen" "$here/ref_demo.cpp" "$dg" "$dc" "itself"
 row "demo (header-only)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen"
