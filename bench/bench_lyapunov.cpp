@@ -173,7 +173,9 @@ static void BM_Backends(benchmark::State& state) {
   const Eigen::MatrixXd A = stable_matrix(n, 1), Q = spd_matrix(n, 2);
   const auto oe = fast_options(LyapunovBackend::eigen), ol = fast_options(LyapunovBackend::lapack);
   {
-    const auto re = ase::linalg::Lyapunov<>(A).solve(Q);
+    ase::linalg::LyapunovOptions chk_eigen;
+    chk_eigen.backend = LyapunovBackend::eigen;
+    const auto re = ase::linalg::Lyapunov<>(A, chk_eigen).solve(Q);
     ase::linalg::LyapunovOptions chk;
     chk.backend = LyapunovBackend::lapack;
     const auto rl = ase::linalg::Lyapunov<>(A, chk).solve(Q);
