@@ -264,7 +264,7 @@ inline json pk_json(const PkResult& r) {
   const Eigen::Index j = pk.first(flutter::CrossingKind::flutter);
   out["first_flutter_velocity"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].speed());
   out["first_flutter_frequency"] = j < 0 ? json(nullptr) : json(pk.crossings[size_t(j)].omega());
-  out["extrapolated"] = pk.extrapolated;
+  out["extrapolated"] = pk.any_extrapolated();
   if (r.comparison) {
     const PkComparison& c = *r.comparison;
     out["comparison"] = {{"velocity_state_space", c.velocity_state_space},

@@ -133,11 +133,29 @@ class BasicQhhSpline {
 /// \brief The cubic spline of Q_hh(ik) in k (see BasicQhhSpline).
 using QhhSpline = BasicQhhSpline<>;
 
+/// \brief How pk_sweep() solves the p-k equation of each mode at each velocity.
+enum class PkSolver {
+  /// Newton on the n_h x n_h flutter matrix (one complex LU per step) with a predictor
+  /// in V; the full eigen-solution (eigen) only at the first velocity and at doubtful
+  /// points (no convergence, a root claimed twice, a jump towards another root,
+  /// a root near the real axis).
+  newton,
+  /// The reference: the fixed point k <- |Im s| b / V, every iteration one full
+  /// eigen-solution of the 2 n_h first-order system (the NASTRAN-style PK).
+  eigen
+};
+
 /// \brief Options of pk_sweep().
 struct PkOptions {
-  int max_iterations = 100;   ///< p-k iterations per mode and velocity
-  double k_tol = 1e-12;       ///< convergence: |Δk| <= k_tol * max(k, k_floor)
-  double k_floor = 1e-6;      ///< absolute floor of the k tolerance (real roots have k = 0)
+  PkSolver solver = PkSolver::newton;  ///< Newton with a predictor (default) or the eigen reference
+  int max_iterations = 100;   ///< eigen solver: p-k iterations per mode and velocity
+  double k_tol = 1e-12;       ///< eigen solver: convergence |Δk| <= k_tol * max(k, k_floor)
+  /// absolute floor of the k tolerance (real roots have k = 0); also the real-root
+  /// tolerance: a root with |Im s| b / V <= k_floor is real (a divergence when it crosses)
+  double k_floor = 1e-6;
+  int newton_iterations = 25;  ///< Newton: steps per mode and velocity before the eigen fallback
+  /// Newton: converged when the step |Δs| <= newton_tol * max(|s|, k_floor V / b)
+  double newton_tol = 1e-11;
   double damping_tol = 1e-8;  ///< neutral band of Re s, as SweepOptions::damping_tol
   bool refine = true;         ///< refine crossings in V (Illinois regula falsi, core/bracketing.hpp)
   int refine_iterations = 80; ///< maximum refinement steps
@@ -149,15 +167,32 @@ struct PkOptions {
 };
 
 /// \brief Result of a p-k sweep.
+///
+/// Row j of every nh x n_points array is mode j, continued from its in-vacuo root
+/// (modes by increasing in-vacuo frequency; real in-vacuo pairs, e.g. rigid-body
+/// modes, one start per pair, last).
 struct PkSweep {
   std::vector<FlightCondition> conditions;  ///< one per sweep point
-  Eigen::MatrixXcd roots;      ///< nh x n_points: the converged root s of each mode
-  Eigen::MatrixXd k;           ///< reduced frequency of each root
+  Eigen::MatrixXcd roots;      ///< nh x n_points: the root s of each mode (Im s >= 0; 0 for real roots)
+  Eigen::MatrixXd k;           ///< reduced frequency |Im s| b / V of each root
   Eigen::MatrixXd damping;     ///< γ = Re s / |Im s| (±inf for real roots)
+  /// nh x n_points: the iteration of the root converged
+  Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> converged;
+  /// nh x n_points: the root's k lies beyond the table (k > k_max, or below the first
+  /// tabulated k by more than the table's first step): Q there is extrapolated
+  Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> extrapolated;
+  /// human-readable warnings (extrapolated roots, per mode; iterations that did not
+  /// converge on an extrapolated k); they do not change status
+  std::vector<std::string> warnings;
   std::vector<Crossing> crossings;  ///< flutter/divergence crossings (branch = mode), by velocity
-  Status status = Status::ok;  ///< not_converged if an iteration failed (see message), no_crossing
+  /// not_converged if the iteration of a root inside the table failed (see message),
+  /// no_crossing if there is no crossing, ok otherwise
+  Status status = Status::ok;
   std::string message;         ///< where an iteration failed
-  bool extrapolated = false;   ///< some converged k fell outside the tabulated range
+  Eigen::Index newton_roots = 0;  ///< roots solved by Newton (PkSolver::newton)
+  Eigen::Index eigen_roots = 0;   ///< roots solved by the full eigen iteration (start, doubtful points)
+  /// True if some root is extrapolated.
+  bool any_extrapolated() const { return extrapolated.size() > 0 && extrapolated.any(); }
   /// Index into crossings of the lowest-speed onset of the given kind, or -1.
   Eigen::Index first(CrossingKind kind = CrossingKind::flutter) const {
     Eigen::Index best = -1;
@@ -168,7 +203,6 @@ struct PkSweep {
     return best;
   }
 };
-
 namespace detail {
 
 /// One p-k solution of one mode at one condition, starting at s0.
@@ -326,23 +360,207 @@ void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Ei
   }
 }
 
+
+/// Newton on the p-k equation F(s) ξ = 0 of one mode at one condition, bordered by
+/// c^H ξ = 1, in the real unknowns (Re s, Im s, ξ):
+///   F(s) = M s² + (B + (q b / V) Q^I(k) / k) s + K + q Q^R(k),  k = |Im s| b / V,
+///   ∂F/∂(Re s) = 2 M s + B + (q b / V) Q^I/k,
+///   ∂F/∂(Im s) = i ∂F/∂(Re s) + (b / V) ((q b / V) d(Q^I/k)/dk s + q dQ^R/dk)
+/// (F is not analytic in s: k depends on |Im s|). One complex LU of F per step: with
+/// u = F⁻¹ ∂F/∂(Re s) ξ, v = F⁻¹ ∂F/∂(Im s) ξ the step (δx, δy) solves the 2 x 2 real
+/// system c^H (δx u + δy v) = -1 and ξ <- -(δx u + δy v). The first step's LU also
+/// gives the start vector by one inverse iteration, ξ0 = F(s0)⁻¹ xi. A real start
+/// (Im s0 == 0) stays real: k = 0, F is a real quadratic matrix polynomial with the
+/// slope Q^I/k -> dQ^I/dk(0), and the same step is taken with one real LU. A complex
+/// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
+/// falls back to the eigen iteration, which decides between the real roots and the
+/// pair). On return xi holds the converged vector.
+template <class Defer = void>
+PkRoot pk_newton(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
+                 const ase::detail::dependent<Defer, Eigen::MatrixXd>& K,
+                 const ase::detail::dependent<Defer, Eigen::MatrixXd>& B, const QhhSpline& Q,
+                 double V, double rho, double b, std::complex<double> s0,
+                 ase::detail::dependent<Defer, Eigen::VectorXcd>& xi, const PkOptions& o) {
+  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
+  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
+  using cd = std::complex<double>;
+  const Eigen::Index nh = K.rows();
+  const double q = 0.5 * rho * V * V, kb = b / V, c1 = q * b / V;
+  PkRoot out;
+  out.s = s0;
+  out.k = std::abs(s0.imag()) * kb;
+  if (xi.size() != nh || !xi.allFinite() || xi.norm() == 0.0) xi = VectorXcd::Ones(nh);
+  const double floor_s = o.k_floor / kb;
+  cd s = s0;
+  if (s0.imag() == 0.0) {
+    // real root: constant coefficients (k = 0)
+    const MatrixXcd Q0 = Q.value(0.0);
+    const MatrixXd K0 = K + q * Q0.real();
+    const MatrixXd D0 = B + c1 * MatrixXd(Q.derivative(0.0).imag());
+    VectorXd z = xi.real();
+    if (z.norm() == 0.0) z = xi.imag();
+    VectorXd c;
+    double x = s0.real();
+    for (int it = 0; it < o.newton_iterations; ++it) {
+      const MatrixXd F = M * (x * x) + D0 * x + K0;
+      const Eigen::PartialPivLU<MatrixXd> lu(F);
+      if (lu.matrixLU().diagonal().cwiseAbs().minCoeff() == 0.0) {
+        // F(x) exactly singular (e.g. the free rigid-body root s = 0 of a table whose
+        // Q(0) has a zero column): x is a root
+        out.s = cd(x, 0.0);
+        out.k = 0.0;
+        out.converged = true;
+        return out;
+      }
+      if (it == 0) {
+        z = lu.solve(z);
+        const double nz = z.norm();
+        if (!std::isfinite(nz) || nz == 0.0) return out;
+        z /= nz;
+        c = z;
+      }
+      const VectorXd u = lu.solve(VectorXd((2.0 * x) * (M * z) + D0 * z));
+      const double cu = c.dot(u);
+      if (!std::isfinite(cu) || cu == 0.0) return out;
+      const double dx = -1.0 / cu;
+      z = -dx * u;
+      x += dx;
+      if (!std::isfinite(x)) return out;
+      if (std::abs(dx) <= o.newton_tol * std::max(std::abs(x), floor_s)) {
+        out.s = cd(x, 0.0);
+        out.k = 0.0;
+        out.converged = true;
+        xi = z.template cast<cd>();
+        return out;
+      }
+    }
+    out.s = cd(x, 0.0);
+    return out;
+  }
+  VectorXcd z = xi, c;
+  for (int it = 0; it < o.newton_iterations; ++it) {
+    if (s.imag() < 0) {  // F(conj s) = conj F(s): keep Im s > 0
+      s = std::conj(s);
+      z = z.conjugate();
+      if (it > 0) c = c.conjugate();
+    }
+    const double k = s.imag() * kb;
+    if (!(k > o.k_floor)) {
+      out.s = s;
+      out.k = k;
+      return out;  // reached the real axis: doubtful
+    }
+    const MatrixXcd Qk = Q.value(k), dQ = Q.derivative(k);
+    const MatrixXd G = Qk.imag() / k;
+    const MatrixXd Gp = (MatrixXd(dQ.imag()) - G) / k;  // d(Q^I/k)/dk
+    const MatrixXd D = B + c1 * G;
+    const MatrixXcd T = M.template cast<cd>() * (2.0 * s) + D.template cast<cd>();
+    MatrixXcd F = M.template cast<cd>() * (s * s) + D.template cast<cd>() * s;
+    F.real() += K + q * Qk.real();
+    const Eigen::PartialPivLU<MatrixXcd> lu(F);
+    if (it == 0) {
+      z = lu.solve(z);
+      const double nz = z.norm();
+      if (!std::isfinite(nz) || nz == 0.0) return out;
+      z /= nz;
+      c = z;
+    }
+    const VectorXcd a = T * z;
+    const VectorXcd w = cd(0.0, 1.0) * a +
+                        kb * ((c1 * Gp).template cast<cd>() * (s * z) +
+                              (q * MatrixXd(dQ.real())).template cast<cd>() * z);
+    const VectorXcd u = lu.solve(a), v = lu.solve(w);
+    const cd al = c.dot(u), be = c.dot(v);  // c^H u, c^H v
+    const double det = al.real() * be.imag() - be.real() * al.imag();
+    if (!std::isfinite(det) || det == 0.0) return out;
+    const double dx = -be.imag() / det, dy = al.imag() / det;
+    z = -(dx * u + dy * v);
+    s += cd(dx, dy);
+    if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
+    out.s = s;
+    if (std::hypot(dx, dy) <= o.newton_tol * std::max(std::abs(s), floor_s)) {
+      if (s.imag() < 0) {
+        s = std::conj(s);
+        z = z.conjugate();
+      }
+      out.s = s;
+      out.k = s.imag() * kb;
+      out.converged = out.k > o.k_floor;
+      xi = z;
+      return out;
+    }
+  }
+  out.k = std::abs(s.imag()) * kb;
+  return out;
+}
+
+/// A root's k beyond the table: above its last k, or below its first by more than its
+/// first step and more than 1 % of its range (a table from k = 0.001 to 10 still covers
+/// a real root, k = 0; one from k = 0.2 to 2 does not).
+inline bool pk_beyond_table(const AeroTable& t, double k) {
+  const Eigen::Index n = t.k.size();
+  if (k > t.k(n - 1) * (1 + 1e-12)) return true;
+  const double step = n >= 2 ? t.k(1) - t.k(0) : 0.0;
+  return k < t.k(0) - std::max(step, 0.01 * (t.k(n - 1) - t.k(0)));
+}
+
+/// Predicted root of a mode at V from its last (up to 3) converged points of the same
+/// kind (all real or all complex): Lagrange polynomial in V; the last root otherwise.
+inline std::complex<double> pk_predict(const std::vector<double>& Vh,
+                                       const std::vector<std::complex<double>>& sh, double V) {
+  const size_t n = sh.size();
+  if (n == 0) return {0.0, 0.0};
+  std::complex<double> p(0.0, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double l = 1;
+    for (size_t m = 0; m < n; ++m)
+      if (m != i) l *= (V - Vh[m]) / (Vh[i] - Vh[m]);
+    p += l * sh[i];
+  }
+  if (sh.back().imag() == 0.0) p = std::complex<double>(p.real(), 0.0);
+  if (!std::isfinite(p.real()) || !std::isfinite(p.imag())) return sh.back();
+  return p;
+}
 }  // namespace detail
 
 /// \brief p-k flutter sweep of one Mach-density case.
 ///
-/// Starts each mode at its in-vacuo root and continues it from velocity to
-/// velocity (the converged root of one velocity starts the next). Crossings of
-/// Re s through zero are found like flutter_sweep()'s (ase::sign_changes) and refined
-/// by the Illinois variant of regula falsi on the velocity (ase::illinois_root).
+/// Starts each mode at its in-vacuo root and continues it from velocity to velocity.
+/// PkSolver::eigen (the reference): the converged root of one velocity starts the
+/// fixed-point iteration of the next, one full eigen-solution per iteration.
+/// PkSolver::newton (default): the first velocity as the reference; then per mode a
+/// predictor (Lagrange in V through the last three roots of the same kind) and Newton
+/// on the n_h x n_h flutter matrix (detail::pk_newton); a root is doubtful, and solved
+/// again by the reference iteration from the previous root, when Newton does not
+/// converge, when the root moved from the prediction by more than half the distance of
+/// the prediction to another mode's prediction or to its own conjugate, or when two
+/// modes converged to one root. Crossings of Re s through zero are found like
+/// flutter_sweep()'s (ase::sign_changes), refined by the Illinois variant of regula falsi
+/// on the velocity (ase::illinois_root), and classified by the root at the crossing
+/// (the refined one; unrefined: the end root nearer the axis): real (k <= k_floor) is
+/// divergence, complex is flutter.
 /// \param structure h-set matrices Mhh, Bhh, Khh (double)
 /// \param table tabulated Q(ik); only its hh block is used
 /// \param sweep velocities, n_dev, density/Mach; its semichord must equal the table's
 template <int NH, int NC>
 PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
                  const AeroTable& table, const SweepCase& sweep, const PkOptions& options = {}) {
+  using cd = std::complex<double>;
   const char* where = "ase::flutter::pk_sweep";
   ASE_THROW_UNLESS(options.threads >= 1,
                    where << ": argument 'options.threads' must be >= 1; found " << options.threads);
+  ASE_THROW_UNLESS(options.solver == PkSolver::newton || options.solver == PkSolver::eigen,
+                   where << ": argument 'options.solver' must be PkSolver::newton or PkSolver::eigen; found "
+                         << int(options.solver));
+  ASE_THROW_UNLESS(options.newton_iterations >= 1 && options.max_iterations >= 1,
+                   where << ": arguments 'options.newton_iterations' and 'options.max_iterations' must be "
+                            ">= 1; found "
+                         << options.newton_iterations << " and " << options.max_iterations);
+  ASE_THROW_UNLESS(options.k_floor > 0 && options.newton_tol > 0,
+                   where << ": arguments 'options.k_floor' and 'options.newton_tol' must be > 0; found "
+                         << options.k_floor << " and " << options.newton_tol);
   const Eigen::Index nh = structure.nh();
   ASE_THROW_UNLESS(table.nh == nh, where << ": argument 'table' must have nh = " << nh
                                          << " (the structure's modes); found nh = " << table.nh);
@@ -364,21 +582,25 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
                                             << lu.rank() << " of " << nh);
   const Eigen::MatrixXd Minv = lu.inverse();
   const double b = table.semichord;
+  const double k_max = table.k(table.k.size() - 1);
   const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
   const Eigen::Index np = V.size();
+  const bool newton = options.solver == PkSolver::newton;
   PkSweep out;
   out.roots.resize(nh, np);
   out.k.resize(nh, np);
   out.damping.resize(nh, np);
+  out.converged.resize(nh, np);
+  out.extrapolated.resize(nh, np);
   // in-vacuo starting roots, one per mode, by increasing frequency
   Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
   A0.topRightCorner(nh, nh).setIdentity();
   A0.bottomLeftCorner(nh, nh) = -Minv * K;
   A0.bottomRightCorner(nh, nh) = -Minv * B;
   Eigen::EigenSolver<Eigen::MatrixXd> es0(A0, false);
-  std::vector<std::complex<double>> start, real_roots;
+  std::vector<cd> start, real_roots;
   for (Eigen::Index j = 0; j < 2 * nh; ++j) {
-    const std::complex<double> e = es0.eigenvalues()(j);
+    const cd e = es0.eigenvalues()(j);
     if (e.imag() > 0) start.push_back(e);
     else if (e.imag() == 0) real_roots.push_back(e);
   }
@@ -387,23 +609,60 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   std::sort(real_roots.begin(), real_roots.end(), [](auto a, auto c) { return std::abs(a) < std::abs(c); });
   for (size_t j = 0; j < real_roots.size(); j += 2) start.push_back(real_roots[j]);
   std::sort(start.begin(), start.end(), [](auto a, auto c) { return a.imag() < c.imag(); });
-  start.resize(size_t(nh), std::complex<double>(0.0, 0.0));
-  std::vector<std::complex<double>> cur(start.begin(), start.end());
+  start.resize(size_t(nh), cd(0.0, 0.0));
+  std::vector<cd> cur(start.begin(), start.end());
+  std::vector<Eigen::VectorXcd> xi(static_cast<size_t>(nh));       // Newton: each mode's last vector
+  std::vector<std::vector<double>> hV(static_cast<size_t>(nh));     // predictor history per mode
+  std::vector<std::vector<cd>> hs(static_cast<size_t>(nh));
+  std::vector<char> doubtful(size_t(nh), 0);
   for (Eigen::Index kpt = 0; kpt < np; ++kpt) {
     const FlightCondition fc = sweep.condition(V(kpt));
     fc.validate(where);
     out.conditions.push_back(fc);
     std::vector<detail::PkRoot> rs(static_cast<size_t>(nh));
-    detail::parallel_for(nh, nt, [&](Eigen::Index j, int w) {
-      rs[size_t(j)] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
-                                      cur[size_t(j)], options);
+    const bool use_newton = newton && kpt > 0;
+    if (use_newton) {
+      std::vector<cd> pred(static_cast<size_t>(nh));
+      for (size_t j = 0; j < size_t(nh); ++j) pred[j] = detail::pk_predict(hV[j], hs[j], fc.velocity);
+      detail::parallel_for(nh, nt, [&](Eigen::Index j, int w) {
+        rs[size_t(j)] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
+                                          pred[size_t(j)], xi[size_t(j)], options);
+      });
+      // doubtful roots (serial, deterministic): no convergence, a jump towards another
+      // prediction or the own conjugate, or a root another mode holds
+      const double floor_s = options.k_floor * fc.velocity / b;
+      for (size_t j = 0; j < size_t(nh); ++j) {
+        const detail::PkRoot& r = rs[j];
+        bool bad = !r.converged;
+        double reach = pred[j].imag() != 0.0 ? 2 * std::abs(pred[j].imag())
+                                             : std::numeric_limits<double>::infinity();
+        for (size_t i = 0; i < size_t(nh); ++i)
+          if (i != j) reach = std::min(reach, std::abs(pred[i] - pred[j]));
+        bad = bad || std::abs(r.s - pred[j]) > 0.5 * reach;
+        for (size_t i = 0; i < size_t(nh) && !bad; ++i)
+          bad = i != j && rs[i].converged &&
+                std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s);
+        doubtful[j] = bad ? 1 : 0;
+      }
+    } else {
+      std::fill(doubtful.begin(), doubtful.end(), char(1));
+    }
+    std::vector<Eigen::Index> redo;
+    for (size_t j = 0; j < size_t(nh); ++j)
+      if (doubtful[j]) redo.push_back(Eigen::Index(j));
+    detail::parallel_for(Eigen::Index(redo.size()), nt, [&](Eigen::Index m, int w) {
+      const size_t j = size_t(redo[size_t(m)]);
+      rs[j] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], options);
     });
+    out.eigen_roots += Eigen::Index(redo.size());
+    out.newton_roots += use_newton ? nh - Eigen::Index(redo.size()) : 0;
     // Two modes on one root (rigid-body modes start together at s = 0): the later mode
     // is restarted from the unclaimed roots of the system at its k, nearest first.
     detail::pk_separate(Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, options);
     for (Eigen::Index j = 0; j < nh; ++j) {
       const detail::PkRoot& r = rs[size_t(j)];
-      if (!r.converged && out.status == Status::ok) {
+      const bool beyond = detail::pk_beyond_table(table, r.k);
+      if (!r.converged && !beyond && out.status == Status::ok) {
         std::ostringstream os;
         os << where << ": p-k iteration of mode " << j << " (in-vacuo root " << start[size_t(j)]
            << ") did not converge at V = " << fc.velocity << ": "
@@ -413,30 +672,74 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
         out.status = Status::not_converged;
         out.message = os.str();
       }
-      out.extrapolated = out.extrapolated || r.extrapolated;
+      if (!r.converged && beyond) {
+        std::ostringstream os;
+        os << "mode " << j << ": the p-k iteration did not converge at V = " << fc.velocity << " where k = "
+           << r.k << " lies beyond the table (k from " << table.k(0) << " to " << k_max
+           << "); last root s = " << r.s;
+        out.warnings.push_back(os.str());
+      }
+      // history for the predictor: converged roots of one kind, consecutive
+      auto& Vh = hV[size_t(j)];
+      auto& sh = hs[size_t(j)];
+      if (!r.converged || (!sh.empty() && (sh.back().imag() == 0.0) != (r.s.imag() == 0.0))) {
+        Vh.clear();
+        sh.clear();
+      }
+      if (r.converged) {
+        Vh.push_back(fc.velocity);
+        sh.push_back(r.s);
+        if (sh.size() > 3) {
+          Vh.erase(Vh.begin());
+          sh.erase(sh.begin());
+        }
+      }
       cur[size_t(j)] = r.s;
       out.roots(j, kpt) = r.s;
       out.k(j, kpt) = r.k;
       out.damping(j, kpt) = damping(r.s);
+      out.converged(j, kpt) = r.converged;
+      out.extrapolated(j, kpt) = beyond;
     }
+  }
+  // one warning per mode with extrapolated roots: the k and velocity range
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    Eigen::Index n_ex = 0, first = -1, last_ex = -1;
+    double kmx = 0;
+    for (Eigen::Index kpt = 0; kpt < np; ++kpt)
+      if (out.extrapolated(j, kpt)) {
+        ++n_ex;
+        if (first < 0) first = kpt;
+        last_ex = kpt;
+        kmx = std::max(kmx, out.k(j, kpt));
+      }
+    if (n_ex == 0) continue;
+    std::ostringstream os;
+    os << "mode " << j << ": k up to " << kmx << " beyond the table (k from " << table.k(0) << " to " << k_max
+       << ") at " << n_ex << " of " << np << " velocities, from V = " << V(first) << " to V = " << V(last_ex)
+       << ": Q(ik) extrapolated (linear run-out of the spline)";
+    out.warnings.push_back(os.str());
   }
   // crossings: sign changes of Re s along each mode (core/bracketing.hpp); a root is
   // neutral while |Re s| <= damping_tol |Im s| (a real root only at Re s = 0)
+  const auto is_real = [&](cd s, double vel) { return std::abs(s.imag()) * b / vel <= options.k_floor; };
   std::vector<Eigen::Index> last;  // per crossing: its last point before the sign change
   for (Eigen::Index j = 0; j < nh; ++j) {
     const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
-      const std::complex<double> s = out.roots(j, kpt);
-      const bool is_real = s.imag() == 0.0;
-      if (is_real ? s.real() != 0.0 : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
+      const cd s = out.roots(j, kpt);
+      const bool real = s.imag() == 0.0;
+      if (real ? s.real() != 0.0 : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
         return s.real() > 0 ? SampleSign::positive : SampleSign::negative;
       return SampleSign::neutral;
     });
     for (const SignChange& ch : scan.changes) {
       const Eigen::Index kpt = ch.hi, lk = ch.lo;
-      const std::complex<double> s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      const cd s = out.roots(j, kpt), sa0 = out.roots(j, lk);
       Crossing c;
-      c.kind = (s.imag() == 0.0 && sa0.imag() == 0.0) ? CrossingKind::divergence
-                                                       : CrossingKind::flutter;
+      // the end root nearer the axis decides until the refinement gives the root at it
+      const bool near_hi = std::abs(s.real()) < std::abs(sa0.real());
+      c.kind = is_real(near_hi ? s : sa0, near_hi ? V(kpt) : V(lk)) ? CrossingKind::divergence
+                                                                     : CrossingKind::flutter;
       c.onset = ch.rising;
       c.loop = Loop::open;
       c.branch = j;
@@ -458,12 +761,14 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       Crossing& c = out.crossings[size_t(m)];
       const QhhSpline& Q = Qw[size_t(w)];
       const Eigen::Index j = c.branch, kpt = c.point, lk = last[size_t(m)];
-      const std::complex<double> s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      const cd s = out.roots(j, kpt), sa0 = out.roots(j, lk);
       {
         // Illinois on Re s(V), each trial started from the root interpolated between
-        // the bracket ends; a p-k iteration that does not converge stops the refinement
-        // (the ends and the root at each are kept by BracketEnds, core/bracketing.hpp)
-        BracketEnds<double, std::complex<double>> ends;
+        // the bracket ends (Newton, the eigen iteration where Newton fails or leaves
+        // the bracket's neighbourhood); a p-k iteration that does not converge stops
+        // the refinement (the ends and the root at each are kept by BracketEnds,
+        // core/bracketing.hpp)
+        BracketEnds<double, cd> ends;
         ends.a = V(lk);
         ends.b = V(kpt);
         ends.at_a = sa0;
@@ -474,8 +779,17 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
           ends.x = vm;
           const FlightCondition cm = sweep.condition(vm);
           const double tt = (vm - ends.a) / (ends.b - ends.a);
-          const detail::PkRoot r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b,
-                                                   ends.at_a + tt * (ends.at_b - ends.at_a), options);
+          cd s0 = ends.at_a + tt * (ends.at_b - ends.at_a);
+          // both ends real: the start is real
+          if (ends.at_a.imag() == 0.0 && ends.at_b.imag() == 0.0) s0 = cd(s0.real(), 0.0);
+          detail::PkRoot r;
+          if (newton) {
+            Eigen::VectorXcd z;
+            r = detail::pk_newton(M, K, B, Q, cm.velocity, cm.density, b, s0, z, options);
+            const double reach = std::abs(ends.at_b - ends.at_a) + 1e-6 * std::abs(s0);
+            if (r.converged && std::abs(r.s - s0) > reach) r.converged = false;
+          }
+          if (!r.converged) r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b, s0, options);
           if (!r.converged) return std::numeric_limits<double>::quiet_NaN();
           ends.at_x = r.s;
           return ends.at_x.real();
@@ -484,12 +798,15 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
         bo.rel_tol = options.refine_tol;
         bo.max_iter = options.refine_iterations;
         const BracketRoot<double> r = illinois_root(re_root, V(lk), V(kpt), sa0.real(), s.real(), bo, ends);
-        const std::complex<double> lm = ends.at_x;
+        const cd lm = ends.at_x;
         // a failed p-k iteration is not_converged, as the sweep's own status
         c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
         if (r.status == Status::ok) {
           c.velocity_refined = r.x;
+          // classified by the root at the crossing
+          c.kind = is_real(lm, r.x) ? CrossingKind::divergence : CrossingKind::flutter;
           c.frequency_refined = c.kind == CrossingKind::divergence ? 0.0 : std::abs(lm.imag());
+          if (c.kind == CrossingKind::divergence) c.frequency = 0.0;
           c.condition = sweep.condition(r.x);
         }
       }
@@ -499,7 +816,6 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   if (out.crossings.empty() && out.status == Status::ok) out.status = Status::no_crossing;
   return out;
 }
-
 /// \brief p-k sweeps of several Mach-density cases at once: element i equals
 /// pk_sweep(structure, table, cases[i], options) bit for bit. With at least as many cases
 /// as options.threads the cases run in parallel, one thread each; otherwise one after
