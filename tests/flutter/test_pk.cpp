@@ -62,7 +62,9 @@ TEST_CASE("p-k on the exact Theodorsen table reproduces the exact flutter and di
   const Eigen::Index d = pk.first(fl::CrossingKind::divergence);
   REQUIRE(d >= 0);
   CHECK_THAT(pk.crossings[size_t(d)].speed(), ase_test::WithinRel(2 * std::sqrt(2.0), 1e-8));
-  CHECK_FALSE(pk.extrapolated);
+  CHECK_FALSE(pk.any_extrapolated());
+  CHECK(pk.warnings.empty());
+  CHECK(pk.converged.all());
 }
 
 TEST_CASE("state-space vs p-k: equal on the fitted table, the fit error on the exact table",
@@ -114,7 +116,13 @@ namespace test_pk {
 void require_identical(const fl::PkSweep& a, const fl::PkSweep& b) {
   REQUIRE(a.status == b.status);
   CHECK(a.message == b.message);
-  CHECK(a.extrapolated == b.extrapolated);
+  CHECK(a.warnings == b.warnings);
+  CHECK(a.newton_roots == b.newton_roots);
+  CHECK(a.eigen_roots == b.eigen_roots);
+  REQUIRE(a.extrapolated.rows() == b.extrapolated.rows());
+  REQUIRE(a.extrapolated.cols() == b.extrapolated.cols());
+  CHECK((a.extrapolated == b.extrapolated).all());
+  CHECK((a.converged == b.converged).all());
   REQUIRE(a.roots.cols() == b.roots.cols());
   REQUIRE(a.roots.rows() == b.roots.rows());
   CHECK((a.roots.array() == b.roots.array()).all());
@@ -279,16 +287,20 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
   // measured: 165.79 m/s, 42.56 rad/s (k-method 165.77): spline interpolation in k only
   CHECK(std::abs(f.speed() / ref.speed - 1) < 1e-3);
   CHECK(std::abs(f.omega() / ref.frequency - 1) < 5e-3);
-  // Known limit: the short-period root does not settle at some low velocities; the
-  // status says so, naming the mode, its start root, the velocity and the reason.
-  if (pk.status != ase::Status::ok) {
-    CHECK(pk.status == ase::Status::not_converged);
-    CHECK_THAT(pk.message, Catch::Matchers::Contains("p-k iteration of mode "));
-    CHECK_THAT(pk.message, Catch::Matchers::Contains("(in-vacuo root "));
-    CHECK_THAT(pk.message, Catch::Matchers::Contains("did not converge at V = "));
-    CHECK_THAT(pk.message, Catch::Matchers::Contains("the reduced frequency still changes after max_iterations") ||
-                               Catch::Matchers::Contains("it shares its root with another mode"));
-    CHECK_THAT(pk.message, Catch::Matchers::Contains("last root s = "));
+  // Newton (the default) converges every root, the short period included; the eigen
+  // reference iteration does not settle for the short period at 33 m/s (its fixed point
+  // oscillates): then the status says so, naming the mode, its start root and the velocity
+  CHECK(pk.status == ase::Status::ok);
+  CHECK(pk.converged.all());
+  fl::PkOptions oe;
+  oe.solver = fl::PkSolver::eigen;
+  const fl::PkSweep pe = fl::pk_sweep(m.structure, m.table, c, oe);
+  if (pe.status != ase::Status::ok) {
+    CHECK(pe.status == ase::Status::not_converged);
+    CHECK_THAT(pe.message, Catch::Matchers::Contains("p-k iteration of mode "));
+    CHECK_THAT(pe.message, Catch::Matchers::Contains("(in-vacuo root "));
+    CHECK_THAT(pe.message, Catch::Matchers::Contains("did not converge at V = "));
+    CHECK_THAT(pe.message, Catch::Matchers::Contains("last root s = "));
   }
   // threads: the modes of each velocity in parallel, the rigid-body separation serial
   fl::PkOptions o3;
@@ -296,3 +308,198 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
   test_pk::require_identical(pk, fl::pk_sweep(m.structure, m.table, c, o3));
 }
 #endif
+
+// ---- Newton p-k (PkSolver::newton) against the eigen reference; classification; rigid bodies
+#include "flutter/pk_models.hpp"
+#include <fstream>
+#if __has_include("ase/io/op4.hpp")
+#include "ase/io/op4.hpp"
+#endif
+
+namespace test_pk {
+// The residual sigma_min(F(s)) / sigma_max(F(s)) of the p-k matrix at a root.
+double pk_residual(const ase::modal::GeneralizedMatrices<double>& st, const ase::AeroTable& t, double V,
+                   double rho, cd s) {
+  const fl::QhhSpline Q(t);
+  const double q = 0.5 * rho * V * V, b = t.semichord, k = std::abs(s.imag()) * b / V;
+  const Eigen::MatrixXcd Qk = Q.value(k);
+  const Eigen::MatrixXd G = k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
+  Eigen::MatrixXcd F = st.Mhh.cast<cd>() * (s * s) + (st.Bhh + (q * b / V) * G).cast<cd>() * s;
+  F.real() += st.Khh + q * Qk.real();
+  const Eigen::JacobiSVD<Eigen::MatrixXcd> sv(F);
+  return sv.singularValues()(F.rows() - 1) / sv.singularValues()(0);
+}
+// Newton and eigen p-k: every root equal to 1e-8 relative to |s| (floor 1e-8 V/b), or,
+// where the reference eigen-solution is less accurate (a near-double real root: its
+// error is ~sqrt(eps)), Newton's root has the smaller residual and agrees to 1e-5;
+// crossings equal. Returns the largest relative difference.
+template <class St>
+double same_as_reference(const St& st, const ase::AeroTable& t, const fl::SweepCase& c, int threads = 1) {
+  fl::PkOptions on, oe;
+  on.threads = threads;
+  oe.solver = fl::PkSolver::eigen;
+  const fl::PkSweep a = fl::pk_sweep(st, t, c, on), e = fl::pk_sweep(st, t, c, oe);
+  REQUIRE(a.roots.cols() == e.roots.cols());
+  CHECK(a.newton_roots > 0);
+  double worst = 0;
+  ase::modal::GeneralizedMatrices<double> g;
+  g.Mhh = st.Mhh;
+  g.Khh = st.Khh;
+  g.Bhh = st.Bhh;
+  for (Eigen::Index p = 0; p < a.roots.cols(); ++p)
+    for (Eigen::Index j = 0; j < a.roots.rows(); ++j) {
+      if (!e.converged(j, p)) continue;  // the reference did not settle: nothing to compare
+      const double V = a.conditions[size_t(p)].velocity;
+      const double scale = std::max(std::abs(e.roots(j, p)), 1e-8 * V / t.semichord);
+      const double d = std::abs(a.roots(j, p) - e.roots(j, p)) / scale;
+      worst = std::max(worst, d);
+      if (d <= 1e-8) continue;
+      INFO("mode " << j << " V " << V << ": newton " << a.roots(j, p) << " eigen " << e.roots(j, p));
+      CHECK(d < 1e-5);
+      const double rho = a.conditions[size_t(p)].density;
+      CHECK(pk_residual(g, t, V, rho, a.roots(j, p)) < pk_residual(g, t, V, rho, e.roots(j, p)));
+    }
+  REQUIRE(a.crossings.size() == e.crossings.size());
+  for (size_t i = 0; i < a.crossings.size(); ++i) {
+    CHECK(a.crossings[i].kind == e.crossings[i].kind);
+    CHECK(a.crossings[i].branch == e.crossings[i].branch);
+    CHECK_THAT(a.crossings[i].speed(), ase_test::WithinRel(e.crossings[i].speed(), 1e-8));
+    CHECK(std::abs(a.crossings[i].omega() - e.crossings[i].omega()) <= 1e-8 * std::max(1.0, e.crossings[i].omega()));
+  }
+  return worst;
+}
+}  // namespace test_pk
+
+TEST_CASE("p-k Newton = the eigen reference: typical sections, free plunge, random 20 modes, threads",
+          "[flutter][pk][newton]") {
+  const ase_test::Section s;
+  const ase::AeroTable tab = ase_test::section_table(s, Eigen::VectorXd::LinSpaced(51, 0.0, 2.5));
+  CHECK(test_pk::same_as_reference(ase_test::section_structure(s), tab, section_case()) < 1e-10);
+  // random exact rational model, 20 modes, 8 velocities
+  const ase_test::RationalPkModel r = ase_test::rational_pk_model(20, 11u, {50.0});
+  fl::SweepCase c;
+  c.velocities.resize(2);
+  c.velocities << 2.0, 16.0;
+  c.n_dev = 7;
+  c.density = 1.0;
+  c.semichord = 1.0;
+  const double d = test_pk::same_as_reference(r.structure, r.table, c, 2);
+  std::cout << "[flutter] p-k Newton vs eigen, 20 random modes: largest root difference " << d << "\n";
+  CHECK(d < 1e-8);
+  fl::PkOptions o1, o3;
+  o3.threads = 3;
+  test_pk::require_identical(fl::pk_sweep(r.structure, r.table, c, o1), fl::pk_sweep(r.structure, r.table, c, o3));
+}
+
+TEST_CASE("p-k: a real root through zero is divergence, at the exact speed det(K + q Q(0)) = 0",
+          "[flutter][pk][newton]") {
+  // 8 modes; q = 50 and 120 (V = 10, sqrt(240)). At V = 10 the root of mode 1 is complex
+  // (frequency 1.7) at the sweep point before and real (+1.36) at the one after: the
+  // root at the crossing decides (the old rule, both ends real, called it flutter).
+  const ase_test::RationalPkModel r = ase_test::rational_pk_model(8, 7u, {50.0, 120.0});
+  fl::SweepCase c;
+  c.velocities.resize(2);
+  c.velocities << 1.0, 20.0;
+  c.n_dev = 56;
+  c.density = 1.0;
+  c.semichord = 1.0;
+  for (fl::PkSolver solver : {fl::PkSolver::newton, fl::PkSolver::eigen}) {
+    fl::PkOptions o;
+    o.solver = solver;
+    const fl::PkSweep pk = fl::pk_sweep(r.structure, r.table, c, o);
+    REQUIRE(pk.status == ase::Status::ok);
+    CHECK(pk.converged.all());
+    std::vector<double> div;
+    for (const fl::Crossing& x : pk.crossings) {
+      CHECK(x.refine_status == ase::Status::ok);
+      if (x.kind == fl::CrossingKind::divergence && x.onset) {
+        div.push_back(x.speed());
+        CHECK(x.omega() == 0.0);
+      }
+    }
+    CHECK(pk.first(fl::CrossingKind::flutter) < 0);  // nothing here flutters
+    REQUIRE(div.size() == 2);
+    CHECK_THAT(div[0], ase_test::WithinRel(10.0, 1e-10));
+    CHECK_THAT(div[1], ase_test::WithinRel(std::sqrt(240.0), 1e-10));
+    // the modes above k_max = 2 at low speed: extrapolated, a warning, status ok
+    CHECK(pk.extrapolated(7, 0));
+    CHECK_FALSE(pk.extrapolated(0, 0));
+    REQUIRE_FALSE(pk.warnings.empty());
+    CHECK_THAT(pk.warnings.back(), Catch::Matchers::Contains("mode 7: k up to"));
+    CHECK_THAT(pk.warnings.back(), Catch::Matchers::Contains("beyond the table (k from 0 to 2)"));
+    CHECK(pk.any_extrapolated());
+  }
+}
+
+#if __has_include("ase/models/strip_wing.hpp") && __has_include("ase/models/typical_section.hpp")
+TEST_CASE("p-k rigid-body modes: every mode its own root (free-free wing, free-plunge section)",
+          "[flutter][pk][newton][pipeline]") {
+  // free plunge: omega_h = 0, the plunge root s = 0 stays a root at every speed
+  ase::models::TypicalSectionParams p;
+  p.omega_ratio = 0.0;
+  const ase::models::ModelData fp = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(41, 0.0, 2.0));
+  fl::SweepCase c;
+  c.velocities = Eigen::VectorXd::LinSpaced(6, 0.5, 3.0) * fp.reference_speed;
+  c.n_dev = 10;
+  c.density = fp.density;
+  c.semichord = fp.semichord;
+  CHECK(test_pk::same_as_reference(fp.structure, fp.table, c) < 1e-10);
+  const fl::PkSweep a = fl::pk_sweep(fp.structure, fp.table, c);
+  REQUIRE(a.status == ase::Status::ok);
+  CHECK(a.converged.all());
+  CHECK(a.first() >= 0);  // the pitch-plunge flutter of the free section
+  // free-free strip wing: two rigid-body modes (one start at s = 0 each), short period
+  const ase::models::ModelData m = ase::models::free_free_strip_wing();
+  fl::SweepCase cw;
+  cw.velocities = Eigen::VectorXd::LinSpaced(13, 20.0, 260.0);
+  cw.n_dev = 2;
+  cw.density = m.density;
+  cw.semichord = m.semichord;
+  const double d = test_pk::same_as_reference(m.structure, m.table, cw);
+  std::cout << "[flutter] p-k Newton vs eigen, free-free strip wing: largest root difference " << d << "\n";
+  const fl::PkSweep w = fl::pk_sweep(m.structure, m.table, cw);
+  REQUIRE(w.status == ase::Status::ok);
+  CHECK(w.converged.all());
+  for (Eigen::Index pt = 0; pt < w.roots.cols(); ++pt)
+    for (Eigen::Index i = 0; i < w.roots.rows(); ++i)
+      for (Eigen::Index j = i + 1; j < w.roots.rows(); ++j)
+        CHECK(std::abs(w.roots(i, pt) - w.roots(j, pt)) > 1e-6 * std::max(std::abs(w.roots(i, pt)), 1e-3));
+  // the short period (mode 1): a stable oscillatory root at low speed
+  CHECK(w.roots(1, 0).imag() > 0);
+  CHECK(w.roots(1, 0).real() < 0);
+}
+
+#endif
+
+TEST_CASE("p-k Newton = the eigen reference on the BAH wing (NASTRAN HA145B)", "[flutter][pk][newton][data]") {
+#if __has_include("ase/io/op4.hpp")
+  const std::string path = std::string(ASE_SHARED_DATA_DIR) + "/bah-wing-ha145b.op4";
+  if (!std::ifstream(path).good()) {
+    WARN("skipped: " << path << " not found");
+    return;
+  }
+  const ase::io::Op4File f = ase::io::read_op4(path);
+  ase::modal::GeneralizedMatrices<double> s;
+  s.Mhh = f.find("MHH").at(0)->real();
+  s.Khh = f.find("KHH").at(0)->real();
+  const Eigen::Index n = s.Mhh.rows();
+  s.Bhh = Eigen::MatrixXd::Zero(n, n);
+  s.Mhc = Eigen::MatrixXd::Zero(n, 0);
+  s.psi = Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd k(7);
+  k << 0.000001, 0.001, 0.05, 0.1, 0.2, 0.5, 1.0;
+  const ase::AeroTable t = ase::io::split_aero_table(*f.find("QHHL").at(0), k, 65.616);
+  fl::SweepCase sw;
+  sw.velocities.resize(8);
+  sw.velocities << 2000, 6000, 10000, 14000, 18000, 22000, 26000, 30000;
+  sw.n_dev = 4;
+  sw.density = 1.1092e-7;
+  sw.semichord = 65.616;
+  const double d = test_pk::same_as_reference(s, t, sw);
+  std::cout << "[flutter] p-k Newton vs eigen, BAH wing: largest root difference " << d << "\n";
+  const fl::PkSweep pk = fl::pk_sweep(s, t, sw);
+  const Eigen::Index i = pk.first();
+  REQUIRE(i >= 0);
+  CHECK_THAT(pk.crossings[size_t(i)].speed(), ase_test::WithinRel(12882.6, 1e-4));  // issue 13
+#endif
+}

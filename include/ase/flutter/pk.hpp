@@ -535,8 +535,9 @@ inline std::complex<double> pk_predict(const std::vector<double>& Vh,
 /// on the n_h x n_h flutter matrix (detail::pk_newton); a root is doubtful, and solved
 /// again by the reference iteration from the previous root, when Newton does not
 /// converge, when the root moved from the prediction by more than half the distance of
-/// the prediction to another mode's prediction or to its own conjugate, or when two
-/// modes converged to one root. Crossings of Re s through zero are found like
+/// the prediction to another mode's prediction or to its own conjugate, when another
+/// mode's new root lies nearer to the mode's previous root (mode switching), or when
+/// two modes converged to one root. Crossings of Re s through zero are found like
 /// flutter_sweep()'s (ase::sign_changes), refined by the Illinois variant of regula falsi
 /// on the velocity (ase::illinois_root), and classified by the root at the crossing
 /// (the refined one; unrefined: the end root nearer the axis): real (k <= k_floor) is
@@ -629,7 +630,8 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
                                           pred[size_t(j)], xi[size_t(j)], options);
       });
       // doubtful roots (serial, deterministic): no convergence, a jump towards another
-      // prediction or the own conjugate, or a root another mode holds
+      // prediction or the own conjugate, another mode's new root nearer to the previous
+      // root (mode switching), or a root another mode holds
       const double floor_s = options.k_floor * fc.velocity / b;
       for (size_t j = 0; j < size_t(nh); ++j) {
         const detail::PkRoot& r = rs[j];
@@ -639,6 +641,9 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
         for (size_t i = 0; i < size_t(nh); ++i)
           if (i != j) reach = std::min(reach, std::abs(pred[i] - pred[j]));
         bad = bad || std::abs(r.s - pred[j]) > 0.5 * reach;
+        // mode switching: another mode's new root nearer to this mode's previous root
+        const double own = std::abs(r.s - cur[j]);
+        for (size_t i = 0; i < size_t(nh) && !bad; ++i) bad = i != j && std::abs(rs[i].s - cur[j]) < own;
         for (size_t i = 0; i < size_t(nh) && !bad; ++i)
           bad = i != j && rs[i].converged &&
                 std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s);
@@ -723,12 +728,46 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   // crossings: sign changes of Re s along each mode (core/bracketing.hpp); a root is
   // neutral while |Re s| <= damping_tol |Im s| (a real root only at Re s = 0)
   const auto is_real = [&](cd s, double vel) { return std::abs(s.imag()) * b / vel <= options.k_floor; };
+  // A real root through zero is s = 0, k = 0: F(0) = K + q Q^R(0) singular, i.e. q a
+  // real positive eigenvalue of K ξ = -q Q^R(0) ξ (the divergence pressures, computed
+  // once, only if some crossing has a real end root)
+  std::vector<double> q_div;
+  bool have_q_div = false;
+  const auto divergence_pressures = [&]() -> const std::vector<double>& {
+    if (have_q_div) return q_div;
+    have_q_div = true;
+    const Eigen::MatrixXd QR0 = Qw[0].value(0.0).real();
+    Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ge(K, Eigen::MatrixXd(-QR0), false);
+    if (ge.info() != Eigen::Success) return q_div;
+    for (Eigen::Index i = 0; i < nh; ++i) {
+      const cd a = ge.alphas()(i);
+      const double be = ge.betas()(i);
+      if (be == 0.0 || std::abs(a.imag()) > 1e-10 * std::abs(a)) continue;
+      const double qq = a.real() / be;
+      if (std::isfinite(qq) && qq > 0) q_div.push_back(qq);
+    }
+    std::sort(q_div.begin(), q_div.end());
+    return q_div;
+  };
+  // the divergence pressure inside [q(V_lo), q(V_hi)] nearest to q at V_mid, or -1
+  const auto q_in = [&](double v_lo, double v_hi, double v_mid) {
+    const auto qof = [&](double v) { const FlightCondition f = sweep.condition(v); return 0.5 * f.density * v * v; };
+    const double q_lo = std::min(qof(v_lo), qof(v_hi)), q_hi = std::max(qof(v_lo), qof(v_hi)), qm = qof(v_mid);
+    double best = -1;
+    for (double qq : divergence_pressures())
+      if (qq >= q_lo * (1 - 1e-12) && qq <= q_hi * (1 + 1e-12) &&
+          (best < 0 || std::abs(qq - qm) < std::abs(best - qm)))
+        best = qq;
+    return best;
+  };
   std::vector<Eigen::Index> last;  // per crossing: its last point before the sign change
   for (Eigen::Index j = 0; j < nh; ++j) {
     const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
       const cd s = out.roots(j, kpt);
       const bool real = s.imag() == 0.0;
-      if (real ? s.real() != 0.0 : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
+      // a real root within round-off of zero (a free rigid-body root) is neutral
+      const double zero = 1e-12 * V(kpt) / b;
+      if (real ? std::abs(s.real()) > zero : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
         return s.real() > 0 ? SampleSign::positive : SampleSign::negative;
       return SampleSign::neutral;
     });
@@ -738,8 +777,11 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       Crossing c;
       // the end root nearer the axis decides until the refinement gives the root at it
       const bool near_hi = std::abs(s.real()) < std::abs(sa0.real());
-      c.kind = is_real(near_hi ? s : sa0, near_hi ? V(kpt) : V(lk)) ? CrossingKind::divergence
-                                                                     : CrossingKind::flutter;
+      const bool real_end = is_real(s, V(kpt)) || is_real(sa0, V(lk));
+      c.kind = is_real(near_hi ? s : sa0, near_hi ? V(kpt) : V(lk)) ||
+                       (real_end && q_in(V(lk), V(kpt), 0.5 * (V(lk) + V(kpt))) > 0)
+                   ? CrossingKind::divergence
+                   : CrossingKind::flutter;
       c.onset = ch.rising;
       c.loop = Loop::open;
       c.branch = j;
@@ -762,6 +804,24 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       const QhhSpline& Q = Qw[size_t(w)];
       const Eigen::Index j = c.branch, kpt = c.point, lk = last[size_t(m)];
       const cd s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      if (c.kind == CrossingKind::divergence) {
+        // the root at the crossing is s = 0: V where q(V) is the divergence pressure
+        const double qd = q_in(V(lk), V(kpt), c.velocity);
+        if (qd > 0) {
+          const auto g = [&](double v) { const FlightCondition f = sweep.condition(v); return 0.5 * f.density * v * v - qd; };
+          BracketOptions bo;
+          bo.rel_tol = options.refine_tol;
+          bo.max_iter = options.refine_iterations;
+          const BracketRoot<double> r = illinois_root(g, V(lk), V(kpt), g(V(lk)), g(V(kpt)), bo);
+          c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
+          if (r.status == Status::ok) {
+            c.velocity_refined = r.x;
+            c.frequency_refined = 0.0;
+            c.condition = sweep.condition(r.x);
+          }
+          return;
+        }
+      }
       {
         // Illinois on Re s(V), each trial started from the root interpolated between
         // the bracket ends (Newton, the eigen iteration where Newton fails or leaves
