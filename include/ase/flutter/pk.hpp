@@ -154,7 +154,8 @@ struct PkOptions {
   /// tolerance: a root with |Im s| b / V <= k_floor is real (a divergence when it crosses)
   double k_floor = 1e-6;
   int newton_iterations = 25;  ///< Newton: steps per mode and velocity before the eigen fallback
-  /// Newton: converged when the step |Δs| <= newton_tol * max(|s|, k_floor V / b)
+  /// Newton: converged when the step |Δs| <= newton_tol * max(|s|, k_floor V / b), or when
+  /// the quadratic estimate of the remaining error, |Δs|³ / |Δs_prev|², is below a tenth of that
   double newton_tol = 1e-11;
   double damping_tol = 1e-8;  ///< neutral band of Re s, as SweepOptions::damping_tol
   bool refine = true;         ///< refine crossings in V (Illinois regula falsi, core/bracketing.hpp)
@@ -402,7 +403,7 @@ PkRoot pk_newton(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
     VectorXd z = xi.real();
     if (z.norm() == 0.0) z = xi.imag();
     VectorXd c;
-    double x = s0.real();
+    double x = s0.real(), prev_step = 0;
     for (int it = 0; it < o.newton_iterations; ++it) {
       const MatrixXd F = M * (x * x) + D0 * x + K0;
       const Eigen::PartialPivLU<MatrixXd> lu(F);
@@ -428,7 +429,11 @@ PkRoot pk_newton(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
       z = -dx * u;
       x += dx;
       if (!std::isfinite(x)) return out;
-      if (std::abs(dx) <= o.newton_tol * std::max(std::abs(x), floor_s)) {
+      const double tol = o.newton_tol * std::max(std::abs(x), floor_s), st = std::abs(dx);
+      // quadratic convergence: the error after this step is about st^3 / st_prev^2
+      const bool quad = it > 0 && st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step;
+      prev_step = st;
+      if (st <= tol || quad) {
         out.s = cd(x, 0.0);
         out.k = 0.0;
         out.converged = true;
@@ -440,6 +445,7 @@ PkRoot pk_newton(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
     return out;
   }
   VectorXcd z = xi, c;
+  double prev_step = 0;
   for (int it = 0; it < o.newton_iterations; ++it) {
     if (s.imag() < 0) {  // F(conj s) = conj F(s): keep Im s > 0
       s = std::conj(s);
@@ -480,7 +486,10 @@ PkRoot pk_newton(const ase::detail::dependent<Defer, Eigen::MatrixXd>& M,
     s += cd(dx, dy);
     if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
     out.s = s;
-    if (std::hypot(dx, dy) <= o.newton_tol * std::max(std::abs(s), floor_s)) {
+    const double tol = o.newton_tol * std::max(std::abs(s), floor_s), st = std::hypot(dx, dy);
+    const bool quad = it > 0 && st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step;
+    prev_step = st;
+    if (st <= tol || quad) {
       if (s.imag() < 0) {
         s = std::conj(s);
         z = z.conjugate();
@@ -530,10 +539,12 @@ inline std::complex<double> pk_predict(const std::vector<double>& Vh,
 /// Starts each mode at its in-vacuo root and continues it from velocity to velocity.
 /// PkSolver::eigen (the reference): the converged root of one velocity starts the
 /// fixed-point iteration of the next, one full eigen-solution per iteration.
-/// PkSolver::newton (default): the first velocity as the reference; then per mode a
-/// predictor (Lagrange in V through the last three roots of the same kind) and Newton
-/// on the n_h x n_h flutter matrix (detail::pk_newton); a root is doubtful, and solved
-/// again by the reference iteration from the previous root, when Newton does not
+/// PkSolver::newton (default): per mode a predictor (the in-vacuo root at the first
+/// velocity, then a Lagrange polynomial in V through the last three roots of the same
+/// kind) and Newton on the n_h x n_h flutter matrix (detail::pk_newton); real in-vacuo
+/// starts (rigid-body pairs) take the reference iteration at the first velocity. A root
+/// is doubtful, and solved by Newton again from the previous root and, if still
+/// doubtful, by the reference iteration from the previous root, when Newton does not
 /// converge, when the root moved from the prediction by more than half the distance of
 /// the prediction to another mode's prediction or to its own conjugate, when another
 /// mode's new root lies nearer to the mode's previous root (mode switching), or when
@@ -621,36 +632,52 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     fc.validate(where);
     out.conditions.push_back(fc);
     std::vector<detail::PkRoot> rs(static_cast<size_t>(nh));
-    const bool use_newton = newton && kpt > 0;
-    if (use_newton) {
-      std::vector<cd> pred(static_cast<size_t>(nh));
-      for (size_t j = 0; j < size_t(nh); ++j) pred[j] = detail::pk_predict(hV[j], hs[j], fc.velocity);
+    std::vector<cd> pred(static_cast<size_t>(nh));
+    for (size_t j = 0; j < size_t(nh); ++j)
+      pred[j] = kpt == 0 ? start[j] : detail::pk_predict(hV[j], hs[j], fc.velocity);
+    const double floor_s = options.k_floor * fc.velocity / b;
+    // doubtful roots (serial, deterministic): no convergence, a jump from its base point
+    // (prediction or previous root) by more than half the distance of the base to another
+    // mode's prediction or to its own conjugate, another mode's new root nearer to its
+    // previous root (mode switching), or a root another mode holds
+    const auto is_doubtful = [&](size_t j, cd base) {
+      const detail::PkRoot& r = rs[j];
+      if (!r.converged) return true;
+      double reach = base.imag() != 0.0 ? 2 * std::abs(base.imag()) : std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < size_t(nh); ++i)
+        if (i != j) reach = std::min(reach, std::abs(pred[i] - base));
+      if (std::abs(r.s - base) > 0.5 * reach) return true;
+      const double own = std::abs(r.s - cur[j]);
+      for (size_t i = 0; i < size_t(nh); ++i)
+        if (i != j && std::abs(rs[i].s - cur[j]) < own) return true;
+      for (size_t i = 0; i < size_t(nh); ++i)
+        if (i != j && rs[i].converged && std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
+          return true;
+      return false;
+    };
+    std::fill(doubtful.begin(), doubtful.end(), char(1));
+    Eigen::Index n_newton = 0;
+    if (newton) {
+      // Newton from the prediction; at the first velocity from the in-vacuo root, except
+      // real starts (rigid-body pairs: the eigen iteration and the separation below)
+      const std::vector<Eigen::VectorXcd> xi0 = xi;
       detail::parallel_for(nh, nt, [&](Eigen::Index j, int w) {
+        if (kpt == 0 && start[size_t(j)].imag() == 0.0) return;
         rs[size_t(j)] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
                                           pred[size_t(j)], xi[size_t(j)], options);
       });
-      // doubtful roots (serial, deterministic): no convergence, a jump towards another
-      // prediction or the own conjugate, another mode's new root nearer to the previous
-      // root (mode switching), or a root another mode holds
-      const double floor_s = options.k_floor * fc.velocity / b;
-      for (size_t j = 0; j < size_t(nh); ++j) {
-        const detail::PkRoot& r = rs[j];
-        bool bad = !r.converged;
-        double reach = pred[j].imag() != 0.0 ? 2 * std::abs(pred[j].imag())
-                                             : std::numeric_limits<double>::infinity();
-        for (size_t i = 0; i < size_t(nh); ++i)
-          if (i != j) reach = std::min(reach, std::abs(pred[i] - pred[j]));
-        bad = bad || std::abs(r.s - pred[j]) > 0.5 * reach;
-        // mode switching: another mode's new root nearer to this mode's previous root
-        const double own = std::abs(r.s - cur[j]);
-        for (size_t i = 0; i < size_t(nh) && !bad; ++i) bad = i != j && std::abs(rs[i].s - cur[j]) < own;
-        for (size_t i = 0; i < size_t(nh) && !bad; ++i)
-          bad = i != j && rs[i].converged &&
-                std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s);
-        doubtful[j] = bad ? 1 : 0;
-      }
-    } else {
-      std::fill(doubtful.begin(), doubtful.end(), char(1));
+      for (size_t j = 0; j < size_t(nh); ++j) doubtful[j] = is_doubtful(j, pred[j]) ? 1 : 0;
+      // a second Newton from the previous root (where the reference iteration starts)
+      std::vector<Eigen::Index> again;
+      for (size_t j = 0; j < size_t(nh); ++j)
+        if (doubtful[j] && kpt > 0) again.push_back(Eigen::Index(j));
+      detail::parallel_for(Eigen::Index(again.size()), nt, [&](Eigen::Index m, int w) {
+        const size_t j = size_t(again[size_t(m)]);
+        xi[j] = xi0[j];
+        rs[j] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], xi[j], options);
+      });
+      for (Eigen::Index j : again) doubtful[size_t(j)] = is_doubtful(size_t(j), cur[size_t(j)]) ? 1 : 0;
+      for (size_t j = 0; j < size_t(nh); ++j) n_newton += doubtful[j] ? 0 : 1;
     }
     std::vector<Eigen::Index> redo;
     for (size_t j = 0; j < size_t(nh); ++j)
@@ -660,7 +687,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       rs[j] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], options);
     });
     out.eigen_roots += Eigen::Index(redo.size());
-    out.newton_roots += use_newton ? nh - Eigen::Index(redo.size()) : 0;
+    out.newton_roots += n_newton;
     // Two modes on one root (rigid-body modes start together at s = 0): the later mode
     // is restarted from the unclaimed roots of the system at its k, nearest first.
     detail::pk_separate(Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, options);
