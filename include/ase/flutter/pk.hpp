@@ -639,7 +639,8 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     // doubtful roots (serial, deterministic): no convergence, a jump from its base point
     // (prediction or previous root) by more than half the distance of the base to another
     // mode's prediction or to its own conjugate, another mode's new root nearer to its
-    // previous root (mode switching), or a root another mode holds
+    // previous root (mode switching) unless the prediction was within 0.1 % of the root's
+    // motion, or a root another mode holds
     const auto is_doubtful = [&](size_t j, cd base) {
       const detail::PkRoot& r = rs[j];
       if (!r.converged) return true;
@@ -647,9 +648,11 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       for (size_t i = 0; i < size_t(nh); ++i)
         if (i != j) reach = std::min(reach, std::abs(pred[i] - base));
       if (std::abs(r.s - base) > 0.5 * reach) return true;
+      // mode switching, unless the prediction caught the root's motion to 0.1 %
       const double own = std::abs(r.s - cur[j]);
-      for (size_t i = 0; i < size_t(nh); ++i)
-        if (i != j && std::abs(rs[i].s - cur[j]) < own) return true;
+      if (std::abs(r.s - pred[j]) > 1e-3 * own)
+        for (size_t i = 0; i < size_t(nh); ++i)
+          if (i != j && std::abs(rs[i].s - cur[j]) < own) return true;
       for (size_t i = 0; i < size_t(nh); ++i)
         if (i != j && rs[i].converged && std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
           return true;
