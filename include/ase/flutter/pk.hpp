@@ -687,7 +687,11 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       if (doubtful[j]) redo.push_back(Eigen::Index(j));
     detail::parallel_for(Eigen::Index(redo.size()), nt, [&](Eigen::Index m, int w) {
       const size_t j = size_t(redo[size_t(m)]);
+      const detail::PkRoot nr = rs[j];
       rs[j] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], options);
+      // the reference iteration does not settle (e.g. a heavily damped root whose fixed
+      // point oscillates) where Newton converged: Newton's root stands
+      if (!rs[j].converged && nr.converged) rs[j] = nr;
     });
     out.eigen_roots += Eigen::Index(redo.size());
     out.newton_roots += n_newton;
