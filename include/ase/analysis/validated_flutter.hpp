@@ -168,6 +168,7 @@ struct RootMatch {
   RootRule rule = RootRule::normal;  ///< the rule it is judged by
   double tolerance = 0.0;    ///< the tolerance of that rule
   bool stability_differs = false;  ///< heavily damped, and one root stable where the other is not
+  bool reference_converged = true; ///< the p-k iteration of the root converged (else not judged)
   bool within = true;        ///< error <= tolerance and the stability agrees
 };
 
@@ -541,11 +542,15 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
       } else {
         x.error = std::numeric_limits<double>::infinity();
       }
-      x.within = x.error <= x.tolerance && !x.stability_differs;
+      // a p-k root whose iteration did not converge is no reference: reported, not judged
+      x.reference_converged = pk.converged.size() == 0 || pk.converged(j, kpt);
+      x.within = !x.reference_converged || (x.error <= x.tolerance && !x.stability_differs);
       ModeRootError& me = r.modes[std::size_t(j)];
       me.extrapolated = me.extrapolated || x.rule == RootRule::extrapolated;
       me.worst_error = std::max(me.worst_error, x.error);
-      const double excess = x.stability_differs ? std::max(x.error / x.tolerance, 10.0) : x.error / x.tolerance;
+      const double excess = !x.reference_converged ? 0.0
+                            : x.stability_differs ? std::max(x.error / x.tolerance, 10.0)
+                                                  : x.error / x.tolerance;
       if (excess >= me.worst_excess) {
         me.worst_excess = excess;
         me.velocity = V;
