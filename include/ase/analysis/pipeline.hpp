@@ -1540,6 +1540,8 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
       PkResult& pk = fl.pk;
       pk.status = pk.sweep.status;
       pk.message = pk.sweep.message;
+      // roots beyond the table (extrapolated) are worth knowing; the answers stand
+      for (const std::string& w : pk.sweep.warnings) findings.push_back({Finding::Kind::warning, Status::ok, "flutter.pk: " + w});
       const Eigen::Index j = pk.sweep.first(flutter::CrossingKind::flutter);
       if (j >= 0 && vf_open) {
         const double vss = *vf_open, wss = detail::or_nan(wf_open);
