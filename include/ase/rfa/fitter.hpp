@@ -120,7 +120,7 @@ inline double ms_remaining(const std::vector<double>& h, double floor) {
 inline bool ms_converged(const std::vector<double>& h, double tolerance, double floor) {
   if (h.empty()) return false;
   if (h.back() <= floor) return true;
-  if (h.size() >= 2 && std::abs(h[h.size() - 2] - h.back()) <= 1e-12 * h.back()) return true;  // stalled at round-off
+  if (h.size() >= 2 && std::abs(h[h.size() - 2] - h.back()) <= 1e-15 * h.back()) return true;  // stalled at round-off
   // the estimate needs two changes: the first iteration alone never converges
   return h.size() >= 3 && ms_remaining(h, floor) <= tolerance;
 }
