@@ -193,9 +193,11 @@ if(ASE_BUILD_TESTS)
   add_test(NAME cli/free_free_data COMMAND ase_make_free_free ${hdir})
   set_tests_properties(cli/free_free_data PROPERTIES FIXTURES_SETUP free_free_data)
   list(APPEND cli_reliability_tests cli/free_free_data)
-  cli_check(free_free_validated "-DARGS=flutter|${hdir}/free-free-wing.json|-o|${hdir}/ff.json|--quiet" -DEXPECT_RC=4
-            -DOUT=${hdir}/ff.json "-DEXPECT_STDERR=flutter.pk: status not_converged: .*mode 1 [(]in-vacuo root [(]0,0[)][)]"
-            "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9")
+  # exit 0: every p-k root converges (Newton), the roots beyond the table and the model's own
+  # unused fit are warnings, the answer is validated (issue 27 item 6; it was exit 4)
+  cli_check(free_free_validated "-DARGS=flutter|${hdir}/free-free-wing.json|-o|${hdir}/ff.json" -DEXPECT_RC=0
+            -DOUT=${hdir}/ff.json "-DEXPECT_STDERR=ase: warning: flutter.pk: mode [0-9]+: k up to"
+            "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9|flutter.validation.root_loci.within=ON|flutter.pk.status=ok|state_space_model.validated=ON")
   cli_check(free_free_second_mach "-DARGS=flutter|${hdir}/free-free-wing-m05.json|-o|${hdir}/ff5.json|--quiet" -DEXPECT_RC=4
             -DOUT=${hdir}/ff5.json
             "-DCHECKS=sizes.k=15|flutter.validation.status=ok|flutter.open_loop.first_flutter_velocity>150|flutter.open_loop.first_flutter_velocity<165|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001")

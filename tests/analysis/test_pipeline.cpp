@@ -714,6 +714,7 @@ TEST_CASE("analyze: one validated model for every analysis, also when flutter is
   CHECK(o.model.source == "rfa");
   CHECK((o.model.fit.approximation.E - o.fit.result.approximation.E).norm() == 0.0);
   // warnings never make the status: a result whose only findings are warnings is ok
-  for (const an::Finding& f : r.findings)
-    if (f.kind == an::Finding::Kind::warning) CHECK(f.text.find("rfa") != std::string::npos);
+  bool only_warnings = true;
+  for (const an::Finding& f : r.findings) only_warnings = only_warnings && f.kind == an::Finding::Kind::warning;
+  if (only_warnings) CHECK(r.status == Status::ok);
 }

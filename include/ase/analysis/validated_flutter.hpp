@@ -105,9 +105,11 @@ struct ValidatedFlutterOptions {
   /// Lightly damped roots (damping ratio |ζ| = |Re λ| / |λ| <= damped_ratio) must have
   /// e <= root_tolerance + damping_growth ζ²: p-k is exact on the imaginary axis and its
   /// aerodynamic-damping form is first-order exact in Re λ, so its own error off the axis
-  /// grows like ζ².
+  /// grows like ζ² (measured against the exact Laplace-domain typical section: p-k 0.2 % off
+  /// at ζ = 0.05, 3.4 % at ζ = 0.25, 12.5 % at ζ = 0.35, where the validated state space is
+  /// 0.06 %, 1.3 % and 2.8 % off; 0.02 + 2 ζ² covers p-k's own error up to ζ = 0.3).
   double root_tolerance = 0.02;
-  double damping_growth = 1.0;
+  double damping_growth = 2.0;
   /// The floor of the error's denominator, as a reduced frequency: roots with
   /// |λ| b / V below it (rigid-body and slow real roots) are judged on an absolute error of
   /// tolerance * root_floor * V / b.
@@ -129,7 +131,8 @@ struct ValidatedFlutterOptions {
   /// requests).
   double band_k_max = 0.0;
   double band_tolerance = 0.05;
-  /// Once a validated fit misses the band, the adaptation tries this many more lag counts.
+  /// With a band, the adaptation goes on this many lag counts past the first validated one
+  /// and returns the validated fit with the smallest band error.
   int band_extra_lags = 2;
   /// Fits made by the caller (e.g. with the model's own "rfa" settings), tried first, each
   /// judged by the same rules as the adaptation's; the first accepted one is returned.
@@ -881,7 +884,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     cand.attempt = res.attempts.size();
     res.attempts.push_back(at);
     if (options.on_attempt) options.on_attempt(at);
-    if (ok_first && !band_met) {
+    if (ok_first && options.band_k_max > 0) {
+      // with a band: the validated fit that reproduces Q(ik) best there, over the first
+      // validated lag count and band_extra_lags more
       if (!validated_off_band || at.band_error < res.attempts[validated_off_band->attempt].band_error)
         validated_off_band = std::move(cand);
       if (stop_after_lags < 0) stop_after_lags = int(at.lags) + options.band_extra_lags;
@@ -941,9 +946,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   // no fit met the band: the validated one nearest to it is the answer (a warning of the
   // analyses that need the band, ValidatedFlutterResult::band_met)
   if (!accepted && validated_off_band) {
+    res.band_met = res.attempts[validated_off_band->attempt].band_error <= options.band_tolerance;
     best = std::move(validated_off_band);
     accepted = true;
-    res.band_met = false;
   }
   if (!best) {
     res.status = Status::not_converged;
