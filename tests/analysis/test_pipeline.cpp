@@ -294,8 +294,12 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   gp.velocity = 1.8;
   gp.lowpass = lowpass;
   const auto filter = ase::gust::gust_filter(ase::gust::FilterKind::dryden, gp);
-  const Eigen::MatrixXd B = ap.ss.B, C = ap.ss.C, D = ap.ss.D;
-  const Eigen::MatrixXd Abar = ap.ss.A + B.leftCols(1) * p.gains * C;
+  // the gust response uses the model's own "rfa" fit (docs/gust.md, "Which fit")
+  CHECK(r.gust->fit == "rfa");
+  const ase::AugmentedPlant<double> ap_rfa =
+      ase::augmented_plant(ase::aeroelastic_plant(p.structure, fit.approximation, fc, p.sensors), p.actuators);
+  const Eigen::MatrixXd B = ap_rfa.ss.B, C = ap_rfa.ss.C, D = ap_rfa.ss.D;
+  const Eigen::MatrixXd Abar = ap_rfa.ss.A + B.leftCols(1) * p.gains * C;
   const Eigen::MatrixXd Bw = B.rightCols(2) + B.leftCols(1) * p.gains * D.rightCols(2);
   const ase::gust::GustSystem<double> sys =
       ase::gust::augment(Abar, Bw, Eigen::MatrixXd(C.topRows(1)), Eigen::MatrixXd(D.topRows(1).rightCols(2)), filter);
@@ -446,9 +450,9 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
     REQUIRE(r.gust->rms.size() == 2);
     CHECK((r.gust->rms.array() > 0).all());
     CHECK(r.gust->rms.allFinite());
-    // the same by hand: the pipeline's system (of the one validated model), gust::reduce, gust::analyze
-    CHECK(r.model.validated);
-    const ase::rfa::FitResult<double>& fit = r.model.fit;
+    // the same by hand: the pipeline's system (of the model's own "rfa" fit), gust::reduce, gust::analyze
+    CHECK(r.gust->fit == "rfa");
+    const ase::rfa::FitResult<double>& fit = r.fit.result;
     const an::detail::GustSetup u = an::detail::gust_setup(p);
     const an::detail::GustEval e = an::detail::gust_eval(p, fit, p.structure, u);
     ase::gust::Reduction red;
@@ -464,8 +468,8 @@ TEST_CASE("analyze: gust RMS of a free-free model through the rigid-body reducti
       // Lyapunov vs frequency-domain integration of the reduced system's PSD
       const auto q = ase::gust::mean_square_by_integration(rs.system, i, 1.0);
       REQUIRE(q.status == Status::ok);
-      // 1e-5: the acceleration's mean square is accurate to about 2e-6 (see below)
-      CHECK_THAT(resp.mean_square(i), WithinRel(q.value, 1e-5));
+      // 3e-5: the acceleration's mean square is accurate to about 2e-5 (see below; 1.8e-5 measured)
+      CHECK_THAT(resp.mean_square(i), WithinRel(q.value, 3e-5));
     }
     CHECK(std::abs(rs.zero_root) <= 1e-8 * e.sys.A.norm());
     CHECK(r.gust->zero_root == rs.zero_root);

@@ -287,6 +287,8 @@ inline constexpr double gust_check_tolerance = 0.1;
 /// \brief The continuous-gust RMS responses.
 struct GustResult {
   Status status = Status::ok;
+  /// The fit of the gust system: "rfa" (the model's own fit: validation on) or the model's source.
+  std::string fit = "rfa";
   std::string message;
   double velocity = 0.0;
   gust::FilterKind filter = gust::FilterKind::dryden;
@@ -1446,6 +1448,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
   const bool validate = p.validation.enabled;
   const bool wants_model = opt.flutter || (opt.margins && !p.margins.empty()) || (opt.gust && p.gust);
   std::optional<ValidatedFlutterResult> validation;
+  const bool validation_ran = validate && wants_model;
   if (validate && wants_model) {
     // the "rfa" fit is the first candidate; its status is then only a warning: the model is
     // the fit that passes the validation
@@ -1699,7 +1702,15 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     bar.done();
   }
   // ---- gust -------------------------------------------------------------------
-  if (opt.gust && p.gust && fit.status != Status::not_finite) {
+  // The gust response uses the model's own "rfa" fit when there is one, not the validated
+  // model: the RMS of accelerations is set by Q(ik) up to the gust low-pass (10 times the
+  // highest natural frequency, beyond most tables), where the validation checks nothing;
+  // measured on the typical section with exact aerodynamics, the validated flutter fits put
+  // the plunge-acceleration RMS 20-370 % off the exact frequency-domain answer, the "rfa" fit
+  // within 6 % (docs/gust.md, "Which fit")
+  const bool gust_on_rfa = validation_ran && (res.fit.status == Status::ok || res.fit.status == Status::not_converged);
+  const rfa::FitResult<double>& gfit = gust_on_rfa ? res.fit.result : fit;
+  if (opt.gust && p.gust && gfit.status != Status::not_finite) {
     detail::Stage bar(progress, "gust response");
     const detail::GustSetup u = detail::gust_setup(p);
     GustResult g;
@@ -1709,7 +1720,12 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     g.lowpass_from_problem = p.gust->lowpass > 0;
     g.closed = p.gains.size() > 0;
     g.rigid_body_modes = detail::rigid_body_mode_count(p.structure);
-    const detail::GustEval e = detail::gust_eval(p, fit, p.structure, u);
+    g.fit = gust_on_rfa ? "rfa" : res.model.source;
+    if (gust_on_rfa)
+      findings.push_back({Finding::Kind::warning, Status::ok,
+                          "gust: computed with the model's own rfa fit, not the validated state-space model (the "
+                          "gust band reaches beyond what the validation checks; docs/gust.md, \"Which fit\")"});
+    const detail::GustEval e = detail::gust_eval(p, gfit, p.structure, u);
     g.status = e.status;
     g.message = e.message;
     g.max_real_eigenvalue = detail::finite_or_empty(e.resp.max_real_eigenvalue);
@@ -1746,7 +1762,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
         std::vector<MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
         std::vector<VectorXd> dB;
         for (Eigen::Index i = 0; i < nv; ++i)
-          detail::gust_system_derivative(p, fit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
+          detail::gust_system_derivative(p, gfit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
         if (e.reduced) {  // (7.24) varies with the zero-root eigenvector v (gust::reduce_derivative)
           dB.resize(static_cast<size_t>(nv));
           for (size_t i = 0; i < size_t(nv); ++i) {
@@ -1767,8 +1783,8 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
           const double h = d.difference_step();
           VectorXd dv = VectorXd::Zero(nv);
           dv(i) = h;
-          const detail::GustEval ep = detail::gust_eval(p, fit, perturbed(p, dv), u);
-          const detail::GustEval em = detail::gust_eval(p, fit, perturbed(p, -dv), u);
+          const detail::GustEval ep = detail::gust_eval(p, gfit, perturbed(p, dv), u);
+          const detail::GustEval em = detail::gust_eval(p, gfit, perturbed(p, -dv), u);
           if (ep.status == Status::ok && em.status == Status::ok) {
             one.checked = true;
             one.step = h;

@@ -482,6 +482,7 @@ inline json gust_json(const GustResult& g) {
   const bool dryden = g.filter == gust::FilterKind::dryden;
   json out = json::object();
   out["status"] = ase::to_string(g.status);
+  out["fit"] = g.fit;  // "rfa": the model's own fit (docs/gust.md, "Which fit")
   out["velocity"] = g.velocity;
   out["model"] = dryden ? "dryden" : "von_karman";
   out["filter"] = dryden ? "dryden (Eq. 7.17, 3 states)" : "von_karman_4 (Eq. 7.19, 5 states)";
