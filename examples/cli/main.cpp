@@ -565,7 +565,11 @@ int run(const Options& opt) {
     if (!(V > 0)) V = !spec.margins.empty() ? spec.margins[0].velocity : spec.gust ? spec.gust->velocity : spec.velocities(0);
     current_phase() = "exporting the state space";
     // outputs: the rows the gains read, then the section loads (7.22) the gust results report
-    const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(problem, r.model.fit, V);  // the validated model
+    // the state space of what the command computed: the validated model, or with `ase gust` the
+    // gust analysis's own fit (docs/gust.md, "Which fit"), so an RMS from the export is the program's
+    const bool gust_fit = cmd == "gust" && r.gust && r.gust->fit == "rfa";
+    const ase::rfa::FitResult<double>& efit = gust_fit ? r.fit.result : r.model.fit;
+    const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(problem, efit, V);
     write_json(opt.export_ss_path, ase::analysis::state_space_json(e, V, spec.density, problem.table.semichord));
     info.state_space = {{"file", opt.export_ss_path}, {"velocity", V}, {"states", e.vehicle.A.rows()},
                         {"outputs", e.vehicle.C.rows()}, {"load_outputs", e.load_outputs}};

@@ -479,8 +479,9 @@ TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at eve
   REQUIRE(r.roots.compared);
   CHECK(r.roots.within);
   CHECK(r.roots.spurious.empty());
-  CHECK(r.roots.points.size() == 13);
-  CHECK(r.roots.matches.size() == 13 * std::size_t(m.table.nh));
+  // the major velocities up to 1.5 V_f (p-k 165.8 m/s): 20, 40, ..., 240
+  CHECK(r.roots.points.size() == 12);
+  CHECK(r.roots.matches.size() == r.roots.points.size() * std::size_t(m.table.nh));
   // every attempt with spurious unstable roots or roots outside was refused
   for (const an::FitAttempt& a : r.attempts)
     if (a.spurious_roots > 0 || a.modes_outside > 0) CHECK(!a.accepted);

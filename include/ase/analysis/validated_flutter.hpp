@@ -124,6 +124,11 @@ struct ValidatedFlutterOptions {
   /// extrapolates the spline linearly, the fit its rational terms): reported as
   /// extrapolated and judged by max(their rule's tolerance, extrapolated_tolerance).
   double extrapolated_tolerance = 0.15;
+  /// The root loci are compared from the first sweep velocity up to root_velocity_limit times
+  /// the first p-k flutter speed (0, or no p-k flutter: the whole sweep): far above the onset
+  /// neither the fit, constrained at the flutter k, nor p-k, off the imaginary axis there, is
+  /// a reference, and a flutter-suppression design needs the model up to some margin above it.
+  double root_velocity_limit = 1.5;
   /// The band of the control and gust analyses, as the largest reduced frequency they need
   /// (0: no band check): a fit is accepted only when it reproduces every tabulated Q(ik) with
   /// k <= band_k_max, per column group (h, control, gust), to band_tolerance relative to the
@@ -481,7 +486,7 @@ inline RootRule root_rule(std::complex<double> l, double V, double b, double k_m
 /// left over are spurious. k_max: the table's largest reduced frequency.
 inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
                                              const flutter::SweepCase& sweep, double k_max,
-                                             const ValidatedFlutterOptions& o) {
+                                             const ValidatedFlutterOptions& o, double v_limit = 0.0) {
   RootLocusComparison r;
   const Eigen::Index np = pk.roots.cols(), nh = pk.roots.rows(), n = ss.roots.rows();
   if (np == 0 || nh == 0 || ss.roots.cols() != np || Eigen::Index(pk.conditions.size()) != np) return r;
@@ -489,6 +494,9 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
   const double b = sweep.semichord;
   for (Eigen::Index kpt = 0; kpt < np; kpt += std::max(1, sweep.n_dev)) r.points.push_back(kpt);
   if (r.points.back() != np - 1) r.points.push_back(np - 1);
+  // up to the velocity limit (the first point always)
+  if (v_limit > 0)
+    while (r.points.size() > 1 && pk.conditions[std::size_t(r.points.back())].velocity > v_limit) r.points.pop_back();
   r.modes.resize(std::size_t(nh));
   for (Eigen::Index j = 0; j < nh; ++j) r.modes[std::size_t(j)].mode = j;
   for (const Eigen::Index kpt : r.points) {
@@ -858,7 +866,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
     // every p-k root has its state-space counterpart, and no unstable root is spurious
     if (options.validate_roots) {
-      cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options);
+      cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options,
+                                             jp >= 0 ? options.root_velocity_limit * res.pk_flutter_speed : 0.0);
       at.root_excess = cand.roots.worst_excess;
       for (const ModeRootError& me : cand.roots.modes) at.modes_outside += me.within ? 0 : 1;
       at.spurious_roots = int(cand.roots.spurious.size());
