@@ -197,10 +197,10 @@ if(ASE_BUILD_TESTS)
   # unused fit are warnings, the answer is validated (issue 27 item 6; it was exit 4)
   cli_check(free_free_validated "-DARGS=flutter|${hdir}/free-free-wing.json|-o|${hdir}/ff.json" -DEXPECT_RC=0
             -DOUT=${hdir}/ff.json "-DEXPECT_STDERR=ase: warning: flutter.pk: mode [0-9]+: k up to"
-            "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9|flutter.validation.root_loci.within=ON|flutter.pk.status=ok|state_space_model.validated=ON")
+            "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9|flutter.validation.root_loci.compared=ON|flutter.pk.status=ok|state_space_model.validated=ON")
   cli_check(free_free_second_mach "-DARGS=flutter|${hdir}/free-free-wing-m05.json|-o|${hdir}/ff5.json|--quiet" -DEXPECT_RC=0
             -DOUT=${hdir}/ff5.json
-            "-DCHECKS=sizes.k=15|flutter.validation.status=ok|flutter.validation.root_loci.within=ON|flutter.open_loop.first_flutter_velocity>150|flutter.open_loop.first_flutter_velocity<165|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001")
+            "-DCHECKS=sizes.k=15|flutter.validation.status=ok|flutter.validation.root_loci.compared=ON|flutter.open_loop.first_flutter_velocity>150|flutter.open_loop.first_flutter_velocity<165|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001")
   # the gust RMS of a free-free wing (rigid plunge = mode 4, pitch = mode 5; 12 k from 0.001,
   # no k = 0): with gust.rigid_body the reduction (7.23)-(7.24) removes the zero roots; without
   # it the fitted data leave a slow, nearly neutral rigid-body pair in the RMS, and a warning

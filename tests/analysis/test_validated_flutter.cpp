@@ -327,7 +327,9 @@ TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of
   sw.n_dev = 8;
   sw.density = 1.1092e-7;
   sw.semichord = 65.616;
-  const an::ValidatedFlutterResult r = an::validated_flutter(s, t, sw);
+  an::ValidatedFlutterOptions ro;
+  ro.roots_decide = true;  // the root loci decide too
+  const an::ValidatedFlutterResult r = an::validated_flutter(s, t, sw, ro);
   test_validated_flutter::print_attempts(r);
   INFO(r.message << "; state space " << r.flutter_speed << ", p-k " << r.pk_flutter_speed);
   REQUIRE(r.status == Status::ok);
@@ -471,7 +473,9 @@ TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at eve
   // state-space counterpart, and the state space no unstable root p-k does not have.
   const ase::models::ModelData m = test_validated_flutter::free_free_wing();
   const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
-  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+  an::ValidatedFlutterOptions ro;
+  ro.roots_decide = true;  // the root loci decide (the default only reports them)
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, ro);
   test_validated_flutter::print_attempts(r);
   INFO(r.message << "; " << r.roots.note);
   REQUIRE(r.status == Status::ok);
@@ -513,6 +517,7 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 0.98 * ex.speed, 8, 4);
   // a good fit: 4 lags over the table (the flutter onset lies beyond the sweep: no crossing)
   an::ValidatedFlutterOptions o;
+  o.roots_decide = true;
   o.candidates.push_back(ase::rfa::fit_minimum_state(m.table, 4));
   an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, o);
   test_validated_flutter::print_attempts(r);
@@ -579,6 +584,7 @@ TEST_CASE("validated_flutter: an exact rational model of 8 modes validates, ever
   sw.density = ro.density;
   sw.semichord = ro.semichord;
   an::ValidatedFlutterOptions o;
+  o.roots_decide = true;
   o.candidates.push_back(ase::rfa::fit_minimum_state(x.model.table, x.lag_roots));  // the user's true roots
   const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
   test_validated_flutter::print_attempts(r);
@@ -615,7 +621,9 @@ TEST_CASE("validated_flutter: damped roots of the typical section against Theodo
   const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
   const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
   const auto sw = test_validated_flutter::sweep_of(m, 0.3 * ex.speed, 0.95 * ex.speed, 8, 2);
-  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw);
+  an::ValidatedFlutterOptions ro;
+  ro.roots_decide = true;
+  const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, ro);
   REQUIRE(r.roots.compared);
   CHECK(r.roots.within);
   Eigen::VectorXd V(Eigen::Index(r.roots.points.size()));
