@@ -25,6 +25,11 @@ set(ase_newcomer_args "")
 if(TARGET ase_python)
   list(APPEND ase_newcomer_args --python ${Python3_EXECUTABLE})
 endif()
+# what a user's build adds when ase links LAPACK (the default when one is found): the
+# definitions of ase::ase and ase::compiled, and the LAPACK libraries
+if(ASE_USE_LAPACK)
+  list(APPEND ase_newcomer_args "--defines=ASE_USE_LAPACK=1;ASE_COMPILED_WITH_LAPACK=1" "--libs=${LAPACK_LIBRARIES}")
+endif()
 add_test(NAME newcomer/docs
   COMMAND ${ase_newcomer_python} ${CMAKE_CURRENT_SOURCE_DIR}/newcomer.py
           --source ${PROJECT_SOURCE_DIR} --build ${CMAKE_BINARY_DIR} --cxx ${CMAKE_CXX_COMPILER}
