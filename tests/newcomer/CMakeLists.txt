@@ -28,7 +28,8 @@ endif()
 # what a user's build adds when ase links LAPACK (the default when one is found): the
 # definitions of ase::ase and ase::compiled, and the LAPACK libraries
 if(ASE_USE_LAPACK)
-  list(APPEND ase_newcomer_args "--defines=ASE_USE_LAPACK=1;ASE_COMPILED_WITH_LAPACK=1" "--libs=${LAPACK_LIBRARIES}")
+  string(REPLACE ";" "," ase_newcomer_libs "${LAPACK_LIBRARIES}")  # one argument, comma-separated
+  list(APPEND ase_newcomer_args "--defines=ASE_USE_LAPACK=1,ASE_COMPILED_WITH_LAPACK=1" "--libs=${ase_newcomer_libs}")
 endif()
 add_test(NAME newcomer/docs
   COMMAND ${ase_newcomer_python} ${CMAKE_CURRENT_SOURCE_DIR}/newcomer.py

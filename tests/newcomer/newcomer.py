@@ -112,8 +112,8 @@ def main():
     ap.add_argument("--cxx", required=True)
     ap.add_argument("--compiled", required=True)
     ap.add_argument("--include-dirs", default="")
-    ap.add_argument("--defines", default="")  # ;-separated, e.g. ASE_USE_LAPACK=1
-    ap.add_argument("--libs", default="")     # ;-separated libraries to link after ase::compiled
+    ap.add_argument("--defines", default="")  # comma-separated, e.g. ASE_USE_LAPACK=1
+    ap.add_argument("--libs", default="")     # comma-separated libraries to link after ase::compiled
     ap.add_argument("--python", default="")
     ap.add_argument("--work", default="")
     a = ap.parse_args()
@@ -169,8 +169,8 @@ def main():
         src = os.path.join(work, name + ".cpp")
         exe = os.path.join(work, name)
         open(src, "w").write(code + "\n")
-        defs = ["-D" + d for d in a.defines.split(";") if d]
-        libs = [x for x in a.libs.split(";") if x]
+        defs = ["-D" + d for d in a.defines.split(",") if d]
+        libs = [x for x in a.libs.split(",") if x]
         rc, out = run([a.cxx, "-std=c++17", "-O1", "-DASE_COMPILED=1"] + defs + incs + [src, a.compiled] + libs +
                       ["-o", exe, "-pthread"], work)
         if rc:
