@@ -10,6 +10,7 @@
 #include <ase/models/typical_section.hpp>
 #include <ase/models/rational_model.hpp>
 #include <ase/models/theodorsen_laplace.hpp>
+#include "support/bah_wing.hpp"
 #include "support/models_fixture.hpp"  // strip_wing, k_method compiled once
 
 #include <fstream>
@@ -305,28 +306,14 @@ TEST_CASE("validated_flutter: the minimum-state options reach the fits; the depr
 #endif
 
 TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of p-k", "[analysis][data]") {
-  const std::string path = std::string(ASE_SHARED_DATA_DIR) + "/bah-wing-ha145b.op4";
-  if (!std::ifstream(path).good()) {
-    WARN("skipped: " << path << " not found");
+  ase_test::BahWing bah;
+  if (!bah.load()) {
+    WARN("skipped: " << bah.path << " not found");
     return;
   }
-  const ase::io::Op4File f = ase::io::read_op4(path);
-  ase::modal::GeneralizedMatrices<double> s;
-  s.Mhh = f.find("MHH").at(0)->real();
-  s.Khh = f.find("KHH").at(0)->real();
-  const Eigen::Index n = s.Mhh.rows();
-  s.Bhh = Eigen::MatrixXd::Zero(n, n);
-  s.Mhc = Eigen::MatrixXd::Zero(n, 0);
-  s.psi = Eigen::MatrixXd::Identity(n, n);
-  Eigen::VectorXd k(7);
-  k << 0.000001, 0.001, 0.05, 0.1, 0.2, 0.5, 1.0;
-  const ase::AeroTable t = ase::io::split_aero_table(*f.find("QHHL").at(0), k, 65.616);
-  fl::SweepCase sw;
-  sw.velocities.resize(8);
-  sw.velocities << 2000, 6000, 10000, 14000, 18000, 22000, 26000, 30000;
-  sw.n_dev = 8;
-  sw.density = 1.1092e-7;
-  sw.semichord = 65.616;
+  const ase::modal::GeneralizedMatrices<double>& s = bah.structure;
+  const ase::AeroTable& t = bah.table;
+  const fl::SweepCase& sw = bah.sweep;
   an::ValidatedFlutterOptions ro;
   ro.roots_decide = true;  // the root loci decide too
   const an::ValidatedFlutterResult r = an::validated_flutter(s, t, sw, ro);

@@ -316,6 +316,7 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
 #include <fstream>
 #if __has_include("ase/io/op4.hpp")
 #include "ase/io/op4.hpp"
+#include "support/bah_wing.hpp"
 #endif
 
 namespace test_pk {
@@ -475,28 +476,15 @@ TEST_CASE("p-k rigid-body modes: every mode its own root (free-free wing, free-p
 
 TEST_CASE("p-k Newton = the eigen reference on the BAH wing (NASTRAN HA145B)", "[flutter][pk][newton][data]") {
 #if __has_include("ase/io/op4.hpp")
-  const std::string path = std::string(ASE_SHARED_DATA_DIR) + "/bah-wing-ha145b.op4";
-  if (!std::ifstream(path).good()) {
-    WARN("skipped: " << path << " not found");
+  ase_test::BahWing bah;
+  if (!bah.load()) {
+    WARN("skipped: " << bah.path << " not found");
     return;
   }
-  const ase::io::Op4File f = ase::io::read_op4(path);
-  ase::modal::GeneralizedMatrices<double> s;
-  s.Mhh = f.find("MHH").at(0)->real();
-  s.Khh = f.find("KHH").at(0)->real();
-  const Eigen::Index n = s.Mhh.rows();
-  s.Bhh = Eigen::MatrixXd::Zero(n, n);
-  s.Mhc = Eigen::MatrixXd::Zero(n, 0);
-  s.psi = Eigen::MatrixXd::Identity(n, n);
-  Eigen::VectorXd k(7);
-  k << 0.000001, 0.001, 0.05, 0.1, 0.2, 0.5, 1.0;
-  const ase::AeroTable t = ase::io::split_aero_table(*f.find("QHHL").at(0), k, 65.616);
-  fl::SweepCase sw;
-  sw.velocities.resize(8);
-  sw.velocities << 2000, 6000, 10000, 14000, 18000, 22000, 26000, 30000;
+  const ase::modal::GeneralizedMatrices<double>& s = bah.structure;
+  const ase::AeroTable& t = bah.table;
+  fl::SweepCase sw = bah.sweep;
   sw.n_dev = 4;
-  sw.density = 1.1092e-7;
-  sw.semichord = 65.616;
   const double d = test_pk::same_as_reference(s, t, sw);
   std::cout << "[flutter] p-k Newton vs eigen, BAH wing: largest root difference " << d << "\n";
   const fl::PkSweep pk = fl::pk_sweep(s, t, sw);
