@@ -20,24 +20,47 @@
 #endif
 
 /// \def ASE_COMPILED
-/// \brief 1 in translation units that link the optional compiled library `ase::compiled`.
+/// \brief 1 in translation units that link the optional compiled library `ase::compiled`
+/// (and in the library's own sources).
 ///
-/// Header-only use (target `ase::ase`, the default) leaves it undefined. With `ase::compiled`
-/// the heavy headers end with lists of explicit instantiation *declarations*
-/// (`extern template ...`) of their double-precision entry points, so a user translation
-/// unit does not instantiate those again; the library's own sources (`src/<module>_<header>.cpp`)
-/// define `ASE_INSTANTIATE_<MODULE>_<HEADER>` before including the header, which turns that
-/// header's list into explicit instantiation *definitions*. docs/architecture.md ("Compile
-/// cost") says when to choose which mode. The instantiation-list macro of a header:
+/// Header-only use (target `ase::ase`, the default) leaves it undefined. Two kinds of code
+/// are compiled once in `ase::compiled`:
 ///
-///     #if ASE_INSTANTIATE_RFA_FITTER
-///     #define ASE_INST_ template
-///     #elif ASE_COMPILED
-///     #define ASE_INST_ extern template
-///     #endif
+/// - **double-only functions** are declared in their header and defined in a companion
+///   `<header>-inl.hpp` (the layout of fmt and spdlog). Header-only, the header includes
+///   its `-inl.hpp` at the end and the definitions are `inline` (`ASE_INLINE`); with
+///   `ASE_COMPILED` the header holds the declarations only and `src/<module>_<header>.cpp`
+///   compiles the `-inl.hpp` once, with external linkage;
+/// - **templates on the scalar or on sizes** stay in the header (dual numbers, fixed sizes
+///   and user policies instantiate them where used); their double instantiations are listed
+///   at the end of the header, as explicit instantiation *declarations* (`extern template`)
+///   with `ASE_COMPILED` and as *definitions* in the one source that defines
+///   `ASE_INSTANTIATE_<MODULE>_<HEADER>`. The list opens with the preamble of
+///   core/instantiation.hpp:
 ///
-/// Function templates of ase are never declared `inline`: an explicit instantiation
-/// declaration does not suppress the instantiation of inline functions ([temp.explicit]).
+///         #define ASE_INSTANTIATION_UNIT ASE_INSTANTIATE_MARGINS_SISO
+///         #include "ase/core/instantiation.hpp"
+///         #ifdef ASE_INST_
+///         namespace ase::margins {
+///         ASE_INST_ SisoMargins<double> siso_margins<double>(const OpenLoop<double>&, const SisoOptions&);
+///         }
+///         #undef ASE_INST_
+///         #endif
+///
+///   Function templates of ase are never declared `inline`: an explicit instantiation
+///   declaration does not suppress the instantiation of inline functions ([temp.explicit]).
+///
+/// docs/architecture.md ("Why the layout is what it is") says when to choose which mode.
+
+/// \def ASE_INLINE
+/// \brief The linkage of a function defined in an `-inl.hpp`: `inline` header-only, nothing
+/// with `ASE_COMPILED` (the library's one definition). Written on the declaration in the
+/// header and on the definition in the `-inl.hpp`.
+#if ASE_COMPILED
+#define ASE_INLINE
+#else
+#define ASE_INLINE inline
+#endif
 
 namespace ase {
 /// \brief The library version as a string, e.g. "0.1.0".
