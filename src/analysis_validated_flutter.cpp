@@ -1,6 +1,4 @@
-// ase::compiled: the explicit instantiations listed at the end of
-// <ase/analysis/validated_flutter.hpp>. Defining ASE_INSTANTIATE_ANALYSIS_VALIDATED_FLUTTER
-// turns that list from extern template declarations into definitions, in this
-// translation unit only.
+// ase::compiled: the definitions of <ase/analysis/validated_flutter.hpp> and its list of
+// explicit instantiations, compiled once.
 #define ASE_INSTANTIATE_ANALYSIS_VALIDATED_FLUTTER 1
-#include "ase/analysis/validated_flutter.hpp"
+#include "ase/analysis/validated_flutter-inl.hpp"

@@ -1,0 +1,76 @@
+#pragma once
+/// \file problem-inl.hpp
+/// \brief Definitions of <ase/analysis/problem.hpp> (core/config.hpp, `ASE_INLINE`).
+
+#include "ase/analysis/problem.hpp"
+
+namespace ase::analysis {
+
+ASE_INLINE modal::GeneralizedMatrices<double> perturbed(const Problem& p, const Eigen::VectorXd& dv) {
+  modal::GeneralizedMatrices<double> g = p.structure;
+  for (size_t i = 0; i < p.design_variables.size(); ++i) {
+    const DesignVariable& d = p.design_variables[i];
+    const double h = dv(Eigen::Index(i));
+    if (d.dK.size()) g.Khh += h * d.dK;
+    if (d.dM.size()) g.Mhh += h * d.dM;
+    if (d.dB.size()) g.Bhh += h * d.dB;
+  }
+  return g;
+}
+
+ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration) {
+  rfa::FitOptions o;
+  o.roots = p.fit.lag_roots;
+  o.lag_count = p.fit.lag_count;
+  rfa::MinimumStateOptions mo;  // the minimum-state method's own options
+  mo.on_iteration = std::move(on_iteration);
+  mo.max_iterations = p.fit.max_iterations;
+  const rfa::MinimumState<> ms(std::move(mo));
+  using Steady = rfa::Constraints<rfa::SteadyMatch>;
+  using Free = rfa::Constraints<>;
+  const AeroTable& t = p.table;
+  if (p.fit.method == FitMethod::roger)
+    return p.fit.steady_match ? rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Steady>(o).fit(t)
+                              : rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Free>(o).fit(t);
+  if (p.fit.optimize_roots) {
+    // lag roots that minimize the fit error, from lag_roots or the default roots of lag_count
+    auto go = [&](const auto& fitter) {
+      const VectorXd r0 =
+          p.fit.lag_roots.size() > 0 ? p.fit.lag_roots
+                                     : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
+      return rfa::optimize_roots(fitter, t, r0).fit;
+    };
+    return p.fit.steady_match ? go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms))
+                              : go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms));
+  }
+  return p.fit.steady_match ? rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms).fit(t)
+                            : rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms).fit(t);
+}
+
+}  // namespace ase::analysis
+
+namespace ase::analysis::detail {
+
+ASE_INLINE Eigen::VectorXcd natural_frequency_squares(const modal::GeneralizedMatrices<double>& g) {
+  if (g.Mhh.rows() == 0) return VectorXcd();
+  return MatrixXd(g.Mhh.partialPivLu().solve(g.Khh)).eigenvalues();
+}
+
+ASE_INLINE double highest_natural_frequency(const modal::GeneralizedMatrices<double>& g) {
+  const VectorXcd ev = natural_frequency_squares(g);
+  double m = 0.0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) m = std::max(m, ev(i).real());
+  return std::sqrt(m);
+}
+
+ASE_INLINE Eigen::Index rigid_body_mode_count(const modal::GeneralizedMatrices<double>& g) {
+  const VectorXcd ev = natural_frequency_squares(g);
+  double top = 0.0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, std::abs(ev(i)));
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) n += std::abs(ev(i)) <= 1e-8 * top;
+  return n;
+}
+
+
+}  // namespace ase::analysis::detail

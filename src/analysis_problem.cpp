@@ -1,0 +1,2 @@
+// ase::compiled: the definitions of <ase/analysis/problem.hpp>, compiled once.
+#include "ase/analysis/problem-inl.hpp"
