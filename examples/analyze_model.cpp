@@ -2,8 +2,7 @@
 // the flutter speed and the gust RMS (README, "The analysis in one call").
 //   ase_analyze_model MODEL.json      (default: examples/models/typical-section-3dof-control.json)
 #include <ase/analysis/pipeline.hpp>
-#include <ase/analysis/results_json.hpp>  // problem_from_model, to_json (needs ase::io)
-#include <ase/io/model.hpp>
+#include <ase/io/model.hpp>  // read_model (needs ase::io)
 
 #include <cstdio>
 #include <iostream>
@@ -11,7 +10,7 @@
 
 int main(int argc, char** argv) try {
   const std::string file = argc > 1 ? argv[1] : ASE_EXAMPLE_MODEL;
-  const ase::analysis::Problem problem = ase::analysis::problem_from_model(ase::io::read_model(file));
+  const ase::analysis::Problem problem = ase::io::read_model(file);
   ase::analysis::AnalysisOptions options;  // everything the model asks for, one thread
   const ase::analysis::AnalysisResult r = ase::analysis::analyze(problem, options);
 

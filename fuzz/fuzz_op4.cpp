@@ -2,7 +2,7 @@
 // with ase::invalid_input and never crash, hang or read out of bounds. When an
 // input parses, writing it back (binary and ASCII) and reading again must give
 // the same matrices.
-#include <ase/io/op4.hpp>
+#include <ase/io/op4_reader.hpp>
 
 #include <cstdint>
 #include <cstdlib>

@@ -259,9 +259,13 @@ foreach(line IN LISTS ase_umbrella_lines)
   string(REGEX REPLACE "^#include \"(ase/[a-z_]+\.hpp)\".*" "\\1" inc "${line}")
   list(APPEND ase_module_umbrellas ${inc})
 endforeach()
+# A header is checked as a compiled-mode user sees it (ASE_COMPILED: declarations, templates);
+# the definitions of its double-only functions are checked once, by the check of its -inl.hpp
+# (which includes them whatever the mode).
+set(ase_check_mode -DASE_COMPILED=1)
 foreach(h IN LISTS ase_public_headers)
-  # the io headers and analysis/results_json.hpp need nlohmann/json (target ase::io)
-  if((h MATCHES "^ase/io/" OR h STREQUAL "ase/analysis/results_json.hpp") AND NOT TARGET ase::io)
+  # the io headers need nlohmann/json (target ase::io)
+  if((h MATCHES "^ase/io/" OR h STREQUAL "ase/io.hpp") AND NOT TARGET ase::io)
     continue()
   endif()
   if(h IN_LIST ase_module_umbrellas)
@@ -272,7 +276,7 @@ foreach(h IN LISTS ase_public_headers)
   set(content "#include <${h}>\n#include <${h}>  // include guard\nint ase_header_check_${id}() { return 0; }\n")
   ase_write_if_changed(${f} "${content}")
   add_test(NAME build/header/${h}
-           COMMAND ${ASE_HEADER_CHECK_CXX} -std=c++20 -fsyntax-only -Wall -Wextra
+           COMMAND ${ASE_HEADER_CHECK_CXX} -std=c++20 -fsyntax-only -Wall -Wextra ${ase_check_mode}
                    ${ase_check_includes} ${f})
   set_tests_properties(build/header/${h} PROPERTIES LABELS "build;header" TIMEOUT 600)
 endforeach()

@@ -32,7 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include <ase/analysis/pipeline.hpp>
-#include <ase/analysis/results_json.hpp>
+#include <ase/io/results_json.hpp>
 
 namespace {
 
@@ -224,7 +224,7 @@ int check_rms(const std::string& model_path, const std::string& ss_path, const s
 }
 
 int check_exact(const std::string& model_path, const std::string& res_path, double rel_tol) {
-  const ase::io::ModelSpec spec = ase::io::read_model(model_path);
+  const ase::analysis::Problem spec = ase::io::read_model(model_path);
   const json res = read(res_path);
   const json& g = res.at("gust");
   if (!spec.typical_section || !spec.control.empty() || g.at("status").get<std::string>() != "ok" ||
@@ -234,7 +234,7 @@ int check_exact(const std::string& model_path, const std::string& res_path, doub
   }
   // the typical section as the program builds it (pipeline.hpp build())
   const ase::models::TypicalSectionParams& p = *spec.typical_section;
-  const ase::models::ModelData b = ase::models::typical_section(p, spec.k);
+  const ase::models::ModelData b = ase::models::typical_section(p, spec.table.k);
   const ase::modal::GeneralizedMatrices<double>& st = b.structure;
   const Eigen::Index nh = st.Mhh.rows(), nc = st.Mhc.cols(), nl = b.table.nl;
   const double sigma = g.at("sigma"), V = g.at("velocity"), a = g.at("lowpass"), tau = g.at("scale_length").get<double>() / V;

@@ -1,14 +1,14 @@
 // The `ase` command-line program: runs the analyses a JSON model file asks for and
 // writes a results JSON (docs/results-format.md) and SVG plots. A shell around the
 // library: ase::io reads the model, ase::analysis::analyze computes everything
-// (analysis/pipeline.hpp), ase::analysis::results_document writes the results
-// (analysis/results_json.hpp); here are the command line, progress, plots, files and
+// (analysis/pipeline.hpp), ase::io::results_document writes the results
+// (io/results_json.hpp); here are the command line, progress, plots, files and
 // exit codes.
 //
 //   ase run MODEL.json -o RESULTS.json [--plots DIR] [--export-state-space FILE.json]
 //   ase fit | flutter | margins | gust MODEL.json ...
 #include <ase/analysis/pipeline.hpp>
-#include <ase/analysis/results_json.hpp>
+#include <ase/io/results_json.hpp>
 #include <ase/core/config.hpp>
 #include <ase/flutter/boundary.hpp>
 #include <ase/io/file.hpp>
@@ -463,26 +463,21 @@ std::string dump(const json& j) { return j.dump(2, ' ', false, json::error_handl
 void write_json(const std::string& path, const json& j) { ase::io::write_file("ase", path, dump(j)); }
 
 int run(const Options& opt) {
-  ase::io::ModelSpec spec;
-  {
-    Progress bar(opt.progress, "reading model");
-    spec = ase::io::read_model(opt.model_path, opt.limits);
-  }
-  for (const std::string& w : spec.warnings) std::fprintf(stderr, "ase: warning: %s\n", shown(w).c_str());
-  const std::string cmd = opt.command;
-  if (cmd == "gust" && !spec.gust)
-    throw ase::invalid_input("model: 'ase gust' needs a \"gust\" section in the model; found none");
-  if (cmd == "margins" && spec.margins.empty())
-    throw ase::invalid_input("model: 'ase margins' needs margin requests (\"margins\": [{\"gain\": [i, j], "
-                             "\"velocity\": V}]) in the model; found none");
   ase::analysis::Problem problem;
   {
-    Progress bar(opt.progress, "building the structure and aerodynamics");
-    problem = ase::analysis::problem_from_model(spec);
+    Progress bar(opt.progress, "reading model");
+    problem = ase::io::read_model(opt.model_path, opt.limits);
   }
+  for (const std::string& w : problem.warnings) std::fprintf(stderr, "ase: warning: %s\n", shown(w).c_str());
+  const std::string cmd = opt.command;
+  if (cmd == "gust" && !problem.gust)
+    throw ase::invalid_input("model: 'ase gust' needs a \"gust\" section in the model; found none");
+  if (cmd == "margins" && problem.margins.empty())
+    throw ase::invalid_input("model: 'ase margins' needs margin requests (\"margins\": [{\"gain\": [i, j], "
+                             "\"velocity\": V}]) in the model; found none");
   auto wanted = [&](const char* a) {
     if (cmd != "run") return cmd == a;
-    return spec.analyses.empty() || spec.analyses.count(a) > 0;
+    return problem.analyses.empty() || problem.analyses.count(a) > 0;
   };
   if (!opt.plots_dir.empty()) {
     // no shell: the name is passed to the operating system as it is
@@ -503,10 +498,10 @@ int run(const Options& opt) {
   const ase::analysis::AnalysisResult r =
       ase::analysis::analyze(problem, ao, [&bridge](const ase::analysis::ProgressEvent& e) { bridge(e); });
   // ---- exit code and its reasons ------------------------------------------------
-  ase::analysis::RunInfo info;
-  info.model = spec.name.empty() ? opt.model_path : spec.name;
+  ase::io::RunInfo info;
+  info.model = problem.name.empty() ? opt.model_path : problem.name;
   info.command = cmd;
-  info.warnings = spec.warnings;
+  info.warnings = problem.warnings;
   if (r.gust && r.gust->status == ase::Status::ok && r.gust->message.rfind("warning: ", 0) == 0) {
     std::fprintf(stderr, "ase: gust: %s\n", shown(r.gust->message).c_str());
     info.warnings.push_back("gust: " + r.gust->message.substr(9));
@@ -561,8 +556,8 @@ int run(const Options& opt) {
   // ---- state-space export -------------------------------------------------------
   if (!opt.export_ss_path.empty()) {
     double V = opt.export_velocity;
-    if (!(V > 0) && cmd == "gust" && spec.gust) V = spec.gust->velocity;
-    if (!(V > 0)) V = !spec.margins.empty() ? spec.margins[0].velocity : spec.gust ? spec.gust->velocity : spec.velocities(0);
+    if (!(V > 0) && cmd == "gust" && problem.gust) V = problem.gust->velocity;
+    if (!(V > 0)) V = !problem.margins.empty() ? problem.margins[0].velocity : problem.gust ? problem.gust->velocity : problem.velocities(0);
     current_phase() = "exporting the state space";
     // outputs: the rows the gains read, then the section loads (7.22) the gust results report
     // the state space of what the command computed: the validated model, or with `ase gust` the
@@ -570,12 +565,12 @@ int run(const Options& opt) {
     const bool gust_fit = cmd == "gust" && r.gust && r.gust->fit == "rfa";
     const ase::rfa::FitResult<double>& efit = gust_fit ? r.fit.result : r.model.fit;
     const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(problem, efit, V);
-    write_json(opt.export_ss_path, ase::analysis::state_space_json(e, V, spec.density, problem.table.semichord));
+    write_json(opt.export_ss_path, ase::io::state_space_json(e, V, problem.density, problem.table.semichord));
     info.state_space = {{"file", opt.export_ss_path}, {"velocity", V}, {"states", e.vehicle.A.rows()},
                         {"outputs", e.vehicle.C.rows()}, {"load_outputs", e.load_outputs}};
   }
   info.exit_code = worst;
-  const json results = ase::analysis::results_document(r, info);
+  const json results = ase::io::results_document(r, info);
   current_phase() = "writing the results";
   if (opt.results_path.empty()) {
     errno = 0;

@@ -18,7 +18,7 @@
 //
 // The exact (k-method) flutter speed of the first is 165.77 m/s and its p-k one
 // 165.79 m/s (tests/analysis/test_validated_flutter.cpp checks both).
-#include <ase/io/op4.hpp>
+#include <ase/io/op4_writer.hpp>
 #include <ase/models/strip_wing.hpp>
 
 #include <cmath>

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include <ase/analysis/pipeline.hpp>
-#include <ase/analysis/results_json.hpp>
+#include <ase/io/results_json.hpp>
 #include <ase/core/config.hpp>
 #include <ase/io/model.hpp>
 
@@ -94,7 +94,7 @@ ase::rfa::FitMethod fit_method(const std::string& s) {
   return {};
 }
 
-/// The problem from numpy arrays (what problem_from_model builds from a model file).
+/// The problem from numpy arrays (what io::read_model returns for a model file).
 Problem make_problem(const RefMat& M, const RefMat& K, const RefVec& k, const CArray& Q, double semichord,
                      const RefVec& velocities, double density, std::optional<Eigen::MatrixXd> B,
                      std::optional<Eigen::MatrixXd> Mhc, Eigen::Index ng, std::vector<ase::Sensor> sensors,
@@ -184,7 +184,7 @@ std::string analyze_json(const Problem& p, bool flutter, bool margins, bool gust
                     {"status", ase::to_string(f.status)},
                     {"text", f.text}});
     j["findings"] = fs;
-    const nlohmann::ordered_json analyses = ase::analysis::to_json(r);  // named: the loop must not outlive it
+    const nlohmann::ordered_json analyses = ase::io::to_json(r);  // named: the loop must not outlive it
     for (const auto& item : analyses.items()) j[item.key()] = item.value();
   }
   if (pp.error) std::rethrow_exception(pp.error);
@@ -388,7 +388,7 @@ PYBIND11_MODULE(_core, m) {
       "read_model",
       [](const std::string& path) {
         py::gil_scoped_release release;
-        return ase::analysis::problem_from_model(ase::io::read_model(path));
+        return ase::io::read_model(path);
       },
       py::arg("path"), "A model file (docs/model-format.md) as a Problem; OP4 paths relative to the file.");
 

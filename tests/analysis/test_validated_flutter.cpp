@@ -4,7 +4,7 @@
 // aerodynamically uncoupled modes (NASTRAN-like table, k = 0.001..10), and the
 // real BAH wing of the NASTRAN aeroelastic handbook (OP4, skipped when absent).
 #include <ase/analysis/validated_flutter.hpp>
-#include <ase/io/op4.hpp>
+#include <ase/io/op4_reader.hpp>
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/strip_wing.hpp>
 #include <ase/models/typical_section.hpp>

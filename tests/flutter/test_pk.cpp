@@ -314,8 +314,8 @@ TEST_CASE("p-k with rigid-body modes: free-free strip wing, body-freedom flutter
 // ---- Newton p-k (PkSolver::newton) against the eigen reference; classification; rigid bodies
 #include "flutter/pk_models.hpp"
 #include <fstream>
-#if __has_include("ase/io/op4.hpp")
-#include "ase/io/op4.hpp"
+#if __has_include("ase/io/op4_reader.hpp")
+#include "ase/io/op4_reader.hpp"
 #include "support/bah_wing.hpp"
 #endif
 
@@ -475,7 +475,7 @@ TEST_CASE("p-k rigid-body modes: every mode its own root (free-free wing, free-p
 #endif
 
 TEST_CASE("p-k Newton = the eigen reference on the BAH wing (NASTRAN HA145B)", "[flutter][pk][newton][data]") {
-#if __has_include("ase/io/op4.hpp")
+#if __has_include("ase/io/op4_reader.hpp")
   ase_test::BahWing bah;
   if (!bah.load()) {
     WARN("skipped: " << bah.path << " not found");

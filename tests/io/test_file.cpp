@@ -2,7 +2,8 @@
 // the operating system's reason in every refusal; numbers in messages round-trip.
 #include <ase/io/file.hpp>
 #include <ase/io/model.hpp>
-#include <ase/io/op4.hpp>
+#include <ase/io/op4_reader.hpp>
+#include <ase/io/op4_writer.hpp>
 
 #include <sys/stat.h>
 

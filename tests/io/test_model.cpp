@@ -35,13 +35,13 @@ std::string with(const std::string& base, const std::string& from, const std::st
 }  // namespace
 
 TEST_CASE("model: a typical-section model with control, margins and gust", "[model]") {
-  const ase::io::ModelSpec m = ase::io::parse_model(typical);
+  const ase::analysis::Problem m = ase::io::parse_model(typical);
   REQUIRE(m.typical_section.has_value());
   // library types, each string parsed once in io (issue 15 item 3)
   CHECK(m.typical_section->flap == ase::models::FlapKind::control);
   CHECK(m.typical_section->gust);
-  CHECK(m.k.size() == 5);
-  CHECK(m.rfa.lag_count == 3);
+  CHECK(m.table.k.size() == 5);
+  CHECK(m.fit.lag_count == 3);
   REQUIRE(m.actuators.size() == 1);
   // the library's actuator (4.10), read as written: {"name": "flap", "a1": 60, "a2": 1200, "a3": 8000}
   const ase::Actuator& ac = m.actuators[0];
@@ -51,7 +51,7 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(ac.a3 == 8000.0);
   CHECK(m.sensors[1].kind == ase::SensorKind::velocity);
   CHECK(m.sensors[1].phi_y.size() == 2);
-  CHECK(m.rfa.method == ase::rfa::FitMethod::minimum_state);
+  CHECK(m.fit.method == ase::rfa::FitMethod::minimum_state);
   CHECK(m.gust->filter == ase::gust::FilterKind::dryden);
   CHECK(m.gains.rows() == 1);
   CHECK(m.gains.cols() == 2);
@@ -84,8 +84,8 @@ TEST_CASE("model: the reader returns library types (enums parsed once, in io)", 
            "\"control\": [{\"name\": \"lag.1\", \"inputs\": [\"pitch\", \"plunge_rate\", \"pitch\"], "
            "\"outputs\": [\"u\"], \"A\": [[-2]], \"B\": [[1, 0, 1]], \"C\": [[3]], \"D\": [[0, 0.5, 0]]}], "
            "\"gains\": [[0.5]]");
-  const ase::io::ModelSpec m = ase::io::parse_model(t);
-  CHECK(m.rfa.method == ase::rfa::FitMethod::roger);
+  const ase::analysis::Problem m = ase::io::parse_model(t);
+  CHECK(m.fit.method == ase::rfa::FitMethod::roger);
   CHECK(m.gust->filter == ase::gust::FilterKind::von_karman_4);
   CHECK(m.sensors[0].kind == ase::SensorKind::acceleration);
   CHECK(m.typical_section->mu == 20.0);
@@ -103,7 +103,7 @@ TEST_CASE("model: SISO and MIMO margin requests", "[model]") {
   const std::string both = with(typical, "[{\"gain\": [0, 0], \"velocity\": 1.5}]",
                                 "[{\"type\": \"siso\", \"gain\": [0, 1], \"velocity\": 1.5}, "
                                 "{\"type\": \"mimo\", \"velocity\": 2.0}]");
-  const ase::io::ModelSpec m = parse_model(both);
+  const ase::analysis::Problem m = parse_model(both);
   REQUIRE(m.margins.size() == 2);
   CHECK_FALSE(m.margins[0].mimo);
   CHECK(m.margins[0].j == 1);
@@ -137,9 +137,9 @@ TEST_CASE("model: inline matrices and complex Q; OP4 references", "[model]") {
              "Q": [[[1, 0], [0, 1]], [[[1, 0.5], 0], [0, [1, -0.25]]]]},
     "flight": {"velocities": [1, 2], "density": 0.1}
   })";
-  const ase::io::ModelSpec m = ase::io::parse_model(inl);
-  CHECK(m.Khh(1, 1) == 9.0);
-  CHECK(m.Bhh.isZero());
+  const ase::analysis::Problem m = ase::io::parse_model(inl);
+  CHECK(m.structure.Khh(1, 1) == 9.0);
+  CHECK(m.structure.Bhh.isZero());
   REQUIRE(m.table.size() == 2);
   CHECK(m.table.Q[1](1, 1) == std::complex<double>(1, -0.25));
   CHECK(m.table.semichord == 2.0);
@@ -151,15 +151,15 @@ TEST_CASE("model: inline matrices and complex Q; OP4 references", "[model]") {
   using C = std::complex<double>;
   qhhl << 1, 0, C(1.0, 0.5), 0, 0, 1, 0, C(1.0, -0.25);
   ase::io::write_op4(dir + "/" + file,
-                     {ase::io::Op4Matrix::from_real("MHH", m.Mhh), ase::io::Op4Matrix::from_real("KHH", m.Khh),
+                     {ase::io::Op4Matrix::from_real("MHH", m.structure.Mhh), ase::io::Op4Matrix::from_real("KHH", m.structure.Khh),
                       ase::io::Op4Matrix::from_complex("QHHL", qhhl)});
   const std::string viaop4 = R"({
     "structure": {"Mhh": {"op4": "test_model_tmp.op4", "name": "MHH"}, "Khh": {"op4": "test_model_tmp.op4", "name": "KHH"}},
     "aero": {"k": [0, 0.5], "semichord": 2, "op4": {"file": "test_model_tmp.op4", "name": "QHHL", "sign": "ase"}},
     "flight": {"velocities": [1, 2], "density": 0.1}
   })";
-  const ase::io::ModelSpec n = ase::io::parse_model(viaop4, dir);
-  CHECK(n.Mhh == m.Mhh);
+  const ase::analysis::Problem n = ase::io::parse_model(viaop4, dir);
+  CHECK(n.structure.Mhh == m.structure.Mhh);
   CHECK(n.table.Q[1] == m.table.Q[1]);
   REQUIRE_THROWS_WITH(ase::io::parse_model(with(viaop4, "\"QHHL\"", "\"QXX\""), dir),
                       ASE_CONTAINS("model.aero.op4.name: ase::io::Op4File::get"));
@@ -230,7 +230,7 @@ TEST_CASE("model: structural matrices are checked where they are read", "[model]
   REQUIRE_THROWS_WITH(parse_model(with(b, "[[1, 0.5], 0]", "[[1e308, 0.5], 0]")),
                       ASE_CONTAINS("model.aero.Q[1]: entry [0][0] has magnitude 1e+308"));
   // negative stiffness is allowed (a statically unstable structure) but said
-  const ase::io::ModelSpec neg = parse_model(with(b, "[[4, 0], [0, 9]]", "[[-4, 0], [0, 9]]"));
+  const ase::analysis::Problem neg = parse_model(with(b, "[[4, 0], [0, 9]]", "[[-4, 0], [0, 9]]"));
   REQUIRE(neg.warnings.size() == 1);
   CHECK_THAT(neg.warnings[0], ASE_CONTAINS("model.structure.Khh: negative stiffness (smallest eigenvalue -4)"));
   CHECK_THAT(parse_model(with(b, "[[4, 0], [0, 9]]", "[[0, 0], [0, 0]]")).warnings.at(0),
@@ -301,10 +301,10 @@ TEST_CASE("model: one Mach number of a multi-Mach OP4 list by occurrences", "[mo
     "flight": {"velocities": [1, 2], "density": 0.1}
   })";
   using ase::io::parse_model;
-  const ase::io::ModelSpec m2 = parse_model(with(base, "SEL", ", \"occurrences\": {\"first\": 3, \"count\": 3}"), ".");
+  const ase::analysis::Problem m2 = parse_model(with(base, "SEL", ", \"occurrences\": {\"first\": 3, \"count\": 3}"), ".");
   REQUIRE(m2.table.size() == 3);
   for (int l = 0; l < 3; ++l) CHECK(m2.table.Q[size_t(l)] == mats[size_t(2 + 3 + l)].values);
-  const ase::io::ModelSpec m1 = parse_model(with(base, "SEL", ", \"occurrences\": [0, 1, 2]"), ".");
+  const ase::analysis::Problem m1 = parse_model(with(base, "SEL", ", \"occurrences\": [0, 1, 2]"), ".");
   for (int l = 0; l < 3; ++l) CHECK(m1.table.Q[size_t(l)] == mats[size_t(2 + l)].values);
   REQUIRE_THROWS_WITH(parse_model(with(base, "SEL", ""), "."),
                       ASE_CONTAINS("model.aero.op4: expected one matrix 'QHH' per reduced frequency (3 in model.aero.k); "
@@ -332,7 +332,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   const std::string b = test_model::inl;
   const std::string at = "\"flight\"";
   // defaults: validation on, the documented tolerances and lag range
-  const ase::io::ModelSpec d = parse_model(b);
+  const ase::analysis::Problem d = parse_model(b);
   CHECK(d.validation.enabled);
   CHECK(d.validation.speed_tolerance == 1e-3);
   CHECK(d.validation.frequency_tolerance == 5e-3);
@@ -341,9 +341,9 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(d.validation.optimize_roots);
   CHECK(d.validation.match_at_flutter);
   CHECK(d.validation.weighting == ase::rfa::WeightingChoice::automatic);
-  CHECK(!d.rfa.optimize_roots);
+  CHECK(!d.fit.optimize_roots);
   // every key
-  const ase::io::ModelSpec v = parse_model(with(b, at,
+  const ase::analysis::Problem v = parse_model(with(b, at,
       "\"flutter\": {\"validation\": {\"enabled\": true, \"speed_tolerance\": 0.002, \"frequency_tolerance\": 0.01, "
       "\"min_lags\": 3, \"max_lags\": 5, \"optimize_roots\": false, \"match_at_flutter\": false, "
       "\"weighting\": \"physical\", \"design_fraction\": 0.8}}, \"flight\""));
@@ -422,14 +422,14 @@ TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where i
     "aero": {"k": [0, 0.5], "semichord": 2, "Q": [[[1, 0], [0, 1]], [[1, 0], [0, 1]]]},
     "flight": {"velocities": [1, 2], "density": 0.1}
   })";
-  const ase::io::ModelSpec m = ase::io::parse_model(model, ".");
-  CHECK(m.Khh(1, 1) == 9.0);
+  const ase::analysis::Problem m = ase::io::parse_model(model, ".");
+  CHECK(m.structure.Khh(1, 1) == 9.0);
   bool warned = false;
   for (const std::string& w : m.warnings)
     warned = warned || w.find("model.structure.Khh: the file holds 2 matrices named 'KHH'; the first is used") == 0;
   CHECK(warned);
-  const ase::io::ModelSpec second = ase::io::parse_model(with(model, "\"KHH\"}", "\"KHH\", \"occurrence\": 1}"), ".");
-  CHECK(second.Khh(1, 1) == 18.0);
+  const ase::analysis::Problem second = ase::io::parse_model(with(model, "\"KHH\"}", "\"KHH\", \"occurrence\": 1}"), ".");
+  CHECK(second.structure.Khh(1, 1) == 18.0);
   for (const std::string& w : second.warnings) CHECK(w.find("matrices named") == std::string::npos);
   // a bad line of KHH reported under Mhh (the first key reading the file) says so
   std::string text;
@@ -462,13 +462,13 @@ TEST_CASE("model: matrices read while parsing give the numbers of every spelling
     "flight": {"velocities": [1, 2], "density": 0.1}
   })";
   const std::string q_plain = "[[[1, 2], [3, 4]], [[[1, 0.5], [2, 0]], [[3, 0], [4, -0.25]]], [[1, [2, 1]], [3, 4]]]";
-  const ase::io::ModelSpec m = parse_model(with(base, "QQ", q_plain));
+  const ase::analysis::Problem m = parse_model(with(base, "QQ", q_plain));
   REQUIRE(m.table.size() == 3);
   CHECK(m.table.Q[0] == (Eigen::Matrix2cd() << 1, 2, 3, 4).finished());
   CHECK(m.table.Q[1] == (Eigen::Matrix2cd() << C(1, 0.5), 2, 3, C(4, -0.25)).finished());
   CHECK(m.table.Q[2] == (Eigen::Matrix2cd() << 1, C(2, 1), 3, 4).finished());
   // integers and floats, exponents: read exactly as the document reader read them
-  const ase::io::ModelSpec e = parse_model(with(base, "QQ", "[[[1e0, 2.0], [3, 4]], [[1, 2], [3, 4]], [[1, 2], [3, 4.0e-0]]]"));
+  const ase::analysis::Problem e = parse_model(with(base, "QQ", "[[[1e0, 2.0], [3, 4]], [[1, 2], [3, 4]], [[1, 2], [3, 4.0e-0]]]"));
   CHECK(e.table.Q[0] == m.table.Q[0]);
   CHECK(e.table.Q[2](1, 1) == C(4, 0));
   // errors still name the entry

@@ -1,7 +1,9 @@
 // Tests of ase/io/op4.hpp: round trips over every OUTPUT4 variant the writer
 // produces, the BAH wing file of the NASTRAN aeroelastic handbook, the QHHL
 // split, and malformed input.
-#include <ase/io/op4.hpp>
+#include <ase/io/nastran_aero.hpp>
+#include <ase/io/op4_reader.hpp>
+#include <ase/io/op4_writer.hpp>
 
 #include <cstring>
 #include <fstream>

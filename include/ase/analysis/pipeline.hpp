@@ -7,7 +7,7 @@
 /// results with a Status and a message each.
 ///
 /// \code
-/// ase::analysis::Problem p = ...;                 // or ase::analysis::problem_from_model (results_json.hpp)
+/// ase::analysis::Problem p = ...;                 // or ase::io::read_model("model.json") (io/model.hpp)
 /// ase::analysis::AnalysisOptions o;               // which analyses, threads, limits
 /// const ase::analysis::AnalysisResult r = ase::analysis::analyze(p, o);
 /// if (r.flutter && r.flutter->open_loop.first_flutter_velocity)
@@ -18,7 +18,7 @@
 /// ase::invalid_input naming the argument; numerical trouble is a Status in the result
 /// (an ill-posed closed loop is status ill_posed, never swept). Results do not depend on
 /// AnalysisOptions::threads (the sweeps compute every velocity by the same code).
-/// Eigen-only: the io-side (model files, results JSON) is analysis/results_json.hpp.
+/// Eigen-only: model files and the results JSON are in io/ (ase/io.hpp, target ase::io).
 
 
 #include <algorithm>

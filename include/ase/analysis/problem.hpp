@@ -12,6 +12,7 @@
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -31,6 +32,7 @@
 #include "ase/margins/request.hpp"
 #include "ase/modal/design_variable.hpp"
 #include "ase/modal/generalized.hpp"
+#include "ase/models/typical_section.hpp"
 #include "ase/rfa/fitter.hpp"
 #include "ase/rfa/root_optimization.hpp"
 #include "ase/statespace/control.hpp"
@@ -68,7 +70,7 @@ using GustRequest = gust::Request;
 /// checked against p-k on the same tabulated data, the fit adapted.
 using FlutterValidation = flutter::ValidationSettings;  ///< flutter/validation.hpp
 
-/// \brief Everything one analysis needs (what the `ase` program builds from a model file).
+/// \brief Everything one analysis needs: what io::read_model returns for a model file.
 struct Problem {
   std::string name;                                  ///< model name (results only)
   modal::GeneralizedMatrices<double> structure;      ///< Mhh, Khh, Bhh, Mhc, MLh, MLc
@@ -91,6 +93,13 @@ struct Problem {
   std::vector<MarginRequest> margins;
   std::optional<GustRequest> gust;
   std::vector<DesignVariable> design_variables;
+  // ---- what the model file says besides the analysis data (io::read_model) ----
+  /// The typical section the structure and the table were built from (models::typical_section).
+  std::optional<models::TypicalSectionParams> typical_section;
+  /// The analyses the model file names ("analyses": fit, flutter, margins, gust); empty: all that apply.
+  std::set<std::string> analyses;
+  /// Input that is allowed but probably not meant (e.g. negative stiffness), each naming its JSON path.
+  std::vector<std::string> warnings;
 };
 
 /// \brief What analyze() computes.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file model.hpp
 /// \brief The JSON model file of the `ase` program (docs/model-format.md):
-/// parsing into ase::io::ModelSpec with errors that name the JSON path, e.g.
+/// parsing into the analysis::Problem it describes, with errors that name the JSON path, e.g.
 /// `model.flight.velocities[3]: expected a positive number, found -1`.
 ///
 /// Every object is checked for unknown keys; matrices are arrays of rows and
@@ -29,6 +29,7 @@
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
+#include "ase/analysis/problem.hpp"
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
@@ -39,7 +40,8 @@
 #include "ase/gust/request.hpp"
 #include "ase/gust/spectrum.hpp"
 #include "ase/io/file.hpp"
-#include "ase/io/op4.hpp"
+#include "ase/io/nastran_aero.hpp"
+#include "ase/io/op4_reader.hpp"
 #include "ase/margins/request.hpp"
 #include "ase/modal/design_variable.hpp"
 #include "ase/models/typical_section.hpp"
@@ -49,77 +51,9 @@
 
 namespace ase::io {
 
-/// \brief The former io copy of the typical-section parameters: a model file's
-/// "typical_section" is now read into ase::models::TypicalSectionParams (flap a
-/// models::FlapKind). Kept one release as an alias.
-using TypicalSectionSpec [[deprecated("use ase::models::TypicalSectionParams")]] = models::TypicalSectionParams;
-
-/// \brief The former io copy of a structural design variable, now the library's
-/// modal::DesignVariable (modal/design_variable.hpp). Kept one release as an alias.
-using DesignVariableSpec [[deprecated("use ase::modal::DesignVariable")]] = modal::DesignVariable;
-
-/// \brief The former io copy of the sensor type: a model file's sensors are now
-/// ase::Sensor (core/sensor.hpp: kind a SensorKind, phi_y, name). Kept one release as an alias.
-using SensorSpec [[deprecated("use ase::Sensor (core/sensor.hpp)")]] = ase::Sensor;
-
-/// \brief The former io copy of the flutter validation settings ("flutter.validation"),
-/// now the library's flutter::ValidationSettings (flutter/validation.hpp). Kept one
-/// release as an alias.
-using FlutterValidationSpec [[deprecated("use ase::flutter::ValidationSettings")]] = flutter::ValidationSettings;
-
-/// \brief The former io copy of the actuator type: a model file's actuators are now the
-/// library's ase::Actuator (core/actuator.hpp, Eq. (4.10), {a1, a2, a3, name}). Kept one
-/// release as an alias; note the member order of the aggregate is now a1, a2, a3, name.
-using ActuatorSpec [[deprecated("use ase::Actuator (core/actuator.hpp)")]] = ase::Actuator;
-
-/// \brief The former io copy of the control element: a model file's control elements are
-/// now ase::ControlElement (statespace/control.hpp). Kept one release as an alias.
-using ControlElementSpec [[deprecated("use ase::ControlElement (statespace/control.hpp)")]] = ase::ControlElement;
-
 /// \brief A margin request ("margins" entries): the library's margins::Request
 /// (margins/request.hpp).
 using MarginRequest = margins::Request;
-
-/// \brief The former io copy of the gust request ("gust"), now the library's gust::Request
-/// (gust/request.hpp); its members `model` and `rms` are gust::Request::filter and sigma.
-/// Kept one release as an alias.
-using GustSpec [[deprecated("use ase::gust::Request (members filter, sigma)")]] = gust::Request;
-
-/// \brief Everything the pipeline takes, as read from a model file.
-struct ModelSpec {
-  std::string name;
-  std::string directory;  ///< directory of the model file (for relative OP4 paths)
-  // ---- structure ------------------------------------------------------------
-  std::optional<models::TypicalSectionParams> typical_section;  ///< or the matrices below
-  Eigen::MatrixXd Mhh, Khh, Bhh, Mhc, MLh, MLc;
-  // ---- aerodynamics ---------------------------------------------------------
-  AeroTable table;  ///< filled from inline Q, OP4, or by the typical section (k, semichord)
-  Eigen::VectorXd k;
-  double semichord = 0.0;
-  double density = 0.0;  ///< default density of the flight conditions
-  // ---- design ---------------------------------------------------------------
-  std::vector<modal::DesignVariable> design_variables;
-  // ---- RFA ------------------------------------------------------------------
-  rfa::FitSettings rfa;  ///< "rfa": method, lag_roots, lag_count, steady_match, max_iterations, optimize_roots
-  // ---- control --------------------------------------------------------------
-  std::vector<Actuator> actuators;
-  std::vector<Sensor> sensors;
-  std::vector<ControlElement> control;
-  Eigen::MatrixXd gains;  ///< n_c x n_y (vehicle outputs), positive feedback u = G y (4.30)
-  // ---- analyses -------------------------------------------------------------
-  Eigen::VectorXd velocities;  ///< major velocities of the sweep
-  int n_dev = 4;
-  double mach = 0.0;
-  double required_flutter_velocity = 0.0;  ///< 0: no requirement
-  flutter::ValidationSettings validation;        ///< flutter.validation (on by default)
-  std::vector<MarginRequest> margins;
-  std::optional<gust::Request> gust;
-  std::set<std::string> analyses;  ///< subset of fit, flutter, margins, gust (empty: all that apply)
-  // ---- diagnostics ----------------------------------------------------------
-  /// Things that are allowed but probably not meant (e.g. negative stiffness:
-  /// a structure unstable without airflow), each naming its JSON path.
-  std::vector<std::string> warnings;
-};
 
 /// \brief Limits of the model reader (docs/model-format.md, "Limits"). A model
 /// beyond one is refused with a message that names the limit.
@@ -586,29 +520,29 @@ inline double bounded(double v, const std::string& path, double lo, double hi, c
 /// negative stiffness is a structure unstable without airflow), sizes and
 /// magnitudes sane. Eigenvalues of the symmetric parts give the messages.
 template <class Defer = void>
-void check_structure(ModelSpec& m, const std::string& P) {
+void check_structure(analysis::Problem& m, const std::string& P) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   const auto symmetric = [](const MatrixXd& A, const std::string& path) { check_symmetric(A, path); };
   const std::string pm = P + ".Mhh", pk = P + ".Khh";
-  check_magnitude(pm, m.Mhh);
-  check_magnitude(pk, m.Khh);
-  check_magnitude(P + ".Bhh", m.Bhh);
-  check_magnitude(P + ".Mhc", m.Mhc);
-  const Eigen::Index nh = m.Mhh.rows();
+  check_magnitude(pm, m.structure.Mhh);
+  check_magnitude(pk, m.structure.Khh);
+  check_magnitude(P + ".Bhh", m.structure.Bhh);
+  check_magnitude(P + ".Mhc", m.structure.Mhc);
+  const Eigen::Index nh = m.structure.Mhh.rows();
   if (nh == 0) fail(pm, "expected at least one mode; found a 0 x 0 matrix");
-  const double ms = m.Mhh.cwiseAbs().maxCoeff();
+  const double ms = m.structure.Mhh.cwiseAbs().maxCoeff();
   if (!(ms >= 1e-100))
     fail(pm, "expected a positive definite mass matrix; found " +
                  (ms == 0 ? std::string("all entries zero") : "largest entry " + format_number(ms) + " (below 1e-100)"));
-  symmetric(m.Mhh, pm);
-  symmetric(m.Khh, pk);
-  const MatrixXd Ms = 0.5 * (m.Mhh + m.Mhh.transpose()), Ks = 0.5 * (m.Khh + m.Khh.transpose());
+  symmetric(m.structure.Mhh, pm);
+  symmetric(m.structure.Khh, pk);
+  const MatrixXd Ms = 0.5 * (m.structure.Mhh + m.structure.Mhh.transpose()), Ks = 0.5 * (m.structure.Khh + m.structure.Khh.transpose());
   const VectorXd em = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ms, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(em(0) > 1e-12 * em(nh - 1)))
     fail(pm, "expected a positive definite mass matrix; found eigenvalues from " + format_number(em(0)) + " to " +
                  format_number(em(nh - 1)) + (em(0) > 0 ? " (numerically singular: ratio below 1e-12)" : ""));
-  const double ks = m.Khh.cwiseAbs().maxCoeff();
+  const double ks = m.structure.Khh.cwiseAbs().maxCoeff();
   if (ks == 0) {
     m.warnings.push_back(pk + ": all entries are zero: every mode is a rigid-body mode (no elastic stiffness)");
   } else {
@@ -626,7 +560,7 @@ void check_structure(ModelSpec& m, const std::string& P) {
 /// \brief Parses a model from JSON text. `directory` resolves relative OP4 paths.
 /// \throws ase::invalid_input with the JSON path of the offending value.
 template <class Defer = void>
-ModelSpec parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
+analysis::Problem parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
                       const ModelLimits& limits = {}) {
   using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
   using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
@@ -649,8 +583,9 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     }
     root = std::move(dom.root);
   }
-  ModelSpec m;
-  m.directory = directory;
+  analysis::Problem m;
+  Eigen::VectorXd k_list;  // aero.k
+  double semichord = 0.0;  // aero.semichord or the typical section's
   Op4Cache op4{directory, limits.op4, {}, &m.warnings};
   const std::string P = "model";
   Obj o(root, P);
@@ -712,22 +647,22 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       m.typical_section = ts;
       nh = ts.flap == models::FlapKind::structural ? 3 : 2;
       nc = ts.flap == models::FlapKind::control ? 1 : 0;
-      m.semichord = ts.semichord;
+      semichord = ts.semichord;
       m.density = ts.density;
       for (const char* key : {"Mhh", "Khh", "Bhh", "Mhc"})
         if (s.has(key)) fail(s.sub(key), "not allowed together with \"typical_section\"");
     } else {
-      m.Mhh = real_matrix(s.at("Mhh"), s.sub("Mhh"), op4, -1, -1);
-      nh = m.Mhh.rows();
-      if (m.Mhh.cols() != nh) fail(s.sub("Mhh"), "expected a square matrix, found " + std::to_string(m.Mhh.rows()) +
-                                                     " x " + std::to_string(m.Mhh.cols()));
-      m.Khh = real_matrix(s.at("Khh"), s.sub("Khh"), op4, nh, nh);
-      m.Bhh = s.has("Bhh") ? real_matrix(s.at("Bhh"), s.sub("Bhh"), op4, nh, nh) : MatrixXd::Zero(nh, nh);
+      m.structure.Mhh = real_matrix(s.at("Mhh"), s.sub("Mhh"), op4, -1, -1);
+      nh = m.structure.Mhh.rows();
+      if (m.structure.Mhh.cols() != nh) fail(s.sub("Mhh"), "expected a square matrix, found " + std::to_string(m.structure.Mhh.rows()) +
+                                                     " x " + std::to_string(m.structure.Mhh.cols()));
+      m.structure.Khh = real_matrix(s.at("Khh"), s.sub("Khh"), op4, nh, nh);
+      m.structure.Bhh = s.has("Bhh") ? real_matrix(s.at("Bhh"), s.sub("Bhh"), op4, nh, nh) : MatrixXd::Zero(nh, nh);
       if (s.has("Mhc")) {
-        m.Mhc = real_matrix(s.at("Mhc"), s.sub("Mhc"), op4, nh, -1);
-        nc = m.Mhc.cols();
+        m.structure.Mhc = real_matrix(s.at("Mhc"), s.sub("Mhc"), op4, nh, -1);
+        nc = m.structure.Mhc.cols();
       } else {
-        m.Mhc.resize(nh, 0);
+        m.structure.Mhc.resize(nh, 0);
       }
       if (nh > limits.max_modes)
         fail(s.sub("Mhh"), "expected at most " + std::to_string(limits.max_modes) + " modes (ModelLimits::max_modes); found " +
@@ -740,20 +675,20 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   // ---- aerodynamics -----------------------------------------------------------
   {
     Obj a(o.at("aero"), o.sub("aero"));
-    m.k = vector(a.at("k"), a.sub("k"), Sign::nonnegative);
-    if (m.k.size() == 0) fail(a.sub("k"), "expected at least one reduced frequency, found none");
-    for (Eigen::Index i = 1; i < m.k.size(); ++i)
-      if (!(m.k(i) > m.k(i - 1)))
+    k_list = vector(a.at("k"), a.sub("k"), Sign::nonnegative);
+    if (k_list.size() == 0) fail(a.sub("k"), "expected at least one reduced frequency, found none");
+    for (Eigen::Index i = 1; i < k_list.size(); ++i)
+      if (!(k_list(i) > k_list(i - 1)))
         fail(a.sub("k") + "[" + std::to_string(i) + "]",
-             "expected reduced frequencies in increasing order, found " + format_number(m.k(i)) + " after " +
-                 format_number(m.k(i - 1)));
+             "expected reduced frequencies in increasing order, found " + format_number(k_list(i)) + " after " +
+                 format_number(k_list(i - 1)));
     if (a.has("semichord"))
-      m.semichord = bounded(number(a.at("semichord"), a.sub("semichord"), Sign::positive), a.sub("semichord"), 1e-30,
+      semichord = bounded(number(a.at("semichord"), a.sub("semichord"), Sign::positive), a.sub("semichord"), 1e-30,
                             1e30, "a semichord");
-    for (Eigen::Index i = 0; i < m.k.size(); ++i)
-      bounded(m.k(i), a.sub("k") + "[" + std::to_string(i) + "]", 0.0, 1e4, "a reduced frequency");
+    for (Eigen::Index i = 0; i < k_list.size(); ++i)
+      bounded(k_list(i), a.sub("k") + "[" + std::to_string(i) + "]", 0.0, 1e4, "a reduced frequency");
     if (!m.typical_section) {
-      if (!(m.semichord > 0)) fail(a.path(), "missing required key \"semichord\"");
+      if (!(semichord > 0)) fail(a.path(), "missing required key \"semichord\"");
       AeroPartition part;
       part.nh = nh;
       part.nc = a.has("nc") ? integer(a.at("nc"), a.sub("nc"), 0, 1 << 16) : nc;
@@ -768,8 +703,8 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
                        "(from an OUTPUT4 file); found neither");
       if (has_q) {
         const json& q = a.at("Q");
-        if (!q.is_array() || Eigen::Index(q.size()) != m.k.size())
-          fail(a.sub("Q"), "expected an array of " + std::to_string(m.k.size()) + " matrices (one per k), found " +
+        if (!q.is_array() || Eigen::Index(q.size()) != k_list.size())
+          fail(a.sub("Q"), "expected an array of " + std::to_string(k_list.size()) + " matrices (one per k), found " +
                                type_name(q));
         std::vector<Op4Matrix> blocks(q.size());
         std::vector<const Op4Matrix*> ptrs;
@@ -784,7 +719,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
         }
         AeroPartition inline_part = part;
         inline_part.nastran_sign = false;  // inline Q is in ase's sign, Eq. (2.38)
-        m.table = aero_table_from_list(ptrs, m.k, m.semichord, inline_part);
+        m.table = aero_table_from_list(ptrs, k_list, semichord, inline_part);
         if (a.has("op4")) fail(a.sub("op4"), "not allowed together with \"Q\"");
       } else {
         Obj q(a.at("op4"), a.sub("op4"));
@@ -831,20 +766,20 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
           } else {
             for (Eigen::Index i = 0; i < count; ++i) pick.push_back(i);
           }
-          if (Eigen::Index(pick.size()) != m.k.size())
+          if (Eigen::Index(pick.size()) != k_list.size())
             fail(q.has("occurrences") ? q.sub("occurrences") : q.path(),
-                 "expected one matrix '" + name + "' per reduced frequency (" + std::to_string(m.k.size()) +
+                 "expected one matrix '" + name + "' per reduced frequency (" + std::to_string(k_list.size()) +
                      " in model.aero.k); " +
                      (q.has("occurrences") ? "the selection holds " + std::to_string(pick.size())
                                            : "the file holds " + std::to_string(count) +
                                                  " (several Mach numbers? pick one with \"occurrences\": "
                                                  "{\"first\": i, \"count\": " +
-                                                 std::to_string(m.k.size()) + "})"));
+                                                 std::to_string(k_list.size()) + "})"));
           std::vector<const Op4Matrix*> blocks;
           for (Eigen::Index i : pick) blocks.push_back(&f.get(name, i));
           q.finish();
           try {
-            m.table = aero_table_from_list(blocks, m.k, m.semichord, part);
+            m.table = aero_table_from_list(blocks, k_list, semichord, part);
           } catch (const invalid_input& e) {
             fail(q.path(), e.what());
           }
@@ -859,7 +794,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
                         : layout == "stacked"    ? AeroLayout::stacked
                                                  : AeroLayout::automatic;
           try {
-            m.table = split_aero_table(f.get(name, occ), m.k, m.semichord, part);
+            m.table = split_aero_table(f.get(name, occ), k_list, semichord, part);
           } catch (const invalid_input& e) {
             fail(q.path(), e.what());
           }
@@ -867,7 +802,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
       }
       for (Eigen::Index l = 0; l < m.table.size(); ++l)
         check_magnitude(m.table.Q.size() && a.has("Q") ? a.sub("Q") + "[" + std::to_string(l) + "]" : a.sub("op4"),
-                        m.table.Q[size_t(l)], a.has("Q") ? "" : "Q(k = " + format_number(m.k(l)) + "): ");
+                        m.table.Q[size_t(l)], a.has("Q") ? "" : "Q(k = " + format_number(k_list(l)) + "): ");
     } else {
       for (const char* key : {"Q", "op4", "nc", "ng", "nl"})
         if (a.has(key)) fail(a.sub(key), "not allowed with a typical section (its aerodynamics are computed)");
@@ -907,31 +842,31 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   if (o.has("rfa")) {
     Obj r(o.at("rfa"), o.sub("rfa"));
     if (r.has("method"))
-      m.rfa.method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
+      m.fit.method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
                          ? rfa::FitMethod::roger
                          : rfa::FitMethod::minimum_state;
     if (r.has("lag_roots")) {
-      m.rfa.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
-      if (m.rfa.lag_roots.size() == 0)
+      m.fit.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
+      if (m.fit.lag_roots.size() == 0)
         fail(r.sub("lag_roots"), "expected at least one lag root; found an empty array (omit the key for the "
                                  "default roots of lag_count)");
       if (r.has("lag_count")) fail(r.sub("lag_count"), "not allowed together with \"lag_roots\" (their number is the count)");
-      for (Eigen::Index i = 0; i < m.rfa.lag_roots.size(); ++i) {
+      for (Eigen::Index i = 0; i < m.fit.lag_roots.size(); ++i) {
         const std::string pr = r.sub("lag_roots") + "[" + std::to_string(i) + "]";
-        if (!(m.rfa.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.rfa.lag_roots(i)));
-        if (!(m.rfa.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.rfa.lag_roots(i)));
+        if (!(m.fit.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.fit.lag_roots(i)));
+        if (!(m.fit.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.fit.lag_roots(i)));
         for (Eigen::Index j = 0; j < i; ++j)
-          if (std::abs(m.rfa.lag_roots(i) - m.rfa.lag_roots(j)) <= 1e-9 * std::abs(m.rfa.lag_roots(j)))
-            fail(pr, "expected distinct lag roots; found " + format_number(m.rfa.lag_roots(i)) + ", equal to lag_roots[" +
-                         std::to_string(j) + "] = " + format_number(m.rfa.lag_roots(j)));
+          if (std::abs(m.fit.lag_roots(i) - m.fit.lag_roots(j)) <= 1e-9 * std::abs(m.fit.lag_roots(j)))
+            fail(pr, "expected distinct lag roots; found " + format_number(m.fit.lag_roots(i)) + ", equal to lag_roots[" +
+                         std::to_string(j) + "] = " + format_number(m.fit.lag_roots(j)));
       }
     }
-    if (r.has("lag_count")) m.rfa.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
-    if (r.has("steady_match")) m.rfa.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
-    if (r.has("max_iterations")) m.rfa.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
+    if (r.has("lag_count")) m.fit.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
+    if (r.has("steady_match")) m.fit.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
+    if (r.has("max_iterations")) m.fit.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
     if (r.has("optimize_roots")) {
-      m.rfa.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
-      if (m.rfa.optimize_roots && m.rfa.method == rfa::FitMethod::roger)
+      m.fit.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
+      if (m.fit.optimize_roots && m.fit.method == rfa::FitMethod::roger)
         fail(r.sub("optimize_roots"), "root optimization is for the minimum-state method; found method \"roger\"");
     }
     r.finish();
@@ -1192,13 +1127,27 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
   }
   if (m.gains.size()) check_magnitude(o.sub("gains"), m.gains);
   o.finish();
+  if (m.typical_section) {  // the structure and the table of the section (models/typical_section.hpp)
+    const models::ModelData md = models::typical_section(*m.typical_section, k_list);
+    m.structure = md.structure;
+    m.table = md.table;
+    m.reference_speed = md.reference_speed;
+    m.section_loads = m.table.nl > 0;
+  } else {  // a matrix model: no load rows (MLh, MLc zero), modal basis the identity
+    modal::GeneralizedMatrices<double>& g = m.structure;
+    const Eigen::Index n = g.Mhh.rows();
+    g.MLh.setZero(m.table.nl, n);
+    g.MLc.setZero(m.table.nl, g.Mhc.cols());
+    g.psi.setIdentity(n, n);
+    g.omega2.resize(0);
+  }
   return m;
 }
 
 /// \brief Reads a model file; relative OP4 paths are resolved from its directory.
 /// Only regular files are read (read_regular_file()), up to ModelLimits::max_file_bytes.
 template <class = void>
-ModelSpec read_model(const std::string& path, const ModelLimits& limits = {}) {
+analysis::Problem read_model(const std::string& path, const ModelLimits& limits = {}) {
   const std::string text =
       read_regular_file("ase::io::read_model", path, limits.max_file_bytes, "ModelLimits::max_file_bytes");
   const size_t slash = path.find_last_of('/');

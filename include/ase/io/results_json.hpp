@@ -1,16 +1,13 @@
 #pragma once
 /// \file results_json.hpp
-/// \brief The io side of the analysis module (needs nlohmann/json, target ase::io):
-/// a model file's ase::io::ModelSpec as an analysis::Problem, and the results JSON
-/// (docs/results-format.md) written from an analysis::AnalysisResult in one place.
+/// \brief The results JSON (docs/results-format.md), written from an analysis::AnalysisResult
+/// in one place (needs nlohmann/json, target ase::io).
 ///
 /// \code
-/// const ase::io::ModelSpec spec = ase::io::read_model("model.json");
-/// const ase::analysis::AnalysisResult r = ase::analysis::analyze(ase::analysis::problem_from_model(spec), {});
-/// std::cout << ase::analysis::to_json(r).dump(2) << "\n";   // "rfa", "flutter", "margins", "gust"
+/// const ase::analysis::Problem p = ase::io::read_model("model.json");
+/// const ase::analysis::AnalysisResult r = ase::analysis::analyze(p, {});
+/// std::cout << ase::io::to_json(r).dump(2) << "\n";   // "rfa", "flutter", "margins", "gust"
 /// \endcode
-///
-/// Not in the umbrella ase/analysis.hpp (which stays Eigen-only).
 
 #include <cmath>
 #include <optional>
@@ -23,87 +20,12 @@
 #include "ase/analysis/pipeline.hpp"
 #include "ase/analysis/validated_flutter.hpp"
 #include "ase/core/config.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/io/model.hpp"
-#include "ase/models/typical_section.hpp"
 
-namespace ase::analysis {
-
-// ============================================================================
-// io::ModelSpec -> Problem
-// ============================================================================
-
-/// \brief The typical-section block of a model file as ase::models parameters: what
-/// io::read_model returns already (kept one release).
-[[deprecated("io::ModelSpec::typical_section is a models::TypicalSectionParams")]] inline models::TypicalSectionParams
-section_params(const models::TypicalSectionParams& t) {
-  return t;
-}
-
-/// \brief The structure of a matrix model (no typical section): Mhh, Khh, Bhh, Mhc;
-/// no load rows (MLh, MLc zero), modal basis the identity.
-inline modal::GeneralizedMatrices<double> structure_of(const io::ModelSpec& s) {
-  modal::GeneralizedMatrices<double> g;
-  g.Mhh = s.Mhh;
-  g.Khh = s.Khh;
-  g.Bhh = s.Bhh;
-  g.Mhc = s.Mhc;
-  const Eigen::Index nh = s.Mhh.rows();
-  g.MLh.resize(s.table.nl, nh);
-  g.MLh.setZero();
-  g.MLc.resize(s.table.nl, s.Mhc.cols());
-  g.MLc.setZero();
-  g.psi.setIdentity(nh, nh);
-  g.omega2.resize(0);
-  return g;
-}
-
-/// \brief The library sensors of a model: what io::read_model returns (kept one release).
-[[deprecated("io::ModelSpec::sensors are ase::Sensor")]] inline std::vector<Sensor> sensors_of(const io::ModelSpec& s) {
-  return s.sensors;
-}
-
-/// \brief The library actuators (4.10) of a model: what io::read_model returns (kept one release).
-[[deprecated("io::ModelSpec::actuators are ase::Actuator")]] inline std::vector<Actuator> actuators_of(
-    const io::ModelSpec& s) {
-  return s.actuators;
-}
-
-/// \brief Everything analyze() needs, from a model file read by io::read_model: the
-/// typical section built by models::typical_section, or the model's matrices and table.
-template <class = void>
-Problem problem_from_model(const io::ModelSpec& spec) {
-  Problem p;
-  p.name = spec.name;
-  if (spec.typical_section) {
-    const models::ModelData md = models::typical_section(*spec.typical_section, spec.k);
-    p.structure = md.structure;
-    p.table = md.table;
-    p.reference_speed = md.reference_speed;
-    p.section_loads = p.table.nl > 0;
-  } else {
-    p.table = spec.table;
-    p.structure = structure_of(spec);
-  }
-  p.fit = spec.rfa;
-  p.sensors = spec.sensors;
-  p.actuators = spec.actuators;
-  p.control = spec.control;
-  p.gains = spec.gains;
-  p.velocities = spec.velocities;
-  p.n_dev = spec.n_dev;
-  p.density = spec.density;
-  p.mach = spec.mach;
-  p.required_flutter_velocity = spec.required_flutter_velocity;
-  p.validation = spec.validation;
-  p.margins = spec.margins;
-  p.gust = spec.gust;
-  p.design_variables = spec.design_variables;
-  return p;
-}
+namespace ase::io {
 
 // ============================================================================
-// AnalysisResult -> results JSON (docs/results-format.md)
+// analysis::AnalysisResult -> results JSON (docs/results-format.md)
 // ============================================================================
 
 namespace json_detail {
@@ -114,7 +36,7 @@ using json = nlohmann::ordered_json;
 inline json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 inline json opt_or_null(const std::optional<double>& x) { return x ? num_or_null(*x) : json(nullptr); }
 
-inline json fit_json(const FitSummary& f) {
+inline json fit_json(const analysis::FitSummary& f) {
   const rfa::FitResult<double>& r = f.result;
   json roots = json::array();
   for (Eigen::Index i = 0; i < r.lag_roots.size(); ++i) roots.push_back(r.lag_roots(i));
@@ -134,7 +56,7 @@ inline json fit_json(const FitSummary& f) {
 }
 
 /// The crossings of a sweep; with `cmp` each is marked spurious or not.
-inline json crossings_json(const flutter::FlutterSweep& s, const std::vector<CrossingComparison>* cmp = nullptr) {
+inline json crossings_json(const flutter::FlutterSweep& s, const std::vector<analysis::CrossingComparison>* cmp = nullptr) {
   json a = json::array();
   for (size_t i = 0; i < s.crossings.size(); ++i) {
     const flutter::Crossing& c = s.crossings[i];
@@ -152,7 +74,7 @@ inline json crossings_json(const flutter::FlutterSweep& s, const std::vector<Cro
   return a;
 }
 
-inline json loop_json(const LoopFlutter& l) {
+inline json loop_json(const analysis::LoopFlutter& l) {
   const flutter::InitialInstability& u = l.initial;
   json j = {{"status", ase::to_string(l.status)},
             {"first_flutter_velocity", opt_or_null(l.first_flutter_velocity)},
@@ -175,11 +97,11 @@ inline json complex_json(std::complex<double> z) { return json::array({z.real(),
 
 /// The root-locus comparison of the validated fit: the rule, per mode the worst error, the
 /// spurious unstable roots, and every matched pair.
-inline json root_comparison_json(const RootLocusComparison& c, const ValidatedFlutterResult& r) {
+inline json root_comparison_json(const analysis::RootLocusComparison& c, const analysis::ValidatedFlutterResult& r) {
   json j = {{"compared", c.compared}, {"within", c.within}, {"worst_excess", c.worst_excess}};
   if (!c.note.empty()) j["note"] = c.note;
   json modes = json::array();
-  for (const ModeRootError& m : c.modes)
+  for (const analysis::ModeRootError& m : c.modes)
     modes.push_back({{"mode", m.mode},
                      {"worst_error", num_or_null(m.worst_error)},
                      {"worst_excess", num_or_null(m.worst_excess)},
@@ -191,11 +113,11 @@ inline json root_comparison_json(const RootLocusComparison& c, const ValidatedFl
                      {"within", m.within}});
   j["modes"] = modes;
   json sp = json::array();
-  for (const SpuriousRoot& x : c.spurious)
+  for (const analysis::SpuriousRoot& x : c.spurious)
     sp.push_back({{"velocity", x.velocity}, {"branch", x.branch}, {"root", complex_json(x.root)}});
   j["spurious_unstable_roots"] = sp;
   json mt = json::array();
-  for (const RootMatch& x : c.matches)
+  for (const analysis::RootMatch& x : c.matches)
     mt.push_back({{"mode", x.mode},
                   {"velocity", x.velocity},
                   {"pk", complex_json(x.pk)},
@@ -240,7 +162,7 @@ inline json pk_loci_json(const flutter::PkSweep& pk) {
   return modes;
 }
 
-inline json validation_json(const ValidatedFlutterResult& r, const FlutterValidation& v) {
+inline json validation_json(const analysis::ValidatedFlutterResult& r, const analysis::FlutterValidation& v) {
   const rfa::FitResult<double>& fr = r.fit;
   json roots = json::array();
   for (Eigen::Index i = 0; i < fr.lag_roots.size(); ++i) roots.push_back(fr.lag_roots(i));
@@ -259,8 +181,8 @@ inline json validation_json(const ValidatedFlutterResult& r, const FlutterValida
             {"pk_flutter_k", r.pk_flutter_k > 0 ? json(r.pk_flutter_k) : json(nullptr)},
             {"speed_difference", num_or_null(r.speed_difference)},
             {"frequency_difference", num_or_null(r.frequency_difference)}};
-  const FitAttempt* used = nullptr;
-  for (const FitAttempt& a : r.attempts)
+  const analysis::FitAttempt* used = nullptr;
+  for (const analysis::FitAttempt& a : r.attempts)
     if (a.accepted) used = &a;
   j["fit"] = {{"method", "minimum_state"},
               {"status", ase::to_string(fr.status)},
@@ -272,7 +194,7 @@ inline json validation_json(const ValidatedFlutterResult& r, const FlutterValida
               {"matched_at_flutter_k", v.match_at_flutter && r.pk_flutter_k > 0},
               {"design_velocity", r.design_velocity > 0 ? json(r.design_velocity) : json(nullptr)}};
   json cmp = json::array();
-  for (const CrossingComparison& x : r.comparison) {
+  for (const analysis::CrossingComparison& x : r.comparison) {
     json c = {{"velocity", x.state_space.speed()},
               {"frequency", x.state_space.omega()},
               {"kind", flutter::to_string(x.state_space.kind)},
@@ -297,7 +219,7 @@ inline json validation_json(const ValidatedFlutterResult& r, const FlutterValida
   }
   j["pk_without_state_space_counterpart"] = missed;
   json at = json::array();
-  for (const FitAttempt& a : r.attempts) {
+  for (const analysis::FitAttempt& a : r.attempts) {
     json x = {{"lags", a.lags},
               {"weighting", to_string(a.weighting)},
               {"optimized_roots", a.optimized_roots},
@@ -321,7 +243,7 @@ inline json validation_json(const ValidatedFlutterResult& r, const FlutterValida
   return j;
 }
 
-inline json pk_json(const PkResult& r) {
+inline json pk_json(const analysis::PkResult& r) {
   const flutter::PkSweep& pk = r.sweep;
   json out = {{"method", "p-k on the tabulated Q_hh(ik), cubic spline in k (flutter/pk.hpp)"},
               {"loop", "open"},
@@ -342,7 +264,7 @@ inline json pk_json(const PkResult& r) {
   out["extrapolated"] = pk.any_extrapolated();
   if (!pk.warnings.empty()) out["warnings"] = pk.warnings;
   if (r.comparison) {
-    const PkComparison& c = *r.comparison;
+    const analysis::PkComparison& c = *r.comparison;
     out["comparison"] = {{"velocity_state_space", c.velocity_state_space},
                          {"velocity_pk", c.velocity_pk},
                          {"relative_difference", c.relative_difference},
@@ -355,7 +277,7 @@ inline json pk_json(const PkResult& r) {
   return out;
 }
 
-inline json flutter_json(const FlutterResult& f) {
+inline json flutter_json(const analysis::FlutterResult& f) {
   json fl;
   json all = crossings_json(f.open_loop.sweep, f.validation ? &f.validation->comparison : nullptr);
   if (f.closed_loop)
@@ -376,7 +298,7 @@ inline json flutter_json(const FlutterResult& f) {
   if (f.closed_loop) fl["closed_loop"]["root_loci"] = state_space_loci_json(f.closed_loop->sweep);
   if (f.reference_speed > 0) fl["reference_speed"] = f.reference_speed;
   if (f.requirement) {
-    const RequirementResult& r = *f.requirement;
+    const analysis::RequirementResult& r = *f.requirement;
     fl["requirement"] = {{"required_velocity", r.required_velocity},
                          {"loop", r.closed ? "closed" : "open"},
                          {"met", r.met ? json(*r.met) : json(nullptr)}};
@@ -391,7 +313,7 @@ inline json flutter_json(const FlutterResult& f) {
   }
   if (!f.sensitivities.empty()) {
     json sens = json::array();
-    for (const FlutterSensitivity& s : f.sensitivities) {
+    for (const analysis::FlutterSensitivity& s : f.sensitivities) {
       json one = {{"design_variable", s.design_variable}, {"value", s.value}, {"step", s.step}, {"method", s.method}};
       one["d_open_loop_flutter_velocity"] = opt_or_null(s.d_open_loop);
       if (s.has_closed_loop) one["d_closed_loop_flutter_velocity"] = opt_or_null(s.d_closed_loop);
@@ -424,8 +346,8 @@ inline json point_json(const margins::MimoPointMargins& p) {
               {"guaranteed_from_inverse_return_difference", guaranteed_json(p.from_inverse_return_difference)}};
 }
 
-inline json margin_json(const MarginResult& mr) {
-  const MarginRequest& r = mr.request;
+inline json margin_json(const analysis::MarginResult& mr) {
+  const analysis::MarginRequest& r = mr.request;
   if (mr.mimo) {
     const margins::MimoMargins& mm = *mr.mimo;
     json one = {{"type", "mimo"},
@@ -478,7 +400,7 @@ inline json margin_json(const MarginResult& mr) {
   return one;
 }
 
-inline json gust_json(const GustResult& g) {
+inline json gust_json(const analysis::GustResult& g) {
   const bool dryden = g.filter == gust::FilterKind::dryden;
   json out = json::object();
   out["status"] = ase::to_string(g.status);
@@ -513,7 +435,7 @@ inline json gust_json(const GustResult& g) {
   out["outputs"] = outs;
   if (!g.sensitivities.empty()) {
     json sens = json::array();
-    for (const GustSensitivityResult& s : g.sensitivities) {
+    for (const analysis::GustSensitivityResult& s : g.sensitivities) {
       json one = {{"design_variable", s.design_variable},
                   {"method", "analytic (Eqs. 4.36, 7.29-7.30)"},
                   {"status", ase::to_string(s.status)}};
@@ -538,8 +460,7 @@ inline json gust_json(const GustResult& g) {
 
 /// \brief The analyses of a result as JSON, in the order of the results file:
 /// "rfa", then "flutter", "margins", "gust" where computed (docs/results-format.md).
-template <class = void>
-nlohmann::ordered_json to_json(const AnalysisResult& r) {
+inline nlohmann::ordered_json to_json(const analysis::AnalysisResult& r) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   j["rfa"] = json_detail::fit_json(r.fit);
   j["state_space_model"] = {{"status", ase::to_string(r.model.status)},
@@ -550,14 +471,14 @@ nlohmann::ordered_json to_json(const AnalysisResult& r) {
                 {"message", r.model.message}};
   {
     nlohmann::ordered_json w = nlohmann::ordered_json::array();
-    for (const Finding& f : r.findings)
-      if (f.kind == Finding::Kind::warning) w.push_back(f.text);
+    for (const analysis::Finding& f : r.findings)
+      if (f.kind == analysis::Finding::Kind::warning) w.push_back(f.text);
     if (!w.empty()) j["warnings"] = w;
   }
   if (r.flutter) j["flutter"] = json_detail::flutter_json(*r.flutter);
   if (r.has_margins) {
     nlohmann::ordered_json ms = nlohmann::ordered_json::array();
-    for (const MarginResult& m : r.margins) ms.push_back(json_detail::margin_json(m));
+    for (const analysis::MarginResult& m : r.margins) ms.push_back(json_detail::margin_json(m));
     j["margins"] = ms;
   }
   if (r.gust) j["gust"] = json_detail::gust_json(*r.gust);
@@ -576,8 +497,7 @@ struct RunInfo {
 };
 
 /// \brief The whole results file (format ase-results-1, docs/results-format.md).
-template <class = void>
-nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& run) {
+inline nlohmann::ordered_json results_document(const analysis::AnalysisResult& r, const RunInfo& run) {
   using json = nlohmann::ordered_json;
   json results;
   results["format"] = "ase-results-1";
@@ -589,8 +509,8 @@ nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& 
   json warnings = json::array();
   for (const std::string& w : run.warnings) warnings.push_back(w);
   if (!r.findings.empty())
-    for (const Finding& f : r.findings)
-      if (f.kind == Finding::Kind::warning) warnings.push_back(f.text);
+    for (const analysis::Finding& f : r.findings)
+      if (f.kind == analysis::Finding::Kind::warning) warnings.push_back(f.text);
   if (!warnings.empty()) results["warnings"] = warnings;
   const json analyses = to_json(r);  // named: a temporary would die before the loop body
   for (const auto& item : analyses.items())
@@ -603,9 +523,7 @@ nlohmann::ordered_json results_document(const AnalysisResult& r, const RunInfo& 
 }
 
 /// \brief The exported vehicle (format ase-state-space-1) at V, with density and semichord.
-template <class Defer = void>
-nlohmann::ordered_json state_space_json(const VehicleExport& e, double V, double density, double semichord) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
+inline nlohmann::ordered_json state_space_json(const analysis::VehicleExport& e, double V, double density, double semichord) {
   using json = nlohmann::ordered_json;
   auto matrix = [](const MatrixXd& m) {
     json a = json::array();
@@ -626,4 +544,4 @@ nlohmann::ordered_json state_space_json(const VehicleExport& e, double V, double
               {"load_outputs", e.load_outputs}};
 }
 
-}  // namespace ase::analysis
+}  // namespace ase::io

@@ -1,0 +1,130 @@
+#pragma once
+/// \file nastran_aero.hpp
+/// \brief NASTRAN's tabulated generalized aerodynamics as an ase::AeroTable: the split of one
+/// OUTPUT4 matrix (QHHL with every k side by side or stacked) or of a list of per-k matrices
+/// (one QHH per k) into the blocks of Eq. (3.1).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ase/core/aero_table.hpp"
+#include "ase/core/error.hpp"
+#include "ase/io/op4.hpp"
+
+namespace ase::io {
+
+/// \brief How the tabulated Q blocks sit in one OUTPUT4 matrix.
+enum class AeroLayout {
+  automatic,     ///< side by side if NCOL = nk * NROW-partition columns, else stacked
+  side_by_side,  ///< NCOL = nk * ncols_block: [Q(k1) Q(k2) ...] (QHHL as the BAH file holds it)
+  stacked        ///< NROW = nk * nrows_block: [Q(k1); Q(k2); ...]
+};
+
+/// \brief The row/column partition of each Q block, Eq. (3.1): rows nh + nL,
+/// columns nh + nc + nG. nh = -1 takes the block's row count minus nl.
+struct AeroPartition {
+  Eigen::Index nh = -1;  ///< structural modes (-1: all rows not claimed by nl)
+  Eigen::Index nc = 0;   ///< control columns
+  Eigen::Index ng = 0;   ///< gust columns
+  Eigen::Index nl = 0;   ///< load rows
+  AeroLayout layout = AeroLayout::automatic;
+  /// NASTRAN's QHH enters its flutter equation as [M p² + B p + K - q Q] u = 0,
+  /// i.e. the aerodynamic force is +q Q u, opposite to ase's P = -q Q ξ of
+  /// Eq. (2.38): the blocks are negated on the way in. False: the file already
+  /// holds Q in ase's sign (e.g. written by ase).
+  bool nastran_sign = true;
+};
+
+/// \brief Splits one OUTPUT4 matrix holding nk tabulated blocks Q(i k_l) into
+/// an ase::AeroTable with k and the semichord b (k = ω b / V).
+///
+/// NASTRAN's QHHL holds nk blocks of NROW rows side by side. A stacked layout
+/// (blocks one under the other) is also accepted. The partition gives nh, nc,
+/// nG, nL of each block (Eq. 3.1); with the defaults each block is square Qhh.
+/// By default the blocks are negated from NASTRAN's sign to ase's (see
+/// AeroPartition::nastran_sign).
+inline AeroTable split_aero_table(const Op4Matrix& q, const Eigen::VectorXd& k, double semichord,
+                                  const AeroPartition& part = {}) {
+  const char* where = "ase::io::split_aero_table";
+  const Eigen::Index nk = k.size();
+  ASE_THROW_UNLESS(nk >= 1, where << ": argument 'k' must hold at least one reduced frequency; found none");
+  ASE_THROW_UNLESS(part.nc >= 0 && part.ng >= 0 && part.nl >= 0,
+                   where << ": partition sizes nc, ng, nl must be >= 0; found " << part.nc << ", " << part.ng << ", "
+                         << part.nl);
+  AeroLayout layout = part.layout;
+  Eigen::Index br = 0, bc = 0;
+  const bool sbs_ok = q.cols() % nk == 0, stk_ok = q.rows() % nk == 0;
+  if (layout == AeroLayout::automatic) {
+    // Prefer the layout whose blocks have nh + nc + ng columns for nh = rows - nl.
+    if (sbs_ok && q.cols() / nk - part.nc - part.ng == q.rows() - part.nl)
+      layout = AeroLayout::side_by_side;
+    else if (stk_ok && q.rows() / nk - part.nl == q.cols() - part.nc - part.ng)
+      layout = AeroLayout::stacked;
+    else if (part.nh >= 0 && sbs_ok && q.cols() / nk == part.nh + part.nc + part.ng)
+      layout = AeroLayout::side_by_side;
+    else if (part.nh >= 0 && stk_ok && q.rows() / nk == part.nh + part.nl)
+      layout = AeroLayout::stacked;
+    else
+      ASE_THROW_UNLESS(false, where << ": matrix '" << q.name << "' (" << q.rows() << " x " << q.cols()
+                                    << ") cannot be split into " << nk
+                                    << " blocks with nc=" << part.nc << " ng=" << part.ng << " nl=" << part.nl
+                                    << "; give the layout and nh explicitly");
+  }
+  if (layout == AeroLayout::side_by_side) {
+    ASE_THROW_UNLESS(sbs_ok, where << ": matrix '" << q.name << "' has " << q.cols()
+                                   << " columns, not a multiple of the " << nk << " reduced frequencies");
+    br = q.rows();
+    bc = q.cols() / nk;
+  } else {
+    ASE_THROW_UNLESS(stk_ok, where << ": matrix '" << q.name << "' has " << q.rows()
+                                   << " rows, not a multiple of the " << nk << " reduced frequencies");
+    br = q.rows() / nk;
+    bc = q.cols();
+  }
+  AeroTable t;
+  t.nc = part.nc;
+  t.ng = part.ng;
+  t.nl = part.nl;
+  t.nh = part.nh >= 0 ? part.nh : br - part.nl;
+  ASE_THROW_UNLESS(t.nh >= 0 && t.nh + t.nl == br && t.nh + t.nc + t.ng == bc,
+                   where << ": blocks of '" << q.name << "' are " << br << " x " << bc
+                         << "; partition nh=" << t.nh << " nc=" << t.nc << " ng=" << t.ng << " nl=" << t.nl
+                         << " needs " << (t.nh + t.nl) << " x " << (t.nh + t.nc + t.ng));
+  t.k = k;
+  t.semichord = semichord;
+  const double sign = part.nastran_sign ? -1.0 : 1.0;
+  for (Eigen::Index i = 0; i < nk; ++i)
+    t.Q.push_back(sign * (layout == AeroLayout::side_by_side ? Eigen::MatrixXcd(q.values.middleCols(i * bc, bc))
+                                                             : Eigen::MatrixXcd(q.values.middleRows(i * br, br))));
+  t.validate(where);
+  return t;
+}
+
+/// \brief Builds an ase::AeroTable from one OUTPUT4 matrix per reduced
+/// frequency (e.g. the repeated QHH of a file, Op4File::find("QHH")).
+inline AeroTable aero_table_from_list(const std::vector<const Op4Matrix*>& blocks, const Eigen::VectorXd& k,
+                                      double semichord, const AeroPartition& part = {}) {
+  const char* where = "ase::io::aero_table_from_list";
+  ASE_THROW_UNLESS(Eigen::Index(blocks.size()) == k.size(),
+                   where << ": argument 'blocks' must hold one matrix per reduced frequency (" << k.size()
+                         << "); found " << blocks.size());
+  ASE_THROW_UNLESS(!blocks.empty() && blocks[0] != nullptr, where << ": argument 'blocks' is empty");
+  AeroTable t;
+  t.nc = part.nc;
+  t.ng = part.ng;
+  t.nl = part.nl;
+  t.nh = part.nh >= 0 ? part.nh : blocks[0]->rows() - part.nl;
+  t.k = k;
+  t.semichord = semichord;
+  for (const Op4Matrix* b : blocks) {
+    ASE_THROW_UNLESS(b != nullptr, where << ": argument 'blocks' holds a null pointer");
+    t.Q.push_back((part.nastran_sign ? -1.0 : 1.0) * b->values);
+  }
+  t.validate(where);
+  return t;
+}
+
+
+}  // namespace ase::io
