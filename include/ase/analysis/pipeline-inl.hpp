@@ -91,50 +91,42 @@ ASE_INLINE SweepPair sweeps(const Problem& p, const rfa::FitResult<double>& fit,
 
 }  // namespace ase::analysis::detail
 
-namespace ase::analysis {
+namespace ase::analysis::detail {
 
-ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress) {
-  detail::check_problem(p, opt);
-  AnalysisResult res;
-  res.name = p.name;
-  res.nh = p.table.nh;
-  res.nc = p.table.nc;
-  res.ng = p.table.ng;
-  res.nl = p.table.nl;
-  res.k = p.table.size();
+ASE_INLINE FitSummary fit_stage(const Problem& p, const ProgressCallback& progress) {
+  Stage bar(progress, std::string("fitting the aerodynamics (") + to_string(p.fit.method) + ")");
+  FitSummary f;
+  f.method = p.fit.method;
+  f.steady_match = p.fit.steady_match;
+  f.optimized_roots = p.fit.optimize_roots;
+  f.result = fit_problem(p, [&bar](int, double) { bar.tick(); });
+  f.status = f.result.status;
+  f.message = f.result.message;
+  bar.done(std::to_string(f.result.iterations) + " iterations, error " + number(f.result.relative_error));
+  return f;
+}
+
+ASE_INLINE std::optional<ValidatedFlutterResult> model_stage(const Problem& p, const AnalysisOptions& opt,
+                                                           const ProgressCallback& progress, AnalysisResult& res) {
   std::vector<Finding>& findings = res.findings;
-  // ---- fit ----------------------------------------------------------------------
-  {
-    detail::Stage bar(progress, std::string("fitting the aerodynamics (") + to_string(p.fit.method) + ")");
-    FitSummary& f = res.fit;
-    f.method = p.fit.method;
-    f.steady_match = p.fit.steady_match;
-    f.optimized_roots = p.fit.optimize_roots;
-    f.result = fit_problem(p, [&bar](int, double) { bar.tick(); });
-    f.status = f.result.status;
-    f.message = f.result.message;
-    bar.done(std::to_string(f.result.iterations) + " iterations, error " + detail::number(f.result.relative_error));
-  }
-  // ---- the model: one validated state space for every analysis --------------------
   const bool validate = p.validation.enabled;
-  const bool wants_model = opt.flutter || (opt.margins && !p.margins.empty()) || (opt.gust && p.gust);
+  const bool wants_model = detail::wants_model(p, opt);
   std::optional<ValidatedFlutterResult> validation;
-  const bool validation_ran = validate && wants_model;
   if (validate && wants_model) {
     // the "rfa" fit is the first candidate; its status is then only a warning: the model is
     // the fit that passes the validation
     if (res.fit.status != Status::ok)
       findings.push_back({Finding::Kind::warning, res.fit.status,
-                          detail::status_text("rfa", res.fit.status, res.fit.message) +
+                          status_text("rfa", res.fit.status, res.fit.message) +
                               " (the model is the validated fit, see model)"});
     const flutter::SweepCase sc = sweep_case(p);
-    detail::check_sweep_memory(long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()),
+    check_sweep_memory(long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()),
                                2 * p.table.nh + std::max<Eigen::Index>(p.validation.max_lags, res.fit.result.aero_states()),
                                opt.max_sweep_gib, "open-loop");
-    detail::Stage bar(progress, "model: p-k and the validated state space");
-    ValidatedFlutterOptions vo = detail::validation_options(p, opt.threads);
+    Stage bar(progress, "model: p-k and the validated state space");
+    ValidatedFlutterOptions vo = validation_options(p, opt.threads);
     if (res.fit.status == Status::ok || res.fit.status == Status::not_converged) vo.candidates.push_back(res.fit.result);
-    vo.band_k_max = detail::analysis_band(p, opt);
+    vo.band_k_max = analysis_band(p, opt);
     vo.on_attempt = [&bar](const FitAttempt& a) {  // each attempt on the progress line
       std::ostringstream os;
       os << "attempt: " << (a.supplied ? "the model's rfa fit, " : "") << a.lags << " lags, "
@@ -168,329 +160,368 @@ ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, 
     res.model.status = res.fit.status;
     res.model.message = validate ? "no analysis needs the model" : "flutter.validation is off: the \"rfa\" fit, not checked against p-k";
     if (res.fit.status != Status::ok)
-      findings.push_back({Finding::Kind::numerical, res.fit.status, detail::status_text("rfa", res.fit.status, res.fit.message)});
+      findings.push_back({Finding::Kind::numerical, res.fit.status, status_text("rfa", res.fit.status, res.fit.message)});
   }
-  const rfa::FitResult<double>& fit = res.model.fit;
-  // ---- flutter ----------------------------------------------------------------
-  if (opt.flutter && (validate || fit.status != Status::not_finite)) {
-    FlutterResult fl;
-    fl.validation_spec = p.validation;
-    fl.reference_speed = p.reference_speed;
-    const rfa::FitResult<double>* ff = &fit;  // the fit the sweeps use: the model's
-    detail::SweepPair s;
-    if (validation) {
-      fl.validation = std::move(*validation);
-      s = detail::sweeps(p, *ff, p.structure, opt, progress, "", /*closed_only=*/true);
-      s.open = fl.validation->state_space;
-    } else {
-      s = detail::sweeps(p, fit, p.structure, opt, progress, "");
+  return validation;
+}
+
+ASE_INLINE FlutterResult flutter_stage(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress,
+                                     const rfa::FitResult<double>& fit, std::optional<ValidatedFlutterResult> validation,
+                                     std::vector<Finding>& findings) {
+  FlutterResult fl;
+  fl.validation_spec = p.validation;
+  fl.reference_speed = p.reference_speed;
+  const rfa::FitResult<double>* ff = &fit;  // the fit the sweeps use: the model's
+  SweepPair s;
+  if (validation) {
+    fl.validation = std::move(*validation);
+    s = sweeps(p, *ff, p.structure, opt, progress, "", /*closed_only=*/true);
+    s.open = fl.validation->state_space;
+  } else {
+    s = sweeps(p, fit, p.structure, opt, progress, "");
+  }
+  // the first flutter onset of the open loop: never a spurious one (validation)
+  std::optional<double> vf_open;
+  std::optional<double> wf_open;
+  if (fl.validation) {
+    const ValidatedFlutterResult& vr = *fl.validation;
+    if (vr.first >= 0) {
+      vf_open = vr.flutter_speed;
+      wf_open = vr.flutter_frequency;
     }
-    // the first flutter onset of the open loop: never a spurious one (validation)
-    std::optional<double> vf_open;
-    std::optional<double> wf_open;
+  } else {
+    vf_open = first_speed(s.open);
+    wf_open = first_frequency(s.open);
+  }
+  fl.open_loop = loop_result(s.open, "open_loop", findings, vf_open, wf_open);
+  if (s.has_closed)
+    fl.closed_loop = loop_result(s.closed, "closed_loop", findings, first_speed(s.closed),
+                                         first_frequency(s.closed));
+  if (fl.validation) {
+    fl.pk.sweep = fl.validation->pk;  // (a validation that failed is a finding of the model above)
+  } else {
+    flutter::SweepCase sc = sweep_case(p);
+    sc.loop = flutter::Loop::open;
+    Stage bar(progress, "p-k open loop");
+    fl.pk.sweep = flutter::pk_sweep(p.structure, p.table, sc);
+  }
+  {
+    PkResult& pk = fl.pk;
+    pk.status = pk.sweep.status;
+    pk.message = pk.sweep.message;
+    // roots beyond the table (extrapolated) are worth knowing; the answers stand
+    for (const std::string& w : pk.sweep.warnings) findings.push_back({Finding::Kind::warning, Status::ok, "flutter.pk: " + w});
+    const Eigen::Index j = pk.sweep.first(flutter::CrossingKind::flutter);
+    if (j >= 0 && vf_open) {
+      const double vss = *vf_open, wss = or_nan(wf_open);
+      const double vp = pk.sweep.crossings[size_t(j)].speed(), wp = pk.sweep.crossings[size_t(j)].omega();
+      pk.comparison = PkComparison{vss, vp, (vss - vp) / vp, wss, wp, wp != 0 ? (wss - wp) / wp : 0.0};
+    }
+    if (pk.status != Status::ok && pk.status != Status::no_crossing)
+      findings.push_back({Finding::Kind::numerical, pk.status, status_text("flutter.pk", pk.status, pk.message)});
+  }
+  if (p.required_flutter_velocity > 0) {
+    const flutter::FlutterSweep& sw = s.has_closed ? s.closed : s.open;
+    const double vf = s.has_closed ? or_nan(first_speed(sw)) : or_nan(vf_open);
+    const flutter::InitialInstability u = flutter::initial_instability(sw);
+    const double vr = p.required_flutter_velocity;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double v_lo = sw.conditions.empty() ? nan : sw.conditions.front().velocity;
+    const double v_hi = sw.conditions.empty() ? nan : sw.conditions.back().velocity;
+    // met only when the sweep covers it: stable from a first velocity at or below the
+    // required one, and either an onset above it or stable up to a velocity at or above it
+    const bool unstable_start = u.unstable && u.velocity <= vr;
+    const bool onset_below = !unstable_start && !u.unstable && vf <= vr;
+    const bool violated = unstable_start || onset_below;
+    const bool covered = v_lo <= vr && !u.unstable && (vf > vr || v_hi >= vr);
+    // an ill-posed closed loop was not swept: the requirement is undecided, not met
+    const bool undecided = sw.status == Status::ill_posed;
+    RequirementResult rq;
+    rq.required_velocity = vr;
+    rq.closed = s.has_closed;
+    if (!sw.conditions.empty()) rq.covered_velocity_range = std::make_pair(v_lo, v_hi);
+    const std::string loop = std::string(" (") + (s.has_closed ? "closed" : "open") + " loop)";
+    std::string why;  // why not verified
+    if (undecided) {
+      rq.status = "undecided";
+      rq.message = "not decided: the closed loop is ill posed";
+    } else if (violated) {
+      rq.status = "not_met";
+      rq.met = false;
+    } else if (covered) {
+      rq.status = "met";
+      rq.met = true;
+    } else {
+      rq.status = "not_verified";
+      why = "the sweep covers " + number(v_lo) + " to " + number(v_hi) +
+                   (u.unstable ? ", unstable from its first velocity " + number(u.velocity) +
+                                     " (above the required velocity; below it nothing was computed)"
+                    : v_lo > vr ? ", stable from its first velocity " + number(v_lo) +
+                                      " (above the required velocity; below it nothing was computed)"
+                                : ", stable throughout without reaching the required velocity") +
+                   "; required " + number(vr) + ": extend flight.velocities";
+      rq.message = "not verified: " + why;
+    }
+    if (unstable_start)
+      rq.unstable_velocity_range = std::make_pair(u.velocity, u.to_end ? std::nullopt : std::optional<double>(u.until));
+    if (violated && !undecided)
+      findings.push_back({Finding::Kind::requirement, Status::unstable,
+                          "flutter.requirement: not met" + loop + ": " +
+                              (unstable_start ? "unstable from the first velocity " + number(u.velocity)
+                                              : "flutter onset at " + number(vf)) +
+                              ", required " + number(vr)});
+    else if (rq.status == "not_verified")
+      findings.push_back({Finding::Kind::requirement, Status::no_crossing, "flutter.requirement: not verified" + loop + ": " + why});
+    fl.requirement = rq;
+  }
+  // sensitivities of the first flutter speed: central differences over the sweeps with the
+  // fit held fixed (with validation: the onset of the perturbed model nearest to the
+  // validated one, so a spurious onset is never used)
+  if (!p.design_variables.empty()) {
+    const Eigen::Index nv = Eigen::Index(p.design_variables.size());
+    const double wf_closed = s.has_closed ? or_nan(first_frequency(s.closed))
+                                          : std::numeric_limits<double>::quiet_NaN();
+    const double wfo = or_nan(wf_open);
+    auto onset = [&](const flutter::FlutterSweep& sw, bool open, double w0) {
+      const double v0 = open ? or_nan(vf_open) : or_nan(first_speed(s.closed));
+      if (!std::isfinite(v0)) return std::numeric_limits<double>::quiet_NaN();
+      return fl.validation ? nearest_onset_speed(sw, v0, w0) : or_nan(first_speed(sw));
+    };
+    // the nominal onsets (validated: the first non-spurious one) for the analytic derivative
+    const flutter::Crossing* open_onset = nullptr;
+    const flutter::Crossing* closed_onset = nullptr;
     if (fl.validation) {
-      const ValidatedFlutterResult& vr = *fl.validation;
-      if (vr.first >= 0) {
-        vf_open = vr.flutter_speed;
-        wf_open = vr.flutter_frequency;
+      if (fl.validation->first >= 0) open_onset = &fl.validation->comparison[size_t(fl.validation->first)].state_space;
+    } else if (s.open.first(flutter::CrossingKind::flutter) >= 0) {
+      open_onset = &s.open.crossings[size_t(s.open.first(flutter::CrossingKind::flutter))];
+    }
+    if (s.has_closed && s.closed.first(flutter::CrossingKind::flutter) >= 0)
+      closed_onset = &s.closed.crossings[size_t(s.closed.first(flutter::CrossingKind::flutter))];
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      const DesignVariable& d = p.design_variables[size_t(i)];
+      const double h = d.difference_step();
+      VectorXd e = VectorXd::Zero(nv);
+      e(i) = h;
+      const SweepPair sp = sweeps(p, *ff, perturbed(p, e), opt, progress, " +" + d.name);
+      const SweepPair sm = sweeps(p, *ff, perturbed(p, -e), opt, progress, " -" + d.name);
+      FlutterSensitivity one;
+      one.design_variable = d.name;
+      one.value = d.value;
+      one.step = h;
+      one.d_open_loop = finite_or_empty((onset(sp.open, true, wfo) - onset(sm.open, true, wfo)) / (2 * h));
+      one.has_closed_loop = s.has_closed;
+      if (s.has_closed)
+        one.d_closed_loop =
+            finite_or_empty((onset(sp.closed, false, wf_closed) - onset(sm.closed, false, wf_closed)) / (2 * h));
+      if (open_onset) one.d_open_loop_analytic = flutter_speed_derivative(p, *ff, *open_onset, false, d);
+      if (closed_onset) one.d_closed_loop_analytic = flutter_speed_derivative(p, *ff, *closed_onset, true, d);
+      fl.sensitivities.push_back(one);
+    }
+  }
+  // the status of the flutter result: the first non-ok part (open loop, closed loop, validation, p-k)
+  fl.status = Status::ok;
+  for (const Finding& x : findings)
+    if (x.kind == Finding::Kind::numerical && x.text.rfind("flutter.", 0) == 0) {
+      fl.status = x.status;
+      fl.message = x.text;
+      break;
+    }
+  return fl;
+}
+
+ASE_INLINE std::vector<MarginResult> margin_stage(const Problem& p, const AnalysisOptions& opt,
+                                                 const ProgressCallback& progress, const rfa::FitResult<double>& fit,
+                                                 std::vector<Finding>& findings) {
+  std::vector<MarginResult> out;
+  Stage bar(progress, "margins", long(p.margins.size()));
+  int idx = 0;
+  for (const MarginRequest& r : p.margins) {
+    const StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
+    const Eigen::Index nc = Eigen::Index(p.actuators.size());
+    StateSpace<double> vu;
+    vu.A = v.A;
+    vu.B = v.B.leftCols(nc);
+    vu.C = v.C;
+    vu.D = v.D.leftCols(nc);
+    MarginResult mr;
+    mr.request = r;
+    if (r.mimo) {
+      // singular-value margins (6.36)-(6.37) at the plant input and output
+      mr.mimo = margins::mimo_margins(vu, p.gains);
+      mr.status = mr.mimo->status;
+      mr.message = mr.mimo->message;
+    } else {
+      mr.siso = margins::siso_margins(vu, p.gains, r.i, r.j);
+      mr.status = mr.siso->status;
+      mr.message = mr.siso->message;
+      if (opt.plot_data && mr.status == Status::ok) {
+        const margins::OpenLoop<double> ol = margins::open_loop(vu, p.gains, r.i, r.j);
+        const margins::SisoResponse resp(ol.A, ol.b, ol.c, double(ol.d));
+        mr.nyquist = margins::nyquist(resp, margins::log_grid(1e-3, 1e3, 3000));
       }
-    } else {
-      vf_open = detail::first_speed(s.open);
-      wf_open = detail::first_frequency(s.open);
     }
-    fl.open_loop = detail::loop_result(s.open, "open_loop", findings, vf_open, wf_open);
-    if (s.has_closed)
-      fl.closed_loop = detail::loop_result(s.closed, "closed_loop", findings, detail::first_speed(s.closed),
-                                           detail::first_frequency(s.closed));
-    if (fl.validation) {
-      fl.pk.sweep = fl.validation->pk;  // (a validation that failed is a finding of the model above)
-    } else {
-      flutter::SweepCase sc = sweep_case(p);
-      sc.loop = flutter::Loop::open;
-      detail::Stage bar(progress, "p-k open loop");
-      fl.pk.sweep = flutter::pk_sweep(p.structure, p.table, sc);
-    }
+    if (mr.status != Status::ok)
+      findings.push_back({Finding::Kind::numerical, mr.status,
+                          status_text(("margins[" + std::to_string(idx) + "]").c_str(), mr.status, mr.message)});
+    out.push_back(std::move(mr));
+    ++idx;
+    bar.tick();
+  }
+  bar.done();
+  return out;
+}
+
+ASE_INLINE GustResult gust_stage(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress,
+                               const rfa::FitResult<double>& gfit, bool gust_on_rfa, const std::string& source,
+                               std::vector<Finding>& findings) {
+  Stage bar(progress, "gust response");
+  const GustSetup u = gust_setup(p);
+  GustResult g;
+  g.velocity = p.gust->velocity;
+  g.filter = u.kind;
+  g.params = u.params;
+  g.lowpass_from_problem = p.gust->lowpass > 0;
+  g.closed = p.gains.size() > 0;
+  g.rigid_body_modes = rigid_body_mode_count(p.structure);
+  g.fit = source;
+  if (gust_on_rfa)
+    findings.push_back({Finding::Kind::warning, Status::ok,
+                        "gust: computed with the model's own rfa fit, not the validated state-space model (the "
+                        "gust band reaches beyond what the validation checks; docs/gust.md, \"Which fit\")"});
+  const GustEval e = gust_eval(p, gfit, p.structure, u);
+  g.status = e.status;
+  g.message = e.message;
+  g.max_real_eigenvalue = finite_or_empty(e.resp.max_real_eigenvalue);
+  g.names = u.names;
+  if (e.status != Status::ok) {
+    findings.push_back({Finding::Kind::numerical, e.status, status_text("gust", e.status, e.message)});
+  } else {
+    g.lyapunov_residual = e.resp.residual;
     {
-      PkResult& pk = fl.pk;
-      pk.status = pk.sweep.status;
-      pk.message = pk.sweep.message;
-      // roots beyond the table (extrapolated) are worth knowing; the answers stand
-      for (const std::string& w : pk.sweep.warnings) findings.push_back({Finding::Kind::warning, Status::ok, "flutter.pk: " + w});
-      const Eigen::Index j = pk.sweep.first(flutter::CrossingKind::flutter);
-      if (j >= 0 && vf_open) {
-        const double vss = *vf_open, wss = detail::or_nan(wf_open);
-        const double vp = pk.sweep.crossings[size_t(j)].speed(), wp = pk.sweep.crossings[size_t(j)].omega();
-        pk.comparison = PkComparison{vss, vp, (vss - vp) / vp, wss, wp, wp != 0 ? (wss - wp) / wp : 0.0};
-      }
-      if (pk.status != Status::ok && pk.status != Status::no_crossing)
-        findings.push_back({Finding::Kind::numerical, pk.status, detail::status_text("flutter.pk", pk.status, pk.message)});
+      const VectorXcd& ev = e.resp.lyapunov.eigenvalues();
+      double slow = std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < ev.size(); ++i) slow = std::min(slow, std::abs(ev(i)));
+      g.slowest_root = ev.size() ? slow : 0.0;
     }
-    if (p.required_flutter_velocity > 0) {
-      const flutter::FlutterSweep& sw = s.has_closed ? s.closed : s.open;
-      const double vf = s.has_closed ? detail::or_nan(detail::first_speed(sw)) : detail::or_nan(vf_open);
-      const flutter::InitialInstability u = flutter::initial_instability(sw);
-      const double vr = p.required_flutter_velocity;
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      const double v_lo = sw.conditions.empty() ? nan : sw.conditions.front().velocity;
-      const double v_hi = sw.conditions.empty() ? nan : sw.conditions.back().velocity;
-      // met only when the sweep covers it: stable from a first velocity at or below the
-      // required one, and either an onset above it or stable up to a velocity at or above it
-      const bool unstable_start = u.unstable && u.velocity <= vr;
-      const bool onset_below = !unstable_start && !u.unstable && vf <= vr;
-      const bool violated = unstable_start || onset_below;
-      const bool covered = v_lo <= vr && !u.unstable && (vf > vr || v_hi >= vr);
-      // an ill-posed closed loop was not swept: the requirement is undecided, not met
-      const bool undecided = sw.status == Status::ill_posed;
-      RequirementResult rq;
-      rq.required_velocity = vr;
-      rq.closed = s.has_closed;
-      if (!sw.conditions.empty()) rq.covered_velocity_range = std::make_pair(v_lo, v_hi);
-      const std::string loop = std::string(" (") + (s.has_closed ? "closed" : "open") + " loop)";
-      std::string why;  // why not verified
-      if (undecided) {
-        rq.status = "undecided";
-        rq.message = "not decided: the closed loop is ill posed";
-      } else if (violated) {
-        rq.status = "not_met";
-        rq.met = false;
-      } else if (covered) {
-        rq.status = "met";
-        rq.met = true;
-      } else {
-        rq.status = "not_verified";
-        why = "the sweep covers " + detail::number(v_lo) + " to " + detail::number(v_hi) +
-                     (u.unstable ? ", unstable from its first velocity " + detail::number(u.velocity) +
-                                       " (above the required velocity; below it nothing was computed)"
-                      : v_lo > vr ? ", stable from its first velocity " + detail::number(v_lo) +
-                                        " (above the required velocity; below it nothing was computed)"
-                                  : ", stable throughout without reaching the required velocity") +
-                     "; required " + detail::number(vr) + ": extend flight.velocities";
-        rq.message = "not verified: " + why;
-      }
-      if (unstable_start)
-        rq.unstable_velocity_range = std::make_pair(u.velocity, u.to_end ? std::nullopt : std::optional<double>(u.until));
-      if (violated && !undecided)
-        findings.push_back({Finding::Kind::requirement, Status::unstable,
-                            "flutter.requirement: not met" + loop + ": " +
-                                (unstable_start ? "unstable from the first velocity " + detail::number(u.velocity)
-                                                : "flutter onset at " + detail::number(vf)) +
-                                ", required " + detail::number(vr)});
-      else if (rq.status == "not_verified")
-        findings.push_back({Finding::Kind::requirement, Status::no_crossing, "flutter.requirement: not verified" + loop + ": " + why});
-      fl.requirement = rq;
+    if (g.rigid_body_modes > 0 && !e.reduced) {
+      std::ostringstream os;
+      os << "warning: the structure has " << g.rigid_body_modes
+         << " rigid-body mode(s) and no rigid-body reduction was requested (gust.rigid_body, Eqs. 7.23-7.24): "
+         << "the RMS holds the response of their nearly neutral roots (slowest |lambda| = " << g.slowest_root
+         << " 1/s), which the reduction would remove";
+      g.message = os.str();
     }
-    // sensitivities of the first flutter speed: central differences over the sweeps with the
-    // fit held fixed (with validation: the onset of the perturbed model nearest to the
-    // validated one, so a spurious onset is never used)
+    g.states = e.analysed().states();
+    g.full_states = e.sys.states();
+    g.reduced = e.reduced;
+    if (e.reduced) {
+      g.deleted_states = p.gust->delete_modes;
+      g.zero_root_eliminated = p.gust->zero_root_mode >= 0;
+      g.zero_root = e.red.zero_root;
+    }
+    g.rms = e.resp.rms;
     if (!p.design_variables.empty()) {
       const Eigen::Index nv = Eigen::Index(p.design_variables.size());
-      const double wf_closed = s.has_closed ? detail::or_nan(detail::first_frequency(s.closed))
-                                            : std::numeric_limits<double>::quiet_NaN();
-      const double wfo = detail::or_nan(wf_open);
-      auto onset = [&](const flutter::FlutterSweep& sw, bool open, double w0) {
-        const double v0 = open ? detail::or_nan(vf_open) : detail::or_nan(detail::first_speed(s.closed));
-        if (!std::isfinite(v0)) return std::numeric_limits<double>::quiet_NaN();
-        return fl.validation ? detail::nearest_onset_speed(sw, v0, w0) : detail::or_nan(detail::first_speed(sw));
-      };
-      // the nominal onsets (validated: the first non-spurious one) for the analytic derivative
-      const flutter::Crossing* open_onset = nullptr;
-      const flutter::Crossing* closed_onset = nullptr;
-      if (fl.validation) {
-        if (fl.validation->first >= 0) open_onset = &fl.validation->comparison[size_t(fl.validation->first)].state_space;
-      } else if (s.open.first(flutter::CrossingKind::flutter) >= 0) {
-        open_onset = &s.open.crossings[size_t(s.open.first(flutter::CrossingKind::flutter))];
-      }
-      if (s.has_closed && s.closed.first(flutter::CrossingKind::flutter) >= 0)
-        closed_onset = &s.closed.crossings[size_t(s.closed.first(flutter::CrossingKind::flutter))];
-      for (Eigen::Index i = 0; i < nv; ++i) {
-        const DesignVariable& d = p.design_variables[size_t(i)];
-        const double h = d.difference_step();
-        VectorXd e = VectorXd::Zero(nv);
-        e(i) = h;
-        const detail::SweepPair sp = detail::sweeps(p, *ff, perturbed(p, e), opt, progress, " +" + d.name);
-        const detail::SweepPair sm = detail::sweeps(p, *ff, perturbed(p, -e), opt, progress, " -" + d.name);
-        FlutterSensitivity one;
-        one.design_variable = d.name;
-        one.value = d.value;
-        one.step = h;
-        one.d_open_loop = detail::finite_or_empty((onset(sp.open, true, wfo) - onset(sm.open, true, wfo)) / (2 * h));
-        one.has_closed_loop = s.has_closed;
-        if (s.has_closed)
-          one.d_closed_loop =
-              detail::finite_or_empty((onset(sp.closed, false, wf_closed) - onset(sm.closed, false, wf_closed)) / (2 * h));
-        if (open_onset) one.d_open_loop_analytic = flutter_speed_derivative(p, *ff, *open_onset, false, d);
-        if (closed_onset) one.d_closed_loop_analytic = flutter_speed_derivative(p, *ff, *closed_onset, true, d);
-        fl.sensitivities.push_back(one);
-      }
-    }
-    // the status of the flutter result: the first non-ok part (open loop, closed loop, validation, p-k)
-    fl.status = Status::ok;
-    for (const Finding& x : findings)
-      if (x.kind == Finding::Kind::numerical && x.text.rfind("flutter.", 0) == 0) {
-        fl.status = x.status;
-        fl.message = x.text;
-        break;
-      }
-    res.flutter = std::move(fl);
-  }
-  // ---- margins ----------------------------------------------------------------
-  if (opt.margins && !p.margins.empty()) {
-    res.has_margins = true;
-    detail::Stage bar(progress, "margins", long(p.margins.size()));
-    int idx = 0;
-    for (const MarginRequest& r : p.margins) {
-      const StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
-      const Eigen::Index nc = Eigen::Index(p.actuators.size());
-      StateSpace<double> vu;
-      vu.A = v.A;
-      vu.B = v.B.leftCols(nc);
-      vu.C = v.C;
-      vu.D = v.D.leftCols(nc);
-      MarginResult mr;
-      mr.request = r;
-      if (r.mimo) {
-        // singular-value margins (6.36)-(6.37) at the plant input and output
-        mr.mimo = margins::mimo_margins(vu, p.gains);
-        mr.status = mr.mimo->status;
-        mr.message = mr.mimo->message;
-      } else {
-        mr.siso = margins::siso_margins(vu, p.gains, r.i, r.j);
-        mr.status = mr.siso->status;
-        mr.message = mr.siso->message;
-        if (opt.plot_data && mr.status == Status::ok) {
-          const margins::OpenLoop<double> ol = margins::open_loop(vu, p.gains, r.i, r.j);
-          const margins::SisoResponse resp(ol.A, ol.b, ol.c, double(ol.d));
-          mr.nyquist = margins::nyquist(resp, margins::log_grid(1e-3, 1e3, 3000));
+      std::vector<MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
+      std::vector<VectorXd> dB;
+      for (Eigen::Index i = 0; i < nv; ++i)
+        gust_system_derivative(p, gfit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
+      if (e.reduced) {  // (7.24) varies with the zero-root eigenvector v (gust::reduce_derivative)
+        dB.resize(static_cast<size_t>(nv));
+        for (size_t i = 0; i < size_t(nv); ++i) {
+          MatrixXd a, c;
+          gust::reduce_derivative(e.red, e.sys, dA[i], dC[i], a, dB[i], c);
+          dA[i] = std::move(a);
+          dC[i] = std::move(c);
         }
       }
-      if (mr.status != Status::ok)
-        findings.push_back({Finding::Kind::numerical, mr.status,
-                            detail::status_text(("margins[" + std::to_string(idx) + "]").c_str(), mr.status, mr.message)});
-      res.margins.push_back(std::move(mr));
-      ++idx;
-      bar.tick();
+      const gust::GustSensitivity sg = gust::sensitivity(e.resp, e.analysed(), dA, dC, dB);
+      for (Eigen::Index i = 0; i < nv; ++i) {
+        const DesignVariable& d = p.design_variables[size_t(i)];
+        GustSensitivityResult one;
+        one.design_variable = d.name;
+        one.status = sg.status;
+        for (Eigen::Index k = 0; k < sg.d_rms.rows(); ++k) one.d_rms.push_back(finite_or_empty(sg.d_rms(k, i)));
+        // independent check: central differences over the whole pipeline (plant to RMS)
+        const double h = d.difference_step();
+        VectorXd dv = VectorXd::Zero(nv);
+        dv(i) = h;
+        const GustEval ep = gust_eval(p, gfit, perturbed(p, dv), u);
+        const GustEval em = gust_eval(p, gfit, perturbed(p, -dv), u);
+        if (ep.status == Status::ok && em.status == Status::ok) {
+          one.checked = true;
+          one.step = h;
+          double worst_rel = 0.0;
+          for (Eigen::Index k = 0; k < e.resp.rms.size(); ++k) {
+            const double c = (ep.resp.rms(k) - em.resp.rms(k)) / (2 * h);
+            one.d_rms_difference.push_back(c);
+            const double scale = std::max({std::abs(c), std::abs(sg.d_rms(k, i)), 1e-12 * e.resp.rms(k)});
+            worst_rel = std::max(worst_rel, std::abs(c - sg.d_rms(k, i)) / scale);
+          }
+          one.max_relative_difference = worst_rel;
+          if (!(worst_rel <= gust_check_tolerance)) {
+            one.check_status = Status::not_converged;
+            one.check_message = "the central differences (step " + number(h) +
+                                ") differ from the analytic derivatives by " + number(worst_rel) +
+                                " (relative; agreement is at most " + number(gust_check_tolerance) +
+                                "): check the design variable's step";
+            findings.push_back({Finding::Kind::numerical, Status::not_converged,
+                                "gust.sensitivities[" + d.name + "].check: status not_converged: " + one.check_message});
+          }
+        }
+        if (sg.status != Status::ok)
+          findings.push_back({Finding::Kind::numerical, sg.status,
+                              "gust.sensitivities[" + d.name + "]: status " + to_string(sg.status)});
+        g.sensitivities.push_back(one);
+      }
     }
-    bar.done();
+    if (opt.plot_data) {
+      const double tau = u.params.tau();
+      const double wmin = 0.1 * std::min(1.0 / tau, u.params.lowpass / 10.0), wmax = 10.0 * u.params.lowpass;
+      g.psd = gust::psd_curve(e.analysed(), wmin, wmax, 400);
+    }
   }
-  // ---- gust -------------------------------------------------------------------
+  return g;
+}
+
+}  // namespace ase::analysis::detail
+
+namespace ase::analysis {
+
+ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress) {
+  detail::check_problem(p, opt);
+  AnalysisResult res;
+  res.name = p.name;
+  res.nh = p.table.nh;
+  res.nc = p.table.nc;
+  res.ng = p.table.ng;
+  res.nl = p.table.nl;
+  res.k = p.table.size();
+  // the "rfa" fit (ch. 3), then the model every analysis uses: with flutter.validation on, the
+  // state space validated against p-k (ch. 5), the rfa fit its first candidate
+  res.fit = detail::fit_stage(p, progress);
+  std::optional<ValidatedFlutterResult> validation = detail::model_stage(p, opt, progress, res);
+  const rfa::FitResult<double>& model = res.model.fit;
+  // flutter of the open and closed loops, p-k, the requirement, dV_f/dv (ch. 5)
+  if (opt.flutter && (p.validation.enabled || model.status != Status::not_finite))
+    res.flutter = detail::flutter_stage(p, opt, progress, model, std::move(validation), res.findings);
+  // SISO and MIMO margins (ch. 6)
+  if (opt.margins && !p.margins.empty()) {
+    res.has_margins = true;
+    res.margins = detail::margin_stage(p, opt, progress, model, res.findings);
+  }
+  // the gust RMS and its sensitivities (ch. 7)
   // The gust response uses the model's own "rfa" fit when there is one, not the validated
   // model: the RMS of accelerations is set by Q(ik) up to the gust low-pass (10 times the
   // highest natural frequency, beyond most tables), where the validation checks nothing;
   // measured on the typical section with exact aerodynamics, the validated flutter fits put
   // the plunge-acceleration RMS 20-370 % off the exact frequency-domain answer, the "rfa" fit
   // within 6 % (docs/gust.md, "Which fit")
+  const bool validation_ran = p.validation.enabled && detail::wants_model(p, opt);
   const bool gust_on_rfa = validation_ran && (res.fit.status == Status::ok || res.fit.status == Status::not_converged);
-  const rfa::FitResult<double>& gfit = gust_on_rfa ? res.fit.result : fit;
-  if (opt.gust && p.gust && gfit.status != Status::not_finite) {
-    detail::Stage bar(progress, "gust response");
-    const detail::GustSetup u = detail::gust_setup(p);
-    GustResult g;
-    g.velocity = p.gust->velocity;
-    g.filter = u.kind;
-    g.params = u.params;
-    g.lowpass_from_problem = p.gust->lowpass > 0;
-    g.closed = p.gains.size() > 0;
-    g.rigid_body_modes = detail::rigid_body_mode_count(p.structure);
-    g.fit = gust_on_rfa ? "rfa" : res.model.source;
-    if (gust_on_rfa)
-      findings.push_back({Finding::Kind::warning, Status::ok,
-                          "gust: computed with the model's own rfa fit, not the validated state-space model (the "
-                          "gust band reaches beyond what the validation checks; docs/gust.md, \"Which fit\")"});
-    const detail::GustEval e = detail::gust_eval(p, gfit, p.structure, u);
-    g.status = e.status;
-    g.message = e.message;
-    g.max_real_eigenvalue = detail::finite_or_empty(e.resp.max_real_eigenvalue);
-    g.names = u.names;
-    if (e.status != Status::ok) {
-      findings.push_back({Finding::Kind::numerical, e.status, detail::status_text("gust", e.status, e.message)});
-    } else {
-      g.lyapunov_residual = e.resp.residual;
-      {
-        const VectorXcd& ev = e.resp.lyapunov.eigenvalues();
-        double slow = std::numeric_limits<double>::infinity();
-        for (Eigen::Index i = 0; i < ev.size(); ++i) slow = std::min(slow, std::abs(ev(i)));
-        g.slowest_root = ev.size() ? slow : 0.0;
-      }
-      if (g.rigid_body_modes > 0 && !e.reduced) {
-        std::ostringstream os;
-        os << "warning: the structure has " << g.rigid_body_modes
-           << " rigid-body mode(s) and no rigid-body reduction was requested (gust.rigid_body, Eqs. 7.23-7.24): "
-           << "the RMS holds the response of their nearly neutral roots (slowest |lambda| = " << g.slowest_root
-           << " 1/s), which the reduction would remove";
-        g.message = os.str();
-      }
-      g.states = e.analysed().states();
-      g.full_states = e.sys.states();
-      g.reduced = e.reduced;
-      if (e.reduced) {
-        g.deleted_states = p.gust->delete_modes;
-        g.zero_root_eliminated = p.gust->zero_root_mode >= 0;
-        g.zero_root = e.red.zero_root;
-      }
-      g.rms = e.resp.rms;
-      if (!p.design_variables.empty()) {
-        const Eigen::Index nv = Eigen::Index(p.design_variables.size());
-        std::vector<MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
-        std::vector<VectorXd> dB;
-        for (Eigen::Index i = 0; i < nv; ++i)
-          detail::gust_system_derivative(p, gfit, u, e, p.design_variables[size_t(i)], dA[size_t(i)], dC[size_t(i)]);
-        if (e.reduced) {  // (7.24) varies with the zero-root eigenvector v (gust::reduce_derivative)
-          dB.resize(static_cast<size_t>(nv));
-          for (size_t i = 0; i < size_t(nv); ++i) {
-            MatrixXd a, c;
-            gust::reduce_derivative(e.red, e.sys, dA[i], dC[i], a, dB[i], c);
-            dA[i] = std::move(a);
-            dC[i] = std::move(c);
-          }
-        }
-        const gust::GustSensitivity sg = gust::sensitivity(e.resp, e.analysed(), dA, dC, dB);
-        for (Eigen::Index i = 0; i < nv; ++i) {
-          const DesignVariable& d = p.design_variables[size_t(i)];
-          GustSensitivityResult one;
-          one.design_variable = d.name;
-          one.status = sg.status;
-          for (Eigen::Index k = 0; k < sg.d_rms.rows(); ++k) one.d_rms.push_back(detail::finite_or_empty(sg.d_rms(k, i)));
-          // independent check: central differences over the whole pipeline (plant to RMS)
-          const double h = d.difference_step();
-          VectorXd dv = VectorXd::Zero(nv);
-          dv(i) = h;
-          const detail::GustEval ep = detail::gust_eval(p, gfit, perturbed(p, dv), u);
-          const detail::GustEval em = detail::gust_eval(p, gfit, perturbed(p, -dv), u);
-          if (ep.status == Status::ok && em.status == Status::ok) {
-            one.checked = true;
-            one.step = h;
-            double worst_rel = 0.0;
-            for (Eigen::Index k = 0; k < e.resp.rms.size(); ++k) {
-              const double c = (ep.resp.rms(k) - em.resp.rms(k)) / (2 * h);
-              one.d_rms_difference.push_back(c);
-              const double scale = std::max({std::abs(c), std::abs(sg.d_rms(k, i)), 1e-12 * e.resp.rms(k)});
-              worst_rel = std::max(worst_rel, std::abs(c - sg.d_rms(k, i)) / scale);
-            }
-            one.max_relative_difference = worst_rel;
-            if (!(worst_rel <= gust_check_tolerance)) {
-              one.check_status = Status::not_converged;
-              one.check_message = "the central differences (step " + detail::number(h) +
-                                  ") differ from the analytic derivatives by " + detail::number(worst_rel) +
-                                  " (relative; agreement is at most " + detail::number(gust_check_tolerance) +
-                                  "): check the design variable's step";
-              findings.push_back({Finding::Kind::numerical, Status::not_converged,
-                                  "gust.sensitivities[" + d.name + "].check: status not_converged: " + one.check_message});
-            }
-          }
-          if (sg.status != Status::ok)
-            findings.push_back({Finding::Kind::numerical, sg.status,
-                                "gust.sensitivities[" + d.name + "]: status " + to_string(sg.status)});
-          g.sensitivities.push_back(one);
-        }
-      }
-      if (opt.plot_data) {
-        const double tau = u.params.tau();
-        const double wmin = 0.1 * std::min(1.0 / tau, u.params.lowpass / 10.0), wmax = 10.0 * u.params.lowpass;
-        g.psd = gust::psd_curve(e.analysed(), wmin, wmax, 400);
-      }
-    }
-    res.gust = std::move(g);
-  }
+  const rfa::FitResult<double>& gfit = gust_on_rfa ? res.fit.result : model;
+  if (opt.gust && p.gust && gfit.status != Status::not_finite)
+    res.gust = detail::gust_stage(p, opt, progress, gfit, gust_on_rfa, gust_on_rfa ? "rfa" : res.model.source, res.findings);
   // the first finding: a numerical status, or unstable for a violated flutter requirement
   for (const Finding& x : res.findings)
     if (x.kind != Finding::Kind::warning) {

@@ -225,6 +225,39 @@ inline double nearest_onset_speed(const flutter::FlutterSweep& s, double V0, dou
 ///         options.max_sweep_gib
 ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress = {});
 
+namespace detail {
+
+// The stages of analyze(), in the order it runs them; each appends what makes its part not
+// ok to `findings` (or res.findings).
+
+/// Whether any analysis asked for needs the state-space model (flutter, margins, gust).
+inline bool wants_model(const Problem& p, const AnalysisOptions& opt) {
+  return opt.flutter || (opt.margins && !p.margins.empty()) || (opt.gust && p.gust);
+}
+/// The "rfa" fit of the problem (ch. 3), on the progress line.
+ASE_INLINE FitSummary fit_stage(const Problem& p, const ProgressCallback& progress);
+/// res.model: with flutter.validation on (and an analysis that needs it) the state space
+/// validated against p-k, the "rfa" fit its first candidate; else the "rfa" fit. Returns the
+/// validation (the flutter result holds it).
+ASE_INLINE std::optional<ValidatedFlutterResult> model_stage(const Problem& p, const AnalysisOptions& opt,
+                                                           const ProgressCallback& progress, AnalysisResult& res);
+/// Flutter of the open loop (the validation's when it ran) and of the closed loop, p-k, the
+/// requirement and dV_f/dv on the model `fit`.
+ASE_INLINE FlutterResult flutter_stage(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress,
+                                     const rfa::FitResult<double>& fit, std::optional<ValidatedFlutterResult> validation,
+                                     std::vector<Finding>& findings);
+/// The SISO / MIMO margins of each request (ch. 6) on the model `fit`.
+ASE_INLINE std::vector<MarginResult> margin_stage(const Problem& p, const AnalysisOptions& opt,
+                                                 const ProgressCallback& progress, const rfa::FitResult<double>& fit,
+                                                 std::vector<Finding>& findings);
+/// The gust RMS (ch. 7), its analytic sensitivities and their central-difference check, on
+/// `gfit` (`gust_on_rfa`: the "rfa" fit, not the validated model; `source` names it).
+ASE_INLINE GustResult gust_stage(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress,
+                               const rfa::FitResult<double>& gfit, bool gust_on_rfa, const std::string& source,
+                               std::vector<Finding>& findings);
+
+}  // namespace detail
+
 }  // namespace ase::analysis
 
 #if !ASE_COMPILED
