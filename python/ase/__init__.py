@@ -190,7 +190,8 @@ class StateSpace:
 
 
 def state_space(problem, velocity, fit=None):
-    """The exported vehicle of `problem` at `velocity` with the problem's own fit (or `fit`,
-    a FitResult of the same table)."""
+    """The exported vehicle of `problem` at `velocity` on the problem's state-space model (the
+    model every analysis uses: its own fit validated against p-k, or the validation's fit when it
+    does not pass), or on `fit`, a FitResult of the same table."""
     parts = _core._state_space(problem, float(velocity), fit)
     return StateSpace(*parts, velocity=velocity)

@@ -434,7 +434,7 @@ PYBIND11_MODULE(_core, m) {
       "_state_space",
       [](const Problem& p, double velocity, const Fit* fit) {
         py::gil_scoped_release release;
-        const Fit f = fit ? *fit : ase::analysis::fit_problem(p);
+        const Fit f = fit ? *fit : ase::analysis::state_space_model(p).fit;
         const ase::analysis::VehicleExport e = ase::analysis::vehicle_export(p, f, velocity);
         return std::make_tuple(e.vehicle.A, e.vehicle.B, e.vehicle.C, e.vehicle.D, e.vehicle.state_names,
                                e.vehicle.input_names, e.output_names, e.feedback_outputs, e.load_outputs);

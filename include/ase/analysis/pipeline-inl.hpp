@@ -532,4 +532,15 @@ ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, 
   return res;
 }
 
+ASE_INLINE ModelSummary state_space_model(const Problem& p, const AnalysisOptions& options,
+                                          const ProgressCallback& progress) {
+  detail::check_problem(p, options);
+  AnalysisResult res;
+  res.fit = detail::fit_stage(p, progress);
+  AnalysisOptions o = options;
+  o.flutter = true;  // the model is wanted, whatever else is
+  (void)detail::model_stage(p, o, progress, res);
+  return res.model;
+}
+
 }  // namespace ase::analysis

@@ -225,6 +225,14 @@ inline double nearest_onset_speed(const flutter::FlutterSweep& s, double V0, dou
 ///         options.max_sweep_gib
 ASE_INLINE AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const ProgressCallback& progress = {});
 
+/// \brief The state-space model analyze() would use for every analysis (its `model`), without
+/// the analyses: the "rfa" fit, validated against p-k when problem.validation.enabled (the
+/// adaptation's fit when the "rfa" fit does not pass), checked in the band of the margin and
+/// gust requests of `options`. What a user exports or closes loops on.
+/// \throws ase::invalid_input for a bad problem (naming the argument)
+ASE_INLINE ModelSummary state_space_model(const Problem& p, const AnalysisOptions& options = {},
+                                          const ProgressCallback& progress = {});
+
 namespace detail {
 
 // The stages of analyze(), in the order it runs them; each appends what makes its part not

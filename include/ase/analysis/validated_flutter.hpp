@@ -722,7 +722,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
   };
   bool accepted = false;
-  std::optional<Candidate> validated_off_band;  // validated, outside the band
+  std::optional<Candidate> best_validated;  // the validated fit nearest the band (when none meets it)
   int stop_after_lags = -1;                     // the last lag count tried once one is validated
   // one fit against p-k: the crossings, the root loci, the band; true when accepted
   auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
@@ -801,8 +801,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     if (ok_first && options.band_k_max > 0) {
       // with a band: the validated fit that reproduces Q(ik) best there, over the first
       // validated lag count and band_extra_lags more
-      if (!validated_off_band || at.band_error < res.attempts[validated_off_band->attempt].band_error)
-        validated_off_band = std::move(cand);
+      if (!best_validated || at.band_error < res.attempts[best_validated->attempt].band_error)
+        best_validated = std::move(cand);
       if (stop_after_lags < 0) stop_after_lags = int(at.lags) + options.band_extra_lags;
       return false;
     }
@@ -859,9 +859,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   }
   // no fit met the band: the validated one nearest to it is the answer (a warning of the
   // analyses that need the band, ValidatedFlutterResult::band_met)
-  if (!accepted && validated_off_band) {
-    res.band_met = res.attempts[validated_off_band->attempt].band_error <= options.band_tolerance;
-    best = std::move(validated_off_band);
+  if (!accepted && best_validated) {
+    res.band_met = res.attempts[best_validated->attempt].band_error <= options.band_tolerance;
+    best = std::move(best_validated);
     accepted = true;
   }
   if (!best) {

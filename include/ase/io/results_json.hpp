@@ -97,7 +97,7 @@ inline json complex_json(std::complex<double> z) { return json::array({z.real(),
 
 /// The root-locus comparison of the validated fit: the rule, per mode the worst error, the
 /// spurious unstable roots, and every matched pair.
-inline json root_comparison_json(const analysis::RootLocusComparison& c, const analysis::ValidatedFlutterResult& r) {
+inline json root_comparison_json(const analysis::RootLocusComparison& c) {
   json j = {{"compared", c.compared}, {"within", c.within}, {"worst_excess", c.worst_excess}};
   if (!c.note.empty()) j["note"] = c.note;
   json modes = json::array();
@@ -239,7 +239,7 @@ inline json validation_json(const analysis::ValidatedFlutterResult& r, const ana
     at.push_back(x);
   }
   j["attempts"] = at;
-  j["root_loci"] = root_comparison_json(r.roots, r);
+  j["root_loci"] = root_comparison_json(r.roots);
   return j;
 }
 
