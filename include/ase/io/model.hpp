@@ -33,7 +33,7 @@
 #include "ase/core/actuator.hpp"
 #include "ase/core/aero_table.hpp"
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
+#include "ase/core/types.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/sensor.hpp"
 #include "ase/flutter/validation.hpp"
@@ -519,10 +519,7 @@ inline double bounded(double v, const std::string& path, double lo, double hi, c
 /// Mhh symmetric positive definite, Khh symmetric (an indefinite Khh is a warning:
 /// negative stiffness is a structure unstable without airflow), sizes and
 /// magnitudes sane. Eigenvalues of the symmetric parts give the messages.
-template <class Defer = void>
-void check_structure(analysis::Problem& m, const std::string& P) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
+inline void check_structure(analysis::Problem& m, const std::string& P) {
   const auto symmetric = [](const MatrixXd& A, const std::string& path) { check_symmetric(A, path); };
   const std::string pm = P + ".Mhh", pk = P + ".Khh";
   check_magnitude(pm, m.structure.Mhh);
@@ -559,11 +556,8 @@ void check_structure(analysis::Problem& m, const std::string& P) {
 
 /// \brief Parses a model from JSON text. `directory` resolves relative OP4 paths.
 /// \throws ase::invalid_input with the JSON path of the offending value.
-template <class Defer = void>
-analysis::Problem parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
+inline analysis::Problem parse_model(const std::string& text, const std::string& directory = "", const std::string& source = "model",
                       const ModelLimits& limits = {}) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
   using namespace detail::model;
   {
     // the JSON reader stops at a NUL byte: what follows it would be ignored unread
@@ -1146,8 +1140,7 @@ analysis::Problem parse_model(const std::string& text, const std::string& direct
 
 /// \brief Reads a model file; relative OP4 paths are resolved from its directory.
 /// Only regular files are read (read_regular_file()), up to ModelLimits::max_file_bytes.
-template <class = void>
-analysis::Problem read_model(const std::string& path, const ModelLimits& limits = {}) {
+inline analysis::Problem read_model(const std::string& path, const ModelLimits& limits = {}) {
   const std::string text =
       read_regular_file("ase::io::read_model", path, limits.max_file_bytes, "ModelLimits::max_file_bytes");
   const size_t slash = path.find_last_of('/');
