@@ -128,7 +128,6 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
                   {"rule", to_string(x.rule)},
                   {"within", x.within}});
   j["matches"] = mt;
-  (void)r;
   return j;
 }
 
