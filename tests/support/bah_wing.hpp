@@ -10,6 +10,7 @@
 
 #include "ase/core/aero_table.hpp"
 #include "ase/flutter/boundary.hpp"
+#include "ase/io/nastran_aero.hpp"
 #include "ase/io/op4_reader.hpp"
 #include "ase/modal/generalized.hpp"
 
