@@ -3,6 +3,7 @@
 // input parses, writing it back (binary and ASCII) and reading again must give
 // the same matrices.
 #include <ase/io/op4_reader.hpp>
+#include <ase/io/op4_writer.hpp>
 
 #include <cstdint>
 #include <cstdlib>

@@ -31,6 +31,7 @@
 // largest term, printed as such in 9 digits) where the uncoupled modes' Q terms are zero.
 // Compressibility is the Prandtl-Glauert factor 1/sqrt(1 - M^2) on the incompressible strip
 // table; both Mach numbers share the structure.
+#include <ase/io/op4_reader.hpp>
 #include <ase/io/op4_writer.hpp>
 #include <ase/modal/modes.hpp>
 #include <ase/modal/transform.hpp>

@@ -1,6 +1,7 @@
 // Tests of ase/io/model.hpp: valid models (typical section, inline matrices,
 // OP4 references) and errors that name the JSON path.
 #include <ase/io/model.hpp>
+#include <ase/io/op4_writer.hpp>
 
 #include <cstdio>
 #include <fstream>
@@ -60,21 +61,6 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(m.gust->outputs == std::vector<std::string>{"pitch"});
   CHECK(m.required_flutter_velocity == 2.5);
 }
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-static_assert(std::is_same<ase::io::ActuatorSpec, ase::Actuator>::value,
-              "the deprecated io::ActuatorSpec is the library's ase::Actuator");
-static_assert(std::is_same<ase::io::SensorSpec, ase::Sensor>::value, "io::SensorSpec is ase::Sensor");
-static_assert(std::is_same<ase::io::ControlElementSpec, ase::ControlElement>::value,
-              "io::ControlElementSpec is ase::ControlElement");
-static_assert(std::is_same<ase::io::TypicalSectionSpec, ase::models::TypicalSectionParams>::value,
-              "io::TypicalSectionSpec is models::TypicalSectionParams");
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 TEST_CASE("model: the reader returns library types (enums parsed once, in io)", "[model]") {
   std::string t = with(typical, "\"method\": \"minimum_state\", \"lag_count\": 3", "\"method\": \"roger\", \"lag_count\": 3");
@@ -374,7 +360,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"flutter\": {\"validation\": 1}, \"flight\"")),
                       ASE_CONTAINS("model.flutter.validation: expected an object"));
   // root optimization from the model file (minimum state only)
-  CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).rfa.optimize_roots);
+  CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).fit.optimize_roots);
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"optimize_roots\": true}, \"flight\"")),
                       ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
 }

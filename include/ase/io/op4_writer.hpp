@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "ase/core/error.hpp"
+#include "ase/core/validate.hpp"
 #include "ase/io/file.hpp"
 #include "ase/io/op4.hpp"
 
