@@ -4,7 +4,6 @@
 /// exact rational models, the typical section in the Laplace domain).
 #include "ase/core.hpp"
 #include "ase/models/typical_section.hpp"
-#include "ase/models/flutter_reference.hpp"
 #include "ase/models/strip_wing.hpp"
 #include "ase/models/rational_model.hpp"
 #include "ase/models/theodorsen_laplace.hpp"

@@ -1,7 +1,6 @@
 // Tests of ase/flutter/k_method.hpp: the exact k-method flutter solution
 // against a published typical-section result, an independent Python/scipy
-// computation, and an independent p-k iteration written here; and the deprecated
-// forwards of ase/models/flutter_reference.hpp (its former home).
+// computation, and an independent p-k iteration written here.
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>
 
@@ -73,7 +72,7 @@ TEST_CASE("k_method: Hodges & Pierce typical section with exact Theodorsen aerod
   // (Cambridge Univ. Press), Ch. 5 flutter example: a = -1/5, e = -1/10 (x_θ = e - a = 0.1),
   // μ = 20, r² = 6/25, σ = ω_h/ω_θ = 2/5. The textbook's flutter speed with Theodorsen
   // aerodynamics is U_F/(b ω_θ) ≈ 2.17-2.2 (read from its V-g plot; its value depends on
-  // the aerodynamic model used there, see DESIGN.md on published figures).
+  // the aerodynamic model used there, docs/conventions.md on published figures).
   // Independent reference for the exact value: a separate Python implementation
   // (scipy.special.jv/yv for C(k), numpy.linalg.eigvals for the k-method eigenproblem,
   // scipy.optimize.brentq on g(k), xtol 1e-14) gives
@@ -212,28 +211,3 @@ TEST_CASE("k_method: its crossings are flutter::Crossing (speed(), omega(), cond
   CHECK(first.speed() == r.speed);
   CHECK(first.omega() == r.frequency);
 }
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-// <ase/models/flutter_reference.hpp> comes with support/models_fixture.hpp
-TEST_CASE("k_method: the deprecated models::flutter_reference names forward to it", "[flutter][k_method]") {
-  TypicalSectionParams p;
-  const auto m = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
-  ase::models::FlutterReferenceOptions o;  // = flutter::KMethodOptions
-  o.n_k = 120;
-  const ase::models::FlutterReferenceResult old = ase::models::flutter_reference(m, o);
-  const ase::flutter::KMethodResult now = ase::flutter::k_method(m, o);
-  REQUIRE(old.status == ase::Status::ok);
-  CHECK(old.speed == now.speed);  // the same code: identical bits
-  CHECK(old.k == now.k);
-  const auto old2 = ase::models::flutter_reference(m.structure.Mhh, m.structure.Khh, m.structure.Bhh, m.exact,
-                                                   m.density, m.semichord, o);
-  CHECK(old2.speed == now.speed);
-  const ase::models::FlutterCrossing& c = old.crossings.at(0);
-  CHECK(c.speed() == now.crossings.at(0).speed());
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif

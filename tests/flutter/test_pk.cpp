@@ -178,7 +178,7 @@ TEST_CASE("p-k threads 1, 2, 3 and several cases at once: identical bit for bit"
 
 // ---- the chapter 2-4 pipeline: models (ch. 2) -> minimum-state fit (ch. 3) -> plant (ch. 4)
 #if __has_include("ase/rfa/fitter.hpp") && __has_include("ase/models/typical_section.hpp") && \
-    __has_include("ase/models/flutter_reference.hpp") && __has_include("ase/statespace/plant.hpp")
+    __has_include("ase/flutter/k_method.hpp") && __has_include("ase/statespace/plant.hpp")
 #include "ase/flutter/k_method.hpp"
 #include "ase/models/strip_wing.hpp"
 #include "ase/models/typical_section.hpp"

@@ -17,8 +17,6 @@
 /// The scan over k and the refinement of each crossing are the library's shared
 /// crossing scan and Illinois root finder (core/bracketing.hpp); a crossing is a
 /// flutter::Crossing (boundary.hpp) with the k-method's extra data (KMethodCrossing).
-/// Formerly models/flutter_reference.hpp (`models::flutter_reference`), whose names
-/// remain there as deprecated aliases.
 
 #include <algorithm>
 #include <cmath>
@@ -345,7 +343,6 @@ KMethodResult k_method(const Model& model, const KMethodOptions& opt = {}) {
 }  // namespace ase::flutter
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
-// (the models::ModelData overload is listed in models/flutter_reference.hpp)
 #if ASE_INSTANTIATE_FLUTTER_K_METHOD
 #define ASE_INST_ template
 #elif ASE_COMPILED

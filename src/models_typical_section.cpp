@@ -1,0 +1,2 @@
+// ase::compiled: the definitions of <ase/models/typical_section.hpp>, compiled once.
+#include "ase/models/typical_section-inl.hpp"
