@@ -44,11 +44,10 @@ target_compile_definitions(ase_test_options INTERFACE
 target_include_directories(ase_test_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 # The optimization level of the test modules (not of ase::compiled, the examples and the
 # ase program, whose run time the cli tests depend on) when the compiler is clang; empty:
-# the build type's. The check preset sets -O0. Measured on the suite (clang 14, CPU s):
-# clang spends about as long optimizing at -O1 as instantiating, so a module compiles in
-# 0.4-0.45x the CPU at -O0 (test_margins 98 -> 44 s, test_statespace 96 -> 41 s; g++ 12
-# -O1 127 and 106 s), while the unit tests then run in about 190 s instead of 15. g++
-# costs the same at either level (docs/architecture.md), so it keeps the preset's -O1.
+# the build type's. The check preset sets -O0: clang spends about as long optimizing at -O1
+# as instantiating, so a module compiles in less than half the CPU at -O0, while its
+# numerical work runs in the -O1 library (ase::compiled). g++ costs about the same at either
+# level, so it keeps the preset's -O1 (docs/performance.md has the measurements).
 set(ASE_TEST_CLANG_OPTIMIZATION "" CACHE STRING
     "Optimization flag for the test modules when the compiler is clang (e.g. -O0; empty: the build type's)")
 if(ASE_TEST_CLANG_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -86,7 +85,7 @@ else()
 endif()
 
 # The minimum-state fit as a fixture (support/rfa_fit.hpp), compiled once for the
-# modules that include it rather than once per module (issue 14); tests/rfa tests
+# modules that include it rather than once per module; tests/rfa tests
 # the fit itself. Not part of ase_test_main, so modules that do not need it do not
 # wait for it.
 add_library(ase_test_rfa_fit STATIC support/rfa_fit.cpp)
@@ -97,9 +96,8 @@ else()
   target_link_libraries(ase_test_rfa_fit PUBLIC ase::ase ase_test_options)
 endif()
 
-# The strip-wing model and the exact k-method reference, likewise, for the modules that
-# use them as input (support/models_fixture.hpp: extern template declarations; the one
-# definition in support/models_fixture.cpp); tests/models tests them itself.
+# The strip-wing model and the exact k-method reference, for the modules that use them as
+# input (support/models_fixture.hpp); tests/models and tests/flutter test them.
 add_library(ase_test_models STATIC support/models_fixture.cpp)
 set_target_properties(ase_test_models PROPERTIES OPTIMIZE_DEPENDENCIES ON)
 if(ASE_TEST_COMPILED)
@@ -111,8 +109,8 @@ endif()
 # One executable per module, test_<module>, from every tests/<module>/test_*.cpp.
 # The files of a module are compiled as one translation unit (CMake unity build):
 # they instantiate the same solvers, and with g++ the instantiation, not the
-# parsing, is what costs (a module's headers take 30-150 s each to instantiate,
-# docs/architecture.md "Compile cost"). ASE_TEST_UNITY=OFF compiles the files
+# parsing, is what costs (docs/architecture.md, "Why the layout is what it is").
+# ASE_TEST_UNITY=OFF compiles the files
 # separately for quick edit-compile cycles on one file. File-local helpers live
 # in a namespace named after the file so the files can share a translation unit.
 option(ASE_TEST_UNITY "Compile each test module as one translation unit" ON)
@@ -129,8 +127,8 @@ endforeach()
 list(REMOVE_DUPLICATES ase_test_modules)
 # Longest compiles first: the Makefile generator starts targets in the order they
 # are defined, and with -j2 a long module started last leaves one core idle at the
-# end. Order by g++ -O1 CPU of the module's unity TU (issue 14 item 4); modules not
-# listed follow in glob order.
+# end. Order by g++ -O1 CPU of the module's unity TU; modules not listed follow in glob
+# order.
 set(ase_test_modules_by_cost margins statespace flutter modal rfa gust analysis models io linalg)
 set(ordered "")
 foreach(module IN LISTS ase_test_modules_by_cost)
@@ -145,9 +143,9 @@ foreach(module IN LISTS ase_test_modules)
   # The module's sources are compiled in an OBJECT library that does not wait for the
   # libraries it links (OPTIMIZE_DEPENDENCIES): with the Makefile generator, the default of
   # the README's command, a target's sources are otherwise compiled only after every target
-  # it links is built, so no test module started before ase::compiled (one translation
-  # unit, 120-200 CPU s with g++) was done and one core idled. Ninja already overlaps
-  # them. Only the executable, which links, waits.
+  # it links is built, so no test module would start before ase::compiled (one long
+  # translation unit) was done, and one core would idle. Ninja already overlaps them.
+  # Only the executable, which links, waits.
   add_library(${target}_objects OBJECT ${ase_test_sources_${module}})
   set_target_properties(${target}_objects PROPERTIES OPTIMIZE_DEPENDENCIES ON)
   set(libs ase_test_main)
@@ -173,9 +171,9 @@ foreach(module IN LISTS ase_test_modules)
     # implicit template instantiation that both the library and a test module emit is one
     # COMDAT group, and the linker keeps the first copy it reads: with the archive after
     # the module's objects, that was the module's copy, so with the check preset's -O0
-    # modules the -O1 library ran -O0 helpers (HessenbergLU, RealQZ, ...): "random stable
-    # loops" took 50 s, 394 s under ASan. Same source, same flags otherwise, so which copy
-    # is kept changes no result (ODR), only speed.
+    # modules the -O1 library ran -O0 helpers (HessenbergLU, RealQZ, ...), many times
+    # slower. Same source, same flags otherwise, so which copy is kept changes no result
+    # (ODR), only speed.
     add_executable(${target} $<TARGET_OBJECTS:ase_compiled> $<TARGET_OBJECTS:${target}_objects>)
   else()
     add_executable(${target} $<TARGET_OBJECTS:${target}_objects>)
@@ -252,7 +250,7 @@ endforeach()
 # A module's umbrella (ase/<module>.hpp) is only a list of includes of that module's
 # headers, each checked on its own below; the umbrella ase/ase.hpp includes every such
 # list, so its check proves each path resolves. Those umbrellas are not checked again
-# (they cost as much as their whole module, about 35 s of CPU in all).
+# (each costs as much as its whole module).
 file(STRINGS ${PROJECT_SOURCE_DIR}/include/ase/ase.hpp ase_umbrella_lines REGEX "^#include \"ase/[a-z_]+\.hpp\"")
 set(ase_module_umbrellas "")
 foreach(line IN LISTS ase_umbrella_lines)

@@ -12,4 +12,3 @@
 #include "ase/margins.hpp"
 #include "ase/gust.hpp"
 #include "ase/analysis.hpp"
-#include "ase/testing/derivatives.hpp"

@@ -127,6 +127,7 @@ TEST_CASE("illinois_root: statuses when it does not converge, invalid brackets",
     o.max_iter = 3;
     const auto r = ase::illinois_root(test_bracketing::wallis, 2.0, 3.0, -1.0, 16.0, o);
     CHECK(r.status == Status::not_converged);
+    CHECK_THAT(r.message, ASE_CONTAINS("opt.max_iter"));
     CHECK(r.iterations == 3);
     CHECK(r.x > 2.0);
     CHECK(r.x < 3.0);
@@ -146,6 +147,7 @@ TEST_CASE("illinois_root: statuses when it does not converge, invalid brackets",
     const auto r = ase::illinois_root([](double x) { return x > 0.4 ? std::sqrt(-x) : x - 0.5; }, 0.0, 1.0,
                                       -0.5, 0.5);
     CHECK(r.status == Status::not_finite);
+    CHECK_THAT(r.message, ASE_CONTAINS("not finite"));
     CHECK(r.iterations == 1);
     CHECK(std::isnan(r.fx));
   }
@@ -269,6 +271,7 @@ TEST_CASE("sign_changes: sign changes, zero at a sample, touching zero, NaN samp
     const std::vector<double> f{-1.0, nan, 1.0, 2.0, -2.0, HUGE_VAL, 3.0};
     const ase::SignScan s = ase::sign_changes(f);
     CHECK(s.status == Status::not_finite);
+    CHECK_THAT(s.message, ASE_CONTAINS("invalid (NaN/inf) sample"));
     CHECK(s.invalid == 2);
     CHECK(s.first_invalid == 1);
     REQUIRE(s.changes.size() == 1);  // 2 -> -2 only

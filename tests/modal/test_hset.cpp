@@ -1,5 +1,5 @@
 // Tests of ase/modal/hset.hpp: h-set matrices (2.24)-(2.29), (2.35)-(2.36),
-// prescribed forces (2.27), and the fixed-ψ sensitivities (2.30), (2.31), (2.37)
+// prescribed forces (2.27), prescribed section loads (2.32), and the fixed-ψ sensitivities (2.30), (2.31), (2.37)
 // three ways (analytic, dual numbers, central differences).
 #include <ase/modal/hset.hpp>
 #include <ase/testing/derivatives.hpp>
@@ -169,6 +169,48 @@ TEST_CASE("hset: prescribed forces (2.27) and load-mass matrices (2.34)-(2.36) f
   CHECK((ase::modal::prescribed_forces(g.psi, fi) - Ph).norm() < 1e-14);
   REQUIRE_THROWS_WITH(ase::modal::prescribed_forces(g.psi, gs.phi_gi, F.topRows(3)), ASE_CONTAINS("argument 'F'"));
   REQUIRE_THROWS_WITH(ase::modal::prescribed_forces(g.psi, fi.topRows(2)), ASE_CONTAINS("argument 'f_i'"));
+}
+
+TEST_CASE("hset: prescribed forces (2.27) and section loads (2.32) against explicit sums", "[modal]") {
+  // hand-computed: 3 g-set points, 2 modes, 1 load row, 2 load cases
+  Eigen::MatrixXd phi_gi(3, 2), phi_gL(3, 1), psi(2, 2), F(3, 2);
+  phi_gi << 1.0, 0.0,
+            0.5, 1.0,
+            0.0, 2.0;
+  phi_gL << 1.0, -1.0, 0.5;
+  psi << 2.0, 1.0,
+         0.0, 1.0;
+  F << 1.0, 0.0,
+       2.0, 1.0,
+       4.0, -2.0;
+  // φ_giᵀ F = [2 0.5; 10 -3]; ψᵀ of it = [4 1; 12 -2.5]; φ_gLᵀ F = [1 -2]
+  Eigen::MatrixXd Ph(2, 2), PL(1, 2);
+  Ph << 4.0, 1.0,
+        12.0, -2.5;
+  PL << 1.0, -2.0;
+  CHECK(ase::modal::prescribed_forces(psi, phi_gi, F) == Ph);
+  CHECK(ase::modal::prescribed_section_loads(phi_gL, F) == PL);
+
+  // random sizes: P_L(l, t) = Σ_g φ_gL(g, l) F(g, t), P_h(h, t) = Σ_i ψ(i, h) Σ_g φ_gi(g, i) F(g, t)
+  std::mt19937 rng(7);
+  const Eigen::Index ng = 9, ni = 4, nl = 3, nt = 5;
+  const Eigen::MatrixXd Gi = ase_test::random_matrix(rng, ng, ni, 1.0), GL = ase_test::random_matrix(rng, ng, nl, 1.0);
+  const Eigen::MatrixXd S = ase_test::random_matrix(rng, ni, ni, 1.0), Fg = ase_test::random_matrix(rng, ng, nt, 1.0);
+  Eigen::MatrixXd loads = Eigen::MatrixXd::Zero(nl, nt), forces = Eigen::MatrixXd::Zero(ni, nt);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    for (Eigen::Index l = 0; l < nl; ++l)
+      for (Eigen::Index g = 0; g < ng; ++g) loads(l, t) += GL(g, l) * Fg(g, t);
+    for (Eigen::Index h = 0; h < ni; ++h)
+      for (Eigen::Index i = 0; i < ni; ++i) {
+        double fi = 0.0;
+        for (Eigen::Index g = 0; g < ng; ++g) fi += Gi(g, i) * Fg(g, t);
+        forces(h, t) += S(i, h) * fi;
+      }
+  }
+  CHECK((ase::modal::prescribed_section_loads(GL, Fg) - loads).norm() < 1e-13 * loads.norm());
+  CHECK((ase::modal::prescribed_forces(S, Gi, Fg) - forces).norm() < 1e-13 * forces.norm());
+  REQUIRE_THROWS_WITH(ase::modal::prescribed_section_loads(GL, Fg.topRows(ng - 1)),
+                      ASE_CONTAINS("ase::modal::prescribed_section_loads: argument 'F'"));
 }
 
 TEST_CASE("hset: invalid ψ is rejected", "[modal]") {

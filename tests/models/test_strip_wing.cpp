@@ -2,6 +2,7 @@
 // steady strip aerodynamics, normal-mode transformation, partitions, flutter of
 // the Goland wing against the published value, invalid input.
 #include <ase/flutter/k_method.hpp>
+#include <ase/modal/modes.hpp>
 #include <ase/models/strip_wing.hpp>
 
 #include <Eigen/Dense>

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -68,6 +69,7 @@ struct SignScan {
   Index invalid = 0;          ///< number of invalid (NaN/inf) samples; each breaks the scan
   Index first_invalid = -1;   ///< index of the first invalid sample, -1: none
   Status status = Status::ok; ///< not_finite if some sample was invalid (the changes found are kept)
+  std::string message;        ///< why the status is not ok (empty when ok)
 };
 
 /// \brief The sign changes of a sampled function, given the sign of every sample.
@@ -112,6 +114,9 @@ SignScan sign_changes(Index n, SignOf&& sign_of, NeutralSamples neutral = Neutra
     last = s;
     last_i = i;
   }
+  if (out.invalid > 0)
+    out.message = "ase::sign_changes: " + std::to_string(out.invalid) + " invalid (NaN/inf) sample(s), the first at " +
+                  std::to_string(out.first_invalid) + "; the scan breaks at each";
   return out;
 }
 
@@ -148,6 +153,7 @@ struct BracketRoot {
   Real a{}, b{};     ///< the final bracket (a and b keep their roles: f(a) has the sign of f(a0))
   int iterations = 0;          ///< function evaluations made
   Status status = Status::not_converged;  ///< ok; not_converged (max_iter reached); not_finite (f returned NaN/inf)
+  std::string message;         ///< why the status is not ok (empty when ok)
 };
 
 /// \brief Which end of the bracket a trial point replaced.
@@ -236,6 +242,8 @@ BracketRoot<Real> illinois_root(F&& f, Real a, Real b, Real fa, Real fb,
     r.fx = fx;
     if (!isfinite(value_of(fx))) {
       r.status = Status::not_finite;
+      r.message = std::string(where) + ": f(x) is not finite at x = " + std::to_string(double(value_of(x))) +
+                  " (iteration " + std::to_string(r.iterations) + ")";
       break;
     }
     if (abs(value_of(fx)) <= opt.f_tol) {
@@ -263,6 +271,10 @@ BracketRoot<Real> illinois_root(F&& f, Real a, Real b, Real fa, Real fb,
       break;
     }
   }
+  if (r.status == Status::not_converged)
+    r.message = std::string(where) + ": the bracket [" + std::to_string(double(value_of(r.a))) + ", " +
+                std::to_string(double(value_of(r.b))) + "] did not meet the tolerances in opt.max_iter = " +
+                std::to_string(opt.max_iter) + " evaluations";
   return r;
 }
 

@@ -8,10 +8,9 @@
 /// translation unit that links ase::compiled does not instantiate, optimize and emit Eigen's
 /// eigensolvers, Schur and Hessenberg reductions, LU, QR, SVD and Cholesky factorizations
 /// again: the library's source src/core_decompositions.cpp defines them. They dominate what a
-/// numerical translation unit costs to compile: a file that runs one real and one complex
-/// eigenvalue problem and two LU solves took 35 s of g++ 12 CPU at -O1 header-only and 2.6 s
-/// with these declarations (clang 14 -O0: 12.5 s and 1.9 s; docs/architecture.md, "Compile
-/// cost"). Results are bit for bit the same: the same source compiled with the same flags.
+/// numerical translation unit costs to compile, which is why they are compiled once
+/// (docs/performance.md has the measured cost). Results are bit for bit the same: the same
+/// source compiled with the same flags.
 ///
 /// What is declared: each class (its non-template members, where Eigen does the work: e.g.
 /// PartialPivLU::compute(), HessenbergDecomposition::_compute, JacobiSVD::compute) and,
@@ -29,11 +28,8 @@
 #include <Eigen/Dense>
 #endif
 
-#if ASE_INSTANTIATE_CORE_DECOMPOSITIONS
-#define ASE_INST_ template
-#elif ASE_COMPILED
-#define ASE_INST_ extern template
-#endif
+#define ASE_INSTANTIATION_UNIT ASE_INSTANTIATE_CORE_DECOMPOSITIONS
+#include "ase/core/instantiation.hpp"
 #ifdef ASE_INST_
 namespace Eigen {
 // eigenvalue problems

@@ -10,20 +10,21 @@
 ///
 /// An Eigen expression argument (e.g. `dA * X + X * dA.transpose()`) is evaluated once,
 /// up front: reading a product expression coefficient by coefficient re-evaluates the
-/// whole product for every coefficient (O(n^5) for an n x n right-hand side, measured:
-/// 44 s for four 30 x 30 sensitivity right-hand sides under ASan, -O0). A plain matrix is
-/// not copied (`eval()` of a plain object is a reference to it).
+/// whole product for every coefficient (O(n^5) for an n x n right-hand side). A plain
+/// matrix is not copied (`eval()` of a plain object is a reference to it).
+///
+/// The definiteness checks factor the value of their argument in double precision: that
+/// part is double-only and compiled once (validate-inl.hpp).
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/Core>
 
+#include "ase/core/config.hpp"
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 
@@ -39,6 +40,12 @@ bool finite(const S& x) {
     return isfinite(double(value_of(x)));
   }
 }
+
+/// The double-precision part of spd(): Cholesky of the value `v`.
+ASE_INLINE void spd_value(const char* where, const std::string& arg, const Eigen::MatrixXd& v);
+
+/// The double-precision part of spsd(): the extreme eigenvalues of the value `v`.
+ASE_INLINE void spsd_value(const char* where, const std::string& arg, const Eigen::MatrixXd& v, double rel_tol);
 }  // namespace detail
 
 /// \brief Every entry of `m` is finite (no NaN, no Inf).
@@ -107,16 +114,10 @@ void symmetric(const char* where, const std::string& arg, const Eigen::MatrixBas
 /// \brief `m` is symmetric positive definite (Cholesky succeeds on its value).
 template <class Derived>
 void spd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx) {
-  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  MatrixXd v = value_of(m).template cast<double>();
-  Eigen::LLT<MatrixXd> llt(v);
-  ASE_THROW_UNLESS(llt.info() == Eigen::Success && (v.rows() == 0 || llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0),
-                   where << ": argument '" << arg
-                         << "' must be symmetric positive definite; found a matrix whose "
-                            "Cholesky factorization fails");
+  detail::spd_value(where, arg, value_of(m).template cast<double>());
 }
 
 /// \brief Symmetric positive semi-definite: smallest eigenvalue >= -tol * largest.
@@ -169,19 +170,14 @@ inline void index(const char* where, const std::string& arg, Eigen::Index i, Eig
 template <class Derived>
 void spsd(const char* where, const std::string& arg, const Eigen::MatrixBase<Derived>& mx,
           double rel_tol) {
-  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   const auto& m = mx.derived().eval();
   symmetric(where, arg, m);
   finite(where, arg, m);
-  MatrixXd v = value_of(m).template cast<double>();
-  if (v.rows() == 0) return;
-  Eigen::SelfAdjointEigenSolver<MatrixXd> es(v, Eigen::EigenvaluesOnly);
-  const double lmin = es.eigenvalues().minCoeff();
-  const double lmax = std::max(1e-300, es.eigenvalues().cwiseAbs().maxCoeff());
-  ASE_THROW_UNLESS(lmin >= -rel_tol * lmax,
-                   where << ": argument '" << arg
-                         << "' must be symmetric positive semi-definite; found eigenvalue "
-                         << lmin);
+  detail::spsd_value(where, arg, value_of(m).template cast<double>(), rel_tol);
 }
 
 }  // namespace ase::validate
+
+#if !ASE_COMPILED
+#include "ase/core/validate-inl.hpp"
+#endif

@@ -1,6 +1,6 @@
 #pragma once
 /// \file continuation.hpp
-/// \brief Flutter sweep of selected branches only (issue 17 item 2): each tracked root
+/// \brief Flutter sweep of selected branches only: each tracked root
 /// is continued from one velocity to the next by shifted inverse iteration on the
 /// Hessenberg form of A(V), with a full eigen-decomposition only where the
 /// continuation is in doubt.

@@ -9,12 +9,10 @@
 /// finite-element data onto the baseline modes (Eqs. (2.4)-(2.9), (2.12)-(2.13), (2.34)).
 
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -229,8 +227,6 @@ struct GsetData {
 /// \tparam NI, NC compile-time sizes of the result (Dynamic by default)
 template <int NI = Eigen::Dynamic, int NC = Eigen::Dynamic>
 DesignModel<double, NI, NC> from_gset(const GsetData& g, const DampingOptions& damping = {}) {
-  // the body's Eigen types depend on NI (core/dependent.hpp): analysed where used
-  using MatrixXd = ase::detail::dependent<std::integral_constant<int, NI>, Eigen::MatrixXd>;
   const char* w = "ase::modal::from_gset";
   const Eigen::Index ng = g.phi_gi.rows(), ni = g.phi_gi.cols();
   const Eigen::Index nc = g.phi_gc.cols(), nl = g.phi_gL.cols(), nd = g.vb.size();
@@ -254,18 +250,18 @@ DesignModel<double, NI, NC> from_gset(const GsetData& g, const DampingOptions& d
     validate::finite(w, "DKV" + s, g.DKV[size_t(i)]);
     validate::finite(w, "DMV" + s, g.DMV[size_t(i)]);
   }
-  auto direct = [&](const MatrixXd& X, const char* name) -> MatrixXd {
-    if (X.size() == 0) return MatrixXd::Zero(ng, ng);
+  auto direct = [&](const Eigen::MatrixXd& X, const char* name) -> Eigen::MatrixXd {
+    if (X.size() == 0) return Eigen::MatrixXd::Zero(ng, ng);
     validate::shape(w, name, X, ng, ng);
     validate::finite(w, name, X);
     return X;
   };
-  const MatrixXd K2 = direct(g.K2gg, "K2gg"), M2 = direct(g.M2gg, "M2gg"), B2 = direct(g.B2gg, "B2gg");
+  const Eigen::MatrixXd K2 = direct(g.K2gg, "K2gg"), M2 = direct(g.M2gg, "M2gg"), B2 = direct(g.B2gg, "B2gg");
 
   using DM = DesignModel<double, NI, NC>;
   DM m = DM::zeros(ni, nc, nl, nd);
-  const MatrixXd& P = g.phi_gi;
-  MatrixXd Kgg = g.DKV0, Mgg = g.DMV0;  // (2.4), (2.5) at the baseline
+  const Eigen::MatrixXd& P = g.phi_gi;
+  Eigen::MatrixXd Kgg = g.DKV0, Mgg = g.DMV0;  // (2.4), (2.5) at the baseline
   for (Eigen::Index i = 0; i < nd; ++i) {
     Kgg += g.vb(i) * g.DKV[size_t(i)];
     Mgg += g.vb(i) * g.DMV[size_t(i)];
@@ -273,15 +269,15 @@ DesignModel<double, NI, NC> from_gset(const GsetData& g, const DampingOptions& d
   m.Kb = P.transpose() * Kgg * P;             // (2.6)
   m.Mb = P.transpose() * Mgg * P;             // (2.8)
   m.Micb = P.transpose() * Mgg * g.phi_gc;    // (2.12)
-  const MatrixXd ML = g.phi_gL.transpose() * (Mgg + M2);  // (2.34)
+  const Eigen::MatrixXd ML = g.phi_gL.transpose() * (Mgg + M2);  // (2.34)
   m.MLib = ML * P;
   m.MLcb = ML * g.phi_gc;
   m.DGMVC.assign(size_t(nd), DM::Coupling::Zero(ni, nc));
   m.DGMVLI.assign(size_t(nd), DM::LoadModal::Zero(nl, ni));
   m.DGMVLC.assign(size_t(nd), DM::LoadControl::Zero(nl, nc));
   for (Eigen::Index i = 0; i < nd; ++i) {
-    const MatrixXd& Dk = g.DKV[size_t(i)];
-    const MatrixXd& Dm = g.DMV[size_t(i)];
+    const Eigen::MatrixXd& Dk = g.DKV[size_t(i)];
+    const Eigen::MatrixXd& Dm = g.DMV[size_t(i)];
     m.DGKV[size_t(i)] = P.transpose() * Dk * P;                 // (2.7)
     m.DGMV[size_t(i)] = P.transpose() * Dm * P;                 // (2.9)
     m.DGMVC[size_t(i)] = P.transpose() * Dm * g.phi_gc;         // (2.13)

@@ -1,13 +1,14 @@
 #pragma once
 /// \file hset.hpp
 /// \brief h-set generalized matrices of a design (Eqs. (2.22)-(2.29), (2.33)-(2.36)),
-/// generalized prescribed forces (2.27), (2.32), and the fixed-ψ sensitivities
+/// generalized prescribed forces (2.27), prescribed section loads (2.32), and the fixed-ψ sensitivities
 /// (2.30), (2.31), (2.37).
 
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -105,17 +106,17 @@ Eigen::Matrix<typename DP::Scalar, DP::ColsAtCompileTime, DF::ColsAtCompileTime>
 }
 
 /// \brief Generalized prescribed forces P_h^p = φ_ghᵀ F = ψᵀ φ_giᵀ F, Eq. (2.27), from g-set loads F
-/// (n_g x n_t). The prescribed section loads (2.32) are φ_gLᵀ F and need no ψ.
-template <class = void>
-Eigen::MatrixXd prescribed_forces(const Eigen::MatrixXd& psi, const Eigen::MatrixXd& phi_gi,
-                                  const Eigen::MatrixXd& F) {
-  const char* w = "ase::modal::prescribed_forces";
-  validate::square(w, "psi", psi);
-  validate::shape(w, "phi_gi", phi_gi, -1, psi.rows());
-  validate::shape(w, "F", F, phi_gi.rows(), -1);
-  validate::finite(w, "F", F);
-  validate::finite(w, "phi_gi", phi_gi);
-  return (psi.transpose() * (phi_gi.transpose() * F)).eval();
-}
+/// (n_g x n_t). The prescribed section loads (2.32) are prescribed_section_loads().
+ASE_INLINE Eigen::MatrixXd prescribed_forces(const Eigen::MatrixXd& psi, const Eigen::MatrixXd& phi_gi,
+                                             const Eigen::MatrixXd& F);
+
+/// \brief Prescribed section loads P_L^p = φ_gLᵀ F, Eq. (2.32), from g-set loads F (n_g x n_t):
+/// the load rows' share of the prescribed forces, with the load modes φ_gL (n_g x n_L) of
+/// GsetData; no ψ enters (the loads are not in modal coordinates).
+ASE_INLINE Eigen::MatrixXd prescribed_section_loads(const Eigen::MatrixXd& phi_gL, const Eigen::MatrixXd& F);
 
 }  // namespace ase::modal
+
+#if !ASE_COMPILED
+#include "ase/modal/hset-inl.hpp"
+#endif

@@ -16,7 +16,6 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -28,7 +27,6 @@ namespace ase::modal {
 /// \param table baseline-mode data (validated); \param psi real n_h x n_h
 template <class Derived>
 AeroTable transform(const AeroTable& table, const Eigen::MatrixBase<Derived>& psi) {
-  using MatrixXcd = ase::detail::dependent<Derived, Eigen::MatrixXcd>;
   static_assert(!is_dual_v<typename Derived::Scalar>,
                 "ase::modal::transform(AeroTable, psi): AeroTable is complex double; pass value_of(psi)");
   const char* w = "ase::modal::transform(AeroTable)";
@@ -36,12 +34,12 @@ AeroTable transform(const AeroTable& table, const Eigen::MatrixBase<Derived>& ps
   validate::shape(w, "psi", psi, table.nh, table.nh);
   validate::finite(w, "psi", psi);
   using cd = std::complex<double>;
-  const MatrixXcd P = psi.derived().template cast<double>().template cast<cd>();
+  const Eigen::MatrixXcd P = psi.derived().template cast<double>().template cast<cd>();
   const Eigen::Index nh = table.nh, nl = table.nl, nr = table.cols() - nh;
   AeroTable out = table;
   for (size_t l = 0; l < table.Q.size(); ++l) {
-    const MatrixXcd& Q = table.Q[l];
-    MatrixXcd R(Q.rows(), Q.cols());
+    const Eigen::MatrixXcd& Q = table.Q[l];
+    Eigen::MatrixXcd R(Q.rows(), Q.cols());
     R.topLeftCorner(nh, nh) = P.transpose() * Q.topLeftCorner(nh, nh) * P;
     R.topRightCorner(nh, nr) = P.transpose() * Q.topRightCorner(nh, nr);
     R.bottomLeftCorner(nl, nh) = Q.bottomLeftCorner(nl, nh) * P;

@@ -25,7 +25,6 @@
 
 #include <Eigen/Core>
 
-#include "ase/core/dependent.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 
@@ -78,10 +77,9 @@ auto flatten(const T& x) {
 template <class F>
 DerivativeCheck check_derivatives(F&& f, const Eigen::VectorXd& x0, const Eigen::MatrixXd& analytic,
                                   const DerivativeCheckOptions& opt = {}) {
-  using VectorXd = ase::detail::dependent<F, Eigen::VectorXd>;
   using D = ase::dual<double, Eigen::Dynamic>;
   const Eigen::Index n = x0.size();
-  const VectorXd f0 = detail::flatten(f(VectorXd(x0)));
+  const Eigen::VectorXd f0 = detail::flatten(f(Eigen::VectorXd(x0)));
   const Eigen::Index m = f0.size();
   ASE_THROW_UNLESS(analytic.rows() == m && analytic.cols() == n,
                    "ase::testing::check_derivatives: argument 'analytic' must be " << m << " x "
@@ -107,11 +105,11 @@ DerivativeCheck check_derivatives(F&& f, const Eigen::VectorXd& x0, const Eigen:
   // central differences
   for (Eigen::Index i = 0; i < n; ++i) {
     const double h = opt.step * std::max(1.0, std::abs(x0(i)));
-    VectorXd xp = x0, xm = x0;
+    Eigen::VectorXd xp = x0, xm = x0;
     xp(i) += h;
     xm(i) -= h;
-    const VectorXd fp = detail::flatten(f(xp));
-    const VectorXd fm = detail::flatten(f(xm));
+    const Eigen::VectorXd fp = detail::flatten(f(xp));
+    const Eigen::VectorXd fm = detail::flatten(f(xm));
     out.central.col(i) = (fp - fm) / (2 * h);
   }
 
@@ -154,13 +152,12 @@ template <class F>
 DerivativeCheck check_derivatives(F&& f, const Eigen::VectorXd& x0,
                                   const std::vector<Eigen::MatrixXd>& analytic_per_variable,
                                   const DerivativeCheckOptions& opt = {}) {
-  using MatrixXd = ase::detail::dependent<F, Eigen::MatrixXd>;
   const Eigen::Index n = x0.size();
   ASE_THROW_UNLESS(Eigen::Index(analytic_per_variable.size()) == n,
                    "ase::testing::check_derivatives: argument 'analytic_per_variable' must hold "
                        << n << " matrices; found " << analytic_per_variable.size());
   const Eigen::Index m = n ? analytic_per_variable[0].size() : 0;
-  MatrixXd J(m, n);
+  Eigen::MatrixXd J(m, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     ASE_THROW_UNLESS(analytic_per_variable[size_t(i)].size() == m,
                      "ase::testing::check_derivatives: analytic_per_variable[" << i << "] has "
