@@ -102,19 +102,19 @@ function(ase_write_if_changed path content)
 endfunction()
 
 # ---- optional compiled mode ---------------------------------------------------
-# ase::compiled is a static library of the explicit instantiations listed at the end of
-# the heavy headers (double precision: fits, plants, sweeps, p-k, margins, gust); it
-# defines ASE_COMPILED=1 for its users, whose translation units then see `extern
-# template` declarations and skip those instantiations (docs/architecture.md, "Compile
-# cost"). Dual numbers and other scalars are instantiated where used, as header-only.
+# ase::compiled is a static library of the double-only functions (defined in the headers'
+# -inl.hpp files), the explicit instantiations listed at the end of the headers of
+# templates and the Eigen decompositions of core/decompositions.hpp; it defines
+# ASE_COMPILED=1 for its users, whose translation units then see declarations only and
+# compile none of that (docs/architecture.md, "Why the layout is what it is"). Dual
+# numbers and other scalars are instantiated where used, as header-only.
 #
 # ASE_COMPILED_UNITY (default ON) compiles the library as one translation unit: the
 # sources' ASE_INSTANTIATE_* definitions first, then their headers (a file generated
 # from src/*.cpp, so it cannot drift from them). The explicit instantiations are the same;
 # what is no longer repeated are the Eigen kernels and decompositions each source used to
-# instantiate and optimize for itself (products, Householder, Schur, EigenSolver: 61 % of
-# the fourteen objects' code was copies). Measured with clang 14 -O1 under ASan + UBSan:
-# 741 CPU s as fourteen objects, 221 s as one (docs/architecture.md, "Compile cost").
+# instantiate and optimize for itself (products, Householder, Schur, EigenSolver: most of
+# the objects' code was copies; docs/performance.md has the measured cost).
 # OFF: one object per source, for incremental work on one header or many cores.
 if(ASE_BUILD_COMPILED)
   file(GLOB ase_compiled_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)

@@ -1,6 +1,6 @@
 # Examples. ase_demo is the README's first command (cmake --workflow --preset demo).
 # With ase::compiled built (the default at top level) the examples link it: their
-# translation units then instantiate none of the double pipeline (issue 14).
+# translation units then compile none of the double pipeline.
 if(TARGET ase::compiled)
   set(ase_examples_lib ase::compiled)
 else()
@@ -11,8 +11,8 @@ endif()
 # type's). The check preset sets -O0, as for the test modules: their numerical work runs in
 # the library's objects (the build type's -O1), which then come first on the link line so
 # that the linker keeps the library's copy of an inline function both emit (see
-# tests/CMakeLists.txt). Measured under ASan + UBSan (clang 14): main.cpp 63 -> 24 CPU s,
-# gust_check.cpp 67 -> 26 CPU s; the cli tests' run time is unchanged within noise.
+# tests/CMakeLists.txt). That compiles them in less than half the time under the sanitizers
+# and leaves the cli tests' run time as it was (docs/performance.md).
 set(ASE_EXAMPLES_CLANG_OPTIMIZATION "" CACHE STRING
     "Optimization flag for the examples and the ase program with clang and ase::compiled (e.g. -O0; empty: the build type's)")
 function(ase_add_example name)

@@ -1,7 +1,6 @@
 // The README's first program: tabulated aerodynamics -> state-space flutter speed.
-// Each module header compiles on its own and instantiates nothing until called; the
-// cost is in the Eigen decompositions the calls need (docs/architecture.md, "Compile
-// cost"); linking ase::compiled instead of ase::ase moves them into the library.
+// Each module header compiles on its own; linking ase::compiled instead of ase::ase
+// compiles the double-precision code these calls need once, in the library.
 #include <ase/flutter/boundary.hpp>
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Compile-cost benchmark of ase (issue 14; numbers in docs/architecture.md, "Compile cost").
+# Compile-cost benchmark of ase (numbers in docs/performance.md, "Compile cost").
 #
 # Times the compile (-c at -O1, one process at a time) with g++ and clang of
 #   (a) every public header alone, (b) the umbrella <ase/ase.hpp>,
@@ -13,7 +13,7 @@
 #
 # usage: bench/compile_cost/compile_cost.sh [--quick] [--no-demo] [--no-clang] [--cxx g++] [--clang clang++-14]
 #   --quick     skip (a), the per-header rows
-#   --no-demo   skip (d), the demo rows (the header-only demo alone is 150-220 CPU s with g++)
+#   --no-demo   skip (d), the demo rows (the header-only demo alone takes minutes of g++)
 # Compiled-mode rows compile with -DASE_COMPILED=1 (what target ase::compiled adds); the library's
 # own objects are not part of a user's edit-compile cycle and are not timed here.
 # Times are CPU seconds (user + system) of one compiler process, which a loaded machine
