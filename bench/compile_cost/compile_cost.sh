@@ -2,7 +2,7 @@
 # Compile-cost benchmark of ase (numbers in docs/performance.md, "Compile cost").
 #
 # Times the compile (-c at -O1, one process at a time) with g++ and clang of
-#   (a) every public header alone, (b) the umbrella <ase/ase.hpp>,
+#   (a) every public header alone, (b) the umbrella <ase/ase.hpp>, header-only and compiled mode,
 #   (c) the README's first program and (d) the demo, header-only and compiled mode,
 # and prints each as a ratio to a reference translation unit:
 #   headers and umbrella : ref_eigen_dense.cpp  (#include <Eigen/Dense>, nothing called)
@@ -91,6 +91,8 @@ if [ "$quick" = 0 ]; then
   done < <(cd "$root/include" && find ase -name '*.hpp' | sort)
 fi
 row "ase/ase.hpp (umbrella)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense"
+# what a user of ase::compiled includes: the declarations of the double-only code, the templates
+row "ase/ase.hpp (umbrella, compiled mode)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense" -DASE_COMPILED=1
 
 # The JSON headers (ase::io and the results writer) against <Eigen/Dense> + nlohmann/json.
 if [ -f /usr/include/nlohmann/json.hpp ]; then
