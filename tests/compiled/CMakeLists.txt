@@ -7,7 +7,7 @@ if(TARGET ase::compiled)
   target_link_libraries(probe_compiled PRIVATE ase::compiled)
   # The probes compare numbers, not memory accesses: under ASE_SANITIZE they are compiled
   # without instrumentation (the sanitized suite runs the same functions), which halves
-  # their build (header-only probe 144 -> about 60 CPU s under ASan + UBSan). They still
+  # their build. They still
   # link the sanitizer runtime, which the instrumented library objects need. Instrumentation
   # does not change floating-point results (no reassociation, contraction decided per source
   # expression), so the bits compared are those of the uninstrumented build.

@@ -18,7 +18,7 @@ if(MODE STREQUAL "find_package")
   endif()
   set(extra -DCMAKE_PREFIX_PATH=${prefix})
 elseif(MODE STREQUAL "install_only")
-  # the header-only user's install (issue 32): only the three OFF switches, no build step;
+  # the header-only user's install: only the three OFF switches, no build step;
   # ase::compiled and the Python module are then off by default, so nothing is missing
   set(prefix ${WORK}/prefix)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${ASE_SOURCE} -B ${WORK}/ase-build -G ${GENERATOR}

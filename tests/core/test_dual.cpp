@@ -109,7 +109,7 @@ TEST_CASE("dual: nested duals give second derivatives", "[dual]") {
 
 // Sizes: 1 (the degenerate fixed size), 3 (a generic fixed size: Eigen's LU and QR have
 // no special path for small fixed sizes, so 2 and 4 would instantiate the same code
-// again at about 10 s of g++ each) and Dynamic.
+// again, at the cost of a whole instantiation each) and Dynamic.
 TEMPLATE_TEST_CASE_SIG("dual: Eigen PartialPivLU and HouseholderQR solve with derivatives",
                        "[dual][eigen]", ((int N), N), 1, 3, -1) {
   using D = ase::dual<double>;

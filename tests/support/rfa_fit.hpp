@@ -2,7 +2,7 @@
 // The minimum-state fit as a fixture of the modules that only need a fitted
 // approximation as input (margins, statespace, flutter, gust): compiled once, in
 // tests/support/rfa_fit.cpp, instead of once per test module (the fit's
-// instantiation is about a fifth of such a module's compile; issue 14). The fit
+// instantiation is a large part of such a module's compile). The fit
 // itself is tested in tests/rfa, which calls ase::rfa directly.
 #include <Eigen/Core>
 
