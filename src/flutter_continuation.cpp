@@ -1,5 +1,2 @@
-// ase::compiled: the explicit instantiations listed at the end of <ase/flutter/continuation.hpp>.
-// Defining ASE_INSTANTIATE_FLUTTER_CONTINUATION turns that list from extern template
-// declarations into definitions, in this translation unit only.
-#define ASE_INSTANTIATE_FLUTTER_CONTINUATION 1
-#include "ase/flutter/continuation.hpp"
+// ase::compiled: the definitions of <ase/flutter/continuation.hpp>, compiled once.
+#include "ase/flutter/continuation-inl.hpp"

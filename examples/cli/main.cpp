@@ -511,9 +511,9 @@ int run(const Options& opt) {
     std::fprintf(stderr, "ase: gust: %s\n", shown(r.gust->message).c_str());
     info.warnings.push_back("gust: " + r.gust->message.substr(9));
   }
-  if (ase::flutter::detail::thread_shortfall().load() > 0) {
-    const int asked = ase::flutter::detail::thread_shortfall_asked().load();
-    const std::string w = "--threads: " + std::to_string(asked - ase::flutter::detail::thread_shortfall().load()) +
+  if (ase::thread_shortfall().load() > 0) {
+    const int asked = ase::thread_shortfall_asked().load();
+    const std::string w = "--threads: " + std::to_string(asked - ase::thread_shortfall().load()) +
                           " of the " + std::to_string(asked) +
                           " threads asked for could be created (memory or process limits); the results do not "
                           "depend on it";

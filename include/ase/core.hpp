@@ -10,6 +10,8 @@
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/flight_condition.hpp"
+#include "ase/core/minimize.hpp"
+#include "ase/core/parallel.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
 #include "ase/core/validate.hpp"

@@ -10,6 +10,7 @@
 #include "ase/flutter/eigenvectors.hpp"
 #include "ase/flutter/sensitivity.hpp"
 #include "ase/flutter/tracking.hpp"
+#include "ase/flutter/sweep.hpp"
 #include "ase/flutter/boundary.hpp"
 #include "ase/flutter/continuation.hpp"
 #include "ase/flutter/validation.hpp"

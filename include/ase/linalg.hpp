@@ -1,9 +1,11 @@
 #pragma once
 /// \file linalg.hpp
 /// \brief Module umbrella for ase/linalg/ : Lyapunov and Sylvester solvers, and
-/// their optional LAPACK kernels (active with ASE_USE_LAPACK), and dual-number linear
+/// their optional LAPACK kernels (active with ASE_USE_LAPACK), the LU of a shifted
+/// Hessenberg matrix (HessenbergLU), and dual-number linear
 /// solves by one plain factorization (DualPartialPivLU).
 #include "ase/core.hpp"
 #include "ase/linalg/dual_solve.hpp"
 #include "ase/linalg/lapack.hpp"
+#include "ase/linalg/hessenberg_lu.hpp"
 #include "ase/linalg/lyapunov.hpp"

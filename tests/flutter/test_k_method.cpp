@@ -6,6 +6,7 @@
 #include <ase/models/typical_section.hpp>
 
 #include <complex>
+#include <functional>
 
 #include <Eigen/Dense>
 
@@ -73,7 +74,7 @@ TEST_CASE("k_method: Hodges & Pierce typical section with exact Theodorsen aerod
   // (Cambridge Univ. Press), Ch. 5 flutter example: a = -1/5, e = -1/10 (x_θ = e - a = 0.1),
   // μ = 20, r² = 6/25, σ = ω_h/ω_θ = 2/5. The textbook's flutter speed with Theodorsen
   // aerodynamics is U_F/(b ω_θ) ≈ 2.17-2.2 (read from its V-g plot; its value depends on
-  // the aerodynamic model used there, see DESIGN.md on published figures).
+  // the aerodynamic model used there).
   // Independent reference for the exact value: a separate Python implementation
   // (scipy.special.jv/yv for C(k), numpy.linalg.eigvals for the k-method eigenproblem,
   // scipy.optimize.brentq on g(k), xtol 1e-14) gives
@@ -237,3 +238,58 @@ TEST_CASE("k_method: the deprecated models::flutter_reference names forward to i
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
+
+TEST_CASE("k_method: on badly scaled coordinates (cond(F) ~ 1e12) the SVD keeps the crossing, the mode "
+          "and a round-off residual; an eigenvector of F^H F does not",
+          "[flutter][k_method]") {
+  // the 3-DOF section in coordinates x = S x' with S = diag(1, 1e-3, 1e3): the same flutter
+  // problem (M' = S M S, ..., Q' = S Q S), its flutter matrix F' = S F S ill-conditioned
+  TypicalSectionParams p;
+  p.flap = FlapKind::structural;
+  p.omega_beta_ratio = 1.5;
+  p.x_beta = 0.02;
+  p.r_beta2 = 0.01;
+  const auto m = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
+  const ase::flutter::KMethodResult r = ase::flutter::k_method(m);
+  REQUIRE(r.status == ase::Status::ok);
+  const Eigen::Vector3d sd(1.0, 1e-3, 1e3);
+  const Eigen::MatrixXd S = sd.asDiagonal();
+  const Eigen::MatrixXd Ms = S * m.structure.Mhh * S, Ks = S * m.structure.Khh * S, Bs = S * m.structure.Bhh * S;
+  const std::function<Eigen::MatrixXcd(double)> Qs = [&](double k) -> Eigen::MatrixXcd {
+    const Eigen::MatrixXcd Q = m.exact(k).topLeftCorner(3, 3);
+    return S.cast<cd>() * Q * S.cast<cd>();
+  };
+  const ase::flutter::KMethodResult rs = ase::flutter::k_method(Ms, Ks, Bs, Qs, m.density, m.semichord);
+  INFO(rs.message);
+  REQUIRE(rs.status == ase::Status::ok);
+  CHECK_THAT(rs.speed, WithinRel(r.speed, 1e-9));
+  CHECK_THAT(rs.k, WithinRel(r.k, 1e-9));
+  CHECK(rs.residual < 1e-12);
+  // the mode in the original coordinates: x = S x'
+  Eigen::VectorXcd x = S.cast<cd>() * rs.mode;
+  Eigen::Index imax = 0;
+  x.cwiseAbs().maxCoeff(&imax);
+  x /= x(imax);
+  CHECK((x - r.mode).norm() < 1e-7);
+
+  // the flutter matrix at the crossing
+  const double om = rs.frequency;
+  const Eigen::MatrixXcd F = (-om * om) * Ms.cast<cd>() + cd(0.0, om) * Bs.cast<cd>() + Ks.cast<cd>() +
+                             rs.dynamic_pressure * Qs(rs.k);
+  const Eigen::JacobiSVD<Eigen::MatrixXcd> full(F, Eigen::ComputeFullV);
+  REQUIRE(full.singularValues()(0) / full.singularValues()(1) > 1e10);  // ill-conditioned beyond the null space
+  // k_method's JacobiSVD without the QR preconditioner is the same computation on square F
+  const Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> nopre(F, Eigen::ComputeFullV);
+  CHECK(nopre.singularValues() == full.singularValues());
+  CHECK(nopre.matrixV() == full.matrixV());
+  // residual ||F v|| / ||F|| of the null vector: the SVD's against the eigenvector of F^H F of
+  // its smallest eigenvalue (the normal-equations route squares the condition number)
+  const Eigen::VectorXcd v_svd = nopre.matrixV().col(2);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> normal(F.adjoint() * F);
+  const Eigen::VectorXcd v_eig = normal.eigenvectors().col(0);
+  const double res_svd = (F * v_svd).norm() / F.norm(), res_eig = (F * v_eig).norm() / F.norm();
+  INFO("residual: SVD " << res_svd << ", eigenvector of F^H F " << res_eig);
+  CHECK(res_svd < 1e-14);
+  CHECK(res_svd <= res_eig);
+  CHECK(res_eig > 100 * res_svd);
+}

@@ -244,23 +244,3 @@ TEST_CASE("siso_margins_sweep: bad grids and options are rejected with the argum
   CHECK(m.pm_upper_deg == std::numeric_limits<double>::infinity());
 }
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-TEST_CASE("siso_margins_sweep: the deprecated margins::SweepOptions is MarginSweepOptions") {
-  static_assert(std::is_same<mg::SweepOptions, mg::MarginSweepOptions>::value,
-                "the old name is an alias of the new one");
-  const auto ol = test_sweep::half_gain_lag();
-  mg::SweepOptions old;
-  old.rel_tol = 1e-12;
-  mg::MarginSweepOptions now;
-  now.rel_tol = 1e-12;
-  const auto a = mg::siso_margins_sweep(ol, mg::log_grid(1e-3, 1e3, 100), old);
-  const auto b = mg::siso_margins_sweep(ol, mg::log_grid(1e-3, 1e3, 100), now);
-  REQUIRE(a.status == Status::ok);
-  CHECK(a.gm_upper_db == b.gm_upper_db);
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif

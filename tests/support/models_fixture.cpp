@@ -9,9 +9,6 @@ template ModelData free_free_strip_wing<>();
 }  // namespace ase::models
 #if !ASE_COMPILED
 namespace ase::flutter {
-template KMethodResult k_method<>(
-    const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&,
-    const std::function<Eigen::MatrixXcd(double)>&, double, double, const KMethodOptions&);
 template KMethodResult k_method<models::ModelData>(const models::ModelData&, const KMethodOptions&);
 }  // namespace ase::flutter
 #endif

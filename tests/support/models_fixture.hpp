@@ -5,7 +5,7 @@
 // ase_test_models), instead of an instantiation in every module (together about a third
 // of test_flutter's compile; issue 14). strip_wing is tested in tests/models, which
 // does not include this header; the k-method in tests/flutter/test_k_method.cpp. Calls
-// are unchanged (ase::models::strip_wing(...), ase::flutter::k_method(...)); include
+// are unchanged (ase::models::strip_wing(...), ase::flutter::k_method(model)); include
 // this header before the first call.
 #include <Eigen/Core>
 
@@ -19,9 +19,6 @@ extern template ModelData free_free_strip_wing<>();
 }  // namespace ase::models
 #if !ASE_COMPILED  // in compiled mode ase::compiled declares and defines these
 namespace ase::flutter {
-extern template KMethodResult k_method<>(
-    const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&,
-    const std::function<Eigen::MatrixXcd(double)>&, double, double, const KMethodOptions&);
 extern template KMethodResult k_method<models::ModelData>(const models::ModelData&, const KMethodOptions&);
 }  // namespace ase::flutter
 #endif

@@ -42,6 +42,7 @@ struct EigenPair {
   double residual = 0.0;        ///< max(||(Ā-λI)X||, ||X̄^T(Ā-λI)||) / (||Ā|| ||·||)
   Eigen::Index partition = 0;   ///< n_1 actually used in (5.5) (0: unpartitioned)
   Status status = Status::ok;   ///< not_simple if λ is repeated/defective (then (5.18) is undefined)
+  std::string message;          ///< why, when status != ok
 };
 
 namespace detail {
@@ -193,8 +194,12 @@ EigenPair eigenvectors(const Eigen::MatrixBase<Derived>& A, std::complex<double>
                           (Ac.transpose() * Y).norm() / (anorm * Y.norm()));
   if (!X.allFinite() || !Y.allFinite()) {
     out.status = Status::not_finite;
+    out.message = "ase::flutter::eigenvectors: the eigenvectors are not finite";
   } else if (out.rcond < opt.simple_tol || (m >= 2 && pivot2 < opt.simple_tol)) {
     out.status = Status::not_simple;
+    out.message = "ase::flutter::eigenvectors: the eigenvalue is not simple to working precision "
+                  "(|Y^T X| / (|X| |Y|) = " + std::to_string(out.rcond) + ", simple_tol = " +
+                  std::to_string(opt.simple_tol) + "): Eq. (5.18) is undefined";
   }
   return out;
 }
@@ -208,6 +213,7 @@ struct EigenpairStep {
   Scalar re, im;                              ///< Re λ, Im λ after the step
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> x_re, x_im;  ///< right eigenvector after the step
   Status status = Status::ok;                 ///< singular if the bordered Jacobian is singular
+  std::string message;                        ///< why, when status != ok
 };
 
 /// \brief One Newton step on an eigenpair of a real matrix A(v), evaluated in
@@ -277,7 +283,10 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
       }
     }
     using std::isfinite;
-    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) out.status = Status::singular;
+    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) {
+      out.status = Status::singular;
+      out.message = "ase::flutter::eigenpair_newton_step: the bordered Jacobian is singular";
+    }
     return out;
   } else {
     // other scalars (nested duals): the step in the scalar's own arithmetic
@@ -314,7 +323,10 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
     out.re = S(lr) - du(2 * n);
     out.im = S(li) - du(2 * n + 1);
     using std::isfinite;
-    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) out.status = Status::singular;
+    if (!isfinite(value_of(out.re)) || !isfinite(value_of(out.im))) {
+      out.status = Status::singular;
+      out.message = "ase::flutter::eigenpair_newton_step: the bordered Jacobian is singular";
+    }
     return out;
   }
 }

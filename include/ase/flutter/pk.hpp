@@ -18,6 +18,7 @@
 #include <complex>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -30,7 +31,8 @@
 #include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
-#include "ase/flutter/boundary.hpp"
+#include "ase/core/parallel.hpp"
+#include "ase/flutter/sweep.hpp"
 #include "ase/modal/generalized.hpp"
 
 namespace ase::flutter {
@@ -664,7 +666,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       // Newton from the prediction; at the first velocity from the in-vacuo root, except
       // real starts (rigid-body pairs: the eigen iteration and the separation below)
       const std::vector<Eigen::VectorXcd> xi0 = xi;
-      detail::parallel_for(nh, nt, [&](Eigen::Index j, int w) {
+      parallel_for(nh, nt, [&](Eigen::Index j, int w) {
         if (kpt == 0 && start[size_t(j)].imag() == 0.0) return;
         rs[size_t(j)] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
                                           pred[size_t(j)], xi[size_t(j)], options);
@@ -674,7 +676,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
       std::vector<Eigen::Index> again;
       for (size_t j = 0; j < size_t(nh); ++j)
         if (doubtful[j] && kpt > 0) again.push_back(Eigen::Index(j));
-      detail::parallel_for(Eigen::Index(again.size()), nt, [&](Eigen::Index m, int w) {
+      parallel_for(Eigen::Index(again.size()), nt, [&](Eigen::Index m, int w) {
         const size_t j = size_t(again[size_t(m)]);
         xi[j] = xi0[j];
         rs[j] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], xi[j], options);
@@ -685,7 +687,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     std::vector<Eigen::Index> redo;
     for (size_t j = 0; j < size_t(nh); ++j)
       if (doubtful[j]) redo.push_back(Eigen::Index(j));
-    detail::parallel_for(Eigen::Index(redo.size()), nt, [&](Eigen::Index m, int w) {
+    parallel_for(Eigen::Index(redo.size()), nt, [&](Eigen::Index m, int w) {
       const size_t j = size_t(redo[size_t(m)]);
       const detail::PkRoot nr = rs[j];
       rs[j] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], options);
@@ -833,7 +835,7 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
   }
   // refinement: independent per crossing
   if (options.refine)
-    detail::parallel_for(Eigen::Index(out.crossings.size()), nt, [&](Eigen::Index m, int w) {
+    parallel_for(Eigen::Index(out.crossings.size()), nt, [&](Eigen::Index m, int w) {
       Crossing& c = out.crossings[size_t(m)];
       const QhhSpline& Q = Qw[size_t(w)];
       const Eigen::Index j = c.branch, kpt = c.point, lk = last[size_t(m)];
@@ -907,7 +909,11 @@ PkSweep pk_sweep(const modal::GeneralizedMatrices<double, NH, NC>& structure,
     });
   std::stable_sort(out.crossings.begin(), out.crossings.end(),
                    [](const Crossing& a, const Crossing& c) { return a.speed() < c.speed(); });
-  if (out.crossings.empty() && out.status == Status::ok) out.status = Status::no_crossing;
+  if (out.crossings.empty() && out.status == Status::ok) {
+    out.status = Status::no_crossing;
+    out.message = std::string(where) + ": no crossing of the imaginary axis for V in [" +
+                  std::to_string(V(0)) + ", " + std::to_string(V(V.size() - 1)) + "]";
+  }
   return out;
 }
 /// \brief p-k sweeps of several Mach-density cases at once: element i equals
@@ -926,7 +932,7 @@ std::vector<PkSweep> pk_sweeps(const modal::GeneralizedMatrices<double, NH, NC>&
   PkOptions inner = options;
   if (by_case) inner.threads = 1;
   std::vector<PkSweep> out(cases.size());
-  detail::parallel_for(nc, by_case ? options.threads : 1, [&](Eigen::Index i, int) {
+  parallel_for(nc, by_case ? options.threads : 1, [&](Eigen::Index i, int) {
     out[size_t(i)] = pk_sweep(structure, table, cases[size_t(i)], inner);
   });
   return out;
@@ -942,6 +948,7 @@ struct FlutterComparison {
   double relative_difference = 0.0;   ///< (V_ss - V_pk) / V_pk: the rational-approximation error
   double frequency_relative_difference = 0.0;  ///< (ω_ss - ω_pk) / ω_pk
   Status status = Status::ok;         ///< no_crossing if either sweep found no flutter onset
+  std::string message;                ///< which, when status != ok
 };
 
 /// \brief Compare the lowest flutter onsets of a state-space and a p-k sweep.
@@ -951,6 +958,8 @@ inline FlutterComparison compare_flutter(const FlutterSweep& ss, const PkSweep& 
   const Eigen::Index i = ss.first(kind), j = pk.first(kind);
   if (i < 0 || j < 0) {
     c.status = Status::no_crossing;
+    c.message = std::string("ase::flutter::compare_flutter: no ") + to_string(kind) + " onset in the " +
+                (i < 0 && j < 0 ? "state-space and p-k sweeps" : i < 0 ? "state-space sweep" : "p-k sweep");
     return c;
   }
   const Crossing &a = ss.crossings[size_t(i)], &p = pk.crossings[size_t(j)];

@@ -33,6 +33,7 @@ struct Roots {
   Eigen::VectorXcd values;   ///< all n eigenvalues, in the order of the eigen-solver
   Eigen::MatrixXcd vectors;  ///< n x n right eigenvectors (unit 2-norm columns), or empty
   Status status = Status::ok;  ///< not_converged or not_finite if the eigen-solver failed
+  std::string message;         ///< why, when status != ok
 };
 
 /// \brief Damping ratio of Eq. (5.1), \f$ \gamma = \mathrm{Re}\,\lambda / \mathrm{Im}\,\lambda \f$.
@@ -63,6 +64,7 @@ Roots roots(const Eigen::MatrixBase<Derived>& A, bool with_vectors = false) {
   Eigen::EigenSolver<MatrixXd> es(A.derived().eval(), with_vectors);
   if (es.info() != Eigen::Success) {
     out.status = Status::not_converged;
+    out.message = "ase::flutter::roots: the eigenvalue iteration did not converge";
     return out;
   }
   out.values = es.eigenvalues();
@@ -74,8 +76,10 @@ Roots roots(const Eigen::MatrixBase<Derived>& A, bool with_vectors = false) {
     }
   }
   for (Eigen::Index i = 0; i < out.values.size(); ++i)
-    if (!std::isfinite(out.values(i).real()) || !std::isfinite(out.values(i).imag()))
+    if (!std::isfinite(out.values(i).real()) || !std::isfinite(out.values(i).imag())) {
       out.status = Status::not_finite;
+      out.message = "ase::flutter::roots: an eigenvalue is not finite";
+    }
   return out;
 }
 
@@ -94,6 +98,7 @@ struct ConstraintSet {
   double gfact = 1.0;               ///< scale factor GFACT
   std::vector<ConstraintRoot> roots;  ///< the n_root roots with Im λ > 0, most critical first
   Status status = Status::ok;       ///< eigen-solver status
+  std::string message;              ///< why, when status != ok
   /// Largest constraint value (the most critical root); -infinity if no root has Im λ > 0.
   double max_g() const noexcept {
     return roots.empty() ? -std::numeric_limits<double>::infinity() : roots.front().g;
@@ -119,6 +124,7 @@ ConstraintSet flutter_constraints(const Eigen::MatrixBase<Derived>& A, double ga
   out.gfact = gfact;
   const Roots r = roots(A);
   out.status = r.status;
+  out.message = r.message;
   if (r.status != Status::ok) return out;
   for (Eigen::Index i = 0; i < r.values.size(); ++i) {
     if (!(r.values(i).imag() > 0.0)) continue;

@@ -12,7 +12,7 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -26,33 +26,14 @@ namespace ase::flutter {
 struct EigenvalueSensitivity {
   Eigen::VectorXcd dlambda;   ///< DRRV_i + i DIRV_i, one per design variable
   Status status = Status::ok; ///< not_simple (then dlambda is empty), or the pair's status
+  std::string message;        ///< why, when status != ok (the pair's message)
 };
 
 /// \brief Eq. (5.18): \f$ \partial\lambda/\partial v_i = \bar X^T (\partial \bar A/\partial v_i) X / (\bar X^T X) \f$.
 /// \param pair eigenpair from eigenvectors()
 /// \param dA one real n x n matrix ∂Ā_v/∂v_i per design variable (e.g. Eq. (4.34))
-template <class Defer = void>
-EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
-                                             const std::vector<Eigen::MatrixXd>& dA) {
-  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
-  const char* where = "ase::flutter::eigenvalue_sensitivity";
-  const Eigen::Index n = pair.right.size();
-  EigenvalueSensitivity out;
-  for (size_t i = 0; i < dA.size(); ++i) {
-    const std::string name = "dA[" + std::to_string(i) + "]";
-    validate::shape(where, name, dA[i], n, n);
-    validate::finite(where, name, dA[i]);
-  }
-  out.status = pair.status;
-  if (pair.status != Status::ok) return out;
-  out.dlambda.resize(Eigen::Index(dA.size()));
-  const std::complex<double> den = pair.yx;
-  for (size_t i = 0; i < dA.size(); ++i) {
-    const VectorXcd ax = dA[i] * pair.right;
-    out.dlambda(Eigen::Index(i)) = (pair.left.transpose() * ax).value() / den;
-  }
-  return out;
-}
+ASE_INLINE EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
+                                             const std::vector<Eigen::MatrixXd>& dA);
 
 /// \brief Derivatives of γ = Re λ / Im λ from ∂λ/∂v, the numerator of Eq. (5.2)
 /// times 1/Im λ: \f$ \partial\gamma/\partial v = (\mathrm{DRRV} - \gamma\,\mathrm{DIRV}) / \mathrm{Im}\,\lambda \f$.
@@ -72,12 +53,6 @@ inline Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
   validate::positive("ase::flutter::constraint_sensitivity", "gfact", gfact);
   return damping_sensitivity(lambda, dlambda) / gfact;
 }
-
-/// \brief Old name of the closed-loop result: the library has one, ase::ClosedLoop
-/// (statespace/closed_loop.hpp). Kept one release.
-template <class Scalar>
-using ClosedLoop [[deprecated("use ase::ClosedLoop (statespace/closed_loop.hpp)")]] =
-    ase::ClosedLoop<Scalar>;
 
 /// \brief Ā_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v, Eq. (4.33): the library's
 /// closed-loop kernel ase::closed_loop (statespace/closed_loop.hpp) under its chapter-5 name.
@@ -116,35 +91,14 @@ struct GainSensitivity {
 /// \param pair eigenpair of Ā_v (from eigenvectors())
 /// \param Bv,Cv,Dv gain-open vehicle matrices of (4.29); \param G the gains G_v
 /// \return the gradient; status not_simple or ill_posed when undefined
-template <class Defer = void>
-GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
+ASE_INLINE GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
                                             const Eigen::MatrixXd& Bv,
                                             const Eigen::MatrixXd& Cv,
                                             const Eigen::MatrixXd& Dv,
-                                            const Eigen::MatrixXd& G) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
-  const char* where = "ase::flutter::eigenvalue_gain_sensitivity";
-  const Eigen::Index n = pair.right.size(), nu = Bv.cols(), ny = Cv.rows();
-  validate::shape(where, "Bv", Bv, n, -1);
-  validate::shape(where, "Cv", Cv, -1, n);
-  validate::shape(where, "Dv", Dv, ny, nu);
-  validate::shape(where, "G", G, nu, ny);
-  GainSensitivity out;
-  out.status = pair.status;
-  if (pair.status != Status::ok) return out;
-  // ∂Ā/∂G_ij = B̄.col(i) C̄.row(j) of the kernel (closed_loop_gain_derivative)
-  const ase::ClosedLoop<double> cl = ase::closed_loop(MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
-  if (!cl.ok()) {
-    out.status = Status::ill_posed;
-    out.message = cl.message;
-    return out;
-  }
-  using C = std::complex<double>;
-  const VectorXcd w = cl.Ct.template cast<C>() * pair.right;
-  const VectorXcd u = cl.Bt.transpose().template cast<C>() * pair.left;
-  out.dlambda = (u * w.transpose()) / pair.yx;
-  return out;
-}
+                                            const Eigen::MatrixXd& G);
 
 }  // namespace ase::flutter
+
+#if !ASE_COMPILED
+#include "ase/flutter/sensitivity-inl.hpp"
+#endif

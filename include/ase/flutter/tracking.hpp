@@ -21,7 +21,7 @@
 
 #include <Eigen/Core>
 
-#include "ase/core/dependent.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 
@@ -90,39 +90,15 @@ struct TrackingOptions {
 };
 
 /// \brief Modal assurance criterion |a^H b|² / (|a|² |b|²) over the first `rows` entries.
-template <class = void>
-double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::Index rows = 0) {
-  const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.size()) : a.size();
-  const double na = a.head(r).squaredNorm(), nb = b.head(r).squaredNorm();
-  if (na == 0 || nb == 0) return 0.0;
-  return std::norm(a.head(r).dot(b.head(r))) / (na * nb);
-}
+ASE_INLINE double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, Eigen::Index rows = 0);
 
 /// \brief Branch cost matrix c_ij (see the file comment).
 /// \param predicted  n predicted roots of the branches (row i)
 /// \param prev_vectors n x n eigenvectors of the branches at the previous velocity (column i)
 /// \param values,vectors roots and eigenvectors at the current velocity (column j)
-template <class Defer = void>
-Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::MatrixXcd& prev_vectors,
+ASE_INLINE Eigen::MatrixXd branch_cost(const Eigen::VectorXcd& predicted, const Eigen::MatrixXcd& prev_vectors,
                             const Eigen::VectorXcd& values, const Eigen::MatrixXcd& vectors,
-                            const TrackingOptions& opt = {}) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  const Eigen::Index n = values.size();
-  const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
-  const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
-  const bool use_vec = opt.vector_weight > 0 && prev_vectors.cols() == n && vectors.cols() == n;
-  MatrixXd c(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) {
-      double d = std::abs(predicted(i) - values(j)) /
-                 (std::abs(predicted(i)) + std::abs(values(j)) + s0);
-      if (use_vec)
-        d += opt.vector_weight *
-             (1.0 - mac(prev_vectors.col(i), vectors.col(j), opt.correlation_rows));
-      c(i, j) = d;
-    }
-  return c;
-}
+                            const TrackingOptions& opt = {});
 
 namespace detail {
 /// Columns of `v` as real vectors when they are real or come in conjugate pairs (as the
@@ -162,45 +138,7 @@ inline bool real_basis(const Eigen::MatrixXcd& v, Eigen::Index rows, Eigen::Matr
 /// computes it for consecutive sweep points in its worker threads). When both hold
 /// real columns and conjugate pairs (eigenvectors of real matrices) the product is a
 /// real one of the real and imaginary parts of one column per pair: a quarter of the flops.
-template <class Defer = void>
-Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b, Eigen::Index rows = 0) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
-  using MatrixXcd = ase::detail::dependent<Defer, Eigen::MatrixXcd>;
-  const char* where = "ase::flutter::mac_matrix";
-  ASE_THROW_UNLESS(a.rows() == b.rows(), where << ": arguments 'a' and 'b' must have the same rows; found "
-                                               << a.rows() << " and " << b.rows());
-  const Eigen::Index r = rows > 0 ? std::min<Eigen::Index>(rows, a.rows()) : a.rows();
-  MatrixXd m(a.cols(), b.cols());
-  MatrixXd pa, pb;
-  std::vector<Eigen::Index> ra, ia, rb, ib;
-  std::vector<double> sa, sb;
-  if (detail::real_basis(a, r, pa, ra, ia, sa) && detail::real_basis(b, r, pb, rb, ib, sb)) {
-    // v = x + i s y, w = u + i t z: v^H w = x.u + s t y.z + i (t x.z - s y.u)
-    const MatrixXd g = pa.transpose() * pb;
-    const RowVectorXd qa = pa.colwise().squaredNorm(), qb = pb.colwise().squaredNorm();
-    for (Eigen::Index j = 0; j < b.cols(); ++j) {
-      const Eigen::Index u = rb[size_t(j)], z = ib[size_t(j)];
-      const double t = sb[size_t(j)], nb = qb(u) + (z >= 0 ? qb(z) : 0.0);
-      for (Eigen::Index i = 0; i < a.cols(); ++i) {
-        const Eigen::Index x = ra[size_t(i)], y = ia[size_t(i)];
-        const double s = sa[size_t(i)], na = qa(x) + (y >= 0 ? qa(y) : 0.0);
-        double re = g(x, u), im = 0.0;
-        if (y >= 0 && z >= 0) re += s * t * g(y, z);
-        if (z >= 0) im += t * g(x, z);
-        if (y >= 0) im -= s * g(y, u);
-        m(i, j) = na == 0 || nb == 0 ? 0.0 : (re * re + im * im) / (na * nb);
-      }
-    }
-    return m;
-  }
-  const MatrixXcd g = a.topRows(r).adjoint() * b.topRows(r);
-  const RowVectorXd na = a.topRows(r).colwise().squaredNorm(), nb = b.topRows(r).colwise().squaredNorm();
-  for (Eigen::Index j = 0; j < b.cols(); ++j)
-    for (Eigen::Index i = 0; i < a.cols(); ++i)
-      m(i, j) = na(i) == 0 || nb(j) == 0 ? 0.0 : std::norm(g(i, j)) / (na(i) * nb(j));
-  return m;
-}
+ASE_INLINE Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b, Eigen::Index rows = 0);
 
 /// \brief Branch cost matrix c_ij (see the file comment) from precomputed correlations.
 /// \param predicted  n predicted roots of the branches (row i)
@@ -208,33 +146,11 @@ Eigen::MatrixXd mac_matrix(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b,
 ///        current vector j (mac_matrix()), or empty: eigenvalue distance only
 /// \param values roots at the current velocity (column j)
 /// Equals branch_cost() up to the rounding of the MAC.
-template <class Defer = void>
-Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::MatrixXd& correlation,
-                                const Eigen::VectorXcd& values, const TrackingOptions& opt = {}) {
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  const Eigen::Index n = values.size();
-  const double rmax = std::max(values.cwiseAbs().maxCoeff(), predicted.cwiseAbs().maxCoeff());
-  const double s0 = std::max(opt.scale_floor * rmax, 1e-300);
-  const bool use_vec = opt.vector_weight > 0 && correlation.rows() == n && correlation.cols() == n;
-  // moduli as sqrt(x² + y²), not std::abs's (and libstdc++'s std::norm's) hypot: n² of
-  // them on the serial path of flutter_sweep()
-  const auto modulus = [](std::complex<double> z) {
-    return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
-  };
-  VectorXd ap(n), av(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    ap(i) = modulus(predicted(i));
-    av(i) = modulus(values(i));
-  }
-  MatrixXd c(n, n);
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double d = modulus(predicted(i) - values(j)) / (ap(i) + av(j) + s0);
-      if (use_vec) d += opt.vector_weight * (1.0 - correlation(i, j));
-      c(i, j) = d;
-    }
-  return c;
-}
+ASE_INLINE Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, const Eigen::MatrixXd& correlation,
+                                const Eigen::VectorXcd& values, const TrackingOptions& opt = {});
 
 }  // namespace ase::flutter
+
+#if !ASE_COMPILED
+#include "ase/flutter/tracking-inl.hpp"
+#endif

@@ -331,6 +331,7 @@ GustResponse<S> analyze(const GustSystem<S>& sys, linalg::LyapunovOptions opt = 
 /// \brief Derivatives of the mean-square and RMS outputs, Eqs. (7.29)-(7.30).
 struct GustSensitivity {
   Status status = Status::ok;  ///< status of the derivative solves
+  std::string message;         ///< why, when status != ok (the Lyapunov solver's message)
   Eigen::MatrixXd d_mean_square;  ///< n_y x n_v: ∂σ_y²/∂v_i
   Eigen::MatrixXd d_rms;          ///< n_y x n_v: ∂σ_y/∂v_i = ∂σ²/(2σ)
   double max_residual = 0;        ///< worst relative residual of the (7.30) solves
@@ -372,6 +373,7 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
     const auto sol = resp.lyapunov.solve(MatrixXd(sys.Bw * sys.Bw.transpose()));
     if (sol.status != Status::ok) {
       s.status = sol.status;
+      s.message = sol.message;
       return s;
     }
     Xs = sol.X;
@@ -389,6 +391,7 @@ GustSensitivity sensitivity(const GustResponse<double>& resp, const GustSystem<d
     const auto dX = resp.lyapunov.solve(rhs);  // (7.30), same Schur form
     if (dX.status != Status::ok) {
       s.status = dX.status;
+      s.message = dX.message;
       return s;
     }
     s.max_residual = std::max(s.max_residual, dX.residual);

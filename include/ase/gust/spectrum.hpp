@@ -29,7 +29,7 @@
 #include <Eigen/Dense>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/statespace/state_space.hpp"
@@ -146,54 +146,7 @@ inline void series(Eigen::MatrixXd& A, Eigen::VectorXd& B, Eigen::RowVectorXd& C
 /// final lag of (7.18) or (7.19) (a cascade, better conditioned than a companion
 /// form), gain \f$\sigma\sqrt\tau\f$ in \f$B_g\f$; \f$\dot w_G = C_{g,1} A_g x_g\f$ since the
 /// relative degree is at least 2.
-template <class Defer = void>
-StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
-  g.validate("ase::gust::gust_filter");
-  StateSpace<double, Eigen::Dynamic, 1, 2> f;
-  const double t = g.tau(), a = g.lowpass, r3 = std::sqrt(3.0);
-  if (kind == FilterKind::dryden) {
-    f.A.resize(3, 3);
-    f.A << 0, 1, 0, -1 / (t * t), -2 / t, a, 0, 0, -a;
-    f.B.resize(3, 1);
-    f.B << 0, 0, g.sigma;
-    f.C.resize(2, 3);
-    f.C << std::pow(t, -1.5), r3 * std::pow(t, -0.5), 0,  //
-        -r3 * std::pow(t, -2.5), (1 - 2 * r3) * std::pow(t, -1.5), r3 * a * std::pow(t, -0.5);
-  } else {
-    const detail::RationalFactors fac = detail::von_karman_factors(kind);
-    MatrixXd A(1, 1);
-    VectorXd B(1);
-    RowVectorXd C(1);
-    A(0, 0) = -a;
-    B(0) = a * g.sigma * std::sqrt(t);
-    C(0) = 1.0;
-    double D = 0.0;
-    // (1 + zτs)/(1 + pτs) = z/p + (1 - z/p)/(1 + pτs): state x' = -x/(pτ) + u/(pτ)
-    for (std::size_t i = 0; i < fac.poles.size(); ++i) {
-      const double p = fac.poles[i] * t;
-      if (i < fac.zeros.size()) {
-        const double z = fac.zeros[i] * t;
-        detail::series(A, B, C, D, -1 / p, 1 / p, 1 - z / p, z / p);
-      } else {
-        detail::series(A, B, C, D, -1 / p, 1 / p, 1.0, 0.0);
-      }
-    }
-    ASE_ASSERT(D == 0.0);
-    f.A = A;
-    f.B = B;
-    f.C.resize(2, A.rows());
-    f.C.row(0) = C;
-    f.C.row(1) = C * A;
-  }
-  f.D = Eigen::Matrix<double, 2, 1>::Zero();
-  f.input_names = {"w"};
-  f.output_names = {"w_G", "w_G_dot"};
-  for (Eigen::Index i = 0; i < f.A.rows(); ++i) f.state_names.push_back("x_g" + std::to_string(i));
-  return f;
-}
+ASE_INLINE StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g);
 
 /// \brief The filter's transfer function \f$\tilde T_g(i\omega) = w_G/w\f$ from the
 /// factored formulas (7.15)-(7.16), (7.18), (7.19), independent of the realization.
@@ -224,6 +177,7 @@ struct QuadratureResult {
   double error_estimate = 0.0; ///< sum of |Gauss-Kronrod differences| over the intervals
   int intervals = 0;           ///< intervals used
   Status status = Status::ok;  ///< not_converged when max_intervals was reached
+  std::string message;         ///< why, when status != ok
 };
 
 /// \brief \f$\int_0^\infty f(\omega)\,d\omega\f$ by adaptive 7/15-point Gauss-Kronrod
@@ -284,7 +238,12 @@ QuadratureResult integrate_half_line(F&& f, double omega_scale, double rel_tol =
     r.error_estimate = err;
     r.intervals = int(pieces.size());
     if (err <= rel_tol * std::abs(total) || err == 0.0) break;
-    if (int(pieces.size()) >= max_intervals) { r.status = Status::not_converged; break; }
+    if (int(pieces.size()) >= max_intervals) {
+      r.status = Status::not_converged;
+      r.message = "ase::gust::integrate_half_line: max_intervals = " + std::to_string(max_intervals) +
+                  " reached with the error estimate " + std::to_string(err) + " above rel_tol * |value|";
+      break;
+    }
     const Piece p = pieces[worst];
     const double m = 0.5 * (p.a + p.b);
     pieces[worst] = eval(p.a, m);
@@ -294,3 +253,7 @@ QuadratureResult integrate_half_line(F&& f, double omega_scale, double rel_tol =
 }
 
 }  // namespace ase::gust
+
+#if !ASE_COMPILED
+#include "ase/gust/spectrum-inl.hpp"
+#endif

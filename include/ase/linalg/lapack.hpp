@@ -165,4 +165,136 @@ inline Status quasi_triangular_sylvester(bool trans_s, bool trans_t, int isgn,
 
 }  // namespace ase::linalg::lapack
 
+// ---- BLAS and LAPACK kernels of the Lyapunov/Sylvester solvers' LAPACK backend
+
+extern "C" {
+/// BLAS DGEMM: C = alpha op(A) op(B) + beta C (the back-transformations of the LAPACK backend).
+void dgemm_(const char* transa, const char* transb, const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n,
+            const ASE_LAPACK_INT* k, const double* alpha, const double* a, const ASE_LAPACK_INT* lda,
+            const double* b, const ASE_LAPACK_INT* ldb, const double* beta, double* c,
+            const ASE_LAPACK_INT* ldc, std::size_t transa_len, std::size_t transb_len);
+/// BLAS DTRMM: B = alpha op(A) B or alpha B op(A) with A triangular.
+void dtrmm_(const char* side, const char* uplo, const char* transa, const char* diag,
+            const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* alpha, const double* a,
+            const ASE_LAPACK_INT* lda, double* b, const ASE_LAPACK_INT* ldb, std::size_t side_len,
+            std::size_t uplo_len, std::size_t transa_len, std::size_t diag_len);
+/// BLAS DSYR2K: C = alpha (A B^T + B A^T) + beta C on one triangle of C (n x n, A and B n x k).
+void dsyr2k_(const char* uplo, const char* trans, const ASE_LAPACK_INT* n, const ASE_LAPACK_INT* k,
+             const double* alpha, const double* a, const ASE_LAPACK_INT* lda, const double* b,
+             const ASE_LAPACK_INT* ldb, const double* beta, double* c, const ASE_LAPACK_INT* ldc,
+             std::size_t uplo_len, std::size_t trans_len);
+/// LAPACK DTRSYL3 (LAPACK >= 3.10): blocked (level-3) DTRSYL. Declared weak where the
+/// toolchain allows it, so that an older LAPACK without it still links (address null:
+/// the solvers fall back to DTRSYL).
+void dtrsyl3_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
+              const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
+              const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,
+              const ASE_LAPACK_INT* ldc, double* scale, ASE_LAPACK_INT* iwork,
+              const ASE_LAPACK_INT* liwork, double* swork, const ASE_LAPACK_INT* ldswork,
+              ASE_LAPACK_INT* info, std::size_t trana_len, std::size_t tranb_len)
+#if defined(__GNUC__) && defined(__ELF__)
+    __attribute__((weak))
+#endif
+    ;
+}
+
+namespace ase::linalg::detail {
+
+
+/// Whether DTRSYL3 is linked (always assumed where weak symbols are unavailable).
+inline bool have_dtrsyl3() {
+#if defined(__GNUC__) && defined(__ELF__)
+  return &dtrsyl3_ != nullptr;
+#else
+  return true;
+#endif
+}
+
+/// C = alpha op(A) op(B) + beta C (BLAS dgemm) for column-major double matrices or blocks
+/// of them: C is m x n, the inner dimension k is read off A.
+template <class MA, class MB, class MC>
+void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double beta, MC&& C) {
+  const ASE_LAPACK_INT m = ASE_LAPACK_INT(C.rows()), n = ASE_LAPACK_INT(C.cols());
+  const ASE_LAPACK_INT k = ASE_LAPACK_INT(ta ? A.rows() : A.cols());
+  if (m == 0 || n == 0) return;
+  const ASE_LAPACK_INT lda = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(A.outerStride()));
+  const ASE_LAPACK_INT ldb = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(B.outerStride()));
+  const ASE_LAPACK_INT ldc = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(C.outerStride()));
+  dgemm_(ta ? "T" : "N", tb ? "T" : "N", &m, &n, &k, &alpha, A.data(), &lda, B.data(), &ldb, &beta,
+         C.data(), &ldc, 1, 1);
+}
+
+/// \brief \f$\mathrm{op}(S) Y + Y \mathrm{op}(T) = \mathrm{scale}\, C\f$ by DTRSYL3 (isgn = +1),
+/// S (m x m) and T (n x n) upper quasi-triangular in Schur canonical form (blocks of
+/// column-major matrices), C (m x n) overwritten by Y; `scale` as for DTRSYL. False and
+/// `msg` set when DTRSYL3 reports info != 0.
+template <class SM, class TM, class CM>
+bool trsyl3(bool trans_s, bool trans_t, const SM& S, const TM& T, CM&& C, double& scale,
+            std::string& msg) {
+  const ASE_LAPACK_INT m = ASE_LAPACK_INT(S.rows()), n = ASE_LAPACK_INT(T.rows()), isgn = 1;
+  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(S.outerStride()), ldb = ASE_LAPACK_INT(T.outerStride());
+  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
+  ASE_LAPACK_INT info = 0, liwork = -1, ldswork = -1, iquery = 0;
+  double squery[2] = {0, 0};
+  scale = 1.0;
+  if (m == 0 || n == 0) return true;
+  const char* ta = trans_s ? "T" : "N";
+  const char* tb = trans_t ? "T" : "N";
+  dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale, &iquery,
+           &liwork, squery, &ldswork, &info, 1, 1);
+  if (info == 0) {
+    liwork = std::max<ASE_LAPACK_INT>(1, iquery);
+    ldswork = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[0]));
+    const ASE_LAPACK_INT scols = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[1]));
+    std::vector<ASE_LAPACK_INT> iwork(static_cast<std::size_t>(liwork));
+    std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(scols));
+    dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale,
+             iwork.data(), &liwork, swork.data(), &ldswork, &info, 1, 1);
+  }
+  if (info != 0) {
+    std::ostringstream os;
+    os << "ase::linalg::Lyapunov: LAPACK dtrsyl3 returned info = " << info
+       << (info == 1 ? " (eigenvalues lambda_i + lambda_j ~ 0: perturbed values were used)"
+                     : " (an argument had an illegal value)");
+    msg = os.str();
+    return false;
+  }
+  return true;
+}
+
+/// Copies the strict upper triangle of the square C into its strict lower triangle.
+template <class CM>
+void mirror_upper(CM&& C) {
+  for (Eigen::Index j = 0; j < C.cols(); ++j)
+    for (Eigen::Index i = 0; i < j; ++i) C(j, i) = C(i, j);
+}
+
+/// \brief \f$F = \alpha\, U^T Q U\f$ (`transpose_u` true) or \f$\alpha\, U Q U^T\f$ (false)
+/// for symmetric Q, all n x n: with \f$Q = L + L^T\f$, L the lower triangle of Q with half
+/// its diagonal, \f$U^T Q U = V^T U + U^T V\f$ for \f$V = L^T U\f$ (dtrmm) and the sum
+/// is one dsyr2k on one triangle, mirrored: 1.55 instead of 2 dgemm times (OpenBLAS,
+/// docs/performance.md). `W` is workspace.
+template <class MQ, class MU, class MF, class MW>
+void blas_congruence(bool transpose_u, double alpha, const MQ& Q, const MU& U, MF& F, MW& W) {
+  const ASE_LAPACK_INT n = ASE_LAPACK_INT(U.rows());
+  if (n == 0) return;
+  const ASE_LAPACK_INT ld = n;
+  const double one = 1.0, zero = 0.0;
+  W = U;
+  if (transpose_u) {
+    // V = L^T U: lower(Q)^T U by dtrmm, minus half the diagonal's share
+    dtrmm_("L", "L", "T", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
+    for (Eigen::Index i = 0; i < U.rows(); ++i) W.row(i) -= (0.5 * Q(i, i)) * U.row(i);
+    dsyr2k_("U", "T", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
+  } else {
+    // W = U L: U lower(Q) by dtrmm, minus half the diagonal's share; U Q U^T = W U^T + U W^T
+    dtrmm_("R", "L", "N", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
+    for (Eigen::Index j = 0; j < U.cols(); ++j) W.col(j) -= (0.5 * Q(j, j)) * U.col(j);
+    dsyr2k_("U", "N", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
+  }
+  mirror_upper(F);
+}
+
+}  // namespace ase::linalg::detail
+
 #endif  // ASE_USE_LAPACK

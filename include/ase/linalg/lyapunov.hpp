@@ -47,120 +47,13 @@
 #include <Eigen/Dense>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/linalg/lapack.hpp"
+#include "ase/linalg/lyapunov_kernels.hpp"
 
-#if defined(ASE_USE_LAPACK)
-extern "C" {
-/// BLAS DGEMM: C = alpha op(A) op(B) + beta C (the back-transformations of the LAPACK backend).
-void dgemm_(const char* transa, const char* transb, const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n,
-            const ASE_LAPACK_INT* k, const double* alpha, const double* a, const ASE_LAPACK_INT* lda,
-            const double* b, const ASE_LAPACK_INT* ldb, const double* beta, double* c,
-            const ASE_LAPACK_INT* ldc, std::size_t transa_len, std::size_t transb_len);
-/// BLAS DTRMM: B = alpha op(A) B or alpha B op(A) with A triangular.
-void dtrmm_(const char* side, const char* uplo, const char* transa, const char* diag,
-            const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* alpha, const double* a,
-            const ASE_LAPACK_INT* lda, double* b, const ASE_LAPACK_INT* ldb, std::size_t side_len,
-            std::size_t uplo_len, std::size_t transa_len, std::size_t diag_len);
-/// BLAS DSYR2K: C = alpha (A B^T + B A^T) + beta C on one triangle of C (n x n, A and B n x k).
-void dsyr2k_(const char* uplo, const char* trans, const ASE_LAPACK_INT* n, const ASE_LAPACK_INT* k,
-             const double* alpha, const double* a, const ASE_LAPACK_INT* lda, const double* b,
-             const ASE_LAPACK_INT* ldb, const double* beta, double* c, const ASE_LAPACK_INT* ldc,
-             std::size_t uplo_len, std::size_t trans_len);
-/// LAPACK DTRSYL3 (LAPACK >= 3.10): blocked (level-3) DTRSYL. Declared weak where the
-/// toolchain allows it, so that an older LAPACK without it still links (address null:
-/// the solvers fall back to DTRSYL).
-void dtrsyl3_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
-              const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
-              const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,
-              const ASE_LAPACK_INT* ldc, double* scale, ASE_LAPACK_INT* iwork,
-              const ASE_LAPACK_INT* liwork, double* swork, const ASE_LAPACK_INT* ldswork,
-              ASE_LAPACK_INT* info, std::size_t trana_len, std::size_t tranb_len)
-#if defined(__GNUC__) && defined(__ELF__)
-    __attribute__((weak))
-#endif
-    ;
-}
-
-namespace ase::linalg::detail {
-
-/// Order up to which the LAPACK backend's quasi-triangular Lyapunov solve runs ase's
-/// column-oriented kernel (detail::lyapunov_schur_solve) directly; larger problems are
-/// split recursively (detail::lyapunov_recursive) until the diagonal blocks are this small.
-/// Measured with bench/bench_lyapunov.cpp built with -DASE_LYAPUNOV_LEAF_ORDER=16, 32, 64,
-/// 128: within the noise of each other from n = 50 to 400 (docs/performance.md).
-#ifndef ASE_LYAPUNOV_LEAF_ORDER
-#define ASE_LYAPUNOV_LEAF_ORDER 64
-#endif
-inline constexpr Eigen::Index lyapunov_leaf_order = ASE_LYAPUNOV_LEAF_ORDER;
-
-/// Whether DTRSYL3 is linked (always assumed where weak symbols are unavailable).
-inline bool have_dtrsyl3() {
-#if defined(__GNUC__) && defined(__ELF__)
-  return &dtrsyl3_ != nullptr;
-#else
-  return true;
-#endif
-}
-
-/// C = alpha op(A) op(B) + beta C (BLAS dgemm) for column-major double matrices or blocks
-/// of them: C is m x n, the inner dimension k is read off A.
-template <class MA, class MB, class MC>
-void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double beta, MC&& C) {
-  const ASE_LAPACK_INT m = ASE_LAPACK_INT(C.rows()), n = ASE_LAPACK_INT(C.cols());
-  const ASE_LAPACK_INT k = ASE_LAPACK_INT(ta ? A.rows() : A.cols());
-  if (m == 0 || n == 0) return;
-  const ASE_LAPACK_INT lda = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(A.outerStride()));
-  const ASE_LAPACK_INT ldb = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(B.outerStride()));
-  const ASE_LAPACK_INT ldc = std::max<ASE_LAPACK_INT>(1, ASE_LAPACK_INT(C.outerStride()));
-  dgemm_(ta ? "T" : "N", tb ? "T" : "N", &m, &n, &k, &alpha, A.data(), &lda, B.data(), &ldb, &beta,
-         C.data(), &ldc, 1, 1);
-}
-
-/// \brief \f$\mathrm{op}(S) Y + Y \mathrm{op}(T) = \mathrm{scale}\, C\f$ by DTRSYL3 (isgn = +1),
-/// S (m x m) and T (n x n) upper quasi-triangular in Schur canonical form (blocks of
-/// column-major matrices), C (m x n) overwritten by Y; `scale` as for DTRSYL. False and
-/// `msg` set when DTRSYL3 reports info != 0.
-template <class SM, class TM, class CM>
-bool trsyl3(bool trans_s, bool trans_t, const SM& S, const TM& T, CM&& C, double& scale,
-            std::string& msg) {
-  const ASE_LAPACK_INT m = ASE_LAPACK_INT(S.rows()), n = ASE_LAPACK_INT(T.rows()), isgn = 1;
-  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(S.outerStride()), ldb = ASE_LAPACK_INT(T.outerStride());
-  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
-  ASE_LAPACK_INT info = 0, liwork = -1, ldswork = -1, iquery = 0;
-  double squery[2] = {0, 0};
-  scale = 1.0;
-  if (m == 0 || n == 0) return true;
-  const char* ta = trans_s ? "T" : "N";
-  const char* tb = trans_t ? "T" : "N";
-  dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale, &iquery,
-           &liwork, squery, &ldswork, &info, 1, 1);
-  if (info == 0) {
-    liwork = std::max<ASE_LAPACK_INT>(1, iquery);
-    ldswork = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[0]));
-    const ASE_LAPACK_INT scols = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[1]));
-    std::vector<ASE_LAPACK_INT> iwork(static_cast<std::size_t>(liwork));
-    std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(scols));
-    dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale,
-             iwork.data(), &liwork, swork.data(), &ldswork, &info, 1, 1);
-  }
-  if (info != 0) {
-    std::ostringstream os;
-    os << "ase::linalg::Lyapunov: LAPACK dtrsyl3 returned info = " << info
-       << (info == 1 ? " (eigenvalues lambda_i + lambda_j ~ 0: perturbed values were used)"
-                     : " (an argument had an illegal value)");
-    msg = os.str();
-    return false;
-  }
-  return true;
-}
-
-}  // namespace ase::linalg::detail
-#endif  // ASE_USE_LAPACK
 
 namespace ase::linalg {
 
@@ -209,258 +102,6 @@ struct LyapunovResult {
 
 namespace detail {
 
-/// Block starts of an upper quasi-triangular matrix: `start[k]`, sizes 1 or 2.
-template <class TM>
-bool is_block_start_2(const TM& T, Eigen::Index i) {
-  return i + 1 < T.rows() && T(i + 1, i) != 0.0;
-}
-
-/// \brief Solve the small system \f$S Z + Z M = R\f$ (continuous, `discrete` false)
-/// or \f$S Z M - Z = R\f$ (discrete) with S q x q, M p x p, q, p in {1, 2}, in place
-/// in R. Gaussian elimination with complete pivoting on the Kronecker form; a
-/// pivot below `smin` is replaced by `smin` (the solution stays finite) and the
-/// near-singularity is reported by returning false.
-template <bool discrete, class SM, class MM, class RM>
-bool small_sylvester(const SM& S, Eigen::Index q, const MM& M, Eigen::Index p, RM& Rb,
-                     double smin) {
-  if (q == 1 && p == 1) {
-    const double k = discrete ? S(0, 0) * M(0, 0) - 1.0 : S(0, 0) + M(0, 0);
-    bool ok = true;
-    double kk = k;
-    if (std::abs(kk) < smin) { kk = (kk < 0 ? -smin : smin); ok = false; }
-    Rb(0, 0) /= kk;
-    return ok;
-  }
-  const int m = int(q * p);
-  double K[4][4] = {};
-  double b[4];
-  // vec(S Z) = (I_p (x) S) vec Z ; vec(Z M) = (M^T (x) I_q) vec Z ; vec(S Z M) = (M^T (x) S) vec Z
-  for (int c = 0; c < int(p); ++c)
-    for (int r = 0; r < int(q); ++r) {
-      const int row = c * int(q) + r;
-      b[row] = Rb(r, c);
-      for (int c2 = 0; c2 < int(p); ++c2)
-        for (int r2 = 0; r2 < int(q); ++r2) {
-          const int col = c2 * int(q) + r2;
-          double v;
-          if (discrete) {
-            v = M(c2, c) * S(r, r2) - (row == col ? 1.0 : 0.0);
-          } else {
-            v = (c == c2 ? S(r, r2) : 0.0) + (r == r2 ? M(c2, c) : 0.0);
-          }
-          K[row][col] = v;
-        }
-    }
-  int perm[4] = {0, 1, 2, 3};
-  bool ok = true;
-  for (int k = 0; k < m; ++k) {
-    int pr = k, pc = k;
-    double best = -1;
-    for (int i = k; i < m; ++i)
-      for (int j = k; j < m; ++j)
-        if (std::abs(K[i][j]) > best) { best = std::abs(K[i][j]); pr = i; pc = j; }
-    if (pr != k) {
-      for (int j = 0; j < m; ++j) std::swap(K[k][j], K[pr][j]);
-      std::swap(b[k], b[pr]);
-    }
-    if (pc != k) {
-      for (int i = 0; i < m; ++i) std::swap(K[i][k], K[i][pc]);
-      std::swap(perm[k], perm[pc]);
-    }
-    if (std::abs(K[k][k]) < smin) { K[k][k] = (K[k][k] < 0 ? -smin : smin); ok = false; }
-    for (int i = k + 1; i < m; ++i) {
-      const double f = K[i][k] / K[k][k];
-      if (f == 0.0) continue;
-      for (int j = k + 1; j < m; ++j) K[i][j] -= f * K[k][j];
-      b[i] -= f * b[k];
-    }
-  }
-  double z[4];
-  for (int k = m - 1; k >= 0; --k) {
-    double s = b[k];
-    for (int j = k + 1; j < m; ++j) s -= K[k][j] * z[j];
-    z[k] = s / K[k][k];
-  }
-  double out[4];
-  for (int k = 0; k < m; ++k) out[perm[k]] = z[k];
-  for (int c = 0; c < int(p); ++c)
-    for (int r = 0; r < int(q); ++r) Rb(r, c) = out[c * int(q) + r];
-  return ok;
-}
-
-/// \brief Back-substitution for a block column: solve
-/// \f$S_{0:r} Z + Z M = R\f$ (continuous) or \f$S_{0:r} Z M - Z = R\f$ (discrete)
-/// for the rows 0..r-1 of Z (R is r x p, overwritten by Z), S upper
-/// quasi-triangular whose 2x2 blocks do not straddle row r. Column-oriented
-/// updates keep the access to S contiguous.
-template <bool discrete, class SM, class MM, class RM>
-bool quasi_triangular_block_solve(const SM& S, Eigen::Index r, const MM& M, Eigen::Index p,
-                                  RM& Rb, double smin) {
-  bool ok = true;
-  Eigen::Index ie = r;  // one past the current row block
-  while (ie > 0) {
-    const Eigen::Index is = (ie >= 2 && S(ie - 1, ie - 2) != 0.0) ? ie - 2 : ie - 1;
-    const Eigen::Index q = ie - is;
-    Eigen::Block<RM> Z = Rb.block(is, 0, q, p);
-    ok = small_sylvester<discrete>(S.block(is, is, q, q), q, M, p, Z, smin) && ok;
-    if (is > 0) {
-      if (discrete) {
-        // R_{0:is} -= S_{0:is, I} Z M
-        Eigen::Matrix<double, 2, 2> ZM = Eigen::Matrix<double, 2, 2>::Zero();
-        ZM.topLeftCorner(q, p) = Z * M.topLeftCorner(p, p);
-        Rb.topRows(is).noalias() -= S.block(0, is, is, q) * ZM.topLeftCorner(q, p);
-      } else {
-        Rb.topRows(is).noalias() -= S.block(0, is, is, q) * Z;
-      }
-    }
-    ie = is;
-  }
-  return ok;
-}
-
-/// \brief Solve \f$T Y + Y T^T = C\f$ for symmetric C, T upper quasi-triangular,
-/// in place (C becomes Y). Only the upper triangle is solved for; the lower
-/// triangle is mirrored as the block columns complete, so the updates are products
-/// of contiguous panels with the rows of T (Eigen GEMV/GEMM kernels).
-template <class TM, class CM>
-bool lyapunov_schur_solve(const TM& T, CM& C, double smin) {
-  const Eigen::Index n = T.rows();
-  bool ok = true;
-  Eigen::Index je1 = n;  // one past the current block column
-  while (je1 > 0) {
-    const Eigen::Index js = (je1 >= 2 && T(je1 - 1, je1 - 2) != 0.0) ? je1 - 2 : je1 - 1;
-    const Eigen::Index p = je1 - js;
-    if (je1 < n) {
-      const Eigen::Index rest = n - je1;
-      // C(0:je1, J) -= Y(0:je1, rest) T(J, rest)^T + T(0:je1, rest) Y(rest, J)
-      C.block(0, js, je1, p).noalias() -=
-          C.block(0, je1, je1, rest) * T.block(js, je1, p, rest).transpose();
-      C.block(0, js, je1, p).noalias() -= T.block(0, je1, je1, rest) * C.block(je1, js, rest, p);
-    }
-    const Eigen::Matrix<double, 2, 2> M = [&] {
-      Eigen::Matrix<double, 2, 2> m = Eigen::Matrix<double, 2, 2>::Zero();
-      m.topLeftCorner(p, p) = T.block(js, js, p, p).transpose();
-      return m;
-    }();
-    Eigen::Block<CM> Rb = C.block(0, js, je1, p);
-    ok = quasi_triangular_block_solve<false>(T, je1, M, p, Rb, smin) && ok;
-    C.block(js, 0, p, js) = C.block(0, js, js, p).transpose();
-    // the diagonal block is symmetric in exact arithmetic; symmetrize round-off
-    if (p == 2) {
-      const double off = 0.5 * (C(js, js + 1) + C(js + 1, js));
-      C(js, js + 1) = C(js + 1, js) = off;
-    }
-    je1 = js;
-  }
-  return ok;
-}
-
-/// \brief Solve \f$T Y T^T - Y = C\f$ (discrete Lyapunov/Stein) in place, full Y.
-template <class TM, class CM>
-bool stein_schur_solve(const TM& T, CM& C, double smin) {
-  const Eigen::Index n = T.rows();
-  bool ok = true;
-  using Panel = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                              TM::MaxRowsAtCompileTime == 1 ? Eigen::RowMajor : Eigen::ColMajor,
-                              TM::MaxRowsAtCompileTime, 2>;
-  Eigen::Index je1 = n;
-  while (je1 > 0) {
-    const Eigen::Index js = (je1 >= 2 && T(je1 - 1, je1 - 2) != 0.0) ? je1 - 2 : je1 - 1;
-    const Eigen::Index p = je1 - js;
-    if (je1 < n) {
-      const Eigen::Index rest = n - je1;
-      // (T Y T^T)_{:,J} = T (Y_J T_JJ^T + W), W = Y(:, rest) T(J, rest)^T
-      Panel W(n, p);
-      W.noalias() = C.block(0, je1, n, rest) * T.block(js, je1, p, rest).transpose();
-      C.block(0, js, n, p).noalias() -= T * W;
-    }
-    Eigen::Matrix<double, 2, 2> M = Eigen::Matrix<double, 2, 2>::Zero();
-    M.topLeftCorner(p, p) = T.block(js, js, p, p).transpose();
-    Eigen::Block<CM> Rb = C.block(0, js, n, p);
-    ok = quasi_triangular_block_solve<true>(T, n, M, p, Rb, smin) && ok;
-    je1 = js;
-  }
-  return ok;
-}
-
-/// \brief Solve \f$S Y + Y T = C\f$ in place, S (m x m) and T (n x n) upper
-/// quasi-triangular; block columns of Y from left to right.
-template <class SM, class TM, class CM>
-bool sylvester_schur_solve(const SM& S, const TM& T, CM& C, double smin) {
-  const Eigen::Index m = S.rows(), n = T.rows();
-  bool ok = true;
-  Eigen::Index js = 0;
-  while (js < n) {
-    const Eigen::Index p = (js + 1 < n && T(js + 1, js) != 0.0) ? 2 : 1;
-    if (js > 0) C.block(0, js, m, p).noalias() -= C.leftCols(js) * T.block(0, js, js, p);
-    Eigen::Matrix<double, 2, 2> M = Eigen::Matrix<double, 2, 2>::Zero();
-    M.topLeftCorner(p, p) = T.block(js, js, p, p);
-    Eigen::Block<CM> Rb = C.block(0, js, m, p);
-    ok = quasi_triangular_block_solve<false>(S, m, M, p, Rb, smin) && ok;
-    js += p;
-  }
-  return ok;
-}
-
-/// Eigenvalues of an upper quasi-triangular matrix, read off its diagonal blocks.
-template <class TM, class EV>
-void quasi_triangular_eigenvalues(const TM& T, EV& ev) {
-  const Eigen::Index n = T.rows();
-  Eigen::Index i = 0;
-  while (i < n) {
-    if (i + 1 < n && T(i + 1, i) != 0.0) {
-      const double a = T(i, i), b = T(i, i + 1), c = T(i + 1, i), d = T(i + 1, i + 1);
-      const double pm = 0.5 * (a + d), h = 0.5 * (a - d);
-      const double disc = h * h + b * c;
-      if (disc < 0) {
-        const double w = std::sqrt(-disc);
-        ev(i) = std::complex<double>(pm, w);
-        ev(i + 1) = std::complex<double>(pm, -w);
-      } else {
-        const double w = std::sqrt(disc);
-        ev(i) = std::complex<double>(pm + w, 0);
-        ev(i + 1) = std::complex<double>(pm - w, 0);
-      }
-      i += 2;
-    } else {
-      ev(i) = std::complex<double>(T(i, i), 0);
-      i += 1;
-    }
-  }
-}
-
-/// Smallest |lambda_i + mu_j| (or |lambda_i mu_j - 1|) over the two spectra.
-/// O(n^2) in real arithmetic on squared magnitudes: std::abs of a complex number
-/// (hypot) and the complex product (with its inf/NaN recovery) made this loop about
-/// 10 ms of a 400-state solve. Squares overflow only for |.| > 1e154 (then the
-/// minimum is over the others) and underflow only below 1e-154, far under any
-/// separation tolerance, so the decisions are those of the exact magnitudes.
-template <class EA, class EB>
-double min_pair_sum(const EA& a, const EB& b, bool product_minus_one) {
-  double best = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    const double ar = a(i).real(), ai = a(i).imag();
-    for (Eigen::Index j = 0; j < b.size(); ++j) {
-      const double br = b(j).real(), bi = b(j).imag();
-      const double x = product_minus_one ? ar * br - ai * bi - 1.0 : ar + br;
-      const double y = product_minus_one ? ar * bi + ai * br : ai + bi;
-      best = std::min(best, x * x + y * y);
-    }
-  }
-  return std::sqrt(best);
-}
-
-/// X = (X + X^T) / 2 in place (the same bits as the expression, no temporary).
-template <class M>
-void symmetrize(M& X) {
-  for (Eigen::Index j = 0; j < X.cols(); ++j)
-    for (Eigen::Index i = 0; i < j; ++i) {
-      const double v = 0.5 * (X(i, j) + X(j, i));
-      X(i, j) = v;
-      X(j, i) = v;
-    }
-}
-
 template <class S>
 constexpr bool is_supported_lyap_scalar() {
   return std::is_same_v<S, double> || is_dual_v<S>;
@@ -481,106 +122,6 @@ inline void check_backend(const char* where, const LyapunovOptions& opt) {
                             "ASE_USE_LAPACK=1 and link LAPACK), or use LyapunovBackend::eigen");
 }
 
-#if defined(ASE_USE_LAPACK)
-/// Copies the strict upper triangle of the square C into its strict lower triangle.
-template <class CM>
-void mirror_upper(CM&& C) {
-  for (Eigen::Index j = 0; j < C.cols(); ++j)
-    for (Eigen::Index i = 0; i < j; ++i) C(j, i) = C(i, j);
-}
-
-/// \brief \f$F = \alpha\, U^T Q U\f$ (`transpose_u` true) or \f$\alpha\, U Q U^T\f$ (false)
-/// for symmetric Q, all n x n: with \f$Q = L + L^T\f$, L the lower triangle of Q with half
-/// its diagonal, \f$U^T Q U = V^T U + U^T V\f$ for \f$V = L^T U\f$ (dtrmm) and the sum
-/// is one dsyr2k on one triangle, mirrored: 1.55 instead of 2 dgemm times (OpenBLAS,
-/// docs/performance.md). `W` is workspace.
-template <class MQ, class MU, class MF, class MW>
-void blas_congruence(bool transpose_u, double alpha, const MQ& Q, const MU& U, MF& F, MW& W) {
-  const ASE_LAPACK_INT n = ASE_LAPACK_INT(U.rows());
-  if (n == 0) return;
-  const ASE_LAPACK_INT ld = n;
-  const double one = 1.0, zero = 0.0;
-  W = U;
-  if (transpose_u) {
-    // V = L^T U: lower(Q)^T U by dtrmm, minus half the diagonal's share
-    dtrmm_("L", "L", "T", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
-    for (Eigen::Index i = 0; i < U.rows(); ++i) W.row(i) -= (0.5 * Q(i, i)) * U.row(i);
-    dsyr2k_("U", "T", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
-  } else {
-    // W = U L: U lower(Q) by dtrmm, minus half the diagonal's share; U Q U^T = W U^T + U W^T
-    dtrmm_("R", "L", "N", "N", &n, &n, &one, Q.data(), &ld, W.data(), &ld, 1, 1, 1, 1);
-    for (Eigen::Index j = 0; j < U.cols(); ++j) W.col(j) -= (0.5 * Q(j, j)) * U.col(j);
-    dsyr2k_("U", "N", &n, &n, &alpha, W.data(), &ld, U.data(), &ld, &zero, F.data(), &ld, 1, 1);
-  }
-  mirror_upper(F);
-}
-
-/// \brief Recursive blocked solve of \f$T Y + Y T^T = C\f$ (C symmetric, T upper
-/// quasi-triangular in Schur canonical form), in place: C becomes Y, both triangles.
-///
-/// With \f$T = [T_{11}\ T_{12};\ 0\ T_{22}]\f$ split between diagonal blocks and Y
-/// conformally, the equation falls into the smaller Lyapunov equation
-/// \f$T_{22} Y_{22} + Y_{22} T_{22}^T = C_{22}\f$, the Sylvester equation
-/// \f$T_{11} Y_{12} + Y_{12} T_{22}^T = C_{12} - T_{12} Y_{22}\f$ (LAPACK dtrsyl3) and
-/// \f$T_{11} Y_{11} + Y_{11} T_{11}^T = C_{11} - T_{12} Y_{12}^T - Y_{12} T_{12}^T\f$ (the
-/// update by BLAS dsyr2k, one triangle), so that all but the small diagonal problems
-/// (order <= lyapunov_leaf_order, ase's column kernel) run as level-3 BLAS and only one
-/// triangle of each symmetric block is formed. `scale` (<= 1) is the product of the
-/// overflow guards of the Sylvester solves: Y solves the equation with scale * C. False
-/// when a near-singular block was met (`msg` says where when LAPACK reported it).
-template <class Defer = void>
-bool lyapunov_recursive(const Eigen::Ref<const ase::detail::dependent<Defer, Eigen::MatrixXd>>& T,
-                        Eigen::Ref<ase::detail::dependent<Defer, Eigen::MatrixXd>> C, double smin,
-                        double& scale, std::string& msg) {
-  const Eigen::Index n = T.rows();
-  scale = 1.0;
-  if (n <= lyapunov_leaf_order) return lyapunov_schur_solve(T, C, smin);
-  Eigen::Index k = n / 2;
-  if (T(k, k - 1) != 0.0) ++k;  // a 2x2 block stays whole
-  const Eigen::Index m = n - k;
-  double s = 1.0;
-  bool ok = lyapunov_recursive<Defer>(T.bottomRightCorner(m, m), C.bottomRightCorner(m, m), smin,
-                                      s, msg);
-  if (s != 1.0) {
-    C.topRows(k) *= s;
-    scale *= s;
-  }
-  // C12 -= T12 Y22, then T11 Y12 + Y12 T22^T = C12
-  blas_gemm(false, false, -1.0, T.topRightCorner(k, m), C.bottomRightCorner(m, m), 1.0,
-            C.topRightCorner(k, m));
-  std::string why;
-  if (have_dtrsyl3()) {
-    ok = trsyl3(false, true, T.topLeftCorner(k, k), T.bottomRightCorner(m, m),
-                C.topRightCorner(k, m), s, why) && ok;
-  } else {
-    ok = lapack::quasi_triangular_sylvester(false, true, +1, T.topLeftCorner(k, k),
-                                            T.bottomRightCorner(m, m), C.topRightCorner(k, m), s,
-                                            why) == Status::ok && ok;
-  }
-  if (!why.empty() && msg.empty()) msg = why;
-  if (s != 1.0) {
-    C.bottomRightCorner(m, m) *= s;
-    C.topLeftCorner(k, k) *= s;
-    scale *= s;
-  }
-  // C11 -= T12 Y12^T + Y12 T12^T (upper triangle), mirrored for the diagonal blocks' solves
-  {
-    const ASE_LAPACK_INT nk = ASE_LAPACK_INT(k), nm = ASE_LAPACK_INT(m);
-    const ASE_LAPACK_INT ldt = ASE_LAPACK_INT(T.outerStride()), ldc = ASE_LAPACK_INT(C.outerStride());
-    const double alpha = -1.0, beta = 1.0;
-    dsyr2k_("U", "N", &nk, &nm, &alpha, T.data() + k * T.outerStride(), &ldt,
-            C.data() + k * C.outerStride(), &ldc, &beta, C.data(), &ldc, 1, 1);
-  }
-  mirror_upper(C.topLeftCorner(k, k));
-  ok = lyapunov_recursive<Defer>(T.topLeftCorner(k, k), C.topLeftCorner(k, k), smin, s, msg) && ok;
-  if (s != 1.0) {
-    C.rightCols(m) *= s;
-    scale *= s;
-  }
-  C.bottomLeftCorner(m, k) = C.topRightCorner(k, m).transpose();
-  return ok;
-}
-#endif  // ASE_USE_LAPACK
 
 }  // namespace detail
 
@@ -892,11 +433,10 @@ class Lyapunov {
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
 #if defined(ASE_USE_LAPACK)
-  using VectorXd = ase::detail::dependent<Scalar, Eigen::VectorXd>;
   if constexpr (lapack_capable) {
     if (backend_ == LyapunovBackend::lapack) {
       T_ = A0;
-      VectorXd wr, wi;
+      Eigen::VectorXd wr, wi;
       status_ = lapack::real_schur(T_, U_, wr, wi, message_);
       if (status_ != Status::ok) {
         message_ = "ase::linalg::Lyapunov::compute: " + message_;
@@ -1004,16 +544,15 @@ template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
                                         Eigen::MatrixXd& Yo, double& residual,
                                         std::string& why) const {
-  using MatrixXd = ase::detail::dependent<RealMatrix, Eigen::MatrixXd>;
   residual = -1;
   const Eigen::Index p = C.rows();
   if (n_ == 0) {
-    Yo = MatrixXd::Zero(p, p);
+    Yo = Eigen::MatrixXd::Zero(p, p);
     residual = 0;
     return true;
   }
   // Schur basis: G = U^T B, F = -G G^T
-  const MatrixXd G = U_.transpose() * B;
+  const Eigen::MatrixXd G = U_.transpose() * B;
   RealMatrix F(n_, n_);
   F.noalias() = -G * G.transpose();
   const RealMatrix Fq = opt_.compute_residual ? F : RealMatrix();
@@ -1036,8 +575,8 @@ bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::M
   ok = detail::lyapunov_schur_solve(T_, F, smin);
 #endif
   if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
-  const MatrixXd CU = C * U_;
-  const MatrixXd W = CU * F;
+  const Eigen::MatrixXd CU = C * U_;
+  const Eigen::MatrixXd W = CU * F;
   Yo.resize(p, p);
   Yo.noalias() = W * CU.transpose();
   detail::symmetrize(Yo);

@@ -30,6 +30,7 @@
 #include "ase/core/decompositions.hpp"
 #include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
+#include "ase/core/minimize.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/margins/frequency_response.hpp"
 #include "ase/margins/open_loop.hpp"
@@ -60,6 +61,7 @@ struct SigmaMinimum {
   Eigen::VectorXcd u; ///< left singular vector of H (unit): \f$ \underline\sigma = u^* H v \f$
   Eigen::VectorXcd v; ///< right singular vector of H (unit)
   Status status = Status::ok;  ///< not_converged, or singular (L not invertible, (6.37) only)
+  std::string message;         ///< why, when status != ok
 };
 
 /// \brief Guaranteed margins implied by a singular-value bound (inverting (6.36)/(6.37)).
@@ -161,59 +163,6 @@ bool sigma_of(const ase::detail::dependent<Defer, Eigen::MatrixXcd>& L, ReturnMa
   return true;
 }
 
-/// Brent's minimization of f on [a, b] (golden section with parabolic steps).
-template <class F>
-double brent_min(const F& f, double a, double b, double rel_tol, int max_iter, double& fmin,
-                 bool& converged) {
-  const double cg = 0.3819660112501051;
-  double x = a + cg * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
-  double dd = 0, e = 0;
-  converged = false;
-  for (int it = 0; it < max_iter; ++it) {
-    const double xm = 0.5 * (a + b);
-    const double tol1 = rel_tol * std::abs(x) + 1e-300, tol2 = 2 * tol1;
-    if (std::abs(x - xm) <= tol2 - 0.5 * (b - a)) {
-      converged = true;
-      break;
-    }
-    bool golden = true;
-    if (std::abs(e) > tol1) {
-      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
-      q = 2 * (q - r);
-      if (q > 0) p = -p;
-      q = std::abs(q);
-      const double etemp = e;
-      e = dd;
-      if (!(std::abs(p) >= std::abs(0.5 * q * etemp) || p <= q * (a - x) || p >= q * (b - x))) {
-        dd = p / q;
-        const double u = x + dd;
-        if (u - a < tol2 || b - u < tol2) dd = xm >= x ? tol1 : -tol1;
-        golden = false;
-      }
-    }
-    if (golden) {
-      e = (x >= xm) ? a - x : b - x;
-      dd = cg * e;
-    }
-    const double u = std::abs(dd) >= tol1 ? x + dd : x + (dd >= 0 ? tol1 : -tol1);
-    const double fu = f(u);
-    if (fu <= fx) {
-      if (u >= x) a = x; else b = x;
-      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
-    } else {
-      if (u < x) a = u; else b = u;
-      if (fu <= fw || w == x) {
-        v = w; fv = fw; w = u; fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u; fv = fu;
-      }
-    }
-  }
-  fmin = fx;
-  return x;
-}
-
 template <class Defer = void>
 SigmaMinimum minimize_sigma(const MimoResponse& P, const ase::detail::dependent<Defer,
                             Eigen::MatrixXd>& D,
@@ -246,7 +195,7 @@ SigmaMinimum minimize_sigma(const MimoResponse& P, const ase::detail::dependent<
     const double a = k == 0 ? 0.0 : grid(k - 1), b = k == N - 1 ? grid(k) * 2 : grid(k + 1);
     double fm = 0;
     bool conv = false;
-    const double w = brent_min(f, a, b, opt.rel_tol, opt.max_iter, fm, conv);
+    const double w = ase::brent_min(f, a, b, opt.rel_tol, opt.max_iter, fm, conv);
     if (fm < best.sigma) {
       best.sigma = fm;
       best.omega = w;
@@ -255,7 +204,12 @@ SigmaMinimum minimize_sigma(const MimoResponse& P, const ase::detail::dependent<
   }
   MatrixXcd L;
   if (loop_matrix(P, D, G, pt, best.omega, L)) sigma_of(L, which, best.sigma, &best.u, &best.v);
-  if (!all_converged) best.status = Status::not_converged;
+  if (!all_converged) {
+    best.status = Status::not_converged;
+    best.message = "ase::margins: Brent's minimization of the singular value did not converge in "
+                   "max_iter = " + std::to_string(opt.max_iter) + " iterations near omega = " +
+                   std::to_string(best.omega);
+  }
   return best;
 }
 
@@ -350,6 +304,7 @@ MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixX
 /// so no frequency term enters.
 struct SigmaSensitivity {
   Status status = Status::ok;  ///< singular when L is not invertible at the minimum ((6.37) only)
+  std::string message;         ///< why, when status != ok
   Eigen::VectorXd dv;  ///< \f$ \partial\underline\sigma / \partial v \f$, one per VehicleDerivative
   Eigen::MatrixXd dG;  ///< \f$ \partial\underline\sigma / \partial G_v(p,q) \f$, n_u x n_y
 };
@@ -399,6 +354,8 @@ SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eige
     const Eigen::PartialPivLU<MatrixXcd> lu(L);
     if (!(m == 0 || lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
       out.status = Status::singular;
+      out.message = "ase::margins: the loop matrix L is singular at the minimum (omega = " +
+                    std::to_string(at.omega) + "): no sensitivity of the inverse return difference";
       return out;
     }
     const VectorXcd La = lu.adjoint().solve(at.u);  // L^{-*} u

@@ -102,12 +102,6 @@ void validate_gain(const char* where, const StateSpace<S, NX, NU, NY>& v,
 
 }  // namespace detail
 
-/// \brief Old name of the closed-loop result: the library has one, ase::ClosedLoop
-/// (statespace/closed_loop.hpp). Kept one release.
-template <class Scalar>
-using ClosedLoop [[deprecated("use ase::ClosedLoop (statespace/closed_loop.hpp)")]] =
-    ase::ClosedLoop<Scalar>;
-
 /// \brief Closed-loop matrix \f$ \bar A_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v \f$, Eq. (4.33):
 /// the kernel ase::closed_loop on the vehicle, after checking that it is finite.
 /// \tparam S vehicle scalar; \tparam NX, NU, NY vehicle sizes; \tparam DG gain expression

@@ -40,7 +40,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
@@ -108,6 +108,7 @@ struct PhaseCrossover {
   bool at_zero = false;      ///< the crossing at omega = 0
   bool at_infinity = false;  ///< the crossing at omega = infinity (T = d)
   Status status = Status::ok;  ///< not_converged if Newton did not meet accept_tol
+  std::string message;         ///< why, when status != ok
   /// \f$ T > 0 \f$: a gain margin candidate (Eq. (6.10))
   bool positive() const { return value_of(value) > 0; }
 };
@@ -121,6 +122,7 @@ struct GainCrossover {
   bool at_zero = false;      ///< the crossing at omega = 0 (T(0) = -1)
   bool at_infinity = false;  ///< the crossing at omega = infinity (d = -1, \f$ \bar d = 0 \f$)
   Status status = Status::ok;  ///< not_converged if Newton did not meet accept_tol
+  std::string message;         ///< why, when status != ok
 };
 
 /// \brief SISO margins of the loop opened at \f$ G_v(i,j) \f$ (Eqs. (6.11)-(6.20)).
@@ -188,42 +190,8 @@ inline std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
 
 /// Newton on f(omega) = 0 for a phase crossover (f = Im T/|T|) or gain crossover
 /// (f = log|T|). Returns the refined omega and the convergence status.
-template <class = void>
-bool newton_crossing(const SisoResponse& r, bool phase, double w0, const SisoOptions& opt,
-                     double& w_out, double& residual) {
-  double w = w0;
-  residual = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < opt.newton_max_iter; ++it) {
-    std::complex<double> T, dT;
-    if (!r.evaluate(w, T, &dT) || std::abs(T) == 0) return false;
-    double f, fp;
-    if (phase) {
-      const double a = std::abs(T);
-      f = T.imag() / a;
-      // d(Im T/|T|)/dw = (Im T' |T|^2 - Im T Re(conj(T) T')) / |T|^3
-      fp = (dT.imag() * a * a - T.imag() * (std::conj(T) * dT).real()) / (a * a * a);
-    } else {
-      f = std::log(std::abs(T));
-      fp = (dT / T).real();
-    }
-    residual = std::abs(f);
-    if (!(std::abs(fp) > 0) || !std::isfinite(fp)) return false;
-    double step = -f / fp;
-    // keep the iterate positive: a root at omega = 0 is reported separately
-    if (w + step <= 0) step = -0.5 * w;
-    w += step;
-    if (!std::isfinite(w)) return false;
-    if (std::abs(step) <= opt.newton_tol * std::max(w, 1e-300)) {
-      std::complex<double> T2;
-      if (!r.evaluate(w, T2) || std::abs(T2) == 0) return false;
-      residual = phase ? std::abs(T2.imag() / std::abs(T2)) : std::abs(std::log(std::abs(T2)));
-      w_out = w;
-      return true;
-    }
-  }
-  w_out = w;
-  return residual <= opt.accept_tol;
-}
+ASE_INLINE bool newton_crossing(const SisoResponse& r, bool phase, double w0, const SisoOptions& opt,
+                     double& w_out, double& residual);
 
 /// Sorted, merged list of refined crossings (frequency, status).
 struct Refined {
@@ -231,40 +199,9 @@ struct Refined {
   Status status;
 };
 
-template <class = void>
-std::vector<Refined> refine_all(const SisoResponse& r, bool phase,
+ASE_INLINE std::vector<Refined> refine_all(const SisoResponse& r, bool phase,
                                 const std::vector<double>& cand, double w_floor,
-                                const SisoOptions& opt, int& dropped) {
-  std::vector<Refined> out;
-  for (double w0 : cand) {
-    double w = 0, res = 0;
-    const bool conv = newton_crossing(r, phase, w0, opt, w, res);
-    if (conv && res <= opt.accept_tol && w > w_floor) {
-      out.push_back({w, Status::ok});
-    } else {
-      // keep a clearly imaginary candidate whose residual is small although Newton stalled
-      std::complex<double> T;
-      if (r.evaluate(w0, T) && std::abs(T) > 0) {
-        const double f0 = phase ? std::abs(T.imag() / std::abs(T)) : std::abs(std::log(std::abs(T)));
-        if (f0 <= 1e-6) {
-          out.push_back({w0, Status::not_converged});
-          continue;
-        }
-      }
-      ++dropped;
-    }
-  }
-  std::sort(out.begin(), out.end(), [](const Refined& a, const Refined& b) { return a.omega < b.omega; });
-  std::vector<Refined> merged;
-  for (const Refined& x : out) {
-    if (!merged.empty() && std::abs(x.omega - merged.back().omega) <= opt.merge_tol * x.omega) {
-      if (merged.back().status != Status::ok && x.status == Status::ok) merged.back() = x;
-      continue;
-    }
-    merged.push_back(x);
-  }
-  return merged;
-}
+                                const SisoOptions& opt, int& dropped);
 
 /// Real and imaginary part of T at omega in scalar S (dual-capable).
 template <class S>
@@ -324,161 +261,42 @@ namespace detail {
 /// diagonal block gives S(i,i) / T(i,i); a 2 x 2 block (S(i+1,i) != 0) the two roots of
 /// det(S_b - lambda T_b) = 0, T_b upper triangular, written as (re -+ i z) / beta with
 /// beta = t00 t11 (no division; beta = 0 is an infinite eigenvalue, dropped by the caller).
-template <class = void>
-void qz_eigenvalues(const Eigen::MatrixXd& S, const Eigen::MatrixXd& T, Eigen::VectorXcd& alpha,
-                    Eigen::VectorXd& beta) {
-  const Index n = S.rows();
-  alpha.resize(n);
-  beta.resize(n);
-  for (Index i = 0; i < n;) {
-    if (i == n - 1 || S(i + 1, i) == 0.0) {
-      alpha(i) = S(i, i);
-      beta(i) = T(i, i);
-      ++i;
-      continue;
-    }
-    const double s00 = S(i, i), s01 = S(i, i + 1), s10 = S(i + 1, i), s11 = S(i + 1, i + 1);
-    const double t00 = T(i, i), t01 = T(i, i + 1), t11 = T(i + 1, i + 1);
-    // beta^2 lambda^2 ... : (beta lambda)^2 - bq (beta lambda) + beta (s00 s11 - s01 s10) = 0
-    // with beta = t00 t11, x = s00 t11, y = s11 t00, w = s10 t01, bq = x + y - w
-    const double x = s00 * t11, y = s11 * t00, w = s10 * t01, p = 0.5 * (x - y);
-    const double re = 0.5 * (x + y - w);
-    // re^2 - beta (s00 s11 - s01 s10), in the form that does not cancel for a complex pair
-    const double q = p * p - 0.5 * w * (x + y) + 0.25 * w * w + (s01 * t00) * (s10 * t11);
-    const double z = std::sqrt(std::abs(q));
-    const double b = t00 * t11;
-    if (q < 0) {
-      alpha(i) = std::complex<double>(re, -z);
-      alpha(i + 1) = std::complex<double>(re, z);
-    } else {
-      alpha(i) = re - z;
-      alpha(i + 1) = re + z;
-    }
-    beta(i) = beta(i + 1) = b;
-    i += 2;
-  }
-}
+ASE_INLINE void qz_eigenvalues(const Eigen::MatrixXd& S, const Eigen::MatrixXd& T, Eigen::VectorXcd& alpha,
+                    Eigen::VectorXd& beta);
 
 /// Candidates omega > 0 of a pencil (L, N) with N = diag(I, 0): from the real QZ
 /// decomposition (Eigen::RealQZ, eigenvalues of its diagonal blocks; PencilMethod::qz) or
 /// from the standard eigenproblem of (L - sigma N)^-1 N (PencilMethod::shift_invert). Either
 /// falls back to the other when it fails (QZ without convergence; no shift with a
 /// well-conditioned L - sigma N); when both fail there are no candidates.
-template <class Defer = void>
-std::vector<double> pencil_candidates(const ase::detail::dependent<Defer, Eigen::MatrixXd>& L,
-                                      const ase::detail::dependent<Defer, Eigen::MatrixXd>& N,
-                                      double scale, double tol, PencilMethod method) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXcd = ase::detail::dependent<Defer, Eigen::VectorXcd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  const auto by_qz = [&](std::vector<double>& w) {
-    Eigen::RealQZ<MatrixXd> qz(L.rows());
-    qz.compute(L, N, false);
-    if (qz.info() != Eigen::Success) return false;
-    VectorXcd alpha;
-    VectorXd beta;
-    qz_eigenvalues(qz.matrixS(), qz.matrixT(), alpha, beta);
-    w = imaginary_candidates(alpha, beta, scale, tol);
-    return true;
-  };
-  const auto by_shift_invert = [&](std::vector<double>& w) {
-    // a real shift away from the (symmetric about the imaginary axis) eigenvalues
-    const Index n = L.rows();
-    for (double f : {0.6180339887498949, 1.3247179572447460, 0.2725540575, 2.2055694304}) {
-      const double sigma = f * std::max(scale / std::sqrt(double(std::max<Index>(n, 1))), 1e-300);
-      const Eigen::PartialPivLU<MatrixXd> lu(L - sigma * N);
-      if (!(lu.rcond() > 1e-10)) continue;
-      const MatrixXd M = lu.solve(N);
-      Eigen::EigenSolver<MatrixXd> es(M, false);
-      if (es.info() != Eigen::Success) continue;
-      const VectorXcd mu = es.eigenvalues();
-      const double mmax = mu.cwiseAbs().maxCoeff();
-      VectorXcd alpha(mu.size());
-      VectorXd beta(mu.size());
-      for (Index k = 0; k < mu.size(); ++k) {
-        // lambda = sigma + 1/mu = (sigma mu + 1) / mu; mu ~ 0 is an infinite eigenvalue
-        alpha(k) = sigma * mu(k) + 1.0;
-        beta(k) = 1.0;
-        if (!(std::abs(mu(k)) > 1e-12 * mmax)) {
-          beta(k) = 0.0;
-          continue;
-        }
-        alpha(k) = sigma + 1.0 / mu(k);
-      }
-      w = imaginary_candidates(alpha, beta, scale, tol);
-      return true;
-    }
-    return false;
-  };
-  std::vector<double> w;
-  if (method == PencilMethod::shift_invert) {
-    if (!by_shift_invert(w)) by_qz(w);
-  } else if (!by_qz(w)) {
-    by_shift_invert(w);
-  }
-  return w;
-}
+ASE_INLINE std::vector<double> pencil_candidates(const Eigen::MatrixXd& L,
+                                      const Eigen::MatrixXd& N,
+                                      double scale, double tol, PencilMethod method);
 
 /// The phase-crossover pencil (6.8) of a SISO loop (A, b, c): L, (2n+1) x (2n+1), and
 /// N = diag(I_2n, 0).
-template <class Defer = void>
-void phase_pencil(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A,
-                  const ase::detail::dependent<Defer, Eigen::VectorXd>& b,
-                  const ase::detail::dependent<Defer, Eigen::RowVectorXd>& c,
-                  Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  const Index n = A.rows();
-  L = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  L.topLeftCorner(n, n) = A;
-  L.block(n, n, n, n) = -A.transpose();
-  L.block(0, 2 * n, n, 1) = b;
-  L.block(n, 2 * n, n, 1) = -c.transpose();
-  L.block(2 * n, 0, 1, n) = c;
-  L.block(2 * n, n, 1, n) = -b.transpose();
-  N = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  N.topLeftCorner(2 * n, 2 * n).setIdentity();
-}
+ASE_INLINE void phase_pencil(const Eigen::MatrixXd& A,
+                  const Eigen::VectorXd& b,
+                  const Eigen::RowVectorXd& c,
+                  Eigen::MatrixXd& L, Eigen::MatrixXd& N);
 
 /// The gain-crossover pencil of a SISO loop (A, b, c, d) for d-bar = 1 - d^2 near 0 (see
 /// gain_crossover_candidates): L, (2n+1) x (2n+1), and N = diag(I_2n, 0).
-template <class Defer = void>
-void gain_pencil(const ase::detail::dependent<Defer, Eigen::MatrixXd>& A,
-                 const ase::detail::dependent<Defer, Eigen::VectorXd>& b,
-                 const ase::detail::dependent<Defer, Eigen::RowVectorXd>& c, double d,
-                 Eigen::MatrixXd& L, Eigen::MatrixXd& N) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  const Index n = A.rows();
-  L = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  L.topLeftCorner(n, n) = A;
-  L.block(n, 0, n, n) = -c.transpose() * c;
-  L.block(n, n, n, n) = -A.transpose();
-  L.block(0, 2 * n, n, 1) = b;
-  L.block(n, 2 * n, n, 1) = -d * c.transpose();
-  L.block(2 * n, 0, 1, n) = -d * c;
-  L.block(2 * n, n, 1, n) = -b.transpose();
-  L(2 * n, 2 * n) = 1 - d * d;
-  N = MatrixXd::Zero(2 * n + 1, 2 * n + 1);
-  N.topLeftCorner(2 * n, 2 * n).setIdentity();
-}
+ASE_INLINE void gain_pencil(const Eigen::MatrixXd& A,
+                 const Eigen::VectorXd& b,
+                 const Eigen::RowVectorXd& c, double d,
+                 Eigen::MatrixXd& L, Eigen::MatrixXd& N);
 }  // namespace detail
 
 /// \brief Phase-crossover frequencies of a SISO loop from the purely imaginary
 /// generalized eigenvalues of (L, N), Eqs. (6.8)-(6.9), before refinement.
 /// L is (2n+1) x (2n+1); N = diag(I_{2n}, 0) is singular, so the pencil has
 /// infinite eigenvalues, which the QZ algorithm deflates and which are discarded here.
-template <class Defer = void>
-std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
+ASE_INLINE std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
                                                const Eigen::VectorXd& b,
                                                const Eigen::RowVectorXd& c,
                                                double imag_tol = 1e-6,
-                                               PencilMethod method = PencilMethod::qz) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  if (A.rows() == 0) return {};
-  MatrixXd L, N;
-  detail::phase_pencil(A, b, c, L, N);
-  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  return detail::pencil_candidates(L, N, scale, imag_tol, method);
-}
+                                               PencilMethod method = PencilMethod::qz);
 
 /// \brief Gain-crossover frequencies of a SISO loop, before refinement: the purely
 /// imaginary eigenvalues of the Hamiltonian (6.15) when \f$ \bar d = 1 - d^2 \ne 0 \f$;
@@ -486,34 +304,12 @@ std::vector<double> phase_crossover_candidates(const Eigen::MatrixXd& A,
 /// \f$ \left(\begin{bmatrix} A & 0 & b \\ -c^T c & -A^T & -d\,c^T \\ -d\,c & -b^T & \bar d \end{bmatrix},
 /// \mathrm{diag}(I_{2n}, 0)\right) \f$ (zeros of \f$ 1 - T(-s) T(s) \f$), which
 /// never divides by \f$ \bar d \f$.
-template <class Defer = void>
-std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
+ASE_INLINE std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& A,
                                               const Eigen::VectorXd& b,
                                               const Eigen::RowVectorXd& c, double d,
                                               double imag_tol = 1e-6,
                                               double dbar_tol = 1e-12,
-                                              PencilMethod method = PencilMethod::qz) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  const Index n = A.rows();
-  if (n == 0) return {};
-  const double dbar = 1 - d * d;
-  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  if (std::abs(dbar) > dbar_tol) {
-    MatrixXd H(2 * n, 2 * n);  // (6.15)
-    const MatrixXd Ad = A + b * c * (d / dbar);
-    H.topLeftCorner(n, n) = Ad;
-    H.topRightCorner(n, n) = b * b.transpose() / dbar;
-    H.bottomLeftCorner(n, n) = -c.transpose() * c / dbar;
-    H.bottomRightCorner(n, n) = -Ad.transpose();
-    Eigen::EigenSolver<MatrixXd> es(H, false);
-    return detail::imaginary_candidates(es.eigenvalues(), VectorXd::Ones(2 * n),
-                                        std::max(scale, H.norm()), imag_tol);
-  }
-  MatrixXd L, N;
-  detail::gain_pencil(A, b, c, d, L, N);
-  return detail::pencil_candidates(L, N, scale, imag_tol, method);
-}
+                                              PencilMethod method = PencilMethod::qz);
 
 namespace detail {
 /// Candidates omega > 0 from eigenvalues z = alpha / beta in z = -omega^2: z real
@@ -547,82 +343,26 @@ inline std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
 /// the eigenvalues of \f$ M_{22} - m_{21} c_2 / c_1 \f$, otherwise the step repeats on
 /// \f$ (M_{22}, m_{21}, c_2, 0) \f$. (Eigen's RealQZ was seen to return a wrong
 /// factorization, residual 0.3, on the 3 x 3 pencil of a random n = 2 loop.)
-template <class Defer = void>
-std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
+ASE_INLINE std::vector<double> squared_phase_crossover_candidates(const Eigen::MatrixXd& A,
                                                        const Eigen::VectorXd& b,
                                                        const Eigen::RowVectorXd& c,
-                                                       double imag_tol = 1e-6) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
-  const Index n = A.rows();
-  if (n == 0) return {};
-  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  MatrixXd M(n, n);
-  M.noalias() = A * A;
-  VectorXd u = b;
-  RowVectorXd v = c;
-  VectorXd essential, work(n);
-  for (Index m = n; m > 0; --m) {
-    const double cn = v.norm();
-    if (!(u.norm() > 0) || !(cn > 0)) return {};  // Im T identically zero: no isolated crossing
-    double tau = 0, beta = 0;
-    u.makeHouseholder(essential, tau, beta);
-    M.applyHouseholderOnTheLeft(essential, tau, work.data());
-    M.applyHouseholderOnTheRight(essential, tau, work.data());
-    v.applyHouseholderOnTheRight(essential, tau, work.data());
-    const double c1 = v(0);
-    if (m == 1) return {};
-    if (std::abs(c1) > 1e-9 * cn) {
-      MatrixXd Z = M.bottomRightCorner(m - 1, m - 1);
-      Z.noalias() -= M.col(0).tail(m - 1) * (v.tail(m - 1) / c1);
-      Eigen::EigenSolver<MatrixXd> es(Z, false);
-      return detail::squared_candidates(es.eigenvalues(), VectorXd::Ones(m - 1), scale,
-                                        imag_tol);
-    }
-    const MatrixXd M22 = M.bottomRightCorner(m - 1, m - 1);
-    u = M.col(0).tail(m - 1);
-    v = v.tail(m - 1).eval();
-    M = M22;
-  }
-  return {};
-}
+                                                       double imag_tol = 1e-6);
 
 /// \brief Gain-crossover frequencies before refinement for \f$ \bar d = 1 - d^2 \ne 0 \f$
 /// from the n x n matrix \f$ A_{cl}^2 - (2/\bar d)\, b\, c A_{cl} \f$,
 /// \f$ A_{cl} = A + b c / (1 - d) \f$, in \f$ z = -\omega^2 \f$ (see
 /// CrossingEigenproblem::squared): the same set as gain_crossover_candidates from an
 /// n x n instead of a 2n x 2n eigenproblem. Requires \f$ d \ne 1 \f$ and \f$ \bar d \ne 0 \f$.
-template <class Defer = void>
-std::vector<double> squared_gain_crossover_candidates(const Eigen::MatrixXd& A,
+ASE_INLINE std::vector<double> squared_gain_crossover_candidates(const Eigen::MatrixXd& A,
                                                       const Eigen::VectorXd& b,
                                                       const Eigen::RowVectorXd& c, double d,
-                                                      double imag_tol = 1e-6) {
-  using MatrixXd = ase::detail::dependent<Defer, Eigen::MatrixXd>;
-  using RowVectorXd = ase::detail::dependent<Defer, Eigen::RowVectorXd>;
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  const Index n = A.rows();
-  if (n == 0) return {};
-  const double dbar = 1 - d * d;
-  const MatrixXd Acl = A + b * c / (1 - d);
-  const RowVectorXd cA = c * Acl;
-  MatrixXd M(n, n);
-  M.noalias() = Acl * Acl;
-  M.noalias() -= (2 / dbar) * b * cA;
-  const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  Eigen::EigenSolver<MatrixXd> es(M, false);
-  return detail::squared_candidates(es.eigenvalues(), VectorXd::Ones(n),
-                                    std::max(scale, Acl.norm()), imag_tol);
-}
+                                                      double imag_tol = 1e-6);
 
 /// \brief Margins of an already opened SISO loop (Eqs. (6.8)-(6.20)); see siso_margins.
 /// The nominal closed loop is \f$ A_{oc} + b (1 - d)^{-1} c \f$.
 /// \tparam S scalar (double or ase::dual)
 template <class S>
 SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) {
-  using MatrixXd = ase::detail::dependent<S, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<S, Eigen::VectorXd>;
-  using RowVectorXd = ase::detail::dependent<S, Eigen::RowVectorXd>;
   const char* where = "ase::margins::siso_margins";
   ASE_THROW_UNLESS(opt.imag_tol > 0 && opt.imag_tol < 1,
                    where << ": argument 'opt.imag_tol' must be in (0, 1); found " << opt.imag_tol);
@@ -641,9 +381,9 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     out.message = ol.message;
     return out;
   }
-  const MatrixXd A = detail::to_double(ol.A);
-  const VectorXd b = detail::to_double(ol.b);
-  const RowVectorXd c = detail::to_double(ol.c);
+  const Eigen::MatrixXd A = detail::to_double(ol.A);
+  const Eigen::VectorXd b = detail::to_double(ol.b);
+  const Eigen::RowVectorXd c = detail::to_double(ol.c);
   const double d = double(value_of(ol.d));
   if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test (statespace/closed_loop.hpp)
     out.status = Status::ill_posed;
@@ -652,7 +392,7 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     return out;
   }
   // nominal closed loop: multiplier k = 1
-  const MatrixXd Acl = A + b * c / (1 - d);
+  const Eigen::MatrixXd Acl = A + b * c / (1 - d);
   out.closed_loop_abscissa = spectral_abscissa(Acl);
   if (!(out.closed_loop_abscissa < 0)) {
     out.status = Status::unstable;
@@ -696,6 +436,9 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
       if (d != 0 && !(std::abs(r(x.omega) - d) > negligible)) continue;
       PhaseCrossover<S> p;
       p.status = x.status;
+      if (x.status != Status::ok)
+        p.message = "ase::margins::siso_margins: Newton on Im T(j omega) = 0 did not meet accept_tol "
+                    "near omega = " + std::to_string(x.omega);
       if constexpr (is_dual_v<S>) {
         // one Newton step in dual arithmetic on Im T(j omega) = 0 (implicit function)
         std::complex<double> T, dT;
@@ -746,6 +489,9 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
     for (const detail::Refined& x : detail::refine_all(r, false, cand, w_floor, opt, dropped)) {
       GainCrossover<S> g;
       g.status = x.status;
+      if (x.status != Status::ok)
+        g.message = "ase::margins::siso_margins: Newton on |T(j omega)| = 1 did not meet accept_tol "
+                    "near omega = " + std::to_string(x.omega);
       if constexpr (is_dual_v<S>) {
         // one Newton step in dual arithmetic on log|T(j omega)| = 0
         std::complex<double> T, dT;
@@ -808,14 +554,15 @@ SisoMargins<S> siso_margins(const StateSpace<S, NX, NU, NY>& vehicle,
 }  // namespace ase::margins
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
-#if ASE_INSTANTIATE_MARGINS_SISO
-#define ASE_INST_ template
-#elif ASE_COMPILED
-#define ASE_INST_ extern template
-#endif
+#define ASE_INSTANTIATION_UNIT ASE_INSTANTIATE_MARGINS_SISO
+#include "ase/core/instantiation.hpp"
 #ifdef ASE_INST_
 namespace ase::margins {
 ASE_INST_ SisoMargins<double> siso_margins<double>(const OpenLoop<double>&, const SisoOptions&);
 }  // namespace ase::margins
 #undef ASE_INST_
+#endif
+
+#if !ASE_COMPILED
+#include "ase/margins/siso-inl.hpp"
 #endif

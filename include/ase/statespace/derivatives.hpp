@@ -15,6 +15,7 @@
 /// partition A_p^(2) = -M̄⁻¹ Ã_p^(2)), so a derivative is carried as the n_h-row
 /// block ∂A_p^(2) and expanded where it enters.
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -238,6 +239,7 @@ struct ActuatorEffectiveness {
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   Mat G;                            ///< n_s x n_c DC gain from actuator commands to sensors
   Status status = Status::ok;       ///< singular if the reduced A_p (or M̄_ff) is singular
+  std::string message;              ///< which, when status != ok
   double rcond = 1.0;               ///< reciprocal condition estimate of the reduced A_p
   std::vector<Eigen::Index> kept;   ///< augmented-plant states kept (rigid ξ_r, ξ̇_r removed)
   std::vector<Eigen::Index> flexible_modes;  ///< modes kept
@@ -288,6 +290,7 @@ ActuatorEffectiveness<S> actuator_effectiveness(const AugmentedPlant<S, NH, NC, 
   e.Mff_lu.compute(Mff);
   if (!(detail::lu_rcond(e.Mff_lu) > 1e3 * constants<double>::epsilon())) {
     e.status = Status::singular;
+    e.message = "ase::actuator_effectiveness: the flexible-mode mass matrix M_ff is singular";
     e.rcond = 0.0;
     return e;
   }
@@ -308,6 +311,8 @@ ActuatorEffectiveness<S> actuator_effectiveness(const AugmentedPlant<S, NH, NC, 
   e.rcond = detail::lu_rcond(lu);
   if (!(e.rcond > 1e3 * constants<double>::epsilon())) {
     e.status = Status::singular;
+    e.message = "ase::actuator_effectiveness: the plant without its rigid-body modes has an eigenvalue "
+                "at 0 (rcond = " + std::to_string(e.rcond) + ")";
     return e;
   }
   e.X = lu.solve(Br);

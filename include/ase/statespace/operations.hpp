@@ -252,6 +252,7 @@ template <class S, int NU, int NY>
 struct DcGain {
   Eigen::Matrix<S, NY, NU> gain;  ///< G(0); meaningful only when status == ok
   Status status = Status::ok;     ///< singular if A has an eigenvalue at 0 (to round-off)
+  std::string message;            ///< why, when status != ok
   double rcond = 1.0;             ///< reciprocal condition estimate of A
 };
 
@@ -266,6 +267,7 @@ DcGain<S, NU, NY> dc_gain(const StateSpace<S, NX, NU, NY>& sys) {
   out.rcond = detail::lu_rcond(lu);
   if (!(out.rcond > 1e3 * constants<double>::epsilon())) {
     out.status = Status::singular;
+    out.message = "ase::dc_gain: A has an eigenvalue at 0 to round-off (rcond = " + std::to_string(out.rcond) + ")";
     return out;
   }
   if (sys.B.cols() > 0) out.gain -= sys.C * lu.solve(sys.B);  // no inputs: nothing to solve

@@ -1,0 +1,59 @@
+#pragma once
+/// \file sweep-inl.hpp
+/// \brief Definitions of <ase/flutter/sweep.hpp> (core/config.hpp, `ASE_INLINE`).
+
+#include <algorithm>
+#include <cmath>
+
+#include "ase/core/validate.hpp"
+#include "ase/flutter/sweep.hpp"
+
+namespace ase::flutter {
+
+ASE_INLINE Eigen::VectorXd sweep_velocities(const Eigen::VectorXd& major, int n_dev) {
+  const char* where = "ase::flutter::sweep_velocities";
+  ASE_THROW_UNLESS(major.size() >= 1,
+                   where << ": argument 'velocities' must hold at least one velocity; found none");
+  validate::finite(where, "velocities", major);
+  validate::strictly_increasing(where, "velocities", major);
+  ASE_THROW_UNLESS(major(0) > 0, where << ": argument 'velocities' must be positive; found V[0] = "
+                                       << major(0));
+  ASE_THROW_UNLESS(n_dev >= 1, where << ": argument 'n_dev' must be >= 1; found " << n_dev);
+  const Eigen::Index nv = major.size();
+  Eigen::VectorXd v((nv - 1) * n_dev + 1);
+  Eigen::Index c = 0;
+  for (Eigen::Index m = 0; m + 1 < nv; ++m)
+    for (int k = 1; k <= n_dev; ++k)
+      v(c++) = major(m) + (major(m + 1) - major(m)) / n_dev * (k - 1);
+  v(c) = major(nv - 1);
+  return v;
+}
+
+ASE_INLINE InitialInstability initial_instability(const FlutterSweep& s, const SweepOptions& o) {
+  InitialInstability r;
+  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
+  r.velocity = s.conditions[0].velocity;
+  double scale = 0;
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) scale = std::max(scale, std::abs(s.roots(i, 0)));
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
+    const std::complex<double> l = s.roots(i, 0);
+    // one of each conjugate pair; real roots (|Im| at round-off) all count
+    if (l.imag() < -o.real_tol * std::max(std::abs(l), 1.0)) continue;
+    if (!(std::abs(l) > o.zero_tol * scale) || !(l.real() > o.damping_tol * std::abs(l.imag()))) continue;
+    double from = 0.0;
+    for (const Crossing& c : s.crossings)
+      if (c.branch == i && !c.onset) {
+        from = c.speed();
+        break;
+      }
+    r.unstable = true;
+    r.branches.push_back(i);
+    r.roots.push_back(l);
+    r.stable_from.push_back(from);
+    if (from > 0) r.until = std::max(r.until, from);
+    else r.to_end = true;
+  }
+  return r;
+}
+
+}  // namespace ase::flutter

@@ -1,0 +1,2 @@
+// ase::compiled: the definitions of <ase/flutter/sensitivity.hpp>, compiled once.
+#include "ase/flutter/sensitivity-inl.hpp"
