@@ -441,7 +441,7 @@ void plot_gust_psd(const ase::analysis::GustResult& g, const std::string& model,
   svg::write(path, {p});
 }
 
-std::string plot_nyquist(const ase::margins::NyquistData& nd, const ase::analysis::MarginRequest& r,
+std::string plot_nyquist(const ase::margins::NyquistData& nd, const ase::margins::Request& r,
                          const std::string& path) {
   namespace svg = ase::io::svg;
   svg::Plot p;
@@ -548,7 +548,7 @@ int run(const Options& opt) {
     }
     for (size_t idx = 0; idx < r.margins.size(); ++idx) {
       if (!r.margins[idx].nyquist) continue;
-      const ase::analysis::MarginRequest& rq = r.margins[idx].request;
+      const ase::margins::Request& rq = r.margins[idx].request;
       info.plots.push_back(plot_nyquist(*r.margins[idx].nyquist, rq, opt.plots_dir + "/nyquist-" + std::to_string(idx) + ".svg"));
     }
     write_root_loci_csv(r, opt.plots_dir, info.plots);

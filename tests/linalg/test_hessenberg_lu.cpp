@@ -136,7 +136,8 @@ TEST_CASE("HessenbergLU: a complex shift on an eigenvalue gives the eigenvector 
   const cd lambda = es.eigenvalues()(j);
   REQUIRE(std::abs(lambda.imag()) > 0.1);
   const ase::linalg::HessenbergLU lu(H, lambda);
-  CHECK(lu.singular());
+  // a computed eigenvalue: H - lambda I is singular to within the eigenvalue's error
+  CHECK(lu.min_pivot() < 1e-10 * lu.scale());
   Eigen::VectorXcd y = Eigen::VectorXcd::Ones(12);
   lu.solve_in_place(y);
   REQUIRE(y.allFinite());

@@ -84,9 +84,6 @@ using ase::ControlElement;
 /// \brief A structural design variable v (modal/design_variable.hpp).
 using DesignVariable = modal::DesignVariable;
 
-/// \brief A margin request: the loop opened at gain (i, j) (SISO), or every loop at once
-/// (MIMO singular-value margins (6.36)-(6.37)), at one velocity.
-using MarginRequest = margins::Request;  ///< margins/request.hpp
 
 /// \brief A continuous-gust request (ch. 7): gust/request.hpp.
 using GustRequest = gust::Request;
@@ -115,7 +112,7 @@ struct Problem {
   double mach = 0.0;
   double required_flutter_velocity = 0.0;  ///< 0: no requirement
   FlutterValidation validation;
-  std::vector<MarginRequest> margins;
+  std::vector<margins::Request> margins;
   std::optional<GustRequest> gust;
   std::vector<DesignVariable> design_variables;
 };
@@ -256,7 +253,7 @@ struct FlutterResult {
 
 /// \brief One margin request's result.
 struct MarginResult {
-  MarginRequest request;
+  margins::Request request;
   Status status = Status::ok;
   std::string message;
   std::optional<margins::SisoMargins<double>> siso;  ///< SISO request
@@ -1398,7 +1395,7 @@ inline double analysis_band(const Problem& p, const AnalysisOptions& opt) {
   const double w = 1.5 * highest_natural_frequency(p.structure), b = p.table.semichord;
   double k = 0.0;
   if (opt.margins)
-    for (const MarginRequest& r : p.margins)
+    for (const margins::Request& r : p.margins)
       if (r.velocity > 0) k = std::max(k, w * b / r.velocity);
   if (opt.gust && p.gust && p.gust->velocity > 0) k = std::max(k, w * b / p.gust->velocity);
   return k;
@@ -1667,7 +1664,7 @@ AnalysisResult analyze(const Problem& p, const AnalysisOptions& opt, const Progr
     res.has_margins = true;
     detail::Stage bar(progress, "margins", long(p.margins.size()));
     int idx = 0;
-    for (const MarginRequest& r : p.margins) {
+    for (const margins::Request& r : p.margins) {
       const StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
       const Eigen::Index nc = Eigen::Index(p.actuators.size());
       StateSpace<double> vu;

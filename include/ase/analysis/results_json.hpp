@@ -425,7 +425,7 @@ inline json point_json(const margins::MimoPointMargins& p) {
 }
 
 inline json margin_json(const MarginResult& mr) {
-  const MarginRequest& r = mr.request;
+  const margins::Request& r = mr.request;
   if (mr.mimo) {
     const margins::MimoMargins& mm = *mr.mimo;
     json one = {{"type", "mimo"},

@@ -76,9 +76,6 @@ using ActuatorSpec [[deprecated("use ase::Actuator (core/actuator.hpp)")]] = ase
 /// now ase::ControlElement (statespace/control.hpp). Kept one release as an alias.
 using ControlElementSpec [[deprecated("use ase::ControlElement (statespace/control.hpp)")]] = ase::ControlElement;
 
-/// \brief A margin request ("margins" entries): the library's margins::Request
-/// (margins/request.hpp).
-using MarginRequest = margins::Request;
 
 /// \brief The former io copy of the gust request ("gust"), now the library's gust::Request
 /// (gust/request.hpp); its members `model` and `rms` are gust::Request::filter and sigma.
@@ -112,7 +109,7 @@ struct ModelSpec {
   double mach = 0.0;
   double required_flutter_velocity = 0.0;  ///< 0: no requirement
   flutter::ValidationSettings validation;        ///< flutter.validation (on by default)
-  std::vector<MarginRequest> margins;
+  std::vector<margins::Request> margins;
   std::optional<gust::Request> gust;
   std::set<std::string> analyses;  ///< subset of fit, flutter, margins, gust (empty: all that apply)
   // ---- diagnostics ----------------------------------------------------------
@@ -1103,7 +1100,7 @@ ModelSpec parse_model(const std::string& text, const std::string& directory = ""
     if (!mr.empty() && m.gains.size() == 0) fail(o.sub("margins"), "margin requests need \"gains\"");
     for (size_t i = 0; i < mr.size(); ++i) {
       Obj d(mr[i], o.sub("margins") + "[" + std::to_string(i) + "]");
-      MarginRequest r;
+      margins::Request r;
       if (d.has("type")) r.mimo = string(d.at("type"), d.sub("type"), {"siso", "mimo"}) == "mimo";
       if (r.mimo) {
         if (d.has("gain"))

@@ -1,7 +1,8 @@
 #pragma once
 /// \file request.hpp
-/// \brief Which stability margins an analysis is asked for: one type for the model-file
-/// reader (io::ModelSpec::margins) and the analysis pipeline (analysis::MarginRequest).
+/// \brief Which stability margins an analysis is asked for: one type, one name, for the
+/// model-file reader (io::ModelSpec::margins) and the analysis pipeline
+/// (analysis::Problem::margins); Python's `ase.MarginRequest`.
 
 #include <Eigen/Core>
 
