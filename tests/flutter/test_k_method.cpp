@@ -64,6 +64,16 @@ double pk_flutter_speed(const ase::models::ModelData& m, double Vlo, double Vhi,
   return 0.5 * (Vlo + Vhi);
 }
 
+// The 3-DOF typical section with a structural flap.
+ase::models::ModelData flap_section() {
+  TypicalSectionParams p;
+  p.flap = FlapKind::structural;
+  p.omega_beta_ratio = 1.5;
+  p.x_beta = 0.02;
+  p.r_beta2 = 0.01;
+  return ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
+}
+
 }  // namespace test_k_method
 
 using test_k_method::pk_flutter_speed;
@@ -134,13 +144,7 @@ TEST_CASE("k_method: viscous structural damping raises the flutter speed; p-k ag
 
 TEST_CASE("k_method: 3-DOF section with a structural flap, cross-checked by p-k",
           "[flutter][k_method]") {
-  TypicalSectionParams p;
-  p.flap = FlapKind::structural;
-  p.omega_beta_ratio = 1.5;
-  p.x_beta = 0.02;
-  p.r_beta2 = 0.01;
-  const Eigen::VectorXd k = Eigen::VectorXd::LinSpaced(2, 0.0, 1.0);
-  const auto m = ase::models::typical_section(p, k);
+  const auto m = test_k_method::flap_section();
   const auto r = ase::flutter::k_method(m);
   INFO(r.message);
   REQUIRE(r.status == ase::Status::ok);
@@ -244,12 +248,7 @@ TEST_CASE("k_method: on badly scaled coordinates (cond(F) ~ 1e12) the SVD keeps 
           "[flutter][k_method]") {
   // the 3-DOF section in coordinates x = S x' with S = diag(1, 1e-3, 1e3): the same flutter
   // problem (M' = S M S, ..., Q' = S Q S), its flutter matrix F' = S F S ill-conditioned
-  TypicalSectionParams p;
-  p.flap = FlapKind::structural;
-  p.omega_beta_ratio = 1.5;
-  p.x_beta = 0.02;
-  p.r_beta2 = 0.01;
-  const auto m = ase::models::typical_section(p, Eigen::VectorXd::LinSpaced(2, 0.0, 1.0));
+  const auto m = test_k_method::flap_section();
   const ase::flutter::KMethodResult r = ase::flutter::k_method(m);
   REQUIRE(r.status == ase::Status::ok);
   const Eigen::Vector3d sd(1.0, 1e-3, 1e3);
