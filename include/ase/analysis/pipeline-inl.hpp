@@ -335,7 +335,7 @@ ASE_INLINE std::vector<MarginResult> margin_stage(const Problem& p, const Analys
   std::vector<MarginResult> out;
   Stage bar(progress, "margins", long(p.margins.size()));
   int idx = 0;
-  for (const MarginRequest& r : p.margins) {
+  for (const margins::Request& r : p.margins) {
     const StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
     const Eigen::Index nc = Eigen::Index(p.actuators.size());
     StateSpace<double> vu;

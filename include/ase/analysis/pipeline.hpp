@@ -58,7 +58,7 @@ inline double analysis_band(const Problem& p, const AnalysisOptions& opt) {
   const double w = 1.5 * highest_natural_frequency(p.structure), b = p.table.semichord;
   double k = 0.0;
   if (opt.margins)
-    for (const MarginRequest& r : p.margins)
+    for (const margins::Request& r : p.margins)
       if (r.velocity > 0) k = std::max(k, w * b / r.velocity);
   if (opt.gust && p.gust && p.gust->velocity > 0) k = std::max(k, w * b / p.gust->velocity);
   return k;

@@ -59,10 +59,6 @@ using ase::ControlElement;
 /// \brief A structural design variable v (modal/design_variable.hpp).
 using DesignVariable = modal::DesignVariable;
 
-/// \brief A margin request: the loop opened at gain (i, j) (SISO), or every loop at once
-/// (MIMO singular-value margins (6.36)-(6.37)), at one velocity.
-using MarginRequest = margins::Request;  ///< margins/request.hpp
-
 /// \brief A continuous-gust request (ch. 7): gust/request.hpp.
 using GustRequest = gust::Request;
 
@@ -90,7 +86,7 @@ struct Problem {
   double mach = 0.0;
   double required_flutter_velocity = 0.0;  ///< 0: no requirement
   FlutterValidation validation;
-  std::vector<MarginRequest> margins;
+  std::vector<margins::Request> margins;
   std::optional<GustRequest> gust;
   std::vector<DesignVariable> design_variables;
   // ---- what the model file says besides the analysis data (io::read_model) ----

@@ -141,7 +141,7 @@ struct FlutterResult {
 
 /// \brief One margin request's result.
 struct MarginResult {
-  MarginRequest request;
+  margins::Request request;
   Status status = Status::ok;
   std::string message;
   std::optional<margins::SisoMargins<double>> siso;  ///< SISO request

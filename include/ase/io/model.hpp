@@ -51,10 +51,6 @@
 
 namespace ase::io {
 
-/// \brief A margin request ("margins" entries): the library's margins::Request
-/// (margins/request.hpp).
-using MarginRequest = margins::Request;
-
 /// \brief Limits of the model reader (docs/model-format.md, "Limits"). A model
 /// beyond one is refused with a message that names the limit.
 struct ModelLimits {
@@ -1032,7 +1028,7 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
     if (!mr.empty() && m.gains.size() == 0) fail(o.sub("margins"), "margin requests need \"gains\"");
     for (size_t i = 0; i < mr.size(); ++i) {
       Obj d(mr[i], o.sub("margins") + "[" + std::to_string(i) + "]");
-      MarginRequest r;
+      margins::Request r;
       if (d.has("type")) r.mimo = string(d.at("type"), d.sub("type"), {"siso", "mimo"}) == "mimo";
       if (r.mimo) {
         if (d.has("gain"))

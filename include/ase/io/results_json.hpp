@@ -346,7 +346,7 @@ inline json point_json(const margins::MimoPointMargins& p) {
 }
 
 inline json margin_json(const analysis::MarginResult& mr) {
-  const analysis::MarginRequest& r = mr.request;
+  const margins::Request& r = mr.request;
   if (mr.mimo) {
     const margins::MimoMargins& mm = *mr.mimo;
     json one = {{"type", "mimo"},
