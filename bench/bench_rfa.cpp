@@ -33,7 +33,7 @@ struct Problem {
   ase::AeroTable table;
   Eigen::VectorXd roots;
   std::vector<Eigen::MatrixXd> W;
-  rfa::detail::ConstraintGrid grid;
+  rfa::ConstraintGrid grid;
 };
 
 Problem make_problem(Eigen::Index nh, Eigen::Index nl) {
@@ -51,7 +51,7 @@ Problem make_problem(Eigen::Index nh, Eigen::Index nl) {
   p.roots = rfa::default_roots(nl, k.maxCoeff());
   p.W = rfa::UniformWeighting{}.weights(p.table);
   rfa::ConstraintOptions co;
-  p.grid = rfa::detail::resolve_constraints("bench", p.table, rfa::TermConstraint{}, co);
+  p.grid = rfa::resolve_constraints("bench", p.table, rfa::TermConstraint{}, co);
   return p;
 }
 

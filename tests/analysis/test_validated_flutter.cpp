@@ -265,12 +265,7 @@ TEST_CASE("validated_flutter: switched off it is the plain pipeline; spurious on
   CHECK(matched == int(on.pk.crossings.size()) - int(missed.size()));
 }
 
-// the deprecated rfa::FitOptions members are set on purpose here (their old meaning holds)
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-TEST_CASE("validated_flutter: the minimum-state options reach the fits; the deprecated ones too; both conflict",
+TEST_CASE("validated_flutter: the minimum-state options reach the fits",
           "[analysis][options]") {
   // the free-free wing: its minimum-state fit does not converge in 50 iterations, so an
   // iteration limit shows in the fit
@@ -288,22 +283,7 @@ TEST_CASE("validated_flutter: the minimum-state options reach the fits; the depr
   const ase::rfa::FitResult<double> by_hand = ase::rfa::fit_minimum_state(m.table, 4, {}, ms);
   CHECK((three.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
   CHECK(ase::rfa::fit_minimum_state(m.table, 4).iterations > 3);  // the limit made the difference
-  // the deprecated member alone: the same fit
-  an::ValidatedFlutterOptions old;
-  old.validate = false;
-  old.fit.max_iterations = 3;
-  const an::ValidatedFlutterResult three_old = an::validated_flutter(m.structure, m.table, sw, old);
-  CHECK(three_old.fit.iterations == 3);
-  CHECK((three_old.fit.approximation.E - by_hand.approximation.E).norm() == 0.0);
-  // both, different: invalid_input naming both, before any work
-  old.minimum_state.max_iterations = 2;
-  REQUIRE_THROWS_WITH(an::validated_flutter(m.structure, m.table, sw, old),
-                      ASE_CONTAINS("ase::analysis::validated_flutter: arguments 'FitOptions::max_iterations' "
-                                   "(deprecated) and 'MinimumStateOptions::max_iterations'"));
 }
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of p-k", "[analysis][data]") {
   ase_test::BahWing bah;

@@ -41,7 +41,7 @@ TEST_CASE("constraints: resolution with column and term overrides", "[constraint
   rfa::TermConstraint def;
   def.steady = true;
   def.imag = rfa::ImagRule::match;  // kg = 0 -> smallest nonzero k
-  const rfa::detail::ConstraintGrid g = rfa::detail::resolve_constraints("test", t, def, o);
+  const rfa::ConstraintGrid g = rfa::resolve_constraints("test", t, def, o);
   CHECK(g(0, 0).steady);
   CHECK(g(0, 0).lg == 1);
   CHECK(g(0, 0).kg == 0.1);
@@ -53,22 +53,22 @@ TEST_CASE("constraints: resolution with column and term overrides", "[constraint
   CHECK(g(2, 3).real == rfa::RealRule::zero);
   CHECK(g.free_locals(0, 0) == 1);  // A2 only
   o.gust_A2_zero = false;
-  CHECK(rfa::detail::resolve_constraints("test", t, def, o)(0, 3).real == rfa::RealRule::free);
+  CHECK(rfa::resolve_constraints("test", t, def, o)(0, 3).real == rfa::RealRule::free);
 }
 
 TEST_CASE("constraints: bad input", "[constraints][input]") {
   rfa::ConstraintOptions o;
   rfa::TermConstraint def;
   def.steady = true;
-  REQUIRE_THROWS_WITH(rfa::detail::resolve_constraints("f", small_table(false), def, o),
+  REQUIRE_THROWS_WITH(rfa::resolve_constraints("f", small_table(false), def, o),
                       ASE_CONTAINS("f: argument 'table.k' must contain k = 0 (or a lowest k <= steady_k_max = 0.01) because the steady constraint (3.17) is applied to term (0, 0); found k[0] = 0.05"));
   def = rfa::TermConstraint{};
   def.real = rfa::RealRule::match;
   def.kf = 0.5;
-  REQUIRE_THROWS_WITH(rfa::detail::resolve_constraints("f", small_table(), def, o),
+  REQUIRE_THROWS_WITH(rfa::resolve_constraints("f", small_table(), def, o),
                       ASE_CONTAINS("argument 'kf' must be a nonzero tabulated reduced frequency (Eq. 3.20) for term (0, 0); found 0.5"));
   def = rfa::TermConstraint{};
   o.terms[{3, 0}] = def;
-  REQUIRE_THROWS_WITH(rfa::detail::resolve_constraints("f", small_table(), def, o),
+  REQUIRE_THROWS_WITH(rfa::resolve_constraints("f", small_table(), def, o),
                       ASE_CONTAINS("argument 'constraints.terms (row index)' must be in [0, 3); found 3"));
 }

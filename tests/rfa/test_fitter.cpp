@@ -188,8 +188,13 @@ TEST_CASE("fitter: the default constraint set is a compile-time policy or a run-
   static_assert(!rfa::detail::is_term_policy<int>::value, "int is not");
   static_assert(rfa::detail::is_fit_method<rfa::Roger, double>::value &&
                     rfa::detail::is_fit_method<rfa::MinimumState<4>, double>::value &&
+                    rfa::detail::is_fit_method<rfa::AnyMethod, double>::value &&
                     !rfa::detail::is_fit_method<rfa::UniformWeighting, double>::value,
-                "Roger and MinimumState are fit methods, a weighting is not");
+                "Roger, MinimumState and AnyMethod are fit methods, a weighting is not");
+  static_assert(rfa::detail::is_constraint_policy<rfa::Constraints<rfa::SteadyMatch>>::value &&
+                    rfa::detail::is_constraint_policy<rfa::AnyConstraints>::value &&
+                    !rfa::detail::is_constraint_policy<rfa::SteadyMatch>::value,
+                "Constraints<...> are constraint policies, a term policy is not");
   const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
   const Eigen::VectorXd g = rfa::default_roots(4, t.k.maxCoeff());
   rfa::FitOptions o;
@@ -333,9 +338,8 @@ TEST_CASE("fitter: numerical trouble is a status, not an exception", "[fitter][s
 
 TEST_CASE("fitter: a method carries its own options", "[fitter][options]") {
   static_assert(std::is_same_v<rfa::MinimumState<>::Options, rfa::MinimumStateOptions> &&
-                    std::is_same_v<rfa::MinimumState<4>::Options, rfa::MinimumStateOptions> &&
-                    std::is_same_v<rfa::Roger::Options, rfa::RogerOptions>,
-                "each method names its options type");
+                    std::is_same_v<rfa::MinimumState<4>::Options, rfa::MinimumStateOptions>,
+                "the minimum-state method names its options type");
   const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
   const Eigen::VectorXd g = rfa::default_roots(4, 1.5);
   rfa::FitOptions o;
@@ -383,100 +387,6 @@ TEST_CASE("fitter: a method carries its own options", "[fitter][options]") {
   CHECK(ra.approximation.E == rb.approximation.E);
   CHECK(ra.error == rb.error);
 }
-
-// The deprecated FitOptions members (issue 15): compiled here without the deprecation
-// warning, because using them is the point of this test.
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-TEST_CASE("fitter: the deprecated FitOptions members keep their meaning; set with the method's, they conflict",
-          "[fitter][options]") {
-  const ase::AeroTable t = perturbed(test_fitter::make(models::SyntheticForm::minimum_state).table, 0.1);
-  const Eigen::VectorXd g = rfa::default_roots(4, 1.5);
-  rfa::FitOptions old;
-  old.roots = g;
-  old.max_iterations = 1;
-  old.tolerance = 1e-15;
-  int called = 0;
-  old.on_iteration = [&](int, double) { ++called; };
-  rfa::MinimumStateOptions ms;
-  ms.max_iterations = 1;
-  ms.tolerance = 1e-15;
-  rfa::FitOptions shared;
-  shared.roots = g;
-  const rfa::FitResult<double> by_method = rfa::Fitter<double>(shared, rfa::MinimumState<>(ms)).fit(t);
-  SECTION("the old members alone: the same fit as the method's options") {
-    const rfa::Fitter<double> f(old);
-    CHECK(f.method().options.max_iterations == 1);  // moved into the method
-    CHECK(f.method().options.tolerance == 1e-15);
-    CHECK(f.options().max_iterations == 50);  // and left the shared options
-    CHECK(!f.options().on_iteration);
-    const rfa::FitResult<double> r = f.fit(t);
-    CHECK(r.status == ase::Status::not_converged);
-    CHECK(r.iterations == 1);
-    CHECK(called == 1);
-    CHECK(r.history == by_method.history);
-    CHECK(r.approximation.D == by_method.approximation.D);
-    // the free functions and a fixed lag count take the same path
-    const rfa::FitResult<double> rf = rfa::fit_minimum_state(t, g, old);
-    CHECK(rf.history == by_method.history);
-    CHECK(rfa::Fitter<double, rfa::MinimumState<4>>(old).fit(t).history ==
-          rfa::Fitter<double, rfa::MinimumState<4>>(shared, rfa::MinimumState<4>(ms)).fit(t).history);
-    // the old dense solver: same history as the method's dense solver
-    old.solver = rfa::Solver::dense;
-    ms.solver = rfa::Solver::dense;
-    CHECK(rfa::fit_minimum_state(t, g, old).history == rfa::fit_minimum_state(t, g, shared, ms).history);
-    // Roger ignores them, as before
-    CHECK(rfa::Fitter<double, rfa::Roger>(old).fit(t).error == rfa::Fitter<double, rfa::Roger>(shared).fit(t).error);
-  }
-  SECTION("an old member and the method's left at its default: the old one is used") {
-    rfa::MinimumStateOptions other;
-    other.solver = rfa::Solver::dense;  // a different member, no conflict
-    const rfa::Fitter<double> f(old, rfa::MinimumState<>(other));
-    CHECK(f.method().options.max_iterations == 1);
-    CHECK(f.method().options.solver == rfa::Solver::dense);
-    CHECK(f.fit(t).iterations == 1);
-  }
-  SECTION("both set to the same value: no conflict") {
-    old.on_iteration = nullptr;
-    CHECK(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)).fit(t).history == by_method.history);
-  }
-  SECTION("both set and different: invalid_input naming both") {
-    old.on_iteration = nullptr;
-    ms.max_iterations = 3;
-    REQUIRE_THROWS_AS(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)), ase::invalid_input);
-    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
-                        ASE_CONTAINS("ase::rfa::Fitter: arguments 'FitOptions::max_iterations' (deprecated) and "
-                                     "'MinimumStateOptions::max_iterations' (the method's options) are both set "
-                                     "and differ") &&
-                            ASE_CONTAINS("found 1 and 3"));
-    REQUIRE_THROWS_WITH(rfa::fit_minimum_state(t, g, old, ms), ASE_CONTAINS("'FitOptions::max_iterations'"));
-    ms.max_iterations = 1;
-    ms.tolerance = 1e-6;
-    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
-                        ASE_CONTAINS("'FitOptions::tolerance' (deprecated) and 'MinimumStateOptions::tolerance'"));
-    ms.tolerance = 1e-15;
-    old.solver = rfa::Solver::dense;
-    ms.solver = rfa::Solver::reduced;
-    REQUIRE_NOTHROW(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)));  // reduced is the default: old wins
-    old.solver = rfa::Solver::reduced;
-    old.initial_D = Eigen::MatrixXd::Identity(3, 4);
-    ms.initial_D = Eigen::MatrixXd::Ones(3, 4);
-    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
-                        ASE_CONTAINS("'FitOptions::initial_D' (deprecated) and 'MinimumStateOptions::initial_D'") &&
-                            ASE_CONTAINS("found 3 x 4 matrix and 3 x 4 matrix with other entries"));
-    ms.initial_D = old.initial_D;
-    REQUIRE_NOTHROW(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)));
-    old.on_iteration = [](int, double) {};
-    ms.on_iteration = [](int, double) {};
-    REQUIRE_THROWS_WITH(rfa::Fitter<double>(old, rfa::MinimumState<>(ms)),
-                        ASE_CONTAINS("'FitOptions::on_iteration' (deprecated) and 'MinimumStateOptions::on_iteration'"));
-  }
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 #include <ase/models/typical_section.hpp>
 
@@ -557,7 +467,7 @@ struct State {
 // `cache`: -1 no cache, otherwise the number of cached terms
 template <int NL>
 State run(const ase::AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
-          const rfa::detail::ConstraintGrid& g, const Eigen::VectorXd& roots, rfa::Solver s,
+          const rfa::ConstraintGrid& g, const Eigen::VectorXd& roots, rfa::Solver s,
           Eigen::Index cache) {
   const Eigen::Matrix<double, NL, 1> r = roots;
   rfa::detail::TermSolver<double, NL> ts(t, W, g, r);
@@ -592,7 +502,7 @@ TEST_CASE("fitter: cached per-term blocks of the reduced solve equal rebuilt blo
   co.default_set = rfa::TermConstraint{true, rfa::ImagRule::free, 0.0, rfa::RealRule::free, 0.0};
   co.columns[1] = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::match, t.k(9)};
   co.terms[{2, 3}] = rfa::TermConstraint{false, rfa::ImagRule::zero, 0.0, rfa::RealRule::zero, 0.0};
-  const rfa::detail::ConstraintGrid g = rfa::detail::resolve_constraints("test", t, rfa::TermConstraint{}, co);
+  const rfa::ConstraintGrid g = rfa::resolve_constraints("test", t, rfa::TermConstraint{}, co);
   const Eigen::VectorXd roots = rfa::default_roots(4, t.k.maxCoeff());
   const Eigen::Index nterms = t.nh * t.cols();
   const State dense = run<Eigen::Dynamic>(t, W, g, roots, rfa::Solver::dense, -1);

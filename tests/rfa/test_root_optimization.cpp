@@ -37,8 +37,8 @@ TEST_CASE("root optimization: envelope gradient equals central differences of th
   o.constraints.kf = t.k(9);
   o.constraints.default_set = rfa::TermConstraint{true, rfa::ImagRule::match, 0.0, rfa::RealRule::match, t.k(9)};
   const std::vector<Eigen::MatrixXd> W = rfa::UniformWeighting{}.weights(t);
-  const rfa::detail::ConstraintGrid grid =
-      rfa::detail::resolve_constraints("test", t, rfa::TermConstraint{}, o.constraints);
+  const rfa::ConstraintGrid grid =
+      rfa::resolve_constraints("test", t, rfa::TermConstraint{}, o.constraints);
   auto check_method = [&](auto method, bool roger) {
     std::vector<Eigen::Index> root_of;
     for (Eigen::Index s = 0; s < (roger ? 3 * t.nh : 3); ++s) root_of.push_back(roger ? s / t.nh : s);

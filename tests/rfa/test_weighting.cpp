@@ -167,32 +167,6 @@ TEST_CASE("weighting: physical weighting bad input", "[weighting][input]") {
   REQUIRE_THROWS_WITH(ase::Actuator::from_poles(-1, 2, 0.5), ASE_CONTAINS("argument 'p' must be positive"));
 }
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
-#endif
-TEST_CASE("weighting: the deprecated rfa::ThirdOrderActuator converts to ase::Actuator, same weights", "[weighting]") {
-  const ase::AeroTable t = two_mode_table();
-  const rfa::ThirdOrderActuator old = rfa::ThirdOrderActuator::from_poles(20.0, 30.0, 0.7);
-  const ase::Actuator now = ase::Actuator::from_poles(20.0, 30.0, 0.7);
-  // the opposite coefficient order: old {a0, a1 (s), a2 (s^2)}, Eq. (4.10) {a1 (s^2), a2 (s), a3}
-  CHECK(old.a2 == now.a1);
-  CHECK(old.a1 == now.a2);
-  CHECK(old.a0 == now.a3);
-  CHECK(now.a1 == 20.0 + 2 * 0.7 * 30.0);
-  CHECK(now.a3 == 20.0 * 900.0);
-  for (const double w : {0.3, 7.0, 45.0}) CHECK(old(cd(0, w)) == now(cd(0, w)));
-  rfa::PhysicalWeighting a = two_mode_weighting(), b = two_mode_weighting();
-  a.actuator = old;  // the old spelling still compiles
-  b.actuator = now;
-  const std::vector<Eigen::MatrixXd> wa = a.weights(t), wb = b.weights(t);
-  REQUIRE(wa.size() == wb.size());
-  for (std::size_t l = 0; l < wa.size(); ++l) CHECK(wa[l] == wb[l]);
-}
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-
 namespace test_weighting {
 /// Free-free strip wing (rigid plunge/pitch, omega = 0, K singular) with two modes
 /// without aerodynamic coupling (their Q rows/columns are ~1e-16 round-off), Q at 15 k

@@ -1,27 +1,19 @@
 #pragma once
 // The minimum-state fit as a fixture of the modules that only need a fitted
 // approximation as input (margins, statespace, flutter, gust): compiled once, in
-// tests/support/rfa_fit.cpp, instead of once per test module (the fit's
-// instantiation is about a fifth of such a module's compile; issue 14). The fit
-// itself is tested in tests/rfa, which calls ase::rfa directly.
+// tests/support/rfa_fit.cpp, also when the suite is built header-only (ASE_TEST_COMPILED
+// off). The fit itself is tested in tests/rfa, which calls ase::rfa directly.
 #include <Eigen/Core>
 
 #include "ase/rfa/fitter.hpp"
 
 namespace ase_test {
 
-/// ase::rfa::fit_minimum_state(table, lag_count, o), compiled in rfa_fit.cpp.
+/// ase::rfa::fit_minimum_state(table, lag_count, o, ms), compiled in rfa_fit.cpp.
 ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, Eigen::Index lag_count,
-                                              ase::rfa::FitOptions o = {});
-/// ase::rfa::fit_minimum_state(table, roots, o), compiled in rfa_fit.cpp.
+                                              ase::rfa::FitOptions o = {}, ase::rfa::MinimumStateOptions ms = {});
+/// ase::rfa::fit_minimum_state(table, roots, o, ms), compiled in rfa_fit.cpp.
 ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, const Eigen::VectorXd& roots,
-                                              ase::rfa::FitOptions o = {});
-
-/// ase::rfa::fit_minimum_state(table, lag_count, o, ms): the method's options `ms`.
-ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, Eigen::Index lag_count,
-                                              ase::rfa::FitOptions o, ase::rfa::MinimumStateOptions ms);
-/// ase::rfa::fit_minimum_state(table, roots, o, ms): the method's options `ms`.
-ase::rfa::FitResult<double> fit_minimum_state(const ase::AeroTable& table, const Eigen::VectorXd& roots,
-                                              ase::rfa::FitOptions o, ase::rfa::MinimumStateOptions ms);
+                                              ase::rfa::FitOptions o = {}, ase::rfa::MinimumStateOptions ms = {});
 
 }  // namespace ase_test

@@ -84,8 +84,7 @@ struct ValidatedFlutterOptions {
   rfa::PhysicalWeighting physical;
   double design_fraction = 0.9;  ///< V_d / V_f of the default design velocity
   /// Base fit options: constraints for the columns that are not Q_hh, fit_loads. With
-  /// validate = false also lag_count / roots. (Its deprecated minimum-state members
-  /// still reach the fits, merged into `minimum_state` by the rule of rfa::FitOptions.)
+  /// validate = false also lag_count / roots.
   rfa::FitOptions fit;
   /// Options of the minimum-state method of every fit: iteration limit, tolerance, ...
   rfa::MinimumStateOptions minimum_state;
@@ -561,11 +560,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   plant_options.names = false;
   plant_options.apply_psi = false;
 
-  // the minimum-state method with its options (the deprecated members of options.fit
-  // merged in, ase::invalid_input when both are set and differ)
-  const rfa::MinimumState<> ms =
-      rfa::detail::with_deprecated_options(where, rfa::MinimumState<>(options.minimum_state), options.fit);
-  const rfa::FitOptions shared = rfa::detail::without_deprecated(options.fit);  // they are in ms now
+  const rfa::MinimumState<> ms(options.minimum_state);  // the minimum-state method with its options
+  const rfa::FitOptions& shared = options.fit;
   ValidatedFlutterResult res;
   res.table = table;
   auto sweep_of = [&](const rfa::FitResult<double>& fit) {

@@ -7,9 +7,7 @@
 /// Eqs. (4.11)-(4.15)) and the physical weights of the control columns (rfa,
 /// Eq. (3.34)) both take it, so it lives in core (no module includes a later one,
 /// ctest `layering`). The coefficient order is the manual's Eq. (4.10): `a1` is the
-/// coefficient of s², `a2` of s, `a3` the constant term. The former
-/// rfa::ThirdOrderActuator {a0, a1, a2} (the opposite order) converts to it and is
-/// deprecated (rfa/weighting.hpp).
+/// coefficient of s², `a2` of s, `a3` the constant term.
 
 #include <cmath>
 #include <complex>

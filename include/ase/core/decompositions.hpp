@@ -67,6 +67,8 @@ ASE_INST_ class HouseholderQR<MatrixXd>;
 ASE_INST_ class ColPivHouseholderQR<MatrixXd>;
 ASE_INST_ ColPivHouseholderQR<MatrixXd>& ColPivHouseholderQR<MatrixXd>::compute<MatrixXd>(const EigenBase<MatrixXd>&);
 ASE_INST_ class JacobiSVD<MatrixXcd, NoQRPreconditioner>;
+ASE_INST_ class JacobiSVD<MatrixXd>;
+ASE_INST_ class CompleteOrthogonalDecomposition<MatrixXd>;
 }  // namespace Eigen
 #undef ASE_INST_
 #endif

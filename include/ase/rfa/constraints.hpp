@@ -13,6 +13,7 @@
 /// - real part: free, \f$A_{2ij} = 0\f$ (3.21), or match at a tabulated
 ///   \f$k_f\f$ (3.20).
 
+#include <complex>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -24,7 +25,9 @@
 #include <Eigen/Core>
 
 #include "ase/core/aero_table.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
+#include "ase/core/validate.hpp"
 
 namespace ase::rfa {
 
@@ -97,22 +100,121 @@ template <class P, class = void>
 struct is_term_policy : std::false_type {};
 template <class P>
 struct is_term_policy<P, std::void_t<decltype(P::apply(std::declval<TermConstraint&>()))>> : std::true_type {};
-/// Whether a constraint policy fixes the default set at compile time (its
-/// `fixes_default_set`; a user policy without that member does not).
-template <class P, class = void>
-struct fixes_default_set : std::false_type {};
-template <class P>
-struct fixes_default_set<P, std::void_t<decltype(P::fixes_default_set)>>
-    : std::bool_constant<bool(P::fixes_default_set)> {};
 }  // namespace detail
+
+/// \brief A term constraint with its match frequencies resolved to table indices: the rule
+/// that imposes itself on the term's equations (impose) and recovers the coefficients it
+/// removed (recover).
+struct ResolvedConstraint {
+  bool steady = false;
+  ImagRule imag = ImagRule::free;
+  RealRule real = RealRule::free;
+  Eigen::Index lg = -1, lf = -1;  ///< table indices of k_g, k_f
+  double kg = 0.0, kf = 0.0;
+
+  /// Unknowns among (A0, A1, A2) the rule leaves free.
+  int free_locals() const noexcept {
+    return int(!steady) + int(imag == ImagRule::free) + int(real == RealRule::free);
+  }
+  /// Whether the real (imaginary) equation of the term at table index l carries information:
+  /// not the constraint itself (k_0 of the steady match, k_f of a real match; k = 0, k_g of
+  /// an imaginary match).
+  bool real_equation(Eigen::Index l) const {
+    return !(steady && l == 0) && !(real == RealRule::match && l == lf);
+  }
+  bool imag_equation(const AeroTable& t, Eigen::Index l) const {
+    return t.k(l) != 0.0 && !(imag == ImagRule::match && l == lg);
+  }
+
+  /// \brief The equations (3.5)-(3.6) of term (i, j) at table index l with the rule imposed,
+  /// Eqs. (3.22)-(3.28): real \f$c_{A0} A_0 + c_{A2} A_2 + (d \circ u_R)^T x = b_R\f$, imaginary
+  /// \f$c_{A1} A_1 + (d \circ u_I)^T x = b_I\f$, x the lag unknowns with partner vector d.
+  /// \param K \f$1 / (k_\ell^2 + r_n^2)\f$, nk x n; \param r the n lag roots
+  template <class Scalar, int N>
+  void impose(const AeroTable& t, Eigen::Index i, Eigen::Index j, Eigen::Index l,
+              const Eigen::Matrix<Scalar, Eigen::Dynamic, N>& K, const Eigen::Matrix<Scalar, N, 1>& r, double& cA0,
+              double& cA2, double& bR, double& cA1, double& bI, Eigen::Matrix<Scalar, N, 1>& uR,
+              Eigen::Matrix<Scalar, N, 1>& uI) const {
+    const double k = t.k(l), k2 = k * k;
+    const std::complex<double> q = t.Q[std::size_t(l)](i, j);
+    const double rf = real == RealRule::match ? k2 / (kf * kf) : 0.0;
+    cA0 = steady ? 0.0 : 1.0 - rf;  // (3.28)
+    cA2 = real == RealRule::free ? -k2 : 0.0;
+    bR = q.real();
+    if (steady) bR -= t.Q[0](i, j).real() * (1.0 - rf);  // (3.22), (3.26)
+    if (real == RealRule::match) bR -= rf * t.Q[std::size_t(lf)](i, j).real();  // (3.27)
+    cA1 = imag == ImagRule::free ? k : 0.0;
+    bI = q.imag();
+    if (imag == ImagRule::match) bI -= k / kg * t.Q[std::size_t(lg)](i, j).imag();  // (3.24)
+    const Eigen::Index n_lags = r.size();
+    for (Eigen::Index n = 0; n < n_lags; ++n) {
+      Scalar kr = K(l, n), ki = K(l, n);
+      if (real == RealRule::match) kr -= K(lf, n);  // K_f (3.25)
+      if (imag == ImagRule::match) ki -= K(lg, n);  // K_g (3.23)
+      uR(n) = k2 * kr;
+      uI(n) = -k * r(n) * ki;
+    }
+    if (steady && l == 0) {  // the real equation at the steady point is the constraint itself
+      cA2 = 0.0;
+      bR = 0.0;
+      for (Eigen::Index n = 0; n < n_lags; ++n) uR(n) = Scalar(0);
+    }
+  }
+
+  /// \brief The coefficients A0, A1, A2 of term (i, j) from its solved free unknowns (s0, s1,
+  /// s2) and lag vector x with partner d, the removed ones recovered by (3.17)-(3.21).
+  template <class Scalar, int N, class XV>
+  void recover(const AeroTable& t, Eigen::Index i, Eigen::Index j, const Scalar* d, const XV& x,
+               const Eigen::Matrix<Scalar, Eigen::Dynamic, N>& K, const Eigen::Matrix<Scalar, N, 1>& r, Scalar s0,
+               Scalar s1, Scalar s2, Scalar& a0, Scalar& a1, Scalar& a2) const {
+    const Eigen::Index n_lags = r.size();
+    a0 = steady ? Scalar(t.Q[0](i, j).real()) : s0;
+    a1 = s1;
+    a2 = s2;
+    if (imag == ImagRule::zero) a1 = Scalar(0);
+    if (imag == ImagRule::match) {
+      Scalar s = Scalar(t.Q[std::size_t(lg)](i, j).imag() / kg);
+      for (Eigen::Index n = 0; n < n_lags; ++n) s += d[n] * K(lg, n) * r(n) * x(n);  // (3.18)
+      a1 = s;
+    }
+    if (real == RealRule::zero) a2 = Scalar(0);
+    if (real == RealRule::match) {
+      Scalar s = (a0 - t.Q[std::size_t(lf)](i, j).real()) / (kf * kf);
+      for (Eigen::Index n = 0; n < n_lags; ++n) s += d[n] * K(lf, n) * x(n);  // (3.20)
+      a2 = s;
+    }
+  }
+};
+
+/// \brief The constraint of every term of the merged matrix, column-major: what a
+/// ConstraintPolicy returns and every Method imposes (docs/rfa.md, "Constraint policies").
+struct ConstraintGrid {
+  Eigen::Index rows = 0, cols = 0;
+  double steady_k = -1.0;  ///< k of the table entry used as Q(0) by a steady match; -1 if none
+  std::vector<ResolvedConstraint> c;
+  const ResolvedConstraint& operator()(Eigen::Index i, Eigen::Index j) const {
+    return c[std::size_t(i + j * rows)];
+  }
+  /// Unknowns among (A0, A1, A2) of term (i, j).
+  int free_locals(Eigen::Index i, Eigen::Index j) const { return (*this)(i, j).free_locals(); }
+};
+
+/// \brief Resolve and validate the constraint of every term of `t`: `default_set` (replaced
+/// by `o.default_set` when that is set), then the per-column and per-term overrides of `o`,
+/// A2 = 0 on the gust columns (`o.gust_A2_zero`); match frequencies to table indices.
+/// Throws ase::invalid_input (naming `where`) for a steady match without k = 0 (or a small
+/// lowest k) and for match frequencies that are not tabulated.
+ASE_INLINE ConstraintGrid resolve_constraints(const char* where, const AeroTable& t,
+                                              const TermConstraint& default_set, const ConstraintOptions& o);
 
 /// \brief Compile-time default constraint set: the listed policies applied in order.
 ///
-/// The default set is either this compile-time policy or a run-time value, never both:
-/// `Constraints<>` (no policy) takes the run-time ConstraintOptions::default_set (none:
-/// unconstrained); a non-empty list fixes the set, and a run-time default_set next to it
-/// is an input error (the Fitter throws ase::invalid_input). Per-column and per-term
-/// overrides (ConstraintOptions::columns, ::terms) apply on top of either.
+/// A ConstraintPolicy (docs/rfa.md, "Constraint policies"): `resolve` gives every term its
+/// rule. The default set is either this compile-time list or a run-time value, never both:
+/// `Constraints<>` (no policy; alias AnyConstraints, the run-time constraint policy) takes
+/// ConstraintOptions::default_set (none: unconstrained); a non-empty list fixes the set, and a
+/// run-time default_set next to it is an input error (ase::invalid_input). Per-column and
+/// per-term overrides (ConstraintOptions::columns, ::terms) apply on top of either.
 /// \tparam Policies any of Unconstrained, SteadyMatch, ImagMatchAt, ImagZero,
 ///         RealMatchAt, RealZero (each with `static void apply(TermConstraint&)`)
 template <class... Policies>
@@ -130,119 +232,29 @@ struct Constraints {
     c.kf = o.kf;
     return c;
   }
+  /// \brief The rule of every term: the default set (the list's, or the run-time one for an
+  /// empty list) with the overrides of `o`.
+  static ConstraintGrid resolve(const char* where, const AeroTable& t, const ConstraintOptions& o) {
+    ASE_THROW_UNLESS(!(fixes_default_set && o.default_set),
+                     where << ": argument 'constraints.default_set' must be empty when the ConstraintPolicy "
+                              "fixes the default set at compile time (Constraints<...> with policies); found a "
+                              "run-time set too: use Constraints<> with the run-time set, or the policy alone");
+    return resolve_constraints(where, t, default_set(o), o);
+  }
 };
+
+/// \brief The run-time constraint policy: the default set is the value
+/// ConstraintOptions::default_set.
+using AnyConstraints = Constraints<>;
 
 namespace detail {
-
-/// A term constraint with its match frequencies resolved to table indices.
-struct ResolvedConstraint {
-  bool steady = false;
-  ImagRule imag = ImagRule::free;
-  RealRule real = RealRule::free;
-  Eigen::Index lg = -1, lf = -1;  ///< table indices of k_g, k_f
-  double kg = 0.0, kf = 0.0;
-};
-
-/// The rule "a compile-time policy or a run-time default set, not both" (Constraints).
-template <class ConstraintPolicy>
-void check_default_set(const char* where, const ConstraintOptions& o) {
-  ASE_THROW_UNLESS(!(fixes_default_set<ConstraintPolicy>::value && o.default_set),
-                   where << ": argument 'constraints.default_set' must be empty when the ConstraintPolicy "
-                            "fixes the default set at compile time (Constraints<...> with policies); found a "
-                            "run-time set too: use Constraints<> with the run-time set, or the policy alone");
-}
-
-/// Constraint of every term of the merged matrix, column-major.
-struct ConstraintGrid {
-  Eigen::Index rows = 0, cols = 0;
-  double steady_k = -1.0;  ///< k of the table entry used as Q(0) by a steady match; -1 if none
-  std::vector<ResolvedConstraint> c;
-  const ResolvedConstraint& operator()(Eigen::Index i, Eigen::Index j) const {
-    return c[std::size_t(i + j * rows)];
-  }
-  /// Unknowns among (A0, A1, A2) of term (i, j).
-  int free_locals(Eigen::Index i, Eigen::Index j) const {
-    const ResolvedConstraint& r = (*this)(i, j);
-    return int(!r.steady) + int(r.imag == ImagRule::free) + int(r.real == RealRule::free);
-  }
-};
-
-inline Eigen::Index find_k(const AeroTable& t, double k) {
-  for (Eigen::Index l = 0; l < t.size(); ++l)
-    if (std::abs(t.k(l) - k) <= 1e-9 * std::max(1.0, std::abs(k))) return l;
-  return -1;
-}
-
-inline std::string term_name(Eigen::Index i, Eigen::Index j) {
-  std::ostringstream os;
-  os << "(" << i << ", " << j << ")";
-  return os.str();
-}
-
-/// \brief Resolve and validate the constraint of every term.
-inline ConstraintGrid resolve_constraints(const char* where, const AeroTable& t,
-                                          const TermConstraint& policy_default,
-                                          const ConstraintOptions& o) {
-  ConstraintGrid g;
-  g.rows = t.rows();
-  g.cols = t.cols();
-  g.c.resize(std::size_t(g.rows * g.cols));
-  const TermConstraint base = o.default_set ? *o.default_set : policy_default;
-  double kmin_nz = -1.0;
-  for (Eigen::Index l = 0; l < t.size(); ++l)
-    if (t.k(l) > 0) { kmin_nz = t.k(l); break; }
-  for (const auto& kv : o.columns)
-    validate::index(where, "constraints.columns (column index)", kv.first, g.cols);
-  for (const auto& kv : o.terms) {
-    validate::index(where, "constraints.terms (row index)", kv.first.first, g.rows);
-    validate::index(where, "constraints.terms (column index)", kv.first.second, g.cols);
-  }
-  for (Eigen::Index j = 0; j < g.cols; ++j)
-    for (Eigen::Index i = 0; i < g.rows; ++i) {
-      TermConstraint c = base;
-      if (auto it = o.columns.find(j); it != o.columns.end()) c = it->second;
-      if (auto it = o.terms.find({i, j}); it != o.terms.end()) c = it->second;
-      if (o.gust_A2_zero && j >= t.nh + t.nc) c.real = RealRule::zero;
-      ResolvedConstraint r;
-      r.steady = c.steady;
-      r.imag = c.imag;
-      r.real = c.real;
-      if (c.steady) {
-        ASE_THROW_UNLESS(t.k(0) == 0.0 || t.k(0) <= o.steady_k_max,
-                         where << ": argument 'table.k' must contain k = 0 (or a lowest k <= "
-                                  "steady_k_max = " << o.steady_k_max
-                               << ") because the steady constraint (3.17) is applied to term "
-                               << term_name(i, j) << "; found k[0] = " << t.k(0));
-        g.steady_k = t.k(0);
-      }
-      if (c.imag == ImagRule::match) {
-        const double kg = c.kg > 0 ? c.kg : kmin_nz;
-        ASE_THROW_UNLESS(kg > 0, where << ": argument 'kg' must be a nonzero tabulated reduced "
-                                          "frequency for term "
-                                       << term_name(i, j) << "; found " << c.kg
-                                       << " and no nonzero k in the table");
-        r.lg = find_k(t, kg);
-        ASE_THROW_UNLESS(r.lg >= 0, where << ": argument 'kg' must be a nonzero tabulated "
-                                             "reduced frequency (Eq. 3.18) for term "
-                                          << term_name(i, j) << "; found " << kg
-                                          << ", which is not in the table");
-        r.kg = t.k(r.lg);
-      }
-      if (c.real == RealRule::match) {
-        ASE_THROW_UNLESS(c.kf > 0, where << ": argument 'kf' must be a nonzero tabulated "
-                                            "reduced frequency (Eq. 3.20) for term "
-                                         << term_name(i, j) << "; found " << c.kf);
-        r.lf = find_k(t, c.kf);
-        ASE_THROW_UNLESS(r.lf >= 0, where << ": argument 'kf' must be a nonzero tabulated "
-                                             "reduced frequency (Eq. 3.20) for term "
-                                          << term_name(i, j) << "; found " << c.kf
-                                          << ", which is not in the table");
-        r.kf = t.k(r.lf);
-      }
-      g.c[std::size_t(i + j * g.rows)] = r;
-    }
-  return g;
-}
-
+/// Index of the tabulated reduced frequency k (relative tolerance 1e-9), -1 if none.
+ASE_INLINE Eigen::Index find_k(const AeroTable& t, double k);
+/// "(i, j)", the name of a term in messages.
+ASE_INLINE std::string term_name(Eigen::Index i, Eigen::Index j);
 }  // namespace detail
 }  // namespace ase::rfa
+
+#if !ASE_COMPILED
+#include "ase/rfa/constraints-inl.hpp"
+#endif

@@ -19,7 +19,7 @@
 
 #include <Eigen/Core>
 
-#include "ase/core/dependent.hpp"
+#include "ase/core/config.hpp"
 #include "ase/core/dual.hpp"
 #include "ase/rfa/fitter.hpp"
 
@@ -52,60 +52,22 @@ namespace detail {
 /// \brief \f$\varepsilon_h^2\f$ and its gradient with respect to the n_l distinct
 /// roots at fixed free coefficients (envelope theorem), by dual numbers.
 /// `root_of[a]` maps aerodynamic state a of R to its distinct root.
-template <class Defer = void>
-double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+ASE_INLINE double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
                              const ConstraintGrid& g, const Approximation<double>& a,
-                             const ase::detail::dependent<Defer, Eigen::VectorXd>& r,
+                             const Eigen::VectorXd& r,
                              const std::vector<Eigen::Index>& root_of,
-                             Eigen::VectorXd& grad) {
-  using VectorXd = ase::detail::dependent<Defer, Eigen::VectorXd>;
-  using D = ase::dual<double>;
-  const Eigen::Index n_lags = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
-  ase::detail::dependent<Defer, Eigen::Matrix<D, Eigen::Dynamic, 1>> R(na);
-  for (Eigen::Index s = 0; s < na; ++s) R(s) = D::variable(r(root_of[std::size_t(s)]), root_of[std::size_t(s)], n_lags);
-  auto Kd = [&](double k, Eigen::Index s) { return D(1.0) / (D(k * k) + R(s) * R(s)); };
-  D f(0.0);
-  for (Eigen::Index j = 0; j < nc; ++j)
-    for (Eigen::Index i = 0; i < nh; ++i) {
-      const ResolvedConstraint& c = g(i, j);
-      D A0(a.A0(i, j)), A1(a.A1(i, j)), A2(a.A2(i, j));
-      if (c.imag == ImagRule::match) {  // (3.18) with r-dependent K(k_g)
-        A1 = D(t.Q[std::size_t(c.lg)](i, j).imag() / c.kg);
-        for (Eigen::Index s = 0; s < na; ++s) A1 += a.D(i, s) * Kd(c.kg, s) * R(s) * a.E(s, j);
-      }
-      if (c.real == RealRule::match) {  // (3.20)
-        A2 = (A0 - t.Q[std::size_t(c.lf)](i, j).real()) / (c.kf * c.kf);
-        for (Eigen::Index s = 0; s < na; ++s) A2 += a.D(i, s) * Kd(c.kf, s) * a.E(s, j);
-      }
-      for (Eigen::Index l = 0; l < t.size(); ++l) {
-        const double k = t.k(l), w = W[std::size_t(l)](i, j);
-        if (w == 0.0) continue;
-        D re = A0 - k * k * A2, im = k * A1;  // (3.5), (3.6)
-        for (Eigen::Index s = 0; s < na; ++s) {
-          const D de = a.D(i, s) * a.E(s, j) * Kd(k, s);
-          re += k * k * de;
-          im -= k * de * R(s);
-        }
-        re -= t.Q[std::size_t(l)](i, j).real();
-        im -= t.Q[std::size_t(l)](i, j).imag();
-        f += w * w * (re * re + im * im);
-      }
-    }
-  grad = f.derivatives().size() ? VectorXd(f.derivatives()) : VectorXd::Zero(n_lags);
-  return f.value();
-}
-
+                             Eigen::VectorXd& grad);
 }  // namespace detail
 
 /// \brief Optimize the lag roots of a fitter, starting from `roots`.
-/// \tparam Method Roger or MinimumState<> (Dynamic lag count)
-/// \tparam Weighting, ConstraintPolicy as in Fitter
+/// \tparam Method, Weighting, ConstraintPolicy as in Fitter (a Method with a Dynamic lag count;
+///         each aerodynamic state of its approximation on one of the roots)
 template <class Method, class Weighting, class ConstraintPolicy>
 RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, ConstraintPolicy>& fitter,
                                       const AeroTable& table, const Eigen::VectorXd& roots,
                                       const RootOptimizationOptions& opt = {}) {
-  using MatrixXd = ase::detail::dependent<Method, Eigen::MatrixXd>;
-  using VectorXd = ase::detail::dependent<Method, Eigen::VectorXd>;
+  using Eigen::MatrixXd;
+  using Eigen::VectorXd;
   const char* where = "ase::rfa::optimize_roots";
   table.validate(where);
   validate_roots(where, roots);
@@ -115,13 +77,17 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
                    where << ": argument 'min_separation' must be in (0, 1); found " << opt.min_separation);
   const std::vector<MatrixXd> W = fitter.weighting().weights(table);
   detail::validate_request(where, table, W);
-  detail::check_default_set<ConstraintPolicy>(where, fitter.options().constraints);
-  const detail::ConstraintGrid g = detail::resolve_constraints(
-      where, table, ConstraintPolicy::default_set(fitter.options().constraints), fitter.options().constraints);
-  constexpr bool roger = std::is_same_v<Method, Roger>;
-  const Eigen::Index n_lags = roots.size(), nh = table.nh;
-  std::vector<Eigen::Index> root_of(std::size_t(roger ? n_lags * nh : n_lags));
-  for (std::size_t s = 0; s < root_of.size(); ++s) root_of[s] = roger ? Eigen::Index(s) / nh : Eigen::Index(s);
+  const ConstraintGrid g = fitter.constraints().resolve(where, table, fitter.options().constraints);
+  const Eigen::Index n_lags = roots.size();
+  // the distinct root of each aerodynamic state: R repeats the roots (Roger (3.4): n_l nh
+  // states) or is the roots (minimum state)
+  std::vector<Eigen::Index> root_of;
+  auto map_states = [&](const Eigen::VectorXd& R, const VectorXd& r) {
+    root_of.assign(std::size_t(R.size()), 0);
+    for (Eigen::Index s = 0; s < R.size(); ++s)
+      for (Eigen::Index n = 0; n < r.size(); ++n)
+        if (R(s) == r(n)) root_of[std::size_t(s)] = n;
+  };
 
   FitOptions fo = fitter.options();
   fo.fit_loads = false;
@@ -129,6 +95,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
   res.roots_before = roots;
   auto evaluate = [&](const VectorXd& r, FitResult<double>& fit, VectorXd& grad) {
     fit = fitter.method().template run<double>(where, table, W, g, r, fo);
+    map_states(fit.approximation.R, r);
     return detail::error_h2_and_gradient(table, W, g, fit.approximation, r, root_of, grad);
   };
   auto separated = [&](const VectorXd& r) {
@@ -198,3 +165,7 @@ RootOptimizationResult optimize_roots(const Fitter<double, Method, Weighting, Co
 }
 
 }  // namespace ase::rfa
+
+#if !ASE_COMPILED
+#include "ase/rfa/root_optimization-inl.hpp"
+#endif
