@@ -92,10 +92,10 @@ struct MinimumState {
         ASE_THROW_UNLESS(ms.initial_D.row(i).cwiseAbs().maxCoeff() > 0,
                          where << ": argument 'initial_D' must have a nonzero term in each row; "
                                   "found row " << i << " zero");
-      a.D.topRows(nh) = ms.initial_D.template cast<Scalar>();
+      a.D.topRows(nh) = ms.initial_D.cast<Scalar>();
     } else {
       const Eigen::MatrixXd D0 = detail::minimum_state_start(where, t, W, g, value_of(r), o);
-      a.D.topRows(nh) = D0.template cast<Scalar>();
+      a.D.topRows(nh) = D0.cast<Scalar>();
     }
     const V rr = r;
     detail::TermSolver<Scalar, NLag> ts(t, W, g, rr);
