@@ -25,26 +25,24 @@ ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<vo
   rfa::MinimumStateOptions mo;  // the minimum-state method's own options
   mo.on_iteration = std::move(on_iteration);
   mo.max_iterations = p.fit.max_iterations;
-  const rfa::MinimumState<> ms(std::move(mo));
-  using Steady = rfa::Constraints<rfa::SteadyMatch>;
-  using Free = rfa::Constraints<>;
-  const AeroTable& t = p.table;
-  if (p.fit.method == FitMethod::roger)
-    return p.fit.steady_match ? rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Steady>(o).fit(t)
-                              : rfa::Fitter<double, rfa::Roger, rfa::UniformWeighting, Free>(o).fit(t);
-  if (p.fit.optimize_roots) {
-    // lag roots that minimize the fit error, from lag_roots or the default roots of lag_count
-    auto go = [&](const auto& fitter) {
-      const VectorXd r0 =
-          p.fit.lag_roots.size() > 0 ? p.fit.lag_roots
-                                     : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
-      return rfa::optimize_roots(fitter, t, r0).fit;
-    };
-    return p.fit.steady_match ? go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms))
-                              : go(rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms));
+  if (p.fit.steady_match) {  // (3.17) on every term: the run-time constraint policy's default set
+    rfa::TermConstraint steady;
+    steady.steady = true;
+    o.constraints.default_set = steady;
   }
-  return p.fit.steady_match ? rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Steady>(o, ms).fit(t)
-                            : rfa::Fitter<double, rfa::MinimumState<>, rfa::UniformWeighting, Free>(o, ms).fit(t);
+  // one Fitter: the method is a run-time policy value
+  const rfa::AnyMethod method =
+      p.fit.method == FitMethod::roger ? rfa::AnyMethod(rfa::Roger{}) : rfa::AnyMethod(rfa::MinimumState<>(std::move(mo)));
+  const rfa::Fitter<double, rfa::AnyMethod, rfa::UniformWeighting, rfa::AnyConstraints> fitter(o, method);
+  const AeroTable& t = p.table;
+  if (p.fit.optimize_roots && p.fit.method == FitMethod::minimum_state) {
+    // lag roots that minimize the fit error, from lag_roots or the default roots of lag_count
+    const VectorXd r0 =
+        p.fit.lag_roots.size() > 0 ? p.fit.lag_roots
+                                   : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
+    return rfa::optimize_roots(fitter, t, r0).fit;
+  }
+  return fitter.fit(t);
 }
 
 }  // namespace ase::analysis

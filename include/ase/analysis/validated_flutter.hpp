@@ -583,10 +583,10 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   };
 
   if (!options.validate) {
-    rfa::FitResult<double> fit;
-    if (options.weighting == WeightingChoice::normalization)
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(shared, ms).fit(table);
-    else if (options.weighting == WeightingChoice::physical) {
+    rfa::AnyWeighting weighting;  // uniform
+    if (options.weighting == WeightingChoice::normalization) {
+      weighting = rfa::NormalizationWeighting{};
+    } else if (options.weighting == WeightingChoice::physical) {
       rfa::PhysicalWeighting pw = options.physical;
       pw.structure = st;
       if (!(pw.flight.velocity > 0)) {
@@ -594,10 +594,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         pw.flight = sweep.condition(0.5 * (V(0) + V(V.size() - 1)));
       }
       res.design_velocity = pw.flight.velocity;
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(shared, ms, pw).fit(table);
-    } else {
-      fit = rfa::Fitter<double, rfa::MinimumState<>>(shared, ms).fit(table);
+      weighting = std::move(pw);
     }
+    const rfa::FitResult<double> fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting>(shared, ms, weighting).fit(table);
     res.fit = fit;
     if (fit.status != Status::ok && fit.status != Status::not_converged) {
       res.status = fit.status;
@@ -702,20 +701,15 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
                      FitAttempt& at) -> rfa::FitResult<double> {
     rfa::FitOptions o = fo;
     o.roots = roots;
-    auto go = [&](const auto& fitter) {
-      if (!optimize) return fitter.fit(tf);
-      rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
-      at.roots = ro.roots_after;
-      return ro.fit;
-    };
-    switch (w) {
-      case WeightingChoice::physical:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, ms, *pw));
-      case WeightingChoice::normalization:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o, ms));
-      default:
-        return go(rfa::Fitter<double, rfa::MinimumState<>>(o, ms));
-    }
+    // one Fitter: the weighting is a run-time policy value
+    const rfa::AnyWeighting weighting = w == WeightingChoice::physical        ? rfa::AnyWeighting(*pw)
+                                        : w == WeightingChoice::normalization ? rfa::AnyWeighting(rfa::NormalizationWeighting{})
+                                                                              : rfa::AnyWeighting(rfa::UniformWeighting{});
+    const rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting> fitter(o, ms, weighting);
+    if (!optimize) return fitter.fit(tf);
+    rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
+    at.roots = ro.roots_after;
+    return ro.fit;
   };
   bool accepted = false;
   std::optional<Candidate> best_validated;  // the validated fit nearest the band (when none meets it)
