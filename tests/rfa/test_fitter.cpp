@@ -6,13 +6,11 @@
 #include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
-using ase_test::WithinAbs;
-using ase_test::WithinRel;
-using ase_test::max_rel_diff;
-using ase_test::perturbed;
-using ase_test::table_k;
 namespace rfa = ase::rfa;
 namespace models = ase::models;
+using ase_test::WithinAbs;
+using ase_test::perturbed;
+using ase_test::table_k;
 
 TEST_CASE("fitter: constraints hold exactly at their match points", "[fitter]") {
   const ase::AeroTable t = perturbed(ase_test::synthetic(models::SyntheticForm::minimum_state).table, 0.1);

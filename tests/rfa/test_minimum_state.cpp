@@ -9,13 +9,11 @@
 #include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
-using ase_test::WithinAbs;
-using ase_test::WithinRel;
+namespace rfa = ase::rfa;
+namespace models = ase::models;
 using ase_test::max_rel_diff;
 using ase_test::perturbed;
 using ase_test::table_k;
-namespace rfa = ase::rfa;
-namespace models = ase::models;
 
 TEST_CASE("fitter: minimum-state recovers synthetic minimum-state data exactly", "[fitter]") {
   const models::SyntheticModel m = ase_test::synthetic(models::SyntheticForm::minimum_state);

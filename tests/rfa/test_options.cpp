@@ -6,13 +6,10 @@
 #include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
-using ase_test::WithinAbs;
-using ase_test::WithinRel;
-using ase_test::max_rel_diff;
-using ase_test::perturbed;
-using ase_test::table_k;
 namespace rfa = ase::rfa;
 namespace models = ase::models;
+using ase_test::WithinRel;
+using ase_test::perturbed;
 
 TEST_CASE("fitter: default roots, root validation and result accessors", "[fitter]") {
   const Eigen::VectorXd r = rfa::default_roots(4, 2.0);

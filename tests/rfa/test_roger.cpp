@@ -8,13 +8,11 @@
 #include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
-using ase_test::WithinAbs;
-using ase_test::WithinRel;
-using ase_test::max_rel_diff;
-using ase_test::perturbed;
-using ase_test::table_k;
 namespace rfa = ase::rfa;
 namespace models = ase::models;
+using ase_test::WithinAbs;
+using ase_test::max_rel_diff;
+using ase_test::perturbed;
 
 TEST_CASE("fitter: Roger recovers synthetic Roger data exactly and casts by (3.4)", "[fitter]") {
   const models::SyntheticModel m = ase_test::synthetic(models::SyntheticForm::roger);

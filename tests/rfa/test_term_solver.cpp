@@ -10,13 +10,12 @@
 #include "rfa/rfa_fixtures.hpp"
 #include "support/catch.hpp"
 
-using ase_test::WithinAbs;
+namespace rfa = ase::rfa;
+namespace models = ase::models;
 using ase_test::WithinRel;
 using ase_test::max_rel_diff;
 using ase_test::perturbed;
 using ase_test::table_k;
-namespace rfa = ase::rfa;
-namespace models = ase::models;
 
 namespace test_term_solver {
 /// `lags` roots log-spaced in [-10, -0.1], the second moved to the first times (1 + gap).
