@@ -84,8 +84,7 @@ struct ValidatedFlutterOptions {
   rfa::PhysicalWeighting physical;
   double design_fraction = 0.9;  ///< V_d / V_f of the default design velocity
   /// Base fit options: constraints for the columns that are not Q_hh, fit_loads. With
-  /// validate = false also lag_count / roots. (Its deprecated minimum-state members
-  /// still reach the fits, merged into `minimum_state` by the rule of rfa::FitOptions.)
+  /// validate = false also lag_count / roots.
   rfa::FitOptions fit;
   /// Options of the minimum-state method of every fit: iteration limit, tolerance, ...
   rfa::MinimumStateOptions minimum_state;
@@ -561,11 +560,8 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   plant_options.names = false;
   plant_options.apply_psi = false;
 
-  // the minimum-state method with its options (the deprecated members of options.fit
-  // merged in, ase::invalid_input when both are set and differ)
-  const rfa::MinimumState<> ms =
-      rfa::detail::with_deprecated_options(where, rfa::MinimumState<>(options.minimum_state), options.fit);
-  const rfa::FitOptions shared = rfa::detail::without_deprecated(options.fit);  // they are in ms now
+  const rfa::MinimumState<> ms(options.minimum_state);  // the minimum-state method with its options
+  const rfa::FitOptions& shared = options.fit;
   ValidatedFlutterResult res;
   res.table = table;
   auto sweep_of = [&](const rfa::FitResult<double>& fit) {
@@ -587,10 +583,10 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   };
 
   if (!options.validate) {
-    rfa::FitResult<double> fit;
-    if (options.weighting == WeightingChoice::normalization)
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(shared, ms).fit(table);
-    else if (options.weighting == WeightingChoice::physical) {
+    rfa::AnyWeighting weighting;  // uniform
+    if (options.weighting == WeightingChoice::normalization) {
+      weighting = rfa::NormalizationWeighting{};
+    } else if (options.weighting == WeightingChoice::physical) {
       rfa::PhysicalWeighting pw = options.physical;
       pw.structure = st;
       if (!(pw.flight.velocity > 0)) {
@@ -598,10 +594,9 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         pw.flight = sweep.condition(0.5 * (V(0) + V(V.size() - 1)));
       }
       res.design_velocity = pw.flight.velocity;
-      fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(shared, ms, pw).fit(table);
-    } else {
-      fit = rfa::Fitter<double, rfa::MinimumState<>>(shared, ms).fit(table);
+      weighting = std::move(pw);
     }
+    const rfa::FitResult<double> fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting>(shared, ms, weighting).fit(table);
     res.fit = fit;
     if (fit.status != Status::ok && fit.status != Status::not_converged) {
       res.status = fit.status;
@@ -706,20 +701,15 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
                      FitAttempt& at) -> rfa::FitResult<double> {
     rfa::FitOptions o = fo;
     o.roots = roots;
-    auto go = [&](const auto& fitter) {
-      if (!optimize) return fitter.fit(tf);
-      rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
-      at.roots = ro.roots_after;
-      return ro.fit;
-    };
-    switch (w) {
-      case WeightingChoice::physical:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::PhysicalWeighting>(o, ms, *pw));
-      case WeightingChoice::normalization:
-        return go(rfa::Fitter<double, rfa::MinimumState<>, rfa::NormalizationWeighting>(o, ms));
-      default:
-        return go(rfa::Fitter<double, rfa::MinimumState<>>(o, ms));
-    }
+    // one Fitter: the weighting is a run-time policy value
+    const rfa::AnyWeighting weighting = w == WeightingChoice::physical        ? rfa::AnyWeighting(*pw)
+                                        : w == WeightingChoice::normalization ? rfa::AnyWeighting(rfa::NormalizationWeighting{})
+                                                                              : rfa::AnyWeighting(rfa::UniformWeighting{});
+    const rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting> fitter(o, ms, weighting);
+    if (!optimize) return fitter.fit(tf);
+    rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
+    at.roots = ro.roots_after;
+    return ro.fit;
   };
   bool accepted = false;
   std::optional<Candidate> best_validated;  // the validated fit nearest the band (when none meets it)
