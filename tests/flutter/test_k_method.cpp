@@ -5,7 +5,10 @@
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <functional>
 
 #include <Eigen/Dense>
@@ -296,6 +299,7 @@ TEST_CASE("k_method's null vector: the SVD is accurate where the eigenvectors of
           "square of the condition number", "[flutter][k_method]") {
   // F = U diag(1, 1e-6, 0) V^H with random unitary U, V: singular, and ill-conditioned on
   // the complement of its null vector V e_2
+  std::srand(7);  // Eigen's Random draws from std::rand: the same U, V whatever ran before
   const Eigen::MatrixXcd X = Eigen::MatrixXcd::Random(3, 3), Y = Eigen::MatrixXcd::Random(3, 3);
   const Eigen::MatrixXcd U = Eigen::HouseholderQR<Eigen::MatrixXcd>(X).householderQ();
   const Eigen::MatrixXcd V = Eigen::HouseholderQR<Eigen::MatrixXcd>(Y).householderQ();
@@ -309,7 +313,10 @@ TEST_CASE("k_method's null vector: the SVD is accurate where the eigenvectors of
   INFO("residual: SVD " << res_svd << ", F^H F " << res_eig << "; angle to the null vector: SVD " << err_svd
                         << ", F^H F " << err_eig);
   CHECK(res_svd < 1e-15);
-  CHECK(err_svd < 1e-9);   // eps / sigma_1: 1e-10
-  CHECK(res_eig > 1e-13);  // eps / sigma_1^2 in angle, times sigma_1
+  // the angle as sqrt(1 - |v^H w|^2) cannot resolve less than sqrt(eps): the SVD's is at that
+  // floor, the normal equations' about eps / sigma_1^2 = 1e-4
+  CHECK(err_svd < 1e-7);
+  CHECK(err_eig > 100 * err_svd);
+  CHECK(res_eig > 1e-13);  // that angle times sigma_1
   CHECK(res_eig > 100 * res_svd);
 }
