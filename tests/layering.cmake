@@ -3,7 +3,7 @@
 # earlier modules only; no upward include, hence no include cycle between modules
 # (docs/architecture.md, "Layers"). Exchange types several modules share (AeroTable,
 # rfa::Approximation, FlightCondition) live in core for that reason.
-set(layers core linalg modal rfa statespace flutter margins gust models io analysis testing)
+set(layers core linalg modal rfa statespace flutter margins gust models io analysis design testing)
 file(GLOB modules RELATIVE ${INCLUDE_DIR} ${INCLUDE_DIR}/*)
 set(errors "")
 set(count 0)

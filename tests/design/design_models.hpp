@@ -1,0 +1,145 @@
+#pragma once
+// The design problems of the design tests: the typical section with a control flap, its
+// actuator, pitch and pitch-rate sensors and a pitch-rate feedback (the model of
+// tests/analysis/test_pipeline.cpp), with a pitch-stiffness and a plunge-mass variable and
+// the pitch-rate gain as a control variable, and every kind of constraint.
+#include <ase/design.hpp>
+#include <ase/models/typical_section.hpp>
+
+namespace design_models {
+
+inline ase::analysis::Problem section_analysis() {
+  ase::models::TypicalSectionParams tp;
+  tp.flap = ase::models::FlapKind::control;
+  tp.gust = true;
+  Eigen::VectorXd k(13);
+  k << 0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5;
+  const ase::models::ModelData md = ase::models::typical_section(tp, k);
+  ase::analysis::Problem p;
+  p.name = "typical section, control flap";
+  p.structure = md.structure;
+  p.table = md.table;
+  p.reference_speed = md.reference_speed;
+  p.fit.lag_count = 4;
+  p.actuators = {{30.0, 400.0, 2000.0, "flap"}};
+  ase::Sensor pitch, rate;
+  pitch.name = "pitch";
+  pitch.phi_y = Eigen::RowVector2d(0.0, 1.0);
+  rate = pitch;
+  rate.name = "pitch_rate";
+  rate.kind = ase::SensorKind::velocity;
+  p.sensors = {pitch, rate};
+  p.gains = Eigen::RowVector2d(0.0, -1.0);
+  p.velocities.resize(7);
+  p.velocities << 0.2, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5;
+  p.density = 1.0;
+  p.n_dev = 6;
+  p.validation.enabled = false;
+  ase::analysis::GustRequest g;
+  g.scale_length = 100.0;
+  g.sigma = 0.05;
+  g.velocity = 1.8;
+  g.outputs = {"pitch", "pitch_rate"};
+  p.gust = g;
+  return p;
+}
+
+/// The pitch stiffness (10 % of K_αα per unit), the plunge mass (5 % of M_hh per unit, the
+/// objective's mass) and the pitch-rate gain G(0, 1).
+inline std::vector<ase::design::Variable> section_variables(const ase::analysis::Problem& p) {
+  ase::design::Variable ka;
+  ka.name = "pitch_stiffness";
+  ka.baseline = 1.0;
+  ka.initial = 1.0;
+  ka.lower = 0.5;
+  ka.upper = 2.0;
+  ka.dK = Eigen::Matrix2d::Zero();
+  ka.dK(1, 1) = 0.1 * p.structure.Khh(1, 1);
+  ka.mass = 0.0;
+  ase::design::Variable mh;
+  mh.name = "plunge_mass";
+  mh.baseline = 1.0;
+  mh.initial = 1.0;
+  mh.lower = 0.2;
+  mh.upper = 3.0;
+  mh.dM = Eigen::Matrix2d::Zero();
+  mh.dM(0, 0) = 0.05 * p.structure.Mhh(0, 0);
+  mh.mass = 0.05 * p.structure.Mhh(0, 0);
+  ase::design::Variable gq;
+  gq.name = "pitch_rate_gain";
+  gq.kind = ase::design::VariableKind::gain;
+  gq.row = 0;
+  gq.col = 1;
+  gq.initial = -1.0;
+  gq.lower = -3.0;
+  gq.upper = 0.0;
+  return {ka, mh, gq};
+}
+
+/// One constraint of every kind (and both forms of the damping constraint).
+inline std::vector<ase::design::Constraint> section_constraints() {
+  using ase::design::Constraint;
+  using ase::design::ConstraintKind;
+  std::vector<Constraint> out;
+  Constraint d;
+  d.kind = ConstraintKind::flutter_damping;
+  d.velocities = {1.5, 2.5};
+  d.gamma_req = -0.02;
+  d.gfact = 0.1;
+  d.roots = 2;
+  out.push_back(d);
+  d.roots = 0;
+  d.name = "flutter_damping_ks";
+  out.push_back(d);
+  Constraint vf;
+  vf.kind = ConstraintKind::flutter_velocity;
+  vf.closed = false;
+  vf.required_velocity = 2.0;
+  out.push_back(vf);
+  vf.closed = true;
+  vf.name = "flutter_velocity_closed";
+  out.push_back(vf);
+  Constraint gm;
+  gm.kind = ConstraintKind::gain_margin;
+  gm.velocity = 1.8;
+  gm.input = 0;
+  gm.output = 1;
+  gm.required = 6.0;
+  out.push_back(gm);
+  Constraint pm = gm;
+  pm.kind = ConstraintKind::phase_margin;
+  pm.required = 45.0;
+  out.push_back(pm);
+  Constraint s;
+  s.kind = ConstraintKind::sigma_min;
+  s.velocity = 1.8;
+  s.required = 0.5;
+  out.push_back(s);
+  s.name = "sigma_min_output_inverse";
+  s.point = ase::margins::LoopPoint::output;
+  s.matrix = ase::margins::ReturnMatrix::inverse_return_difference;
+  out.push_back(s);
+  Constraint gr;
+  gr.kind = ConstraintKind::gust_rms;
+  gr.gust_output = "pitch";
+  gr.allowable = 0.02;
+  out.push_back(gr);
+  Constraint f;
+  f.kind = ConstraintKind::frequency;
+  f.mode = 1;
+  f.lower = 0.5;
+  f.upper = 2.0;
+  out.push_back(f);
+  return out;
+}
+
+inline ase::design::DesignProblem section_design() {
+  ase::design::DesignProblem d;
+  d.analysis = section_analysis();
+  d.variables = section_variables(d.analysis);
+  d.objective.mass0 = d.analysis.structure.Mhh(0, 0);
+  d.constraints = section_constraints();
+  return d;
+}
+
+}  // namespace design_models
