@@ -2,6 +2,13 @@
 ase_add_example(ase_cli main.cpp)
 set_target_properties(ase_cli PROPERTIES OUTPUT_NAME ase)
 target_link_libraries(ase_cli PRIVATE ase::io ${ase_examples_lib})
+# `ase optimize` (optimize.cpp, the design loop) when NLopt is found
+find_package(NLopt QUIET CONFIG)
+if(TARGET NLopt::nlopt)
+  target_sources(ase_cli PRIVATE optimize.cpp)
+  target_link_libraries(ase_cli PRIVATE NLopt::nlopt)
+  target_compile_definitions(ase_cli PRIVATE ASE_CLI_OPTIMIZE=1)
+endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ase_cli PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endif()
@@ -380,4 +387,11 @@ if(ASE_BUILD_TESTS)
                        cli/gust_loads_accelerometer cli/gust_loads_rms_independent cli/gust_loads_exact_aerodynamics
                        cli/gust_open_loop cli/gust_open_loop_rms_independent cli/gust_unstable_status
                        PROPERTIES LABELS "cli")
+endif()
+
+# `ase optimize` on the worked example of docs/design.md: exit 0 is a converged, feasible design
+if(ASE_BUILD_TESTS AND TARGET NLopt::nlopt)
+  add_test(NAME cli/optimize_typical_section
+           COMMAND ase_cli optimize ${PROJECT_SOURCE_DIR}/examples/design/typical-section-design.json
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/design.json --plots ${CMAKE_CURRENT_BINARY_DIR}/plots-design --quiet)
 endif()

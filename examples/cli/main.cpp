@@ -42,6 +42,10 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#if ASE_CLI_OPTIMIZE
+#include "optimize.hpp"
+#endif
+
 namespace ase_cli {
 
 using json = nlohmann::ordered_json;
@@ -194,6 +198,7 @@ const char* usage_text =
     "  flutter   fit + open-loop (and closed-loop, with gains) flutter sweep\n"
     "  margins   fit + SISO gain/phase margins of the requested loops\n"
     "  gust      fit + continuous-gust RMS responses\n"
+    "  optimize  the design loop of the model's \"design\" section (ase optimize --help)\n"
     "options:\n"
     "  -o, --output FILE            results JSON (default: standard output)\n"
     "  --plots DIR                  write SVG plots and the root loci as CSV (roots-*.csv) into DIR\n"
@@ -685,6 +690,9 @@ int main(int argc, char** argv) {
     std::printf("ase %s\n", ase::version());
     return flushed(exit_ok);
   }
+#if ASE_CLI_OPTIMIZE
+  if (args[0] == "optimize") return flushed(optimize_main(args));  // optimize.cpp
+#endif
   if (!commands.count(args[0])) {
     std::fprintf(stderr, "ase: unknown command '%s'\n%s", shown(args[0]).c_str(), usage_text);
     return exit_usage;

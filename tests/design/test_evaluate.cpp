@@ -6,6 +6,8 @@
 #include <ase/design.hpp>
 #include <ase/testing/derivatives.hpp>
 
+#include <algorithm>
+#include <functional>
 #include <iostream>
 #include <random>
 
@@ -92,4 +94,214 @@ TEST_CASE("design: every constraint kind, three ways, at the baseline and at ran
     CHECK(e.dual < 1e-6);
     CHECK(e.central < 1e-4);
   }
+}
+
+TEST_CASE("design: three ways near active constraints (each requirement set to its value at the design)", "[design][dual]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c0 = test_evaluate::context(p);
+  const Eigen::VectorXd v = ds::initial_design(p);
+  const ds::Evaluation e0 = ds::evaluate(p, c0, v);
+  for (const ds::Row& r : e0.rows) {
+    if (r.status != Status::ok) continue;
+    ds::Constraint& k = p.constraints[r.constraint];
+    switch (k.kind) {
+      case ds::ConstraintKind::flutter_damping: k.gamma_req = r.quantity; break;
+      case ds::ConstraintKind::flutter_velocity: k.required_velocity = r.quantity; break;
+      case ds::ConstraintKind::gain_margin:
+      case ds::ConstraintKind::phase_margin:
+      case ds::ConstraintKind::sigma_min: k.required = r.quantity; break;
+      case ds::ConstraintKind::gust_rms: k.allowable = r.quantity; break;
+      case ds::ConstraintKind::frequency: k.lower = r.quantity; k.upper = 0.0; break;
+    }
+  }
+  const ds::Context c = ds::prepare(p, c0.fit);
+  const ds::Evaluation e = ds::evaluate(p, c, v);
+  int active = 0;
+  for (const ds::Row& r : e.rows) active += std::abs(r.value) < 1e-9;
+  CHECK(active >= 8);
+  const test_evaluate::RowErrors err = test_evaluate::three_way(p, c, v);
+  INFO(err.report);
+  WARN("three-way check near active constraints (" << active << " rows with |g| < 1e-9): " << err.checked
+                                                   << " rows, worst |analytic-dual| " << err.dual
+                                                   << ", |analytic-central| " << err.central);
+  CHECK(err.dual < 1e-6);
+  CHECK(err.central < 1e-4);
+}
+
+TEST_CASE("design: the phase margin row three ways where the loop has a gain crossover", "[design][dual]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  size_t pm = 0;
+  while (p.constraints[pm].kind != ds::ConstraintKind::phase_margin) ++pm;
+  bool found = false;
+  for (double gain : {-2.0, -3.0, -5.0, -8.0, 2.0, 4.0})
+    for (double pitch : {0.0, 0.5, -0.5, 1.0, -1.0}) {
+      if (found) break;
+      p.analysis.gains(0, 0) = pitch;
+      p.variables[2].initial = gain;
+      p.variables[2].lower = std::min(gain, -3.0);
+      p.variables[2].upper = std::max(gain, 0.0);
+      const ds::Context cc = ds::prepare(p, c.fit);
+      const Eigen::VectorXd v = ds::initial_design(p);
+      const ds::Evaluation e = ds::evaluate(p, cc, v);
+      for (const ds::Row& r : e.rows)
+        if (r.constraint == pm && r.status == Status::ok && r.smoothness == ds::Smoothness::smooth) {
+          found = true;
+          const test_evaluate::RowErrors err = test_evaluate::three_way(p, cc, v);
+          INFO(err.report);
+          WARN("phase margin " << r.quantity << " deg at pitch gain " << pitch << ", pitch-rate gain " << gain
+                               << ": three ways over " << err.checked << " rows, worst |analytic-dual| " << err.dual
+                               << ", |analytic-central| " << err.central);
+          CHECK(err.dual < 1e-6);
+          CHECK(err.central < 1e-4);
+        }
+    }
+  CHECK(found);
+}
+
+TEST_CASE("design: a coalescence of natural frequencies is reported, and its derivative jumps there", "[design]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  // uncoupled unit modes, K(1,1) = v: the frequencies 1 and sqrt(v) coincide at v = 1
+  p.analysis.structure.Mhh = Eigen::Matrix2d::Identity();
+  p.analysis.structure.Khh = Eigen::Matrix2d::Identity();
+  ds::Variable k;
+  k.name = "k";
+  k.baseline = 1.0;
+  k.initial = 1.0;
+  k.lower = 0.5;
+  k.upper = 2.0;
+  k.dK = Eigen::Matrix2d::Zero();
+  k.dK(1, 1) = 1.0;
+  p.variables = {k};
+  ds::Constraint f;
+  f.kind = ds::ConstraintKind::frequency;
+  f.mode = 0;
+  f.lower = 0.9;
+  p.constraints = {f};
+  const ds::Context cf = ds::prepare(p, c.fit);
+  const ds::Evaluation e = ds::evaluate(p, cf, Eigen::VectorXd::Constant(1, 1.0));
+  REQUIRE(e.rows.size() == 1);
+  CHECK(e.rows[0].smoothness == ds::Smoothness::coalescence);
+  CHECK_THAT(e.rows[0].message, ASE_CONTAINS("repeated natural frequency"));
+  // ω_0 = min(1, sqrt(v)): the one-sided derivatives of g = 1 - ω_0/0.9 are 0 and -0.5/0.9
+  const double h = 1e-6;
+  auto g = [&](double x) { return ds::evaluate(p, cf, Eigen::VectorXd::Constant(1, x)).rows[0].value; };
+  const double right = (g(1 + h) - g(1)) / h, left = (g(1) - g(1 - h)) / h;
+  CHECK(std::abs(right) < 1e-6);
+  CHECK_THAT(left, ase_test::WithinAbs(-0.5 / 0.9, 1e-5));
+  // away from it the row is smooth
+  CHECK(ds::evaluate(p, cf, Eigen::VectorXd::Constant(1, 1.2)).rows[0].smoothness == ds::Smoothness::smooth);
+}
+
+TEST_CASE("design: two flutter roots that tie for the most critical are reported as a switch", "[design]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  p.variables.resize(1);  // the pitch stiffness
+  p.variables[0].lower = 0.2;
+  p.variables[0].upper = 4.0;
+  // γ of the complex roots of the loop at V in order of frequency (the branches), as the stiffness moves
+  auto gammas = [&](double x, double V, bool closed) {
+    const Eigen::VectorXd v = Eigen::VectorXd::Constant(1, x);
+    const Eigen::MatrixXd A = ds::loop_matrix<double>(p, c, ds::structure_at<double>(p, v), ds::gains_at<double>(p, v), V, closed);
+    const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    std::vector<std::complex<double>> r;
+    for (Eigen::Index i = 0; i < ev.size(); ++i)
+      if (ev(i).imag() > 1e-8) r.push_back(ev(i));
+    std::sort(r.begin(), r.end(), [](auto a, auto b) { return a.imag() < b.imag(); });
+    std::vector<double> g;
+    for (const auto& l : r) g.push_back(l.real() / l.imag());
+    return g;
+  };
+  // a tie of two branches that are the two most critical roots there
+  double vstar = -1, Vstar = 0;
+  bool closed_star = false;
+  size_t rank = 0;  // 0-based rank of the upper of the two tied roots by g
+  for (bool closed : {false, true})
+    for (double V : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5})
+      for (size_t i = 0; i < 5 && vstar < 0; ++i)
+        for (size_t j = i + 1; j < 6 && vstar < 0; ++j) {
+          auto gap = [&](double x) {
+            const std::vector<double> g = gammas(x, V, closed);
+            return j < g.size() ? g[i] - g[j] : std::numeric_limits<double>::quiet_NaN();
+          };
+          double a = 0.2, ga = gap(a);
+          for (int s = 1; s <= 40 && vstar < 0; ++s) {
+            const double b = 0.2 + 3.8 * s / 40.0, gb = gap(b);
+            if (ga * gb < 0) {
+              double lo = a, hi = b, glo = ga;
+              for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+                const double m = 0.5 * (lo + hi), gm = gap(m);
+                if ((gm < 0) == (glo < 0)) {
+                  lo = m;
+                  glo = gm;
+                } else {
+                  hi = m;
+                }
+              }
+              const double x = 0.5 * (lo + hi);
+              std::vector<double> g = gammas(x, V, closed);
+              const double gi = g[i];
+              std::sort(g.begin(), g.end(), std::greater<double>());
+              const size_t r = size_t(std::find(g.begin(), g.end(), gi) - g.begin());
+              if (r < 3 && std::abs(gap(x)) < 1e-9) {  // the tied pair holds ranks r, r + 1 (or r - 1, r)
+                const size_t top = r > 0 && std::abs(g[r - 1] - gi) < 1e-9 ? r - 1 : r;
+                vstar = x;
+                Vstar = V;
+                closed_star = closed;
+                rank = top;
+              }
+            }
+            a = b;
+            ga = gb;
+          }
+        }
+  REQUIRE(vstar > 0);
+  ds::Constraint d;
+  d.kind = ds::ConstraintKind::flutter_damping;
+  d.velocities = {Vstar};
+  d.closed = closed_star;
+  d.roots = int(rank) + 1;
+  p.constraints = {d};
+  const ds::Context cd = ds::prepare(p, c.fit);
+  const ds::Evaluation e = ds::evaluate(p, cd, Eigen::VectorXd::Constant(1, vstar));
+  REQUIRE(e.rows.size() == rank + 1);
+  WARN("roots of ranks " << rank + 1 << " and " << rank + 2 << " tie at V = " << Vstar
+                         << (closed_star ? " (closed loop)" : " (open loop)") << ", pitch stiffness " << vstar << ": "
+                         << e.rows[rank].message);
+  CHECK(e.rows[rank].smoothness == ds::Smoothness::switching);
+  // the row is the larger of the two: its one-sided derivatives differ
+  const double h = 1e-5;
+  auto g = [&](double x) { return ds::evaluate(p, cd, Eigen::VectorXd::Constant(1, x)).rows[rank].value; };
+  const double right = (g(vstar + h) - g(vstar)) / h, left = (g(vstar) - g(vstar - h)) / h;
+  WARN("one-sided derivatives " << left << ", " << right);
+  CHECK(std::abs(right - left) > 1e-3 * std::max(std::abs(right), std::abs(left)));
+  // the KS aggregate over every root has no switch (a tie of the most critical pair is smooth for it)
+  p.constraints[0].roots = 0;
+  const ds::Context ck = ds::prepare(p, c.fit);
+  CHECK(ds::evaluate(p, ck, Eigen::VectorXd::Constant(1, vstar)).rows[0].smoothness == ds::Smoothness::smooth);
+}
+
+TEST_CASE("design: bad input is refused naming the argument; a singular mass is a status", "[design]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  // a design with a mass matrix that is not positive definite
+  const Eigen::VectorXd v = Eigen::Vector3d(1.0, 1.0 - 1.0 / 0.05 - 1.0, -1.0);  // plunge mass below zero
+  const ds::Evaluation e = ds::evaluate(p, c, v);
+  CHECK(e.status == Status::singular);
+  CHECK_THAT(e.message, ASE_CONTAINS("not positive definite"));
+  CHECK(e.rows.empty());
+  CHECK_THROWS_AS(ds::evaluate(p, c, Eigen::Vector2d(1.0, 1.0)), ase::invalid_input);
+  ds::DesignProblem q = p;
+  q.analysis.gains.resize(0, 0);
+  q.constraints.clear();
+  CHECK_THROWS_WITH(ds::check(q), ASE_CONTAINS("is a gain variable"));
+  ds::DesignProblem r = p;
+  r.constraints.back().kind = ds::ConstraintKind::gust_rms;
+  r.constraints.back().gust_output = "no_such_output";
+  r.constraints.back().allowable = 1.0;
+  CHECK_THROWS_WITH(ds::prepare(r, c.fit), ASE_CONTAINS("gust_output"));
+  ds::DesignProblem s = p;
+  s.variables[0].initial = 5.0;  // outside [0.5, 2]
+  CHECK_THROWS_WITH(ds::check(s), ASE_CONTAINS("within its bounds"));
 }

@@ -184,7 +184,7 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
     k.col = 1;
     k.initial = -0.5;
     k.lower = -3.0;
-    k.upper = 0.0;
+    k.upper = 3.0;
     d.variables.push_back(k);
     d.constraints[0].closed = true;
     ds::Constraint gm;
@@ -214,7 +214,7 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
                          << r1.kkt_residual);
   CHECK(r1.kkt_residual < 1e-3);
   CHECK(r1.final.max_violation() <= 1e-6);
-  // a tighter requirement: the mass grows by fscale * μ_Vf * Δg, Δg = ΔV_req / V_req at the active row
+  // a tighter requirement: the mass grows by μ_Vf Δg, Δg = V_f ΔV_req / V_req² at the active row
   const double dv = 0.01;
   const ds::DesignProblem d2 = problem(2.6 + dv);
   const ds::DesignResult r2 = ds::optimize(d2, ds::prepare(d2, c.fit), nlopt, test_optimize::options("slsqp"));
@@ -223,8 +223,15 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
   for (size_t k = 0; k < r1.active.size(); ++k)
     if (r1.active[k].rfind("flutter_velocity", 0) == 0) kv = k;
   REQUIRE(kv < r1.active.size());
-  const double predicted = std::abs(r1.final.objective) * r1.multipliers(Eigen::Index(kv)) *
-                           (r1.final.rows[0].quantity / (2.6 * 2.6)) * dv;
+  {
+    const ds::Row& row = r1.final.rows[0];
+    Eigen::VectorXd vp = r1.v;
+    vp(0) += 0.02;
+    const ds::Evaluation ep = ds::evaluate(d1, c, vp);
+    WARN("combined: V_f " << row.quantity << ", dg/dv [" << row.gradient << "] (" << ds::to_string(row.smoothness)
+                          << "), at spar + 0.02: V_f " << ep.rows[0].quantity << ", g " << ep.rows[0].value);
+  }
+  const double predicted = r1.multipliers(Eigen::Index(kv)) * (r1.final.rows[0].quantity / (2.6 * 2.6)) * dv;
   const double moved = r2.final.objective - r1.final.objective;
   WARN("combined: V_req 2.6 -> 2.61 moves the mass by " << moved << ", the multiplier predicts " << predicted);
   CHECK(moved > 0);

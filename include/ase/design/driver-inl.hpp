@@ -200,12 +200,21 @@ ASE_INLINE DesignResult optimize(const DesignProblem& p, const Context& c, Optim
     out.history.push_back(std::move(rec));
     return bool(g.allFinite() && dg.allFinite() && std::isfinite(f));
   };
-  const Eigen::VectorXd x0 = (v0 - lo).cwiseQuotient(range);
-  const OptimizerResult r = optimizer.minimize(nlp, x0, o.optimizer);
-  out.evaluations = r.evaluations;
-  out.v = lo + range.cwiseProduct(r.x);
-  out.final = evaluate(p, c, out.v);
-  out.kkt_residual = kkt_residual(p, out.final, o.active_tol, &out.active, &out.multipliers);
+  Eigen::VectorXd x0 = (v0 - lo).cwiseQuotient(range);
+  OptimizerResult r;
+  for (int run = 0;; ++run) {
+    OptimizerOptions oo = o.optimizer;
+    oo.max_evaluations = std::max(1, o.optimizer.max_evaluations - out.evaluations);
+    r = optimizer.minimize(nlp, x0, oo);
+    out.evaluations += r.evaluations;
+    out.v = lo + range.cwiseProduct(r.x);
+    out.final = evaluate(p, c, out.v);
+    out.kkt_residual = kkt_residual(p, out.final, o.active_tol, &out.active, &out.multipliers);
+    const bool stalled = failure.empty() && r.status == Status::ok && out.final.max_violation() <= o.feasibility_tol &&
+                         out.kkt_residual > o.kkt_tol && (r.x - x0).cwiseAbs().maxCoeff() > 0;
+    if (!stalled || run >= o.restarts || out.evaluations >= o.optimizer.max_evaluations) break;
+    x0 = r.x;
+  }
   const double viol = out.final.max_violation();
   std::string worst;
   double wv = -std::numeric_limits<double>::infinity();

@@ -36,6 +36,11 @@ struct DriverOptions {
   OptimizerOptions optimizer;      ///< algorithm, limits, tolerances of the back end
   double active_tol = 1e-4;        ///< a row is active when g >= -active_tol
   double feasibility_tol = 1e-6;   ///< the final design is feasible when max g <= feasibility_tol
+  /// The back end is restarted from its last point, at most `restarts` times, while that point
+  /// is feasible with a KKT residual above `kkt_tol` (NLopt's MMA and CCSA stop at a feasible
+  /// point short of the optimum when they start infeasible; from there they converge).
+  int restarts = 3;
+  double kkt_tol = 1e-6;  ///< see restarts
   std::function<void(const IterationRecord&)> on_evaluation;  ///< progress (may be empty)
 };
 
@@ -53,7 +58,9 @@ struct DesignResult {
   /// non-negative least squares over the active rows and bounds (0 at a KKT point)
   double kkt_residual = 0.0;
   std::vector<std::string> active;  ///< the active rows of the final design
-  Eigen::VectorXd multipliers;      ///< μ of `active`, scaled objective
+  /// μ of `active`, of the objective itself: tightening active row k by Δg (g_k + Δg <= 0)
+  /// raises the optimal objective by μ_k Δg to first order
+  Eigen::VectorXd multipliers;
   int evaluations = 0;
 };
 
