@@ -44,36 +44,44 @@ inline ase::analysis::Problem section_analysis() {
   return p;
 }
 
+/// A structural variable moving the diagonal entry (i, i) of K_hh by dk and of M_hh by dm per
+/// unit (baseline = initial), with its mass per unit.
+inline ase::design::Variable diagonal_variable(const std::string& name, double initial, double lower, double upper,
+                                               Eigen::Index i, double dk, double dm, double mass) {
+  ase::design::Variable v;
+  v.name = name;
+  v.baseline = v.initial = initial;
+  v.lower = lower;
+  v.upper = upper;
+  v.dK = Eigen::Matrix2d::Zero();
+  v.dK(i, i) = dk;
+  v.dM = Eigen::Matrix2d::Zero();
+  v.dM(i, i) = dm;
+  v.mass = mass;
+  return v;
+}
+
+/// A gain variable: the entry G_v(row, col).
+inline ase::design::Variable gain_variable(const std::string& name, Eigen::Index row, Eigen::Index col, double initial,
+                                           double lower, double upper) {
+  ase::design::Variable v;
+  v.name = name;
+  v.kind = ase::design::VariableKind::gain;
+  v.row = row;
+  v.col = col;
+  v.initial = initial;
+  v.lower = lower;
+  v.upper = upper;
+  return v;
+}
+
 /// The pitch stiffness (10 % of K_αα per unit), the plunge mass (5 % of M_hh per unit, the
 /// objective's mass) and the pitch-rate gain G(0, 1).
 inline std::vector<ase::design::Variable> section_variables(const ase::analysis::Problem& p) {
-  ase::design::Variable ka;
-  ka.name = "pitch_stiffness";
-  ka.baseline = 1.0;
-  ka.initial = 1.0;
-  ka.lower = 0.5;
-  ka.upper = 2.0;
-  ka.dK = Eigen::Matrix2d::Zero();
-  ka.dK(1, 1) = 0.1 * p.structure.Khh(1, 1);
-  ka.mass = 0.0;
-  ase::design::Variable mh;
-  mh.name = "plunge_mass";
-  mh.baseline = 1.0;
-  mh.initial = 1.0;
-  mh.lower = 0.2;
-  mh.upper = 3.0;
-  mh.dM = Eigen::Matrix2d::Zero();
-  mh.dM(0, 0) = 0.05 * p.structure.Mhh(0, 0);
-  mh.mass = 0.05 * p.structure.Mhh(0, 0);
-  ase::design::Variable gq;
-  gq.name = "pitch_rate_gain";
-  gq.kind = ase::design::VariableKind::gain;
-  gq.row = 0;
-  gq.col = 1;
-  gq.initial = -1.0;
-  gq.lower = -3.0;
-  gq.upper = 0.0;
-  return {ka, mh, gq};
+  const double m = 0.05 * p.structure.Mhh(0, 0);
+  return {diagonal_variable("pitch_stiffness", 1.0, 0.5, 2.0, 1, 0.1 * p.structure.Khh(1, 1), 0.0, 0.0),
+          diagonal_variable("plunge_mass", 1.0, 0.2, 3.0, 0, 0.0, m, m),
+          gain_variable("pitch_rate_gain", 0, 1, -1.0, -3.0, 0.0)};
 }
 
 /// One constraint of every kind (and both forms of the damping constraint).

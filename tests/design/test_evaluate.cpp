@@ -165,14 +165,7 @@ TEST_CASE("design: a coalescence of natural frequencies is reported, and its der
   // uncoupled unit modes, K(1,1) = v: the frequencies 1 and sqrt(v) coincide at v = 1
   p.analysis.structure.Mhh = Eigen::Matrix2d::Identity();
   p.analysis.structure.Khh = Eigen::Matrix2d::Identity();
-  ds::Variable k;
-  k.name = "k";
-  k.baseline = 1.0;
-  k.initial = 1.0;
-  k.lower = 0.5;
-  k.upper = 2.0;
-  k.dK = Eigen::Matrix2d::Zero();
-  k.dK(1, 1) = 1.0;
+  const ds::Variable k = design_models::diagonal_variable("k", 1.0, 0.5, 2.0, 1, 1.0, 0.0, 0.0);
   p.variables = {k};
   ds::Constraint f;
   f.kind = ds::ConstraintKind::frequency;

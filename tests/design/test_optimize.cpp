@@ -26,30 +26,10 @@ ds::DesignProblem spar_problem(double v_req, bool two_variables) {
   ds::DesignProblem d;
   d.analysis = design_models::section_analysis();
   const an::Problem& a = d.analysis;
-  ds::Variable t;
-  t.name = "spar";
-  t.baseline = 1.0;
-  t.initial = 1.0;
-  t.lower = 0.3;
-  t.upper = 3.0;
-  t.dK = Eigen::Matrix2d::Zero();
-  t.dK(1, 1) = 0.2 * a.structure.Khh(1, 1);
-  t.dM = Eigen::Matrix2d::Zero();
-  t.dM(1, 1) = 0.02 * a.structure.Mhh(1, 1);
-  t.mass = 1.0;
-  d.variables = {t};
-  if (two_variables) {
-    ds::Variable s;
-    s.name = "plunge_spring";
-    s.baseline = 1.0;
-    s.initial = 1.0;
-    s.lower = 0.3;
-    s.upper = 3.0;
-    s.dK = Eigen::Matrix2d::Zero();
-    s.dK(0, 0) = 0.3 * a.structure.Khh(0, 0);
-    s.mass = 0.5;
-    d.variables.push_back(s);
-  }
+  d.variables = {design_models::diagonal_variable("spar", 1.0, 0.3, 3.0, 1, 0.2 * a.structure.Khh(1, 1),
+                                                  0.02 * a.structure.Mhh(1, 1), 1.0)};
+  if (two_variables)
+    d.variables.push_back(design_models::diagonal_variable("plunge_spring", 1.0, 0.3, 3.0, 0, 0.3 * a.structure.Khh(0, 0), 0.0, 0.5));
   d.objective.mass0 = 10.0;
   ds::Constraint vf;
   vf.kind = ds::ConstraintKind::flutter_velocity;
@@ -177,31 +157,24 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
           "[design][nlopt]") {
   auto problem = [](double v_req) {
     ds::DesignProblem d = test_optimize::spar_problem(v_req, false);
-    ds::Variable k;
-    k.name = "pitch_rate_gain";
-    k.kind = ds::VariableKind::gain;
-    k.row = 0;
-    k.col = 1;
-    k.initial = -0.5;
-    k.lower = -3.0;
-    k.upper = 3.0;
-    d.variables.push_back(k);
+    d.variables.push_back(design_models::gain_variable("pitch_rate_gain", 0, 1, -0.5, -3.0, 0.0));
     d.constraints[0].closed = true;
     ds::Constraint gm;
     gm.kind = ds::ConstraintKind::gain_margin;
     gm.velocity = 1.8;
     gm.input = 0;
     gm.output = 1;
-    gm.required = 6.0;
+    gm.required = 8.0;  // limits the feedback gain
     d.constraints.push_back(gm);
     ds::Constraint gr;
     gr.kind = ds::ConstraintKind::gust_rms;
     gr.gust_output = "pitch";
-    gr.allowable = 1.0;  // loose: inactive, its row checked
+    gr.allowable = 0.0125;  // asks for feedback (the RMS is 0.0117 at gain -1)
     d.constraints.push_back(gr);
     return d;
   };
-  const ds::DesignProblem d1 = problem(2.6);
+  const double vr = 2.6;
+  const ds::DesignProblem d1 = problem(vr);
   const ds::Context c = ds::prepare(d1, ds::baseline_fit(d1));
   ds::NloptOptimizer nlopt;
   const ds::DesignResult r1 = ds::optimize(d1, c, nlopt, test_optimize::options("slsqp"));
@@ -216,7 +189,7 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
   CHECK(r1.final.max_violation() <= 1e-6);
   // a tighter requirement: the mass grows by μ_Vf Δg, Δg = V_f ΔV_req / V_req² at the active row
   const double dv = 0.01;
-  const ds::DesignProblem d2 = problem(2.6 + dv);
+  const ds::DesignProblem d2 = problem(vr + dv);
   const ds::DesignResult r2 = ds::optimize(d2, ds::prepare(d2, c.fit), nlopt, test_optimize::options("slsqp"));
   REQUIRE(r2.status == Status::ok);
   size_t kv = r1.active.size();
@@ -231,9 +204,9 @@ TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and
     WARN("combined: V_f " << row.quantity << ", dg/dv [" << row.gradient << "] (" << ds::to_string(row.smoothness)
                           << "), at spar + 0.02: V_f " << ep.rows[0].quantity << ", g " << ep.rows[0].value);
   }
-  const double predicted = r1.multipliers(Eigen::Index(kv)) * (r1.final.rows[0].quantity / (2.6 * 2.6)) * dv;
+  const double predicted = r1.multipliers(Eigen::Index(kv)) * (r1.final.rows[0].quantity / (vr * vr)) * dv;
   const double moved = r2.final.objective - r1.final.objective;
-  WARN("combined: V_req 2.6 -> 2.61 moves the mass by " << moved << ", the multiplier predicts " << predicted);
+  WARN("combined: V_req " << vr << " -> " << vr + dv << " moves the mass by " << moved << ", the multiplier predicts " << predicted);
   CHECK(moved > 0);
   CHECK(std::abs(moved - predicted) <= 0.1 * std::abs(predicted));
 }
@@ -242,15 +215,9 @@ TEST_CASE("optimize: bad design input ends with a clear status", "[design][nlopt
   ds::NloptOptimizer nlopt;
   SECTION("a mass matrix that is singular at a bound") {
     ds::DesignProblem d = test_optimize::spar_problem(2.3, false);
-    ds::Variable m;
-    m.name = "plunge_mass";
-    m.baseline = 1.0;
-    m.initial = 1.0;
-    m.lower = 0.5;
-    m.upper = 3.0;  // M_hh(0,0) (1 - (v - 1) / 2) is zero at v = 3
-    m.dM = Eigen::Matrix2d::Zero();
-    m.dM(0, 0) = -0.5 * d.analysis.structure.Mhh(0, 0);
-    d.variables.push_back(m);
+    // M_hh(0,0) (1 - (v - 1) / 2) is zero at v = 3, the upper bound
+    d.variables.push_back(design_models::diagonal_variable("plunge_mass", 1.0, 0.5, 3.0, 0, 0.0,
+                                                           -0.5 * d.analysis.structure.Mhh(0, 0), 0.0));
     const ds::Context c = ds::prepare(d, ds::baseline_fit(d));
     const ds::DesignResult r = ds::optimize(d, c, nlopt, test_optimize::options("slsqp"));
     INFO(r.message);

@@ -480,6 +480,11 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
             r.message = s.message;
           }
         }
+        if (r.value < -1.0) {  // the floor: continuous with the infinite margin of a loop without crossover
+          r.value = -1.0;
+          r.gradient.setZero();
+          r.message = "the margin is above twice the requirement: the row is floored at g = -1";
+        }
         e.rows.push_back(std::move(r));
         break;
       }

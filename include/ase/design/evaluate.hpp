@@ -188,7 +188,8 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
         const Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
         const margins::SisoMargins<S> m = margins::siso_margins(veh.ss, G, k.input, k.output);
         const S q = detail::margin_quantity(m, k.kind == ConstraintKind::gain_margin, f.pick);
-        out(Eigen::Index(r)) = S(1) - q / S(k.required);
+        const S gq = S(1) - q / S(k.required);
+        out(Eigen::Index(r)) = value_of(gq) < -1.0 ? S(-1) : gq;
         break;
       }
       case ConstraintKind::sigma_min: {

@@ -10,8 +10,8 @@
 /// | ---               | ---                                            | ---            |
 /// | flutter_damping   | (γ - γ_REQ)/GFACT per root, or KS over roots   | (5.1)-(5.2)    |
 /// | flutter_velocity  | 1 - V_f / V_req                                | (5.18), (5.21) |
-/// | gain_margin       | 1 - GM_dB / GM_req                             | (6.14), (6.21) |
-/// | phase_margin      | 1 - PM_deg / PM_req                            | (6.17), (6.30) |
+/// | gain_margin       | max(1 - GM_dB / GM_req, -1)                    | (6.14), (6.21) |
+/// | phase_margin      | max(1 - PM_deg / PM_req, -1)                   | (6.17), (6.30) |
 /// | sigma_min         | 1 - σ_min / σ_req                              | (6.36)-(6.38)  |
 /// | gust_rms          | RMS / allowable - 1                            | (7.28)-(7.30)  |
 /// | frequency         | 1 - ω_j/ω_L and ω_j/ω_U - 1                    | (2.20)         |
