@@ -275,7 +275,7 @@ TEST_CASE("design: two flutter roots that tie for the most critical are reported
   CHECK(ds::evaluate(p, ck, Eigen::VectorXd::Constant(1, vstar)).rows[0].smoothness == ds::Smoothness::smooth);
 }
 
-TEST_CASE("design: bad input is refused naming the argument; a singular mass is a status", "[design]") {
+TEST_CASE("design: bad input is refused naming the argument, a singular mass is a status", "[design]") {
   ds::DesignProblem p = design_models::section_design();
   const ds::Context c = test_evaluate::context(p);
   // a design with a mass matrix that is not positive definite

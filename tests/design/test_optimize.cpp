@@ -152,7 +152,7 @@ TEST_CASE("optimize: two variables, flutter speed and a frequency bound active, 
   }
 }
 
-TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and a gust load; a tighter flutter "
+TEST_CASE("optimize: mass and a feedback gain against flutter, a gain margin and a gust load, a tighter flutter "
           "requirement moves the optimum as its multiplier says",
           "[design][nlopt]") {
   auto problem = [](double v_req) {
