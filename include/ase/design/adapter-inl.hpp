@@ -16,6 +16,26 @@ ASE_INLINE analysis::Problem problem_at(const DesignProblem& p, const Eigen::Vec
   return q;
 }
 
+ASE_INLINE flutter::SweepCase sweep_case(const DesignProblem& p) { return analysis::sweep_case(p.analysis); }
+
+ASE_INLINE std::string number(double x) { return analysis::detail::number(x); }
+
+ASE_INLINE GustEvaluation gust_evaluation(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v) {
+  const analysis::Problem q = problem_at(p, v);
+  return analysis::detail::gust_eval(q, c.fit, q.structure, c.gust);
+}
+
+ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v,
+                                       const GustEvaluation& e, const Variable& var, Eigen::MatrixXd& dA1,
+                                       Eigen::MatrixXd& dC1) {
+  modal::DesignVariable d;
+  d.name = var.name;
+  d.dK = var.dK;
+  d.dM = var.dM;
+  d.dB = var.dB;
+  analysis::detail::gust_system_derivative(problem_at(p, v), c.fit, c.gust, e, d, dA1, dC1);
+}
+
 ASE_INLINE rfa::FitResult<double> baseline_fit(const DesignProblem& p, std::string* source) {
   const analysis::Problem q = problem_at(p, initial_design(p));
   if (!q.validation.enabled) {

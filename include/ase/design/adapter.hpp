@@ -44,6 +44,23 @@ ASE_INLINE Context prepare(const DesignProblem& p, const rfa::FitResult<double>&
 /// variables, gain entries set by the gain variables; no design variables of its own.
 ASE_INLINE analysis::Problem problem_at(const DesignProblem& p, const Eigen::VectorXd& v);
 
+/// \brief The sweep case of the problem (its velocities, n_dev, density, Mach, semichord).
+ASE_INLINE flutter::SweepCase sweep_case(const DesignProblem& p);
+
+/// \brief A number for messages: the shortest decimal that reads back exactly.
+ASE_INLINE std::string number(double x);
+
+/// \brief The analysis' gust evaluation (7.20)-(7.28): plant, vehicle, gust loop (7.9), filter,
+/// load rows, reduction and covariance of the problem at design v with the fixed fit.
+using GustEvaluation = analysis::detail::GustEval;
+ASE_INLINE GustEvaluation gust_evaluation(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v);
+
+/// \brief ∂A_1 and ∂C_1 of (7.20)-(7.22) for a structural variable at design v: (4.36) through
+/// the vehicle, the gust loop and the load rows.
+ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v,
+                                       const GustEvaluation& e, const Variable& var, Eigen::MatrixXd& dA1,
+                                       Eigen::MatrixXd& dC1);
+
 /// \brief The structure at design v (2.10)-(2.11): K_hh + Σ (v_i - v_b,i) dK_i, likewise M, B.
 template <class S>
 modal::GeneralizedMatrices<S> structure_at(const DesignProblem& p, const Eigen::Matrix<S, Eigen::Dynamic, 1>& v) {

@@ -90,7 +90,7 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
   return d;
 }
 
-ASE_INLINE std::string num(double x) { return analysis::detail::number(x); }
+ASE_INLINE std::string num(double x) { return number(x); }
 
 /// A row that could not be computed: violated (g = 1) or satisfied (g = -1), no derivative.
 ASE_INLINE Row undefined_row(std::string label, size_t k, Eigen::Index nv, double value, Status s, std::string why) {
@@ -174,20 +174,19 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
   };
   // ---- gust (once, shared by its rows) --------------------------------------------
   bool gust_done = false;
-  analysis::detail::GustEval ge;
+  GustEvaluation ge;
   gust::GustSensitivity gsens;
   auto gust_eval = [&] {
     if (gust_done) return;
     gust_done = true;
-    const analysis::Problem q = problem_at(p, v);
-    ge = analysis::detail::gust_eval(q, c.fit, g, c.gust);
+    ge = gust_evaluation(p, c, v);
     if (ge.status != Status::ok) return;
     const Eigen::Index nh = ge.plant.nh, nz = Eigen::Index(c.gust.sensor_rows.size() + c.gust.control_rows.size());
     e.gust.A1 = ge.sys.A;
     if (c.gust.loads) {
       const double qd = ge.fc.dynamic_pressure(), V = ge.fc.velocity, b = ge.fc.semichord;
       e.gust.L = ge.sys.C.bottomRows(ge.sys.outputs() - nz);
-      e.gust.W = qd * b * b / (V * V) * c.fit.approximation.ALh(2) + q.structure.MLh;
+      e.gust.W = qd * b * b / (V * V) * c.fit.approximation.ALh(2) + p.analysis.structure.MLh;
     }
     if (!grad) return;
     std::vector<Eigen::MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
@@ -196,12 +195,7 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
     for (Eigen::Index i = 0; i < nv; ++i) {
       const Variable& var = p.variables[size_t(i)];
       if (var.kind == VariableKind::structural) {
-        modal::DesignVariable d;
-        d.name = var.name;
-        d.dK = var.dK;
-        d.dM = var.dM;
-        d.dB = var.dB;
-        analysis::detail::gust_system_derivative(q, c.fit, c.gust, ge, d, dA[size_t(i)], dC[size_t(i)]);
+        gust_system_derivative(p, c, v, ge, var, dA[size_t(i)], dC[size_t(i)]);
       } else {
         // a gain entry: ∂K = (I - G D)⁻¹ E (I - D G)⁻¹ in (7.9), through A, B_w, C and C_G
         Eigen::MatrixXd E = Eigen::MatrixXd::Zero(G.rows(), G.cols());
@@ -331,7 +325,7 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
       // ---- first flutter velocity >= required ------------------------------------------
       case ConstraintKind::flutter_velocity: {
         const double Vr = con.required_velocity;
-        flutter::SweepCase sc = analysis::sweep_case(p.analysis);
+        flutter::SweepCase sc = sweep_case(p);
         sc.loop = con.closed ? flutter::Loop::closed : flutter::Loop::open;
         const Eigen::Index n = loop_matrix<double>(p, c, g, G, p.analysis.velocities(0), con.closed).rows();
         if (n == 0) {
