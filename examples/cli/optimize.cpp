@@ -10,7 +10,8 @@
 #include "optimize.hpp"
 
 #include <ase/analysis/pipeline.hpp>
-#include <ase/analysis/results_json.hpp>
+#include <ase/io/model.hpp>
+#include <ase/io/results_json.hpp>
 #include <ase/design.hpp>
 #include <ase/design/nlopt.hpp>
 #include <ase/flutter/pk.hpp>
@@ -340,9 +341,9 @@ int optimize_main(const std::vector<std::string>& args) {
     const json design = root["design"];
     root.erase("design");
     const std::size_t slash = model.find_last_of('/');
-    const ase::io::ModelSpec spec =
+    const ase::analysis::Problem analysis =
         ase::io::parse_model(root.dump(), slash == std::string::npos ? std::string(".") : model.substr(0, slash), model);
-    const ase::analysis::Problem analysis = ase::analysis::problem_from_model(spec);
+    const ase::analysis::Problem& spec = analysis;
     ds::DriverOptions driver;
     const ds::DesignProblem p = read_design(design, analysis, driver);
     if (!quiet) std::fprintf(stderr, "ase optimize: fitting the aerodynamics of the initial design (held fixed)\n");
@@ -407,11 +408,11 @@ int optimize_main(const std::vector<std::string>& args) {
       if (!quiet) std::fprintf(stderr, "ase optimize: the fixed fit against p-k and the full analysis of the final design\n");
       dj["fit_check"] = fit_check(p, c, r.v);
       const ase::analysis::AnalysisResult a = ase::analysis::analyze(ds::problem_at(p, r.v), ase::analysis::AnalysisOptions{});
-      ase::analysis::RunInfo info;
+      ase::io::RunInfo info;
       info.model = doc["model"].get<std::string>();
       info.command = "optimize";
       info.warnings = spec.warnings;
-      doc["final_analysis"] = ase::analysis::results_document(a, info);
+      doc["final_analysis"] = ase::io::results_document(a, info);
     }
     if (!plots.empty()) {
       std::error_code ec;
