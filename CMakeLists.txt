@@ -3,21 +3,28 @@ project(ase VERSION 0.1.0 DESCRIPTION "Header-only aeroservoelastic modeling and
 
 # PROJECT_IS_TOP_LEVEL exists from CMake 3.21 on.
 #
-# ase::compiled and the Python module are built by default only when something of this
-# build uses them (the tests or the examples): a header-only configure-and-install
-# (ASE_BUILD_TESTS/EXAMPLES/BENCHMARKS=OFF, then `cmake --install`, no build) then
-# installs the headers and the CMake package without a library nothing built. Asked for
-# explicitly (-DASE_BUILD_COMPILED=ON), ase::compiled is installed once it is built; an
+# ase::ase is the compiled library when it is built (ASE_BUILD_COMPILED, the default) and
+# the headers alone otherwise; ase::header_only is the headers alone in every build
+# (docs/architecture.md, "Targets"). ASE_BUILD_COMPILED defaults to ON, also when ase is
+# embedded (add_subdirectory, FetchContent), except for a top-level configure with the
+# tests and the examples off, the header-only configure-and-install: there nothing is
+# built, so `cmake --install` installs the headers and a header-only package. Asked for
+# explicitly (-DASE_BUILD_COMPILED=ON), the library is installed once it is built; an
 # install before the build stops with a message saying so (docs/tutorial.md, "Install").
-set(ase_uses_compiled OFF)
+# The Python module defaults to AUTO only in a top-level build of the tests or examples.
+set(ase_top_level_builds OFF)
 if(PROJECT_IS_TOP_LEVEL AND (NOT DEFINED ASE_BUILD_TESTS OR ASE_BUILD_TESTS OR NOT DEFINED ASE_BUILD_EXAMPLES OR ASE_BUILD_EXAMPLES))
-  set(ase_uses_compiled ON)
+  set(ase_top_level_builds ON)
+endif()
+set(ase_compiled_default ON)
+if(PROJECT_IS_TOP_LEVEL AND NOT ase_top_level_builds)
+  set(ase_compiled_default OFF)
 endif()
 if(NOT DEFINED CACHE{ASE_BUILD_COMPILED} AND NOT DEFINED ASE_BUILD_COMPILED)
-  set(ASE_BUILD_COMPILED ${ase_uses_compiled} CACHE BOOL
-      "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)")
+  set(ASE_BUILD_COMPILED ${ase_compiled_default} CACHE BOOL
+      "Build the compiled library behind ase::ase: the double-precision functions compiled once (OFF: ase::ase is header-only)")
 endif()
-if(ase_uses_compiled)
+if(ase_top_level_builds)
   set(ase_python_default AUTO)
 else()
   set(ase_python_default OFF)
@@ -30,7 +37,6 @@ option(ASE_BUILD_EXAMPLES "Build the ase examples and the ase program" ${PROJECT
 option(ASE_BUILD_BENCHMARKS "Build the ase benchmarks (Google Benchmark)" OFF)
 option(ASE_INSTALL "Generate the ase install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(ASE_BUILD_IO "Build the optional ase::io target (nlohmann/json model files)" ${PROJECT_IS_TOP_LEVEL})
-option(ASE_BUILD_COMPILED "Build ase::compiled: the double-precision entry points compiled once (optional; ase::ase stays header-only)" ${PROJECT_IS_TOP_LEVEL})
 # The LAPACK backend of the Lyapunov/Sylvester solvers is on whenever CMake finds a LAPACK
 # (Debian: liblapack-dev or libopenblas-dev); -DASE_USE_LAPACK=OFF keeps ase::ase Eigen-only.
 find_package(LAPACK QUIET)
@@ -68,22 +74,23 @@ if(NOT TARGET Eigen3::Eigen)
   endif()
 endif()
 
-# ---- the header-only library ------------------------------------------------
-add_library(ase INTERFACE)
-add_library(ase::ase ALIAS ase)
-target_compile_features(ase INTERFACE cxx_std_17)
-target_include_directories(ase INTERFACE
+# ---- the headers: ase::header_only ------------------------------------------
+add_library(ase_header_only INTERFACE)
+add_library(ase::header_only ALIAS ase_header_only)
+set_target_properties(ase_header_only PROPERTIES EXPORT_NAME header_only)
+target_compile_features(ase_header_only INTERFACE cxx_std_17)
+target_include_directories(ase_header_only INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(ase INTERFACE Eigen3::Eigen)
+target_link_libraries(ase_header_only INTERFACE Eigen3::Eigen)
 find_package(Threads QUIET)
 if(Threads_FOUND)
-  target_link_libraries(ase INTERFACE Threads::Threads)
+  target_link_libraries(ase_header_only INTERFACE Threads::Threads)
 endif()
 if(ASE_USE_LAPACK)
   find_package(LAPACK REQUIRED)
-  target_link_libraries(ase INTERFACE LAPACK::LAPACK)
-  target_compile_definitions(ase INTERFACE ASE_USE_LAPACK=1)
+  target_link_libraries(ase_header_only INTERFACE LAPACK::LAPACK)
+  target_compile_definitions(ase_header_only INTERFACE ASE_USE_LAPACK=1)
   message(STATUS "ase: LAPACK backend of the Lyapunov solvers on (ASE_USE_LAPACK=ON)")
 else()
   message(STATUS "ase: Lyapunov solvers Eigen-only (ASE_USE_LAPACK=OFF)")
@@ -101,13 +108,15 @@ function(ase_write_if_changed path content)
   endif()
 endfunction()
 
-# ---- optional compiled mode ---------------------------------------------------
-# ase::compiled is a static library of the double-only functions (defined in the headers'
+# ---- the compiled library and ase::ase -----------------------------------------
+# ase_compiled is a static library of the double-only functions (defined in the headers'
 # -inl.hpp files), the explicit instantiations listed at the end of the headers of
 # templates and the Eigen decompositions of core/decompositions.hpp; it defines
 # ASE_COMPILED=1 for its users, whose translation units then see declarations only and
 # compile none of that (docs/architecture.md, "Why the layout is what it is"). Dual
-# numbers and other scalars are instantiated where used, as header-only.
+# numbers and other scalars are instantiated where used, as header-only. Users link
+# ase::ase, which is this library when it is built (installed and exported as
+# ase::compiled, the name ase::ase links) and ase::header_only otherwise.
 #
 # ASE_COMPILED_UNITY (default ON) compiles the library as one translation unit: the
 # sources' ASE_INSTANTIATE_* definitions first, then their headers (a file generated
@@ -118,7 +127,7 @@ endfunction()
 # OFF: one object per source, for incremental work on one header or many cores.
 if(ASE_BUILD_COMPILED)
   file(GLOB ase_compiled_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-  option(ASE_COMPILED_UNITY "Compile ase::compiled as one translation unit" ON)
+  option(ASE_COMPILED_UNITY "Compile the compiled library as one translation unit" ON)
   if(ASE_COMPILED_UNITY)
     set(ase_unity_defines "")
     set(ase_unity_includes "")
@@ -148,15 +157,21 @@ if(ASE_BUILD_COMPILED)
   else()
     add_library(ase_compiled STATIC ${ase_compiled_sources})
   endif()
-  add_library(ase::compiled ALIAS ase_compiled)
   set_target_properties(ase_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
-  target_link_libraries(ase_compiled PUBLIC ase)
+  target_link_libraries(ase_compiled PUBLIC ase_header_only)
   target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED=1)
   # The Lyapunov solvers' compiled code depends on the LAPACK backend: users see its
   # extern templates only when they agree on ASE_USE_LAPACK (linalg/lyapunov.hpp).
   if(ASE_USE_LAPACK)
     target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED_WITH_LAPACK=1)
   endif()
+endif()
+add_library(ase INTERFACE)
+add_library(ase::ase ALIAS ase)
+if(ASE_BUILD_COMPILED)
+  target_link_libraries(ase INTERFACE ase_compiled)
+else()
+  target_link_libraries(ase INTERFACE ase_header_only)
 endif()
 
 # ---- optional I/O target (JSON model files, OP4 reader) ---------------------
@@ -167,11 +182,11 @@ endif()
 # ---- install / export -------------------------------------------------------
 if(ASE_INSTALL)
   include(CMakePackageConfigHelpers)
-  install(TARGETS ase EXPORT aseTargets)
+  install(TARGETS ase ase_header_only EXPORT aseTargets)
   if(ASE_BUILD_COMPILED)
     # an install before the build would otherwise fail on a missing file with no hint
     install(CODE "if(NOT EXISTS \"$<TARGET_FILE:ase_compiled>\")
-  message(FATAL_ERROR \"ase: ase::compiled (ASE_BUILD_COMPILED=ON) is not built: run 'cmake --build' on this build directory before 'cmake --install', or configure with -DASE_BUILD_COMPILED=OFF for a header-only install\")
+  message(FATAL_ERROR \"ase: the compiled library (ASE_BUILD_COMPILED=ON) is not built: run 'cmake --build' on this build directory before 'cmake --install', or configure with -DASE_BUILD_COMPILED=OFF for a header-only install\")
 endif()")
     install(TARGETS ase_compiled EXPORT aseTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   endif()
@@ -180,7 +195,7 @@ endif()")
   configure_package_config_file(cmake/aseConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/aseConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/ase/cmake)
-  # header-only packages fit any architecture; one holding ase::compiled does not
+  # header-only packages fit any architecture; one holding the compiled library does not
   set(ase_arch_independent ARCH_INDEPENDENT)
   if(ASE_BUILD_COMPILED)
     set(ase_arch_independent "")

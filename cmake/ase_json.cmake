@@ -1,5 +1,5 @@
 # Optional ase::io target: model files (JSON) and NASTRAN OUTPUT4 input.
-# The core (ase::ase) stays Eigen-only; ase::io adds nlohmann/json.
+# The core (ase::ase) stays Eigen-only; ase::io adds nlohmann/json (and links ase::ase).
 if(NOT TARGET nlohmann_json::nlohmann_json)
   find_package(nlohmann_json 3.10 QUIET)
   if(NOT nlohmann_json_FOUND)

@@ -1,20 +1,16 @@
 # Examples. ase_demo is the README's first command (cmake --workflow --preset demo).
-# With ase::compiled built (the default at top level) the examples link it: their
-# translation units then compile none of the double pipeline.
-if(TARGET ase::compiled)
-  set(ase_examples_lib ase::compiled)
-else()
-  set(ase_examples_lib ase::ase)
-endif()
+# The examples link ase::ase as a user does: with the compiled library built (the default)
+# their translation units compile none of the double pipeline.
+set(ase_examples_lib ase::ase)
 # ASE_EXAMPLES_CLANG_OPTIMIZATION: the optimization flag of the example programs and of the
-# ase program when the compiler is clang and they link ase::compiled (empty: the build
+# ase program when the compiler is clang and ase::ase is the compiled library (empty: the build
 # type's). The check preset sets -O0, as for the test modules: their numerical work runs in
 # the library's objects (the build type's -O1), which then come first on the link line so
 # that the linker keeps the library's copy of an inline function both emit (see
 # tests/CMakeLists.txt). That compiles them in less than half the time under the sanitizers
 # and leaves the cli tests' run time as it was (docs/performance.md).
 set(ASE_EXAMPLES_CLANG_OPTIMIZATION "" CACHE STRING
-    "Optimization flag for the examples and the ase program with clang and ase::compiled (e.g. -O0; empty: the build type's)")
+    "Optimization flag for the examples and the ase program with clang and the compiled library (e.g. -O0; empty: the build type's)")
 function(ase_add_example name)
   if(TARGET ase_compiled AND ASE_EXAMPLES_CLANG_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     add_executable(${name} $<TARGET_OBJECTS:ase_compiled> ${ARGN})

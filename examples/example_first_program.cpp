@@ -1,6 +1,6 @@
 // The README's first program: tabulated aerodynamics -> state-space flutter speed.
-// Each module header compiles on its own; linking ase::compiled instead of ase::ase
-// compiles the double-precision code these calls need once, in the library.
+// Each module header compiles on its own; the double-precision code these calls need is
+// compiled once, in the library behind ase::ase.
 #include <ase/flutter/boundary.hpp>
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/typical_section.hpp>

@@ -73,13 +73,9 @@ message(STATUS "ase: Python module with ${Python3_EXECUTABLE} (Python ${Python3_
 set(ase_python_dir ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(ase_python MODULE src/module.cpp)
 set_target_properties(ase_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${ase_python_dir}/ase)
-# the pipeline's double instantiations come from ase::compiled when it is built (position
-# independent code): the module's translation unit then compiles the bindings only
-if(TARGET ase::compiled)
-  target_link_libraries(ase_python PRIVATE ase::io ase::compiled)
-else()
-  target_link_libraries(ase_python PRIVATE ase::io)
-endif()
+# ase::ase: with the compiled library built (position independent code) the module's
+# translation unit compiles the bindings only
+target_link_libraries(ase_python PRIVATE ase::io ase::ase)
 # the pure-Python part of the package, next to the extension
 add_custom_command(TARGET ase_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/ase/__init__.py ${ase_python_dir}/ase/__init__.py)

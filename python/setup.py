@@ -1,7 +1,7 @@
 """Builds the extension ase._core for `pip install --no-build-isolation ./python` (or
 `cd python && pip install --no-build-isolation .`): one translation unit, header-only
 (the repository's include/ directory, Eigen 3.4 and nlohmann/json from the system).
-CMake builds the same module linked to ase::compiled (-DASE_BUILD_PYTHON, docs/python.md).
+CMake builds the same module linked to the compiled library (ase::ase) (-DASE_BUILD_PYTHON, docs/python.md).
 
 Environment: ASE_EIGEN_INCLUDE, ASE_JSON_INCLUDE (other header locations), ASE_CXXFLAGS
 (default -O2)."""

@@ -42,11 +42,11 @@ target_compile_definitions(ase_test_options INTERFACE
   # the first Eigen include of a unity translation unit, so it is on for all.
   EIGEN_RUNTIME_NO_MALLOC)
 target_include_directories(ase_test_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-# The optimization level of the test modules (not of ase::compiled, the examples and the
+# The optimization level of the test modules (not of the compiled library, the examples and the
 # ase program, whose run time the cli tests depend on) when the compiler is clang; empty:
 # the build type's. The check preset sets -O0: clang spends about as long optimizing at -O1
 # as instantiating, so a module compiles in less than half the CPU at -O0, while its
-# numerical work runs in the -O1 library (ase::compiled). g++ costs about the same at either
+# numerical work runs in the -O1 compiled library. g++ costs about the same at either
 # level, so it keeps the preset's -O1 (docs/performance.md has the measurements).
 set(ASE_TEST_CLANG_OPTIMIZATION "" CACHE STRING
     "Optimization flag for the test modules when the compiler is clang (e.g. -O0; empty: the build type's)")
@@ -54,15 +54,10 @@ if(ASE_TEST_CLANG_OPTIMIZATION AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(ase_test_options INTERFACE ${ASE_TEST_CLANG_OPTIMIZATION})
 endif()
 
-# ASE_TEST_COMPILED=ON links the suite against ase::compiled (the optional compiled mode:
-# extern template declarations, double instantiations from the library) instead of the
-# header-only ase::ase. The check and asan-ubsan presets run the suite that way; header-only
-# mode is checked by compiled/bit-for-bit, the consumer builds, the demo and the benchmarks.
-option(ASE_TEST_COMPILED "Link the test suite against ase::compiled" OFF)
-if(ASE_TEST_COMPILED AND NOT TARGET ase::compiled)
-  message(FATAL_ERROR "ASE_TEST_COMPILED=ON needs ASE_BUILD_COMPILED=ON")
-endif()
-if(ASE_TEST_COMPILED)
+# The suite links ase::ase as a user does: the compiled library when it is built (the
+# check and asan-ubsan presets), the headers alone with -DASE_BUILD_COMPILED=OFF. Header-only
+# mode is also checked by compiled/bit-for-bit, the consumer builds, the demo and the benchmarks.
+if(TARGET ase_compiled)
   # The suite defines EIGEN_RUNTIME_NO_MALLOC (above); Eigen's allocation functions are
   # inline and differ with it, so the library the suite links must be compiled with it
   # too, or the two definitions break the one-definition rule and a no-heap check may
@@ -71,13 +66,9 @@ if(ASE_TEST_COMPILED)
 endif()
 add_library(ase_test_main STATIC support/main.cpp)
 # the support libraries, like the modules below, need only the compile flags of what they
-# link, not its build: they do not wait for ase::compiled
+# link, not its build: they do not wait for the compiled library
 set_target_properties(ase_test_main PROPERTIES OPTIMIZE_DEPENDENCIES ON)
-if(ASE_TEST_COMPILED)
-  target_link_libraries(ase_test_main PUBLIC ase::compiled ase_test_options)
-else()
-  target_link_libraries(ase_test_main PUBLIC ase::ase ase_test_options)
-endif()
+target_link_libraries(ase_test_main PUBLIC ase::ase ase_test_options)
 if(ASE_CATCH2_MAJOR EQUAL 3)
   target_link_libraries(ase_test_main PUBLIC Catch2::Catch2WithMain)
 else()
@@ -90,21 +81,13 @@ endif()
 # wait for it.
 add_library(ase_test_rfa_fit STATIC support/rfa_fit.cpp)
 set_target_properties(ase_test_rfa_fit PROPERTIES OPTIMIZE_DEPENDENCIES ON)
-if(ASE_TEST_COMPILED)
-  target_link_libraries(ase_test_rfa_fit PUBLIC ase::compiled ase_test_options)
-else()
-  target_link_libraries(ase_test_rfa_fit PUBLIC ase::ase ase_test_options)
-endif()
+target_link_libraries(ase_test_rfa_fit PUBLIC ase::ase ase_test_options)
 
 # The strip-wing model and the exact k-method reference, for the modules that use them as
 # input (support/models_fixture.hpp); tests/models and tests/flutter test them.
 add_library(ase_test_models STATIC support/models_fixture.cpp)
 set_target_properties(ase_test_models PROPERTIES OPTIMIZE_DEPENDENCIES ON)
-if(ASE_TEST_COMPILED)
-  target_link_libraries(ase_test_models PUBLIC ase::compiled ase_test_options)
-else()
-  target_link_libraries(ase_test_models PUBLIC ase::ase ase_test_options)
-endif()
+target_link_libraries(ase_test_models PUBLIC ase::ase ase_test_options)
 
 # One executable per module, test_<module>, from every tests/<module>/test_*.cpp.
 # The files of a module are compiled as one translation unit (CMake unity build):
@@ -143,7 +126,7 @@ foreach(module IN LISTS ase_test_modules)
   # The module's sources are compiled in an OBJECT library that does not wait for the
   # libraries it links (OPTIMIZE_DEPENDENCIES): with the Makefile generator, the default of
   # the README's command, a target's sources are otherwise compiled only after every target
-  # it links is built, so no test module would start before ase::compiled (one long
+  # it links is built, so no test module would start before the compiled library (one long
   # translation unit) was done, and one core would idle. Ninja already overlaps them.
   # Only the executable, which links, waits.
   add_library(${target}_objects OBJECT ${ase_test_sources_${module}})
@@ -174,7 +157,7 @@ foreach(module IN LISTS ase_test_modules)
     endif()
   endif()
   target_link_libraries(${target}_objects PRIVATE ${libs})
-  if(ASE_TEST_COMPILED)
+  if(TARGET ase_compiled)
     # The library's objects come first on the link line. An inline function or an
     # implicit template instantiation that both the library and a test module emit is one
     # COMDAT group, and the linker keeps the first copy it reads: with the archive after
@@ -198,7 +181,7 @@ endforeach()
 # The Lyapunov solver's two builds. With ASE_USE_LAPACK (the default whenever CMake finds a
 # LAPACK) the suite above runs the LAPACK backend, and the backend's test file is built a
 # second time as a header-only user without LAPACK builds it: no ase::ase (so neither
-# ASE_USE_LAPACK nor ase::compiled) and no LAPACK on the link line. Without ASE_USE_LAPACK
+# ASE_USE_LAPACK nor the compiled library) and no LAPACK on the link line. Without ASE_USE_LAPACK
 # the file is built a second time with the backend compiled in, when a LAPACK is found.
 if(ASE_USE_LAPACK)
   add_executable(test_linalg_eigen_only linalg/test_lapack.cpp support/main.cpp)

@@ -203,7 +203,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "ase: aeroservoelastic modeling and analysis (C++ library, pybind11 bindings)";
   m.attr("__version__") = ase::version();
 #ifdef ASE_COMPILED
-  m.attr("compiled") = true;  // linked to ase::compiled (CMake)
+  m.attr("compiled") = true;  // linked to the compiled library (CMake)
 #else
   m.attr("compiled") = false;  // header-only (pip)
 #endif

@@ -1,10 +1,10 @@
-# Compiled mode (ase::compiled) against header-only (ase::ase): the same probe built
-# both ways must print the same bits.
-if(TARGET ase::compiled)
+# The compiled library (ase::ase when it is built) against the headers alone
+# (ase::header_only): the same probe built both ways must print the same bits.
+if(TARGET ase_compiled)
   add_executable(probe_header_only probe.cpp)
-  target_link_libraries(probe_header_only PRIVATE ase::ase)
+  target_link_libraries(probe_header_only PRIVATE ase::header_only)
   add_executable(probe_compiled probe.cpp)
-  target_link_libraries(probe_compiled PRIVATE ase::compiled)
+  target_link_libraries(probe_compiled PRIVATE ase::ase)
   # The probes compare numbers, not memory accesses: under ASE_SANITIZE they are compiled
   # without instrumentation (the sanitized suite runs the same functions), which halves
   # their build. They still

@@ -19,7 +19,7 @@ if(MODE STREQUAL "find_package")
   set(extra -DCMAKE_PREFIX_PATH=${prefix})
 elseif(MODE STREQUAL "install_only")
   # the header-only user's install: only the three OFF switches, no build step;
-  # ase::compiled and the Python module are then off by default, so nothing is missing
+  # the compiled library and the Python module are then off by default, so nothing is missing
   set(prefix ${WORK}/prefix)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${ASE_SOURCE} -B ${WORK}/ase-build -G ${GENERATOR}
                           -DCMAKE_CXX_COMPILER=${CXX} -DASE_BUILD_TESTS=OFF -DASE_BUILD_EXAMPLES=OFF

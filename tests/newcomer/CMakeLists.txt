@@ -1,13 +1,13 @@
 # newcomer/docs: tests/newcomer/newcomer.py follows the README and docs/tutorial.md from
 # a fresh clone (git clone of the source tree: the committed state) with this build's
-# ase program, ase::compiled and Python module instead of building the two workflows
+# ase program, compiled library and Python module instead of building the two workflows
 # again. Label "newcomer"; about a minute (two C++ snippets compiled against
-# ase::compiled). Not under sanitizers: the snippets link the library without them.
+# the compiled library). Not under sanitizers: the snippets link the library without them.
 set(ase_newcomer_reason "")
 if(ASE_SANITIZE)
   set(ase_newcomer_reason "ASE_SANITIZE is set")
 elseif(NOT TARGET ase_cli OR NOT TARGET ase_compiled)
-  set(ase_newcomer_reason "it needs the ase program and ase::compiled (ASE_BUILD_EXAMPLES, ASE_BUILD_COMPILED)")
+  set(ase_newcomer_reason "it needs the ase program and the compiled library (ASE_BUILD_EXAMPLES, ASE_BUILD_COMPILED)")
 endif()
 set(ase_newcomer_python ${Python3_EXECUTABLE})
 if(NOT ase_newcomer_python)
@@ -26,7 +26,7 @@ if(TARGET ase_python)
   list(APPEND ase_newcomer_args --python ${Python3_EXECUTABLE})
 endif()
 # what a user's build adds when ase links LAPACK (the default when one is found): the
-# definitions of ase::ase and ase::compiled, and the LAPACK libraries
+# definitions of ase::ase (the compiled library), and the LAPACK libraries
 if(ASE_USE_LAPACK)
   string(REPLACE ";" "," ase_newcomer_libs "${LAPACK_LIBRARIES}")  # one argument, comma-separated
   list(APPEND ase_newcomer_args "--defines=ASE_USE_LAPACK=1,ASE_COMPILED_WITH_LAPACK=1" "--libs=${ase_newcomer_libs}")

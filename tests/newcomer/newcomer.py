@@ -16,7 +16,7 @@ the commands print, so the docs cannot drift from what works.
    the commands below run the test workflow's build of the same program, BUILD's
    examples/cli/ase, wherever the docs say build/demo/examples/cli/ase, and the
    Python module of BUILD/python where they say `pip install`.
-3. README, "A first program": compiled against the clone's headers and ase::compiled
+3. README, "A first program": compiled against the clone's headers and the compiled library
    (LIB), run; the numbers of its closing comment must be what it prints.
 4. Every other `sh` block of the README and of docs/tutorial.md (sections whose title
    says "Optional" excepted) runs in the clone and must exit with 0; a `text` block
@@ -113,7 +113,7 @@ def main():
     ap.add_argument("--compiled", required=True)
     ap.add_argument("--include-dirs", default="")
     ap.add_argument("--defines", default="")  # comma-separated, e.g. ASE_USE_LAPACK=1
-    ap.add_argument("--libs", default="")     # comma-separated libraries to link after ase::compiled
+    ap.add_argument("--libs", default="")     # comma-separated libraries to link after the compiled library
     ap.add_argument("--python", default="")
     ap.add_argument("--work", default="")
     a = ap.parse_args()

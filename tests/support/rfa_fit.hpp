@@ -1,8 +1,8 @@
 #pragma once
 // The minimum-state fit as a fixture of the modules that only need a fitted
 // approximation as input (margins, statespace, flutter, gust): compiled once, in
-// tests/support/rfa_fit.cpp, also when the suite is built header-only (ASE_TEST_COMPILED
-// off). The fit itself is tested in tests/rfa, which calls ase::rfa directly.
+// tests/support/rfa_fit.cpp, also when the suite is built header-only
+// (ASE_BUILD_COMPILED=OFF). The fit itself is tested in tests/rfa, which calls ase::rfa directly.
 #include <Eigen/Core>
 
 #include "ase/rfa/fitter.hpp"

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 
@@ -70,19 +71,7 @@ struct Approximation {
   }
 
   /// \brief Q̃(p) at a complex nondimensional Laplace variable p (double only).
-  Eigen::MatrixXcd evaluate(std::complex<double> p) const {
-    static_assert(!is_dual_v<Scalar>, "Approximation::evaluate(p) needs a non-dual scalar; "
-                                      "use evaluate_ik or value_of() the coefficients first");
-    const Eigen::Index na = R.size();
-    Eigen::VectorXcd w(na);
-    for (Eigen::Index j = 0; j < na; ++j) w(j) = p / (p - std::complex<double>(R(j)));
-    Eigen::MatrixXcd out = A0.template cast<std::complex<double>>() +
-                           p * A1.template cast<std::complex<double>>() +
-                           (p * p) * A2.template cast<std::complex<double>>();
-    out += D.template cast<std::complex<double>>() * w.asDiagonal() *
-           E.template cast<std::complex<double>>();
-    return out;
-  }
+  Eigen::MatrixXcd evaluate(std::complex<double> p) const;
 
   /// \brief The same approximation in another scalar type.
   template <class NewScalar>
@@ -96,4 +85,31 @@ struct Approximation {
   }
 };
 
+// Defined outside the class so that it is not inline: the double instantiation below is
+// then compiled once, in the library, however many inline callers a translation unit has.
+template <class Scalar>
+Eigen::MatrixXcd Approximation<Scalar>::evaluate(std::complex<double> p) const {
+  static_assert(!is_dual_v<Scalar>, "Approximation::evaluate(p) needs a non-dual scalar; "
+                                    "use evaluate_ik or value_of() the coefficients first");
+  const Eigen::Index na = R.size();
+  Eigen::VectorXcd w(na);
+  for (Eigen::Index j = 0; j < na; ++j) w(j) = p / (p - std::complex<double>(R(j)));
+  Eigen::MatrixXcd out = A0.template cast<std::complex<double>>() +
+                         p * A1.template cast<std::complex<double>>() +
+                         (p * p) * A2.template cast<std::complex<double>>();
+  out += D.template cast<std::complex<double>>() * w.asDiagonal() *
+         E.template cast<std::complex<double>>();
+  return out;
+}
+
 }  // namespace ase::rfa
+
+// ---- explicit instantiations (core/config.hpp, ASE_COMPILED) ----
+#define ASE_INSTANTIATION_UNIT ASE_INSTANTIATE_CORE_APPROXIMATION
+#include "ase/core/instantiation.hpp"
+#ifdef ASE_INST_
+namespace ase::rfa {
+ASE_INST_ Eigen::MatrixXcd Approximation<double>::evaluate(std::complex<double>) const;
+}  // namespace ase::rfa
+#undef ASE_INST_
+#endif

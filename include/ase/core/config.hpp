@@ -20,11 +20,12 @@
 #endif
 
 /// \def ASE_COMPILED
-/// \brief 1 in translation units that link the optional compiled library `ase::compiled`
+/// \brief 1 in translation units that link the compiled library (`ase::ase` when it is built)
 /// (and in the library's own sources).
 ///
-/// Header-only use (target `ase::ase`, the default) leaves it undefined. Two kinds of code
-/// are compiled once in `ase::compiled`:
+/// Header-only use (target `ase::header_only`, or `ase::ase` configured with
+/// `ASE_BUILD_COMPILED=OFF`) leaves it undefined. Two kinds of code are compiled once in
+/// the library (exported as `ase::compiled`):
 ///
 /// - **double-only functions** are declared in their header and defined in a companion
 ///   `<header>-inl.hpp` (the layout of fmt and spdlog). Header-only, the header includes
