@@ -85,3 +85,18 @@ TEST_CASE("validate::strictly_increasing, positive, nonnegative", "[validate]") 
   REQUIRE_NOTHROW(v::nonnegative("fn", "g", 0.0));
   REQUIRE_THROWS_AS(v::nonnegative("fn", "g", -1e-3), ase::invalid_input);
 }
+
+TEST_CASE("validate::reduced_frequencies: one or more, finite, increasing, from k >= 0", "[validate]") {
+  REQUIRE_THROWS_WITH(v::reduced_frequencies("fit", "k", Eigen::VectorXd()),
+                      "fit: argument 'k' must hold at least one reduced frequency; found none");
+  Eigen::VectorXd k(3);
+  k << 0.0, 0.5, std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(v::reduced_frequencies("fit", "k", k), ASE_CONTAINS("'k'") && ASE_CONTAINS("finite"));
+  k << 0.0, 0.5, 0.5;
+  REQUIRE_THROWS_WITH(v::reduced_frequencies("fit", "k", k), ASE_CONTAINS("must be strictly increasing"));
+  k << -0.1, 0.5, 1.0;
+  REQUIRE_THROWS_WITH(v::reduced_frequencies("fit", "k", k),
+                      "fit: argument 'k' must be non-negative; found k[0] = -0.1");
+  k << 0.001, 0.5, 10.0;  // no k = 0, as NASTRAN tables often are
+  REQUIRE_NOTHROW(v::reduced_frequencies("fit", "k", k));
+}

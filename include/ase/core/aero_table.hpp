@@ -50,12 +50,7 @@ struct AeroTable {
     ASE_THROW_UNLESS(nh >= 0 && nc >= 0 && ng >= 0 && nl >= 0,
                      where << ": partition sizes must be non-negative; found nh=" << nh
                            << " nc=" << nc << " ng=" << ng << " nl=" << nl);
-    ASE_THROW_UNLESS(k.size() >= 1, where << ": argument 'k' must hold at least one reduced "
-                                             "frequency; found none");
-    validate::finite(where, "k", k);
-    validate::strictly_increasing(where, "k", k);
-    ASE_THROW_UNLESS(k(0) >= 0.0, where << ": argument 'k' must be non-negative; found k[0] = "
-                                        << k(0));
+    validate::reduced_frequencies(where, "k", k);
     validate::positive(where, "semichord", semichord);
     validate::size(where, "Q (number of matrices)", Eigen::Index(Q.size()), k.size());
     for (size_t i = 0; i < Q.size(); ++i) {

@@ -29,3 +29,16 @@ ASE_INLINE void spsd_value(const char* where, const std::string& arg, const Eige
 }
 
 }  // namespace ase::validate::detail
+
+namespace ase::validate {
+
+ASE_INLINE void reduced_frequencies(const char* where, const std::string& arg, const Eigen::VectorXd& k) {
+  ASE_THROW_UNLESS(k.size() >= 1, where << ": argument '" << arg
+                                        << "' must hold at least one reduced frequency; found none");
+  finite(where, arg, k);
+  strictly_increasing(where, arg, k);
+  ASE_THROW_UNLESS(k(0) >= 0.0, where << ": argument '" << arg << "' must be non-negative; found " << arg
+                                      << "[0] = " << k(0));
+}
+
+}  // namespace ase::validate

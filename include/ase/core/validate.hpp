@@ -138,6 +138,10 @@ void strictly_increasing(const char* where, const std::string& arg,
                            << "] = " << value_of(v.coeff(i)));
 }
 
+/// \brief A list of reduced frequencies: at least one entry, finite, strictly increasing,
+/// the first non-negative.
+ASE_INLINE void reduced_frequencies(const char* where, const std::string& arg, const Eigen::VectorXd& k);
+
 /// \brief x > 0.
 template <class S>
 void positive(const char* where, const std::string& arg, const S& x) {

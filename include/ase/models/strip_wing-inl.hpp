@@ -169,10 +169,7 @@ ASE_INLINE Eigen::MatrixXcd strip_wing_q(const StripWingParams& p, double k) {
 ASE_INLINE ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k) {
   p.validate();
   const char* w = "ase::models::strip_wing";
-  ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
-  validate::finite(w, "k", k);
-  validate::strictly_increasing(w, "k", k);
-  ASE_THROW_UNLESS(k(0) >= 0.0, w << ": argument 'k' must be >= 0; found k[0] = " << k(0));
+  validate::reduced_frequencies(w, "k", k);
 
   const Eigen::Index n = detail::strip_coordinates(p);
   const Eigen::Index nc = p.control ? 1 : 0, nl = p.loads ? 3 : 0;

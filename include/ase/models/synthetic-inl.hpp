@@ -12,11 +12,7 @@ ASE_INLINE SyntheticModel synthetic_rational(const SyntheticOptions& o, const Ei
   ASE_THROW_UNLESS(o.nc >= 0 && o.ng >= 0 && o.nl >= 0,
                    where << ": arguments 'nc', 'ng', 'nl' must be >= 0; found " << o.nc << ", "
                          << o.ng << ", " << o.nl);
-  ASE_THROW_UNLESS(k.size() >= 1, where << ": argument 'k' must hold at least one reduced "
-                                           "frequency; found none");
-  validate::finite(where, "k", k);
-  validate::strictly_increasing(where, "k", k);
-  ASE_THROW_UNLESS(k(0) >= 0, where << ": argument 'k' must be non-negative; found k[0] = " << k(0));
+  validate::reduced_frequencies(where, "k", k);
   std::mt19937 gen(o.seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   auto rnd = [&](Eigen::Index r, Eigen::Index c) {

@@ -162,10 +162,7 @@ ASE_INLINE Eigen::MatrixXcd typical_section_q(const TypicalSectionParams& p, dou
 ASE_INLINE ModelData typical_section(const TypicalSectionParams& p, const Eigen::VectorXd& k) {
   p.validate();
   const char* w = "ase::models::typical_section";
-  ASE_THROW_UNLESS(k.size() >= 1, w << ": argument 'k' must hold at least one reduced frequency; found none");
-  validate::finite(w, "k", k);
-  validate::strictly_increasing(w, "k", k);
-  ASE_THROW_UNLESS(k(0) >= 0.0, w << ": argument 'k' must be >= 0; found k[0] = " << k(0));
+  validate::reduced_frequencies(w, "k", k);
 
   const double b = p.semichord, pi = 3.14159265358979323846;
   const double m = p.mu * pi * p.density * b * b;
