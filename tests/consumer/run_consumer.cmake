@@ -44,8 +44,11 @@ elseif(MODE STREQUAL "install_only")
   endif()
   set(extra -DCMAKE_PREFIX_PATH=${prefix})
 endif()
+# the embedding is under test, not the optimizer: -O0 keeps the build of the compiled
+# library that the FetchContent mode makes (ase::ase's default) short
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${APP} -B ${WORK}/build -G ${GENERATOR}
                         -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release
+                        "-DCMAKE_CXX_FLAGS_RELEASE=-O0 -DNDEBUG"
                         -DASE_CONSUMER_MODE=${MODE} -DASE_SOURCE=${ASE_SOURCE} ${extra}
                 RESULT_VARIABLE rc)
 if(rc)
