@@ -44,8 +44,7 @@ elseif(MODE STREQUAL "install_only")
   endif()
   set(extra -DCMAKE_PREFIX_PATH=${prefix})
 endif()
-# the embedding is under test, not the optimizer: -O0 keeps the build of the compiled
-# library that the FetchContent mode makes (ase::ase's default) short
+# the embedding is under test, not the optimizer
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${APP} -B ${WORK}/build -G ${GENERATOR}
                         -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release
                         "-DCMAKE_CXX_FLAGS_RELEASE=-O0 -DNDEBUG"
@@ -54,7 +53,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} -S ${APP} -B ${WORK}/build -G ${GENERAT
 if(rc)
   message(FATAL_ERROR "configuring the consumer (${MODE}) failed")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build RESULT_VARIABLE rc)
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build --target consumer_app RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "building the consumer (${MODE}) failed")
 endif()
