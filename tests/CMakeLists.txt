@@ -195,6 +195,20 @@ foreach(module IN LISTS ase_test_modules)
                        PROPERTIES LABELS "unit;${module}")
 endforeach()
 
+# The peak heap of reading a model (io/parse_memory.cpp, docs/model-format.md "Limits"): its
+# own executable, since it replaces malloc to count the heap. Under a sanitizer that replaces
+# malloc itself (ASan, TSan, MSan) it exits 77 and ctest reports it skipped.
+if(TARGET ase::io)
+  add_executable(test_io_parse_memory io/parse_memory.cpp)
+  if(ASE_TEST_COMPILED)
+    target_link_libraries(test_io_parse_memory PRIVATE ase::io ase::compiled ase_test_options)
+  else()
+    target_link_libraries(test_io_parse_memory PRIVATE ase::io ase::ase ase_test_options)
+  endif()
+  add_test(NAME io/parse_memory COMMAND test_io_parse_memory WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(io/parse_memory PROPERTIES SKIP_RETURN_CODE 77 LABELS "unit;io")
+endif()
+
 # The Lyapunov solver's two builds. With ASE_USE_LAPACK (the default whenever CMake finds a
 # LAPACK) the suite above runs the LAPACK backend, and the backend's test file is built a
 # second time as a header-only user without LAPACK builds it: no ase::ase (so neither

@@ -82,6 +82,7 @@ inline std::string type_name(const json& j) {
   if (j.is_number()) return format_number(j.get<double>());
   if (j.is_string()) return "the string \"" + j.get<std::string>().substr(0, 40) + "\"";
   if (j.is_array()) return "an array of " + std::to_string(j.size());
+  if (j.is_binary() && j.get_binary().subtype() == 2) return "a matrix";  // CompactDom's dense Q block
   if (j.is_binary()) return "an array of " + std::to_string(j.get_binary().size() / (j.get_binary().subtype() == 1 ? 16 : 8));
   return "an object";
 }
@@ -272,6 +273,9 @@ class JsonPrecheck {
 /// row of complex entries) one binary of packed (re, im) doubles (subtype 1). A complex
 /// entry then costs 16 bytes instead of about 100, so the document of a large inline Q
 /// is smaller than its text (docs/model-format.md, "Limits"); any_matrix() reads both forms.
+/// A matrix of the inline table (model.aero.Q[i]) whose rows are packed with one length is
+/// built as the dense matrix of the table when it closes (`q_blocks`) and its rows are freed;
+/// the document holds its index (a binary of subtype 2, q_block_index()).
 class CompactDom {
  public:
   using number_integer_t = json::number_integer_t;
@@ -282,6 +286,7 @@ class CompactDom {
 
   explicit CompactDom(std::string source) : source_(std::move(source)) {}
   json root;
+  std::vector<Eigen::MatrixXcd> q_blocks;  ///< the dense matrices of model.aero.Q, in file order
 
   bool null() { return put(json(nullptr)); }
   bool boolean(bool b) { return put(json(b)); }
@@ -304,6 +309,7 @@ class CompactDom {
     return true;
   }
   bool end_array() {
+    if (closing_q_block() && dense(stack_.back().value)) return close();
     if (stack_.size() >= 2 && stack_[stack_.size() - 2].value.is_array()) pack(stack_.back().value);
     return close();
   }
@@ -334,6 +340,45 @@ class CompactDom {
     stack_.pop_back();
     return put(std::move(v));
   }
+  /// The array being closed is model.aero.Q[i].
+  bool closing_q_block() const {
+    return stack_.size() == 4 && stack_[0].value.is_object() && stack_[0].key == "aero" &&
+           stack_[1].value.is_object() && stack_[1].key == "Q" && stack_[2].value.is_array();
+  }
+  /// Rows packed by pack() (numbers or (re, im) pairs), all of one length, become the next
+  /// dense matrix of q_blocks with the values any_matrix() reads from them; anything else
+  /// (no rows, unequal rows, unpacked rows) stays for any_matrix() and its messages.
+  bool dense(json& a) {
+    if (a.empty()) return false;
+    std::size_t cols = 0;
+    for (std::size_t r = 0; r < a.size(); ++r) {
+      const json& row = a[r];
+      if (!row.is_binary() || row.get_binary().subtype() > 1) return false;
+      const std::size_t n = row.get_binary().size() / (row.get_binary().subtype() == 1 ? 16 : 8);
+      if (r == 0) cols = n;
+      if (n != cols) return false;
+    }
+    Eigen::MatrixXcd m(Eigen::Index(a.size()), Eigen::Index(cols));
+    for (std::size_t r = 0; r < a.size(); ++r) {
+      const json::binary_t& row = a[r].get_binary();
+      for (std::size_t c = 0; c < cols; ++c) {
+        double re = 0.0, im = 0.0;
+        if (row.subtype() == 1) {
+          std::memcpy(&re, row.data() + 16 * c, 8);
+          std::memcpy(&im, row.data() + 16 * c + 8, 8);
+        } else {
+          std::memcpy(&re, row.data() + 8 * c, 8);
+        }
+        m(Eigen::Index(r), Eigen::Index(c)) = {re, im};
+      }
+    }
+    const std::uint64_t index = q_blocks.size();
+    q_blocks.push_back(std::move(m));
+    std::vector<std::uint8_t> bytes(8);
+    std::memcpy(bytes.data(), &index, 8);
+    a = json::binary(std::move(bytes), 2);
+    return true;
+  }
   static bool is_pair(const json& e) {
     return e.is_binary() && e.get_binary().subtype() == 0 && e.get_binary().size() == 16;
   }
@@ -359,6 +404,14 @@ class CompactDom {
     a = json::binary(std::move(bytes), numbers ? 0 : 1);
   }
 };
+
+/// The index into CompactDom::q_blocks that the document holds for a dense Q matrix, or -1.
+inline std::int64_t q_block_index(const json& j) {
+  if (!j.is_binary() || j.get_binary().subtype() != 2) return -1;
+  std::uint64_t index = 0;
+  std::memcpy(&index, j.get_binary().data(), 8);
+  return std::int64_t(index);
+}
 
 /// The packed numbers of a CompactDom binary value (subtype 0: numbers, 1: (re, im) pairs).
 inline std::size_t packed_count(const json& j) {
@@ -455,11 +508,28 @@ inline Eigen::MatrixXcd any_matrix(const json& j, const std::string& path, Op4Ca
   return m;
 }
 
+/// Rows of real numbers packed by CompactDom, all of one length, read into `m` without
+/// the complex matrix any_matrix() builds; false (and `m` untouched) for anything else.
+inline bool packed_real_rows(const json& j, Eigen::MatrixXd& m) {
+  if (!j.is_array() || j.empty()) return false;
+  const std::size_t cols = j[0].is_binary() ? packed_count(j[0]) : 0;
+  for (const json& row : j)
+    if (!row.is_binary() || row.get_binary().subtype() != 0 || packed_count(row) != cols) return false;
+  m.resize(Eigen::Index(j.size()), Eigen::Index(cols));
+  for (std::size_t r = 0; r < j.size(); ++r)
+    for (std::size_t c = 0; c < cols; ++c) m(Eigen::Index(r), Eigen::Index(c)) = packed_number(j[r], c);
+  return true;
+}
+
 inline Eigen::MatrixXd real_matrix(const json& j, const std::string& path, Op4Cache& op4, Eigen::Index rows,
                                    Eigen::Index cols) {
-  // an OUTPUT4 matrix is taken from the cache directly: its real part is the only copy
-  const Eigen::MatrixXd m = j.is_object() ? Eigen::MatrixXd(op4_matrix(j, path, op4, false).values.real())
-                                          : Eigen::MatrixXd(any_matrix(j, path, op4, false).real());
+  // an OUTPUT4 matrix is taken from the cache directly: its real part is the only copy;
+  // packed rows of numbers are read straight into the real matrix
+  Eigen::MatrixXd m;
+  if (j.is_object())
+    m = op4_matrix(j, path, op4, false).values.real();
+  else if (!packed_real_rows(j, m))
+    m = any_matrix(j, path, op4, false).real();
   if ((rows >= 0 && m.rows() != rows) || (cols >= 0 && m.cols() != cols))
     fail(path, "expected a " + (rows >= 0 ? std::to_string(rows) : std::string("n")) + " x " +
                    (cols >= 0 ? std::to_string(cols) : std::string("m")) + " matrix, found " +
@@ -564,6 +634,7 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
     json::sax_parse(text, &check);  // throws invalid_input on bad JSON, duplicate keys, deep nesting
   }
   json root;
+  std::vector<Eigen::MatrixXcd> q_blocks;  // model.aero.Q[i], built while parsing
   {
     CompactDom dom(source);  // matrix rows packed while they are parsed
     try {
@@ -572,6 +643,7 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
       fail(source, std::string("invalid JSON: ") + e.what());
     }
     root = std::move(dom.root);
+    q_blocks = std::move(dom.q_blocks);
   }
   analysis::Problem m;
   Eigen::VectorXd k_list;  // aero.k
@@ -696,20 +768,20 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
         if (!q.is_array() || Eigen::Index(q.size()) != k_list.size())
           fail(a.sub("Q"), "expected an array of " + std::to_string(k_list.size()) + " matrices (one per k), found " +
                                type_name(q));
-        std::vector<Op4Matrix> blocks(q.size());
-        std::vector<const Op4Matrix*> ptrs;
+        // the dense matrices CompactDom built move into the table: no copy of an inline Q
+        std::vector<Eigen::MatrixXcd> blocks(q.size());
         for (size_t i = 0; i < q.size(); ++i) {
           const std::string pq = a.sub("Q") + "[" + std::to_string(i) + "]";
-          blocks[i].values = any_matrix(q[i], pq, op4, true);
+          const std::int64_t dense = q_block_index(q[i]);
+          blocks[i] = dense >= 0 ? std::move(q_blocks[size_t(dense)]) : any_matrix(q[i], pq, op4, true);
           if (blocks[i].rows() != nh + part.nl || blocks[i].cols() != nh + part.nc + part.ng)
             fail(pq, "expected a " + std::to_string(nh + part.nl) + " x " + std::to_string(nh + part.nc + part.ng) +
                          " matrix (nh+nl rows, nh+nc+ng columns), found " + std::to_string(blocks[i].rows()) + " x " +
                          std::to_string(blocks[i].cols()));
-          ptrs.push_back(&blocks[i]);
         }
         AeroPartition inline_part = part;
         inline_part.nastran_sign = false;  // inline Q is in ase's sign, Eq. (2.38)
-        m.table = aero_table_from_list(ptrs, k_list, semichord, inline_part);
+        m.table = aero_table_from_list(std::move(blocks), k_list, semichord, inline_part);
         if (a.has("op4")) fail(a.sub("op4"), "not allowed together with \"Q\"");
       } else {
         Obj q(a.at("op4"), a.sub("op4"));

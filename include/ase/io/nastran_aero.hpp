@@ -102,8 +102,33 @@ inline AeroTable split_aero_table(const Op4Matrix& q, const Eigen::VectorXd& k, 
   return t;
 }
 
+/// \brief Builds an ase::AeroTable from one matrix per reduced frequency, taking
+/// them over (the table holds them, negated in place from NASTRAN's sign unless
+/// AeroPartition::nastran_sign is false): no copy of the blocks is made.
+inline AeroTable aero_table_from_list(std::vector<Eigen::MatrixXcd> blocks, const Eigen::VectorXd& k, double semichord,
+                                      const AeroPartition& part = {}) {
+  const char* where = "ase::io::aero_table_from_list";
+  ASE_THROW_UNLESS(Eigen::Index(blocks.size()) == k.size(),
+                   where << ": argument 'blocks' must hold one matrix per reduced frequency (" << k.size()
+                         << "); found " << blocks.size());
+  ASE_THROW_UNLESS(!blocks.empty(), where << ": argument 'blocks' is empty");
+  AeroTable t;
+  t.nc = part.nc;
+  t.ng = part.ng;
+  t.nl = part.nl;
+  t.nh = part.nh >= 0 ? part.nh : blocks[0].rows() - part.nl;
+  t.k = k;
+  t.semichord = semichord;
+  if (part.nastran_sign)
+    for (Eigen::MatrixXcd& b : blocks) b *= -1.0;
+  t.Q = std::move(blocks);
+  t.validate(where);
+  return t;
+}
+
 /// \brief Builds an ase::AeroTable from one OUTPUT4 matrix per reduced
-/// frequency (e.g. the repeated QHH of a file, Op4File::find("QHH")).
+/// frequency (e.g. the repeated QHH of a file, Op4File::find("QHH")); the table
+/// holds copies, the matrices stay with their file.
 inline AeroTable aero_table_from_list(const std::vector<const Op4Matrix*>& blocks, const Eigen::VectorXd& k,
                                       double semichord, const AeroPartition& part = {}) {
   const char* where = "ase::io::aero_table_from_list";
@@ -111,19 +136,13 @@ inline AeroTable aero_table_from_list(const std::vector<const Op4Matrix*>& block
                    where << ": argument 'blocks' must hold one matrix per reduced frequency (" << k.size()
                          << "); found " << blocks.size());
   ASE_THROW_UNLESS(!blocks.empty() && blocks[0] != nullptr, where << ": argument 'blocks' is empty");
-  AeroTable t;
-  t.nc = part.nc;
-  t.ng = part.ng;
-  t.nl = part.nl;
-  t.nh = part.nh >= 0 ? part.nh : blocks[0]->rows() - part.nl;
-  t.k = k;
-  t.semichord = semichord;
+  std::vector<Eigen::MatrixXcd> copies;
+  copies.reserve(blocks.size());
   for (const Op4Matrix* b : blocks) {
     ASE_THROW_UNLESS(b != nullptr, where << ": argument 'blocks' holds a null pointer");
-    t.Q.push_back((part.nastran_sign ? -1.0 : 1.0) * b->values);
+    copies.push_back(b->values);
   }
-  t.validate(where);
-  return t;
+  return aero_table_from_list(std::move(copies), k, semichord, part);
 }
 
 
