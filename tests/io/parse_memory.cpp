@@ -4,8 +4,7 @@
 // within the stated rule, and once it returns only the problem's matrices are left.
 //
 // Bytes are counted, not resident size: malloc, calloc, realloc, free and the aligned
-// allocators are replaced in this executable (glibc's __libc_* do the work; the glibc and
-// mm_malloc.h declarations come first, and these definitions match their noexcept) and add or
+// allocators are replaced in this executable (glibc's __libc_* do the work) and add or
 // subtract malloc_usable_size of each block, so the count is deterministic and covers
 // operator new (libstdc++ calls malloc) and Eigen's aligned allocations alike. Its own
 // executable: the replacement would count for every test linked with it. AddressSanitizer,
@@ -29,7 +28,7 @@
 
 #ifndef ASE_PARSE_MEMORY_SKIP
 #include <malloc.h>
-#include <mm_malloc.h>
+#include <mm_malloc.h>  // declared before the replacements below, which match their noexcept
 
 #include <atomic>
 
@@ -168,14 +167,14 @@ std::string op4_model(int nk) {
              "\"flight\": {\"velocities\": [0.5, 1.0], \"density\": 0.2}}\n";
 }
 
-/// Reads `path` and checks the peak against the rule of docs/model-format.md ("Limits"):
-/// peak <= F + 1.25 D + 1 MiB for an inline model (F the file's bytes, D the dense bytes
-/// of its matrices: 16 per entry of Q, 8 per entry of a real matrix), and
-/// peak <= F + 2 D + 1 MiB where the matrices come from an OUTPUT4 file (its matrices, 16
-/// bytes per entry, are held while the problem takes its copies); after the read only
-/// the problem is left: at most D + 1 MiB.
-void check(const std::string& what, const std::string& path, double file_bytes, double dense_bytes, double factor,
-           std::size_t modes) {
+/// Reads `path` and checks the rule of docs/model-format.md ("Limits"): the peak is at most
+/// F + M + P + 1 MiB, F the model file's bytes, P the bytes of the problem's matrices (16
+/// per entry of Q, 8 per entry of a real matrix, Bhh included when it is left out) and M
+/// what is held beside them while reading (16 bytes per entry of each OUTPUT4 matrix the
+/// model references, 8 per entry of each inline real matrix); once read_model returns,
+/// at most P + 1 MiB is left.
+void check(const std::string& what, const std::string& path, double file_bytes, double problem_bytes,
+           double held_bytes, std::size_t modes) {
   const std::int64_t before = live.load();
   peak.store(before);
   std::int64_t kept = 0;
@@ -188,12 +187,13 @@ void check(const std::string& what, const std::string& path, double file_bytes, 
     }
   }
   const double used = double(peak.load() - before), constant = 1 << 20;
-  const double bound = file_bytes + factor * dense_bytes + constant, kept_bound = dense_bytes + constant;
+  const double bound = file_bytes + held_bytes + problem_bytes + constant, kept_bound = problem_bytes + constant;
   const bool ok = used <= bound && double(kept) <= kept_bound;
-  std::printf("%s %s: file %.2f MB, dense matrices %.2f MB: peak %.2f MB (%.2f x the file, %.2f x the dense bytes; "
-              "bound %.2f MB), kept %.2f MB (bound %.2f MB)\n",
-              ok ? "ok" : "FAILED", what.c_str(), file_bytes / 1e6, dense_bytes / 1e6, used / 1e6, used / file_bytes,
-              used / dense_bytes, bound / 1e6, double(kept) / 1e6, kept_bound / 1e6);
+  std::printf("%s %s: F %.2f MB, M %.2f MB, P %.2f MB: peak %.2f MB (%.2f x F, F + M + P + %.2f MB; bound %.2f MB), "
+              "kept %.2f MB (bound %.2f MB)\n",
+              ok ? "ok" : "FAILED", what.c_str(), file_bytes / 1e6, held_bytes / 1e6, problem_bytes / 1e6, used / 1e6,
+              used / file_bytes, (used - file_bytes - held_bytes - problem_bytes) / 1e6, bound / 1e6,
+              double(kept) / 1e6, kept_bound / 1e6);
   if (!ok) ++failures;
 }
 
@@ -210,25 +210,23 @@ int main() {
   return 77;
 #else
   using namespace parse_memory;
-  {
-    const int nh = 60, nk = 60;
-    write("parse_memory_inline.json", inline_model(nh, nk, false));
-    check("inline Q, full-precision entries", "parse_memory_inline.json", size_of("parse_memory_inline.json"),
-          16.0 * nh * nh * nk + 2 * 8.0 * nh * nh, 1.25, nh);
-  }
-  {
-    const int nh = 60, nk = 100;
-    write("parse_memory_terse.json", inline_model(nh, nk, true));
-    check("inline Q, [0,0] entries", "parse_memory_terse.json", size_of("parse_memory_terse.json"),
-          16.0 * nh * nh * nk + 2 * 8.0 * nh * nh, 1.25, nh);
-  }
+  const auto inline_case = [](const char* what, const char* path, int nh, int nk, bool terse) {
+    write(path, inline_model(nh, nk, terse));
+    const double square = double(nh) * nh;
+    // P: Q, Mhh, Khh and the zero Bhh; M: the packed rows of Mhh and Khh
+    check(what, path, size_of(path), 16 * square * nk + 3 * 8 * square, 2 * 8 * square, std::size_t(nh));
+  };
+  inline_case("inline Q, full-precision entries", "parse_memory_inline.json", 60, 60, false);
+  inline_case("inline Q, [0,0] entries", "parse_memory_terse.json", 60, 100, true);
   {
     const int nh = 128, nk = 32;
+    const double square = double(nh) * nh;
     write("parse_memory.op4", op4_file(nh, nk));
     write("parse_memory_op4.json", op4_model(nk));
+    // P: Q, Mhh, Khh and the zero Bhh; M: the file's matrices QZ and MI (complex doubles)
     check("OUTPUT4 zero matrices", "parse_memory_op4.json",
-          size_of("parse_memory_op4.json") + size_of("parse_memory.op4"), 16.0 * nh * nh * nk + 16.0 * nh * nh,
-          2.0, nh);
+          size_of("parse_memory_op4.json") + size_of("parse_memory.op4"), 16 * square * nk + 3 * 8 * square,
+          16 * square * nk + 16 * square, std::size_t(nh));
   }
   return failures == 0 ? 0 : 1;
 #endif
