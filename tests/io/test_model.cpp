@@ -116,6 +116,32 @@ TEST_CASE("model: the optional gust low-pass", "[model]") {
                       ASE_CONTAINS("model.gust.low_pass: unknown key"));
 }
 
+TEST_CASE("model: inline Q blocks built while parsing hold the values written", "[model]") {
+  // Q[0] rows of [re, im] (built while parsing), Q[1] real rows of two numbers (built too),
+  // Q[2] rows that mix numbers and pairs (read from the document)
+  const std::string inl = R"({
+    "structure": {"Mhh": [[1, 0], [0, 2]], "Khh": [[4, 0], [0, 9]]},
+    "aero": {"k": [0, 0.5, 1], "semichord": 2,
+             "Q": [[[[1, 0.5], [-0.0, 2]], [[3, -1e-300], [0.1, 0.2]]], [[5, 6], [7, 8]], [[[1, 2], 3], [4, [5, 6]]]]},
+    "flight": {"velocities": [1, 2], "density": 0.1}
+  })";
+  const ase::analysis::Problem m = ase::io::parse_model(inl);
+  REQUIRE(m.table.size() == 3);
+  using c = std::complex<double>;
+  CHECK(m.table.Q[0](0, 0) == c(1, 0.5));
+  CHECK(std::signbit(m.table.Q[0](0, 1).real()));  // -0.0 kept
+  CHECK(m.table.Q[0](1, 0) == c(3, -1e-300));
+  CHECK(m.table.Q[0](1, 1) == c(0.1, 0.2));
+  CHECK(m.table.Q[1] == (Eigen::MatrixXcd(2, 2) << c(5, 0), c(6, 0), c(7, 0), c(8, 0)).finished());
+  CHECK(m.table.Q[2] == (Eigen::MatrixXcd(2, 2) << c(1, 2), c(3, 0), c(4, 0), c(5, 6)).finished());
+  // rows of unequal length or the wrong shape keep their messages
+  REQUIRE_THROWS_WITH(ase::io::parse_model(with(inl, "[[5, 6], [7, 8]]", "[[5, 6], [7]]")),
+                      ASE_CONTAINS("model.aero.Q[1][1]: expected 2 entries like row 0, found 1"));
+  REQUIRE_THROWS_WITH(ase::io::parse_model(with(inl, "[[5, 6], [7, 8]]", "[[5, 6, 7], [7, 8, 9]]")),
+                      ASE_CONTAINS("model.aero.Q[1]: expected a 2 x 2 matrix (nh+nl rows, nh+nc+ng columns), "
+                                   "found 2 x 3"));
+}
+
 TEST_CASE("model: inline matrices and complex Q; OP4 references", "[model]") {
   const std::string inl = R"({
     "structure": {"Mhh": [[1, 0], [0, 2]], "Khh": [[4, 0], [0, 9]]},
