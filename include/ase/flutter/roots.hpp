@@ -14,8 +14,8 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "ase/core/config.hpp"
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/core/flight_condition.hpp"
@@ -48,40 +48,9 @@ inline double damping(std::complex<double> lambda) noexcept {
 }
 
 /// \brief Roots of a real square system matrix.
-/// \tparam Derived an Eigen expression of double
 /// \param A system matrix (A_ae of (4.5) or Ā_v of (4.33))
 /// \param with_vectors also compute the right eigenvectors
-template <class Derived>
-Roots roots(const Eigen::MatrixBase<Derived>& A, bool with_vectors = false) {
-  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
-  static_assert(std::is_same_v<typename Derived::Scalar, double>,
-                "ase::flutter::roots: the system matrix must be a double matrix; for dual "
-                "numbers use eigenpair_newton_step (eigenvectors.hpp)");
-  validate::square("ase::flutter::roots", "A", A);
-  validate::finite("ase::flutter::roots", "A", A);
-  Roots out;
-  if (A.rows() == 0) return out;
-  Eigen::EigenSolver<MatrixXd> es(A.derived().eval(), with_vectors);
-  if (es.info() != Eigen::Success) {
-    out.status = Status::not_converged;
-    out.message = "ase::flutter::roots: the eigenvalue iteration did not converge";
-    return out;
-  }
-  out.values = es.eigenvalues();
-  if (with_vectors) {
-    out.vectors = es.eigenvectors();
-    for (Eigen::Index j = 0; j < out.vectors.cols(); ++j) {
-      const double nrm = out.vectors.col(j).norm();
-      if (nrm > 0) out.vectors.col(j) /= nrm;
-    }
-  }
-  for (Eigen::Index i = 0; i < out.values.size(); ++i)
-    if (!std::isfinite(out.values(i).real()) || !std::isfinite(out.values(i).imag())) {
-      out.status = Status::not_finite;
-      out.message = "ase::flutter::roots: an eigenvalue is not finite";
-    }
-  return out;
-}
+ASE_INLINE Roots roots(const Eigen::MatrixXd& A, bool with_vectors = false);
 
 /// \brief One flutter root of Eq. (5.1) at one flight condition.
 struct ConstraintRoot {
@@ -112,33 +81,8 @@ struct ConstraintSet {
 /// \param gfact GFACT (> 0)
 /// \param condition recorded in the result
 /// \return the roots with Im λ > 0 sorted by decreasing g (most critical first)
-template <class Derived>
-ConstraintSet flutter_constraints(const Eigen::MatrixBase<Derived>& A, double gamma_req,
-                                  double gfact, const FlightCondition& condition = {}) {
-  const char* where = "ase::flutter::flutter_constraints";
-  validate::finite_scalar(where, "gamma_req", gamma_req);
-  validate::positive(where, "gfact", gfact);
-  ConstraintSet out;
-  out.condition = condition;
-  out.gamma_req = gamma_req;
-  out.gfact = gfact;
-  const Roots r = roots(A);
-  out.status = r.status;
-  out.message = r.message;
-  if (r.status != Status::ok) return out;
-  for (Eigen::Index i = 0; i < r.values.size(); ++i) {
-    if (!(r.values(i).imag() > 0.0)) continue;
-    ConstraintRoot c;
-    c.index = i;
-    c.lambda = r.values(i);
-    c.gamma = damping(c.lambda);
-    c.g = (c.gamma - gamma_req) / gfact;
-    out.roots.push_back(c);
-  }
-  std::stable_sort(out.roots.begin(), out.roots.end(),
-                   [](const ConstraintRoot& a, const ConstraintRoot& b) { return a.g > b.g; });
-  return out;
-}
+ASE_INLINE ConstraintSet flutter_constraints(const Eigen::MatrixXd& A, double gamma_req, double gfact,
+                                             const FlightCondition& condition = {});
 
 /// \brief Flutter constraints (5.1) over user velocities at Mach-density pairs.
 ///
@@ -150,7 +94,6 @@ template <class System>
 std::vector<ConstraintSet> flutter_constraints(System&& system,
                                                const std::vector<FlightCondition>& conditions,
                                                const Eigen::VectorXd& gamma_req, double gfact) {
-  using MatrixXd = ase::detail::dependent<System, Eigen::MatrixXd>;
   const char* where = "ase::flutter::flutter_constraints";
   ASE_THROW_UNLESS(gamma_req.size() == 1 || gamma_req.size() == Eigen::Index(conditions.size()),
                    where << ": argument 'gamma_req' must have 1 or " << conditions.size()
@@ -159,7 +102,7 @@ std::vector<ConstraintSet> flutter_constraints(System&& system,
   out.reserve(conditions.size());
   for (size_t j = 0; j < conditions.size(); ++j) {
     conditions[j].validate(where);
-    const MatrixXd A = system(conditions[j]);
+    const Eigen::MatrixXd A = system(conditions[j]);
     const double greq = gamma_req.size() == 1 ? gamma_req(0) : gamma_req(Eigen::Index(j));
     out.push_back(flutter_constraints(A, greq, gfact, conditions[j]));
   }
@@ -167,3 +110,7 @@ std::vector<ConstraintSet> flutter_constraints(System&& system,
 }
 
 }  // namespace ase::flutter
+
+#if !ASE_COMPILED
+#include "ase/flutter/roots-inl.hpp"
+#endif

@@ -21,7 +21,6 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
@@ -74,8 +73,7 @@ namespace detail {
 /// vectors too; ase::value_of builds a column-major 1 x N type there.)
 template <class Derived>
 Eigen::MatrixXd to_double(const Eigen::MatrixBase<Derived>& M) {
-  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
-  MatrixXd out(M.rows(), M.cols());
+  Eigen::MatrixXd out(M.rows(), M.cols());
   for (Eigen::Index j = 0; j < M.cols(); ++j)
     for (Eigen::Index i = 0; i < M.rows(); ++i) out(i, j) = double(value_of(M.derived().coeff(i, j)));
   return out;
@@ -122,17 +120,15 @@ ase::ClosedLoop<ase::detail::loop_scalar_t<S, typename DG::Scalar>> closed_loop_
 /// \brief Largest real part of the eigenvalues of (the value of) A; -inf for n = 0.
 template <class Derived>
 double spectral_abscissa(const Eigen::MatrixBase<Derived>& A) {
-  using MatrixXcd = ase::detail::dependent<Derived, Eigen::MatrixXcd>;
-  using MatrixXd = ase::detail::dependent<Derived, Eigen::MatrixXd>;
   if (A.rows() == 0) return -std::numeric_limits<double>::infinity();
   using B = decltype(value_of(std::declval<typename Derived::Scalar>()));
   if constexpr (is_complex_v<B>) {
-    const MatrixXcd v = value_of(A.derived());
-    Eigen::ComplexEigenSolver<MatrixXcd> es(v, false);
+    const Eigen::MatrixXcd v = value_of(A.derived());
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(v, false);
     return es.eigenvalues().real().maxCoeff();
   } else {
-    const MatrixXd v = detail::to_double(A);
-    Eigen::EigenSolver<MatrixXd> es(v, false);
+    const Eigen::MatrixXd v = detail::to_double(A);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(v, false);
     return es.eigenvalues().real().maxCoeff();
   }
 }

@@ -38,7 +38,6 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
 #include "ase/core/validate.hpp"
@@ -137,8 +136,7 @@ Mat pick_cols(const Src& m, const std::vector<Eigen::Index>& c) {
 template <class Src>
 Eigen::MatrixXd pick(const Src& m, const std::vector<Eigen::Index>& r,
                      const std::vector<Eigen::Index>& c) {
-  using MatrixXd = ase::detail::dependent<Src, Eigen::MatrixXd>;
-  MatrixXd out(Eigen::Index(r.size()), Eigen::Index(c.size()));
+  Eigen::MatrixXd out(Eigen::Index(r.size()), Eigen::Index(c.size()));
   for (std::size_t i = 0; i < r.size(); ++i)
     for (std::size_t j = 0; j < c.size(); ++j) out(Eigen::Index(i), Eigen::Index(j)) = m(r[i], c[j]);
   return out;

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "ase/core/config.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/validate.hpp"
 #include "ase/statespace/operations.hpp"
@@ -153,62 +154,14 @@ class ControlSystem {
 
   /// \brief The element model (4.21) before connections: SISO elements first, then
   /// MIMO, then junctions (each in the order added), block diagonal.
-  /// (A member template only so that it is instantiated where it is called.)
-  template <class = void>
-  StateSpaceX<double> unconnected() const {
-    StateSpaceX<double> all;
-    all.A.resize(0, 0);
-    all.B.resize(0, 0);
-    all.C.resize(0, 0);
-    all.D.resize(0, 0);
-    for (int k = 0; k < 3; ++k)
-      for (const Element& e : elements_)
-        if (int(e.kind) == k) {
-          StateSpaceX<double> named = e.sys;
-          named.input_names = port_names(e, false);
-          named.output_names = port_names(e, true);
-          named.state_names.clear();
-          for (Eigen::Index i = 0; i < e.sys.states(); ++i)
-            named.state_names.push_back(e.name + ".x" + std::to_string(i));
-          all = append(all, named);
-        }
-    return all;
-  }
+  ASE_INLINE StateSpaceX<double> unconnected() const;
 
   /// \brief The control system (4.24)-(4.25): the element model (4.21) with all
   /// fixed connections closed; the remaining ports keep their names.
   /// \throws ase::invalid_input for an unknown or ambiguous port, a port in two
   ///         connections, an element output driving its own input, or an
   ///         ill-posed algebraic loop — each naming the connection.
-  /// (A member template only so that connect()'s LU is instantiated where it is called.)
-  template <class = void>
-  StateSpaceX<double> assemble() const {
-    constexpr const char* where = "ase::ControlSystem::assemble";
-    const StateSpaceX<double> all = unconnected();
-    ConnectOptions opt;
-    for (int k = 0; k < 3; ++k)
-      for (std::size_t e = 0; e < elements_.size(); ++e)
-        if (int(elements_[e].kind) == k) {
-          for (Eigen::Index i = 0; i < elements_[e].sys.inputs(); ++i)
-            opt.input_element.push_back(Eigen::Index(e));
-          for (Eigen::Index i = 0; i < elements_[e].sys.outputs(); ++i)
-            opt.output_element.push_back(Eigen::Index(e));
-        }
-    std::vector<IndexConnection> idx;
-    for (std::size_t k = 0; k < connections_.size(); ++k) {
-      const Connection& c = connections_[k];
-      const Eigen::Index o = resolve(all.output_names, c.from, true);
-      const Eigen::Index i = resolve(all.input_names, c.to, false);
-      ASE_THROW_UNLESS(o >= 0, where << ": connection #" << k << " ('" << c.from << "' -> '"
-                                     << c.to << "'): no output named '" << c.from
-                                     << "'" << (o == -2 ? " (ambiguous: element has several outputs)" : ""));
-      ASE_THROW_UNLESS(i >= 0, where << ": connection #" << k << " ('" << c.from << "' -> '"
-                                     << c.to << "'): no input named '" << c.to
-                                     << "'" << (i == -2 ? " (ambiguous: element has several inputs)" : ""));
-      idx.push_back({o, i});
-    }
-    return ase::connect(all, idx, opt);
-  }
+  ASE_INLINE StateSpaceX<double> assemble() const;
 
  private:
   struct Element {
@@ -264,3 +217,7 @@ class ControlSystem {
 };
 
 }  // namespace ase
+
+#if !ASE_COMPILED
+#include "ase/statespace/control-inl.hpp"
+#endif

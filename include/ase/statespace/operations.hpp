@@ -21,7 +21,6 @@
 #include <Eigen/LU>
 
 #include "ase/core/decompositions.hpp"
-#include "ase/core/dependent.hpp"
 #include "ase/core/dims.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
@@ -175,19 +174,18 @@ StateSpace<S, dim_sum<NX1, NX2>, NU, NY> parallel(const StateSpace<S, NX1, NU, N
 /// If s is an eigenvalue of A the result is not finite; check poles() first.
 template <class S, int NX, int NU, int NY>
 Eigen::MatrixXcd transfer_matrix(const StateSpace<S, NX, NU, NY>& sys, std::complex<double> s) {
-  using MatrixXcd = ase::detail::dependent<S, Eigen::MatrixXcd>;
   static_assert(!is_dual_v<S> && !is_complex_v<S>,
                 "ase::transfer_matrix: needs a plain real scalar; use frequency_response_parts "
                 "for dual numbers");
   using cd = std::complex<double>;
   const Eigen::Index n = sys.states();
-  MatrixXcd M = -sys.A.template cast<double>().template cast<cd>();
+  Eigen::MatrixXcd M = -sys.A.template cast<double>().template cast<cd>();
   M.diagonal().array() += s;
-  MatrixXcd G = sys.D.template cast<double>().template cast<cd>();
+  Eigen::MatrixXcd G = sys.D.template cast<double>().template cast<cd>();
   // no states or no inputs: nothing to solve (Eigen's triangular solve on an empty
   // matrix binds a reference to its null data, undefined behaviour found by UBSan)
   if (n > 0 && sys.B.cols() > 0) {
-    const MatrixXcd X = Eigen::PartialPivLU<MatrixXcd>(M).solve(
+    const Eigen::MatrixXcd X = Eigen::PartialPivLU<Eigen::MatrixXcd>(M).solve(
         sys.B.template cast<double>().template cast<cd>());
     G.noalias() += sys.C.template cast<double>().template cast<cd>() * X;
   }
@@ -239,11 +237,9 @@ FrequencyResponseParts<S> frequency_response_parts(const StateSpace<S, NX, NU, N
 /// \brief Poles: eigenvalues of A (of its value for dual numbers).
 template <class S, int NX, int NU, int NY>
 Eigen::VectorXcd poles(const StateSpace<S, NX, NU, NY>& sys) {
-  using MatrixXd = ase::detail::dependent<S, Eigen::MatrixXd>;
-  using VectorXcd = ase::detail::dependent<S, Eigen::VectorXcd>;
-  const MatrixXd A = value_of(sys.A).template cast<double>();
-  if (A.rows() == 0) return VectorXcd();
-  Eigen::EigenSolver<MatrixXd> es(A, false);
+  const Eigen::MatrixXd A = value_of(sys.A).template cast<double>();
+  if (A.rows() == 0) return Eigen::VectorXcd();
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
   return es.eigenvalues();
 }
 
