@@ -32,7 +32,7 @@ if(ASE_BUILD_TESTS)
   set_tests_properties(cli/invalid_model PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli/gust_loop COMMAND ase_gust_check loop)
   # the program's closed loop (flutter sweep, gust loop) on ill-posed loops: status
-  # ill_posed, never swept, never the open loop (closed_loop_check.cpp; issue 15 item 2)
+  # ill_posed, never swept, never the open loop (closed_loop_check.cpp)
   ase_add_example(ase_closed_loop_check closed_loop_check.cpp)
   target_link_libraries(ase_closed_loop_check PRIVATE ase::io ${ase_examples_lib})
   add_test(NAME cli/closed_loop_ill_posed COMMAND ase_closed_loop_check)
@@ -92,7 +92,7 @@ if(ASE_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${tsl}-unstable-model.json
                    -DOUT=${tsl}-unstable.json -DSS=${tsl}-unstable-ss.json -DPLOTS=${tsl}-unstable-plots
                    -DEXPECT_STATUS=unstable -DEXPECT_RC=4 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gust.cmake)
-  # ---- reliability (issue 16): hostile and careless input, output failures ----
+  # ---- reliability: hostile and careless input, output failures ----
   # Each runs the program once through check_run.cmake (exit code, standard error,
   # values in the results); the hostile models are written here at configure time.
   # List items in ARGS, EXPECT_STDERR and CHECKS are separated by '|' (ctest would
@@ -169,7 +169,7 @@ if(ASE_BUILD_TESTS)
   # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
   cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json
             "-DCHECKS=flutter.pk.status=ok|flutter.pk.loop=open|flutter.pk.first_flutter_velocity>2.18|flutter.pk.first_flutter_velocity<2.19|flutter.pk.comparison.relative_difference<0.001|flutter.pk.comparison.relative_difference>-0.001")
-  # ---- flutter validation (issue 13): the default state-space answer checked against p-k ----
+  # ---- flutter validation: the default state-space answer checked against p-k ----
   # typical section: validated with the fewest states, the state space equals p-k to round-off
   cli_check(validation_default "-DARGS=flutter|${ts2}|-o|${hdir}/val.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/val.json
             "-DCHECKS=flutter.validation.status=ok|flutter.validation.validated=ON|flutter.validation.fit.aero_states=2|flutter.validation.speed_difference<1e-9|flutter.validation.speed_difference>-1e-9|flutter.validation.crossings.0.spurious=OFF|flutter.validation.crossings.0.matched=ON|flutter.crossings.0.spurious=OFF|flutter.open_loop.first_flutter_velocity>2.1839|flutter.open_loop.first_flutter_velocity<2.1840")
@@ -201,7 +201,7 @@ if(ASE_BUILD_TESTS)
   set_tests_properties(cli/free_free_data PROPERTIES FIXTURES_SETUP free_free_data)
   list(APPEND cli_reliability_tests cli/free_free_data)
   # exit 0: every p-k root converges (Newton), the roots beyond the table and the model's own
-  # unused fit are warnings, the answer is validated (issue 27 item 6; it was exit 4)
+  # unused fit are warnings, the answer is validated
   cli_check(free_free_validated "-DARGS=flutter|${hdir}/free-free-wing.json|-o|${hdir}/ff.json" -DEXPECT_RC=0
             -DOUT=${hdir}/ff.json "-DEXPECT_STDERR=ase: warning: flutter.pk: mode [0-9]+: k up to"
             "-DCHECKS=sizes.nh=10|sizes.k=15|rfa.steady_k=0.001|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.open_loop.status=ok|flutter.open_loop.first_flutter_velocity>165.6|flutter.open_loop.first_flutter_velocity<166.0|flutter.validation.speed_difference<0.001|flutter.validation.speed_difference>-0.001|flutter.validation.frequency_difference<0.005|flutter.validation.frequency_difference>-0.005|flutter.validation.fit.aero_states<9|flutter.validation.root_loci.compared=ON|flutter.pk.status=ok|state_space_model.validated=ON")
@@ -221,15 +221,15 @@ if(ASE_BUILD_TESTS)
             "-DCHECKS=gust.status=ok|gust.rigid_body_reduction.zero_root_eliminated=ON|gust.rigid_body_reduction.deleted_states.0=4|gust.outputs.0.name=pitch_rate|gust.outputs.0.rms>0|gust.outputs.1.rms>0|gust.sensitivities.0.status=ok|gust.sensitivities.0.check.max_relative_difference<0.1")
   # Without the reduction the RMS holds the nearly neutral rigid-body roots, and its
   # sensitivity is not checked by central differences: the check differs from the analytic
-  # value by about 1.0 relative, so it is status not_converged and the exit code 4 (before
-  # issue 29 the same numbers were reported with status ok and exit 0)
+  # value by about 1.0 relative, so it is status not_converged and the exit code 4, never
+  # status ok with exit 0
   cli_check(free_free_gust_unreduced "-DARGS=gust|${hdir}/free-free-gust-unreduced.json|-o|${hdir}/ffgu.json|--quiet"
             -DEXPECT_RC=4 -DOUT=${hdir}/ffgu.json
             "-DEXPECT_STDERR=ase: gust: warning: the structure has 2 rigid-body mode.*gust.rigid_body|gust.sensitivities.bending_stiffness..check: status not_converged"
             "-DCHECKS=gust.status=ok|gust.rigid_body_modes=2|gust.slowest_root<0.1|gust.sensitivities.0.check.status=not_converged|gust.sensitivities.0.check.max_relative_difference>0.1")
   set_tests_properties(cli/free_free_validated cli/free_free_second_mach cli/free_free_gust_reduced
                        cli/free_free_gust_unreduced PROPERTIES FIXTURES_REQUIRED free_free_data)
-  # the two longest tests of the suite (40-50 s each under ASan + UBSan): a high COST makes
+  # the two longest tests of the suite (the whole free-free pipeline): a high COST makes
   # ctest -j start them early instead of last, where one would leave a core idle at the end
   set_tests_properties(cli/free_free_validated cli/free_free_second_mach PROPERTIES COST 100)
   # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
@@ -279,9 +279,9 @@ if(ASE_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DMODEL=${ts2} -DBASE=${hdir}/plots-hostile
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_plots_path.cmake)
   list(APPEND cli_reliability_tests cli/plots_path_no_shell)
-  # ---- reliability, third round (issue 29): no requirement passed unchecked, no wrong
+  # ---- reliability: no requirement passed unchecked, no wrong
   # answer with exit 0, no torn file, nothing raw on the terminal ----
-  # item 1: the sweep ends below the required velocity (the section flutters at 2.18):
+  # the sweep ends below the required velocity (the section flutters at 2.18):
   # not verified, exit 6, the covered range in the results
   string(JSON r_short SET "${ts2_text}" flight velocities "[0.2, 1, 1.5, 2.0]")
   string(JSON r_short SET "${r_short}" flutter "{\"required_velocity\": 2.5}")
@@ -305,13 +305,13 @@ if(ASE_BUILD_TESTS)
             -DEXPECT_RC=6 -DOUT=${hdir}/rneg.json
             "-DEXPECT_STDERR=flutter.requirement: not verified [(]open loop[)]: the sweep covers 0.5 to .*unstable from its first velocity 0.5"
             "-DCHECKS=flutter.requirement.status=not_verified|flutter.requirement.met=|exit_code=6")
-  # item 2: gust.rigid_body.delete_modes on an elastic mode (plunge of the 3-DOF section)
+  # gust.rigid_body.delete_modes on an elastic mode (plunge of the 3-DOF section)
   file(READ ${ase_models}/typical-section-3dof-control.json ts3_text)
   string(JSON ts3_del SET "${ts3_text}" gust rigid_body "{\"delete_modes\": [0]}")
   file(WRITE ${hdir}/delete-elastic-mode.json "${ts3_del}")
   cli_check(delete_elastic_mode "-DARGS=gust|${hdir}/delete-elastic-mode.json|--quiet" -DEXPECT_RC=3
             "-DEXPECT_STDERR=model.gust.rigid_body.delete_modes.0. .*mode 0 has structural stiffness")
-  # item 3: a design-variable step that makes the differences round-off (1e-300) or not derivatives (1e300)
+  # a design-variable step that makes the differences round-off (1e-300) or not derivatives (1e300)
   foreach(st 1e-300 1e300)
     string(JSON ts3_step SET "${ts3_text}" design_variables 0 step "${st}")
     file(WRITE ${hdir}/step-${st}.json "${ts3_step}")
@@ -322,26 +322,26 @@ if(ASE_BUILD_TESTS)
   file(WRITE ${hdir}/asymmetric-dK.json "${ts3_asym}")
   cli_check(design_asymmetric_dK "-DARGS=run|${hdir}/asymmetric-dK.json|--quiet" -DEXPECT_RC=3
             "-DEXPECT_STDERR=model.design_variables.0..dK: expected a symmetric matrix")
-  # item 5: one file for two outputs, an output over the model, an output option twice
+  # one file for two outputs, an output over the model, an output option twice
   cli_check(one_path_two_outputs "-DARGS=run|${ts2}|-o|${hdir}/same.json|--export-state-space|${hdir}/./same.json|--quiet"
             -DEXPECT_RC=2 "-DEXPECT_STDERR=are one file: one output would replace the other")
   cli_check(output_over_model "-DARGS=fit|${ts2}|-o|${ase_models}/../models/typical-section-2dof.json|--quiet"
             -DEXPECT_RC=2 "-DEXPECT_STDERR=is the model file")
   cli_check(output_twice "-DARGS=fit|${ts2}|-o|${hdir}/a.json|-o|${hdir}/b.json|--quiet" -DEXPECT_RC=2
             "-DEXPECT_STDERR=option -o given twice")
-  # item 6: standard output a closed pipe: exit 5 with a message, not SIGPIPE (141)
+  # standard output a closed pipe: exit 5 with a message, not SIGPIPE (141)
   # (closed_pipe.cpp runs it with standard output a pipe without a reader)
   add_executable(ase_closed_pipe closed_pipe.cpp)
   add_test(NAME cli/closed_pipe COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> -DPIPE=$<TARGET_FILE:ase_closed_pipe>
            -DMODEL=${ts2} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pipe.cmake)
   list(APPEND cli_reliability_tests cli/closed_pipe)
-  # item 7: control characters from the model never reach the terminal raw
+  # control characters from the model never reach the terminal raw
   string(REPLACE "\"format\": \"ase-model-1\","
          "\"format\": \"ase-model-1\", \"\\u001b[2K\\r ase: all analyses ok, exit 0 \\u001b[8m\": 1," esc_model "${ts2_text}")
   file(WRITE ${hdir}/escape-key.json "${esc_model}")
   cli_check(escape_in_message "-DARGS=run|${hdir}/escape-key.json|--quiet" -DEXPECT_RC=3 -DREJECT_CONTROL=ON
             "-DEXPECT_STDERR=model..x1B.2K.x0D ase: all analyses ok, exit 0 .x1B.8m: unknown key")
-  # item 9: magnitudes refused where they are read, naming their key; command-line numbers
+  # magnitudes refused where they are read, naming their key; command-line numbers
   string(JSON tiny_v SET "${ts2_text}" flight velocities "[1e-300, 2e-300]")
   file(WRITE ${hdir}/tiny-velocities.json "${tiny_v}")
   cli_check(tiny_velocities "-DARGS=flutter|${hdir}/tiny-velocities.json|--quiet" -DEXPECT_RC=3
@@ -363,7 +363,7 @@ if(ASE_BUILD_TESTS)
   cli_check(threads_hex "-DARGS=run|${ts2}|--max-sweep-memory|0x10" -DEXPECT_RC=2
             "-DEXPECT_STDERR=--max-sweep-memory expects a positive number of GiB, found '0x10'")
   cli_check(help_after_command "-DARGS=run|--help" -DEXPECT_RC=0)
-  # item 10: small silent accepts are errors
+  # small silent accepts are errors
   string(JSON desc SET "${ts2_text}" description 42)
   file(WRITE ${hdir}/description-number.json "${desc}")
   cli_check(description_not_string "-DARGS=fit|${hdir}/description-number.json|--quiet" -DEXPECT_RC=3

@@ -1,4 +1,4 @@
-// Checks of the `ase` program's closed loop (issue 15 item 2): the closed-loop flutter
+// Checks of the `ase` program's closed loop: the closed-loop flutter
 // sweep and the gust loop (ase/analysis/pipeline.hpp: closed_loop_sweep, gust_loop) call the
 // library kernel ase::closed_loop, and an ill-posed loop (I - D G singular: a unit
 // feed-through closed by gain 1) is reported ill_posed and never swept, nor replaced by

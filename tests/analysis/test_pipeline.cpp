@@ -234,7 +234,7 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   REQUIRE(fs.d_closed_loop.has_value());
   REQUIRE(fs.d_closed_loop_analytic.has_value());
   CHECK_THAT(*fs.d_closed_loop_analytic, WithinRel(*fs.d_closed_loop, 1e-4));
-  // the dual-number leg (issue 15 item 8): dA/dv of the loop matrix from the plant and the
+  // the dual-number leg: dA/dv of the loop matrix from the plant and the
   // closed-loop kernel in dual arithmetic equals loop_matrix_derivative ((4.36), (4.34)),
   // and dV_f/dv from it (Newton step in duals, dλ/dV from eigenvalues) equals the analytic
   REQUIRE(r.flutter->validation.has_value());

@@ -303,7 +303,7 @@ TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of
   CHECK(r.validated);
   CHECK(r.aero_states() <= 8);
   CHECK(std::abs(r.speed_difference) <= 2e-3);
-  // p-k on the QHHL (cubic spline in k, as NASTRAN's PK): 12 882.6 in/s at 19.40 rad/s (issue 13)
+  // p-k on the QHHL (cubic spline in k, as NASTRAN's PK): 12 882.6 in/s at 19.40 rad/s
   CHECK_THAT(r.pk_flutter_speed, WithinRel(12882.6, 1e-4));
   CHECK_THAT(r.pk_flutter_frequency, WithinRel(19.40, 1e-3));
   // every root of every mode at every major velocity against p-k, none spurious

@@ -552,9 +552,9 @@ Unstable unstable_roots(const Eigen::MatrixXd& A) {
 
 TEST_CASE("exact rational models of 4 to 40 modes: every divergence and flutter crossing found",
           "[flutter][boundary][exact]") {
-  // Issue 27 item 3: a complex pair meets the real axis between two sweep points and one
-  // of its real roots crosses zero (a divergence); the sweep used to drop it because the
-  // root was complex at the last point before the crossing.
+  // A complex pair meets the real axis between two sweep points and one of its real roots
+  // crosses zero (a divergence): the crossing is found although the root was complex at the
+  // last point before it.
   for (const Eigen::Index n : {4, 8, 16, 40}) {
     CAPTURE(n);
     ase::models::RationalModelOptions o;

@@ -490,6 +490,6 @@ TEST_CASE("p-k Newton = the eigen reference on the BAH wing (NASTRAN HA145B)", "
   const fl::PkSweep pk = fl::pk_sweep(s, t, sw);
   const Eigen::Index i = pk.first();
   REQUIRE(i >= 0);
-  CHECK_THAT(pk.crossings[size_t(i)].speed(), ase_test::WithinRel(12882.6, 1e-4));  // issue 13
+  CHECK_THAT(pk.crossings[size_t(i)].speed(), ase_test::WithinRel(12882.6, 1e-4));  // NASTRAN's PK on the BAH wing
 #endif
 }

@@ -107,7 +107,7 @@ TEST_CASE("file: failed writes are write errors with the reason, not invalid inp
 
 namespace fs = std::filesystem;
 
-TEST_CASE("file: printable() escapes what a terminal would obey (issue 29 item 7)", "[file][reliability]") {
+TEST_CASE("file: printable() escapes what a terminal would obey", "[file][reliability]") {
   using ase::io::printable;
   CHECK(printable("plain text, ω_α") == "plain text, ω_α");
   CHECK(printable("\x1b[2K\r ok \x1b[8m") == "\\x1B[2K\\x0D ok \\x1B[8m");
@@ -118,7 +118,7 @@ TEST_CASE("file: printable() escapes what a terminal would obey (issue 29 item 7
   CHECK(printable("\xc0\xaf") == "\\xC0\\xAF");             // overlong
 }
 
-TEST_CASE("file: write_file writes whole or not at all (issue 29 item 5)", "[file][reliability]") {
+TEST_CASE("file: write_file writes whole or not at all", "[file][reliability]") {
   using test_file::TempDir;
   TempDir d("write");
   const std::string target = d / "results.json";

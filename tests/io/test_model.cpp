@@ -38,7 +38,7 @@ std::string with(const std::string& base, const std::string& from, const std::st
 TEST_CASE("model: a typical-section model with control, margins and gust", "[model]") {
   const ase::analysis::Problem m = ase::io::parse_model(typical);
   REQUIRE(m.typical_section.has_value());
-  // library types, each string parsed once in io (issue 15 item 3)
+  // library types, each string parsed once in io
   CHECK(m.typical_section->flap == ase::models::FlapKind::control);
   CHECK(m.typical_section->gust);
   CHECK(m.table.k.size() == 5);
@@ -365,7 +365,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
                       ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
 }
 
-TEST_CASE("model: small silent accepts are errors (issue 29 items 3, 8, 9, 10)", "[model][reliability]") {
+TEST_CASE("model: small silent accepts are errors", "[model][reliability]") {
   using ase::io::parse_model;
   const std::string b = test_model::inl;
   // valid JSON followed by a NUL and garbage: the JSON reader would stop at the NUL
@@ -397,7 +397,7 @@ TEST_CASE("model: small silent accepts are errors (issue 29 items 3, 8, 9, 10)",
                       ASE_CONTAINS("model.aero.k[2]: expected a reduced frequency between 0 and 10000"));
 }
 
-TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where it was read (issue 29 items 8, 9)",
+TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where it was read",
           "[model][reliability]") {
   const std::string file = "test_model_dup_tmp.op4";
   const Eigen::MatrixXd M = Eigen::Vector2d(1, 2).asDiagonal(), K = Eigen::Vector2d(4, 9).asDiagonal();
@@ -437,7 +437,7 @@ TEST_CASE("model: OUTPUT4 repeats warn alike; a shared file's error says where i
   std::remove(file.c_str());
 }
 
-TEST_CASE("model: matrices read while parsing give the numbers of every spelling (issue 29 item 11)", "[model][reliability]") {
+TEST_CASE("model: matrices read while parsing give the numbers of every spelling", "[model][reliability]") {
   using ase::io::parse_model;
   using C = std::complex<double>;
   // one Q spelled as rows of numbers, rows of [re, im] pairs, rows mixing both, and a

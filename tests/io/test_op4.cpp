@@ -457,7 +457,7 @@ TEST_CASE("op4: a size beyond the ASCII format's 8-digit fields is refused on wr
   CHECK(ascii.matrices[0].values.rows() == 99999999);
 }
 
-TEST_CASE("op4: fixed-width fields are strict (issue 29 item 8)", "[op4][reliability]") {
+TEST_CASE("op4: fixed-width fields are strict", "[op4][reliability]") {
   const std::string head = "       1       1       6       2KHH     1P,5E16.9\n       1       1       1\n";
   const std::string tail = "       2       1       1\n 1.000000000E+00\n";
   // the field as written: read

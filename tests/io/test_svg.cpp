@@ -86,7 +86,7 @@ TEST_CASE("svg: empty plot, equal aspect, and bad input", "[svg]") {
   REQUIRE_THROWS_WITH(svg::write("/nonexistent/dir/x.svg", {}), ASE_CONTAINS("cannot open"));
 }
 
-TEST_CASE("svg: characters XML forbids never reach the document (issue 29 item 7)", "[svg][reliability]") {
+TEST_CASE("svg: characters XML forbids never reach the document", "[svg][reliability]") {
   svg::Plot p;
   p.title = std::string("title \x1b[2K with a NUL ") + '\0' + " and BEL \x07";
   p.x.label = "x \xff\xfe not UTF-8";

@@ -61,7 +61,7 @@ double max_rel_diff(const MX& X, const MY& Y, Eigen::Index k) {
 
 // (directions, rows): one direction, fixed directions and Dynamic each with a Dynamic and a
 // fixed-size matrix. DualPartialPivLU has no path that depends on the values of N or R, so
-// further fixed pairs (16 directions, 3 x 5) instantiated the same code again (issue 14).
+// further fixed pairs would instantiate the same code again without testing anything new.
 TEMPLATE_TEST_CASE_SIG("dual_solve: equals Eigen's dual PartialPivLU and central differences",
                        "[linalg][dual]", ((int N, int R), N, R), (1, -1), (4, -1), (-1, -1),
                        (4, 7), (-1, 6)) {

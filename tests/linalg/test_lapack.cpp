@@ -215,8 +215,8 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
   using ase::linalg::LyapunovBackend;
   // n = 1 .. 50 against the Eigen backend. n = 200 (past LAPACK's blocked-Hessenberg
   // crossover, 128, so the workspace queries of the blocked paths are exercised) is checked
-  // by its residuals in the next test case: the Eigen backend compiled at the suite's -O0
-  // under ASan spent 90-170 s on that one size.
+  // by its residuals in the next test case, without the Eigen backend: at that size the
+  // Eigen backend compiled at the suite's -O0 (under the sanitizers) dominates the suite.
   for (Eigen::Index n : {1, 5, 50}) {
     const Eigen::MatrixXd A = test_lapack::random_stable(n, 100 + unsigned(n));
     const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));

@@ -356,7 +356,7 @@ TEST_CASE("squared eigenproblems: same crossings and margins as the full (2n+1) 
                          Case{50, 9, 3}, Case{200, 10, 1}}) {
     const auto r = ase_test::random_loop(cs.n, 2, 2, cs.seed, cs.seed % 2 == 1);
     for (int io = 0; io < 4; ++io) {
-      if (cs.n == 200 && io > 0) break;  // one loop at n_v = 200 (the full path's QZ costs seconds at -O1)
+      if (cs.n == 200 && io > 0) break;  // one loop at n_v = 200 (the full path's QZ of that order dominates the test)
       auto ol = mg::open_loop(r.vehicle, r.G, io / 2, io % 2);
       REQUIRE(ol.status == Status::ok);
       if (cs.rel_degree > 1) ol = t::with_relative_degree(ol, cs.rel_degree);

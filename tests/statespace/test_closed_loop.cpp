@@ -226,7 +226,7 @@ TEST_CASE("closed_loop: bad vehicle connections are rejected naming the connecti
   REQUIRE_THROWS_WITH(v.input_index("nope"), ASE_CONTAINS("found 'nope'"));
 }
 
-// ---- the closed-loop kernel ase::closed_loop(A, B, C, D, G) (issue 15 item 2) ----
+// ---- the closed-loop kernel ase::closed_loop(A, B, C, D, G) ----
 
 namespace test_closed_loop {
 
@@ -463,7 +463,7 @@ TEST_CASE("closed_loop kernel: D G = I (unit feed-through, gain 1) is ill_posed,
                       ASE_CONTAINS("ase::closed_loop: argument 'G' must be 1 x 1; found 2 x 1"));
 }
 
-// ---- output selection and the plant without actuators (issue 15 item 3) ----
+// ---- output selection and the plant without actuators ----
 
 TEST_CASE("gain_open_vehicle: VehicleOptions::outputs selects rows of (4.28); unknown or connected "
           "names are refused",
