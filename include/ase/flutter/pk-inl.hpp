@@ -1,0 +1,769 @@
+#pragma once
+/// \file pk-inl.hpp
+/// \brief Definitions of <ase/flutter/pk.hpp> (core/config.hpp, `ASE_INLINE`).
+
+#include "ase/flutter/pk.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "ase/core/bracketing.hpp"
+#include "ase/core/validate.hpp"
+
+namespace ase::flutter {
+
+ASE_INLINE QhhSpline::QhhSpline(const AeroTable& table) {
+  table.validate("ase::flutter::QhhSpline");
+  ASE_THROW_UNLESS(table.nh >= 1, "ase::flutter::QhhSpline: argument 'table' must have nh >= 1; "
+                                  "found nh = "
+                                      << table.nh);
+  k_ = table.k;
+  const Eigen::Index n = k_.size();
+  for (Eigen::Index i = 0; i < n; ++i) y_.push_back(table.Qhh(i));
+  m_.assign(size_t(n), Eigen::MatrixXcd::Zero(table.nh, table.nh));
+  if (n >= 3) {
+    // second derivatives M_i with parabolic run-out ends (M_0 = M_1, M_{n-1} = M_{n-2}),
+    // exact for the quadratic k^2 terms of Q (a natural spline's M = 0 ends are not);
+    // tridiagonal system by the Thomas algorithm
+    std::vector<double> lo(size_t(n), 0.0), di(size_t(n), 0.0), up(size_t(n), 0.0);
+    std::vector<Eigen::MatrixXcd> r(size_t(n), Eigen::MatrixXcd::Zero(table.nh, table.nh));
+    for (Eigen::Index i = 1; i + 1 < n; ++i) {
+      const double h0 = k_(i) - k_(i - 1), h1 = k_(i + 1) - k_(i);
+      lo[size_t(i)] = h0 / 6;
+      di[size_t(i)] = (h0 + h1) / 3;
+      up[size_t(i)] = h1 / 6;
+      r[size_t(i)] = (y_[size_t(i + 1)] - y_[size_t(i)]) / h1 -
+                     (y_[size_t(i)] - y_[size_t(i - 1)]) / h0;
+    }
+    di[1] += lo[1];
+    lo[1] = 0;
+    di[size_t(n - 2)] += up[size_t(n - 2)];
+    up[size_t(n - 2)] = 0;
+    for (Eigen::Index i = 2; i + 1 < n; ++i) {
+      const double w = lo[size_t(i)] / di[size_t(i - 1)];
+      di[size_t(i)] -= w * up[size_t(i - 1)];
+      r[size_t(i)] -= w * r[size_t(i - 1)];
+    }
+    for (Eigen::Index i = n - 2; i >= 1; --i) {
+      Eigen::MatrixXcd rhs = r[size_t(i)];
+      if (i + 1 < n - 1) rhs -= up[size_t(i)] * m_[size_t(i + 1)];
+      m_[size_t(i)] = rhs / di[size_t(i)];
+    }
+    m_[0] = m_[1];
+    m_[size_t(n - 1)] = m_[size_t(n - 2)];
+  }
+}
+
+ASE_INLINE Eigen::MatrixXcd QhhSpline::eval(double k, bool deriv) const {
+  const Eigen::Index n = k_.size();
+  extrapolated_ = k < k_(0) || k > k_(n - 1);
+  if (n == 1) return deriv ? Eigen::MatrixXcd::Zero(y_[0].rows(), y_[0].cols()) : y_[0];
+  if (k < k_(0) || k > k_(n - 1)) {
+    const bool lo = k < k_(0);
+    const double ke = lo ? k_(0) : k_(n - 1);
+    const Eigen::MatrixXcd slope = eval_in(ke, true);
+    return deriv ? slope : Eigen::MatrixXcd(eval_in(ke, false) + (k - ke) * slope);
+  }
+  return eval_in(k, deriv);
+}
+
+ASE_INLINE Eigen::MatrixXcd QhhSpline::eval_in(double k, bool deriv) const {
+  const Eigen::Index n = k_.size();
+  Eigen::Index i = Eigen::Index(std::upper_bound(k_.data(), k_.data() + n, k) - k_.data()) - 1;
+  i = std::clamp<Eigen::Index>(i, 0, n - 2);
+  const double h = k_(i + 1) - k_(i), a = (k_(i + 1) - k) / h, b = (k - k_(i)) / h;
+  const Eigen::MatrixXcd &y0 = y_[size_t(i)], &y1 = y_[size_t(i + 1)];
+  const Eigen::MatrixXcd &m0 = m_[size_t(i)], &m1 = m_[size_t(i + 1)];
+  if (deriv)
+    return (y1 - y0) / h - (3 * a * a - 1) * h / 6 * m0 + (3 * b * b - 1) * h / 6 * m1;
+  return a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6);
+}
+
+namespace detail {
+
+ASE_INLINE PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                          const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
+                          const PkOptions& o) {
+  const Eigen::Index nh = K.rows();
+  const double q = 0.5 * rho * V * V;
+  PkRoot out;
+  out.s = s0;
+  double k = std::abs(s0.imag()) * b / V;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  A.topRightCorner(nh, nh).setIdentity();
+  double k_prev = 0, g_prev = 0;
+  bool have_prev = false;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    const Eigen::MatrixXcd Qk = Q.value(k);
+    out.extrapolated = Q.extrapolated();
+    const Eigen::MatrixXd QI_k =
+        k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
+    A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
+    A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    if (es.info() != Eigen::Success) return out;
+    const Eigen::VectorXcd ev = es.eigenvalues();
+    Eigen::Index jb = -1;
+    double db = std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < ev.size(); ++j) {
+      if (ev(j).imag() < 0) continue;
+      const double d = std::abs(ev(j) - out.s);
+      if (d < db) {
+        db = d;
+        jb = j;
+      }
+    }
+    if (jb < 0) return out;
+    const std::complex<double> s = ev(jb);
+    const double knew = std::abs(s.imag()) * b / V;
+    const bool conv = std::abs(knew - k) <= o.k_tol * std::max(k, o.k_floor);
+    out.s = s;
+    out.k = knew;
+    // the fixed point k <- k_new(k) can oscillate (strongly coupled low-frequency modes,
+    // e.g. a rigid-body short period): after a few steps, secant steps on k_new(k) - k
+    double k_next = knew;
+    if (it >= 8) {
+      const double g = knew - k;
+      if (have_prev && g != g_prev) {
+        const double ks = k - g * (k - k_prev) / (g - g_prev);
+        k_next = std::isfinite(ks) && ks >= 0 ? ks : 0.5 * (k + knew);
+      }
+      k_prev = k;
+      g_prev = g;
+      have_prev = true;
+    }
+    k = k_next;
+    if (conv) {
+      out.converged = true;
+      return out;
+    }
+  }
+  return out;
+}
+
+/// Roots (Im >= 0) of the p-k system at (V, k).
+ASE_INLINE std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
+                                                         const Eigen::MatrixXd& B, const QhhSpline& Q, double V,
+                                                         double rho, double b, double k) {
+  const Eigen::Index nh = K.rows();
+  const double q = 0.5 * rho * V * V;
+  const Eigen::MatrixXcd Qk = Q.value(k);
+  const Eigen::MatrixXd QI_k =
+      k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  A.topRightCorner(nh, nh).setIdentity();
+  A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
+  A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  std::vector<std::complex<double>> out;
+  if (es.info() != Eigen::Success) return out;
+  // a rigid-body zero root comes out with a round-off imaginary part of either sign
+  const double snap = 1e-10 * std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+  for (Eigen::Index j = 0; j < 2 * nh; ++j) {
+    std::complex<double> e = es.eigenvalues()(j);
+    if (std::abs(e.imag()) <= snap) e = std::complex<double>(e.real(), 0.0);
+    if (e.imag() >= 0) out.push_back(e);
+  }
+  return out;
+}
+
+/// Give every mode its own root: a mode whose converged root another (earlier) mode
+/// holds is restarted from the roots of the system at its k that no mode holds, the
+/// nearest to its previous root first. Real roots come in pairs per non-oscillating
+/// mode, so a real root is offered only while real-root pairs are left unclaimed.
+ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                            const QhhSpline& Q, double V, double rho, double b,
+                            const std::vector<std::complex<double>>& prev, std::vector<PkRoot>& rs,
+                            const PkOptions& o) {
+  const size_t n = rs.size();
+  double scale = 0;
+  for (const PkRoot& r : rs) scale = std::max(scale, std::abs(r.s));
+  const double tol = 1e-7 * std::max(scale, 1e-300);
+  auto same = [&](std::complex<double> a, std::complex<double> c) {
+    return std::abs(a - c) <= std::max(tol, 1e-6 * std::abs(a));
+  };
+  for (size_t j = 1; j < n; ++j) {
+    bool dup = false;
+    for (size_t i = 0; i < j && !dup; ++i) dup = same(rs[i].s, rs[j].s);
+    if (!dup) continue;
+    std::vector<std::complex<double>> cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
+    size_t n_real = 0, held_real = 0;
+    for (const auto& c : cand) n_real += c.imag() == 0.0 ? 1 : 0;
+    for (size_t i = 0; i < n; ++i)
+      if (i != j && rs[i].s.imag() == 0.0) ++held_real;
+    std::sort(cand.begin(), cand.end(), [&](auto a, auto c) {
+      return std::abs(a - prev[j]) < std::abs(c - prev[j]);
+    });
+    bool placed = false;
+    for (const auto& c : cand) {
+      bool held = false;
+      for (size_t i = 0; i < n && !held; ++i) held = i != j && same(rs[i].s, c);
+      if (held) continue;
+      if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
+      const PkRoot r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
+      bool clash = false;
+      for (size_t i = 0; i < n && !clash; ++i) clash = i != j && same(rs[i].s, r.s);
+      if (clash) continue;
+      rs[j] = r;
+      placed = true;
+      break;
+    }
+    if (!placed) {
+      rs[j].converged = false;
+      rs[j].duplicate = true;
+    }
+  }
+}
+
+
+/// Newton on the p-k equation F(s) ξ = 0 of one mode at one condition, bordered by
+/// c^H ξ = 1, in the real unknowns (Re s, Im s, ξ):
+///   F(s) = M s² + (B + (q b / V) Q^I(k) / k) s + K + q Q^R(k),  k = |Im s| b / V,
+///   ∂F/∂(Re s) = 2 M s + B + (q b / V) Q^I/k,
+///   ∂F/∂(Im s) = i ∂F/∂(Re s) + (b / V) ((q b / V) d(Q^I/k)/dk s + q dQ^R/dk)
+/// (F is not analytic in s: k depends on |Im s|). One complex LU of F per step: with
+/// u = F⁻¹ ∂F/∂(Re s) ξ, v = F⁻¹ ∂F/∂(Im s) ξ the step (δx, δy) solves the 2 x 2 real
+/// system c^H (δx u + δy v) = -1 and ξ <- -(δx u + δy v). The first step's LU also
+/// gives the start vector by one inverse iteration, ξ0 = F(s0)⁻¹ xi. A real start
+/// (Im s0 == 0) stays real: k = 0, F is a real quadratic matrix polynomial with the
+/// slope Q^I/k -> dQ^I/dk(0), and the same step is taken with one real LU. A complex
+/// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
+/// falls back to the eigen iteration, which decides between the real roots and the
+/// pair). On return xi holds the converged vector.
+ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                            const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
+                            Eigen::VectorXcd& xi, const PkOptions& o) {
+  using cd = std::complex<double>;
+  const Eigen::Index nh = K.rows();
+  const double q = 0.5 * rho * V * V, kb = b / V, c1 = q * b / V;
+  PkRoot out;
+  out.s = s0;
+  out.k = std::abs(s0.imag()) * kb;
+  if (xi.size() != nh || !xi.allFinite() || xi.norm() == 0.0) xi = Eigen::VectorXcd::Ones(nh);
+  const double floor_s = o.k_floor / kb;
+  cd s = s0;
+  if (s0.imag() == 0.0) {
+    // real root: constant coefficients (k = 0)
+    const Eigen::MatrixXcd Q0 = Q.value(0.0);
+    const Eigen::MatrixXd K0 = K + q * Q0.real();
+    const Eigen::MatrixXd D0 = B + c1 * Eigen::MatrixXd(Q.derivative(0.0).imag());
+    Eigen::VectorXd z = xi.real();
+    if (z.norm() == 0.0) z = xi.imag();
+    Eigen::VectorXd c;
+    double x = s0.real(), prev_step = 0;
+    for (int it = 0; it < o.newton_iterations; ++it) {
+      const Eigen::MatrixXd F = M * (x * x) + D0 * x + K0;
+      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(F);
+      if (lu.matrixLU().diagonal().cwiseAbs().minCoeff() == 0.0) {
+        // F(x) exactly singular (e.g. the free rigid-body root s = 0 of a table whose
+        // Q(0) has a zero column): x is a root
+        out.s = cd(x, 0.0);
+        out.k = 0.0;
+        out.converged = true;
+        return out;
+      }
+      if (it == 0) {
+        z = lu.solve(z);
+        const double nz = z.norm();
+        if (!std::isfinite(nz) || nz == 0.0) return out;
+        z /= nz;
+        c = z;
+      }
+      const Eigen::VectorXd u = lu.solve(Eigen::VectorXd((2.0 * x) * (M * z) + D0 * z));
+      const double cu = c.dot(u);
+      if (!std::isfinite(cu) || cu == 0.0) return out;
+      const double dx = -1.0 / cu;
+      z = -dx * u;
+      x += dx;
+      if (!std::isfinite(x)) return out;
+      const double tol = o.newton_tol * std::max(std::abs(x), floor_s), st = std::abs(dx);
+      // quadratic convergence: the error after this step is about st^3 / st_prev^2
+      const bool quad = it > 0 && st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step;
+      prev_step = st;
+      if (st <= tol || quad) {
+        out.s = cd(x, 0.0);
+        out.k = 0.0;
+        out.converged = true;
+        xi = z.cast<cd>();
+        return out;
+      }
+    }
+    out.s = cd(x, 0.0);
+    return out;
+  }
+  Eigen::VectorXcd z = xi, c;
+  double prev_step = 0;
+  for (int it = 0; it < o.newton_iterations; ++it) {
+    if (s.imag() < 0) {  // F(conj s) = conj F(s): keep Im s > 0
+      s = std::conj(s);
+      z = z.conjugate();
+      if (it > 0) c = c.conjugate();
+    }
+    const double k = s.imag() * kb;
+    if (!(k > o.k_floor)) {
+      out.s = s;
+      out.k = k;
+      return out;  // reached the real axis: doubtful
+    }
+    const Eigen::MatrixXcd Qk = Q.value(k), dQ = Q.derivative(k);
+    const Eigen::MatrixXd G = Qk.imag() / k;
+    const Eigen::MatrixXd Gp = (Eigen::MatrixXd(dQ.imag()) - G) / k;  // d(Q^I/k)/dk
+    const Eigen::MatrixXd D = B + c1 * G;
+    const Eigen::MatrixXcd T = M.cast<cd>() * (2.0 * s) + D.cast<cd>();
+    Eigen::MatrixXcd F = M.cast<cd>() * (s * s) + D.cast<cd>() * s;
+    F.real() += K + q * Qk.real();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(F);
+    if (it == 0) {
+      z = lu.solve(z);
+      const double nz = z.norm();
+      if (!std::isfinite(nz) || nz == 0.0) return out;
+      z /= nz;
+      c = z;
+    }
+    const Eigen::VectorXcd a = T * z;
+    const Eigen::VectorXcd w = cd(0.0, 1.0) * a +
+                        kb * ((c1 * Gp).cast<cd>() * (s * z) +
+                              (q * Eigen::MatrixXd(dQ.real())).cast<cd>() * z);
+    const Eigen::VectorXcd u = lu.solve(a), v = lu.solve(w);
+    const cd al = c.dot(u), be = c.dot(v);  // c^H u, c^H v
+    const double det = al.real() * be.imag() - be.real() * al.imag();
+    if (!std::isfinite(det) || det == 0.0) return out;
+    const double dx = -be.imag() / det, dy = al.imag() / det;
+    z = -(dx * u + dy * v);
+    s += cd(dx, dy);
+    if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
+    out.s = s;
+    const double tol = o.newton_tol * std::max(std::abs(s), floor_s), st = std::hypot(dx, dy);
+    const bool quad = it > 0 && st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step;
+    prev_step = st;
+    if (st <= tol || quad) {
+      if (s.imag() < 0) {
+        s = std::conj(s);
+        z = z.conjugate();
+      }
+      out.s = s;
+      out.k = s.imag() * kb;
+      out.converged = out.k > o.k_floor;
+      xi = z;
+      return out;
+    }
+  }
+  out.k = std::abs(s.imag()) * kb;
+  return out;
+}
+
+/// A root's k beyond the table: above its last k, or below its first by more than its
+/// first step and more than 1 % of its range (a table from k = 0.001 to 10 still covers
+/// a real root, k = 0; one from k = 0.2 to 2 does not).
+ASE_INLINE bool pk_beyond_table(const AeroTable& t, double k) {
+  const Eigen::Index n = t.k.size();
+  if (k > t.k(n - 1) * (1 + 1e-12)) return true;
+  const double step = n >= 2 ? t.k(1) - t.k(0) : 0.0;
+  return k < t.k(0) - std::max(step, 0.01 * (t.k(n - 1) - t.k(0)));
+}
+
+/// Predicted root of a mode at V from its last (up to 3) converged points of the same
+/// kind (all real or all complex): Lagrange polynomial in V; the last root otherwise.
+ASE_INLINE std::complex<double> pk_predict(const std::vector<double>& Vh,
+                                       const std::vector<std::complex<double>>& sh, double V) {
+  const size_t n = sh.size();
+  if (n == 0) return {0.0, 0.0};
+  std::complex<double> p(0.0, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double l = 1;
+    for (size_t m = 0; m < n; ++m)
+      if (m != i) l *= (V - Vh[m]) / (Vh[i] - Vh[m]);
+    p += l * sh[i];
+  }
+  if (sh.back().imag() == 0.0) p = std::complex<double>(p.real(), 0.0);
+  if (!std::isfinite(p.real()) || !std::isfinite(p.imag())) return sh.back();
+  return p;
+}
+
+ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K,
+                               const AeroTable& table, const SweepCase& sweep, const PkOptions& options) {
+  using cd = std::complex<double>;
+  const char* where = "ase::flutter::pk_sweep";
+  ASE_THROW_UNLESS(options.threads >= 1,
+                   where << ": argument 'options.threads' must be >= 1; found " << options.threads);
+  ASE_THROW_UNLESS(options.solver == PkSolver::newton || options.solver == PkSolver::eigen,
+                   where << ": argument 'options.solver' must be PkSolver::newton or PkSolver::eigen; found "
+                         << int(options.solver));
+  ASE_THROW_UNLESS(options.newton_iterations >= 1 && options.max_iterations >= 1,
+                   where << ": arguments 'options.newton_iterations' and 'options.max_iterations' must be "
+                            ">= 1; found "
+                         << options.newton_iterations << " and " << options.max_iterations);
+  ASE_THROW_UNLESS(options.k_floor > 0 && options.newton_tol > 0,
+                   where << ": arguments 'options.k_floor' and 'options.newton_tol' must be > 0; found "
+                         << options.k_floor << " and " << options.newton_tol);
+  const Eigen::Index nh = K.rows();
+  ASE_THROW_UNLESS(table.nh == nh, where << ": argument 'table' must have nh = " << nh
+                                         << " (the structure's modes); found nh = " << table.nh);
+  validate::shape(where, "structure.Mhh", M, nh, nh);
+  validate::shape(where, "structure.Bhh", B, nh, nh);
+  validate::finite(where, "structure.Khh", K);
+  validate::finite(where, "structure.Mhh", M);
+  validate::finite(where, "structure.Bhh", B);
+  ASE_THROW_UNLESS(std::abs(sweep.semichord - table.semichord) <= 1e-12 * table.semichord,
+                   where << ": argument 'sweep.semichord' must equal the table's semichord "
+                         << table.semichord << " (k = ω b / V); found " << sweep.semichord);
+  // one spline per worker: evaluation records extrapolated() in the spline
+  const int nt = std::max(1, options.threads);
+  const std::vector<QhhSpline> Qw(size_t(nt), QhhSpline{table});
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
+  ASE_THROW_UNLESS(lu.isInvertible(), where << ": argument 'structure.Mhh' must be invertible; "
+                                               "found rank "
+                                            << lu.rank() << " of " << nh);
+  const Eigen::MatrixXd Minv = lu.inverse();
+  const double b = table.semichord;
+  const double k_max = table.k(table.k.size() - 1);
+  const Eigen::VectorXd V = sweep_velocities(sweep.velocities, sweep.n_dev);
+  const Eigen::Index np = V.size();
+  const bool newton = options.solver == PkSolver::newton;
+  PkSweep out;
+  out.roots.resize(nh, np);
+  out.k.resize(nh, np);
+  out.damping.resize(nh, np);
+  out.converged.resize(nh, np);
+  out.extrapolated.resize(nh, np);
+  // in-vacuo starting roots, one per mode, by increasing frequency
+  Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
+  A0.topRightCorner(nh, nh).setIdentity();
+  A0.bottomLeftCorner(nh, nh) = -Minv * K;
+  A0.bottomRightCorner(nh, nh) = -Minv * B;
+  Eigen::EigenSolver<Eigen::MatrixXd> es0(A0, false);
+  std::vector<cd> start, real_roots;
+  for (Eigen::Index j = 0; j < 2 * nh; ++j) {
+    const cd e = es0.eigenvalues()(j);
+    if (e.imag() > 0) start.push_back(e);
+    else if (e.imag() == 0) real_roots.push_back(e);
+  }
+  // a mode without oscillation (rigid body: a double zero; overdamped) has two real
+  // roots: one start per pair, the one nearer zero
+  std::sort(real_roots.begin(), real_roots.end(), [](auto a, auto c) { return std::abs(a) < std::abs(c); });
+  for (size_t j = 0; j < real_roots.size(); j += 2) start.push_back(real_roots[j]);
+  std::sort(start.begin(), start.end(), [](auto a, auto c) { return a.imag() < c.imag(); });
+  start.resize(size_t(nh), cd(0.0, 0.0));
+  std::vector<cd> cur(start.begin(), start.end());
+  std::vector<Eigen::VectorXcd> xi(static_cast<size_t>(nh));       // Newton: each mode's last vector
+  std::vector<std::vector<double>> hV(static_cast<size_t>(nh));     // predictor history per mode
+  std::vector<std::vector<cd>> hs(static_cast<size_t>(nh));
+  std::vector<char> doubtful(size_t(nh), 0);
+  for (Eigen::Index kpt = 0; kpt < np; ++kpt) {
+    const FlightCondition fc = sweep.condition(V(kpt));
+    fc.validate(where);
+    out.conditions.push_back(fc);
+    std::vector<detail::PkRoot> rs(static_cast<size_t>(nh));
+    std::vector<cd> pred(static_cast<size_t>(nh));
+    for (size_t j = 0; j < size_t(nh); ++j)
+      pred[j] = kpt == 0 ? start[j] : detail::pk_predict(hV[j], hs[j], fc.velocity);
+    const double floor_s = options.k_floor * fc.velocity / b;
+    // doubtful roots (serial, deterministic): no convergence, a jump from its base point
+    // (prediction or previous root) by more than half the distance of the base to another
+    // mode's prediction or to its own conjugate, another mode's new root nearer to its
+    // previous root (mode switching) unless the prediction was within 0.1 % of the root's
+    // motion, or a root another mode holds
+    const auto is_doubtful = [&](size_t j, cd base) {
+      const detail::PkRoot& r = rs[j];
+      if (!r.converged) return true;
+      double reach = base.imag() != 0.0 ? 2 * std::abs(base.imag()) : std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < size_t(nh); ++i)
+        if (i != j) reach = std::min(reach, std::abs(pred[i] - base));
+      if (std::abs(r.s - base) > 0.5 * reach) return true;
+      // mode switching, unless the prediction caught the root's motion to 0.1 %
+      const double own = std::abs(r.s - cur[j]);
+      if (std::abs(r.s - pred[j]) > 1e-3 * own)
+        for (size_t i = 0; i < size_t(nh); ++i)
+          if (i != j && std::abs(rs[i].s - cur[j]) < own) return true;
+      for (size_t i = 0; i < size_t(nh); ++i)
+        if (i != j && rs[i].converged && std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
+          return true;
+      return false;
+    };
+    std::fill(doubtful.begin(), doubtful.end(), char(1));
+    Eigen::Index n_newton = 0;
+    if (newton) {
+      // Newton from the prediction; at the first velocity from the in-vacuo root, except
+      // real starts (rigid-body pairs: the eigen iteration and the separation below)
+      const std::vector<Eigen::VectorXcd> xi0 = xi;
+      parallel_for(nh, nt, [&](Eigen::Index j, int w) {
+        if (kpt == 0 && start[size_t(j)].imag() == 0.0) return;
+        rs[size_t(j)] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
+                                          pred[size_t(j)], xi[size_t(j)], options);
+      });
+      for (size_t j = 0; j < size_t(nh); ++j) doubtful[j] = is_doubtful(j, pred[j]) ? 1 : 0;
+      // a second Newton from the previous root (where the reference iteration starts)
+      std::vector<Eigen::Index> again;
+      for (size_t j = 0; j < size_t(nh); ++j)
+        if (doubtful[j] && kpt > 0) again.push_back(Eigen::Index(j));
+      parallel_for(Eigen::Index(again.size()), nt, [&](Eigen::Index m, int w) {
+        const size_t j = size_t(again[size_t(m)]);
+        xi[j] = xi0[j];
+        rs[j] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], xi[j], options);
+      });
+      for (Eigen::Index j : again) doubtful[size_t(j)] = is_doubtful(size_t(j), cur[size_t(j)]) ? 1 : 0;
+      for (size_t j = 0; j < size_t(nh); ++j) n_newton += doubtful[j] ? 0 : 1;
+    }
+    std::vector<Eigen::Index> redo;
+    for (size_t j = 0; j < size_t(nh); ++j)
+      if (doubtful[j]) redo.push_back(Eigen::Index(j));
+    parallel_for(Eigen::Index(redo.size()), nt, [&](Eigen::Index m, int w) {
+      const size_t j = size_t(redo[size_t(m)]);
+      const detail::PkRoot nr = rs[j];
+      rs[j] = detail::pk_root(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], options);
+      // the reference iteration does not settle (e.g. a heavily damped root whose fixed
+      // point oscillates) where Newton converged: Newton's root stands
+      if (!rs[j].converged && nr.converged) rs[j] = nr;
+    });
+    out.eigen_roots += Eigen::Index(redo.size());
+    out.newton_roots += n_newton;
+    // Two modes on one root (rigid-body modes start together at s = 0): the later mode
+    // is restarted from the unclaimed roots of the system at its k, nearest first.
+    detail::pk_separate(Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, options);
+    for (Eigen::Index j = 0; j < nh; ++j) {
+      const detail::PkRoot& r = rs[size_t(j)];
+      const bool beyond = detail::pk_beyond_table(table, r.k);
+      if (!r.converged && !beyond && out.status == Status::ok) {
+        std::ostringstream os;
+        os << where << ": p-k iteration of mode " << j << " (in-vacuo root " << start[size_t(j)]
+           << ") did not converge at V = " << fc.velocity << ": "
+           << (r.duplicate ? "it shares its root with another mode (no unclaimed root left)"
+                           : "the reduced frequency still changes after max_iterations")
+           << "; last root s = " << r.s << ", k = " << r.k;
+        out.status = Status::not_converged;
+        out.message = os.str();
+      }
+      if (!r.converged && beyond) {
+        std::ostringstream os;
+        os << "mode " << j << ": the p-k iteration did not converge at V = " << fc.velocity << " where k = "
+           << r.k << " lies beyond the table (k from " << table.k(0) << " to " << k_max
+           << "); last root s = " << r.s;
+        out.warnings.push_back(os.str());
+      }
+      // history for the predictor: converged roots of one kind, consecutive
+      auto& Vh = hV[size_t(j)];
+      auto& sh = hs[size_t(j)];
+      if (!r.converged || (!sh.empty() && (sh.back().imag() == 0.0) != (r.s.imag() == 0.0))) {
+        Vh.clear();
+        sh.clear();
+      }
+      if (r.converged) {
+        Vh.push_back(fc.velocity);
+        sh.push_back(r.s);
+        if (sh.size() > 3) {
+          Vh.erase(Vh.begin());
+          sh.erase(sh.begin());
+        }
+      }
+      cur[size_t(j)] = r.s;
+      out.roots(j, kpt) = r.s;
+      out.k(j, kpt) = r.k;
+      out.damping(j, kpt) = damping(r.s);
+      out.converged(j, kpt) = r.converged;
+      out.extrapolated(j, kpt) = beyond;
+    }
+  }
+  // one warning per mode with extrapolated roots: the k and velocity range
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    Eigen::Index n_ex = 0, first = -1, last_ex = -1;
+    double kmx = 0;
+    for (Eigen::Index kpt = 0; kpt < np; ++kpt)
+      if (out.extrapolated(j, kpt)) {
+        ++n_ex;
+        if (first < 0) first = kpt;
+        last_ex = kpt;
+        kmx = std::max(kmx, out.k(j, kpt));
+      }
+    if (n_ex == 0) continue;
+    std::ostringstream os;
+    os << "mode " << j << ": k up to " << kmx << " beyond the table (k from " << table.k(0) << " to " << k_max
+       << ") at " << n_ex << " of " << np << " velocities, from V = " << V(first) << " to V = " << V(last_ex)
+       << ": Q(ik) extrapolated (linear run-out of the spline)";
+    out.warnings.push_back(os.str());
+  }
+  // crossings: sign changes of Re s along each mode (core/bracketing.hpp); a root is
+  // neutral while |Re s| <= damping_tol |Im s| (a real root only at Re s = 0)
+  const auto is_real = [&](cd s, double vel) { return std::abs(s.imag()) * b / vel <= options.k_floor; };
+  // A real root through zero is s = 0, k = 0: F(0) = K + q Q^R(0) singular, i.e. q a
+  // real positive eigenvalue of K ξ = -q Q^R(0) ξ (the divergence pressures, computed
+  // once, only if some crossing has a real end root)
+  std::vector<double> q_div;
+  bool have_q_div = false;
+  const auto divergence_pressures = [&]() -> const std::vector<double>& {
+    if (have_q_div) return q_div;
+    have_q_div = true;
+    const Eigen::MatrixXd QR0 = Qw[0].value(0.0).real();
+    Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ge(K, Eigen::MatrixXd(-QR0), false);
+    if (ge.info() != Eigen::Success) return q_div;
+    for (Eigen::Index i = 0; i < nh; ++i) {
+      const cd a = ge.alphas()(i);
+      const double be = ge.betas()(i);
+      if (be == 0.0 || std::abs(a.imag()) > 1e-10 * std::abs(a)) continue;
+      const double qq = a.real() / be;
+      if (std::isfinite(qq) && qq > 0) q_div.push_back(qq);
+    }
+    std::sort(q_div.begin(), q_div.end());
+    return q_div;
+  };
+  // the divergence pressure inside [q(V_lo), q(V_hi)] nearest to q at V_mid, or -1
+  const auto q_in = [&](double v_lo, double v_hi, double v_mid) {
+    const auto qof = [&](double v) { const FlightCondition f = sweep.condition(v); return 0.5 * f.density * v * v; };
+    const double q_lo = std::min(qof(v_lo), qof(v_hi)), q_hi = std::max(qof(v_lo), qof(v_hi)), qm = qof(v_mid);
+    double best = -1;
+    for (double qq : divergence_pressures())
+      if (qq >= q_lo * (1 - 1e-12) && qq <= q_hi * (1 + 1e-12) &&
+          (best < 0 || std::abs(qq - qm) < std::abs(best - qm)))
+        best = qq;
+    return best;
+  };
+  std::vector<Eigen::Index> last;  // per crossing: its last point before the sign change
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
+      const cd s = out.roots(j, kpt);
+      const bool real = s.imag() == 0.0;
+      // a real root within round-off of zero (a free rigid-body root) is neutral
+      const double zero = 1e-12 * V(kpt) / b;
+      if (real ? std::abs(s.real()) > zero : std::abs(s.real()) > options.damping_tol * std::abs(s.imag()))
+        return s.real() > 0 ? SampleSign::positive : SampleSign::negative;
+      return SampleSign::neutral;
+    });
+    for (const SignChange& ch : scan.changes) {
+      const Eigen::Index kpt = ch.hi, lk = ch.lo;
+      const cd s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      Crossing c;
+      // the end root nearer the axis decides until the refinement gives the root at it
+      const bool near_hi = std::abs(s.real()) < std::abs(sa0.real());
+      const bool real_end = is_real(s, V(kpt)) || is_real(sa0, V(lk));
+      c.kind = is_real(near_hi ? s : sa0, near_hi ? V(kpt) : V(lk)) ||
+                       (real_end && q_in(V(lk), V(kpt), 0.5 * (V(lk) + V(kpt))) > 0)
+                   ? CrossingKind::divergence
+                   : CrossingKind::flutter;
+      c.onset = ch.rising;
+      c.loop = Loop::open;
+      c.branch = j;
+      c.point = kpt;
+      const double t = sa0.real() / (sa0.real() - s.real());
+      c.velocity = V(lk) + t * (V(kpt) - V(lk));
+      c.frequency = c.kind == CrossingKind::divergence
+                        ? 0.0
+                        : std::abs(sa0.imag()) + t * (std::abs(s.imag()) - std::abs(sa0.imag()));
+      c.quadratic = false;
+      c.condition = sweep.condition(c.velocity);
+      out.crossings.push_back(c);
+      last.push_back(lk);
+    }
+  }
+  // refinement: independent per crossing
+  if (options.refine)
+    parallel_for(Eigen::Index(out.crossings.size()), nt, [&](Eigen::Index m, int w) {
+      Crossing& c = out.crossings[size_t(m)];
+      const QhhSpline& Q = Qw[size_t(w)];
+      const Eigen::Index j = c.branch, kpt = c.point, lk = last[size_t(m)];
+      const cd s = out.roots(j, kpt), sa0 = out.roots(j, lk);
+      if (c.kind == CrossingKind::divergence) {
+        // the root at the crossing is s = 0: V where q(V) is the divergence pressure
+        const double qd = q_in(V(lk), V(kpt), c.velocity);
+        if (qd > 0) {
+          const auto g = [&](double v) { const FlightCondition f = sweep.condition(v); return 0.5 * f.density * v * v - qd; };
+          BracketOptions bo;
+          bo.rel_tol = options.refine_tol;
+          bo.max_iter = options.refine_iterations;
+          const BracketRoot<double> r = illinois_root(g, V(lk), V(kpt), g(V(lk)), g(V(kpt)), bo);
+          c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
+          if (r.status == Status::ok) {
+            c.velocity_refined = r.x;
+            c.frequency_refined = 0.0;
+            c.condition = sweep.condition(r.x);
+          }
+          return;
+        }
+      }
+      {
+        // Illinois on Re s(V), each trial started from the root interpolated between
+        // the bracket ends (Newton, the eigen iteration where Newton fails or leaves
+        // the bracket's neighbourhood); a p-k iteration that does not converge stops
+        // the refinement (the ends and the root at each are kept by BracketEnds,
+        // core/bracketing.hpp)
+        BracketEnds<double, cd> ends;
+        ends.a = V(lk);
+        ends.b = V(kpt);
+        ends.at_a = sa0;
+        ends.at_b = s;
+        ends.x = ends.a;
+        ends.at_x = sa0;
+        const auto re_root = [&](double vm) {
+          ends.x = vm;
+          const FlightCondition cm = sweep.condition(vm);
+          const double tt = (vm - ends.a) / (ends.b - ends.a);
+          cd s0 = ends.at_a + tt * (ends.at_b - ends.at_a);
+          // both ends real: the start is real
+          if (ends.at_a.imag() == 0.0 && ends.at_b.imag() == 0.0) s0 = cd(s0.real(), 0.0);
+          detail::PkRoot r;
+          if (newton) {
+            Eigen::VectorXcd z;
+            r = detail::pk_newton(M, K, B, Q, cm.velocity, cm.density, b, s0, z, options);
+            const double reach = std::abs(ends.at_b - ends.at_a) + 1e-6 * std::abs(s0);
+            if (r.converged && std::abs(r.s - s0) > reach) r.converged = false;
+          }
+          if (!r.converged) r = detail::pk_root(Minv, K, B, Q, cm.velocity, cm.density, b, s0, options);
+          if (!r.converged) return std::numeric_limits<double>::quiet_NaN();
+          ends.at_x = r.s;
+          return ends.at_x.real();
+        };
+        BracketOptions bo;
+        bo.rel_tol = options.refine_tol;
+        bo.max_iter = options.refine_iterations;
+        const BracketRoot<double> r = illinois_root(re_root, V(lk), V(kpt), sa0.real(), s.real(), bo, ends);
+        const cd lm = ends.at_x;
+        // a failed p-k iteration is not_converged, as the sweep's own status
+        c.refine_status = r.status == Status::not_finite ? Status::not_converged : r.status;
+        if (r.status == Status::ok) {
+          c.velocity_refined = r.x;
+          // classified by the root at the crossing
+          c.kind = is_real(lm, r.x) ? CrossingKind::divergence : CrossingKind::flutter;
+          c.frequency_refined = c.kind == CrossingKind::divergence ? 0.0 : std::abs(lm.imag());
+          if (c.kind == CrossingKind::divergence) c.frequency = 0.0;
+          c.condition = sweep.condition(r.x);
+        }
+      }
+    });
+  std::stable_sort(out.crossings.begin(), out.crossings.end(),
+                   [](const Crossing& a, const Crossing& c) { return a.speed() < c.speed(); });
+  if (out.crossings.empty() && out.status == Status::ok) {
+    out.status = Status::no_crossing;
+    out.message = std::string(where) + ": no crossing of the imaginary axis for V in [" +
+                  std::to_string(V(0)) + ", " + std::to_string(V(V.size() - 1)) + "]";
+  }
+  return out;
+}
+
+}  // namespace detail
+
+ASE_INLINE FlutterComparison compare_flutter(const FlutterSweep& ss, const PkSweep& pk, CrossingKind kind) {
+  FlutterComparison c;
+  const Eigen::Index i = ss.first(kind), j = pk.first(kind);
+  if (i < 0 || j < 0) {
+    c.status = Status::no_crossing;
+    c.message = std::string("ase::flutter::compare_flutter: no ") + to_string(kind) + " onset in the " +
+                (i < 0 && j < 0 ? "state-space and p-k sweeps" : i < 0 ? "state-space sweep" : "p-k sweep");
+    return c;
+  }
+  const Crossing &a = ss.crossings[size_t(i)], &p = pk.crossings[size_t(j)];
+  c.velocity_state_space = a.speed();
+  c.velocity_pk = p.speed();
+  c.frequency_state_space = a.omega();
+  c.frequency_pk = p.omega();
+  c.velocity_difference = c.velocity_state_space - c.velocity_pk;
+  c.relative_difference = c.velocity_difference / c.velocity_pk;
+  c.frequency_relative_difference =
+      c.frequency_pk != 0 ? (c.frequency_state_space - c.frequency_pk) / c.frequency_pk : 0.0;
+  return c;
+}
+
+
+}  // namespace ase::flutter
