@@ -5,7 +5,8 @@
 // (tests/flutter/pk_models.hpp: random SPD M, K, frequencies 1 to 20; Q at k = 0 and 19 k
 // from 0.01 to 2, i.e. 20 k) with 57 sweep velocities from 1 to 20. Ratios: divide the
 // two rows of one n_h in the same run. Counters: roots solved by Newton and by the eigen
-// iteration, crossings, and an estimate of the peak working memory (bytes).
+// iteration, roots Newton left doubtful and the eigen-solutions they shared, crossings,
+// and an estimate of the peak working memory (bytes).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -31,11 +32,13 @@ void run(benchmark::State& st, ase::flutter::PkSolver solver) {
   ase::flutter::PkOptions o;
   o.solver = solver;
   o.threads = int(st.range(1));
-  Eigen::Index newton = 0, eigen = 0, crossings = 0;
+  Eigen::Index newton = 0, eigen = 0, doubtful = 0, solutions = 0, crossings = 0;
   for (auto _ : st) {
     const ase::flutter::PkSweep pk = ase::flutter::pk_sweep(m.structure, m.table, pk_case(), o);
     newton = pk.newton_roots;
     eigen = pk.eigen_roots;
+    doubtful = pk.doubtful_roots;
+    solutions = pk.eigen_solutions;
     crossings = Eigen::Index(pk.crossings.size());
     benchmark::DoNotOptimize(pk.roots.data());
   }
@@ -48,6 +51,8 @@ void run(benchmark::State& st, ase::flutter::PkSolver solver) {
   st.counters["modes"] = n;
   st.counters["newton_roots"] = double(newton);
   st.counters["eigen_roots"] = double(eigen);
+  st.counters["doubtful_roots"] = double(doubtful);
+  st.counters["eigen_solutions"] = double(solutions);
   st.counters["crossings"] = double(crossings);
   st.counters["peak_bytes_estimate"] = spline + results + work;
 }

@@ -394,6 +394,28 @@ TEST_CASE("p-k Newton = the eigen reference: typical sections, free plunge, rand
   test_pk::require_identical(fl::pk_sweep(r.structure, r.table, c, o1), fl::pk_sweep(r.structure, r.table, c, o3));
 }
 
+TEST_CASE("p-k Newton = the eigen reference: random 48 modes, doubtful roots from shared eigen-solutions",
+          "[flutter][pk][newton]") {
+  // a dense spectrum (48 in-vacuo frequencies from 1 to 20) on a coarse sweep: roots come
+  // near each other, so some are doubtful and take the shared eigen-solutions
+  const ase_test::RationalPkModel r = ase_test::rational_pk_model(48, 5u, {50.0, 120.0});
+  fl::SweepCase c;
+  c.velocities.resize(2);
+  c.velocities << 1.0, 16.0;
+  c.n_dev = 11;
+  c.density = 1.0;
+  c.semichord = 1.0;
+  const double d = test_pk::same_as_reference(r.structure, r.table, c, 2);
+  std::cout << "[flutter] p-k Newton vs eigen, 48 random modes: largest root difference " << d << "\n";
+  CHECK(d < 1e-8);
+  const fl::PkSweep a = fl::pk_sweep(r.structure, r.table, c);
+  std::cout << "[flutter] p-k 48 random modes: " << a.newton_roots << " roots by Newton, " << a.doubtful_roots
+            << " doubtful (" << a.eigen_solutions << " shared eigen-solutions), " << a.eigen_roots
+            << " by the eigen iteration\n";
+  CHECK(a.doubtful_roots > 0);
+  CHECK(a.eigen_solutions <= a.doubtful_roots);
+}
+
 TEST_CASE("p-k: a real root through zero is divergence, at the exact speed det(K + q Q(0)) = 0",
           "[flutter][pk][newton]") {
   // 8 modes; q = 50 and 120 (V = 10, sqrt(240)). At V = 10 the root of mode 1 is complex

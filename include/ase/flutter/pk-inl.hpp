@@ -235,6 +235,9 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& 
 /// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
 /// falls back to the eigen iteration, which decides between the real roots and the
 /// pair). On return xi holds the converged vector.
+/// Largest ratio of two successive Newton steps at which pk_newton() keeps its LU (chord steps).
+constexpr double pk_chord_rate = 0.1;
+
 ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
                             const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
                             Eigen::VectorXcd& xi, const PkOptions& o) {
@@ -297,12 +300,18 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
     return out;
   }
   Eigen::VectorXcd z = xi, c;
-  double prev_step = 0;
+  // The LU of F is kept while the steps contract fast: a chord step (the LU of an earlier
+  // iterate) costs O(n_h^2). It is computed at the current s at the first step, after a
+  // conjugation, and when the last step shrank by less than the factor pk_chord_rate.
+  Eigen::PartialPivLU<Eigen::MatrixXcd> lu;
+  bool have_lu = false, prev_fresh = false;
+  double prev_step = 0, rate = 0;
   for (int it = 0; it < o.newton_iterations; ++it) {
     if (s.imag() < 0) {  // F(conj s) = conj F(s): keep Im s > 0
       s = std::conj(s);
       z = z.conjugate();
       if (it > 0) c = c.conjugate();
+      have_lu = false;
     }
     const double k = s.imag() * kb;
     if (!(k > o.k_floor)) {
@@ -317,7 +326,11 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
     const Eigen::MatrixXcd T = M.cast<cd>() * (2.0 * s) + D.cast<cd>();
     Eigen::MatrixXcd F = M.cast<cd>() * (s * s) + D.cast<cd>() * s;
     F.real() += K + q * Qk.real();
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(F);
+    const bool fresh = !have_lu || rate > pk_chord_rate;
+    if (fresh) {
+      lu.compute(F);
+      have_lu = true;
+    }
     if (it == 0) {
       z = lu.solve(z);
       const double nz = z.norm();
@@ -333,14 +346,32 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
     const cd al = c.dot(u), be = c.dot(v);  // c^H u, c^H v
     const double det = al.real() * be.imag() - be.real() * al.imag();
     if (!std::isfinite(det) || det == 0.0) return out;
-    const double dx = -be.imag() / det, dy = al.imag() / det;
-    z = -(dx * u + dy * v);
+    double dx, dy;
+    if (fresh) {
+      // the step (dx, dy) solves c^H (dx u + dy v) = -1; xi <- -(dx u + dy v)
+      dx = -be.imag() / det;
+      dy = al.imag() / det;
+      z = -(dx * u + dy * v);
+    } else {
+      // chord: with F0 the kept matrix, F0 dz = -F(s) z - dx a - dy w and c^H (z + dz) = 1
+      const Eigen::VectorXcd r = lu.solve(Eigen::VectorXcd(F * z));
+      const cd g = c.dot(z) - 1.0 - c.dot(r);
+      dx = (g.real() * be.imag() - be.real() * g.imag()) / det;
+      dy = (al.real() * g.imag() - g.real() * al.imag()) / det;
+      z -= r + dx * u + dy * v;
+    }
     s += cd(dx, dy);
     if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
     out.s = s;
     const double tol = o.newton_tol * std::max(std::abs(s), floor_s), st = std::hypot(dx, dy);
-    const bool quad = it > 0 && st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step;
+    rate = it > 0 ? st / prev_step : 0.0;
+    // the error left after this step: about st^3 / st_prev^2 after two Newton steps
+    // (quadratic convergence), st rate / (1 - rate) after a chord step (linear)
+    const bool quad = it > 0 && (fresh && prev_fresh
+                                     ? st < 1e-3 * prev_step && st * st * st <= 0.1 * tol * prev_step * prev_step
+                                     : rate < 0.5 && st * rate <= 0.1 * tol * (1 - rate));
     prev_step = st;
+    prev_fresh = fresh;
     if (st <= tol || quad) {
       if (s.imag() < 0) {
         s = std::conj(s);
@@ -384,6 +415,9 @@ ASE_INLINE std::complex<double> pk_predict(const std::vector<double>& Vh,
   if (!std::isfinite(p.real()) || !std::isfinite(p.imag())) return sh.back();
   return p;
 }
+
+/// Relative width in k of a group of doubtful roots that share one eigen-solution.
+constexpr double pk_group_k = 0.05;
 
 ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K,
                                const AeroTable& table, const SweepCase& sweep, const PkOptions& options) {
@@ -508,6 +542,65 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
       });
       for (Eigen::Index j : again) doubtful[size_t(j)] = is_doubtful(size_t(j), cur[size_t(j)]) ? 1 : 0;
       for (size_t j = 0; j < size_t(nh); ++j) n_newton += doubtful[j] ? 0 : 1;
+      // Still doubtful: Newton from the eigenvalue nearest the previous root of the 2 n_h
+      // system at the previous root's k (the first iterate of the reference iteration).
+      // One eigen-solution per group of nearly equal k, shared by the group's modes.
+      std::vector<Eigen::Index> dj;
+      for (Eigen::Index j : again)
+        if (doubtful[size_t(j)]) dj.push_back(j);
+      out.doubtful_roots += Eigen::Index(dj.size());
+      const auto k_of = [&](Eigen::Index j) { return std::abs(cur[size_t(j)].imag()) * b / fc.velocity; };
+      std::stable_sort(dj.begin(), dj.end(), [&](Eigen::Index i, Eigen::Index j) { return k_of(i) < k_of(j); });
+      std::vector<Eigen::Index> first;  // index into dj of each group's first mode
+      for (size_t m = 0; m < dj.size(); ++m)
+        if (first.empty() || k_of(dj[m]) > k_of(dj[size_t(first.back())]) * (1 + detail::pk_group_k) + options.k_floor)
+          first.push_back(Eigen::Index(m));
+      first.push_back(Eigen::Index(dj.size()));
+      const Eigen::Index ng = Eigen::Index(first.size()) - 1;
+      std::vector<std::vector<cd>> ev(static_cast<size_t>(ng));
+      parallel_for(ng, nt, [&](Eigen::Index g, int w) {
+        const double k_lo = k_of(dj[size_t(first[size_t(g)])]), k_hi = k_of(dj[size_t(first[size_t(g + 1)] - 1)]);
+        ev[size_t(g)] = detail::pk_roots_at(Minv, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, 0.5 * (k_lo + k_hi));
+      });
+      out.eigen_solutions += ng;
+      // the eigenvalue of group g nearest to s
+      const auto nearest = [&](Eigen::Index g, cd s) {
+        cd best = s;
+        double d = std::numeric_limits<double>::infinity();
+        for (const cd& e : ev[size_t(g)])
+          if (std::abs(e - s) < d) {
+            d = std::abs(e - s);
+            best = e;
+          }
+        return best;
+      };
+      std::vector<cd> base(static_cast<size_t>(nh));
+      std::vector<Eigen::Index> group(static_cast<size_t>(nh), -1);
+      for (Eigen::Index g = 0; g < ng; ++g)
+        for (Eigen::Index m = first[size_t(g)]; m < first[size_t(g + 1)]; ++m) {
+          const size_t j = size_t(dj[size_t(m)]);
+          group[j] = g;
+          base[j] = nearest(g, cur[j]);
+        }
+      parallel_for(Eigen::Index(dj.size()), nt, [&](Eigen::Index m, int w) {
+        const size_t j = size_t(dj[size_t(m)]);
+        xi[j] = xi0[j];
+        rs[j] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, base[j], xi[j], options);
+      });
+      // The eigen-solution settles what made the root doubtful (a near-coalescence, modes
+      // crossing in frequency): the root stands if Newton converged to the root its start
+      // continues to (of the group's eigenvalues the start is the nearest to the root) and
+      // no other mode holds it.
+      for (Eigen::Index j : dj) {
+        const detail::PkRoot& r = rs[size_t(j)];
+        bool ok = r.converged && nearest(group[size_t(j)], r.s) == base[size_t(j)];
+        for (size_t i = 0; i < size_t(nh) && ok; ++i)
+          if (i != size_t(j) && rs[i].converged &&
+              std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
+            ok = false;
+        doubtful[size_t(j)] = ok ? 0 : 1;
+      }
+      for (Eigen::Index j : dj) n_newton += doubtful[size_t(j)] ? 0 : 1;
     }
     std::vector<Eigen::Index> redo;
     for (size_t j = 0; j < size_t(nh); ++j)

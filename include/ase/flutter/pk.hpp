@@ -113,6 +113,11 @@ struct PkSweep {
   Status status = Status::ok;
   std::string message;         ///< where an iteration failed
   Eigen::Index newton_roots = 0;  ///< roots solved by Newton (PkSolver::newton)
+  /// roots Newton left doubtful after its starts at the prediction and at the previous root;
+  /// each is solved by Newton from an eigenvalue of a shared eigen-solution, and only where
+  /// that is still doubtful by the full eigen iteration
+  Eigen::Index doubtful_roots = 0;
+  Eigen::Index eigen_solutions = 0;  ///< eigen-solutions of the 2 n_h system shared by doubtful roots
   Eigen::Index eigen_roots = 0;   ///< roots solved by the full eigen iteration (start, doubtful points)
   /// True if some root is extrapolated.
   bool any_extrapolated() const { return extrapolated.size() > 0 && extrapolated.any(); }
@@ -149,14 +154,18 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 /// fixed-point iteration of the next, one full eigen-solution per iteration.
 /// PkSolver::newton (default): per mode a predictor (the in-vacuo root at the first
 /// velocity, then a Lagrange polynomial in V through the last three roots of the same
-/// kind) and Newton on the n_h x n_h flutter matrix (detail::pk_newton); real in-vacuo
+/// kind) and Newton on the n_h x n_h flutter matrix (detail::pk_newton; its LU kept for
+/// chord steps while each step shrinks the last by 10x or more); real in-vacuo
 /// starts (rigid-body pairs) take the reference iteration at the first velocity. A root
-/// is doubtful, and solved by Newton again from the previous root and, if still
-/// doubtful, by the reference iteration from the previous root, when Newton does not
-/// converge, when the root moved from the prediction by more than half the distance of
-/// the prediction to another mode's prediction or to its own conjugate, when another
-/// mode's new root lies nearer to the mode's previous root (mode switching), or when
-/// two modes converged to one root. Crossings of Re s through zero are found like
+/// is doubtful when Newton does not converge, when the root moved from its start by more
+/// than half the distance of the start to another mode's prediction or to its own
+/// conjugate, when another mode's new root lies nearer to the mode's previous root (mode
+/// switching), or when two modes converged to one root. A doubtful root is solved by
+/// Newton again from the previous root; if still doubtful, by Newton from the eigenvalue
+/// nearest the previous root of the 2 n_h first-order system at the previous root's k
+/// (the reference iteration's first iterate; one eigen-solution per group of doubtful
+/// roots whose k agree to 5 %, shared by the group); and only if that is doubtful too, by
+/// the reference iteration from the previous root. Crossings of Re s through zero are found like
 /// flutter_sweep()'s (ase::sign_changes), refined by the Illinois variant of regula falsi
 /// on the velocity (ase::illinois_root), and classified by the root at the crossing
 /// (the refined one; unrefined: the end root nearer the axis): real (k <= k_floor) is
