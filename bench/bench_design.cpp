@@ -7,12 +7,13 @@
 // BM_values is the analysis of the design loop (evaluate() without gradients: the same
 // sweeps, margins and gust response); BM_analyze is analysis::analyze of the problem at the
 // design (the fit, the sweeps, p-k, margins and gust of the `ase` program); BM_iteration
-// reports `over_values` and `over_analyze`, the ratios measured in the same run.
+// reports `over_values` and `over_analyze`, the ratios of CPU times measured in the same run
+// (run with --benchmark_min_time=2 or more for stable ratios).
 #include <benchmark/benchmark.h>
 
 #include <ase/design.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <map>
 #include <random>
 
@@ -72,14 +73,18 @@ std::map<int, double>& seconds(const char* what) {
   return m[what];
 }
 
+/// CPU time of the process (every thread the evaluation uses), not wall time: the machine
+/// the benchmark runs on may be shared.
+double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
 template <class F>
 void timed(benchmark::State& state, const char* what, F&& f) {
   double total = 0;
   std::int64_t k = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     f();
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += cpu_seconds() - t0;
     ++k;
   }
   seconds(what)[int(state.range(0))] = total / double(k);

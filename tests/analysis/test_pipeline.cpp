@@ -5,7 +5,6 @@
 // loop (a status, never a sweep), and results independent of the thread count.
 #include <ase/analysis/pipeline.hpp>
 #include <ase/models/strip_wing.hpp>
-#include <ase/models/typical_section.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <sstream>
 
 #include "support/catch.hpp"
+#include "support/section_problem.hpp"
 
 using ase_test::WithinAbs;
 using ase_test::WithinRel;
@@ -21,33 +21,10 @@ using ase::Status;
 
 namespace test_pipeline {
 
-/// The model of examples/models/typical-section-3dof-control.json, built in C++.
+/// The model of examples/models/typical-section-3dof-control.json (support/section_problem.hpp)
+/// with a flutter requirement, a SISO margin, the pitch RMS in a gust and a design variable.
 an::Problem section_problem() {
-  ase::models::TypicalSectionParams tp;
-  tp.flap = ase::models::FlapKind::control;
-  tp.gust = true;
-  Eigen::VectorXd k(13);
-  k << 0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5;
-  const ase::models::ModelData md = ase::models::typical_section(tp, k);
-  an::Problem p;
-  p.name = "typical section, control flap";
-  p.structure = md.structure;
-  p.table = md.table;
-  p.reference_speed = md.reference_speed;
-  p.fit.lag_count = 4;
-  p.actuators = {{30.0, 400.0, 2000.0, "flap"}};
-  ase::Sensor pitch, rate;
-  pitch.name = "pitch";
-  pitch.phi_y = Eigen::RowVector2d(0.0, 1.0);
-  rate = pitch;
-  rate.name = "pitch_rate";
-  rate.kind = ase::SensorKind::velocity;
-  p.sensors = {pitch, rate};
-  p.gains = Eigen::RowVector2d(0.0, -1.0);
-  p.velocities.resize(7);
-  p.velocities << 0.2, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5;
-  p.density = 1.0;
-  p.n_dev = 6;
+  an::Problem p = ase_test::control_section_problem();
   p.required_flutter_velocity = 2.0;
   p.margins = {{0, 1, 1.8, false}};
   an::GustRequest g;

@@ -1,39 +1,19 @@
 #pragma once
 // The design problems of the design tests: the typical section with a control flap, its
-// actuator, pitch and pitch-rate sensors and a pitch-rate feedback (the model of
-// tests/analysis/test_pipeline.cpp), with a pitch-stiffness and a plunge-mass variable and
+// actuator, pitch and pitch-rate sensors and a pitch-rate feedback (the fixture of
+// tests/support/section_problem.hpp, shared with tests/analysis/test_pipeline.cpp), with a pitch-stiffness and a plunge-mass variable and
 // the pitch-rate gain as a control variable, and every kind of constraint.
+// (Included by bench/bench_design.cpp too, hence the relative include.)
 #include <ase/design.hpp>
-#include <ase/models/typical_section.hpp>
+
+#include "../support/section_problem.hpp"
 
 namespace design_models {
 
+/// The section of support/section_problem.hpp without the flutter validation, with the pitch
+/// and pitch-rate RMS in a gust at V = 1.8.
 inline ase::analysis::Problem section_analysis() {
-  ase::models::TypicalSectionParams tp;
-  tp.flap = ase::models::FlapKind::control;
-  tp.gust = true;
-  Eigen::VectorXd k(13);
-  k << 0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5;
-  const ase::models::ModelData md = ase::models::typical_section(tp, k);
-  ase::analysis::Problem p;
-  p.name = "typical section, control flap";
-  p.structure = md.structure;
-  p.table = md.table;
-  p.reference_speed = md.reference_speed;
-  p.fit.lag_count = 4;
-  p.actuators = {{30.0, 400.0, 2000.0, "flap"}};
-  ase::Sensor pitch, rate;
-  pitch.name = "pitch";
-  pitch.phi_y = Eigen::RowVector2d(0.0, 1.0);
-  rate = pitch;
-  rate.name = "pitch_rate";
-  rate.kind = ase::SensorKind::velocity;
-  p.sensors = {pitch, rate};
-  p.gains = Eigen::RowVector2d(0.0, -1.0);
-  p.velocities.resize(7);
-  p.velocities << 0.2, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5;
-  p.density = 1.0;
-  p.n_dev = 6;
+  ase::analysis::Problem p = ase_test::control_section_problem();
   p.validation.enabled = false;
   ase::analysis::GustRequest g;
   g.scale_length = 100.0;

@@ -25,15 +25,16 @@ ASE_INLINE GustEvaluation gust_evaluation(const DesignProblem& p, const Context&
   return analysis::detail::gust_eval(q, c.fit, q.structure, c.gust);
 }
 
-ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v,
-                                       const GustEvaluation& e, const Variable& var, Eigen::MatrixXd& dA1,
-                                       Eigen::MatrixXd& dC1) {
+ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const GustEvaluation& e,
+                                       const Variable& var, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
   modal::DesignVariable d;
   d.name = var.name;
   d.dK = var.dK;
   d.dM = var.dM;
   d.dB = var.dB;
-  analysis::detail::gust_system_derivative(problem_at(p, v), c.fit, c.gust, e, d, dA1, dC1);
+  // the analysis reads only M_Lh of the problem here, which no design variable moves: the
+  // baseline problem stands for the problem at the design (no copy of it per variable)
+  analysis::detail::gust_system_derivative(p.analysis, c.fit, c.gust, e, d, dA1, dC1);
 }
 
 ASE_INLINE rfa::FitResult<double> baseline_fit(const DesignProblem& p, std::string* source) {

@@ -55,11 +55,10 @@ ASE_INLINE std::string number(double x);
 using GustEvaluation = analysis::detail::GustEval;
 ASE_INLINE GustEvaluation gust_evaluation(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v);
 
-/// \brief ∂A_1 and ∂C_1 of (7.20)-(7.22) for a structural variable at design v: (4.36) through
-/// the vehicle, the gust loop and the load rows.
-ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v,
-                                       const GustEvaluation& e, const Variable& var, Eigen::MatrixXd& dA1,
-                                       Eigen::MatrixXd& dC1);
+/// \brief ∂A_1 and ∂C_1 of (7.20)-(7.22) for a structural variable at the design of `e`
+/// (gust_evaluation): (4.36) through the vehicle, the gust loop and the load rows.
+ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const GustEvaluation& e,
+                                       const Variable& var, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1);
 
 /// \brief The structure at design v (2.10)-(2.11): K_hh + Σ (v_i - v_b,i) dK_i, likewise M, B.
 template <class S>

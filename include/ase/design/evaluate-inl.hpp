@@ -7,6 +7,7 @@
 #include <complex>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -39,7 +40,28 @@ ASE_INLINE bool natural_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M
   return true;
 }
 
-/// The loop at one velocity with the derivatives of its matrices per design variable.
+/// The SISO margins of one loop at one velocity and their sensitivities, shared by the gain
+/// and phase margin rows of that loop.
+struct SisoData {
+  margins::SisoMargins<double> margins;
+  bool has_sensitivities = false;
+  margins::SisoSensitivities sensitivities;
+};
+
+/// The singular-value margins of the loop at one velocity (6.36)-(6.37): the nominal
+/// closed-loop check, the search grid and the frequency response (one Hessenberg reduction)
+/// are shared by every σ_min row at that velocity; each minimum (loop point, matrix) is
+/// searched only when a row asks for it, as margins::mimo_margins searches it.
+struct MimoData {
+  Status status = Status::ok;
+  std::string message;
+  Eigen::VectorXd grid;
+  margins::MimoResponse response;
+  std::map<std::pair<int, int>, margins::SigmaMinimum> minima;  ///< by (LoopPoint, ReturnMatrix)
+};
+
+/// The loop at one velocity with the derivatives of its matrices per design variable, and
+/// what the rows at that velocity compute from it (each once, on first use).
 struct LoopData {
   bool ok = true;
   std::string message;
@@ -49,7 +71,11 @@ struct LoopData {
   Eigen::MatrixXd A;                                   ///< the loop matrix (plant A or Ā_v)
   std::vector<margins::VehicleDerivative> dvehicle;    ///< per variable (gain: empty = zero)
   std::vector<Eigen::MatrixXd> dA;                     ///< per variable: ∂A of the loop matrix
+  std::optional<Eigen::VectorXcd> eigenvalues;         ///< of A
+  std::map<std::pair<Eigen::Index, Eigen::Index>, SisoData> siso;  ///< by loop (input, output)
+  std::optional<MimoData> mimo;
 };
+
 
 ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const modal::GeneralizedMatrices<double>& g,
                               const Eigen::MatrixXd& G, double V, bool closed, bool gradients) {
@@ -88,6 +114,69 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
     }
   }
   return d;
+}
+
+/// The eigenvalues of the loop matrix, computed once per loop.
+ASE_INLINE const Eigen::VectorXcd& loop_eigenvalues(LoopData& d) {
+  if (!d.eigenvalues) d.eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(d.A, false).eigenvalues();
+  return *d.eigenvalues;
+}
+
+/// The SISO margins of loop (input, output) at the vehicle of `d` closed by G, computed once
+/// per loop; with `sensitivities`, also (6.21)-(6.33) for the variables' vehicle derivatives.
+ASE_INLINE SisoData& siso_data(LoopData& d, const Eigen::MatrixXd& G, Eigen::Index input, Eigen::Index output,
+                               bool sensitivities) {
+  const auto key = std::make_pair(input, output);
+  auto it = d.siso.find(key);
+  if (it == d.siso.end()) {
+    SisoData x;
+    x.margins = margins::siso_margins(d.vehicle.ss, G, input, output);
+    it = d.siso.emplace(key, std::move(x)).first;
+  }
+  SisoData& x = it->second;
+  if (sensitivities && !x.has_sensitivities && x.margins.status == Status::ok) {
+    // d.dvehicle: the vehicle derivatives in variable order (gains: zero entries)
+    x.sensitivities = margins::siso_margin_sensitivities(d.vehicle.ss, G, x.margins, d.dvehicle);
+    x.has_sensitivities = true;
+  }
+  return x;
+}
+
+/// The minimum of σ(I - L) or σ(I - L⁻¹) at one loop point, as margins::mimo_margins finds it
+/// (same grid, same search), with the closed-loop check once per velocity. `status` and
+/// `message` receive the check's outcome; the minimum is meaningful when it is ok.
+ASE_INLINE const margins::SigmaMinimum& sigma_minimum(LoopData& d, const Eigen::MatrixXd& G, margins::LoopPoint point,
+                                                      margins::ReturnMatrix matrix, Status& status,
+                                                      std::string& message) {
+  const StateSpace<double>& veh = d.vehicle.ss;
+  if (!d.mimo) {
+    MimoData m;
+    const margins::MimoOptions opt;
+    const auto cl = margins::closed_loop_matrix(veh, G);
+    if (cl.status != Status::ok) {
+      m.status = cl.status;
+      m.message = "I - D_v G_v is singular (Eq. (4.33))";
+    } else if (!(margins::spectral_abscissa(cl.A) < 0)) {
+      m.status = Status::unstable;
+      m.message = "the nominal closed loop is not asymptotically stable; margins are undefined";
+    } else {
+      m.grid = margins::mimo_default_grid(veh.A, opt.grid_points);
+      m.response = margins::MimoResponse(veh.A, veh.B, veh.C, veh.D);
+    }
+    d.mimo = std::move(m);
+  }
+  MimoData& m = *d.mimo;
+  status = m.status;
+  message = m.message;
+  const auto key = std::make_pair(int(point), int(matrix));
+  auto it = m.minima.find(key);
+  if (it == m.minima.end()) {
+    margins::SigmaMinimum s;
+    if (m.status == Status::ok)
+      s = margins::detail::minimize_sigma(m.response, veh.D, G, point, matrix, m.grid, margins::MimoOptions{});
+    it = m.minima.emplace(key, std::move(s)).first;
+  }
+  return it->second;
 }
 
 ASE_INLINE std::string num(double x) { return number(x); }
@@ -160,17 +249,11 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
   }
   // loops by velocity, each computed once per evaluation
   std::map<std::pair<double, bool>, detail::LoopData> loops;
-  auto loop_at = [&](double V, bool closed) -> const detail::LoopData& {
+  auto loop_at = [&](double V, bool closed) -> detail::LoopData& {
     const auto key = std::make_pair(V, closed);
     auto it = loops.find(key);
     if (it == loops.end()) it = loops.emplace(key, detail::loop_data(p, c, g, G, V, closed, grad)).first;
     return it->second;
-  };
-  // the structural variables' margin derivatives in variable order (gains: zero entries)
-  auto structural_derivatives = [&](const detail::LoopData& d) {
-    std::vector<margins::VehicleDerivative> out;
-    for (Eigen::Index i = 0; i < nv; ++i) out.push_back(d.dvehicle.empty() ? margins::VehicleDerivative{} : d.dvehicle[size_t(i)]);
-    return out;
   };
   // ---- gust (once, shared by its rows) --------------------------------------------
   bool gust_done = false;
@@ -195,7 +278,7 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
     for (Eigen::Index i = 0; i < nv; ++i) {
       const Variable& var = p.variables[size_t(i)];
       if (var.kind == VariableKind::structural) {
-        gust_system_derivative(p, c, v, ge, var, dA[size_t(i)], dC[size_t(i)]);
+        gust_system_derivative(p, c, ge, var, dA[size_t(i)], dC[size_t(i)]);
       } else {
         // a gain entry: ∂K = (I - G D)⁻¹ E (I - D G)⁻¹ in (7.9), through A, B_w, C and C_G
         Eigen::MatrixXd E = Eigen::MatrixXd::Zero(G.rows(), G.cols());
@@ -234,17 +317,17 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
       case ConstraintKind::flutter_damping: {
         for (double V : con.velocities) {
           const std::string at = base + "[V=" + detail::num(V);
-          const detail::LoopData& d = loop_at(V, con.closed);
+          detail::LoopData& d = loop_at(V, con.closed);
           const int nrows = con.roots > 0 ? con.roots : 1;
           if (!d.ok) {
             for (int t = 0; t < nrows; ++t)
               e.rows.push_back(detail::undefined_row(at + "]", k, nv, 1.0, Status::ill_posed, d.message));
             continue;
           }
-          const Eigen::EigenSolver<Eigen::MatrixXd> es(d.A, false);
+          const Eigen::VectorXcd& ev = detail::loop_eigenvalues(d);
           std::vector<std::pair<double, std::complex<double>>> cand;  // (g, λ), Im λ > 0
-          for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-            const std::complex<double> l = es.eigenvalues()(i);
+          for (Eigen::Index i = 0; i < ev.size(); ++i) {
+            const std::complex<double> l = ev(i);
             if (l.imag() > 1e-10 * std::max(1.0, std::abs(l))) cand.push_back({(l.real() / l.imag() - con.gamma_req) / con.gfact, l});
           }
           std::stable_sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -375,20 +458,20 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
             r.message = "two branches become unstable within 0.1 % of V_f (" + detail::num(Vf) + ", " +
                         detail::num(x.speed()) + "): the first onset switches branch";
           }
-        const detail::LoopData& d = loop_at(Vf, con.closed);
+        detail::LoopData& d = loop_at(Vf, con.closed);
         if (!d.ok) {
           e.rows.push_back(detail::undefined_row(base, k, nv, r.value, Status::ill_posed, d.message));
           break;
         }
-        const Eigen::EigenSolver<Eigen::MatrixXd> es(d.A, false);
+        const Eigen::VectorXcd& ev = detail::loop_eigenvalues(d);
         Eigen::Index best = -1;
-        for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-          const std::complex<double> l = es.eigenvalues()(i);
+        for (Eigen::Index i = 0; i < ev.size(); ++i) {
+          const std::complex<double> l = ev(i);
           if (l.imag() > 0 && (best < 0 || std::abs(l - std::complex<double>(0, wf)) <
-                                               std::abs(es.eigenvalues()(best) - std::complex<double>(0, wf))))
+                                               std::abs(ev(best) - std::complex<double>(0, wf))))
             best = i;
         }
-        const flutter::EigenPair pair = flutter::eigenvectors(d.A, es.eigenvalues()(best), 0);
+        const flutter::EigenPair pair = flutter::eigenvectors(d.A, ev(best), 0);
         r.frozen.lambda.push_back(pair.lambda);
         r.frozen.vectors.push_back(pair.right);
         if (pair.status != Status::ok) {
@@ -420,12 +503,13 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
         const bool gain = con.kind == ConstraintKind::gain_margin;
         const std::string label = base + "[V=" + detail::num(con.velocity) + ", loop " + std::to_string(con.input) +
                                   "," + std::to_string(con.output) + "]";
-        const detail::LoopData& d = loop_at(con.velocity, true);
+        detail::LoopData& d = loop_at(con.velocity, true);
         if (!d.ok) {
           e.rows.push_back(detail::undefined_row(label, k, nv, 1.0, Status::ill_posed, d.message));
           break;
         }
-        const margins::SisoMargins<double> m = margins::siso_margins(d.vehicle.ss, G, con.input, con.output);
+        const detail::SisoData& sd = detail::siso_data(d, G, con.input, con.output, grad);
+        const margins::SisoMargins<double>& m = sd.margins;
         if (m.status != Status::ok) {
           e.rows.push_back(detail::undefined_row(label, k, nv, 1.0, m.status, "the margins are undefined: " + m.message));
           break;
@@ -461,10 +545,22 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
               r.message = "two phase crossovers give the same gain margin: the row switches crossover";
             }
           }
+        } else {  // another gain crossover of (nearly) the same phase margin on the same side
+          const int idx = r.frozen.pick == 0 ? m.pm_upper_index : m.pm_lower_index;
+          for (size_t q = 0; q < m.gain_crossovers.size(); ++q) {
+            if (int(q) == idx) continue;
+            const double ph = m.gain_crossovers[q].phase_deg;
+            if ((r.frozen.pick == 0) != (ph >= 0)) continue;
+            if (std::abs(std::abs(ph) - r.quantity) / con.required < o.tie_tol) {
+              r.smoothness = Smoothness::switching;
+              r.message = "two gain crossovers give the same phase margin (omega = " +
+                          detail::num(m.gain_crossovers[size_t(idx)].omega) + ", " +
+                          detail::num(m.gain_crossovers[q].omega) + "): the row switches crossover";
+            }
+          }
         }
         if (grad) {
-          const margins::SisoSensitivities s =
-              margins::siso_margin_sensitivities(d.vehicle.ss, G, m, structural_derivatives(d));
+          const margins::SisoSensitivities& s = sd.sensitivities;
           const bool up = r.frozen.pick == 0;
           const Eigen::VectorXd& dv = gain ? (up ? s.gm_upper_db_dv : s.gm_lower_db_dv) : (up ? s.pm_upper_deg_dv : s.pm_lower_deg_dv);
           const Eigen::MatrixXd& dG = gain ? (up ? s.gm_upper_db_dG : s.gm_lower_db_dG) : (up ? s.pm_upper_deg_dG : s.pm_lower_deg_dG);
@@ -477,6 +573,7 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
         if (r.value < -1.0) {  // the floor: continuous with the infinite margin of a loop without crossover
           r.value = -1.0;
           r.gradient.setZero();
+          r.smoothness = Smoothness::smooth;  // constant near the design, whichever crossover sets the margin
           r.message = "the margin is above twice the requirement: the row is floored at g = -1";
         }
         e.rows.push_back(std::move(r));
@@ -487,19 +584,18 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
         const std::string label = base + "[V=" + detail::num(con.velocity) + ", " +
                                   (con.point == margins::LoopPoint::input ? "input" : "output") + ", " +
                                   (con.matrix == margins::ReturnMatrix::return_difference ? "I-L" : "I-1/L") + "]";
-        const detail::LoopData& d = loop_at(con.velocity, true);
+        detail::LoopData& d = loop_at(con.velocity, true);
         if (!d.ok) {
           e.rows.push_back(detail::undefined_row(label, k, nv, 1.0, Status::ill_posed, d.message));
           break;
         }
-        const margins::MimoMargins mm = margins::mimo_margins(d.vehicle.ss, G);
-        if (mm.status != Status::ok) {
-          e.rows.push_back(detail::undefined_row(label, k, nv, 1.0, mm.status, "the margins are undefined: " + mm.message));
+        Status ms = Status::ok;
+        std::string mmsg;
+        const margins::SigmaMinimum& at = detail::sigma_minimum(d, G, con.point, con.matrix, ms, mmsg);
+        if (ms != Status::ok) {
+          e.rows.push_back(detail::undefined_row(label, k, nv, 1.0, ms, "the margins are undefined: " + mmsg));
           break;
         }
-        const margins::MimoPointMargins& pm = con.point == margins::LoopPoint::input ? mm.input : mm.output;
-        const margins::SigmaMinimum& at =
-            con.matrix == margins::ReturnMatrix::return_difference ? pm.return_difference : pm.inverse_return_difference;
         Row r;
         r.label = label;
         r.constraint = k;
@@ -509,9 +605,15 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
         r.value = 1.0 - at.sigma / con.required;
         r.gradient = Eigen::RowVectorXd::Zero(nv);
         r.status = at.status;
+        if (std::isfinite(at.runner_up) && (at.runner_up - at.sigma) / con.required < o.tie_tol) {
+          r.smoothness = Smoothness::switching;
+          r.message = "two local minima over frequency tie (omega = " + detail::num(at.omega) + ", " +
+                      detail::num(at.runner_up_omega) + ", sigma " + detail::num(at.sigma) + ", " +
+                      detail::num(at.runner_up) + "): the row switches minimum";
+        }
         if (grad && at.status == Status::ok) {
           const margins::SigmaSensitivity s =
-              margins::sigma_sensitivity(d.vehicle.ss, G, at, con.point, con.matrix, structural_derivatives(d));
+              margins::sigma_sensitivity(d.vehicle.ss, G, at, con.point, con.matrix, d.dvehicle);
           r.gradient = detail::margin_gradient(p, s.dv, s.dG, 1.0, con.required);
           if (s.status != Status::ok) {
             r.smoothness = Smoothness::undefined;

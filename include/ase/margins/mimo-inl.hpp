@@ -72,6 +72,7 @@ ASE_INLINE SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::Matri
   best.sigma = inf;
   best.omega = 0;
   const double s0 = f(0.0), sinf = f(inf);
+  std::vector<std::pair<double, double>> minima = {{0.0, s0}, {inf, sinf}};  // (omega, sigma)
   if (s0 < best.sigma) { best.sigma = s0; best.omega = 0; }
   if (sinf < best.sigma) { best.sigma = sinf; best.omega = inf; }
   bool all_converged = true;
@@ -82,10 +83,23 @@ ASE_INLINE SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::Matri
     double fm = 0;
     bool conv = false;
     const double w = ase::brent_min(f, a, b, opt.rel_tol, opt.max_iter, fm, conv);
+    minima.push_back({w, fm});
     if (fm < best.sigma) {
       best.sigma = fm;
       best.omega = w;
       all_converged = conv;
+    }
+  }
+  // the runner-up: another minimum with a grid value above both between them (a ridge)
+  for (const auto& m : minima) {
+    if (!(m.second < best.runner_up)) continue;
+    const double lo = std::min(m.first, best.omega), hi = std::max(m.first, best.omega);
+    bool ridge = false;
+    for (Index k = 0; k < N && !ridge; ++k)
+      ridge = grid(k) > lo && grid(k) < hi && s(k) > std::max(m.second, best.sigma);
+    if (ridge) {
+      best.runner_up = m.second;
+      best.runner_up_omega = m.first;
     }
   }
   Eigen::MatrixXcd L;

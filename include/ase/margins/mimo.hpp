@@ -62,6 +62,11 @@ struct SigmaMinimum {
   Eigen::VectorXcd v; ///< right singular vector of H (unit)
   Status status = Status::ok;  ///< not_converged, or singular (L not invertible, (6.37) only)
   std::string message;         ///< why, when status != ok
+  /// The smallest σ of the other local minima, those separated from this one by a grid value
+  /// above both (+inf: none). Close to `sigma`, the minimum switches frequency under a small
+  /// change of the loop, and its derivative is one-sided there.
+  double runner_up = std::numeric_limits<double>::infinity();
+  double runner_up_omega = 0;  ///< the frequency of `runner_up` [rad/s] (+inf: P = D_v)
 };
 
 /// \brief Guaranteed margins implied by a singular-value bound (inverting (6.36)/(6.37)).
