@@ -2,7 +2,8 @@
 // three ways (analytic sensitivities, dual numbers through the frozen re-evaluation,
 // central differences of the whole evaluation) at the baseline, at random designs and near
 // active constraints; non-smooth points (a coalescence of natural frequencies, two flutter
-// roots that tie) reported as such; bad input refused or reported with a status.
+// roots that tie, two gain crossovers of the same phase margin, two equal minima of σ over
+// frequency) reported as such; bad input refused or reported with a status.
 #include <ase/design.hpp>
 #include <ase/testing/derivatives.hpp>
 
@@ -273,6 +274,156 @@ TEST_CASE("design: two flutter roots that tie for the most critical are reported
   p.constraints[0].roots = 0;
   const ds::Context ck = ds::prepare(p, c.fit);
   CHECK(ds::evaluate(p, ck, Eigen::VectorXd::Constant(1, vstar)).rows[0].smoothness == ds::Smoothness::smooth);
+}
+
+namespace test_evaluate {
+
+/// The first x in [lo, hi] (scanned at n points, then bisected to 1e-13) where `freq(x)`
+/// jumps: the frequency at which a margin row is set moves there from one crossover or
+/// minimum to another. NaN when it does not jump (NaN: the row is undefined at x).
+double switch_point(const std::function<double(double)>& freq, double lo, double hi, int n = 60) {
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-3 * std::max(std::abs(a), std::abs(b)); };
+  double a = lo, fa = freq(a);
+  for (int s = 1; s <= n; ++s) {
+    const double b = lo + (hi - lo) * s / n, fb = freq(b);
+    if (std::isfinite(fa) && std::isfinite(fb) && !same(fa, fb)) {
+      // bisect on which end's frequency the row is set at; an undefined row (an unstable
+      // loop, no crossover) between them is not a switch: that interval is left
+      double x0 = a, x1 = b, f0 = fa, f1 = fb;
+      bool defined = true;
+      for (int it = 0; it < 200 && x1 - x0 > 1e-13 && defined; ++it) {
+        const double m = 0.5 * (x0 + x1), fm = freq(m);
+        defined = std::isfinite(fm);
+        if (!defined) break;
+        if (std::abs(fm - f0) <= std::abs(fm - f1)) {
+          x0 = m;
+          f0 = fm;
+        } else {
+          x1 = m;
+          f1 = fm;
+        }
+      }
+      if (defined && !same(f0, f1)) return 0.5 * (x0 + x1);
+    }
+    a = b;
+    fa = fb;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The one-sided derivatives of row 0 of the evaluation at x (one variable).
+std::pair<double, double> one_sided(const ds::DesignProblem& p, const ds::Context& c, double x, double h) {
+  auto g = [&](double y) { return ds::evaluate(p, c, Eigen::VectorXd::Constant(1, y)).rows[0].value; };
+  return {(g(x) - g(x - h)) / h, (g(x + h) - g(x)) / h};
+}
+
+}  // namespace test_evaluate
+
+TEST_CASE("design: two gain crossovers of the same phase margin are reported as a switch", "[design]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  ds::Constraint pm;
+  pm.kind = ds::ConstraintKind::phase_margin;
+  pm.velocity = 1.8;
+  pm.input = 0;
+  pm.output = 1;
+  pm.required = 45.0;
+  p.constraints = {pm};
+  // the frequency of the gain crossover that sets PM = min(PM_upper, -PM_lower), as the
+  // pitch-rate gain moves (NaN without one, or an unstable loop)
+  auto crossover = [&](const ds::DesignProblem& q, const ds::Context& cq, double x) {
+    const Eigen::VectorXd v = Eigen::VectorXd::Constant(1, x);
+    const ase::Vehicle<double> veh = ds::vehicle_of(q, cq, ds::plant_at(q, cq, ds::structure_at<double>(q, v), 1.8));
+    const ase::margins::SisoMargins<double> m = ase::margins::siso_margins(veh.ss, ds::gains_at<double>(q, v), 0, 1);
+    if (m.status != Status::ok) return std::numeric_limits<double>::quiet_NaN();
+    const int up = m.pm_upper_index, low = m.pm_lower_index;
+    if (up < 0 && low < 0) return std::numeric_limits<double>::quiet_NaN();
+    const bool upper = low < 0 || (up >= 0 && m.pm_upper_deg <= -m.pm_lower_deg);
+    return m.gain_crossovers[size_t(upper ? up : low)].omega;
+  };
+  double xstar = std::numeric_limits<double>::quiet_NaN(), pitch = 0;
+  ds::Context cs;
+  for (double pg : {-0.5, 0.0, 0.5, -1.0, 1.0}) {
+    p.analysis.gains(0, 0) = pg;
+    p.variables = {design_models::gain_variable("pitch_rate_gain", 0, 1, -2.0, -12.0, 12.0)};
+    cs = ds::prepare(p, c.fit);
+    xstar = test_evaluate::switch_point([&](double x) { return crossover(p, cs, x); }, -12.0, 12.0, 120);
+    if (std::isfinite(xstar)) {
+      pitch = pg;
+      break;
+    }
+  }
+  REQUIRE(std::isfinite(xstar));
+  p.variables[0].initial = xstar;
+  const ds::Evaluation e0 = ds::evaluate(p, cs, Eigen::VectorXd::Constant(1, xstar));
+  REQUIRE(e0.rows.size() == 1);
+  p.constraints[0].required = e0.rows[0].quantity;  // active there, not floored
+  const ds::Context cr = ds::prepare(p, c.fit);
+  const ds::Evaluation e = ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, xstar));
+  INFO(e.rows[0].label << ": " << e.rows[0].message);
+  WARN("PM " << e.rows[0].quantity << " deg at pitch gain " << pitch << ", pitch-rate gain " << xstar << ": "
+             << e.rows[0].message);
+  CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
+  // two crossovers on the same side, or the upper and the lower margin
+  CHECK_THAT(e.rows[0].message, ASE_CONTAINS("the row switches"));
+  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-5);
+  WARN("one-sided derivatives " << d.first << ", " << d.second);
+  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
+  // away from the switch the row is smooth
+  const double away = xstar + (xstar > -6.0 ? -0.05 : 0.05);
+  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+}
+
+TEST_CASE("design: two near-equal minima of the singular value over frequency are reported as a switch", "[design]") {
+  ds::DesignProblem p = design_models::section_design();
+  const ds::Context c = test_evaluate::context(p);
+  ds::Constraint sc;
+  sc.kind = ds::ConstraintKind::sigma_min;
+  sc.velocity = 1.8;
+  sc.required = 0.5;
+  p.constraints = {sc};
+  // the frequency of the minimum of σ(I - L) at the plant input as a variable moves
+  auto minimum = [&](const ds::DesignProblem& q, const ds::Context& cq, double x) {
+    const ds::Evaluation e = ds::evaluate(q, cq, Eigen::VectorXd::Constant(1, x), ds::EvaluateOptions{false});
+    if (e.rows.size() != 1 || e.rows[0].status != Status::ok) return std::numeric_limits<double>::quiet_NaN();
+    return e.rows[0].frozen.sigma.omega;
+  };
+  double xstar = std::numeric_limits<double>::quiet_NaN();
+  ds::Context cs;
+  std::string which;
+  const std::vector<ds::Variable> candidates = {
+      design_models::gain_variable("pitch_rate_gain", 0, 1, -1.0, -12.0, 12.0),
+      design_models::gain_variable("pitch_gain", 0, 0, 0.0, -12.0, 12.0),
+      design_models::diagonal_variable("pitch_stiffness", 1.0, 0.2, 4.0, 1, 0.1 * p.analysis.structure.Khh(1, 1), 0.0, 0.0)};
+  for (const ds::Variable& var : candidates) {
+    p.variables = {var};
+    cs = ds::prepare(p, c.fit);
+    xstar = test_evaluate::switch_point([&](double x) { return minimum(p, cs, x); }, var.lower, var.upper, 120);
+    if (std::isfinite(xstar)) {
+      which = var.name;
+      break;
+    }
+  }
+  REQUIRE(std::isfinite(xstar));
+  p.variables[0].initial = xstar;
+  const ds::Evaluation e0 = ds::evaluate(p, cs, Eigen::VectorXd::Constant(1, xstar));
+  REQUIRE(e0.rows.size() == 1);
+  p.constraints[0].required = e0.rows[0].quantity;
+  const ds::Context cr = ds::prepare(p, c.fit);
+  const ds::Evaluation e = ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, xstar));
+  const ase::margins::SigmaMinimum& m = e.rows[0].frozen.sigma;
+  INFO(e.rows[0].label << ": " << e.rows[0].message);
+  WARN("sigma minima " << m.sigma << " at omega " << m.omega << " and " << m.runner_up << " at " << m.runner_up_omega
+                       << " (" << which << " " << xstar << ")");
+  CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
+  CHECK_THAT(e.rows[0].message, ASE_CONTAINS("two local minima over frequency tie"));
+  CHECK(std::abs(m.runner_up - m.sigma) < 1e-6 * m.sigma);
+  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-5);
+  WARN("one-sided derivatives " << d.first << ", " << d.second);
+  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
+  const double span = p.variables[0].upper - p.variables[0].lower;
+  const double away = xstar + (xstar - p.variables[0].lower > 0.5 * span ? -0.02 : 0.02) * span;
+  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
 }
 
 TEST_CASE("design: bad input is refused naming the argument, a singular mass is a status", "[design]") {
