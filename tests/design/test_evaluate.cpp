@@ -391,9 +391,10 @@ TEST_CASE("design: two near-equal minima of the singular value over frequency ar
   double xstar = std::numeric_limits<double>::quiet_NaN();
   ds::Context cs;
   std::string which;
+  // (gains away from zero: at G = 0, σ(I - L) = 1 at every frequency)
   const std::vector<ds::Variable> candidates = {
-      design_models::gain_variable("pitch_rate_gain", 0, 1, -1.0, -12.0, 12.0),
-      design_models::gain_variable("pitch_gain", 0, 0, 0.0, -12.0, 12.0),
+      design_models::gain_variable("pitch_rate_gain", 0, 1, -1.0, -12.0, -0.5),
+      design_models::gain_variable("pitch_rate_gain", 0, 1, 1.0, 0.5, 12.0),
       design_models::diagonal_variable("pitch_stiffness", 1.0, 0.2, 4.0, 1, 0.1 * p.analysis.structure.Khh(1, 1), 0.0, 0.0)};
   for (const ds::Variable& var : candidates) {
     p.variables = {var};
@@ -418,6 +419,7 @@ TEST_CASE("design: two near-equal minima of the singular value over frequency ar
   CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
   CHECK_THAT(e.rows[0].message, ASE_CONTAINS("two local minima over frequency tie"));
   CHECK(std::abs(m.runner_up - m.sigma) < 1e-6 * m.sigma);
+  CHECK(std::abs(m.runner_up_omega - m.omega) > 0.1 * std::min(m.omega, m.runner_up_omega));  // two minima
   const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-5);
   WARN("one-sided derivatives " << d.first << ", " << d.second);
   CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
