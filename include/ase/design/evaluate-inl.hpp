@@ -76,7 +76,6 @@ struct LoopData {
   std::optional<MimoData> mimo;
 };
 
-
 ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const modal::GeneralizedMatrices<double>& g,
                               const Eigen::MatrixXd& G, double V, bool closed, bool gradients) {
   LoopData d;
