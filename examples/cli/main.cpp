@@ -397,7 +397,7 @@ void plot_rfa(const ase::analysis::Problem& b, const ase::rfa::FitResult<double>
     data.name = "tabulated data";
     data.line = false;
     data.markers = true;
-    fit.name = std::string("rational approximation (") + ase::analysis::to_string(b.fit.method) + ")";
+    fit.name = std::string("rational approximation (") + b.fit.method.name() + ")";
     for (Eigen::Index l = 0; l < t.size(); ++l) {
       data.x.push_back(t.Q[size_t(l)](ij.first, ij.second).real());
       data.y.push_back(t.Q[size_t(l)](ij.first, ij.second).imag());

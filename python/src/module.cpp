@@ -87,11 +87,18 @@ const char* sensor_kind_name(ase::SensorKind k) {
   return k == ase::SensorKind::velocity ? "velocity" : k == ase::SensorKind::acceleration ? "acceleration" : "displacement";
 }
 
-ase::rfa::FitMethod fit_method(const std::string& s) {
-  if (s == "minimum_state") return ase::rfa::FitMethod::minimum_state;
-  if (s == "roger") return ase::rfa::FitMethod::roger;
-  ASE_THROW_UNLESS(false, "ase.Problem: argument 'fit_method' must be \"minimum_state\" or \"roger\"; found \"" << s << "\"");
-  return {};
+/// The problem's method by name; a minimum-state method keeps its options, a new one gets
+/// the problem's iteration limit (max_iterations).
+void set_fit_method(Problem& p, const std::string& s) {
+  ASE_THROW_UNLESS(s == "minimum_state" || s == "roger",
+                   "ase.Problem: argument 'fit_method' must be \"minimum_state\" or \"roger\"; found \"" << s << "\"");
+  if (s == "roger") {
+    p.fit.method = ase::rfa::Roger{};
+  } else if (!p.fit.method.minimum_state()) {
+    ase::rfa::MinimumStateOptions o;
+    o.max_iterations = p.validation.max_iterations;
+    p.fit.method = ase::rfa::MinimumState<>(o);
+  }
 }
 
 /// The problem from numpy arrays (what io::read_model returns for a model file).
@@ -362,16 +369,19 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("required_flutter_velocity", &Problem::required_flutter_velocity)
       .def_readwrite("margins", &Problem::margins)
       .def_readwrite("gust", &Problem::gust)
-      .def_property("fit_method", [](const Problem& p) { return ase::rfa::to_string(p.fit.method); },
-                    [](Problem& p, const std::string& s) { p.fit.method = fit_method(s); })
+      .def_property("fit_method", [](const Problem& p) { return std::string(p.fit.method.name()); }, &set_fit_method)
       .def_property("lag_count", [](const Problem& p) { return p.fit.lag_count; },
                     [](Problem& p, Eigen::Index n) { p.fit.lag_count = n; })
-      .def_property("lag_roots", [](const Problem& p) { return p.fit.lag_roots; },
-                    [](Problem& p, const Eigen::VectorXd& r) { p.fit.lag_roots = r; })
+      .def_property("lag_roots", [](const Problem& p) { return p.fit.roots; },
+                    [](Problem& p, const Eigen::VectorXd& r) { p.fit.roots = r; })
       .def_property("steady_match", [](const Problem& p) { return p.fit.steady_match; },
                     [](Problem& p, bool b) { p.fit.steady_match = b; })
-      .def_property("max_iterations", [](const Problem& p) { return p.fit.max_iterations; },
-                    [](Problem& p, int n) { p.fit.max_iterations = n; })
+      .def_property(  // as the model file's "rfa.max_iterations": the fit's (minimum state) and the validation's
+          "max_iterations", [](const Problem& p) { return p.validation.max_iterations; },
+          [](Problem& p, int n) {
+            if (ase::rfa::MinimumState<>* ms = p.fit.method.minimum_state()) ms->options.max_iterations = n;
+            p.validation.max_iterations = n;
+          })
       .def_property("validate_flutter", [](const Problem& p) { return p.validation.enabled; },
                     [](Problem& p, bool b) { p.validation.enabled = b; })
       .def_property_readonly("nh", [](const Problem& p) { return p.table.nh; })

@@ -50,7 +50,7 @@ ase::models::ModelData free_free_wing() {
 
 void print_attempts(const an::ValidatedFlutterResult& r) {
   for (const an::FitAttempt& a : r.attempts)
-    UNSCOPED_INFO("attempt: lags " << a.lags << ", " << an::to_string(a.weighting) << (a.optimized_roots ? ", optimized" : "")
+    UNSCOPED_INFO("attempt: lags " << a.lags << ", " << a.weighting << (a.optimized_roots ? ", optimized" : "")
                                    << ", fit " << ase::to_string(a.fit_status) << " err " << a.fit_error << ", dV "
                                    << a.speed_difference << ", dw " << a.frequency_difference << ", spurious "
                                    << a.spurious << (a.accepted ? " ACCEPTED" : "") << " " << a.note);

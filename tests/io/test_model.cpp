@@ -52,7 +52,7 @@ TEST_CASE("model: a typical-section model with control, margins and gust", "[mod
   CHECK(ac.a3 == 8000.0);
   CHECK(m.sensors[1].kind == ase::SensorKind::velocity);
   CHECK(m.sensors[1].phi_y.size() == 2);
-  CHECK(m.fit.method == ase::rfa::FitMethod::minimum_state);
+  CHECK(std::string(m.fit.method.name()) == "minimum_state");
   CHECK(m.gust->filter == ase::gust::FilterKind::dryden);
   CHECK(m.gains.rows() == 1);
   CHECK(m.gains.cols() == 2);
@@ -71,7 +71,8 @@ TEST_CASE("model: the reader returns library types (enums parsed once, in io)", 
            "\"outputs\": [\"u\"], \"A\": [[-2]], \"B\": [[1, 0, 1]], \"C\": [[3]], \"D\": [[0, 0.5, 0]]}], "
            "\"gains\": [[0.5]]");
   const ase::analysis::Problem m = ase::io::parse_model(t);
-  CHECK(m.fit.method == ase::rfa::FitMethod::roger);
+  CHECK(std::string(m.fit.method.name()) == "roger");
+  CHECK(m.fit.method.minimum_state() == nullptr);
   CHECK(m.gust->filter == ase::gust::FilterKind::von_karman_4);
   CHECK(m.sensors[0].kind == ase::SensorKind::acceleration);
   CHECK(m.typical_section->mu == 20.0);
@@ -326,7 +327,7 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(d.validation.max_lags == 8);
   CHECK(d.validation.optimize_roots);
   CHECK(d.validation.match_at_flutter);
-  CHECK(d.validation.weighting == ase::rfa::WeightingChoice::automatic);
+  CHECK(!d.validation.weighting.has_value());  // automatic
   CHECK(!d.fit.optimize_roots);
   // every key
   const ase::analysis::Problem v = parse_model(with(b, at,
@@ -339,7 +340,8 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(v.validation.max_lags == 5);
   CHECK(!v.validation.optimize_roots);
   CHECK(!v.validation.match_at_flutter);
-  CHECK(v.validation.weighting == ase::rfa::WeightingChoice::physical);
+  REQUIRE(v.validation.weighting.has_value());
+  CHECK(std::string(v.validation.weighting->name()) == "physical");
   CHECK(v.validation.design_fraction == 0.8);
   // the short form switches it off
   CHECK(!parse_model(with(b, at, "\"flutter\": {\"validation\": false}, \"flight\"")).validation.enabled);
@@ -363,6 +365,15 @@ TEST_CASE("model: flutter.validation and rfa.optimize_roots", "[model]") {
   CHECK(parse_model(with(b, at, "\"rfa\": {\"optimize_roots\": true}, \"flight\"")).fit.optimize_roots);
   REQUIRE_THROWS_WITH(parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"optimize_roots\": true}, \"flight\"")),
                       ASE_CONTAINS("model.rfa.optimize_roots: root optimization is for the minimum-state method"));
+  // the iteration limit: the minimum-state method's own option, and that of the validation fits
+  const ase::analysis::Problem it = parse_model(with(b, at, "\"rfa\": {\"max_iterations\": 120}, \"flight\""));
+  REQUIRE(it.fit.method.minimum_state() != nullptr);
+  CHECK(it.fit.method.minimum_state()->options.max_iterations == 120);
+  CHECK(it.validation.max_iterations == 120);
+  const ase::analysis::Problem ir =
+      parse_model(with(b, at, "\"rfa\": {\"method\": \"roger\", \"max_iterations\": 20}, \"flight\""));
+  CHECK(ir.fit.method.minimum_state() == nullptr);  // Roger's method has no iterations
+  CHECK(ir.validation.max_iterations == 20);
 }
 
 TEST_CASE("model: small silent accepts are errors (issue 29 items 3, 8, 9, 10)", "[model][reliability]") {

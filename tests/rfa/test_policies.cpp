@@ -174,3 +174,28 @@ TEST_CASE("policies: one run-time Fitter (AnyMethod, AnyWeighting, AnyConstraint
   CHECK(ro.roots_after == rt.roots_after);
   CHECK(ro.error_after == rt.error_after);
 }
+
+TEST_CASE("policies: FitSettings holds the method with its options; names come from the policies", "[policies]") {
+  rfa::FitSettings s;  // docs/rfa.md, "Policies": minimum state, 4 default roots, steady match
+  REQUIRE(s.method.minimum_state() != nullptr);
+  CHECK(s.method.minimum_state()->options.max_iterations == 50);
+  s.method.minimum_state()->options.max_iterations = 100;
+  CHECK(s.method.minimum_state()->options.max_iterations == 100);
+  CHECK(std::string(s.method.name()) == "minimum_state");
+  s.method = rfa::Roger{};
+  CHECK(s.method.minimum_state() == nullptr);
+  CHECK(std::string(s.method.name()) == "roger");
+  CHECK(std::string(rfa::AnyWeighting(rfa::UniformWeighting{}).name()) == "uniform");
+  CHECK(std::string(rfa::AnyWeighting(rfa::NormalizationWeighting{}).name()) == "normalization");
+  CHECK(std::string(rfa::AnyWeighting(rfa::PhysicalWeighting{}).name()) == "physical");
+  CHECK(std::string(rfa::AnyWeighting(rfa::GivenWeighting{}).name()) == "given");
+  // the concepts the Fitter checks, detected on the built-in and non-policy types
+  STATIC_REQUIRE(rfa::detail::is_weighting<rfa::AnyWeighting>::value);
+  STATIC_REQUIRE(!rfa::detail::is_weighting<rfa::Roger>::value);
+  STATIC_REQUIRE(rfa::detail::is_fit_method<rfa::AnyMethod, double>::value);
+  STATIC_REQUIRE(!rfa::detail::is_fit_method<rfa::UniformWeighting, double>::value);
+  STATIC_REQUIRE(rfa::detail::is_constraint_policy<rfa::AnyConstraints>::value);
+  STATIC_REQUIRE(!rfa::detail::is_constraint_policy<rfa::Roger>::value);
+  STATIC_REQUIRE(rfa::detail::is_term_policy<rfa::SteadyMatch>::value);
+  STATIC_REQUIRE(!rfa::detail::is_term_policy<rfa::Roger>::value);
+}

@@ -94,9 +94,9 @@ ASE_INLINE SweepPair sweeps(const Problem& p, const rfa::FitResult<double>& fit,
 namespace ase::analysis::detail {
 
 ASE_INLINE FitSummary fit_stage(const Problem& p, const ProgressCallback& progress) {
-  Stage bar(progress, std::string("fitting the aerodynamics (") + to_string(p.fit.method) + ")");
+  Stage bar(progress, std::string("fitting the aerodynamics (") + p.fit.method.name() + ")");
   FitSummary f;
-  f.method = p.fit.method;
+  f.method = p.fit.method.name();
   f.steady_match = p.fit.steady_match;
   f.optimized_roots = p.fit.optimize_roots;
   f.result = fit_problem(p, [&bar](int, double) { bar.tick(); });
@@ -130,7 +130,7 @@ ASE_INLINE std::optional<ValidatedFlutterResult> model_stage(const Problem& p, c
     vo.on_attempt = [&bar](const FitAttempt& a) {  // each attempt on the progress line
       std::ostringstream os;
       os << "attempt: " << (a.supplied ? "the model's rfa fit, " : "") << a.lags << " lags, "
-         << to_string(a.weighting) << (a.optimized_roots ? ", optimized roots" : "") << ": "
+         << a.weighting << (a.optimized_roots ? ", optimized roots" : "") << ": "
          << (a.accepted ? "accepted" : a.note.empty() ? std::string("rejected") : a.note);
       bar.tick(os.str());
     };

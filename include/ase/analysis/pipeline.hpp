@@ -159,7 +159,7 @@ inline ValidatedFlutterOptions validation_options(const Problem& p, int threads)
   o.match_at_flutter = v.match_at_flutter;
   o.design_fraction = v.design_fraction;
   o.weighting = v.weighting;
-  o.minimum_state.max_iterations = p.fit.max_iterations;
+  o.minimum_state.max_iterations = v.max_iterations;
   o.sweep.threads = threads;
   // the model's steady match (3.17) holds for every column (Q_hh ones also match at k_f)
   if (p.fit.steady_match) {

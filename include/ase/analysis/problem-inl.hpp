@@ -20,26 +20,22 @@ ASE_INLINE modal::GeneralizedMatrices<double> perturbed(const Problem& p, const 
 
 ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration) {
   rfa::FitOptions o;
-  o.roots = p.fit.lag_roots;
+  o.roots = p.fit.roots;
   o.lag_count = p.fit.lag_count;
-  rfa::MinimumStateOptions mo;  // the minimum-state method's own options
-  mo.on_iteration = std::move(on_iteration);
-  mo.max_iterations = p.fit.max_iterations;
+  rfa::AnyMethod method = p.fit.method;  // one Fitter: the method is a run-time policy value
+  if (rfa::MinimumState<>* ms = method.minimum_state()) ms->options.on_iteration = std::move(on_iteration);
   if (p.fit.steady_match) {  // (3.17) on every term: the run-time constraint policy's default set
     rfa::TermConstraint steady;
     steady.steady = true;
     o.constraints.default_set = steady;
   }
-  // one Fitter: the method is a run-time policy value
-  const rfa::AnyMethod method =
-      p.fit.method == FitMethod::roger ? rfa::AnyMethod(rfa::Roger{}) : rfa::AnyMethod(rfa::MinimumState<>(std::move(mo)));
-  const rfa::Fitter<double, rfa::AnyMethod, rfa::UniformWeighting, rfa::AnyConstraints> fitter(o, method);
+  const rfa::Fitter<double, rfa::AnyMethod, rfa::UniformWeighting, rfa::AnyConstraints> fitter(o, std::move(method));
   const AeroTable& t = p.table;
-  if (p.fit.optimize_roots && p.fit.method == FitMethod::minimum_state) {
-    // lag roots that minimize the fit error, from lag_roots or the default roots of lag_count
+  if (p.fit.optimize_roots && fitter.method().minimum_state()) {
+    // lag roots that minimize the fit error, from the roots or the default roots of lag_count
     const VectorXd r0 =
-        p.fit.lag_roots.size() > 0 ? p.fit.lag_roots
-                                   : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
+        p.fit.roots.size() > 0 ? p.fit.roots
+                               : rfa::default_roots(p.fit.lag_count, t.k.maxCoeff() > 0 ? t.k.maxCoeff() : 1.0);
     return rfa::optimize_roots(fitter, t, r0).fit;
   }
   return fitter.fit(t);

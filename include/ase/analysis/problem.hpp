@@ -44,14 +44,6 @@ namespace ase::analysis {
 // Problem: the data of one analysis, in library types
 // ============================================================================
 
-/// \brief Rational approximation method of the "rfa" fit: rfa::FitMethod (rfa/fitter.hpp).
-using rfa::FitMethod;
-using rfa::to_string;
-
-/// \brief The "rfa" fit of the problem (the fit of margins, gust, the export, and of
-/// flutter when validation is off).
-using FitSpec = rfa::FitSettings;  ///< rfa/fitter.hpp
-
 /// \brief A control element of the problem: ase::ControlElement (statespace/control.hpp),
 /// the type io::read_model returns.
 using ase::ControlElement;
@@ -75,7 +67,9 @@ struct Problem {
   /// Section-load rows (7.22) in the gust results and the export: the load rows of the
   /// table with MLh, MLc (a typical section with loads).
   bool section_loads = false;
-  FitSpec fit;
+  /// The "rfa" fit (of margins, gust, the export, and of flutter when validation is off):
+  /// method and its options, lag roots, steady match, root optimization (rfa/fitter.hpp).
+  rfa::FitSettings fit;
   std::vector<Sensor> sensors;
   std::vector<Actuator> actuators;
   std::vector<ControlElement> control;  ///< in series after the sensors, by name
@@ -175,7 +169,7 @@ inline flutter::SweepCase sweep_case(const Problem& p) {
 /// \brief The structure with the design variables moved by `dv` from their nominal values.
 ASE_INLINE modal::GeneralizedMatrices<double> perturbed(const Problem& p, const Eigen::VectorXd& dv);
 
-/// \brief The fit of the problem's FitSpec (minimum state or Roger, steady match, optional
+/// \brief The fit of the problem's rfa::FitSettings (its method, steady match, optional
 /// root optimization). \param on_iteration called per minimum-state iteration (may be empty)
 ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration = {});
 

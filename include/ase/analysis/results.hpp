@@ -66,7 +66,7 @@ struct ModelSummary {
 struct FitSummary {
   Status status = Status::ok;
   std::string message;
-  FitMethod method = FitMethod::minimum_state;
+  std::string method = "minimum_state";  ///< the method's name (rfa::AnyMethod::name)
   bool steady_match = true;
   bool optimized_roots = false;
   rfa::FitResult<double> result;

@@ -52,10 +52,6 @@
 
 namespace ase::analysis {
 
-/// \brief Data weighting of the fits (section 3.5): rfa::WeightingChoice (rfa/weighting.hpp).
-using rfa::WeightingChoice;
-using rfa::to_string;
-
 struct FitAttempt;
 
 /// \brief Options of validated_flutter().
@@ -74,13 +70,17 @@ struct ValidatedFlutterOptions {
   bool match_at_flutter = true;
   /// Also try optimize_roots() at a lag count whose plain fits fail (costs ~20 fits).
   bool optimize_roots = true;
-  WeightingChoice weighting = WeightingChoice::automatic;  ///< weights of the fits
-  /// Physical-weighting parameters (g, actuator, sensors, gust data, n_wd, W_cut).
-  /// Its `structure` is replaced by the structure analysed, and its `flight` by the
-  /// design condition when flight.velocity is 0: V_d = design_fraction * V_f(p-k)
-  /// (the open loop is stable there and (3.32) peaks near k_f), or the middle of the
-  /// sweep when p-k finds no flutter. Tables with control or gust columns need its
-  /// actuator and sensor data; without them physical weighting is skipped.
+  /// The weighting of the fits (section 3.5, a run-time policy value). Empty (automatic):
+  /// uniform, then `physical` when the table allows it. A PhysicalWeighting (held here or
+  /// `physical`) gets the structure analysed as its `structure`, and as its `flight` the
+  /// design condition when flight.velocity is 0: V_d = design_fraction * V_f(p-k) (the open
+  /// loop is stable there and (3.32) peaks near k_f), or the middle of the sweep when p-k
+  /// finds no flutter (or validate is false). Tables with control or gust columns need its
+  /// actuator and sensor data: without them the automatic choice skips it, and a
+  /// PhysicalWeighting held here is refused (ase::invalid_input).
+  std::optional<rfa::AnyWeighting> weighting;
+  /// The physical weighting of the automatic choice (g, actuator, sensors, gust data, n_wd,
+  /// W_cut), completed as described for `weighting`.
   rfa::PhysicalWeighting physical;
   double design_fraction = 0.9;  ///< V_d / V_f of the default design velocity
   /// Base fit options: constraints for the columns that are not Q_hh, fit_loads. With
@@ -232,7 +232,7 @@ struct CrossingComparison {
 struct FitAttempt {
   bool supplied = false;                 ///< a fit of ValidatedFlutterOptions::candidates
   Eigen::Index lags = 0;                 ///< minimum-state lags (aerodynamic states)
-  WeightingChoice weighting = WeightingChoice::uniform;  ///< weights used
+  std::string weighting = "uniform";     ///< name of the weighting used (rfa::AnyWeighting::name)
   bool optimized_roots = false;          ///< roots from optimize_roots()
   bool matched_at_flutter = false;       ///< constrained at k_f
   Eigen::VectorXd roots;                 ///< lag roots used
@@ -582,20 +582,23 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     return best;
   };
 
-  if (!options.validate) {
-    rfa::AnyWeighting weighting;  // uniform
-    if (options.weighting == WeightingChoice::normalization) {
-      weighting = rfa::NormalizationWeighting{};
-    } else if (options.weighting == WeightingChoice::physical) {
-      rfa::PhysicalWeighting pw = options.physical;
-      pw.structure = st;
-      if (!(pw.flight.velocity > 0)) {
-        const Eigen::VectorXd V = flutter::sweep_velocities(sweep.velocities, sweep.n_dev);
-        pw.flight = sweep.condition(0.5 * (V(0) + V(V.size() - 1)));
-      }
-      res.design_velocity = pw.flight.velocity;
-      weighting = std::move(pw);
+  // a physical weighting gets the structure analysed and, when it has no flight condition of
+  // its own, the design condition: V_d = design_fraction * V_f(p-k) (pk_speed > 0), or the
+  // middle of the sweep
+  auto completed = [&](rfa::PhysicalWeighting p, double pk_speed) {
+    p.structure = st;
+    if (!(p.flight.velocity > 0)) {
+      const Eigen::VectorXd V = flutter::sweep_velocities(sweep.velocities, sweep.n_dev);
+      p.flight = sweep.condition(pk_speed > 0 ? options.design_fraction * pk_speed : 0.5 * (V(0) + V(V.size() - 1)));
     }
+    res.design_velocity = p.flight.velocity;
+    return p;
+  };
+
+  if (!options.validate) {
+    rfa::AnyWeighting weighting = options.weighting.value_or(rfa::AnyWeighting{});  // automatic: uniform
+    if (const rfa::PhysicalWeighting* p = std::get_if<rfa::PhysicalWeighting>(&weighting.value()))
+      weighting = completed(*p, 0.0);
     const rfa::FitResult<double> fit = rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting>(shared, ms, weighting).fit(table);
     res.fit = fit;
     if (fit.status != Status::ok && fit.status != Status::not_converged) {
@@ -652,37 +655,23 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
       if (c.steady && !(tf.k(0) == 0.0 || tf.k(0) <= fo.constraints.steady_k_max)) c.steady = false;
       fo.constraints.columns[j] = c;
     }
-  // physical weighting: design condition below the p-k flutter speed
-  std::optional<rfa::PhysicalWeighting> pw;
-  const bool physical_possible =
-      (tf.nc == 0 || (options.physical.actuator.a3 > 0 && options.physical.phi_sh.rows() == tf.nc)) &&
-      (tf.ng == 0 || options.physical.phi_zh.rows() == tf.ng);
-  if ((options.weighting == WeightingChoice::automatic || options.weighting == WeightingChoice::physical) &&
-      physical_possible) {
-    rfa::PhysicalWeighting p = options.physical;
-    p.structure = st;
-    if (!(p.flight.velocity > 0)) {
-      const Eigen::VectorXd V = flutter::sweep_velocities(sweep.velocities, sweep.n_dev);
-      const double vd = jp >= 0 ? options.design_fraction * res.pk_flutter_speed : 0.5 * (V(0) + V(V.size() - 1));
-      p.flight = sweep.condition(vd);
-    }
-    pw = p;
-    res.design_velocity = p.flight.velocity;
-  }
-  std::vector<WeightingChoice> weightings;
-  switch (options.weighting) {
-    case WeightingChoice::automatic:
-      weightings.push_back(WeightingChoice::uniform);
-      if (pw) weightings.push_back(WeightingChoice::physical);
-      break;
-    case WeightingChoice::physical:
-      ASE_THROW_UNLESS(bool(pw), where << ": option 'weighting' = physical needs 'physical.actuator' and "
-                                          "'physical.phi_sh' for the control columns and 'physical.phi_zh' "
-                                          "for the gust columns; found them missing");
-      weightings.push_back(WeightingChoice::physical);
-      break;
-    default:
-      weightings.push_back(options.weighting);
+  // the weightings tried at each lag count, in order; physical at a design condition below
+  // the p-k flutter speed
+  auto physical_possible = [&](const rfa::PhysicalWeighting& p) {
+    return (tf.nc == 0 || (p.actuator.a3 > 0 && p.phi_sh.rows() == tf.nc)) && (tf.ng == 0 || p.phi_zh.rows() == tf.ng);
+  };
+  const double pk_speed = jp >= 0 ? res.pk_flutter_speed : 0.0;
+  std::vector<rfa::AnyWeighting> weightings;
+  if (!options.weighting) {
+    weightings.push_back(rfa::UniformWeighting{});
+    if (physical_possible(options.physical)) weightings.push_back(completed(options.physical, pk_speed));
+  } else if (const rfa::PhysicalWeighting* p = std::get_if<rfa::PhysicalWeighting>(&options.weighting->value())) {
+    ASE_THROW_UNLESS(physical_possible(*p), where << ": option 'weighting' (physical) needs 'actuator' and "
+                                                     "'phi_sh' for the control columns and 'phi_zh' for the gust "
+                                                     "columns; found them missing");
+    weightings.push_back(completed(*p, pk_speed));
+  } else {
+    weightings.push_back(*options.weighting);
   }
 
   // ---- 3. adaptation
@@ -697,15 +686,12 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     std::size_t attempt = 0;
   };
   std::optional<Candidate> best;
-  auto run_fit = [&](WeightingChoice w, const Eigen::VectorXd& roots, bool optimize,
+  auto run_fit = [&](const rfa::AnyWeighting& w, const Eigen::VectorXd& roots, bool optimize,
                      FitAttempt& at) -> rfa::FitResult<double> {
     rfa::FitOptions o = fo;
     o.roots = roots;
     // one Fitter: the weighting is a run-time policy value
-    const rfa::AnyWeighting weighting = w == WeightingChoice::physical        ? rfa::AnyWeighting(*pw)
-                                        : w == WeightingChoice::normalization ? rfa::AnyWeighting(rfa::NormalizationWeighting{})
-                                                                              : rfa::AnyWeighting(rfa::UniformWeighting{});
-    const rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting> fitter(o, ms, weighting);
+    const rfa::Fitter<double, rfa::MinimumState<>, rfa::AnyWeighting> fitter(o, ms, w);
     if (!optimize) return fitter.fit(tf);
     rfa::RootOptimizationResult ro = rfa::optimize_roots(fitter, tf, roots);
     at.roots = ro.roots_after;
@@ -820,10 +806,10 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
        ++nl) {
     const Eigen::VectorXd roots = flutter_roots(nl, k_lo, k_hi);
     for (int pass = 0; pass < (options.optimize_roots ? 2 : 1) && !accepted; ++pass) {
-      for (WeightingChoice w : weightings) {
+      for (const rfa::AnyWeighting& w : weightings) {
         FitAttempt at;
         at.lags = nl;
-        at.weighting = w;
+        at.weighting = w.name();
         at.optimized_roots = pass == 1;
         at.matched_at_flutter = match;
         at.roots = roots;
@@ -895,7 +881,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     os << "not validated: no fit with " << options.min_lags << ".." << options.max_lags
        << " lags met the tolerances against p-k (" << res.attempts.size()
        << " attempts); best attempt returned (" << res.attempts[best->attempt].lags << " lags, "
-       << to_string(res.attempts[best->attempt].weighting) << " weights"
+       << res.attempts[best->attempt].weighting << " weights"
        << (res.attempts[best->attempt].optimized_roots ? ", optimized roots" : "")
        << "): " << res.attempts[best->attempt].note;
   }

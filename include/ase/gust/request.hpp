@@ -2,8 +2,8 @@
 /// \file request.hpp
 /// \brief What a continuous-gust analysis (ch. 7) is asked for: the turbulence model and
 /// its parameters, the outputs, and the rigid-body reduction (7.23)-(7.24) of a free-free
-/// model. One type for the model-file reader (io::ModelSpec::gust) and the analysis
-/// pipeline (analysis::GustRequest).
+/// model. One type for the model-file reader and the analysis pipeline
+/// (analysis::Problem::gust, what io::read_model returns; analysis::GustRequest).
 
 #include <string>
 #include <vector>

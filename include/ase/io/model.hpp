@@ -11,7 +11,8 @@
 ///
 /// The reader returns library types where the library has one: ase::models::TypicalSectionParams
 /// (flap a models::FlapKind), ase::Sensor (kind a SensorKind), ase::Actuator,
-/// ase::ControlElement, rfa::FitMethod, rfa::WeightingChoice, gust::FilterKind. Each
+/// ase::ControlElement, the fit's method and the validation's weighting as run-time policy
+/// values (rfa::AnyMethod, rfa::AnyWeighting), gust::FilterKind. Each
 /// string of the file is parsed once, here, with the message that names its JSON path.
 
 #include <cmath>
@@ -831,32 +832,35 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
   // ---- RFA --------------------------------------------------------------------
   if (o.has("rfa")) {
     Obj r(o.at("rfa"), o.sub("rfa"));
-    if (r.has("method"))
-      m.fit.method = string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger"
-                         ? rfa::FitMethod::roger
-                         : rfa::FitMethod::minimum_state;
+    if (r.has("method") && string(r.at("method"), r.sub("method"), {"roger", "minimum_state"}) == "roger")
+      m.fit.method = rfa::Roger{};
     if (r.has("lag_roots")) {
-      m.fit.lag_roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
-      if (m.fit.lag_roots.size() == 0)
+      m.fit.roots = vector(r.at("lag_roots"), r.sub("lag_roots"));
+      if (m.fit.roots.size() == 0)
         fail(r.sub("lag_roots"), "expected at least one lag root; found an empty array (omit the key for the "
                                  "default roots of lag_count)");
       if (r.has("lag_count")) fail(r.sub("lag_count"), "not allowed together with \"lag_roots\" (their number is the count)");
-      for (Eigen::Index i = 0; i < m.fit.lag_roots.size(); ++i) {
+      for (Eigen::Index i = 0; i < m.fit.roots.size(); ++i) {
         const std::string pr = r.sub("lag_roots") + "[" + std::to_string(i) + "]";
-        if (!(m.fit.lag_roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.fit.lag_roots(i)));
-        if (!(m.fit.lag_roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.fit.lag_roots(i)));
+        if (!(m.fit.roots(i) < 0)) fail(pr, "expected a negative lag root, found " + format_number(m.fit.roots(i)));
+        if (!(m.fit.roots(i) >= -1e6)) fail(pr, "expected a lag root of magnitude at most 1e6, found " + format_number(m.fit.roots(i)));
         for (Eigen::Index j = 0; j < i; ++j)
-          if (std::abs(m.fit.lag_roots(i) - m.fit.lag_roots(j)) <= 1e-9 * std::abs(m.fit.lag_roots(j)))
-            fail(pr, "expected distinct lag roots; found " + format_number(m.fit.lag_roots(i)) + ", equal to lag_roots[" +
-                         std::to_string(j) + "] = " + format_number(m.fit.lag_roots(j)));
+          if (std::abs(m.fit.roots(i) - m.fit.roots(j)) <= 1e-9 * std::abs(m.fit.roots(j)))
+            fail(pr, "expected distinct lag roots; found " + format_number(m.fit.roots(i)) + ", equal to lag_roots[" +
+                         std::to_string(j) + "] = " + format_number(m.fit.roots(j)));
       }
     }
     if (r.has("lag_count")) m.fit.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
     if (r.has("steady_match")) m.fit.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
-    if (r.has("max_iterations")) m.fit.max_iterations = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
+    rfa::MinimumState<>* ms = m.fit.method.minimum_state();  // null for Roger's method
+    if (r.has("max_iterations")) {  // the limit of this fit (minimum state) and of the validation fits
+      const int n = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
+      if (ms) ms->options.max_iterations = n;
+      m.validation.max_iterations = n;
+    }
     if (r.has("optimize_roots")) {
       m.fit.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
-      if (m.fit.optimize_roots && m.fit.method == rfa::FitMethod::roger)
+      if (m.fit.optimize_roots && !ms)
         fail(r.sub("optimize_roots"), "root optimization is for the minimum-state method; found method \"roger\"");
     }
     r.finish();
@@ -1012,10 +1016,10 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
         if (d.has("weighting")) {
           const std::string w =
               string(d.at("weighting"), d.sub("weighting"), {"automatic", "uniform", "normalization", "physical"});
-          v.weighting = w == "uniform"         ? rfa::WeightingChoice::uniform
-                        : w == "normalization" ? rfa::WeightingChoice::normalization
-                        : w == "physical"      ? rfa::WeightingChoice::physical
-                                               : rfa::WeightingChoice::automatic;
+          // "automatic": empty; the physical weighting's data are the analysis' (validated_flutter)
+          if (w == "uniform") v.weighting = rfa::UniformWeighting{};
+          else if (w == "normalization") v.weighting = rfa::NormalizationWeighting{};
+          else if (w == "physical") v.weighting = rfa::PhysicalWeighting{};
         }
         d.finish();
       }

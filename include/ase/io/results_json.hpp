@@ -40,7 +40,7 @@ inline json fit_json(const analysis::FitSummary& f) {
   const rfa::FitResult<double>& r = f.result;
   json roots = json::array();
   for (Eigen::Index i = 0; i < r.lag_roots.size(); ++i) roots.push_back(r.lag_roots(i));
-  json out = {{"method", to_string(f.method)},
+  json out = {{"method", f.method},
               {"status", ase::to_string(r.status)},
               {"aero_states", r.aero_states()},
               {"lag_roots", roots},
@@ -188,7 +188,7 @@ inline json validation_json(const analysis::ValidatedFlutterResult& r, const ana
               {"aero_states", fr.aero_states()},
               {"lag_roots", roots},
               {"fit_error", fr.relative_error},
-              {"weighting", used ? to_string(used->weighting) : "best attempt"},
+              {"weighting", used ? used->weighting : std::string("best attempt")},
               {"optimized_roots", used ? used->optimized_roots : false},
               {"matched_at_flutter_k", v.match_at_flutter && r.pk_flutter_k > 0},
               {"design_velocity", r.design_velocity > 0 ? json(r.design_velocity) : json(nullptr)}};
@@ -220,7 +220,7 @@ inline json validation_json(const analysis::ValidatedFlutterResult& r, const ana
   json at = json::array();
   for (const analysis::FitAttempt& a : r.attempts) {
     json x = {{"lags", a.lags},
-              {"weighting", to_string(a.weighting)},
+              {"weighting", a.weighting},
               {"optimized_roots", a.optimized_roots},
               {"fit_status", ase::to_string(a.fit_status)},
               {"fit_error", a.fit_error},

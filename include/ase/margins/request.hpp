@@ -1,8 +1,8 @@
 #pragma once
 /// \file request.hpp
 /// \brief Which stability margins an analysis is asked for: one type, one name, for the
-/// model-file reader (io::ModelSpec::margins) and the analysis pipeline
-/// (analysis::Problem::margins); Python's `ase.MarginRequest`.
+/// model-file reader and the analysis pipeline (analysis::Problem::margins, what
+/// io::read_model returns); Python's `ase.MarginRequest`.
 
 #include <Eigen/Core>
 

@@ -2,7 +2,7 @@
 /// \file design_variable.hpp
 /// \brief A structural design variable with its coefficient matrices, the linear design
 /// model of chapter 2 in the generalized coordinates: one type for the model-file reader
-/// (io::ModelSpec::design_variables) and the analysis pipeline (analysis::DesignVariable).
+/// and the analysis pipeline (analysis::Problem::design_variables, what io::read_model returns).
 
 #include <algorithm>
 #include <cmath>

@@ -95,11 +95,14 @@ struct ConstraintOptions {
 };
 
 namespace detail {
-/// A term policy: `static void apply(TermConstraint&)`.
-template <class P, class = void>
-struct is_term_policy : std::false_type {};
+/// A term policy: `static void apply(TermConstraint&)` (overload detection: the first
+/// overload is viable only when the call is well formed).
 template <class P>
-struct is_term_policy<P, std::void_t<decltype(P::apply(std::declval<TermConstraint&>()))>> : std::true_type {};
+auto term_policy_test(int) -> decltype(P::apply(std::declval<TermConstraint&>()), std::true_type{});
+template <class P>
+std::false_type term_policy_test(...);
+template <class P>
+using is_term_policy = decltype(term_policy_test<P>(0));
 }  // namespace detail
 
 /// \brief A term constraint with its match frequencies resolved to table indices: the rule

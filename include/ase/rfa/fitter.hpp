@@ -2,7 +2,8 @@
 /// \file fitter.hpp
 /// \brief The rational-approximation fitter of chapter 3 as three orthogonal policies:
 /// method (Roger (3.3)-(3.4), (3.10) or minimum-state (3.11)-(3.16)), weighting (section
-/// 3.5) and constraints (section 3.4); the run-time method AnyMethod.
+/// 3.5) and constraints (section 3.4); the run-time method AnyMethod and the settings of
+/// an analysis' fit, FitSettings.
 ///
 /// \code
 /// using Fit = ase::rfa::Fitter<double, ase::rfa::MinimumState<>, ase::rfa::UniformWeighting,
@@ -42,27 +43,6 @@
 
 namespace ase::rfa {
 
-/// \brief A run-time choice of the approximation method (ch. 3): the Fitter's Method
-/// tag rfa::MinimumState<> or rfa::Roger (what a model file's "rfa.method" names).
-enum class FitMethod { minimum_state, roger };
-
-/// \brief Which fit an analysis asks for (model file "rfa": docs/model-format.md): one type
-/// for the model-file reader (io::ModelSpec::rfa) and the analysis pipeline
-/// (analysis::Problem::fit, analysis::FitSpec).
-struct FitSettings {
-  FitMethod method = FitMethod::minimum_state;  ///< ("method") "roger" or "minimum_state"
-  Eigen::VectorXd lag_roots;     ///< ("lag_roots") empty: default roots of lag_count
-  Eigen::Index lag_count = 4;    ///< ("lag_count") lags when lag_roots is empty
-  bool steady_match = true;      ///< ("steady_match") match Q(0) exactly (3.17)
-  int max_iterations = 50;       ///< ("max_iterations") minimum-state iteration limit
-  bool optimize_roots = false;   ///< ("optimize_roots") minimum state: lag roots by rfa::optimize_roots
-};
-
-/// \brief Short name of a FitMethod ("minimum_state", "roger").
-inline const char* to_string(FitMethod m) noexcept {
-  return m == FitMethod::roger ? "roger" : "minimum_state";
-}
-
 /// \brief The run-time Method policy: one of the built-in methods, chosen at run time.
 ///
 /// `Fitter<double, AnyMethod, ...>` is one type for every method: the choice is the value
@@ -79,10 +59,14 @@ class AnyMethod {
 
   /// \brief The method held.
   const Variant& value() const noexcept { return v_; }
-  /// \brief The minimum-state method held, or null.
+  /// \brief The minimum-state method held (its options), or null.
   const MinimumState<>* minimum_state() const noexcept { return std::get_if<MinimumState<>>(&v_); }
-  /// \brief "minimum_state" or "roger".
-  const char* name() const noexcept { return std::holds_alternative<Roger>(v_) ? "roger" : "minimum_state"; }
+  /// \brief The minimum-state method held (its options, to change), or null.
+  MinimumState<>* minimum_state() noexcept { return std::get_if<MinimumState<>>(&v_); }
+  /// \brief The name of the method held: "minimum_state" or "roger".
+  const char* name() const noexcept {
+    return std::visit([](const auto& m) { return m.name(); }, v_);
+  }
 
   /// \brief Run the method held (the Method concept).
   template <class Scalar>
@@ -96,37 +80,51 @@ class AnyMethod {
   Variant v_;
 };
 
+/// \brief The fit an analysis asks for (model file "rfa": docs/model-format.md), what io
+/// returns in analysis::Problem::fit: the method with its own options, the lag roots, the
+/// steady match and whether the roots are optimized. Each option has one place: the
+/// minimum-state iteration limit is `method.minimum_state()->options.max_iterations`.
+struct FitSettings {
+  AnyMethod method;              ///< ("method", "max_iterations") the method and its options
+  Eigen::VectorXd roots;         ///< ("lag_roots") empty: default_roots of lag_count
+  Eigen::Index lag_count = 4;    ///< ("lag_count") lags when `roots` is empty
+  bool steady_match = true;      ///< ("steady_match") match Q(0) on every term (3.17)
+  bool optimize_roots = false;   ///< ("optimize_roots") minimum state: lag roots by rfa::optimize_roots
+};
+
 namespace detail {
-template <class T, class = void>
-struct is_weighting : std::false_type {};
+// The policy concepts, detected by overload: the `int` overload is viable only when the
+// member call is well formed; it yields whether the call returns the type the concept names.
 template <class T>
-struct is_weighting<T, std::void_t<decltype(std::declval<const T&>().weights(std::declval<const AeroTable&>()))>>
-    : std::is_same<decltype(std::declval<const T&>().weights(std::declval<const AeroTable&>())),
-                   std::vector<Eigen::MatrixXd>> {};
-template <class M, class S, class = void>
-struct is_fit_method : std::false_type {};
+auto weighting_test(int) -> std::is_same<decltype(std::declval<const T&>().weights(std::declval<const AeroTable&>())),
+                                         std::vector<Eigen::MatrixXd>>;
+template <class T>
+std::false_type weighting_test(...);
+template <class T>
+using is_weighting = decltype(weighting_test<T>(0));
+
 template <class M, class S>
-struct is_fit_method<M, S, std::void_t<decltype(std::declval<const M&>().template run<S>(
-                               std::declval<const char*>(), std::declval<const AeroTable&>(),
-                               std::declval<const std::vector<Eigen::MatrixXd>&>(),
-                               std::declval<const ConstraintGrid&>(),
-                               std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(),
-                               std::declval<const FitOptions&>()))>>
-    : std::is_same<decltype(std::declval<const M&>().template run<S>(
-                       std::declval<const char*>(), std::declval<const AeroTable&>(),
-                       std::declval<const std::vector<Eigen::MatrixXd>&>(), std::declval<const ConstraintGrid&>(),
-                       std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(), std::declval<const FitOptions&>())),
-                   FitResult<S>> {};
-template <class T, class = void>
-struct is_constraint_policy : std::false_type {};
+auto fit_method_test(int)
+    -> std::is_same<decltype(std::declval<const M&>().template run<S>(
+                        std::declval<const char*>(), std::declval<const AeroTable&>(),
+                        std::declval<const std::vector<Eigen::MatrixXd>&>(), std::declval<const ConstraintGrid&>(),
+                        std::declval<const Eigen::Matrix<S, Eigen::Dynamic, 1>&>(), std::declval<const FitOptions&>())),
+                    FitResult<S>>;
+template <class M, class S>
+std::false_type fit_method_test(...);
+template <class M, class S>
+using is_fit_method = decltype(fit_method_test<M, S>(0));
+
 template <class T>
-struct is_constraint_policy<T, std::void_t<decltype(std::declval<const T&>().resolve(
-                                   std::declval<const char*>(), std::declval<const AeroTable&>(),
-                                   std::declval<const ConstraintOptions&>()))>>
-    : std::is_same<decltype(std::declval<const T&>().resolve(std::declval<const char*>(),
-                                                             std::declval<const AeroTable&>(),
-                                                             std::declval<const ConstraintOptions&>())),
-                   ConstraintGrid> {};
+auto constraint_policy_test(int)
+    -> std::is_same<decltype(std::declval<const T&>().resolve(std::declval<const char*>(),
+                                                              std::declval<const AeroTable&>(),
+                                                              std::declval<const ConstraintOptions&>())),
+                    ConstraintGrid>;
+template <class T>
+std::false_type constraint_policy_test(...);
+template <class T>
+using is_constraint_policy = decltype(constraint_policy_test<T>(0));
 
 /// Common validation of a fit request: the table, and one non-negative finite weight
 /// matrix of the table's shape per tabulated k.

@@ -59,6 +59,8 @@ struct MinimumState {
   MinimumState() = default;
   /// \brief The method with its options.
   explicit MinimumState(Options o) : options(std::move(o)) {}
+  /// \brief The method's name in a model file and the results: "minimum_state".
+  static const char* name() noexcept { return "minimum_state"; }
 
   /// \brief Iterate D->E->D from `options.initial_D` (or the default start,
   /// detail::minimum_state_start), then fit Q_L with the final E (3.3.3) (when `o.fit_loads`).

@@ -19,6 +19,9 @@ namespace ase::rfa {
 /// solved term by term with (3.10) and cast into the form (3.2) by (3.4): n_a = n_l n_h.
 /// It has no options of its own (the shared ones are FitOptions).
 struct Roger {
+  /// \brief The method's name in a model file and the results: "roger".
+  static const char* name() noexcept { return "roger"; }
+
   /// \brief Fit Q_h term by term, then Q_L with the resulting E (3.3.3) (when
   /// `o.fit_loads`). Reads only the shared members of `o`.
   template <class Scalar>

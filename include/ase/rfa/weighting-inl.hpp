@@ -217,15 +217,6 @@ ASE_INLINE ModeImportance mode_importance(const AeroTable& t, const PhysicalWeig
   return m;
 }
 
-ASE_INLINE const char* AnyWeighting::name() const noexcept {
-  switch (v_.index()) {
-    case 0: return "uniform";
-    case 1: return "normalization";
-    case 2: return "physical";
-    default: return "given";
-  }
-}
-
 ASE_INLINE std::vector<Eigen::MatrixXd> AnyWeighting::weights(const AeroTable& t) const {
   return std::visit([&](const auto& w) { return w.weights(t); }, v_);
 }

@@ -30,28 +30,10 @@
 
 namespace ase::rfa {
 
-/// \brief A run-time choice of the data weighting of a fit (section 3.5), as a model
-/// file's "flutter.validation.weighting" names it (analysis::validated_flutter).
-enum class WeightingChoice {
-  automatic,      ///< uniform first, then physical (3.31)-(3.40) at the design velocity
-  uniform,        ///< W = 1
-  normalization,  ///< rfa::NormalizationWeighting (round-off terms not up-weighted)
-  physical        ///< rfa::PhysicalWeighting at the design velocity
-};
-
-/// \brief Short name of a WeightingChoice.
-inline const char* to_string(WeightingChoice w) noexcept {
-  switch (w) {
-    case WeightingChoice::automatic: return "automatic";
-    case WeightingChoice::uniform: return "uniform";
-    case WeightingChoice::normalization: return "normalization";
-    case WeightingChoice::physical: return "physical";
-  }
-  return "unknown";
-}
-
 /// \brief All weights 1 (section 3.5: "uniform, with all W_ijl = 1").
 struct UniformWeighting {
+  /// \brief The weighting's name in a model file and the results: "uniform".
+  static const char* name() noexcept { return "uniform"; }
   /// \brief One matrix of ones per tabulated k.
   ASE_INLINE std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const;
 };
@@ -83,6 +65,8 @@ ASE_INLINE void term_scales(const AeroTable& t, Eigen::MatrixXd& mx, Eigen::Matr
 /// altogether gets weight 1.
 struct NormalizationWeighting {
   double null_tolerance = 1e-9;  ///< relative size below which a term is null (round-off)
+  /// \brief The weighting's name in a model file and the results: "normalization".
+  static const char* name() noexcept { return "normalization"; }
 
   /// \brief The normalization weights, one matrix per tabulated k.
   ASE_INLINE std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const;
@@ -91,6 +75,8 @@ struct NormalizationWeighting {
 /// \brief A user-given weight set (e.g. computed elsewhere), one matrix per k.
 struct GivenWeighting {
   std::vector<Eigen::MatrixXd> W;  ///< one (nh+nL) x (nh+nc+nG) matrix per k
+  /// \brief The weighting's name in the results: "given".
+  static const char* name() noexcept { return "given"; }
   /// \brief The stored weights (checked for shape by the fitter).
   std::vector<Eigen::MatrixXd> weights(const AeroTable&) const { return W; }
 };
@@ -122,6 +108,9 @@ struct PhysicalWeighting {
   /// C_hh is inverted for (3.32)-(3.36): with rigid-body modes (omega = 0, K singular)
   /// the flutter matrix is singular at k = 0 and nearly so at the smallest k.
   double singular_floor = 1e-6;
+
+  /// \brief The weighting's name in a model file and the results: "physical".
+  static const char* name() noexcept { return "physical"; }
 
   /// \brief The flutter matrix \f$C_{hh}(ik)\f$ of Eq. (3.31) at table index l.
   ASE_INLINE Eigen::MatrixXcd flutter_matrix(const AeroTable& t, Eigen::Index l) const;
@@ -179,8 +168,10 @@ class AnyWeighting {
 
   /// \brief The weighting held.
   const Variant& value() const noexcept { return v_; }
-  /// \brief "uniform", "normalization", "physical" or "given".
-  ASE_INLINE const char* name() const noexcept;
+  /// \brief The name of the weighting held: "uniform", "normalization", "physical" or "given".
+  const char* name() const noexcept {
+    return std::visit([](const auto& w) { return w.name(); }, v_);
+  }
   /// \brief The weights of the weighting held (the Weighting concept).
   ASE_INLINE std::vector<Eigen::MatrixXd> weights(const AeroTable& t) const;
 
