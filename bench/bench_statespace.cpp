@@ -43,8 +43,8 @@ struct Data {
   ase::FlightCondition fc{120.0, 1.2, 0.5};
   std::vector<ase::Sensor> sensors;
   std::vector<ase::Actuator> acts{{50.0, 1200.0, 15000.0, "flap"}};
-  ase::StateSpaceX<double> control;
-  std::vector<ase::Connection> fixed{{"nz", "K.u"}};  // gain loop: flap <- [th, K.y0, K.y1]
+  ase::statespace::StateSpaceX<double> control;
+  std::vector<ase::statespace::Connection> fixed{{"nz", "K.u"}};  // gain loop: flap <- [th, K.y0, K.y1]
   Eigen::MatrixXd G = (Eigen::MatrixXd(1, 3) << 0.01, 0.5, 0.0).finished();
   std::vector<Eigen::MatrixXd> dK, dM;
   Data() {
@@ -63,8 +63,8 @@ struct Data {
     ap.R = (Eigen::VectorXd(4) << -0.1, -0.3, -0.7, -1.2).finished();
     sensors = {{ase::SensorKind::acceleration, rnd(g, 1, 3), "nz"},
                {ase::SensorKind::displacement, rnd(g, 1, 3), "th"}};
-    ase::ControlSystem cs;
-    ase::StateSpaceX<double> K;
+    ase::statespace::ControlSystem cs;
+    ase::statespace::StateSpaceX<double> K;
     K.A = rnd(g, 2, 2) - 3.0 * Eigen::MatrixXd::Identity(2, 2);
     K.B = rnd(g, 2, 1); K.C = rnd(g, 2, 2); K.D = 0.1 * rnd(g, 2, 1);
     cs.add_state_space("K", K);
@@ -102,19 +102,19 @@ void set_ratio(benchmark::State& state, const std::string& name, const std::stri
 
 void BM_plant_dynamic(benchmark::State& state) {
   const Data& d = data();
-  ase::PlantOptions o;
+  ase::statespace::PlantOptions o;
   o.names = false;
   timed(state, "plant_dynamic", [&] {
-    auto p = ase::augmented_plant(ase::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors, o), d.acts, o);
+    auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors, o), d.acts, o);
     benchmark::DoNotOptimize(p.ss.A.data());
   });
 }
 void BM_plant_fixed(benchmark::State& state) {
   const Data& d = data();
-  ase::PlantOptions o;
+  ase::statespace::PlantOptions o;
   o.names = false;
   timed(state, "plant_fixed", [&] {
-    auto p = ase::augmented_plant(ase::aeroelastic_plant<4, 0, 2>(d.stf, d.ap, d.fc, d.sensors, o),
+    auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant<4, 0, 2>(d.stf, d.ap, d.fc, d.sensors, o),
                                   d.acts, o);
     benchmark::DoNotOptimize(p.ss.A.data());
   });
@@ -123,18 +123,18 @@ void BM_plant_fixed(benchmark::State& state) {
 
 void BM_vehicle_rebuild(benchmark::State& state) {
   const Data& d = data();
-  const auto p = ase::augmented_plant(ase::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
+  const auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
   timed(state, "vehicle_rebuild", [&] {
-    auto v = ase::gain_open_vehicle(p, d.control, d.fixed);
+    auto v = ase::statespace::gain_open_vehicle(p, d.control, d.fixed);
     benchmark::DoNotOptimize(v.ss.A.data());
   });
 }
 void BM_vehicle_update(benchmark::State& state) {
   const Data& d = data();
-  const auto p = ase::augmented_plant(ase::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
-  const auto v0 = ase::gain_open_vehicle(p, d.control, d.fixed);
+  const auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
+  const auto v0 = ase::statespace::gain_open_vehicle(p, d.control, d.fixed);
   timed(state, "vehicle_update", [&] {
-    auto v = ase::update_plant(v0, p);
+    auto v = ase::statespace::update_plant(v0, p);
     benchmark::DoNotOptimize(v.ss.A.data());
   });
   set_ratio(state, "vehicle_update", "vehicle_rebuild", "ratio_vs_rebuild");
@@ -150,8 +150,8 @@ void BM_dAbar_dual(benchmark::State& state) {
       s.Khh += v * d.dK[std::size_t(i)].cast<D>();
       s.Mhh += v * d.dM[std::size_t(i)].cast<D>();
     }
-    const auto p = ase::augmented_plant(ase::aeroelastic_plant(s, d.ap, d.fc, d.sensors), d.acts);
-    const auto cl = ase::closed_loop(ase::gain_open_vehicle(p, d.control, d.fixed), d.G);
+    const auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(s, d.ap, d.fc, d.sensors), d.acts);
+    const auto cl = ase::statespace::closed_loop(ase::statespace::gain_open_vehicle(p, d.control, d.fixed), d.G);
     benchmark::DoNotOptimize(cl.A.data());
   });
 }
@@ -159,12 +159,12 @@ void BM_dAbar_structured(benchmark::State& state) {
   const Data& d = data();
   const Eigen::MatrixXd z31 = Eigen::MatrixXd::Zero(3, 1), z33 = Eigen::MatrixXd::Zero(3, 3);
   timed(state, "dAbar_structured", [&] {
-    const auto p = ase::augmented_plant(ase::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
-    const auto v = ase::gain_open_vehicle(p, d.control, d.fixed);
-    const auto cl = ase::closed_loop(v, d.G);
+    const auto p = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(d.st, d.ap, d.fc, d.sensors), d.acts);
+    const auto v = ase::statespace::gain_open_vehicle(p, d.control, d.fixed);
+    const auto cl = ase::statespace::closed_loop(v, d.G);
     for (int i = 0; i < 3; ++i) {
-      const Eigen::MatrixXd dA = ase::plant_derivative(p, d.dK[std::size_t(i)], d.dM[std::size_t(i)], z31, z33);
-      const auto dcl = ase::closed_loop_derivative(cl, ase::vehicle_derivative(v, dA));
+      const Eigen::MatrixXd dA = ase::statespace::plant_derivative(p, d.dK[std::size_t(i)], d.dM[std::size_t(i)], z31, z33);
+      const auto dcl = ase::statespace::closed_loop_derivative(cl, ase::statespace::vehicle_derivative(v, dA));
       benchmark::DoNotOptimize(dcl.dA.data());
     }
   });

@@ -105,7 +105,7 @@ int main() {
   sweep.density = sec.density;
   sweep.semichord = sec.semichord;
   auto plant_matrix = [&](const ase::FlightCondition& fc) {
-    return Eigen::MatrixXd(ase::aeroelastic_plant(sec.structure, fit.approximation, fc).ss.A);
+    return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(sec.structure, fit.approximation, fc).ss.A);
   };
   const fl::FlutterSweep ss = fl::flutter_sweep(plant_matrix, sweep);
   const fl::PkSweep pk = fl::pk_sweep(sec.structure, sec.table, sweep);
@@ -152,9 +152,9 @@ int main() {
   const ase::Actuator actuator{60.0, 1200.0, 8000.0, "flap"};
   // gain-open vehicle: actuator command in, the two rates out (4.26)-(4.29)
   auto vehicle_at = [&](const ase::FlightCondition& fc) {
-    const auto plant = ase::aeroelastic_plant(sec3.structure, fit3.approximation, fc, sensors);
-    const auto aug = ase::augmented_plant(plant, {actuator});
-    ase::StateSpace<double> v;
+    const auto plant = ase::statespace::aeroelastic_plant(sec3.structure, fit3.approximation, fc, sensors);
+    const auto aug = ase::statespace::augmented_plant(plant, {actuator});
+    ase::statespace::StateSpace<double> v;
     v.A = aug.ss.A;
     v.B = aug.ss.B.leftCols(1);
     v.C = aug.ss.C;
@@ -218,7 +218,7 @@ int main() {
 
   // ---- margins at U/(b w_a) = 1.5 --------------------------------------------------
   const ase::FlightCondition fc{1.5 * sec3.reference_speed, sec3.density, sec3.semichord};
-  const ase::StateSpace<double> v = vehicle_at(fc);
+  const ase::statespace::StateSpace<double> v = vehicle_at(fc);
   std::cout << "\nstability margins at U/(b w_a) = 1.5 (every crossing refined; positive feedback, Eq. 4.30)\n";
   for (Eigen::Index j = 0; j < 2; ++j) {
     const auto m = mg::siso_margins(v, G, 0, j);
@@ -252,7 +252,7 @@ int main() {
     ok = false;
 
   // ---- Dryden gust response, open loop (flap held) ----------------------------------
-  const auto plant3 = ase::aeroelastic_plant(sec3.structure, fit3.approximation, fc);
+  const auto plant3 = ase::statespace::aeroelastic_plant(sec3.structure, fit3.approximation, fc);
   const Eigen::Index nh = plant3.nh, nx = plant3.ss.A.rows();
   ase::gust::GustParams gp;
   gp.sigma = 0.01 * fc.velocity;  // sigma_w / V = 0.01

@@ -26,7 +26,7 @@ int main() {
   sweep.semichord = model.semichord;
   const auto ss = ase::flutter::flutter_sweep(
       [&](const ase::FlightCondition& fc) {
-        return Eigen::MatrixXd(ase::aeroelastic_plant(model.structure, fit.approximation, fc).ss.A);
+        return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(model.structure, fit.approximation, fc).ss.A);
       },
       sweep);
 

@@ -1,6 +1,6 @@
 // Checks of the `ase` program's closed loop: the closed-loop flutter
 // sweep and the gust loop (ase/analysis/pipeline.hpp: closed_loop_sweep, gust_loop) call the
-// library kernel ase::closed_loop, and an ill-posed loop (I - D G singular: a unit
+// library kernel ase::statespace::closed_loop, and an ill-posed loop (I - D G singular: a unit
 // feed-through closed by gain 1) is reported ill_posed and never swept, nor replaced by
 // the open loop. A model file cannot produce such a loop today (the third-order
 // actuators of Eq. 4.10 give the vehicle no feed-through from its actuator commands), so
@@ -26,8 +26,8 @@ void expect(bool ok, const std::string& what) {
 
 // two states, inputs [u; w_G; w_G'] (nc = 1), one output read by the gain with
 // feed-through `feed` from u
-ase::StateSpace<double> vehicle(double feed) {
-  ase::StateSpace<double> v;
+ase::statespace::StateSpace<double> vehicle(double feed) {
+  ase::statespace::StateSpace<double> v;
   v.A.resize(2, 2);
   v.A << -0.2, 2.0, -2.0, -0.3;
   v.B.resize(2, 3);
@@ -97,7 +97,7 @@ int main() {
     expect(s.status == Status::ok || s.status == Status::no_crossing,
            std::string("well posed: status ") + ase::to_string(s.status));
     expect(ticks == points && s.roots.cols() == points, "well posed: every point swept");
-    const ase::StateSpace<double> v = vehicle(0.2);
+    const ase::statespace::StateSpace<double> v = vehicle(0.2);
     const Eigen::MatrixXd Acl = v.A + v.B.leftCols(1) * (1.0 / (1.0 - 0.2)) * v.C;
     const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(Acl).eigenvalues();
     double worst = 0.0;
@@ -113,7 +113,7 @@ int main() {
   // 4. the gust loop: ill posed is a status with empty matrices, never the open loop
   {
     ase::analysis::GustPlantMatrices m;
-    const ase::StateSpace<double> v = vehicle(1.0);
+    const ase::statespace::StateSpace<double> v = vehicle(1.0);
     m.A = v.A;
     m.B = v.B;
     m.Cv = v.C;

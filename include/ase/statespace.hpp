@@ -1,7 +1,6 @@
 #pragma once
 /// \file statespace.hpp
 /// \brief Chapter 4: state-space ASE model (module umbrella).
-#include "ase/statespace/flight_condition.hpp"
 #include "ase/statespace/state_space.hpp"
 #include "ase/statespace/plant.hpp"
 #include "ase/statespace/operations.hpp"

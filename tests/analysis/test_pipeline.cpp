@@ -105,11 +105,11 @@ DualLeg dual_flutter_speed_derivative(const an::Problem& p, const ase::rfa::FitR
   auto loop = [&](const auto& gs, double V) {
     using S = typename std::decay_t<decltype(gs.Khh)>::Scalar;
     using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
-    const ase::AeroelasticPlant<S> pl = ase::aeroelastic_plant(gs, fit.approximation, an::condition(p, V), p.sensors);
+    const ase::statespace::AeroelasticPlant<S> pl = ase::statespace::aeroelastic_plant(gs, fit.approximation, an::condition(p, V), p.sensors);
     if (!closed) return Mat(pl.ss.A);
-    const ase::StateSpace<S> P = nc > 0 ? ase::StateSpace<S>(ase::augmented_plant(pl, p.actuators).ss) : pl.ss;
-    const ase::ClosedLoop<S> cl =
-        ase::closed_loop(P.A, Mat(P.B.leftCols(nc)), P.C, Mat(P.D.leftCols(nc)), p.gains);
+    const ase::statespace::StateSpace<S> P = nc > 0 ? ase::statespace::StateSpace<S>(ase::statespace::augmented_plant(pl, p.actuators).ss) : pl.ss;
+    const ase::statespace::ClosedLoop<S> cl =
+        ase::statespace::closed_loop(P.A, Mat(P.B.leftCols(nc)), P.C, Mat(P.D.leftCols(nc)), p.gains);
     REQUIRE(cl.ok());
     return Mat(cl.A);
   };
@@ -239,9 +239,9 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
 
   // margins: the vehicle (plant + actuator, no control elements) by hand
   const ase::FlightCondition fc = an::condition(p, 1.8);
-  const ase::AugmentedPlant<double> ap =
-      ase::augmented_plant(ase::aeroelastic_plant(p.structure, r.model.fit.approximation, fc, p.sensors), p.actuators);
-  ase::StateSpace<double> vu;
+  const ase::statespace::AugmentedPlant<double> ap =
+      ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(p.structure, r.model.fit.approximation, fc, p.sensors), p.actuators);
+  ase::statespace::StateSpace<double> vu;
   vu.A = ap.ss.A;
   vu.B = ap.ss.B.leftCols(1);
   vu.C = ap.ss.C;
@@ -273,8 +273,8 @@ TEST_CASE("analyze: a typical section gives the numbers of the pieces called by 
   const auto filter = ase::gust::gust_filter(ase::gust::FilterKind::dryden, gp);
   // the gust response uses the model's own "rfa" fit (docs/gust.md, "Which fit")
   CHECK(r.gust->fit == "rfa");
-  const ase::AugmentedPlant<double> ap_rfa =
-      ase::augmented_plant(ase::aeroelastic_plant(p.structure, fit.approximation, fc, p.sensors), p.actuators);
+  const ase::statespace::AugmentedPlant<double> ap_rfa =
+      ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(p.structure, fit.approximation, fc, p.sensors), p.actuators);
   const Eigen::MatrixXd B = ap_rfa.ss.B, C = ap_rfa.ss.C, D = ap_rfa.ss.D;
   const Eigen::MatrixXd Abar = ap_rfa.ss.A + B.leftCols(1) * p.gains * C;
   const Eigen::MatrixXd Bw = B.rightCols(2) + B.leftCols(1) * p.gains * D.rightCols(2);
@@ -340,7 +340,7 @@ TEST_CASE("analyze: a bad problem is ase::invalid_input naming the argument", "[
 TEST_CASE("closed_loop_sweep, gust_loop: an ill-posed closed loop is a status, never a sweep", "[analysis]") {
   // two states, inputs [u; w_G; w_G'], one output with feed-through `feed` from u
   const auto vehicle = [](double feed) {
-    ase::StateSpace<double> v;
+    ase::statespace::StateSpace<double> v;
     v.A.resize(2, 2);
     v.A << -0.2, 2.0, -2.0, -0.3;
     v.B.resize(2, 3);
@@ -380,7 +380,7 @@ TEST_CASE("closed_loop_sweep, gust_loop: an ill-posed closed loop is a status, n
   CHECK_THAT(ill0.message, ASE_CONTAINS("ill posed at V = 1"));
   // the gust loop: ill posed is a status with empty matrices, never the open loop
   an::GustPlantMatrices m;
-  const ase::StateSpace<double> v = vehicle(1.0);
+  const ase::statespace::StateSpace<double> v = vehicle(1.0);
   m.A = v.A;
   m.B = v.B;
   m.Cv = m.Cz = v.C;
@@ -509,14 +509,14 @@ namespace test_pipeline {
 // (independent of ControlSystem / gain_open_vehicle): element e reads S_e y_p, so
 // A_v = [A_p 0; B_e S_e C_p A_e], B_v = [B_p; B_e S_e D_p], C_v = [D_e S_e C_p C_e],
 // D_v = [D_e S_e D_p] (block rows per element, element states after the plant's).
-ase::StateSpace<double> series_by_hand(const ase::StateSpace<double>& P, const an::Problem& p, bool derivative) {
+ase::statespace::StateSpace<double> series_by_hand(const ase::statespace::StateSpace<double>& P, const an::Problem& p, bool derivative) {
   Eigen::Index nxe = 0, nye = 0;
   for (const an::ControlElement& e : p.control) {
     nxe += e.A.rows();
     nye += e.C.rows();
   }
   const Eigen::Index nx = P.A.rows(), nu = P.B.cols();
-  ase::StateSpace<double> v;
+  ase::statespace::StateSpace<double> v;
   v.A.setZero(nx + nxe, nx + nxe);
   v.B.setZero(nx + nxe, nu);
   v.C.setZero(nye, nx + nxe);
@@ -597,10 +597,10 @@ TEST_CASE("the pipeline's vehicle is the chapter-4 ControlSystem + gain_open_veh
     p.gains.resize(0, 0);
   }
   INFO("actuators: " << actuators);
-  const ase::AeroelasticPlant<double> pl = an::plant_at(p, p.structure, fit, fc);
-  const ase::StateSpace<double> P = actuators ? ase::augmented_plant(pl, p.actuators).ss : pl.ss;
-  const ase::StateSpace<double> v = an::vehicle_at(p, p.structure, fit, fc);
-  const ase::StateSpace<double> h = series_by_hand(P, p, false);
+  const ase::statespace::AeroelasticPlant<double> pl = an::plant_at(p, p.structure, fit, fc);
+  const ase::statespace::StateSpace<double> P = actuators ? ase::statespace::augmented_plant(pl, p.actuators).ss : pl.ss;
+  const ase::statespace::StateSpace<double> v = an::vehicle_at(p, p.structure, fit, fc);
+  const ase::statespace::StateSpace<double> h = series_by_hand(P, p, false);
   CHECK(v.A.rows() == P.A.rows() + 3);
   CHECK(v.B.cols() == P.B.cols());
   check_close(v.A, h.A, 1e-14, "A_v");
@@ -615,16 +615,16 @@ TEST_CASE("the pipeline's vehicle is the chapter-4 ControlSystem + gain_open_veh
 
   // the derivative for the design variable (dK and dM: the plant is nonlinear in it)
   const an::DesignVariable& d = p.design_variables[0];
-  const Eigen::MatrixXd dAp2 = ase::plant_derivative(pl, d.dK, d.dM, Eigen::MatrixXd(), d.dB);
-  const ase::Vehicle<double> veh =
-      actuators ? an::problem_vehicle(p, ase::augmented_plant(pl, p.actuators)) : an::problem_vehicle(p, pl);
-  const ase::StateSpace<double> dv = an::vehicle_system(veh, ase::vehicle_derivative(veh, dAp2));
+  const Eigen::MatrixXd dAp2 = ase::statespace::plant_derivative(pl, d.dK, d.dM, Eigen::MatrixXd(), d.dB);
+  const ase::statespace::Vehicle<double> veh =
+      actuators ? an::problem_vehicle(p, ase::statespace::augmented_plant(pl, p.actuators)) : an::problem_vehicle(p, pl);
+  const ase::statespace::StateSpace<double> dv = an::vehicle_system(veh, ase::statespace::vehicle_derivative(veh, dAp2));
   const double step = 1e-4;
   Eigen::VectorXd dvp(1), dvm(1);
   dvp << step;
   dvm << -step;
-  const ase::StateSpace<double> vp = an::vehicle_at(p, an::perturbed(p, dvp), fit, fc);
-  const ase::StateSpace<double> vm = an::vehicle_at(p, an::perturbed(p, dvm), fit, fc);
+  const ase::statespace::StateSpace<double> vp = an::vehicle_at(p, an::perturbed(p, dvp), fit, fc);
+  const ase::statespace::StateSpace<double> vm = an::vehicle_at(p, an::perturbed(p, dvm), fit, fc);
   check_close(dv.A, (vp.A - vm.A) / (2 * step), 1e-6, "dA_v");
   check_close(dv.B, (vp.B - vm.B) / (2 * step), 1e-6, "dB_v");
   check_close(dv.C, (vp.C - vm.C) / (2 * step), 1e-6, "dC_v");
@@ -632,7 +632,7 @@ TEST_CASE("the pipeline's vehicle is the chapter-4 ControlSystem + gain_open_veh
   CHECK(dv.A.cwiseAbs().maxCoeff() > 1e-3);
   CHECK(dv.C.cwiseAbs().maxCoeff() > 1e-6);  // through the accelerometer read by "blend"
   // and the hand-built series connection of the plant derivative (linear in the plant)
-  const ase::StateSpace<double> dh = series_by_hand(an::plant_derivative_system(veh, ase::vehicle_derivative(veh, dAp2)), p, true);
+  const ase::statespace::StateSpace<double> dh = series_by_hand(an::plant_derivative_system(veh, ase::statespace::vehicle_derivative(veh, dAp2)), p, true);
   check_close(dv.A, dh.A, 1e-14, "dA_v by hand");
   check_close(dv.D, dh.D, 1e-14, "dD_v by hand");
   if (actuators) {
@@ -684,7 +684,7 @@ TEST_CASE("analyze: one validated model for every analysis, also when flutter is
   CHECK(m.gust->rms(0) == r.gust->rms(0));
   // the exported state space is the model's
   const an::VehicleExport e = an::vehicle_export(p, r.model.fit, 1.8);
-  const ase::StateSpace<double> v = an::vehicle_at(p, p.structure, r.model.fit, an::condition(p, 1.8));
+  const ase::statespace::StateSpace<double> v = an::vehicle_at(p, p.structure, r.model.fit, an::condition(p, 1.8));
   REQUIRE(e.vehicle.A.rows() == v.A.rows());
   CHECK((e.vehicle.A - v.A).norm() == 0.0);
   // validation off: the "rfa" fit is the model, unchecked

@@ -50,7 +50,7 @@ int main() {
   sweep.semichord = sec.semichord;
   const auto ss = fl::flutter_sweep(
       [&](const ase::FlightCondition& fc) {
-        return Eigen::MatrixXd(ase::aeroelastic_plant(sec.structure, fit.approximation, fc).ss.A);
+        return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(sec.structure, fit.approximation, fc).ss.A);
       },
       sweep);
   out("sweep damping", ss.damping);
@@ -71,9 +71,9 @@ int main() {
   const ase::FlightCondition fc{1.5 * sec3.reference_speed, sec3.density, sec3.semichord};
   const std::vector<ase::Sensor> sensors{
       {ase::SensorKind::velocity, (Eigen::RowVectorXd(2) << 0.0, 1.0).finished(), "pitch rate"}};
-  const auto plant = ase::aeroelastic_plant(sec3.structure, fit3.approximation, fc, sensors);
-  const auto aug = ase::augmented_plant(plant, {ase::Actuator{60.0, 1200.0, 8000.0, "flap"}});
-  ase::StateSpace<double> v;
+  const auto plant = ase::statespace::aeroelastic_plant(sec3.structure, fit3.approximation, fc, sensors);
+  const auto aug = ase::statespace::augmented_plant(plant, {ase::Actuator{60.0, 1200.0, 8000.0, "flap"}});
+  ase::statespace::StateSpace<double> v;
   v.A = aug.ss.A;
   v.B = aug.ss.B.leftCols(1);
   v.C = aug.ss.C;
@@ -85,7 +85,7 @@ int main() {
   out("pm upper", m.pm_upper_deg);
   const auto mm = mg::mimo_margins(v, G);
   out("mimo sigma", mm.input.return_difference.sigma);
-  const auto plant3 = ase::aeroelastic_plant(sec3.structure, fit3.approximation, fc);
+  const auto plant3 = ase::statespace::aeroelastic_plant(sec3.structure, fit3.approximation, fc);
   const Eigen::Index nh = plant3.nh, nx = plant3.ss.A.rows();
   ase::gust::GustParams gp;
   gp.sigma = 0.01 * fc.velocity;

@@ -333,7 +333,7 @@ TEST_CASE("design: two gain crossovers of the same phase margin are reported as 
   // pitch-rate gain moves (NaN without one, or an unstable loop)
   auto crossover = [&](const ds::DesignProblem& q, const ds::Context& cq, double x) {
     const Eigen::VectorXd v = Eigen::VectorXd::Constant(1, x);
-    const ase::Vehicle<double> veh = ds::vehicle_of(q, cq, ds::plant_at(q, cq, ds::structure_at<double>(q, v), 1.8));
+    const ase::statespace::Vehicle<double> veh = ds::vehicle_of(q, cq, ds::plant_at(q, cq, ds::structure_at<double>(q, v), 1.8));
     const ase::margins::SisoMargins<double> m = ase::margins::siso_margins(veh.ss, ds::gains_at<double>(q, v), 0, 1);
     if (m.status != Status::ok) return std::numeric_limits<double>::quiet_NaN();
     const int up = m.pm_upper_index, low = m.pm_lower_index;

@@ -563,7 +563,7 @@ TEST_CASE("exact rational models of 4 to 40 modes: every divergence and flutter 
     o.divergence_speeds = Eigen::Vector3d(17.3, 26.9, 41.7);
     const ase::models::RationalModel m = ase::models::rational_model(o);
     const auto sys = [&](const ase::FlightCondition& c) {
-      return Eigen::MatrixXd(ase::aeroelastic_plant(m.model.structure, m.approximation, c).ss.A);
+      return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(m.model.structure, m.approximation, c).ss.A);
     };
     fl::SweepCase sc;
     sc.velocities = Eigen::VectorXd::LinSpaced(10, 5.0, 50.0);

@@ -231,7 +231,7 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
   // 200 iterations, so it reports not_converged; the comparison uses the fit as it is
   REQUIRE((fit.status == ase::Status::ok || fit.status == ase::Status::not_converged));
   auto sys = [&](const ase::FlightCondition& fc) {
-    return Eigen::MatrixXd(ase::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);
+    return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);
   };
   fl::SweepCase c;
   c.velocities = Eigen::VectorXd::LinSpaced(8, 60.0, 200.0);

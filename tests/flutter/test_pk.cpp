@@ -197,7 +197,7 @@ TEST_CASE("pipeline: typical section, MS fit with 4 aero states, plant -> flutte
   REQUIRE(fit.status == ase::Status::ok);
   REQUIRE(fit.aero_states() <= 4);
   auto sys = [&](const ase::FlightCondition& fc) {
-    return Eigen::MatrixXd(ase::aeroelastic_plant(model.structure, fit.approximation, fc).ss.A);
+    return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(model.structure, fit.approximation, fc).ss.A);
   };
   fl::SweepCase c;
   c.velocities = Eigen::VectorXd::LinSpaced(6, 0.5, 3.0) * model.reference_speed;
@@ -239,7 +239,7 @@ TEST_CASE("pipeline: strip-theory Goland wing, state space vs its own p-k within
   c.density = p.density;
   c.semichord = m.semichord;
   auto sys = [&](const ase::FlightCondition& fc) {
-    return Eigen::MatrixXd(ase::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);
+    return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(m.structure, fit.approximation, fc).ss.A);
   };
   const fl::FlutterSweep ss = fl::flutter_sweep(sys, c);
   const fl::PkSweep pk_fit = fl::pk_sweep(m.structure, fitted, c);

@@ -323,7 +323,7 @@ TEST_CASE("response: output PSD curves for plots", "[gust]") {
   REQUIRE_THROWS_WITH(ase::gust::psd_curve(red.system, 1.0, 0.5, 10), ASE_CONTAINS("omega_max"));
 }
 
-// Section loads (7.22) on a plant assembled by ase::aeroelastic_plant (4.5), (7.4): the
+// Section loads (7.22) on a plant assembled by ase::statespace::aeroelastic_plant (4.5), (7.4): the
 // load rows times the harmonic state response must equal the frequency-domain load
 // -q [Q~_Lh(p) xi + Q~_LG(p) w_G / V] + omega^2 M_Lh xi with Q~(p) from the
 // approximation's own evaluation (an independent code path) and p = i omega b / V.
@@ -355,7 +355,7 @@ TEST_CASE("response: section loads (7.22) by summation of forces", "[gust]") {
   fc.density = 1.2;
   fc.semichord = 0.8;
   const double q = fc.dynamic_pressure(), V = fc.velocity, b = fc.semichord;
-  const auto plant = ase::aeroelastic_plant(st, ap, fc);
+  const auto plant = ase::statespace::aeroelastic_plant(st, ap, fc);
   const Eigen::Index nx = plant.ss.A.rows();
   REQUIRE(nx == 2 * nh + na);
   REQUIRE(plant.ss.B.cols() == 2);
@@ -414,7 +414,7 @@ TEST_CASE("response: typical section in Dryden turbulence", "[gust][integration]
   fc.density = md.density;
   fc.semichord = md.semichord;
   const double q = fc.dynamic_pressure(), V = fc.velocity, b = fc.semichord;
-  const auto plant = ase::aeroelastic_plant(md.structure, fr.approximation, fc);
+  const auto plant = ase::statespace::aeroelastic_plant(md.structure, fr.approximation, fc);
   const Eigen::Index nh = md.structure.Khh.rows(), nx = plant.ss.A.rows(), nl = fr.approximation.nl;
   REQUIRE(nh == 2);
   REQUIRE(nl == 2);

@@ -22,7 +22,7 @@ ase::gust::GustParams params(double lowpass = 200.0) {
   g.lowpass = lowpass;
   return g;
 }
-std::complex<double> ss_response(const ase::StateSpace<double, Eigen::Dynamic, 1, 2>& f, double w,
+std::complex<double> ss_response(const ase::statespace::StateSpace<double, Eigen::Dynamic, 1, 2>& f, double w,
                                  int row) {
   const Eigen::Index n = f.A.rows();
   const Eigen::MatrixXcd M = std::complex<double>(0, w) * Eigen::MatrixXcd::Identity(n, n) -

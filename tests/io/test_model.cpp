@@ -77,7 +77,7 @@ TEST_CASE("model: the reader returns library types (enums parsed once, in io)", 
   CHECK(m.sensors[0].kind == ase::SensorKind::acceleration);
   CHECK(m.typical_section->mu == 20.0);
   REQUIRE(m.control.size() == 1);
-  const ase::ControlElement& e = m.control[0];
+  const ase::statespace::ControlElement& e = m.control[0];
   CHECK(e.name == "lag.1");
   CHECK(e.inputs == std::vector<std::string>{"pitch", "plunge_rate", "pitch"});
   CHECK(e.B.cols() == 3);

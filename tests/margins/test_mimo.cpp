@@ -7,7 +7,7 @@
 #include "support/catch.hpp"
 #include "margins/support/random_loop.hpp"
 
-using ase::StateSpace;
+using ase::statespace::StateSpace;
 using ase::Status;
 namespace mg = ase::margins;
 using cd = std::complex<double>;

@@ -12,7 +12,7 @@
 #include "support/catch.hpp"
 #include "margins/support/random_loop.hpp"
 
-using ase::StateSpace;
+using ase::statespace::StateSpace;
 using ase::Status;
 namespace mg = ase::margins;
 
@@ -302,10 +302,10 @@ TEST_CASE("bad input and ill-posed loops") {
     for (const double sgn : {-1.0, 1.0}) {
       StateSpace<double> wn = v;
       wn.D(0, 0) = 1.0 + sgn * gap;
-      const bool kernel_ill = ase::closed_loop(wn.A, wn.B, wn.C, wn.D, scalar_gain(1.0)).status ==
+      const bool kernel_ill = ase::statespace::closed_loop(wn.A, wn.B, wn.C, wn.D, scalar_gain(1.0)).status ==
                               Status::ill_posed;
       INFO("d = 1 " << (sgn < 0 ? "- " : "+ ") << gap);
-      CHECK(kernel_ill == !ase::scalar_loop_well_posed(wn.D(0, 0)));
+      CHECK(kernel_ill == !ase::statespace::scalar_loop_well_posed(wn.D(0, 0)));
       CHECK(kernel_ill == (gap <= 2e-12));  // rho = gap / (2 +- gap)
       const auto ol1 = mg::open_loop(wn, scalar_gain(1.0), 0, 0);
       const auto m1 = mg::siso_margins(ol1);

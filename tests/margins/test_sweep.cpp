@@ -19,7 +19,7 @@
 #include "ase/statespace/plant.hpp"
 #include "support/catch.hpp"
 
-using ase::StateSpace;
+using ase::statespace::StateSpace;
 using ase::Status;
 namespace mg = ase::margins;
 
@@ -51,8 +51,8 @@ struct Section3 {
   }
   StateSpace<double> vehicle(double speed_ratio) const {
     const ase::FlightCondition fc{speed_ratio * model.reference_speed, model.density, model.semichord};
-    const auto plant = ase::aeroelastic_plant(model.structure, fit.approximation, fc, sensors);
-    const auto aug = ase::augmented_plant(plant, {actuator});
+    const auto plant = ase::statespace::aeroelastic_plant(model.structure, fit.approximation, fc, sensors);
+    const auto aug = ase::statespace::augmented_plant(plant, {actuator});
     StateSpace<double> v;
     v.A = aug.ss.A;
     v.B = aug.ss.B.leftCols(1);

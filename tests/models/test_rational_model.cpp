@@ -76,7 +76,7 @@ TEST_CASE("rational_model: aeroelastic_plant() of the approximation is the exact
     fc.velocity = V;
     fc.density = o.density;
     fc.semichord = o.semichord;
-    const auto plant = ase::aeroelastic_plant(s, m.approximation, fc);
+    const auto plant = ase::statespace::aeroelastic_plant(s, m.approximation, fc);
     const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(plant.ss.A, false).eigenvalues();
     REQUIRE(ev.size() == 2 * 8 + 2);
     const double q = 0.5 * o.density * V * V;

@@ -71,9 +71,9 @@ inline ase::rfa::Approximation<double> random_approximation(std::mt19937& g, Eig
 namespace ase_test_ss {
 
 /// Random stable system with n states, m inputs, p outputs and names prefix.
-inline ase::StateSpaceX<double> random_system(std::mt19937& g, Eigen::Index n, Eigen::Index m,
+inline ase::statespace::StateSpaceX<double> random_system(std::mt19937& g, Eigen::Index n, Eigen::Index m,
                                               Eigen::Index p, const std::string& prefix = "") {
-  ase::StateSpaceX<double> s;
+  ase::statespace::StateSpaceX<double> s;
   s.A = random_matrix(g, n, n) - 2.5 * Eigen::MatrixXd::Identity(n, n);
   s.B = random_matrix(g, n, m);
   s.C = random_matrix(g, p, n);

@@ -22,9 +22,9 @@ using cd = std::complex<double>;
 namespace {
 
 struct Rig {
-  ase::AugmentedPlant<double> plant;
-  ase::StateSpaceX<double> control;
-  std::vector<ase::Connection> fixed;
+  ase::statespace::AugmentedPlant<double> plant;
+  ase::statespace::StateSpaceX<double> control;
+  std::vector<ase::statespace::Connection> fixed;
   ase::modal::GeneralizedMatrices<double> st;
   ase::rfa::Approximation<double> ap;
   ase::FlightCondition fc{150.0, 1.1, 0.6};
@@ -40,9 +40,9 @@ Rig make_rig(bool with_gain_junction = false) {
   r.sensors = {{ase::SensorKind::acceleration, random_matrix(g, 1, 3), "nz"},
                {ase::SensorKind::displacement, random_matrix(g, 1, 3), "th"},
                {ase::SensorKind::velocity, random_matrix(g, 1, 3), "q"}};
-  r.plant = ase::augmented_plant(ase::aeroelastic_plant(r.st, r.ap, r.fc, r.sensors), r.acts);
-  ase::StateSpaceX<double> K = random_system(g, 2, 1, 2);
-  ase::ControlSystem cs;
+  r.plant = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(r.st, r.ap, r.fc, r.sensors), r.acts);
+  ase::statespace::StateSpaceX<double> K = random_system(g, 2, 1, 2);
+  ase::statespace::ControlSystem cs;
   cs.add_transfer_function("filt", {20.0}, {1.0, 20.0})
       .add_transfer_function("tabcmd", {1.0, 5.0}, {1.0, 9.0})
       .add_state_space("K", K)
@@ -54,8 +54,8 @@ Rig make_rig(bool with_gain_junction = false) {
 }
 
 // the plant without its gust inputs, for the generic connect() path
-ase::StateSpaceX<double> with_inputs(const ase::AugmentedPlant<double>& p, Eigen::Index n) {
-  ase::StateSpaceX<double> s;
+ase::statespace::StateSpaceX<double> with_inputs(const ase::statespace::AugmentedPlant<double>& p, Eigen::Index n) {
+  ase::statespace::StateSpaceX<double> s;
   s.A = p.ss.A;
   s.B = p.ss.B.leftCols(n);
   s.C = p.ss.C;
@@ -70,7 +70,7 @@ ase::StateSpaceX<double> with_inputs(const ase::AugmentedPlant<double>& p, Eigen
 TEST_CASE("closed_loop: gain-open vehicle equals the generic fixed-connection closure",
           "[closed_loop]") {
   const Rig r = make_rig();
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
   REQUIRE(v.inputs() == 1);
   REQUIRE(v.outputs() == 3);
   CHECK(v.ss.input_names[0] == "tabcmd.u");
@@ -79,8 +79,8 @@ TEST_CASE("closed_loop: gain-open vehicle equals the generic fixed-connection cl
   CHECK(v.input_index("tabcmd.u") == 0);
   CHECK(v.output_index("K.y1") == 2);
   // independent path: append everything (gust inputs included) and close with (4.25)
-  const auto all = ase::append(with_inputs(r.plant, r.plant.ss.inputs()), r.control);
-  const auto ref = ase::connect(all, r.fixed);
+  const auto all = ase::statespace::append(with_inputs(r.plant, r.plant.ss.inputs()), r.control);
+  const auto ref = ase::statespace::connect(all, r.fixed);
   // ref inputs: [wG, wG_dot, tabcmd.u]; outputs [nz, th, K.y1]
   REQUIRE(ref.inputs() == 3);
   REQUIRE(ref.input_names[2] == "tabcmd.u");
@@ -97,22 +97,22 @@ TEST_CASE("closed_loop: A_v + B_v G (I - D_v G)^-1 C_v equals closing G as a jun
           "eigenvalues are zeros of det(I - G P(s))",
           "[closed_loop]") {
   const Rig r = make_rig();
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
   Eigen::MatrixXd G = v.zero_gain();
   G(0, v.output_index("nz")) = 0.02;
   G(0, v.output_index("K.y1")) = -0.7;
-  const auto cl = ase::closed_loop(v, G);
+  const auto cl = ase::statespace::closed_loop(v, G);
   REQUIRE(cl.status == ase::Status::ok);
   // G as a zero-order element closing u_v = G y_v (positive feedback)
-  ase::StateSpaceX<double> gj;
+  ase::statespace::StateSpaceX<double> gj;
   gj.A.resize(0, 0);
   gj.B.resize(0, 3);
   gj.C.resize(1, 0);
   gj.D = G;
   gj.input_names = {"g.u0", "g.u1", "g.u2"};
   gj.output_names = {"g.y"};
-  ase::StateSpaceX<double> vs = v.ss;
-  const auto loop = ase::connect(ase::append(vs, gj), std::vector<ase::Connection>{
+  ase::statespace::StateSpaceX<double> vs = v.ss;
+  const auto loop = ase::statespace::connect(ase::statespace::append(vs, gj), std::vector<ase::statespace::Connection>{
                                                           {"nz", "g.u0"},
                                                           {"th", "g.u1"},
                                                           {"K.y1", "g.u2"},
@@ -123,7 +123,7 @@ TEST_CASE("closed_loop: A_v + B_v G (I - D_v G)^-1 C_v equals closing G as a jun
   double worst = 0.0;
   for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) {
     const cd lam = es.eigenvalues()(k);
-    const Eigen::MatrixXcd P = ase::transfer_matrix(v.ss, lam);
+    const Eigen::MatrixXcd P = ase::statespace::transfer_matrix(v.ss, lam);
     const Eigen::MatrixXcd M = Eigen::MatrixXcd::Identity(1, 1) - G.cast<cd>() * P;
     worst = std::max(worst, std::abs(M(0, 0)) / std::max(1.0, (G.cast<cd>() * P).cwiseAbs().maxCoeff()));
   }
@@ -137,7 +137,7 @@ TEST_CASE("closed_loop: A_v + B_v G (I - D_v G)^-1 C_v equals closing G as a jun
     cd ratio = GD.determinant();
     for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
       ratio *= (s - es.eigenvalues()(k)) / (s - eo.eigenvalues()(k));
-    const cd lhs = (Eigen::MatrixXcd::Identity(1, 1) - G.cast<cd>() * ase::transfer_matrix(v.ss, s))
+    const cd lhs = (Eigen::MatrixXcd::Identity(1, 1) - G.cast<cd>() * ase::statespace::transfer_matrix(v.ss, s))
                        .determinant();
     worst_ratio = std::max(worst_ratio, std::abs(lhs - ratio) / std::abs(lhs));
   }
@@ -145,28 +145,28 @@ TEST_CASE("closed_loop: A_v + B_v G (I - D_v G)^-1 C_v equals closing G as a jun
   CHECK(worst_ratio < 1e-9);
   // the open-loop eigenvalues are not (sanity: the gain changes the spectrum)
   const cd lam0 = eo.eigenvalues()(0);
-  const Eigen::MatrixXcd P0 = ase::transfer_matrix(v.ss, lam0 + cd(1e-3, 0));
+  const Eigen::MatrixXcd P0 = ase::statespace::transfer_matrix(v.ss, lam0 + cd(1e-3, 0));
   CHECK(std::abs(1.0 - (G.cast<cd>() * P0)(0, 0)) > 1e-3);
 }
 
 TEST_CASE("closed_loop: gust input of the closed loop (7.9)", "[closed_loop]") {
   const Rig r = make_rig();
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
   Eigen::MatrixXd G = v.zero_gain();
   G(0, 0) = 0.03;
   G(0, 1) = 0.5;
-  const auto cl = ase::closed_loop(v, G);
+  const auto cl = ase::statespace::closed_loop(v, G);
   // B̄_vw by the closure of the full system with the gust inputs left open
-  const auto all = ase::append(with_inputs(r.plant, r.plant.ss.inputs()), r.control);
-  const auto veh = ase::connect(all, r.fixed);  // inputs [wG wG_dot tabcmd.u]
-  ase::StateSpaceX<double> gj;
+  const auto all = ase::statespace::append(with_inputs(r.plant, r.plant.ss.inputs()), r.control);
+  const auto veh = ase::statespace::connect(all, r.fixed);  // inputs [wG wG_dot tabcmd.u]
+  ase::statespace::StateSpaceX<double> gj;
   gj.A.resize(0, 0);
   gj.B.resize(0, 3);
   gj.C.resize(1, 0);
   gj.D = G;
   gj.input_names = {"g.u0", "g.u1", "g.u2"};
   gj.output_names = {"g.y"};
-  const auto loop = ase::connect(ase::append(veh, gj), std::vector<ase::Connection>{
+  const auto loop = ase::statespace::connect(ase::statespace::append(veh, gj), std::vector<ase::statespace::Connection>{
       {"nz", "g.u0"}, {"th", "g.u1"}, {"K.y1", "g.u2"}, {"g.y", "tabcmd.u"}});
   REQUIRE(loop.inputs() == 2);
   CHECK((cl.Bw - loop.B).cwiseAbs().maxCoeff() <= 1e-13 * loop.B.cwiseAbs().maxCoeff());
@@ -174,13 +174,13 @@ TEST_CASE("closed_loop: gust input of the closed loop (7.9)", "[closed_loop]") {
 
 TEST_CASE("closed_loop: a design change rebuilds only the plant blocks", "[closed_loop]") {
   Rig r = make_rig();
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
   auto st2 = r.st;
   st2.Khh *= 1.3;
   st2.Mhh(0, 0) += 0.2;
-  const auto p2 = ase::augmented_plant(ase::aeroelastic_plant(st2, r.ap, r.fc, r.sensors), r.acts);
-  const auto v2 = ase::update_plant(v, p2);
-  const auto fresh = ase::gain_open_vehicle(p2, r.control, r.fixed);
+  const auto p2 = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(st2, r.ap, r.fc, r.sensors), r.acts);
+  const auto v2 = ase::statespace::update_plant(v, p2);
+  const auto fresh = ase::statespace::gain_open_vehicle(p2, r.control, r.fixed);
   CHECK((v2.ss.A - fresh.ss.A).cwiseAbs().maxCoeff() == 0.0);
   CHECK((v2.ss.C - fresh.ss.C).cwiseAbs().maxCoeff() == 0.0);
   CHECK((v2.Bw - fresh.Bw).cwiseAbs().maxCoeff() == 0.0);
@@ -192,14 +192,14 @@ TEST_CASE("closed_loop: a design change rebuilds only the plant blocks", "[close
 
 TEST_CASE("closed_loop: ill-posed gain loop is a status, not an exception", "[closed_loop]") {
   const Rig r = make_rig(true);
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
   Eigen::MatrixXd G = v.zero_gain();
   G(v.input_index("gain.u"), v.output_index("gain.y")) = 0.5;  // 1 - 2 * 0.5 = 0
-  const auto cl = ase::closed_loop(v, G);
+  const auto cl = ase::statespace::closed_loop(v, G);
   CHECK(cl.status == ase::Status::ill_posed);
   CHECK(cl.A.size() == 0);
   G(v.input_index("gain.u"), v.output_index("gain.y")) = 0.25;
-  const auto ok = ase::closed_loop(v, G);
+  const auto ok = ase::statespace::closed_loop(v, G);
   CHECK(ok.status == ase::Status::ok);
   CHECK_THAT(ok.rcond, WithinAbs(0.5, 0.5));
 }
@@ -207,26 +207,26 @@ TEST_CASE("closed_loop: ill-posed gain loop is a status, not an exception", "[cl
 TEST_CASE("closed_loop: bad vehicle connections are rejected naming the connection",
           "[closed_loop][errors]") {
   const Rig r = make_rig();
-  using C = std::vector<ase::Connection>;
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, C{{"nz", "flap"}}),
+  using C = std::vector<ase::statespace::Connection>;
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(r.plant, r.control, C{{"nz", "flap"}}),
                       ASE_CONTAINS("connection #0 ('nz' -> 'flap'): plant-to-plant"));
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "tabcmd.u"}}),
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "tabcmd.u"}}),
                       ASE_CONTAINS("control-to-control"));
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, C{{"zz", "flap"}}),
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(r.plant, r.control, C{{"zz", "flap"}}),
                       ASE_CONTAINS("no plant sensor or control output named 'zz'"));
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "wG[0]"}}),
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "wG[0]"}}),
                       ASE_CONTAINS("'wG[0]' is a gust input"));
   REQUIRE_THROWS_WITH(
-      ase::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "flap"}, {"K.y1", "flap"}}),
+      ase::statespace::gain_open_vehicle(r.plant, r.control, C{{"K.y0", "flap"}, {"K.y1", "flap"}}),
       ASE_CONTAINS("connection #1 ('K.y1' -> 'flap'): actuator input 'flap' already appears in "
                    "connection #0"));
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed);
-  REQUIRE_THROWS_WITH(ase::closed_loop(v, Eigen::MatrixXd::Zero(2, 2)),
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);
+  REQUIRE_THROWS_WITH(ase::statespace::closed_loop(v, Eigen::MatrixXd::Zero(2, 2)),
                       ASE_CONTAINS("argument 'Gv' must be 1 x 3; found 2 x 2"));
   REQUIRE_THROWS_WITH(v.input_index("nope"), ASE_CONTAINS("found 'nope'"));
 }
 
-// ---- the closed-loop kernel ase::closed_loop(A, B, C, D, G) ----
+// ---- the closed-loop kernel ase::statespace::closed_loop(A, B, C, D, G) ----
 
 namespace test_closed_loop {
 
@@ -267,7 +267,7 @@ double kernel_vs_loop_formula(std::mt19937& g) {
   A -= MatS<S>::Identity(n, n) * S(2.5);
   const MatS<S> B = rnd<S>(g, n, nu), C = rnd<S>(g, ny, n), D = rnd<S>(g, ny, nu, 0.5),
                 G = rnd<S>(g, nu, ny, 0.4);
-  const auto cl = ase::closed_loop(A, B, C, D, G);
+  const auto cl = ase::statespace::closed_loop(A, B, C, D, G);
   REQUIRE(cl.status == ase::Status::ok);
   REQUIRE(cl.message.empty());
   double worst = 0.0;
@@ -311,7 +311,7 @@ double plant_controller_vs_loop_formula(std::mt19937& g) {
   D.bottomRightCorner(m, m) = Dk;
   G.topRightCorner(m, m).setIdentity();    // u_p = y_c
   G.bottomLeftCorner(m, m).setIdentity();  // u_c = y_p
-  const auto cl = ase::closed_loop(A, B, C, D, G);
+  const auto cl = ase::statespace::closed_loop(A, B, C, D, G);
   REQUIRE(cl.status == ase::Status::ok);
   double worst = 0.0;
   for (cd s : {cd(0.5, 1.0), cd(-0.2, 6.0), cd(1.0, -25.0)}) {
@@ -374,7 +374,7 @@ TEST_CASE("closed_loop kernel: derivative in A, B, C, D and G, analytic vs dual 
                             M(G0.cast<S>() + G1.cast<S>() * p(4))};
   };
   const auto m0 = mats(p0);
-  const auto cl = ase::closed_loop(m0[0], m0[1], m0[2], m0[3], m0[4]);
+  const auto cl = ase::statespace::closed_loop(m0[0], m0[1], m0[2], m0[3], m0[4]);
   REQUIRE(cl.status == ase::Status::ok);
   const Eigen::MatrixXd Z;  // empty: zero derivative
   const std::array<std::array<Eigen::MatrixXd, 5>, 5> dirs{{{A1, Z, Z, D1, Z},
@@ -386,18 +386,18 @@ TEST_CASE("closed_loop kernel: derivative in A, B, C, D and G, analytic vs dual 
   for (int i = 0; i < 5; ++i) {
     const auto& d = dirs[size_t(i)];
     const Eigen::MatrixXd dA = d[0].size() ? d[0] : Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n));
-    const Eigen::MatrixXd dAbar = ase::closed_loop_matrix_derivative(cl, dA, d[1], d[2], d[3], d[4]);
-    const Eigen::MatrixXd dK = ase::closed_loop_gain_factor_derivative(cl, d[3], d[4]);
+    const Eigen::MatrixXd dAbar = ase::statespace::closed_loop_matrix_derivative(cl, dA, d[1], d[2], d[3], d[4]);
+    const Eigen::MatrixXd dK = ase::statespace::closed_loop_gain_factor_derivative(cl, d[3], d[4]);
     JA.col(i) = Eigen::Map<const Eigen::VectorXd>(dAbar.data(), dAbar.size());
     JK.col(i) = Eigen::Map<const Eigen::VectorXd>(dK.data(), dK.size());
   }
   const auto fA = [&](const auto& p) {
     const auto m = mats(p);
-    return ase::closed_loop(m[0], m[1], m[2], m[3], m[4]).A;
+    return ase::statespace::closed_loop(m[0], m[1], m[2], m[3], m[4]).A;
   };
   const auto fK = [&](const auto& p) {
     const auto m = mats(p);
-    return ase::closed_loop(m[0], m[1], m[2], m[3], m[4]).K;
+    return ase::statespace::closed_loop(m[0], m[1], m[2], m[3], m[4]).K;
   };
   const auto ca = ase::testing::check_derivatives(fA, p0, JA);
   INFO("closed-loop matrix:\n" << ca.report);
@@ -408,8 +408,8 @@ TEST_CASE("closed_loop kernel: derivative in A, B, C, D and G, analytic vs dual 
   // the gain derivative of chapter 6 is the same thing with dG = e_i e_j^T
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nu, ny);
   E(1, 2) = 1.0;
-  CHECK((ase::closed_loop_gain_derivative(cl, 1, 2) -
-         ase::closed_loop_matrix_derivative(cl, Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n)), Z, Z, Z, E))
+  CHECK((ase::statespace::closed_loop_gain_derivative(cl, 1, 2) -
+         ase::statespace::closed_loop_matrix_derivative(cl, Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n)), Z, Z, Z, E))
             .cwiseAbs()
             .maxCoeff() < 1e-14);
 }
@@ -424,7 +424,7 @@ TEST_CASE("closed_loop kernel: D G = I (unit feed-through, gain 1) is ill_posed,
   auto check_ill = [](const auto& cl) {
     CHECK(cl.status == ase::Status::ill_posed);
     CHECK_FALSE(cl.ok());
-    CHECK(cl.rcond <= ase::closed_loop_rcond_tol);
+    CHECK(cl.rcond <= ase::statespace::closed_loop_rcond_tol);
     CHECK(cl.A.size() == 0);
     CHECK(cl.Bt.size() == 0);
     CHECK(cl.Ct.size() == 0);
@@ -433,34 +433,34 @@ TEST_CASE("closed_loop kernel: D G = I (unit feed-through, gain 1) is ill_posed,
     CHECK(cl.BGL.size() == 0);
     CHECK_THAT(cl.message, ASE_CONTAINS("ill posed"));
   };
-  check_ill(ase::closed_loop(A, B, C, D, G));
-  check_ill(ase::closed_loop(A, B, C, D, Eigen::MatrixXcd(G.cast<cd>())));  // complex gain
+  check_ill(ase::statespace::closed_loop(A, B, C, D, G));
+  check_ill(ase::statespace::closed_loop(A, B, C, D, Eigen::MatrixXcd(G.cast<cd>())));  // complex gain
   using Dl = ase::dual<double, 1>;
   Eigen::Matrix<Dl, -1, -1> Dd = D.cast<Dl>();
   Dd(0, 0).derivatives()(0) = 3.0;  // the derivative part does not make it regular
-  check_ill(ase::closed_loop(Eigen::Matrix<Dl, -1, -1>(A.cast<Dl>()), Eigen::Matrix<Dl, -1, -1>(B.cast<Dl>()),
+  check_ill(ase::statespace::closed_loop(Eigen::Matrix<Dl, -1, -1>(A.cast<Dl>()), Eigen::Matrix<Dl, -1, -1>(B.cast<Dl>()),
                              Eigen::Matrix<Dl, -1, -1>(C.cast<Dl>()), Dd, G));
   // two loops, D G singular but not zero: the rank-one defect is found
   const Eigen::MatrixXd B2 = rnd<double>(g, 3, 2), C2 = rnd<double>(g, 2, 3);
   Eigen::MatrixXd D2(2, 2), G2(2, 2);
   D2 << 2.0, 1.0, 0.0, 0.0;
   G2 << 0.5, 0.0, 0.0, 0.3;  // D G = [1 0.3; 0 0]: I - D G has a zero column
-  check_ill(ase::closed_loop(A, B2, C2, D2, G2));
+  check_ill(ase::statespace::closed_loop(A, B2, C2, D2, G2));
   // near the threshold: rcond ~ 1e-14 is ill posed, ~ 1e-6 is not
-  check_ill(ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-14)));
-  const auto ok = ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-6));
+  check_ill(ase::statespace::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-14)));
+  const auto ok = ase::statespace::closed_loop(A, B, C, D, Eigen::MatrixXd::Constant(1, 1, 1.0 - 1e-6));
   CHECK(ok.status == ase::Status::ok);
   CHECK(ok.A.rows() == 3);
   // derivatives of an ill-posed loop are refused
-  REQUIRE_THROWS_WITH(ase::closed_loop_matrix_derivative(ase::closed_loop(A, B, C, D, G), A, B, C, D, G),
+  REQUIRE_THROWS_WITH(ase::statespace::closed_loop_matrix_derivative(ase::statespace::closed_loop(A, B, C, D, G), A, B, C, D, G),
                       ASE_CONTAINS("must be well posed; found status ill_posed"));
   // an empty loop (no gains) is the open loop, well posed
-  const auto none = ase::closed_loop(A, Eigen::MatrixXd(3, 0), Eigen::MatrixXd(0, 3), Eigen::MatrixXd(0, 0),
+  const auto none = ase::statespace::closed_loop(A, Eigen::MatrixXd(3, 0), Eigen::MatrixXd(0, 3), Eigen::MatrixXd(0, 0),
                                      Eigen::MatrixXd(0, 0));
   CHECK(none.status == ase::Status::ok);
   CHECK((none.A - A).cwiseAbs().maxCoeff() == 0.0);
-  REQUIRE_THROWS_WITH(ase::closed_loop(A, B, C, D, Eigen::MatrixXd::Ones(2, 1)),
-                      ASE_CONTAINS("ase::closed_loop: argument 'G' must be 1 x 1; found 2 x 1"));
+  REQUIRE_THROWS_WITH(ase::statespace::closed_loop(A, B, C, D, Eigen::MatrixXd::Ones(2, 1)),
+                      ASE_CONTAINS("ase::statespace::closed_loop: argument 'G' must be 1 x 1; found 2 x 1"));
 }
 
 // ---- output selection and the plant without actuators ----
@@ -469,10 +469,10 @@ TEST_CASE("gain_open_vehicle: VehicleOptions::outputs selects rows of (4.28); un
           "names are refused",
           "[closed_loop]") {
   const Rig r = make_rig();
-  const auto all = ase::gain_open_vehicle(r.plant, r.control, r.fixed);  // outputs nz, th, K.y1
-  ase::VehicleOptions o;
+  const auto all = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed);  // outputs nz, th, K.y1
+  ase::statespace::VehicleOptions o;
   o.outputs = std::vector<std::string>{"K.y1", "nz"};
-  const auto v = ase::gain_open_vehicle(r.plant, r.control, r.fixed, o);
+  const auto v = ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed, o);
   REQUIRE(v.ss.output_names == std::vector<std::string>{"nz", "K.y1"});
   CHECK(v.ss.A == all.ss.A);
   CHECK(v.ss.B == all.ss.B);
@@ -484,9 +484,9 @@ TEST_CASE("gain_open_vehicle: VehicleOptions::outputs selects rows of (4.28); un
     CHECK(v.Cw.row(k) == all.Cw.row(row));
   }
   o.outputs = std::vector<std::string>{};  // none: no gain-loop output
-  CHECK(ase::gain_open_vehicle(r.plant, r.control, r.fixed, o).outputs() == 0);
+  CHECK(ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed, o).outputs() == 0);
   o.outputs = std::vector<std::string>{"nz", "q"};  // q drives filt.u
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(r.plant, r.control, r.fixed, o),
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(r.plant, r.control, r.fixed, o),
                       ASE_CONTAINS("argument 'options.outputs[1]' must name a plant sensor or control output not "
                                    "in a fixed connection; found 'q'"));
 }
@@ -502,31 +502,31 @@ TEST_CASE("gain_open_vehicle on an aeroelastic plant without actuators: equals t
   const std::vector<ase::Sensor> sensors{{ase::SensorKind::acceleration, random_matrix(g, 1, 3), "nz"},
                                          {ase::SensorKind::displacement, random_matrix(g, 1, 3), "th"},
                                          {ase::SensorKind::velocity, random_matrix(g, 1, 3), "q"}};
-  ase::ControlSystem cs;
+  ase::statespace::ControlSystem cs;
   cs.add_transfer_function("filt", {20.0, 3.0}, {1.0, 20.0})  // feed-through: nz's D reaches y_v
       .add_junction("split", Eigen::Vector2d(1.0, 1.0))
       .add_transfer_function("lag", {4.0}, {1.0, 4.0})
       .connect("split.y0", "filt.u")
       .connect("split.y1", "lag.u");
-  const ase::StateSpaceX<double> control = cs.assemble();
-  const std::vector<ase::Connection> fixed{{"nz", "split.u"}};
+  const ase::statespace::StateSpaceX<double> control = cs.assemble();
+  const std::vector<ase::statespace::Connection> fixed{{"nz", "split.u"}};
   auto vehicle = [&](const ase::modal::GeneralizedMatrices<double>& s) {
-    return ase::gain_open_vehicle(ase::aeroelastic_plant(s, ap, fc, sensors), control, fixed);
+    return ase::statespace::gain_open_vehicle(ase::statespace::aeroelastic_plant(s, ap, fc, sensors), control, fixed);
   };
-  const ase::AeroelasticPlant<double> ae = ase::aeroelastic_plant(st, ap, fc, sensors);
+  const ase::statespace::AeroelasticPlant<double> ae = ase::statespace::aeroelastic_plant(st, ap, fc, sensors);
   const auto v = vehicle(st);
   REQUIRE(v.inputs() == 6);  // [delta; delta'; delta''] of 2 surfaces
   REQUIRE(v.nu_ae == 6);
   REQUIRE(v.ss.output_names == std::vector<std::string>{"th", "q", "filt.y", "lag.y"});
   // independent path: append everything and close with (4.25)
-  ase::StateSpaceX<double> P;
+  ase::statespace::StateSpaceX<double> P;
   P.A = ae.ss.A;
   P.B = ae.ss.B;
   P.C = ae.ss.C;
   P.D = ae.ss.D;
   P.input_names = ae.ss.input_names;
   P.output_names = ae.ss.output_names;
-  const auto ref = ase::connect(ase::append(P, control), fixed);
+  const auto ref = ase::statespace::connect(ase::statespace::append(P, control), fixed);
   REQUIRE(ref.inputs() == 8);
   const double sa = ref.A.cwiseAbs().maxCoeff(), sc = ref.C.cwiseAbs().maxCoeff();
   CHECK((v.ss.A - ref.A).cwiseAbs().maxCoeff() <= 1e-13 * sa);
@@ -539,8 +539,8 @@ TEST_CASE("gain_open_vehicle on an aeroelastic plant without actuators: equals t
   CHECK(v.gust_input_names.size() == 2);
   // derivative: dK (linear) and dM (through M-bar^-1)
   const Eigen::MatrixXd dK = random_matrix(g, 3, 3) * 0.3, dM = random_matrix(g, 3, 3) * 0.02;
-  const Eigen::MatrixXd dAp2 = ase::plant_derivative(ae, dK, dM, Eigen::MatrixXd(), Eigen::MatrixXd());
-  const auto dv = ase::vehicle_derivative(v, dAp2);
+  const Eigen::MatrixXd dAp2 = ase::statespace::plant_derivative(ae, dK, dM, Eigen::MatrixXd(), Eigen::MatrixXd());
+  const auto dv = ase::statespace::vehicle_derivative(v, dAp2);
   const double h = 1e-5;
   ase::modal::GeneralizedMatrices<double> sp = st, sm = st;
   sp.Khh += h * dK;
@@ -562,9 +562,9 @@ TEST_CASE("gain_open_vehicle on an aeroelastic plant without actuators: equals t
   CHECK(dv.dB.cwiseAbs().maxCoeff() > 1e-6);
   CHECK(dv.dD.cwiseAbs().maxCoeff() > 1e-6);
   // the closed-loop derivative (4.34) assumes dB_v = dD_v = 0: refused, naming why
-  const auto cl = ase::closed_loop(v, v.zero_gain());
-  REQUIRE_THROWS_WITH(ase::closed_loop_derivative(cl, dv), ASE_CONTAINS("argument 'dv' must have"));
+  const auto cl = ase::statespace::closed_loop(v, v.zero_gain());
+  REQUIRE_THROWS_WITH(ase::statespace::closed_loop_derivative(cl, dv), ASE_CONTAINS("argument 'dv' must have"));
   // a control output cannot drive a plant input of a plant without actuators
-  const std::vector<ase::Connection> bad{{"nz", "split.u"}, {"lag.y", ae.ss.input_names[0]}};
-  REQUIRE_THROWS_WITH(ase::gain_open_vehicle(ae, control, bad), ASE_CONTAINS("connection #1"));
+  const std::vector<ase::statespace::Connection> bad{{"nz", "split.u"}, {"lag.y", ae.ss.input_names[0]}};
+  REQUIRE_THROWS_WITH(ase::statespace::gain_open_vehicle(ae, control, bad), ASE_CONTAINS("connection #1"));
 }

@@ -24,8 +24,8 @@ struct DesignRig {
   ase::FlightCondition fc{140.0, 1.0, 0.7};
   std::vector<ase::Sensor> sensors;
   std::vector<ase::Actuator> acts{{60.0, 1500.0, 20000.0, "flap"}, {80.0, 2500.0, 40000.0, "tab"}};
-  ase::StateSpaceX<double> control;
-  std::vector<ase::Connection> fixed;
+  ase::statespace::StateSpaceX<double> control;
+  std::vector<ase::statespace::Connection> fixed;
   Eigen::MatrixXd G;
   Eigen::VectorXd v0 = (Eigen::VectorXd(3) << 0.1, -0.2, 0.3).finished();
 
@@ -51,7 +51,7 @@ struct DesignRig {
     sensors = {{ase::SensorKind::acceleration, random_matrix(g, 1, nh), "nz"},
                {ase::SensorKind::acceleration, random_matrix(g, 1, nh), "az"},
                {ase::SensorKind::displacement, random_matrix(g, 1, nh), "th"}};
-    ase::ControlSystem cs;
+    ase::statespace::ControlSystem cs;
     cs.add_transfer_function("filt", {1.0, 30.0}, {1.0, 20.0})  // biproper: D_c22 != 0
         .add_transfer_function("tabcmd", {1.0, 5.0}, {1.0, 9.0})
         .add_state_space("K", random_system(g, 2, 1, 2))
@@ -75,11 +75,11 @@ struct DesignRig {
   }
   template <class T>
   auto plant(const Eigen::Matrix<T, Eigen::Dynamic, 1>& v) const {
-    return ase::augmented_plant(ase::aeroelastic_plant(structure(v), ap, fc, sensors), acts);
+    return ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(structure(v), ap, fc, sensors), acts);
   }
   template <class T>
-  ase::Vehicle<T> vehicle(const Eigen::Matrix<T, Eigen::Dynamic, 1>& v) const {
-    return ase::gain_open_vehicle(plant(v), control, fixed);
+  ase::statespace::Vehicle<T> vehicle(const Eigen::Matrix<T, Eigen::Dynamic, 1>& v) const {
+    return ase::statespace::gain_open_vehicle(plant(v), control, fixed);
   }
 };
 
@@ -102,12 +102,12 @@ TEST_CASE("derivatives: dA_p^(2)/dv (4.36) three ways", "[derivatives]") {
   const DesignRig r;
   const auto p0 = r.plant(r.v0);
   std::vector<Eigen::MatrixXd> an;
-  for (int i = 0; i < 3; ++i) an.push_back(ase::plant_derivative(p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
+  for (int i = 0; i < 3; ++i) an.push_back(ase::statespace::plant_derivative(p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
   require_ok([&](const auto& v) { return r.plant(v).ae.Ap2; }, r.v0, an, "dAp2");
   // the augmented-plant matrices: only rows nh..2nh-1 of A_p change
   std::vector<Eigen::MatrixXd> anA, anC;
   for (int i = 0; i < 3; ++i) {
-    const auto d = ase::augmented_plant_derivative(p0, an[std::size_t(i)]);
+    const auto d = ase::statespace::augmented_plant_derivative(p0, an[std::size_t(i)]);
     CHECK(d.dA.topRows(3).isZero(0.0));
     CHECK(d.dA.bottomRows(d.dA.rows() - 6).isZero(0.0));
     CHECK(d.dC.row(2).isZero(0.0));  // displacement sensor
@@ -121,14 +121,14 @@ TEST_CASE("derivatives: dA_p^(2)/dv (4.36) three ways", "[derivatives]") {
 TEST_CASE("derivatives: dA_v, dC_v (4.38), dB_vw and dĀ_v (4.34) three ways", "[derivatives]") {
   const DesignRig r;
   const auto p0 = r.plant(r.v0);
-  const auto v0 = ase::gain_open_vehicle(p0, r.control, r.fixed);
-  const auto cl0 = ase::closed_loop(v0, r.G);
+  const auto v0 = ase::statespace::gain_open_vehicle(p0, r.control, r.fixed);
+  const auto cl0 = ase::statespace::closed_loop(v0, r.G);
   REQUIRE(cl0.status == ase::Status::ok);
   std::vector<Eigen::MatrixXd> dA, dC, dBw, dAbar, dBbar;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::MatrixXd dAp2 = ase::plant_derivative(p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]);
-    const auto dv = ase::vehicle_derivative(v0, dAp2);
-    const auto dcl = ase::closed_loop_derivative(cl0, dv);
+    const Eigen::MatrixXd dAp2 = ase::statespace::plant_derivative(p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]);
+    const auto dv = ase::statespace::vehicle_derivative(v0, dAp2);
+    const auto dcl = ase::statespace::closed_loop_derivative(cl0, dv);
     dA.push_back(dv.dA);
     dC.push_back(dv.dC);
     dBw.push_back(dv.dBw);
@@ -138,9 +138,9 @@ TEST_CASE("derivatives: dA_v, dC_v (4.38), dB_vw and dĀ_v (4.34) three ways", "
   require_ok([&](const auto& v) { return r.vehicle(v).ss.A; }, r.v0, dA, "dA_v");
   require_ok([&](const auto& v) { return r.vehicle(v).ss.C; }, r.v0, dC, "dC_v");
   require_ok([&](const auto& v) { return r.vehicle(v).Bw; }, r.v0, dBw, "dB_vw");
-  require_ok([&](const auto& v) { return ase::closed_loop(r.vehicle(v), r.G).A; }, r.v0, dAbar,
+  require_ok([&](const auto& v) { return ase::statespace::closed_loop(r.vehicle(v), r.G).A; }, r.v0, dAbar,
              "dAbar_v");
-  require_ok([&](const auto& v) { return ase::closed_loop(r.vehicle(v), r.G).Bw; }, r.v0, dBbar,
+  require_ok([&](const auto& v) { return ase::statespace::closed_loop(r.vehicle(v), r.G).Bw; }, r.v0, dBbar,
              "dBbar_vw");
 }
 
@@ -149,19 +149,19 @@ TEST_CASE("derivatives: dĀ_v/dG_ij three ways", "[derivatives]") {
   const auto v0 = r.vehicle(Eigen::VectorXd(r.v0));
   Eigen::VectorXd g0(3);
   g0 << r.G(0, 0), r.G(0, 1), r.G(0, 2);
-  const auto cl0 = ase::closed_loop(v0, r.G);
+  const auto cl0 = ase::statespace::closed_loop(v0, r.G);
   std::vector<Eigen::MatrixXd> an;
-  for (Eigen::Index j = 0; j < 3; ++j) an.push_back(ase::closed_loop_gain_derivative(cl0, 0, j));
-  const ase::Vehicle<double>& vd = v0;
-  const ase::Vehicle<ase::dual<double>> vdual = r.vehicle(Eigen::Matrix<ase::dual<double>, -1, 1>(r.v0.cast<ase::dual<double>>()));
+  for (Eigen::Index j = 0; j < 3; ++j) an.push_back(ase::statespace::closed_loop_gain_derivative(cl0, 0, j));
+  const ase::statespace::Vehicle<double>& vd = v0;
+  const ase::statespace::Vehicle<ase::dual<double>> vdual = r.vehicle(Eigen::Matrix<ase::dual<double>, -1, 1>(r.v0.cast<ase::dual<double>>()));
   auto f = [&](const auto& g) {
     using T = typename std::decay_t<decltype(g)>::Scalar;
     Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> G(1, 3);
     G << g(0), g(1), g(2);
     if constexpr (std::is_same_v<T, double>)
-      return Eigen::MatrixXd(ase::closed_loop(vd, G).A);
+      return Eigen::MatrixXd(ase::statespace::closed_loop(vd, G).A);
     else
-      return Eigen::Matrix<T, -1, -1>(ase::closed_loop(vdual, G).A);
+      return Eigen::Matrix<T, -1, -1>(ase::statespace::closed_loop(vdual, G).A);
   };
   require_ok(f, g0, an, "dAbar/dG");
 }
@@ -172,19 +172,19 @@ TEST_CASE("derivatives: dA_v dB_v dC_v dD_v of a vehicle on a plant without actu
   // surface motions [delta; delta'; delta''], whose B and D columns depend on the structure
   // (Mhc enters them); a biproper filter reads the accelerometer, so D_c12 D_p21 != 0
   const DesignRig r;
-  ase::ControlSystem cs;
+  ase::statespace::ControlSystem cs;
   cs.add_transfer_function("filt", {20.0, 3.0}, {1.0, 20.0});
-  const ase::StateSpaceX<double> control = cs.assemble();
-  const std::vector<ase::Connection> fixed{{"nz", "filt.u"}};
+  const ase::statespace::StateSpaceX<double> control = cs.assemble();
+  const std::vector<ase::statespace::Connection> fixed{{"nz", "filt.u"}};
   const auto vehicle = [&](const auto& v) {
-    return ase::gain_open_vehicle(ase::aeroelastic_plant(r.structure(v), r.ap, r.fc, r.sensors), control, fixed);
+    return ase::statespace::gain_open_vehicle(ase::statespace::aeroelastic_plant(r.structure(v), r.ap, r.fc, r.sensors), control, fixed);
   };
-  const auto ae0 = ase::aeroelastic_plant(r.structure(r.v0), r.ap, r.fc, r.sensors);
+  const auto ae0 = ase::statespace::aeroelastic_plant(r.structure(r.v0), r.ap, r.fc, r.sensors);
   const auto v0 = vehicle(r.v0);
   REQUIRE(v0.nu_ae == 6);
   std::vector<Eigen::MatrixXd> dA, dB, dC, dD;
   for (int i = 0; i < 3; ++i) {
-    const auto dv = ase::vehicle_derivative(v0, ase::plant_derivative(ae0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
+    const auto dv = ase::statespace::vehicle_derivative(v0, ase::statespace::plant_derivative(ae0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
     dA.push_back(dv.dA);
     dB.push_back(dv.dB);
     dC.push_back(dv.dC);
@@ -202,7 +202,7 @@ TEST_CASE("derivatives: actuator effectiveness G_p(0) (4.39) and its sensitivity
           "[derivatives]") {
   const DesignRig r(true);
   const auto p0 = r.plant(r.v0);
-  const auto e = ase::actuator_effectiveness(p0, {0});
+  const auto e = ase::statespace::actuator_effectiveness(p0, {0});
   REQUIRE(e.status == ase::Status::ok);
   REQUIRE(e.G.rows() == 3);
   REQUIRE(e.G.cols() == 2);
@@ -219,40 +219,40 @@ TEST_CASE("derivatives: actuator effectiveness G_p(0) (4.39) and its sensitivity
   CHECK(e.G.topRows(2).isZero(0.0));  // accelerations vanish at DC
   std::vector<Eigen::MatrixXd> an;
   for (int i = 0; i < 3; ++i) {
-    an.push_back(ase::actuator_effectiveness_derivative(e, p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
+    an.push_back(ase::statespace::actuator_effectiveness_derivative(e, p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
   }
-  require_ok([&](const auto& v) { return ase::actuator_effectiveness(r.plant(v), {0}).G; }, r.v0,
+  require_ok([&](const auto& v) { return ase::statespace::actuator_effectiveness(r.plant(v), {0}).G; }, r.v0,
              an, "dG_p(0)");
   // bad input
-  REQUIRE_THROWS_WITH(ase::actuator_effectiveness(p0, {0, 0}), ASE_CONTAINS("must not repeat"));
-  REQUIRE_THROWS_WITH(ase::actuator_effectiveness(p0, {5}),
+  REQUIRE_THROWS_WITH(ase::statespace::actuator_effectiveness(p0, {0, 0}), ASE_CONTAINS("must not repeat"));
+  REQUIRE_THROWS_WITH(ase::statespace::actuator_effectiveness(p0, {5}),
                       ASE_CONTAINS("argument 'rigid_modes[0]' must be in [0, 3); found 5"));
 }
 
 TEST_CASE("derivatives: without rigid modes G_p(0) is the DC gain -C_p A_p^-1 B_p", "[derivatives]") {
   const DesignRig r;
   const auto p0 = r.plant(r.v0);
-  const auto e = ase::actuator_effectiveness(p0);
-  const auto dc = ase::dc_gain(p0.ss);
+  const auto e = ase::statespace::actuator_effectiveness(p0);
+  const auto dc = ase::statespace::dc_gain(p0.ss);
   REQUIRE(e.status == ase::Status::ok);
   REQUIRE(dc.status == ase::Status::ok);
   const Eigen::MatrixXd ref = dc.gain.leftCols(2);  // generic -C A^-1 B: 1e-13 noise in the zero rows
   CHECK((e.G - ref).cwiseAbs().maxCoeff() <= 1e-11 * ref.cwiseAbs().maxCoeff());
   std::vector<Eigen::MatrixXd> an;
   for (int i = 0; i < 3; ++i)
-    an.push_back(ase::actuator_effectiveness_derivative(e, p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
-  require_ok([&](const auto& v) { return ase::actuator_effectiveness(r.plant(v)).G; }, r.v0, an,
+    an.push_back(ase::statespace::actuator_effectiveness_derivative(e, p0, r.dK[i], r.dM[i], r.dMhc[i], r.dB[i]));
+  require_ok([&](const auto& v) { return ase::statespace::actuator_effectiveness(r.plant(v)).G; }, r.v0, an,
              "dG_p(0) no rigid modes");
 }
 
 TEST_CASE("derivatives: bad derivative shapes are rejected", "[derivatives][errors]") {
   const DesignRig r;
   const auto p0 = r.plant(r.v0);
-  REQUIRE_THROWS_WITH(ase::plant_derivative(p0, Eigen::MatrixXd::Zero(2, 2), r.dM[0], r.dMhc[0], r.dB[0]),
+  REQUIRE_THROWS_WITH(ase::statespace::plant_derivative(p0, Eigen::MatrixXd::Zero(2, 2), r.dM[0], r.dMhc[0], r.dB[0]),
                       ASE_CONTAINS("argument 'dKhh' must be 3 x 3; found 2 x 2"));
   // empty dMhc / dBhh mean zero
-  const Eigen::MatrixXd a = ase::plant_derivative(p0, r.dK[0], r.dM[0], Eigen::MatrixXd(), Eigen::MatrixXd());
-  const Eigen::MatrixXd b = ase::plant_derivative(p0, r.dK[0], r.dM[0], Eigen::MatrixXd::Zero(3, 2),
+  const Eigen::MatrixXd a = ase::statespace::plant_derivative(p0, r.dK[0], r.dM[0], Eigen::MatrixXd(), Eigen::MatrixXd());
+  const Eigen::MatrixXd b = ase::statespace::plant_derivative(p0, r.dK[0], r.dM[0], Eigen::MatrixXd::Zero(3, 2),
                                                   Eigen::MatrixXd::Zero(3, 3));
   CHECK((a - b).cwiseAbs().maxCoeff() == 0.0);
 }

@@ -104,7 +104,7 @@ TEST_CASE("plant: transfer function at s = i w equals the frequency-domain equat
   const Eigen::RowVectorXd phi = random_matrix(g, 1, nh);
   sensors.push_back({ase::SensorKind::velocity, phi, "v"});
   sensors.push_back({ase::SensorKind::acceleration, phi, "a"});
-  const auto p = ase::aeroelastic_plant(st, ap, fc, sensors);
+  const auto p = ase::statespace::aeroelastic_plant(st, ap, fc, sensors);
   REQUIRE(p.ss.states() == 2 * nh + na);
   REQUIRE(p.ss.inputs() == 3 * nc + 2 * ng);
   REQUIRE(p.ss.outputs() == nh + 2);
@@ -154,16 +154,16 @@ TEST_CASE("plant: augmented plant equals plant times third-order actuators", "[p
   const ase::FlightCondition fc{100.0, 1.2, 0.5};
   std::vector<ase::Sensor> sensors{{ase::SensorKind::acceleration, random_matrix(g, 1, nh), "nz"},
                                    {ase::SensorKind::displacement, random_matrix(g, 1, nh), "th"}};
-  const auto p = ase::aeroelastic_plant(st, ap, fc, sensors);
+  const auto p = ase::statespace::aeroelastic_plant(st, ap, fc, sensors);
   const std::vector<ase::Actuator> acts{{60.0, 1500.0, 20000.0, "flap"},
                                         {80.0, 2500.0, 40000.0, "tab"}};
-  const auto aug = ase::augmented_plant(p, acts);
+  const auto aug = ase::statespace::augmented_plant(p, acts);
   REQUIRE(aug.ss.states() == 2 * nh + na + 3 * nc);
   REQUIRE(aug.ss.inputs() == nc + 2 * ng);
   CHECK(aug.ss.input_names[0] == "flap");
   CHECK(aug.ss.input_names[2] == "wG[0]");
   CHECK(aug.ss.D.leftCols(nc).isZero(0.0));  // (4.15): no feed-through from u_ac
-  const auto act = ase::actuator_model(acts);
+  const auto act = ase::statespace::actuator_model(acts);
   double worst = 0.0;
   for (double w : {0.5, 5.0, 40.0}) {
     const cd s(0.0, w);
@@ -221,13 +221,13 @@ TEST_CASE("plant: fixed-size typical section (3 modes, 4 lags, 1 actuator) build
   const std::vector<ase::Sensor> sensors{
       {ase::SensorKind::acceleration, random_matrix(g, 1, 3), "nz"}};
   const std::vector<ase::Actuator> acts{{50.0, 1200.0, 15000.0, "flap"}};
-  ase::PlantOptions opt;
+  ase::statespace::PlantOptions opt;
   opt.names = false;
 
   const long before = g_new_calls.load();
   Eigen::internal::set_is_malloc_allowed(false);
-  const auto p = ase::aeroelastic_plant<4, 0, 1>(st, ap, fc, sensors, opt);
-  const auto aug = ase::augmented_plant(p, acts, opt);
+  const auto p = ase::statespace::aeroelastic_plant<4, 0, 1>(st, ap, fc, sensors, opt);
+  const auto aug = ase::statespace::augmented_plant(p, acts, opt);
   Eigen::internal::set_is_malloc_allowed(true);
   const long after = g_new_calls.load();
   CHECK(after == before);
@@ -236,8 +236,8 @@ TEST_CASE("plant: fixed-size typical section (3 modes, 4 lags, 1 actuator) build
   STATIC_REQUIRE(decltype(aug.ss.B)::ColsAtCompileTime == 1);
 
   // same numbers as the Dynamic build
-  const auto pd = ase::aeroelastic_plant(st_d, ap, fc, sensors);
-  const auto augd = ase::augmented_plant(pd, acts);
+  const auto pd = ase::statespace::aeroelastic_plant(st_d, ap, fc, sensors);
+  const auto augd = ase::statespace::augmented_plant(pd, acts);
   CHECK((Eigen::MatrixXd(aug.ss.A) - augd.ss.A).cwiseAbs().maxCoeff() <=
         1e-14 * augd.ss.A.cwiseAbs().maxCoeff());
   CHECK((Eigen::MatrixXd(aug.ss.B) - augd.ss.B).cwiseAbs().maxCoeff() <=
@@ -255,8 +255,8 @@ TEST_CASE("plant: dual-number structure gives the double plant as its value", "[
   sd.Khh(0, 0) = D::variable(st.Khh(0, 0), 0, 1);
   const ase::FlightCondition fc{90.0, 1.0, 0.4};
   const std::vector<ase::Sensor> sensors{{ase::SensorKind::acceleration, random_matrix(g, 1, 3), "a"}};
-  const auto p = ase::aeroelastic_plant(sd, ap, fc, sensors);
-  const auto pdbl = ase::aeroelastic_plant(st, ap, fc, sensors);
+  const auto p = ase::statespace::aeroelastic_plant(sd, ap, fc, sensors);
+  const auto pdbl = ase::statespace::aeroelastic_plant(st, ap, fc, sensors);
   CHECK((ase::value_of(p.ss.A) - pdbl.ss.A).cwiseAbs().maxCoeff() < 1e-14);
   CHECK((ase::value_of(p.ss.D) - pdbl.ss.D).cwiseAbs().maxCoeff() < 1e-14);
   // dA(nh + i, 0)/dK00 = -(M̄^{-1})(i, 0)
@@ -269,11 +269,11 @@ TEST_CASE("plant: sizes 1 mode, no control surface, no gust", "[plant]") {
   std::mt19937 g(1);
   const auto st = random_structure(g, 1, 0);
   const auto ap = random_approximation(g, 1, 0, 0, 1);
-  const auto p = ase::aeroelastic_plant(st, ap, ase::FlightCondition{50.0, 1.0, 1.0});
+  const auto p = ase::statespace::aeroelastic_plant(st, ap, ase::FlightCondition{50.0, 1.0, 1.0});
   CHECK(p.ss.states() == 3);
   CHECK(p.ss.inputs() == 0);
   CHECK(p.ss.outputs() == 0);
-  const auto aug = ase::augmented_plant(p, {});
+  const auto aug = ase::statespace::augmented_plant(p, {});
   CHECK(aug.ss.states() == 3);
 }
 
@@ -283,38 +283,38 @@ TEST_CASE("plant: bad inputs are rejected with messages naming the argument", "[
   const auto ap = random_approximation(g, 3, 1, 1, 2);
   const ase::FlightCondition fc{100.0, 1.2, 0.5};
   SECTION("flight condition") {
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(st, ap, ase::FlightCondition{-1.0, 1.0, 1.0}),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(st, ap, ase::FlightCondition{-1.0, 1.0, 1.0}),
                         ASE_CONTAINS("argument 'velocity' must be positive"));
   }
   SECTION("mode count mismatch") {
     const auto ap4 = random_approximation(g, 4, 1, 0, 2);
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(st, ap4, fc),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(st, ap4, fc),
                         ASE_CONTAINS("argument 'approximation' must have nh = 3"));
   }
   SECTION("positive lag root") {
     auto bad = ap;
     bad.R(1) = 0.3;
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(st, bad, fc),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(st, bad, fc),
                         ASE_CONTAINS("'approximation.R' must have negative entries"));
   }
   SECTION("nonzero A_hG2") {
     auto bad = ap;
     bad.A2(0, 4) = 0.1;
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(st, bad, fc), ASE_CONTAINS("A_hG2 = 0"));
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(st, bad, fc), ASE_CONTAINS("A_hG2 = 0"));
   }
   SECTION("sensor of the wrong length") {
     const std::vector<ase::Sensor> s{{ase::SensorKind::velocity, Eigen::RowVectorXd::Ones(2), "v"}};
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(st, ap, fc, s),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(st, ap, fc, s),
                         ASE_CONTAINS("'sensors[0].phi_y' (v) must have 3 entries"));
   }
   SECTION("fixed NA mismatch") {
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant<4>(st, ap, fc),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant<4>(st, ap, fc),
                         ASE_CONTAINS("template argument NA = 4"));
   }
   SECTION("NaN stiffness") {
     auto bad = st;
     bad.Khh(1, 2) = std::nan("");
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(bad, ap, fc),
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(bad, ap, fc),
                         ASE_CONTAINS("'structure.Khh' must have finite entries"));
   }
   SECTION("singular mass") {
@@ -322,13 +322,13 @@ TEST_CASE("plant: bad inputs are rejected with messages naming the argument", "[
     bad.Mhh.setZero();
     auto ap0 = ap;
     ap0.A2.setZero();
-    REQUIRE_THROWS_WITH(ase::aeroelastic_plant(bad, ap0, fc), ASE_CONTAINS("M̄"));
+    REQUIRE_THROWS_WITH(ase::statespace::aeroelastic_plant(bad, ap0, fc), ASE_CONTAINS("M̄"));
   }
   SECTION("actuators") {
-    const auto p = ase::aeroelastic_plant(st, ap, fc);
-    REQUIRE_THROWS_WITH(ase::augmented_plant(p, {}),
+    const auto p = ase::statespace::aeroelastic_plant(st, ap, fc);
+    REQUIRE_THROWS_WITH(ase::statespace::augmented_plant(p, {}),
                         ASE_CONTAINS("one actuator per control surface (1); found 0"));
-    REQUIRE_THROWS_WITH(ase::augmented_plant(p, {ase::Actuator{1.0, 1.0, 0.0, "f"}}),
+    REQUIRE_THROWS_WITH(ase::statespace::augmented_plant(p, {ase::Actuator{1.0, 1.0, 0.0, "f"}}),
                         ASE_CONTAINS("'actuators[0].a3' (f) must be positive"));
   }
 }
@@ -350,7 +350,7 @@ TEST_CASE("plant: typical section with a fitted minimum-state approximation", "[
   const std::vector<ase::Sensor> sensors{
       {ase::SensorKind::displacement, (Eigen::RowVectorXd(2) << 1.0, 0.0).finished(), "h"},
       {ase::SensorKind::displacement, (Eigen::RowVectorXd(2) << 0.0, 1.0).finished(), "alpha"}};
-  const auto p = ase::aeroelastic_plant(md.structure, ap, fc, sensors);
+  const auto p = ase::statespace::aeroelastic_plant(md.structure, ap, fc, sensors);
   REQUIRE(p.ss.states() == 2 * 2 + 4);
   const auto& st = md.structure;
   const double q = fc.dynamic_pressure(), b = fc.semichord;
@@ -358,7 +358,7 @@ TEST_CASE("plant: typical section with a fitted minimum-state approximation", "[
   for (double kk : {0.05, 0.3, 0.9}) {
     const double w = kk * V / b;
     const cd s(0.0, w);
-    const Eigen::MatrixXcd G = ase::frequency_response(p.ss, w);
+    const Eigen::MatrixXcd G = ase::statespace::frequency_response(p.ss, w);
     for (int which = 0; which < 2; ++which) {
       const Eigen::MatrixXcd Q = which == 0 ? ap.evaluate(cd(0.0, kk)) : md.exact(kk);
       const Eigen::MatrixXcd Z = s * s * st.Mhh.cast<cd>() + s * st.Bhh.cast<cd>() +

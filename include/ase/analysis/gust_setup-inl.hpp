@@ -15,7 +15,7 @@ ASE_INLINE GustLoop gust_loop(const GustPlantMatrices& m, const Eigen::MatrixXd&
   r.CG = m.Dz.rightCols(nw);
   if (G.size() == 0) return r;
   r.closed = true;
-  r.loop = closed_loop(m.A, m.B.leftCols(nc), m.Cv, m.Dv.leftCols(nc), G);
+  r.loop = statespace::closed_loop(m.A, m.B.leftCols(nc), m.Cv, m.Dv.leftCols(nc), G);
   if (!r.loop.ok()) {  // never hand back the open loop in its place
     r.ill_posed = true;
     r.message = r.loop.message;
@@ -45,11 +45,11 @@ ASE_INLINE GustLoop gust_loop_derivative(const GustPlantMatrices& m, const GustL
   if (!loop.closed) return r;
   const MatrixXd& K = loop.K;
   const MatrixXd dDc = d.Dv.leftCols(nc);
-  const MatrixXd dK = closed_loop_gain_factor_derivative(loop.loop, dDc, MatrixXd());
+  const MatrixXd dK = statespace::closed_loop_gain_factor_derivative(loop.loop, dDc, MatrixXd());
   const MatrixXd Cv = m.Cv, Dw = m.Dv.rightCols(nw), dCv = d.Cv, dDw = d.Dv.rightCols(nw);
   const MatrixXd KC = K * Cv, KD = K * Dw;
   const MatrixXd dKC = dK * Cv + K * dCv, dKD = dK * Dw + K * dDw;
-  r.A = closed_loop_matrix_derivative(loop.loop, d.A, MatrixXd(d.B.leftCols(nc)), dCv, dDc,
+  r.A = statespace::closed_loop_matrix_derivative(loop.loop, d.A, MatrixXd(d.B.leftCols(nc)), dCv, dDc,
                                       MatrixXd());
   r.Bw.noalias() += d.B.leftCols(nc) * KD + m.B.leftCols(nc) * dKD;
   r.C.noalias() += d.Dz.leftCols(nc) * KC + m.Dz.leftCols(nc) * dKC;
@@ -132,7 +132,7 @@ ASE_INLINE GustSetup gust_setup(const Problem& p) {
         return;
       }
     Eigen::Index j = 0;
-    for (const ControlElement& e : p.control)
+    for (const statespace::ControlElement& e : p.control)
       for (const std::string& o : e.outputs) {
         if (o == n) {
           u.control_rows.push_back(j);
@@ -143,7 +143,7 @@ ASE_INLINE GustSetup gust_setup(const Problem& p) {
   };
   if (gs.outputs.empty()) {
     for (const Sensor& s : p.sensors) pick(s.name);
-    for (const ControlElement& e : p.control)
+    for (const statespace::ControlElement& e : p.control)
       for (const std::string& o : e.outputs) pick(o);
   } else {
     for (const std::string& n : gs.outputs) pick(n);
@@ -151,7 +151,7 @@ ASE_INLINE GustSetup gust_setup(const Problem& p) {
   for (Eigen::Index r : u.sensor_rows) u.names.push_back(p.sensors[size_t(r)].name);
   {
     std::vector<std::string> cn;
-    for (const ControlElement& e : p.control)
+    for (const statespace::ControlElement& e : p.control)
       for (const std::string& o : e.outputs) cn.push_back(o);
     for (Eigen::Index j : u.control_rows) u.names.push_back(cn[size_t(j)]);
   }
@@ -164,7 +164,7 @@ ASE_INLINE GustSetup gust_setup(const Problem& p) {
   return u;
 }
 
-ASE_INLINE void response_rows(const GustSetup& u, const StateSpace<double>& P, const StateSpace<double>& v, Eigen::MatrixXd& Cz,
+ASE_INLINE void response_rows(const GustSetup& u, const statespace::StateSpace<double>& P, const statespace::StateSpace<double>& v, Eigen::MatrixXd& Cz,
                    Eigen::MatrixXd& Dz) {
   const Eigen::Index nz = Eigen::Index(u.sensor_rows.size() + u.control_rows.size());
   Cz.setZero(nz, v.A.rows());
@@ -187,7 +187,7 @@ ASE_INLINE GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f,
   e.plant = plant_at(p, g, f, e.fc);
   e.augmented = !p.actuators.empty();
   if (e.augmented) {
-    const AugmentedPlant<double> a = augmented_plant(e.plant, p.actuators);
+    const statespace::AugmentedPlant<double> a = statespace::augmented_plant(e.plant, p.actuators);
     e.P = a.ss;
     e.vehicle = problem_vehicle(p, a);
   } else {
@@ -249,11 +249,11 @@ ASE_INLINE void gust_system_derivative(const Problem& p, const rfa::FitResult<do
   const Eigen::Index nh = e.plant.nh;
   const MatrixXd dK = d.dK.size() ? d.dK : MatrixXd::Zero(nh, nh);
   const MatrixXd dM = d.dM.size() ? d.dM : MatrixXd::Zero(nh, nh);
-  const MatrixXd dAp2 = plant_derivative(e.plant, dK, dM, MatrixXd(), d.dB);
+  const MatrixXd dAp2 = statespace::plant_derivative(e.plant, dK, dM, MatrixXd(), d.dB);
   // the library's vehicle derivative (4.36)-(4.38), (7.8), with the plant's (sensor rows)
-  const VehicleDerivative<double> vd = vehicle_derivative(e.vehicle, dAp2);
-  const StateSpace<double> dP = plant_derivative_system(e.vehicle, vd);
-  const StateSpace<double> dv = vehicle_system(e.vehicle, vd);
+  const statespace::VehicleDerivative<double> vd = statespace::vehicle_derivative(e.vehicle, dAp2);
+  const statespace::StateSpace<double> dP = plant_derivative_system(e.vehicle, vd);
+  const statespace::StateSpace<double> dv = vehicle_system(e.vehicle, vd);
   GustPlantMatrices dm;
   dm.A = dv.A;
   dm.B = dv.B;

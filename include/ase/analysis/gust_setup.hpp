@@ -45,7 +45,7 @@ struct GustLoop {
   bool closed = false;
   bool ill_posed = false;        ///< I - Dc G fails the kernel's well-posedness test
   std::string message;           ///< why, when ill_posed
-  ClosedLoop<double> loop;       ///< the kernel's closed loop of (A, Bc, Cv, Dc) (closed only)
+  statespace::ClosedLoop<double> loop;       ///< the kernel's closed loop of (A, Bc, Cv, Dc) (closed only)
 };
 
 /// \brief Closes u = G y (G empty: open loop) with the kernel; nc = number of u columns.
@@ -62,7 +62,7 @@ namespace detail {
 struct GustSetup {
   gust::FilterKind kind = gust::FilterKind::dryden;
   gust::GustParams params;
-  StateSpace<double, Eigen::Dynamic, 1, 2> filter;
+  statespace::StateSpace<double, Eigen::Dynamic, 1, 2> filter;
   std::vector<Eigen::Index> sensor_rows;   // selected sensors (rows of the plant)
   std::vector<Eigen::Index> control_rows;  // selected control outputs (rows of the vehicle)
   std::vector<std::string> names;          // sensors, control outputs, then section loads
@@ -72,7 +72,7 @@ struct GustSetup {
 ASE_INLINE GustSetup gust_setup(const Problem& p);
 
 /// Response rows [sensors; control outputs] of P (plant or augmented plant) and its vehicle v.
-ASE_INLINE void response_rows(const GustSetup& u, const StateSpace<double>& P, const StateSpace<double>& v, Eigen::MatrixXd& Cz,
+ASE_INLINE void response_rows(const GustSetup& u, const statespace::StateSpace<double>& P, const statespace::StateSpace<double>& v, Eigen::MatrixXd& Cz,
                    Eigen::MatrixXd& Dz);
 
 /// The reduction (7.23)-(7.24) of a request: mode i's displacement is state i of x_1.
@@ -87,10 +87,10 @@ inline gust::Reduction rigid_body_reduction(const GustRequest& g) {
 
 /// One evaluation of the gust pipeline on a structure (7.20)-(7.22), (7.26)-(7.28).
 struct GustEval {
-  AeroelasticPlant<double> plant;
+  statespace::AeroelasticPlant<double> plant;
   bool augmented = false;
-  StateSpace<double> P, v;  // plant or augmented plant; gain-open vehicle with its gust columns
-  Vehicle<double> vehicle;  // the gain-open vehicle (4.28)-(4.29), (7.8)
+  statespace::StateSpace<double> P, v;  // plant or augmented plant; gain-open vehicle with its gust columns
+  statespace::Vehicle<double> vehicle;  // the gain-open vehicle (4.28)-(4.29), (7.8)
   GustPlantMatrices m;
   GustLoop loop;
   Eigen::Index ncu = 0;  // columns of u

@@ -336,9 +336,9 @@ ASE_INLINE std::vector<MarginResult> margin_stage(const Problem& p, const Analys
   Stage bar(progress, "margins", long(p.margins.size()));
   int idx = 0;
   for (const margins::Request& r : p.margins) {
-    const StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
+    const statespace::StateSpace<double> v = vehicle_at(p, p.structure, fit, condition(p, r.velocity));
     const Eigen::Index nc = Eigen::Index(p.actuators.size());
-    StateSpace<double> vu;
+    statespace::StateSpace<double> vu;
     vu.A = v.A;
     vu.B = v.B.leftCols(nc);
     vu.C = v.C;

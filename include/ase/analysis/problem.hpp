@@ -36,7 +36,7 @@
 #include "ase/rfa/fitter.hpp"
 #include "ase/rfa/root_optimization.hpp"
 #include "ase/statespace/control.hpp"
-#include "ase/statespace/flight_condition.hpp"
+#include "ase/core/flight_condition.hpp"
 
 namespace ase::analysis {
 
@@ -44,9 +44,9 @@ namespace ase::analysis {
 // Problem: the data of one analysis, in library types
 // ============================================================================
 
-/// \brief A control element of the problem: ase::ControlElement (statespace/control.hpp),
+/// \brief A control element of the problem: ase::statespace::ControlElement (statespace/control.hpp),
 /// the type io::read_model returns.
-using ase::ControlElement;
+using ase::statespace::ControlElement;
 
 /// \brief A structural design variable v (modal/design_variable.hpp).
 using DesignVariable = modal::DesignVariable;
@@ -72,7 +72,7 @@ struct Problem {
   rfa::FitSettings fit;
   std::vector<Sensor> sensors;
   std::vector<Actuator> actuators;
-  std::vector<ControlElement> control;  ///< in series after the sensors, by name
+  std::vector<statespace::ControlElement> control;  ///< in series after the sensors, by name
   Eigen::MatrixXd gains;  ///< n_c x n_y, positive feedback u = G y (4.30); empty: open loop only
   Eigen::VectorXd velocities;  ///< major sweep velocities
   int n_dev = 4;

@@ -10,7 +10,7 @@ ASE_INLINE Eigen::MatrixXd loop_matrix(const Problem& p, const modal::Generalize
                             const rfa::FitResult<double>& fit, double V, bool closed) {
   const FlightCondition fc = condition(p, V);
   if (!closed) return plant_at(p, g, fit, fc).ss.A;
-  ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(p, g, fit, fc), p.gains, Eigen::Index(p.actuators.size()));
+  statespace::ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(p, g, fit, fc), p.gains, Eigen::Index(p.actuators.size()));
   return cl.ok() ? MatrixXd(std::move(cl.A)) : MatrixXd();
 }
 
@@ -21,11 +21,11 @@ namespace ase::analysis {
 ASE_INLINE Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::FitResult<double>& fit, double V, bool closed,
                                        const DesignVariable& d) {
   const FlightCondition fc = condition(p, V);
-  const AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
+  const statespace::AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
   const Eigen::Index nh = pl.nh;
   const MatrixXd dK = d.dK.size() ? d.dK : MatrixXd::Zero(nh, nh);
   const MatrixXd dM = d.dM.size() ? d.dM : MatrixXd::Zero(nh, nh);
-  const MatrixXd dAp2 = plant_derivative(pl, dK, dM, MatrixXd(), d.dB);
+  const MatrixXd dAp2 = statespace::plant_derivative(pl, dK, dM, MatrixXd(), d.dB);
   if (!closed) {
     const Eigen::Index nx = pl.ss.A.rows();
     MatrixXd dA = MatrixXd::Zero(nx, nx);
@@ -37,10 +37,10 @@ ASE_INLINE Eigen::MatrixXd loop_matrix_derivative(const Problem& p, const rfa::F
   ASE_THROW_UNLESS(p.gains.size() > 0 && !p.actuators.empty(),
                    "ase::analysis::loop_matrix_derivative: the closed loop needs 'problem.gains' and actuators; found "
                        << p.gains.rows() << " x " << p.gains.cols() << " gains, " << p.actuators.size() << " actuators");
-  const Vehicle<double> v = problem_vehicle(p, augmented_plant(pl, p.actuators));
-  const ClosedLoop<double> cl = closed_loop(v, p.gains);
+  const statespace::Vehicle<double> v = problem_vehicle(p, statespace::augmented_plant(pl, p.actuators));
+  const statespace::ClosedLoop<double> cl = statespace::closed_loop(v, p.gains);
   if (!cl.ok()) return MatrixXd();
-  return closed_loop_derivative(cl, vehicle_derivative(v, dAp2)).dA;
+  return statespace::closed_loop_derivative(cl, statespace::vehicle_derivative(v, dAp2)).dA;
 }
 
 ASE_INLINE std::optional<double> flutter_speed_derivative(const Problem& p, const rfa::FitResult<double>& fit,

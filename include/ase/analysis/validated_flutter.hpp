@@ -556,7 +556,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   using Matrix = Eigen::MatrixXd;
   const modal::GeneralizedMatrices<double, NH, NC>& st = structure;
   // the plant uses the table's modes as they are (the p-k solution does the same)
-  PlantOptions plant_options;
+  statespace::PlantOptions plant_options;
   plant_options.names = false;
   plant_options.apply_psi = false;
 
@@ -568,7 +568,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     const rfa::Approximation<double>& ap = fit.approximation;
     return flutter::flutter_sweep(
         [&](const FlightCondition& fc) {
-          return Matrix(aeroelastic_plant(st, ap, fc, {}, plant_options).ss.A);
+          return Matrix(statespace::aeroelastic_plant(st, ap, fc, {}, plant_options).ss.A);
         },
         sweep, options.sweep);
   };

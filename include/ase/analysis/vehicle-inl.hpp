@@ -6,20 +6,20 @@
 
 namespace ase::analysis {
 
-ASE_INLINE AeroelasticPlant<double> plant_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
+ASE_INLINE statespace::AeroelasticPlant<double> plant_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                                   const rfa::FitResult<double>& fit, const FlightCondition& fc) {
-  return aeroelastic_plant(g, fit.approximation, fc, p.sensors);
+  return statespace::aeroelastic_plant(g, fit.approximation, fc, p.sensors);
 }
 
 ASE_INLINE ControlWiring control_wiring(const Problem& p) {
   constexpr const char* where = "ase::analysis::control_wiring";
   ControlWiring w;
   if (p.control.empty()) return w;
-  ControlSystem cs;
+  statespace::ControlSystem cs;
   std::vector<std::vector<std::string>> readers(p.sensors.size());  // element inputs per sensor
   std::vector<std::string> outputs;
   for (size_t k = 0; k < p.control.size(); ++k) {
-    const ControlElement& e = p.control[k];
+    const statespace::ControlElement& e = p.control[k];
     const std::string arg = "problem.control[" + std::to_string(k) + "]";
     const Eigen::Index nx = e.A.rows(), ni = Eigen::Index(e.inputs.size()), no = Eigen::Index(e.outputs.size());
     ASE_THROW_UNLESS(e.A.cols() == nx && e.B.rows() == nx && e.B.cols() == ni && e.C.rows() == no &&
@@ -30,7 +30,7 @@ ASE_INLINE ControlWiring control_wiring(const Problem& p) {
                            << e.B.rows() << " x " << e.B.cols() << ", C " << e.C.rows() << " x " << e.C.cols()
                            << ", D " << e.D.rows() << " x " << e.D.cols());
     const std::string name = "control#" + std::to_string(k);
-    StateSpaceX<double> s;
+    statespace::StateSpaceX<double> s;
     s.A = e.A;
     s.B = e.B;
     s.C = e.C;
@@ -55,7 +55,7 @@ ASE_INLINE ControlWiring control_wiring(const Problem& p) {
     cs.add_junction(split, VectorXd::Ones(Eigen::Index(n)));
     for (size_t i = 0; i < n; ++i) cs.connect(n == 1 ? split + ".y" : split + ".y" + std::to_string(i), readers[r][i]);
     // the plant's output name of sensor r (aeroelastic_plant names an unnamed sensor y[r])
-    const std::string from = p.sensors[r].name.empty() ? ase::detail::indexed("y", Eigen::Index(r)) : p.sensors[r].name;
+    const std::string from = p.sensors[r].name.empty() ? ase::statespace::detail::indexed("y", Eigen::Index(r)) : p.sensors[r].name;
     w.fixed.push_back({from, split + ".u"});
   }
   w.control = cs.assemble();
@@ -67,10 +67,10 @@ ASE_INLINE ControlWiring control_wiring(const Problem& p) {
 
 namespace ase::analysis::detail {
 
-ASE_INLINE StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+ASE_INLINE statespace::StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                                      const Eigen::MatrixXd& Bw, const Eigen::MatrixXd& C,
                                      const Eigen::MatrixXd& Du, const Eigen::MatrixXd& Dw, Eigen::Index nu) {
-  StateSpace<double> s;
+  statespace::StateSpace<double> s;
   s.A = A;
   s.B.setZero(A.rows(), nu + Bw.cols());
   if (Bu.size() > 0) s.B.leftCols(nu) = Bu;
@@ -86,8 +86,8 @@ ASE_INLINE StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const 
 
 namespace ase::analysis {
 
-ASE_INLINE StateSpace<double> vehicle_system(const Vehicle<double>& v) {
-  StateSpace<double> s = detail::with_gust_columns(v.ss.A, v.ss.B, v.Bw, v.ss.C, v.ss.D, v.Cw, v.ss.B.cols());
+ASE_INLINE statespace::StateSpace<double> vehicle_system(const statespace::Vehicle<double>& v) {
+  statespace::StateSpace<double> s = detail::with_gust_columns(v.ss.A, v.ss.B, v.Bw, v.ss.C, v.ss.D, v.Cw, v.ss.B.cols());
   s.state_names = v.ss.state_names;
   s.input_names = v.ss.input_names;
   for (const std::string& n : v.gust_input_names) s.input_names.push_back(n);
@@ -95,36 +95,36 @@ ASE_INLINE StateSpace<double> vehicle_system(const Vehicle<double>& v) {
   return s;
 }
 
-ASE_INLINE StateSpace<double> vehicle_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
+ASE_INLINE statespace::StateSpace<double> vehicle_system(const statespace::Vehicle<double>& v, const statespace::VehicleDerivative<double>& d) {
   return detail::with_gust_columns(d.dA, d.dB, d.dBw, d.dC, d.dD, d.dCw, v.ss.B.cols());
 }
 
-ASE_INLINE StateSpace<double> plant_derivative_system(const Vehicle<double>& v, const VehicleDerivative<double>& d) {
-  const PlantDerivative<double>& p = d.plant;
+ASE_INLINE statespace::StateSpace<double> plant_derivative_system(const statespace::Vehicle<double>& v, const statespace::VehicleDerivative<double>& d) {
+  const statespace::PlantDerivative<double>& p = d.plant;
   return detail::with_gust_columns(p.dA, p.dB, p.dBw, p.dC, p.dD, p.dCw, v.nc);
 }
 
-ASE_INLINE StateSpace<double> vehicle_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
+ASE_INLINE statespace::StateSpace<double> vehicle_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                               const rfa::FitResult<double>& fit, const FlightCondition& fc) {
-  const AeroelasticPlant<double> pl = plant_at(p, g, fit, fc);
+  const statespace::AeroelasticPlant<double> pl = plant_at(p, g, fit, fc);
   if (p.actuators.empty()) return vehicle_system(problem_vehicle(p, pl));
-  return vehicle_system(problem_vehicle(p, augmented_plant(pl, p.actuators)));
+  return vehicle_system(problem_vehicle(p, statespace::augmented_plant(pl, p.actuators)));
 }
 
-ASE_INLINE ClosedLoop<double> vehicle_closed_loop(const StateSpace<double>& v, const Eigen::MatrixXd& G, Eigen::Index nc) {
-  return closed_loop(v.A, v.B.leftCols(nc), v.C, v.D.leftCols(nc), G);
+ASE_INLINE statespace::ClosedLoop<double> vehicle_closed_loop(const statespace::StateSpace<double>& v, const Eigen::MatrixXd& G, Eigen::Index nc) {
+  return statespace::closed_loop(v.A, v.B.leftCols(nc), v.C, v.D.leftCols(nc), G);
 }
 
 ASE_INLINE VehicleExport vehicle_export(const Problem& p, const rfa::FitResult<double>& fit, double V) {
   ASE_THROW_UNLESS(std::isfinite(V) && V > 0,
                    "ase::analysis::vehicle_export: argument 'V' must be a positive velocity; found " << V);
   const FlightCondition fc = condition(p, V);
-  const StateSpace<double> v = vehicle_at(p, p.structure, fit, fc);
+  const statespace::StateSpace<double> v = vehicle_at(p, p.structure, fit, fc);
   VehicleExport out;
   out.output_names = v.output_names;
   MatrixXd CL(0, v.A.rows()), DL(0, v.B.cols());
   if (p.section_loads && p.table.nl > 0) {
-    const AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
+    const statespace::AeroelasticPlant<double> pl = plant_at(p, p.structure, fit, fc);
     const Eigen::Index n = v.A.rows(), m = v.B.cols(), nh = pl.nh;
     MatrixXd Z = MatrixXd::Zero(n + m, n + m);
     Z.topLeftCorner(n, n) = v.A;

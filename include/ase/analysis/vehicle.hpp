@@ -31,7 +31,7 @@
 namespace ase::analysis {
 
 /// \brief The open-loop plant (4.5) at `fc` on structure `g` with the problem's sensors.
-ASE_INLINE AeroelasticPlant<double> plant_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
+ASE_INLINE statespace::AeroelasticPlant<double> plant_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                                   const rfa::FitResult<double>& fit, const FlightCondition& fc);
 
 /// \brief The problem's control elements as the chapter-4 control system (Sec. 4.3) and
@@ -45,9 +45,9 @@ ASE_INLINE AeroelasticPlant<double> plant_at(const Problem& p, const modal::Gene
 /// Element and junction names inside the control system are `control#k` (problem.control[k])
 /// and `sensor#r` (problem.sensors[r]): a model's element names need not be port names.
 struct ControlWiring {
-  StateSpaceX<double> control;      ///< ControlSystem::assemble(): states the elements' in order
-  std::vector<Connection> fixed;    ///< sensor -> its splitting junction, in sensor order
-  VehicleOptions options;           ///< y_v: the element outputs (unset: no elements)
+  statespace::StateSpaceX<double> control;      ///< ControlSystem::assemble(): states the elements' in order
+  std::vector<statespace::Connection> fixed;    ///< sensor -> its splitting junction, in sensor order
+  statespace::VehicleOptions options;           ///< y_v: the element outputs (unset: no elements)
 };
 
 /// \brief The ControlWiring of the problem (see there).
@@ -57,11 +57,11 @@ ASE_INLINE ControlWiring control_wiring(const Problem& p);
 
 namespace detail {
 // the problem's names on a vehicle: element outputs as in the model, element states <name>.x1, ...
-inline void name_problem_vehicle(const Problem& p, Vehicle<double>& v) {
+inline void name_problem_vehicle(const Problem& p, statespace::Vehicle<double>& v) {
   if (p.control.empty()) return;
   const size_t np1 = v.yp1.size(), nxp = size_t(v.nxp);
   size_t o = np1, x = nxp;
-  for (const ControlElement& e : p.control) {
+  for (const statespace::ControlElement& e : p.control) {
     for (const std::string& n : e.outputs) v.ss.output_names[o++] = n;
     for (Eigen::Index q = 0; q < e.A.rows(); ++q) v.ss.state_names[x++] = e.name + ".x" + std::to_string(q + 1);
   }
@@ -76,9 +76,9 @@ inline void name_problem_vehicle(const Problem& p, Vehicle<double>& v) {
 /// no elements, named as the model names them); the gust columns in Bw, Cw.
 /// \tparam Plant AugmentedPlant<double> or AeroelasticPlant<double>
 template <class Plant>
-Vehicle<double> problem_vehicle(const Problem& p, const Plant& plant) {
+statespace::Vehicle<double> problem_vehicle(const Problem& p, const Plant& plant) {
   const ControlWiring w = control_wiring(p);
-  Vehicle<double> v = gain_open_vehicle(plant, w.control, w.fixed, w.options);
+  statespace::Vehicle<double> v = statespace::gain_open_vehicle(plant, w.control, w.fixed, w.options);
   detail::name_problem_vehicle(p, v);
   return v;
 }
@@ -86,32 +86,32 @@ Vehicle<double> problem_vehicle(const Problem& p, const Plant& plant) {
 namespace detail {
 // [A, [Bu Bw]; C, [Du Dw]] with nu command columns; an empty Bu / Du stands for zeros
 // (the command columns of a derivative that does not depend on the structure)
-ASE_INLINE StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+ASE_INLINE statespace::StateSpace<double> with_gust_columns(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                                      const Eigen::MatrixXd& Bw, const Eigen::MatrixXd& C,
                                      const Eigen::MatrixXd& Du, const Eigen::MatrixXd& Dw, Eigen::Index nu);
 }  // namespace detail
 
 /// \brief A vehicle as one system with its gust inputs: inputs [u_v; w_G; ẇ_G],
 /// B = [B_v B_vw], D = [D_v C_Gv] (7.8).
-ASE_INLINE StateSpace<double> vehicle_system(const Vehicle<double>& v);
+ASE_INLINE statespace::StateSpace<double> vehicle_system(const statespace::Vehicle<double>& v);
 
 /// \brief vehicle_system() of a vehicle derivative (statespace/derivatives.hpp): ∂A_v,
 /// [∂B_v ∂B_vw], ∂C_v, [∂D_v ∂C_Gv] (∂B_v = ∂D_v = 0 on the augmented plant).
-ASE_INLINE StateSpace<double> vehicle_system(const Vehicle<double>& v, const VehicleDerivative<double>& d);
+ASE_INLINE statespace::StateSpace<double> vehicle_system(const statespace::Vehicle<double>& v, const statespace::VehicleDerivative<double>& d);
 
 /// \brief The plant's derivative as a system with the plant's inputs [commands; w_G; ẇ_G]
 /// (the plant part of vehicle_derivative(): every sensor row).
-ASE_INLINE StateSpace<double> plant_derivative_system(const Vehicle<double>& v, const VehicleDerivative<double>& d);
+ASE_INLINE statespace::StateSpace<double> plant_derivative_system(const statespace::Vehicle<double>& v, const statespace::VehicleDerivative<double>& d);
 
 /// \brief The vehicle (plant + actuators (4.14) + control elements) at `fc` on structure
 /// `g` as one system with its gust inputs: vehicle_system(problem_vehicle(...)).
-ASE_INLINE StateSpace<double> vehicle_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
+ASE_INLINE statespace::StateSpace<double> vehicle_at(const Problem& p, const modal::GeneralizedMatrices<double>& g,
                               const rfa::FitResult<double>& fit, const FlightCondition& fc);
 
 /// \brief Positive-feedback closed loop (4.33) of a vehicle on its first nc inputs (the
-/// actuator commands; the gust columns stay open): the library kernel ase::closed_loop,
+/// actuator commands; the gust columns stay open): the library kernel ase::statespace::closed_loop,
 /// status ill_posed (every matrix empty) when I - D G fails its well-posedness test.
-ASE_INLINE ClosedLoop<double> vehicle_closed_loop(const StateSpace<double>& v, const Eigen::MatrixXd& G, Eigen::Index nc);
+ASE_INLINE statespace::ClosedLoop<double> vehicle_closed_loop(const statespace::StateSpace<double>& v, const Eigen::MatrixXd& G, Eigen::Index nc);
 
 /// \brief The closed-loop flutter sweep: the vehicle `vehicle_at(fc)` closed by `gains` on
 /// its first nc inputs at every sweep velocity. An ill-posed closed loop is never swept, nor
@@ -128,7 +128,7 @@ flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::Mat
   double ill_at = 0.0;  // lowest velocity where the loop is ill posed (0: none)
   std::string why;
   std::mutex mutex;
-  const ClosedLoop<double> cl0 = vehicle_closed_loop(vehicle_at(condition(V(0))), gains, nc);
+  const statespace::ClosedLoop<double> cl0 = vehicle_closed_loop(vehicle_at(condition(V(0))), gains, nc);
   flutter::FlutterSweep out;
   if (!cl0.ok()) {
     ill_at = V(0);
@@ -138,7 +138,7 @@ flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::Mat
     out = flutter::flutter_sweep(
         [&](const FlightCondition& fc) {
           tick();
-          ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(fc), gains, nc);
+          statespace::ClosedLoop<double> cl = vehicle_closed_loop(vehicle_at(fc), gains, nc);
           if (cl.ok()) return MatrixXd(std::move(cl.A));
           {
             std::lock_guard<std::mutex> lock(mutex);
@@ -166,7 +166,7 @@ flutter::FlutterSweep closed_loop_sweep(VehicleAt&& vehicle_at, const Eigen::Mat
 /// \brief The vehicle at V with the section-load rows (7.22) the gust results report
 /// appended to its outputs (w_G, w_G' are inputs here): what the program exports.
 struct VehicleExport {
-  StateSpace<double> vehicle;            ///< C, D: the rows the gains read, then the load rows
+  statespace::StateSpace<double> vehicle;            ///< C, D: the rows the gains read, then the load rows
   std::vector<std::string> output_names;  ///< feedback outputs, then the loads
   Eigen::Index feedback_outputs = 0;
   Eigen::Index load_outputs = 0;

@@ -87,18 +87,18 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> gains_at(const DesignProblem& p
 
 /// \brief The aeroelastic plant (4.5) at velocity V on structure g with the fixed fit.
 template <class S>
-AeroelasticPlant<S> plant_at(const DesignProblem& p, const Context& c, const modal::GeneralizedMatrices<S>& g,
+statespace::AeroelasticPlant<S> plant_at(const DesignProblem& p, const Context& c, const modal::GeneralizedMatrices<S>& g,
                              double V) {
-  return aeroelastic_plant(g, c.fit.approximation, analysis::condition(p.analysis, V), p.analysis.sensors);
+  return statespace::aeroelastic_plant(g, c.fit.approximation, analysis::condition(p.analysis, V), p.analysis.sensors);
 }
 
 /// \brief The gain-open vehicle (4.28)-(4.29) of a plant: on the augmented plant (4.14) when
 /// the problem has actuators, as analysis::problem_vehicle builds it.
 template <class S>
-Vehicle<S> vehicle_of(const DesignProblem& p, const Context& c, const AeroelasticPlant<S>& pl) {
+statespace::Vehicle<S> vehicle_of(const DesignProblem& p, const Context& c, const statespace::AeroelasticPlant<S>& pl) {
   if (p.analysis.actuators.empty())
-    return gain_open_vehicle(pl, c.wiring.control, c.wiring.fixed, c.wiring.options);
-  return gain_open_vehicle(augmented_plant(pl, p.analysis.actuators), c.wiring.control, c.wiring.fixed,
+    return statespace::gain_open_vehicle(pl, c.wiring.control, c.wiring.fixed, c.wiring.options);
+  return statespace::gain_open_vehicle(statespace::augmented_plant(pl, p.analysis.actuators), c.wiring.control, c.wiring.fixed,
                            c.wiring.options);
 }
 
@@ -110,9 +110,9 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> loop_matrix(const DesignProblem
                                                              const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& G,
                                                              double V, bool closed) {
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
-  const AeroelasticPlant<S> pl = plant_at(p, c, g, V);
+  const statespace::AeroelasticPlant<S> pl = plant_at(p, c, g, V);
   if (!closed) return pl.ss.A;
-  const ClosedLoop<S> cl = closed_loop(vehicle_of(p, c, pl), G);
+  const statespace::ClosedLoop<S> cl = statespace::closed_loop(vehicle_of(p, c, pl), G);
   return cl.ok() ? Mat(cl.A) : Mat();
 }
 
@@ -137,17 +137,17 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> gust_rms(const DesignProblem& p, const Conte
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   const analysis::detail::GustSetup& u = c.gust;
   const double V = p.analysis.gust->velocity;
-  const AeroelasticPlant<S> pl = plant_at(p, c, g, V);
+  const statespace::AeroelasticPlant<S> pl = plant_at(p, c, g, V);
   const bool augmented = !p.analysis.actuators.empty();
-  StateSpaceX<S> P;
-  Vehicle<S> veh;
+  statespace::StateSpaceX<S> P;
+  statespace::Vehicle<S> veh;
   if (augmented) {
-    const AugmentedPlant<S> a = augmented_plant(pl, p.analysis.actuators);
+    const statespace::AugmentedPlant<S> a = statespace::augmented_plant(pl, p.analysis.actuators);
     P = a.ss;
-    veh = gain_open_vehicle(a, c.wiring.control, c.wiring.fixed, c.wiring.options);
+    veh = statespace::gain_open_vehicle(a, c.wiring.control, c.wiring.fixed, c.wiring.options);
   } else {
     P = pl.ss;
-    veh = gain_open_vehicle(pl, c.wiring.control, c.wiring.fixed, c.wiring.options);
+    veh = statespace::gain_open_vehicle(pl, c.wiring.control, c.wiring.fixed, c.wiring.options);
   }
   const Eigen::Index n = veh.ss.A.rows(), nc = veh.ss.B.cols(), nw = veh.Bw.cols();
   // the vehicle with its gust columns (7.8): B = [B_v B_vw], D = [D_v C_Gv]
@@ -167,7 +167,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> gust_rms(const DesignProblem& p, const Conte
   }
   Mat A = veh.ss.A, Bw = B.rightCols(nw), C = Cz, CG = Dz.rightCols(nw);
   if (G.size() > 0) {  // the loop u = G y closed by the kernel (7.9)
-    const ClosedLoop<S> cl = closed_loop(veh.ss.A, veh.ss.B, veh.ss.C, veh.ss.D, G);
+    const statespace::ClosedLoop<S> cl = statespace::closed_loop(veh.ss.A, veh.ss.B, veh.ss.C, veh.ss.D, G);
     if (!cl.ok()) {
       status = Status::ill_posed;
       return Eigen::Matrix<S, Eigen::Dynamic, 1>();

@@ -65,9 +65,9 @@ struct MimoData {
 struct LoopData {
   bool ok = true;
   std::string message;
-  AeroelasticPlant<double> plant;
-  Vehicle<double> vehicle;
-  ClosedLoop<double> loop;
+  statespace::AeroelasticPlant<double> plant;
+  statespace::Vehicle<double> vehicle;
+  statespace::ClosedLoop<double> loop;
   Eigen::MatrixXd A;                                   ///< the loop matrix (plant A or Ā_v)
   std::vector<margins::VehicleDerivative> dvehicle;    ///< per variable (gain: empty = zero)
   std::vector<Eigen::MatrixXd> dA;                     ///< per variable: ∂A of the loop matrix
@@ -82,7 +82,7 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
   d.plant = plant_at(p, c, g, V);
   d.vehicle = vehicle_of(p, c, d.plant);
   if (G.size() > 0) {
-    d.loop = closed_loop(d.vehicle, G);
+    d.loop = statespace::closed_loop(d.vehicle, G);
     if (closed && !d.loop.ok()) {
       d.ok = false;
       d.message = d.loop.message;
@@ -97,11 +97,11 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
       const Eigen::MatrixXd dK = var.dK.size() ? var.dK : Eigen::MatrixXd::Zero(nh, nh);
       const Eigen::MatrixXd dM = var.dM.size() ? var.dM : Eigen::MatrixXd::Zero(nh, nh);
       // (4.36) and the vehicle's derivative (4.38)
-      const Eigen::MatrixXd dAp2 = plant_derivative(d.plant, dK, dM, Eigen::MatrixXd(), var.dB);
-      const VehicleDerivative<double> vd = vehicle_derivative(d.vehicle, dAp2);
+      const Eigen::MatrixXd dAp2 = statespace::plant_derivative(d.plant, dK, dM, Eigen::MatrixXd(), var.dB);
+      const statespace::VehicleDerivative<double> vd = statespace::vehicle_derivative(d.vehicle, dAp2);
       d.dvehicle.push_back({vd.dA, vd.dB, vd.dC, vd.dD});
       if (closed) {  // (4.34) through the kernel
-        d.dA.push_back(closed_loop_matrix_derivative(d.loop, vd.dA, vd.dB, vd.dC, vd.dD, Eigen::MatrixXd()));
+        d.dA.push_back(statespace::closed_loop_matrix_derivative(d.loop, vd.dA, vd.dB, vd.dC, vd.dD, Eigen::MatrixXd()));
       } else {
         Eigen::MatrixXd dA = Eigen::MatrixXd::Zero(nx, nx);
         dA.middleRows(nh, nh) = dAp2.leftCols(nx);
@@ -109,7 +109,7 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
       }
     } else {
       d.dvehicle.push_back({});
-      d.dA.push_back(closed ? closed_loop_gain_derivative(d.loop, var.row, var.col) : Eigen::MatrixXd::Zero(n, n));
+      d.dA.push_back(closed ? statespace::closed_loop_gain_derivative(d.loop, var.row, var.col) : Eigen::MatrixXd::Zero(n, n));
     }
   }
   return d;
@@ -147,7 +147,7 @@ ASE_INLINE SisoData& siso_data(LoopData& d, const Eigen::MatrixXd& G, Eigen::Ind
 ASE_INLINE const margins::SigmaMinimum& sigma_minimum(LoopData& d, const Eigen::MatrixXd& G, margins::LoopPoint point,
                                                       margins::ReturnMatrix matrix, Status& status,
                                                       std::string& message) {
-  const StateSpace<double>& veh = d.vehicle.ss;
+  const statespace::StateSpace<double>& veh = d.vehicle.ss;
   if (!d.mimo) {
     MimoData m;
     const margins::MimoOptions opt;
@@ -282,7 +282,7 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
         // a gain entry: ∂K = (I - G D)⁻¹ E (I - D G)⁻¹ in (7.9), through A, B_w, C and C_G
         Eigen::MatrixXd E = Eigen::MatrixXd::Zero(G.rows(), G.cols());
         E(var.row, var.col) = 1.0;
-        const Eigen::MatrixXd dK = closed_loop_gain_factor_derivative(ge.loop.loop, Eigen::MatrixXd(), E);
+        const Eigen::MatrixXd dK = statespace::closed_loop_gain_factor_derivative(ge.loop.loop, Eigen::MatrixXd(), E);
         const Eigen::MatrixXd Bc = ge.m.B.leftCols(ge.ncu), Dw = ge.m.Dv.rightCols(nw), Dzc = ge.m.Dz.leftCols(ge.ncu);
         const Eigen::MatrixXd dKC = dK * ge.m.Cv, dKD = dK * Dw;
         Eigen::MatrixXd& a = dA[size_t(i)];

@@ -185,7 +185,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
       }
       case ConstraintKind::gain_margin:
       case ConstraintKind::phase_margin: {
-        const Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
+        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
         const margins::SisoMargins<S> m = margins::siso_margins(veh.ss, G, k.input, k.output);
         const S q = detail::margin_quantity(m, k.kind == ConstraintKind::gain_margin, f.pick);
         const S gq = S(1) - q / S(k.required);
@@ -193,7 +193,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
         break;
       }
       case ConstraintKind::sigma_min: {
-        const Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
+        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
         const S s = margins::sigma_at(veh.ss, G, f.sigma, k.point, k.matrix);
         out(Eigen::Index(r)) = S(1) - s / S(k.required);
         break;

@@ -125,8 +125,8 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
     const Eigen::VectorXd du = lu.solve(F);
     EigenpairStep<S> out;
-    out.x_re = (xr - du.head(n)).template cast<S>();
-    out.x_im = (xi - du.segment(n, n)).template cast<S>();
+    out.x_re = (xr - du.head(n)).cast<S>();
+    out.x_im = (xi - du.segment(n, n)).cast<S>();
     out.re = S(lr - du(2 * n));
     out.im = S(li - du(2 * n + 1));
     if constexpr (!std::is_same_v<S, double>) {
@@ -181,7 +181,7 @@ EigenpairStep<typename Derived::Scalar> eigenpair_newton_step(const Eigen::Matri
     J(2 * n, j) = S(1);
     J(2 * n + 1, n + j) = S(1);
     VecS F(2 * n + 2);
-    const VecS xrs = xr.template cast<S>(), xis = xi.template cast<S>();
+    const VecS xrs = xr.cast<S>(), xis = xi.cast<S>();
     F.head(n) = As * xrs - S(lr) * xrs + S(li) * xis;
     F.segment(n, n) = As * xis - S(lr) * xis - S(li) * xrs;
     F(2 * n) = S(0);

@@ -43,7 +43,7 @@ ASE_INLINE GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
   out.status = pair.status;
   if (pair.status != Status::ok) return out;
   // ∂Ā/∂G_ij = B̄.col(i) C̄.row(j) of the kernel (closed_loop_gain_derivative)
-  const ase::ClosedLoop<double> cl = ase::closed_loop(Eigen::MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
+  const ase::statespace::ClosedLoop<double> cl = ase::statespace::closed_loop(Eigen::MatrixXd::Zero(n, n), Bv, Cv, Dv, G);
   if (!cl.ok()) {
     out.status = Status::ill_posed;
     out.message = cl.message;

@@ -55,11 +55,11 @@ inline Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
 }
 
 /// \brief Ā_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v, Eq. (4.33): the library's
-/// closed-loop kernel ase::closed_loop (statespace/closed_loop.hpp) under its chapter-5 name.
+/// closed-loop kernel ase::statespace::closed_loop (statespace/closed_loop.hpp) under its chapter-5 name.
 /// \return status ill_posed (every matrix empty, `message` says why) when I - D_v G_v
-/// fails the well-posedness test (ase::closed_loop_rcond_tol); never the open loop.
+/// fails the well-posedness test (ase::statespace::closed_loop_rcond_tol); never the open loop.
 template <class DA, class DB, class DC, class DD, class DG>
-ase::ClosedLoop<ase::detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>>
+ase::statespace::ClosedLoop<ase::statespace::detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>>
 closed_loop_matrix(const Eigen::MatrixBase<DA>& Av, const Eigen::MatrixBase<DB>& Bv,
                    const Eigen::MatrixBase<DC>& Cv, const Eigen::MatrixBase<DD>& Dv,
                    const Eigen::MatrixBase<DG>& G) {
@@ -70,7 +70,7 @@ closed_loop_matrix(const Eigen::MatrixBase<DA>& Av, const Eigen::MatrixBase<DB>&
   validate::shape(where, "Cv", Cv, -1, n);
   validate::shape(where, "Dv", Dv, ny, nu);
   validate::shape(where, "G", G, nu, ny);
-  return ase::closed_loop(Av, Bv, Cv, Dv, G);
+  return ase::statespace::closed_loop(Av, Bv, Cv, Dv, G);
 }
 
 /// \brief ∂λ/∂G_ij for every gain of the loop (4.33), an nu x ny complex matrix.

@@ -77,7 +77,7 @@ GustSystem<typename DA::Scalar> augment(const Eigen::MatrixBase<DA>& Abar_v,
                                         const Eigen::MatrixBase<DB>& Bbar_vw,
                                         const Eigen::MatrixBase<DC>& C_R,
                                         const Eigen::MatrixBase<DD>& C_GR,
-                                        const StateSpace<double, Eigen::Dynamic, 1, 2>& filter) {
+                                        const statespace::StateSpace<double, Eigen::Dynamic, 1, 2>& filter) {
   using S = typename DA::Scalar;
   static constexpr const char* where = "ase::gust::augment";
   validate::square(where, "Abar_v", Abar_v);

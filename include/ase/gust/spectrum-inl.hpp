@@ -6,9 +6,9 @@
 
 namespace ase::gust {
 
-ASE_INLINE StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
+ASE_INLINE statespace::StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g) {
   g.validate("ase::gust::gust_filter");
-  StateSpace<double, Eigen::Dynamic, 1, 2> f;
+  statespace::StateSpace<double, Eigen::Dynamic, 1, 2> f;
   const double t = g.tau(), a = g.lowpass, r3 = std::sqrt(3.0);
   if (kind == FilterKind::dryden) {
     f.A.resize(3, 3);

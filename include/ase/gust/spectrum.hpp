@@ -146,7 +146,7 @@ inline void series(Eigen::MatrixXd& A, Eigen::VectorXd& B, Eigen::RowVectorXd& C
 /// final lag of (7.18) or (7.19) (a cascade, better conditioned than a companion
 /// form), gain \f$\sigma\sqrt\tau\f$ in \f$B_g\f$; \f$\dot w_G = C_{g,1} A_g x_g\f$ since the
 /// relative degree is at least 2.
-ASE_INLINE StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g);
+ASE_INLINE statespace::StateSpace<double, Eigen::Dynamic, 1, 2> gust_filter(FilterKind kind, const GustParams& g);
 
 /// \brief The filter's transfer function \f$\tilde T_g(i\omega) = w_G/w\f$ from the
 /// factored formulas (7.15)-(7.16), (7.18), (7.19), independent of the realization.

@@ -11,7 +11,7 @@
 ///
 /// The reader returns library types where the library has one: ase::models::TypicalSectionParams
 /// (flap a models::FlapKind), ase::Sensor (kind a SensorKind), ase::Actuator,
-/// ase::ControlElement, the fit's method and the validation's weighting as run-time policy
+/// ase::statespace::ControlElement, the fit's method and the validation's weighting as run-time policy
 /// values (rfa::AnyMethod, rfa::AnyWeighting), gust::FilterKind. Each
 /// string of the file is parsed once, here, with the message that names its JSON path.
 
@@ -986,7 +986,7 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
     ny = 0;
     for (size_t i = 0; i < ce.size(); ++i) {
       Obj d(ce[i], o.sub("control") + "[" + std::to_string(i) + "]");
-      ControlElement s;
+      statespace::ControlElement s;
       s.name = string(d.at("name"), d.sub("name"));
       s.inputs = strings(d.at("inputs"), d.sub("inputs"));
       s.outputs = strings(d.at("outputs"), d.sub("outputs"));

@@ -533,7 +533,7 @@ inline nlohmann::ordered_json state_space_json(const analysis::VehicleExport& e,
     }
     return a;
   };
-  const StateSpace<double>& v = e.vehicle;
+  const statespace::StateSpace<double>& v = e.vehicle;
   return json{{"format", "ase-state-space-1"}, {"velocity", V},
               {"density", density},          {"semichord", semichord},
               {"A", matrix(v.A)},            {"B", matrix(v.B)},

@@ -135,7 +135,7 @@ ASE_INLINE Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index poi
   return Eigen::Map<const Eigen::VectorXd>(w.data(), Index(w.size()));
 }
 
-ASE_INLINE MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+ASE_INLINE MimoMargins mimo_margins(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                          const MimoOptions& opt) {
   const char* where = "ase::margins::mimo_margins";
   detail::validate_vehicle(where, vehicle);
@@ -177,7 +177,7 @@ ASE_INLINE MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eig
   return out;
 }
 
-ASE_INLINE SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+ASE_INLINE SigmaSensitivity sigma_sensitivity(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                                    const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which,
                                    const std::vector<VehicleDerivative>& derivatives) {
   using cd = std::complex<double>;

@@ -151,7 +151,7 @@ ASE_INLINE Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index poi
 /// Eqs. (6.34)-(6.37).
 /// \param vehicle gain-open vehicle (4.28); \param Gv gain matrix (4.30), n_u x n_y
 /// \return status unstable when the nominal closed loop (4.33) is not Hurwitz.
-ASE_INLINE MimoMargins mimo_margins(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+ASE_INLINE MimoMargins mimo_margins(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                          const MimoOptions& opt = {});
 
 /// \brief Sensitivity of one singular-value minimum, Eq. (6.38):
@@ -168,7 +168,7 @@ struct SigmaSensitivity {
 };
 
 /// \brief Eq. (6.38) for the minimum `at` of the chosen matrix at the chosen loop point.
-ASE_INLINE SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+ASE_INLINE SigmaSensitivity sigma_sensitivity(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                                    const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which,
                                    const std::vector<VehicleDerivative>& derivatives = {});
 
@@ -178,7 +178,7 @@ ASE_INLINE SigmaSensitivity sigma_sensitivity(const StateSpace<double>& vehicle,
 /// vectors and the frequency are stationary). Used to check (6.38) with dual numbers.
 /// \tparam S scalar; \tparam NX, NU, NY vehicle sizes; \tparam DG gain expression
 template <class S, int NX, int NU, int NY, class DG>
-S sigma_at(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv,
+S sigma_at(const statespace::StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv,
            const SigmaMinimum& at, LoopPoint pt, ReturnMatrix which) {
   using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   using V = Eigen::Matrix<S, Eigen::Dynamic, 1>;

@@ -2,7 +2,7 @@
 /// \file open_loop.hpp
 /// \brief The SISO "open-closed" loop of a MIMO control system, Eqs. (6.2)-(6.7),
 /// and the closed-loop matrix of Eq. (4.33) with its stability test. Both close
-/// their loops with the library's one kernel, ase::closed_loop (statespace/closed_loop.hpp).
+/// their loops with the library's one kernel, ase::statespace::closed_loop (statespace/closed_loop.hpp).
 ///
 /// Convention (Eq. (4.30)): positive feedback \f$ u_v = G_v y_v \f$. Opening the
 /// loop at the gain \f$ G_v(i,j) \f$ (which feeds output j into input i) gives
@@ -80,7 +80,7 @@ Eigen::MatrixXd to_double(const Eigen::MatrixBase<Derived>& M) {
 }
 
 template <class S, int NX, int NU, int NY>
-void validate_vehicle(const char* where, const StateSpace<S, NX, NU, NY>& v) {
+void validate_vehicle(const char* where, const statespace::StateSpace<S, NX, NU, NY>& v) {
   validate::square(where, "vehicle.A", v.A);
   validate::shape(where, "vehicle.B", v.B, v.A.rows(), -1);
   validate::shape(where, "vehicle.C", v.C, -1, v.A.rows());
@@ -92,7 +92,7 @@ void validate_vehicle(const char* where, const StateSpace<S, NX, NU, NY>& v) {
 }
 
 template <class S, int NX, int NU, int NY, class DG>
-void validate_gain(const char* where, const StateSpace<S, NX, NU, NY>& v,
+void validate_gain(const char* where, const statespace::StateSpace<S, NX, NU, NY>& v,
                    const Eigen::MatrixBase<DG>& G) {
   validate::shape(where, "Gv", G, v.B.cols(), v.C.rows());
   validate::finite(where, "Gv", G);
@@ -101,20 +101,20 @@ void validate_gain(const char* where, const StateSpace<S, NX, NU, NY>& v,
 }  // namespace detail
 
 /// \brief Closed-loop matrix \f$ \bar A_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v \f$, Eq. (4.33):
-/// the kernel ase::closed_loop on the vehicle, after checking that it is finite.
+/// the kernel ase::statespace::closed_loop on the vehicle, after checking that it is finite.
 /// \tparam S vehicle scalar; \tparam NX, NU, NY vehicle sizes; \tparam DG gain expression
 /// (its scalar may be complex, e.g. for the phase-shifted loops of Eq. (6.29)).
 /// \return status ill_posed (every matrix empty, `message` says why) when
-/// \f$ I - D_v G_v \f$ fails the well-posedness test (ase::closed_loop_rcond_tol).
+/// \f$ I - D_v G_v \f$ fails the well-posedness test (ase::statespace::closed_loop_rcond_tol).
 /// (The return type is spelled out rather than deduced, so that a call inside an
 /// uninstantiated template does not instantiate this body to learn its type.)
 template <class S, int NX, int NU, int NY, class DG>
-ase::ClosedLoop<ase::detail::loop_scalar_t<S, typename DG::Scalar>> closed_loop_matrix(
-    const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
+ase::statespace::ClosedLoop<ase::statespace::detail::loop_scalar_t<S, typename DG::Scalar>> closed_loop_matrix(
+    const statespace::StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv) {
   const char* where = "ase::margins::closed_loop_matrix";
   detail::validate_vehicle(where, vehicle);
   validate::shape(where, "Gv", Gv, vehicle.B.cols(), vehicle.C.rows());
-  return ase::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, Gv);
+  return ase::statespace::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, Gv);
 }
 
 /// \brief Largest real part of the eigenvalues of (the value of) A; -inf for n = 0.
@@ -146,7 +146,7 @@ double spectral_abscissa(const Eigen::MatrixBase<Derived>& A) {
 /// \param i input index (row of Gv), \param j output index (column of Gv)
 /// \return status ill_posed (matrices empty) when \f$ \tilde D_v \f$ is singular.
 template <class S, int NX, int NU, int NY, class DG>
-OpenLoop<S> open_loop(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv,
+OpenLoop<S> open_loop(const statespace::StateSpace<S, NX, NU, NY>& vehicle, const Eigen::MatrixBase<DG>& Gv,
                       Index i, Index j) {
   using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   const char* where = "ase::margins::open_loop";
@@ -162,7 +162,7 @@ OpenLoop<S> open_loop(const StateSpace<S, NX, NU, NY>& vehicle, const Eigen::Mat
   G0(i, j) = S(0);
   // the loop with G_v^{(i,j)=0} closed, Eq. (6.5): A_oc = its Ā, b_oc = B̄ e_i,
   // c_oc = Ḡ_ij e_jᵀ C̄, d_oc = Ḡ_ij e_jᵀ D̄ e_i (B̄ = B_v + B_v G D̃_v⁻¹ D_v = B_v (I - G D_v)⁻¹)
-  const ase::ClosedLoop<S> cl = ase::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, G0);
+  const ase::statespace::ClosedLoop<S> cl = ase::statespace::closed_loop(vehicle.A, vehicle.B, vehicle.C, vehicle.D, G0);
   if (!cl.ok()) {
     out.status = Status::ill_posed;
     out.message = "ase::margins::open_loop: I - D_v G_v^{(i,j)=0} is singular (Eq. (6.5)): " + cl.message;

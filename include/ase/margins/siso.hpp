@@ -8,7 +8,7 @@
 /// loop transfer function itself.
 ///
 /// \code
-///   ase::StateSpace<double> vehicle = ...;              // (4.28)
+///   ase::statespace::StateSpace<double> vehicle = ...;              // (4.28)
 ///   Eigen::MatrixXd Gv = ...;                           // (4.30), positive feedback
 ///   auto m = ase::margins::siso_margins(vehicle, Gv, i, j);
 ///   if (m.status == ase::Status::ok) use(m.gm_upper_db, m.pm_upper_deg, m.phase_crossovers);
@@ -385,7 +385,7 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
   const Eigen::VectorXd b = detail::to_double(ol.b);
   const Eigen::RowVectorXd c = detail::to_double(ol.c);
   const double d = double(value_of(ol.d));
-  if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test (statespace/closed_loop.hpp)
+  if (!statespace::scalar_loop_well_posed(d)) {  // the closed-loop kernel's test (statespace/closed_loop.hpp)
     out.status = Status::ill_posed;
     out.message = "ase::margins::siso_margins: 1 - d_oc ~ 0 (|1 - d| / (1 + |d|) <= closed_loop_rcond_tol), "
                   "the nominal loop is ill posed";
@@ -545,7 +545,7 @@ SisoMargins<S> siso_margins(const OpenLoop<S>& ol, const SisoOptions& opt = {}) 
 /// \return status unstable when the nominal closed loop (4.33) is not Hurwitz
 /// (margins undefined), ill_posed when a feedback inverse does not exist.
 template <class S, int NX, int NU, int NY, class DG>
-SisoMargins<S> siso_margins(const StateSpace<S, NX, NU, NY>& vehicle,
+SisoMargins<S> siso_margins(const statespace::StateSpace<S, NX, NU, NY>& vehicle,
                             const Eigen::MatrixBase<DG>& Gv, Index i, Index j,
                             const SisoOptions& opt = {}) {
   return siso_margins(open_loop(vehicle, Gv, i, j), opt);

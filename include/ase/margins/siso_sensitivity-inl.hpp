@@ -24,7 +24,7 @@ ASE_INLINE std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::
   return s;
 }
 
-ASE_INLINE void validate_derivs(const char* where, const StateSpace<double>& v,
+ASE_INLINE void validate_derivs(const char* where, const statespace::StateSpace<double>& v,
                      const std::vector<VehicleDerivative>& dv) {
   for (std::size_t k = 0; k < dv.size(); ++k) {
     const std::string p = "derivatives[" + std::to_string(k) + "].";
@@ -39,7 +39,7 @@ ASE_INLINE void validate_derivs(const char* where, const StateSpace<double>& v,
   }
 }
 
-ASE_INLINE bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
+ASE_INLINE bool crossing_sensitivity(const statespace::StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
                           Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
                           const Eigen::VectorXcd& Y,
                           std::complex<double> Nk,
@@ -75,7 +75,7 @@ ASE_INLINE bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::M
 
 }  // namespace detail
 
-ASE_INLINE SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
+ASE_INLINE SisoSensitivities siso_margin_sensitivities(const statespace::StateSpace<double>& vehicle,
                                             const Eigen::MatrixXd& Gv,
                                             const SisoMargins<double>& margins,
                                             const std::vector<VehicleDerivative>& derivatives) {

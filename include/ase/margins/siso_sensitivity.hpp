@@ -77,13 +77,13 @@ ASE_INLINE std::complex<double> ytdax(const VehicleDerivative& dv, const Eigen::
                            const Eigen::VectorXcd& X,
                            const Eigen::VectorXcd& Y);
 
-ASE_INLINE void validate_derivs(const char* where, const StateSpace<double>& v,
+ASE_INLINE void validate_derivs(const char* where, const statespace::StateSpace<double>& v,
                      const std::vector<VehicleDerivative>& dv);
 
 /// Eigen-sensitivity of a crossing: returns false when Y^T X or the denominator vanishes.
 /// `mult` is the complex multiplier on G_v(i,j) that puts j omega on the closed loop;
 /// `Nk` is Y^T (dA/d parameter) X of the margin parameter itself.
-ASE_INLINE bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
+ASE_INLINE bool crossing_sensitivity(const statespace::StateSpace<double>& v, const Eigen::MatrixXd& G, Index i,
                           Index j, std::complex<double> mult, const Eigen::VectorXcd& X,
                           const Eigen::VectorXcd& Y,
                           std::complex<double> Nk,
@@ -98,7 +98,7 @@ ASE_INLINE bool crossing_sensitivity(const StateSpace<double>& v, const Eigen::M
 /// \param derivatives one VehicleDerivative per structural design variable (may be empty)
 /// \return per-crossing and per-margin derivatives; status copies the margins' status when
 /// that is not ok (then nothing is computed).
-ASE_INLINE SisoSensitivities siso_margin_sensitivities(const StateSpace<double>& vehicle,
+ASE_INLINE SisoSensitivities siso_margin_sensitivities(const statespace::StateSpace<double>& vehicle,
                                             const Eigen::MatrixXd& Gv,
                                             const SisoMargins<double>& margins,
                                             const std::vector<VehicleDerivative>& derivatives = {});

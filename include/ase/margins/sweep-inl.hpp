@@ -26,7 +26,7 @@ ASE_INLINE SisoMargins<double> siso_margins_sweep(const OpenLoop<double>& ol,
     return out;
   }
   const double d = ol.d;
-  if (!scalar_loop_well_posed(d)) {  // the closed-loop kernel's test, as siso_margins
+  if (!statespace::scalar_loop_well_posed(d)) {  // the closed-loop kernel's test, as siso_margins
     out.status = Status::ill_posed;
     out.message = std::string(where) + ": 1 - d_oc ~ 0 (|1 - d| / (1 + |d|) <= closed_loop_rcond_tol), "
                   "the nominal loop is ill posed";

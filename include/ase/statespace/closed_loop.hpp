@@ -11,13 +11,13 @@
 /// `ase` program call it (docs/architecture.md, "closed loop: one kernel").
 ///
 /// \code
-///   auto plant   = ase::augmented_plant(ase::aeroelastic_plant(structure, rfa, fc, sensors), actuators);
+///   auto plant   = ase::statespace::augmented_plant(ase::statespace::aeroelastic_plant(structure, rfa, fc, sensors), actuators);
 ///   auto control = cs.assemble();                                    // (4.24)
-///   auto veh     = ase::gain_open_vehicle(plant, control,
+///   auto veh     = ase::statespace::gain_open_vehicle(plant, control,
 ///                      {{"pitch_rate", "filter.u"}, {"servo.y", "flap"}});   // (4.27)
 ///   Eigen::MatrixXd G = veh.zero_gain();
 ///   G(veh.input_index("servo.u"), veh.output_index("filter.y")) = 1.0;      // (4.31)
-///   auto cl = ase::closed_loop(veh, G);   // cl.A = Ā_v, cl.status = ok / ill_posed
+///   auto cl = ase::statespace::closed_loop(veh, G);   // cl.A = Ā_v, cl.status = ok / ill_posed
 /// \endcode
 ///
 /// Sign convention: u_v = +G_v y_v (positive feedback, Eq. 4.30).
@@ -46,7 +46,7 @@
 #include "ase/statespace/plant.hpp"
 #include "ase/statespace/state_space.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 /// \brief The gain-open vehicle (4.28)-(4.29) and everything needed to rebuild it
 /// after a design change or to differentiate it.
@@ -85,7 +85,7 @@ struct Vehicle {
   /// \brief Row of G_v for the gain-loop input named `name` (throws if unknown).
   Eigen::Index input_index(const std::string& name) const {
     const Eigen::Index i = detail::find_name(ss.input_names, name);
-    ASE_THROW_UNLESS(i >= 0, "ase::Vehicle::input_index: argument 'name' must be a gain-loop "
+    ASE_THROW_UNLESS(i >= 0, "ase::statespace::Vehicle::input_index: argument 'name' must be a gain-loop "
                              "input; found '"
                                  << name << "'");
     return i;
@@ -93,7 +93,7 @@ struct Vehicle {
   /// \brief Column of G_v for the gain-loop output named `name` (throws if unknown).
   Eigen::Index output_index(const std::string& name) const {
     const Eigen::Index i = detail::find_name(ss.output_names, name);
-    ASE_THROW_UNLESS(i >= 0, "ase::Vehicle::output_index: argument 'name' must be a gain-loop "
+    ASE_THROW_UNLESS(i >= 0, "ase::statespace::Vehicle::output_index: argument 'name' must be a gain-loop "
                              "output; found '"
                                  << name << "'");
     return i;
@@ -262,11 +262,11 @@ Vehicle<S> make_vehicle(const char* where, const PSS& pss, const Phi& phi, const
                                   "route sensor signals through the control system");
     ASE_THROW_UNLESS(!(co >= 0 && ci >= 0),
                      lab.str() << ": control-to-control connections belong in the control "
-                                  "system (ase::ControlSystem::connect), Sec. 4.3.2");
+                                  "system (ase::statespace::ControlSystem::connect), Sec. 4.3.2");
     ASE_THROW_UNLESS(!(nu_ae > 0 && pi >= 0),
                      lab.str() << ": a plant without actuators has no command input a control "
                                   "output can drive (its inputs are the surface motions δ, δ̇, δ̈); "
-                                  "augment it with its actuators first (ase::augmented_plant, Eq. 4.14)");
+                                  "augment it with its actuators first (ase::statespace::augmented_plant, Eq. 4.14)");
     if (po >= 0) {
       ASE_THROW_UNLESS(pout_used[std::size_t(po)] < 0, lab.str() << ": sensor '" << c.from
                                                                  << "' already appears in connection #"
@@ -385,7 +385,7 @@ template <class S, int NH, int NC, int NA, int NG, int NS>
 Vehicle<S> gain_open_vehicle(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
                              const StateSpaceX<double>& control,
                              const std::vector<Connection>& fixed, const VehicleOptions& options = {}) {
-  return detail::make_vehicle<S>("ase::gain_open_vehicle", plant.ss, plant.ae.phi, plant.ae.kind, plant.nh(),
+  return detail::make_vehicle<S>("ase::statespace::gain_open_vehicle", plant.ss, plant.ae.phi, plant.ae.kind, plant.nh(),
                                  plant.ae.ss.states(), plant.nc(), plant.ng(), 0, control, fixed, options);
 }
 
@@ -399,7 +399,7 @@ template <class S, int NH, int NC, int NA, int NG, int NS>
 Vehicle<S> gain_open_vehicle(const AeroelasticPlant<S, NH, NC, NA, NG, NS>& plant,
                              const StateSpaceX<double>& control,
                              const std::vector<Connection>& fixed, const VehicleOptions& options = {}) {
-  return detail::make_vehicle<S>("ase::gain_open_vehicle", plant.ss, plant.phi, plant.kind, plant.nh,
+  return detail::make_vehicle<S>("ase::statespace::gain_open_vehicle", plant.ss, plant.phi, plant.kind, plant.nh,
                                  plant.ss.states(), 3 * plant.nc, plant.ng, 3 * plant.nc, control, fixed,
                                  options);
 }
@@ -412,7 +412,7 @@ Vehicle<S> update_plant(const Vehicle<S>& vehicle,
                         const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant) {
   ASE_THROW_UNLESS(vehicle.nu_ae == 0 && plant.ss.states() == vehicle.nxp && plant.nc() == vehicle.nc &&
                        plant.ng() == vehicle.ng && plant.ss.outputs() == Eigen::Index(vehicle.kind.size()),
-                   "ase::update_plant: argument 'plant' must have the vehicle's sizes ("
+                   "ase::statespace::update_plant: argument 'plant' must have the vehicle's sizes ("
                        << vehicle.nxp << " states, " << vehicle.nc << " actuators, "
                        << vehicle.kind.size() << " sensors"
                        << (vehicle.nu_ae > 0 ? ", a plant without actuators" : "") << "); found "
@@ -429,7 +429,7 @@ Vehicle<S> update_plant(const Vehicle<S>& vehicle, const AeroelasticPlant<S, NH,
   ASE_THROW_UNLESS(vehicle.nu_ae == 3 * plant.nc && plant.ss.states() == vehicle.nxp &&
                        3 * plant.nc == vehicle.nc && plant.ng == vehicle.ng &&
                        plant.ss.outputs() == Eigen::Index(vehicle.kind.size()),
-                   "ase::update_plant: argument 'plant' must have the vehicle's sizes ("
+                   "ase::statespace::update_plant: argument 'plant' must have the vehicle's sizes ("
                        << vehicle.nxp << " states, " << vehicle.nc << " command inputs, "
                        << vehicle.kind.size() << " sensors, no actuators); found " << plant.ss.states() << ", "
                        << 3 * plant.nc << ", " << plant.ss.outputs());
@@ -554,7 +554,7 @@ ClosedLoop<detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>> clos
     double rcond_tol = closed_loop_rcond_tol) {
   using R = detail::loop_scalar_t<typename DA::Scalar, typename DG::Scalar>;
   using M = typename ClosedLoop<R>::Mat;
-  constexpr const char* where = "ase::closed_loop";
+  constexpr const char* where = "ase::statespace::closed_loop";
   validate::square(where, "A", A);
   const Eigen::Index n = A.rows(), nu = B.cols(), ny = C.rows();
   validate::shape(where, "B", B, n, -1);
@@ -622,7 +622,7 @@ typename ClosedLoop<S>::Mat closed_loop_gain_factor_derivative(const ClosedLoop<
                                                                const Eigen::MatrixBase<DD>& dD,
                                                                const Eigen::MatrixBase<DG>& dG) {
   using M = typename ClosedLoop<S>::Mat;
-  constexpr const char* where = "ase::closed_loop_gain_factor_derivative";
+  constexpr const char* where = "ase::statespace::closed_loop_gain_factor_derivative";
   ASE_THROW_UNLESS(cl.ok(), where << ": argument 'cl' must be well posed; found status "
                                   << to_string(cl.status));
   const Eigen::Index nu = cl.K.rows(), ny = cl.K.cols();
@@ -650,7 +650,7 @@ typename ClosedLoop<S>::Mat closed_loop_matrix_derivative(
     const Eigen::MatrixBase<DC>& dC, const Eigen::MatrixBase<DD>& dD,
     const Eigen::MatrixBase<DG>& dG) {
   using M = typename ClosedLoop<S>::Mat;
-  constexpr const char* where = "ase::closed_loop_matrix_derivative";
+  constexpr const char* where = "ase::statespace::closed_loop_matrix_derivative";
   ASE_THROW_UNLESS(cl.ok(), where << ": argument 'cl' must be well posed; found status "
                                   << to_string(cl.status));
   const Eigen::Index n = cl.A.rows(), nu = cl.K.rows(), ny = cl.K.cols();
@@ -687,7 +687,7 @@ typename ClosedLoop<S>::Mat closed_loop_matrix_derivative(
 template <class S, class Derived>
 ClosedLoop<S> closed_loop(const Vehicle<S>& vehicle, const Eigen::MatrixBase<Derived>& Gv,
                           double rcond_tol = closed_loop_rcond_tol) {
-  constexpr const char* where = "ase::closed_loop";
+  constexpr const char* where = "ase::statespace::closed_loop";
   validate::shape(where, "Gv", Gv, vehicle.inputs(), vehicle.outputs());
   validate::finite(where, "Gv", Gv);
   using Mat = typename ClosedLoop<S>::Mat;
@@ -703,12 +703,12 @@ ClosedLoop<S> closed_loop(const Vehicle<S>& vehicle, const Eigen::MatrixBase<Der
 template <class S>
 typename ClosedLoop<S>::Mat closed_loop_gain_derivative(const ClosedLoop<S>& cl, Eigen::Index i,
                                                         Eigen::Index j) {
-  ASE_THROW_UNLESS(cl.status == Status::ok, "ase::closed_loop_gain_derivative: argument 'cl' "
+  ASE_THROW_UNLESS(cl.status == Status::ok, "ase::statespace::closed_loop_gain_derivative: argument 'cl' "
                                             "must be well posed; found status "
                                                 << to_string(cl.status));
-  validate::index("ase::closed_loop_gain_derivative", "i", i, cl.G.rows());
-  validate::index("ase::closed_loop_gain_derivative", "j", j, cl.G.cols());
+  validate::index("ase::statespace::closed_loop_gain_derivative", "i", i, cl.G.rows());
+  validate::index("ase::statespace::closed_loop_gain_derivative", "j", j, cl.G.cols());
   return cl.Bt.col(i) * cl.Ct.row(j);
 }
 
-}  // namespace ase
+}  // namespace ase::statespace

@@ -4,7 +4,7 @@
 
 #include "ase/statespace/control.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 ASE_INLINE StateSpaceX<double> ControlSystem::unconnected() const {
   StateSpaceX<double> all;
@@ -27,7 +27,7 @@ ASE_INLINE StateSpaceX<double> ControlSystem::unconnected() const {
 }
 
 ASE_INLINE StateSpaceX<double> ControlSystem::assemble() const {
-  constexpr const char* where = "ase::ControlSystem::assemble";
+  constexpr const char* where = "ase::statespace::ControlSystem::assemble";
   const StateSpaceX<double> all = unconnected();
   ConnectOptions opt;
   for (int k = 0; k < 3; ++k)
@@ -51,7 +51,7 @@ ASE_INLINE StateSpaceX<double> ControlSystem::assemble() const {
                                    << "'" << (i == -2 ? " (ambiguous: element has several inputs)" : ""));
     idx.push_back({o, i});
   }
-  return ase::connect(all, idx, opt);
+  return ase::statespace::connect(all, idx, opt);
 }
 
-}  // namespace ase
+}  // namespace ase::statespace

@@ -6,12 +6,12 @@
 /// (4.21) and its fixed connections (4.22)-(4.25), all by name.
 ///
 /// \code
-///   ase::ControlSystem cs;
+///   ase::statespace::ControlSystem cs;
 ///   cs.add_transfer_function("notch", {1, 0.4, 400}, {1, 8, 400})   // ports notch.u, notch.y
 ///     .add_transfer_function("lag", {10}, {1, 10})
 ///     .add_junction("sum", Eigen::RowVector2d(1, -1))                // ports sum.u0, sum.u1, sum.y
 ///     .connect("notch.y", "lag.u");
-///   ase::StateSpaceX<double> control = cs.assemble();                // (4.24), named ports
+///   ase::statespace::StateSpaceX<double> control = cs.assemble();                // (4.24), named ports
 /// \endcode
 ///
 /// Port names: `<element>.<name>` when a MIMO element brings its own input/output
@@ -31,7 +31,7 @@
 #include "ase/statespace/operations.hpp"
 #include "ase/statespace/state_space.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 /// \brief Realizes the proper SISO transfer function (4.16) in the controller
 /// canonical form (4.17)-(4.18).
@@ -45,7 +45,7 @@ namespace ase {
 ///         all zero, or the transfer function is improper (deg num > deg den).
 inline StateSpaceX<double> transfer_function(const std::vector<double>& num,
                                              const std::vector<double>& den) {
-  constexpr const char* where = "ase::transfer_function";
+  constexpr const char* where = "ase::statespace::transfer_function";
   for (std::size_t i = 0; i < num.size(); ++i)
     ASE_THROW_UNLESS(std::isfinite(num[i]), where << ": argument 'num' must have finite "
                                                      "coefficients; found "
@@ -121,11 +121,11 @@ class ControlSystem {
   /// \brief Adds a MIMO state-space element (4.19). Its input/output names, when
   /// complete, become the port names `<name>.<port>`.
   ControlSystem& add_state_space(const std::string& name, const StateSpaceX<double>& sys) {
-    detail::check_system("ase::ControlSystem::add_state_space", "sys", sys);
-    validate::finite("ase::ControlSystem::add_state_space", "sys.A", sys.A);
-    validate::finite("ase::ControlSystem::add_state_space", "sys.B", sys.B);
-    validate::finite("ase::ControlSystem::add_state_space", "sys.C", sys.C);
-    validate::finite("ase::ControlSystem::add_state_space", "sys.D", sys.D);
+    detail::check_system("ase::statespace::ControlSystem::add_state_space", "sys", sys);
+    validate::finite("ase::statespace::ControlSystem::add_state_space", "sys.A", sys.A);
+    validate::finite("ase::statespace::ControlSystem::add_state_space", "sys.B", sys.B);
+    validate::finite("ase::statespace::ControlSystem::add_state_space", "sys.C", sys.C);
+    validate::finite("ase::statespace::ControlSystem::add_state_space", "sys.D", sys.D);
     return add(name, Kind::mimo, sys);
   }
 
@@ -133,7 +133,7 @@ class ControlSystem {
   /// splitting (one column) or any weighted mix.
   template <class Derived>
   ControlSystem& add_junction(const std::string& name, const Eigen::MatrixBase<Derived>& D) {
-    validate::finite("ase::ControlSystem::add_junction", "D", D);
+    validate::finite("ase::statespace::ControlSystem::add_junction", "D", D);
     StateSpaceX<double> s;
     s.D = D.template cast<double>();
     s.A.resize(0, 0);
@@ -172,10 +172,10 @@ class ControlSystem {
 
   ControlSystem& add(const std::string& name, Kind kind, StateSpaceX<double> sys) {
     ASE_THROW_UNLESS(!name.empty() && name.find('.') == std::string::npos,
-                     "ase::ControlSystem: argument 'name' must be non-empty without '.'; found '"
+                     "ase::statespace::ControlSystem: argument 'name' must be non-empty without '.'; found '"
                          << name << "'");
     for (const Element& e : elements_)
-      ASE_THROW_UNLESS(e.name != name, "ase::ControlSystem: argument 'name' must be unique; "
+      ASE_THROW_UNLESS(e.name != name, "ase::statespace::ControlSystem: argument 'name' must be unique; "
                                        "found a second element named '"
                                            << name << "'");
     elements_.push_back({name, kind, std::move(sys)});
@@ -216,7 +216,7 @@ class ControlSystem {
   std::vector<Connection> connections_;
 };
 
-}  // namespace ase
+}  // namespace ase::statespace
 
 #if !ASE_COMPILED
 #include "ase/statespace/control-inl.hpp"

@@ -6,9 +6,9 @@
 ///
 /// \code
 ///   // per design variable i, from the chapter-2 design model (any source of plain matrices):
-///   auto dAp2 = ase::plant_derivative(plant, dKhh[i], dMhh[i], dMhc[i], dBhh[i]);  // (4.36)
-///   auto dv   = ase::vehicle_derivative(vehicle, dAp2);                              // ∂A_v, ∂C_v
-///   auto dcl  = ase::closed_loop_derivative(cl, dv);                                 // (4.34)
+///   auto dAp2 = ase::statespace::plant_derivative(plant, dKhh[i], dMhh[i], dMhc[i], dBhh[i]);  // (4.36)
+///   auto dv   = ase::statespace::vehicle_derivative(vehicle, dAp2);                              // ∂A_v, ∂C_v
+///   auto dcl  = ase::statespace::closed_loop_derivative(cl, dv);                                 // (4.34)
 /// \endcode
 ///
 /// Only rows n_h..2n_h-1 of the plant depend on the structure (the second row
@@ -27,7 +27,7 @@
 #include "ase/statespace/closed_loop.hpp"
 #include "ase/statespace/plant.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 /// \brief ∂A_p^(2)/∂v_i of Eq. (4.36), extended by the damping derivative:
 /// \f[ \partial A_p^{(2)} = -\bar M^{-1}\left(\partial M_{hh} A_p^{(2)} +
@@ -42,7 +42,7 @@ Eigen::Matrix<S, NH, AeroelasticPlant<S, NH, NC, NA, NG, NS>::NT> plant_derivati
     const AeroelasticPlant<S, NH, NC, NA, NG, NS>& plant, const Eigen::MatrixBase<DK>& dKhh,
     const Eigen::MatrixBase<DM>& dMhh, const Eigen::MatrixBase<DC>& dMhc,
     const Eigen::MatrixBase<DB>& dBhh) {
-  constexpr const char* where = "ase::plant_derivative";
+  constexpr const char* where = "ase::statespace::plant_derivative";
   const Eigen::Index nh = plant.nh, nc = plant.nc, nx = plant.ss.states();
   validate::shape(where, "dKhh", dKhh, nh, nh);
   validate::shape(where, "dMhh", dMhh, nh, nh);
@@ -121,7 +121,7 @@ template <class S, int NH, int NC, int NA, int NG, int NS, class DA>
 PlantDerivative<S> augmented_plant_derivative(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
                                               const Eigen::MatrixBase<DA>& dAp2) {
   const Eigen::Index nxp = plant.ss.states(), ng = plant.ng(), nh = plant.nh();
-  validate::shape("ase::augmented_plant_derivative", "dAp2", dAp2, nh, nxp + 2 * ng);
+  validate::shape("ase::statespace::augmented_plant_derivative", "dAp2", dAp2, nh, nxp + 2 * ng);
   std::vector<int> kind(std::size_t(plant.ae.kind.size()));
   for (Eigen::Index i = 0; i < plant.ae.kind.size(); ++i) kind[std::size_t(i)] = plant.ae.kind(i);
   const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> phi = plant.ae.phi;
@@ -154,7 +154,7 @@ struct VehicleDerivative {
 template <class S, class DA>
 VehicleDerivative<S> vehicle_derivative(const Vehicle<S>& v, const Eigen::MatrixBase<DA>& dAp2) {
   using Mat = typename Vehicle<S>::Mat;
-  validate::shape("ase::vehicle_derivative", "dAp2", dAp2, v.nh, v.nxp + v.nu_ae + 2 * v.ng);
+  validate::shape("ase::statespace::vehicle_derivative", "dAp2", dAp2, v.nh, v.nxp + v.nu_ae + 2 * v.ng);
   const PlantDerivative<S> dp =
       detail::expand_plant_derivative<S>(v.nh, v.nxp, v.ng, v.phi, v.kind, dAp2.derived(), v.nu_ae);
   const Mat dCp1 = detail::pick_rows<Mat>(dp.dC, v.yp1), dCp2 = detail::pick_rows<Mat>(dp.dC, v.yp2);
@@ -216,14 +216,14 @@ struct ClosedLoopDerivative {
 template <class S>
 ClosedLoopDerivative<S> closed_loop_derivative(const ClosedLoop<S>& cl,
                                                const VehicleDerivative<S>& dv) {
-  ASE_THROW_UNLESS(cl.status == Status::ok, "ase::closed_loop_derivative: argument 'cl' must be "
+  ASE_THROW_UNLESS(cl.status == Status::ok, "ase::statespace::closed_loop_derivative: argument 'cl' must be "
                                             "well posed; found status "
                                                 << to_string(cl.status));
   ASE_THROW_UNLESS(dv.dB.size() == 0 && dv.dD.size() == 0,
-                   "ase::closed_loop_derivative: argument 'dv' must have ∂B_v = ∂D_v = 0 (a vehicle on the "
+                   "ase::statespace::closed_loop_derivative: argument 'dv' must have ∂B_v = ∂D_v = 0 (a vehicle on the "
                    "augmented plant, Eq. 4.34); found the derivative of a vehicle on a plant without "
                    "actuators, whose [δ; δ̇; δ̈] columns depend on the structure (use "
-                   "ase::closed_loop_matrix_derivative with dv.dB, dv.dD)");
+                   "ase::statespace::closed_loop_matrix_derivative with dv.dB, dv.dD)");
   ClosedLoopDerivative<S> d;
   using Mat = typename ClosedLoopDerivative<S>::Mat;
   // the kernel's derivative of (4.33) with ∂B_v = ∂D_v = ∂G_v = 0: ∂A_v + B_v K ∂C_v
@@ -260,7 +260,7 @@ struct ActuatorEffectiveness {
 template <class S, int NH, int NC, int NA, int NG, int NS>
 ActuatorEffectiveness<S> actuator_effectiveness(const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
                                                 const std::vector<Eigen::Index>& rigid_modes = {}) {
-  constexpr const char* where = "ase::actuator_effectiveness";
+  constexpr const char* where = "ase::statespace::actuator_effectiveness";
   using Mat = typename ActuatorEffectiveness<S>::Mat;
   const Eigen::Index nh = plant.nh(), nx = plant.ss.states(), nc = plant.nc();
   std::vector<char> rigid(std::size_t(nh), 0);
@@ -290,7 +290,7 @@ ActuatorEffectiveness<S> actuator_effectiveness(const AugmentedPlant<S, NH, NC, 
   e.Mff_lu.compute(Mff);
   if (!(detail::lu_rcond(e.Mff_lu) > 1e3 * constants<double>::epsilon())) {
     e.status = Status::singular;
-    e.message = "ase::actuator_effectiveness: the flexible-mode mass matrix M_ff is singular";
+    e.message = "ase::statespace::actuator_effectiveness: the flexible-mode mass matrix M_ff is singular";
     e.rcond = 0.0;
     return e;
   }
@@ -311,7 +311,7 @@ ActuatorEffectiveness<S> actuator_effectiveness(const AugmentedPlant<S, NH, NC, 
   e.rcond = detail::lu_rcond(lu);
   if (!(e.rcond > 1e3 * constants<double>::epsilon())) {
     e.status = Status::singular;
-    e.message = "ase::actuator_effectiveness: the plant without its rigid-body modes has an eigenvalue "
+    e.message = "ase::statespace::actuator_effectiveness: the plant without its rigid-body modes has an eigenvalue "
                 "at 0 (rcond = " + std::to_string(e.rcond) + ")";
     return e;
   }
@@ -337,7 +337,7 @@ typename ActuatorEffectiveness<S>::Mat actuator_effectiveness_derivative(
     const ActuatorEffectiveness<S>& eff, const AugmentedPlant<S, NH, NC, NA, NG, NS>& plant,
     const Eigen::MatrixBase<DK>& dKhh, const Eigen::MatrixBase<DM>& dMhh,
     const Eigen::MatrixBase<DC>& dMhc, const Eigen::MatrixBase<DB>& dBhh) {
-  constexpr const char* where = "ase::actuator_effectiveness_derivative";
+  constexpr const char* where = "ase::statespace::actuator_effectiveness_derivative";
   using Mat = typename ActuatorEffectiveness<S>::Mat;
   ASE_THROW_UNLESS(eff.status == Status::ok,
                    where << ": argument 'eff' must have status ok; found " << to_string(eff.status));
@@ -377,4 +377,4 @@ typename ActuatorEffectiveness<S>::Mat actuator_effectiveness_derivative(
   return out;
 }
 
-}  // namespace ase
+}  // namespace ase::statespace

@@ -1,13 +1,13 @@
 #pragma once
 /// \file operations.hpp
-/// \brief Operations on ase::StateSpace: append (block diagonal), series,
+/// \brief Operations on ase::statespace::StateSpace: append (block diagonal), series,
 /// parallel, frequency response at s = iω, poles, DC gain, and the
 /// fixed-connection closure of Eqs. (4.22)-(4.25).
 ///
 /// \code
-///   auto g  = ase::series(actuator, plant);            // u -> actuator -> plant -> y
-///   Eigen::MatrixXcd H = ase::frequency_response(g, 12.0);  // (iωI - A) X = B solved, not inverted
-///   auto cl = ase::connect(ase::append(k, g), {{"plant.y", "k.u"}, {"k.y", "actuator.u"}});
+///   auto g  = ase::statespace::series(actuator, plant);            // u -> actuator -> plant -> y
+///   Eigen::MatrixXcd H = ase::statespace::frequency_response(g, 12.0);  // (iωI - A) X = B solved, not inverted
+///   auto cl = ase::statespace::connect(ase::statespace::append(k, g), {{"plant.y", "k.u"}, {"k.y", "actuator.u"}});
 /// \endcode
 
 #include <cmath>
@@ -26,7 +26,7 @@
 #include "ase/core/scalar.hpp"
 #include "ase/statespace/state_space.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 /// Dynamic-size state-space system, the result type of size-changing operations.
 template <class Scalar>
@@ -86,8 +86,8 @@ void set_block(M& m, Eigen::Index r0, Eigen::Index c0, const B& b) {
 template <class S, int NX1, int NU1, int NY1, int NX2, int NU2, int NY2>
 StateSpace<S, dim_sum<NX1, NX2>, dim_sum<NU1, NU2>, dim_sum<NY1, NY2>> append(
     const StateSpace<S, NX1, NU1, NY1>& a, const StateSpace<S, NX2, NU2, NY2>& b) {
-  detail::check_system("ase::append", "a", a);
-  detail::check_system("ase::append", "b", b);
+  detail::check_system("ase::statespace::append", "a", a);
+  detail::check_system("ase::statespace::append", "b", b);
   StateSpace<S, dim_sum<NX1, NX2>, dim_sum<NU1, NU2>, dim_sum<NY1, NY2>> r;
   const Eigen::Index n1 = a.states(), n2 = b.states(), m1 = a.inputs(), m2 = b.inputs(),
                      p1 = a.outputs(), p2 = b.outputs();
@@ -114,10 +114,10 @@ StateSpace<S, dim_sum<NX1, NX2>, dim_sum<NU1, NU2>, dim_sum<NY1, NY2>> append(
 template <class S, int NX1, int NU1, int NY1, int NX2, int NY2>
 StateSpace<S, dim_sum<NX1, NX2>, NU1, NY2> series(const StateSpace<S, NX1, NU1, NY1>& first,
                                                  const StateSpace<S, NX2, NY1, NY2>& second) {
-  detail::check_system("ase::series", "first", first);
-  detail::check_system("ase::series", "second", second);
+  detail::check_system("ase::statespace::series", "first", first);
+  detail::check_system("ase::statespace::series", "second", second);
   ASE_THROW_UNLESS(first.outputs() == second.inputs(),
-                   "ase::series: argument 'second' must have as many inputs as 'first' has "
+                   "ase::statespace::series: argument 'second' must have as many inputs as 'first' has "
                    "outputs ("
                        << first.outputs() << "); found " << second.inputs());
   const Eigen::Index n1 = first.states(), n2 = second.states();
@@ -143,10 +143,10 @@ StateSpace<S, dim_sum<NX1, NX2>, NU1, NY2> series(const StateSpace<S, NX1, NU1, 
 template <class S, int NX1, int NU, int NY, int NX2>
 StateSpace<S, dim_sum<NX1, NX2>, NU, NY> parallel(const StateSpace<S, NX1, NU, NY>& a,
                                                  const StateSpace<S, NX2, NU, NY>& b) {
-  detail::check_system("ase::parallel", "a", a);
-  detail::check_system("ase::parallel", "b", b);
+  detail::check_system("ase::statespace::parallel", "a", a);
+  detail::check_system("ase::statespace::parallel", "b", b);
   ASE_THROW_UNLESS(a.inputs() == b.inputs() && a.outputs() == b.outputs(),
-                   "ase::parallel: argument 'b' must have " << a.inputs() << " inputs and "
+                   "ase::statespace::parallel: argument 'b' must have " << a.inputs() << " inputs and "
                                                             << a.outputs()
                                                             << " outputs like 'a'; found "
                                                             << b.inputs() << " and "
@@ -175,7 +175,7 @@ StateSpace<S, dim_sum<NX1, NX2>, NU, NY> parallel(const StateSpace<S, NX1, NU, N
 template <class S, int NX, int NU, int NY>
 Eigen::MatrixXcd transfer_matrix(const StateSpace<S, NX, NU, NY>& sys, std::complex<double> s) {
   static_assert(!is_dual_v<S> && !is_complex_v<S>,
-                "ase::transfer_matrix: needs a plain real scalar; use frequency_response_parts "
+                "ase::statespace::transfer_matrix: needs a plain real scalar; use frequency_response_parts "
                 "for dual numbers");
   using cd = std::complex<double>;
   const Eigen::Index n = sys.states();
@@ -263,7 +263,7 @@ DcGain<S, NU, NY> dc_gain(const StateSpace<S, NX, NU, NY>& sys) {
   out.rcond = detail::lu_rcond(lu);
   if (!(out.rcond > 1e3 * constants<double>::epsilon())) {
     out.status = Status::singular;
-    out.message = "ase::dc_gain: A has an eigenvalue at 0 to round-off (rcond = " + std::to_string(out.rcond) + ")";
+    out.message = "ase::statespace::dc_gain: A has an eigenvalue at 0 to round-off (rcond = " + std::to_string(out.rcond) + ")";
     return out;
   }
   if (sys.B.cols() > 0) out.gain -= sys.C * lu.solve(sys.B);  // no inputs: nothing to solve
@@ -340,7 +340,7 @@ template <class S, int NX, int NU, int NY>
 StateSpaceX<S> connect(const StateSpace<S, NX, NU, NY>& sys,
                        const std::vector<IndexConnection>& connections,
                        const ConnectOptions& options = {}) {
-  constexpr const char* where = "ase::connect";
+  constexpr const char* where = "ase::statespace::connect";
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   detail::check_system(where, "sys", sys);
   const Eigen::Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
@@ -452,7 +452,7 @@ template <class S, int NX, int NU, int NY>
 StateSpaceX<S> connect(const StateSpace<S, NX, NU, NY>& sys,
                        const std::vector<Connection>& connections,
                        const ConnectOptions& options = {}) {
-  constexpr const char* where = "ase::connect";
+  constexpr const char* where = "ase::statespace::connect";
   std::vector<IndexConnection> idx;
   for (std::size_t k = 0; k < connections.size(); ++k) {
     const Connection& c = connections[k];
@@ -467,4 +467,4 @@ StateSpaceX<S> connect(const StateSpace<S, NX, NU, NY>& sys,
   return connect(sys, idx, options);
 }
 
-}  // namespace ase
+}  // namespace ase::statespace

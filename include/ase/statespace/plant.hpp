@@ -7,8 +7,8 @@
 /// \code
 ///   ase::FlightCondition fc{V, rho, b};
 ///   std::vector<ase::Sensor> sensors{{ase::SensorKind::acceleration, phi_y, "nz"}};
-///   auto ae = ase::aeroelastic_plant(structure, approximation, fc, sensors);
-///   auto p  = ase::augmented_plant(ae, {ase::Actuator{a1, a2, a3, "flap"}});
+///   auto ae = ase::statespace::aeroelastic_plant(structure, approximation, fc, sensors);
+///   auto p  = ase::statespace::augmented_plant(ae, {ase::Actuator{a1, a2, a3, "flap"}});
 ///   // p.ss is (4.14)-(4.15): inputs [u_ac; w_G; w_G'] , outputs the sensors
 /// \endcode
 ///
@@ -38,7 +38,7 @@
 #include "ase/core/flight_condition.hpp"
 #include "ase/statespace/state_space.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 // ase::Sensor and ase::SensorKind, Eqs. (4.6)-(4.8), are defined in ase/core/sensor.hpp
 // (the model reader returns them).
@@ -150,9 +150,9 @@ AeroelasticPlant<S, NH, NC, NA, NG, NS> aeroelastic_plant(
     const rfa::Approximation<SA>& approximation, const FlightCondition& fc,
     const std::vector<Sensor>& sensors = {}, const PlantOptions& options = {}) {
   static_assert(detail::plant_scalars_ok<S, SA>,
-                "ase::aeroelastic_plant: the approximation's scalar must be the structure's "
+                "ase::statespace::aeroelastic_plant: the approximation's scalar must be the structure's "
                 "scalar or a plain floating type");
-  constexpr const char* where = "ase::aeroelastic_plant";
+  constexpr const char* where = "ase::statespace::aeroelastic_plant";
   using Plant = AeroelasticPlant<S, NH, NC, NA, NG, NS>;
   using Sq = Eigen::Matrix<S, NH, NH>;
   using std::abs;
@@ -392,7 +392,7 @@ struct AugmentedPlant {
 template <int NC = Eigen::Dynamic>
 StateSpace<double, dim_scale<3, NC>, NC, dim_scale<3, NC>> actuator_model(
     const std::vector<Actuator>& actuators) {
-  constexpr const char* where = "ase::actuator_model";
+  constexpr const char* where = "ase::statespace::actuator_model";
   const Eigen::Index nc = Eigen::Index(actuators.size());
   ASE_THROW_UNLESS(NC == Eigen::Dynamic || nc == NC,
                    where << ": template argument NC = " << NC
@@ -423,7 +423,7 @@ template <class S, int NH, int NC, int NA, int NG, int NS>
 AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
     const AeroelasticPlant<S, NH, NC, NA, NG, NS>& plant, const std::vector<Actuator>& actuators,
     const PlantOptions& options = {}) {
-  constexpr const char* where = "ase::augmented_plant";
+  constexpr const char* where = "ase::statespace::augmented_plant";
   const Eigen::Index nc = plant.nc;
   ASE_THROW_UNLESS(Eigen::Index(actuators.size()) == nc,
                    where << ": argument 'actuators' must hold one actuator per control surface ("
@@ -475,7 +475,7 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
   return out;
 }
 
-}  // namespace ase
+}  // namespace ase::statespace
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
 #if ASE_INSTANTIATE_STATESPACE_PLANT
@@ -484,9 +484,9 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
 #define ASE_INST_ extern template
 #endif
 #ifdef ASE_INST_
-namespace ase {
+namespace ase::statespace {
 ASE_INST_ AeroelasticPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> aeroelastic_plant<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, double, Eigen::Dynamic, Eigen::Dynamic, double>(const modal::GeneralizedMatrices<double, Eigen::Dynamic, Eigen::Dynamic>&, const rfa::Approximation<double>&, const FlightCondition&, const std::vector<Sensor>&, const PlantOptions&);
 ASE_INST_ AugmentedPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> augmented_plant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(const AeroelasticPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>&, const std::vector<Actuator>&, const PlantOptions&);
-}  // namespace ase
+}  // namespace ase::statespace
 #undef ASE_INST_
 #endif

@@ -1,6 +1,6 @@
 #pragma once
 /// \file state_space.hpp
-/// \brief ase::StateSpace<Scalar, NX, NU, NY>: x' = A x + B u, y = C x + D u.
+/// \brief ase::statespace::StateSpace<Scalar, NX, NU, NY>: x' = A x + B u, y = C x + D u.
 ///
 /// The plain data type every stage of chapters 4-7 exchanges. Operations
 /// (append, series, parallel, frequency response, poles, DC gain, connections)
@@ -13,7 +13,7 @@
 
 #include "ase/core/scalar.hpp"
 
-namespace ase {
+namespace ase::statespace {
 
 /// \brief Continuous-time linear system in state-space form.
 /// \tparam Scalar double, ase::dual (or complex where analytic)
@@ -39,4 +39,4 @@ struct StateSpace {
   Eigen::Index outputs() const noexcept { return C.rows(); }
 };
 
-}  // namespace ase
+}  // namespace ase::statespace

@@ -11,7 +11,7 @@
 namespace ase_test {
 
 struct RandomLoop {
-  ase::StateSpace<double> vehicle;
+  ase::statespace::StateSpace<double> vehicle;
   Eigen::MatrixXd G;
 };
 
