@@ -478,11 +478,8 @@ AugmentedPlant<S, NH, NC, NA, NG, NS> augmented_plant(
 }  // namespace ase::statespace
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
-#if ASE_INSTANTIATE_STATESPACE_PLANT
-#define ASE_INST_ template
-#elif ASE_COMPILED
-#define ASE_INST_ extern template
-#endif
+#define ASE_INSTANTIATION_UNIT ASE_INSTANTIATE_STATESPACE_PLANT
+#include "ase/core/instantiation.hpp"
 #ifdef ASE_INST_
 namespace ase::statespace {
 ASE_INST_ AeroelasticPlant<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> aeroelastic_plant<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, double, Eigen::Dynamic, Eigen::Dynamic, double>(const modal::GeneralizedMatrices<double, Eigen::Dynamic, Eigen::Dynamic>&, const rfa::Approximation<double>&, const FlightCondition&, const std::vector<Sensor>&, const PlantOptions&);
