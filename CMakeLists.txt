@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.21)
-project(ase VERSION 0.1.0 DESCRIPTION "Header-only aeroservoelastic modeling and analysis on Eigen" LANGUAGES CXX)
+project(ase VERSION 0.1.0 DESCRIPTION "Aeroservoelastic modeling and analysis on Eigen (compiled library or header-only)" LANGUAGES CXX)
 
 # PROJECT_IS_TOP_LEVEL exists from CMake 3.21 on.
 #
@@ -157,6 +157,7 @@ if(ASE_BUILD_COMPILED)
   else()
     add_library(ase_compiled STATIC ${ase_compiled_sources})
   endif()
+  add_library(ase::compiled ALIAS ase_compiled)  # the name it is exported under, also in-tree
   set_target_properties(ase_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(ase_compiled PUBLIC ase_header_only)
   target_compile_definitions(ase_compiled PUBLIC ASE_COMPILED=1)

@@ -1,5 +1,6 @@
 # Optional ase::io target: model files (JSON) and NASTRAN OUTPUT4 input.
-# The core (ase::ase) stays Eigen-only; ase::io adds nlohmann/json (and links ase::ase).
+# The core (ase::ase) stays Eigen-only; ase::io adds nlohmann/json to the headers. Link it
+# beside ase::ase (the compiled library) or ase::header_only.
 if(NOT TARGET nlohmann_json::nlohmann_json)
   find_package(nlohmann_json 3.10 QUIET)
   if(NOT nlohmann_json_FOUND)
@@ -14,4 +15,4 @@ endif()
 add_library(ase_io INTERFACE)
 add_library(ase::io ALIAS ase_io)
 set_target_properties(ase_io PROPERTIES EXPORT_NAME io)
-target_link_libraries(ase_io INTERFACE ase nlohmann_json::nlohmann_json)
+target_link_libraries(ase_io INTERFACE ase_header_only nlohmann_json::nlohmann_json)

@@ -1,7 +1,6 @@
 # Examples. ase_demo is the README's first command (cmake --workflow --preset demo).
 # The examples link ase::ase as a user does: with the compiled library built (the default)
 # their translation units compile none of the double pipeline.
-set(ase_examples_lib ase::ase)
 # ASE_EXAMPLES_CLANG_OPTIMIZATION: the optimization flag of the example programs and of the
 # ase program when the compiler is clang and ase::ase is the compiled library (empty: the build
 # type's). The check preset sets -O0, as for the test modules: their numerical work runs in
@@ -21,7 +20,7 @@ function(ase_add_example name)
 endfunction()
 
 ase_add_example(ase_demo demo.cpp)
-target_link_libraries(ase_demo PRIVATE ${ase_examples_lib})
+target_link_libraries(ase_demo PRIVATE ase::ase)
 add_custom_target(run_demo COMMAND ase_demo WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
                   USES_TERMINAL COMMENT "Running the ase demo")
 add_dependencies(run_demo ase_demo)
@@ -31,14 +30,14 @@ file(GLOB ase_examples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/example_*.c
 foreach(src IN LISTS ase_examples)
   get_filename_component(name ${src} NAME_WE)
   ase_add_example(${name} ${src})
-  target_link_libraries(${name} PRIVATE ${ase_examples_lib})
+  target_link_libraries(${name} PRIVATE ase::ase)
 endforeach()
 
 # The README's "analysis in one call": a model file analyzed through ase::analysis
 # (needs the optional I/O target for the model reader).
 if(TARGET ase::io)
   ase_add_example(ase_analyze_model analyze_model.cpp)
-  target_link_libraries(ase_analyze_model PRIVATE ase::io ${ase_examples_lib})
+  target_link_libraries(ase_analyze_model PRIVATE ase::io ase::ase)
   target_compile_definitions(ase_analyze_model PRIVATE
     ASE_EXAMPLE_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/models/typical-section-3dof-control.json")
 endif()

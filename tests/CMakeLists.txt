@@ -61,8 +61,10 @@ if(TARGET ase_compiled)
   # The suite defines EIGEN_RUNTIME_NO_MALLOC (above); Eigen's allocation functions are
   # inline and differ with it, so the library the suite links must be compiled with it
   # too, or the two definitions break the one-definition rule and a no-heap check may
-  # run the unchecked one. It changes nothing unless a test forbids allocation.
-  target_compile_definitions(ase_compiled PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  # run the unchecked one. It changes nothing unless a test forbids allocation. Public in
+  # this build tree, so the examples, the ase program and the Python module, which link the
+  # same library, are compiled with it too; not part of the installed interface.
+  target_compile_definitions(ase_compiled PUBLIC $<BUILD_INTERFACE:EIGEN_RUNTIME_NO_MALLOC>)
 endif()
 add_library(ase_test_main STATIC support/main.cpp)
 # the support libraries, like the modules below, need only the compile flags of what they

@@ -1,7 +1,7 @@
 # The `ase` command-line program (needs the optional ase::io target).
 ase_add_example(ase_cli main.cpp)
 set_target_properties(ase_cli PROPERTIES OUTPUT_NAME ase)
-target_link_libraries(ase_cli PRIVATE ase::io ${ase_examples_lib})
+target_link_libraries(ase_cli PRIVATE ase::io ase::ase)
 # `ase optimize` (optimize.cpp, the design loop) when NLopt is found
 find_package(NLopt QUIET CONFIG)
 if(TARGET NLopt::nlopt)
@@ -18,7 +18,7 @@ if(ASE_BUILD_TESTS)
   # checks of the gust wiring: closed loop with the gust input, and the RMS
   # against an independent frequency-domain evaluation (gust_check.cpp)
   ase_add_example(ase_gust_check gust_check.cpp)
-  target_link_libraries(ase_gust_check PRIVATE ase::io ${ase_examples_lib})
+  target_link_libraries(ase_gust_check PRIVATE ase::io ase::ase)
   set(ase_models ${PROJECT_SOURCE_DIR}/examples/models)
   add_test(NAME cli/typical_section_run
            COMMAND ase_cli run ${ase_models}/typical-section-2dof.json -o ${CMAKE_CURRENT_BINARY_DIR}/ts2.json
@@ -34,7 +34,7 @@ if(ASE_BUILD_TESTS)
   # the program's closed loop (flutter sweep, gust loop) on ill-posed loops: status
   # ill_posed, never swept, never the open loop (closed_loop_check.cpp)
   ase_add_example(ase_closed_loop_check closed_loop_check.cpp)
-  target_link_libraries(ase_closed_loop_check PRIVATE ase::io ${ase_examples_lib})
+  target_link_libraries(ase_closed_loop_check PRIVATE ase::io ase::ase)
   add_test(NAME cli/closed_loop_ill_posed COMMAND ase_closed_loop_check)
   set(ts3 ${CMAKE_CURRENT_BINARY_DIR}/ts3-gust)
   add_test(NAME cli/gust_typical_section_3dof
@@ -196,7 +196,7 @@ if(ASE_BUILD_TESTS)
   # Exit code 4: p-k reports the short-period root not converged at 33.3 m/s (a documented
   # limit, docs/flutter.md) and the model's own fit needs more than 50 iterations.
   ase_add_example(ase_make_free_free make_free_free.cpp)
-  target_link_libraries(ase_make_free_free PRIVATE ase::io ${ase_examples_lib})
+  target_link_libraries(ase_make_free_free PRIVATE ase::io ase::ase)
   add_test(NAME cli/free_free_data COMMAND ase_make_free_free ${hdir})
   set_tests_properties(cli/free_free_data PROPERTIES FIXTURES_SETUP free_free_data)
   list(APPEND cli_reliability_tests cli/free_free_data)

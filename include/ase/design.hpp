@@ -1,6 +1,6 @@
 #pragma once
 /// \file design.hpp
-/// \brief The design loop (issue 30): design problem, constraint values and Jacobians,
+/// \brief The design loop: design problem, constraint values and Jacobians,
 /// the optimizer interface and the driver. The NLopt back end is the opt-in header
 /// ase/design/nlopt.hpp (links NLopt).
 #include "ase/design/adapter.hpp"

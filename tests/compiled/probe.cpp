@@ -1,6 +1,6 @@
-// Compiled-mode probe: the same computations built twice, once header-only (ase::ase) and
-// once against ase::compiled (extern template declarations, instantiations from the
-// library). compare.cmake runs both and requires identical output: every number is
+// Compiled-mode probe: the same computations built twice, once header-only
+// (ase::header_only) and once against the compiled library (ase::ase: extern template
+// declarations, instantiations from the library). compare.cmake runs both and requires identical output: every number is
 // printed exactly (hexadecimal floating point), so "identical" means bit for bit.
 #include <ase/flutter/boundary.hpp>
 #include <ase/flutter/pk.hpp>

@@ -11,6 +11,7 @@
 // ThreadSanitizer and MemorySanitizer replace malloc themselves, so there it reports
 // "skipped" (exit code 77, ctest's SKIP_RETURN_CODE) instead of counting.
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -84,7 +85,7 @@ void* memalign(std::size_t a, std::size_t n) noexcept {
 void* aligned_alloc(std::size_t a, std::size_t n) noexcept { return memalign(a, n); }
 int posix_memalign(void** out, std::size_t a, std::size_t n) noexcept {
   void* p = memalign(a, n);
-  if (!p) return 12;  // ENOMEM
+  if (!p) return ENOMEM;
   *out = p;
   return 0;
 }

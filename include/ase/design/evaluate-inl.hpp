@@ -148,9 +148,9 @@ ASE_INLINE const margins::SigmaMinimum& sigma_minimum(LoopData& d, const Eigen::
                                                       margins::ReturnMatrix matrix, Status& status,
                                                       std::string& message) {
   const statespace::StateSpace<double>& veh = d.vehicle.ss;
+  const margins::MimoOptions opt;  // mimo_margins' defaults: the same grid and search
   if (!d.mimo) {
     MimoData m;
-    const margins::MimoOptions opt;
     const auto cl = margins::closed_loop_matrix(veh, G);
     if (cl.status != Status::ok) {
       m.status = cl.status;
@@ -172,7 +172,7 @@ ASE_INLINE const margins::SigmaMinimum& sigma_minimum(LoopData& d, const Eigen::
   if (it == m.minima.end()) {
     margins::SigmaMinimum s;
     if (m.status == Status::ok)
-      s = margins::detail::minimize_sigma(m.response, veh.D, G, point, matrix, m.grid, margins::MimoOptions{});
+      s = margins::detail::minimize_sigma(m.response, veh.D, G, point, matrix, m.grid, opt);
     it = m.minima.emplace(key, std::move(s)).first;
   }
   return it->second;

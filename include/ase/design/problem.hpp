@@ -1,6 +1,6 @@
 #pragma once
 /// \file problem.hpp
-/// \brief The design problem of the design loop (issue 30): the analysis problem plus
+/// \brief The design problem of the design loop: the analysis problem plus
 /// design variables with bounds (structural: linear dK, dM, dB per variable, the modal
 /// design update of ch. 2; control: entries of the gain matrix G_v), an objective (the
 /// structural mass as a linear function of the variables, or a user callable) and the

@@ -221,6 +221,9 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& 
 }
 
 
+/// Largest ratio of two successive Newton steps at which pk_newton() keeps its LU (chord steps).
+constexpr double pk_chord_rate = 0.1;
+
 /// Newton on the p-k equation F(s) ξ = 0 of one mode at one condition, bordered by
 /// c^H ξ = 1, in the real unknowns (Re s, Im s, ξ):
 ///   F(s) = M s² + (B + (q b / V) Q^I(k) / k) s + K + q Q^R(k),  k = |Im s| b / V,
@@ -235,8 +238,6 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& 
 /// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
 /// falls back to the eigen iteration, which decides between the real roots and the
 /// pair). On return xi holds the converged vector.
-/// Largest ratio of two successive Newton steps at which pk_newton() keeps its LU (chord steps).
-constexpr double pk_chord_rate = 0.1;
 
 ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
                             const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
@@ -364,7 +365,8 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
     if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
     out.s = s;
     const double tol = o.newton_tol * std::max(std::abs(s), floor_s), st = std::hypot(dx, dy);
-    rate = it > 0 ? st / prev_step : 0.0;
+    // no contraction seen yet after the first step: the second step refactors
+    rate = it > 0 ? st / prev_step : std::numeric_limits<double>::infinity();
     // the error left after this step: about st^3 / st_prev^2 after two Newton steps
     // (quadratic convergence), st rate / (1 - rate) after a chord step (linear)
     const bool quad = it > 0 && (fresh && prev_fresh
