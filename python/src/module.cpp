@@ -378,10 +378,7 @@ PYBIND11_MODULE(_core, m) {
                     [](Problem& p, bool b) { p.fit.steady_match = b; })
       .def_property(  // as the model file's "rfa.max_iterations": the fit's (minimum state) and the validation's
           "max_iterations", [](const Problem& p) { return p.validation.max_iterations; },
-          [](Problem& p, int n) {
-            if (ase::rfa::MinimumState<>* ms = p.fit.method.minimum_state()) ms->options.max_iterations = n;
-            p.validation.max_iterations = n;
-          })
+          &ase::analysis::set_max_iterations)
       .def_property("validate_flutter", [](const Problem& p) { return p.validation.enabled; },
                     [](Problem& p, bool b) { p.validation.enabled = b; })
       .def_property_readonly("nh", [](const Problem& p) { return p.table.nh; })

@@ -41,6 +41,11 @@ ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<vo
   return fitter.fit(t);
 }
 
+ASE_INLINE void set_max_iterations(Problem& p, int n) {
+  if (rfa::MinimumState<>* ms = p.fit.method.minimum_state()) ms->options.max_iterations = n;
+  p.validation.max_iterations = n;
+}
+
 }  // namespace ase::analysis
 
 namespace ase::analysis::detail {

@@ -173,6 +173,10 @@ ASE_INLINE modal::GeneralizedMatrices<double> perturbed(const Problem& p, const 
 /// root optimization). \param on_iteration called per minimum-state iteration (may be empty)
 ASE_INLINE rfa::FitResult<double> fit_problem(const Problem& p, std::function<void(int, double)> on_iteration = {});
 
+/// \brief The model file's "rfa.max_iterations": the iteration limit of the problem's own
+/// fit (when its method is minimum state) and of the validation's fits.
+ASE_INLINE void set_max_iterations(Problem& p, int n);
+
 namespace detail {
 
 /// The eigenvalues of Mhh^-1 Khh (the natural frequencies squared; empty without modes).

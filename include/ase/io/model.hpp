@@ -925,11 +925,8 @@ inline analysis::Problem parse_model(const std::string& text, const std::string&
     if (r.has("lag_count")) m.fit.lag_count = integer(r.at("lag_count"), r.sub("lag_count"), 1, 64);
     if (r.has("steady_match")) m.fit.steady_match = boolean(r.at("steady_match"), r.sub("steady_match"));
     rfa::MinimumState<>* ms = m.fit.method.minimum_state();  // null for Roger's method
-    if (r.has("max_iterations")) {  // the limit of this fit (minimum state) and of the validation fits
-      const int n = int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000));
-      if (ms) ms->options.max_iterations = n;
-      m.validation.max_iterations = n;
-    }
+    if (r.has("max_iterations"))
+      analysis::set_max_iterations(m, int(integer(r.at("max_iterations"), r.sub("max_iterations"), 1, 100000)));
     if (r.has("optimize_roots")) {
       m.fit.optimize_roots = boolean(r.at("optimize_roots"), r.sub("optimize_roots"));
       if (m.fit.optimize_roots && !ms)
