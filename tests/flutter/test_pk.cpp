@@ -414,6 +414,9 @@ TEST_CASE("p-k Newton = the eigen reference: random 48 modes, doubtful roots fro
             << " by the eigen iteration\n";
   CHECK(a.doubtful_roots > 0);
   CHECK(a.eigen_solutions <= a.doubtful_roots);
+  // the eigen iteration solves the 48 start roots and the doubtful roots the shared
+  // eigen-solutions did not settle: fewer than all of them
+  CHECK(a.eigen_roots < 48 + a.doubtful_roots);
 }
 
 TEST_CASE("p-k: a real root through zero is divergence, at the exact speed det(K + q Q(0)) = 0",
