@@ -303,7 +303,9 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
   Eigen::VectorXcd z = xi, c;
   // The LU of F is kept while the steps contract fast: a chord step (the LU of an earlier
   // iterate) costs O(n_h^2). It is computed at the current s at the first step, after a
-  // conjugation, and when the last step shrank by less than the factor pk_chord_rate.
+  // conjugation, and when the last step shrank by less than the factor pk_chord_rate; the
+  // second step is a chord step on the first step's LU (a full second step was measured
+  // to jump to a neighbouring mode's root on a dense 48-mode spectrum).
   Eigen::PartialPivLU<Eigen::MatrixXcd> lu;
   bool have_lu = false, prev_fresh = false;
   double prev_step = 0, rate = 0;
@@ -365,8 +367,7 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
     if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return out;
     out.s = s;
     const double tol = o.newton_tol * std::max(std::abs(s), floor_s), st = std::hypot(dx, dy);
-    // no contraction seen yet after the first step: the second step refactors
-    rate = it > 0 ? st / prev_step : std::numeric_limits<double>::infinity();
+    rate = it > 0 ? st / prev_step : 0.0;  // 0 after the first step: the second is a chord step
     // the error left after this step: about st^3 / st_prev^2 after two Newton steps
     // (quadratic convergence), st rate / (1 - rate) after a chord step (linear)
     const bool quad = it > 0 && (fresh && prev_fresh
