@@ -94,6 +94,7 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) noexcept {
 
 #include <ase/io/model.hpp>
 
+#ifndef ASE_PARSE_MEMORY_SKIP  // the checks need the counters above
 namespace parse_memory {
 
 int failures = 0;
@@ -204,6 +205,7 @@ double size_of(const std::string& path) {
 }
 
 }  // namespace parse_memory
+#endif
 
 int main() {
 #ifdef ASE_PARSE_MEMORY_SKIP
