@@ -61,15 +61,8 @@ std::string list(const Eigen::RowVectorXd& v) {
 
 /// The wing of the data set; `ei_scale` multiplies the bending stiffness (for dK).
 ase::models::StripWingParams params(double ei_scale) {
-  ase::models::StripWingParams p;  // Goland planform and section properties
-  p.free_root = true;
-  p.fuselage_mass = 400;
-  p.fuselage_x = -1.0;
-  p.fuselage_pitch_inertia = 200;
-  p.n_bending = 3;
-  p.n_torsion = 3;
-  p.n_uncoupled = 2;
-  p.n_strips = 20;
+  // Goland planform and section properties, the free-free wing of the hard cases
+  ase::models::StripWingParams p = ase::models::free_free_strip_wing_params();
   p.control = true;
   p.flap_start = 0.7;
   p.c = 0.6;

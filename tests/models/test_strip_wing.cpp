@@ -157,25 +157,9 @@ TEST_CASE("strip_wing: invalid parameters name themselves", "[models]") {
   REQUIRE_THROWS_WITH(ase::models::strip_wing(p, bad), ASE_CONTAINS("argument 'k'"));
 }
 
-namespace test_strip_wing {
-/// The free-free wing of the hard cases: rigid plunge and pitch with a fuselage mass
-/// ahead of the aerodynamic centre, two modes without aerodynamic coupling.
-StripWingParams free_free() {
-  StripWingParams p;
-  p.free_root = true;
-  p.fuselage_mass = 400;
-  p.fuselage_x = -1.0;
-  p.fuselage_pitch_inertia = 200;
-  p.n_uncoupled = 2;
-  p.n_bending = 3;
-  p.n_torsion = 3;
-  p.n_strips = 20;
-  return p;
-}
-}  // namespace test_strip_wing
 
 TEST_CASE("strip_wing: free root adds rigid-body modes, uncoupled modes carry round-off", "[models]") {
-  StripWingParams p = test_strip_wing::free_free();
+  StripWingParams p = ase::models::free_free_strip_wing_params();
   p.normal_modes = false;
   const Eigen::VectorXd k = Eigen::Vector3d(0.001, 0.1, 10.0);
   const auto ma = ase::models::strip_wing(p, k);
@@ -201,7 +185,7 @@ TEST_CASE("strip_wing: free root adds rigid-body modes, uncoupled modes carry ro
 
   // normal modes: two zero frequencies (exactly 0), the uncoupled ones at their own values,
   // and the uncoupled rows/columns of Q at round-off of the table's scale
-  const auto mn = ase::models::strip_wing(test_strip_wing::free_free(), k);
+  const auto mn = ase::models::strip_wing(ase::models::free_free_strip_wing_params(), k);
   const Eigen::VectorXd w2 = mn.structure.omega2;
   CHECK(w2(0) == 0.0);
   CHECK(w2(1) == 0.0);

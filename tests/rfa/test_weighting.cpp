@@ -167,17 +167,8 @@ TEST_CASE("weighting: physical weighting bad input", "[weighting][input]") {
   REQUIRE_THROWS_WITH(ase::Actuator::from_poles(-1, 2, 0.5), ASE_CONTAINS("argument 'p' must be positive"));
 }
 
-namespace test_weighting {
-/// Free-free strip wing (rigid plunge/pitch, omega = 0, K singular) with two modes
-/// without aerodynamic coupling (their Q rows/columns are ~1e-16 round-off), Q at 15 k
-/// from 0.001 to 10 and no k = 0: the shape of a NASTRAN SOL 145 table.
-ase::models::ModelData free_free() {
-  return ase::models::free_free_strip_wing();
-}
-}  // namespace test_weighting
-
 TEST_CASE("weighting: round-off terms are not up-weighted; fits on a free-free NASTRAN-like table", "[weighting]") {
-  const ase::models::ModelData m = test_weighting::free_free();
+  const ase::models::ModelData m = ase::models::free_free_strip_wing();
   const ase::AeroTable& t = m.table;
   Eigen::MatrixXd mx, bm;
   rfa::detail::term_scales(t, mx, bm);
@@ -222,7 +213,7 @@ TEST_CASE("weighting: round-off terms are not up-weighted; fits on a free-free N
 }
 
 TEST_CASE("weighting: steady match at a small lowest k (NASTRAN's k = 0.001) is reported", "[weighting][constraints]") {
-  const ase::models::ModelData m = test_weighting::free_free();
+  const ase::models::ModelData m = ase::models::free_free_strip_wing();
   rfa::FitOptions o;
   o.lag_count = 4;
   rfa::MinimumState<> ms;

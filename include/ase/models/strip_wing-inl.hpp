@@ -294,7 +294,7 @@ ASE_INLINE ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd&
   return out;
 }
 
-ASE_INLINE ModelData free_free_strip_wing() {
+ASE_INLINE StripWingParams free_free_strip_wing_params() {
   StripWingParams p;
   p.free_root = true;
   p.fuselage_mass = 400;
@@ -304,17 +304,19 @@ ASE_INLINE ModelData free_free_strip_wing() {
   p.n_bending = 3;
   p.n_torsion = 3;
   p.n_strips = 20;
+  return p;
+}
+
+ASE_INLINE ModelData free_free_strip_wing() {
+  const StripWingParams p = free_free_strip_wing_params();
   Eigen::VectorXd k(15);
   for (int l = 0; l < 15; ++l) k(l) = 0.001 * std::pow(1e4, l / 14.0);
   return strip_wing(p, k);
 }
 
 ASE_INLINE ModelData free_free_gust_strip_wing() {
-  StripWingParams p;
-  p.free_root = true;
-  p.fuselage_mass = 400;
-  p.fuselage_x = -1.0;
-  p.fuselage_pitch_inertia = 200;
+  StripWingParams p = free_free_strip_wing_params();
+  p.n_uncoupled = 0;
   p.n_bending = 2;
   p.n_torsion = 2;
   p.n_strips = 12;

@@ -78,6 +78,12 @@ struct StripWingParams {
 /// The assumed-mode structure uses n_quadrature Gauss points (default 4 (n_b + n_t) + 24).
 ASE_INLINE ModelData strip_wing(const StripWingParams& p, const Eigen::VectorXd& k);
 
+/// \brief The parameters of the free-free wing of the hard cases: free root (rigid plunge and
+/// pitch) with a fuselage mass of 400 at x = -1 (ahead of the aerodynamic centre) and pitch
+/// inertia 200, 3 bending + 3 torsion shapes, 2 modes without aerodynamic coupling, 20
+/// strips. free_free_strip_wing(), the tests and the free-flyer data set start from it.
+ASE_INLINE StripWingParams free_free_strip_wing_params();
+
 /// \brief The free-free strip wing used as the NASTRAN-like hard case of the tests and
 /// benchmarks: rigid plunge and pitch (fuselage mass ahead of the aerodynamic centre),
 /// 3 + 3 elastic shapes, 2 modes without aerodynamic coupling (their Q terms are

@@ -11,7 +11,7 @@
 ///     .add_transfer_function("lag", {10}, {1, 10})
 ///     .add_junction("sum", Eigen::RowVector2d(1, -1))                // ports sum.u0, sum.u1, sum.y
 ///     .connect("notch.y", "lag.u");
-///   ase::statespace::StateSpaceX<double> control = cs.assemble();                // (4.24), named ports
+///   ase::statespace::StateSpaceX<double> control = cs.assemble();  // (4.24), named ports
 /// \endcode
 ///
 /// Port names: `<element>.<name>` when a MIMO element brings its own input/output
