@@ -184,7 +184,11 @@ endforeach()
 # own executable, since it replaces malloc to count the heap. Under a sanitizer that replaces
 # malloc itself (ASan, TSan, MSan) it exits 77 and ctest reports it skipped.
 if(TARGET ase::io)
-  add_executable(test_io_parse_memory io/parse_memory.cpp)
+  if(TARGET ase_compiled)  # the library's objects first, as for the modules above
+    add_executable(test_io_parse_memory $<TARGET_OBJECTS:ase_compiled> io/parse_memory.cpp)
+  else()
+    add_executable(test_io_parse_memory io/parse_memory.cpp)
+  endif()
   target_link_libraries(test_io_parse_memory PRIVATE ase::io ase::ase ase_test_options)
   add_test(NAME io/parse_memory COMMAND test_io_parse_memory WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(io/parse_memory PROPERTIES SKIP_RETURN_CODE 77 LABELS "unit;io")
