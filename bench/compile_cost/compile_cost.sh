@@ -98,8 +98,9 @@ row "ase/ase.hpp (umbrella, compiled mode)" "$(header_tu ase/ase.hpp)" "$eg" "$e
 if [ -f /usr/include/nlohmann/json.hpp ]; then
   read -r jg jc <<<"$(ref "$here/ref_eigen_json.cpp")"
   row "reference: <Eigen/Dense> + nlohmann/json" "$here/ref_eigen_json.cpp" "$jg" "$jc" "itself"
-  for h in ase/io/model.hpp ase/io/io.hpp ase/analysis/results_json.hpp; do
+  for h in ase/io/model.hpp ase/io/results_json.hpp ase/io.hpp; do
     row "$h" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json"
+    row "$h (compiled mode)" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json" -DASE_COMPILED=1
   done
 fi
 
