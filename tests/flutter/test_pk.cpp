@@ -6,6 +6,7 @@
 #include <complex>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -169,6 +170,27 @@ TEST_CASE("p-k threads 1, 2, 3 and several cases at once: identical bit for bit"
     const std::vector<fl::PkSweep> all = fl::pk_sweeps(st, tab, cases, o);
     REQUIRE(all.size() == cases.size());
     for (size_t i = 0; i < cases.size(); ++i) test_pk::require_identical(fl::pk_sweep(st, tab, cases[i]), all[i]);
+  }
+  // progress: one call per velocity, monotone, ending at the total (all cases for pk_sweeps)
+  const auto monotone_to = [](const std::vector<std::pair<long, long>>& calls, long total) {
+    REQUIRE(calls.size() == size_t(total));
+    for (size_t i = 0; i < calls.size(); ++i) {
+      CHECK(calls[i].first == long(i) + 1);
+      CHECK(calls[i].second == total);
+    }
+  };
+  for (int t : {1, 2}) {
+    std::vector<std::pair<long, long>> calls;
+    fl::PkOptions o;
+    o.threads = t;
+    o.on_progress = [&](long done, long total) { calls.emplace_back(done, total); };
+    test_pk::require_identical(ref, fl::pk_sweep(st, tab, section_case(), o));
+    monotone_to(calls, long(ref.conditions.size()));
+    calls.clear();
+    const std::vector<fl::PkSweep> all = fl::pk_sweeps(st, tab, cases, o);
+    long total = 0;
+    for (const fl::PkSweep& x : all) total += long(x.conditions.size());
+    monotone_to(calls, total);
   }
   fl::PkOptions bad;
   bad.threads = 0;
@@ -412,7 +434,19 @@ TEST_CASE("p-k Newton = the eigen reference: random 48 modes, doubtful roots fro
   std::cout << "[flutter] p-k 48 random modes: " << a.newton_roots << " roots by Newton, " << a.doubtful_roots
             << " doubtful (" << a.eigen_solutions << " shared eigen-solutions), " << a.eigen_roots
             << " by the eigen iteration\n";
+  std::cout << "[flutter] p-k 48 random modes, doubtful after the prediction / the previous root / the shared "
+               "eigenvalue (not converged, moved far, switching, claimed twice): "
+            << a.doubt_prediction.not_converged << " " << a.doubt_prediction.moved_far << " "
+            << a.doubt_prediction.switching << " " << a.doubt_prediction.claimed_twice << " / "
+            << a.doubt_previous.not_converged << " " << a.doubt_previous.moved_far << " " << a.doubt_previous.switching
+            << " " << a.doubt_previous.claimed_twice << " / " << a.doubt_shared.not_converged << " "
+            << a.doubt_shared.moved_far << " " << a.doubt_shared.switching << " " << a.doubt_shared.claimed_twice
+            << "; separations " << a.separate_solutions << " (" << a.separate_iterations << " by the eigen iteration)\n";
   CHECK(a.doubtful_roots > 0);
+  // every doubtful root was doubtful after both Newton starts, for one counted reason
+  CHECK(a.doubt_previous.total() == a.doubtful_roots);
+  CHECK(a.doubt_prediction.total() >= a.doubtful_roots);
+  CHECK(a.doubt_shared.total() <= a.doubtful_roots);
   CHECK(a.eigen_solutions <= a.doubtful_roots);
   // the eigen iteration solves the 48 start roots and the doubtful roots the shared
   // eigen-solutions did not settle: fewer than all of them

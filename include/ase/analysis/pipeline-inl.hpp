@@ -127,6 +127,9 @@ ASE_INLINE std::optional<ValidatedFlutterResult> model_stage(const Problem& p, c
     ValidatedFlutterOptions vo = validation_options(p, opt.threads);
     if (res.fit.status == Status::ok || res.fit.status == Status::not_converged) vo.candidates.push_back(res.fit.result);
     vo.band_k_max = analysis_band(p, opt);
+    vo.pk.on_progress = [&bar](long done, long total) {  // p-k steps on the progress line
+      bar.tick("p-k: " + std::to_string(done) + " of " + std::to_string(total) + " velocities");
+    };
     vo.on_attempt = [&bar](const FitAttempt& a) {  // each attempt on the progress line
       std::ostringstream os;
       os << "attempt: " << (a.supplied ? "the model's rfa fit, " : "") << a.lags << " lags, "
@@ -202,8 +205,10 @@ ASE_INLINE FlutterResult flutter_stage(const Problem& p, const AnalysisOptions& 
   } else {
     flutter::SweepCase sc = sweep_case(p);
     sc.loop = flutter::Loop::open;
-    Stage bar(progress, "p-k open loop");
-    fl.pk.sweep = flutter::pk_sweep(p.structure, p.table, sc);
+    Stage bar(progress, "p-k open loop", long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()));
+    flutter::PkOptions po;
+    po.on_progress = [&bar](long, long) { bar.tick(); };  // one step per velocity
+    fl.pk.sweep = flutter::pk_sweep(p.structure, p.table, sc, po);
   }
   {
     PkResult& pk = fl.pk;

@@ -172,14 +172,26 @@ ASE_INLINE std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& 
   return out;
 }
 
+ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                            const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
+                            Eigen::VectorXcd& xi, const PkOptions& o);
+
 /// Give every mode its own root: a mode whose converged root another (earlier) mode
 /// holds is restarted from the roots of the system at its k that no mode holds, the
 /// nearest to its previous root first. Real roots come in pairs per non-oscillating
 /// mode, so a real root is offered only while real-root pairs are left unclaimed.
-ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
-                            const QhhSpline& Q, double V, double rho, double b,
+/// With M (the Newton solver) a restart is Newton from the candidate, kept if it
+/// converged to the root that candidate continues to (of the candidates the nearest to
+/// the root); otherwise, and without M, the reference iteration from the candidate.
+/// The candidates of mode j are shared[j] where not empty (the eigenvalues of the
+/// eigen-solution that mode's doubtful root was solved from, at a k within
+/// pk_group_k of its own), else the roots of the system at its k.
+/// Counts the eigen-solutions and the reference iterations it took.
+ASE_INLINE void pk_separate(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
+                            const Eigen::MatrixXd& B, const QhhSpline& Q, double V, double rho, double b,
                             const std::vector<std::complex<double>>& prev, std::vector<PkRoot>& rs,
-                            const PkOptions& o) {
+                            const std::vector<std::vector<std::complex<double>>>& shared, const PkOptions& o,
+                            Eigen::Index& n_solutions, Eigen::Index& n_iterations) {
   const size_t n = rs.size();
   double scale = 0;
   for (const PkRoot& r : rs) scale = std::max(scale, std::abs(r.s));
@@ -191,7 +203,13 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& 
     bool dup = false;
     for (size_t i = 0; i < j && !dup; ++i) dup = same(rs[i].s, rs[j].s);
     if (!dup) continue;
-    std::vector<std::complex<double>> cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
+    std::vector<std::complex<double>> cand;
+    if (j < shared.size() && !shared[j].empty()) {
+      cand = shared[j];
+    } else {
+      cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
+      ++n_solutions;
+    }
     size_t n_real = 0, held_real = 0;
     for (const auto& c : cand) n_real += c.imag() == 0.0 ? 1 : 0;
     for (size_t i = 0; i < n; ++i)
@@ -199,13 +217,33 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& 
     std::sort(cand.begin(), cand.end(), [&](auto a, auto c) {
       return std::abs(a - prev[j]) < std::abs(c - prev[j]);
     });
+    // the candidate nearest to s
+    const auto nearest = [&](std::complex<double> s) {
+      std::complex<double> best = s;
+      double d = std::numeric_limits<double>::infinity();
+      for (const auto& c : cand)
+        if (std::abs(c - s) < d) {
+          d = std::abs(c - s);
+          best = c;
+        }
+      return best;
+    };
     bool placed = false;
     for (const auto& c : cand) {
       bool held = false;
       for (size_t i = 0; i < n && !held; ++i) held = i != j && same(rs[i].s, c);
       if (held) continue;
       if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
-      const PkRoot r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
+      PkRoot r;
+      if (M) {
+        Eigen::VectorXcd z;
+        r = pk_newton(*M, K, B, Q, V, rho, b, c, z, o);
+        if (r.converged && nearest(r.s) != c) r.converged = false;
+      }
+      if (!r.converged) {
+        r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
+        ++n_iterations;
+      }
       bool clash = false;
       for (size_t i = 0; i < n && !clash; ++i) clash = i != j && same(rs[i].s, r.s);
       if (clash) continue;
@@ -505,24 +543,35 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
     // mode's prediction or to its own conjugate, another mode's new root nearer to its
     // previous root (mode switching) unless the prediction was within 0.1 % of the root's
     // motion, or a root another mode holds
-    const auto is_doubtful = [&](size_t j, cd base) {
+    // 0 if the root stands, else the reason (PkDoubtReason)
+    const auto doubt = [&](size_t j, cd base) -> int {
       const detail::PkRoot& r = rs[j];
-      if (!r.converged) return true;
+      if (!r.converged) return 1;
       double reach = base.imag() != 0.0 ? 2 * std::abs(base.imag()) : std::numeric_limits<double>::infinity();
       for (size_t i = 0; i < size_t(nh); ++i)
         if (i != j) reach = std::min(reach, std::abs(pred[i] - base));
-      if (std::abs(r.s - base) > 0.5 * reach) return true;
+      if (std::abs(r.s - base) > 0.5 * reach) return 2;
       // mode switching, unless the prediction caught the root's motion to 0.1 %
       const double own = std::abs(r.s - cur[j]);
       if (std::abs(r.s - pred[j]) > 1e-3 * own)
         for (size_t i = 0; i < size_t(nh); ++i)
-          if (i != j && std::abs(rs[i].s - cur[j]) < own) return true;
+          if (i != j && std::abs(rs[i].s - cur[j]) < own) return 3;
       for (size_t i = 0; i < size_t(nh); ++i)
         if (i != j && rs[i].converged && std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
-          return true;
-      return false;
+          return 4;
+      return 0;
+    };
+    const auto is_doubtful = [&](size_t j, cd base, PkDoubtCounts& why) {
+      const int d = doubt(j, base);
+      if (d == 1) ++why.not_converged;
+      if (d == 2) ++why.moved_far;
+      if (d == 3) ++why.switching;
+      if (d == 4) ++why.claimed_twice;
+      return d != 0;
     };
     std::fill(doubtful.begin(), doubtful.end(), char(1));
+    // per mode: the eigenvalues of the shared eigen-solution its root stands on (else empty)
+    std::vector<std::vector<cd>> shared(static_cast<size_t>(nh));
     Eigen::Index n_newton = 0;
     if (newton) {
       // Newton from the prediction; at the first velocity from the in-vacuo root, except
@@ -533,7 +582,10 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
         rs[size_t(j)] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b,
                                           pred[size_t(j)], xi[size_t(j)], options);
       });
-      for (size_t j = 0; j < size_t(nh); ++j) doubtful[j] = is_doubtful(j, pred[j]) ? 1 : 0;
+      // (the first velocity's real starts are not solved by Newton: not counted)
+      PkDoubtCounts at_start;
+      for (size_t j = 0; j < size_t(nh); ++j)
+        doubtful[j] = is_doubtful(j, pred[j], kpt > 0 ? out.doubt_prediction : at_start) ? 1 : 0;
       // a second Newton from the previous root (where the reference iteration starts)
       std::vector<Eigen::Index> again;
       for (size_t j = 0; j < size_t(nh); ++j)
@@ -543,7 +595,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
         xi[j] = xi0[j];
         rs[j] = detail::pk_newton(M, K, B, Qw[size_t(w)], fc.velocity, fc.density, b, cur[j], xi[j], options);
       });
-      for (Eigen::Index j : again) doubtful[size_t(j)] = is_doubtful(size_t(j), cur[size_t(j)]) ? 1 : 0;
+      for (Eigen::Index j : again) doubtful[size_t(j)] = is_doubtful(size_t(j), cur[size_t(j)], out.doubt_previous) ? 1 : 0;
       for (size_t j = 0; j < size_t(nh); ++j) n_newton += doubtful[j] ? 0 : 1;
       // Still doubtful: Newton from the eigenvalue nearest the previous root of the 2 n_h
       // system at the previous root's k (the first iterate of the reference iteration).
@@ -592,16 +644,23 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
       });
       // The eigen-solution settles what made the root doubtful (a near-coalescence, modes
       // crossing in frequency): the root stands if Newton converged to the root its start
-      // continues to (of the group's eigenvalues the start is the nearest to the root) and
-      // no other mode holds it.
+      // continues to (of the group's eigenvalues the start is the nearest to the root). If
+      // another mode holds that root, it stands too: two modes crossing in frequency, where
+      // the reference iteration from the previous root converges to the same root, and the
+      // separation below gives the later mode another root.
       for (Eigen::Index j : dj) {
         const detail::PkRoot& r = rs[size_t(j)];
-        bool ok = r.converged && nearest(group[size_t(j)], r.s) == base[size_t(j)];
-        for (size_t i = 0; i < size_t(nh) && ok; ++i)
+        const bool own = r.converged && nearest(group[size_t(j)], r.s) == base[size_t(j)];
+        if (!r.converged) ++out.doubt_shared.not_converged;
+        else if (!own) ++out.doubt_shared.moved_far;
+        for (size_t i = 0; i < size_t(nh) && own; ++i)
           if (i != size_t(j) && rs[i].converged &&
-              std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s))
-            ok = false;
-        doubtful[size_t(j)] = ok ? 0 : 1;
+              std::abs(rs[i].s - r.s) <= 1e-6 * std::max(std::abs(r.s), floor_s)) {
+            ++out.doubt_shared.claimed_twice;
+            break;
+          }
+        doubtful[size_t(j)] = own ? 0 : 1;
+        if (own) shared[size_t(j)] = ev[size_t(group[size_t(j)])];
       }
       for (Eigen::Index j : dj) n_newton += doubtful[size_t(j)] ? 0 : 1;
     }
@@ -620,7 +679,8 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
     out.newton_roots += n_newton;
     // Two modes on one root (rigid-body modes start together at s = 0): the later mode
     // is restarted from the unclaimed roots of the system at its k, nearest first.
-    detail::pk_separate(Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, options);
+    detail::pk_separate(newton ? &M : nullptr, Minv, K, B, Qw[0], fc.velocity, fc.density, b, cur, rs, shared, options,
+                        out.separate_solutions, out.separate_iterations);
     for (Eigen::Index j = 0; j < nh; ++j) {
       const detail::PkRoot& r = rs[size_t(j)];
       const bool beyond = detail::pk_beyond_table(table, r.k);
@@ -663,6 +723,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
       out.converged(j, kpt) = r.converged;
       out.extrapolated(j, kpt) = beyond;
     }
+    if (options.on_progress) options.on_progress(long(kpt + 1), long(np));
   }
   // one warning per mode with extrapolated roots: the k and velocity range
   for (Eigen::Index j = 0; j < nh; ++j) {

@@ -14,6 +14,8 @@
 /// interpolation error in k.
 
 #include <complex>
+#include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -87,6 +89,22 @@ struct PkOptions {
   /// the continuation from one velocity to the next is serial) and for the crossing
   /// refinements; the result is identical bit for bit for any thread count.
   int threads = 1;
+  /// Progress: called with (velocities done, velocities in the sweep) after each sweep
+  /// velocity, from the calling thread (one call at a time; pk_sweeps() counts the
+  /// velocities of all its cases); empty: no calls.
+  std::function<void(long done, long total)> on_progress;
+};
+
+/// \brief Why Newton left roots doubtful (PkSweep), one count per root and test: the first
+/// test a root failed.
+struct PkDoubtCounts {
+  Eigen::Index not_converged = 0;  ///< Newton did not converge (or reached the real axis)
+  /// moved from its start by more than half the distance to another mode's prediction or
+  /// to its conjugate (shared path: converged to another eigenvalue's root)
+  Eigen::Index moved_far = 0;
+  Eigen::Index switching = 0;      ///< another mode's new root lies nearer to its previous root
+  Eigen::Index claimed_twice = 0;  ///< another mode converged to the same root
+  Eigen::Index total() const noexcept { return not_converged + moved_far + switching + claimed_twice; }
 };
 
 /// \brief Result of a p-k sweep.
@@ -119,6 +137,16 @@ struct PkSweep {
   Eigen::Index doubtful_roots = 0;
   Eigen::Index eigen_solutions = 0;  ///< eigen-solutions of the 2 n_h system shared by doubtful roots
   Eigen::Index eigen_roots = 0;   ///< roots solved by the full eigen iteration (start, doubtful points)
+  /// two modes on one root: eigen-solutions taken to give the later mode another root,
+  /// and the reference iterations among its restarts (where Newton from the unclaimed
+  /// eigenvalue did not settle it)
+  Eigen::Index separate_solutions = 0;
+  Eigen::Index separate_iterations = 0;
+  PkDoubtCounts doubt_prediction;  ///< roots doubtful after Newton from the prediction, by reason
+  PkDoubtCounts doubt_previous;    ///< of those, still doubtful after Newton from the previous root
+  /// of those, after Newton from a shared eigenvalue: not_converged and moved_far take the
+  /// reference iteration; claimed_twice stand and go to the separation of modes on one root
+  PkDoubtCounts doubt_shared;
   /// True if some root is extrapolated.
   bool any_extrapolated() const { return extrapolated.size() > 0 && extrapolated.any(); }
   /// Index into crossings of the lowest-speed onset of the given kind, or -1.
@@ -194,6 +222,16 @@ std::vector<PkSweep> pk_sweeps(const modal::GeneralizedMatrices<double, NH, NC>&
   const bool by_case = nc >= options.threads;
   PkOptions inner = options;
   if (by_case) inner.threads = 1;
+  // progress over all cases: the velocities done so far, one call at a time
+  long total = 0, done = 0;
+  std::mutex progress;
+  if (options.on_progress) {
+    for (const SweepCase& c : cases) total += long(sweep_velocities(c.velocities, c.n_dev).size());
+    inner.on_progress = [&](long, long) {
+      const std::lock_guard<std::mutex> lock(progress);
+      options.on_progress(++done, total);
+    };
+  }
   std::vector<PkSweep> out(cases.size());
   parallel_for(nc, by_case ? options.threads : 1, [&](Eigen::Index i, int) {
     out[size_t(i)] = pk_sweep(structure, table, cases[size_t(i)], inner);
