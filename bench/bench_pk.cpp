@@ -5,7 +5,8 @@
 // (tests/flutter/pk_models.hpp: random SPD M, K, frequencies 1 to 20; Q at k = 0 and 19 k
 // from 0.01 to 2, i.e. 20 k) with 57 sweep velocities from 1 to 20. Ratios: divide the
 // two rows of one n_h in the same run. Counters: roots solved by Newton and by the eigen
-// iteration, roots Newton left doubtful and the eigen-solutions they shared, crossings,
+// iteration, roots Newton left doubtful and the eigen-solutions they shared, the reasons
+// (PkDoubtCounts), the eigen-solutions of the separation of modes on one root, crossings,
 // and an estimate of the peak working memory (bytes).
 #include <benchmark/benchmark.h>
 
@@ -32,7 +33,8 @@ void run(benchmark::State& st, ase::flutter::PkSolver solver) {
   ase::flutter::PkOptions o;
   o.solver = solver;
   o.threads = int(st.range(1));
-  Eigen::Index newton = 0, eigen = 0, doubtful = 0, solutions = 0, crossings = 0;
+  Eigen::Index newton = 0, eigen = 0, doubtful = 0, solutions = 0, crossings = 0, separate = 0;
+  ase::flutter::PkDoubtCounts prediction, previous, shared;
   for (auto _ : st) {
     const ase::flutter::PkSweep pk = ase::flutter::pk_sweep(m.structure, m.table, pk_case(), o);
     newton = pk.newton_roots;
@@ -40,6 +42,10 @@ void run(benchmark::State& st, ase::flutter::PkSolver solver) {
     doubtful = pk.doubtful_roots;
     solutions = pk.eigen_solutions;
     crossings = Eigen::Index(pk.crossings.size());
+    separate = pk.separate_solutions;
+    prediction = pk.doubt_prediction;
+    previous = pk.doubt_previous;
+    shared = pk.doubt_shared;
     benchmark::DoNotOptimize(pk.roots.data());
   }
   const double n = double(nh), nk = double(m.table.k.size()), nt = double(o.threads);
@@ -54,6 +60,13 @@ void run(benchmark::State& st, ase::flutter::PkSolver solver) {
   st.counters["doubtful_roots"] = double(doubtful);
   st.counters["eigen_solutions"] = double(solutions);
   st.counters["crossings"] = double(crossings);
+  st.counters["separate_solutions"] = double(separate);
+  // why roots were doubtful (PkDoubtCounts): after Newton from the prediction, from the
+  // previous root, and from the shared eigenvalue (claimed twice there: the separation)
+  st.counters["pred_far"] = double(prediction.moved_far);
+  st.counters["pred_switch"] = double(prediction.switching);
+  st.counters["prev_far"] = double(previous.moved_far);
+  st.counters["shared_claimed"] = double(shared.claimed_twice);
   st.counters["peak_bytes_estimate"] = spline + results + work;
 }
 

@@ -180,9 +180,10 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
 /// holds is restarted from the roots of the system at its k that no mode holds, the
 /// nearest to its previous root first. Real roots come in pairs per non-oscillating
 /// mode, so a real root is offered only while real-root pairs are left unclaimed.
-/// With M (the Newton solver) a restart is Newton from the candidate, kept if it
+/// With M (the Newton solver) a restart from a complex candidate is Newton, kept if it
 /// converged to the root that candidate continues to (of the candidates the nearest to
-/// the root); otherwise, and without M, the reference iteration from the candidate.
+/// the root); otherwise, from a real candidate, and without M, the reference iteration
+/// from the candidate.
 /// The candidates of mode j are shared[j] where not empty (the eigenvalues of the
 /// eigen-solution that mode's doubtful root was solved from, at a k within
 /// pk_group_k of its own), else the roots of the system at its k.
@@ -235,7 +236,10 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Min
       if (held) continue;
       if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
       PkRoot r;
-      if (M) {
+      // a real candidate: the reference iteration settles at once (k = 0 stays 0: one
+      // eigen-solution) and gives the eigenvalue itself, where Newton's root of a root
+      // near zero would differ from it by round-off
+      if (M && c.imag() != 0.0) {
         Eigen::VectorXcd z;
         r = pk_newton(*M, K, B, Q, V, rho, b, c, z, o);
         if (r.converged && nearest(r.s) != c) r.converged = false;
