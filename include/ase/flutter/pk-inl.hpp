@@ -461,8 +461,9 @@ ASE_INLINE std::complex<double> pk_predict(const std::vector<double>& Vh,
   return p;
 }
 
-/// Relative width in k of a group of doubtful roots that share one eigen-solution.
-constexpr double pk_group_k = 0.05;
+/// Relative width in k of a group of doubtful roots that share one eigen-solution: wide,
+/// since its eigenvalues are only Newton starts, each checked against the root it leads to.
+constexpr double pk_group_k = 0.3;
 
 ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K,
                                const AeroTable& table, const SweepCase& sweep, const PkOptions& options) {

@@ -190,10 +190,12 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 /// conjugate, when another mode's new root lies nearer to the mode's previous root (mode
 /// switching), or when two modes converged to one root. A doubtful root is solved by
 /// Newton again from the previous root; if still doubtful, by Newton from the eigenvalue
-/// nearest the previous root of the 2 n_h first-order system at the previous root's k
-/// (the reference iteration's first iterate; one eigen-solution per group of doubtful
-/// roots whose k agree to 5 %, shared by the group); and only if that is doubtful too, by
-/// the reference iteration from the previous root. Crossings of Re s through zero are found like
+/// nearest the previous root of the 2 n_h first-order system near the previous root's k
+/// (one eigen-solution per group of doubtful roots whose k agree to 30 %, at the group's
+/// middle k, shared by the group); that root stands also where another mode holds it
+/// (two modes crossing in frequency: the separation gives the later mode the unclaimed
+/// root nearest its previous root); only if it is doubtful otherwise, by the reference
+/// iteration from the previous root. Crossings of Re s through zero are found like
 /// flutter_sweep()'s (ase::sign_changes), refined by the Illinois variant of regula falsi
 /// on the velocity (ase::illinois_root), and classified by the root at the crossing
 /// (the refined one; unrefined: the end root nearer the axis): real (k <= k_floor) is
