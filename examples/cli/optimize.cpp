@@ -53,14 +53,16 @@ double number(const json& j, const std::string& path) {
   return x;
 }
 
-Eigen::MatrixXd matrix(const json& j, const std::string& path, Eigen::Index n) {
+/// An n x k matrix as an array of rows (k = n when not given).
+Eigen::MatrixXd matrix(const json& j, const std::string& path, Eigen::Index n, Eigen::Index k = -1) {
+  if (k < 0) k = n;
   if (!j.is_array() || Eigen::Index(j.size()) != n) bad(path, "expected " + std::to_string(n) + " rows (arrays of rows)");
-  Eigen::MatrixXd m(n, n);
+  Eigen::MatrixXd m(n, k);
   for (Eigen::Index r = 0; r < n; ++r) {
     const json& row = j[size_t(r)];
     const std::string pr = path + "[" + std::to_string(r) + "]";
-    if (!row.is_array() || Eigen::Index(row.size()) != n) bad(pr, "expected " + std::to_string(n) + " entries");
-    for (Eigen::Index c = 0; c < n; ++c) m(r, c) = number(row[size_t(c)], pr + "[" + std::to_string(c) + "]");
+    if (!row.is_array() || Eigen::Index(row.size()) != k) bad(pr, "expected " + std::to_string(k) + " entries");
+    for (Eigen::Index c = 0; c < k; ++c) m(r, c) = number(row[size_t(c)], pr + "[" + std::to_string(c) + "]");
   }
   return m;
 }
@@ -124,8 +126,11 @@ ds::DesignProblem read_design(const json& d, const ase::analysis::Problem& analy
     Keys v(vars[i], path);
     ds::Variable x;
     x.name = text(v.at("name"), v.sub("name"));
-    const std::string kind = v.has("kind") ? text(v.at("kind"), v.sub("kind"), {"structural", "gain"}) : "structural";
-    x.kind = kind == "gain" ? ds::VariableKind::gain : ds::VariableKind::structural;
+    const std::string kind =
+        v.has("kind") ? text(v.at("kind"), v.sub("kind"), {"structural", "gain", "control"}) : "structural";
+    x.kind = kind == "gain"      ? ds::VariableKind::gain
+             : kind == "control" ? ds::VariableKind::control
+                                 : ds::VariableKind::structural;
     x.initial = number(v.at("initial"), v.sub("initial"));
     x.lower = number(v.at("lower"), v.sub("lower"));
     x.upper = number(v.at("upper"), v.sub("upper"));
@@ -134,7 +139,34 @@ ds::DesignProblem read_design(const json& d, const ase::analysis::Problem& analy
       if (v.has("dK")) x.dK = matrix(v.at("dK"), v.sub("dK"), nh);
       if (v.has("dM")) x.dM = matrix(v.at("dM"), v.sub("dM"), nh);
       if (v.has("dB")) x.dB = matrix(v.at("dB"), v.sub("dB"), nh);
+      if (v.has("dMhc")) x.dMhc = matrix(v.at("dMhc"), v.sub("dMhc"), nh, analysis.structure.Mhc.cols());
+      if (v.has("dMLh")) {
+        const Eigen::Index nl = analysis.structure.MLh.rows();
+        if (nl == 0) bad(v.sub("dMLh"), "the model has no section-load rows (structure.MLh), so no M_Lh to move");
+        x.dMLh = matrix(v.at("dMLh"), v.sub("dMLh"), nl, nh);
+      }
       if (v.has("mass")) x.mass = number(v.at("mass"), v.sub("mass"));
+    } else if (x.kind == ds::VariableKind::control) {
+      x.element = text(v.at("element"), v.sub("element"));
+      const ase::statespace::ControlElement* el = nullptr;
+      std::string names;
+      for (const ase::statespace::ControlElement& e : analysis.control) {
+        if (e.name == x.element) el = &e;
+        names += (names.empty() ? "\"" : ", \"") + e.name + "\"";
+      }
+      if (!el)
+        bad(v.sub("element"), "expected the name of a control element (" +
+                                  (names.empty() ? std::string("the model has none") : names) + "); found \"" +
+                                  x.element + "\"");
+      const std::string m = text(v.at("matrix"), v.sub("matrix"), {"A", "B", "C", "D"});
+      x.matrix = m == "A" ? ds::ElementMatrix::A : m == "B" ? ds::ElementMatrix::B : m == "C" ? ds::ElementMatrix::C
+                                                                                             : ds::ElementMatrix::D;
+      const Eigen::MatrixXd& X = m == "A" ? el->A : m == "B" ? el->B : m == "C" ? el->C : el->D;
+      entry(v.at("entry"), v.sub("entry"), x.row, x.col);
+      if (x.row < 0 || x.row >= X.rows() || x.col < 0 || x.col >= X.cols())
+        bad(v.sub("entry"), "expected an entry of the " + std::to_string(X.rows()) + " x " + std::to_string(X.cols()) +
+                                " matrix " + m + " of control element \"" + x.element + "\"; found [" +
+                                std::to_string(x.row) + ", " + std::to_string(x.col) + "]");
     } else {
       entry(v.at("gain"), v.sub("gain"), x.row, x.col);
     }

@@ -10,10 +10,9 @@
 
 namespace design_models {
 
-/// The section of support/section_problem.hpp without the flutter validation, with the pitch
-/// and pitch-rate RMS in a gust at V = 1.8.
-inline ase::analysis::Problem section_analysis() {
-  ase::analysis::Problem p = ase_test::control_section_problem();
+/// The problem without the flutter validation, with the pitch and pitch-rate RMS in a gust at
+/// V = 1.8.
+inline ase::analysis::Problem with_gust(ase::analysis::Problem p) {
   p.validation.enabled = false;
   ase::analysis::GustRequest g;
   g.scale_length = 100.0;
@@ -23,6 +22,10 @@ inline ase::analysis::Problem section_analysis() {
   p.gust = g;
   return p;
 }
+
+/// The section of support/section_problem.hpp without the flutter validation, with the pitch
+/// and pitch-rate RMS in a gust at V = 1.8.
+inline ase::analysis::Problem section_analysis() { return with_gust(ase_test::control_section_problem()); }
 
 /// A structural variable moving the diagonal entry (i, i) of K_hh by dk and of M_hh by dm per
 /// unit (baseline = initial), with its mass per unit.
@@ -119,6 +122,49 @@ inline std::vector<ase::design::Constraint> section_constraints() {
   f.upper = 2.0;
   out.push_back(f);
   return out;
+}
+
+/// A control-element variable: the entry (row, col) of matrix m of element `element`.
+inline ase::design::Variable element_variable(const std::string& name, const std::string& element,
+                                              ase::design::ElementMatrix m, Eigen::Index row, Eigen::Index col,
+                                              double initial, double lower, double upper) {
+  ase::design::Variable v;
+  v.name = name;
+  v.kind = ase::design::VariableKind::control;
+  v.element = element;
+  v.matrix = m;
+  v.row = row;
+  v.col = col;
+  v.initial = initial;
+  v.lower = lower;
+  v.upper = upper;
+  return v;
+}
+
+/// The compensated section with load rows (support/section_problem.hpp), every constraint kind
+/// plus the RMS of the section lift, and the variables of section_design() with the pitch
+/// stiffness also moving M_hc (10 % per unit) and M_Lh (10 % per unit), and one entry of each
+/// of the compensator's A, B, C, D on the pitch-rate channel.
+inline ase::design::DesignProblem compensated_design() {
+  using ase::design::ElementMatrix;
+  ase::design::DesignProblem d;
+  d.analysis = with_gust(ase_test::compensated_section_problem(true));
+  d.variables = section_variables(d.analysis);
+  d.variables[0].dMhc = 0.1 * d.analysis.structure.Mhc;
+  d.variables[0].dMLh = 0.1 * d.analysis.structure.MLh;
+  d.variables.push_back(element_variable("rate_pole", "comp", ElementMatrix::A, 1, 1, -15.0, -30.0, -5.0));
+  d.variables.push_back(element_variable("rate_input", "comp", ElementMatrix::B, 1, 1, 15.0, 5.0, 30.0));
+  d.variables.push_back(element_variable("rate_lag_gain", "comp", ElementMatrix::C, 1, 1, 0.8, 0.2, 2.0));
+  d.variables.push_back(element_variable("rate_feedthrough", "comp", ElementMatrix::D, 1, 1, 0.2, 0.0, 1.0));
+  d.objective.mass0 = d.analysis.structure.Mhh(0, 0);
+  d.constraints = section_constraints();
+  ase::design::Constraint lift;
+  lift.kind = ase::design::ConstraintKind::gust_rms;
+  lift.name = "lift_rms";
+  lift.gust_output = "lift";
+  lift.allowable = 0.05;
+  d.constraints.push_back(lift);
+  return d;
 }
 
 inline ase::design::DesignProblem section_design() {

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <random>
+#include <set>
 
 #include "design/design_models.hpp"
 #include "support/catch.hpp"
@@ -24,11 +26,21 @@ struct RowErrors {
   double dual = 0.0, central = 0.0;  ///< worst relative errors over the smooth rows
   int checked = 0, skipped = 0;
   std::string report;
+  /// by constraint kind: worst (dual, central) errors over the columns asked for
+  std::map<std::string, std::pair<double, double>> by_kind;
+  /// by_kind as text
+  std::string kinds() const {
+    std::ostringstream os;
+    for (const auto& k : by_kind) os << " " << k.first << " " << k.second.first << " / " << k.second.second << ";";
+    return os.str();
+  }
 };
 
 /// The three-way check of one evaluation: per row, |analytic - dual| and |analytic - central|
 /// relative to the row's largest derivative (rows that are not smooth are skipped and counted).
-RowErrors three_way(const ds::DesignProblem& p, const ds::Context& c, const Eigen::VectorXd& v, double step = 1e-5) {
+/// `columns`: the variables whose errors by_kind collects (the same scale).
+RowErrors three_way(const ds::DesignProblem& p, const ds::Context& c, const Eigen::VectorXd& v, double step = 1e-5,
+                    const std::vector<Eigen::Index>& columns = {}) {
   const ds::Evaluation at = ds::evaluate(p, c, v);
   REQUIRE(at.status != Status::singular);
   auto f = [&](const auto& x) {
@@ -62,12 +74,37 @@ RowErrors three_way(const ds::DesignProblem& p, const ds::Context& c, const Eige
     out.dual = std::max(out.dual, ed);
     out.central = std::max(out.central, ec);
     ++out.checked;
+    if (!columns.empty()) {
+      std::pair<double, double>& w = out.by_kind[ds::to_string(p.constraints[row.constraint].kind)];
+      for (Eigen::Index j : columns) {
+        w.first = std::max(w.first, std::abs(chk.analytic(k, j) - chk.dual(k, j)) / scale);
+        w.second = std::max(w.second, std::abs(chk.analytic(k, j) - chk.central(k, j)) / scale);
+      }
+    }
   }
   out.report = os.str();
   return out;
 }
 
 ds::Context context(const ds::DesignProblem& p) { return ds::prepare(p, ds::baseline_fit(p)); }
+
+/// The problem with each requirement set to its row's value in `e0`: every such row active.
+ds::DesignProblem at_requirements(ds::DesignProblem p, const ds::Evaluation& e0) {
+  for (const ds::Row& r : e0.rows) {
+    if (r.status != Status::ok) continue;
+    ds::Constraint& k = p.constraints[r.constraint];
+    switch (k.kind) {
+      case ds::ConstraintKind::flutter_damping: k.gamma_req = r.quantity; break;
+      case ds::ConstraintKind::flutter_velocity: k.required_velocity = r.quantity; break;
+      case ds::ConstraintKind::gain_margin:
+      case ds::ConstraintKind::phase_margin:
+      case ds::ConstraintKind::sigma_min: k.required = r.quantity; break;
+      case ds::ConstraintKind::gust_rms: k.allowable = r.quantity; break;
+      case ds::ConstraintKind::frequency: k.lower = r.quantity; k.upper = 0.0; break;
+    }
+  }
+  return p;
+}
 
 }  // namespace test_evaluate
 
@@ -101,20 +138,7 @@ TEST_CASE("design: three ways near active constraints (each requirement set to i
   ds::DesignProblem p = design_models::section_design();
   const ds::Context c0 = test_evaluate::context(p);
   const Eigen::VectorXd v = ds::initial_design(p);
-  const ds::Evaluation e0 = ds::evaluate(p, c0, v);
-  for (const ds::Row& r : e0.rows) {
-    if (r.status != Status::ok) continue;
-    ds::Constraint& k = p.constraints[r.constraint];
-    switch (k.kind) {
-      case ds::ConstraintKind::flutter_damping: k.gamma_req = r.quantity; break;
-      case ds::ConstraintKind::flutter_velocity: k.required_velocity = r.quantity; break;
-      case ds::ConstraintKind::gain_margin:
-      case ds::ConstraintKind::phase_margin:
-      case ds::ConstraintKind::sigma_min: k.required = r.quantity; break;
-      case ds::ConstraintKind::gust_rms: k.allowable = r.quantity; break;
-      case ds::ConstraintKind::frequency: k.lower = r.quantity; k.upper = 0.0; break;
-    }
-  }
+  p = test_evaluate::at_requirements(p, ds::evaluate(p, c0, v));
   const ds::Context c = ds::prepare(p, c0.fit);
   const ds::Evaluation e = ds::evaluate(p, c, v);
   int active = 0;
@@ -158,6 +182,93 @@ TEST_CASE("design: the phase margin row three ways where the loop has a gain cro
         }
     }
   CHECK(found);
+}
+
+TEST_CASE("design: control-element entries and M_hc, M_Lh under a structural variable, three ways", "[design][dual]") {
+  // the compensated section: variable 0 moves K, M_hc and M_Lh; 3..6 are entries of the
+  // compensator's A, B, C, D
+  ds::DesignProblem p = design_models::compensated_design();
+  const ds::Context c0 = test_evaluate::context(p);
+  const std::vector<Eigen::Index> columns = {0, 3, 4, 5, 6};
+  std::mt19937 gen(11);
+  Eigen::VectorXd random = ds::initial_design(p);
+  for (Eigen::Index i = 0; i < random.size(); ++i) {
+    const ds::Variable& x = p.variables[size_t(i)];
+    std::uniform_real_distribution<double> u(x.initial - 0.3 * (x.initial - x.lower), x.initial + 0.3 * (x.upper - x.initial));
+    random(i) = u(gen);
+  }
+  // the baseline, a random design, and a pitch gain -0.5 with pitch-rate gain -2, where the
+  // loop has a gain crossover (a phase margin row with a derivative)
+  ds::DesignProblem q = p;
+  q.analysis.gains(0, 0) = -0.5;
+  q.variables[2].initial = -2.0;
+  const ds::Context cq = ds::prepare(q, c0.fit);
+  std::set<std::string> kinds;
+  for (int t = 0; t < 3; ++t) {
+    const ds::DesignProblem& pt = t < 2 ? p : q;
+    const Eigen::VectorXd v = t == 0 ? ds::initial_design(p) : t == 1 ? random : ds::initial_design(q);
+    const test_evaluate::RowErrors e = test_evaluate::three_way(pt, t < 2 ? c0 : cq, v, 1e-5, columns);
+    INFO(e.report);
+    WARN("control-element variables, three ways at v = [" << v.transpose() << "]" << (t == 2 ? ", pitch gain -0.5" : "")
+                                                         << ": " << e.checked << " rows, worst |analytic-dual| "
+                                                         << e.dual << ", |analytic-central| " << e.central
+                                                         << "; by kind (dual / central) over variables 0, 3-6:"
+                                                         << e.kinds());
+    CHECK(e.checked >= 13);
+    CHECK(e.dual < 1e-6);
+    CHECK(e.central < 1e-4);
+    for (const auto& k : e.by_kind) kinds.insert(k.first);
+  }
+  CHECK(kinds.size() == 7);  // every constraint kind had a smooth row
+  // near active constraints
+  const Eigen::VectorXd v = ds::initial_design(p);
+  p = test_evaluate::at_requirements(p, ds::evaluate(p, c0, v));
+  const ds::Context c = ds::prepare(p, c0.fit);
+  int active = 0;
+  for (const ds::Row& r : ds::evaluate(p, c, v).rows) active += std::abs(r.value) < 1e-9;
+  CHECK(active >= 8);
+  const test_evaluate::RowErrors e = test_evaluate::three_way(p, c, v, 1e-5, columns);
+  INFO(e.report);
+  WARN("control-element variables, three ways near active constraints (" << active << " rows active): worst "
+                                                                         << e.dual << " / " << e.central
+                                                                         << "; by kind:" << e.kinds());
+  CHECK(e.dual < 1e-6);
+  CHECK(e.central < 1e-4);
+}
+
+TEST_CASE("design: the vehicle is affine in a control element's entry, and its slope is exact", "[design]") {
+  const ds::DesignProblem p = design_models::compensated_design();
+  const ds::Context c = test_evaluate::context(p);
+  const Eigen::VectorXd v0 = ds::initial_design(p);
+  const ase::statespace::AeroelasticPlant<double> pl = ds::plant_at(p, c, ds::structure_at<double>(p, v0), 1.8);
+  const ase::statespace::AugmentedPlant<double> aug = ase::statespace::augmented_plant(pl, p.analysis.actuators);
+  const ase::statespace::Vehicle<double> veh0 = ds::vehicle_of(p, c, pl);
+  auto diff = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return a.size() == 0 && b.size() == 0 ? 0.0 : (a - b).cwiseAbs().maxCoeff();
+  };
+  for (size_t i = 0; i < p.variables.size(); ++i) {
+    const ds::Variable& var = p.variables[i];
+    if (var.kind != ds::VariableKind::control) continue;
+    const ase::statespace::VehicleDerivative<double> d =
+        ds::vehicle_control_derivative(veh0, aug.ss, ds::control_slope(p, c, var));
+    CHECK(d.dA.cwiseAbs().maxCoeff() + d.dC.cwiseAbs().maxCoeff() + d.dBw.cwiseAbs().maxCoeff() > 0.0);
+    for (double step : {1.0, -3.5}) {
+      Eigen::VectorXd v1 = v0;
+      v1(Eigen::Index(i)) += step;
+      // the control system assembled anew (4.22)-(4.25) at v1, and the analysis' own vehicle there
+      const ase::statespace::Vehicle<double> veh1 = ds::vehicle_of(p, ds::context_at(p, c, v1), pl);
+      const ase::statespace::Vehicle<double> ref = ase::analysis::problem_vehicle(ds::problem_at(p, v1), aug);
+      CHECK(diff(veh1.ss.A, ref.ss.A) == 0.0);
+      CHECK(diff(veh1.ss.C, ref.ss.C) == 0.0);
+      const double tol = 1e-13 * std::max({veh0.ss.A.cwiseAbs().maxCoeff(), veh0.ss.C.cwiseAbs().maxCoeff(), 1.0});
+      CHECK(diff(veh1.ss.A - veh0.ss.A, step * d.dA) <= tol);
+      CHECK(diff(veh1.ss.B - veh0.ss.B, step * d.dB) <= tol);
+      CHECK(diff(veh1.ss.C - veh0.ss.C, step * d.dC) <= tol);
+      CHECK(diff(veh1.ss.D - veh0.ss.D, step * d.dD) <= tol);
+      CHECK(diff(veh1.Bw - veh0.Bw, step * d.dBw) <= tol);
+      CHECK(diff(veh1.Cw - veh0.Cw, step * d.dCw) <= tol);
+    }
+  }
 }
 
 TEST_CASE("design: a coalescence of natural frequencies is reported, and its derivative jumps there", "[design]") {
@@ -450,4 +561,21 @@ TEST_CASE("design: bad input is refused naming the argument, a singular mass is 
   ds::DesignProblem s = p;
   s.variables[0].initial = 5.0;  // outside [0.5, 2]
   CHECK_THROWS_WITH(ds::check(s), ASE_CONTAINS("within its bounds"));
+  // control-element variables and the M_hc / M_Lh derivatives
+  const ds::DesignProblem k = design_models::compensated_design();
+  ds::DesignProblem t = k;
+  t.variables[3].element = "no_such_element";
+  CHECK_THROWS_WITH(ds::check(t), ASE_CONTAINS("'problem.variables[3] ('rate_pole').element' must name a control element ('comp'); found 'no_such_element'"));
+  t = k;
+  t.variables[4].row = 2;
+  CHECK_THROWS_WITH(ds::check(t), ASE_CONTAINS("must name an entry of the 2 x 2 matrix B of control element 'comp'; found (2, 1)"));
+  t = k;
+  t.analysis.control.clear();
+  CHECK_THROWS_WITH(ds::check(t), ASE_CONTAINS("the problem has none"));
+  t = k;
+  t.variables[0].dMhc = Eigen::MatrixXd::Zero(2, 2);
+  CHECK_THROWS_WITH(ds::check(t), ASE_CONTAINS("dMhc' must be n_h x n_c (2 x 1"));
+  t = k;
+  t.variables[0].dMLh = Eigen::MatrixXd::Zero(1, 2);
+  CHECK_THROWS_WITH(ds::check(t), ASE_CONTAINS("dMLh' must be n_L x n_h (2 x 2"));
 }

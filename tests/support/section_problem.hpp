@@ -13,11 +13,13 @@
 namespace ase_test {
 
 /// The section with a control flap, its gust columns and its control loop (no requests
-/// beyond the sweep).
-inline ase::analysis::Problem control_section_problem() {
+/// beyond the sweep). `loads`: with the section lift and moment rows (M_Lh, the table's load
+/// rows) and section_loads on.
+inline ase::analysis::Problem control_section_problem(bool loads = false) {
   ase::models::TypicalSectionParams tp;
   tp.flap = ase::models::FlapKind::control;
   tp.gust = true;
+  tp.loads = loads;
   Eigen::VectorXd k(13);
   k << 0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5;
   const ase::models::ModelData md = ase::models::typical_section(tp, k);
@@ -40,6 +42,26 @@ inline ase::analysis::Problem control_section_problem() {
   p.velocities << 0.2, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5;
   p.density = 1.0;
   p.n_dev = 6;
+  p.section_loads = loads;
+  return p;
+}
+
+/// control_section_problem() with a compensator between the sensors and the gains: one
+/// control element "comp" reading pitch and pitch rate, a lag 20/(s+20) on pitch and
+/// 0.8 * 15/(s+15) + 0.2 on pitch rate (unit gain at low frequency), outputs pitch_c, rate_c
+/// (the gain-loop outputs y_v).
+inline ase::analysis::Problem compensated_section_problem(bool loads = false) {
+  ase::analysis::Problem p = control_section_problem(loads);
+  ase::statespace::ControlElement e;
+  e.name = "comp";
+  e.A = Eigen::Vector2d(-20.0, -15.0).asDiagonal();
+  e.B = Eigen::Vector2d(20.0, 15.0).asDiagonal();
+  e.C = Eigen::Vector2d(1.0, 0.8).asDiagonal();
+  e.D = Eigen::Matrix2d::Zero();
+  e.D(1, 1) = 0.2;
+  e.inputs = {"pitch", "pitch_rate"};
+  e.outputs = {"pitch_c", "rate_c"};
+  p.control = {e};
   return p;
 }
 

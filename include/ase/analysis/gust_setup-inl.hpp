@@ -252,6 +252,13 @@ ASE_INLINE void gust_system_derivative(const Problem& p, const rfa::FitResult<do
   const MatrixXd dAp2 = statespace::plant_derivative(e.plant, dK, dM, MatrixXd(), d.dB);
   // the library's vehicle derivative (4.36)-(4.38), (7.8), with the plant's (sensor rows)
   const statespace::VehicleDerivative<double> vd = statespace::vehicle_derivative(e.vehicle, dAp2);
+  gust_system_derivative(f, u, e, vd, p.structure.MLh, MatrixXd(), dA1, dC1);
+}
+
+ASE_INLINE void gust_system_derivative(const rfa::FitResult<double>& f, const GustSetup& u, const GustEval& e,
+                            const statespace::VehicleDerivative<double>& vd, const Eigen::MatrixXd& MLh,
+                            const Eigen::MatrixXd& dMLh, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
+  const Eigen::Index nh = e.plant.nh;
   const statespace::StateSpace<double> dP = plant_derivative_system(e.vehicle, vd);
   const statespace::StateSpace<double> dv = vehicle_system(e.vehicle, vd);
   GustPlantMatrices dm;
@@ -269,10 +276,11 @@ ASE_INLINE void gust_system_derivative(const Problem& p, const rfa::FitResult<do
   dC1.topLeftCorner(nz, n) = dl.C;
   dC1.topRightCorner(nz, n1 - n) = dl.CG * u.filter.C;
   if (u.loads) {
-    // (7.22): the load rows depend on the design only through xi'' = A_1(xi' rows) x_1
+    // (7.22): the load rows depend on the design through xi'' = A_1(xi' rows) x_1 and M_Lh
     const double q = e.fc.dynamic_pressure(), V = e.fc.velocity, bb = e.fc.semichord;
-    const MatrixXd W = q * bb * bb / (V * V) * f.approximation.ALh(2) + p.structure.MLh;
+    const MatrixXd W = q * bb * bb / (V * V) * f.approximation.ALh(2) + MLh;
     dC1.bottomRows(e.sys.outputs() - nz) = -W * dA1.middleRows(nh, nh);
+    if (dMLh.size()) dC1.bottomRows(e.sys.outputs() - nz) -= dMLh * e.sys.A.middleRows(nh, nh);
   }
 }
 

@@ -114,6 +114,14 @@ ASE_INLINE GustEval gust_eval(const Problem& p, const rfa::FitResult<double>& f,
 ASE_INLINE void gust_system_derivative(const Problem& p, const rfa::FitResult<double>& f, const GustSetup& u, const GustEval& e,
                             const DesignVariable& d, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1);
 
+/// d[A_1] and d[C_1] of (7.20)-(7.22) from a derivative `vd` of the gain-open vehicle of `e`
+/// (of the structure, or of a control element): through the closed loop, the gust filter
+/// (constant) and the load rows P_L = P_L^a - M_Lh ξ̈ - M_Lc δ̈, whose ξ̈ = A_1(ξ̇ rows) x_1
+/// moves with A_1 and, for `dMLh` (n_L x n_h; empty = zero), with M_Lh. `MLh`: M_Lh of e's structure.
+ASE_INLINE void gust_system_derivative(const rfa::FitResult<double>& f, const GustSetup& u, const GustEval& e,
+                            const statespace::VehicleDerivative<double>& vd, const Eigen::MatrixXd& MLh,
+                            const Eigen::MatrixXd& dMLh, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1);
+
 }  // namespace detail
 
 }  // namespace ase::analysis

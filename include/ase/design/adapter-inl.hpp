@@ -8,10 +8,94 @@
 
 namespace ase::design {
 
+ASE_INLINE bool has_control_variables(const DesignProblem& p) {
+  for (const Variable& var : p.variables)
+    if (var.kind == VariableKind::control) return true;
+  return false;
+}
+
+namespace detail {
+// the index of the control element a control variable names (check() refused unknown names)
+ASE_INLINE size_t element_index(const DesignProblem& p, const Variable& var) {
+  size_t k = 0;
+  while (k < p.analysis.control.size() && p.analysis.control[k].name != var.element) ++k;
+  ASE_THROW_UNLESS(k < p.analysis.control.size(), "ase::design: argument 'variable' ('"
+                                                      << var.name << "') must name a control element; found '"
+                                                      << var.element << "'");
+  return k;
+}
+ASE_INLINE Eigen::MatrixXd& element_matrix(statespace::ControlElement& e, ElementMatrix m) {
+  switch (m) {
+    case ElementMatrix::A: return e.A;
+    case ElementMatrix::B: return e.B;
+    case ElementMatrix::C: return e.C;
+    case ElementMatrix::D: break;
+  }
+  return e.D;
+}
+}  // namespace detail
+
+ASE_INLINE std::vector<statespace::ControlElement> control_at(const DesignProblem& p, const Eigen::VectorXd& v) {
+  std::vector<statespace::ControlElement> out = p.analysis.control;
+  for (size_t i = 0; i < p.variables.size(); ++i) {
+    const Variable& var = p.variables[i];
+    if (var.kind != VariableKind::control) continue;
+    detail::element_matrix(out[detail::element_index(p, var)], var.matrix)(var.row, var.col) = v(Eigen::Index(i));
+  }
+  return out;
+}
+
+ASE_INLINE Context context_at(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v) {
+  if (!has_control_variables(p)) return c;
+  Context out = c;
+  analysis::Problem q;
+  q.sensors = p.analysis.sensors;
+  q.control = control_at(p, v);
+  out.wiring = analysis::control_wiring(q);
+  return out;
+}
+
+ASE_INLINE statespace::StateSpaceX<double> control_slope(const DesignProblem& p, const Context& c, const Variable& var) {
+  const char* where = "ase::design::control_slope";
+  const statespace::StateSpaceX<double>& w = c.wiring.control;
+  const size_t k = detail::element_index(p, var);
+  const statespace::ControlElement& el = p.analysis.control[k];
+  // the names control_wiring gives: element k's ports control#k.u<q>, .y<o>, states
+  // control#k.x<i>; sensor r's splitting junction sensor#r (its input sensor#r.u is an input
+  // of the control system)
+  const std::string name = "control#" + std::to_string(k);
+  auto find = [&](const std::vector<std::string>& names, const std::string& n) {
+    const Eigen::Index i = statespace::detail::find_name(names, n);
+    ASE_THROW_UNLESS(i >= 0, where << ": the assembled control system has no port or state '" << n
+                                   << "' (control element '" << el.name << "')");
+    return i;
+  };
+  auto state = [&](Eigen::Index i) { return find(w.state_names, name + ".x" + std::to_string(i)); };
+  auto output = [&](Eigen::Index o) { return find(w.output_names, name + ".y" + std::to_string(o)); };
+  auto input = [&](Eigen::Index q) {
+    size_t r = 0;
+    while (r < p.analysis.sensors.size() && p.analysis.sensors[r].name != el.inputs[size_t(q)]) ++r;
+    return find(w.input_names, "sensor#" + std::to_string(r) + ".u");
+  };
+  statespace::StateSpaceX<double> d;
+  d.A = Eigen::MatrixXd::Zero(w.A.rows(), w.A.cols());
+  d.B = Eigen::MatrixXd::Zero(w.B.rows(), w.B.cols());
+  d.C = Eigen::MatrixXd::Zero(w.C.rows(), w.C.cols());
+  d.D = Eigen::MatrixXd::Zero(w.D.rows(), w.D.cols());
+  switch (var.matrix) {
+    case ElementMatrix::A: d.A(state(var.row), state(var.col)) = 1.0; break;
+    case ElementMatrix::B: d.B(state(var.row), input(var.col)) = 1.0; break;
+    case ElementMatrix::C: d.C(output(var.row), state(var.col)) = 1.0; break;
+    case ElementMatrix::D: d.D(output(var.row), input(var.col)) = 1.0; break;
+  }
+  return d;
+}
+
 ASE_INLINE analysis::Problem problem_at(const DesignProblem& p, const Eigen::VectorXd& v) {
   analysis::Problem q = p.analysis;
   q.structure = structure_at<double>(p, v);
   q.gains = gains_at<double>(p, v);
+  if (has_control_variables(p)) q.control = control_at(p, v);
   q.design_variables.clear();
   return q;
 }
@@ -26,15 +110,20 @@ ASE_INLINE GustEvaluation gust_evaluation(const DesignProblem& p, const Context&
 }
 
 ASE_INLINE void gust_system_derivative(const DesignProblem& p, const Context& c, const GustEvaluation& e,
-                                       const Variable& var, Eigen::MatrixXd& dA1, Eigen::MatrixXd& dC1) {
-  modal::DesignVariable d;
-  d.name = var.name;
-  d.dK = var.dK;
-  d.dM = var.dM;
-  d.dB = var.dB;
-  // the analysis reads only M_Lh of the problem here, which no design variable moves: the
-  // baseline problem stands for the problem at the design (no copy of it per variable)
-  analysis::detail::gust_system_derivative(p.analysis, c.fit, c.gust, e, d, dA1, dC1);
+                                       const Variable& var, const Eigen::MatrixXd& MLh, Eigen::MatrixXd& dA1,
+                                       Eigen::MatrixXd& dC1) {
+  if (var.kind == VariableKind::control) {
+    const statespace::VehicleDerivative<double> vd = vehicle_control_derivative(e.vehicle, e.P, control_slope(p, c, var));
+    analysis::detail::gust_system_derivative(c.fit, c.gust, e, vd, MLh, Eigen::MatrixXd(), dA1, dC1);
+    return;
+  }
+  const Eigen::Index nh = e.plant.nh;
+  const Eigen::MatrixXd dK = var.dK.size() ? var.dK : Eigen::MatrixXd::Zero(nh, nh);
+  const Eigen::MatrixXd dM = var.dM.size() ? var.dM : Eigen::MatrixXd::Zero(nh, nh);
+  // (4.36) with ∂M_hc, and the library's vehicle derivative (4.38), (7.8)
+  const Eigen::MatrixXd dAp2 = statespace::plant_derivative(e.plant, dK, dM, var.dMhc, var.dB);
+  const statespace::VehicleDerivative<double> vd = statespace::vehicle_derivative(e.vehicle, dAp2);
+  analysis::detail::gust_system_derivative(c.fit, c.gust, e, vd, MLh, var.dMLh, dA1, dC1);
 }
 
 ASE_INLINE rfa::FitResult<double> baseline_fit(const DesignProblem& p, std::string* source) {

@@ -48,15 +48,12 @@ struct SisoData {
   margins::SisoSensitivities sensitivities;
 };
 
-/// The singular-value margins of the loop at one velocity (6.36)-(6.37): the nominal
-/// closed-loop check, the search grid and the frequency response (one Hessenberg reduction)
-/// are shared by every σ_min row at that velocity; each minimum (loop point, matrix) is
-/// searched only when a row asks for it, as margins::mimo_margins searches it.
+/// The singular-value margins of the loop at one velocity (6.36)-(6.37): mimo_margins' set-up
+/// (closed-loop check, grid, frequency response) is shared by every σ_min row at that velocity;
+/// each minimum (loop point, matrix) is searched only when a row asks for it, as
+/// margins::mimo_margins searches it.
 struct MimoData {
-  Status status = Status::ok;
-  std::string message;
-  Eigen::VectorXd grid;
-  margins::MimoResponse response;
+  margins::detail::MimoSetup setup;
   std::map<std::pair<int, int>, margins::SigmaMinimum> minima;  ///< by (LoopPoint, ReturnMatrix)
 };
 
@@ -97,7 +94,7 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
       const Eigen::MatrixXd dK = var.dK.size() ? var.dK : Eigen::MatrixXd::Zero(nh, nh);
       const Eigen::MatrixXd dM = var.dM.size() ? var.dM : Eigen::MatrixXd::Zero(nh, nh);
       // (4.36) and the vehicle's derivative (4.38)
-      const Eigen::MatrixXd dAp2 = statespace::plant_derivative(d.plant, dK, dM, Eigen::MatrixXd(), var.dB);
+      const Eigen::MatrixXd dAp2 = statespace::plant_derivative(d.plant, dK, dM, var.dMhc, var.dB);
       const statespace::VehicleDerivative<double> vd = statespace::vehicle_derivative(d.vehicle, dAp2);
       d.dvehicle.push_back({vd.dA, vd.dB, vd.dC, vd.dD});
       if (closed) {  // (4.34) through the kernel
@@ -107,6 +104,18 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
         dA.middleRows(nh, nh) = dAp2.leftCols(nx);
         d.dA.push_back(std::move(dA));
       }
+    } else if (var.kind == VariableKind::control) {
+      // the vehicle is affine in the element's entry: its exact slope (adapter.hpp)
+      const statespace::StateSpaceX<double> dc = control_slope(p, c, var);
+      statespace::VehicleDerivative<double> vd =
+          p.analysis.actuators.empty()
+              ? vehicle_control_derivative(d.vehicle, d.plant.ss, dc)
+              : vehicle_control_derivative(d.vehicle, statespace::augmented_plant(d.plant, p.analysis.actuators).ss, dc);
+      for (Eigen::MatrixXd* m : {&vd.dB, &vd.dD})  // zero on the augmented plant: left out
+        if ((m->array() == 0.0).all()) m->resize(0, 0);
+      d.dvehicle.push_back({vd.dA, vd.dB, vd.dC, vd.dD});
+      d.dA.push_back(closed ? statespace::closed_loop_matrix_derivative(d.loop, vd.dA, vd.dB, vd.dC, vd.dD, Eigen::MatrixXd())
+                            : Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n)));
     } else {
       d.dvehicle.push_back({});
       d.dA.push_back(closed ? statespace::closed_loop_gain_derivative(d.loop, var.row, var.col) : Eigen::MatrixXd::Zero(n, n));
@@ -149,30 +158,16 @@ ASE_INLINE const margins::SigmaMinimum& sigma_minimum(LoopData& d, const Eigen::
                                                       std::string& message) {
   const statespace::StateSpace<double>& veh = d.vehicle.ss;
   const margins::MimoOptions opt;  // mimo_margins' defaults: the same grid and search
-  if (!d.mimo) {
-    MimoData m;
-    const auto cl = margins::closed_loop_matrix(veh, G);
-    if (cl.status != Status::ok) {
-      m.status = cl.status;
-      m.message = "I - D_v G_v is singular (Eq. (4.33))";
-    } else if (!(margins::spectral_abscissa(cl.A) < 0)) {
-      m.status = Status::unstable;
-      m.message = "the nominal closed loop is not asymptotically stable; margins are undefined";
-    } else {
-      m.grid = margins::mimo_default_grid(veh.A, opt.grid_points);
-      m.response = margins::MimoResponse(veh.A, veh.B, veh.C, veh.D);
-    }
-    d.mimo = std::move(m);
-  }
+  if (!d.mimo) d.mimo = MimoData{margins::detail::mimo_setup(veh, G, opt), {}};
   MimoData& m = *d.mimo;
-  status = m.status;
-  message = m.message;
+  status = m.setup.status;
+  message = m.setup.message;
   const auto key = std::make_pair(int(point), int(matrix));
   auto it = m.minima.find(key);
   if (it == m.minima.end()) {
     margins::SigmaMinimum s;
-    if (m.status == Status::ok)
-      s = margins::detail::minimize_sigma(m.response, veh.D, G, point, matrix, m.grid, opt);
+    if (m.setup.status == Status::ok)
+      s = margins::detail::minimize_sigma(m.setup.response, veh.D, G, point, matrix, m.setup.grid, opt);
     it = m.minima.emplace(key, std::move(s)).first;
   }
   return it->second;
@@ -193,15 +188,17 @@ ASE_INLINE Row undefined_row(std::string label, size_t k, Eigen::Index nv, doubl
   return r;
 }
 
-/// ∂g/∂v of a margin quantity q (g = 1 - q / required) from its structural and gain derivatives.
+/// ∂g/∂v of a margin quantity q (g = 1 - q / required) from its derivatives by the vehicle
+/// (structural and control variables) and by the gains.
 ASE_INLINE Eigen::RowVectorXd margin_gradient(const DesignProblem& p, const Eigen::VectorXd& dq_structural,
                                               const Eigen::MatrixXd& dq_gains, double sign, double required) {
   const Eigen::Index nv = Eigen::Index(p.variables.size());
   Eigen::RowVectorXd gr = Eigen::RowVectorXd::Zero(nv);
   for (Eigen::Index i = 0; i < nv; ++i) {
     const Variable& var = p.variables[size_t(i)];
-    const double dq = var.kind == VariableKind::structural ? (dq_structural.size() ? dq_structural(i) : 0.0)
-                                                           : (dq_gains.size() ? dq_gains(var.row, var.col) : 0.0);
+    // structural and control variables through the vehicle derivative, gains through dG
+    const double dq = var.kind != VariableKind::gain ? (dq_structural.size() ? dq_structural(i) : 0.0)
+                                                     : (dq_gains.size() ? dq_gains(var.row, var.col) : 0.0);
     gr(i) = -sign * dq / required;
   }
   return gr;
@@ -209,12 +206,16 @@ ASE_INLINE Eigen::RowVectorXd margin_gradient(const DesignProblem& p, const Eige
 
 }  // namespace detail
 
-ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const Eigen::VectorXd& v,
+ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c0, const Eigen::VectorXd& v,
                                const EvaluateOptions& o) {
   const char* where = "ase::design::evaluate";
   const Eigen::Index nv = Eigen::Index(p.variables.size());
   ASE_THROW_UNLESS(v.size() == nv, where << ": argument 'v' must hold " << nv << " design values; found " << v.size());
   ASE_THROW_UNLESS(v.allFinite(), where << ": argument 'v' must be finite");
+  // the control system at the design (control-element variables), else the context as given
+  std::optional<Context> moved;
+  if (has_control_variables(p)) moved = context_at(p, c0, v);
+  const Context& c = moved ? *moved : c0;
   const bool grad = o.gradients;
   Evaluation e;
   e.v = v;
@@ -268,7 +269,8 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
     if (c.gust.loads) {
       const double qd = ge.fc.dynamic_pressure(), V = ge.fc.velocity, b = ge.fc.semichord;
       e.gust.L = ge.sys.C.bottomRows(ge.sys.outputs() - nz);
-      e.gust.W = qd * b * b / (V * V) * c.fit.approximation.ALh(2) + p.analysis.structure.MLh;
+      e.gust.W = qd * b * b / (V * V) * c.fit.approximation.ALh(2) + g.MLh;
+      e.gust.MLh = g.MLh;
     }
     if (!grad) return;
     std::vector<Eigen::MatrixXd> dA(static_cast<size_t>(nv)), dC(static_cast<size_t>(nv));
@@ -276,8 +278,8 @@ ASE_INLINE Evaluation evaluate(const DesignProblem& p, const Context& c, const E
     const Eigen::Index n = ge.v.A.rows(), n1 = ge.sys.states(), nw = ge.m.B.cols() - ge.ncu;
     for (Eigen::Index i = 0; i < nv; ++i) {
       const Variable& var = p.variables[size_t(i)];
-      if (var.kind == VariableKind::structural) {
-        gust_system_derivative(p, c, ge, var, dA[size_t(i)], dC[size_t(i)]);
+      if (var.kind != VariableKind::gain) {
+        gust_system_derivative(p, c, ge, var, g.MLh, dA[size_t(i)], dC[size_t(i)]);
       } else {
         // a gain entry: ∂K = (I - G D)⁻¹ E (I - D G)⁻¹ in (7.9), through A, B_w, C and C_G
         Eigen::MatrixXd E = Eigen::MatrixXd::Zero(G.rows(), G.cols());

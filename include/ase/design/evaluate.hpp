@@ -135,7 +135,7 @@ S margin_quantity(const margins::SisoMargins<S>& m, bool gain, int pick) {
 /// step on M⁻¹K. A row whose status is not ok, or is undefined or a coalescence, returns its
 /// value as a constant.
 template <class S>
-Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Context& c, const Evaluation& at,
+Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Context& c0, const Evaluation& at,
                                                const Eigen::Matrix<S, Eigen::Dynamic, 1>& v) {
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
@@ -144,6 +144,11 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
   using std::sqrt;
   const modal::GeneralizedMatrices<S> g = structure_at<S>(p, v);
   const Mat G = gains_at<S>(p, v);
+  // control-element variables: the control system at the value of v, their entries carried
+  // by the vehicle's exact slope (adapter.hpp)
+  const Context cv = context_at(p, c0, Eigen::VectorXd(value_of(v)));
+  const Context& c = cv;
+  const Vec* pv = &v;
   Vec out(Eigen::Index(at.rows.size()));
   auto damping_g = [&](const Mat& A, const Constraint& k, std::complex<double> l0, const Eigen::VectorXcd& x0) -> S {
     const flutter::EigenpairStep<S> st = flutter::eigenpair_newton_step(A, l0, x0);
@@ -160,7 +165,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
     }
     switch (k.kind) {
       case ConstraintKind::flutter_damping: {
-        const Mat A = loop_matrix<S>(p, c, g, G, f.velocity, k.closed);
+        const Mat A = loop_matrix<S>(p, c, g, G, f.velocity, k.closed, pv);
         if (k.roots > 0) {
           out(Eigen::Index(r)) = damping_g(A, k, f.lambda[0], f.vectors[0]);
         } else {  // KS over the frozen roots
@@ -177,7 +182,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
         break;
       }
       case ConstraintKind::flutter_velocity: {
-        const Mat A = loop_matrix<S>(p, c, g, G, f.velocity, k.closed);
+        const Mat A = loop_matrix<S>(p, c, g, G, f.velocity, k.closed, pv);
         const flutter::EigenpairStep<S> st = flutter::eigenpair_newton_step(A, f.lambda[0], f.vectors[0]);
         const S Vf = S(f.velocity) - st.re / S(f.dre_dV);
         out(Eigen::Index(r)) = S(1) - Vf / S(k.required_velocity);
@@ -185,7 +190,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
       }
       case ConstraintKind::gain_margin:
       case ConstraintKind::phase_margin: {
-        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
+        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity), pv);
         const margins::SisoMargins<S> m = margins::siso_margins(veh.ss, G, k.input, k.output);
         const S q = detail::margin_quantity(m, k.kind == ConstraintKind::gain_margin, f.pick);
         const S gq = S(1) - q / S(k.required);
@@ -193,14 +198,14 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
         break;
       }
       case ConstraintKind::sigma_min: {
-        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity));
+        const statespace::Vehicle<S> veh = vehicle_of(p, c, plant_at(p, c, g, k.velocity), pv);
         const S s = margins::sigma_at(veh.ss, G, f.sigma, k.point, k.matrix);
         out(Eigen::Index(r)) = S(1) - s / S(k.required);
         break;
       }
       case ConstraintKind::gust_rms: {
         Status st = Status::ok;
-        const Vec rms = gust_rms<S>(p, c, g, G, at.gust, st);
+        const Vec rms = gust_rms<S>(p, c, g, G, at.gust, st, pv);
         out(Eigen::Index(r)) = st == Status::ok ? S(rms(f.index) / S(k.allowable) - S(1)) : S(row.value);
         break;
       }

@@ -27,6 +27,8 @@ ASE_INLINE std::vector<Variable> structural_variables(const modal::DesignModel<d
     v.initial = model.vb(i);
     v.dK = s.dKhh[size_t(i)];
     v.dM = s.dMhh[size_t(i)];
+    if (model.nc() > 0) v.dMhc = s.dMhc[size_t(i)];
+    if (model.nl() > 0) v.dMLh = s.dMLh[size_t(i)];
     out.push_back(std::move(v));
   }
   return out;
@@ -40,7 +42,8 @@ ASE_INLINE Eigen::VectorXd initial_design(const DesignProblem& p) {
 
 ASE_INLINE void check(const DesignProblem& p) {
   const char* where = "ase::design::check";
-  const Eigen::Index nh = p.analysis.structure.Mhh.rows();
+  const Eigen::Index nh = p.analysis.structure.Mhh.rows(), nc = p.analysis.structure.Mhc.cols(),
+                     nl = p.analysis.structure.MLh.rows();
   ASE_THROW_UNLESS(!p.variables.empty(), where << ": argument 'problem.variables' must hold at least one design "
                                                   "variable; found none");
   for (size_t i = 0; i < p.variables.size(); ++i) {
@@ -58,6 +61,30 @@ ASE_INLINE void check(const DesignProblem& p) {
         ASE_THROW_UNLESS(m->size() == 0 || (m->rows() == nh && m->cols() == nh),
                          where << ": argument '" << arg << "' must have n_h x n_h (" << nh << " x " << nh
                                << ") dK, dM, dB (or empty); found " << m->rows() << " x " << m->cols());
+      ASE_THROW_UNLESS(v.dMhc.size() == 0 || (v.dMhc.rows() == nh && v.dMhc.cols() == nc),
+                       where << ": argument '" << arg << ".dMhc' must be n_h x n_c (" << nh << " x " << nc
+                             << ", as structure.Mhc) or empty; found " << v.dMhc.rows() << " x " << v.dMhc.cols());
+      ASE_THROW_UNLESS(v.dMLh.size() == 0 || (v.dMLh.rows() == nl && v.dMLh.cols() == nh),
+                       where << ": argument '" << arg << ".dMLh' must be n_L x n_h (" << nl << " x " << nh
+                             << ", as structure.MLh) or empty; found " << v.dMLh.rows() << " x " << v.dMLh.cols());
+    } else if (v.kind == VariableKind::control) {
+      const std::vector<statespace::ControlElement>& els = p.analysis.control;
+      size_t k = 0;
+      while (k < els.size() && els[k].name != v.element) ++k;
+      std::string names;
+      for (const statespace::ControlElement& el : els) names += (names.empty() ? "'" : ", '") + el.name + "'";
+      ASE_THROW_UNLESS(k < els.size(), where << ": argument '" << arg << ".element' must name a control element ("
+                                             << (names.empty() ? std::string("the problem has none") : names)
+                                             << "); found '" << v.element << "'");
+      const statespace::ControlElement& el = els[k];
+      const Eigen::MatrixXd& X = v.matrix == ElementMatrix::A   ? el.A
+                                 : v.matrix == ElementMatrix::B ? el.B
+                                 : v.matrix == ElementMatrix::C ? el.C
+                                                                : el.D;
+      ASE_THROW_UNLESS(v.row >= 0 && v.row < X.rows() && v.col >= 0 && v.col < X.cols(),
+                       where << ": argument '" << arg << "' must name an entry of the " << X.rows() << " x " << X.cols()
+                             << " matrix " << to_string(v.matrix) << " of control element '" << v.element
+                             << "'; found (" << v.row << ", " << v.col << ")");
     } else {
       const Eigen::MatrixXd& G = p.analysis.gains;
       ASE_THROW_UNLESS(G.size() > 0, where << ": argument '" << arg

@@ -1,8 +1,9 @@
 #pragma once
 /// \file problem.hpp
 /// \brief The design problem of the design loop: the analysis problem plus
-/// design variables with bounds (structural: linear dK, dM, dB per variable, the modal
-/// design update of ch. 2; control: entries of the gain matrix G_v), an objective (the
+/// design variables with bounds (structural: linear dK, dM, dB, dM_hc, dM_Lh per variable,
+/// the modal design update of ch. 2; control: entries of the gain matrix G_v and of the
+/// control elements' matrices A, B, C, D), an objective (the
 /// structural mass as a linear function of the variables, or a user callable) and the
 /// aeroservoelastic constraints, each written g <= 0:
 ///
@@ -34,9 +35,24 @@ namespace ase::design {
 
 /// \brief What a design variable moves.
 enum class VariableKind {
-  structural,  ///< K_hh, M_hh, B_hh linear in v: K_hh(v) = K_hh + (v - baseline) dK (2.10)-(2.11)
-  gain         ///< one entry of the gain matrix: G_v(row, col) = v (4.30)
+  structural,  ///< K_hh, M_hh, B_hh, M_hc, M_Lh linear in v: K_hh(v) = K_hh + (v - baseline) dK (2.10)-(2.11)
+  gain,        ///< one entry of the gain matrix: G_v(row, col) = v (4.30)
+  control      ///< one entry of a control element's matrix (4.19): X(row, col) = v, X = A, B, C or D
 };
+
+/// \brief The matrix of a control element (4.19) that a control variable sets an entry of.
+enum class ElementMatrix { A, B, C, D };
+
+/// \brief "A", "B", "C" or "D".
+inline const char* to_string(ElementMatrix m) noexcept {
+  switch (m) {
+    case ElementMatrix::A: return "A";
+    case ElementMatrix::B: return "B";
+    case ElementMatrix::C: return "C";
+    case ElementMatrix::D: return "D";
+  }
+  return "?";
+}
 
 /// \brief One design variable with its bounds.
 struct Variable {
@@ -48,7 +64,11 @@ struct Variable {
   /// Structural: the value at which Problem::structure holds (v_b of (2.10)).
   double baseline = 0.0;
   Eigen::MatrixXd dK, dM, dB;  ///< structural: n_h x n_h per unit of v (empty = zero)
-  Eigen::Index row = 0, col = 0;  ///< gain: the entry G_v(row, col)
+  Eigen::MatrixXd dMhc;        ///< structural: n_h x n_c per unit of v, the surface coupling M_hc (empty = zero)
+  Eigen::MatrixXd dMLh;        ///< structural: n_L x n_h per unit of v, the load inertia M_Lh (empty = zero)
+  Eigen::Index row = 0, col = 0;  ///< gain: the entry G_v(row, col); control: the entry of the element's matrix
+  std::string element;            ///< control: the name of the element (analysis::Problem::control)
+  ElementMatrix matrix = ElementMatrix::A;  ///< control: which matrix of the element
   /// Objective "mass": dm/dv (mass = Objective::mass0 + Σ mass_i (v_i - baseline_i)).
   double mass = 0.0;
 };
@@ -120,14 +140,16 @@ struct DesignProblem {
 };
 
 /// \brief Structural variables from the baseline modal design model of ch. 2 with ψ held
-/// fixed: dK_i = ψᵀ DGKV_i ψ (2.30), dM_i = ψᵀ DGMV_i ψ (2.31); baseline v_b, bounds open.
+/// fixed: dK_i = ψᵀ DGKV_i ψ (2.30), dM_i = ψᵀ DGMV_i ψ, dM_hc,i = ψᵀ DGMVC_i (2.31),
+/// dM_Lh,i = DGMVLI_i ψ (2.37) (zero where the model has none); baseline v_b, bounds open.
 /// \param names one name per design variable (empty: "v0", "v1", ...)
 ASE_INLINE std::vector<Variable> structural_variables(const modal::DesignModel<double>& model,
                                                       const Eigen::MatrixXd& psi,
                                                       const std::vector<std::string>& names = {});
 
 /// \brief Throws ase::invalid_input naming the argument for a bad design problem (sizes of
-/// dK/dM/dB, gain entries outside G_v or without gains, bounds, constraint data).
+/// dK/dM/dB/dM_hc/dM_Lh, gain entries outside G_v or without gains, control variables naming
+/// no element or an entry outside its matrix, bounds, constraint data).
 ASE_INLINE void check(const DesignProblem& p);
 
 /// \brief The design vector of the variables' initial values.

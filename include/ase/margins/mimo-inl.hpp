@@ -135,6 +135,26 @@ ASE_INLINE Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index poi
   return Eigen::Map<const Eigen::VectorXd>(w.data(), Index(w.size()));
 }
 
+ASE_INLINE detail::MimoSetup detail::mimo_setup(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+                                                const MimoOptions& opt) {
+  MimoSetup out;
+  const auto cl = closed_loop_matrix(vehicle, Gv);
+  if (cl.status != Status::ok) {
+    out.status = cl.status;
+    out.message = "I - D_v G_v is singular (Eq. (4.33))";
+    return out;
+  }
+  out.closed_loop_abscissa = spectral_abscissa(cl.A);
+  if (!(out.closed_loop_abscissa < 0)) {
+    out.status = Status::unstable;
+    out.message = "the nominal closed loop is not asymptotically stable; margins are undefined";
+    return out;
+  }
+  out.grid = opt.omega.size() ? opt.omega : mimo_default_grid(vehicle.A, opt.grid_points);
+  out.response = MimoResponse(vehicle.A, vehicle.B, vehicle.C, vehicle.D);
+  return out;
+}
+
 ASE_INLINE MimoMargins mimo_margins(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                          const MimoOptions& opt) {
   const char* where = "ase::margins::mimo_margins";
@@ -149,21 +169,15 @@ ASE_INLINE MimoMargins mimo_margins(const statespace::StateSpace<double>& vehicl
                                              << opt.omega(0));
   }
   MimoMargins out;
-  const auto cl = closed_loop_matrix(vehicle, Gv);
-  if (cl.status != Status::ok) {
-    out.status = cl.status;
-    out.message = std::string(where) + ": I - D_v G_v is singular (Eq. (4.33))";
+  const detail::MimoSetup setup = detail::mimo_setup(vehicle, Gv, opt);
+  out.closed_loop_abscissa = setup.closed_loop_abscissa;
+  if (setup.status != Status::ok) {
+    out.status = setup.status;
+    out.message = std::string(where) + ": " + setup.message;
     return out;
   }
-  out.closed_loop_abscissa = spectral_abscissa(cl.A);
-  if (!(out.closed_loop_abscissa < 0)) {
-    out.status = Status::unstable;
-    out.message = std::string(where) +
-                  ": the nominal closed loop is not asymptotically stable; margins are undefined";
-    return out;
-  }
-  const Eigen::VectorXd grid = opt.omega.size() ? opt.omega : mimo_default_grid(vehicle.A, opt.grid_points);
-  const MimoResponse P(vehicle.A, vehicle.B, vehicle.C, vehicle.D);
+  const Eigen::VectorXd& grid = setup.grid;
+  const MimoResponse& P = setup.response;
   for (LoopPoint pt : {LoopPoint::input, LoopPoint::output}) {
     MimoPointMargins& m = pt == LoopPoint::input ? out.input : out.output;
     m.return_difference = detail::minimize_sigma(P, vehicle.D, Gv, pt, ReturnMatrix::return_difference, grid, opt);

@@ -133,6 +133,21 @@ ASE_INLINE SigmaMinimum minimize_sigma(const MimoResponse& P, const Eigen::Matri
                             const Eigen::VectorXd& grid,
                             const MimoOptions& opt);
 
+/// What every singular-value minimum of one loop shares: the nominal closed-loop check
+/// (4.33), the search grid and the frequency response (one Hessenberg reduction). Used by
+/// mimo_margins and by the design loop's σ_min rows, which search only the minima they need.
+struct MimoSetup {
+  Status status = Status::ok;  ///< ill_posed / unstable: grid and response not set up
+  std::string message;         ///< why, without the caller's name
+  double closed_loop_abscissa = 0;  ///< max Re of the nominal closed-loop eigenvalues (when well posed)
+  Eigen::VectorXd grid;        ///< opt.omega, or mimo_default_grid of the vehicle
+  MimoResponse response;       ///< of the vehicle
+};
+
+/// The MimoSetup of `vehicle` closed by Gv with the grid of `opt` (inputs unchecked).
+ASE_INLINE MimoSetup mimo_setup(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
+                                const MimoOptions& opt);
+
 inline GuaranteedMargins wider(const GuaranteedMargins& a, const GuaranteedMargins& b) {
   GuaranteedMargins g;
   g.gm_upper_db = std::max(a.gm_upper_db, b.gm_upper_db);
