@@ -389,11 +389,13 @@ TEST_CASE("design: two flutter roots that tie for the most critical are reported
 
 namespace test_evaluate {
 
-/// The first x in [lo, hi] (scanned at n points, then bisected to 1e-13) where `freq(x)`
-/// jumps: the frequency at which a margin row is set moves there from one crossover or
-/// minimum to another. NaN when it does not jump (NaN: the row is undefined at x).
-double switch_point(const std::function<double(double)>& freq, double lo, double hi, int n = 60) {
+/// The x in [lo, hi] (scanned at n points, then bisected to 1e-13) where `freq(x)` jumps:
+/// the frequency at which a margin row is set moves there from one crossover or minimum to
+/// another (NaN: the row is undefined at x); with first_only, the first one.
+std::vector<double> switch_points(const std::function<double(double)>& freq, double lo, double hi, int n = 60,
+                                  bool first_only = false) {
   auto same = [](double a, double b) { return std::abs(a - b) <= 1e-3 * std::max(std::abs(a), std::abs(b)); };
+  std::vector<double> out;
   double a = lo, fa = freq(a);
   for (int s = 1; s <= n; ++s) {
     const double b = lo + (hi - lo) * s / n, fb = freq(b);
@@ -414,15 +416,23 @@ double switch_point(const std::function<double(double)>& freq, double lo, double
           f1 = fm;
         }
       }
-      if (defined && !same(f0, f1)) return 0.5 * (x0 + x1);
+      if (defined && !same(f0, f1)) {
+        out.push_back(0.5 * (x0 + x1));
+        if (first_only) return out;
+      }
     }
     a = b;
     fa = fb;
   }
-  return std::numeric_limits<double>::quiet_NaN();
+  return out;
 }
 
-/// The one-sided derivatives of row 0 of the evaluation at x (one variable).
+/// The first switch_points() of `freq` in [lo, hi] (NaN: none).
+double switch_point(const std::function<double(double)>& freq, double lo, double hi, int n = 60) {
+  const std::vector<double> x = switch_points(freq, lo, hi, n, true);
+  return x.empty() ? std::numeric_limits<double>::quiet_NaN() : x.front();
+}
+
 std::pair<double, double> one_sided(const ds::DesignProblem& p, const ds::Context& c, double x, double h) {
   auto g = [&](double y) { return ds::evaluate(p, c, Eigen::VectorXd::Constant(1, y)).rows[0].value; };
   return {(g(x) - g(x - h)) / h, (g(x + h) - g(x)) / h};
@@ -482,6 +492,82 @@ TEST_CASE("design: two gain crossovers of the same phase margin are reported as 
   CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
   // away from the switch the row is smooth
   const double away = xstar + (xstar > -6.0 ? -0.05 : 0.05);
+  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+}
+
+TEST_CASE("design: two gain crossovers on the same side of the phase margin are reported as a switch", "[design]") {
+  // the compensated section (support/section_problem.hpp): the compensator's rate pole is the
+  // control variable; the pitch gain and the pitch-rate gain are the knobs of the scan
+  ds::DesignProblem p;
+  p.analysis = design_models::with_gust(ase_test::compensated_section_problem());
+  ds::Constraint pm;
+  pm.kind = ds::ConstraintKind::phase_margin;
+  pm.velocity = 1.8;
+  pm.input = 0;
+  pm.output = 1;
+  pm.required = 170.0;  // the row is floored at twice this: never, so no tie is hidden by the floor
+  p.constraints = {pm};
+  p.variables = {design_models::element_variable("rate_pole", "comp", ds::ElementMatrix::A, 1, 1, -15.0, -40.0, -0.5)};
+  const ds::Context c = test_evaluate::context(p);
+  // the side (+1 upper, -1 lower) and frequency of the crossover that sets the row
+  auto crossover = [&](double x, int& side) {
+    const ds::Evaluation e = ds::evaluate(p, c, Eigen::VectorXd::Constant(1, x), ds::EvaluateOptions{false});
+    side = 0;
+    if (e.rows.size() != 1 || e.rows[0].status != Status::ok || e.rows[0].smoothness == ds::Smoothness::undefined)
+      return std::numeric_limits<double>::quiet_NaN();
+    const ase::statespace::Vehicle<double> veh =
+        ds::vehicle_of(p, ds::context_at(p, c, Eigen::VectorXd::Constant(1, x)),
+                       ds::plant_at(p, c, p.analysis.structure, 1.8));
+    const ase::margins::SisoMargins<double> m = ase::margins::siso_margins(veh.ss, p.analysis.gains, 0, 1);
+    const int up = m.pm_upper_index, low = m.pm_lower_index;
+    const bool upper = e.rows[0].frozen.pick == 0;
+    side = upper ? 1 : -1;
+    const int idx = upper ? up : low;
+    return idx < 0 ? std::numeric_limits<double>::quiet_NaN() : m.gain_crossovers[size_t(idx)].omega;
+  };
+  double xstar = std::numeric_limits<double>::quiet_NaN(), pitch = 0, rate = 0;
+  std::string message;
+  for (double pg : {-0.5, 0.0, 0.5, -1.0, 1.0}) {
+    for (double rg : {-2.0, -5.0, 2.0, 5.0, -8.0, 8.0}) {
+      p.analysis.gains(0, 0) = pg;
+      p.analysis.gains(0, 1) = rg;
+      for (double x : test_evaluate::switch_points(
+               [&](double y) {
+                 int side = 0;
+                 return crossover(y, side);
+               },
+               -40.0, -0.5, 80)) {
+        int left = 0, right = 0;
+        crossover(x - 1e-9, left);
+        crossover(x + 1e-9, right);
+        if (left == 0 || left != right) continue;  // a switch between the upper and the lower margin
+        p.variables[0].initial = x;
+        const ds::Evaluation e = ds::evaluate(p, c, Eigen::VectorXd::Constant(1, x));
+        if (e.rows[0].smoothness != ds::Smoothness::switching) continue;
+        xstar = x;
+        pitch = pg;
+        rate = rg;
+        message = e.rows[0].message;
+        break;
+      }
+      if (std::isfinite(xstar)) break;
+    }
+    if (std::isfinite(xstar)) break;
+  }
+  REQUIRE(std::isfinite(xstar));
+  const ds::Evaluation e0 = ds::evaluate(p, c, Eigen::VectorXd::Constant(1, xstar));
+  p.constraints[0].required = e0.rows[0].quantity;  // active there, not floored
+  const ds::Context cr = ds::prepare(p, c.fit);
+  const ds::Evaluation e = ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, xstar));
+  INFO(e.rows[0].label << ": " << e.rows[0].message);
+  WARN("same-side PM tie: PM " << e.rows[0].quantity << " deg at pitch gain " << pitch << ", pitch-rate gain " << rate
+                               << ", rate pole " << xstar << ": " << e.rows[0].message);
+  CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
+  CHECK_THAT(e.rows[0].message, ASE_CONTAINS("two gain crossovers give the same phase margin"));
+  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-6);
+  WARN("one-sided derivatives " << d.first << ", " << d.second);
+  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
+  const double away = xstar + (xstar > -20.0 ? -0.2 : 0.2);
   CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
 }
 
