@@ -2,7 +2,8 @@
 // the analytic Jacobian, the rational approximation held fixed) against one analysis of the
 // same design, for 10 and 50 design variables on the typical section with a control flap
 // (tests/design/design_models.hpp: damping at two velocities, two roots and KS, open- and
-// closed-loop flutter speed, gain and phase margin, two σ_min, gust RMS, a frequency bound).
+// closed-loop flutter speed, gain and phase margin, two σ_min, gust RMS, a frequency bound),
+// and for 10 variables with a compensator whose rate pole is one of them.
 //
 // BM_values is the analysis of the design loop (evaluate() without gradients: the same
 // sweeps, margins and gust response); BM_analyze is analysis::analyze of the problem at the
@@ -23,9 +24,12 @@ namespace {
 namespace ds = ase::design;
 
 /// The section design with n variables: the pitch-rate gain and n - 1 structural variables
-/// with random symmetric dK and dM of 5 % and 1 % of the structure's scale.
-ds::DesignProblem problem(int n) {
+/// with random symmetric dK and dM of 5 % and 1 % of the structure's scale. `control`: the
+/// compensated section (a control element between the sensors and the gains) with its rate
+/// pole as the last of the n variables in place of a structural one.
+ds::DesignProblem problem(int n, bool control) {
   ds::DesignProblem d = design_models::section_design();
+  if (control) d.analysis = design_models::with_gust(ase_test::compensated_section_problem());
   const std::vector<ds::Variable> base = design_models::section_variables(d.analysis);
   d.variables = {base[2]};
   std::mt19937 gen(5);
@@ -48,20 +52,26 @@ ds::DesignProblem problem(int n) {
     v.mass = 1.0;
     d.variables.push_back(v);
   }
+  if (control)
+    d.variables.back() = design_models::element_variable("rate_pole", "comp", ds::ElementMatrix::A, 1, 1, -15.0, -30.0, -5.0);
   return d;
 }
+
+/// A benchmark's case: range(0) variables, range(1) = 1 with a control-element variable.
+int key(const benchmark::State& state) { return int(2 * state.range(0) + state.range(1)); }
 
 struct Fixture {
   ds::DesignProblem p;
   ds::Context c;
   Eigen::VectorXd v;
 };
-Fixture& fixture(int n) {
+Fixture& fixture(const benchmark::State& state) {
   static std::map<int, Fixture> f;
+  const int n = key(state);
   auto it = f.find(n);
   if (it == f.end()) {
     Fixture x;
-    x.p = problem(n);
+    x.p = problem(int(state.range(0)), state.range(1) != 0);
     x.c = ds::prepare(x.p, ds::baseline_fit(x.p));
     x.v = ds::initial_design(x.p);
     it = f.emplace(n, std::move(x)).first;
@@ -87,18 +97,18 @@ void timed(benchmark::State& state, const char* what, F&& f) {
     total += cpu_seconds() - t0;
     ++k;
   }
-  seconds(what)[int(state.range(0))] = total / double(k);
+  seconds(what)[key(state)] = total / double(k);
 }
 
 void BM_values(benchmark::State& state) {
-  Fixture& x = fixture(int(state.range(0)));
+  Fixture& x = fixture(state);
   ds::EvaluateOptions o;
   o.gradients = false;
   timed(state, "values", [&] { benchmark::DoNotOptimize(ds::evaluate(x.p, x.c, x.v, o).objective); });
 }
 
 void BM_analyze(benchmark::State& state) {
-  Fixture& x = fixture(int(state.range(0)));
+  Fixture& x = fixture(state);
   const ase::analysis::Problem q = ds::problem_at(x.p, x.v);
   timed(state, "analyze", [&] {
     const ase::analysis::AnalysisResult r = ase::analysis::analyze(q, ase::analysis::AnalysisOptions{});
@@ -107,8 +117,8 @@ void BM_analyze(benchmark::State& state) {
 }
 
 void BM_iteration(benchmark::State& state) {
-  const int n = int(state.range(0));
-  Fixture& x = fixture(n);
+  const int n = key(state);
+  Fixture& x = fixture(state);
   timed(state, "iteration", [&] { benchmark::DoNotOptimize(ds::evaluate(x.p, x.c, x.v).objective); });
   const double it = seconds("iteration")[n];
   if (seconds("values").count(n)) state.counters["over_values"] = it / seconds("values")[n];
@@ -118,7 +128,8 @@ void BM_iteration(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_values)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_analyze)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_iteration)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond);
+// {variables, control-element variable}
+BENCHMARK(BM_values)->Args({10, 0})->Args({50, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_analyze)->Args({10, 0})->Args({50, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_iteration)->Args({10, 0})->Args({50, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

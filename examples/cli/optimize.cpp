@@ -405,7 +405,7 @@ int optimize_main(const std::vector<std::string>& args) {
     for (size_t i = 0; i < p.variables.size(); ++i) {
       const ds::Variable& x = p.variables[i];
       vars.push_back({{"name", x.name},
-                      {"kind", x.kind == ds::VariableKind::gain ? "gain" : "structural"},
+                      {"kind", ds::to_string(x.kind)},
                       {"initial", x.initial},
                       {"final", r.v(Eigen::Index(i))},
                       {"lower", x.lower},

@@ -40,6 +40,16 @@ enum class VariableKind {
   control      ///< one entry of a control element's matrix (4.19): X(row, col) = v, X = A, B, C or D
 };
 
+/// \brief "structural", "gain" or "control" (model files, messages).
+inline const char* to_string(VariableKind k) noexcept {
+  switch (k) {
+    case VariableKind::structural: return "structural";
+    case VariableKind::gain: return "gain";
+    case VariableKind::control: return "control";
+  }
+  return "?";
+}
+
 /// \brief The matrix of a control element (4.19) that a control variable sets an entry of.
 enum class ElementMatrix { A, B, C, D };
 
