@@ -128,16 +128,10 @@ inline std::vector<ase::design::Constraint> section_constraints() {
 inline ase::design::Variable element_variable(const std::string& name, const std::string& element,
                                               ase::design::ElementMatrix m, Eigen::Index row, Eigen::Index col,
                                               double initial, double lower, double upper) {
-  ase::design::Variable v;
-  v.name = name;
+  ase::design::Variable v = gain_variable(name, row, col, initial, lower, upper);
   v.kind = ase::design::VariableKind::control;
   v.element = element;
   v.matrix = m;
-  v.row = row;
-  v.col = col;
-  v.initial = initial;
-  v.lower = lower;
-  v.upper = upper;
   return v;
 }
 

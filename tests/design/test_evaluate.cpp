@@ -438,6 +438,16 @@ std::pair<double, double> one_sided(const ds::DesignProblem& p, const ds::Contex
   return {(g(x) - g(x - h)) / h, (g(x + h) - g(x)) / h};
 }
 
+/// What a switch at x shows: one-sided derivatives (step h) that differ, and a smooth row at
+/// `away`. Returns the derivatives (left, right).
+std::pair<double, double> check_jump(const ds::DesignProblem& p, const ds::Context& c, double x, double h, double away) {
+  const std::pair<double, double> d = one_sided(p, c, x, h);
+  WARN("one-sided derivatives " << d.first << ", " << d.second);
+  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
+  CHECK(ds::evaluate(p, c, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+  return d;
+}
+
 }  // namespace test_evaluate
 
 TEST_CASE("design: two gain crossovers of the same phase margin are reported as a switch", "[design]") {
@@ -487,12 +497,8 @@ TEST_CASE("design: two gain crossovers of the same phase margin are reported as 
   CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
   // two crossovers on the same side, or the upper and the lower margin
   CHECK_THAT(e.rows[0].message, ASE_CONTAINS("the row switches"));
-  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-5);
-  WARN("one-sided derivatives " << d.first << ", " << d.second);
-  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
   // away from the switch the row is smooth
-  const double away = xstar + (xstar > -6.0 ? -0.05 : 0.05);
-  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+  test_evaluate::check_jump(p, cr, xstar, 1e-5, xstar + (xstar > -6.0 ? -0.05 : 0.05));
 }
 
 TEST_CASE("design: two gain crossovers on the same side of the phase margin are reported as a switch", "[design]") {
@@ -564,11 +570,7 @@ TEST_CASE("design: two gain crossovers on the same side of the phase margin are 
                                << ", rate pole " << xstar << ": " << e.rows[0].message);
   CHECK(e.rows[0].smoothness == ds::Smoothness::switching);
   CHECK_THAT(e.rows[0].message, ASE_CONTAINS("two gain crossovers give the same phase margin"));
-  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-6);
-  WARN("one-sided derivatives " << d.first << ", " << d.second);
-  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
-  const double away = xstar + (xstar > -20.0 ? -0.2 : 0.2);
-  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+  test_evaluate::check_jump(p, cr, xstar, 1e-6, xstar + (xstar > -20.0 ? -0.2 : 0.2));
 }
 
 TEST_CASE("design: two near-equal minima of the singular value over frequency are reported as a switch", "[design]") {
@@ -617,12 +619,8 @@ TEST_CASE("design: two near-equal minima of the singular value over frequency ar
   CHECK_THAT(e.rows[0].message, ASE_CONTAINS("two local minima over frequency tie"));
   CHECK(std::abs(m.runner_up - m.sigma) < 1e-6 * m.sigma);
   CHECK(std::abs(m.runner_up_omega - m.omega) > 0.1 * std::min(m.omega, m.runner_up_omega));  // two minima
-  const std::pair<double, double> d = test_evaluate::one_sided(p, cr, xstar, 1e-5);
-  WARN("one-sided derivatives " << d.first << ", " << d.second);
-  CHECK(std::abs(d.second - d.first) > 1e-3 * std::max(std::abs(d.first), std::abs(d.second)));
   const double span = p.variables[0].upper - p.variables[0].lower;
-  const double away = xstar + (xstar - p.variables[0].lower > 0.5 * span ? -0.02 : 0.02) * span;
-  CHECK(ds::evaluate(p, cr, Eigen::VectorXd::Constant(1, away)).rows[0].smoothness == ds::Smoothness::smooth);
+  test_evaluate::check_jump(p, cr, xstar, 1e-5, xstar + (xstar - p.variables[0].lower > 0.5 * span ? -0.02 : 0.02) * span);
 }
 
 TEST_CASE("design: bad input is refused naming the argument, a singular mass is a status", "[design]") {

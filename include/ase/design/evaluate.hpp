@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,7 +133,8 @@ S margin_quantity(const margins::SisoMargins<S>& m, bool gain, int pick) {
 /// in dual numbers), the onset's velocity by the implicit function theorem on Re λ = 0,
 /// SISO margins by siso_margins in S (the frozen side), σ_min at the frozen minimum
 /// (margins::sigma_at), gust RMS by the whole gust pipeline in S, frequencies by one Newton
-/// step on M⁻¹K. A row whose status is not ok, or is undefined or a coalescence, returns its
+/// step on M⁻¹K; a control-element variable through the vehicle's exact slope in its entry
+/// (vehicle_of with v). A row whose status is not ok, or is undefined or a coalescence, returns its
 /// value as a constant.
 template <class S>
 Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Context& c0, const Evaluation& at,
@@ -146,8 +148,9 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> row_values(const DesignProblem& p, const Con
   const Mat G = gains_at<S>(p, v);
   // control-element variables: the control system at the value of v, their entries carried
   // by the vehicle's exact slope (adapter.hpp)
-  const Context cv = context_at(p, c0, Eigen::VectorXd(value_of(v)));
-  const Context& c = cv;
+  std::optional<Context> moved;
+  if (has_control_variables(p)) moved = context_at(p, c0, Eigen::VectorXd(value_of(v)));
+  const Context& c = moved ? *moved : c0;
   const Vec* pv = &v;
   Vec out(Eigen::Index(at.rows.size()));
   auto damping_g = [&](const Mat& A, const Constraint& k, std::complex<double> l0, const Eigen::VectorXcd& x0) -> S {
