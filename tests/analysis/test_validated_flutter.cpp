@@ -510,8 +510,12 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   o.candidates.clear();
   o.band_k_max = 2.0;
   o.band_tolerance = 1e-12;
+  std::size_t reported = 0;  // every attempt reaches the progress callback
+  o.on_attempt = [&reported](const an::FitAttempt&) { ++reported; };
   r = an::validated_flutter(m.structure, m.table, sw, o);
+  o.on_attempt = nullptr;
   test_validated_flutter::print_attempts(r);
+  CHECK(reported == r.attempts.size());
   CHECK(r.validated);
   CHECK(!r.band_met);
   CHECK_THAT(r.message, ASE_CONTAINS("band"));
@@ -527,6 +531,20 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   REQUIRE(first_validated > 0);
   CHECK(last_lags <= first_validated + 2);
   CHECK(an::detail::band_error(r.fit.approximation, m.table, 2.0) == nearest);
+  REQUIRE(r.attempt >= 0);
+  CHECK(r.attempts[std::size_t(r.attempt)].accepted);
+  CHECK(r.attempts[std::size_t(r.attempt)].band_error == nearest);
+  // a fit no nearer the band than a validated one cannot be the answer: it is not swept
+  // (no crossings, no root loci), and its band error shows that it could not have won
+  int not_swept = 0;
+  for (const an::FitAttempt& a : r.attempts) {
+    if (a.note.rfind("not swept", 0) != 0) continue;
+    ++not_swept;
+    CHECK(!a.accepted);
+    CHECK(a.band_error >= nearest);
+    CHECK(std::isnan(a.root_excess));
+  }
+  CHECK(not_swept > 0);
   // a band every fit meets: the validated fit nearest to it is returned, band met
   o.band_tolerance = 0.5;
   r = an::validated_flutter(m.structure, m.table, sw, o);

@@ -272,6 +272,9 @@ struct ValidatedFlutterResult {
   std::vector<Eigen::Index> pk_missed;  ///< p-k crossings with no state-space counterpart
   RootLocusComparison roots;            ///< the returned fit's root loci against p-k
   std::vector<FitAttempt> attempts;     ///< every fit tried, in order
+  /// The attempt whose fit is returned (index into attempts; -1: none, e.g. validation off).
+  /// With a band it is the validated fit nearest the band, not necessarily the last accepted one.
+  Eigen::Index attempt = -1;
   double flutter_speed = 0.0;           ///< first non-spurious state-space flutter onset V_f
   double flutter_frequency = 0.0;       ///< its ω_f (rad/s)
   Eigen::Index first = -1;              ///< its index into comparison, or -1
@@ -701,7 +704,28 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   std::optional<Candidate> best_validated;  // the validated fit nearest the band (when none meets it)
   int stop_after_lags = -1;                     // the last lag count tried once one is validated
   // one fit against p-k: the crossings, the root loci, the band; true when accepted
+  auto record = [&](const FitAttempt& at) {
+    res.attempts.push_back(at);
+    if (options.on_attempt) options.on_attempt(at);
+  };
   auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
+    // once a fit is validated, the band error alone decides between validated fits: a fit
+    // that reproduces Q(ik) in the band no better than the best validated one cannot be the
+    // answer, so it is not swept (the answer is the same as with the sweep)
+    if (best_validated) {
+      const double be = detail::band_error(fit.approximation, table, options.band_k_max);
+      const FitAttempt& bv = res.attempts[best_validated->attempt];
+      if (!(be < bv.band_error)) {
+        at.band_error = be;
+        std::ostringstream os;
+        os << "not swept: Q(ik) reproduced to " << be << " up to k = " << options.band_k_max
+           << ", no better than the validated fit with " << bv.lags << " lags (" << bv.band_error
+           << "), so it cannot be the answer";
+        at.note = os.str();
+        record(at);
+        return false;
+      }
+    }
     Candidate cand;
     cand.fit = fit;
     cand.ss = sweep_of(fit);
@@ -772,8 +796,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
     at.accepted = ok_first;
     cand.attempt = res.attempts.size();
-    res.attempts.push_back(at);
-    if (options.on_attempt) options.on_attempt(at);
+    record(at);
     if (ok_first && options.band_k_max > 0) {
       // with a band: the validated fit that reproduces Q(ik) best there, over the first
       // validated lag count and band_extra_lags more
@@ -797,7 +820,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     at.fit_error = fit.relative_error;
     if (fit.status != Status::ok && fit.status != Status::not_converged) {
       at.note = "supplied fit not usable: status " + std::string(to_string(fit.status));
-      res.attempts.push_back(at);
+      record(at);
       continue;
     }
     evaluate(fit, at);
@@ -819,14 +842,14 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         } catch (const invalid_input& e) {
           at.fit_status = Status::degenerate;
           at.note = std::string("fit not possible: ") + e.what();
-          res.attempts.push_back(at);
+          record(at);
           continue;
         }
         at.fit_status = fit.status;
         at.fit_error = fit.relative_error;
         if (fit.status != Status::ok && fit.status != Status::not_converged) {
           at.note = "fit failed: " + fit.message;
-          res.attempts.push_back(at);
+          record(at);
           continue;
         }
         if (evaluate(fit, at)) break;
@@ -847,6 +870,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     return res;
   }
   res.table = tf;
+  res.attempt = Eigen::Index(best->attempt);
   res.fit = best->fit;
   res.state_space = best->ss;
   res.comparison = best->cmp;

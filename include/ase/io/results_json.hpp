@@ -180,9 +180,9 @@ inline json validation_json(const analysis::ValidatedFlutterResult& r, const ana
             {"pk_flutter_k", r.pk_flutter_k > 0 ? json(r.pk_flutter_k) : json(nullptr)},
             {"speed_difference", num_or_null(r.speed_difference)},
             {"frequency_difference", num_or_null(r.frequency_difference)}};
-  const analysis::FitAttempt* used = nullptr;
-  for (const analysis::FitAttempt& a : r.attempts)
-    if (a.accepted) used = &a;
+  // the attempt whose fit is the answer (with a band: the validated fit nearest it)
+  const analysis::FitAttempt* used =
+      r.validated && r.attempt >= 0 && r.attempt < Eigen::Index(r.attempts.size()) ? &r.attempts[std::size_t(r.attempt)] : nullptr;
   j["fit"] = {{"method", "minimum_state"},
               {"status", ase::to_string(fr.status)},
               {"aero_states", fr.aero_states()},
