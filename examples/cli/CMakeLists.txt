@@ -164,7 +164,7 @@ if(ASE_BUILD_TESTS)
             "-DEXPECT_STDERR=the open-loop sweep of 41 points with 12 states would hold .* GiB.*--max-sweep-memory")
   # progress: not on a terminal, one line per phase, begun when it starts and completed with its time
   cli_check(progress_lines "-DARGS=flutter|${ts2}|-o|${hdir}/progress.json" -DEXPECT_RC=0
-            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: model: p-k and the validated state space [.][.][.]\nase:   attempt: the model.s rfa fit, 4 lags, uniform: [^\n]+\nase:   attempt: 2 lags, uniform: accepted\nase: model: p-k and the validated state space: validated, 2 aerodynamic states, [0-9.]+ s\n")
+            "-DEXPECT_STDERR=ase: reading model [.][.][.] done, [0-9.]+ s\n|ase: fitting the aerodynamics [(]minimum_state[)] [.][.][.] [0-9]+ iterations, error [0-9.e-]+, [0-9.]+ s\n|ase: model: p-k and the validated state space [.][.][.]\nase:   p-k: 41 velocities\nase:   attempt: the model.s rfa fit, 4 lags, uniform: [^\n]+\nase:   attempt: 2 lags, uniform: accepted\nase: model: p-k and the validated state space: validated, 2 aerodynamic states, [0-9.]+ s\n")
   # p-k on the tabulated data next to the state space (flutter.pk); the exact
   # (k-method, Theodorsen) flutter speed of this section is 2.18391 b omega_alpha
   cli_check(pk_in_results "-DARGS=flutter|${ts2}|-o|${hdir}/pk.json|--quiet" -DEXPECT_RC=0 -DOUT=${hdir}/pk.json
@@ -394,4 +394,42 @@ if(ASE_BUILD_TESTS AND TARGET NLopt::nlopt)
   add_test(NAME cli/optimize_typical_section
            COMMAND ase_cli optimize ${PROJECT_SOURCE_DIR}/examples/design/typical-section-design.json
                    -o ${CMAKE_CURRENT_BINARY_DIR}/design.json --plots ${CMAKE_CURRENT_BINARY_DIR}/plots-design --quiet)
+  # A control-element entry as a design variable (docs/model-format.md, "design"): the worked
+  # example with a first-order filter on each sensor between the sensors and the gains, the
+  # rate filter's pole the third variable; then the reader's refusals of a bad element, matrix
+  # and entry.
+  set(ddir ${CMAKE_CURRENT_BINARY_DIR}/design-control)
+  file(MAKE_DIRECTORY ${ddir})
+  file(READ ${PROJECT_SOURCE_DIR}/examples/design/typical-section-design.json ds_text)
+  string(JSON ds_ctl SET "${ds_text}" control
+         "[{\"name\": \"comp\", \"inputs\": [\"pitch\", \"pitch_rate\"], \"outputs\": [\"pitch_c\", \"rate_c\"], \"A\": [[-20, 0], [0, -15]], \"B\": [[20, 0], [0, 15]], \"C\": [[1, 0], [0, 1]], \"D\": [[0, 0], [0, 0]]}]")
+  string(JSON ds_ctl SET "${ds_ctl}" design variables 2
+         "{\"name\": \"rate_pole\", \"kind\": \"control\", \"element\": \"comp\", \"matrix\": \"A\", \"entry\": [1, 1], \"initial\": -15, \"lower\": -30, \"upper\": -5}")
+  file(WRITE ${ddir}/control-variable.json "${ds_ctl}")
+  set(opt_check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run.cmake)
+  add_test(NAME cli/optimize_control_variable
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/control-variable.json|-o|${ddir}/out.json|--quiet"
+                   -DEXPECT_RC=0 -DOUT=${ddir}/out.json
+                   "-DCHECKS=design.outcome=optimal|design.variables.2.name=rate_pole|design.variables.2.kind=control|design.variables.2.final>-30.000001|design.variables.2.final<-4.999999"
+                   ${opt_check})
+  string(JSON bad_el SET "${ds_ctl}" design variables 2 element "\"nope\"")
+  file(WRITE ${ddir}/unknown-element.json "${bad_el}")
+  add_test(NAME cli/optimize_control_unknown_element
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/unknown-element.json|--quiet" -DEXPECT_RC=3
+                   "-DEXPECT_STDERR=model.design.variables.2..element: expected the name of a control element [(]\"comp\"[)]; found \"nope\""
+                   ${opt_check})
+  string(JSON bad_m SET "${ds_ctl}" design variables 2 matrix "\"E\"")
+  file(WRITE ${ddir}/bad-matrix.json "${bad_m}")
+  add_test(NAME cli/optimize_control_bad_matrix
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/bad-matrix.json|--quiet" -DEXPECT_RC=3
+                   "-DEXPECT_STDERR=model.design.variables.2..matrix: expected one of A, B, C, D; found \"E\""
+                   ${opt_check})
+  string(JSON bad_e SET "${ds_ctl}" design variables 2 entry "[2, 0]")
+  file(WRITE ${ddir}/bad-entry.json "${bad_e}")
+  add_test(NAME cli/optimize_control_entry_outside
+           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/bad-entry.json|--quiet" -DEXPECT_RC=3
+                   "-DEXPECT_STDERR=model.design.variables.2..entry: expected an entry of the 2 x 2 matrix A of control element \"comp\"; found .2, 0."
+                   ${opt_check})
+  set_tests_properties(cli/optimize_typical_section cli/optimize_control_variable cli/optimize_control_unknown_element
+                       cli/optimize_control_bad_matrix cli/optimize_control_entry_outside PROPERTIES LABELS "cli")
 endif()

@@ -127,8 +127,13 @@ ASE_INLINE std::optional<ValidatedFlutterResult> model_stage(const Problem& p, c
     ValidatedFlutterOptions vo = validation_options(p, opt.threads);
     if (res.fit.status == Status::ok || res.fit.status == Status::not_converged) vo.candidates.push_back(res.fit.result);
     vo.band_k_max = analysis_band(p, opt);
-    vo.pk.on_progress = [&bar](long done, long total) {  // p-k steps on the progress line
-      bar.tick("p-k: " + std::to_string(done) + " of " + std::to_string(total) + " velocities");
+    // p-k steps on the progress line: a step per velocity, a note (a line of its own off a
+    // terminal, so a log gets one line, not one per velocity) when p-k is done
+    vo.pk.on_progress = [&bar](long done, long total) {
+      if (done < total)
+        bar.tick();
+      else
+        bar.tick("p-k: " + std::to_string(total) + " velocities");
     };
     vo.on_attempt = [&bar](const FitAttempt& a) {  // each attempt on the progress line
       std::ostringstream os;

@@ -204,56 +204,61 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Min
     bool dup = false;
     for (size_t i = 0; i < j && !dup; ++i) dup = same(rs[i].s, rs[j].s);
     if (!dup) continue;
-    std::vector<std::complex<double>> cand;
-    if (j < shared.size() && !shared[j].empty()) {
-      cand = shared[j];
-    } else {
-      cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
-      ++n_solutions;
-    }
-    size_t n_real = 0, held_real = 0;
-    for (const auto& c : cand) n_real += c.imag() == 0.0 ? 1 : 0;
-    for (size_t i = 0; i < n; ++i)
-      if (i != j && rs[i].s.imag() == 0.0) ++held_real;
-    std::sort(cand.begin(), cand.end(), [&](auto a, auto c) {
-      return std::abs(a - prev[j]) < std::abs(c - prev[j]);
-    });
-    // the candidate nearest to s
-    const auto nearest = [&](std::complex<double> s) {
-      std::complex<double> best = s;
-      double d = std::numeric_limits<double>::infinity();
-      for (const auto& c : cand)
-        if (std::abs(c - s) < d) {
-          d = std::abs(c - s);
-          best = c;
-        }
-      return best;
-    };
+    // candidates: the group's shared eigenvalues first (computed at the group's middle k);
+    // when none of them gives an unclaimed root, the eigenvalues at the mode's own k
     bool placed = false;
-    for (const auto& c : cand) {
-      bool held = false;
-      for (size_t i = 0; i < n && !held; ++i) held = i != j && same(rs[i].s, c);
-      if (held) continue;
-      if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
-      PkRoot r;
-      // a real candidate: the reference iteration settles at once (k = 0 stays 0: one
-      // eigen-solution) and gives the eigenvalue itself, where Newton's root of a root
-      // near zero would differ from it by round-off
-      if (M && c.imag() != 0.0) {
-        Eigen::VectorXcd z;
-        r = pk_newton(*M, K, B, Q, V, rho, b, c, z, o);
-        if (r.converged && nearest(r.s) != c) r.converged = false;
+    const bool has_shared = j < shared.size() && !shared[j].empty();
+    for (int pass = has_shared ? 0 : 1; pass < 2 && !placed; ++pass) {
+      std::vector<std::complex<double>> cand;
+      if (pass == 0) {
+        cand = shared[j];
+      } else {
+        cand = pk_roots_at(Minv, K, B, Q, V, rho, b, rs[j].k);
+        ++n_solutions;
       }
-      if (!r.converged) {
-        r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
-        ++n_iterations;
+      size_t n_real = 0, held_real = 0;
+      for (const auto& c : cand) n_real += c.imag() == 0.0 ? 1 : 0;
+      for (size_t i = 0; i < n; ++i)
+        if (i != j && rs[i].s.imag() == 0.0) ++held_real;
+      std::sort(cand.begin(), cand.end(), [&](auto a, auto c) {
+        return std::abs(a - prev[j]) < std::abs(c - prev[j]);
+      });
+      // the candidate nearest to s
+      const auto nearest = [&](std::complex<double> s) {
+        std::complex<double> best = s;
+        double d = std::numeric_limits<double>::infinity();
+        for (const auto& c : cand)
+          if (std::abs(c - s) < d) {
+            d = std::abs(c - s);
+            best = c;
+          }
+        return best;
+      };
+      for (const auto& c : cand) {
+        bool held = false;
+        for (size_t i = 0; i < n && !held; ++i) held = i != j && same(rs[i].s, c);
+        if (held) continue;
+        if (c.imag() == 0.0 && 2 * (held_real + 1) > n_real) continue;  // its pair is taken
+        PkRoot r;
+        // a real candidate: the reference iteration settles at once (k = 0 stays 0: one
+        // eigen-solution) and gives the eigenvalue itself, where Newton's root of a root
+        // near zero would differ from it by round-off
+        if (M && c.imag() != 0.0) {
+          Eigen::VectorXcd z;
+          r = pk_newton(*M, K, B, Q, V, rho, b, c, z, o);
+          if (r.converged && nearest(r.s) != c) r.converged = false;
+        }
+        if (!r.converged) {
+          r = pk_root(Minv, K, B, Q, V, rho, b, c, o);
+          ++n_iterations;
+        }
+        bool clash = false;
+        for (size_t i = 0; i < n && !clash; ++i) clash = i != j && same(rs[i].s, r.s);
+        if (clash) continue;
+        rs[j] = r;
+        placed = true;
+        break;
       }
-      bool clash = false;
-      for (size_t i = 0; i < n && !clash; ++i) clash = i != j && same(rs[i].s, r.s);
-      if (clash) continue;
-      rs[j] = r;
-      placed = true;
-      break;
     }
     if (!placed) {
       rs[j].converged = false;
