@@ -412,24 +412,17 @@ if(ASE_BUILD_TESTS AND TARGET NLopt::nlopt)
                    -DEXPECT_RC=0 -DOUT=${ddir}/out.json
                    "-DCHECKS=design.outcome=optimal|design.variables.2.name=rate_pole|design.variables.2.kind=control|design.variables.2.final>-30.000001|design.variables.2.final<-4.999999"
                    ${opt_check})
-  string(JSON bad_el SET "${ds_ctl}" design variables 2 element "\"nope\"")
-  file(WRITE ${ddir}/unknown-element.json "${bad_el}")
-  add_test(NAME cli/optimize_control_unknown_element
-           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/unknown-element.json|--quiet" -DEXPECT_RC=3
-                   "-DEXPECT_STDERR=model.design.variables.2..element: expected the name of a control element [(]\"comp\"[)]; found \"nope\""
-                   ${opt_check})
-  string(JSON bad_m SET "${ds_ctl}" design variables 2 matrix "\"E\"")
-  file(WRITE ${ddir}/bad-matrix.json "${bad_m}")
-  add_test(NAME cli/optimize_control_bad_matrix
-           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/bad-matrix.json|--quiet" -DEXPECT_RC=3
-                   "-DEXPECT_STDERR=model.design.variables.2..matrix: expected one of A, B, C, D; found \"E\""
-                   ${opt_check})
-  string(JSON bad_e SET "${ds_ctl}" design variables 2 entry "[2, 0]")
-  file(WRITE ${ddir}/bad-entry.json "${bad_e}")
-  add_test(NAME cli/optimize_control_entry_outside
-           COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/bad-entry.json|--quiet" -DEXPECT_RC=3
-                   "-DEXPECT_STDERR=model.design.variables.2..entry: expected an entry of the 2 x 2 matrix A of control element \"comp\"; found .2, 0."
-                   ${opt_check})
+  # design_refusal(NAME KEY VALUE STDERR): variable 2 with KEY set to VALUE, refused with exit 3
+  function(design_refusal name key value stderr)
+    string(JSON bad SET "${ds_ctl}" design variables 2 ${key} "${value}")
+    file(WRITE ${ddir}/${name}.json "${bad}")
+    add_test(NAME cli/optimize_control_${name}
+             COMMAND ${CMAKE_COMMAND} -DASE=$<TARGET_FILE:ase_cli> "-DARGS=optimize|${ddir}/${name}.json|--quiet" -DEXPECT_RC=3
+                     "-DEXPECT_STDERR=model.design.variables.2..${key}: ${stderr}" ${opt_check})
+  endfunction()
+  design_refusal(unknown_element element "\"nope\"" "expected the name of a control element [(]\"comp\"[)]; found \"nope\"")
+  design_refusal(bad_matrix matrix "\"E\"" "expected one of A, B, C, D; found \"E\"")
+  design_refusal(entry_outside entry "[2, 0]" "expected an entry of the 2 x 2 matrix A of control element \"comp\"; found .2, 0.")
   set_tests_properties(cli/optimize_typical_section cli/optimize_control_variable cli/optimize_control_unknown_element
                        cli/optimize_control_bad_matrix cli/optimize_control_entry_outside PROPERTIES LABELS "cli")
 endif()
