@@ -89,6 +89,9 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
   d.A = closed ? d.loop.A : d.plant.ss.A;
   if (!gradients) return d;
   const Eigen::Index nh = d.plant.nh, nx = d.plant.ss.A.rows(), n = d.A.rows();
+  // the plant the vehicle was built on (augmented by the actuators): built once for all
+  // control variables
+  std::optional<statespace::StateSpace<double>> vehicle_plant;
   for (const Variable& var : p.variables) {
     if (var.kind == VariableKind::structural) {
       const Eigen::MatrixXd dK = var.dK.size() ? var.dK : Eigen::MatrixXd::Zero(nh, nh);
@@ -106,11 +109,10 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
       }
     } else if (var.kind == VariableKind::control) {
       // the vehicle is affine in the element's entry: its exact slope (adapter.hpp)
-      const statespace::StateSpaceX<double> dc = control_slope(p, c, var);
-      statespace::VehicleDerivative<double> vd =
-          p.analysis.actuators.empty()
-              ? vehicle_control_derivative(d.vehicle, d.plant.ss, dc)
-              : vehicle_control_derivative(d.vehicle, statespace::augmented_plant(d.plant, p.analysis.actuators).ss, dc);
+      if (!vehicle_plant)
+        vehicle_plant = p.analysis.actuators.empty() ? d.plant.ss
+                                                     : statespace::augmented_plant(d.plant, p.analysis.actuators).ss;
+      statespace::VehicleDerivative<double> vd = vehicle_control_derivative(d.vehicle, *vehicle_plant, control_slope(p, c, var));
       for (Eigen::MatrixXd* m : {&vd.dB, &vd.dD})  // zero on the augmented plant: left out
         if ((m->array() == 0.0).all()) m->resize(0, 0);
       d.dvehicle.push_back({vd.dA, vd.dB, vd.dC, vd.dD});

@@ -186,7 +186,8 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
 /// from the candidate.
 /// The candidates of mode j are shared[j] where not empty (the eigenvalues of the
 /// eigen-solution that mode's doubtful root was solved from, at a k within
-/// pk_group_k of its own), else the roots of the system at its k.
+/// pk_group_k of its own) and, when none of them places the mode, the roots of the
+/// system at its own k.
 /// Counts the eigen-solutions and the reference iterations it took.
 ASE_INLINE void pk_separate(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
                             const Eigen::MatrixXd& B, const QhhSpline& Q, double V, double rho, double b,

@@ -90,8 +90,9 @@ struct PkOptions {
   /// refinements; the result is identical bit for bit for any thread count.
   int threads = 1;
   /// Progress: called with (velocities done, velocities in the sweep) after each sweep
-  /// velocity, from the calling thread (one call at a time; pk_sweeps() counts the
-  /// velocities of all its cases); empty: no calls.
+  /// velocity, one call at a time: pk_sweep() calls it from the calling thread, pk_sweeps()
+  /// counts the velocities of all its cases and, with the cases in parallel, calls it from
+  /// their threads under a lock; empty: no calls.
   std::function<void(long done, long total)> on_progress;
 };
 
