@@ -129,6 +129,14 @@ void require_identical(const fl::PkSweep& a, const fl::PkSweep& b) {
   CHECK((a.roots.array() == b.roots.array()).all());
   CHECK((a.k.array() == b.k.array()).all());
   CHECK((a.damping.array() == b.damping.array()).all());
+  // the second real roots, NaN where there is none
+  REQUIRE(a.second_roots.rows() == b.second_roots.rows());
+  REQUIRE(a.second_roots.cols() == b.second_roots.cols());
+  CHECK((a.second_roots.array() == b.second_roots.array() ||
+         (a.second_roots.array().isNaN() && b.second_roots.array().isNaN()))
+            .all());
+  CHECK(a.second_newton == b.second_newton);
+  CHECK(a.second_solutions == b.second_solutions);
   REQUIRE(a.crossings.size() == b.crossings.size());
   for (size_t i = 0; i < a.crossings.size(); ++i) {
     const fl::Crossing &x = a.crossings[i], &y = b.crossings[i];
@@ -153,6 +161,7 @@ TEST_CASE("p-k threads 1, 2, 3 and several cases at once: identical bit for bit"
   REQUIRE(ref.status == ase::Status::ok);
   REQUIRE(ref.first() >= 0);  // flutter and divergence, refined (exact values: test above)
   REQUIRE(ref.first(fl::CrossingKind::divergence) >= 0);
+  REQUIRE(ref.second_roots.array().isFinite().any());  // the divergent pair's second real root
   for (const fl::Crossing& c : ref.crossings) CHECK(c.refine_status == ase::Status::ok);
   for (int t : {2, 3}) {
     fl::PkOptions o;

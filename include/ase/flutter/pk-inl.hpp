@@ -467,6 +467,131 @@ ASE_INLINE std::complex<double> pk_predict(const std::vector<double>& Vh,
   return p;
 }
 
+/// The second real roots of the modes at sweep point kpt (PkSweep::second_roots), after
+/// the modes' roots rs are final. For each mode that started as an oscillating pair
+/// (start[j] complex) and whose root is real and converged: a prediction, from the second
+/// root's own history (real, consecutive; h2V, h2s) or, at the split of the pair, the
+/// reflection 2 m - s of the mode's root s about the pair's mean m = Re of the mode's
+/// complex root at the previous point (the sum of the pair's roots is smooth through the
+/// coalescence, where the two real roots leave the double root in opposite directions);
+/// from it Newton on the real F(p) (k = 0, one real LU per step; with M, the Newton
+/// solver). A Newton root stands when it converged within half the distance of the
+/// prediction to the mode's root and to every other mode's root, and no mode and no
+/// earlier second root holds it. Otherwise (no prediction, Newton doubtful, or the eigen
+/// solver) the real eigenvalues of the 2 n_h system at k = 0, one eigen-solution per point
+/// shared by those modes, give the unclaimed real root nearest the prediction (nearest the
+/// mode's root without one), polished by Newton. A mode whose root is complex again (the
+/// pair rejoined), or for which no real root is unclaimed, has none (NaN).
+ASE_INLINE void pk_second_roots(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
+                                const Eigen::MatrixXd& B, const std::vector<QhhSpline>& Qw,
+                                const FlightCondition& fc, double b, Eigen::Index kpt,
+                                const std::vector<std::complex<double>>& start, const std::vector<PkRoot>& rs,
+                                PkSweep& out, std::vector<std::vector<double>>& hV,
+                                std::vector<std::vector<std::complex<double>>>& hs,
+                                std::vector<Eigen::VectorXcd>& xi, const PkOptions& o) {
+  using cd = std::complex<double>;
+  const size_t nh = rs.size();
+  const double V = fc.velocity, floor_s = o.k_floor * V / b;
+  const auto same = [&](double a, cd c) { return std::abs(cd(a, 0.0) - c) <= 1e-6 * std::max(std::abs(c), floor_s); };
+  std::vector<size_t> modes;
+  std::vector<double> pred;
+  std::vector<char> has_pred;
+  for (size_t j = 0; j < nh; ++j) {
+    const PkRoot& r = rs[j];
+    if (start[j].imag() == 0.0 || !r.converged || r.s.imag() != 0.0) {
+      hV[j].clear();
+      hs[j].clear();
+      continue;
+    }
+    modes.push_back(j);
+    if (!hs[j].empty()) {
+      pred.push_back(pk_predict(hV[j], hs[j], V).real());
+      has_pred.push_back(1);
+    } else if (kpt > 0 && out.roots(Eigen::Index(j), kpt - 1).imag() != 0.0) {
+      pred.push_back(2 * out.roots(Eigen::Index(j), kpt - 1).real() - r.s.real());
+      has_pred.push_back(1);
+    } else {
+      pred.push_back(r.s.real());
+      has_pred.push_back(0);
+    }
+  }
+  if (modes.empty()) return;
+  const size_t n = modes.size();
+  std::vector<PkRoot> nr(n);
+  if (M)
+    parallel_for(Eigen::Index(n), std::max(1, o.threads), [&](Eigen::Index m, int w) {
+      if (!has_pred[size_t(m)]) return;
+      const size_t j = modes[size_t(m)];
+      Eigen::VectorXcd z = xi[j].size() == K.rows() ? xi[j] : Eigen::VectorXcd::Ones(K.rows());
+      nr[size_t(m)] = pk_newton(*M, K, B, Qw[size_t(w)], V, fc.density, b, cd(pred[size_t(m)], 0.0), z, o);
+      if (nr[size_t(m)].converged) xi[j] = z;
+    });
+  // claimed: every mode's root, and the second roots accepted so far
+  const auto claimed = [&](double x, const std::vector<double>& taken) {
+    for (const PkRoot& r : rs)
+      if (same(x, r.s)) return true;
+    for (double t : taken)
+      if (same(x, cd(t, 0.0))) return true;
+    return false;
+  };
+  std::vector<double> taken;
+  std::vector<char> ok(n, 0);
+  for (size_t m = 0; m < n; ++m) {
+    const PkRoot& r = nr[m];
+    if (!r.converged || r.s.imag() != 0.0) continue;
+    double reach = std::numeric_limits<double>::infinity();
+    for (const PkRoot& q : rs) reach = std::min(reach, std::abs(q.s - cd(pred[m], 0.0)));
+    if (std::abs(r.s.real() - pred[m]) > 0.5 * reach || claimed(r.s.real(), taken)) continue;
+    ok[m] = 1;
+    taken.push_back(r.s.real());
+    ++out.second_newton;
+  }
+  // the rest from the real eigenvalues at k = 0
+  std::vector<double> ev;
+  bool have_ev = false;
+  for (size_t m = 0; m < n; ++m) {
+    if (ok[m]) continue;
+    if (!have_ev) {
+      for (const cd& e : pk_roots_at(Minv, K, B, Qw[0], V, fc.density, b, 0.0))
+        if (e.imag() == 0.0) ev.push_back(e.real());
+      have_ev = true;
+      ++out.second_solutions;
+    }
+    const double aim = has_pred[m] ? pred[m] : rs[modes[m]].s.real();
+    double best = std::numeric_limits<double>::quiet_NaN();
+    for (double e : ev)
+      if (!claimed(e, taken) && (std::isnan(best) || std::abs(e - aim) < std::abs(best - aim))) best = e;
+    if (std::isnan(best)) continue;
+    // polished by Newton where it stays on that eigenvalue
+    if (M) {
+      Eigen::VectorXcd z = Eigen::VectorXcd::Ones(K.rows());
+      const PkRoot p = pk_newton(*M, K, B, Qw[0], V, fc.density, b, cd(best, 0.0), z, o);
+      if (p.converged && p.s.imag() == 0.0 && same(p.s.real(), cd(best, 0.0))) {
+        best = p.s.real();
+        xi[modes[m]] = z;
+      }
+    }
+    nr[m].s = cd(best, 0.0);
+    ok[m] = 1;
+    taken.push_back(best);
+  }
+  for (size_t m = 0; m < n; ++m) {
+    const size_t j = modes[m];
+    if (!ok[m]) {
+      hV[j].clear();
+      hs[j].clear();
+      continue;
+    }
+    out.second_roots(Eigen::Index(j), kpt) = nr[m].s.real();
+    hV[j].push_back(V);
+    hs[j].push_back(nr[m].s);
+    if (hs[j].size() > 3) {
+      hV[j].erase(hV[j].begin());
+      hs[j].erase(hs[j].begin());
+    }
+  }
+}
+
 /// Relative width in k of a group of doubtful roots that share one eigen-solution: wide,
 /// since its eigenvalues are only Newton starts, each checked against the root it leads to.
 constexpr double pk_group_k = 0.3;
@@ -517,6 +642,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   out.damping.resize(nh, np);
   out.converged.resize(nh, np);
   out.extrapolated.resize(nh, np);
+  out.second_roots.setConstant(nh, np, std::numeric_limits<double>::quiet_NaN());
   // in-vacuo starting roots, one per mode, by increasing frequency
   Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(2 * nh, 2 * nh);
   A0.topRightCorner(nh, nh).setIdentity();
@@ -540,6 +666,9 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   std::vector<std::vector<double>> hV(static_cast<size_t>(nh));     // predictor history per mode
   std::vector<std::vector<cd>> hs(static_cast<size_t>(nh));
   std::vector<char> doubtful(size_t(nh), 0);
+  std::vector<std::vector<double>> h2V(static_cast<size_t>(nh));   // second real roots: history
+  std::vector<std::vector<cd>> h2s(static_cast<size_t>(nh));
+  std::vector<Eigen::VectorXcd> xi2(static_cast<size_t>(nh));      // and their last vectors
   for (Eigen::Index kpt = 0; kpt < np; ++kpt) {
     const FlightCondition fc = sweep.condition(V(kpt));
     fc.validate(where);
@@ -734,6 +863,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
       out.converged(j, kpt) = r.converged;
       out.extrapolated(j, kpt) = beyond;
     }
+    detail::pk_second_roots(newton ? &M : nullptr, Minv, K, B, Qw, fc, b, kpt, start, rs, out, h2V, h2s, xi2, options);
     if (options.on_progress) options.on_progress(long(kpt + 1), long(np));
   }
   // one warning per mode with extrapolated roots: the k and velocity range
@@ -824,6 +954,54 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
       c.condition = sweep.condition(c.velocity);
       out.crossings.push_back(c);
       last.push_back(lk);
+    }
+  }
+  // The second real roots through zero: a divergence where a divergence pressure lies in
+  // the bracket (a real root changes sign only through s = 0, F(0) singular), not already
+  // reported by a mode's own root. Each run of second roots is scanned with the pair's
+  // root at the point before the split and after the rejoin (Re of the complex root: a
+  // real root born from a coalescence may cross zero before the next sweep point).
+  const size_t n_mode_crossings = out.crossings.size();
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    const auto has2 = [&](Eigen::Index kpt) { return kpt >= 0 && kpt < np && std::isfinite(out.second_roots(j, kpt)); };
+    if (!(out.second_roots.row(j).array() == out.second_roots.row(j).array()).any()) continue;
+    // the value scanned at each point: the second root, the pair's Re s next to a run, else NaN
+    const auto value = [&](Eigen::Index kpt) {
+      if (has2(kpt)) return out.second_roots(j, kpt);
+      const cd s = out.roots(j, kpt);
+      if (s.imag() != 0.0 && (has2(kpt - 1) || has2(kpt + 1))) return s.real();
+      return std::numeric_limits<double>::quiet_NaN();
+    };
+    const SignScan scan = sign_changes(np, [&](Eigen::Index kpt) {
+      const double x = value(kpt);
+      if (std::isnan(x)) return SampleSign::invalid;
+      const double band = has2(kpt) ? 1e-12 * V(kpt) / b : options.damping_tol * std::abs(out.roots(j, kpt).imag());
+      return sample_sign(x, band);
+    });
+    for (const SignChange& ch : scan.changes) {
+      const double a = value(ch.lo), z = value(ch.hi), t = a / (a - z);
+      const double vc = V(ch.lo) + t * (V(ch.hi) - V(ch.lo));
+      // the pressure the refinement takes (the one nearest q(vc))
+      const double qd = q_in(V(ch.lo), V(ch.hi), vc);
+      if (!(qd > 0)) continue;
+      bool reported = false;
+      for (size_t i = 0; i < n_mode_crossings && !reported; ++i) {
+        const Crossing& o = out.crossings[i];
+        reported = o.kind == CrossingKind::divergence && q_in(V(last[i]), V(o.point), o.velocity) == qd;
+      }
+      if (reported) continue;
+      Crossing c;
+      c.kind = CrossingKind::divergence;
+      c.onset = ch.rising;
+      c.loop = Loop::open;
+      c.branch = j;
+      c.point = ch.hi;
+      c.velocity = vc;
+      c.frequency = 0.0;
+      c.quadratic = false;
+      c.condition = sweep.condition(c.velocity);
+      out.crossings.push_back(c);
+      last.push_back(ch.lo);
     }
   }
   // refinement: independent per crossing

@@ -15,6 +15,7 @@
 
 #include <complex>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -123,6 +124,13 @@ struct PkSweep {
   /// nh x n_points: the root's k lies beyond the table (k > k_max, or below the first
   /// tabulated k by more than the table's first step): Q there is extrapolated
   Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> extrapolated;
+  /// nh x n_points: the second real root of mode j's pair. A mode that starts as an
+  /// oscillating pair and coalesces on the real axis has two real roots there; roots(j, ·)
+  /// follows one, second_roots(j, ·) the other (converged, real, k = 0), from the split
+  /// of the pair until it rejoins. NaN where the mode's root is complex, where the mode
+  /// started real (rigid-body and overdamped pairs: the separation gives those roots to
+  /// their modes), and where no real root of the system is left unclaimed by the modes.
+  Eigen::MatrixXd second_roots;
   /// human-readable warnings (extrapolated roots, per mode; iterations that did not
   /// converge on an extrapolated k); they do not change status
   std::vector<std::string> warnings;
@@ -148,8 +156,16 @@ struct PkSweep {
   /// of those, after Newton from a shared eigenvalue: not_converged and moved_far take the
   /// reference iteration; claimed_twice stand and go to the separation of modes on one root
   PkDoubtCounts doubt_shared;
+  /// second real roots: solved by Newton from their predictor, and taken from an
+  /// eigen-solution of the real system at k = 0 (a split, or Newton doubtful)
+  Eigen::Index second_newton = 0;
+  Eigen::Index second_solutions = 0;
   /// True if some root is extrapolated.
   bool any_extrapolated() const { return extrapolated.size() > 0 && extrapolated.any(); }
+  /// The second real root of mode j at point kpt (NaN: none; see second_roots).
+  double second_root(Eigen::Index j, Eigen::Index kpt) const {
+    return second_roots.size() > 0 ? second_roots(j, kpt) : std::numeric_limits<double>::quiet_NaN();
+  }
   /// Index into crossings of the lowest-speed onset of the given kind, or -1.
   Eigen::Index first(CrossingKind kind = CrossingKind::flutter) const {
     Eigen::Index best = -1;
