@@ -349,25 +349,31 @@ void write_root_loci_csv(const ase::analysis::AnalysisResult& r, const std::stri
   if (r.flutter->closed_loop && r.flutter->closed_loop->sweep.status != ase::Status::ill_posed)
     loop_csv(r.flutter->closed_loop->sweep, "roots-closed-loop.csv");
   const ase::flutter::PkSweep& pk = r.flutter->pk.sweep;
-  // NASTRAN's FLUTTER SUMMARY columns: k, V, g = 2 Re / |Im|, f (Hz), the root
-  std::string t = "mode,velocity,k,g,frequency_hz,real,imag,state_space_real,state_space_imag,error,tolerance,rule,within\n";
-  std::vector<const ase::analysis::RootMatch*> match(size_t(pk.roots.rows() * pk.roots.cols()), nullptr);
+  // NASTRAN's FLUTTER SUMMARY columns: k, V, g = 2 Re / |Im|, f (Hz), the root; a second
+  // row (second = 1) for the second real root of a mode's pair split on the real axis
+  std::string t =
+      "mode,velocity,k,g,frequency_hz,real,imag,state_space_real,state_space_imag,error,tolerance,rule,within,second\n";
+  const size_t cells = size_t(pk.roots.rows() * pk.roots.cols());
+  std::vector<const ase::analysis::RootMatch*> match(2 * cells, nullptr);
   if (r.flutter->validation)
     for (const ase::analysis::RootMatch& m : r.flutter->validation->roots.matches)
-      match[size_t(m.point * pk.roots.rows() + m.mode)] = &m;
+      match[(m.second ? cells : 0) + size_t(m.point * pk.roots.rows() + m.mode)] = &m;
   for (Eigen::Index j = 0; j < pk.roots.rows(); ++j)
-    for (Eigen::Index k = 0; k < pk.roots.cols(); ++k) {
-      const std::complex<double> l = pk.roots(j, k);
-      t += std::to_string(j) + "," + number(pk.conditions[size_t(k)].velocity) + "," + number(pk.k(j, k)) + "," +
-           (l.imag() != 0.0 ? number(2 * l.real() / std::abs(l.imag())) : std::string()) + "," +
-           number(std::abs(l.imag()) / (2 * 3.14159265358979323846)) + "," + number(l.real()) + "," + number(l.imag());
-      if (const ase::analysis::RootMatch* m = match[size_t(k * pk.roots.rows() + j)])
-        t += "," + number(m->state_space.real()) + "," + number(m->state_space.imag()) + "," + number(m->error) + "," +
-             number(m->tolerance) + "," + ase::analysis::to_string(m->rule) + "," + (m->within ? "1" : "0");
-      else
-        t += ",,,,,,";
-      t += "\n";
-    }
+    for (Eigen::Index k = 0; k < pk.roots.cols(); ++k)
+      for (int second = 0; second < 2; ++second) {
+        if (second && !std::isfinite(pk.second_root(j, k))) continue;
+        const std::complex<double> l = second ? std::complex<double>(pk.second_root(j, k), 0.0) : pk.roots(j, k);
+        t += std::to_string(j) + "," + number(pk.conditions[size_t(k)].velocity) + "," +
+             number(second ? 0.0 : pk.k(j, k)) + "," +
+             (l.imag() != 0.0 ? number(2 * l.real() / std::abs(l.imag())) : std::string()) + "," +
+             number(std::abs(l.imag()) / (2 * 3.14159265358979323846)) + "," + number(l.real()) + "," + number(l.imag());
+        if (const ase::analysis::RootMatch* m = match[(second ? cells : 0) + size_t(k * pk.roots.rows() + j)])
+          t += "," + number(m->state_space.real()) + "," + number(m->state_space.imag()) + "," + number(m->error) +
+               "," + number(m->tolerance) + "," + ase::analysis::to_string(m->rule) + "," + (m->within ? "1" : "0");
+        else
+          t += ",,,,,,";
+        t += std::string(",") + (second ? "1" : "0") + "\n";
+      }
   const std::string p = dir + "/roots-pk.csv";
   write_text(p, t);
   files.push_back(p);

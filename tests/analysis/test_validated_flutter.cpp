@@ -10,10 +10,14 @@
 #include <ase/models/typical_section.hpp>
 #include <ase/models/rational_model.hpp>
 #include <ase/models/theodorsen_laplace.hpp>
+#include <ase/statespace/plant.hpp>
 #include "support/bah_wing.hpp"
 #include "support/models_fixture.hpp"  // strip_wing, k_method compiled once
 
+#include <algorithm>
 #include <fstream>
+
+#include <Eigen/Eigenvalues>
 
 #include "support/catch.hpp"
 
@@ -425,6 +429,27 @@ TEST_CASE("compare_root_loci: assignment, the rules, the floor, spurious unstabl
     CHECK(!r.within);
     CHECK_THAT(r.note, ASE_CONTAINS("unstable state-space root"));
   }
+  SECTION("the second real root of a split pair accounts for the state space's unstable real root") {
+    // a mode's pair split on the real axis: p-k's mode root -1.0, its second root +0.9
+    test_validated_flutter::one_point(pk, ss, {C(-1.0, 0.0)}, {C(-1.02, 0.0), C(0.92, 0.0), C(-4.0, 0.0)});
+    an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    REQUIRE(r.spurious.size() == 1);  // without the second root +0.92 has no p-k counterpart
+    CHECK(!r.within);
+    pk.second_roots = Eigen::MatrixXd::Constant(1, 1, 0.9);
+    r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    REQUIRE(r.matches.size() == 2);
+    CHECK(!r.matches[0].second);
+    CHECK(r.matches[1].second);
+    CHECK(r.matches[1].mode == 0);
+    CHECK(r.matches[1].branch == 1);
+    CHECK(r.matches[1].rule == an::RootRule::real);
+    CHECK(r.spurious.empty());
+    CHECK(r.within);
+    // a second root of the other stability is refused like a mode's real root
+    pk.second_roots(0, 0) = -0.9;
+    r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+    CHECK(!r.within);
+  }
   SECTION("fewer state-space roots than p-k modes: the mode left over has no counterpart") {
     test_validated_flutter::one_point(pk, ss, {C(-0.1, 10.0), C(-0.1, 20.0)}, {C(-0.1, 10.0), C(-0.1, -10.0)});
     const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
@@ -452,7 +477,13 @@ TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at eve
   CHECK(r.roots.spurious.empty());
   // the major velocities up to 1.5 V_f (p-k 165.8 m/s): 20, 40, ..., 240
   CHECK(r.roots.points.size() == 12);
-  CHECK(r.roots.matches.size() == r.roots.points.size() * std::size_t(m.table.nh));
+  // one match per mode and point, and one per second real root (an elastic pair split on
+  // the real axis: 3 of them)
+  std::size_t seconds = 0;
+  for (const Eigen::Index kpt : r.roots.points)
+    for (Eigen::Index j = 0; j < m.table.nh; ++j) seconds += std::isfinite(r.pk.second_root(j, kpt)) ? 1 : 0;
+  CHECK(seconds > 0);
+  CHECK(r.roots.matches.size() == r.roots.points.size() * std::size_t(m.table.nh) + seconds);
   // every attempt with spurious unstable roots or roots outside was refused
   for (const an::FitAttempt& a : r.attempts)
     if (a.spurious_roots > 0 || a.modes_outside > 0) CHECK(!a.accepted);
@@ -554,48 +585,114 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
     if (a.accepted) CHECK(an::detail::band_error(r.fit.approximation, m.table, 2.0) <= a.band_error);
 }
 
-TEST_CASE("validated_flutter: an exact rational model of 8 modes validates, every divergence found", "[analysis][roots]") {
+TEST_CASE("validated_flutter: exact rational models of 8, 16 and 40 modes validate, every divergence found",
+          "[analysis][roots]") {
   // Q(ik) = A0 + ik A1 + (ik)^2 A2 + D diag(ik/(ik - g)) E, g = -0.2, -0.8: the state space of
-  // its true lag roots is exact, and its divergence speeds (20 and 30) are known exactly
-  ase::models::RationalModelOptions ro;
-  // 8 modes: at 30 and 40 p-k does not yet follow the second root of a real pair after the
-  // first divergence, so the state space's unstable real root there has no p-k counterpart
-  // and the validation (rightly) refuses every fit
-  ro.modes = 8;
-  const ase::models::RationalModel x = ase::models::rational_model(ro);
-  fl::SweepCase sw;
-  sw.velocities = Eigen::VectorXd::LinSpaced(9, 2.0, 38.0);
-  sw.n_dev = 4;
-  sw.density = ro.density;
-  sw.semichord = ro.semichord;
-  an::ValidatedFlutterOptions o;
-  o.roots_decide = true;
-  o.candidates.push_back(ase::rfa::fit_minimum_state(x.model.table, x.lag_roots));  // the user's true roots
-  const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
-  test_validated_flutter::print_attempts(r);
-  INFO(r.message << "; " << r.roots.note << "; p-k: " << r.pk.message);
-  CHECK(r.attempts.front().supplied);
-  CHECK(r.attempts.front().fit_error < 1e-12);
-  CHECK(r.validated);
-  CHECK(r.roots.within);
-  // both divergences: state space and p-k, each within 1e-8 of the exact speed
-  for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d) {
-    const double vd = x.divergence_speeds(d);
-    bool ss = false, pk = false;
-    for (const an::CrossingComparison& c : r.comparison)
-      if (c.state_space.kind == fl::CrossingKind::divergence && std::abs(c.state_space.speed() / vd - 1) < 1e-8) {
-        ss = true;
-        CHECK(c.matched);
-      }
+  // its true lag roots is exact, and its divergence speeds (17.3, 26.9, 41.7) are known
+  // exactly. Complex pairs coalesce on the real axis and one of the two real roots crosses
+  // zero: p-k follows both (PkSweep::second_roots), so the state space's unstable real root
+  // has its p-k counterpart.
+  for (const Eigen::Index n : {8, 16, 40}) {
+    CAPTURE(n);
+    ase::models::RationalModelOptions ro;
+    ro.modes = n;
+    ro.seed = 7 + std::uint32_t(n);
+    ro.divergence_speeds = Eigen::Vector3d(17.3, 26.9, 41.7);
+    const ase::models::RationalModel x = ase::models::rational_model(ro);
+    fl::SweepCase sw;
+    sw.velocities = Eigen::VectorXd::LinSpaced(10, 5.0, 50.0);
+    sw.n_dev = 3;
+    sw.density = ro.density;
+    sw.semichord = ro.semichord;
+    an::ValidatedFlutterOptions o;
+    o.roots_decide = true;
+    o.candidates.push_back(ase::rfa::fit_minimum_state(x.model.table, x.lag_roots));  // the user's true roots
+    const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
+    test_validated_flutter::print_attempts(r);
+    INFO(r.message << "; " << r.roots.note << "; p-k: " << r.pk.message);
+    CHECK(r.attempts.front().supplied);
+    CHECK(r.attempts.front().fit_error < 1e-12);
+    CHECK(r.validated);
+    CHECK(r.roots.within);
+    CHECK(r.roots.spurious.empty());
+    // every divergence: state space and p-k, each within 1e-8 of the exact speed, once
+    for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d) {
+      const double vd = x.divergence_speeds(d);
+      int ss = 0, pk = 0;
+      for (const an::CrossingComparison& c : r.comparison)
+        if (c.state_space.kind == fl::CrossingKind::divergence && std::abs(c.state_space.speed() / vd - 1) < 1e-8) {
+          ++ss;
+          CHECK(c.matched);
+        }
+      for (const fl::Crossing& c : r.pk.crossings)
+        if (c.kind == fl::CrossingKind::divergence && std::abs(c.speed() / vd - 1) < 1e-8) ++pk;
+      CHECK(ss == 1);
+      CHECK(pk == 1);
+    }
+    // p-k labels no divergence as flutter
     for (const fl::Crossing& c : r.pk.crossings)
-      if (c.kind == fl::CrossingKind::divergence && std::abs(c.speed() / vd - 1) < 1e-6) pk = true;
-    CHECK(ss);
-    CHECK(pk);
+      for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d)
+        if (std::abs(c.speed() / x.divergence_speeds(d) - 1) < 1e-6) CHECK(c.kind == fl::CrossingKind::divergence);
+    // The real roots against the exact state space (the fit's A(V) is exact): each real
+    // eigenvalue of A(V) is paired with the nearest p-k real root (a mode's or a second one,
+    // nearest pairs first) within 0.1 of max(|lambda|, 0.05 V/b). That is p-k's own error on
+    // the real axis, not a solver tolerance: the aerodynamic-damping form sees Q there
+    // through Q(0) and dQ/dk(0) only (Q^I/k -> dQ^I/dk), and the lag terms
+    // p_b/(p_b - g) (p_b = p b/V) bend away from that line by about p_b/|g|. Left unpaired
+    // are the two lag roots and, at some points, a stable root where a lag root couples
+    // with a structural real root (there the p-k root lies farther off); every unstable
+    // real eigenvalue has its p-k root, and second roots are among the pairs.
+    int seconds = 0, most_unpaired = 0;
+    double worst = 0, worst_second = 0;
+    for (Eigen::Index kpt = 0; kpt < r.pk.roots.cols(); ++kpt) {
+      const double V = r.pk.conditions[size_t(kpt)].velocity, floor = 0.05 * V / ro.semichord;
+      const Eigen::MatrixXd A =
+          ase::statespace::aeroelastic_plant(x.model.structure, x.approximation, r.pk.conditions[size_t(kpt)]).ss.A;
+      const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+      std::vector<double> exact, pk;
+      std::vector<bool> pk_second;
+      for (const std::complex<double> l : ev)
+        if (l.imag() == 0.0) exact.push_back(l.real());
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (r.pk.roots(j, kpt).imag() == 0.0) {
+          pk.push_back(r.pk.roots(j, kpt).real());
+          pk_second.push_back(false);
+        }
+        if (std::isfinite(r.pk.second_root(j, kpt))) {
+          pk.push_back(r.pk.second_root(j, kpt));
+          pk_second.push_back(true);
+        }
+      }
+      struct Pair { double e; size_t i, p; };
+      std::vector<Pair> pairs;
+      for (size_t i = 0; i < exact.size(); ++i)
+        for (size_t p = 0; p < pk.size(); ++p)
+          pairs.push_back({std::abs(exact[i] - pk[p]) / std::max(std::abs(exact[i]), floor), i, p});
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& u, const Pair& v) { return u.e < v.e; });
+      std::vector<bool> ei(exact.size(), false), pj(pk.size(), false);
+      for (const Pair& q : pairs) {
+        if (q.e > 0.1 || ei[q.i] || pj[q.p]) continue;
+        ei[q.i] = pj[q.p] = true;
+        UNSCOPED_INFO("V " << V << ": exact " << exact[q.i] << ", p-k " << pk[q.p] << (pk_second[q.p] ? " (second)" : "")
+                           << ": " << q.e);
+        worst = std::max(worst, q.e);
+        if (pk_second[q.p]) {
+          ++seconds;
+          worst_second = std::max(worst_second, q.e);
+        }
+      }
+      int unpaired = 0;
+      for (size_t i = 0; i < exact.size(); ++i)
+        if (!ei[i]) {
+          ++unpaired;
+          CHECK(exact[i] < 0);
+        }
+      most_unpaired = std::max(most_unpaired, unpaired);
+    }
+    WARN(n << " modes: real roots p-k vs exact, worst " << worst << ", of the second roots " << worst_second << " ("
+           << seconds << " pairs); at most " << most_unpaired << " stable real eigenvalues unpaired at a point");
+    CHECK(seconds > 0);
   }
-  // p-k labels no divergence as flutter
-  for (const fl::Crossing& c : r.pk.crossings)
-    for (Eigen::Index d = 0; d < x.divergence_speeds.size(); ++d)
-      if (std::abs(c.speed() / x.divergence_speeds(d) - 1) < 1e-6) CHECK(c.kind == fl::CrossingKind::divergence);
 }
 
 TEST_CASE("validated_flutter: damped roots of the typical section against Theodorsen continued to complex p",

@@ -171,6 +171,8 @@ inline const char* to_string(RootRule r) noexcept {
 /// \brief One p-k root against its state-space counterpart at one major sweep velocity.
 struct RootMatch {
   Eigen::Index mode = 0;    ///< p-k mode (row of PkSweep::roots)
+  /// the mode's second real root (PkSweep::second_roots), not its root in PkSweep::roots
+  bool second = false;
   Eigen::Index point = 0;   ///< sweep point (column of both sweeps' roots)
   double velocity = 0.0;    ///< V of the point
   std::complex<double> pk;  ///< the p-k root (Im >= 0)
@@ -390,7 +392,9 @@ inline RootRule root_rule(std::complex<double> l, double V, double b, double k_m
 /// Root-locus comparison of a state-space sweep with the p-k sweep of the same case
 /// (same velocities): at every major velocity each p-k root gets a distinct state-space
 /// root (Hungarian assignment on the relative error), and the unstable state-space roots
-/// left over are spurious. k_max: the table's largest reduced frequency.
+/// left over are spurious. The p-k roots are every mode's root and, where a mode's pair
+/// has split on the real axis, its second real root (PkSweep::second_roots, judged by the
+/// real-root rule like the first). k_max: the table's largest reduced frequency.
 inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
                                              const flutter::SweepCase& sweep, double k_max,
                                              const ValidatedFlutterOptions& o, double v_limit = 0.0) {
@@ -416,10 +420,26 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
     std::vector<Eigen::Index> cand;
     for (Eigen::Index i = 0; i < n; ++i)
       if (ss.roots(i, kpt).imag() >= -real_band) cand.push_back(i);
-    const Eigen::Index nc = Eigen::Index(cand.size()), m = std::max(nh, nc);
-    Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(m, m);
+    // the p-k roots: every mode's root, then the second real roots of split pairs
+    std::vector<Eigen::Index> pm;
+    std::vector<bool> p2;
+    std::vector<std::complex<double>> pr;
     for (Eigen::Index j = 0; j < nh; ++j) {
-      const std::complex<double> lp = pk.roots(j, kpt);
+      pm.push_back(j);
+      p2.push_back(false);
+      pr.push_back(pk.roots(j, kpt));
+    }
+    for (Eigen::Index j = 0; j < nh; ++j)
+      if (std::isfinite(pk.second_root(j, kpt))) {
+        pm.push_back(j);
+        p2.push_back(true);
+        pr.push_back(std::complex<double>(pk.second_root(j, kpt), 0.0));
+      }
+    const Eigen::Index npk = Eigen::Index(pr.size());
+    const Eigen::Index nc = Eigen::Index(cand.size()), m = std::max(npk, nc);
+    Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(m, m);
+    for (Eigen::Index j = 0; j < npk; ++j) {
+      const std::complex<double> lp = pr[std::size_t(j)];
       const double den = std::max(std::abs(lp), floor);
       for (Eigen::Index c = 0; c < m; ++c) {
         if (c >= nc) {
@@ -437,13 +457,15 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
     }
     const std::vector<Eigen::Index> col = flutter::assignment(cost);
     std::vector<bool> taken(std::size_t(m), false);
-    for (Eigen::Index j = 0; j < nh; ++j) {
+    for (Eigen::Index p = 0; p < npk; ++p) {
+      const Eigen::Index j = pm[std::size_t(p)];
       RootMatch x;
       x.mode = j;
+      x.second = p2[std::size_t(p)];
       x.point = kpt;
       x.velocity = V;
-      x.pk = pk.roots(j, kpt);
-      const Eigen::Index c = col[std::size_t(j)];
+      x.pk = pr[std::size_t(p)];
+      const Eigen::Index c = col[std::size_t(p)];
       taken[std::size_t(c)] = true;
       x.rule = root_rule(x.pk, V, b, k_max, o, x.tolerance);
       if (c < nc) {
@@ -461,7 +483,7 @@ inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, co
         x.error = std::numeric_limits<double>::infinity();
       }
       // a p-k root whose iteration did not converge is no reference: reported, not judged
-      x.reference_converged = pk.converged.size() == 0 || pk.converged(j, kpt);
+      x.reference_converged = x.second || pk.converged.size() == 0 || pk.converged(j, kpt);
       x.within = !x.reference_converged || (x.error <= x.tolerance && !x.stability_differs);
       ModeRootError& me = r.modes[std::size_t(j)];
       me.extrapolated = me.extrapolated || x.rule == RootRule::extrapolated;

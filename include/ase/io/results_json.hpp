@@ -119,6 +119,7 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
   json mt = json::array();
   for (const analysis::RootMatch& x : c.matches)
     mt.push_back({{"mode", x.mode},
+                  {"second", x.second},
                   {"velocity", x.velocity},
                   {"pk", complex_json(x.pk)},
                   {"state_space", complex_json(x.state_space)},
@@ -143,7 +144,8 @@ inline json state_space_loci_json(const flutter::FlutterSweep& s) {
 }
 
 /// p-k roots per mode and velocity, as NASTRAN's FLUTTER SUMMARY prints them: k, V, the
-/// structural damping g = 2 Re λ / |Im λ| (null for real roots), f = |Im λ| / 2π (Hz), λ.
+/// structural damping g = 2 Re λ / |Im λ| (null for real roots), f = |Im λ| / 2π (Hz), λ;
+/// where the mode's pair has split on the real axis also its second real root.
 inline json pk_loci_json(const flutter::PkSweep& pk) {
   json modes = json::array();
   for (Eigen::Index j = 0; j < pk.roots.rows(); ++j) {
@@ -155,6 +157,8 @@ inline json pk_loci_json(const flutter::PkSweep& pk) {
                      {"g", l.imag() != 0.0 ? json(2 * l.real() / std::abs(l.imag())) : json(nullptr)},
                      {"frequency_hz", std::abs(l.imag()) / (2 * 3.14159265358979323846)},
                      {"root", complex_json(l)}});
+      // the second real root of the mode's pair (flutter::PkSweep::second_roots)
+      if (std::isfinite(pk.second_root(j, k))) pts.back()["second_root"] = pk.second_root(j, k);
     }
     modes.push_back({{"mode", j}, {"points", pts}});
   }
