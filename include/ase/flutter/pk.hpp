@@ -216,7 +216,9 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 /// flutter_sweep()'s (ase::sign_changes), refined by the Illinois variant of regula falsi
 /// on the velocity (ase::illinois_root), and classified by the root at the crossing
 /// (the refined one; unrefined: the end root nearer the axis): real (k <= k_floor) is
-/// divergence, complex is flutter.
+/// divergence, complex is flutter. Where a mode's pair has split on the real axis, the
+/// other real root is followed too (PkSweep::second_roots, detail::pk_second_roots); its
+/// crossings through zero are divergences of that mode (branch = mode) at the exact q_D.
 /// \param structure h-set matrices Mhh, Bhh, Khh (double)
 /// \param table tabulated Q(ik); only its hh block is used
 /// \param sweep velocities, n_dev, density/Mach; its semichord must equal the table's
