@@ -167,7 +167,11 @@ foreach(module IN LISTS ase_test_modules)
     # modules the -O1 library ran -O0 helpers (HessenbergLU, RealQZ, ...), many times
     # slower. Same source, same flags otherwise, so which copy is kept changes no result
     # (ODR), only speed.
-    add_executable(${target} $<TARGET_OBJECTS:ase_compiled> $<TARGET_OBJECTS:${target}_objects>)
+    set(lib_objects $<TARGET_OBJECTS:ase_compiled>)
+    if(TARGET ase_io_compiled AND ase::io IN_LIST libs)
+      list(APPEND lib_objects $<TARGET_OBJECTS:ase_io_compiled>)
+    endif()
+    add_executable(${target} ${lib_objects} $<TARGET_OBJECTS:${target}_objects>)
   else()
     add_executable(${target} $<TARGET_OBJECTS:${target}_objects>)
   endif()
@@ -185,7 +189,8 @@ endforeach()
 # malloc itself (ASan, TSan, MSan) it exits 77 and ctest reports it skipped.
 if(TARGET ase::io)
   if(TARGET ase_compiled)  # the library's objects first, as for the modules above
-    add_executable(test_io_parse_memory $<TARGET_OBJECTS:ase_compiled> io/parse_memory.cpp)
+    add_executable(test_io_parse_memory $<TARGET_OBJECTS:ase_compiled> $<TARGET_OBJECTS:ase_io_compiled>
+                                        io/parse_memory.cpp)
   else()
     add_executable(test_io_parse_memory io/parse_memory.cpp)
   endif()

@@ -11,9 +11,11 @@
 #                          program's call graph instantiates, called directly)
 #   demo                 : ref_demo.cpp          (the same for the demo)
 #
-# usage: bench/compile_cost/compile_cost.sh [--quick] [--no-demo] [--no-clang] [--cxx g++] [--clang clang++-14]
-#   --quick     skip (a), the per-header rows
-#   --no-demo   skip (d), the demo rows (the header-only demo alone takes minutes of g++)
+# usage: bench/compile_cost/compile_cost.sh [--quick] [--no-demo] [--compiled-only] [--no-clang] [--cxx g++] [--clang clang++-14]
+#   --quick          skip (a), the per-header rows
+#   --no-demo        skip (d), the demo rows (the header-only demo alone takes minutes of g++)
+#   --compiled-only  skip the header-only rows of (b)-(d) and of the JSON headers (together
+#                    about ten CPU minutes of g++; header-only is opt-in, not a bar)
 # Compiled-mode rows compile with -DASE_COMPILED=1 (what target ase::compiled adds); the library's
 # own objects are not part of a user's edit-compile cycle and are not timed here.
 # Times are CPU seconds (user + system) of one compiler process, which a loaded machine
@@ -25,14 +27,16 @@ cxx=g++
 clang=clang++-14
 quick=0
 demo=1
+header_only=1
 for a in "$@"; do
   case "$a" in
     --quick) quick=1 ;;
     --no-demo) demo=0 ;;
+    --compiled-only) header_only=0 ;;
     --no-clang) clang="" ;;
     --cxx=*) cxx="${a#--cxx=}" ;;
     --clang=*) clang="${a#--clang=}" ;;
-    *) echo "usage: $0 [--quick] [--no-demo] [--no-clang] [--cxx=g++] [--clang=clang++-14]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick] [--no-demo] [--compiled-only] [--no-clang] [--cxx=g++] [--clang=clang++-14]" >&2; exit 2 ;;
   esac
 done
 if [ -n "$clang" ] && ! command -v "$clang" >/dev/null 2>&1; then clang=""; fi
@@ -90,7 +94,9 @@ if [ "$quick" = 0 ]; then
     row "$h" "$(header_tu "$h")" "$eg" "$ec" "Eigen/Dense"
   done < <(cd "$root/include" && find ase -name '*.hpp' | sort)
 fi
-row "ase/ase.hpp (umbrella)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense"
+if [ "$header_only" = 1 ]; then
+  row "ase/ase.hpp (umbrella)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense"
+fi
 # what a user of ase::compiled includes: the declarations of the double-only code, the templates
 row "ase/ase.hpp (umbrella, compiled mode)" "$(header_tu ase/ase.hpp)" "$eg" "$ec" "Eigen/Dense" -DASE_COMPILED=1
 
@@ -99,18 +105,22 @@ if [ -f /usr/include/nlohmann/json.hpp ]; then
   read -r jg jc <<<"$(ref "$here/ref_eigen_json.cpp")"
   row "reference: <Eigen/Dense> + nlohmann/json" "$here/ref_eigen_json.cpp" "$jg" "$jc" "itself"
   for h in ase/io/model.hpp ase/io/results_json.hpp ase/io.hpp; do
-    row "$h" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json"
+    if [ "$header_only" = 1 ]; then row "$h" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json"; fi
     row "$h (compiled mode)" "$(header_tu "$h")" "$jg" "$jc" "Eigen/Dense + json" -DASE_COMPILED=1
   done
 fi
 
 read -r fg fc <<<"$(ref "$here/ref_first_program.cpp")"
 row "reference: first program's Eigen" "$here/ref_first_program.cpp" "$fg" "$fc" "itself"
-row "README first program (header-only)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen"
+if [ "$header_only" = 1 ]; then
+  row "README first program (header-only)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen"
+fi
 row "README first program (compiled mode)" "$root/examples/example_first_program.cpp" "$fg" "$fc" "first program's Eigen" -DASE_COMPILED=1
 
 [ "$demo" = 1 ] || exit 0
 read -r dg dc <<<"$(ref "$here/ref_demo.cpp")"
 row "reference: demo's Eigen" "$here/ref_demo.cpp" "$dg" "$dc" "itself"
-row "demo (header-only)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen"
+if [ "$header_only" = 1 ]; then
+  row "demo (header-only)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen"
+fi
 row "demo (compiled mode)" "$root/examples/demo.cpp" "$dg" "$dc" "demo's Eigen" -DASE_COMPILED=1

@@ -12,6 +12,9 @@ endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ase_cli PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endif()
+# the exact rational models of the end-to-end timing at many modes (docs/performance.md)
+ase_add_example(ase_make_rational make_rational.cpp)
+target_link_libraries(ase_make_rational PRIVATE ase::io ase::ase)
 
 # Smoke tests of the program on the example models (no external data needed).
 if(ASE_BUILD_TESTS)

@@ -3,20 +3,24 @@ file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(extra "")
 if(MODE STREQUAL "find_package")
+  # install this build (the suite's: the compiled libraries when they are built, ase::io when
+  # it is) into a temporary prefix, as a user's `cmake --install` after `cmake --build` does
   set(prefix ${WORK}/prefix)
-  # install ase from a fresh configure of the source tree (no tests) into a temporary prefix
-  execute_process(COMMAND ${CMAKE_COMMAND} -S ${ASE_SOURCE} -B ${WORK}/ase-build -G ${GENERATOR}
-                          -DCMAKE_CXX_COMPILER=${CXX} -DASE_BUILD_TESTS=OFF -DASE_BUILD_EXAMPLES=OFF
-                          -DASE_BUILD_IO=OFF -DASE_BUILD_COMPILED=OFF -DCMAKE_INSTALL_PREFIX=${prefix}
-                  RESULT_VARIABLE rc)
+  execute_process(COMMAND ${CMAKE_COMMAND} --install ${ASE_BUILD} --prefix ${prefix}
+                  RESULT_VARIABLE rc OUTPUT_QUIET)
   if(rc)
-    message(FATAL_ERROR "configuring ase for install failed")
+    message(FATAL_ERROR "cmake --install of the build ${ASE_BUILD} failed")
   endif()
-  execute_process(COMMAND ${CMAKE_COMMAND} --install ${WORK}/ase-build RESULT_VARIABLE rc)
-  if(rc)
-    message(FATAL_ERROR "installing ase failed")
+  foreach(f include/ase/io.hpp include/ase/io/model-inl.hpp share/ase/cmake/aseConfig.cmake)
+    if(NOT EXISTS ${prefix}/${f})
+      message(FATAL_ERROR "the install of ${ASE_BUILD} lacks ${f}")
+    endif()
+  endforeach()
+  set(extra -DCMAKE_PREFIX_PATH=${prefix} -DASE_CONSUMER_COMPILED=${COMPILED} -DASE_CONSUMER_IO=${IO})
+  if(SANITIZE)
+    # the installed libraries are instrumented: the consumer links the sanitizers' runtime
+    list(APPEND extra "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE}" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE}")
   endif()
-  set(extra -DCMAKE_PREFIX_PATH=${prefix})
 elseif(MODE STREQUAL "install_only")
   # the header-only user's install: only the three OFF switches, no build step;
   # the compiled library and the Python module are then off by default, so nothing is missing

@@ -10,7 +10,8 @@
 
 #include <Eigen/Core>
 
-#include "ase/core/error.hpp"
+#include "ase/core/config.hpp"
+#include "ase/core/error.hpp"  // ase::invalid_input, which every reader throws
 
 namespace ase::io {
 
@@ -33,31 +34,13 @@ struct Op4Matrix {
   Eigen::Index cols() const noexcept { return values.cols(); }
 
   /// \brief The real part; throws ase::invalid_input if the matrix is of a complex type.
-  Eigen::MatrixXd real(const char* where = "ase::io::Op4Matrix::real") const {
-    ASE_THROW_UNLESS(!is_complex(), where << ": matrix '" << name
-                                          << "' must be real (type 1 or 2); found type " << type);
-    return values.real();
-  }
+  ASE_INLINE Eigen::MatrixXd real(const char* where = "ase::io::Op4Matrix::real") const;
 
   /// \brief A real matrix of type 2 (or 1 if `single`); form 6 if square and
   /// exactly symmetric, 1 if square, else 2.
-  static Op4Matrix from_real(std::string name, const Eigen::MatrixXd& m, bool single = false) {
-    Op4Matrix r;
-    r.name = std::move(name);
-    r.type = single ? 1 : 2;
-    r.values = m.cast<std::complex<double>>();
-    r.form = m.rows() == m.cols() ? ((m - m.transpose()).isZero(0.0) ? 6 : 1) : 2;
-    return r;
-  }
+  static ASE_INLINE Op4Matrix from_real(std::string name, const Eigen::MatrixXd& m, bool single = false);
   /// \brief A complex matrix of type 4 (or 3 if `single`), form 1 if square else 2.
-  static Op4Matrix from_complex(std::string name, const Eigen::MatrixXcd& m, bool single = false) {
-    Op4Matrix r;
-    r.name = std::move(name);
-    r.type = single ? 3 : 4;
-    r.values = m;
-    r.form = m.rows() == m.cols() ? 1 : 2;
-    return r;
-  }
+  static ASE_INLINE Op4Matrix from_complex(std::string name, const Eigen::MatrixXcd& m, bool single = false);
 };
 
 /// \brief The contents of one OUTPUT4 file, in file order.
@@ -69,42 +52,16 @@ struct Op4File {
   bool key64 = false;               ///< 64-bit record keys (binary only)
 
   /// \brief Names in file order (with repeats).
-  std::vector<std::string> names() const {
-    std::vector<std::string> n;
-    for (const Op4Matrix& m : matrices) n.push_back(m.name);
-    return n;
-  }
+  ASE_INLINE std::vector<std::string> names() const;
   /// \brief All matrices named `name` (case-insensitive), in file order.
-  std::vector<const Op4Matrix*> find(const std::string& name) const {
-    std::vector<const Op4Matrix*> r;
-    for (const Op4Matrix& m : matrices)
-      if (equal_names(m.name, name)) r.push_back(&m);
-    return r;
-  }
+  ASE_INLINE std::vector<const Op4Matrix*> find(const std::string& name) const;
   /// \brief How many matrices are named `name`.
   Eigen::Index count(const std::string& name) const { return Eigen::Index(find(name).size()); }
   /// \brief The `occurrence`-th matrix named `name` (0-based); throws
   /// ase::invalid_input listing the names present when there is none.
-  const Op4Matrix& get(const std::string& name, Eigen::Index occurrence = 0) const {
-    const std::vector<const Op4Matrix*> f = find(name);
-    if (occurrence < 0 || occurrence >= Eigen::Index(f.size())) {
-      std::ostringstream os;
-      for (size_t i = 0; i < matrices.size(); ++i) os << (i ? ", " : "") << matrices[i].name;
-      ASE_THROW_UNLESS(false, "ase::io::Op4File::get: " << source << ": matrix '" << name << "'"
-                                  << (occurrence ? " occurrence " + std::to_string(occurrence) : std::string())
-                                  << " not found; the file holds " << f.size() << " of that name"
-                                  << " among [" << os.str() << "]");
-    }
-    return *f[size_t(occurrence)];
-  }
+  ASE_INLINE const Op4Matrix& get(const std::string& name, Eigen::Index occurrence = 0) const;
 
-  static bool equal_names(const std::string& a, const std::string& b) {
-    if (a.size() != b.size()) return false;
-    for (size_t i = 0; i < a.size(); ++i)
-      if (std::toupper(static_cast<unsigned char>(a[i])) != std::toupper(static_cast<unsigned char>(b[i])))
-        return false;
-    return true;
-  }
+  static ASE_INLINE bool equal_names(const std::string& a, const std::string& b);
 };
 
 /// \brief Reader limits (docs/model-format.md, "Limits").
@@ -150,3 +107,7 @@ struct Op4WriteOptions {
 
 
 }  // namespace ase::io
+
+#if !ASE_COMPILED
+#include "ase/io/op4-inl.hpp"
+#endif

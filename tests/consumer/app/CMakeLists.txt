@@ -21,6 +21,9 @@ endforeach()
 # header-only embedding and the header-only package have none
 if(ASE_CONSUMER_MODE STREQUAL "fetchcontent")
   set(expect_compiled ON)
+elseif(ASE_CONSUMER_MODE STREQUAL "find_package")
+  # the package of the suite's own build (run_consumer.cmake): compiled when that build is
+  set(expect_compiled ${ASE_CONSUMER_COMPILED})
 else()
   set(expect_compiled OFF)
 endif()
@@ -33,7 +36,7 @@ if(NOT have_compiled STREQUAL expect_compiled)
   message(FATAL_ERROR "ase embedded by ${ASE_CONSUMER_MODE}: compiled library present ${have_compiled}, expected ${expect_compiled}")
 endif()
 add_executable(consumer_app main.cpp)
-if(expect_compiled)
+if(expect_compiled AND ASE_CONSUMER_MODE STREQUAL "fetchcontent")
   # ase::ase must be the compiled library here; building it (one translation unit of the
   # whole pipeline, about 5 CPU minutes and 5 GB at -O0) is what the suite's own build
   # does, so the app checks the link and builds against the headers
@@ -44,4 +47,14 @@ if(expect_compiled)
   target_link_libraries(consumer_app PRIVATE ase::header_only)
 else()
   target_link_libraries(consumer_app PRIVATE ase::ase)
+endif()
+# the installed compiled package: ase::io (model reader, OUTPUT4, results JSON) linked and used
+# (a header-only package is not asked for it: its io headers compile the whole pipeline)
+if(ASE_CONSUMER_MODE STREQUAL "find_package" AND ASE_CONSUMER_IO AND expect_compiled)
+  if(NOT TARGET ase::io OR NOT TARGET ase::io_compiled)
+    message(FATAL_ERROR "the installed package of a build with ase::io lacks ase::io or ase::io_compiled")
+  endif()
+  target_link_libraries(consumer_app PRIVATE ase::io)
+  target_compile_definitions(consumer_app PRIVATE ASE_CONSUMER_IO=1
+                             "ASE_CONSUMER_MODEL=\"${ASE_SOURCE}/examples/models/typical-section-2dof.json\"")
 endif()

@@ -1,0 +1,2 @@
+// ase::compiled: the definitions of <ase/io/op4.hpp>, compiled once.
+#include "ase/io/op4-inl.hpp"
