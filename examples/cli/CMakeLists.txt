@@ -235,6 +235,16 @@ if(ASE_BUILD_TESTS)
   # the two longest tests of the suite (the whole free-free pipeline): a high COST makes
   # ctest -j start them early instead of last, where one would leave a core idle at the end
   set_tests_properties(cli/free_free_validated cli/free_free_second_mach PROPERTIES COST 100)
+  # the smallest exact rational model of the end-to-end timing (ase_make_rational; the 100-mode
+  # one is timed by hand, docs/performance.md "p-k, end to end"): written, read from OUTPUT4,
+  # validated with the defaults, exit 0, flutter inside the sweep (33.1 m/s at 4 modes)
+  add_test(NAME cli/rational_data COMMAND ase_make_rational ${hdir} 4)
+  set_tests_properties(cli/rational_data PROPERTIES FIXTURES_SETUP rational_data)
+  list(APPEND cli_reliability_tests cli/rational_data)
+  cli_check(rational_validated "-DARGS=flutter|${hdir}/rational-4.json|-o|${hdir}/rational-4-out.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/rational-4-out.json
+            "-DCHECKS=sizes.nh=4|sizes.k=20|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.pk.status=ok|flutter.open_loop.first_flutter_velocity>33|flutter.open_loop.first_flutter_velocity<33.3")
+  set_tests_properties(cli/rational_validated PROPERTIES FIXTURES_REQUIRED rational_data)
   # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
   if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/bah-wing-ha145b.op4)
     cli_check(bah_wing_validated "-DARGS=flutter|${ase_models}/bah-wing.json|-o|${hdir}/bah.json|--quiet" -DEXPECT_RC=0

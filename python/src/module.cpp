@@ -22,6 +22,7 @@
 #include <ase/analysis/pipeline.hpp>
 #include <ase/io/results_json.hpp>
 #include <ase/core/config.hpp>
+#include <ase/io/file.hpp>  // write_error
 #include <ase/io/model.hpp>
 
 namespace py = pybind11;
