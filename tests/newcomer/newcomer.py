@@ -111,6 +111,7 @@ def main():
     ap.add_argument("--build", required=True)
     ap.add_argument("--cxx", required=True)
     ap.add_argument("--compiled", required=True)
+    ap.add_argument("--compiled-io", default="")  # ase::io's compiled library (the JSON readers and writers)
     ap.add_argument("--include-dirs", default="")
     ap.add_argument("--defines", default="")  # comma-separated, e.g. ASE_USE_LAPACK=1
     ap.add_argument("--libs", default="")     # comma-separated libraries to link after the compiled library
@@ -171,7 +172,7 @@ def main():
         open(src, "w").write(code + "\n")
         defs = ["-D" + d for d in a.defines.split(",") if d]
         libs = [x for x in a.libs.split(",") if x]
-        rc, out = run([a.cxx, "-std=c++17", "-O1", "-DASE_COMPILED=1"] + defs + incs + [src, a.compiled] + libs +
+        rc, out = run([a.cxx, "-std=c++17", "-O1", "-DASE_COMPILED=1"] + defs + incs + [src] + ([a.compiled_io] if a.compiled_io else []) + [a.compiled] + libs +
                       ["-o", exe, "-pthread"], work)
         if rc:
             fail(f"{name}: does not compile:\n{out}")
