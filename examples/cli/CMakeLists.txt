@@ -245,6 +245,17 @@ if(ASE_BUILD_TESTS)
             -DEXPECT_RC=0 -DOUT=${hdir}/rational-4-out.json
             "-DCHECKS=sizes.nh=4|sizes.k=20|flutter.validation.status=ok|flutter.validation.validated=ON|flutter.pk.status=ok|flutter.open_loop.first_flutter_velocity>33|flutter.open_loop.first_flutter_velocity<33.3")
   set_tests_properties(cli/rational_validated PROPERTIES FIXTURES_REQUIRED rational_data)
+  # an exact rational model of 40 modes with two divergences inside the sweep (17.3 and 26.9 m/s)
+  # and its true lag roots as the model's rfa: with the defaults both divergences are found at
+  # the exact speed by the state space and by p-k (1e-8), the flutter onset between them agrees,
+  # the fit validates with every p-k root matched (root_loci.within) and the program exits 0
+  add_test(NAME cli/rational_40_data COMMAND ase_make_rational ${hdir} 40 0.05 17.3 26.9)
+  set_tests_properties(cli/rational_40_data PROPERTIES FIXTURES_SETUP rational_40_data)
+  list(APPEND cli_reliability_tests cli/rational_40_data)
+  cli_check(rational_40_divergences "-DARGS=flutter|${hdir}/rational-40.json|-o|${hdir}/rational-40-out.json|--quiet"
+            -DEXPECT_RC=0 -DOUT=${hdir}/rational-40-out.json
+            "-DCHECKS=sizes.nh=40|flutter.validation.validated=ON|flutter.validation.root_loci.within=ON|flutter.pk.status=ok|flutter.crossings.0.kind=divergence|flutter.crossings.0.velocity>17.2999998|flutter.crossings.0.velocity<17.3000002|flutter.crossings.1.kind=flutter|flutter.crossings.2.kind=divergence|flutter.crossings.2.velocity>26.8999997|flutter.crossings.2.velocity<26.9000003|flutter.pk.crossings.0.kind=divergence|flutter.pk.crossings.0.velocity>17.2999998|flutter.pk.crossings.0.velocity<17.3000002|flutter.pk.crossings.2.kind=divergence|flutter.pk.crossings.2.velocity>26.8999997|flutter.pk.crossings.2.velocity<26.9000003")
+  set_tests_properties(cli/rational_40_divergences PROPERTIES FIXTURES_REQUIRED rational_40_data)
   # the shared BAH wing (NASTRAN HA145B, ../shared/data): within 0.2 % of p-k with <= 8 states
   if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/bah-wing-ha145b.op4)
     cli_check(bah_wing_validated "-DARGS=flutter|${ase_models}/bah-wing.json|-o|${hdir}/bah.json|--quiet" -DEXPECT_RC=0

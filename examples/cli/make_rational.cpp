@@ -5,16 +5,22 @@
 // roots) written as a NASTRAN-like OUTPUT4 file and a model file that sweeps 57 velocities
 // from 11 to 39 m/s (b = 1, rho = 1).
 //
-//   ase_make_rational DIR MODES
+//   ase_make_rational DIR MODES [DAMPING V_D1 V_D2]
 //     DIR/rational-MODES.op4   MHH, KHH, QHH x 20 (one per k, in order)
 //     DIR/rational-MODES.json  the model (format ase-model-1), analyses left to the command
 //
 //   ase flutter DIR/rational-100.json --threads 2     # the 100-mode validated run
+//
+// With DAMPING V_D1 V_D2: that aerodynamic damping scale, the two divergence speeds V_D1 and
+// V_D2 (inside the sweep if 11 < V_D < 39), and the model's "rfa" with the two true lag roots,
+// so that the model's own fit is the exact state space (the validation's first attempt).
+// `ase_make_rational DIR 40 0.05 17.3 26.9` is the 40-mode case of cli/rational_40_divergences.
 #include <ase/io/op4_writer.hpp>
 #include <ase/models/rational_model.hpp>
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -29,8 +35,8 @@ std::string num(double x) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: ase_make_rational DIR MODES\n");
+  if (argc != 3 && argc != 6) {
+    std::fprintf(stderr, "usage: ase_make_rational DIR MODES [DAMPING V_D1 V_D2]\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -48,7 +54,28 @@ int main(int argc, char** argv) {
   // less aerodynamic damping than the default (0.05): the coupling of A0 and the lags then
   // gives a flutter onset inside the sweep (near 23.5 m/s at 10 modes)
   o.damping_scale = 0.01;
-  const ase::models::RationalModel r = ase::models::rational_model(o);
+  const bool exact_rfa = argc == 6;
+  if (exact_rfa) {
+    const char* names[3] = {"DAMPING", "V_D1", "V_D2"};
+    double x[3];
+    for (int i = 0; i < 3; ++i) {
+      x[i] = std::strtod(argv[3 + i], &end);
+      if (*argv[3 + i] == '\0' || *end != '\0' || !(x[i] > 0) || !(x[i] < 1e6)) {
+        std::fprintf(stderr, "ase_make_rational: argument %s must be a positive number below 1e6; found '%s'\n",
+                     names[i], argv[3 + i]);
+        return 2;
+      }
+    }
+    o.damping_scale = x[0];
+    o.divergence_speeds = (Eigen::VectorXd(2) << x[1], x[2]).finished();
+  }
+  ase::models::RationalModel r;
+  try {
+    r = ase::models::rational_model(o);
+  } catch (const std::exception& e) {  // e.g. divergence speeds the model cannot have
+    std::fprintf(stderr, "ase_make_rational: %s\n", e.what());
+    return 3;
+  }
   const ase::models::ModelData& m = r.model;
   std::vector<ase::io::Op4Matrix> mats = {ase::io::Op4Matrix::from_real("MHH", m.structure.Mhh),
                                           ase::io::Op4Matrix::from_real("KHH", m.structure.Khh)};
@@ -65,6 +92,9 @@ int main(int argc, char** argv) {
     << "                \"Khh\": {\"op4\": \"" << name << ".op4\", \"name\": \"KHH\"}},\n"
     << "  \"aero\": {\"k\": " << k << ", \"semichord\": " << num(m.semichord) << ",\n"
     << "           \"op4\": {\"file\": \"" << name << ".op4\", \"name\": \"QHH\", \"layout\": \"list\", \"sign\": \"ase\"}},\n"
+    << (exact_rfa ? "  \"rfa\": {\"method\": \"minimum_state\", \"lag_roots\": [" + num(r.lag_roots(0)) + ", " +
+                          num(r.lag_roots(1)) + "]},\n"
+                  : std::string())
     << "  \"flight\": {\"velocities\": [11, 39], \"density\": " << num(m.density) << ", \"n_dev\": 56}\n}\n";
   f.close();
   if (!f) {
