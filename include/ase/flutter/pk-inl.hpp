@@ -467,6 +467,18 @@ ASE_INLINE std::complex<double> pk_predict(const std::vector<double>& Vh,
   return p;
 }
 
+/// Appends the converged root s at velocity V to a predictor history (pk_predict), which
+/// keeps the last three.
+ASE_INLINE void pk_remember(std::vector<double>& Vh, std::vector<std::complex<double>>& sh, double V,
+                            std::complex<double> s) {
+  Vh.push_back(V);
+  sh.push_back(s);
+  if (sh.size() > 3) {
+    Vh.erase(Vh.begin());
+    sh.erase(sh.begin());
+  }
+}
+
 /// The second real roots of the modes at sweep point kpt (PkSweep::second_roots), after
 /// the modes' roots rs are final. For each mode that started as an oscillating pair
 /// (start[j] complex) and whose root is real and converged: a prediction, from the second
@@ -583,12 +595,7 @@ ASE_INLINE void pk_second_roots(const Eigen::MatrixXd* M, const Eigen::MatrixXd&
       continue;
     }
     out.second_roots(Eigen::Index(j), kpt) = nr[m].s.real();
-    hV[j].push_back(V);
-    hs[j].push_back(nr[m].s);
-    if (hs[j].size() > 3) {
-      hV[j].erase(hV[j].begin());
-      hs[j].erase(hs[j].begin());
-    }
+    pk_remember(hV[j], hs[j], V, nr[m].s);
   }
 }
 
@@ -848,14 +855,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
         Vh.clear();
         sh.clear();
       }
-      if (r.converged) {
-        Vh.push_back(fc.velocity);
-        sh.push_back(r.s);
-        if (sh.size() > 3) {
-          Vh.erase(Vh.begin());
-          sh.erase(sh.begin());
-        }
-      }
+      if (r.converged) detail::pk_remember(Vh, sh, fc.velocity, r.s);
       cur[size_t(j)] = r.s;
       out.roots(j, kpt) = r.s;
       out.k(j, kpt) = r.k;
@@ -964,7 +964,7 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   const size_t n_mode_crossings = out.crossings.size();
   for (Eigen::Index j = 0; j < nh; ++j) {
     const auto has2 = [&](Eigen::Index kpt) { return kpt >= 0 && kpt < np && std::isfinite(out.second_roots(j, kpt)); };
-    if (!(out.second_roots.row(j).array() == out.second_roots.row(j).array()).any()) continue;
+    if (!out.second_roots.row(j).array().isFinite().any()) continue;
     // the value scanned at each point: the second root, the pair's Re s next to a run, else NaN
     const auto value = [&](Eigen::Index kpt) {
       if (has2(kpt)) return out.second_roots(j, kpt);
