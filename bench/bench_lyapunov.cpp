@@ -58,7 +58,7 @@ ase::linalg::LyapunovOptions fast_options() {
   return o;
 }
 
-ase::linalg::LyapunovOptions fast_options(ase::linalg::LyapunovBackend b) {
+ase::linalg::LyapunovOptions fast_options(ase::linalg::Backend b) {
   ase::linalg::LyapunovOptions o = fast_options();
   o.backend = b;
   return o;
@@ -168,16 +168,16 @@ static void BM_Ratio(benchmark::State& state) {
 #ifdef ASE_USE_LAPACK
 // Eigen backend, LAPACK backend and (if present) SB03MD on the same problem, same loop.
 static void BM_Backends(benchmark::State& state) {
-  using ase::linalg::LyapunovBackend;
+  using ase::linalg::Backend;
   const Eigen::Index n = state.range(0);
   const Eigen::MatrixXd A = stable_matrix(n, 1), Q = spd_matrix(n, 2);
-  const auto oe = fast_options(LyapunovBackend::eigen), ol = fast_options(LyapunovBackend::lapack);
+  const auto oe = fast_options(Backend::eigen), ol = fast_options(Backend::lapack);
   {
     ase::linalg::LyapunovOptions chk_eigen;
-    chk_eigen.backend = LyapunovBackend::eigen;
+    chk_eigen.backend = Backend::eigen;
     const auto re = ase::linalg::Lyapunov<>(A, chk_eigen).solve(Q);
     ase::linalg::LyapunovOptions chk;
-    chk.backend = LyapunovBackend::lapack;
+    chk.backend = Backend::lapack;
     const auto rl = ase::linalg::Lyapunov<>(A, chk).solve(Q);
     state.counters["residual_eigen"] = re.residual;
     state.counters["residual_lapack"] = rl.residual;

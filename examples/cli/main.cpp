@@ -14,6 +14,7 @@
 #include <ase/io/file.hpp>
 #include <ase/io/model.hpp>
 #include <ase/io/svg.hpp>
+#include <ase/linalg/lapack.hpp>
 
 #include <signal.h>
 #include <unistd.h>
@@ -667,6 +668,8 @@ int main(int argc, char** argv) {
   using namespace ase_cli;
   oom_reserve = static_cast<char*>(std::malloc(oom_reserve_bytes));
   std::set_new_handler(on_out_of_memory);
+  // the program's threads are its own (--threads); the BLAS under LAPACK runs in each of them
+  ase::linalg::set_blas_threads(1);
   Options opt;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {

@@ -28,7 +28,7 @@ Eigen::MatrixXd random_spd(Eigen::Index n, unsigned seed) {
   return B * B.transpose() + Eigen::MatrixXd::Identity(n, n);
 }
 
-ase::linalg::LyapunovOptions with_backend(ase::linalg::LyapunovBackend b) {
+ase::linalg::LyapunovOptions with_backend(ase::linalg::Backend b) {
   ase::linalg::LyapunovOptions o;
   o.backend = b;
   return o;
@@ -47,31 +47,31 @@ TEST_CASE("lapack: availability flag matches ASE_USE_LAPACK", "[linalg][lapack]"
 #else
   CHECK_FALSE(ase::linalg::lapack_available);
 #endif
-  CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::lapack)) == "lapack");
-  CHECK(std::string(ase::linalg::to_string(ase::linalg::LyapunovBackend::eigen)) == "eigen");
+  CHECK(std::string(ase::linalg::to_string(ase::linalg::Backend::lapack)) == "lapack");
+  CHECK(std::string(ase::linalg::to_string(ase::linalg::Backend::eigen)) == "eigen");
   // the default is the LAPACK backend when it is compiled in, the Eigen backend otherwise
   const Eigen::MatrixXd A = test_lapack::random_stable(4, 1);
   ase::linalg::Lyapunov<> lyap(A);
-  CHECK(lyap.backend() == (ase::linalg::lapack_available ? ase::linalg::LyapunovBackend::lapack
-                                                          : ase::linalg::LyapunovBackend::eigen));
+  CHECK(lyap.backend() == (ase::linalg::lapack_available ? ase::linalg::Backend::lapack
+                                                          : ase::linalg::Backend::eigen));
   CHECK(ase::linalg::LyapunovOptions{}.backend == lyap.backend());
   CHECK(lyap.solve(test_lapack::random_spd(4, 2)).residual < 1e-14);
   // fixed sizes always run the Eigen kernels
   const Eigen::Matrix4d A4 = A;
-  CHECK(ase::linalg::Lyapunov<double, 4>(A4).backend() == ase::linalg::LyapunovBackend::eigen);
+  CHECK(ase::linalg::Lyapunov<double, 4>(A4).backend() == ase::linalg::Backend::eigen);
 }
 
 TEST_CASE("lapack: solve_output gives C X C^T without forming X, on every backend",
           "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
-  std::vector<LyapunovBackend> backends{LyapunovBackend::eigen};
-  if (ase::linalg::lapack_available) backends.push_back(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  std::vector<Backend> backends{Backend::eigen};
+  if (ase::linalg::lapack_available) backends.push_back(Backend::lapack);
   // n = 90 takes the LAPACK backend's recursive solve (diagonal blocks of order <= 64)
   for (Eigen::Index n : {0, 1, 6, 90}) {
     const Eigen::MatrixXd A = test_lapack::random_stable(n, 500 + unsigned(n));
     const Eigen::MatrixXd B = test_lapack::random_matrix(n, 2, 600 + unsigned(n));
     const Eigen::MatrixXd C = test_lapack::random_matrix(3, n, 700 + unsigned(n));
-    for (const LyapunovBackend b : backends) {
+    for (const Backend b : backends) {
       const ase::linalg::Lyapunov<> lyap(A, test_lapack::with_backend(b));
       REQUIRE(lyap.status() == ase::Status::ok);
       const auto full = lyap.solve(Eigen::MatrixXd(B * B.transpose()));
@@ -120,8 +120,8 @@ TEST_CASE("lapack: solve_output gives C X C^T without forming X, on every backen
 #if !defined(ASE_USE_LAPACK)
 
 TEST_CASE("lapack: requesting the backend without ASE_USE_LAPACK throws", "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
-  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  const auto opt = test_lapack::with_backend(Backend::lapack);
   const Eigen::MatrixXd A = test_lapack::random_stable(5, 3);
   const Eigen::MatrixXd Q = test_lapack::random_spd(5, 4);
   REQUIRE_THROWS_AS(ase::linalg::Lyapunov<>(A, opt), ase::invalid_input);
@@ -134,7 +134,7 @@ TEST_CASE("lapack: requesting the backend without ASE_USE_LAPACK throws", "[lina
   REQUIRE_THROWS_WITH((ase::linalg::Lyapunov<double, 3>(A3, opt)), ASE_CONTAINS("built without LAPACK"));
   REQUIRE_THROWS_WITH(ase::linalg::sylvester(A, A, Q, opt), ASE_CONTAINS("Sylvester::compute"));
   // the Eigen backend asked for explicitly works
-  const auto r = ase::linalg::lyapunov(A, Q, test_lapack::with_backend(LyapunovBackend::eigen));
+  const auto r = ase::linalg::lyapunov(A, Q, test_lapack::with_backend(Backend::eigen));
   CHECK(r.status == ase::Status::ok);
   CHECK(r.residual < 1e-14);
 }
@@ -212,7 +212,7 @@ TEST_CASE("lapack: quasi_triangular_sylvester wrapper (dtrsyl), all transpositio
 
 TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matrices",
           "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
+  using ase::linalg::Backend;
   // n = 1 .. 50 against the Eigen backend. n = 200 (past LAPACK's blocked-Hessenberg
   // crossover, 128, so the workspace queries of the blocked paths are exercised) is checked
   // by its residuals in the next test case, without the Eigen backend: at that size the
@@ -221,17 +221,17 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
     const Eigen::MatrixXd A = test_lapack::random_stable(n, 100 + unsigned(n));
     const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));
     const Eigen::MatrixXd As = A / (1.5 * A.norm());  // Schur-stable for the Stein equation
-    ase::linalg::Lyapunov<> le(A, test_lapack::with_backend(LyapunovBackend::eigen));
-    ase::linalg::Lyapunov<> ll(A, test_lapack::with_backend(LyapunovBackend::lapack));
-    REQUIRE(ll.backend() == LyapunovBackend::lapack);
+    ase::linalg::Lyapunov<> le(A, test_lapack::with_backend(Backend::eigen));
+    ase::linalg::Lyapunov<> ll(A, test_lapack::with_backend(Backend::lapack));
+    REQUIRE(ll.backend() == Backend::lapack);
     REQUIRE(ll.status() == ase::Status::ok);
     CHECK_THAT(ll.separation(), ase_test::WithinRel(le.separation(), 1e-6));
     const auto re = le.solve(Q), rl = ll.solve(Q);
     const auto te = le.solve_transposed(Q), tl = ll.solve_transposed(Q);
     const auto se =
-        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(LyapunovBackend::eigen)).solve_stein(Q);
+        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(Backend::eigen)).solve_stein(Q);
     const auto sl =
-        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(LyapunovBackend::lapack)).solve_stein(Q);
+        ase::linalg::Lyapunov<>(As, test_lapack::with_backend(Backend::lapack)).solve_stein(Q);
     REQUIRE(rl.status == ase::Status::ok);
     REQUIRE(tl.status == ase::Status::ok);
     REQUIRE(sl.status == ase::Status::ok);
@@ -251,9 +251,9 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
     // Sylvester A X + X B = C, m != n
     const Eigen::MatrixXd B = test_lapack::random_stable(n + 2, 300 + unsigned(n));
     const Eigen::MatrixXd C = test_lapack::random_matrix(n, n + 2, 400 + unsigned(n));
-    const auto ye = ase::linalg::sylvester(A, B, C, test_lapack::with_backend(LyapunovBackend::eigen));
-    ase::linalg::Sylvester<> syl(A, B, test_lapack::with_backend(LyapunovBackend::lapack));
-    REQUIRE(syl.backend() == LyapunovBackend::lapack);
+    const auto ye = ase::linalg::sylvester(A, B, C, test_lapack::with_backend(Backend::eigen));
+    ase::linalg::Sylvester<> syl(A, B, test_lapack::with_backend(Backend::lapack));
+    REQUIRE(syl.backend() == Backend::lapack);
     const auto yl = syl.solve(C);
     REQUIRE(yl.status == ase::Status::ok);
     INFO("Sylvester: rel. difference " << test_lapack::rel_diff(yl.X, ye.X) << ", residual lapack "
@@ -265,7 +265,7 @@ TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matric
 
 TEST_CASE("lapack: n = 200 (blocked LAPACK paths) solves to its residual tolerance",
           "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
+  using ase::linalg::Backend;
   const Eigen::Index n = 200;
   // stable by Gershgorin (Re lambda <= -0.5) without an eigenvalue solve, which at -O0
   // under ASan costs more than the rest of this test
@@ -277,9 +277,9 @@ TEST_CASE("lapack: n = 200 (blocked LAPACK paths) solves to its residual toleran
   const Eigen::MatrixXd A = gershgorin_stable(n, 100 + unsigned(n));
   const Eigen::MatrixXd Q = test_lapack::random_spd(n, 200 + unsigned(n));
   const Eigen::MatrixXd As = A / (1.5 * A.norm());
-  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  const auto opt = test_lapack::with_backend(Backend::lapack);
   ase::linalg::Lyapunov<> ll(A, opt);
-  REQUIRE(ll.backend() == LyapunovBackend::lapack);
+  REQUIRE(ll.backend() == Backend::lapack);
   REQUIRE(ll.status() == ase::Status::ok);
   const Eigen::MatrixXd T = ll.matrixT(), U = ll.matrixU();
   CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
@@ -301,7 +301,7 @@ TEST_CASE("lapack: n = 200 (blocked LAPACK paths) solves to its residual toleran
   const Eigen::MatrixXd B = gershgorin_stable(n + 2, 300 + unsigned(n));
   const Eigen::MatrixXd C = test_lapack::random_matrix(n, n + 2, 400 + unsigned(n));
   ase::linalg::Sylvester<> syl(A, B, opt);
-  REQUIRE(syl.backend() == LyapunovBackend::lapack);
+  REQUIRE(syl.backend() == Backend::lapack);
   const auto yl = syl.solve(C);
   REQUIRE(yl.status == ase::Status::ok);
   CHECK((A * yl.X + yl.X * B - C).norm() < 1e-12 * C.norm());
@@ -309,13 +309,13 @@ TEST_CASE("lapack: n = 200 (blocked LAPACK paths) solves to its residual toleran
 }
 
 TEST_CASE("lapack: the LAPACK Schur form is reused for many right-hand sides", "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
-  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  const auto opt = test_lapack::with_backend(Backend::lapack);
   const Eigen::MatrixXd A = test_lapack::random_stable(30, 7);
   ase::linalg::Lyapunov<> lyap(A, opt);
   const Eigen::MatrixXd T = lyap.matrixT(), U = lyap.matrixU();
   CHECK((U * T * U.transpose() - A).norm() < 1e-13 * A.norm());
-  const ase::linalg::Lyapunov<> eig(A, test_lapack::with_backend(LyapunovBackend::eigen));
+  const ase::linalg::Lyapunov<> eig(A, test_lapack::with_backend(Backend::eigen));
   for (unsigned k = 0; k < 4; ++k) {
     const Eigen::MatrixXd Q = test_lapack::random_spd(30, 60 + k);
     const auto r = lyap.solve(Q);
@@ -333,8 +333,8 @@ TEST_CASE("lapack: the LAPACK Schur form is reused for many right-hand sides", "
 // The SLICOT example data of test_lyapunov.cpp, now through the LAPACK backend
 // (Dynamic size: that is where the backend applies).
 TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linalg][lapack][slicot]") {
-  using ase::linalg::LyapunovBackend;
-  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  const auto opt = test_lapack::with_backend(Backend::lapack);
   Eigen::MatrixXd A(3, 3), C(3, 3), Xd(3, 3), Xc(3, 3);
   A << 3, 1, 1, 1, 3, 0, 0, 0, 3;
   C << 25, 24, 15, 24, 32, 8, 15, 8, 40;
@@ -342,7 +342,7 @@ TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linal
   Xc << 3.2604, 2.7187, 1.8616, 2.7187, 4.4271, 0.5699, 1.8616, 0.5699, 6.0461;  // A^T X + X A = C
   SECTION("SB03MD discrete (Stein kernel on the dgees Schur form)") {
     ase::linalg::Lyapunov<> lyap(Eigen::MatrixXd(A.transpose()), opt);
-    REQUIRE(lyap.backend() == LyapunovBackend::lapack);
+    REQUIRE(lyap.backend() == Backend::lapack);
     const auto r = lyap.solve_stein(-C);
     REQUIRE(r.status == ase::Status::ok);
     INFO("max error " << (r.X - Xd).cwiseAbs().maxCoeff() << ", residual " << r.residual);
@@ -374,8 +374,8 @@ TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linal
 }
 
 TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
-  auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  auto opt = test_lapack::with_backend(Backend::lapack);
   SECTION("zero root: caught by the separation check on the dgees Schur form") {
     Eigen::MatrixXd A(2, 2);
     A << 0, 1, 0, -1;
@@ -435,14 +435,14 @@ TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linal
 
 TEST_CASE("lapack: fixed sizes fall back to the Eigen backend; empty and bad input",
           "[linalg][lapack]") {
-  using ase::linalg::LyapunovBackend;
-  const auto opt = test_lapack::with_backend(LyapunovBackend::lapack);
+  using ase::linalg::Backend;
+  const auto opt = test_lapack::with_backend(Backend::lapack);
   const Eigen::Matrix4d A = test_lapack::random_stable(4, 5);
   const Eigen::Matrix4d Q = test_lapack::random_spd(4, 6);
   ase::linalg::Lyapunov<double, 4> fixed(A, opt);
-  CHECK(fixed.backend() == LyapunovBackend::eigen);
+  CHECK(fixed.backend() == Backend::eigen);
   CHECK((fixed.solve(Q).X - ase::linalg::Lyapunov<double, 4>(A).solve(Q).X).norm() == 0.0);
-  CHECK(ase::linalg::Sylvester<4, 4>(A, A, opt).backend() == LyapunovBackend::eigen);
+  CHECK(ase::linalg::Sylvester<4, 4>(A, A, opt).backend() == Backend::eigen);
   const Eigen::MatrixXd e(0, 0);
   const auto r0 = ase::linalg::lyapunov(e, e, opt);
   CHECK(r0.status == ase::Status::ok);

@@ -14,7 +14,7 @@ namespace ase::flutter {
 
 namespace detail {
 
-ASE_INLINE void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es, Roots& r,
+ASE_INLINE void roots_of(const Eigen::MatrixXd& A, linalg::RealEigenSolver& es, Roots& r,
               bool vectors) {
   if (A.rows() != A.cols() || !A.allFinite()) {
     r.status = Status::not_finite;
@@ -78,7 +78,7 @@ namespace detail {
 
 ASE_INLINE bool vectors_in_order(const Eigen::MatrixXd& A,
                       const Eigen::VectorXcd& values,
-                      Eigen::EigenSolver<Eigen::MatrixXd>& es, Eigen::MatrixXcd& vectors) {
+                      linalg::RealEigenSolver& es, Eigen::MatrixXcd& vectors) {
   Roots r;
   roots_of(A, es, r, true);
   if (r.status != Status::ok || r.values.size() != values.size()) return false;
@@ -111,7 +111,7 @@ ASE_INLINE void refine_crossing(const std::function<Eigen::MatrixXd(const Flight
   ends.at_a = la;
   ends.at_b = lb;
   ends.x = va;
-  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  linalg::RealEigenSolver es;
   const double fa = la.real(), fb = lb.real();
   const auto re_branch = [&](double vm) {
     ends.x = vm;
@@ -289,7 +289,7 @@ ASE_INLINE FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd
   const bool pairs = use_vec && !lazy;  // correlations of consecutive points in the workers
   const int nt = int(std::max<Eigen::Index>(1, std::min<Eigen::Index>(options.threads, np)));
   std::vector<Roots> R(static_cast<size_t>(np));
-  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> solvers(static_cast<size_t>(nt));
+  std::vector<linalg::RealEigenSolver> solvers(static_cast<size_t>(nt));
   // ends[k]: how many of the points k-1, k are decomposed; ready[k]: point k can be ordered
   std::vector<std::atomic<int>> ends(static_cast<size_t>(np));
   std::vector<std::atomic<bool>> ready(static_cast<size_t>(np));
@@ -305,7 +305,7 @@ ASE_INLINE FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd
   Eigen::Index n = -1;
   // when_ambiguous: vectors of the points where needed, in the order of R's values
   std::vector<Eigen::MatrixXcd> lazy_vec(lazy ? static_cast<size_t>(np) : 0);
-  Eigen::EigenSolver<Eigen::MatrixXd> order_es;
+  linalg::RealEigenSolver order_es;
   const auto lazy_vectors = [&](Eigen::Index k) -> const Eigen::MatrixXcd& {
     Eigen::MatrixXcd& v = lazy_vec[size_t(k)];
     if (v.size() == 0) {
@@ -437,7 +437,7 @@ ASE_INLINE FlutterSweep flutter_sweep_erased(const std::function<Eigen::MatrixXd
   const auto start = [&](const Crossing& c, Eigen::Index last_k, Eigen::VectorXcd& xa) {
     Eigen::MatrixXcd lv;  // values-only points: the vectors of last_k, computed here
     if (R[size_t(last_k)].vectors.cols() != n) {
-      Eigen::EigenSolver<Eigen::MatrixXd> es;
+      linalg::RealEigenSolver es;
       if (!vectors_in_order(system(out.conditions[size_t(last_k)]), R[size_t(last_k)].values, es, lv)) return false;
     }
     const Eigen::MatrixXcd& vl = lv.size() > 0 ? lv : R[size_t(last_k)].vectors;

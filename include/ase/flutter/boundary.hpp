@@ -28,13 +28,14 @@
 #include "ase/flutter/roots.hpp"
 #include "ase/flutter/sweep.hpp"
 #include "ase/flutter/tracking.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::flutter {
 
 namespace detail {
 
 /// Roots with unit-norm vectors of one system matrix (status not_finite / not_converged).
-ASE_INLINE void roots_of(const Eigen::MatrixXd& A, Eigen::EigenSolver<Eigen::MatrixXd>& es, Roots& r,
+ASE_INLINE void roots_of(const Eigen::MatrixXd& A, linalg::RealEigenSolver& es, Roots& r,
               bool vectors = true);
 
 /// Roots with vectors at every condition, in parallel (ase::parallel_for). Each
@@ -46,7 +47,7 @@ std::vector<Roots> roots_at(System& system, const std::vector<FlightCondition>& 
                             int threads) {
   const Eigen::Index np = Eigen::Index(cond.size());
   std::vector<Roots> out(cond.size());
-  std::vector<Eigen::EigenSolver<Eigen::MatrixXd>> es(size_t(std::max(1, threads)));
+  std::vector<linalg::RealEigenSolver> es(size_t(std::max(1, threads)));
   parallel_for(np, threads, [&](Eigen::Index k, int w) {
     roots_of(system(cond[size_t(k)]), es[size_t(w)], out[size_t(k)]);
   });
@@ -81,7 +82,7 @@ namespace detail {
 /// otherwise the columns are matched to the nearest values). False if the solve fails.
 ASE_INLINE bool vectors_in_order(const Eigen::MatrixXd& A,
                       const Eigen::VectorXcd& values,
-                      Eigen::EigenSolver<Eigen::MatrixXd>& es, Eigen::MatrixXcd& vectors);
+                      linalg::RealEigenSolver& es, Eigen::MatrixXcd& vectors);
 
 /// Refines crossing `c` of the branch whose vector at V = va is xa, bracketed by the
 /// roots la at va and lb at vb (core/bracketing.hpp), with its own eigen-solver.

@@ -113,7 +113,7 @@ ASE_INLINE BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::
   Eigen::MatrixXcd x;  // n x m: the tracked vectors of the last point (A basis, unit norm)
   std::vector<double> rmax(size_t(np), 0.0);
   Eigen::Index n = -1, m = 0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  linalg::RealEigenSolver es;
   Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd;
   RowMatrixXd H;
   linalg::HessenbergLU lu;
@@ -334,7 +334,7 @@ ASE_INLINE BranchSweep flutter_sweep_branches_erased(const std::function<Eigen::
     if (k == 0 || bad >= 0) {
       // full point: eigenvalues from the real Schur form of this Hessenberg matrix, the
       // vectors of the candidate roots by inverse iteration from the branch's previous
-      // vector; Eigen::EigenSolver with vectors if that fails
+      // vector; linalg::RealEigenSolver with vectors if that fails
       bool done = false;
       rs.computeFromHessenberg(Hc, Hc, false);
       if (rs.info() == Eigen::Success) {

@@ -28,7 +28,7 @@
 /// `candidates` roots nearest its prediction get eigenvectors by inverse iteration from
 /// the branch's previous vector (at a double root: the eigenvector nearest the branch's
 /// own), and the branches are assigned by the cost of tracking.hpp (eigenvalue distance
-/// plus w (1 - MAC)); Eigen::EigenSolver with vectors if that fails.
+/// plus w (1 - MAC)); linalg::RealEigenSolver with vectors if that fails.
 
 #include <complex>
 #include <functional>

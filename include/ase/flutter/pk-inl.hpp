@@ -14,6 +14,7 @@
 
 #include "ase/core/bracketing.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::flutter {
 
@@ -105,7 +106,8 @@ ASE_INLINE PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
         k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
     A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
     A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
-    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    linalg::RealEigenSolver es;
+    es.compute(A, false);
     if (es.info() != Eigen::Success) return out;
     const Eigen::VectorXcd ev = es.eigenvalues();
     Eigen::Index jb = -1;
@@ -159,7 +161,8 @@ ASE_INLINE std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& 
   A.topRightCorner(nh, nh).setIdentity();
   A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
   A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  linalg::RealEigenSolver es;
+  es.compute(A, false);
   std::vector<std::complex<double>> out;
   if (es.info() != Eigen::Success) return out;
   // a rigid-body zero root comes out with a round-off imaginary part of either sign
@@ -655,7 +658,8 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
   A0.topRightCorner(nh, nh).setIdentity();
   A0.bottomLeftCorner(nh, nh) = -Minv * K;
   A0.bottomRightCorner(nh, nh) = -Minv * B;
-  Eigen::EigenSolver<Eigen::MatrixXd> es0(A0, false);
+  linalg::RealEigenSolver es0;
+  es0.compute(A0, false);
   std::vector<cd> start, real_roots;
   for (Eigen::Index j = 0; j < 2 * nh; ++j) {
     const cd e = es0.eigenvalues()(j);

@@ -3,6 +3,7 @@
 /// \brief Definitions of <ase/flutter/roots.hpp> (core/config.hpp, `ASE_INLINE`).
 
 #include "ase/flutter/roots.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::flutter {
 
@@ -11,7 +12,8 @@ ASE_INLINE Roots roots(const Eigen::MatrixXd& A, bool with_vectors) {
   validate::finite("ase::flutter::roots", "A", A);
   Roots out;
   if (A.rows() == 0) return out;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, with_vectors);
+  linalg::RealEigenSolver es;
+  es.compute(A, with_vectors);
   if (es.info() != Eigen::Success) {
     out.status = Status::not_converged;
     out.message = "ase::flutter::roots: the eigenvalue iteration did not converge";

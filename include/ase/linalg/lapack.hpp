@@ -8,7 +8,7 @@
 /// empty shell and ase::linalg::lapack_available is false. The wrappers report
 /// LAPACK's `info` as an ase::Status with a message naming the routine; they never
 /// abort. Used by ase::linalg::Lyapunov and ase::linalg::Sylvester when
-/// LyapunovOptions::backend is LyapunovBackend::lapack (Section 7.3: the Schur
+/// LyapunovOptions::backend is Backend::lapack (Section 7.3: the Schur
 /// form of A serves Eq. (7.26) and all sensitivity solves (7.30)).
 ///
 /// The Fortran interface assumed is the common one of reference LAPACK, OpenBLAS
@@ -25,6 +25,48 @@ inline constexpr bool lapack_available = true;
 /// True when the LAPACK backend is compiled in (`ASE_USE_LAPACK` defined).
 inline constexpr bool lapack_available = false;
 #endif
+
+/// \brief Which library's dense kernels a decomposition runs on: the Lyapunov and
+/// Sylvester solvers (LyapunovOptions::backend) and the real eigen-solver of the flutter
+/// sweeps and p-k (RealEigenSolver).
+enum class Backend {
+  eigen,  ///< Eigen's own kernels (always available)
+  lapack  ///< LAPACK and BLAS (double, dynamic size; needs ASE_USE_LAPACK)
+};
+
+/// Name of a backend, for messages.
+inline const char* to_string(Backend b) { return b == Backend::lapack ? "lapack" : "eigen"; }
+
+/// The default backend: LAPACK when it is compiled in, Eigen otherwise.
+inline constexpr Backend default_backend = lapack_available ? Backend::lapack : Backend::eigen;
+}  // namespace ase::linalg
+
+#if defined(ASE_USE_LAPACK) && (defined(__GNUC__) || defined(__clang__))
+extern "C" {
+/// OpenBLAS's own thread count; declared weak, so it is null unless the BLAS linked is OpenBLAS.
+void openblas_set_num_threads(int) __attribute__((weak));
+}
+#endif
+
+namespace ase::linalg {
+/// \brief Sets the thread count of the linked BLAS where it has one of its own (OpenBLAS),
+/// and returns whether it did (false without LAPACK, or on a BLAS without that call).
+///
+/// ase parallelizes its sweeps itself (the `threads` options): a multithreaded BLAS inside
+/// each of those threads oversubscribes the cores, and at the sizes of a flutter sweep (a few
+/// hundred states) its threads do not pay even alone (docs/performance.md, "Flutter sweep").
+/// The `ase` program calls set_blas_threads(1) at its start; a program that runs ase's
+/// parallel sweeps on OpenBLAS does the same, or sets OPENBLAS_NUM_THREADS=1.
+inline bool set_blas_threads(int threads) {
+#if defined(ASE_USE_LAPACK) && (defined(__GNUC__) || defined(__clang__))
+  if (openblas_set_num_threads != nullptr) {
+    openblas_set_num_threads(threads);
+    return true;
+  }
+#endif
+  (void)threads;
+  return false;
+}
 }  // namespace ase::linalg
 
 #if defined(ASE_USE_LAPACK)
@@ -53,6 +95,11 @@ void dgees_(const char* jobvs, const char* sort,
             ASE_LAPACK_INT* bwork, ASE_LAPACK_INT* info, std::size_t jobvs_len,
             std::size_t sort_len);
 /// LAPACK DTRSYL: op(A) X + isgn X op(B) = scale C with A, B upper quasi-triangular.
+/// LAPACK DGEEV: eigenvalues and, optionally, right eigenvectors of a general real matrix.
+void dgeev_(const char* jobvl, const char* jobvr, const ASE_LAPACK_INT* n, double* a,
+            const ASE_LAPACK_INT* lda, double* wr, double* wi, double* vl, const ASE_LAPACK_INT* ldvl,
+            double* vr, const ASE_LAPACK_INT* ldvr, double* work, const ASE_LAPACK_INT* lwork,
+            ASE_LAPACK_INT* info, std::size_t jobvl_len, std::size_t jobvr_len);
 void dtrsyl_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
              const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
              const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,

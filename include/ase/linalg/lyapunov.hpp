@@ -57,17 +57,6 @@
 
 namespace ase::linalg {
 
-/// \brief Implementation of the Schur form and of the quasi-triangular solve.
-enum class LyapunovBackend {
-  eigen,  ///< Eigen's RealSchur and ase's blocked Bartels-Stewart kernels (always available)
-  lapack  ///< LAPACK dgees + blocked BLAS/dtrsyl3 solve (double, Dynamic size; needs ASE_USE_LAPACK)
-};
-
-/// Name of a backend, for messages.
-inline const char* to_string(LyapunovBackend b) {
-  return b == LyapunovBackend::lapack ? "lapack" : "eigen";
-}
-
 /// \brief Options of the Lyapunov/Sylvester solvers.
 struct LyapunovOptions {
   /// Eigenvalue pairs with \f$|\lambda_i + \lambda_j| \le\f$ `separation_tol` \f$\cdot
@@ -79,7 +68,7 @@ struct LyapunovOptions {
   /// `ASE_USE_LAPACK`, as CMake does whenever it finds a LAPACK) or Eigen (the default
   /// otherwise). Requesting `lapack` in a build without `ASE_USE_LAPACK` throws
   /// ase::invalid_input; for dual scalars and fixed sizes it falls back to `eigen`.
-  LyapunovBackend backend = lapack_available ? LyapunovBackend::lapack : LyapunovBackend::eigen;
+  Backend backend = default_backend;
 };
 
 /// \brief Result of one solve.
@@ -116,10 +105,10 @@ Eigen::Matrix<S, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> to_scal
 
 /// Throws ase::invalid_input when the lapack backend is requested but not compiled in.
 inline void check_backend(const char* where, const LyapunovOptions& opt) {
-  ASE_THROW_UNLESS(opt.backend != LyapunovBackend::lapack || lapack_available,
-                   where << ": option 'backend' = LyapunovBackend::lapack requested, but ase was "
+  ASE_THROW_UNLESS(opt.backend != Backend::lapack || lapack_available,
+                   where << ": option 'backend' = Backend::lapack requested, but ase was "
                             "built without LAPACK; configure with -DASE_USE_LAPACK=ON (or define "
-                            "ASE_USE_LAPACK=1 and link LAPACK), or use LyapunovBackend::eigen");
+                            "ASE_USE_LAPACK=1 and link LAPACK), or use Backend::eigen");
 }
 
 
@@ -167,9 +156,9 @@ class Lyapunov {
       validate::size(where, "A.rows()", A.rows(), Eigen::Index(N == Eigen::Dynamic ? 0 : N));
     detail::check_backend(where, opt);
     opt_ = opt;
-    backend_ = (lapack_capable && opt.backend == LyapunovBackend::lapack)
-                   ? LyapunovBackend::lapack
-                   : LyapunovBackend::eigen;
+    backend_ = (lapack_capable && opt.backend == Backend::lapack)
+                   ? Backend::lapack
+                   : Backend::eigen;
     A_ = A.template cast<Scalar>();
     const RealMatrix A0 = value_of(A_).template cast<double>();
     n_ = A0.rows();
@@ -218,7 +207,7 @@ class Lyapunov {
   Eigen::Index rows() const { return n_; }
   /// Backend that computed the Schur form and runs the solves (after a fallback:
   /// `eigen` for dual scalars and fixed sizes even when `lapack` was requested).
-  LyapunovBackend backend() const { return backend_; }
+  Backend backend() const { return backend_; }
 
   /// \brief Solves \f$A X + X A^T + Q = 0\f$ (Eq. (7.26)); Q symmetric.
   template <class Derived>
@@ -414,7 +403,7 @@ class Lyapunov {
   }
 
   LyapunovOptions opt_{};
-  LyapunovBackend backend_ = LyapunovBackend::eigen;
+  Backend backend_ = Backend::eigen;
   MatrixType A_;
   RealMatrix T_, U_;
   EigenvalueVector ev_;
@@ -434,7 +423,7 @@ template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
-    if (backend_ == LyapunovBackend::lapack) {
+    if (backend_ == Backend::lapack) {
       T_ = A0;
       Eigen::VectorXd wr, wi;
       status_ = lapack::real_schur(T_, U_, wr, wi, message_);
@@ -467,7 +456,7 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
   RealMatrix tmp(n_, n_);
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable && kind != Kind::stein) {
-    if (backend_ == LyapunovBackend::lapack) {
+    if (backend_ == Backend::lapack) {
       // F = -U^T Q U (dtrmm + dsyr2k); continuous: T Y + Y T^T = F, transposed: T^T Y + Y T = F,
       // by the recursive blocked solve (dtrsyl3 and dsyr2k off the diagonal, ase's
       // column kernel on diagonal blocks of order <= lyapunov_leaf_order); X = U Y U^T (dtrmm + dsyr2k).
@@ -562,7 +551,7 @@ bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::M
   double scale = 1.0;
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
-    if (backend_ == LyapunovBackend::lapack) {
+    if (backend_ == Backend::lapack) {
       ok = detail::lyapunov_recursive(T_, F, smin, scale, why);
     } else {
       ok = detail::lyapunov_schur_solve(T_, F, smin);
@@ -635,9 +624,9 @@ class Sylvester {
     validate::finite(where, "B", B);
     detail::check_backend(where, opt);
     opt_ = opt;
-    backend_ = (lapack_capable && opt.backend == LyapunovBackend::lapack)
-                   ? LyapunovBackend::lapack
-                   : LyapunovBackend::eigen;
+    backend_ = (lapack_capable && opt.backend == Backend::lapack)
+                   ? Backend::lapack
+                   : Backend::eigen;
     A_ = A;
     B_ = B;
     m_ = A_.rows();
@@ -670,7 +659,7 @@ class Sylvester {
   /// \f$\min_{i,j}|\lambda_i(A) + \mu_j(B)|\f$.
   double separation() const { return sep_; }
   /// Backend in use (`eigen` after a fallback for fixed sizes).
-  LyapunovBackend backend() const { return backend_; }
+  Backend backend() const { return backend_; }
 
   /// Solves \f$A X + X B = C\f$.
   template <class DC>
@@ -704,7 +693,7 @@ class Sylvester {
     std::string why;
 #if defined(ASE_USE_LAPACK)
     if constexpr (lapack_capable) {
-      if (backend_ == LyapunovBackend::lapack) {
+      if (backend_ == Backend::lapack) {
         double scale = 1.0;
         ok = lapack::quasi_triangular_sylvester(false, false, +1, S_, T_, F, scale, why) ==
              Status::ok;
@@ -743,7 +732,7 @@ class Sylvester {
   bool schur_forms();
 
   LyapunovOptions opt_{};
-  LyapunovBackend backend_ = LyapunovBackend::eigen;
+  Backend backend_ = Backend::eigen;
   MatrixA A_, S_, UA_;
   MatrixB B_, T_, UB_;
   Eigen::RealSchur<MatrixA> sa_;
@@ -760,7 +749,7 @@ template <int M, int N>
 bool Sylvester<M, N>::schur_forms() {
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
-    if (backend_ == LyapunovBackend::lapack) {
+    if (backend_ == Backend::lapack) {
       Eigen::VectorXd wr, wi;
       S_ = A_;
       status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
