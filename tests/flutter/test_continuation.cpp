@@ -247,11 +247,14 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
   // reference is a long double decomposition at every 8th point (independent of both)
   CHECK(test_continuation::require_same_branches(a, b) >= 1);
   const double scale = a.roots.cwiseAbs().maxCoeff();
-  double err_cont = 0, err_full = 0;
+  double err_cont = 0, err_full = 0, err_schur = 0;
   for (Eigen::Index k = 0; k < b.roots.cols(); k += 8) {
     using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
     const Eigen::EigenSolver<MatL> el(MatL(sys(b.conditions[size_t(k)]).cast<long double>()), false);
     REQUIRE(el.info() == Eigen::Success);
+    // the continuation's own kind of decomposition: an unbalanced real Schur form in double
+    const Eigen::EigenSolver<Eigen::MatrixXd> ed(sys(b.conditions[size_t(k)]), false);
+    REQUIRE(ed.info() == Eigen::Success);
     for (Eigen::Index i = 0; i < b.roots.rows(); ++i) {
       long double best = std::numeric_limits<long double>::infinity();
       std::complex<long double> exact;
@@ -268,14 +271,23 @@ TEST_CASE("continuation: strip-theory wing, the 4 lowest branches", "[flutter][c
       for (Eigen::Index j = 0; j < a.roots.rows(); ++j)
         e_full = std::min(e_full, double(std::abs(std::complex<long double>(a.roots(j, k).real(), a.roots(j, k).imag()) - exact)));
       err_full = std::max(err_full, e_full);
+      double e_schur = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < ed.eigenvalues().size(); ++j)
+        e_schur = std::min(e_schur, double(std::abs(std::complex<long double>(ed.eigenvalues()(j).real(),
+                                                                              ed.eigenvalues()(j).imag()) - exact)));
+      err_schur = std::max(err_schur, e_schur);
     }
   }
   INFO("largest error against long double: continuation " << err_cont << ", full sweep " << err_full
+                                                          << ", Eigen's unbalanced Schur form " << err_schur
                                                           << ", largest root " << scale);
-  // measured: 1.3e-9 both (without the polish solve, ContinuationOptions::polish = 0:
-  // 4e-7 for the continuation, the Rayleigh quotient being first-order in the vector)
+  // measured: continuation 8.7e-10, Eigen's unbalanced Schur form 1.3e-9 (without the polish
+  // solve, ContinuationOptions::polish = 0: 4e-7 for the continuation, the Rayleigh quotient
+  // being first-order in the vector); the full sweep 1.3e-12 on the LAPACK backend (dgeev
+  // balances the matrix first), 1.3e-9 on the Eigen backend
   CHECK(err_cont <= 1e-11 * scale);
-  CHECK(err_cont <= 3 * err_full + 1e-14 * scale);
+  CHECK(err_full <= 1e-11 * scale);
+  CHECK(err_cont <= 3 * err_schur + 1e-14 * scale);
   REQUIRE(b.first() >= 0);
   CHECK_THAT(b.crossings[size_t(b.first())].speed(),
              ase_test::WithinRel(a.crossings[size_t(a.first())].speed(), 1e-9));

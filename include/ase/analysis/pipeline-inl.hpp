@@ -212,6 +212,7 @@ ASE_INLINE FlutterResult flutter_stage(const Problem& p, const AnalysisOptions& 
     sc.loop = flutter::Loop::open;
     Stage bar(progress, "p-k open loop", long(flutter::sweep_velocities(sc.velocities, sc.n_dev).size()));
     flutter::PkOptions po;
+    po.threads = opt.threads;
     po.on_progress = [&bar](long, long) { bar.tick(); };  // one step per velocity
     fl.pk.sweep = flutter::pk_sweep(p.structure, p.table, sc, po);
   }

@@ -161,6 +161,7 @@ inline ValidatedFlutterOptions validation_options(const Problem& p, int threads)
   o.weighting = v.weighting;
   o.minimum_state.max_iterations = v.max_iterations;
   o.sweep.threads = threads;
+  o.pk.threads = threads;
   // the model's steady match (3.17) holds for every column (Q_hh ones also match at k_f)
   if (p.fit.steady_match) {
     rfa::TermConstraint c;

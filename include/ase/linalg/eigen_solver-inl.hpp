@@ -22,6 +22,8 @@ ASE_INLINE RealEigenSolver& RealEigenSolver::compute(const Eigen::MatrixXd& A, b
     info_ = Eigen::InvalidInput;
     return *this;
   }
+  info_ = Eigen::Success;
+  if (A.rows() == 0) return *this;  // (Eigen's solvers assert on an empty matrix)
   if (backend_ == Backend::lapack) {
     compute_lapack(A, vectors);
     return *this;
@@ -38,8 +40,6 @@ ASE_INLINE RealEigenSolver& RealEigenSolver::compute(const Eigen::MatrixXd& A, b
 ASE_INLINE void RealEigenSolver::compute_lapack(const Eigen::MatrixXd& A, bool vectors) {
   using lapack::lapack_int;
   const Eigen::Index n = A.rows();
-  info_ = Eigen::Success;
-  if (n == 0) return;
   a_ = A;
   wr_.resize(n);
   wi_.resize(n);
