@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include "ase/flutter.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 #include "synthetic_plant.hpp"
 
 namespace {
@@ -193,5 +194,40 @@ void BM_sensitivity_central_differences(benchmark::State& st) {
 BENCHMARK(BM_sensitivity_central_differences)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// The real eigen-solver of the sweeps and p-k on its two backends (linalg::RealEigenSolver):
+// LAPACK dgeev over Eigen's EigenSolver on one random n x n matrix, thread CPU time of each
+// (the minimum of 3 runs of `reps` decompositions), with vectors (Arg 1: every sweep point
+// and crossing-refinement step) and without (Arg 0: p-k's eigen-solutions). Counter
+// `lapack_over_eigen` is the ratio. Run without OpenBLAS's threads (OPENBLAS_NUM_THREADS=1):
+// the sweeps call it from their own threads.
+void BM_eigen_backends(benchmark::State& st) {
+  const Eigen::Index n = Eigen::Index(st.range(0));
+  const bool vectors = st.range(1) != 0;
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n);
+  const int reps = std::max(1, int(200000 / (n * n)));
+  const auto time_of = [&](ase::linalg::Backend b) {
+    ase::linalg::RealEigenSolver es(b);
+    double best = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+      const double t0 = thread_cpu();
+      for (int r = 0; r < reps; ++r) benchmark::DoNotOptimize(es.compute(A, vectors).eigenvalues().data());
+      best = std::min(best, (thread_cpu() - t0) / reps);
+    }
+    return best;
+  };
+  double te = 0, tl = 0;
+  for (auto _ : st) {
+    te = time_of(ase::linalg::Backend::eigen);
+    tl = ase::linalg::lapack_available ? time_of(ase::linalg::Backend::lapack) : te;
+  }
+  st.counters["eigen_ms"] = 1e3 * te;
+  st.counters["lapack_ms"] = 1e3 * tl;
+  st.counters["lapack_over_eigen"] = tl / te;
+}
+BENCHMARK(BM_eigen_backends)
+    ->ArgsProduct({{50, 100, 200}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 BENCHMARK_MAIN();
