@@ -140,8 +140,13 @@ inline Status real_schur(Eigen::Ref<Eigen::MatrixXd> A, Eigen::MatrixXd& U, Eige
   lapack_int sdim = 0, info = 0, lwork = -1;
   lapack_int bwork = 0;  // not referenced for SORT = 'N'
   double wquery = 0;
-  dgees_("V", "N", nullptr, &n, A.data(), &lda, &sdim, wr.data(), wi.data(), U.data(), &ldvs,
-         &wquery, &lwork, &bwork, &info, 1, 1);
+  // Below the crossovers of LAPACK's blocked codes (dgehrd and dorghr: 128, dhseqr's
+  // multishift QR: 75) dgees runs unblocked, for which the minimal workspace 3n is optimal:
+  // the query is skipped (at n <= 16 it is a fifth of the whole call).
+  if (n < 64) wquery = 3.0 * double(n);
+  else
+    dgees_("V", "N", nullptr, &n, A.data(), &lda, &sdim, wr.data(), wi.data(), U.data(), &ldvs,
+           &wquery, &lwork, &bwork, &info, 1, 1);
   if (info == 0) {
     lwork = std::max<lapack_int>(lapack_int(wquery), 3 * n);
     std::vector<double> work(static_cast<std::size_t>(lwork));
