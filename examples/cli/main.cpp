@@ -350,9 +350,11 @@ void write_root_loci_csv(const ase::analysis::AnalysisResult& r, const std::stri
     loop_csv(r.flutter->closed_loop->sweep, "roots-closed-loop.csv");
   const ase::flutter::PkSweep& pk = r.flutter->pk.sweep;
   // NASTRAN's FLUTTER SUMMARY columns: k, V, g = 2 Re / |Im|, f (Hz), the root; a second
-  // row (second = 1) for the second real root of a mode's pair split on the real axis
+  // row (second = 1) for the second real root of a mode's pair split on the real axis; the
+  // p-k root on the fit's Q~(ik) and its errors where the root was judged by it (by_fit = 1)
   std::string t =
-      "mode,velocity,k,g,frequency_hz,real,imag,state_space_real,state_space_imag,error,tolerance,rule,within,second\n";
+      "mode,velocity,k,g,frequency_hz,real,imag,state_space_real,state_space_imag,error,tolerance,rule,within,second,"
+      "pk_fit_real,pk_fit_imag,fit_error,pk_error,by_fit\n";
   const size_t cells = size_t(pk.roots.rows() * pk.roots.cols());
   std::vector<const ase::analysis::RootMatch*> match(2 * cells, nullptr);
   if (r.flutter->validation)
@@ -367,12 +369,18 @@ void write_root_loci_csv(const ase::analysis::AnalysisResult& r, const std::stri
              number(second ? 0.0 : pk.k(j, k)) + "," +
              (l.imag() != 0.0 ? number(2 * l.real() / std::abs(l.imag())) : std::string()) + "," +
              number(std::abs(l.imag()) / (2 * 3.14159265358979323846)) + "," + number(l.real()) + "," + number(l.imag());
-        if (const ase::analysis::RootMatch* m = match[(second ? cells : 0) + size_t(k * pk.roots.rows() + j)])
+        const ase::analysis::RootMatch* m = match[(second ? cells : 0) + size_t(k * pk.roots.rows() + j)];
+        if (m)
           t += "," + number(m->state_space.real()) + "," + number(m->state_space.imag()) + "," + number(m->error) +
                "," + number(m->tolerance) + "," + ase::analysis::to_string(m->rule) + "," + (m->within ? "1" : "0");
         else
           t += ",,,,,,";
-        t += std::string(",") + (second ? "1" : "0") + "\n";
+        t += std::string(",") + (second ? "1" : "0");
+        if (m && m->by_fit)
+          t += "," + number(m->pk_fit.real()) + "," + number(m->pk_fit.imag()) + "," + number(m->fit_error) + "," +
+               number(m->pk_error) + ",1\n";
+        else
+          t += std::string(",,,,,") + (m ? "0" : "") + "\n";
       }
   const std::string p = dir + "/roots-pk.csv";
   write_text(p, t);

@@ -4,6 +4,8 @@
 // aerodynamically uncoupled modes (NASTRAN-like table, k = 0.001..10), and the
 // real BAH wing of the NASTRAN aeroelastic handbook (OP4, skipped when absent).
 #include <ase/analysis/validated_flutter.hpp>
+#include <ase/analysis/pipeline.hpp>
+#include <ase/io/model.hpp>
 #include <ase/io/op4_reader.hpp>
 #include <ase/flutter/k_method.hpp>
 #include <ase/models/strip_wing.hpp>
@@ -299,7 +301,6 @@ TEST_CASE("validated_flutter: the BAH wing (NASTRAN HA145B, OP4) within 0.2 % of
   const ase::AeroTable& t = bah.table;
   const fl::SweepCase& sw = bah.sweep;
   an::ValidatedFlutterOptions ro;
-  ro.roots_decide = true;  // the root loci decide too
   const an::ValidatedFlutterResult r = an::validated_flutter(s, t, sw, ro);
   test_validated_flutter::print_attempts(r);
   INFO(r.message << "; state space " << r.flutter_speed << ", p-k " << r.pk_flutter_speed);
@@ -466,7 +467,6 @@ TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at eve
   const ase::models::ModelData m = test_validated_flutter::free_free_wing();
   const auto sw = test_validated_flutter::sweep_of(m, 20, 260, 13, 6);
   an::ValidatedFlutterOptions ro;
-  ro.roots_decide = true;  // the root loci decide (the default only reports them)
   const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, ro);
   test_validated_flutter::print_attempts(r);
   INFO(r.message << "; " << r.roots.note);
@@ -515,7 +515,6 @@ TEST_CASE("validated_flutter: supplied fits are tried first; a bad one is refuse
   const auto sw = test_validated_flutter::sweep_of(m, 0.4 * ex.speed, 0.98 * ex.speed, 8, 4);
   // a good fit: 4 lags over the table (the flutter onset lies beyond the sweep: no crossing)
   an::ValidatedFlutterOptions o;
-  o.roots_decide = true;
   o.candidates.push_back(ase::rfa::fit_minimum_state(m.table, 4));
   an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, o);
   test_validated_flutter::print_attempts(r);
@@ -605,7 +604,6 @@ TEST_CASE("validated_flutter: exact rational models of 8, 16 and 40 modes valida
     sw.density = ro.density;
     sw.semichord = ro.semichord;
     an::ValidatedFlutterOptions o;
-    o.roots_decide = true;
     o.candidates.push_back(ase::rfa::fit_minimum_state(x.model.table, x.lag_roots));  // the user's true roots
     const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
     test_validated_flutter::print_attempts(r);
@@ -703,8 +701,7 @@ TEST_CASE("validated_flutter: damped roots of the typical section against Theodo
   const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
   const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
   const auto sw = test_validated_flutter::sweep_of(m, 0.3 * ex.speed, 0.95 * ex.speed, 8, 2);
-  an::ValidatedFlutterOptions ro;
-  ro.roots_decide = true;
+  an::ValidatedFlutterOptions ro;  // the root loci decide (roots_decide)
   const an::ValidatedFlutterResult r = an::validated_flutter(m.structure, m.table, sw, ro);
   REQUIRE(r.roots.compared);
   CHECK(r.roots.within);
@@ -730,4 +727,188 @@ TEST_CASE("validated_flutter: damped roots of the typical section against Theodo
   // p-k; at 0.95 V_f the plunge root (zeta 0.35) is 2.8 % off in the state space, 12.5 % in p-k
   CHECK(worst_ss < 0.05);
   CHECK(worst_ss < worst_pk);
+  // p-k's own error measured on the fit (e_pk = |state space - p-k on Q~| / |p-k|), every
+  // complex root forced onto the fit by a tolerance of 1e-14, against p-k's error from the
+  // exact Laplace-domain root: the fit's Q~ is near Q, so the two agree to about the fit's
+  // own root error
+  an::ValidatedFlutterOptions forced = ro;
+  forced.root_tolerance = 1e-14;
+  forced.damping_growth = 0.0;
+  const an::detail::PkOnFit f = test_validated_flutter::pk_on_fit(m.structure, m.table, r.fit.approximation);
+  const an::RootLocusComparison rf =
+      an::detail::compare_root_loci(r.state_space, r.pk, sw, m.table.k(m.table.size() - 1), forced, 0.0, f);
+  int judged = 0;
+  double worst_gap = 0;
+  for (const an::RootMatch& x : rf.matches) {
+    if (!x.by_fit) continue;
+    ++judged;
+    const Eigen::Index col = Eigen::Index(std::find(rf.points.begin(), rf.points.end(), x.point) - rf.points.begin());
+    std::complex<double> e = exact.roots(0, col);
+    for (Eigen::Index i = 1; i < exact.roots.rows(); ++i)
+      if (std::abs(exact.roots(i, col) - x.pk) < std::abs(e - x.pk)) e = exact.roots(i, col);
+    const double epk = std::abs(x.pk - e) / std::abs(x.pk);
+    UNSCOPED_INFO("mode " << x.mode << " V " << x.velocity << ": e_pk " << x.pk_error << " vs exact " << epk
+                          << ", e_fit " << x.fit_error);
+    worst_gap = std::max(worst_gap, std::abs(x.pk_error - epk));
+    CHECK(std::abs(x.pk_error - epk) <= 0.3 * epk + 0.005);
+  }
+  WARN("typical section: p-k's own error on the fit against the exact one, largest difference " << worst_gap << " ("
+                                                                                                 << judged << " roots)");
+  CHECK(judged > 0);
+}
+
+namespace test_validated_flutter {
+/// The state-space sweep of one approximation on a structure (the plant validated_flutter sweeps).
+fl::FlutterSweep sweep_of_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::rfa::Approximation<double>& ap,
+                              const fl::SweepCase& sw) {
+  ase::statespace::PlantOptions po;
+  po.names = false;
+  po.apply_psi = false;
+  return fl::flutter_sweep(
+      [&](const ase::FlightCondition& fc) {
+        return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(st, ap, fc, {}, po).ss.A);
+      },
+      sw, {});
+}
+/// What compare_root_loci() needs for p-k on a fit.
+an::detail::PkOnFit pk_on_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::AeroTable& t,
+                              const ase::rfa::Approximation<double>& ap) {
+  an::detail::PkOnFit f;
+  f.M = st.Mhh;
+  f.B = st.Bhh;
+  f.K = st.Khh;
+  f.table = &t;
+  f.fit = &ap;
+  return f;
+}
+}  // namespace test_validated_flutter
+
+TEST_CASE("compare_root_loci: p-k on an exact fit is p-k on the table (e_fit ~ 0)", "[analysis][roots]") {
+  // The exact rational model with its true lag roots: Q~(ik) = Q(ik) to round-off, so p-k on
+  // the fit's Q~ is p-k on the table. A tolerance of 1e-14 puts every complex root outside its
+  // plain rule, so each is solved on the fit.
+  ase::models::RationalModelOptions ro;
+  ro.modes = 6;
+  ro.seed = 11;
+  const ase::models::RationalModel x = ase::models::rational_model(ro);
+  fl::SweepCase sw;
+  sw.velocities = Eigen::VectorXd::LinSpaced(4, 5.0, 35.0);
+  sw.n_dev = 1;
+  sw.density = ro.density;
+  sw.semichord = ro.semichord;
+  const fl::PkSweep pk = fl::pk_sweep(x.model.structure, x.model.table, sw);
+  const fl::FlutterSweep ss = test_validated_flutter::sweep_of_fit(x.model.structure, x.approximation, sw);
+  an::ValidatedFlutterOptions o;
+  o.root_tolerance = 1e-14;
+  o.damping_growth = 0.0;
+  const an::detail::PkOnFit f = test_validated_flutter::pk_on_fit(x.model.structure, x.model.table, x.approximation);
+  const double kmax = x.model.table.k(x.model.table.size() - 1);
+  const an::RootLocusComparison r = an::detail::compare_root_loci(ss, pk, sw, kmax, o, 0.0, f);
+  REQUIRE(r.compared);
+  int complex_roots = 0, by_fit = 0;
+  double worst_fit = 0, worst_pk = 0;
+  for (const an::RootMatch& m : r.matches) {
+    if (m.pk.imag() == 0.0) {
+      CHECK(!m.by_fit);  // real roots keep the real rule
+      CHECK(std::isnan(m.fit_error));
+      continue;
+    }
+    ++complex_roots;
+    if (m.error <= o.root_tolerance) continue;
+    CHECK(m.by_fit);
+    if (!m.by_fit) continue;
+    ++by_fit;
+    CHECK(std::abs(m.pk_fit - m.pk) <= 1e-9 * std::abs(m.pk));
+    worst_fit = std::max(worst_fit, m.fit_error);
+    worst_pk = std::max(worst_pk, m.pk_error);
+  }
+  WARN("exact fit: " << by_fit << " of " << complex_roots << " complex roots on the fit, e_fit <= " << worst_fit
+                     << ", e_pk <= " << worst_pk);
+  CHECK(by_fit > 0);
+  CHECK(r.fit_pk_roots == by_fit);
+  CHECK(worst_fit < 1e-9);
+  // without the fit the same roots are judged by the plain rule alone
+  const an::RootLocusComparison plain = an::detail::compare_root_loci(ss, pk, sw, kmax, o);
+  CHECK(plain.fit_pk_roots == 0);
+  for (const an::RootMatch& m : plain.matches) CHECK(!m.by_fit);
+}
+
+TEST_CASE("compare_root_loci: a fit that moves the p-k roots is outside, and with roots_decide refused",
+          "[analysis][roots]") {
+  // The typical section's validated fit with its A1 (the aerodynamic damping) scaled by 1.5:
+  // p-k on that Q~ moves away from p-k on the table, by more than the tolerance.
+  ase::models::TypicalSectionParams p;
+  const ase::models::ModelData m = ase::models::typical_section(p, test_validated_flutter::quadratic_k(21, 2.0));
+  const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
+  const auto sw = test_validated_flutter::sweep_of(m, 0.3 * ex.speed, 0.95 * ex.speed, 8, 2);
+  an::ValidatedFlutterOptions o;
+  o.min_lags = o.max_lags = 2;
+  o.optimize_roots = false;
+  const an::ValidatedFlutterResult good = an::validated_flutter(m.structure, m.table, sw, o);
+  REQUIRE(good.validated);
+  ase::rfa::FitResult<double> bad = good.fit;
+  bad.approximation.A1 *= 1.5;
+  const fl::FlutterSweep ss = test_validated_flutter::sweep_of_fit(m.structure, bad.approximation, sw);
+  const an::detail::PkOnFit f = test_validated_flutter::pk_on_fit(m.structure, m.table, bad.approximation);
+  const an::RootLocusComparison r =
+      an::detail::compare_root_loci(ss, good.pk, sw, m.table.k(m.table.size() - 1), o, 0.0, f);
+  CHECK(!r.within);
+  CHECK(r.fit_pk_roots > 0);
+  int outside_by_fit = 0;
+  for (const an::RootMatch& x : r.matches)
+    if (x.by_fit && !x.within) {
+      ++outside_by_fit;
+      CHECK(x.fit_error > x.tolerance);
+    }
+  CHECK(outside_by_fit > 0);
+  INFO(r.note);
+  CHECK_THAT(r.note, ASE_CONTAINS("judged by p-k on the fit"));
+  // supplied to validated_flutter: refused by the root loci
+  o.candidates.push_back(bad);
+  const an::ValidatedFlutterResult v = an::validated_flutter(m.structure, m.table, sw, o);
+  REQUIRE(!v.attempts.empty());
+  CHECK(v.attempts.front().supplied);
+  CHECK(!v.attempts.front().accepted);
+  CHECK(v.attempts.front().root_excess > 1.0);
+  CHECK_THAT(v.attempts.front().note, ASE_CONTAINS("root loci"));
+  CHECK(v.validated);  // the adaptation's own fit
+}
+
+TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's own error at mode 1 measured on the fit",
+          "[analysis][roots]") {
+  // The shipped free-flyer (examples/data, Mach 0.3): near the body-freedom flutter onset
+  // mode 1 is damped and coupled, and p-k on the table lies 8.85 % from the exact
+  // Laplace-domain root at 140 m/s, where the plain rule allows 7.48 %. p-k on the fit's Q~
+  // has the same error against the fit's exact roots (the state space), so e_pk is about the
+  // plain error and e_fit, what the fit changes, is small.
+  const ase::analysis::Problem p = ase::io::read_model(std::string(ASE_SOURCE_DIR) + "/examples/data/free-flyer.json");
+  const fl::SweepCase sw = ase::analysis::sweep_case(p);
+  const an::ValidatedFlutterOptions o = ase::analysis::validation_options(p, 1);
+  REQUIRE(o.roots_decide);
+  const an::ValidatedFlutterResult r = an::validated_flutter(p.structure, p.table, sw, o);
+  test_validated_flutter::print_attempts(r);
+  INFO(r.message << "; " << r.roots.note);
+  for (const an::ModeRootError& me : r.roots.modes)
+    UNSCOPED_INFO("free-flyer mode " << me.mode << " at V = " << me.velocity << " (" << an::to_string(me.rule)
+                                     << "): error " << me.error << ", tolerance " << me.tolerance << ", e_fit "
+                                     << me.fit_error << ", e_pk " << me.pk_error << ", excess " << me.worst_excess);
+  REQUIRE(r.status == Status::ok);
+  CHECK(r.validated);
+  CHECK(r.roots.within);
+  CHECK(std::abs(r.speed_difference) <= 1e-3);
+  CHECK(std::abs(r.frequency_difference) <= 5e-3);
+  CHECK(r.roots.fit_pk_roots > 0);
+  // mode 1 at 140 m/s: outside its plain rule, within by the fit's p-k
+  const an::RootMatch* m1 = nullptr;
+  for (const an::RootMatch& x : r.roots.matches)
+    if (x.mode == 1 && !x.second && std::abs(x.velocity - 140.0) < 1e-9) m1 = &x;
+  REQUIRE(m1 != nullptr);
+  INFO("mode 1 at 140 m/s: p-k " << m1->pk << ", state space " << m1->state_space << ", p-k on the fit " << m1->pk_fit
+                                 << ": error " << m1->error << ", tolerance " << m1->tolerance << ", e_fit "
+                                 << m1->fit_error << ", e_pk " << m1->pk_error);
+  CHECK(m1->error > m1->tolerance);
+  REQUIRE(m1->by_fit);
+  CHECK(m1->within);
+  CHECK(m1->fit_error < 0.5 * m1->tolerance);
+  CHECK(std::abs(m1->pk_error - m1->error) < 0.25 * m1->error);
 }

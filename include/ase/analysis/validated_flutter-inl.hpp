@@ -112,4 +112,192 @@ ASE_INLINE void compare_crossings(const flutter::FlutterSweep& ss, const flutter
     if (!used_pk[j]) missed.push_back(Eigen::Index(j));
 }
 
+ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
+                                                 const flutter::SweepCase& sweep, double k_max,
+                                                 const ValidatedFlutterOptions& o, double v_limit, const PkOnFit& fit) {
+  using cd = std::complex<double>;
+  RootLocusComparison r;
+  const Eigen::Index np = pk.roots.cols(), nh = pk.roots.rows(), n = ss.roots.rows();
+  if (np == 0 || nh == 0 || ss.roots.cols() != np || Eigen::Index(pk.conditions.size()) != np) return r;
+  r.compared = true;
+  const double b = sweep.semichord;
+  for (Eigen::Index kpt = 0; kpt < np; kpt += std::max(1, sweep.n_dev)) r.points.push_back(kpt);
+  if (r.points.back() != np - 1) r.points.push_back(np - 1);
+  // up to the velocity limit (the first point always)
+  if (v_limit > 0)
+    while (r.points.size() > 1 && pk.conditions[std::size_t(r.points.back())].velocity > v_limit) r.points.pop_back();
+  // p-k on the fit's Q~(ik): the fit tabulated at the k of the table p-k ran on and splined
+  // like it (the same interpolation on both sides), built at the first root that needs it
+  const bool on_fit = fit.fit != nullptr && fit.table != nullptr;
+  std::optional<flutter::QhhSpline> fit_spline;
+  auto spline_of_fit = [&]() -> const flutter::QhhSpline& {
+    if (!fit_spline) {
+      AeroTable t;
+      t.k = fit.table->k;
+      t.nh = fit.table->nh;
+      t.semichord = fit.table->semichord;
+      for (Eigen::Index l = 0; l < t.size(); ++l)
+        t.Q.push_back(fit.fit->evaluate(cd(0.0, t.k(l))).topLeftCorner(t.nh, t.nh));
+      fit_spline.emplace(t);
+    }
+    return *fit_spline;
+  };
+  r.modes.resize(std::size_t(nh));
+  for (Eigen::Index j = 0; j < nh; ++j) r.modes[std::size_t(j)].mode = j;
+  for (const Eigen::Index kpt : r.points) {
+    const double V = pk.conditions[std::size_t(kpt)].velocity;
+    const double floor = o.root_floor * V / b;
+    double scale = 0;
+    for (Eigen::Index i = 0; i < n; ++i) scale = std::max(scale, std::abs(ss.roots(i, kpt)));
+    // the state-space roots with Im >= 0 (a real root once, a complex pair once)
+    const double real_band = o.sweep.real_tol * std::max(scale, 1e-300);
+    std::vector<Eigen::Index> cand;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (ss.roots(i, kpt).imag() >= -real_band) cand.push_back(i);
+    // the p-k roots: every mode's root, then the second real roots of split pairs
+    std::vector<Eigen::Index> pm;
+    std::vector<bool> p2;
+    std::vector<std::complex<double>> pr;
+    for (Eigen::Index j = 0; j < nh; ++j) {
+      pm.push_back(j);
+      p2.push_back(false);
+      pr.push_back(pk.roots(j, kpt));
+    }
+    for (Eigen::Index j = 0; j < nh; ++j)
+      if (std::isfinite(pk.second_root(j, kpt))) {
+        pm.push_back(j);
+        p2.push_back(true);
+        pr.push_back(std::complex<double>(pk.second_root(j, kpt), 0.0));
+      }
+    const Eigen::Index npk = Eigen::Index(pr.size());
+    const Eigen::Index nc = Eigen::Index(cand.size()), m = std::max(npk, nc);
+    Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(m, m);
+    for (Eigen::Index j = 0; j < npk; ++j) {
+      const std::complex<double> lp = pr[std::size_t(j)];
+      const double den = std::max(std::abs(lp), floor);
+      for (Eigen::Index c = 0; c < m; ++c) {
+        if (c >= nc) {
+          cost(j, c) = 1e12;
+          continue;
+        }
+        std::complex<double> ls = ss.roots(cand[std::size_t(c)], kpt);
+        ls = std::complex<double>(ls.real(), std::abs(ls.imag()));
+        cost(j, c) = std::min(std::abs(ls - lp) / den, 1e6);
+        // a real p-k root pairs with a root of its own stability first
+        const double band = o.root_tolerance * den;
+        if (lp.imag() == 0.0 && ((lp.real() < -band && ls.real() > band) || (lp.real() > band && ls.real() < -band)))
+          cost(j, c) += 10.0;
+      }
+    }
+    const std::vector<Eigen::Index> col = flutter::assignment(cost);
+    std::vector<bool> taken(std::size_t(m), false);
+    for (Eigen::Index p = 0; p < npk; ++p) {
+      const Eigen::Index j = pm[std::size_t(p)];
+      RootMatch x;
+      x.mode = j;
+      x.second = p2[std::size_t(p)];
+      x.point = kpt;
+      x.velocity = V;
+      x.pk = pr[std::size_t(p)];
+      const Eigen::Index c = col[std::size_t(p)];
+      taken[std::size_t(c)] = true;
+      x.rule = root_rule(x.pk, V, b, k_max, o, x.tolerance);
+      if (c < nc) {
+        x.branch = cand[std::size_t(c)];
+        const std::complex<double> ls = ss.roots(x.branch, kpt);
+        x.state_space = std::complex<double>(ls.real(), std::abs(ls.imag()));
+        const double den = std::max(std::abs(x.pk), floor);
+        x.error = std::abs(x.state_space - x.pk) / den;
+        // a heavily damped root: the same stability, unless both are near the axis
+        const double band = o.root_tolerance * den;
+        if ((x.rule == RootRule::damped || x.rule == RootRule::real) &&
+            ((x.pk.real() < -band && x.state_space.real() > 0) || (x.pk.real() > band && x.state_space.real() < 0)))
+          x.stability_differs = true;
+      } else {
+        x.error = std::numeric_limits<double>::infinity();
+      }
+      // a p-k root whose iteration did not converge is no reference: reported, not judged
+      x.reference_converged = x.second || pk.converged.size() == 0 || pk.converged(j, kpt);
+      x.within = !x.reference_converged || (x.error <= x.tolerance && !x.stability_differs);
+      // a complex root outside its plain rule: judged by what the fit changes, p-k on Q~(ik)
+      if (!x.within && on_fit && x.branch >= 0 && x.pk.imag() != 0.0) {
+        ++r.fit_pk_roots;
+        Eigen::VectorXcd xi;
+        const flutter::detail::PkRoot pf = flutter::detail::pk_newton(
+            fit.M, fit.K, fit.B, spline_of_fit(), V, pk.conditions[std::size_t(kpt)].density, b, x.pk, xi, o.pk);
+        if (pf.converged) {
+          const double den = std::max(std::abs(x.pk), floor), band = o.root_tolerance * den;
+          x.by_fit = true;
+          x.pk_fit = pf.s;
+          x.fit_error = std::abs(pf.s - x.pk) / den;
+          x.pk_error = std::abs(x.state_space - pf.s) / den;
+          x.stability_differs = (pf.s.real() < -band && x.state_space.real() > 0) ||
+                                (pf.s.real() > band && x.state_space.real() < 0);
+          x.within = x.fit_error <= x.tolerance && !x.stability_differs && x.pk_error <= o.damped_tolerance;
+        } else {
+          x.pk_fit_failed = true;
+        }
+      }
+      ModeRootError& me = r.modes[std::size_t(j)];
+      me.extrapolated = me.extrapolated || x.rule == RootRule::extrapolated;
+      me.worst_error = std::max(me.worst_error, x.error);
+      // the judged quantity over its tolerance: the fit's error where judged by the fit's p-k
+      // (or p-k's own error over its qualitative bound, when larger)
+      double excess = x.by_fit ? std::max(x.fit_error / x.tolerance, x.pk_error / o.damped_tolerance)
+                               : x.error / x.tolerance;
+      if (x.stability_differs) excess = std::max(excess, 10.0);
+      if (!x.reference_converged) excess = 0.0;
+      if (excess >= me.worst_excess) {
+        me.worst_excess = excess;
+        me.velocity = V;
+        me.pk = x.pk;
+        me.state_space = x.state_space;
+        me.rule = x.rule;
+        me.error = x.error;
+        me.tolerance = x.tolerance;
+        me.by_fit = x.by_fit;
+        me.pk_fit = x.pk_fit;
+        me.fit_error = x.fit_error;
+        me.pk_error = x.pk_error;
+      }
+      me.within = me.within && x.within;
+      r.matches.push_back(x);
+    }
+    // unstable state-space roots left over (the neutral bands of the sweep options:
+    // rigid-body zero roots and round-off damping are not instabilities)
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      if (taken[std::size_t(c)]) continue;
+      const std::complex<double> l = ss.roots(cand[std::size_t(c)], kpt);
+      if (std::abs(l) > o.sweep.zero_tol * scale && l.real() > o.sweep.damping_tol * std::abs(l.imag()))
+        r.spurious.push_back({kpt, V, cand[std::size_t(c)], std::complex<double>(l.real(), std::abs(l.imag()))});
+    }
+  }
+  std::ostringstream note;
+  const ModeRootError* worst = nullptr;
+  for (const ModeRootError& me : r.modes) {
+    r.worst_excess = std::max(r.worst_excess, me.worst_excess);
+    if (!me.within && (!worst || me.worst_excess > worst->worst_excess)) worst = &me;
+  }
+  r.within = worst == nullptr && r.spurious.empty();
+  if (!r.spurious.empty()) {
+    const SpuriousRoot& s = r.spurious.front();
+    note << r.spurious.size() << " unstable state-space root(s) that p-k does not have, the first "
+         << s.root << " 1/s at V = " << s.velocity;
+  }
+  if (worst) {
+    if (!r.spurious.empty()) note << "; ";
+    int outside = 0;
+    for (const ModeRootError& me : r.modes) outside += me.within ? 0 : 1;
+    note << outside << " mode(s) outside the root tolerance, worst mode " << worst->mode << ": state space "
+         << worst->state_space << " vs p-k " << worst->pk << " at V = " << worst->velocity << " ("
+         << to_string(worst->rule) << " rule, " << worst->worst_excess << " x its tolerance";
+    if (worst->by_fit)
+      note << "; judged by p-k on the fit: " << worst->pk_fit << ", the fit's error " << worst->fit_error
+           << ", p-k's own " << worst->pk_error;
+    note << ")";
+  }
+  r.note = note.str();
+  return r;
+}
+
 }  // namespace ase::analysis::detail

@@ -102,12 +102,17 @@ struct ValidatedFlutterOptions {
   /// unstable root that p-k does not have. Off: only the crossings are compared.
   bool validate_roots = true;
   /// The root-locus comparison decides whether a fit is accepted (true), or is computed and
-  /// reported only (false, the default for now): on the shipped free-flyer the best of the
-  /// adaptation's fits misses the lightly-damped rule by 3 % on one mode (3.7 % against
-  /// 3.55 %), so making it the default waits for better fits (docs/flutter.md, "Root loci").
-  bool roots_decide = false;
+  /// reported only (false). A fit is refused when a p-k root has no state-space counterpart
+  /// within its rule or the state space has an unstable root p-k does not have. A complex
+  /// root outside its plain tolerance is judged by what the fit changes: p-k solved again on
+  /// the fit's own Q~(ik) (whose exact Laplace-domain roots the state space is) measures p-k's
+  /// own error off the imaginary axis exactly, so a root p-k misplaces (a damped, coupled
+  /// mode) does not refuse a fit that reproduces it, and a fit whose Q~ moves the p-k root
+  /// beyond the tolerance is refused (docs/flutter.md, "Root loci").
+  bool roots_decide = true;
   /// Lightly damped roots (damping ratio |ζ| = |Re λ| / |λ| <= damped_ratio) must have
-  /// e <= root_tolerance + damping_growth ζ²: p-k is exact on the imaginary axis and its
+  /// e <= root_tolerance + damping_growth ζ² (the plain rule; a root outside it is judged by
+  /// the fit's p-k, RootMatch::by_fit): p-k is exact on the imaginary axis and its
   /// aerodynamic-damping form is first-order exact in Re λ, so its own error off the axis
   /// grows like ζ² (measured against the exact Laplace-domain typical section: p-k 0.2 % off
   /// at ζ = 0.05, 3.4 % at ζ = 0.25, 12.5 % at ζ = 0.35, where the validated state space is
@@ -121,7 +126,8 @@ struct ValidatedFlutterOptions {
   /// Heavily damped roots (|ζ| > damped_ratio: a short period, a real root away from zero),
   /// where p-k is an approximation its variants disagree on: the state-space root must have
   /// the same stability (unless both lie within the lightly-damped tolerance of the axis)
-  /// and e <= damped_tolerance (a qualitative match).
+  /// and e <= damped_tolerance (a qualitative match). damped_tolerance also bounds p-k's own
+  /// error e_pk of a root judged by the fit's p-k (a wrong pairing, not a fit defect).
   double damped_ratio = 0.3;
   double damped_tolerance = 1.0;
   /// Roots whose reduced frequency |Im λ| b / V lies beyond the table's largest k (p-k
@@ -169,6 +175,15 @@ inline const char* to_string(RootRule r) noexcept {
 }
 
 /// \brief One p-k root against its state-space counterpart at one major sweep velocity.
+///
+/// A complex root outside its plain tolerance (error > tolerance, or the stability differs)
+/// is judged by the fit's p-k: p-k solved on the fit's Q~(ik), tabulated at the table's k and
+/// splined like the table, from the p-k root (pk_fit). fit_error = |pk_fit - pk| / den is what
+/// the fit's error moves the p-k root (the same spline and p-k approximation on both sides),
+/// pk_error = |state_space - pk_fit| / den is p-k's own error off the imaginary axis (the state
+/// space holds the fit's exact Laplace-domain roots). The root is within when fit_error <=
+/// tolerance, state_space has the stability of pk_fit (outside root_tolerance den of the axis)
+/// and pk_error <= damped_tolerance.
 struct RootMatch {
   Eigen::Index mode = 0;    ///< p-k mode (row of PkSweep::roots)
   /// the mode's second real root (PkSweep::second_roots), not its root in PkSweep::roots
@@ -178,22 +193,39 @@ struct RootMatch {
   std::complex<double> pk;  ///< the p-k root (Im >= 0)
   std::complex<double> state_space;  ///< its state-space counterpart (Im >= 0)
   Eigen::Index branch = -1;  ///< row of FlutterSweep::roots holding the counterpart
-  double error = 0.0;        ///< |λ_ss - λ_pk| / max(|λ_pk|, root_floor V / b)
+  double error = 0.0;        ///< |λ_ss - λ_pk| / max(|λ_pk|, root_floor V / b), the plain error
   RootRule rule = RootRule::normal;  ///< the rule it is judged by
   double tolerance = 0.0;    ///< the tolerance of that rule
-  bool stability_differs = false;  ///< heavily damped, and one root stable where the other is not
+  /// one root stable where its reference (pk; pk_fit when by_fit) is not: checked for the
+  /// heavily damped and real rules, and for every root judged by the fit's p-k
+  bool stability_differs = false;
   bool reference_converged = true; ///< the p-k iteration of the root converged (else not judged)
-  bool within = true;        ///< error <= tolerance and the stability agrees
+  /// p-k on the fit's Q~(ik) from pk (NaN: not computed, the plain rule held or the root is real)
+  std::complex<double> pk_fit{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  double fit_error = std::numeric_limits<double>::quiet_NaN();  ///< |pk_fit - pk| / den (the fit's error)
+  double pk_error = std::numeric_limits<double>::quiet_NaN();   ///< |state_space - pk_fit| / den (p-k's own)
+  bool by_fit = false;       ///< judged by the fit's p-k (pk_fit converged)
+  /// p-k on the fit was solved and did not converge: the root is judged by the plain rule
+  bool pk_fit_failed = false;
+  bool within = true;        ///< plain: error <= tolerance and the stability agrees; by_fit: see above
 };
 
 /// \brief The worst root error of one p-k mode over the major sweep velocities.
 struct ModeRootError {
   Eigen::Index mode = 0;
   double worst_error = 0.0;   ///< the largest error
-  double worst_excess = 0.0;  ///< the largest error / tolerance (> 1: outside; 10 at least where the stability differs)
+  /// the largest judged error / tolerance (fit_error / tolerance where by_fit, or pk_error /
+  /// damped_tolerance when larger; > 1: outside; 10 at least where the stability differs)
+  double worst_excess = 0.0;
   double velocity = 0.0;      ///< where the excess is largest
   std::complex<double> pk, state_space;  ///< the roots there
   RootRule rule = RootRule::normal;      ///< the rule there
+  double error = 0.0;         ///< the plain error there
+  double tolerance = 0.0;     ///< the rule's tolerance there
+  bool by_fit = false;        ///< judged by the fit's p-k there (RootMatch::by_fit)
+  std::complex<double> pk_fit{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  double fit_error = std::numeric_limits<double>::quiet_NaN();  ///< RootMatch::fit_error there
+  double pk_error = std::numeric_limits<double>::quiet_NaN();   ///< RootMatch::pk_error there
   bool within = true;         ///< every point within its rule's tolerance
   bool extrapolated = false;  ///< some point of the mode is extrapolated
 };
@@ -215,6 +247,8 @@ struct RootLocusComparison {
   std::vector<ModeRootError> modes;    ///< per p-k mode
   std::vector<SpuriousRoot> spurious;  ///< unstable state-space roots p-k does not have
   double worst_excess = 0.0;           ///< max over the modes of worst_excess
+  /// roots solved by p-k on the fit's Q~(ik) (those outside their plain rule; RootMatch::by_fit)
+  Eigen::Index fit_pk_roots = 0;
   std::string note;                    ///< the worst finding, in words (empty when within)
 };
 
@@ -389,150 +423,27 @@ inline RootRule root_rule(std::complex<double> l, double V, double b, double k_m
   return rule;
 }
 
+/// What compare_root_loci() needs to solve p-k on a fit's Q~(ik): the h-set structure p-k ran
+/// on (M, B, K), the table it ran on (its k and semichord; not the fitted table with k_f added)
+/// and the fit's approximation. fit == nullptr: every root is judged by its plain rule.
+struct PkOnFit {
+  Eigen::MatrixXd M, B, K;
+  const AeroTable* table = nullptr;
+  const rfa::Approximation<double>* fit = nullptr;
+};
+
 /// Root-locus comparison of a state-space sweep with the p-k sweep of the same case
 /// (same velocities): at every major velocity each p-k root gets a distinct state-space
 /// root (Hungarian assignment on the relative error), and the unstable state-space roots
 /// left over are spurious. The p-k roots are every mode's root and, where a mode's pair
 /// has split on the real axis, its second real root (PkSweep::second_roots, judged by the
-/// real-root rule like the first). k_max: the table's largest reduced frequency.
-inline RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
-                                             const flutter::SweepCase& sweep, double k_max,
-                                             const ValidatedFlutterOptions& o, double v_limit = 0.0) {
-  RootLocusComparison r;
-  const Eigen::Index np = pk.roots.cols(), nh = pk.roots.rows(), n = ss.roots.rows();
-  if (np == 0 || nh == 0 || ss.roots.cols() != np || Eigen::Index(pk.conditions.size()) != np) return r;
-  r.compared = true;
-  const double b = sweep.semichord;
-  for (Eigen::Index kpt = 0; kpt < np; kpt += std::max(1, sweep.n_dev)) r.points.push_back(kpt);
-  if (r.points.back() != np - 1) r.points.push_back(np - 1);
-  // up to the velocity limit (the first point always)
-  if (v_limit > 0)
-    while (r.points.size() > 1 && pk.conditions[std::size_t(r.points.back())].velocity > v_limit) r.points.pop_back();
-  r.modes.resize(std::size_t(nh));
-  for (Eigen::Index j = 0; j < nh; ++j) r.modes[std::size_t(j)].mode = j;
-  for (const Eigen::Index kpt : r.points) {
-    const double V = pk.conditions[std::size_t(kpt)].velocity;
-    const double floor = o.root_floor * V / b;
-    double scale = 0;
-    for (Eigen::Index i = 0; i < n; ++i) scale = std::max(scale, std::abs(ss.roots(i, kpt)));
-    // the state-space roots with Im >= 0 (a real root once, a complex pair once)
-    const double real_band = o.sweep.real_tol * std::max(scale, 1e-300);
-    std::vector<Eigen::Index> cand;
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (ss.roots(i, kpt).imag() >= -real_band) cand.push_back(i);
-    // the p-k roots: every mode's root, then the second real roots of split pairs
-    std::vector<Eigen::Index> pm;
-    std::vector<bool> p2;
-    std::vector<std::complex<double>> pr;
-    for (Eigen::Index j = 0; j < nh; ++j) {
-      pm.push_back(j);
-      p2.push_back(false);
-      pr.push_back(pk.roots(j, kpt));
-    }
-    for (Eigen::Index j = 0; j < nh; ++j)
-      if (std::isfinite(pk.second_root(j, kpt))) {
-        pm.push_back(j);
-        p2.push_back(true);
-        pr.push_back(std::complex<double>(pk.second_root(j, kpt), 0.0));
-      }
-    const Eigen::Index npk = Eigen::Index(pr.size());
-    const Eigen::Index nc = Eigen::Index(cand.size()), m = std::max(npk, nc);
-    Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(m, m);
-    for (Eigen::Index j = 0; j < npk; ++j) {
-      const std::complex<double> lp = pr[std::size_t(j)];
-      const double den = std::max(std::abs(lp), floor);
-      for (Eigen::Index c = 0; c < m; ++c) {
-        if (c >= nc) {
-          cost(j, c) = 1e12;
-          continue;
-        }
-        std::complex<double> ls = ss.roots(cand[std::size_t(c)], kpt);
-        ls = std::complex<double>(ls.real(), std::abs(ls.imag()));
-        cost(j, c) = std::min(std::abs(ls - lp) / den, 1e6);
-        // a real p-k root pairs with a root of its own stability first
-        const double band = o.root_tolerance * den;
-        if (lp.imag() == 0.0 && ((lp.real() < -band && ls.real() > band) || (lp.real() > band && ls.real() < -band)))
-          cost(j, c) += 10.0;
-      }
-    }
-    const std::vector<Eigen::Index> col = flutter::assignment(cost);
-    std::vector<bool> taken(std::size_t(m), false);
-    for (Eigen::Index p = 0; p < npk; ++p) {
-      const Eigen::Index j = pm[std::size_t(p)];
-      RootMatch x;
-      x.mode = j;
-      x.second = p2[std::size_t(p)];
-      x.point = kpt;
-      x.velocity = V;
-      x.pk = pr[std::size_t(p)];
-      const Eigen::Index c = col[std::size_t(p)];
-      taken[std::size_t(c)] = true;
-      x.rule = root_rule(x.pk, V, b, k_max, o, x.tolerance);
-      if (c < nc) {
-        x.branch = cand[std::size_t(c)];
-        const std::complex<double> ls = ss.roots(x.branch, kpt);
-        x.state_space = std::complex<double>(ls.real(), std::abs(ls.imag()));
-        const double den = std::max(std::abs(x.pk), floor);
-        x.error = std::abs(x.state_space - x.pk) / den;
-        // a heavily damped root: the same stability, unless both are near the axis
-        const double band = o.root_tolerance * den;
-        if ((x.rule == RootRule::damped || x.rule == RootRule::real) &&
-            ((x.pk.real() < -band && x.state_space.real() > 0) || (x.pk.real() > band && x.state_space.real() < 0)))
-          x.stability_differs = true;
-      } else {
-        x.error = std::numeric_limits<double>::infinity();
-      }
-      // a p-k root whose iteration did not converge is no reference: reported, not judged
-      x.reference_converged = x.second || pk.converged.size() == 0 || pk.converged(j, kpt);
-      x.within = !x.reference_converged || (x.error <= x.tolerance && !x.stability_differs);
-      ModeRootError& me = r.modes[std::size_t(j)];
-      me.extrapolated = me.extrapolated || x.rule == RootRule::extrapolated;
-      me.worst_error = std::max(me.worst_error, x.error);
-      const double excess = !x.reference_converged ? 0.0
-                            : x.stability_differs ? std::max(x.error / x.tolerance, 10.0)
-                                                  : x.error / x.tolerance;
-      if (excess >= me.worst_excess) {
-        me.worst_excess = excess;
-        me.velocity = V;
-        me.pk = x.pk;
-        me.state_space = x.state_space;
-        me.rule = x.rule;
-      }
-      me.within = me.within && x.within;
-      r.matches.push_back(x);
-    }
-    // unstable state-space roots left over (the neutral bands of the sweep options:
-    // rigid-body zero roots and round-off damping are not instabilities)
-    for (Eigen::Index c = 0; c < nc; ++c) {
-      if (taken[std::size_t(c)]) continue;
-      const std::complex<double> l = ss.roots(cand[std::size_t(c)], kpt);
-      if (std::abs(l) > o.sweep.zero_tol * scale && l.real() > o.sweep.damping_tol * std::abs(l.imag()))
-        r.spurious.push_back({kpt, V, cand[std::size_t(c)], std::complex<double>(l.real(), std::abs(l.imag()))});
-    }
-  }
-  std::ostringstream note;
-  const ModeRootError* worst = nullptr;
-  for (const ModeRootError& me : r.modes) {
-    r.worst_excess = std::max(r.worst_excess, me.worst_excess);
-    if (!me.within && (!worst || me.worst_excess > worst->worst_excess)) worst = &me;
-  }
-  r.within = worst == nullptr && r.spurious.empty();
-  if (!r.spurious.empty()) {
-    const SpuriousRoot& s = r.spurious.front();
-    note << r.spurious.size() << " unstable state-space root(s) that p-k does not have, the first "
-         << s.root << " 1/s at V = " << s.velocity;
-  }
-  if (worst) {
-    if (!r.spurious.empty()) note << "; ";
-    int outside = 0;
-    for (const ModeRootError& me : r.modes) outside += me.within ? 0 : 1;
-    note << outside << " mode(s) outside the root tolerance, worst mode " << worst->mode << ": state space "
-         << worst->state_space << " vs p-k " << worst->pk << " at V = " << worst->velocity << " ("
-         << to_string(worst->rule) << " rule, " << worst->worst_excess << " x its tolerance)";
-  }
-  r.note = note.str();
-  return r;
-}
+/// real-root rule like the first). k_max: the table's largest reduced frequency. With
+/// `fit`, a complex root outside its plain rule is judged by p-k on the fit's Q~(ik)
+/// (RootMatch::by_fit; the spline of Q~ is built at the first such root, once).
+ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
+                                                 const flutter::SweepCase& sweep, double k_max,
+                                                 const ValidatedFlutterOptions& o, double v_limit = 0.0,
+                                                 const PkOnFit& fit = {});
 
 }  // namespace detail
 
@@ -651,6 +562,13 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   const double k_table_max = table.k(table.size() - 1);
   // ---- 1. p-k on the tabulated data
   res.pk = flutter::pk_sweep(st, table, sweep, options.pk);
+  // p-k on each fit's Q~(ik) for the roots outside their plain rule: the structure and the
+  // table p-k ran on
+  detail::PkOnFit pk_on_fit;
+  pk_on_fit.M = st.Mhh;
+  pk_on_fit.B = st.Bhh;
+  pk_on_fit.K = st.Khh;
+  pk_on_fit.table = &table;
   const int pk_unstable_at_start = detail::unstable_at_start(res.pk, options.sweep);
   const Eigen::Index jp = res.pk.first(flutter::CrossingKind::flutter);
   double k_f = 0.0;
@@ -793,8 +711,10 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     }
     // every p-k root has its state-space counterpart, and no unstable root is spurious
     if (options.validate_roots) {
+      pk_on_fit.fit = &fit.approximation;
       cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options,
-                                             jp >= 0 ? options.root_velocity_limit * res.pk_flutter_speed : 0.0);
+                                             jp >= 0 ? options.root_velocity_limit * res.pk_flutter_speed : 0.0,
+                                             pk_on_fit);
       at.root_excess = cand.roots.worst_excess;
       for (const ModeRootError& me : cand.roots.modes) at.modes_outside += me.within ? 0 : 1;
       at.spurious_roots = int(cand.roots.spurious.size());

@@ -172,10 +172,6 @@ ASE_INLINE std::vector<std::complex<double>> pk_roots_at(const Eigen::MatrixXd& 
   return out;
 }
 
-ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
-                            const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
-                            Eigen::VectorXcd& xi, const PkOptions& o);
-
 /// Give every mode its own root: a mode whose converged root another (earlier) mode
 /// holds is restarted from the roots of the system at its k that no mode holds, the
 /// nearest to its previous root first. Real roots come in pairs per non-oscillating
@@ -271,21 +267,6 @@ ASE_INLINE void pk_separate(const Eigen::MatrixXd* M, const Eigen::MatrixXd& Min
 
 /// Largest ratio of two successive Newton steps at which pk_newton() keeps its LU (chord steps).
 constexpr double pk_chord_rate = 0.1;
-
-/// Newton on the p-k equation F(s) ξ = 0 of one mode at one condition, bordered by
-/// c^H ξ = 1, in the real unknowns (Re s, Im s, ξ):
-///   F(s) = M s² + (B + (q b / V) Q^I(k) / k) s + K + q Q^R(k),  k = |Im s| b / V,
-///   ∂F/∂(Re s) = 2 M s + B + (q b / V) Q^I/k,
-///   ∂F/∂(Im s) = i ∂F/∂(Re s) + (b / V) ((q b / V) d(Q^I/k)/dk s + q dQ^R/dk)
-/// (F is not analytic in s: k depends on |Im s|). One complex LU of F per step: with
-/// u = F⁻¹ ∂F/∂(Re s) ξ, v = F⁻¹ ∂F/∂(Im s) ξ the step (δx, δy) solves the 2 x 2 real
-/// system c^H (δx u + δy v) = -1 and ξ <- -(δx u + δy v). The first step's LU also
-/// gives the start vector by one inverse iteration, ξ0 = F(s0)⁻¹ xi. A real start
-/// (Im s0 == 0) stays real: k = 0, F is a real quadratic matrix polynomial with the
-/// slope Q^I/k -> dQ^I/dk(0), and the same step is taken with one real LU. A complex
-/// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
-/// falls back to the eigen iteration, which decides between the real roots and the
-/// pair). On return xi holds the converged vector.
 
 ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
                             const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,

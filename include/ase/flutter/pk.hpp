@@ -187,6 +187,24 @@ struct PkRoot {
   bool duplicate = false;  ///< shares its root with another mode and no other root was found
 };
 
+/// Newton on the p-k equation F(s) ξ = 0 of one mode at one condition, bordered by
+/// c^H ξ = 1, in the real unknowns (Re s, Im s, ξ):
+///   F(s) = M s² + (B + (q b / V) Q^I(k) / k) s + K + q Q^R(k),  k = |Im s| b / V,
+///   ∂F/∂(Re s) = 2 M s + B + (q b / V) Q^I/k,
+///   ∂F/∂(Im s) = i ∂F/∂(Re s) + (b / V) ((q b / V) d(Q^I/k)/dk s + q dQ^R/dk)
+/// (F is not analytic in s: k depends on |Im s|). One complex LU of F per step: with
+/// u = F⁻¹ ∂F/∂(Re s) ξ, v = F⁻¹ ∂F/∂(Im s) ξ the step (δx, δy) solves the 2 x 2 real
+/// system c^H (δx u + δy v) = -1 and ξ <- -(δx u + δy v). The first step's LU also
+/// gives the start vector by one inverse iteration, ξ0 = F(s0)⁻¹ xi. A real start
+/// (Im s0 == 0) stays real: k = 0, F is a real quadratic matrix polynomial with the
+/// slope Q^I/k -> dQ^I/dk(0), and the same step is taken with one real LU. A complex
+/// iterate that reaches the real axis (k <= k_floor) stops unconverged (the caller
+/// falls back to the eigen iteration, which decides between the real roots and the
+/// pair). On return xi holds the converged vector.
+ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& B,
+                            const QhhSpline& Q, double V, double rho, double b, std::complex<double> s0,
+                            Eigen::VectorXcd& xi, const PkOptions& o);
+
 /// The p-k sweep of pk_sweep() on the h-set matrices M, B, K (double).
 ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K,
                                const AeroTable& table, const SweepCase& sweep, const PkOptions& options);

@@ -87,7 +87,10 @@ inline json complex_json(std::complex<double> z) { return json::array({z.real(),
 /// The root-locus comparison of the validated fit: the rule, per mode the worst error, the
 /// spurious unstable roots, and every matched pair.
 inline json root_comparison_json(const analysis::RootLocusComparison& c) {
-  json j = {{"compared", c.compared}, {"within", c.within}, {"worst_excess", c.worst_excess}};
+  json j = {{"compared", c.compared},
+            {"within", c.within},
+            {"worst_excess", c.worst_excess},
+            {"fit_pk_roots", c.fit_pk_roots}};
   if (!c.note.empty()) j["note"] = c.note;
   json modes = json::array();
   for (const analysis::ModeRootError& m : c.modes)
@@ -98,8 +101,17 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
                      {"pk", complex_json(m.pk)},
                      {"state_space", complex_json(m.state_space)},
                      {"rule", to_string(m.rule)},
+                     {"error", num_or_null(m.error)},
+                     {"tolerance", num_or_null(m.tolerance)},
+                     {"by_fit", m.by_fit},
                      {"extrapolated", m.extrapolated},
                      {"within", m.within}});
+    // p-k on the fit's Q~(ik) at the worst point (analysis::RootMatch::by_fit)
+    if (m.by_fit) {
+      modes.back()["pk_fit"] = complex_json(m.pk_fit);
+      modes.back()["fit_error"] = num_or_null(m.fit_error);
+      modes.back()["pk_error"] = num_or_null(m.pk_error);
+    }
   j["modes"] = modes;
   json sp = json::array();
   for (const analysis::SpuriousRoot& x : c.spurious)
@@ -116,7 +128,15 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
                   {"error", num_or_null(x.error)},
                   {"tolerance", x.tolerance},
                   {"rule", to_string(x.rule)},
+                  {"by_fit", x.by_fit},
                   {"within", x.within}});
+    // p-k on the fit's Q~(ik), where it was solved (analysis::RootMatch::by_fit)
+    if (x.by_fit) {
+      mt.back()["pk_fit"] = complex_json(x.pk_fit);
+      mt.back()["fit_error"] = num_or_null(x.fit_error);
+      mt.back()["pk_error"] = num_or_null(x.pk_error);
+    }
+    if (x.pk_fit_failed) mt.back()["pk_fit_failed"] = true;
   j["matches"] = mt;
   return j;
 }
