@@ -460,6 +460,32 @@ TEST_CASE("compare_root_loci: assignment, the rules, the floor, spurious unstabl
   }
 }
 
+namespace test_validated_flutter {
+/// The state-space sweep of one approximation on a structure (the plant validated_flutter sweeps).
+fl::FlutterSweep sweep_of_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::rfa::Approximation<double>& ap,
+                              const fl::SweepCase& sw) {
+  ase::statespace::PlantOptions po;
+  po.names = false;
+  po.apply_psi = false;
+  return fl::flutter_sweep(
+      [&](const ase::FlightCondition& fc) {
+        return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(st, ap, fc, {}, po).ss.A);
+      },
+      sw, {});
+}
+/// What compare_root_loci() needs for p-k on a fit.
+an::detail::PkOnFit pk_on_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::AeroTable& t,
+                              const ase::rfa::Approximation<double>& ap) {
+  an::detail::PkOnFit f;
+  f.M = st.Mhh;
+  f.B = st.Bhh;
+  f.K = st.Khh;
+  f.table = &t;
+  f.fit = &ap;
+  return f;
+}
+}  // namespace test_validated_flutter
+
 TEST_CASE("validated_flutter: root loci of the free-free wing against p-k at every major velocity", "[analysis][roots]") {
   // The NASTRAN-like hard case: rigid plunge and pitch, a short period, modes without
   // aerodynamic coupling, k = 0.001..10 without k = 0. Every p-k root must have its
@@ -750,38 +776,12 @@ TEST_CASE("validated_flutter: damped roots of the typical section against Theodo
     UNSCOPED_INFO("mode " << x.mode << " V " << x.velocity << ": e_pk " << x.pk_error << " vs exact " << epk
                           << ", e_fit " << x.fit_error);
     worst_gap = std::max(worst_gap, std::abs(x.pk_error - epk));
-    CHECK(std::abs(x.pk_error - epk) <= 0.3 * epk + 0.005);
+    CHECK(std::abs(x.pk_error - epk) <= 0.003);  // measured: 0.0012 at most
   }
   WARN("typical section: p-k's own error on the fit against the exact one, largest difference " << worst_gap << " ("
                                                                                                  << judged << " roots)");
   CHECK(judged > 0);
 }
-
-namespace test_validated_flutter {
-/// The state-space sweep of one approximation on a structure (the plant validated_flutter sweeps).
-fl::FlutterSweep sweep_of_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::rfa::Approximation<double>& ap,
-                              const fl::SweepCase& sw) {
-  ase::statespace::PlantOptions po;
-  po.names = false;
-  po.apply_psi = false;
-  return fl::flutter_sweep(
-      [&](const ase::FlightCondition& fc) {
-        return Eigen::MatrixXd(ase::statespace::aeroelastic_plant(st, ap, fc, {}, po).ss.A);
-      },
-      sw, {});
-}
-/// What compare_root_loci() needs for p-k on a fit.
-an::detail::PkOnFit pk_on_fit(const ase::modal::GeneralizedMatrices<double>& st, const ase::AeroTable& t,
-                              const ase::rfa::Approximation<double>& ap) {
-  an::detail::PkOnFit f;
-  f.M = st.Mhh;
-  f.B = st.Bhh;
-  f.K = st.Khh;
-  f.table = &t;
-  f.fit = &ap;
-  return f;
-}
-}  // namespace test_validated_flutter
 
 TEST_CASE("compare_root_loci: p-k on an exact fit is p-k on the table (e_fit ~ 0)", "[analysis][roots]") {
   // The exact rational model with its true lag roots: Q~(ik) = Q(ik) to round-off, so p-k on
@@ -814,7 +814,7 @@ TEST_CASE("compare_root_loci: p-k on an exact fit is p-k on the table (e_fit ~ 0
       continue;
     }
     ++complex_roots;
-    if (m.error <= o.root_tolerance) continue;
+    if (m.error <= m.tolerance) continue;  // within the plain rule (the extrapolated rule's 15 %)
     CHECK(m.by_fit);
     if (!m.by_fit) continue;
     ++by_fit;
@@ -842,8 +842,6 @@ TEST_CASE("compare_root_loci: a fit that moves the p-k roots is outside, and wit
   const ase::flutter::KMethodResult ex = ase::flutter::k_method(m);
   const auto sw = test_validated_flutter::sweep_of(m, 0.3 * ex.speed, 0.95 * ex.speed, 8, 2);
   an::ValidatedFlutterOptions o;
-  o.min_lags = o.max_lags = 2;
-  o.optimize_roots = false;
   const an::ValidatedFlutterResult good = an::validated_flutter(m.structure, m.table, sw, o);
   REQUIRE(good.validated);
   ase::rfa::FitResult<double> bad = good.fit;
@@ -876,14 +874,10 @@ TEST_CASE("compare_root_loci: a fit that moves the p-k roots is outside, and wit
 
 TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's own error at mode 1 measured on the fit",
           "[analysis][roots]") {
-  // The shipped free-flyer (examples/data, Mach 0.3): near the body-freedom flutter onset
-  // mode 1 is damped and coupled, and p-k on the table lies 8.85 % from the exact
-  // Laplace-domain root at 140 m/s, where the plain rule allows 7.48 %. p-k on the fit's Q~
-  // has the same error against the fit's exact roots (the state space), so e_pk is about the
-  // plain error and e_fit, what the fit changes, is small.
+  // The shipped free-flyer (examples/data, Mach 0.3) with the options of its model file.
   const ase::analysis::Problem p = ase::io::read_model(std::string(ASE_SOURCE_DIR) + "/examples/data/free-flyer.json");
   const fl::SweepCase sw = ase::analysis::sweep_case(p);
-  const an::ValidatedFlutterOptions o = ase::analysis::validation_options(p, 1);
+  const an::ValidatedFlutterOptions o = ase::analysis::detail::validation_options(p, 1);
   REQUIRE(o.roots_decide);
   const an::ValidatedFlutterResult r = an::validated_flutter(p.structure, p.table, sw, o);
   test_validated_flutter::print_attempts(r);
@@ -897,18 +891,44 @@ TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's o
   CHECK(r.roots.within);
   CHECK(std::abs(r.speed_difference) <= 1e-3);
   CHECK(std::abs(r.frequency_difference) <= 5e-3);
-  CHECK(r.roots.fit_pk_roots > 0);
-  // mode 1 at 140 m/s: outside its plain rule, within by the fit's p-k
+  // Mode 1 at 140 m/s is damped and coupled: p-k on the table lies 8.85 % from the exact
+  // Laplace-domain root, where the plain rule allows 7.48 %. A Roger fit (6 lags over
+  // k = 0.01..1, matched at k_f like the adaptation's) lies 0.04-0.8 % from that exact root
+  // and so fails the plain rule there; p-k on its Q~ has p-k's error against the fit's exact
+  // roots (the state space), so e_pk is about the plain error and e_fit is small.
+  ase::rfa::FitOptions fo;
+  for (Eigen::Index j = 0; j < r.table.nh; ++j) {
+    ase::rfa::TermConstraint c;
+    c.imag = ase::rfa::ImagRule::match;
+    c.kg = r.pk_flutter_k;
+    c.real = ase::rfa::RealRule::match;
+    c.kf = r.pk_flutter_k;
+    fo.constraints.columns[j] = c;
+  }
+  const ase::rfa::FitResult<double> roger = ase::rfa::fit_roger(r.table, an::flutter_roots(6, 0.01, 1.0), fo);
+  REQUIRE(roger.status == Status::ok);
+  const fl::FlutterSweep ss = test_validated_flutter::sweep_of_fit(p.structure, roger.approximation, sw);
+  const an::RootLocusComparison c = an::detail::compare_root_loci(
+      ss, r.pk, sw, p.table.k(p.table.size() - 1), o, o.root_velocity_limit * r.pk_flutter_speed,
+      test_validated_flutter::pk_on_fit(p.structure, p.table, roger.approximation));
   const an::RootMatch* m1 = nullptr;
-  for (const an::RootMatch& x : r.roots.matches)
+  for (const an::RootMatch& x : c.matches)
     if (x.mode == 1 && !x.second && std::abs(x.velocity - 140.0) < 1e-9) m1 = &x;
   REQUIRE(m1 != nullptr);
-  INFO("mode 1 at 140 m/s: p-k " << m1->pk << ", state space " << m1->state_space << ", p-k on the fit " << m1->pk_fit
-                                 << ": error " << m1->error << ", tolerance " << m1->tolerance << ", e_fit "
-                                 << m1->fit_error << ", e_pk " << m1->pk_error);
+  INFO("mode 1 at 140 m/s: p-k " << m1->pk << ", Roger state space " << m1->state_space << ", p-k on the fit "
+                                 << m1->pk_fit << ": error " << m1->error << ", tolerance " << m1->tolerance
+                                 << ", e_fit " << m1->fit_error << ", e_pk " << m1->pk_error);
+  WARN("free-flyer mode 1 at 140 m/s, Roger 6 lags: error " << m1->error << ", tolerance " << m1->tolerance
+                                                            << ", e_fit " << m1->fit_error << ", e_pk " << m1->pk_error
+                                                            << "; " << c.fit_pk_roots << " roots on the fit");
   CHECK(m1->error > m1->tolerance);
   REQUIRE(m1->by_fit);
   CHECK(m1->within);
-  CHECK(m1->fit_error < 0.5 * m1->tolerance);
-  CHECK(std::abs(m1->pk_error - m1->error) < 0.25 * m1->error);
+  CHECK(m1->fit_error < 0.25 * m1->tolerance);
+  CHECK(std::abs(m1->pk_error - m1->error) < 0.1 * m1->error);
+  for (const an::ModeRootError& me : c.modes)
+    UNSCOPED_INFO("Roger: mode " << me.mode << " at V = " << me.velocity << " (" << an::to_string(me.rule) << "): error "
+                                 << me.error << ", tolerance " << me.tolerance << ", e_fit " << me.fit_error << ", e_pk "
+                                 << me.pk_error << ", excess " << me.worst_excess);
+  CHECK(c.modes[1].within);
 }

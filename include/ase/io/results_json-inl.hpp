@@ -93,7 +93,7 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
             {"fit_pk_roots", c.fit_pk_roots}};
   if (!c.note.empty()) j["note"] = c.note;
   json modes = json::array();
-  for (const analysis::ModeRootError& m : c.modes)
+  for (const analysis::ModeRootError& m : c.modes) {
     modes.push_back({{"mode", m.mode},
                      {"worst_error", num_or_null(m.worst_error)},
                      {"worst_excess", num_or_null(m.worst_excess)},
@@ -112,13 +112,14 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
       modes.back()["fit_error"] = num_or_null(m.fit_error);
       modes.back()["pk_error"] = num_or_null(m.pk_error);
     }
+  }
   j["modes"] = modes;
   json sp = json::array();
   for (const analysis::SpuriousRoot& x : c.spurious)
     sp.push_back({{"velocity", x.velocity}, {"branch", x.branch}, {"root", complex_json(x.root)}});
   j["spurious_unstable_roots"] = sp;
   json mt = json::array();
-  for (const analysis::RootMatch& x : c.matches)
+  for (const analysis::RootMatch& x : c.matches) {
     mt.push_back({{"mode", x.mode},
                   {"second", x.second},
                   {"velocity", x.velocity},
@@ -137,6 +138,7 @@ inline json root_comparison_json(const analysis::RootLocusComparison& c) {
       mt.back()["pk_error"] = num_or_null(x.pk_error);
     }
     if (x.pk_fit_failed) mt.back()["pk_fit_failed"] = true;
+  }
   j["matches"] = mt;
   return j;
 }
