@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include <Eigen/Eigenvalues>
 
@@ -891,6 +892,24 @@ TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's o
   CHECK(r.roots.within);
   CHECK(std::abs(r.speed_difference) <= 1e-3);
   CHECK(std::abs(r.frequency_difference) <= 5e-3);
+  // every mode at its worst point, e_fit and e_pk computed for every root (tolerance 1e-14)
+  {
+    an::ValidatedFlutterOptions forced = o;
+    forced.root_tolerance = 1e-14;
+    forced.damping_growth = 0.0;
+    forced.damped_tolerance = 1e9;
+    const an::RootLocusComparison all = an::detail::compare_root_loci(
+        r.state_space, r.pk, sw, p.table.k(p.table.size() - 1), forced, o.root_velocity_limit * r.pk_flutter_speed,
+        test_validated_flutter::pk_on_fit(p.structure, p.table, r.fit.approximation));
+    std::ostringstream os;
+    for (const an::ModeRootError& me : r.roots.modes)
+      for (const an::RootMatch& x : all.matches)
+        if (x.mode == me.mode && !x.second && x.velocity == me.velocity)
+          os << "\n  mode " << me.mode << " V " << me.velocity << " " << an::to_string(me.rule) << ": error " << me.error
+             << ", tolerance " << me.tolerance << ", e_fit " << x.fit_error << ", e_pk " << x.pk_error << ", excess "
+             << me.worst_excess << (me.by_fit ? " (by the fit)" : "");
+    WARN("free-flyer, the validated fit (" << r.aero_states() << " lags), every mode at its worst point:" << os.str());
+  }
   // Mode 1 at 140 m/s is damped and coupled: p-k on the table lies 8.85 % from the exact
   // Laplace-domain root, where the plain rule allows 7.48 %. A Roger fit (6 lags over
   // k = 0.01..1, matched at k_f like the adaptation's) lies 0.04-0.8 % from that exact root
