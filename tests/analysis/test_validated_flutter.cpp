@@ -897,7 +897,7 @@ TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's o
     an::ValidatedFlutterOptions forced = o;
     forced.root_tolerance = 1e-14;
     forced.damping_growth = 0.0;
-    forced.damped_tolerance = 1e9;
+    forced.damped_tolerance = 1e-14;  // the damped rule too
     const an::RootLocusComparison all = an::detail::compare_root_loci(
         r.state_space, r.pk, sw, p.table.k(p.table.size() - 1), forced, o.root_velocity_limit * r.pk_flutter_speed,
         test_validated_flutter::pk_on_fit(p.structure, p.table, r.fit.approximation));
