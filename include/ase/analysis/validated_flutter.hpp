@@ -463,7 +463,9 @@ ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss
 ///    p-k onset within speed_tolerance and frequency_tolerance, with no spurious onset
 ///    below it and no branch unstable at the first velocity beyond those p-k has
 ///    unstable there (a spurious unstable root of the approximation that no crossing
-///    reports), is returned (status ok, validated). Otherwise the attempt with the
+///    reports), and (roots_decide, the default) whose root loci agree with p-k
+///    (detail::compare_root_loci; a root outside its plain rule judged by p-k on the fit's
+///    own Q~(ik)), is returned (status ok, validated). Otherwise the attempt with the
 ///    smallest speed difference is returned with status not_converged and a message.
 ///
 /// A state-space onset with no p-k counterpart is marked spurious and is never the
