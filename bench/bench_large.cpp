@@ -135,7 +135,8 @@ void BM_large_sweep(benchmark::State& st) {
   bool same = false;
   int info = 0;
   std::size_t crossings = 0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es;
+  Eigen::EigenSolver<Eigen::MatrixXd> es;  // the floor
+  ase::linalg::RealEigenSolver rs;         // the sweep's own eigen-solver (the default backend)
   for (auto _ : st) {
     double t0 = thread_cpu();
     const ase::flutter::FlutterSweep sw = ase::flutter::flutter_sweep(s, s.sweep, o);
@@ -158,7 +159,7 @@ void BM_large_sweep(benchmark::State& st) {
     t0 = thread_cpu();
     ase::flutter::Roots prev, cur;
     for (size_t k = 0; k < s.A.size(); ++k) {
-      ase::flutter::detail::roots_of(s.A[k], es, cur);
+      ase::flutter::detail::roots_of(s.A[k], rs, cur);
       const double t1 = thread_cpu();
       if (k > 0) {
         const Eigen::MatrixXd m = ase::flutter::mac_matrix(prev.vectors, cur.vectors);
