@@ -114,15 +114,19 @@ ASE_INLINE void compare_crossings(const flutter::FlutterSweep& ss, const flutter
 
 ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
                                                  const flutter::SweepCase& sweep, double k_max,
-                                                 const ValidatedFlutterOptions& o, double v_limit, const PkOnFit& fit) {
+                                                 const ValidatedFlutterOptions& o, double v_limit, const PkOnFit& fit,
+                                                 bool first_point_only) {
   using cd = std::complex<double>;
   RootLocusComparison r;
   const Eigen::Index np = pk.roots.cols(), nh = pk.roots.rows(), n = ss.roots.rows();
-  if (np == 0 || nh == 0 || ss.roots.cols() != np || Eigen::Index(pk.conditions.size()) != np) return r;
+  if (np == 0 || nh == 0 || ss.roots.cols() != (first_point_only ? 1 : np) ||
+      Eigen::Index(pk.conditions.size()) != np)
+    return r;
   r.compared = true;
   const double b = sweep.semichord;
   for (Eigen::Index kpt = 0; kpt < np; kpt += std::max(1, sweep.n_dev)) r.points.push_back(kpt);
   if (r.points.back() != np - 1) r.points.push_back(np - 1);
+  if (first_point_only) r.points.resize(1);
   // up to the velocity limit (the first point always)
   if (v_limit > 0)
     while (r.points.size() > 1 && pk.conditions[std::size_t(r.points.back())].velocity > v_limit) r.points.pop_back();

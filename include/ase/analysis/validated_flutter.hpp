@@ -288,6 +288,11 @@ struct FitAttempt {
   /// Largest relative error of Q(ik) in the band of the control and gust analyses
   /// (ValidatedFlutterOptions::band_k_max), NaN when not checked.
   double band_error = std::numeric_limits<double>::quiet_NaN();
+  /// false: rejected at the first velocity, where its state space already fails (unstable
+  /// branches p-k does not have, or roots outside the root loci with roots_decide; see note),
+  /// so not swept: the crossing fields are not computed, the root fields are those of the
+  /// first velocity. Swept after all (true) when no attempt is accepted.
+  bool swept = true;
   bool accepted = false;                 ///< met the tolerances
   std::string note;                      ///< why it was rejected
 };
@@ -440,10 +445,12 @@ struct PkOnFit {
 /// real-root rule like the first). k_max: the table's largest reduced frequency. With
 /// `fit`, a complex root outside its plain rule is judged by p-k on the fit's Q~(ik)
 /// (RootMatch::by_fit; the spline of Q~ is built at the first such root, once).
+/// first_point_only: `ss` holds the first sweep velocity alone (a one-point sweep), and the
+/// comparison is that of the full sweep at its first point (each point is judged alone).
 ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss, const flutter::PkSweep& pk,
                                                  const flutter::SweepCase& sweep, double k_max,
                                                  const ValidatedFlutterOptions& o, double v_limit = 0.0,
-                                                 const PkOnFit& fit = {});
+                                                 const PkOnFit& fit = {}, bool first_point_only = false);
 
 }  // namespace detail
 
@@ -502,13 +509,13 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   const rfa::FitOptions& shared = options.fit;
   ValidatedFlutterResult res;
   res.table = table;
-  auto sweep_of = [&](const rfa::FitResult<double>& fit) {
+  auto sweep_of = [&](const rfa::FitResult<double>& fit, const flutter::SweepCase& sc) {
     const rfa::Approximation<double>& ap = fit.approximation;
     return flutter::flutter_sweep(
         [&](const FlightCondition& fc) {
           return Matrix(statespace::aeroelastic_plant(st, ap, fc, {}, plant_options).ss.A);
         },
-        sweep, options.sweep);
+        sc, options.sweep);
   };
   auto first_onset = [](const std::vector<CrossingComparison>& cmp) {
     Eigen::Index best = -1;
@@ -544,7 +551,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
       res.message = "fit: " + fit.message;
       return res;
     }
-    res.state_space = sweep_of(fit);
+    res.state_space = sweep_of(fit, sweep);
     for (const flutter::Crossing& c : res.state_space.crossings) {
       CrossingComparison x;
       x.state_space = c;
@@ -650,27 +657,50 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     res.attempts.push_back(at);
     if (options.on_attempt) options.on_attempt(at);
   };
-  auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
-    // once a fit is validated, the band error alone decides between validated fits: a fit
-    // that reproduces Q(ik) in the band no better than the best validated one cannot be the
-    // answer, so it is not swept (the answer is the same as with the sweep)
-    if (best_validated) {
-      const double be = detail::band_error(fit.approximation, table, options.band_k_max);
-      const FitAttempt& bv = res.attempts[best_validated->attempt];
-      if (!(be < bv.band_error)) {
-        at.band_error = be;
-        std::ostringstream os;
-        os << "not swept: Q(ik) reproduced to " << be << " up to k = " << options.band_k_max
-           << ", no better than the validated fit with " << bv.lags << " lags (" << bv.band_error
-           << "), so it cannot be the answer";
-        at.note = os.str();
-        record(at);
-        return false;
-      }
+  const double v_roots = jp >= 0 ? options.root_velocity_limit * res.pk_flutter_speed : 0.0;
+  // the sweep's first velocity alone (a one-point sweep: the roots the full sweep has there)
+  flutter::SweepCase first_velocity = sweep;
+  first_velocity.velocities = Eigen::VectorXd::Constant(1, flutter::sweep_velocities(sweep.velocities, sweep.n_dev)(0));
+  first_velocity.n_dev = 1;
+  // What no sweep can mend, seen at the first velocity: state-space branches unstable there
+  // where p-k's are not, or (roots_decide) a root there outside its tolerance or unstable and
+  // spurious. Either rejects the attempt whatever the rest of the sweep holds (each point of
+  // the root loci is judged alone), so such an attempt is not swept. True: rejected, `at`
+  // says why.
+  auto rejected_at_first_velocity = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
+    const flutter::FlutterSweep s0 = sweep_of(fit, first_velocity);
+    if (s0.roots.cols() != 1) return false;  // the eigen-solution failed: the full sweep reports it
+    const int unstable =
+        std::max(0, int(flutter::initial_instability(s0, options.sweep).branches.size()) - pk_unstable_at_start);
+    RootLocusComparison r0;
+    if (options.validate_roots && options.roots_decide) {
+      pk_on_fit.fit = &fit.approximation;
+      r0 = detail::compare_root_loci(s0, res.pk, sweep, k_table_max, options, v_roots, pk_on_fit, true);
     }
-    Candidate cand;
+    const bool roots_outside = r0.compared && !r0.within;
+    if (unstable == 0 && !roots_outside) return false;
+    at.swept = false;
+    at.unstable_at_start = unstable;
+    std::string note;
+    if (unstable > 0)
+      note = std::to_string(unstable) + " state-space branch(es) unstable from the first velocity where p-k is stable";
+    if (roots_outside) {
+      at.root_excess = r0.worst_excess;
+      for (const ModeRootError& me : r0.modes) at.modes_outside += me.within ? 0 : 1;
+      at.spurious_roots = int(r0.spurious.size());
+      note += (note.empty() ? "root loci: " : "; root loci: ") + r0.note;
+    }
+    at.note = note + " (seen at the first velocity; not swept)";
+    return true;
+  };
+  // the attempts rejected at the first velocity (their fits and indices into res.attempts):
+  // swept only when no attempt is accepted, for the score that picks the one returned
+  std::vector<std::pair<rfa::FitResult<double>, std::size_t>> unswept;
+  // the sweep of a fit and its comparison with p-k (crossings, root loci): true when its
+  // first onset is validated and its root loci are within (roots_decide)
+  auto assess = [&](const rfa::FitResult<double>& fit, FitAttempt& at, Candidate& cand) {
     cand.fit = fit;
-    cand.ss = sweep_of(fit);
+    cand.ss = sweep_of(fit, sweep);
     detail::compare_crossings(cand.ss, res.pk, options, cand.cmp, cand.missed);
     cand.first = first_onset(cand.cmp);
     double first_speed = std::numeric_limits<double>::infinity();
@@ -714,9 +744,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
     // every p-k root has its state-space counterpart, and no unstable root is spurious
     if (options.validate_roots) {
       pk_on_fit.fit = &fit.approximation;
-      cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options,
-                                             jp >= 0 ? options.root_velocity_limit * res.pk_flutter_speed : 0.0,
-                                             pk_on_fit);
+      cand.roots = detail::compare_root_loci(cand.ss, res.pk, sweep, k_table_max, options, v_roots, pk_on_fit);
       at.root_excess = cand.roots.worst_excess;
       for (const ModeRootError& me : cand.roots.modes) at.modes_outside += me.within ? 0 : 1;
       at.spurious_roots = int(cand.roots.spurious.size());
@@ -727,6 +755,33 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
         cand.score += 1.0 + 0.01 * std::min(cand.roots.worst_excess, 100.0) + 0.01 * at.spurious_roots;
       }
     }
+    return ok_first;
+  };
+  auto evaluate = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
+    // once a fit is validated, the band error alone decides between validated fits: a fit
+    // that reproduces Q(ik) in the band no better than the best validated one cannot be the
+    // answer, so it is not swept (the answer is the same as with the sweep)
+    if (best_validated) {
+      const double be = detail::band_error(fit.approximation, table, options.band_k_max);
+      const FitAttempt& bv = res.attempts[best_validated->attempt];
+      if (!(be < bv.band_error)) {
+        at.band_error = be;
+        std::ostringstream os;
+        os << "not swept: Q(ik) reproduced to " << be << " up to k = " << options.band_k_max
+           << ", no better than the validated fit with " << bv.lags << " lags (" << bv.band_error
+           << "), so it cannot be the answer";
+        at.note = os.str();
+        record(at);
+        return false;
+      }
+    }
+    if (rejected_at_first_velocity(fit, at)) {
+      record(at);
+      unswept.emplace_back(fit, res.attempts.size() - 1);
+      return false;
+    }
+    Candidate cand;
+    const bool ok_first = assess(fit, at, cand);
     // the band of the margin and gust analyses: a validated fit that misses it is kept (the
     // one nearest the band wins) while the adaptation looks band_extra_lags lag counts further
     bool band_met = true;
@@ -800,6 +855,22 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
       }
     }
   }
+  // nothing accepted: the attempts rejected at the first velocity are swept, and the best
+  // score of all (the first attempt among equal scores) picks the one returned, as if each
+  // had been swept in its turn
+  if (!accepted && !best_validated)
+    for (auto& [fit, index] : unswept) {
+      FitAttempt& at = res.attempts[index];
+      at.swept = true;
+      at.note.clear();
+      at.unstable_at_start = at.modes_outside = at.spurious_roots = 0;
+      at.root_excess = std::numeric_limits<double>::quiet_NaN();
+      Candidate cand;
+      assess(fit, at, cand);
+      cand.attempt = index;
+      if (!best || cand.score < best->score || (cand.score == best->score && cand.attempt < best->attempt))
+        best = std::move(cand);
+    }
   // no fit met the band: the validated one nearest to it is the answer (a warning of the
   // analyses that need the band, ValidatedFlutterResult::band_met)
   if (!accepted && best_validated) {

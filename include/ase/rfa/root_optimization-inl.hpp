@@ -6,12 +6,14 @@
 
 namespace ase::rfa::detail {
 
-ASE_INLINE double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
-                             const ConstraintGrid& g, const Approximation<double>& a,
-                             const Eigen::VectorXd& r,
-                             const std::vector<Eigen::Index>& root_of,
-                             Eigen::VectorXd& grad) {
-  using D = ase::dual<double>;
+/// error_h2_and_gradient on dual numbers with N = n_lags derivatives: with N fixed an
+/// operation allocates nothing (a Dynamic derivative vector is a heap allocation per
+/// temporary, most of the function's time at 40 modes).
+template <int N>
+double error_h2_and_gradient_n(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W, const ConstraintGrid& g,
+                               const Approximation<double>& a, const Eigen::VectorXd& r,
+                               const std::vector<Eigen::Index>& root_of, Eigen::VectorXd& grad) {
+  using D = ase::dual<double, N>;
   const Eigen::Index n_lags = r.size(), na = a.R.size(), nh = t.nh, nc = t.cols();
   Eigen::Matrix<D, Eigen::Dynamic, 1> R(na);
   for (Eigen::Index s = 0; s < na; ++s) R(s) = D::variable(r(root_of[std::size_t(s)]), root_of[std::size_t(s)], n_lags);
@@ -45,6 +47,25 @@ ASE_INLINE double error_h2_and_gradient(const AeroTable& t, const std::vector<Ei
     }
   grad = f.derivatives().size() ? Eigen::VectorXd(f.derivatives()) : Eigen::VectorXd::Zero(n_lags);
   return f.value();
+}
+
+ASE_INLINE double error_h2_and_gradient(const AeroTable& t, const std::vector<Eigen::MatrixXd>& W,
+                                        const ConstraintGrid& g, const Approximation<double>& a,
+                                        const Eigen::VectorXd& r, const std::vector<Eigen::Index>& root_of,
+                                        Eigen::VectorXd& grad) {
+  // the lag counts of the validated adaptation (ValidatedFlutterOptions::max_lags = 8) on
+  // fixed-size derivatives, any other count on Dynamic ones: the same arithmetic
+  switch (r.size()) {
+    case 1: return error_h2_and_gradient_n<1>(t, W, g, a, r, root_of, grad);
+    case 2: return error_h2_and_gradient_n<2>(t, W, g, a, r, root_of, grad);
+    case 3: return error_h2_and_gradient_n<3>(t, W, g, a, r, root_of, grad);
+    case 4: return error_h2_and_gradient_n<4>(t, W, g, a, r, root_of, grad);
+    case 5: return error_h2_and_gradient_n<5>(t, W, g, a, r, root_of, grad);
+    case 6: return error_h2_and_gradient_n<6>(t, W, g, a, r, root_of, grad);
+    case 7: return error_h2_and_gradient_n<7>(t, W, g, a, r, root_of, grad);
+    case 8: return error_h2_and_gradient_n<8>(t, W, g, a, r, root_of, grad);
+    default: return error_h2_and_gradient_n<Eigen::Dynamic>(t, W, g, a, r, root_of, grad);
+  }
 }
 
 }  // namespace ase::rfa::detail

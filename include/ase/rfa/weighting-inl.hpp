@@ -71,17 +71,30 @@ ASE_INLINE std::vector<Eigen::MatrixXd> PhysicalWeighting::raw_weights(const Aer
     const double k = t.k(l);
     const Eigen::MatrixXcd C = flutter_matrix(t, l);
     // C^-1 by the SVD with the small singular values floored: finite weights where
-    // C_hh is singular (rigid-body modes at k -> 0), C^-1 exactly elsewhere
-    // (C is square: no QR preconditioner, which JacobiSVD runs only for rectangular input)
-    Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Eigen::VectorXd sv = svd.singularValues();
+    // C_hh is singular (rigid-body modes at k -> 0), C^-1 exactly elsewhere. Divide and
+    // conquer (BDCSVD, which runs the Jacobi SVD itself below 16 columns): the Jacobi SVD
+    // costs ten times as much at 100 modes, and the floor makes its relative accuracy of the
+    // small singular values moot. The Jacobi SVD again should BDCSVD not return finite factors.
+    Eigen::MatrixXcd Cu, Cv;
+    Eigen::VectorXd sv;
+    {
+      const Eigen::BDCSVD<Eigen::MatrixXcd> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      sv = svd.singularValues();
+      Cu = svd.matrixU();
+      Cv = svd.matrixV();
+    }
+    if (!(sv.allFinite() && Cu.allFinite() && Cv.allFinite())) {
+      const Eigen::JacobiSVD<Eigen::MatrixXcd, Eigen::NoQRPreconditioner> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      sv = svd.singularValues();
+      Cu = svd.matrixU();
+      Cv = svd.matrixV();
+    }
     ASE_THROW_UNLESS(sv.size() == 0 || (std::isfinite(sv(0)) && sv(0) > 0),
                      "ase::rfa::PhysicalWeighting: argument 'flight' must give a nonzero flutter "
                      "matrix C_hh(ik) of Eq. (3.31); found C_hh = 0 at k = " << k);
     Eigen::VectorXd inv_sv(sv.size());
     for (Eigen::Index n = 0; n < sv.size(); ++n) inv_sv(n) = 1.0 / std::max(sv(n), singular_floor * sv(0));
-    const Eigen::MatrixXcd Ci =
-        svd.matrixV() * inv_sv.cast<std::complex<double>>().asDiagonal() * svd.matrixU().adjoint();
+    const Eigen::MatrixXcd Ci = Cv * inv_sv.cast<std::complex<double>>().asDiagonal() * Cu.adjoint();
     Eigen::MatrixXd W(nh, t.cols());
     W.leftCols(nh) = q * Ci.cwiseAbs().transpose();  // (3.32)
     if (nc > 0) {
