@@ -951,3 +951,65 @@ TEST_CASE("validated_flutter: the free-flyer validates by its root loci; p-k's o
                                  << me.pk_error << ", excess " << me.worst_excess);
   CHECK(c.modes[1].within);
 }
+
+TEST_CASE("validated_flutter: attempts that fail at the first velocity are not swept, and the answer is the same",
+          "[analysis][roots]") {
+  // exact rational models as `ase_make_rational DIR MODES` writes them (aerodynamic damping
+  // 0.01, divergence beyond the sweep 11..39): the plain fits' state space is unstable at the
+  // first velocity or has a root there outside its tolerance, so they are rejected there
+  int screened = 0;
+  for (const Eigen::Index n : {12, 20}) {
+    CAPTURE(n);
+    ase::models::RationalModelOptions ro;
+    ro.modes = n;
+    ro.divergence_speeds = (Eigen::VectorXd(2) << 40.0, 60.0).finished();
+    ro.damping_scale = 0.01;
+    const ase::models::RationalModel x = ase::models::rational_model(ro);
+    fl::SweepCase sw;
+    sw.velocities = Eigen::Vector2d(11.0, 39.0);
+    sw.n_dev = 14;
+    sw.density = ro.density;
+    sw.semichord = ro.semichord;
+    for (const bool accept : {true, false}) {
+      CAPTURE(accept);
+      an::ValidatedFlutterOptions o;
+      if (!accept) {  // nothing can be accepted: the best attempt by its score is returned
+        o.max_lags = 2;
+        o.optimize_roots = false;
+        o.speed_tolerance = 1e-15;
+      }
+      const an::ValidatedFlutterResult r = an::validated_flutter(x.model.structure, x.model.table, sw, o);
+      o.screen_first_velocity = false;
+      const an::ValidatedFlutterResult all = an::validated_flutter(x.model.structure, x.model.table, sw, o);
+      test_validated_flutter::print_attempts(r);
+      CHECK(r.validated == accept);
+      CHECK(all.validated == accept);
+      REQUIRE(r.attempts.size() == all.attempts.size());
+      CHECK(r.attempt == all.attempt);
+      CHECK(r.flutter_speed == all.flutter_speed);
+      CHECK(r.flutter_frequency == all.flutter_frequency);
+      CHECK(r.fit.approximation.R == all.fit.approximation.R);
+      CHECK(r.state_space.roots == all.state_space.roots);
+      for (std::size_t i = 0; i < r.attempts.size(); ++i) {
+        const an::FitAttempt &a = r.attempts[i], &b = all.attempts[i];
+        CAPTURE(i, a.note, b.note);
+        CHECK(b.swept);
+        CHECK(a.accepted == b.accepted);
+        if (!a.swept) {
+          ++screened;
+          CHECK(accept);  // when nothing is accepted every attempt is swept in the end
+          CHECK_FALSE(b.accepted);
+          CHECK(a.note.find("(seen at the first velocity; not swept)") != std::string::npos);
+          CHECK(std::isnan(a.speed_difference));
+          // what rejected it at the first velocity holds in the full sweep too
+          CHECK(a.unstable_at_start == b.unstable_at_start);
+          if (a.modes_outside + a.spurious_roots > 0) CHECK(b.modes_outside + b.spurious_roots > 0);
+        } else {
+          CHECK(a.note == b.note);
+          CHECK(a.speed_difference == b.speed_difference);
+        }
+      }
+    }
+  }
+  CHECK(screened >= 2);
+}

@@ -110,6 +110,12 @@ struct ValidatedFlutterOptions {
   /// mode) does not refuse a fit that reproduces it, and a fit whose Q~ moves the p-k root
   /// beyond the tolerance is refused (docs/flutter.md, "Root loci").
   bool roots_decide = true;
+  /// An attempt whose state space already fails at the first velocity (branches unstable
+  /// there that p-k has stable, or with roots_decide a root there outside its tolerance) is
+  /// rejected without its sweep (FitAttempt::swept false), and swept only when no attempt is
+  /// accepted. The answer is the same either way; false sweeps every attempt (studies of the
+  /// rejected fits' crossings).
+  bool screen_first_velocity = true;
   /// Lightly damped roots (damping ratio |ζ| = |Re λ| / |λ| <= damped_ratio) must have
   /// e <= root_tolerance + damping_growth ζ² (the plain rule; a root outside it is judged by
   /// the fit's p-k, RootMatch::by_fit): p-k is exact on the imaginary axis and its
@@ -668,6 +674,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   // the root loci is judged alone), so such an attempt is not swept. True: rejected, `at`
   // says why.
   auto rejected_at_first_velocity = [&](const rfa::FitResult<double>& fit, FitAttempt& at) {
+    if (!options.screen_first_velocity) return false;
     const flutter::FlutterSweep s0 = sweep_of(fit, first_velocity);
     if (s0.roots.cols() != 1) return false;  // the eigen-solution failed: the full sweep reports it
     const int unstable =

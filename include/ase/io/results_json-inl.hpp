@@ -248,6 +248,7 @@ inline json validation_json(const analysis::ValidatedFlutterResult& r, const ana
               {"spurious_unstable_roots", a.spurious_roots},
               {"band_error", num_or_null(a.band_error)},
               {"supplied", a.supplied},
+              {"swept", a.swept},
               {"accepted", a.accepted}};
     if (!a.note.empty()) x["note"] = a.note;
     at.push_back(x);
