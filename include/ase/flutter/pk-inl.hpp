@@ -99,6 +99,7 @@ ASE_INLINE PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
   A.topRightCorner(nh, nh).setIdentity();
   double k_prev = 0, g_prev = 0;
   bool have_prev = false;
+  linalg::RealEigenSolver es;  // its workspace kept over the iterations
   for (int it = 0; it < o.max_iterations; ++it) {
     const Eigen::MatrixXcd Qk = Q.value(k);
     out.extrapolated = Q.extrapolated();
@@ -106,7 +107,6 @@ ASE_INLINE PkRoot pk_root(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K,
         k > 1e-8 ? Eigen::MatrixXd(Qk.imag() / k) : Eigen::MatrixXd(Q.derivative(0.0).imag());
     A.bottomLeftCorner(nh, nh) = -Minv * (K + q * Qk.real());
     A.bottomRightCorner(nh, nh) = -Minv * (B + (q * b / V) * QI_k);
-    linalg::RealEigenSolver es;
     es.compute(A, false);
     if (es.info() != Eigen::Success) return out;
     const Eigen::VectorXcd ev = es.eigenvalues();
@@ -339,6 +339,10 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
   // second step is a chord step on the first step's LU (a full second step was measured
   // to jump to a neighbouring mode's root on a dense 48-mode spectrum).
   Eigen::PartialPivLU<Eigen::MatrixXcd> lu;
+  // the iteration's matrices and products, allocated once
+  Eigen::MatrixXcd Qk(nh, nh), dQ(nh, nh), F(nh, nh);
+  Eigen::MatrixXd D(nh, nh);
+  Eigen::VectorXcd Mz(nh), Dz(nh), Gz(nh), dQiz(nh), dQrz(nh);
   bool have_lu = false, prev_fresh = false;
   double prev_step = 0, rate = 0;
   for (int it = 0; it < o.newton_iterations; ++it) {
@@ -354,13 +358,13 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
       out.k = k;
       return out;  // reached the real axis: doubtful
     }
-    const Eigen::MatrixXcd Qk = Q.value(k), dQ = Q.derivative(k);
-    const Eigen::MatrixXd G = Qk.imag() / k;
-    const Eigen::MatrixXd Gp = (Eigen::MatrixXd(dQ.imag()) - G) / k;  // d(Q^I/k)/dk
-    const Eigen::MatrixXd D = B + c1 * G;
-    const Eigen::MatrixXcd T = M.cast<cd>() * (2.0 * s) + D.cast<cd>();
-    Eigen::MatrixXcd F = M.cast<cd>() * (s * s) + D.cast<cd>() * s;
-    F.real() += K + q * Qk.real();
+    Qk = Q.value(k);
+    dQ = Q.derivative(k);
+    // D = B + c1 Q^I/k (aerodynamic damping); F = M s^2 + D s + K + q Q^R, assembled by parts
+    D = B + (c1 / k) * Qk.imag();
+    const cd s2 = s * s;
+    F.real() = M * s2.real() + D * s.real() + K + q * Qk.real();
+    F.imag() = M * s2.imag() + D * s.imag();
     const bool fresh = !have_lu || rate > pk_chord_rate;
     if (fresh) {
       lu.compute(F);
@@ -373,10 +377,16 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
       z /= nz;
       c = z;
     }
-    const Eigen::VectorXcd a = T * z;
-    const Eigen::VectorXcd w = cd(0.0, 1.0) * a +
-                        kb * ((c1 * Gp).cast<cd>() * (s * z) +
-                              (q * Eigen::MatrixXd(dQ.real())).cast<cd>() * z);
+    // a = dF/ds z = (2 s M + D) z; w = dF/dy z (y = Im s, k = y b/V) = i a + kb (c1 s
+    // d(Q^I/k)/dk + q dQ^R/dk) z, with d(Q^I/k)/dk = (dQ^I/dk - Q^I/k) / k: real matrices
+    // times complex vectors, no complex copy of a real matrix
+    Mz.noalias() = M * z;
+    Dz.noalias() = D * z;
+    const Eigen::VectorXcd a = (2.0 * s) * Mz + Dz;
+    Gz.noalias() = Qk.imag() * z;
+    dQiz.noalias() = dQ.imag() * z;
+    dQrz.noalias() = dQ.real() * z;
+    const Eigen::VectorXcd w = cd(0.0, 1.0) * a + kb * ((c1 / k) * s * (dQiz - Gz / k) + q * dQrz);
     const Eigen::VectorXcd u = lu.solve(a), v = lu.solve(w);
     const cd al = c.dot(u), be = c.dot(v);  // c^H u, c^H v
     const double det = al.real() * be.imag() - be.real() * al.imag();
