@@ -3,6 +3,7 @@
 /// \brief Definitions of <ase/analysis/sensitivities.hpp> (core/config.hpp, `ASE_INLINE`).
 
 #include "ase/analysis/sensitivities.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::analysis::detail {
 
@@ -49,7 +50,8 @@ ASE_INLINE std::optional<double> flutter_speed_derivative(const Problem& p, cons
   if (!(V > 0) || !(w > 0)) return std::nullopt;
   const MatrixXd A = detail::loop_matrix(p, p.structure, fit, V, closed);
   if (A.size() == 0 || !A.allFinite()) return std::nullopt;
-  const Eigen::EigenSolver<MatrixXd> es(A, false);
+  ase::linalg::RealEigenSolver es;
+  es.compute(A, false);
   if (es.info() != Eigen::Success) return std::nullopt;
   const VectorXcd ev = es.eigenvalues();
   Eigen::Index best = -1;

@@ -19,6 +19,7 @@
 #include "ase/design/evaluate.hpp"
 #include "ase/flutter/boundary.hpp"
 #include "ase/flutter/sensitivity.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 #include "ase/margins/siso_sensitivity.hpp"
 #include "ase/statespace/derivatives.hpp"
 
@@ -128,7 +129,7 @@ ASE_INLINE LoopData loop_data(const DesignProblem& p, const Context& c, const mo
 
 /// The eigenvalues of the loop matrix, computed once per loop.
 ASE_INLINE const Eigen::VectorXcd& loop_eigenvalues(LoopData& d) {
-  if (!d.eigenvalues) d.eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(d.A, false).eigenvalues();
+  if (!d.eigenvalues) d.eigenvalues = ase::linalg::RealEigenSolver().compute(d.A, false).eigenvalues();
   return *d.eigenvalues;
 }
 

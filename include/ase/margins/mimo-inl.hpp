@@ -3,6 +3,7 @@
 /// \brief Definitions of <ase/margins/mimo.hpp> (core/config.hpp, `ASE_INLINE`).
 
 #include "ase/margins/mimo.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::margins {
 
@@ -119,7 +120,8 @@ ASE_INLINE Eigen::VectorXd mimo_default_grid(const Eigen::MatrixXd& A, Index poi
   double lo = 1e-2, hi = 1e2;
   std::vector<double> w;
   if (A.rows() > 0) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    ase::linalg::RealEigenSolver es;
+    es.compute(A, false);
     double mn = std::numeric_limits<double>::infinity(), mx = 0;
     for (Index k = 0; k < es.eigenvalues().size(); ++k) {
       const double m = std::abs(es.eigenvalues()(k));

@@ -25,6 +25,7 @@
 #include "ase/core/scalar.hpp"
 #include "ase/core/types.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 #include "ase/linalg/dual_solve.hpp"
 #include "ase/statespace/closed_loop.hpp"
 #include "ase/statespace/state_space.hpp"
@@ -128,7 +129,8 @@ double spectral_abscissa(const Eigen::MatrixBase<Derived>& A) {
     return es.eigenvalues().real().maxCoeff();
   } else {
     const Eigen::MatrixXd v = detail::to_double(A);
-    Eigen::EigenSolver<Eigen::MatrixXd> es(v, false);
+    ase::linalg::RealEigenSolver es;
+    es.compute(v, false);
     return es.eigenvalues().real().maxCoeff();
   }
 }

@@ -3,6 +3,7 @@
 /// \brief Definitions of <ase/margins/siso.hpp> (core/config.hpp, `ASE_INLINE`).
 
 #include "ase/margins/siso.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::margins {
 
@@ -133,7 +134,8 @@ ASE_INLINE std::vector<double> pencil_candidates(const Eigen::MatrixXd& L,
       const Eigen::PartialPivLU<Eigen::MatrixXd> lu(L - sigma * N);
       if (!(lu.rcond() > 1e-10)) continue;
       const Eigen::MatrixXd M = lu.solve(N);
-      Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+      ase::linalg::RealEigenSolver es;
+      es.compute(M, false);
       if (es.info() != Eigen::Success) continue;
       const Eigen::VectorXcd mu = es.eigenvalues();
       const double mmax = mu.cwiseAbs().maxCoeff();
@@ -228,7 +230,8 @@ ASE_INLINE std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& 
     H.topRightCorner(n, n) = b * b.transpose() / dbar;
     H.bottomLeftCorner(n, n) = -c.transpose() * c / dbar;
     H.bottomRightCorner(n, n) = -Ad.transpose();
-    Eigen::EigenSolver<Eigen::MatrixXd> es(H, false);
+    ase::linalg::RealEigenSolver es;
+    es.compute(H, false);
     return detail::imaginary_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(2 * n),
                                         std::max(scale, H.norm()), imag_tol);
   }
@@ -262,7 +265,8 @@ ASE_INLINE std::vector<double> squared_phase_crossover_candidates(const Eigen::M
     if (std::abs(c1) > 1e-9 * cn) {
       Eigen::MatrixXd Z = M.bottomRightCorner(m - 1, m - 1);
       Z.noalias() -= M.col(0).tail(m - 1) * (v.tail(m - 1) / c1);
-      Eigen::EigenSolver<Eigen::MatrixXd> es(Z, false);
+      ase::linalg::RealEigenSolver es;
+      es.compute(Z, false);
       return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(m - 1), scale,
                                         imag_tol);
     }
@@ -287,7 +291,8 @@ ASE_INLINE std::vector<double> squared_gain_crossover_candidates(const Eigen::Ma
   M.noalias() = Acl * Acl;
   M.noalias() -= (2 / dbar) * b * cA;
   const double scale = std::max({A.norm(), b.norm() * c.norm(), 1e-300});
-  Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+  ase::linalg::RealEigenSolver es;
+  es.compute(M, false);
   return detail::squared_candidates(es.eigenvalues(), Eigen::VectorXd::Ones(n),
                                     std::max(scale, Acl.norm()), imag_tol);
 }

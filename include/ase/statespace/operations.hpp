@@ -24,6 +24,7 @@
 #include "ase/core/dims.hpp"
 #include "ase/core/error.hpp"
 #include "ase/core/scalar.hpp"
+#include "ase/linalg/eigen_solver.hpp"
 #include "ase/statespace/state_space.hpp"
 
 namespace ase::statespace {
@@ -239,7 +240,8 @@ template <class S, int NX, int NU, int NY>
 Eigen::VectorXcd poles(const StateSpace<S, NX, NU, NY>& sys) {
   const Eigen::MatrixXd A = value_of(sys.A).template cast<double>();
   if (A.rows() == 0) return Eigen::VectorXcd();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  ase::linalg::RealEigenSolver es;
+  es.compute(A, false);
   return es.eigenvalues();
 }
 
