@@ -53,6 +53,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/linalg/lapack.hpp"
 #include "ase/linalg/lyapunov_kernels.hpp"
+#include "ase/linalg/real_schur.hpp"
 
 
 namespace ase::linalg {
@@ -89,6 +90,14 @@ struct LyapunovResult {
   std::string message;  ///< reason when status != ok
 };
 
+/// \brief Order from which the LAPACK backend computes the Schur form by LAPACK dgees;
+/// below it, as on the Eigen backend, by ase's own real_schur() (real_schur.hpp), which
+/// does the same arithmetic without dgees's fixed costs (workspace, ilaenv, balancing) and
+/// is measured faster there (docs/performance.md, "Lyapunov": at n = 4 / 8 / 16 / 24 it
+/// takes 0.55 / 0.70 / 0.85 / 0.90 of dgees's time, at 32-100 the two are within a few
+/// percent, at 200 dgees's blocked multishift QR takes half of ours).
+inline constexpr Eigen::Index lapack_schur_min_order = 32;
+
 namespace detail {
 
 template <class S>
@@ -102,6 +111,20 @@ Eigen::Matrix<S, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> to_scal
     const Eigen::MatrixBase<Derived>& m) {
   return m.template cast<S>();
 }
+
+#if defined(ASE_USE_LAPACK)
+/// \brief Real Schur form of T (overwritten) into U (n x n) on `backend`: LAPACK dgees for
+/// Backend::lapack from lapack_schur_min_order up, real_schur() otherwise. Plain `inline`
+/// and only with ASE_USE_LAPACK, as detail::lyapunov_recursive.
+inline Status schur_by_backend(Backend backend, Eigen::MatrixXd& T, Eigen::MatrixXd& U,
+                               std::string& message) {
+  if (backend == Backend::lapack && T.rows() >= lapack_schur_min_order) {
+    Eigen::VectorXd wr, wi;
+    return lapack::real_schur(T, U, wr, wi, message);
+  }
+  return real_schur(T, U, message);
+}
+#endif
 
 /// Throws ase::invalid_input when the lapack backend is requested but not compiled in.
 inline void check_backend(const char* where, const LyapunovOptions& opt) {
@@ -407,7 +430,6 @@ class Lyapunov {
   MatrixType A_;
   RealMatrix T_, U_;
   EigenvalueVector ev_;
-  Eigen::RealSchur<RealMatrix> schur_;
   Eigen::Index n_ = 0;
   double normA_ = 0, scale_ = 1, sep_ = 0, sepd_ = 0;
   Status status_ = Status::ok;
@@ -421,28 +443,17 @@ class Lyapunov {
 
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
+  T_ = A0;
+  U_.resize(n_, n_);
 #if defined(ASE_USE_LAPACK)
-  if constexpr (lapack_capable) {
-    if (backend_ == Backend::lapack) {
-      T_ = A0;
-      Eigen::VectorXd wr, wi;
-      status_ = lapack::real_schur(T_, U_, wr, wi, message_);
-      if (status_ != Status::ok) {
-        message_ = "ase::linalg::Lyapunov::compute: " + message_;
-        return false;
-      }
-      return true;
-    }
-  }
+  if constexpr (lapack_capable) status_ = detail::schur_by_backend(backend_, T_, U_, message_);
+  else
 #endif
-  schur_.compute(A0, true);
-  if (schur_.info() != Eigen::Success) {
-    status_ = Status::not_converged;
-    message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
+    status_ = real_schur(T_, U_, message_);
+  if (status_ != Status::ok) {
+    message_ = "ase::linalg::Lyapunov::compute: " + message_;
     return false;
   }
-  T_ = schur_.matrixT();
-  U_ = schur_.matrixU();
   return true;
 }
 
@@ -735,8 +746,6 @@ class Sylvester {
   Backend backend_ = Backend::eigen;
   MatrixA A_, S_, UA_;
   MatrixB B_, T_, UB_;
-  Eigen::RealSchur<MatrixA> sa_;
-  Eigen::RealSchur<MatrixB> sb_;
   Eigen::Index m_ = 0, n_ = 0;
   double scale_ = 1, sep_ = 0;
   Status status_ = Status::ok;
@@ -747,35 +756,24 @@ class Sylvester {
 // Not inline (outside the class): see Lyapunov's heavy members above.
 template <int M, int N>
 bool Sylvester<M, N>::schur_forms() {
+  S_ = A_;
+  T_ = B_;
+  UA_.resize(m_, m_);
+  UB_.resize(n_, n_);
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
-    if (backend_ == Backend::lapack) {
-      Eigen::VectorXd wr, wi;
-      S_ = A_;
-      status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
-      if (status_ == Status::ok) {
-        T_ = B_;
-        status_ = lapack::real_schur(T_, UB_, wr, wi, message_);
-      }
-      if (status_ != Status::ok) {
-        message_ = "ase::linalg::Sylvester::compute: " + message_;
-        return false;
-      }
-      return true;
-    }
-  }
+    status_ = detail::schur_by_backend(backend_, S_, UA_, message_);
+    if (status_ == Status::ok) status_ = detail::schur_by_backend(backend_, T_, UB_, message_);
+  } else
 #endif
-  sa_.compute(A_, true);
-  sb_.compute(B_, true);
-  if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
-    status_ = Status::not_converged;
-    message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
+  {
+    status_ = real_schur(S_, UA_, message_);
+    if (status_ == Status::ok) status_ = real_schur(T_, UB_, message_);
+  }
+  if (status_ != Status::ok) {
+    message_ = "ase::linalg::Sylvester::compute: " + message_;
     return false;
   }
-  S_ = sa_.matrixT();
-  UA_ = sa_.matrixU();
-  T_ = sb_.matrixT();
-  UB_ = sb_.matrixU();
   return true;
 }
 
