@@ -96,7 +96,7 @@ struct LyapunovResult {
 /// is measured faster there (docs/performance.md, "Lyapunov": at n = 4 / 8 / 16 / 24 it
 /// takes 0.55 / 0.70 / 0.85 / 0.90 of dgees's time, at 32-100 the two are within a few
 /// percent, at 200 dgees's blocked multishift QR takes half of ours).
-inline constexpr Eigen::Index lapack_schur_min_order = 32;
+inline constexpr Eigen::Index lapack_schur_min_order = 120;
 
 namespace detail {
 

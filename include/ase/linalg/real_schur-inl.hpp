@@ -27,6 +27,26 @@ struct ColMajor {
 /// 1/(alpha - beta) does not overflow.
 inline double householder(Eigen::Index m, double& alpha, double* x, Eigen::Index inc) {
   if (m <= 1) return 0.0;
+  // Fast path: every entry in [2^-500, 2^500] (or zero) makes the plain sum of squares
+  // safe from overflow and underflow, and sqrt is much cheaper than hypot; the bulges of
+  // the QR sweep (m = 3) take it almost always.
+  constexpr double tiny = 3.0549363634996047e-151, huge = 3.2733906078961419e+150;
+  double ss = 0.0;
+  bool plain = std::abs(alpha) <= huge;
+  for (Eigen::Index i = 0; i < m - 1; ++i) {
+    const double av = std::abs(x[i * inc]);
+    ss += av * av;
+    plain = plain && av <= huge && (av >= tiny || av == 0.0);
+  }
+  if (plain && ss == 0.0) return 0.0;
+  if (plain && (std::abs(alpha) >= tiny || alpha == 0.0) && ss >= tiny * tiny) {
+    const double beta = -std::copysign(std::sqrt(alpha * alpha + ss), alpha);
+    const double tau = (beta - alpha) / beta;
+    const double f = 1.0 / (alpha - beta);
+    for (Eigen::Index i = 0; i < m - 1; ++i) x[i * inc] *= f;
+    alpha = beta;
+    return tau;
+  }
   double xnorm = 0.0;
   {
     double scale = 0.0, ssq = 1.0;  // overflow-safe 2-norm
@@ -76,10 +96,9 @@ inline double householder(Eigen::Index m, double& alpha, double* x, Eigen::Index
 /// entries (the case analysis of LAPACK's dlanv2, derived from the eigenvalues of the block).
 inline void standardize_2x2(double& a, double& b, double& c, double& d, double& cs, double& sn) {
   const double eps = std::numeric_limits<double>::epsilon();
-  const double safmin = std::numeric_limits<double>::min();
-  // powers of two bracketing the range in which squares of scaled entries are safe
-  const double safmn2 = std::ldexp(1.0, int(std::log2(safmin / eps) / 2.0));
-  const double safmx2 = 1.0 / safmn2;
+  // 2^-485 and 2^485: the square root of safmin / eps, rounded to a power of two, brackets
+  // the range in which the squares of the scaled entries are safe
+  constexpr double safmn2 = 0x1p-485, safmx2 = 0x1p+485;
   cs = 1.0;
   sn = 0.0;
   if (c == 0.0) return;
@@ -464,10 +483,21 @@ ASE_INLINE Status real_schur(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Ma
     heap.resize(static_cast<std::size_t>(2 * n));
     scratch = heap.data();
   }
+  // Entries far from 1 are scaled by a power of two (exact) into [2^-460, 2^460], as dgees
+  // scales into [sqrt(safmin)/eps, its inverse]: below that, every subdiagonal entry would
+  // pass the absolute deflation threshold (about 1e-291 at n = 12) unreduced, and above it
+  // the shifts' products overflow.
+  const double amax = A.cwiseAbs().maxCoeff();
+  int exponent = 0;
+  if (amax != 0.0 && (amax < 0x1p-460 || amax > 0x1p+460)) {
+    exponent = -std::ilogb(amax);
+    A *= std::ldexp(1.0, exponent);
+  }
   const detail::ColMajor h{A.data(), A.outerStride()}, z{U.data(), U.outerStride()};
   detail::hessenberg_reduce(n, h, z, scratch, scratch + n);
   const long max_sweeps = long(options.max_iterations_per_eigenvalue) * std::max<long>(10, long(n));
   const Eigen::Index left = detail::francis_qr(n, h, z, max_sweeps);
+  if (exponent != 0) A *= std::ldexp(1.0, -exponent);
   if (left != 0) {
     std::ostringstream os;
     os << where << ": the QR iteration did not converge within " << max_sweeps
