@@ -17,6 +17,11 @@
 //    b b^T of one input column. Lyapunov::solve_output ((C U) Y (C U)^T, no X) against
 //    solve(b b^T) followed by C X C^T, and against SB03MD followed by C X C^T, in one loop;
 //    counters `output/full`, `output/slicot`, `full/slicot`.
+//  * BM_RealSchur: the Schur form alone, A = U T U^T with U: ase::linalg::real_schur (ours,
+//    real_schur.hpp), LAPACK dgees (lapack::real_schur, when ASE_USE_LAPACK) and Eigen's
+//    RealSchur interleaved in one loop, n in {4, 8, 16, 32, 50, 100, 128}; counters
+//    `ours/dgees`, `ours/eigen` (< 1: ours is faster). Decides Lyapunov's
+//    lapack_schur_min_order.
 // The residual is not computed in the timed solves (SB03MD does not compute one);
 // it is checked once per size before timing.
 #include <benchmark/benchmark.h>
@@ -25,9 +30,12 @@
 #include <cstdio>
 #include <vector>
 
+#include <string>
+
 #include <Eigen/Dense>
 
 #include "ase/linalg/lyapunov.hpp"
+#include "ase/linalg/real_schur.hpp"
 
 namespace {
 
@@ -216,6 +224,57 @@ static void BM_Backends(benchmark::State& state) {
 }
 #endif
 
+// The Schur form alone: ours, dgees and Eigen's RealSchur on the same matrix, same loop.
+static void BM_RealSchur(benchmark::State& state) {
+  const Eigen::Index n = state.range(0);
+  const Eigen::MatrixXd A = stable_matrix(n, 1);
+  Eigen::MatrixXd T(n, n), U(n, n);
+  std::string msg;
+  {
+    T = A;
+    ase::linalg::real_schur(T, U, msg);
+    state.counters["backward_error"] = (A - U * T * U.transpose()).norm() / A.norm();
+  }
+  Eigen::RealSchur<Eigen::MatrixXd> eigen_schur(n);
+#ifdef ASE_USE_LAPACK
+  Eigen::VectorXd wr, wi;
+#endif
+  double t_ours = 0, t_dgees = 0, t_eigen = 0;
+  const int inner = n <= 16 ? 200 : (n <= 50 ? 20 : 2);
+  for (auto _ : state) {
+    const double t0 = cpu_now();
+    for (int k = 0; k < inner; ++k) {
+      T = A;
+      benchmark::DoNotOptimize(ase::linalg::real_schur(T, U, msg));
+    }
+    const double t1 = cpu_now();
+#ifdef ASE_USE_LAPACK
+    for (int k = 0; k < inner; ++k) {
+      T = A;
+      benchmark::DoNotOptimize(ase::linalg::lapack::real_schur(T, U, wr, wi, msg));
+    }
+#endif
+    const double t2 = cpu_now();
+    for (int k = 0; k < inner; ++k) {
+      eigen_schur.compute(A, true);
+      benchmark::DoNotOptimize(eigen_schur.matrixT().data());
+    }
+    const double t3 = cpu_now();
+    t_ours += t1 - t0;
+    t_dgees += t2 - t1;
+    t_eigen += t3 - t2;
+  }
+  const double iters = double(state.iterations()) * inner;
+  state.counters["n"] = double(n);
+  state.counters["ours_us"] = 1e6 * t_ours / iters;
+  state.counters["eigen_us"] = 1e6 * t_eigen / iters;
+  state.counters["ours/eigen"] = t_ours / t_eigen;
+#ifdef ASE_USE_LAPACK
+  state.counters["dgees_us"] = 1e6 * t_dgees / iters;
+  state.counters["ours/dgees"] = t_ours / t_dgees;
+#endif
+}
+
 // C X C^T only (gust RMS): solve_output vs the full solve + C X C^T (and SB03MD + C X C^T).
 static void BM_Output(benchmark::State& state) {
   const Eigen::Index n = state.range(0), p = 10;
@@ -318,6 +377,8 @@ BENCHMARK_TEMPLATE(BM_Ratio, Eigen::Dynamic)->Arg(50)->Arg(100)->Arg(200)->Arg(4
 BENCHMARK(BM_Backends)->Arg(4)->Arg(8)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)
     ->Unit(benchmark::kMillisecond);
 #endif
+BENCHMARK(BM_RealSchur)->Arg(4)->Arg(8)->Arg(16)->Arg(32)->Arg(50)->Arg(100)->Arg(128)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Output)->Arg(16)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_Reuse, 8);
 BENCHMARK_TEMPLATE(BM_Reuse, 16);

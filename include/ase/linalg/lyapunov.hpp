@@ -494,9 +494,14 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
 #endif
   (void)why;  // the Eigen kernels have nothing to add to the caller's message
   // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
+  // Both congruences are symmetric: the second product forms one triangle only (Eigen's
+  // triangular-product kernel, 3 n^3 flops for the pair instead of 4 n^3), mirrored.
   tmp.noalias() = Q * U_;
-  F.noalias() = U_.transpose() * tmp;
-  F = -F;
+  F.template triangularView<Eigen::Upper>() = U_.transpose() * tmp;
+  for (Eigen::Index j = 0; j < n_; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) F(j, i) = F(i, j) = -F(i, j);
+    F(j, j) = -F(j, j);
+  }
   bool ok = true;
   if constexpr (kind == Kind::continuous) {
     ok = detail::lyapunov_schur_solve(T_, F, smin);
@@ -512,8 +517,9 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
     // Stein: T Y T^T - Y = -F  (F already negated)
   }
   tmp.noalias() = U_ * F;
-  X.noalias() = tmp * U_.transpose();
-  detail::symmetrize(X);
+  X.template triangularView<Eigen::Upper>() = tmp * U_.transpose();
+  for (Eigen::Index j = 0; j < n_; ++j)
+    for (Eigen::Index i = 0; i < j; ++i) X(j, i) = X(i, j);
   return ok;
 }
 

@@ -21,32 +21,13 @@ struct ColMajor {
   double& operator()(Eigen::Index i, Eigen::Index j) const { return p[i + j * ld]; }
 };
 
-/// \brief Householder reflector \f$H = I - \tau v v^T\f$ with \f$H [\alpha; x] = [\beta; 0]\f$,
-/// \f$v = [1; x_{\text{out}}]\f$: on exit `alpha` is beta and x holds v's tail (m - 1 entries,
-/// stride `inc`); \f$\tau = 0\f$ when x is already zero. Tiny beta is rescaled first so that
-/// 1/(alpha - beta) does not overflow.
-inline double householder(Eigen::Index m, double& alpha, double* x, Eigen::Index inc) {
-  if (m <= 1) return 0.0;
-  // Fast path: every entry in [2^-500, 2^500] (or zero) makes the plain sum of squares
-  // safe from overflow and underflow, and sqrt is much cheaper than hypot; the bulges of
-  // the QR sweep (m = 3) take it almost always.
-  constexpr double tiny = 3.0549363634996047e-151, huge = 3.2733906078961419e+150;
-  double ss = 0.0;
-  bool plain = std::abs(alpha) <= huge;
-  for (Eigen::Index i = 0; i < m - 1; ++i) {
-    const double av = std::abs(x[i * inc]);
-    ss += av * av;
-    plain = plain && av <= huge && (av >= tiny || av == 0.0);
-  }
-  if (plain && ss == 0.0) return 0.0;
-  if (plain && (std::abs(alpha) >= tiny || alpha == 0.0) && ss >= tiny * tiny) {
-    const double beta = -std::copysign(std::sqrt(alpha * alpha + ss), alpha);
-    const double tau = (beta - alpha) / beta;
-    const double f = 1.0 / (alpha - beta);
-    for (Eigen::Index i = 0; i < m - 1; ++i) x[i * inc] *= f;
-    alpha = beta;
-    return tau;
-  }
+/// The overflow- and underflow-safe path of householder(): scaled 2-norm, hypot, and a
+/// rescaling of tiny beta so that 1/(alpha - beta) does not overflow. Kept out of line so
+/// that the common path inlines into the QR sweep.
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+inline double householder_safe(Eigen::Index m, double& alpha, double* x, Eigen::Index inc) {
   double xnorm = 0.0;
   {
     double scale = 0.0, ssq = 1.0;  // overflow-safe 2-norm
@@ -87,6 +68,34 @@ inline double householder(Eigen::Index m, double& alpha, double* x, Eigen::Index
   for (int k = 0; k < knt; ++k) beta *= safmin;
   alpha = beta;
   return tau;
+}
+
+/// \brief Householder reflector \f$H = I - \tau v v^T\f$ with \f$H [\alpha; x] = [\beta; 0]\f$,
+/// \f$v = [1; x_{\text{out}}]\f$: on exit `alpha` is beta and x holds v's tail (m - 1 entries,
+/// stride `inc`); \f$\tau = 0\f$ when x is already zero.
+inline double householder(Eigen::Index m, double& alpha, double* x, Eigen::Index inc) {
+  if (m <= 1) return 0.0;
+  // Fast path: every entry in [2^-500, 2^500] (or zero) makes the plain sum of squares
+  // safe from overflow and underflow, and sqrt is much cheaper than hypot; the bulges of
+  // the QR sweep (m = 3) take it almost always.
+  constexpr double tiny = 0x1p-500, huge = 0x1p+500;
+  double ss = 0.0;
+  bool plain = std::abs(alpha) <= huge;
+  for (Eigen::Index i = 0; i < m - 1; ++i) {
+    const double av = std::abs(x[i * inc]);
+    ss += av * av;
+    plain = plain && av <= huge && (av >= tiny || av == 0.0);
+  }
+  if (plain && ss == 0.0) return 0.0;
+  if (plain && (std::abs(alpha) >= tiny || alpha == 0.0) && ss >= tiny * tiny) {
+    const double beta = -std::copysign(std::sqrt(alpha * alpha + ss), alpha);
+    const double tau = (beta - alpha) / beta;
+    const double f = 1.0 / (alpha - beta);
+    for (Eigen::Index i = 0; i < m - 1; ++i) x[i * inc] *= f;
+    alpha = beta;
+    return tau;
+  }
+  return householder_safe(m, alpha, x, inc);
 }
 
 /// \brief Standardizes the 2x2 block [a b; c d] by a rotation
