@@ -27,6 +27,48 @@ bool is_block_start_2(const TM& T, Eigen::Index i) {
   return i + 1 < T.rows() && T(i + 1, i) != 0.0;
 }
 
+/// \brief Solves the m x m system K z = b (m = 2 or 4, the Kronecker forms of
+/// small_sylvester) by Gaussian elimination with complete pivoting; K and b are overwritten.
+/// A pivot below `smin` is replaced by `smin` and reported by returning false. The order is
+/// a template parameter so that the loops unroll: these systems are solved once per pair of
+/// diagonal blocks, O(n^2) times per solve.
+template <int m>
+bool complete_pivoting_solve(double (&K)[4][4], double (&b)[4], double (&z)[4], double smin) {
+  int perm[m];
+  for (int k = 0; k < m; ++k) perm[k] = k;
+  bool ok = true;
+  for (int k = 0; k < m; ++k) {
+    int pr = k, pc = k;
+    double best = -1;
+    for (int i = k; i < m; ++i)
+      for (int j = k; j < m; ++j)
+        if (std::abs(K[i][j]) > best) { best = std::abs(K[i][j]); pr = i; pc = j; }
+    if (pr != k) {
+      for (int j = 0; j < m; ++j) std::swap(K[k][j], K[pr][j]);
+      std::swap(b[k], b[pr]);
+    }
+    if (pc != k) {
+      for (int i = 0; i < m; ++i) std::swap(K[i][k], K[i][pc]);
+      std::swap(perm[k], perm[pc]);
+    }
+    if (std::abs(K[k][k]) < smin) { K[k][k] = (K[k][k] < 0 ? -smin : smin); ok = false; }
+    for (int i = k + 1; i < m; ++i) {
+      const double f = K[i][k] / K[k][k];
+      if (f == 0.0) continue;
+      for (int j = k + 1; j < m; ++j) K[i][j] -= f * K[k][j];
+      b[i] -= f * b[k];
+    }
+  }
+  double y[4];
+  for (int k = m - 1; k >= 0; --k) {
+    double s = b[k];
+    for (int j = k + 1; j < m; ++j) s -= K[k][j] * y[j];
+    y[k] = s / K[k][k];
+  }
+  for (int k = 0; k < m; ++k) z[perm[k]] = y[k];
+  return ok;
+}
+
 /// \brief Solve the small system \f$S Z + Z M = R\f$ (continuous, `discrete` false)
 /// or \f$S Z M - Z = R\f$ (discrete) with S q x q, M p x p, q, p in {1, 2}, in place
 /// in R. Gaussian elimination with complete pivoting on the Kronecker form; a
@@ -63,40 +105,11 @@ bool small_sylvester(const SM& S, Eigen::Index q, const MM& M, Eigen::Index p, R
           K[row][col] = v;
         }
     }
-  int perm[4] = {0, 1, 2, 3};
-  bool ok = true;
-  for (int k = 0; k < m; ++k) {
-    int pr = k, pc = k;
-    double best = -1;
-    for (int i = k; i < m; ++i)
-      for (int j = k; j < m; ++j)
-        if (std::abs(K[i][j]) > best) { best = std::abs(K[i][j]); pr = i; pc = j; }
-    if (pr != k) {
-      for (int j = 0; j < m; ++j) std::swap(K[k][j], K[pr][j]);
-      std::swap(b[k], b[pr]);
-    }
-    if (pc != k) {
-      for (int i = 0; i < m; ++i) std::swap(K[i][k], K[i][pc]);
-      std::swap(perm[k], perm[pc]);
-    }
-    if (std::abs(K[k][k]) < smin) { K[k][k] = (K[k][k] < 0 ? -smin : smin); ok = false; }
-    for (int i = k + 1; i < m; ++i) {
-      const double f = K[i][k] / K[k][k];
-      if (f == 0.0) continue;
-      for (int j = k + 1; j < m; ++j) K[i][j] -= f * K[k][j];
-      b[i] -= f * b[k];
-    }
-  }
   double z[4];
-  for (int k = m - 1; k >= 0; --k) {
-    double s = b[k];
-    for (int j = k + 1; j < m; ++j) s -= K[k][j] * z[j];
-    z[k] = s / K[k][k];
-  }
-  double out[4];
-  for (int k = 0; k < m; ++k) out[perm[k]] = z[k];
+  const bool ok = m == 2 ? complete_pivoting_solve<2>(K, b, z, smin)
+                         : complete_pivoting_solve<4>(K, b, z, smin);
   for (int c = 0; c < int(p); ++c)
-    for (int r = 0; r < int(q); ++r) Rb(r, c) = out[c * int(q) + r];
+    for (int r = 0; r < int(q); ++r) Rb(r, c) = z[c * int(q) + r];
   return ok;
 }
 
