@@ -104,7 +104,7 @@ TEST_CASE("Lyapunov: scalar and empty cases", "[linalg]") {
 // One fixed size, the SLICOT examples' 3 (so the fixed-size kernels are instantiated once
 // for both; a 3 x 3 real Schur form holds a 2 x 2 block and a 1 x 1 block when the matrix
 // has a complex pair). The kernels have no path that depends on the size, so a second fixed
-// size would instantiate the same RealSchur and Bartels-Stewart code again without testing
+// size would instantiate the same real_schur() and Bartels-Stewart code again without testing
 // anything new. Dynamic sizes up to 400 are below.
 TEMPLATE_TEST_CASE_SIG("Lyapunov: small residuals on random stable matrices, fixed sizes",
                        "[linalg]", ((int N), N), 3) {

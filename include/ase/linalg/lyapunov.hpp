@@ -23,11 +23,13 @@
 /// \f$\mathcal{L}(Z) = A_0 Z + Z A_0^T\f$ is applied to value and derivative parts.
 ///
 /// Backends (LyapunovOptions::backend): `lapack` (the default whenever ase is built with
-/// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: LAPACK dgees for the
-/// Schur form, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm and
-/// LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
-/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (Eigen's RealSchur and the
-/// kernels below; the default without `ASE_USE_LAPACK`, always available). The
+/// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: "LAPACK where it pays",
+/// i.e. LAPACK dgees for the Schur form from n = lapack_schur_min_order (120) up and ase's
+/// real_schur() below it, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm
+/// and LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
+/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (ase's real_schur() and the
+/// Eigen-based kernels of lyapunov_kernels.hpp; the default without `ASE_USE_LAPACK`,
+/// always available). The
 /// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
 /// `Sylvester<Eigen::Dynamic, Eigen::Dynamic>`; for dual scalars and fixed sizes the
 /// request falls back to the Eigen path (`backend()` tells which one ran). The
@@ -91,11 +93,13 @@ struct LyapunovResult {
 };
 
 /// \brief Order from which the LAPACK backend computes the Schur form by LAPACK dgees;
-/// below it, as on the Eigen backend, by ase's own real_schur() (real_schur.hpp), which
-/// does the same arithmetic without dgees's fixed costs (workspace, ilaenv, balancing) and
-/// is measured faster there (docs/performance.md, "Lyapunov": at n = 4 / 8 / 16 / 24 it
-/// takes 0.55 / 0.70 / 0.85 / 0.90 of dgees's time, at 32-100 the two are within a few
-/// percent, at 200 dgees's blocked multishift QR takes half of ours).
+/// below it, as on the Eigen backend, by ase's own real_schur() (real_schur.hpp), which does
+/// the same double-shift QR without dgees's fixed costs (workspace, ilaenv, the calls between
+/// its parts). Measured with bench_lyapunov `BM_RealSchur` (OpenBLAS 0.3.21, one thread):
+/// real_schur() takes 0.38 / 0.48 / 0.64 / 0.78 / 0.88 / 0.93 of dgees's time at
+/// n = 4 / 8 / 16 / 32 / 50 / 100 and 1.06 at 128, where dgees's multishift QR with
+/// aggressive early deflation (LAPACK's dlaqr0, from n = 75) starts to pay; at 200 it takes
+/// half of ours (docs/performance.md, "Lyapunov").
 inline constexpr Eigen::Index lapack_schur_min_order = 120;
 
 namespace detail {
@@ -793,7 +797,7 @@ auto sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
 }  // namespace ase::linalg
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
-// The double, Dynamic-size solvers: the Schur form (RealSchur, or dgees with
+// The double, Dynamic-size solvers: the Schur form (real_schur, or dgees with
 // ASE_USE_LAPACK), the triangular solves and the residual compiled once. The
 // library and the user must agree on ASE_USE_LAPACK (the Schur-form code differs):
 // ase_compiled defines ASE_COMPILED_WITH_LAPACK when it was built with the LAPACK

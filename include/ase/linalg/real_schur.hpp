@@ -12,7 +12,7 @@
 /// through expression templates sized at run time; this routine does neither (the two
 /// scratch vectors of length n are on the stack up to n = 128), and it is measured faster
 /// than both there (docs/performance.md, "Lyapunov"). Above that LAPACK's blocked codes
-/// win and Lyapunov's LAPACK backend calls dgees (lyapunov.hpp, real_schur_crossover).
+/// win and Lyapunov's LAPACK backend calls dgees (lyapunov.hpp, lapack_schur_min_order).
 ///
 /// The algorithm is the textbook one (Golub and Van Loan, Matrix Computations, 4th ed.,
 /// Algorithms 7.4.2, 7.5.1 and 7.5.2): Householder reflectors reduce A to upper-Hessenberg
