@@ -241,37 +241,35 @@ static void BM_RealSchur(benchmark::State& state) {
 #endif
   double t_ours = 0, t_dgees = 0, t_eigen = 0;
   const int inner = n <= 16 ? 200 : (n <= 50 ? 20 : 2);
-  for (auto _ : state) {
+  // thread CPU time of `inner` calls
+  const auto timed = [&](auto&& call) {
     const double t0 = cpu_now();
-    for (int k = 0; k < inner; ++k) {
+    for (int k = 0; k < inner; ++k) call();
+    return cpu_now() - t0;
+  };
+  for (auto _ : state) {
+    t_ours += timed([&] {
       T = A;
       benchmark::DoNotOptimize(ase::linalg::real_schur(T, U, msg));
-    }
-    const double t1 = cpu_now();
+    });
 #ifdef ASE_USE_LAPACK
-    for (int k = 0; k < inner; ++k) {
+    t_dgees += timed([&] {
       T = A;
       benchmark::DoNotOptimize(ase::linalg::lapack::real_schur(T, U, wr, wi, msg));
-    }
+    });
 #endif
-    const double t2 = cpu_now();
-    for (int k = 0; k < inner; ++k) {
-      eigen_schur.compute(A, true);
-      benchmark::DoNotOptimize(eigen_schur.matrixT().data());
-    }
-    const double t3 = cpu_now();
-    t_ours += t1 - t0;
-    t_dgees += t2 - t1;
-    t_eigen += t3 - t2;
+    t_eigen += timed([&] { benchmark::DoNotOptimize(eigen_schur.compute(A, true).matrixT().data()); });
   }
-  const double iters = double(state.iterations()) * inner;
+  const double per_call = 1e6 / (double(state.iterations()) * inner);
   state.counters["n"] = double(n);
-  state.counters["ours_us"] = 1e6 * t_ours / iters;
-  state.counters["eigen_us"] = 1e6 * t_eigen / iters;
+  state.counters["ours_us"] = t_ours * per_call;
+  state.counters["eigen_us"] = t_eigen * per_call;
   state.counters["ours/eigen"] = t_ours / t_eigen;
 #ifdef ASE_USE_LAPACK
-  state.counters["dgees_us"] = 1e6 * t_dgees / iters;
+  state.counters["dgees_us"] = t_dgees * per_call;
   state.counters["ours/dgees"] = t_ours / t_dgees;
+#else
+  (void)t_dgees;
 #endif
 }
 
