@@ -23,11 +23,13 @@
 /// \f$\mathcal{L}(Z) = A_0 Z + Z A_0^T\f$ is applied to value and derivative parts.
 ///
 /// Backends (LyapunovOptions::backend): `lapack` (the default whenever ase is built with
-/// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: LAPACK dgees for the
-/// Schur form, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm and
-/// LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
-/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (Eigen's RealSchur and the
-/// kernels below; the default without `ASE_USE_LAPACK`, always available). The
+/// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: "LAPACK where it pays",
+/// i.e. LAPACK dgees for the Schur form from n = lapack_schur_min_order (120) up and ase's
+/// real_schur() below it, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm
+/// and LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
+/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (ase's real_schur() and the
+/// Eigen-based kernels of lyapunov_kernels.hpp; the default without `ASE_USE_LAPACK`,
+/// always available). The
 /// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
 /// `Sylvester<Eigen::Dynamic, Eigen::Dynamic>`; for dual scalars and fixed sizes the
 /// request falls back to the Eigen path (`backend()` tells which one ran). The
@@ -53,6 +55,7 @@
 #include "ase/core/validate.hpp"
 #include "ase/linalg/lapack.hpp"
 #include "ase/linalg/lyapunov_kernels.hpp"
+#include "ase/linalg/real_schur.hpp"
 
 
 namespace ase::linalg {
@@ -89,6 +92,16 @@ struct LyapunovResult {
   std::string message;  ///< reason when status != ok
 };
 
+/// \brief Order from which the LAPACK backend computes the Schur form by LAPACK dgees;
+/// below it, as on the Eigen backend, by ase's own real_schur() (real_schur.hpp), which does
+/// the same double-shift QR without dgees's fixed costs (workspace, ilaenv, the calls between
+/// its parts). Measured with bench_lyapunov `BM_RealSchur` (OpenBLAS 0.3.21, one thread):
+/// real_schur() takes 0.38 / 0.48 / 0.64 / 0.78 / 0.88 / 0.93 of dgees's time at
+/// n = 4 / 8 / 16 / 32 / 50 / 100 and 1.06 at 128, where dgees's multishift QR with
+/// aggressive early deflation (LAPACK's dlaqr0, from n = 75) starts to pay; at 200 it takes
+/// half of ours (docs/performance.md, "Lyapunov").
+inline constexpr Eigen::Index lapack_schur_min_order = 120;
+
 namespace detail {
 
 template <class S>
@@ -102,6 +115,20 @@ Eigen::Matrix<S, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> to_scal
     const Eigen::MatrixBase<Derived>& m) {
   return m.template cast<S>();
 }
+
+#if defined(ASE_USE_LAPACK)
+/// \brief Real Schur form of T (overwritten) into U (n x n) on `backend`: LAPACK dgees for
+/// Backend::lapack from lapack_schur_min_order up, real_schur() otherwise. Plain `inline`
+/// and only with ASE_USE_LAPACK, as detail::lyapunov_recursive.
+inline Status schur_by_backend(Backend backend, Eigen::MatrixXd& T, Eigen::MatrixXd& U,
+                               std::string& message) {
+  if (backend == Backend::lapack && T.rows() >= lapack_schur_min_order) {
+    Eigen::VectorXd wr, wi;
+    return lapack::real_schur(T, U, wr, wi, message);
+  }
+  return real_schur(T, U, message);
+}
+#endif
 
 /// Throws ase::invalid_input when the lapack backend is requested but not compiled in.
 inline void check_backend(const char* where, const LyapunovOptions& opt) {
@@ -407,7 +434,6 @@ class Lyapunov {
   MatrixType A_;
   RealMatrix T_, U_;
   EigenvalueVector ev_;
-  Eigen::RealSchur<RealMatrix> schur_;
   Eigen::Index n_ = 0;
   double normA_ = 0, scale_ = 1, sep_ = 0, sepd_ = 0;
   Status status_ = Status::ok;
@@ -421,28 +447,17 @@ class Lyapunov {
 
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
+  T_ = A0;
+  U_.resize(n_, n_);
 #if defined(ASE_USE_LAPACK)
-  if constexpr (lapack_capable) {
-    if (backend_ == Backend::lapack) {
-      T_ = A0;
-      Eigen::VectorXd wr, wi;
-      status_ = lapack::real_schur(T_, U_, wr, wi, message_);
-      if (status_ != Status::ok) {
-        message_ = "ase::linalg::Lyapunov::compute: " + message_;
-        return false;
-      }
-      return true;
-    }
-  }
+  if constexpr (lapack_capable) status_ = detail::schur_by_backend(backend_, T_, U_, message_);
+  else
 #endif
-  schur_.compute(A0, true);
-  if (schur_.info() != Eigen::Success) {
-    status_ = Status::not_converged;
-    message_ = "ase::linalg::Lyapunov: the real Schur (QR) iteration did not converge";
+    status_ = real_schur(T_, U_, message_);
+  if (status_ != Status::ok) {
+    message_ = "ase::linalg::Lyapunov::compute: " + message_;
     return false;
   }
-  T_ = schur_.matrixT();
-  U_ = schur_.matrixU();
   return true;
 }
 
@@ -483,9 +498,14 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
 #endif
   (void)why;  // the Eigen kernels have nothing to add to the caller's message
   // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
+  // Both congruences are symmetric: the second product forms one triangle only (Eigen's
+  // triangular-product kernel, 3 n^3 flops for the pair instead of 4 n^3), mirrored.
   tmp.noalias() = Q * U_;
-  F.noalias() = U_.transpose() * tmp;
-  F = -F;
+  F.template triangularView<Eigen::Upper>() = U_.transpose() * tmp;
+  for (Eigen::Index j = 0; j < n_; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) F(j, i) = F(i, j) = -F(i, j);
+    F(j, j) = -F(j, j);
+  }
   bool ok = true;
   if constexpr (kind == Kind::continuous) {
     ok = detail::lyapunov_schur_solve(T_, F, smin);
@@ -501,8 +521,9 @@ bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::
     // Stein: T Y T^T - Y = -F  (F already negated)
   }
   tmp.noalias() = U_ * F;
-  X.noalias() = tmp * U_.transpose();
-  detail::symmetrize(X);
+  X.template triangularView<Eigen::Upper>() = tmp * U_.transpose();
+  for (Eigen::Index j = 0; j < n_; ++j)
+    for (Eigen::Index i = 0; i < j; ++i) X(j, i) = X(i, j);
   return ok;
 }
 
@@ -735,8 +756,6 @@ class Sylvester {
   Backend backend_ = Backend::eigen;
   MatrixA A_, S_, UA_;
   MatrixB B_, T_, UB_;
-  Eigen::RealSchur<MatrixA> sa_;
-  Eigen::RealSchur<MatrixB> sb_;
   Eigen::Index m_ = 0, n_ = 0;
   double scale_ = 1, sep_ = 0;
   Status status_ = Status::ok;
@@ -747,35 +766,24 @@ class Sylvester {
 // Not inline (outside the class): see Lyapunov's heavy members above.
 template <int M, int N>
 bool Sylvester<M, N>::schur_forms() {
+  S_ = A_;
+  T_ = B_;
+  UA_.resize(m_, m_);
+  UB_.resize(n_, n_);
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
-    if (backend_ == Backend::lapack) {
-      Eigen::VectorXd wr, wi;
-      S_ = A_;
-      status_ = lapack::real_schur(S_, UA_, wr, wi, message_);
-      if (status_ == Status::ok) {
-        T_ = B_;
-        status_ = lapack::real_schur(T_, UB_, wr, wi, message_);
-      }
-      if (status_ != Status::ok) {
-        message_ = "ase::linalg::Sylvester::compute: " + message_;
-        return false;
-      }
-      return true;
-    }
-  }
+    status_ = detail::schur_by_backend(backend_, S_, UA_, message_);
+    if (status_ == Status::ok) status_ = detail::schur_by_backend(backend_, T_, UB_, message_);
+  } else
 #endif
-  sa_.compute(A_, true);
-  sb_.compute(B_, true);
-  if (sa_.info() != Eigen::Success || sb_.info() != Eigen::Success) {
-    status_ = Status::not_converged;
-    message_ = "ase::linalg::Sylvester: the real Schur (QR) iteration did not converge";
+  {
+    status_ = real_schur(S_, UA_, message_);
+    if (status_ == Status::ok) status_ = real_schur(T_, UB_, message_);
+  }
+  if (status_ != Status::ok) {
+    message_ = "ase::linalg::Sylvester::compute: " + message_;
     return false;
   }
-  S_ = sa_.matrixT();
-  UA_ = sa_.matrixU();
-  T_ = sb_.matrixT();
-  UB_ = sb_.matrixU();
   return true;
 }
 
@@ -789,7 +797,7 @@ auto sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
 }  // namespace ase::linalg
 
 // ---- ase::compiled: explicit instantiations (core/config.hpp, ASE_COMPILED) ----
-// The double, Dynamic-size solvers: the Schur form (RealSchur, or dgees with
+// The double, Dynamic-size solvers: the Schur form (real_schur, or dgees with
 // ASE_USE_LAPACK), the triangular solves and the residual compiled once. The
 // library and the user must agree on ASE_USE_LAPACK (the Schur-form code differs):
 // ase_compiled defines ASE_COMPILED_WITH_LAPACK when it was built with the LAPACK
