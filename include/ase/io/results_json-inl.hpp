@@ -9,7 +9,9 @@
 
 #include <Eigen/Core>
 
+#include "ase/analysis/results.hpp"
 #include "ase/analysis/validated_flutter.hpp"
+#include "ase/analysis/vehicle.hpp"
 
 namespace ase::io {
 

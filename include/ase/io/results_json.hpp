@@ -14,9 +14,15 @@
 
 #include <nlohmann/json.hpp>  // the functions return ordered_json; RunInfo holds one
 
-#include "ase/analysis/pipeline.hpp"
 #include "ase/core/config.hpp"
-#include "ase/io/model.hpp"
+
+// The results are named by reference only: a translation unit that has a result has its
+// header (analysis/results.hpp, analysis/vehicle.hpp), and one that includes this header
+// does not pay for every analysis's declarations.
+namespace ase::analysis {
+struct AnalysisResult;
+struct VehicleExport;
+}  // namespace ase::analysis
 
 namespace ase::io {
 
