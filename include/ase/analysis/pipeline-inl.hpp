@@ -555,3 +555,110 @@ ASE_INLINE ModelSummary state_space_model(const Problem& p, const AnalysisOption
 }
 
 }  // namespace ase::analysis
+
+namespace ase::analysis::detail {
+
+ASE_INLINE double analysis_band(const Problem& p, const AnalysisOptions& opt) {
+  const double w = 1.5 * highest_natural_frequency(p.structure), b = p.table.semichord;
+  double k = 0.0;
+  if (opt.margins)
+    for (const margins::Request& r : p.margins)
+      if (r.velocity > 0) k = std::max(k, w * b / r.velocity);
+  if (opt.gust && p.gust && p.gust->velocity > 0) k = std::max(k, w * b / p.gust->velocity);
+  return k;
+}
+
+ASE_INLINE std::string status_text(const char* what, Status s, const std::string& msg) {
+  return std::string(what) + ": status " + to_string(s) + (msg.empty() ? "" : ": " + msg);
+}
+
+ASE_INLINE void check_sweep_memory(long points, Eigen::Index states, double max_gib, const char* what) {
+  const double bytes = 16.0 * double(states) * double(states) * double(points);
+  if (bytes > max_gib * 1073741824.0) {
+    char b[480];
+    std::snprintf(b, sizeof b,
+                  "model.flight: the %s sweep of %ld points with %ld states would hold %.3g GiB of roots and "
+                  "eigenvectors (16 n^2 bytes per point); the limit is %g GiB (--max-sweep-memory): use fewer "
+                  "velocities or a smaller n_dev, or fewer aerodynamic states",
+                  what, points, long(states), bytes / 1073741824.0, max_gib);
+    throw invalid_input(b);
+  }
+}
+
+ASE_INLINE std::optional<double> first_speed(const flutter::FlutterSweep& s) {
+  const Eigen::Index i = s.first(flutter::CrossingKind::flutter);
+  if (i < 0) return std::nullopt;
+  return s.crossings[size_t(i)].speed();
+}
+
+ASE_INLINE std::optional<double> first_frequency(const flutter::FlutterSweep& s) {
+  const Eigen::Index i = s.first(flutter::CrossingKind::flutter);
+  if (i < 0) return std::nullopt;
+  return s.crossings[size_t(i)].omega();
+}
+
+ASE_INLINE ValidatedFlutterOptions validation_options(const Problem& p, int threads) {
+  const FlutterValidation& v = p.validation;
+  ValidatedFlutterOptions o;
+  o.speed_tolerance = v.speed_tolerance;
+  o.frequency_tolerance = v.frequency_tolerance;
+  o.min_lags = v.min_lags;
+  o.max_lags = v.max_lags;
+  o.optimize_roots = v.optimize_roots;
+  o.match_at_flutter = v.match_at_flutter;
+  o.design_fraction = v.design_fraction;
+  o.weighting = v.weighting;
+  o.minimum_state.max_iterations = v.max_iterations;
+  o.sweep.threads = threads;
+  o.pk.threads = threads;
+  // the model's steady match (3.17) holds for every column (Q_hh ones also match at k_f)
+  if (p.fit.steady_match) {
+    rfa::TermConstraint c;
+    c.steady = true;
+    o.fit.constraints.default_set = c;
+  }
+  return o;
+}
+
+ASE_INLINE LoopFlutter loop_result(flutter::FlutterSweep s, const char* name, std::vector<Finding>& findings,
+                                   const std::optional<double>& first, const std::optional<double>& first_frequency) {
+  LoopFlutter r;
+  r.initial = flutter::initial_instability(s);
+  const flutter::InitialInstability& u = r.initial;
+  r.status = s.status;
+  r.message = s.message;
+  if (u.unstable && (r.status == Status::ok || r.status == Status::no_crossing)) {
+    r.status = Status::unstable;
+    const std::string range = "unstable from the first velocity " + number(u.velocity) +
+                              (u.to_end ? std::string(" to the end of the sweep") : " up to " + number(u.until)) +
+                              " (" + std::to_string(u.branches.size()) + " unstable branch" +
+                              (u.branches.size() == 1 ? "" : "es") + ")";
+    r.message = range + (r.message.empty() ? "" : "; " + r.message);
+  }
+  r.first_flutter_velocity = first;
+  r.first_flutter_frequency = first_frequency;
+  r.sweep = std::move(s);
+  if (r.status != Status::ok && r.status != Status::no_crossing)
+    findings.push_back({Finding::Kind::numerical, r.status,
+                        status_text((std::string("flutter.") + name).c_str(), r.status, r.message)});
+  return r;
+}
+
+ASE_INLINE double nearest_onset_speed(const flutter::FlutterSweep& s, double V0, double w0) {
+  double best = std::numeric_limits<double>::quiet_NaN(), d = std::numeric_limits<double>::infinity();
+  for (const flutter::Crossing& c : s.crossings) {
+    if (c.kind != flutter::CrossingKind::flutter || !c.onset) continue;
+    const double e = std::abs(c.speed() - V0) / V0 + (w0 > 0 ? std::abs(c.omega() - w0) / w0 : 0.0);
+    if (e < d) {
+      d = e;
+      best = c.speed();
+    }
+  }
+  return best;
+}
+
+ASE_INLINE bool wants_model(const Problem& p, const AnalysisOptions& opt) {
+  return opt.flutter || (opt.margins && !p.margins.empty()) || (opt.gust && p.gust);
+}
+
+}  // namespace ase::analysis::detail

@@ -301,3 +301,80 @@ ASE_INLINE RootLocusComparison compare_root_loci(const flutter::FlutterSweep& ss
 }
 
 }  // namespace ase::analysis::detail
+
+namespace ase::analysis {
+
+ASE_INLINE void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, double& k_hi) {
+  double kmin = 0;
+  for (Eigen::Index l = 0; l < t.size(); ++l)
+    if (t.k(l) > 0) { kmin = t.k(l); break; }
+  const double kmax = t.k(t.size() - 1);
+  if (!(kmin > 0)) kmin = 1e-3 * std::max(kmax, 1e-3);
+  if (k_f > 0) {
+    k_lo = std::max(k_f / 6.0, kmin);
+    k_hi = std::min(5.0 * k_f, std::max(kmax, 2.0 * k_f));
+  } else {
+    k_lo = kmin;
+    k_hi = kmax;
+  }
+  if (!(k_hi > 1.5 * k_lo)) k_hi = 3.0 * k_lo;
+}
+}  // namespace ase::analysis
+namespace ase::analysis::detail {
+
+ASE_INLINE int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o) {
+  if (pk.roots.cols() == 0) return 0;
+  double scale = 0;
+  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) scale = std::max(scale, std::abs(pk.roots(i, 0)));
+  int n = 0;
+  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) {
+    const std::complex<double> l = pk.roots(i, 0);
+    if (std::abs(l) > o.zero_tol * scale && l.real() > o.damping_tol * std::abs(l.imag())) ++n;
+  }
+  return n;
+}
+
+ASE_INLINE double band_error(const rfa::Approximation<double>& ap, const AeroTable& t, double k_band) {
+  const Eigen::Index groups[3][2] = {{0, t.nh}, {t.nh, t.nc}, {t.nh + t.nc, t.ng}};
+  double worst = 0.0;
+  for (const auto& g : groups) {
+    if (g[1] == 0) continue;
+    double num = 0.0, den = 0.0;
+    for (Eigen::Index l = 0; l < t.size(); ++l) {
+      if (t.k(l) > k_band) continue;
+      const Eigen::MatrixXcd q = t.Q[std::size_t(l)].middleCols(g[0], g[1]);
+      const Eigen::MatrixXcd f = ap.evaluate(std::complex<double>(0.0, t.k(l))).middleCols(g[0], g[1]);
+      num = std::max(num, (f - q).norm());
+      den = std::max(den, q.norm());
+    }
+    if (den > 0) worst = std::max(worst, num / den);
+  }
+  return worst;
+}
+
+ASE_INLINE RootRule root_rule(std::complex<double> l, double V, double b, double k_max,
+                              const ValidatedFlutterOptions& o, double& tolerance) {
+  const double zeta = std::abs(l) > 0 ? -l.real() / std::abs(l) : 0.0;
+  RootRule rule = RootRule::normal;
+  tolerance = o.root_tolerance + o.damping_growth * zeta * zeta;
+  // a real root (rigid-body, slow, overdamped and divergent roots): p-k's aerodynamic-damping
+  // form gives it from Q(0) and the slope of Q at k -> 0 only, where Q is not smooth (the
+  // k log k term of Theodorsen's function), so its position is no reference; its sign is,
+  // near zero, where the p-k equation is the exact static one
+  if (l.imag() == 0.0) {
+    tolerance = std::numeric_limits<double>::infinity();
+    return RootRule::real;
+  }
+  // a heavily damped pair: qualitative, with the stability checked
+  if (std::abs(zeta) > o.damped_ratio) {
+    rule = RootRule::damped;
+    tolerance = o.damped_tolerance;
+  }
+  if (std::abs(l.imag()) * b / V > k_max * (1 + 1e-12)) {
+    rule = RootRule::extrapolated;
+    tolerance = std::max(tolerance, o.extrapolated_tolerance);
+  }
+  return rule;
+}
+
+}  // namespace ase::analysis::detail

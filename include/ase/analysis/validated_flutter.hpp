@@ -335,21 +335,7 @@ ASE_INLINE Eigen::VectorXd flutter_roots(Eigen::Index count, double k_lo, double
 /// \brief The flutter-relevant k range of the default roots: [k_f / 6, 5 k_f] clipped
 /// to the tabulated positive k (k_f: the p-k flutter reduced frequency). Without a
 /// flutter point: [k_1, k_max] of the table.
-inline void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, double& k_hi) {
-  double kmin = 0;
-  for (Eigen::Index l = 0; l < t.size(); ++l)
-    if (t.k(l) > 0) { kmin = t.k(l); break; }
-  const double kmax = t.k(t.size() - 1);
-  if (!(kmin > 0)) kmin = 1e-3 * std::max(kmax, 1e-3);
-  if (k_f > 0) {
-    k_lo = std::max(k_f / 6.0, kmin);
-    k_hi = std::min(5.0 * k_f, std::max(kmax, 2.0 * k_f));
-  } else {
-    k_lo = kmin;
-    k_hi = kmax;
-  }
-  if (!(k_hi > 1.5 * k_lo)) k_hi = 3.0 * k_lo;
-}
+ASE_INLINE void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, double& k_hi);
 
 /// \brief The table with the point k inserted (if not tabulated): every entry
 /// interpolated by the cubic spline of flutter::QhhSpline, so the Q_hh block is
@@ -364,64 +350,16 @@ ASE_INLINE void compare_crossings(const flutter::FlutterSweep& ss, const flutter
                        std::vector<Eigen::Index>& missed);
 
 /// Modes of a p-k sweep unstable at its first velocity (the neutral bands of `o`).
-inline int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o) {
-  if (pk.roots.cols() == 0) return 0;
-  double scale = 0;
-  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) scale = std::max(scale, std::abs(pk.roots(i, 0)));
-  int n = 0;
-  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) {
-    const std::complex<double> l = pk.roots(i, 0);
-    if (std::abs(l) > o.zero_tol * scale && l.real() > o.damping_tol * std::abs(l.imag())) ++n;
-  }
-  return n;
-}
+ASE_INLINE int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o);
 
 /// Largest relative error of the approximation against the tabulated Q(ik) with
 /// k <= k_band, per column group (h, control, gust; all rows): max_k ||Q~ - Q||_F over
 /// max_k ||Q||_F of the group.
-inline double band_error(const rfa::Approximation<double>& ap, const AeroTable& t, double k_band) {
-  const Eigen::Index groups[3][2] = {{0, t.nh}, {t.nh, t.nc}, {t.nh + t.nc, t.ng}};
-  double worst = 0.0;
-  for (const auto& g : groups) {
-    if (g[1] == 0) continue;
-    double num = 0.0, den = 0.0;
-    for (Eigen::Index l = 0; l < t.size(); ++l) {
-      if (t.k(l) > k_band) continue;
-      const Eigen::MatrixXcd q = t.Q[std::size_t(l)].middleCols(g[0], g[1]);
-      const Eigen::MatrixXcd f = ap.evaluate(std::complex<double>(0.0, t.k(l))).middleCols(g[0], g[1]);
-      num = std::max(num, (f - q).norm());
-      den = std::max(den, q.norm());
-    }
-    if (den > 0) worst = std::max(worst, num / den);
-  }
-  return worst;
-}
+ASE_INLINE double band_error(const rfa::Approximation<double>& ap, const AeroTable& t, double k_band);
 
 /// The rule a p-k root `l` is judged by, and its tolerance (floor: root_floor V / b).
-inline RootRule root_rule(std::complex<double> l, double V, double b, double k_max,
-                          const ValidatedFlutterOptions& o, double& tolerance) {
-  const double zeta = std::abs(l) > 0 ? -l.real() / std::abs(l) : 0.0;
-  RootRule rule = RootRule::normal;
-  tolerance = o.root_tolerance + o.damping_growth * zeta * zeta;
-  // a real root (rigid-body, slow, overdamped and divergent roots): p-k's aerodynamic-damping
-  // form gives it from Q(0) and the slope of Q at k -> 0 only, where Q is not smooth (the
-  // k log k term of Theodorsen's function), so its position is no reference; its sign is,
-  // near zero, where the p-k equation is the exact static one
-  if (l.imag() == 0.0) {
-    tolerance = std::numeric_limits<double>::infinity();
-    return RootRule::real;
-  }
-  // a heavily damped pair: qualitative, with the stability checked
-  if (std::abs(zeta) > o.damped_ratio) {
-    rule = RootRule::damped;
-    tolerance = o.damped_tolerance;
-  }
-  if (std::abs(l.imag()) * b / V > k_max * (1 + 1e-12)) {
-    rule = RootRule::extrapolated;
-    tolerance = std::max(tolerance, o.extrapolated_tolerance);
-  }
-  return rule;
-}
+ASE_INLINE RootRule root_rule(std::complex<double> l, double V, double b, double k_max,
+                              const ValidatedFlutterOptions& o, double& tolerance);
 
 /// What compare_root_loci() needs to solve p-k on a fit's Q~(ik): the h-set structure p-k ran
 /// on (M, B, K), the table it ran on (its k and semichord; not the fitted table with k_f added)

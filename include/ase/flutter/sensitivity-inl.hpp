@@ -57,3 +57,23 @@ ASE_INLINE GainSensitivity eigenvalue_gain_sensitivity(const EigenPair& pair,
 }
 
 }  // namespace ase::flutter
+
+namespace ase::flutter {
+
+ASE_INLINE Eigen::VectorXd damping_sensitivity(std::complex<double> lambda,
+                                               const Eigen::VectorXcd& dlambda) {
+  ASE_THROW_UNLESS(lambda.imag() != 0.0,
+                   "ase::flutter::damping_sensitivity: argument 'lambda' must have Im != 0 (γ is "
+                   "defined for complex roots only); found "
+                       << lambda);
+  const double gamma = lambda.real() / lambda.imag();
+  return (dlambda.real() - gamma * dlambda.imag()) / lambda.imag();
+}
+
+ASE_INLINE Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
+                                                  const Eigen::VectorXcd& dlambda, double gfact) {
+  validate::positive("ase::flutter::constraint_sensitivity", "gfact", gfact);
+  return damping_sensitivity(lambda, dlambda) / gfact;
+}
+
+}  // namespace ase::flutter

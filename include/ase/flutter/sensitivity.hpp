@@ -37,22 +37,12 @@ ASE_INLINE EigenvalueSensitivity eigenvalue_sensitivity(const EigenPair& pair,
 
 /// \brief Derivatives of γ = Re λ / Im λ from ∂λ/∂v, the numerator of Eq. (5.2)
 /// times 1/Im λ: \f$ \partial\gamma/\partial v = (\mathrm{DRRV} - \gamma\,\mathrm{DIRV}) / \mathrm{Im}\,\lambda \f$.
-inline Eigen::VectorXd damping_sensitivity(std::complex<double> lambda,
-                                           const Eigen::VectorXcd& dlambda) {
-  ASE_THROW_UNLESS(lambda.imag() != 0.0,
-                   "ase::flutter::damping_sensitivity: argument 'lambda' must have Im != 0 (γ is "
-                   "defined for complex roots only); found "
-                       << lambda);
-  const double gamma = lambda.real() / lambda.imag();
-  return (dlambda.real() - gamma * dlambda.imag()) / lambda.imag();
-}
+ASE_INLINE Eigen::VectorXd damping_sensitivity(std::complex<double> lambda,
+                                               const Eigen::VectorXcd& dlambda);
 
 /// \brief Flutter-constraint sensitivity, Eq. (5.2): ∂g/∂v_i = ∂γ/∂v_i / GFACT.
-inline Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
-                                              const Eigen::VectorXcd& dlambda, double gfact) {
-  validate::positive("ase::flutter::constraint_sensitivity", "gfact", gfact);
-  return damping_sensitivity(lambda, dlambda) / gfact;
-}
+ASE_INLINE Eigen::VectorXd constraint_sensitivity(std::complex<double> lambda,
+                                                  const Eigen::VectorXcd& dlambda, double gfact);
 
 /// \brief Ā_v = A_v + B_v G_v (I - D_v G_v)^{-1} C_v, Eq. (4.33): the library's
 /// closed-loop kernel ase::statespace::closed_loop (statespace/closed_loop.hpp) under its chapter-5 name.

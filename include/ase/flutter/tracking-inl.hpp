@@ -96,3 +96,86 @@ ASE_INLINE Eigen::MatrixXd branch_cost_mac(const Eigen::VectorXcd& predicted, co
 }
 
 }  // namespace ase::flutter
+
+namespace ase::flutter {
+
+ASE_INLINE std::vector<Eigen::Index> assignment(const Eigen::MatrixXd& cost) {
+  const char* where = "ase::flutter::assignment";
+  validate::square(where, "cost", cost);
+  validate::finite(where, "cost", cost);
+  const Eigen::Index n = cost.rows();
+  const double inf = std::numeric_limits<double>::infinity();
+  // 1-based potentials u (rows), v (cols); p[j] = row matched to column j
+  std::vector<double> u(size_t(n + 1), 0.0), v(size_t(n + 1), 0.0);
+  std::vector<Eigen::Index> p(size_t(n + 1), 0), way(size_t(n + 1), 0);
+  for (Eigen::Index i = 1; i <= n; ++i) {
+    p[0] = i;
+    Eigen::Index j0 = 0;
+    std::vector<double> minv(size_t(n + 1), inf);
+    std::vector<char> used(size_t(n + 1), 0);
+    do {
+      used[size_t(j0)] = 1;
+      const Eigen::Index i0 = p[size_t(j0)];
+      double delta = inf;
+      Eigen::Index j1 = 0;
+      for (Eigen::Index j = 1; j <= n; ++j) {
+        if (used[size_t(j)]) continue;
+        const double cur = cost(i0 - 1, j - 1) - u[size_t(i0)] - v[size_t(j)];
+        if (cur < minv[size_t(j)]) {
+          minv[size_t(j)] = cur;
+          way[size_t(j)] = j0;
+        }
+        if (minv[size_t(j)] < delta) {
+          delta = minv[size_t(j)];
+          j1 = j;
+        }
+      }
+      for (Eigen::Index j = 0; j <= n; ++j) {
+        if (used[size_t(j)]) {
+          u[size_t(p[size_t(j)])] += delta;
+          v[size_t(j)] -= delta;
+        } else {
+          minv[size_t(j)] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[size_t(j0)] != 0);
+    do {
+      const Eigen::Index j1 = way[size_t(j0)];
+      p[size_t(j0)] = p[size_t(j1)];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<Eigen::Index> col(size_t(n), 0);
+  for (Eigen::Index j = 1; j <= n; ++j) col[size_t(p[size_t(j)] - 1)] = j - 1;
+  return col;
+}
+}  // namespace ase::flutter
+namespace ase::flutter::detail {
+
+ASE_INLINE bool real_basis(const Eigen::MatrixXcd& v, Eigen::Index rows, Eigen::MatrixXd& p,
+                           std::vector<Eigen::Index>& re, std::vector<Eigen::Index>& im,
+                           std::vector<double>& sgn) {
+  const Eigen::Index n = v.cols();
+  p.resize(rows, n);
+  re.assign(size_t(n), 0);
+  im.assign(size_t(n), -1);
+  sgn.assign(size_t(n), 1.0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (v.col(j).imag().isZero(0.0)) {
+      p.col(j) = v.col(j).head(rows).real();
+      re[size_t(j)] = j;
+      continue;
+    }
+    if (j + 1 >= n || !(v.col(j + 1) == v.col(j).conjugate())) return false;
+    p.col(j) = v.col(j).head(rows).real();
+    p.col(j + 1) = v.col(j).head(rows).imag();
+    re[size_t(j)] = re[size_t(j + 1)] = j;
+    im[size_t(j)] = im[size_t(j + 1)] = j + 1;
+    sgn[size_t(j + 1)] = -1.0;
+    ++j;
+  }
+  return true;
+}
+
+}  // namespace ase::flutter::detail

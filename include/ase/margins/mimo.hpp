@@ -77,23 +77,9 @@ struct GuaranteedMargins {
 };
 
 /// \brief From \f$ \alpha = \underline\sigma(I - L) \f$: Eq. (6.36) inverted.
-inline GuaranteedMargins margins_from_return_difference(double alpha) {
-  GuaranteedMargins g;
-  const double inf = std::numeric_limits<double>::infinity();
-  g.gm_upper_db = alpha < 1 ? -20 * std::log10(1 - alpha) : inf;
-  g.gm_lower_db = -20 * std::log10(1 + alpha);
-  g.pm_deg = alpha < 2 ? 2 * std::asin(alpha / 2) * 180 / constants<double>::pi() : 180.0;
-  return g;
-}
+ASE_INLINE GuaranteedMargins margins_from_return_difference(double alpha);
 /// \brief From \f$ \beta = \underline\sigma(I - L^{-1}) \f$: Eq. (6.37) inverted.
-inline GuaranteedMargins margins_from_inverse_return_difference(double beta) {
-  GuaranteedMargins g;
-  const double inf = std::numeric_limits<double>::infinity();
-  g.gm_upper_db = 20 * std::log10(1 + beta);
-  g.gm_lower_db = beta < 1 ? 20 * std::log10(1 - beta) : -inf;
-  g.pm_deg = beta < 2 ? 2 * std::asin(beta / 2) * 180 / constants<double>::pi() : 180.0;
-  return g;
-}
+ASE_INLINE GuaranteedMargins margins_from_inverse_return_difference(double beta);
 
 /// \brief MIMO margins at one loop point.
 struct MimoPointMargins {
@@ -148,13 +134,7 @@ struct MimoSetup {
 ASE_INLINE MimoSetup mimo_setup(const statespace::StateSpace<double>& vehicle, const Eigen::MatrixXd& Gv,
                                 const MimoOptions& opt);
 
-inline GuaranteedMargins wider(const GuaranteedMargins& a, const GuaranteedMargins& b) {
-  GuaranteedMargins g;
-  g.gm_upper_db = std::max(a.gm_upper_db, b.gm_upper_db);
-  g.gm_lower_db = std::min(a.gm_lower_db, b.gm_lower_db);
-  g.pm_deg = std::max(a.pm_deg, b.pm_deg);
-  return g;
-}
+ASE_INLINE GuaranteedMargins wider(const GuaranteedMargins& a, const GuaranteedMargins& b);
 
 }  // namespace detail
 

@@ -293,3 +293,42 @@ ASE_INLINE std::vector<double> squared_gain_crossover_candidates(const Eigen::Ma
 }
 
 }  // namespace ase::margins
+
+namespace ase::margins::detail {
+
+ASE_INLINE bool finite_eigenvalue(std::complex<double> a, double b, std::complex<double>& l) {
+  if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) || std::abs(b) == 0)
+    return false;  // infinite eigenvalue
+  l = a / b;
+  return std::isfinite(l.real()) && std::isfinite(l.imag());
+}
+
+ASE_INLINE std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
+                                                    const Eigen::VectorXd& beta, double scale,
+                                                    double tol) {
+  std::vector<double> w;
+  const double floor = 1e-8 * scale;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    std::complex<double> l;
+    if (!finite_eigenvalue(alpha(k), beta(k), l)) continue;
+    if (l.imag() <= floor) continue;
+    if (std::abs(l.real()) <= tol * std::max(std::abs(l), floor)) w.push_back(l.imag());
+  }
+  return w;
+}
+
+ASE_INLINE std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
+                                                  const Eigen::VectorXd& beta, double scale,
+                                                  double tol) {
+  std::vector<double> w;
+  const double floor = 1e-8 * scale;
+  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
+    std::complex<double> z;
+    if (!finite_eigenvalue(alpha(k), beta(k), z)) continue;
+    if (!(-z.real() > floor * floor)) continue;
+    if (std::abs(z.imag()) <= 2 * tol * std::abs(z)) w.push_back(std::sqrt(-z.real()));
+  }
+  return w;
+}
+
+}  // namespace ase::margins::detail

@@ -166,27 +166,12 @@ namespace detail {
 
 /// The finite eigenvalue l = alpha / beta of a pencil: false for an infinite eigenvalue
 /// (|beta| <= 1e3 eps |alpha|, or beta = 0) and for a quotient that is not finite.
-inline bool finite_eigenvalue(std::complex<double> a, double b, std::complex<double>& l) {
-  if (!(std::abs(b) > 1e3 * std::numeric_limits<double>::epsilon() * std::abs(a)) || std::abs(b) == 0)
-    return false;  // infinite eigenvalue
-  l = a / b;
-  return std::isfinite(l.real()) && std::isfinite(l.imag());
-}
+ASE_INLINE bool finite_eigenvalue(std::complex<double> a, double b, std::complex<double>& l);
 
 /// Imaginary-axis candidates (omega > 0) among eigenvalues alpha / beta.
-inline std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
-                                                const Eigen::VectorXd& beta, double scale,
-                                                double tol) {
-  std::vector<double> w;
-  const double floor = 1e-8 * scale;
-  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-    std::complex<double> l;
-    if (!finite_eigenvalue(alpha(k), beta(k), l)) continue;
-    if (l.imag() <= floor) continue;
-    if (std::abs(l.real()) <= tol * std::max(std::abs(l), floor)) w.push_back(l.imag());
-  }
-  return w;
-}
+ASE_INLINE std::vector<double> imaginary_candidates(const Eigen::VectorXcd& alpha,
+                                                    const Eigen::VectorXd& beta, double scale,
+                                                    double tol);
 
 /// Newton on f(omega) = 0 for a phase crossover (f = Im T/|T|) or gain crossover
 /// (f = log|T|). Returns the refined omega and the convergence status.
@@ -314,19 +299,9 @@ ASE_INLINE std::vector<double> gain_crossover_candidates(const Eigen::MatrixXd& 
 namespace detail {
 /// Candidates omega > 0 from eigenvalues z = alpha / beta in z = -omega^2: z real
 /// (|Im z| <= 2 tol |z|, the image of |Re lambda| <= tol |lambda|) and below -floor^2.
-inline std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
-                                              const Eigen::VectorXd& beta, double scale,
-                                              double tol) {
-  std::vector<double> w;
-  const double floor = 1e-8 * scale;
-  for (Eigen::Index k = 0; k < alpha.size(); ++k) {
-    std::complex<double> z;
-    if (!finite_eigenvalue(alpha(k), beta(k), z)) continue;
-    if (!(-z.real() > floor * floor)) continue;
-    if (std::abs(z.imag()) <= 2 * tol * std::abs(z)) w.push_back(std::sqrt(-z.real()));
-  }
-  return w;
-}
+ASE_INLINE std::vector<double> squared_candidates(const Eigen::VectorXcd& alpha,
+                                                  const Eigen::VectorXd& beta, double scale,
+                                                  double tol);
 }  // namespace detail
 
 /// \brief Phase-crossover frequencies before refinement from the zeros of the

@@ -4,6 +4,8 @@
 
 #include "ase/models/synthetic.hpp"
 
+#include <random>
+
 namespace ase::models {
 
 ASE_INLINE SyntheticModel synthetic_rational(const SyntheticOptions& o, const Eigen::VectorXd& k) {

@@ -43,51 +43,8 @@ namespace ase::statespace {
 /// states is the degree n of the denominator (n = 0 gives a pure gain).
 /// \throws ase::invalid_input if a coefficient is not finite, the denominator is
 ///         all zero, or the transfer function is improper (deg num > deg den).
-inline StateSpaceX<double> transfer_function(const std::vector<double>& num,
-                                             const std::vector<double>& den) {
-  constexpr const char* where = "ase::statespace::transfer_function";
-  for (std::size_t i = 0; i < num.size(); ++i)
-    ASE_THROW_UNLESS(std::isfinite(num[i]), where << ": argument 'num' must have finite "
-                                                     "coefficients; found "
-                                                  << num[i] << " at position " << i);
-  for (std::size_t i = 0; i < den.size(); ++i)
-    ASE_THROW_UNLESS(std::isfinite(den[i]), where << ": argument 'den' must have finite "
-                                                     "coefficients; found "
-                                                  << den[i] << " at position " << i);
-  std::size_t i0 = 0, j0 = 0;
-  while (i0 < num.size() && num[i0] == 0.0) ++i0;
-  while (j0 < den.size() && den[j0] == 0.0) ++j0;
-  ASE_THROW_UNLESS(j0 < den.size(), where << ": argument 'den' must have a nonzero "
-                                             "coefficient; found "
-                                          << (den.empty() ? "no coefficients" : "all zeros"));
-  const Eigen::Index n = Eigen::Index(den.size() - j0) - 1;  // denominator degree
-  const Eigen::Index mdeg = i0 < num.size() ? Eigen::Index(num.size() - i0) - 1 : -1;
-  ASE_THROW_UNLESS(mdeg <= n, where << ": the transfer function must be proper (numerator "
-                                       "degree <= denominator degree, Eq. 4.16); found "
-                                       "numerator degree "
-                                    << mdeg << " > denominator degree " << n);
-  const double lead = den[j0];
-  // monic a_1..a_n and b_0..b_n (numerator padded with leading zeros)
-  Eigen::VectorXd a(n + 1), b = Eigen::VectorXd::Zero(n + 1);
-  for (Eigen::Index k = 0; k <= n; ++k) a(k) = den[j0 + std::size_t(k)] / lead;
-  for (Eigen::Index k = 0; k <= mdeg; ++k)
-    b(n - mdeg + k) = num[i0 + std::size_t(k)] / lead;
-  StateSpaceX<double> s;
-  s.A = Eigen::MatrixXd::Zero(n, n);
-  s.B = Eigen::MatrixXd::Zero(n, 1);
-  s.C = Eigen::MatrixXd::Zero(1, n);
-  s.D = Eigen::MatrixXd::Constant(1, 1, b(0));
-  if (n > 0) {
-    s.A.topRightCorner(n - 1, n - 1).setIdentity();
-    for (Eigen::Index k = 0; k < n; ++k) {
-      // state k multiplies s^k: last row [-a_n ... -a_1], C = [b_n - b0 a_n ... b_1 - b0 a_1]
-      s.A(n - 1, k) = -a(n - k);
-      s.C(0, k) = b(n - k) - b(0) * a(n - k);
-    }
-    s.B(n - 1, 0) = 1.0;
-  }
-  return s;
-}
+ASE_INLINE StateSpaceX<double> transfer_function(const std::vector<double>& num,
+                                                 const std::vector<double>& den);
 
 /// \brief A control element as a model names it: a linear state-space element (4.19)
 /// x' = A x + B u, y = C x + D u whose inputs are signals named by `inputs` (sensor

@@ -2,6 +2,7 @@
 // header is compiled by the C++20 check; here only the embedding is under test).
 #include <ase/core.hpp>
 #if ASE_CONSUMER_IO
+#include <ase/analysis/results.hpp>  // the results the document is written from
 #include <ase/io.hpp>
 #endif
 
