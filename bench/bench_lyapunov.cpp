@@ -5,8 +5,15 @@
 //    (DICO='C', TRANA='T', JOB='X', FACT='N') solves the same equation.
 //  * BM_Ratio: ours (default options: the LAPACK backend when compiled in, as here when
 //    LAPACK is found; fixed-size types, always the Eigen kernels, at n = 4, 8, 16) and SB03MD
-//    interleaved in the same loop; the counter `ours/slicot` is the time ratio (< 1: ours
-//    is faster).
+//    interleaved in the same loop (< 1: ours is faster). `ours/slicot`: a new solver object
+//    per solve (its Schur factors, result and workspace allocated in the call) against
+//    SB03MD on arrays allocated once outside the loop; `ours/slicot_fresh`: the same against
+//    SB03MD with its arrays allocated in the call, i.e. both sides from scratch;
+//    `kept/slicot`: one solver object kept over the calls (compute(A) reuses its factors'
+//    storage; the result and the workspace are still allocated per solve) against SB03MD
+//    on arrays kept over the calls. Where glibc returns freed memory to the system between
+//    calls, a fresh allocation is a page fault per 4 KiB page; in this project's VM that
+//    costs about 7 us a page, a tenth of a 400-state solve (docs/performance.md).
 //  * BM_Reuse: 20 extra right-hand sides on one Schur form versus 20 solves
 //    from scratch; counter `reuse/scratch`.
 //  * BM_Backends (when ASE_USE_LAPACK is defined): ours with the Eigen backend,
@@ -91,6 +98,8 @@ extern "C" void sb03md_(const char* dico, const char* job, const char* fact, con
                         int* info, std::size_t, std::size_t, std::size_t, std::size_t);
 
 namespace {
+// SB03MD's arrays, uninitialized as a Fortran ALLOCATE leaves them (SB03MD writes before it
+// reads), so that allocating them per call (slicot_fresh_once) costs what it costs a caller.
 struct SlicotWork {
   explicit SlicotWork(int n)
       : n(n), a(n, n), u(n, n), c(n, n), wr(n), wi(n), iwork(std::max(1, n * n)),
@@ -98,8 +107,8 @@ struct SlicotWork {
   int n;
   Eigen::MatrixXd a, u, c;
   Eigen::VectorXd wr, wi;
-  std::vector<int> iwork;
-  std::vector<double> dwork;
+  Eigen::VectorXi iwork;
+  Eigen::VectorXd dwork;
 };
 
 // A X + X A^T = -Q  is SB03MD's  op(A)' X + X op(A) = scale C  with op(A) = A^T, C = -Q.
@@ -113,6 +122,13 @@ double slicot_once(SlicotWork& w, const Eigen::MatrixXd& A, const Eigen::MatrixX
           1, 1);
   benchmark::DoNotOptimize(w.c.data());
   return w.c(0, 0) / scale;
+}
+
+// One SB03MD solve from scratch: its arrays allocated for the call, as ours_once's solver
+// allocates its Schur factors, result and workspace.
+double slicot_fresh_once(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q, int* info) {
+  SlicotWork w{int(A.rows())};
+  return slicot_once(w, A, Q, info);
 }
 }  // namespace
 #endif
@@ -153,7 +169,8 @@ static void BM_Ratio(benchmark::State& state) {
   const Eigen::Matrix<double, N, N> A = Ad, Q = Qd;
   SlicotWork w{int(n)};
   int info = 0;
-  double t_ours = 0, t_slicot = 0;
+  ase::linalg::Lyapunov<double, N> kept;  // a solver object kept over the calls
+  double t_ours = 0, t_slicot = 0, t_fresh = 0, t_kept = 0;
   // repeat inside each iteration so that small n are timed above the clock's resolution
   const int inner = n <= 16 ? 200 : (n <= 50 ? 40 : (n <= 100 ? 8 : 1));
   for (auto _ : state) {
@@ -162,14 +179,26 @@ static void BM_Ratio(benchmark::State& state) {
     const double t1 = cpu_now();
     for (int k = 0; k < inner; ++k) benchmark::DoNotOptimize(slicot_once(w, Ad, Qd, &info));
     const double t2 = cpu_now();
+    for (int k = 0; k < inner; ++k) benchmark::DoNotOptimize(slicot_fresh_once(Ad, Qd, &info));
+    const double t3 = cpu_now();
+    for (int k = 0; k < inner; ++k) {
+      kept.compute(A, fast_options());
+      const auto r = kept.solve(Q);
+      benchmark::DoNotOptimize(r.X.data());
+    }
+    const double t4 = cpu_now();
     t_ours += (t1 - t0);
     t_slicot += (t2 - t1);
+    t_fresh += (t3 - t2);
+    t_kept += (t4 - t3);
   }
   const double iters = double(state.iterations()) * inner;
   state.counters["n"] = double(n);
   state.counters["ours_us"] = 1e6 * t_ours / iters;
   state.counters["slicot_us"] = 1e6 * t_slicot / iters;
   state.counters["ours/slicot"] = t_ours / t_slicot;
+  state.counters["ours/slicot_fresh"] = t_ours / t_fresh;
+  state.counters["kept/slicot"] = t_kept / t_slicot;
 }
 #endif
 

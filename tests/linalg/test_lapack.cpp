@@ -1,7 +1,7 @@
 // Tests of ase/linalg/lapack.hpp and of the LAPACK backend of ase/linalg/lyapunov.hpp
 // (LyapunovOptions::backend). Built with and without ASE_USE_LAPACK: without it the
 // header is an empty shell and requesting the backend must throw with a clear message;
-// with it the LAPACK backend (dgees + dtrsyl) must agree with the Eigen backend, reproduce
+// with it the LAPACK backend (dgees + the recursive blocked solves) must agree with the Eigen backend, reproduce
 // the SLICOT examples and report near-singular problems as a status.
 // Double only (the dual path falls back to Eigen by a compile-time test and is covered
 // by test_lyapunov.cpp).
@@ -174,40 +174,69 @@ TEST_CASE("lapack: real_schur wrapper (dgees) gives A = U T U^T", "[linalg][lapa
                       ASE_CONTAINS("argument 'A' must be finite"));
 }
 
-TEST_CASE("lapack: quasi_triangular_sylvester wrapper (dtrsyl), all transpositions",
+namespace test_lapack {
+// Upper quasi-triangular n x n with a 2x2 block (complex pair, standardized) at every
+// even index: each split point of the recursion that lands inside a block must move.
+inline Eigen::MatrixXd all_pairs_quasi_triangular(Eigen::Index n, unsigned seed) {
+  Eigen::MatrixXd T = random_matrix(n, n, seed).triangularView<Eigen::Upper>();
+  for (Eigen::Index i = 0; i + 1 < n; i += 2) {
+    const double re = -1.0 - 0.05 * double(i), b = 0.7 + 0.01 * double(i), c = 0.4;
+    T(i, i) = T(i + 1, i + 1) = re;
+    T(i, i + 1) = b;
+    T(i + 1, i) = -c;
+  }
+  return T;
+}
+}  // namespace test_lapack
+
+TEST_CASE("lapack: recursive Sylvester solves S Y + Y op(T) = C, op(T) = T and T^T",
           "[linalg][lapack]") {
-  // spectra far apart, so that both signs isgn = +-1 give well-conditioned problems
-  const Eigen::MatrixXd A = test_lapack::random_stable(6, 21);
-  const Eigen::MatrixXd B = test_lapack::random_stable(4, 22) + 10.0 * Eigen::MatrixXd::Identity(4, 4);
-  Eigen::MatrixXd S = A, T = B, UA, UB;
-  Eigen::VectorXd wr, wi;
-  std::string msg;
-  REQUIRE(ase::linalg::lapack::real_schur(S, UA, wr, wi, msg) == ase::Status::ok);
-  REQUIRE(ase::linalg::lapack::real_schur(T, UB, wr, wi, msg) == ase::Status::ok);
-  const Eigen::MatrixXd C = test_lapack::random_matrix(6, 4, 23);
-  for (int ts = 0; ts < 2; ++ts)
-    for (int tt = 0; tt < 2; ++tt)
-      for (int sg : {1, -1}) {
-        Eigen::MatrixXd Y = C;
-        double scale = 0;
-        REQUIRE(ase::linalg::lapack::quasi_triangular_sylvester(ts == 1, tt == 1, sg, S, T, Y, scale,
-                                                                msg) == ase::Status::ok);
-        const Eigen::MatrixXd opS = ts ? Eigen::MatrixXd(S.transpose()) : S;
-        const Eigen::MatrixXd opT = tt ? Eigen::MatrixXd(T.transpose()) : T;
-        INFO("trans_s " << ts << " trans_t " << tt << " isgn " << sg << " scale " << scale);
-        CHECK(scale == 1.0);
-        const double tol = 1e-14 * ((S.norm() + T.norm()) * Y.norm() + C.norm());
-        CHECK((opS * Y + double(sg) * Y * opT - scale * C).norm() < tol);
+  using ase::linalg::detail::sylvester_recursive;
+  // S, T upper quasi-triangular: real Schur forms of random matrices (real and complex
+  // eigenvalues) and the all-pairs matrices above; spectra in Re < 0 and Re > 0 so that
+  // lambda_i(S) + mu_j(T) stays away from 0. Orders below, at and above the leaf order
+  // (64): the row split (m >= n), the column split, both, and the leaf alone.
+  const auto schur_of = [](Eigen::Index n, unsigned seed, double shift) {
+    Eigen::MatrixXd T = test_lapack::random_matrix(n, n, seed) + shift * Eigen::MatrixXd::Identity(n, n);
+    Eigen::MatrixXd U;
+    Eigen::VectorXd wr, wi;
+    std::string msg;
+    REQUIRE(ase::linalg::lapack::real_schur(T, U, wr, wi, msg) == ase::Status::ok);
+    return T;
+  };
+  struct Case { Eigen::Index m, n; bool pairs; };
+  for (const Case c : {Case{3, 5, false}, Case{64, 64, false}, Case{70, 9, false},
+                       Case{9, 70, false}, Case{130, 67, false}, Case{70, 130, true},
+                       Case{131, 131, true}}) {
+    const Eigen::MatrixXd S =
+        c.pairs ? test_lapack::all_pairs_quasi_triangular(c.m, 31) : schur_of(c.m, 31, -20.0);
+    const Eigen::MatrixXd Tp =
+        c.pairs ? Eigen::MatrixXd(12.0 * Eigen::MatrixXd::Identity(c.n, c.n) -
+                                  test_lapack::all_pairs_quasi_triangular(c.n, 32))
+                : schur_of(c.n, 32, 20.0);
+    const Eigen::MatrixXd C = test_lapack::random_matrix(c.m, c.n, 33);
+    for (bool transposed : {false, true}) {
+      Eigen::MatrixXd Y = C, Yk = C;
+      const double smin = 1e-300;
+      bool ok = false, okk = false;
+      if (transposed) {
+        ok = sylvester_recursive<true>(S, Tp, Y, smin);
+        okk = ase::linalg::detail::sylvester_schur_solve_transposed(S, Tp, Yk, smin);
+      } else {
+        ok = sylvester_recursive<false>(S, Tp, Y, smin);
+        okk = ase::linalg::detail::sylvester_schur_solve(S, Tp, Yk, smin);
       }
-  Eigen::MatrixXd Y = C;
-  double scale = 0;
-  REQUIRE_THROWS_WITH(
-      ase::linalg::lapack::quasi_triangular_sylvester(false, false, 2, S, T, Y, scale, msg),
-      ASE_CONTAINS("argument 'isgn'"));
-  Eigen::MatrixXd Ywrong = C.transpose();
-  REQUIRE_THROWS_WITH(
-      ase::linalg::lapack::quasi_triangular_sylvester(false, false, 1, S, T, Ywrong, scale, msg),
-      ASE_CONTAINS("argument 'C'"));
+      const Eigen::MatrixXd opT = transposed ? Eigen::MatrixXd(Tp.transpose()) : Tp;
+      const double res = (S * Y + Y * opT - C).norm() / ((S.norm() + Tp.norm()) * Y.norm() + C.norm());
+      INFO("m = " << c.m << ", n = " << c.n << (c.pairs ? " (all pairs)" : "")
+                  << (transposed ? ", op(T) = T^T" : ", op(T) = T") << ": residual " << res
+                  << ", rel. difference to the column kernel " << test_lapack::rel_diff(Y, Yk));
+      CHECK(ok);
+      CHECK(okk);
+      CHECK(res < 1e-15);
+      CHECK(test_lapack::rel_diff(Y, Yk) < 1e-12);
+    }
+  }
 }
 
 TEST_CASE("lapack: backend agrees with the Eigen backend on random stable matrices",
@@ -349,7 +378,7 @@ TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linal
     CHECK((r.X - Xd).cwiseAbs().maxCoeff() < 1e-13);
     CHECK(r.residual < 1e-15);
   }
-  SECTION("SB03QD continuous (dtrsyl), printed to 4 decimals") {
+  SECTION("SB03QD continuous, printed to 4 decimals") {
     ase::linalg::Lyapunov<> lyap(A, opt);
     const auto r = lyap.solve_transposed(-C);
     REQUIRE(r.status == ase::Status::ok);
@@ -360,7 +389,7 @@ TEST_CASE("lapack: SLICOT SB03MD / SB03QD / SB04MD examples reproduced", "[linal
     const auto r2 = ase::linalg::Lyapunov<>(Eigen::MatrixXd(A.transpose()), opt).solve(-C);
     CHECK((r2.X - r.X).norm() < 1e-13 * r.X.norm());
   }
-  SECTION("SB04MD Sylvester (dtrsyl)") {
+  SECTION("SB04MD Sylvester") {
     Eigen::MatrixXd As(3, 3), B(2, 2), Cs(3, 2), Xs(3, 2);
     As << 2, 1, 3, 0, 2, 1, 6, 1, 2;
     B << 2, 1, 1, 6;
@@ -402,8 +431,8 @@ TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linal
     CHECK(r.status == ase::Status::no_unique_solution);
     CHECK(r.X.size() == 0);
     CHECK_THAT(r.message, ASE_CONTAINS("near-singular block"));
-    // order 70: lambda = 2 and -2 in different halves of the recursion, so LAPACK's
-    // Sylvester solve of the off-diagonal block meets them and says so
+    // order 70: lambda = 2 and -2 in different halves of the recursion, so the Sylvester
+    // solve of the off-diagonal block (sylvester_recursive) meets them and says so
     Eigen::MatrixXd A70 = Eigen::MatrixXd::Zero(70, 70);
     for (Eigen::Index i = 0; i < 70; ++i) A70(i, i) = -1.0 - 0.01 * double(i);
     A70(0, 0) = 2.0;
@@ -413,13 +442,12 @@ TEST_CASE("lapack: lambda_i + lambda_j ~ 0 gives a status, not a crash", "[linal
     const auto r70 = lyap70.solve(Eigen::MatrixXd::Identity(70, 70));
     CHECK(r70.status == ase::Status::no_unique_solution);
     CHECK(r70.X.size() == 0);
-    CHECK_THAT(r70.message, ASE_CONTAINS("dtrsyl"));
-    CHECK_THAT(r70.message, ASE_CONTAINS("info = 1"));
+    CHECK_THAT(r70.message, ASE_CONTAINS("near-singular block"));
     const Eigen::MatrixXd S = Eigen::Vector2d(1.0, -3.0).asDiagonal();
     const Eigen::MatrixXd T = Eigen::Vector2d(-1.0, 7.0).asDiagonal();
     const auto y = ase::linalg::sylvester(S, T, Eigen::MatrixXd::Ones(2, 2), opt);
     CHECK(y.status == ase::Status::no_unique_solution);
-    CHECK_THAT(y.message, ASE_CONTAINS("dtrsyl"));
+    CHECK_THAT(y.message, ASE_CONTAINS("near-singular block"));
   }
   SECTION("nearly but not quite singular still solves") {
     Eigen::MatrixXd A(2, 2);

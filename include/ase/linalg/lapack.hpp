@@ -1,7 +1,7 @@
 #pragma once
 /// \file lapack.hpp
-/// \brief Optional LAPACK kernels of the Lyapunov/Sylvester solvers: the real Schur
-/// form with Schur vectors (dgees) and the quasi-triangular Sylvester solve (dtrsyl).
+/// \brief Optional LAPACK and BLAS kernels: the real Schur form with Schur vectors (dgees)
+/// and the BLAS products of the Lyapunov/Sylvester solvers; the eigen-solver's dgeev.
 ///
 /// Compiled only when `ASE_USE_LAPACK` is defined (CMake: `-DASE_USE_LAPACK=ON`,
 /// which also links LAPACK::LAPACK into ase::ase); otherwise this header is an
@@ -94,17 +94,11 @@ void dgees_(const char* jobvs, const char* sort,
             double* vs, const ASE_LAPACK_INT* ldvs, double* work, const ASE_LAPACK_INT* lwork,
             ASE_LAPACK_INT* bwork, ASE_LAPACK_INT* info, std::size_t jobvs_len,
             std::size_t sort_len);
-/// LAPACK DTRSYL: op(A) X + isgn X op(B) = scale C with A, B upper quasi-triangular.
 /// LAPACK DGEEV: eigenvalues and, optionally, right eigenvectors of a general real matrix.
 void dgeev_(const char* jobvl, const char* jobvr, const ASE_LAPACK_INT* n, double* a,
             const ASE_LAPACK_INT* lda, double* wr, double* wi, double* vl, const ASE_LAPACK_INT* ldvl,
             double* vr, const ASE_LAPACK_INT* ldvr, double* work, const ASE_LAPACK_INT* lwork,
             ASE_LAPACK_INT* info, std::size_t jobvl_len, std::size_t jobvr_len);
-void dtrsyl_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
-             const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
-             const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,
-             const ASE_LAPACK_INT* ldc, double* scale, ASE_LAPACK_INT* info,
-             std::size_t trana_len, std::size_t tranb_len);
 }
 
 namespace ase::linalg::lapack {
@@ -165,56 +159,6 @@ inline Status real_schur(Eigen::Ref<Eigen::MatrixXd> A, Eigen::MatrixXd& U, Eige
   return Status::ok;
 }
 
-/// \brief Quasi-triangular Sylvester equation by LAPACK dtrsyl:
-/// \f$\mathrm{op}(S) Y + \mathrm{isgn}\, Y\, \mathrm{op}(T) = \mathrm{scale}\, C\f$,
-/// S (m x m) and T (n x n) upper quasi-triangular (real Schur forms), C (m x n)
-/// overwritten by Y. `scale` (0 < scale <= 1) is LAPACK's overflow guard: the
-/// solution of the unscaled equation is Y / scale.
-/// \param trans_s apply S transposed (TRANA = 'T')
-/// \param trans_t apply T transposed (TRANB = 'T')
-/// \param isgn +1 or -1
-/// \return Status::ok; Status::no_unique_solution when dtrsyl reports info = 1
-/// (S and -isgn T have common or close eigenvalues; perturbed values were used,
-/// so Y is not trustworthy), or info < 0 (an illegal argument); `message` names
-/// dtrsyl and its info. Throws ase::invalid_input for isgn not +-1 or inconsistent
-/// shapes (checked here so that LAPACK's XERBLA, which stops the program, is never
-/// reached).
-inline Status quasi_triangular_sylvester(bool trans_s, bool trans_t, int isgn,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& S,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& T,
-                                         Eigen::Ref<Eigen::MatrixXd> C, double& scale,
-                                         std::string& message) {
-  static constexpr const char* where = "ase::linalg::lapack::quasi_triangular_sylvester";
-  ASE_THROW_UNLESS(isgn == 1 || isgn == -1,
-                   where << ": argument 'isgn' must be +1 or -1; found " << isgn);
-  ASE_THROW_UNLESS(S.rows() == S.cols() && T.rows() == T.cols(),
-                   where << ": arguments 'S' and 'T' must be square; found " << S.rows() << " x "
-                         << S.cols() << " and " << T.rows() << " x " << T.cols());
-  ASE_THROW_UNLESS(C.rows() == S.rows() && C.cols() == T.rows(),
-                   where << ": argument 'C' must be " << S.rows() << " x " << T.rows()
-                         << "; found " << C.rows() << " x " << C.cols());
-  message.clear();
-  scale = 1.0;
-  const lapack_int m = lapack_int(S.rows()), n = lapack_int(T.rows());
-  if (m == 0 || n == 0) return Status::ok;
-  const lapack_int sg = lapack_int(isgn);
-  const lapack_int lda = lapack_int(S.outerStride()), ldb = lapack_int(T.outerStride());
-  const lapack_int ldc = lapack_int(C.outerStride());
-  lapack_int info = 0;
-  dtrsyl_(trans_s ? "T" : "N", trans_t ? "T" : "N", &sg, &m, &n, S.data(), &lda, T.data(), &ldb,
-          C.data(), &ldc, &scale, &info, 1, 1);
-  if (info != 0) {
-    std::ostringstream os;
-    os << where << ": LAPACK dtrsyl returned info = " << info
-       << (info == 1 ? " (eigenvalues lambda_i + isgn mu_j ~ 0: no unique solution; perturbed "
-                       "values were used)"
-                     : " (an argument had an illegal value)");
-    message = os.str();
-    return Status::no_unique_solution;
-  }
-  return Status::ok;
-}
-
 }  // namespace ase::linalg::lapack
 
 // ---- BLAS and LAPACK kernels of the Lyapunov/Sylvester solvers' LAPACK backend
@@ -235,32 +179,10 @@ void dsyr2k_(const char* uplo, const char* trans, const ASE_LAPACK_INT* n, const
              const double* alpha, const double* a, const ASE_LAPACK_INT* lda, const double* b,
              const ASE_LAPACK_INT* ldb, const double* beta, double* c, const ASE_LAPACK_INT* ldc,
              std::size_t uplo_len, std::size_t trans_len);
-/// LAPACK DTRSYL3 (LAPACK >= 3.10): blocked (level-3) DTRSYL. Declared weak where the
-/// toolchain allows it, so that an older LAPACK without it still links (address null:
-/// the solvers fall back to DTRSYL).
-void dtrsyl3_(const char* trana, const char* tranb, const ASE_LAPACK_INT* isgn,
-              const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, const double* a,
-              const ASE_LAPACK_INT* lda, const double* b, const ASE_LAPACK_INT* ldb, double* c,
-              const ASE_LAPACK_INT* ldc, double* scale, ASE_LAPACK_INT* iwork,
-              const ASE_LAPACK_INT* liwork, double* swork, const ASE_LAPACK_INT* ldswork,
-              ASE_LAPACK_INT* info, std::size_t trana_len, std::size_t tranb_len)
-#if defined(__GNUC__) && defined(__ELF__)
-    __attribute__((weak))
-#endif
-    ;
 }
 
 namespace ase::linalg::detail {
 
-
-/// Whether DTRSYL3 is linked (always assumed where weak symbols are unavailable).
-inline bool have_dtrsyl3() {
-#if defined(__GNUC__) && defined(__ELF__)
-  return &dtrsyl3_ != nullptr;
-#else
-  return true;
-#endif
-}
 
 /// C = alpha op(A) op(B) + beta C (BLAS dgemm) for column-major double matrices or blocks
 /// of them: C is m x n, the inner dimension k is read off A.
@@ -276,44 +198,6 @@ void blas_gemm(bool ta, bool tb, double alpha, const MA& A, const MB& B, double 
          C.data(), &ldc, 1, 1);
 }
 
-/// \brief \f$\mathrm{op}(S) Y + Y \mathrm{op}(T) = \mathrm{scale}\, C\f$ by DTRSYL3 (isgn = +1),
-/// S (m x m) and T (n x n) upper quasi-triangular in Schur canonical form (blocks of
-/// column-major matrices), C (m x n) overwritten by Y; `scale` as for DTRSYL. False and
-/// `msg` set when DTRSYL3 reports info != 0.
-template <class SM, class TM, class CM>
-bool trsyl3(bool trans_s, bool trans_t, const SM& S, const TM& T, CM&& C, double& scale,
-            std::string& msg) {
-  const ASE_LAPACK_INT m = ASE_LAPACK_INT(S.rows()), n = ASE_LAPACK_INT(T.rows()), isgn = 1;
-  const ASE_LAPACK_INT lda = ASE_LAPACK_INT(S.outerStride()), ldb = ASE_LAPACK_INT(T.outerStride());
-  const ASE_LAPACK_INT ldc = ASE_LAPACK_INT(C.outerStride());
-  ASE_LAPACK_INT info = 0, liwork = -1, ldswork = -1, iquery = 0;
-  double squery[2] = {0, 0};
-  scale = 1.0;
-  if (m == 0 || n == 0) return true;
-  const char* ta = trans_s ? "T" : "N";
-  const char* tb = trans_t ? "T" : "N";
-  dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale, &iquery,
-           &liwork, squery, &ldswork, &info, 1, 1);
-  if (info == 0) {
-    liwork = std::max<ASE_LAPACK_INT>(1, iquery);
-    ldswork = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[0]));
-    const ASE_LAPACK_INT scols = std::max<ASE_LAPACK_INT>(2, ASE_LAPACK_INT(squery[1]));
-    std::vector<ASE_LAPACK_INT> iwork(static_cast<std::size_t>(liwork));
-    std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(scols));
-    dtrsyl3_(ta, tb, &isgn, &m, &n, S.data(), &lda, T.data(), &ldb, C.data(), &ldc, &scale,
-             iwork.data(), &liwork, swork.data(), &ldswork, &info, 1, 1);
-  }
-  if (info != 0) {
-    std::ostringstream os;
-    os << "ase::linalg::Lyapunov: LAPACK dtrsyl3 returned info = " << info
-       << (info == 1 ? " (eigenvalues lambda_i + lambda_j ~ 0: perturbed values were used)"
-                     : " (an argument had an illegal value)");
-    msg = os.str();
-    return false;
-  }
-  return true;
-}
-
 /// Copies the strict upper triangle of the square C into its strict lower triangle.
 template <class CM>
 void mirror_upper(CM&& C) {
@@ -325,7 +209,8 @@ void mirror_upper(CM&& C) {
 /// for symmetric Q, all n x n: with \f$Q = L + L^T\f$, L the lower triangle of Q with half
 /// its diagonal, \f$U^T Q U = V^T U + U^T V\f$ for \f$V = L^T U\f$ (dtrmm) and the sum
 /// is one dsyr2k on one triangle, mirrored: 1.55 instead of 2 dgemm times (OpenBLAS,
-/// docs/performance.md). `W` is workspace.
+/// docs/performance.md). `W` is workspace. F may be Q itself: Q is read (dtrmm, its diagonal)
+/// before dsyr2k writes F.
 template <class MQ, class MU, class MF, class MW>
 void blas_congruence(bool transpose_u, double alpha, const MQ& Q, const MU& U, MF& F, MW& W) {
   const ASE_LAPACK_INT n = ASE_LAPACK_INT(U.rows());

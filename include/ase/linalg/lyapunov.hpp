@@ -25,9 +25,10 @@
 /// Backends (LyapunovOptions::backend): `lapack` (the default whenever ase is built with
 /// `ASE_USE_LAPACK`, which CMake turns on when it finds a LAPACK: "LAPACK where it pays",
 /// i.e. LAPACK dgees for the Schur form from n = lapack_schur_min_order (120) up and ase's
-/// real_schur() below it, a recursive blocked quasi-triangular solve on BLAS dsyr2k/dgemm
-/// and LAPACK dtrsyl3 (3.10 and later; dtrsyl otherwise), dtrmm + dsyr2k for the
-/// congruences with U, see ase/linalg/lapack.hpp) or `eigen` (ase's real_schur() and the
+/// real_schur() below it, a recursive blocked quasi-triangular solve (Lyapunov and
+/// Sylvester) on BLAS dgemm/dsyr2k with ase's column kernels on blocks of order <= 64,
+/// dtrmm + dsyr2k for the congruences with U, see ase/linalg/lapack.hpp and
+/// lyapunov_kernels.hpp) or `eigen` (ase's real_schur() and the
 /// Eigen-based kernels of lyapunov_kernels.hpp; the default without `ASE_USE_LAPACK`,
 /// always available). The
 /// lapack backend applies to `Lyapunov<double, Eigen::Dynamic>` and
@@ -186,21 +187,33 @@ class Lyapunov {
     backend_ = (lapack_capable && opt.backend == Backend::lapack)
                    ? Backend::lapack
                    : Backend::eigen;
-    A_ = A.template cast<Scalar>();
-    const RealMatrix A0 = value_of(A_).template cast<double>();
-    n_ = A0.rows();
-    normA_ = A0.norm();
+    // T_ starts as (the value of) A and is overwritten by the Schur form. For double, A
+    // itself is kept only for the residual, which nothing else reads: a dynamic-size A_ is
+    // left empty when compute_residual is off (one n x n matrix less per solve).
+    if constexpr (std::is_same_v<Scalar, double>) {
+      T_ = A.template cast<double>();
+      if constexpr (N == Eigen::Dynamic) {
+        if (opt_.compute_residual) A_ = T_;
+        else A_.resize(0, 0);
+      } else {
+        A_ = T_;
+      }
+    } else {
+      A_ = A.template cast<Scalar>();
+      T_ = value_of(A_).template cast<double>();
+    }
+    n_ = T_.rows();
+    normA_ = T_.norm();
     message_.clear();
     computed_ = true;
     if (n_ == 0) {
       status_ = Status::ok;
-      T_ = A0;
-      U_ = A0;
+      U_ = T_;
       ev_.resize(0);
       sep_ = std::numeric_limits<double>::infinity();
       return *this;
     }
-    if (!schur_form(A0)) return *this;
+    if (!schur_form()) return *this;
     ev_.resize(n_);
     detail::quasi_triangular_eigenvalues(T_, ev_);
     double scale = 1.0;
@@ -281,13 +294,11 @@ class Lyapunov {
       res.X.resize(0, 0);
       return res;
     }
-    std::string why;
-    const bool ok = output_double(Bin, Cin, res.X, res.residual, why);
+    const bool ok = output_double(Bin, Cin, res.X, res.residual);
     if (!ok || !res.X.allFinite()) {
       res.status = ok ? Status::not_finite : Status::no_unique_solution;
       res.message = std::string(where) +
                     (ok ? ": the solution overflowed" : ": a near-singular block was met");
-      if (!why.empty()) res.message += " (" + why + ")";
       res.X.resize(0, 0);
       res.residual = -1;
     }
@@ -306,20 +317,20 @@ class Lyapunov {
   /// LAPACK's routines take column-major double arrays of run-time size.
   static constexpr bool lapack_capable = std::is_same_v<Scalar, double> && N == Eigen::Dynamic;
 
-  // T_ and U_ of A0 = U T U^T by the selected backend; false (status_, message_ set) on failure.
-  bool schur_form(const RealMatrix& A0);
+  // T_ (holding A on entry) and U_ of A = U T U^T by the selected backend; false (status_,
+  // message_ set) on failure.
+  bool schur_form();
 
   // Solve in double for a double right-hand side; returns false if near-singular
-  // (`why` then says which kernel found it, when it has more to say).
   template <Kind kind>
-  bool solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why = nullptr) const;
+  bool solve_double(const RealMatrix& Q, RealMatrix& X) const;
 
   template <Kind kind>
   double residual_of(const RealMatrix& A0, const RealMatrix& X, const RealMatrix& Q) const;
 
-  // solve_output(): Yo = (C U) Y (C U)^T; false if near-singular (`why` as solve_double's).
+  // solve_output(): Yo = (C U) Y (C U)^T; false if near-singular.
   bool output_double(const Eigen::MatrixXd& B, const Eigen::MatrixXd& C, Eigen::MatrixXd& Yo,
-                     double& residual, std::string& why) const;
+                     double& residual) const;
 
   template <Kind kind, class Derived>
   Result solve_impl(const Eigen::MatrixBase<Derived>& Qx, const char* where) const {
@@ -346,34 +357,45 @@ class Lyapunov {
       set_empty(res.X);
       return res;
     }
-    const MatrixType Q = Qin.template cast<Scalar>();
-    // value parts: for double, Q and A_ themselves (no copies of n x n matrices)
-    RealMatrix Q0v, A0v;
-    if constexpr (!std::is_same_v<Scalar, double>) {
-      Q0v = value_of(Q).template cast<double>();
-      A0v = value_of(A_).template cast<double>();
-    }
-    const RealMatrix& Q0 = value_part(Q, Q0v);
-    const RealMatrix& A0 = value_part(A_, A0v);
-    RealMatrix X0(n_, n_);
     if (n_ == 0) {
       res.X = MatrixType::Zero(n_, n_);  // Zero: no uninitialized fixed-size copy
       res.residual = 0;
       return res;
     }
-    std::string why;
-    const bool ok = solve_double<kind>(Q0, X0, &why);
+    // value parts: for double, the argument and A_ themselves, and the solution is
+    // written into res.X (no copies of n x n matrices: each was a page-faulting
+    // allocation and a pass over memory, 10 % of a 400-state solve)
+    using QinType = std::decay_t<decltype(Qin)>;
+    constexpr bool q_as_is = std::is_same_v<Scalar, double> && std::is_same_v<QinType, RealMatrix>;
+    RealMatrix A0v, X0v, Q0v;
+    MatrixType Q;  // the right-hand side in Scalar (dual numbers: its derivative parts)
+    if constexpr (!std::is_same_v<Scalar, double>) {
+      Q = Qin.template cast<Scalar>();
+      Q0v = value_of(Q).template cast<double>();
+      A0v = value_of(A_).template cast<double>();
+      X0v.resize(n_, n_);
+    } else if constexpr (!q_as_is) {
+      Q0v = Qin.template cast<double>();
+    }
+    const RealMatrix* q0 = &Q0v;
+    if constexpr (q_as_is) q0 = &Qin;
+    const RealMatrix& Q0 = *q0;
+    const RealMatrix& A0 = value_part(A_, A0v);
+    RealMatrix* x0 = &X0v;
+    if constexpr (std::is_same_v<Scalar, double>) {
+      res.X.resize(n_, n_);
+      x0 = &res.X;
+    }
+    RealMatrix& X0 = *x0;
+    const bool ok = solve_double<kind>(Q0, X0);
     if (!ok || !X0.allFinite()) {
       res.status = ok ? Status::not_finite : Status::no_unique_solution;
       res.message = std::string(where) +
                     (ok ? ": the solution overflowed" : ": a near-singular block was met");
-      if (!why.empty()) res.message += " (" + why + ")";
       set_empty(res.X);
       return res;
     }
-    if constexpr (std::is_same_v<Scalar, double>) {
-      res.X = X0;
-    } else {
+    if constexpr (!std::is_same_v<Scalar, double>) {
       // One Newton step in dual arithmetic: X = X0 - L^{-1}(L_A(X0) + Q). X0 is a
       // constant, so the residual's derivative in direction k is the double matrix
       // R_k = L_{dA_k}(X0) + dQ_k (continuous: dA_k X0 + X0 dA_k^T; transposed:
@@ -446,8 +468,7 @@ class Lyapunov {
 // then suppress them in user translation units at every optimization level.
 
 template <class Scalar, int N>
-bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
-  T_ = A0;
+bool Lyapunov<Scalar, N>::schur_form() {
   U_.resize(n_, n_);
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) status_ = detail::schur_by_backend(backend_, T_, U_, message_);
@@ -463,64 +484,63 @@ bool Lyapunov<Scalar, N>::schur_form(const RealMatrix& A0) {
 
 template <class Scalar, int N>
 template <typename Lyapunov<Scalar, N>::Kind kind>
-bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X, std::string* why) const {
-  // LAPACK's choice for the perturbed pivots of the small blocks (dtrsyl: eps*|T|).
+bool Lyapunov<Scalar, N>::solve_double(const RealMatrix& Q, RealMatrix& X) const {
+  // LAPACK's choice for the perturbed pivots of the small blocks (as dtrsyl: eps*|T|).
   const double smin =
       std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
-  RealMatrix F(n_, n_);
+  // X holds the right-hand side in the Schur basis, then Y, then the solution: one n x n
+  // matrix and one workspace per solve (each fresh n x n allocation is a pass of page faults
+  // over 8 n^2 bytes: at n = 400 they were a tenth of the solve).
+  X.resize(n_, n_);
   RealMatrix tmp(n_, n_);
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable && kind != Kind::stein) {
     if (backend_ == Backend::lapack) {
       // F = -U^T Q U (dtrmm + dsyr2k); continuous: T Y + Y T^T = F, transposed: T^T Y + Y T = F,
-      // by the recursive blocked solve (dtrsyl3 and dsyr2k off the diagonal, ase's
-      // column kernel on diagonal blocks of order <= lyapunov_leaf_order); X = U Y U^T (dtrmm + dsyr2k).
-      detail::blas_congruence(true, -1.0, Q, U_, F, tmp);
-      double scale = 1.0;
-      std::string msg;
+      // by the recursive blocked solve (level-3 off the diagonal, ase's column kernel on
+      // diagonal blocks of order <= lyapunov_leaf_order); X = U Y U^T (dtrmm + dsyr2k, which
+      // read Y before they write X over it).
+      detail::blas_congruence(true, -1.0, Q, U_, X, tmp);
       bool ok = true;
       if constexpr (kind == Kind::transposed) {
         // T^T Y + Y T = F: reversing the index order makes T^T upper quasi-triangular
         const RealMatrix Tr = T_.transpose().reverse();
-        RealMatrix Fr = F.reverse();
-        ok = detail::lyapunov_recursive(Tr, Fr, smin, scale, msg);
-        F = Fr.reverse();
+        X.reverseInPlace();
+        ok = detail::lyapunov_recursive(Tr, X, smin);
+        X.reverseInPlace();
       } else {
-        ok = detail::lyapunov_recursive(T_, F, smin, scale, msg);
+        ok = detail::lyapunov_recursive(T_, X, smin);
       }
-      if (!ok && why) *why = msg;
-      if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
-      X.resize(n_, n_);
-      detail::blas_congruence(false, 1.0, F, U_, X, tmp);
+      detail::blas_congruence(false, 1.0, X, U_, X, tmp);
       return ok;
     }
   }
 #endif
-  (void)why;  // the Eigen kernels have nothing to add to the caller's message
-  // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T).
+  // Schur basis: F = U^T Q U (for the transposed equation A^T = U T^T U^T), in X.
   // Both congruences are symmetric: the second product forms one triangle only (Eigen's
   // triangular-product kernel, 3 n^3 flops for the pair instead of 4 n^3), mirrored.
   tmp.noalias() = Q * U_;
-  F.template triangularView<Eigen::Upper>() = U_.transpose() * tmp;
+  X.template triangularView<Eigen::Upper>() = U_.transpose() * tmp;
   for (Eigen::Index j = 0; j < n_; ++j) {
-    for (Eigen::Index i = 0; i < j; ++i) F(j, i) = F(i, j) = -F(i, j);
-    F(j, j) = -F(j, j);
+    for (Eigen::Index i = 0; i < j; ++i) X(j, i) = X(i, j) = -X(i, j);
+    X(j, j) = -X(j, j);
   }
   bool ok = true;
   if constexpr (kind == Kind::continuous) {
-    ok = detail::lyapunov_schur_solve(T_, F, smin);
+    ok = detail::lyapunov_schur_solve(T_, X, smin);
   } else if constexpr (kind == Kind::transposed) {
     // A^T X + X A = -Q  <=>  T^T Y + Y T = -F; reversing the index order turns
     // T^T into an upper quasi-triangular matrix: P T^T P with P the flip.
     const RealMatrix Tr = T_.transpose().reverse();
-    RealMatrix Fr = F.reverse();
-    ok = detail::lyapunov_schur_solve(Tr, Fr, smin);
-    F = Fr.reverse();
+    X.reverseInPlace();
+    ok = detail::lyapunov_schur_solve(Tr, X, smin);
+    X.reverseInPlace();
   } else {
-    ok = detail::stein_schur_solve(T_, F, smin);
+    ok = detail::stein_schur_solve(T_, X, smin);
     // Stein: T Y T^T - Y = -F  (F already negated)
   }
-  tmp.noalias() = U_ * F;
+  // X = U Y U^T: tmp = U Y reads Y, then the triangle of tmp U^T is written over it
+  tmp.noalias() = U_ * X;
   X.template triangularView<Eigen::Upper>() = tmp * U_.transpose();
   for (Eigen::Index j = 0; j < n_; ++j)
     for (Eigen::Index i = 0; i < j; ++i) X(j, i) = X(i, j);
@@ -552,8 +572,7 @@ double Lyapunov<Scalar, N>::residual_of(const RealMatrix& A0, const RealMatrix& 
 
 template <class Scalar, int N>
 bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                                        Eigen::MatrixXd& Yo, double& residual,
-                                        std::string& why) const {
+                                        Eigen::MatrixXd& Yo, double& residual) const {
   residual = -1;
   const Eigen::Index p = C.rows();
   if (n_ == 0) {
@@ -569,11 +588,10 @@ bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::M
   const double smin =
       std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
   bool ok = true;
-  double scale = 1.0;
 #if defined(ASE_USE_LAPACK)
   if constexpr (lapack_capable) {
     if (backend_ == Backend::lapack) {
-      ok = detail::lyapunov_recursive(T_, F, smin, scale, why);
+      ok = detail::lyapunov_recursive(T_, F, smin);
     } else {
       ok = detail::lyapunov_schur_solve(T_, F, smin);
     }
@@ -581,10 +599,8 @@ bool Lyapunov<Scalar, N>::output_double(const Eigen::MatrixXd& B, const Eigen::M
     ok = detail::lyapunov_schur_solve(T_, F, smin);
   }
 #else
-  (void)why;  // ase's kernel has nothing to add to the caller's message
   ok = detail::lyapunov_schur_solve(T_, F, smin);
 #endif
-  if (scale != 1.0) F /= scale;  // the solver scaled the right-hand side against overflow
   const Eigen::MatrixXd CU = C * U_;
   const Eigen::MatrixXd W = CU * F;
   Yo.resize(p, p);
@@ -711,14 +727,10 @@ class Sylvester {
     const double smin =
         std::max(std::numeric_limits<double>::epsilon() * scale_, std::numeric_limits<double>::min());
     bool ok = true;
-    std::string why;
 #if defined(ASE_USE_LAPACK)
     if constexpr (lapack_capable) {
       if (backend_ == Backend::lapack) {
-        double scale = 1.0;
-        ok = lapack::quasi_triangular_sylvester(false, false, +1, S_, T_, F, scale, why) ==
-             Status::ok;
-        if (scale != 1.0) F /= scale;
+        ok = detail::sylvester_recursive<false>(S_, T_, F, smin);
       } else {
         ok = detail::sylvester_schur_solve(S_, T_, F, smin);
       }
@@ -734,7 +746,6 @@ class Sylvester {
     if (!ok) {
       res.status = Status::no_unique_solution;
       res.message = "ase::linalg::Sylvester::solve: a near-singular block was met";
-      if (!why.empty()) res.message += " (" + why + ")";
     }
     if (opt_.compute_residual) {
       MatrixX R = A_ * res.X;
@@ -818,9 +829,9 @@ ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double
 ASE_INST_ LyapunovResult<double, Eigen::Dynamic, Eigen::Dynamic> Lyapunov<double, Eigen::Dynamic>::solve_stein<Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
 ASE_INST_ Lyapunov<double, Eigen::Dynamic>::OutputResult Lyapunov<double, Eigen::Dynamic>::solve_output<Eigen::VectorXd, Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::VectorXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
 ASE_INST_ Lyapunov<double, Eigen::Dynamic>::OutputResult Lyapunov<double, Eigen::Dynamic>::solve_output<Eigen::MatrixXd, Eigen::MatrixXd>(const Eigen::MatrixBase<Eigen::MatrixXd>&, const Eigen::MatrixBase<Eigen::MatrixXd>&) const;
-ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
-ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
-ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, Eigen::MatrixXd&, std::string*) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, Eigen::MatrixXd&) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, Eigen::MatrixXd&) const;
+ASE_INST_ bool Lyapunov<double, Eigen::Dynamic>::solve_double<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, Eigen::MatrixXd&) const;
 ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::continuous>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;
 ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::transposed>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;
 ASE_INST_ double Lyapunov<double, Eigen::Dynamic>::residual_of<Lyapunov<double, Eigen::Dynamic>::Kind::stein>(const Eigen::MatrixXd&, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const;

@@ -4,8 +4,8 @@
 /// Lyapunov \f$T Y + Y T^T = C\f$, Stein \f$T Y T^T - Y = C\f$ and Sylvester
 /// \f$S Y + Y T = C\f$ with S, T upper quasi-triangular (a real Schur form), by block
 /// back-substitution over the 1x1 and 2x2 diagonal blocks; the eigenvalues of such a
-/// matrix and their separation. With ASE_USE_LAPACK, the recursive blocked Lyapunov solve
-/// on BLAS and LAPACK dtrsyl3 (the glue is lapack.hpp). Templates on the matrix types
+/// matrix and their separation. With ASE_USE_LAPACK, the recursive blocked Lyapunov and
+/// Sylvester solves on BLAS dgemm and dsyr2k (the glue is lapack.hpp). Templates on the matrix types
 /// (fixed sizes stay on the stack); double values.
 
 #include <algorithm>
@@ -129,14 +129,15 @@ bool quasi_triangular_block_solve(const SM& S, Eigen::Index r, const MM& M, Eige
     Eigen::Block<RM> Z = Rb.block(is, 0, q, p);
     ok = small_sylvester<discrete>(S.block(is, is, q, q), q, M, p, Z, smin) && ok;
     if (is > 0) {
-      if (discrete) {
-        // R_{0:is} -= S_{0:is, I} Z M
-        Eigen::Matrix<double, 2, 2> ZM = Eigen::Matrix<double, 2, 2>::Zero();
-        ZM.topLeftCorner(q, p) = Z * M.topLeftCorner(p, p);
-        Rb.topRows(is).noalias() -= S.block(0, is, is, q) * ZM.topLeftCorner(q, p);
-      } else {
-        Rb.topRows(is).noalias() -= S.block(0, is, is, q) * Z;
-      }
+      // R_{0:is} -= S_{0:is, I} W with W = Z (continuous) or Z M (discrete), q x p with
+      // q, p <= 2: as q p column updates (axpy), since a matrix product of depth q would
+      // first copy (pack) the panel of S
+      Eigen::Matrix<double, 2, 2> W = Eigen::Matrix<double, 2, 2>::Zero();
+      if (discrete) W.topLeftCorner(q, p) = Z * M.topLeftCorner(p, p);
+      else W.topLeftCorner(q, p) = Z;
+      for (Eigen::Index c = 0; c < p; ++c)
+        for (Eigen::Index k = 0; k < q; ++k)
+          Rb.col(c).head(is) -= W(k, c) * S.col(is + k).head(is);
     }
     ie = is;
   }
@@ -157,10 +158,14 @@ bool lyapunov_schur_solve(const TM& T, CM& C, double smin) {
     const Eigen::Index p = je1 - js;
     if (je1 < n) {
       const Eigen::Index rest = n - je1;
-      // C(0:je1, J) -= Y(0:je1, rest) T(J, rest)^T + T(0:je1, rest) Y(rest, J)
-      C.block(0, js, je1, p).noalias() -=
-          C.block(0, je1, je1, rest) * T.block(js, je1, p, rest).transpose();
-      C.block(0, js, je1, p).noalias() -= T.block(0, je1, je1, rest) * C.block(je1, js, rest, p);
+      // C(0:je1, J) -= Y(0:je1, rest) T(J, rest)^T + T(0:je1, rest) Y(rest, J), a column at
+      // a time: matrix-vector products stream the panels once each, where a matrix product
+      // with one or two columns would first copy (pack) them
+      for (Eigen::Index c = js; c < je1; ++c) {
+        C.col(c).head(je1).noalias() -=
+            C.block(0, je1, je1, rest) * T.row(c).segment(je1, rest).transpose();
+        C.col(c).head(je1).noalias() -= T.block(0, je1, je1, rest) * C.col(c).segment(je1, rest);
+      }
     }
     const Eigen::Matrix<double, 2, 2> M = [&] {
       Eigen::Matrix<double, 2, 2> m = Eigen::Matrix<double, 2, 2>::Zero();
@@ -217,12 +222,38 @@ bool sylvester_schur_solve(const SM& S, const TM& T, CM& C, double smin) {
   Eigen::Index js = 0;
   while (js < n) {
     const Eigen::Index p = (js + 1 < n && T(js + 1, js) != 0.0) ? 2 : 1;
-    if (js > 0) C.block(0, js, m, p).noalias() -= C.leftCols(js) * T.block(0, js, js, p);
+    if (js > 0)
+      for (Eigen::Index c = js; c < js + p; ++c)  // matrix-vector products (no packing)
+        C.col(c).noalias() -= C.leftCols(js) * T.col(c).head(js);
     Eigen::Matrix<double, 2, 2> M = Eigen::Matrix<double, 2, 2>::Zero();
     M.topLeftCorner(p, p) = T.block(js, js, p, p);
     Eigen::Block<CM> Rb = C.block(0, js, m, p);
     ok = quasi_triangular_block_solve<false>(S, m, M, p, Rb, smin) && ok;
     js += p;
+  }
+  return ok;
+}
+
+/// \brief Solve \f$S Y + Y T^T = C\f$ in place, S (m x m) and T (n x n) upper
+/// quasi-triangular: \f$T^T\f$ is lower, so the block columns of Y are found from the
+/// right, \f$S Y_J + Y_J T_{JJ}^T = C_J - Y_{:,J+} T_{J,J+}^T\f$ (J+ the columns after the
+/// block J). The off-diagonal blocks of the Lyapunov recursion (lyapunov_recursive).
+template <class SM, class TM, class CM>
+bool sylvester_schur_solve_transposed(const SM& S, const TM& T, CM& C, double smin) {
+  const Eigen::Index m = S.rows(), n = T.rows();
+  bool ok = true;
+  Eigen::Index je1 = n;  // one past the current block column
+  while (je1 > 0) {
+    const Eigen::Index js = (je1 >= 2 && T(je1 - 1, je1 - 2) != 0.0) ? je1 - 2 : je1 - 1;
+    const Eigen::Index p = je1 - js;
+    if (je1 < n)
+      for (Eigen::Index c = js; c < je1; ++c)  // matrix-vector products, as lyapunov_schur_solve's
+        C.col(c).noalias() -= C.block(0, je1, m, n - je1) * T.row(c).segment(je1, n - je1).transpose();
+    Eigen::Matrix<double, 2, 2> M = Eigen::Matrix<double, 2, 2>::Zero();
+    M.topLeftCorner(p, p) = T.block(js, js, p, p).transpose();
+    Eigen::Block<CM> Rb = C.block(0, js, m, p);
+    ok = quasi_triangular_block_solve<false>(S, m, M, p, Rb, smin) && ok;
+    je1 = js;
   }
   return ok;
 }
@@ -297,56 +328,85 @@ void symmetrize(M& X) {
 #endif
 inline constexpr Eigen::Index lyapunov_leaf_order = ASE_LYAPUNOV_LEAF_ORDER;
 
+/// \brief Recursive blocked solve of \f$S Y + Y \mathrm{op}(T) = C\f$ in place, S (m x m)
+/// and T (n x n) upper quasi-triangular, op(T) = T^T (`transposed_t`: the off-diagonal
+/// blocks of lyapunov_recursive) or T (ase::linalg::Sylvester).
+///
+/// The larger of the two orders is halved between diagonal blocks (a 2x2 block stays
+/// whole). Rows, \f$S = [S_{11}\ S_{12};\ 0\ S_{22}]\f$: \f$S_{22} Y_2 + Y_2\,\mathrm{op}(T)
+/// = C_2\f$, then \f$S_{11} Y_1 + Y_1\,\mathrm{op}(T) = C_1 - S_{12} Y_2\f$. Columns,
+/// \f$T = [T_{11}\ T_{12};\ 0\ T_{22}]\f$ and \f$Y = [Y_a\ Y_b]\f$: for op(T) = T^T first
+/// \f$S Y_b + Y_b T_{22}^T = C_b\f$, then \f$S Y_a + Y_a T_{11}^T = C_a - Y_b T_{12}^T\f$;
+/// for op(T) = T first \f$S Y_a + Y_a T_{11} = C_a\f$, then \f$S Y_b + Y_b T_{22} = C_b - Y_a
+/// T_{12}\f$. The updates are BLAS dgemm; blocks with both orders <= lyapunov_leaf_order go
+/// to ase's column kernels (sylvester_schur_solve_transposed, sylvester_schur_solve), so
+/// that all but O(leaf n^2) of the work is level-3. False when a near-singular pivot was
+/// perturbed (\f$\lambda_i(S) + \lambda_j(T) \approx 0\f$).
+template <bool transposed_t>
+bool sylvester_recursive(const Eigen::Ref<const Eigen::MatrixXd>& S,
+                         const Eigen::Ref<const Eigen::MatrixXd>& T, Eigen::Ref<Eigen::MatrixXd> C,
+                         double smin) {
+  const Eigen::Index m = S.rows(), n = T.rows();
+  if (m == 0 || n == 0) return true;
+  if (m <= lyapunov_leaf_order && n <= lyapunov_leaf_order) {
+    if constexpr (transposed_t) return sylvester_schur_solve_transposed(S, T, C, smin);
+    else return sylvester_schur_solve(S, T, C, smin);
+  }
+  bool ok = true;
+  if (m >= n) {
+    Eigen::Index k = m / 2;
+    if (S(k, k - 1) != 0.0) ++k;  // a 2x2 block stays whole
+    const Eigen::Index r = m - k;
+    ok = sylvester_recursive<transposed_t>(S.bottomRightCorner(r, r), T, C.bottomRows(r), smin);
+    blas_gemm(false, false, -1.0, S.topRightCorner(k, r), C.bottomRows(r), 1.0, C.topRows(k));
+    ok = sylvester_recursive<transposed_t>(S.topLeftCorner(k, k), T, C.topRows(k), smin) && ok;
+  } else {
+    Eigen::Index k = n / 2;
+    if (T(k, k - 1) != 0.0) ++k;
+    const Eigen::Index r = n - k;
+    if constexpr (transposed_t) {
+      ok = sylvester_recursive<true>(S, T.bottomRightCorner(r, r), C.rightCols(r), smin);
+      blas_gemm(false, true, -1.0, C.rightCols(r), T.topRightCorner(k, r), 1.0, C.leftCols(k));
+      ok = sylvester_recursive<true>(S, T.topLeftCorner(k, k), C.leftCols(k), smin) && ok;
+    } else {
+      ok = sylvester_recursive<false>(S, T.topLeftCorner(k, k), C.leftCols(k), smin);
+      blas_gemm(false, false, -1.0, C.leftCols(k), T.topRightCorner(k, r), 1.0, C.rightCols(r));
+      ok = sylvester_recursive<false>(S, T.bottomRightCorner(r, r), C.rightCols(r), smin) && ok;
+    }
+  }
+  return ok;
+}
+
 /// \brief Recursive blocked solve of \f$T Y + Y T^T = C\f$ (C symmetric, T upper
 /// quasi-triangular in Schur canonical form), in place: C becomes Y, both triangles.
 ///
 /// With \f$T = [T_{11}\ T_{12};\ 0\ T_{22}]\f$ split between diagonal blocks and Y
 /// conformally, the equation falls into the smaller Lyapunov equation
 /// \f$T_{22} Y_{22} + Y_{22} T_{22}^T = C_{22}\f$, the Sylvester equation
-/// \f$T_{11} Y_{12} + Y_{12} T_{22}^T = C_{12} - T_{12} Y_{22}\f$ (LAPACK dtrsyl3) and
+/// \f$T_{11} Y_{12} + Y_{12} T_{22}^T = C_{12} - T_{12} Y_{22}\f$ (sylvester_recursive) and
 /// \f$T_{11} Y_{11} + Y_{11} T_{11}^T = C_{11} - T_{12} Y_{12}^T - Y_{12} T_{12}^T\f$ (the
 /// update by BLAS dsyr2k, one triangle), so that all but the small diagonal problems
 /// (order <= lyapunov_leaf_order, ase's column kernel) run as level-3 BLAS and only one
-/// triangle of each symmetric block is formed. `scale` (<= 1) is the product of the
-/// overflow guards of the Sylvester solves: Y solves the equation with scale * C. False
-/// when a near-singular block was met (`msg` says where when LAPACK reported it).
+/// triangle of each symmetric block is formed. False when a near-singular pivot was
+/// perturbed (\f$\lambda_i + \lambda_j \approx 0\f$); the kernels do not rescale against
+/// overflow (an overflowed solution is the caller's Status::not_finite).
 ///
 /// Plain `inline` in this header, not in an -inl.hpp: whether it exists depends on the
 /// translation unit's ASE_USE_LAPACK, which may differ from the library's (lyapunov.hpp,
 /// the list of explicit instantiations).
 inline bool lyapunov_recursive(const Eigen::Ref<const Eigen::MatrixXd>& T, Eigen::Ref<Eigen::MatrixXd> C,
-                               double smin, double& scale, std::string& msg) {
+                               double smin) {
   const Eigen::Index n = T.rows();
-  scale = 1.0;
   if (n <= lyapunov_leaf_order) return lyapunov_schur_solve(T, C, smin);
   Eigen::Index k = n / 2;
   if (T(k, k - 1) != 0.0) ++k;  // a 2x2 block stays whole
   const Eigen::Index m = n - k;
-  double s = 1.0;
-  bool ok = lyapunov_recursive(T.bottomRightCorner(m, m), C.bottomRightCorner(m, m), smin,
-                                      s, msg);
-  if (s != 1.0) {
-    C.topRows(k) *= s;
-    scale *= s;
-  }
+  bool ok = lyapunov_recursive(T.bottomRightCorner(m, m), C.bottomRightCorner(m, m), smin);
   // C12 -= T12 Y22, then T11 Y12 + Y12 T22^T = C12
   blas_gemm(false, false, -1.0, T.topRightCorner(k, m), C.bottomRightCorner(m, m), 1.0,
             C.topRightCorner(k, m));
-  std::string why;
-  if (have_dtrsyl3()) {
-    ok = trsyl3(false, true, T.topLeftCorner(k, k), T.bottomRightCorner(m, m),
-                C.topRightCorner(k, m), s, why) && ok;
-  } else {
-    ok = lapack::quasi_triangular_sylvester(false, true, +1, T.topLeftCorner(k, k),
-                                            T.bottomRightCorner(m, m), C.topRightCorner(k, m), s,
-                                            why) == Status::ok && ok;
-  }
-  if (!why.empty() && msg.empty()) msg = why;
-  if (s != 1.0) {
-    C.bottomRightCorner(m, m) *= s;
-    C.topLeftCorner(k, k) *= s;
-    scale *= s;
-  }
+  ok = sylvester_recursive<true>(T.topLeftCorner(k, k), T.bottomRightCorner(m, m),
+                                 C.topRightCorner(k, m), smin) && ok;
   // C11 -= T12 Y12^T + Y12 T12^T (upper triangle), mirrored for the diagonal blocks' solves
   {
     const ASE_LAPACK_INT nk = ASE_LAPACK_INT(k), nm = ASE_LAPACK_INT(m);
@@ -356,11 +416,7 @@ inline bool lyapunov_recursive(const Eigen::Ref<const Eigen::MatrixXd>& T, Eigen
             C.data() + k * C.outerStride(), &ldc, &beta, C.data(), &ldc, 1, 1);
   }
   mirror_upper(C.topLeftCorner(k, k));
-  ok = lyapunov_recursive(T.topLeftCorner(k, k), C.topLeftCorner(k, k), smin, s, msg) && ok;
-  if (s != 1.0) {
-    C.rightCols(m) *= s;
-    scale *= s;
-  }
+  ok = lyapunov_recursive(T.topLeftCorner(k, k), C.topLeftCorner(k, k), smin) && ok;
   C.bottomLeftCorner(m, k) = C.topRightCorner(k, m).transpose();
   return ok;
 }
