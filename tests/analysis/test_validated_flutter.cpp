@@ -186,7 +186,7 @@ TEST_CASE("validated_flutter: a branch unstable from the first velocity is spuri
   CHECK(std::abs(r.speed_difference) <= 1e-3);
   CHECK(std::abs(r.frequency_difference) <= 5e-3);
   // p-k is stable at the first velocity, and so is the validated state space
-  CHECK(an::detail::unstable_at_start(r.pk, o.sweep) == 0);
+  CHECK(!fl::initial_instability(r.pk, o.sweep).unstable);
   const fl::InitialInstability u = fl::initial_instability(r.state_space);
   CHECK(!u.unstable);
   // every attempt records the branches it had unstable at the start; the accepted one none

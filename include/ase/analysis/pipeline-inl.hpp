@@ -220,6 +220,13 @@ ASE_INLINE FlutterResult flutter_stage(const Problem& p, const AnalysisOptions& 
     PkResult& pk = fl.pk;
     pk.status = pk.sweep.status;
     pk.message = pk.sweep.message;
+    // modes already unstable at the first velocity: as the state-space loops, a status (the
+    // first flutter velocity of the crossings is not the first flutter velocity then)
+    pk.initial = flutter::initial_instability(pk.sweep);
+    if (pk.initial.unstable && (pk.status == Status::ok || pk.status == Status::no_crossing)) {
+      pk.status = Status::unstable;
+      pk.message = unstable_range_text(pk.initial, "mode") + (pk.message.empty() ? "" : "; " + pk.message);
+    }
     // roots beyond the table (extrapolated) are worth knowing; the answers stand
     for (const std::string& w : pk.sweep.warnings) findings.push_back({Finding::Kind::warning, Status::ok, "flutter.pk: " + w});
     const Eigen::Index j = pk.sweep.first(flutter::CrossingKind::flutter);
@@ -620,6 +627,13 @@ ASE_INLINE ValidatedFlutterOptions validation_options(const Problem& p, int thre
   return o;
 }
 
+ASE_INLINE std::string unstable_range_text(const flutter::InitialInstability& u, const char* what) {
+  const std::size_t n = u.branches.size();
+  return "unstable from the first velocity " + number(u.velocity) +
+         (u.to_end ? std::string(" to the end of the sweep") : " up to " + number(u.until)) + " (" +
+         std::to_string(n) + " unstable " + what + (n == 1 ? "" : (std::string(what) == "branch" ? "es" : "s")) + ")";
+}
+
 ASE_INLINE LoopFlutter loop_result(flutter::FlutterSweep s, const char* name, std::vector<Finding>& findings,
                                    const std::optional<double>& first, const std::optional<double>& first_frequency) {
   LoopFlutter r;
@@ -629,11 +643,7 @@ ASE_INLINE LoopFlutter loop_result(flutter::FlutterSweep s, const char* name, st
   r.message = s.message;
   if (u.unstable && (r.status == Status::ok || r.status == Status::no_crossing)) {
     r.status = Status::unstable;
-    const std::string range = "unstable from the first velocity " + number(u.velocity) +
-                              (u.to_end ? std::string(" to the end of the sweep") : " up to " + number(u.until)) +
-                              " (" + std::to_string(u.branches.size()) + " unstable branch" +
-                              (u.branches.size() == 1 ? "" : "es") + ")";
-    r.message = range + (r.message.empty() ? "" : "; " + r.message);
+    r.message = unstable_range_text(u, "branch") + (r.message.empty() ? "" : "; " + r.message);
   }
   r.first_flutter_velocity = first;
   r.first_flutter_frequency = first_frequency;

@@ -121,6 +121,10 @@ ASE_INLINE SweepPair sweeps(const Problem& p, const rfa::FitResult<double>& fit,
 /// Options of validated_flutter() from the problem.
 ASE_INLINE ValidatedFlutterOptions validation_options(const Problem& p, int threads);
 
+/// "unstable from the first velocity V ... (n unstable <what>s)": the message of a sweep
+/// (state space: what = "branch"; p-k: "mode") with branches unstable at its first velocity.
+ASE_INLINE std::string unstable_range_text(const flutter::InitialInstability& u, const char* what);
+
 /// The loop's status, first onset and instability from the first velocity.
 ASE_INLINE LoopFlutter loop_result(flutter::FlutterSweep s, const char* name, std::vector<Finding>& findings,
                                    const std::optional<double>& first, const std::optional<double>& first_frequency);

@@ -89,9 +89,11 @@ struct PkComparison {
   double frequency_state_space = 0, frequency_pk = 0, frequency_relative_difference = 0;
 };
 struct PkResult {
+  /// the sweep's; unstable when modes are unstable at the first velocity (see `initial`)
   Status status = Status::ok;
   std::string message;
   flutter::PkSweep sweep;
+  flutter::InitialInstability initial;  ///< modes unstable at the first velocity
   std::optional<PkComparison> comparison;  ///< empty: no onset on either side
 };
 

@@ -326,18 +326,6 @@ ASE_INLINE void flutter_k_range(const AeroTable& t, double k_f, double& k_lo, do
 }  // namespace ase::analysis
 namespace ase::analysis::detail {
 
-ASE_INLINE int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o) {
-  if (pk.roots.cols() == 0) return 0;
-  double scale = 0;
-  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) scale = std::max(scale, std::abs(pk.roots(i, 0)));
-  int n = 0;
-  for (Eigen::Index i = 0; i < pk.roots.rows(); ++i) {
-    const std::complex<double> l = pk.roots(i, 0);
-    if (std::abs(l) > o.zero_tol * scale && l.real() > o.damping_tol * std::abs(l.imag())) ++n;
-  }
-  return n;
-}
-
 ASE_INLINE double band_error(const rfa::Approximation<double>& ap, const AeroTable& t, double k_band) {
   const Eigen::Index groups[3][2] = {{0, t.nh}, {t.nh, t.nc}, {t.nh + t.nc, t.ng}};
   double worst = 0.0;

@@ -360,9 +360,6 @@ ASE_INLINE void compare_crossings(const flutter::FlutterSweep& ss, const flutter
                        const ValidatedFlutterOptions& o, std::vector<CrossingComparison>& cmp,
                        std::vector<Eigen::Index>& missed);
 
-/// Modes of a p-k sweep unstable at its first velocity (the neutral bands of `o`).
-ASE_INLINE int unstable_at_start(const flutter::PkSweep& pk, const flutter::SweepOptions& o);
-
 /// Largest relative error of the approximation against the tabulated Q(ik) with
 /// k <= k_band, per column group (h, control, gust; all rows): max_k ||Q~ - Q||_F over
 /// max_k ||Q||_F of the group.
@@ -522,7 +519,7 @@ ValidatedFlutterResult validated_flutter(const modal::GeneralizedMatrices<double
   pk_on_fit.B = st.Bhh;
   pk_on_fit.K = st.Khh;
   pk_on_fit.table = &table;
-  const int pk_unstable_at_start = detail::unstable_at_start(res.pk, options.sweep);
+  const int pk_unstable_at_start = int(flutter::initial_instability(res.pk, options.sweep).branches.size());
   const Eigen::Index jp = res.pk.first(flutter::CrossingKind::flutter);
   double k_f = 0.0;
   std::string pk_note;

@@ -1085,6 +1085,10 @@ ASE_INLINE PkSweep pk_sweep_hh(const Eigen::MatrixXd& M, const Eigen::MatrixXd& 
 
 }  // namespace detail
 
+ASE_INLINE InitialInstability initial_instability(const PkSweep& s, const SweepOptions& o) {
+  return detail::initial_instability_of(s, o);
+}
+
 ASE_INLINE FlutterComparison compare_flutter(const FlutterSweep& ss, const PkSweep& pk, CrossingKind kind) {
   FlutterComparison c;
   const Eigen::Index i = ss.first(kind), j = pk.first(kind);

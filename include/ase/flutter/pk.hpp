@@ -291,6 +291,12 @@ struct FlutterComparison {
   std::string message;                ///< which, when status != ok
 };
 
+/// \brief The modes of a p-k sweep unstable at its first velocity, by the rule (and the
+/// neutral bands of `o`) of the state-space sweep's initial_instability(): a first flutter
+/// velocity read from the crossings alone says nothing of modes already unstable there.
+/// `branches` are mode indices; `stable_from` the velocity of a mode's stabilizing crossing.
+ASE_INLINE InitialInstability initial_instability(const PkSweep& s, const SweepOptions& o = {});
+
 /// \brief Compare the lowest flutter onsets of a state-space and a p-k sweep.
 ASE_INLINE FlutterComparison compare_flutter(const FlutterSweep& ss, const PkSweep& pk,
                                              CrossingKind kind = CrossingKind::flutter);

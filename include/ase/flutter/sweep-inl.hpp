@@ -30,30 +30,7 @@ ASE_INLINE Eigen::VectorXd sweep_velocities(const Eigen::VectorXd& major, int n_
 }
 
 ASE_INLINE InitialInstability initial_instability(const FlutterSweep& s, const SweepOptions& o) {
-  InitialInstability r;
-  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
-  r.velocity = s.conditions[0].velocity;
-  double scale = 0;
-  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) scale = std::max(scale, std::abs(s.roots(i, 0)));
-  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
-    const std::complex<double> l = s.roots(i, 0);
-    // one of each conjugate pair; real roots (|Im| at round-off) all count
-    if (l.imag() < -o.real_tol * std::max(std::abs(l), 1.0)) continue;
-    if (!(std::abs(l) > o.zero_tol * scale) || !(l.real() > o.damping_tol * std::abs(l.imag()))) continue;
-    double from = 0.0;
-    for (const Crossing& c : s.crossings)
-      if (c.branch == i && !c.onset) {
-        from = c.speed();
-        break;
-      }
-    r.unstable = true;
-    r.branches.push_back(i);
-    r.roots.push_back(l);
-    r.stable_from.push_back(from);
-    if (from > 0) r.until = std::max(r.until, from);
-    else r.to_end = true;
-  }
-  return r;
+  return detail::initial_instability_of(s, o);
 }
 
 }  // namespace ase::flutter

@@ -6,6 +6,8 @@
 /// (initial_instability). The state-space sweep is flutter/boundary.hpp and
 /// flutter/continuation.hpp; the p-k sweep (flutter/pk.hpp) reports the same crossings.
 
+#include <algorithm>
+#include <cmath>
 #include <complex>
 #include <functional>
 #include <string>
@@ -163,6 +165,39 @@ struct InitialInstability {
 /// \brief The branches of `s` unstable at its first velocity, with the neutral bands
 /// of `o` (rigid-body zero roots and round-off damping of uncoupled modes do not count).
 ASE_INLINE InitialInstability initial_instability(const FlutterSweep& s, const SweepOptions& o = {});
+
+namespace detail {
+/// The body of initial_instability() for a state-space sweep (FlutterSweep: one of each
+/// conjugate pair counts) and a p-k sweep (PkSweep, flutter/pk.hpp: one root per mode, Im >= 0):
+/// both hold `roots` (branch x point), `conditions` and `crossings` (branch = mode for p-k).
+template <class Sweep>
+InitialInstability initial_instability_of(const Sweep& s, const SweepOptions& o) {
+  InitialInstability r;
+  if (s.roots.cols() == 0 || s.conditions.empty()) return r;
+  r.velocity = s.conditions[0].velocity;
+  double scale = 0;
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) scale = std::max(scale, std::abs(s.roots(i, 0)));
+  for (Eigen::Index i = 0; i < s.roots.rows(); ++i) {
+    const std::complex<double> l = s.roots(i, 0);
+    // one of each conjugate pair; real roots (|Im| at round-off) all count
+    if (l.imag() < -o.real_tol * std::max(std::abs(l), 1.0)) continue;
+    if (!(std::abs(l) > o.zero_tol * scale) || !(l.real() > o.damping_tol * std::abs(l.imag()))) continue;
+    double from = 0.0;
+    for (const Crossing& c : s.crossings)
+      if (c.branch == i && !c.onset) {
+        from = c.speed();
+        break;
+      }
+    r.unstable = true;
+    r.branches.push_back(i);
+    r.roots.push_back(l);
+    r.stable_from.push_back(from);
+    if (from > 0) r.until = std::max(r.until, from);
+    else r.to_end = true;
+  }
+  return r;
+}
+}  // namespace detail
 
 }  // namespace ase::flutter
 

@@ -65,22 +65,25 @@ inline json crossings_json(const flutter::FlutterSweep& s, const std::vector<ana
   return a;
 }
 
+/// "unstable_at_first_velocity" of a sweep: its unstable branches (`key` "branch", state
+/// space) or modes ("mode", p-k) at the first velocity.
+inline json initial_instability_json(const flutter::InitialInstability& u, const char* key, const char* list) {
+  json b = json::array();
+  for (size_t i = 0; i < u.branches.size(); ++i)
+    b.push_back({{key, u.branches[i]},
+                 {"real_part", u.roots[i].real()},
+                 {"frequency", std::abs(u.roots[i].imag())},
+                 {"stable_from", u.stable_from[i] > 0 ? json(u.stable_from[i]) : json(nullptr)}});
+  return {{"velocity", u.velocity}, {"until", u.to_end ? json(nullptr) : json(u.until)}, {list, b}};
+}
+
 inline json loop_json(const analysis::LoopFlutter& l) {
   const flutter::InitialInstability& u = l.initial;
   json j = {{"status", ase::to_string(l.status)},
             {"first_flutter_velocity", opt_or_null(l.first_flutter_velocity)},
             {"points", l.sweep.conditions.size()}};
   if (!l.message.empty()) j["message"] = l.message;
-  if (u.unstable) {
-    json b = json::array();
-    for (size_t i = 0; i < u.branches.size(); ++i)
-      b.push_back({{"branch", u.branches[i]},
-                   {"real_part", u.roots[i].real()},
-                   {"frequency", std::abs(u.roots[i].imag())},
-                   {"stable_from", u.stable_from[i] > 0 ? json(u.stable_from[i]) : json(nullptr)}});
-    j["unstable_at_first_velocity"] = {
-        {"velocity", u.velocity}, {"until", u.to_end ? json(nullptr) : json(u.until)}, {"branches", b}};
-  }
+  if (u.unstable) j["unstable_at_first_velocity"] = initial_instability_json(u, "branch", "branches");
   return j;
 }
 
@@ -264,8 +267,9 @@ inline json pk_json(const analysis::PkResult& r) {
   const flutter::PkSweep& pk = r.sweep;
   json out = {{"method", "p-k on the tabulated Q_hh(ik), cubic spline in k (flutter/pk.hpp)"},
               {"loop", "open"},
-              {"status", ase::to_string(pk.status)}};
-  if (!pk.message.empty()) out["message"] = pk.message;
+              {"status", ase::to_string(r.status)}};
+  if (!r.message.empty()) out["message"] = r.message;
+  if (r.initial.unstable) out["unstable_at_first_velocity"] = initial_instability_json(r.initial, "mode", "modes");
   json cr = json::array();
   for (const flutter::Crossing& c : pk.crossings)
     cr.push_back({{"velocity", c.speed()},

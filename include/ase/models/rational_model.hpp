@@ -24,10 +24,10 @@ struct RationalModelOptions {
   double omega_min = 1.0;        ///< lowest in-vacuo frequency, rad/s (> 0)
   double omega_max = 20.0;       ///< highest in-vacuo frequency, rad/s (>= omega_min); geometric spacing
   /// The lag roots g of Q (negative, distinct), nondimensional on the semichord.
-  Eigen::VectorXd lag_roots = (Eigen::VectorXd(2) << -0.2, -0.8).finished();
+  Eigen::VectorXd lag_roots = Eigen::Vector2d(-0.2, -0.8);
   /// Exact divergence speeds V_j (> 0, distinct): det(K + q_j Q(0)) = 0 at q_j = ρ V_j²/2.
   /// The other n - size() roots q of that determinant are negative (no divergence).
-  Eigen::VectorXd divergence_speeds = (Eigen::VectorXd(2) << 20.0, 30.0).finished();
+  Eigen::VectorXd divergence_speeds = Eigen::Vector2d(20.0, 30.0);
   double density = 1.0;          ///< ρ (> 0)
   double semichord = 1.0;        ///< b (> 0)
   double damping_scale = 0.05;   ///< size of A1 (aerodynamic damping), relative to M
