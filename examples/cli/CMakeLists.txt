@@ -137,8 +137,8 @@ if(ASE_BUILD_TESTS)
   endmacro()
   cli_check(unstable_from_first_velocity "-DARGS=flutter|${hdir}/negative-stiffness.json|-o|${hdir}/neg.json|--quiet"
             -DEXPECT_RC=4 -DOUT=${hdir}/neg.json
-            "-DEXPECT_STDERR=warning: model.structure.Khh: negative stiffness|flutter.open_loop: status unstable: unstable from the first velocity 0.5 to the end of the sweep"
-            "-DCHECKS=flutter.open_loop.status=unstable|flutter.open_loop.unstable_at_first_velocity.velocity=0.5|exit_code=4")
+            "-DEXPECT_STDERR=warning: model.structure.Khh: negative stiffness|flutter.open_loop: status unstable: unstable from the first velocity 0.5 to the end of the sweep|flutter.pk: status unstable: unstable from the first velocity 0.5 to the end of the sweep [(]1 unstable mode[)]"
+            "-DCHECKS=flutter.open_loop.status=unstable|flutter.open_loop.unstable_at_first_velocity.velocity=0.5|flutter.pk.status=unstable|flutter.pk.unstable_at_first_velocity.modes.0.mode=0|exit_code=4")
   cli_check(unstable_compensator_violates_requirement
             "-DARGS=flutter|${hdir}/unstable-compensator.json|-o|${hdir}/comp.json|--quiet" -DEXPECT_RC=6
             -DOUT=${hdir}/comp.json "-DEXPECT_STDERR=flutter.requirement: not met [(]closed loop[)]: unstable from the first velocity 0.5"

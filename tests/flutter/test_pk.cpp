@@ -68,6 +68,42 @@ TEST_CASE("p-k on the exact Theodorsen table reproduces the exact flutter and di
   CHECK(pk.converged.all());
 }
 
+TEST_CASE("p-k: modes unstable at the first velocity (initial_instability), stable ones not",
+          "[flutter][pk]") {
+  const ase_test::Section s;
+  const ase::AeroTable tab = ase_test::section_table(s, Eigen::VectorXd::LinSpaced(51, 0.0, 2.5));
+  const auto st = ase_test::section_structure(s);
+  const fl::PkSweep full = fl::pk_sweep(st, tab, section_case());
+  REQUIRE(full.status == ase::Status::ok);
+  const Eigen::Index i = full.first();
+  REQUIRE(i >= 0);
+  const fl::Crossing& onset = full.crossings[size_t(i)];
+  // the whole sweep starts stable: nothing unstable at its first velocity
+  CHECK_FALSE(fl::initial_instability(full).unstable);
+  // a sweep that starts past the flutter onset (and below divergence, 2 sqrt 2): the
+  // fluttering mode is unstable at its first velocity and the crossings have no onset of it
+  // (a sweep point of the full sweep, so that the two sweeps' roots there can be compared)
+  Eigen::Index c0 = 0;
+  while (full.conditions[size_t(c0)].velocity < 1.03 * onset.speed()) ++c0;
+  const double v0 = full.conditions[size_t(c0)].velocity;
+  REQUIRE(v0 < 2.6);
+  fl::SweepCase late = section_case();
+  late.velocities = Eigen::Vector2d(v0, 2.6);
+  const fl::PkSweep pk = fl::pk_sweep(st, tab, late);
+  const fl::InitialInstability u = fl::initial_instability(pk);
+  REQUIRE(u.unstable);
+  CHECK(u.velocity == v0);
+  REQUIRE(u.branches.size() == 1);
+  CHECK(u.roots[0] == pk.roots(u.branches[0], 0));
+  CHECK(u.roots[0].real() > 0);
+  CHECK(u.to_end);
+  CHECK(u.stable_from[0] == 0.0);
+  // the same root as the full sweep's fluttering mode there (the modes' numbering may differ:
+  // each sweep starts its modes at their in-vacuo roots)
+  INFO("late sweep " << u.roots[0] << ", full sweep " << full.roots(onset.branch, c0));
+  CHECK(std::abs(u.roots[0] - full.roots(onset.branch, c0)) < 1e-8 * std::abs(u.roots[0]));
+}
+
 TEST_CASE("state-space vs p-k: equal on the fitted table, the fit error on the exact table",
           "[flutter][pk]") {
   const ase_test::Section s;
