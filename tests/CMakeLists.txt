@@ -205,7 +205,8 @@ endif()
 # ASE_USE_LAPACK nor the compiled library) and no LAPACK on the link line. Without ASE_USE_LAPACK
 # the file is built a second time with the backend compiled in, when a LAPACK is found.
 if(ASE_USE_LAPACK)
-  add_executable(test_linalg_eigen_only linalg/test_lapack.cpp linalg/test_eigen_solver.cpp support/main.cpp)
+  add_executable(test_linalg_eigen_only linalg/test_lapack.cpp linalg/test_eigen_solver.cpp linalg/test_complex_lu.cpp
+                 support/main.cpp)
   target_include_directories(test_linalg_eigen_only PRIVATE ${PROJECT_SOURCE_DIR}/include)
   target_compile_features(test_linalg_eigen_only PRIVATE cxx_std_17)
   target_link_libraries(test_linalg_eigen_only PRIVATE Eigen3::Eigen ase_test_options)
@@ -219,7 +220,7 @@ if(ASE_USE_LAPACK)
 else()
   find_package(LAPACK QUIET)
   if(LAPACK_FOUND)
-    add_executable(test_linalg_lapack linalg/test_lapack.cpp linalg/test_eigen_solver.cpp)
+    add_executable(test_linalg_lapack linalg/test_lapack.cpp linalg/test_eigen_solver.cpp linalg/test_complex_lu.cpp)
     target_link_libraries(test_linalg_lapack PRIVATE ase_test_main LAPACK::LAPACK)
     target_compile_definitions(test_linalg_lapack PRIVATE ASE_USE_LAPACK=1)
     catch_discover_tests(test_linalg_lapack TEST_PREFIX "linalg/lapack-backend/"

@@ -14,6 +14,7 @@
 
 #include "ase/core/bracketing.hpp"
 #include "ase/core/validate.hpp"
+#include "ase/linalg/complex_lu.hpp"
 #include "ase/linalg/eigen_solver.hpp"
 
 namespace ase::flutter {
@@ -338,7 +339,7 @@ ASE_INLINE PkRoot pk_newton(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, 
   // conjugation, and when the last step shrank by less than the factor pk_chord_rate; the
   // second step is a chord step on the first step's LU (a full second step was measured
   // to jump to a neighbouring mode's root on a dense 48-mode spectrum).
-  Eigen::PartialPivLU<Eigen::MatrixXcd> lu;
+  linalg::ComplexLU lu;  // LAPACK zgetrf when built with it: a fifth of Eigen's time at n_h = 100-150
   // the iteration's matrices and products, allocated once
   Eigen::MatrixXcd Qk(nh, nh), dQ(nh, nh), F(nh, nh);
   Eigen::MatrixXd D(nh, nh);

@@ -10,9 +10,7 @@
 namespace ase::linalg {
 
 ASE_INLINE RealEigenSolver::RealEigenSolver(Backend backend) : backend_(backend) {
-  ASE_THROW_UNLESS(backend != Backend::lapack || lapack_available,
-                   "ase::linalg::RealEigenSolver: argument 'backend' = Backend::lapack requested, but ase "
-                   "was built without LAPACK; configure with -DASE_USE_LAPACK=ON, or use Backend::eigen");
+  detail::require_backend("ase::linalg::RealEigenSolver", "argument 'backend'", backend);
 }
 
 ASE_INLINE RealEigenSolver& RealEigenSolver::compute(const Eigen::MatrixXd& A, bool vectors) {

@@ -1,7 +1,8 @@
 #pragma once
 /// \file lapack.hpp
 /// \brief Optional LAPACK and BLAS kernels: the real Schur form with Schur vectors (dgees)
-/// and the BLAS products of the Lyapunov/Sylvester solvers; the eigen-solver's dgeev.
+/// and the BLAS products of the Lyapunov/Sylvester solvers, the eigen-solver's dgeev and
+/// the complex LU's zgetrf/zgetrs (linalg/eigen_solver.hpp, linalg/complex_lu.hpp).
 ///
 /// Compiled only when `ASE_USE_LAPACK` is defined (CMake: `-DASE_USE_LAPACK=ON`,
 /// which also links LAPACK::LAPACK into ase::ase); otherwise this header is an
@@ -16,6 +17,8 @@
 /// is defined to another type (e.g. `long long` for an ILP64 build), and every
 /// CHARACTER argument is followed by a hidden `std::size_t` length at the end of
 /// the argument list (gfortran >= 8, ifort, flang).
+
+#include "ase/core/error.hpp"
 
 namespace ase::linalg {
 #if defined(ASE_USE_LAPACK)
@@ -39,6 +42,18 @@ inline const char* to_string(Backend b) { return b == Backend::lapack ? "lapack"
 
 /// The default backend: LAPACK when it is compiled in, Eigen otherwise.
 inline constexpr Backend default_backend = lapack_available ? Backend::lapack : Backend::eigen;
+
+namespace detail {
+/// Throws ase::invalid_input when `backend` is Backend::lapack in a build without
+/// ASE_USE_LAPACK (the request cannot be honoured): "<where>: <what> = Backend::lapack
+/// requested, ...", `what` naming the argument or option.
+inline void require_backend(const char* where, const char* what, Backend backend) {
+  ASE_THROW_UNLESS(backend != Backend::lapack || lapack_available,
+                   where << ": " << what << " = Backend::lapack requested, but ase was built without "
+                            "LAPACK; configure with -DASE_USE_LAPACK=ON (or define ASE_USE_LAPACK=1 and "
+                            "link LAPACK), or use Backend::eigen");
+}
+}  // namespace detail
 }  // namespace ase::linalg
 
 #if defined(ASE_USE_LAPACK) && (defined(__GNUC__) || defined(__clang__))
@@ -72,6 +87,7 @@ inline bool set_blas_threads(int threads) {
 #if defined(ASE_USE_LAPACK)
 
 #include <algorithm>
+#include <complex>
 #include <cstddef>
 #include <sstream>
 #include <string>
@@ -99,6 +115,14 @@ void dgeev_(const char* jobvl, const char* jobvr, const ASE_LAPACK_INT* n, doubl
             const ASE_LAPACK_INT* lda, double* wr, double* wi, double* vl, const ASE_LAPACK_INT* ldvl,
             double* vr, const ASE_LAPACK_INT* ldvr, double* work, const ASE_LAPACK_INT* lwork,
             ASE_LAPACK_INT* info, std::size_t jobvl_len, std::size_t jobvr_len);
+/// LAPACK ZGETRF: A = P L U of a complex m x n matrix, partial pivoting (blocked).
+void zgetrf_(const ASE_LAPACK_INT* m, const ASE_LAPACK_INT* n, std::complex<double>* a,
+             const ASE_LAPACK_INT* lda, ASE_LAPACK_INT* ipiv, ASE_LAPACK_INT* info);
+/// LAPACK ZGETRS: solves op(A) X = B with the factors of ZGETRF.
+void zgetrs_(const char* trans, const ASE_LAPACK_INT* n, const ASE_LAPACK_INT* nrhs,
+             const std::complex<double>* a, const ASE_LAPACK_INT* lda, const ASE_LAPACK_INT* ipiv,
+             std::complex<double>* b, const ASE_LAPACK_INT* ldb, ASE_LAPACK_INT* info,
+             std::size_t trans_len);
 }
 
 namespace ase::linalg::lapack {

@@ -133,10 +133,7 @@ inline Status schur_by_backend(Backend backend, Eigen::MatrixXd& T, Eigen::Matri
 
 /// Throws ase::invalid_input when the lapack backend is requested but not compiled in.
 inline void check_backend(const char* where, const LyapunovOptions& opt) {
-  ASE_THROW_UNLESS(opt.backend != Backend::lapack || lapack_available,
-                   where << ": option 'backend' = Backend::lapack requested, but ase was "
-                            "built without LAPACK; configure with -DASE_USE_LAPACK=ON (or define "
-                            "ASE_USE_LAPACK=1 and link LAPACK), or use Backend::eigen");
+  require_backend(where, "option 'backend'", opt.backend);
 }
 
 
